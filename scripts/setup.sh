@@ -1,0 +1,132 @@
+#!/usr/bin/env bash
+# Bring a checkout to a buildable, testable state; every npm entry point runs this first.
+# Idempotent: each step is skipped when its output is already up to date (a warm run takes well under 5 s).
+#   1. Debian packages (installed with apt-get when root, otherwise the exact command is printed)
+#   2. npm ci, when node_modules is missing or older than package-lock.json
+#   3. native build  -> build/native (core, gtest suite, bench, make_fixtures); then fixtures -> build/fixtures
+#   4. wasm build    -> build/wasm/hairtubes.{mjs,wasm} (skipped until wasm/bindings/embind.cpp exists)
+# Usage: scripts/setup.sh [--native-only | --wasm-only] [--no-browser] [--quiet] [--verbose]
+# Tool output goes to build/logs/<step>.log and is shown when a step fails (--verbose streams it instead).
+set -euo pipefail
+
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$ROOT"
+
+DO_NATIVE=1 DO_WASM=1 BROWSER=1 QUIET=0 VERBOSE=0
+for arg in "$@"; do
+  case "$arg" in
+    --native-only) DO_WASM=0 ;;
+    --wasm-only) DO_NATIVE=0 ;;
+    --no-browser) BROWSER=0 ;;
+    --quiet) QUIET=1 ;;
+    --verbose) VERBOSE=1 ;;
+    -h|--help) sed -n '2,10p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    *) echo "setup: unknown option '$arg' (try --help)" >&2; exit 2 ;;
+  esac
+done
+
+# Debian's emcc needs Debian's acorn (node-acorn), which lives outside Node's default search path.
+export NODE_PATH="/usr/share/nodejs${NODE_PATH:+:$NODE_PATH}"
+
+# The one list of system packages the project needs.
+DEB_PACKAGES=(emscripten libeigen3-dev libspectra-dev nlohmann-json3-dev googletest libgtest-dev cmake ninja-build g++)
+BROWSER_PACKAGES=(chromium)
+
+LOG_DIR="$ROOT/build/logs"
+NATIVE_DIR="$ROOT/build/native"
+WASM_DIR="$ROOT/build/wasm"
+FIXTURES_DIR="$ROOT/build/fixtures"
+
+say() { if [ "$QUIET" = 0 ]; then echo "setup: $*"; fi; }
+
+# run <step-name> <command...>: run a tool, logging its output; on failure show the log tail and stop.
+run() {
+  local name="$1"; shift
+  mkdir -p "$LOG_DIR"
+  local log="$LOG_DIR/$name.log"
+  local rc=0
+  if [ "$VERBOSE" = 1 ]; then
+    set +e; "$@" 2>&1 | tee "$log"; rc=${PIPESTATUS[0]}; set -e
+  else
+    "$@" >"$log" 2>&1 || rc=$?
+  fi
+  if [ "$rc" != 0 ]; then
+    if [ "$VERBOSE" = 0 ]; then tail -n 60 "$log" >&2; fi
+    echo "setup: FAILED: $name (exit $rc; full log: ${log#"$ROOT"/})" >&2
+    exit "$rc"
+  fi
+}
+
+# --- 1. Debian packages --------------------------------------------------------------------------------------
+wanted=("${DEB_PACKAGES[@]}")
+if [ "$BROWSER" = 1 ]; then wanted+=("${BROWSER_PACKAGES[@]}"); fi
+missing=()
+if command -v dpkg-query >/dev/null 2>&1; then
+  for pkg in "${wanted[@]}"; do
+    status="$(dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null || true)"
+    if [ "$status" != "install ok installed" ]; then missing+=("$pkg"); fi
+  done
+else
+  echo "setup: dpkg-query not found; assuming these are installed: ${wanted[*]}" >&2
+fi
+if [ "${#missing[@]}" -gt 0 ]; then
+  if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then
+    say "installing Debian packages: ${missing[*]}"
+    run apt-get-update apt-get update
+    run apt-get-install env DEBIAN_FRONTEND=noninteractive apt-get install -y --no-install-recommends "${missing[@]}"
+  else
+    echo "Missing Debian packages: ${missing[*]}" >&2
+    echo "sudo apt-get install -y --no-install-recommends ${missing[*]}" >&2
+    exit 1
+  fi
+else
+  say "Debian packages present"
+fi
+
+# --- 2. npm dependencies -------------------------------------------------------------------------------------
+if [ ! -f node_modules/.package-lock.json ] || [ node_modules/.package-lock.json -ot package-lock.json ]; then
+  say "npm ci"
+  run npm-ci npm ci --no-audit --no-fund
+else
+  say "npm dependencies up to date"
+fi
+
+# configure_if_needed <name> <build-dir> <command...>: configure only a build dir that was never (fully) configured.
+# Afterwards Ninja re-runs CMake by itself when a CMakeLists.txt changes or a globbed source appears.
+configure_if_needed() {
+  local name="$1" dir="$2"; shift 2
+  if [ ! -f "$dir/CMakeCache.txt" ] || [ ! -f "$dir/build.ninja" ]; then
+    say "$name: configure"
+    run "$name-configure" "$@"
+  fi
+}
+
+# --- 3. native build -----------------------------------------------------------------------------------------
+if [ "$DO_NATIVE" = 1 ]; then
+  configure_if_needed native "$NATIVE_DIR" \
+    cmake -S wasm -B "$NATIVE_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release
+  say "native: build"
+  run native-build cmake --build "$NATIVE_DIR" -j2
+  if [ -x "$NATIVE_DIR/make_fixtures" ]; then
+    # Regenerate only when the generator was rebuilt since the last run.
+    stamp="$FIXTURES_DIR/.stamp"
+    if [ ! -f "$stamp" ] || [ "$stamp" -ot "$NATIVE_DIR/make_fixtures" ]; then
+      say "native: fixtures -> build/fixtures"
+      mkdir -p "$FIXTURES_DIR"
+      run make-fixtures "$NATIVE_DIR/make_fixtures" "$FIXTURES_DIR"
+      touch "$stamp"
+    fi
+  fi
+fi
+
+# --- 4. wasm build -------------------------------------------------------------------------------------------
+if [ "$DO_WASM" = 1 ]; then
+  if [ -f wasm/bindings/embind.cpp ]; then
+    configure_if_needed wasm "$WASM_DIR" \
+      emcmake cmake -S wasm -B "$WASM_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release
+    say "wasm: build"
+    run wasm-build cmake --build "$WASM_DIR" -j2
+  else
+    say "wasm: skipped (wasm/bindings/embind.cpp does not exist yet)"
+  fi
+fi

@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# npm test: setup, then the native GoogleTest suite (ctest) and the Vitest suite (wasm in Node, TS modules).
+# Both suites always run; the exit status is non-zero if either failed.
+# Usage: scripts/test.sh [--native-only | --unit-only] [--] [vitest args, e.g. a file filter]
+set -euo pipefail
+
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$ROOT"
+
+RUN_NATIVE=1 RUN_UNIT=1 SETUP_ARGS=()
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --native-only) RUN_UNIT=0; SETUP_ARGS+=(--native-only) ;;
+    --unit-only) RUN_NATIVE=0 ;;  # the unit suite loads the wasm module and fixtures: it needs both builds
+    --) shift; break ;;
+    *) break ;;  # anything else goes to vitest (e.g. a file filter)
+  esac
+  shift
+done
+
+bash scripts/setup.sh "${SETUP_ARGS[@]+"${SETUP_ARGS[@]}"}"
+
+native="skipped" unit="skipped" failed=0
+if [ "$RUN_NATIVE" = 1 ]; then
+  echo "test: native (ctest)"
+  # --no-tests=ignore: an empty suite (before tests/cpp has files) is not a failure.
+  if ctest --test-dir build/native --output-on-failure -j2 --no-tests=ignore; then native="passed"; else native="FAILED"; failed=1; fi
+fi
+if [ "$RUN_UNIT" = 1 ]; then
+  echo "test: unit (vitest)"
+  # --passWithNoTests: likewise for an empty tests/unit.
+  if npx --no-install vitest run --passWithNoTests "$@"; then unit="passed"; else unit="FAILED"; failed=1; fi
+fi
+
+echo "test: native $native, unit $unit"
+exit "$failed"

@@ -1,0 +1,174 @@
+# hairtubes core: one CMakeLists for both builds.
+#   native:  cmake -S wasm -B build/native -G Ninja && cmake --build build/native   (library, gtest suite, bench, fixtures)
+#   wasm:    NODE_PATH=/usr/share/nodejs emcmake cmake -S wasm -B build/wasm -G Ninja && cmake --build build/wasm
+#            (library + embind module build/wasm/hairtubes.{mjs,wasm})
+#   or with presets, from wasm/: cmake --preset native|native-sanitize|wasm, then cmake --build --preset <same>.
+# scripts/setup.sh runs both. Native and wasm must give bit-identical floating point results, so both builds
+# share the determinism flags below (no FMA contraction, no Eigen SIMD, no fast-math, no -msimd128).
+cmake_minimum_required(VERSION 3.20)
+project(hairtubes LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+# CMake's Release default is -O3 -DNDEBUG for GCC/Clang/emcc; say it explicitly so it never drifts.
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+
+option(HAIRTUBES_SANITIZE "Native only: build with -fsanitize=address,undefined" OFF)
+
+get_filename_component(HT_ROOT ${CMAKE_CURRENT_SOURCE_DIR}/.. ABSOLUTE)
+set(HT_FIXTURES_DIR ${HT_ROOT}/tests/fixtures)
+
+# --- third-party headers ------------------------------------------------------------------------------------
+# Eigen lives alone in /usr/include/eigen3. Spectra and nlohmann live directly in /usr/include, which must never
+# reach emcc (it would pick up glibc headers), so both builds see them through a directory of symlinks.
+find_path(HT_EIGEN_DIR Eigen/Core PATHS /usr/include/eigen3 /usr/local/include/eigen3 NO_CMAKE_FIND_ROOT_PATH)
+find_path(HT_SPECTRA_PARENT Spectra/SymEigsSolver.h PATHS /usr/include /usr/local/include NO_CMAKE_FIND_ROOT_PATH)
+find_path(HT_NLOHMANN_PARENT nlohmann/json.hpp PATHS /usr/include /usr/local/include NO_CMAKE_FIND_ROOT_PATH)
+foreach(v HT_EIGEN_DIR HT_SPECTRA_PARENT HT_NLOHMANN_PARENT)
+  if(NOT ${v})
+    message(FATAL_ERROR "${v} not found: run scripts/setup.sh (installs libeigen3-dev libspectra-dev nlohmann-json3-dev)")
+  endif()
+endforeach()
+set(HT_THIRD_PARTY ${CMAKE_CURRENT_BINARY_DIR}/third_party_include)
+file(MAKE_DIRECTORY ${HT_THIRD_PARTY})
+file(CREATE_LINK ${HT_SPECTRA_PARENT}/Spectra ${HT_THIRD_PARTY}/Spectra SYMBOLIC)
+file(CREATE_LINK ${HT_NLOHMANN_PARENT}/nlohmann ${HT_THIRD_PARTY}/nlohmann SYMBOLIC)
+
+add_library(ht_third_party INTERFACE)
+target_include_directories(ht_third_party SYSTEM INTERFACE ${HT_EIGEN_DIR} ${HT_THIRD_PARTY})
+target_compile_definitions(ht_third_party INTERFACE EIGEN_DONT_VECTORIZE EIGEN_MPL2_ONLY)
+
+# --- flags shared by everything we compile ---------------------------------------------------------------------
+add_library(ht_flags INTERFACE)
+target_compile_options(ht_flags INTERFACE -ffp-contract=off)
+if(EMSCRIPTEN)
+  # Spectra throws; emcc disables C++ exceptions unless asked, at compile and at link time.
+  target_compile_options(ht_flags INTERFACE -fexceptions)
+  target_link_options(ht_flags INTERFACE -fexceptions)
+elseif(HAIRTUBES_SANITIZE)
+  target_compile_options(ht_flags INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer)
+  target_link_options(ht_flags INTERFACE -fsanitize=address,undefined)
+endif()
+
+# Warnings on our own code only (third-party headers are SYSTEM includes).
+set(HT_WARNINGS -Wall -Wextra)
+
+# --- core library ---------------------------------------------------------------------------------------------
+file(GLOB HT_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+if(HT_CORE_SOURCES)
+  add_library(hairtubes_core STATIC ${HT_CORE_SOURCES})
+else()
+  # Before the first source lands: a header-only target so everything below still configures.
+  add_library(hairtubes_core INTERFACE)
+endif()
+get_target_property(HT_CORE_TYPE hairtubes_core TYPE)
+if(HT_CORE_TYPE STREQUAL "INTERFACE_LIBRARY")
+  set(HT_PUBLIC INTERFACE)
+else()
+  set(HT_PUBLIC PUBLIC)
+  target_compile_options(hairtubes_core PRIVATE ${HT_WARNINGS})
+endif()
+target_include_directories(hairtubes_core ${HT_PUBLIC} ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(hairtubes_core ${HT_PUBLIC} ht_third_party ht_flags)
+
+# Optional sources are found with CONFIGURE_DEPENDS globs rather than if(EXISTS): a build dir configured before
+# they were written then re-configures by itself when they appear.
+file(GLOB HT_TUBEGEN_SOURCE CONFIGURE_DEPENDS ${HT_FIXTURES_DIR}/tubegen.cpp)
+file(GLOB HT_FIXTURES_SOURCE CONFIGURE_DEPENDS ${HT_FIXTURES_DIR}/make_fixtures.cpp)
+file(GLOB HT_EMBIND_SOURCE CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bindings/embind.cpp)
+
+# --- test mesh generator (shared by tests, fixtures and bench) ---------------------------------------------------
+if(HT_TUBEGEN_SOURCE)
+  add_library(tubegen STATIC ${HT_TUBEGEN_SOURCE})
+  target_include_directories(tubegen PUBLIC ${HT_FIXTURES_DIR})
+  target_link_libraries(tubegen PUBLIC hairtubes_core)
+  target_compile_options(tubegen PRIVATE ${HT_WARNINGS})
+  set(HT_TUBEGEN tubegen)
+else()
+  set(HT_TUBEGEN "")
+endif()
+
+if(NOT EMSCRIPTEN)
+  # --- fixtures ---------------------------------------------------------------------------------------------------
+  if(HT_FIXTURES_SOURCE)
+    add_executable(make_fixtures ${HT_FIXTURES_SOURCE})
+    target_link_libraries(make_fixtures PRIVATE hairtubes_core ${HT_TUBEGEN})
+    target_compile_options(make_fixtures PRIVATE ${HT_WARNINGS})
+  endif()
+
+  # --- GoogleTest suite -------------------------------------------------------------------------------------------
+  enable_testing()
+  file(GLOB HT_TEST_SOURCES CONFIGURE_DEPENDS ${HT_ROOT}/tests/cpp/*.cpp)
+  if(HT_TEST_SOURCES)
+    find_package(GTest QUIET)
+    if(NOT TARGET GTest::gtest_main)
+      if(EXISTS /usr/src/googletest/CMakeLists.txt)
+        set(INSTALL_GTEST OFF CACHE BOOL "" FORCE)
+        set(BUILD_GMOCK OFF CACHE BOOL "" FORCE)
+        add_subdirectory(/usr/src/googletest ${CMAKE_CURRENT_BINARY_DIR}/googletest EXCLUDE_FROM_ALL)
+        if(NOT TARGET GTest::gtest_main)
+          add_library(GTest::gtest_main ALIAS gtest_main)
+        endif()
+      else()
+        message(FATAL_ERROR "GoogleTest not found: run scripts/setup.sh (installs googletest libgtest-dev)")
+      endif()
+    endif()
+    include(GoogleTest)
+    add_executable(hairtubes_tests ${HT_TEST_SOURCES})
+    target_link_libraries(hairtubes_tests PRIVATE hairtubes_core ${HT_TUBEGEN} GTest::gtest_main)
+    target_compile_options(hairtubes_tests PRIVATE ${HT_WARNINGS})
+    # Tests read generated fixtures and checked-in goldens from these directories.
+    target_compile_definitions(hairtubes_tests PRIVATE
+      HT_FIXTURES_DIR="${HT_FIXTURES_DIR}"
+      HT_BUILD_FIXTURES_DIR="${HT_ROOT}/build/fixtures")
+    gtest_discover_tests(hairtubes_tests WORKING_DIRECTORY ${HT_ROOT} DISCOVERY_TIMEOUT 60)
+  endif()
+
+  # --- native bench -----------------------------------------------------------------------------------------------
+  file(GLOB HT_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cpp)
+  if(HT_BENCH_SOURCES)
+    add_executable(hairtubes_bench ${HT_BENCH_SOURCES})
+    target_link_libraries(hairtubes_bench PRIVATE hairtubes_core ${HT_TUBEGEN})
+    target_compile_options(hairtubes_bench PRIVATE ${HT_WARNINGS})
+  endif()
+endif()
+
+if(EMSCRIPTEN AND HT_EMBIND_SOURCE)
+  # --- the WebAssembly module: build/wasm/hairtubes.mjs + hairtubes.wasm ------------------------------------------
+  add_executable(hairtubes ${HT_EMBIND_SOURCE})
+  target_link_libraries(hairtubes PRIVATE hairtubes_core)
+  target_compile_options(hairtubes PRIVATE ${HT_WARNINGS})
+  set_target_properties(hairtubes PROPERTIES SUFFIX ".mjs")
+  # Node/Vitest cannot use the glue's own fetch of the .wasm (file:// URLs, no __dirname in ESM), so the loaders
+  # pass { wasmBinary } or locateFile; ENVIRONMENT stays web,worker.
+  target_link_options(hairtubes PRIVATE
+    --bind
+    -O3
+    -sMODULARIZE=1
+    -sEXPORT_ES6=1
+    -sENVIRONMENT=web,worker
+    -sALLOW_MEMORY_GROWTH=1
+    -sEXPORT_NAME=createHairtubesCore)
+  # Emscripten 3.1.6 cannot emit TypeScript declarations; this one types the factory so web/core can import the
+  # glue under "strict". The module's own API is typed by hand in wasm/bindings/hairtubes.d.ts.
+  file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/hairtubes.d.mts [=[
+// Generated by wasm/CMakeLists.txt. The Emscripten factory; the module it resolves to is typed in
+// wasm/bindings/hairtubes.d.ts.
+export interface HairtubesModuleOptions {
+  /** The .wasm bytes; when given, the glue does not fetch anything (Node, Vitest, the CLI). */
+  wasmBinary?: ArrayBuffer | Uint8Array;
+  /** Maps a file the glue wants ("hairtubes.wasm") to a URL (the browser, via Vite's ?url). */
+  locateFile?: (path: string, prefix: string) => string;
+  print?: (text: string) => void;
+  printErr?: (text: string) => void;
+}
+declare function createHairtubesCore(options?: HairtubesModuleOptions): Promise<unknown>;
+export default createHairtubesCore;
+]=])
+endif()
