@@ -3,7 +3,8 @@
 # Idempotent: each step is skipped when its output is already up to date (a warm run takes well under 5 s).
 #   1. Debian packages (installed with apt-get when root, otherwise the exact command is printed)
 #   2. npm ci, when node_modules is missing or older than package-lock.json
-#   3. native build  -> build/native (core, gtest suite, bench, make_fixtures); then fixtures -> build/fixtures
+#   3. native build  -> build/native (core, gtest suite, bench, make_fixtures, make_samples); then fixtures ->
+#      build/fixtures and the app's samples -> public/samples
 #   4. wasm build    -> build/wasm/hairtubes.{mjs,wasm} (skipped until wasm/bindings/embind.cpp exists)
 # Usage: scripts/setup.sh [--native-only | --wasm-only] [--no-browser] [--quiet] [--verbose]
 # Tool output goes to build/logs/<step>.log and is shown when a step fails (--verbose streams it instead).
@@ -36,6 +37,7 @@ LOG_DIR="$ROOT/build/logs"
 NATIVE_DIR="$ROOT/build/native"
 WASM_DIR="$ROOT/build/wasm"
 FIXTURES_DIR="$ROOT/build/fixtures"
+SAMPLES_DIR="$ROOT/public/samples"
 
 say() { if [ "$QUIET" = 0 ]; then echo "setup: $*"; fi; }
 
@@ -115,6 +117,16 @@ if [ "$DO_NATIVE" = 1 ]; then
       mkdir -p "$FIXTURES_DIR"
       run make-fixtures "$NATIVE_DIR/make_fixtures" "$FIXTURES_DIR"
       touch "$stamp"
+    fi
+  fi
+  if [ -x "$NATIVE_DIR/make_samples" ]; then
+    # The app's sample grooms (generated, git-ignored); again only when the generator was rebuilt.
+    samples_stamp="$SAMPLES_DIR/.stamp"
+    if [ ! -f "$samples_stamp" ] || [ "$samples_stamp" -ot "$NATIVE_DIR/make_samples" ]; then
+      say "native: samples -> public/samples"
+      mkdir -p "$SAMPLES_DIR"
+      run make-samples "$NATIVE_DIR/make_samples" "$SAMPLES_DIR"
+      touch "$samples_stamp"
     fi
   fi
 fi

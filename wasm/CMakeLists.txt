@@ -81,6 +81,7 @@ target_link_libraries(hairtubes_core ${HT_PUBLIC} ht_third_party ht_flags)
 # they were written then re-configures by itself when they appear.
 file(GLOB HT_TUBEGEN_SOURCE CONFIGURE_DEPENDS ${HT_FIXTURES_DIR}/tubegen.cpp)
 file(GLOB HT_FIXTURES_SOURCE CONFIGURE_DEPENDS ${HT_FIXTURES_DIR}/make_fixtures.cpp)
+file(GLOB HT_SAMPLES_SOURCE CONFIGURE_DEPENDS ${HT_FIXTURES_DIR}/make_samples.cpp)
 file(GLOB HT_EMBIND_SOURCE CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bindings/embind.cpp)
 
 # --- test mesh generator (shared by tests, fixtures and bench) ---------------------------------------------------
@@ -100,6 +101,13 @@ if(NOT EMSCRIPTEN)
     add_executable(make_fixtures ${HT_FIXTURES_SOURCE})
     target_link_libraries(make_fixtures PRIVATE hairtubes_core ${HT_TUBEGEN})
     target_compile_options(make_fixtures PRIVATE ${HT_WARNINGS})
+  endif()
+
+  # --- the app's sample grooms (public/samples, run by scripts/setup.sh) -----------------------------------------
+  if(HT_SAMPLES_SOURCE AND HT_TUBEGEN)
+    add_executable(make_samples ${HT_SAMPLES_SOURCE} ${HT_FIXTURES_DIR}/samples.cpp)
+    target_link_libraries(make_samples PRIVATE hairtubes_core ${HT_TUBEGEN})
+    target_compile_options(make_samples PRIVATE ${HT_WARNINGS})
   endif()
 
   # --- GoogleTest suite -------------------------------------------------------------------------------------------

@@ -1,0 +1,392 @@
+// The command-line groomer: the same wasm core and exporters as the app, in Node (launched by cli/bin.mjs).
+// Exit codes: 0 success; 1 `info` could not parse the file; 2 usage, unreadable file or invalid params;
+// 3 some tubes failed (the others are still written). User errors print one message, never a stack trace.
+import { closeSync, openSync, readFileSync, writeFileSync, writeSync } from 'node:fs';
+import { extname } from 'node:path';
+import { HairtubesError } from '../web/core/errors';
+import { loadCoreNode } from '../web/core/loadCoreNode';
+import { CoreSession, type GroomParamsPatch, type GroomStats, type MeshFormat } from '../web/core/session';
+import { exportJsonChunks } from '../web/io/exportJson';
+import { exportObjChunks } from '../web/io/exportObj';
+import {
+  booleanFlag,
+  choiceFlag,
+  expectPositionals,
+  type FlagSpecs,
+  integerFlag,
+  numberFlag,
+  parseArgs,
+  type ParsedArgs,
+  stringFlag,
+  UsageError,
+} from './args';
+
+/** A failure with a message for the user and the exit code it maps to. */
+class CliError extends Error {
+  constructor(message: string, readonly exitCode: number) {
+    super(message);
+    this.name = 'CliError';
+  }
+}
+
+const EXIT_OK = 0;
+const EXIT_UNPARSED = 1; // info only
+const EXIT_INPUT = 2;
+const EXIT_TUBES_FAILED = 3;
+
+// --- help ------------------------------------------------------------------------------------------------------------
+
+const usage: Record<string, string> = {
+  info: 'hairtubes info MESH',
+  groom:
+    'hairtubes groom MESH [--hairs-per-tube N] [--isolines N|auto] [--spacing arclength|isovalue] ' +
+    '[--points-per-ring N] [--lambda L] [--seed S] [--style FILE.json] [-o OUT.json|OUT.obj] [--stats]',
+  field: 'hairtubes field MESH [-o FIELD.json]',
+  laplacian: 'hairtubes laplacian MESH [--lambda L] -o L.mtx [--mass M.mtx]',
+};
+
+const meshNote =
+  'MESH is an .obj or .ply file (any other extension is sniffed: PLY magic, else OBJ). glTF/GLB is not supported ' +
+  'by the CLI yet.';
+
+const help: Record<string, string> = {
+  info: `Usage: ${usage.info}
+
+Prints the validation report of MESH as JSON: what cleaning did (welded vertices, dropped faces, non-finite
+vertices) and per tube its counts, face sizes, boundary loops, non-manifold edges/vertices, Euler characteristic,
+genus, warnings and class.
+${meshNote}
+Exit: 0 the file parsed; 1 it did not (the reason on stderr); 2 usage error.`,
+
+  groom: `Usage: ${usage.groom}
+
+Grooms every tube of MESH into strands.
+  --hairs-per-tube N       strands per tube, outer + inner (params "hairsPerTube", default 4000)
+  --isolines N|auto        rings per tube including both end rings (params "isolines", default 32)
+  --spacing S              arclength (even rings along the medial path, default) | isovalue (the paper's)
+  --points-per-ring N      points per ring = outer strands per tube (params "pointsPerRing", default 24)
+  --lambda L               polygon Laplacian stabilisation λ (params "lambda", default 1.5)
+  --seed S                 seed of the inner-strand pattern and jitter (params "seed", default 1)
+  --style FILE.json        a params object (any keys of the params JSON) applied first; the flags above win
+  -o, --output OUT         write the strands: OUT.json (hairtubes-strands v1) or OUT.obj (one 'l' per strand)
+  --stats                  print the stats JSON (per tube, totals, checksum, stage counters) on stdout
+A summary line goes to stderr.
+${meshNote}
+Exit: 0 all tubes groomed; 2 the file could not be read or parsed, or the params are invalid; 3 some tubes
+failed (each named on stderr; the other tubes are still written and counted in the stats).`,
+
+  field: `Usage: ${usage.field}
+
+Computes the field along each tube and writes JSON {"tubes": [{id, vertices, values, eigenvalues, source}]}:
+vertices are file vertex indices (0-based), values the oriented field (root = 0), eigenvalues the smallest μ
+(empty when the harmonic field needed no eigen solve), source "harmonic" or "fiedler xk". Without -o it goes to
+stdout.
+${meshNote}
+Exit: 0 every tube has a field; 2 the file could not be read or parsed; 3 some tubes failed (named on stderr).`,
+
+  laplacian: `Usage: ${usage.laplacian}
+
+Writes the polygon Laplace–Beltrami matrix L (positive semi-definite, METHOD §2) of the cleaned, welded mesh as a
+Matrix Market file, optionally the lumped mass matrix M with --mass, and L.mtx.map.json holding
+{"fileToRow": [...]}: the row of each file vertex (-1 for vertices dropped by cleaning).
+  --lambda L               stabilisation λ (default 1.5)
+  -o, --output L.mtx       where to write L (required)
+  --mass M.mtx             also write M
+${meshNote}
+Exit: 0 written; 2 the file could not be read or parsed, or usage error.`,
+};
+
+const mainHelp = `hairtubes: turn polygon hair-tube meshes into hair strands.
+
+Usage:
+  ${usage.info}
+  ${usage.groom}
+  ${usage.field}
+  ${usage.laplacian}
+
+Run 'hairtubes COMMAND --help' for a command's options and exit codes.`;
+
+// --- shared steps ------------------------------------------------------------------------------------------------------
+
+/** The core's format name from the file extension. */
+function meshFormat(path: string, exitCode: number): MeshFormat {
+  const ext = extname(path).toLowerCase();
+  if (ext === '.obj') return 'obj';
+  if (ext === '.ply') return 'ply';
+  if (ext === '.gltf' || ext === '.glb') {
+    throw new CliError(`${path}: glTF/GLB is not supported by the CLI yet (export OBJ or PLY, or open it in the app)`, exitCode);
+  }
+  return 'auto';
+}
+
+function readInput(path: string, exitCode: number): Uint8Array {
+  try {
+    return readFileSync(path);
+  } catch (error) {
+    throw new CliError(`${path}: cannot read the file (${describe(error)})`, exitCode);
+  }
+}
+
+/** A session with MESH loaded; any failure to read or parse maps to `exitCode`. */
+async function openMesh(path: string, exitCode: number): Promise<CoreSession> {
+  const format = meshFormat(path, exitCode);
+  const bytes = readInput(path, exitCode);
+  const session = new CoreSession(await loadCoreNode());
+  try {
+    session.loadMesh(bytes, format);
+  } catch (error) {
+    session.dispose();
+    if (error instanceof HairtubesError) throw new CliError(`${path}: ${error.message}`, exitCode);
+    throw error;
+  }
+  return session;
+}
+
+function applyParams(session: CoreSession, patch: GroomParamsPatch | Record<string, unknown>, what: string): void {
+  try {
+    session.setParams(patch);
+  } catch (error) {
+    if (error instanceof HairtubesError) throw new CliError(`${what}: ${error.message}`, EXIT_INPUT);
+    throw error;
+  }
+}
+
+function runGroom(session: CoreSession, path: string) {
+  try {
+    return session.run({ debug: false });
+  } catch (error) {
+    if (error instanceof HairtubesError) throw new CliError(`${path}: ${error.message}`, EXIT_INPUT);
+    throw error;
+  }
+}
+
+/** Name every failed tube on stderr; returns how many failed. */
+function reportFailedTubes(stats: GroomStats): number {
+  let failed = 0;
+  for (const tube of stats.tubes) {
+    if (tube.status === 'ok') continue;
+    failed++;
+    process.stderr.write(`hairtubes: tube ${tube.id}: ${tube.status}: ${tube.message ?? '(no message)'}\n`);
+  }
+  return failed;
+}
+
+function writeChunks(path: string, chunks: readonly string[]): void {
+  let fd: number;
+  try {
+    fd = openSync(path, 'w');
+  } catch (error) {
+    throw new CliError(`${path}: cannot write (${describe(error)})`, EXIT_INPUT);
+  }
+  try {
+    for (const chunk of chunks) writeSync(fd, chunk);
+  } finally {
+    closeSync(fd);
+  }
+}
+
+function writeText(path: string, text: string): void {
+  try {
+    writeFileSync(path, text);
+  } catch (error) {
+    throw new CliError(`${path}: cannot write (${describe(error)})`, EXIT_INPUT);
+  }
+}
+
+function describe(error: unknown): string {
+  if (error && typeof error === 'object' && 'code' in error && typeof error.code === 'string') return error.code;
+  return error instanceof Error ? error.message : String(error);
+}
+
+// --- commands ----------------------------------------------------------------------------------------------------------
+
+async function info(args: ParsedArgs): Promise<number> {
+  const [mesh] = expectPositionals(args, ['MESH'], 'info');
+  const session = await openMesh(mesh, EXIT_UNPARSED);
+  try {
+    process.stdout.write(`${JSON.stringify(session.report(), null, 2)}\n`);
+  } finally {
+    session.dispose();
+  }
+  return EXIT_OK;
+}
+
+const groomFlags: FlagSpecs = {
+  'hairs-per-tube': { value: true },
+  isolines: { value: true },
+  spacing: { value: true },
+  'points-per-ring': { value: true },
+  lambda: { value: true },
+  seed: { value: true },
+  style: { value: true },
+  output: { value: true, aliases: ['-o'] },
+  stats: { value: false },
+};
+
+/** The exporter for -o, chosen by extension before any work is done. */
+function exporterFor(path: string): typeof exportObjChunks {
+  const ext = extname(path).toLowerCase();
+  if (ext === '.obj') return exportObjChunks;
+  if (ext === '.json') return exportJsonChunks;
+  throw new UsageError(`cannot write '${ext || '(no extension)'}' files: -o takes OUT.json or OUT.obj`, 'groom');
+}
+
+function readStyle(path: string): Record<string, unknown> {
+  let value: unknown;
+  try {
+    value = JSON.parse(readFileSync(path, 'utf8'));
+  } catch (error) {
+    const reason = error instanceof SyntaxError ? `not valid JSON: ${error.message}` : `cannot read the file (${describe(error)})`;
+    throw new CliError(`--style ${path}: ${reason}`, EXIT_INPUT);
+  }
+  if (typeof value !== 'object' || value === null || Array.isArray(value)) {
+    throw new CliError(`--style ${path}: expected a params object`, EXIT_INPUT);
+  }
+  return value as Record<string, unknown>;
+}
+
+/** The params given on the command line (only the keys that were given). */
+function groomPatch(args: ParsedArgs): GroomParamsPatch {
+  const patch: GroomParamsPatch = {};
+  const hairs = integerFlag(args, 'hairs-per-tube', 'groom');
+  if (hairs !== undefined) patch.hairsPerTube = hairs;
+  const isolines = stringFlag(args, 'isolines');
+  if (isolines !== undefined) patch.isolines = isolines === 'auto' ? 'auto' : integerFlagOrAuto(args);
+  const spacing = choiceFlag(args, 'spacing', ['arclength', 'isovalue'] as const, 'groom');
+  if (spacing !== undefined) patch.spacing = spacing;
+  const points = integerFlag(args, 'points-per-ring', 'groom');
+  if (points !== undefined) patch.pointsPerRing = points;
+  const lambda = numberFlag(args, 'lambda', 'groom');
+  if (lambda !== undefined) patch.lambda = lambda;
+  const seed = integerFlag(args, 'seed', 'groom');
+  if (seed !== undefined) patch.seed = seed;
+  return patch;
+}
+
+function integerFlagOrAuto(args: ParsedArgs): number {
+  const text = stringFlag(args, 'isolines') ?? '';
+  if (!/^[+-]?\d+$/.test(text)) throw new UsageError(`--isolines expects an integer or 'auto', got '${text}'`, 'groom');
+  return Number(text);
+}
+
+async function groom(args: ParsedArgs): Promise<number> {
+  const [mesh] = expectPositionals(args, ['MESH'], 'groom');
+  const patch = groomPatch(args);
+  const output = stringFlag(args, 'output');
+  const exporter = output === undefined ? undefined : exporterFor(output);
+  const stylePath = stringFlag(args, 'style');
+  const style = stylePath === undefined ? undefined : readStyle(stylePath);
+
+  const session = await openMesh(mesh, EXIT_INPUT);
+  try {
+    if (style) applyParams(session, style, `--style ${stylePath}`);
+    applyParams(session, patch, 'params');
+    const { stats, buffers } = runGroom(session, mesh);
+    const failed = reportFailedTubes(stats);
+    if (output !== undefined && exporter) writeChunks(output, exporter(buffers));
+    const t = stats.totals;
+    process.stderr.write(
+      `hairtubes: ${mesh}: groomed ${t.groomed}/${t.tubes} tubes, ${t.strands} strands, ${t.points} points` +
+        `${output ? ` -> ${output}` : ''}\n`,
+    );
+    if (booleanFlag(args, 'stats')) process.stdout.write(`${JSON.stringify(stats, null, 2)}\n`);
+    return failed > 0 ? EXIT_TUBES_FAILED : EXIT_OK;
+  } finally {
+    session.dispose();
+  }
+}
+
+const fieldFlags: FlagSpecs = { output: { value: true, aliases: ['-o'] } };
+
+async function field(args: ParsedArgs): Promise<number> {
+  const [mesh] = expectPositionals(args, ['MESH'], 'field');
+  const output = stringFlag(args, 'output');
+  const session = await openMesh(mesh, EXIT_INPUT);
+  try {
+    const { stats } = runGroom(session, mesh);
+    const failed = reportFailedTubes(stats);
+    const text = `${JSON.stringify(session.field())}\n`;
+    if (output === undefined) process.stdout.write(text);
+    else writeText(output, text);
+    return failed > 0 ? EXIT_TUBES_FAILED : EXIT_OK;
+  } finally {
+    session.dispose();
+  }
+}
+
+const laplacianFlags: FlagSpecs = {
+  lambda: { value: true },
+  output: { value: true, aliases: ['-o'] },
+  mass: { value: true },
+};
+
+async function laplacian(args: ParsedArgs): Promise<number> {
+  const [mesh] = expectPositionals(args, ['MESH'], 'laplacian');
+  const output = stringFlag(args, 'output');
+  if (output === undefined) throw new UsageError('missing -o L.mtx', 'laplacian');
+  const lambda = numberFlag(args, 'lambda', 'laplacian');
+  const massPath = stringFlag(args, 'mass');
+  const session = await openMesh(mesh, EXIT_INPUT);
+  try {
+    if (lambda !== undefined) applyParams(session, { lambda }, 'params');
+    writeText(output, matrix(session, false, mesh));
+    if (massPath !== undefined) writeText(massPath, matrix(session, true, mesh));
+    writeText(`${output}.map.json`, `${JSON.stringify(session.fileVertexMap())}\n`);
+    return EXIT_OK;
+  } finally {
+    session.dispose();
+  }
+}
+
+function matrix(session: CoreSession, mass: boolean, path: string): string {
+  try {
+    return session.matrixMarket(mass);
+  } catch (error) {
+    if (error instanceof HairtubesError) throw new CliError(`${path}: ${error.message}`, EXIT_INPUT);
+    throw error;
+  }
+}
+
+// --- dispatch ----------------------------------------------------------------------------------------------------------
+
+const commands: Record<string, { flags: FlagSpecs; run: (args: ParsedArgs) => Promise<number> }> = {
+  info: { flags: {}, run: info },
+  groom: { flags: groomFlags, run: groom },
+  field: { flags: fieldFlags, run: field },
+  laplacian: { flags: laplacianFlags, run: laplacian },
+};
+
+export async function main(argv: readonly string[]): Promise<number> {
+  const [name, ...rest] = argv;
+  try {
+    if (name === undefined) throw new UsageError('missing command');
+    if (name === '-h' || name === '--help' || name === 'help') {
+      const topic = name === 'help' ? rest[0] : undefined;
+      process.stdout.write(`${topic && help[topic] ? help[topic] : mainHelp}\n`);
+      return EXIT_OK;
+    }
+    const command = commands[name];
+    if (!command) throw new UsageError(`unknown command '${name}'`);
+    const args = parseArgs(rest, command.flags, name);
+    if (args.help) {
+      process.stdout.write(`${help[name]}\n`);
+      return EXIT_OK;
+    }
+    return await command.run(args);
+  } catch (error) {
+    if (error instanceof UsageError) {
+      const line = error.command ? usage[error.command] : Object.values(usage).join('\n       ');
+      process.stderr.write(`hairtubes: ${error.message}\nUsage: ${line}\n`);
+      return EXIT_INPUT;
+    }
+    if (error instanceof CliError) {
+      process.stderr.write(`hairtubes: ${error.message}\n`);
+      return error.exitCode;
+    }
+    // A bug (or a wasm abort), not a user error: the stack helps whoever reports it.
+    process.stderr.write(`hairtubes: internal error: ${error instanceof Error ? error.stack ?? error.message : String(error)}\n`);
+    return 70;
+  }
+}
+
+process.exitCode = await main(process.argv.slice(2));

@@ -1,0 +1,277 @@
+// Cleaning and tube splitting (METHOD §1): weld, repeat removal, collapsed/degenerate/unreferenced drops,
+// non-finite vertices kept and flagged, connected components.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "hairtubes/io.h"
+#include "hairtubes/mesh.h"
+#include "tubegen.h"
+
+using namespace hairtubes;
+
+namespace {
+
+std::vector<uint32_t> faceOf(const PolyMesh& m, size_t f) { return {m.face(f), m.face(f) + m.faceSize(f)}; }
+
+CleanMesh mustClean(const PolyMesh& m, double tol = 1e-6) {
+  Result<CleanMesh> r = cleanMesh(m, tol);
+  EXPECT_TRUE(r.ok()) << r.status.message;
+  return r.value;
+}
+
+// An axis-aligned unit cube of 6 quads (outward normals), shifted by `o`.
+PolyMesh cube(const Vec3& o = Vec3::Zero()) {
+  PolyMesh m;
+  for (int i = 0; i < 8; ++i) m.positions.push_back(o + Vec3(i & 1, (i >> 1) & 1, (i >> 2) & 1));
+  for (auto f : std::vector<std::vector<uint32_t>>{{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4},
+                                                    {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}})
+    m.addFace(f);
+  return m;
+}
+
+}  // namespace
+
+TEST(Clean, DuplicatedCoordinatesWeld) {
+  PolyMesh m;  // two triangles sharing an edge, stored as a triangle soup
+  m.positions = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(1, 1, 0), Vec3(0, 0, 0), Vec3(1, 1, 0), Vec3(0, 1, 0)};
+  m.vertexColor = {Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(0, 0, 1), Vec3(9, 9, 9), Vec3(8, 8, 8), Vec3(0, 0, 0)};
+  m.addFace({0, 1, 2});
+  m.addFace({3, 4, 5});
+  const CleanMesh c = mustClean(m);
+  EXPECT_EQ(c.mesh.vertexCount(), 4u);
+  EXPECT_EQ(c.report.weldedVertices, 2u);
+  EXPECT_EQ(faceOf(c.mesh, 1), (std::vector<uint32_t>{0, 2, 3}));
+  EXPECT_EQ(c.fileToClean, (std::vector<int32_t>{0, 1, 2, 0, 2, 3}));
+  EXPECT_EQ(c.cleanToFile, (std::vector<uint32_t>{0, 1, 2, 5}));
+  EXPECT_EQ(c.mesh.vertexColor[2], Vec3(0, 0, 1));  // the representative's (lowest file index) colour
+  EXPECT_EQ(c.cleanFaceToFile, (std::vector<uint32_t>{0, 1}));
+  EXPECT_EQ(splitTubes(c).size(), 1u);
+}
+
+TEST(Clean, WeldMatchesBruteForce) {
+  // Clusters of 3 points jittered by up to ±0.6 tol per axis, at every phase relative to any grid: some pairs
+  // weld, some do not, some chain. The rule: a vertex joins the lowest earlier representative within tol.
+  PolyMesh m;
+  m.positions = {Vec3(0, 0, 0), Vec3(1000, 1000, 1000)};  // anchors; the diagonal fixes tol
+  const double tol = 1e-6 * std::sqrt(3.0) * 1000;
+  uint64_t state = 12345;
+  auto jitter = [&] {  // deterministic, in [-0.6, 0.6]
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return (double(state >> 11) / 9007199254740992.0 - 0.5) * 1.2;
+  };
+  for (int k = 0; k < 400; ++k) {
+    const Vec3 centre(1 + k * 0.37 * tol, 2 + k * 2.0, 3 + k * 0.71 * tol);
+    for (int j = 0; j < 3; ++j) m.positions.push_back(centre + tol * Vec3(jitter(), jitter(), jitter()));
+  }
+  for (uint32_t v = 2; v < m.positions.size(); ++v) m.addFace({v, 0, 1});
+  std::vector<uint32_t> ref(m.positions.size());
+  size_t welded = 0;
+  for (size_t i = 0; i < m.positions.size(); ++i) {
+    ref[i] = uint32_t(i);
+    for (size_t r = 0; r < i; ++r)
+      if (ref[r] == r && (m.positions[r] - m.positions[i]).norm() <= tol) { ref[i] = uint32_t(r); break; }
+    welded += ref[i] != i;
+  }
+  ASSERT_GT(welded, 200u);
+  ASSERT_LT(welded, 800u);
+  const CleanMesh c = mustClean(m);
+  EXPECT_EQ(c.report.weldedVertices, welded);
+  for (size_t i = 0; i < m.positions.size(); ++i) {
+    EXPECT_EQ(c.fileToClean[i], c.fileToClean[ref[i]]) << i;
+    EXPECT_EQ(c.cleanToFile[size_t(c.fileToClean[i])], ref[i]) << i;
+  }
+}
+
+TEST(Clean, TaperedTipBecomesTriangles) {
+  // A ring of 6 vertices joined by quads to a "ring" of 6 coincident vertices (radius tapered to 0).
+  PolyMesh m;
+  const int n = 6;
+  for (int i = 0; i < n; ++i) m.positions.emplace_back(std::cos(2 * M_PI * i / n), std::sin(2 * M_PI * i / n), 0);
+  for (int i = 0; i < n; ++i) m.positions.emplace_back(0, 0, 1);
+  for (uint32_t i = 0; i < uint32_t(n); ++i) m.addFace({i, (i + 1) % n, n + (i + 1) % n, n + i});
+  const CleanMesh c = mustClean(m);
+  EXPECT_EQ(c.mesh.vertexCount(), size_t(n + 1));
+  EXPECT_EQ(c.report.weldedVertices, size_t(n - 1));
+  EXPECT_EQ(c.report.repeatedCornersRemoved, size_t(n));
+  ASSERT_EQ(c.mesh.faceCount(), size_t(n));
+  for (size_t f = 0; f < c.mesh.faceCount(); ++f) {
+    EXPECT_EQ(c.mesh.faceSize(f), 3u);
+    EXPECT_GT(faceVectorArea(c.mesh, f).norm(), 0.1);
+  }
+  // The same through tubegen's Cap::Point: every face left has a real area.
+  tubegen::TubeSpec spec;
+  spec.around = 12;
+  spec.along = 10;
+  spec.tipCap = tubegen::Cap::Point;
+  const PolyMesh tube = tubegen::makeTube(spec);
+  const CleanMesh ct = mustClean(tube);
+  EXPECT_GT(ct.report.weldedVertices, 0u);
+  EXPECT_LT(ct.mesh.vertexCount(), tube.vertexCount());
+  double mean = 0;
+  for (size_t f = 0; f < ct.mesh.faceCount(); ++f) mean += faceVectorArea(ct.mesh, f).norm() / ct.mesh.faceCount();
+  for (size_t f = 0; f < ct.mesh.faceCount(); ++f) EXPECT_GT(faceVectorArea(ct.mesh, f).norm(), 1e-6 * mean);
+  EXPECT_EQ(splitTubes(ct).size(), 1u);
+}
+
+TEST(Clean, CollapsedDegenerateAndUnreferencedDropped) {
+  PolyMesh m;
+  m.positions = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(1, 1, 0), Vec3(0, 1, 0), Vec3(2, 0, 0), Vec3(7, 7, 7)};
+  m.addFace({0, 1, 2, 3});  // kept
+  m.addFace({0, 1, 0, 2});  // non-consecutive repeat: dropped
+  m.addFace({0, 0, 1, 1});  // two distinct vertices after repeat removal: dropped
+  m.addFace({0, 1, 4});     // collinear, zero area: dropped
+  const CleanMesh c = mustClean(m);
+  EXPECT_EQ(c.mesh.faceCount(), 1u);
+  EXPECT_EQ(c.report.collapsedFacesDropped, 2u);
+  EXPECT_EQ(c.report.repeatedCornersRemoved, 2u);
+  EXPECT_EQ(c.report.degenerateFacesDropped, 1u);
+  EXPECT_EQ(c.report.unreferencedVerticesDropped, 2u);  // vertex 4 (only in the sliver) and 5 (in nothing)
+  EXPECT_EQ(c.mesh.vertexCount(), 4u);
+  EXPECT_EQ(c.fileToClean[4], -1);
+  EXPECT_EQ(c.fileToClean[5], -1);
+  EXPECT_EQ(c.cleanFaceToFile, (std::vector<uint32_t>{0}));
+}
+
+TEST(Clean, TubegenDegenerateFixture) {
+  Result<PolyMesh> r = readObj(tubegen::degenerateFacesObj());
+  ASSERT_TRUE(r.ok()) << r.status.message;
+  const CleanMesh c = mustClean(r.value);
+  EXPECT_EQ(c.report.degenerateFacesDropped, 1u);
+  EXPECT_EQ(c.report.collapsedFacesDropped, 3u);
+  EXPECT_EQ(c.report.unreferencedVerticesDropped, 1u);  // the sliver's midpoint
+  EXPECT_EQ(c.mesh.faceCount(), r.value.faceCount() - 4);
+  EXPECT_EQ(splitTubes(c).size(), 1u);
+}
+
+TEST(Clean, NonFiniteVertexKeptAndFlagged) {
+  PolyMesh a = cube(), b = cube(Vec3(3, 0, 0));
+  b.positions[5].y() = std::numeric_limits<double>::quiet_NaN();
+  b.positions.push_back(b.positions[5]);  // a second NaN vertex: never welded to the first
+  b.faceVerts[b.faceStart[5]] = 8;        // face {1,3,7,5} now starts at the copy
+  PolyMesh m = tubegen::merge({a, b});
+  const CleanMesh c = mustClean(m);
+  EXPECT_EQ(c.mesh.faceCount(), 12u);
+  EXPECT_EQ(c.report.nonFiniteVertices, 2u);
+  EXPECT_EQ(c.report.weldedVertices, 0u);
+  EXPECT_EQ(c.report.degenerateFacesDropped, 0u);
+  const std::vector<Tube> tubes = splitTubes(c);
+  ASSERT_EQ(tubes.size(), 2u);
+  EXPECT_FALSE(tubes[0].hasNonFinite);
+  EXPECT_TRUE(tubes[1].hasNonFinite);
+  const TubeReport rep = validateTube(tubes[1], analyzeTopology(tubes[1].mesh));
+  EXPECT_TRUE(rep.nonFinite);
+  ASSERT_FALSE(rep.warnings.empty());
+  EXPECT_EQ(rep.warnings[0], "2 vertices with non-finite coordinates");
+}
+
+TEST(Clean, TubegenNaNFixture) {
+  Result<PolyMesh> r = readObj(tubegen::badNaNObj());
+  ASSERT_TRUE(r.ok()) << r.status.message;
+  const CleanMesh c = mustClean(r.value);
+  EXPECT_EQ(c.report.nonFiniteVertices, 1u);
+  const std::vector<Tube> tubes = splitTubes(c);
+  ASSERT_EQ(tubes.size(), 2u);
+  EXPECT_FALSE(tubes[0].hasNonFinite);
+  EXPECT_TRUE(tubes[1].hasNonFinite);
+}
+
+TEST(Clean, UVSeamsWeldAndKeepCornerUVs) {
+  // Two quads side by side; the middle edge's vertices are duplicated (a UV seam) with different UVs.
+  PolyMesh m;
+  m.positions = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(1, 1, 0), Vec3(0, 1, 0),
+                 Vec3(1, 0, 0), Vec3(2, 0, 0), Vec3(2, 1, 0), Vec3(1, 1, 0)};
+  m.addFace({0, 1, 2, 3});
+  m.addFace({4, 5, 6, 7});
+  m.cornerUV = {Vec2(0, 0), Vec2(.5, 0), Vec2(.5, 1), Vec2(0, 1), Vec2(.6, 0), Vec2(1, 0), Vec2(1, 1), Vec2(.6, 1)};
+  const CleanMesh c = mustClean(m);
+  EXPECT_EQ(c.mesh.vertexCount(), 6u);
+  EXPECT_EQ(faceOf(c.mesh, 1), (std::vector<uint32_t>{1, 4, 5, 2}));
+  EXPECT_EQ(c.mesh.cornerUV, m.cornerUV);
+  const std::vector<Tube> tubes = splitTubes(c);
+  ASSERT_EQ(tubes.size(), 1u);
+  EXPECT_EQ(tubes[0].mesh.cornerUV, m.cornerUV);
+  const Topology t = analyzeTopology(tubes[0].mesh);
+  ASSERT_EQ(t.boundaryLoops.size(), 1u);
+  EXPECT_EQ(t.boundaryLoops[0].size(), 6u);
+}
+
+TEST(Clean, UVsFollowTheirCornersThroughRepeatRemoval) {
+  PolyMesh m;
+  m.positions = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0)};
+  m.addFace({0, 1, 2, 3});  // 1 and 2 weld: the corner of 2 goes, its UV with it
+  m.cornerUV = {Vec2(0, 0), Vec2(1, 0), Vec2(9, 9), Vec2(0, 1)};
+  const CleanMesh c = mustClean(m);
+  EXPECT_EQ(c.mesh.cornerUV, (std::vector<Vec2>{Vec2(0, 0), Vec2(1, 0), Vec2(0, 1)}));
+}
+
+TEST(Clean, FailsOnEmptyOrInvalid) {
+  PolyMesh m;
+  m.positions = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(2, 0, 0)};
+  m.addFace({0, 1, 2});  // zero area only
+  EXPECT_EQ(cleanMesh(m).status.code, StatusCode::EmptyMesh);
+  EXPECT_EQ(cleanMesh(PolyMesh{}).status.code, StatusCode::EmptyMesh);
+  EXPECT_EQ(cleanMesh(cube(), -1).status.code, StatusCode::InvalidArgument);
+  PolyMesh bad = cube();
+  bad.faceVerts[0] = 99;
+  EXPECT_EQ(cleanMesh(bad).status.code, StatusCode::InvalidArgument);
+}
+
+TEST(Clean, WarningsCarriedThrough) {
+  PolyMesh m = cube();
+  m.warnings = {"UVs dropped: 1 of 6 faces have no vt indices"};
+  EXPECT_EQ(mustClean(m).mesh.warnings, m.warnings);
+}
+
+TEST(SplitTubes, ThreeCubesInFileOrder) {
+  // Interleave the faces so the second cube's face comes first in the file.
+  const PolyMesh a = cube(), b = cube(Vec3(5, 0, 0)), c = cube(Vec3(0, 5, 0));
+  PolyMesh merged = tubegen::merge({a, b, c});
+  PolyMesh m;
+  m.positions = merged.positions;
+  const std::vector<size_t> order = {6, 0, 12, 7, 1, 13, 8, 2, 14, 9, 3, 15, 10, 4, 16, 11, 5, 17};
+  for (size_t f : order) m.addFace(faceOf(merged, f));
+  const CleanMesh clean = mustClean(m);
+  const std::vector<Tube> tubes = splitTubes(clean);
+  ASSERT_EQ(tubes.size(), 3u);
+  for (int t = 0; t < 3; ++t) {
+    EXPECT_EQ(tubes[size_t(t)].id, t);
+    EXPECT_EQ(tubes[size_t(t)].mesh.vertexCount(), 8u);
+    EXPECT_EQ(tubes[size_t(t)].mesh.faceCount(), 6u);
+    EXPECT_EQ(analyzeTopology(tubes[size_t(t)].mesh).euler, 2);
+  }
+  EXPECT_EQ(tubes[0].mesh.positions[0], Vec3(5, 0, 0));   // cube b came first
+  EXPECT_EQ(tubes[1].mesh.positions[0], Vec3(0, 0, 0));
+  EXPECT_EQ(tubes[0].cleanFace, (std::vector<uint32_t>{0, 3, 6, 9, 12, 15}));
+  // Local numbering in order of first appearance: the first face is 0 1 2 3.
+  EXPECT_EQ(faceOf(tubes[0].mesh, 0), (std::vector<uint32_t>{0, 1, 2, 3}));
+  EXPECT_EQ(tubes[0].cleanVertex[0], uint32_t(clean.fileToClean[8]));
+  for (const Tube& t : tubes)
+    for (size_t v = 0; v < t.mesh.vertexCount(); ++v)
+      EXPECT_EQ(t.mesh.positions[v], clean.mesh.positions[t.cleanVertex[v]]);
+}
+
+TEST(SplitTubes, SeparateCapStaysItsOwnTube) {
+  tubegen::TubeSpec spec;
+  spec.around = 8;
+  spec.along = 6;
+  spec.tipCap = tubegen::Cap::Separate;
+  const std::vector<Tube> tubes = splitTubes(mustClean(tubegen::makeTube(spec)));
+  // The cap sits on duplicated vertices: the weld joins it to the tube (it coincides with the end ring).
+  ASSERT_EQ(tubes.size(), 1u);
+  const Topology t = analyzeTopology(tubes[0].mesh);
+  EXPECT_EQ(t.boundaryLoops.size(), 1u);
+  EXPECT_TRUE(t.manifold());
+}
+
+TEST(Clean, ZeroToleranceWeldsExactDuplicatesOnly) {
+  PolyMesh m;
+  m.positions = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(1, 1, 0), Vec3(-0.0, 0, 0), Vec3(1, 1, 1e-12), Vec3(0, 1, 0)};
+  m.addFace({0, 1, 2});
+  m.addFace({3, 4, 5});
+  const CleanMesh c = mustClean(m, 0.0);
+  EXPECT_EQ(c.report.weldedVertices, 1u);  // -0 and +0 are the same point; 1e-12 apart is not
+  EXPECT_EQ(c.fileToClean[3], 0);
+  EXPECT_NE(c.fileToClean[4], c.fileToClean[2]);
+}

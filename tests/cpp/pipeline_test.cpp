@@ -1,0 +1,281 @@
+// The groom session end to end: caching, per-tube failures, params, root choice, buffers.
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+
+#include "hairtubes/pipeline.h"
+#include "tubegen.h"
+
+using namespace hairtubes;
+using nlohmann::json;
+
+namespace {
+
+GroomParams smallParams() {
+  GroomParams p;
+  p.strands.hairsPerTube = 300;
+  p.rings.count = 16;
+  p.rings.pointsPerRing = 16;
+  return p;
+}
+
+tubegen::TubeSpec simpleSpec() {
+  tubegen::TubeSpec s;
+  s.around = 16;
+  s.along = 40;
+  s.length = 4;
+  s.radius = 0.3;
+  s.tipRadius = 0.2;
+  s.bend = 0.8;
+  return s;
+}
+
+json stats(const Pipeline& p) { return json::parse(p.statsJson()); }
+
+}  // namespace
+
+TEST(Pipeline, GroomsOneOpenTube) {
+  Pipeline p;
+  ASSERT_TRUE(p.loadMesh(tubegen::toObj(tubegen::makeTube(simpleSpec())), "obj").ok());
+  ASSERT_TRUE(p.setParams(smallParams()).ok());
+  ASSERT_TRUE(p.run().ok());
+  const json s = stats(p);
+  ASSERT_EQ(s["tubes"].size(), 1u);
+  EXPECT_EQ(s["tubes"][0]["status"], "ok");
+  EXPECT_EQ(s["tubes"][0]["class"], "open-both");
+  EXPECT_EQ(s["tubes"][0]["field"], "harmonic");
+  EXPECT_EQ(s["tubes"][0]["rings"], 16);
+  EXPECT_EQ(s["totals"]["strands"], 300);
+  const StrandBuffers& b = p.buffers();
+  ASSERT_EQ(b.offsets.size(), 301u);
+  EXPECT_EQ(b.offsets.back() * 3, b.positions.size());
+  EXPECT_EQ(b.t.size(), size_t(b.offsets.back()));
+  EXPECT_EQ(b.r.size(), 300u);
+  EXPECT_EQ(b.rootUV.size(), 600u);
+  EXPECT_EQ(b.color.size(), 900u);
+  for (float x : b.positions) ASSERT_TRUE(std::isfinite(x));
+  EXPECT_EQ(s["checksum"].get<std::string>().substr(0, 8), "fnv1a32:");
+}
+
+TEST(Pipeline, RestyleNeverResolvesTheField) {
+  Pipeline p;
+  ASSERT_TRUE(p.loadMesh(tubegen::toObj(tubegen::makeTube(simpleSpec())), "obj").ok());
+  GroomParams params = smallParams();
+  params.field.mode = FieldMode::Fiedler;  // force an eigen solve so the counter means something
+  p.setParams(params);
+  ASSERT_TRUE(p.run().ok());
+  const StageCounters c0 = p.counters();
+  EXPECT_EQ(c0.eigenSolves, 1u);
+  EXPECT_EQ(c0.fields, 1u);
+
+  params.strands.hairsPerTube = 500;  // strands only
+  p.setParams(params);
+  p.run();
+  params.strands.density.keys = {{0, 0.2}, {1, 1}};  // the ramp: strands only
+  p.setParams(params);
+  p.run();
+  params.strands.seed = 9;
+  p.setParams(params);
+  p.run();
+  StageCounters c1 = p.counters();
+  EXPECT_EQ(c1.eigenSolves, 1u);
+  EXPECT_EQ(c1.fields, 1u);
+  EXPECT_EQ(c1.operators, c0.operators);
+  EXPECT_EQ(c1.rings, c0.rings);
+  EXPECT_EQ(c1.strands, c0.strands + 3);
+  EXPECT_EQ(stats(p)["totals"]["strands"], 500);
+
+  params.rings.count = 20;  // rings and strands, not the field
+  p.setParams(params);
+  p.run();
+  c1 = p.counters();
+  EXPECT_EQ(c1.fields, 1u);
+  EXPECT_EQ(c1.rings, c0.rings + 1);
+
+  p.run();  // nothing changed: nothing recomputed
+  const StageCounters c2 = p.counters();
+  EXPECT_EQ(c2.strands, c1.strands);
+  EXPECT_EQ(c2.buffers, c1.buffers);
+
+  params.field.lambda = 1.0;  // operator and field
+  p.setParams(params);
+  p.run();
+  EXPECT_EQ(p.counters().fields, 2u);
+  EXPECT_EQ(p.counters().operators, c0.operators + 1);
+}
+
+TEST(Pipeline, ReloadingTheSameMeshHitsTheFieldCache) {
+  Pipeline p;
+  const std::string obj = tubegen::toObj(tubegen::makeTube(simpleSpec()));
+  p.loadMesh(obj, "obj");
+  p.setParams(smallParams());
+  p.run();
+  const std::string first = stats(p)["checksum"];
+  p.loadMesh(obj, "obj");
+  p.run();
+  EXPECT_EQ(p.counters().fields, 1u);
+  EXPECT_EQ(stats(p)["checksum"], first);
+}
+
+TEST(Pipeline, DeterministicAcrossSessions) {
+  const std::string obj = tubegen::toObj(tubegen::makeTube(simpleSpec()));
+  Pipeline a, b;
+  a.loadMesh(obj, "obj");
+  b.loadMesh(obj, "obj");
+  a.setParams(smallParams());
+  b.setParams(smallParams());
+  a.run();
+  b.run();
+  ASSERT_EQ(a.buffers().positions.size(), b.buffers().positions.size());
+  EXPECT_EQ(0, std::memcmp(a.buffers().positions.data(), b.buffers().positions.data(),
+                           a.buffers().positions.size() * sizeof(float)));
+}
+
+TEST(Pipeline, BadTubesAreReportedAndTheRestGrooms) {
+  Pipeline p;
+  ASSERT_TRUE(p.loadMesh(tubegen::badNaNObj(), "obj").ok());
+  p.setParams(smallParams());
+  ASSERT_TRUE(p.run().ok());
+  const json s = stats(p);
+  int ok = 0, nonFinite = 0;
+  for (const json& t : s["tubes"]) {
+    if (t["status"] == "ok") ok++;
+    if (t["status"] == "non-finite") {
+      nonFinite++;
+      EXPECT_NE(t["message"].get<std::string>().find("tube " + std::to_string(t["id"].get<int>())),
+                std::string::npos);
+    }
+  }
+  EXPECT_GE(ok, 1);
+  EXPECT_EQ(nonFinite, 1);
+  EXPECT_GT(s["totals"]["strands"].get<int>(), 0);
+}
+
+TEST(Pipeline, BranchingAndNonManifoldTubesAreSkippedNotGuessed) {
+  Pipeline p;
+  // Apart from each other, so welding does not join them.
+  PolyMesh branching = tubegen::makeBranching(12, 30), nonManifold = tubegen::makeNonManifold();
+  for (Vec3& v : branching.positions) v += Vec3(10, 0, 0);
+  for (Vec3& v : nonManifold.positions) v += Vec3(-10, 0, 0);
+  PolyMesh groom = tubegen::merge({tubegen::makeTube(simpleSpec()), branching, nonManifold});
+  ASSERT_TRUE(p.loadPolyMesh(groom).ok());
+  p.setParams(smallParams());
+  p.run();
+  const json s = stats(p);
+  ASSERT_EQ(s["tubes"].size(), 3u);
+  EXPECT_EQ(s["tubes"][0]["status"], "ok");
+  EXPECT_EQ(s["tubes"][1]["status"], "unsupported-topology");
+  EXPECT_NE(s["tubes"][1]["message"].get<std::string>().find("branching"), std::string::npos);
+  EXPECT_EQ(s["tubes"][2]["status"], "unsupported-topology");
+  EXPECT_NE(s["tubes"][2]["message"].get<std::string>().find("non-manifold"), std::string::npos);
+  EXPECT_EQ(s["totals"]["groomed"], 1);
+}
+
+TEST(Pipeline, RootIsTheWiderEndAndFlipWins) {
+  tubegen::TubeSpec spec = simpleSpec();
+  spec.bend = 0;
+  spec.radius = 0.2;
+  spec.tipRadius = 0.4;  // the file's "root" is narrower: the wider end (z = length) must be chosen
+  Pipeline p;
+  p.loadPolyMesh(tubegen::makeTube(spec));
+  GroomParams params = smallParams();
+  p.setParams(params);
+  p.run();
+  const StrandBuffers& b = p.buffers();
+  const size_t last = b.offsets[1] - 1;
+  EXPECT_GT(b.positions[2], b.positions[last * 3 + 2]);  // strand 0 starts at high z
+  EXPECT_TRUE(stats(p)["tubes"][0]["flipped"].get<bool>());
+
+  params.flipTubes = {0};
+  p.setParams(params);
+  p.run();
+  const size_t last2 = p.buffers().offsets[1] - 1;
+  EXPECT_LT(p.buffers().positions[2], p.buffers().positions[last2 * 3 + 2]);
+  EXPECT_EQ(p.counters().fields, 1u);  // flipping does not re-solve
+}
+
+TEST(Pipeline, ClosedTipRootsAtTheOpenEnd) {
+  tubegen::TubeSpec spec = simpleSpec();
+  spec.bend = 0;
+  spec.rootCap = tubegen::Cap::Dome;  // closed at z = 0 even though that end is wider
+  spec.radius = 0.35;
+  spec.tipRadius = 0.25;
+  Pipeline p;
+  p.loadPolyMesh(tubegen::makeTube(spec));
+  p.setParams(smallParams());
+  p.run();
+  const json s = stats(p);
+  ASSERT_EQ(s["tubes"][0]["status"], "ok") << s.dump();
+  EXPECT_EQ(s["tubes"][0]["class"], "closed-tip");
+  const StrandBuffers& b = p.buffers();
+  const size_t last = b.offsets[1] - 1;
+  EXPECT_GT(b.positions[2], b.positions[last * 3 + 2]);  // root at the open end (high z)
+}
+
+TEST(Pipeline, CylinderStrandsStayInside) {
+  Pipeline p;
+  p.loadPolyMesh(tubegen::makeCylinder(0.5, 3.0, 24, 40));
+  GroomParams params = smallParams();
+  params.strands.hairsPerTube = 1000;
+  p.setParams(params);
+  p.run();
+  const StrandBuffers& b = p.buffers();
+  // The polygonal cylinder's inscribed radius bounds every strand (outer ones lie on the surface).
+  const double rMax = 0.5 + 1e-6;
+  for (size_t i = 0; i < b.positions.size(); i += 3) {
+    const double r = std::hypot(double(b.positions[i]), double(b.positions[i + 1]));
+    ASSERT_LE(r, rMax);
+    ASSERT_GE(b.positions[i + 2], -1e-6);
+    ASSERT_LE(b.positions[i + 2], 3.0 + 1e-6);
+  }
+}
+
+TEST(Params, RoundTripAndStrictness) {
+  GroomParams p = smallParams();
+  p.strands.density.keys = {{0, 0.5}, {0.7, 1}, {1, 0.25}};
+  p.strands.density.interp = Ramp::Interp::Smooth;
+  p.flipTubes = {2, 5};
+  p.rings.autoCount = true;
+  const std::string text = paramsToJson(p);
+  Result<GroomParams> back = parseParams(text);
+  ASSERT_TRUE(back.ok()) << back.status.message;
+  EXPECT_EQ(paramsToJson(back.value), text);
+
+  Result<GroomParams> typo = parseParams(R"({"hairPerTube": 10})");
+  ASSERT_FALSE(typo.ok());
+  EXPECT_NE(typo.status.message.find("hairPerTube"), std::string::npos);
+  EXPECT_FALSE(parseParams(R"({"isolines": 2})").ok());
+  EXPECT_FALSE(parseParams(R"({"lambda": "big"})").ok());
+  EXPECT_FALSE(parseParams("not json").ok());
+  EXPECT_FALSE(parseParams(R"({"density": {"keys": [[2, 1]]}})").ok());
+  Result<GroomParams> partial = parseParams(R"({"hairsPerTube": 77})", p);
+  ASSERT_TRUE(partial.ok());
+  EXPECT_EQ(partial.value.strands.hairsPerTube, 77);
+  EXPECT_EQ(partial.value.flipTubes, p.flipTubes);  // untouched keys keep the base values
+}
+
+TEST(Pipeline, MatrixMarketRowsSumToZero) {
+  Pipeline p;
+  p.loadPolyMesh(tubegen::makeGrid(4, 3));  // 4 × 3 quads: 5 × 4 vertices
+  const std::string mtx = p.matrixMarket(false);
+  ASSERT_EQ(mtx.rfind("%%MatrixMarket matrix coordinate real symmetric", 0), 0u);
+  std::istringstream in(mtx);
+  std::string line;
+  std::getline(in, line);
+  std::getline(in, line);
+  int rows = 0, cols = 0, nnz = 0;
+  in >> rows >> cols >> nnz;
+  ASSERT_EQ(rows, 20);
+  std::vector<double> sums(size_t(rows), 0.0);
+  for (int k = 0; k < nnz; ++k) {
+    int i = 0, j = 0;
+    double v = 0;
+    in >> i >> j >> v;
+    sums[size_t(i - 1)] += v;
+    if (i != j) sums[size_t(j - 1)] += v;  // symmetric storage: the upper entry is implied
+  }
+  for (double s : sums) EXPECT_NEAR(s, 0.0, 1e-12);
+  const json map = json::parse(p.fileVertexMapJson());
+  EXPECT_EQ(map["fileToRow"].size(), 20u);
+}

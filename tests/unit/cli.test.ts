@@ -1,0 +1,318 @@
+// The CLI as a user runs it (`node cli/bin.mjs …` in a child process) on the generated fixtures: outputs, the
+// documented stats keys, exit codes, and native vs wasm identity of the strands (checksum of the positions).
+// Also the exporters it shares with the app, as pure functions.
+import { spawnSync } from 'node:child_process';
+import { existsSync, mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { afterAll, describe, expect, it, vi } from 'vitest';
+import { positionsChecksum } from '../../web/core/checksum';
+import type { GroomStats, StrandBuffers } from '../../web/core/session';
+import { exportJson, type StrandsDocument } from '../../web/io/exportJson';
+import { exportObj, formatFloat32 } from '../../web/io/exportObj';
+
+const root = fileURLToPath(new URL('../../', import.meta.url));
+const hasBinding = existsSync(join(root, 'wasm/bindings/embind.cpp'));
+const fixtures = join(root, 'build/fixtures');
+const nativeBench = join(root, 'build/native/hairtubes_bench');
+const fx = (name: string) => join(fixtures, name);
+const tmp = mkdtempSync(join(tmpdir(), 'hairtubes-cli-'));
+const out = (name: string) => join(tmp, name);
+
+afterAll(() => rmSync(tmp, { recursive: true, force: true }));
+// Each case starts Node + tsx + the wasm core in a child process, several times on a loaded 2-core machine.
+vi.setConfig({ testTimeout: 180_000 });
+
+function cli(...args: string[]) {
+  const r = spawnSync(process.execPath, [join(root, 'cli/bin.mjs'), ...args], {
+    cwd: root,
+    encoding: 'utf8',
+    maxBuffer: 256 * 1024 * 1024,
+  });
+  return { code: r.status, stdout: r.stdout, stderr: r.stderr };
+}
+
+/** No stack trace for user errors: no "    at foo (file:line)" frames. */
+function expectNoStack(stderr: string): void {
+  expect(stderr).not.toMatch(/^\s+at .+[:(]/m);
+}
+
+const TUBE_KEYS = ['id', 'status', 'class', 'vertices', 'faces', 'eigenvalues', 'field', 'chosenEigenvector', 'flipped',
+  'rings', 'strands', 'points', 'warnings', 'ms', 'diagnostics'];
+const TOTALS_KEYS = ['tubes', 'groomed', 'failed', 'strands', 'points', 'ms'];
+const TOTALS_MS_KEYS = ['load', 'operators', 'field', 'rings', 'strands', 'buffers', 'run'];
+const COUNTER_KEYS = ['loads', 'operators', 'eigenSolves', 'fields', 'rings', 'strands', 'buffers'];
+
+describe('exporters', () => {
+  const buffers: StrandBuffers = {
+    positions: new Float32Array([0, 0, 0, 0.1, 0.2, 0.3, 1e-7, -2.5, 3, 4, 5, 6, 7, 8, 9]),
+    offsets: new Uint32Array([0, 3, 5]),
+    tube: new Uint32Array([0, 2]),
+    r: new Float32Array([1, 0.5]),
+    theta: new Float32Array([0, 3.14159]),
+    flags: new Uint32Array([1, 0]),
+    rootUV: new Float32Array([0.25, 0.5, 0.75, 1]),
+    color: new Float32Array([1, 1, 1, 0.2, 0.4, 0.6]),
+    t: new Float32Array([0, 0.5, 1, 0, 1]),
+    width: new Float32Array([0.01, 0.006, 0.002, 0.01, 0.002]),
+  };
+
+  it('formatFloat32 writes the shortest decimal that reads back as the same float32', () => {
+    for (const v of [0.1, 1 / 3, 1e-7, -2.5, 123456.789, 3.4e38, 1.17549435e-38]) {
+      const f = Math.fround(v);
+      const text = formatFloat32(f);
+      expect(Math.fround(Number(text))).toBe(f);
+      expect(text.replace(/[-.]|e.*$/g, '').replace(/^0+/, '').length).toBeLessThanOrEqual(9);
+    }
+    expect(formatFloat32(Math.fround(0.1))).toBe('0.1');
+    expect(formatFloat32(2)).toBe('2');
+    expect(formatFloat32(0)).toBe('0');
+  });
+
+  it('OBJ: a header, one v per point, one 1-based l per strand', () => {
+    const text = exportObj(buffers);
+    const lines = text.trimEnd().split('\n');
+    expect(lines[0]).toBe('# hairtubes strands: 2 tubes, 2 strands, 5 points');
+    expect(lines.filter((l) => l.startsWith('v '))).toHaveLength(5);
+    expect(lines.filter((l) => l.startsWith('l '))).toEqual(['l 1 2 3', 'l 4 5']);
+    expect(lines).toContain('v 0.1 0.2 0.3');
+    expect(lines).toContain('v 1e-7 -2.5 3');
+  });
+
+  it('JSON: the hairtubes-strands v1 document round-trips the buffers bit for bit', () => {
+    const doc = JSON.parse(exportJson(buffers)) as StrandsDocument;
+    expect(doc.format).toBe('hairtubes-strands');
+    expect(doc.version).toBe(1);
+    expect(doc.strands).toBe(2);
+    expect(doc.points).toBe(5);
+    for (const key of ['positions', 'r', 'theta', 'rootUV', 'color', 't', 'width'] as const) {
+      expect(Float32Array.from(doc[key]), key).toEqual(buffers[key]);
+    }
+    for (const key of ['offsets', 'tube', 'flags'] as const) expect(doc[key], key).toEqual([...buffers[key]]);
+  });
+
+  it('handles an empty groom', () => {
+    const empty: StrandBuffers = {
+      positions: new Float32Array(0), offsets: new Uint32Array([0]), tube: new Uint32Array(0), r: new Float32Array(0),
+      theta: new Float32Array(0), flags: new Uint32Array(0), rootUV: new Float32Array(0), color: new Float32Array(0),
+      t: new Float32Array(0), width: new Float32Array(0),
+    };
+    expect(exportObj(empty)).toContain('0 tubes, 0 strands, 0 points');
+    expect(JSON.parse(exportJson(empty))).toMatchObject({ strands: 0, points: 0, positions: [], offsets: [0] });
+  });
+});
+
+describe('hairtubes CLI: usage', () => {
+  it('--help documents every command', () => {
+    const r = cli('--help');
+    expect(r.code).toBe(0);
+    for (const c of ['info', 'groom', 'field', 'laplacian']) expect(r.stdout).toContain(`hairtubes ${c} MESH`);
+    const g = cli('groom', '--help');
+    expect(g.code).toBe(0);
+    for (const flag of ['--hairs-per-tube', '--isolines', '--spacing', '--points-per-ring', '--lambda', '--seed', '--style', '-o', '--stats']) {
+      expect(g.stdout).toContain(flag);
+    }
+    expect(g.stdout).toMatch(/Exit: 0 .*; 2 .*; 3 /s);
+  });
+
+  it.each([
+    [['frobnicate', 'x.obj'], /unknown command 'frobnicate'/],
+    [[], /missing command/],
+    [['groom'], /missing MESH/],
+    [['groom', 'x.obj', '--bogus'], /unknown option '--bogus'/],
+    [['groom', 'x.obj', '--isolines'], /'--isolines' needs a value/],
+    [['groom', 'x.obj', '--hairs-per-tube', 'many'], /--hairs-per-tube expects an integer/],
+    [['groom', 'x.obj', '-o', 'out.txt'], /'\.txt'/],
+    [['laplacian', 'x.obj'], /missing -o/],
+    [['info', 'a.obj', 'b.obj'], /unexpected argument 'b.obj'/],
+  ])('%j: exit 2 with a usage line', (args, message) => {
+    const r = cli(...(args as string[]));
+    expect(r.code).toBe(2);
+    expect(r.stderr).toMatch(message);
+    expect(r.stderr).toMatch(/^Usage: hairtubes/m);
+    expectNoStack(r.stderr);
+  });
+
+  it('glTF/GLB: says the CLI does not support it yet', () => {
+    const r = cli('groom', 'head.glb');
+    expect(r.code).toBe(2);
+    expect(r.stderr).toContain('glTF/GLB is not supported by the CLI yet');
+  });
+});
+
+describe.skipIf(!hasBinding)('hairtubes CLI on fixtures', () => {
+  it('info: the validation report as JSON', () => {
+    const r = cli('info', fx('tube_quads.obj'));
+    expect(r.code).toBe(0);
+    const report = JSON.parse(r.stdout);
+    expect(report.clean.inputVertices).toBe(2304);
+    expect(report.tubes).toHaveLength(1);
+    expect(report.tubes[0]).toMatchObject({ vertices: 2304, faces: 2280, boundaryLoops: [24, 24], class: 'open-both' });
+  });
+
+  it('info: exit 1 with the parse error when the file does not parse', () => {
+    const r = cli('info', fx('garbage.obj'));
+    expect(r.code).toBe(1);
+    expect(r.stdout).toBe('');
+    expect(r.stderr).toContain('garbage.obj');
+    expectNoStack(r.stderr);
+    expect(cli('info', out('does-not-exist.obj')).code).toBe(1);
+  });
+
+  it('groom --stats: one JSON object with the documented keys', () => {
+    const r = cli('groom', fx('tube_bent_tapered.obj'), '--hairs-per-tube', '700', '--isolines', '16', '--stats');
+    expect(r.code).toBe(0);
+    const stats = JSON.parse(r.stdout) as GroomStats;
+    expect(Object.keys(stats).sort()).toEqual(['checksum', 'counters', 'totals', 'tubes']);
+    expect(stats.tubes).toHaveLength(1);
+    for (const k of TUBE_KEYS) expect(stats.tubes[0], k).toHaveProperty(k);
+    expect(Object.keys(stats.tubes[0].ms).sort()).toEqual(['field', 'operators', 'rings', 'strands']);
+    expect(Object.keys(stats.tubes[0].diagnostics!).sort())
+      .toEqual(['droppedOpenIsolines', 'interpolatedRings', 'maxTwistDegrees', 'spacingCV']);
+    for (const k of TOTALS_KEYS) expect(stats.totals, k).toHaveProperty(k);
+    expect(Object.keys(stats.totals.ms).sort()).toEqual([...TOTALS_MS_KEYS].sort());
+    expect(Object.keys(stats.counters).sort()).toEqual([...COUNTER_KEYS].sort());
+    expect(stats.checksum).toMatch(/^fnv1a32:[0-9a-f]{8}$/);
+    expect(stats.tubes[0]).toMatchObject({ status: 'ok', strands: 700, rings: 16, points: 700 * 16 });
+    expect(stats.totals).toMatchObject({ tubes: 1, groomed: 1, failed: 0, strands: 700, points: 700 * 16 });
+    expect(r.stderr).toContain('groomed 1/1 tubes');
+  });
+
+  it('groom -o .obj: one l line per strand, one v per point', () => {
+    const file = out('strands.obj');
+    const r = cli('groom', fx('tube_quads.obj'), '--hairs-per-tube', '321', '--isolines', '12', '-o', file);
+    expect(r.code).toBe(0);
+    const lines = readFileSync(file, 'utf8').trimEnd().split('\n');
+    expect(lines[0]).toBe('# hairtubes strands: 1 tubes, 321 strands, 3852 points');
+    expect(lines.filter((l) => l.startsWith('l '))).toHaveLength(321);
+    expect(lines.filter((l) => l.startsWith('v '))).toHaveLength(321 * 12);
+    expect(lines.find((l) => l.startsWith('l '))!.split(' ')).toHaveLength(13);
+  });
+
+  it('groom -o .json: parses, and its positions carry the stats checksum bit for bit', () => {
+    const file = out('strands.json');
+    const r = cli('groom', fx('tube_twisted.obj'), '--hairs-per-tube', '250', '--spacing', 'isovalue', '-o', file, '--stats');
+    expect(r.code).toBe(0);
+    const stats = JSON.parse(r.stdout) as GroomStats;
+    const doc = JSON.parse(readFileSync(file, 'utf8')) as StrandsDocument;
+    expect(doc).toMatchObject({ format: 'hairtubes-strands', version: 1, strands: 250 });
+    expect(doc.offsets).toHaveLength(251);
+    expect(doc.positions).toHaveLength(3 * doc.points);
+    expect(doc.points).toBe(stats.totals.points);
+    expect(positionsChecksum(Float32Array.from(doc.positions))).toBe(stats.checksum);
+  });
+
+  it('groom --style: the style file applies first, flags win', () => {
+    const style = out('style.json');
+    writeFileSync(style, JSON.stringify({ hairsPerTube: 300, isolines: 10 }));
+    const r = cli('groom', fx('tube_quads.obj'), '--style', style, '--hairs-per-tube', '200', '--stats');
+    expect(r.code).toBe(0);
+    const stats = JSON.parse(r.stdout) as GroomStats;
+    expect(stats.tubes[0]).toMatchObject({ strands: 200, rings: 10 });
+
+    writeFileSync(style, JSON.stringify({ hairsPerTub: 300 }));
+    const bad = cli('groom', fx('tube_quads.obj'), '--style', style);
+    expect(bad.code).toBe(2);
+    expect(bad.stderr).toContain('hairsPerTub');
+    writeFileSync(style, '{ not json');
+    expect(cli('groom', fx('tube_quads.obj'), '--style', style).code).toBe(2);
+  });
+
+  it('groom: exit 2 for garbage, unreadable files and out-of-range params, naming the problem', () => {
+    const garbage = cli('groom', fx('garbage.obj'));
+    expect(garbage.code).toBe(2);
+    expect(garbage.stderr).toContain('garbage.obj');
+    expectNoStack(garbage.stderr);
+    expect(cli('groom', out('missing.obj')).code).toBe(2);
+    const range = cli('groom', fx('tube_quads.obj'), '--hairs-per-tube', '-5');
+    expect(range.code).toBe(2);
+    expect(range.stderr).toContain('hairsPerTube');
+    expectNoStack(range.stderr);
+  });
+
+  it('groom: exit 3 for the NaN file, naming the failed tube; the good tube is still written and counted', () => {
+    const file = out('nan.obj');
+    const r = cli('groom', fx('nan.obj'), '--hairs-per-tube', '150', '-o', file, '--stats');
+    expect(r.code).toBe(3);
+    expect(r.stderr).toMatch(/tube 1: non-finite/);
+    expectNoStack(r.stderr);
+    const stats = JSON.parse(r.stdout) as GroomStats;
+    expect(stats.totals).toMatchObject({ tubes: 2, groomed: 1, failed: 1, strands: 150 });
+    const lines = readFileSync(file, 'utf8').split('\n');
+    expect(lines.filter((l) => l.startsWith('l '))).toHaveLength(150);
+  });
+
+  it('field -o: per tube file vertex indices, values in [0,1], source', () => {
+    const file = out('field.json');
+    const r = cli('field', fx('tube_quads.obj'), '-o', file);
+    expect(r.code).toBe(0);
+    const field = JSON.parse(readFileSync(file, 'utf8'));
+    expect(field.tubes).toHaveLength(1);
+    const t = field.tubes[0];
+    expect(t.id).toBe(0);
+    expect(t.vertices).toHaveLength(2304);
+    expect(new Set(t.vertices).size).toBe(2304);
+    expect(t.values).toHaveLength(2304);
+    expect(Math.min(...t.values)).toBeCloseTo(0, 9);
+    expect(Math.max(...t.values)).toBeCloseTo(1, 9);
+    expect(t.source).toBe('harmonic');
+    expect(Array.isArray(t.eigenvalues)).toBe(true);
+  });
+
+  it('laplacian: Matrix Market L and M with the file-vertex map; L rows sum to 0, M sums to the area', () => {
+    const lPath = out('L.mtx');
+    const mPath = out('M.mtx');
+    const r = cli('laplacian', fx('tube_quads.obj'), '--lambda', '1', '-o', lPath, '--mass', mPath);
+    expect(r.code).toBe(0);
+    const parse = (path: string) => {
+      const lines = readFileSync(path, 'utf8').trimEnd().split('\n');
+      expect(lines[0]).toBe('%%MatrixMarket matrix coordinate real symmetric');
+      const body = lines.filter((l) => !l.startsWith('%'));
+      const [rows, cols, nnz] = body[0].split(/\s+/).map(Number);
+      const entries = body.slice(1).map((l) => l.split(/\s+/).map(Number));
+      return { rows, cols, nnz, entries };
+    };
+    const L = parse(lPath);
+    expect(L.rows).toBe(2304);
+    expect(L.cols).toBe(2304);
+    expect(L.entries).toHaveLength(L.nnz);
+    // Quads, λ ≠ 0: each vertex couples to its 8 ring neighbours; the lower triangle holds V + (Σdeg)/2 entries.
+    expect(L.nnz).toBeGreaterThan(2304 * 3);
+    const sums = new Float64Array(L.rows);
+    let maxDiag = 0;
+    for (const [i, j, v] of L.entries) {
+      expect(i).toBeGreaterThanOrEqual(j); // symmetric storage: lower triangle only
+      sums[i - 1] += v;
+      if (i !== j) sums[j - 1] += v;
+      else maxDiag = Math.max(maxDiag, v);
+    }
+    expect(maxDiag).toBeGreaterThan(0);
+    for (const s of sums) expect(Math.abs(s)).toBeLessThan(1e-9 * maxDiag);
+
+    const M = parse(mPath);
+    expect(M.rows).toBe(2304);
+    expect(M.nnz).toBe(2304);
+    const area = M.entries.reduce((a, [, , v]) => a + v, 0);
+    // 24-gon of radius 0.3 swept 4 units: 24 · 2 · 0.3 · sin(π/24) · 4.
+    expect(area).toBeCloseTo(24 * 2 * 0.3 * Math.sin(Math.PI / 24) * 4, 6);
+
+    const map = JSON.parse(readFileSync(`${lPath}.map.json`, 'utf8'));
+    expect(map.fileToRow).toHaveLength(2304);
+    expect(Math.min(...map.fileToRow)).toBe(0);
+    expect(Math.max(...map.fileToRow)).toBe(2303);
+  });
+
+  it.skipIf(!existsSync(nativeBench)).each(['tube_quads.obj', 'tube_bent_tapered.obj', 'many_tubes.obj', 'tube_binary.ply'])(
+    'native vs wasm: %s grooms to byte-identical positions (checksum)',
+    (file) => {
+      const native = spawnSync(nativeBench, ['--checksum', fx(file)], { encoding: 'utf8' });
+      expect(native.status, native.stderr).toBe(0);
+      const nativeChecksum = native.stdout.trim();
+      expect(nativeChecksum).toMatch(/^fnv1a32:[0-9a-f]{8}$/);
+      const r = cli('groom', fx(file), '--stats');
+      expect(r.code).toBe(0);
+      expect((JSON.parse(r.stdout) as GroomStats).checksum).toBe(nativeChecksum);
+    },
+  );
+});

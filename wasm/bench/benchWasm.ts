@@ -1,0 +1,313 @@
+// The wasm benchmark (METHOD §13): the native bench's scenarios through CoreSession on the wasm core in Node, side by
+// side with build/native/hairtubes_bench --json when it is built. Prints a table (stage × native/wasm, the §13
+// target next to each figure), writes the combined JSON to build/bench/bench.json and prints it as the last line.
+//   node wasm/bench/bench-wasm.mjs [--json] [--tubes N] [--repeat K]
+// Benchmarks measure, tests judge: a missed target is printed, not an error.
+import { spawnSync } from 'node:child_process';
+import { existsSync, mkdirSync, readFileSync, writeFileSync } from 'node:fs';
+import { fileURLToPath } from 'node:url';
+import { loadCoreNode } from '../../web/core/loadCoreNode';
+import { CoreSession, type GroomStats, type HairtubesCore, type StageCounters } from '../../web/core/session';
+
+const root = fileURLToPath(new URL('../../', import.meta.url));
+const groomPath = `${root}build/fixtures/benchmark_groom.obj`;
+const nativeBench = `${root}build/native/hairtubes_bench`;
+const outDir = `${root}build/bench`;
+
+/** METHOD §13, for WebAssembly on a 2-core machine. */
+const TARGETS = {
+  coldMs: 1500,
+  restyleMs: 100,
+  perTubeParameterizationMs: 5,
+  wasmOverNative: 1.5,
+};
+
+interface Options {
+  json: boolean;
+  tubes: number;
+  repeat: number;
+}
+
+function parseOptions(argv: readonly string[]): Options {
+  const o: Options = { json: false, tubes: 100, repeat: 1 };
+  for (let i = 0; i < argv.length; i++) {
+    const a = argv[i];
+    const positive = (): number => {
+      const v = argv[++i];
+      if (v === undefined || !/^\d+$/.test(v) || Number(v) < 1) fail(`option ${a} expects a positive integer`);
+      return Number(v);
+    };
+    if (a === '--json') o.json = true;
+    else if (a === '--tubes') o.tubes = positive();
+    else if (a === '--repeat') o.repeat = positive();
+    else if (a === '-h' || a === '--help') {
+      process.stdout.write('usage: node wasm/bench/bench-wasm.mjs [--json] [--tubes N] [--repeat K]\n');
+      process.exit(0);
+    } else fail(`unknown option '${a}'`);
+  }
+  return o;
+}
+
+function fail(message: string): never {
+  process.stderr.write(`bench-wasm: ${message}\nusage: node wasm/bench/bench-wasm.mjs [--json] [--tubes N] [--repeat K]\n`);
+  process.exit(2);
+}
+
+// --- statistics --------------------------------------------------------------------------------------------------------
+
+function median(values: readonly number[]): number {
+  if (values.length === 0) return 0;
+  const v = [...values].sort((a, b) => a - b);
+  const n = v.length;
+  return n % 2 ? v[(n - 1) / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+interface Summary { mean: number; median: number; max: number; n: number }
+function summary(values: readonly number[]): Summary {
+  if (values.length === 0) return { mean: 0, median: 0, max: 0, n: 0 };
+  return {
+    mean: values.reduce((a, b) => a + b, 0) / values.length,
+    median: median(values),
+    max: Math.max(...values),
+    n: values.length,
+  };
+}
+
+const STAGES = ['load', 'operators', 'field', 'rings', 'strands', 'buffers', 'run'] as const;
+const TUBE_STAGES = ['operators', 'field', 'rings', 'strands'] as const;
+type Stage = (typeof STAGES)[number];
+
+function stageMedians(stats: readonly GroomStats[]): Record<Stage, number> {
+  const out = {} as Record<Stage, number>;
+  for (const s of STAGES) out[s] = median(stats.map((x) => x.totals.ms[s]));
+  return out;
+}
+
+function perTube(stats: GroomStats): Record<string, Summary> {
+  const out: Record<string, Summary> = {};
+  for (const s of TUBE_STAGES) out[s] = summary(stats.tubes.map((t) => t.ms[s]));
+  out.operatorsAndField = summary(stats.tubes.map((t) => t.ms.operators + t.ms.field));
+  out.parameterization = summary(stats.tubes.map((t) => t.ms.operators + t.ms.field + t.ms.rings));
+  return out;
+}
+
+function counterDelta(a: StageCounters, b: StageCounters): StageCounters {
+  const out = {} as StageCounters;
+  for (const k of Object.keys(a) as Array<keyof StageCounters>) out[k] = b[k] - a[k];
+  return out;
+}
+
+const untouched = (d: StageCounters): boolean => d.eigenSolves === 0 && d.fields === 0 && d.operators === 0;
+
+// --- scenarios ---------------------------------------------------------------------------------------------------------
+
+const BASE = { hairsPerTube: 4000, isolines: 32 };
+const RESTYLES = {
+  restyleA: { changed: { hairsPerTube: 3000 }, restored: { hairsPerTube: 4000 } },
+  restyleB: {
+    changed: { density: { keys: [[0, 0.3], [0.7, 1], [1, 1]], interp: 'smooth' } },
+    restored: { density: { keys: [[0, 1], [1, 1]], interp: 'linear' } },
+  },
+} as const;
+
+/** With --tubes N below the file's count, groom only tubes 0…N−1 (the file always holds the full groom). */
+function activate(session: CoreSession, tubes: number): void {
+  if (tubes < session.tubeCount()) session.setActiveTubes([...Array(tubes).keys()]);
+}
+
+function restyle(session: CoreSession, r: (typeof RESTYLES)[keyof typeof RESTYLES], repeat: number) {
+  const before = session.counters();
+  const runs: number[] = [];
+  const stats: GroomStats[] = [];
+  let delta: StageCounters | undefined;
+  for (let k = 0; k < repeat; k++) {
+    const start = performance.now();
+    session.setParams(r.changed);
+    const result = session.run({ debug: false });
+    runs.push(performance.now() - start);
+    stats.push(result.stats);
+    if (k === 0) delta = counterDelta(before, session.counters());
+    session.setParams(r.restored);
+    session.run({ debug: false });
+  }
+  const loopDelta = counterDelta(before, session.counters());
+  return {
+    change: r.changed,
+    ms: median(runs),
+    runs,
+    stages: stageMedians(stats),
+    counterDelta: delta!,
+    counterDeltaAllRuns: loopDelta,
+    noEigenResolve: untouched(delta!) && untouched(loopDelta),
+    strands: stats[0].totals.strands,
+    points: stats[0].totals.points,
+  };
+}
+
+function wasmHeapBytes(core: HairtubesCore): number | null {
+  // Emscripten 3.1.6 still hangs HEAP8 on the module object; the d.ts does not declare it (not part of our API).
+  const heap = (core as unknown as { HEAP8?: Int8Array }).HEAP8;
+  return heap ? heap.buffer.byteLength : null;
+}
+
+async function benchWasm(o: Options) {
+  if (!existsSync(groomPath)) fail(`${groomPath} is missing: run "npm run setup" (make_fixtures writes it)`);
+  const bytes = readFileSync(groomPath);
+  const core = await loadCoreNode();
+
+  const coldRuns: number[] = [];
+  const coldStats: GroomStats[] = [];
+  let warm: CoreSession | undefined;
+  for (let k = 0; k < o.repeat; k++) {
+    warm?.dispose();
+    const session = new CoreSession(core);
+    const start = performance.now();
+    session.loadMesh(bytes, 'obj');
+    session.setParams(BASE);
+    activate(session, o.tubes);
+    const { stats } = session.run({ debug: false });
+    coldRuns.push(performance.now() - start);
+    coldStats.push(stats);
+    warm = session;
+  }
+  const session = warm!;
+  const last = coldStats[coldStats.length - 1];
+  const afterCold = session.counters();
+  const restyleA = restyle(session, RESTYLES.restyleA, o.repeat);
+  const restyleB = restyle(session, RESTYLES.restyleB, o.repeat);
+  const heapAfterGroom = wasmHeapBytes(core);
+  session.dispose();
+
+  // Tube 0 alone, fresh pipeline each run (the native bench's firstTube).
+  const first: number[] = [];
+  for (let k = 0; k < o.repeat; k++) {
+    const s = new CoreSession(core);
+    s.loadMesh(bytes, 'obj');
+    s.setParams(BASE);
+    s.setActiveTubes([0]);
+    const { stats } = s.run({ debug: false });
+    first.push(stats.tubes[0].ms.operators + stats.tubes[0].ms.field);
+    s.dispose();
+  }
+
+  return {
+    build: 'wasm',
+    repeat: o.repeat,
+    groom: { tubes: last.totals.tubes, file: 'build/fixtures/benchmark_groom.obj', bytes: bytes.length, ...BASE },
+    cold: { ms: median(coldRuns), runs: coldRuns, stages: stageMedians(coldStats), perTube: perTube(last), counters: afterCold },
+    restyleA,
+    restyleB,
+    noEigenResolveOnRestyle: restyleA.noEigenResolve && restyleB.noEigenResolve,
+    totals: {
+      tubes: last.totals.tubes, groomed: last.totals.groomed, failed: last.totals.failed,
+      strands: last.totals.strands, points: last.totals.points,
+    },
+    checksum: last.checksum,
+    firstTube: { cold: first[0], median: median(first) },
+    // maxRSS is the process's peak (kB); rss is now. The heap only grows, so its size now is its peak.
+    peakRssMB: process.resourceUsage().maxRSS / 1024,
+    rssMB: process.memoryUsage().rss / (1024 * 1024),
+    wasmHeapMB: heapAfterGroom === null ? null : heapAfterGroom / (1024 * 1024),
+  };
+}
+
+type WasmResult = Awaited<ReturnType<typeof benchWasm>>;
+// The native bench's --json has the same shape (plus singleTube); read loosely, it may be absent or older.
+type NativeResult = Partial<WasmResult> & { singleTube?: { cold: { total: number }; median: { total: number }; vertices: number; field: string } };
+
+function benchNative(o: Options): { result?: NativeResult; note?: string } {
+  if (!existsSync(nativeBench)) return { note: 'build/native/hairtubes_bench not built' };
+  // --groom: the native build grooms the very file the wasm build loaded, so the checksums must agree.
+  const args = ['--json', '--groom', groomPath, '--tubes', String(o.tubes), '--repeat', String(o.repeat)];
+  const run = spawnSync(nativeBench, args, {
+    encoding: 'utf8',
+    maxBuffer: 64 * 1024 * 1024,
+  });
+  if (run.status !== 0) return { note: `hairtubes_bench exited ${run.status}: ${run.stderr.trim().slice(0, 300)}` };
+  const lines = run.stdout.trim().split('\n');
+  try {
+    return { result: JSON.parse(lines[lines.length - 1]) as NativeResult };
+  } catch {
+    return { note: 'hairtubes_bench --json printed no JSON' };
+  }
+}
+
+// --- the table ---------------------------------------------------------------------------------------------------------
+
+type Row = [label: string, native: number | null | undefined, wasm: number | null | undefined, target: string, ratio?: boolean];
+
+function fmt(v: number | null | undefined, unit = 'ms'): string {
+  if (v === null || v === undefined || !Number.isFinite(v)) return '—';
+  return `${v.toFixed(v < 10 ? 3 : 1)} ${unit}`;
+}
+
+function table(native: NativeResult | undefined, wasm: WasmResult, nativeNote?: string): string {
+  const rows: Row[] = [
+    ['cold: bytes → buffers', native?.cold?.ms, wasm.cold.ms, `≤ ${TARGETS.coldMs} ms`, true],
+    ...STAGES.map((s): Row => [`  cold ${s} (all tubes)`, native?.cold?.stages?.[s], wasm.cold.stages[s], '', true]),
+    ...(['operators', 'field', 'rings', 'strands', 'operatorsAndField', 'parameterization'] as const).flatMap((s): Row[] => [
+      [`  per tube ${s} mean`, native?.cold?.perTube?.[s]?.mean, wasm.cold.perTube[s].mean, s === 'parameterization' ? `≤ ${TARGETS.perTubeParameterizationMs} ms` : '', true],
+      [`  per tube ${s} median`, native?.cold?.perTube?.[s]?.median, wasm.cold.perTube[s].median, '', true],
+      [`  per tube ${s} max`, native?.cold?.perTube?.[s]?.max, wasm.cold.perTube[s].max, '', true],
+    ]),
+    ['restyle A (hairsPerTube 4000→3000)', native?.restyleA?.ms, wasm.restyleA.ms, `≤ ${TARGETS.restyleMs} ms`, true],
+    ...(['strands', 'buffers', 'run'] as const).map((s): Row => [`  restyle A ${s}`, native?.restyleA?.stages?.[s], wasm.restyleA.stages[s], '', true]),
+    ['restyle B (density ramp)', native?.restyleB?.ms, wasm.restyleB.ms, `≤ ${TARGETS.restyleMs} ms`, true],
+    ...(['strands', 'buffers', 'run'] as const).map((s): Row => [`  restyle B ${s}`, native?.restyleB?.stages?.[s], wasm.restyleB.stages[s], '', true]),
+    ['tube 0 alone: operators + field (cold)', native?.firstTube?.cold, wasm.firstTube.cold, `≤ ${TARGETS.perTubeParameterizationMs} ms`, true],
+    ['tube 0 alone: operators + field (median)', native?.firstTube?.median, wasm.firstTube.median, `≤ ${TARGETS.perTubeParameterizationMs} ms`, true],
+    ['single 24×96 tube: operators + field (cold)', native?.singleTube?.cold.total, undefined, `≤ ${TARGETS.perTubeParameterizationMs} ms`],
+    ['single 24×96 tube: operators + field (median)', native?.singleTube?.median.total, undefined, `≤ ${TARGETS.perTubeParameterizationMs} ms`],
+  ];
+  const header = ['figure', 'native', 'wasm', 'wasm/native', 'target (§13)'];
+  const body = rows.map(([label, n, w, target, ratio]) => [
+    label,
+    fmt(n),
+    fmt(w),
+    ratio && n && w && n > 0 ? `${(w / n).toFixed(2)}×` : '',
+    target,
+  ]);
+  body.push(['peak RSS', fmt(native?.peakRssMB, 'MB'), fmt(wasm.peakRssMB, 'MB'), '', '']);
+  body.push(['wasm heap (after the groom)', '', fmt(wasm.wasmHeapMB, 'MB'), '', '']);
+  const widths = header.map((h, i) => Math.max(h.length, ...body.map((r) => r[i].length)));
+  const line = (r: string[]) => r.map((c, i) => (i === 0 ? c.padEnd(widths[i]) : c.padStart(widths[i]))).join('  ');
+  const lines = [
+    `hairtubes bench: ${wasm.groom.tubes} tubes × ${BASE.hairsPerTube} hairs, ${BASE.isolines} isolines; median of ${wasm.repeat} run(s)`,
+    line(header),
+    widths.map((w) => '-'.repeat(w)).join('  '),
+    ...body.map(line),
+    `no eigen re-solve on restyle: native ${native?.noEigenResolveOnRestyle === undefined ? '—' : native.noEigenResolveOnRestyle ? 'yes' : 'NO'}, ` +
+      `wasm ${wasm.noEigenResolveOnRestyle ? 'yes' : 'NO'} (counter deltas A ${JSON.stringify(wasm.restyleA.counterDelta)}, B ${JSON.stringify(wasm.restyleB.counterDelta)})`,
+    `checksum: native ${native?.checksum ?? '—'}, wasm ${wasm.checksum}${native?.checksum ? (native.checksum === wasm.checksum ? ' (identical)' : ' (DIFFERENT)') : ''}`,
+    `strands ${wasm.totals.strands}, points ${wasm.totals.points}, groomed ${wasm.totals.groomed}/${wasm.totals.tubes}`,
+  ];
+  if (nativeNote) lines.push(`native: ${nativeNote}`);
+  return lines.join('\n');
+}
+
+function ratio(n: number | undefined, w: number): number | null {
+  return n && n > 0 ? w / n : null;
+}
+
+const options = parseOptions(process.argv.slice(2));
+const wasm = await benchWasm(options);
+const { result: native, note } = benchNative(options);
+const combined = {
+  date: new Date().toISOString(),
+  targets: TARGETS,
+  native: native ?? null,
+  nativeNote: note ?? null,
+  wasm,
+  ratios: {
+    cold: ratio(native?.cold?.ms, wasm.cold.ms),
+    restyleA: ratio(native?.restyleA?.ms, wasm.restyleA.ms),
+    restyleB: ratio(native?.restyleB?.ms, wasm.restyleB.ms),
+    perTubeParameterizationMean: ratio(native?.cold?.perTube?.parameterization?.mean, wasm.cold.perTube.parameterization.mean),
+    firstTube: ratio(native?.firstTube?.median, wasm.firstTube.median),
+  },
+  checksumsMatch: native?.checksum === undefined ? null : native.checksum === wasm.checksum,
+};
+mkdirSync(outDir, { recursive: true });
+writeFileSync(`${outDir}/bench.json`, `${JSON.stringify(combined, null, 2)}\n`);
+if (!options.json) process.stdout.write(`${table(native, wasm, note)}\nwrote build/bench/bench.json\n`);
+process.stdout.write(`${JSON.stringify(combined)}\n`);

@@ -1,0 +1,193 @@
+// Thin embind glue over hairtubes::Pipeline (declared for TypeScript in hairtubes.d.ts).
+// Types in: typed arrays and JSON strings. Out: JSON status/records, or heap views the caller copies once.
+// No C++ exception crosses into JS: every entry point turns one into a status record.
+#include <emscripten/bind.h>
+#include <emscripten/val.h>
+
+#include <nlohmann/json.hpp>
+
+#include <string>
+#include <vector>
+
+#include "hairtubes/io.h"
+#include "hairtubes/pipeline.h"
+
+namespace {
+
+using emscripten::val;
+using hairtubes::Status;
+using hairtubes::StatusCode;
+using nlohmann::json;
+
+std::string statusJson(const Status& s) {
+  if (s.ok()) return R"({"ok":true})";
+  return json{{"ok", false}, {"code", hairtubes::toString(s.code)}, {"message", s.message}, {"tube", s.tube}}.dump();
+}
+
+template <class F>
+std::string guarded(F&& f) {
+  try {
+    return f();
+  } catch (const std::bad_alloc&) {
+    return statusJson(Status::error(StatusCode::Internal, "out of memory"));
+  } catch (const std::exception& e) {
+    return statusJson(Status::error(StatusCode::Internal, std::string("internal error: ") + e.what()));
+  } catch (...) {
+    return statusJson(Status::error(StatusCode::Internal, "internal error"));
+  }
+}
+
+// Copy a JS typed array into a C++ vector with one TypedArray.set (no per-element crossing).
+template <class T>
+std::vector<T> copyIn(const val& array) {
+  const size_t n = array["length"].as<size_t>();
+  std::vector<T> out(n);
+  if (n) val(emscripten::typed_memory_view(n, out.data())).call<void>("set", array);
+  return out;
+}
+
+template <class T>
+val view(const std::vector<T>& v) {
+  return val(emscripten::typed_memory_view(v.size(), v.data()));
+}
+
+class PipelineBinding {
+ public:
+  std::string loadMesh(const val& bytes, const std::string& format) {
+    return guarded([&] {
+      const std::vector<uint8_t> data = copyIn<uint8_t>(bytes);
+      const std::string_view text(reinterpret_cast<const char*>(data.data()), data.size());
+      return statusJson(pipeline_.loadMesh(text, format));
+    });
+  }
+
+  std::string loadIndexed(const val& positions, const val& indices, const val& faceSizes, const val& uvs,
+                          const val& colors) {
+    return guarded([&] {
+      const std::vector<float> p = copyIn<float>(positions);
+      const std::vector<uint32_t> idx = copyIn<uint32_t>(indices);
+      const std::vector<uint32_t> sizes = copyIn<uint32_t>(faceSizes);
+      const std::vector<float> uv = copyIn<float>(uvs);
+      const std::vector<float> col = copyIn<float>(colors);
+      if (p.size() % 3) return statusJson(Status::error(StatusCode::InvalidArgument, "positions length is not a multiple of 3"));
+      const size_t nv = p.size() / 3;
+      if (!uv.empty() && uv.size() != nv * 2) return statusJson(Status::error(StatusCode::InvalidArgument, "uvs must have 2 values per vertex"));
+      if (!col.empty() && col.size() != nv * 3) return statusJson(Status::error(StatusCode::InvalidArgument, "colors must have 3 values per vertex"));
+      hairtubes::Result<hairtubes::PolyMesh> mesh = hairtubes::meshFromIndexed(
+          p.data(), nv, idx.data(), idx.size(), sizes.empty() ? nullptr : sizes.data(), sizes.size(),
+          uv.empty() ? nullptr : uv.data(), col.empty() ? nullptr : col.data());
+      if (!mesh.ok()) return statusJson(mesh.status);
+      return statusJson(pipeline_.loadPolyMesh(std::move(mesh.value)));
+    });
+  }
+
+  std::string setParams(const std::string& text) {
+    return guarded([&] {
+      hairtubes::Result<hairtubes::GroomParams> p = hairtubes::parseParams(text, pipeline_.params());
+      if (!p.ok()) return statusJson(p.status);
+      return statusJson(pipeline_.setParams(p.value));
+    });
+  }
+
+  std::string params() const { return hairtubes::paramsToJson(pipeline_.params()); }
+
+  std::string setActiveTubes(const std::string& text) {
+    return guarded([&] {
+      json ids = json::parse(text, nullptr, false);
+      if (ids.is_discarded() || !ids.is_array()) {
+        return statusJson(Status::error(StatusCode::InvalidArgument, "active tubes: expected a JSON array of ids"));
+      }
+      std::vector<int> out;
+      for (const json& id : ids) {
+        if (!id.is_number_integer() || id.get<long long>() < 0) {
+          return statusJson(Status::error(StatusCode::InvalidArgument, "active tubes: ids are non-negative integers"));
+        }
+        out.push_back(id.get<int>());
+      }
+      pipeline_.setActiveTubes(std::move(out));
+      return statusJson(Status::success());
+    });
+  }
+
+  std::string run() {
+    return guarded([&] { return statusJson(pipeline_.run()); });
+  }
+
+  int tubeCount() const { return int(pipeline_.tubeCount()); }
+  std::string report() const {
+    return guarded([&] { return pipeline_.reportJson(); });
+  }
+  std::string stats() const {
+    return guarded([&] { return pipeline_.statsJson(); });
+  }
+  std::string field() const {
+    return guarded([&] { return pipeline_.fieldJson(); });
+  }
+  std::string counters() const {
+    const hairtubes::StageCounters c = pipeline_.counters();
+    return json{{"loads", c.loads},     {"operators", c.operators}, {"eigenSolves", c.eigenSolves},
+                {"fields", c.fields},   {"rings", c.rings},         {"strands", c.strands},
+                {"buffers", c.buffers}}
+        .dump();
+  }
+  std::string matrixMarket(bool mass) const {
+    return guarded([&] { return pipeline_.matrixMarket(mass); });
+  }
+  std::string fileVertexMap() const {
+    return guarded([&] { return pipeline_.fileVertexMapJson(); });
+  }
+
+  val buffer(const std::string& name) const {
+    const hairtubes::StrandBuffers& b = pipeline_.buffers();
+    const hairtubes::DebugLayers& d = pipeline_.debug();
+    if (name == "positions") return view(b.positions);
+    if (name == "offsets") return view(b.offsets);
+    if (name == "tube") return view(b.tube);
+    if (name == "r") return view(b.r);
+    if (name == "theta") return view(b.theta);
+    if (name == "flags") return view(b.flags);
+    if (name == "rootUV") return view(b.rootUV);
+    if (name == "color") return view(b.color);
+    if (name == "t") return view(b.t);
+    if (name == "width") return view(b.width);
+    if (name == "meshPositions") return view(d.meshPositions);
+    if (name == "meshTriangles") return view(d.meshTriangles);
+    if (name == "meshEdges") return view(d.meshEdges);
+    if (name == "vertexTube") return view(d.vertexTube);
+    if (name == "field") return view(d.field);
+    if (name == "isolinePoints") return view(d.isolinePoints);
+    if (name == "isolineOffsets") return view(d.isolineOffsets);
+    if (name == "ringPoints") return view(d.ringPoints);
+    if (name == "ringOffsets") return view(d.ringOffsets);
+    if (name == "medialPoints") return view(d.medialPoints);
+    if (name == "medialOffsets") return view(d.medialOffsets);
+    return val::null();
+  }
+
+ private:
+  hairtubes::Pipeline pipeline_;
+};
+
+std::string version() { return "0.1.0"; }
+
+}  // namespace
+
+EMSCRIPTEN_BINDINGS(hairtubes) {
+  emscripten::function("version", &version);
+  emscripten::class_<PipelineBinding>("Pipeline")
+      .constructor<>()
+      .function("loadMesh", &PipelineBinding::loadMesh)
+      .function("loadIndexed", &PipelineBinding::loadIndexed)
+      .function("setParams", &PipelineBinding::setParams)
+      .function("params", &PipelineBinding::params)
+      .function("setActiveTubes", &PipelineBinding::setActiveTubes)
+      .function("run", &PipelineBinding::run)
+      .function("tubeCount", &PipelineBinding::tubeCount)
+      .function("report", &PipelineBinding::report)
+      .function("stats", &PipelineBinding::stats)
+      .function("field", &PipelineBinding::field)
+      .function("counters", &PipelineBinding::counters)
+      .function("matrixMarket", &PipelineBinding::matrixMarket)
+      .function("fileVertexMap", &PipelineBinding::fileVertexMap)
+      .function("buffer", &PipelineBinding::buffer);
+}

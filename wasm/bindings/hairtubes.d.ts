@@ -1,0 +1,78 @@
+// Hand-written declarations of the wasm module built from embind.cpp (checked against the runtime module
+// by tests/unit/bindings.test.ts). Every method returns a JSON string or a typed array; nothing throws.
+
+/** Every call that can fail returns this, as JSON. */
+export type StatusRecord =
+  | { ok: true }
+  | { ok: false; code: StatusCode; message: string; tube: number };
+
+export type StatusCode =
+  | 'invalid-argument'
+  | 'parse-error'
+  | 'empty-mesh'
+  | 'non-finite'
+  | 'unsupported-topology'
+  | 'no-valid-field'
+  | 'solver-failed'
+  | 'internal';
+
+export type MeshFormat = 'obj' | 'ply' | 'auto';
+
+/** Strand buffers (METHOD §11) and debug layers. */
+export type Float32BufferName =
+  | 'positions' | 'r' | 'theta' | 'rootUV' | 'color' | 't' | 'width'
+  | 'meshPositions' | 'field' | 'isolinePoints' | 'ringPoints' | 'medialPoints';
+export type Uint32BufferName =
+  | 'offsets' | 'tube' | 'flags'
+  | 'meshTriangles' | 'meshEdges' | 'vertexTube' | 'isolineOffsets' | 'ringOffsets' | 'medialOffsets';
+export type BufferName = Float32BufferName | Uint32BufferName;
+
+export interface Pipeline {
+  /** Parse and load a mesh file (bytes are copied in). A parse error keeps the previous mesh. */
+  loadMesh(bytes: Uint8Array, format: MeshFormat): string;
+  /** Load positions + indices (glTF via three.js). Empty faceSizes = triangles; empty uvs/colors = none. */
+  loadIndexed(positions: Float32Array, indices: Uint32Array, faceSizes: Uint32Array, uvs: Float32Array,
+              colors: Float32Array): string;
+  /** Apply the keys present in the JSON params object on top of the current ones (README: Parameters). */
+  setParams(json: string): string;
+  /** The current parameters as a full JSON params object. */
+  params(): string;
+  /** JSON array of tube ids this pipeline grooms ([] = all). */
+  setActiveTubes(idsJson: string): string;
+  /** Bring the groom up to date; per-tube failures are in stats(), not in this status. */
+  run(): string;
+  tubeCount(): number;
+  /** JSON: validation report. */
+  report(): string;
+  /** JSON: the `--stats` record (per tube, totals, checksum, counters). */
+  stats(): string;
+  /** JSON: per tube file vertex indices and field values, eigenvalues. */
+  field(): string;
+  /** JSON: stage recomputation counters. */
+  counters(): string;
+  /** Matrix Market text of L (mass = false) or M (mass = true) over the welded vertices. */
+  matrixMarket(mass: boolean): string;
+  /** JSON: { fileToRow: number[] } (-1 for dropped vertices). */
+  fileVertexMap(): string;
+  /**
+   * A VIEW into the wasm heap, valid only until the next call into the module. Copy it (slice()) before
+   * keeping or transferring it: Chromium refuses to transfer a heap view.
+   */
+  buffer(name: Float32BufferName): Float32Array;
+  buffer(name: Uint32BufferName): Uint32Array;
+  /** Free the C++ object. */
+  delete(): void;
+}
+
+export interface HairtubesCore {
+  Pipeline: { new (): Pipeline };
+  /** Core version string, e.g. "0.1.0". */
+  version(): string;
+}
+
+export interface CoreOptions {
+  wasmBinary?: ArrayBuffer | Uint8Array;
+  locateFile?: (path: string, prefix: string) => string;
+}
+
+export default function createHairtubesCore(options?: CoreOptions): Promise<HairtubesCore>;

@@ -1,0 +1,113 @@
+// Polygon meshes, cleaning, tubes and topology (METHOD §1).
+//
+// Conventions: faces are kept as polygons (triangles, quads, n-gons) in CSR form; vertex indices are
+// 0-based; a face's corners are in file order (orientation is not assumed consistent across tubes).
+#pragma once
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "hairtubes/status.h"
+
+namespace hairtubes {
+
+using Vec3 = Eigen::Vector3d;
+using Vec2 = Eigen::Vector2d;
+
+struct PolyMesh {
+  std::vector<Vec3> positions;          // #V
+  std::vector<uint32_t> faceStart{0};   // #F+1 offsets into faceVerts; faceStart[0] == 0
+  std::vector<uint32_t> faceVerts;      // corners of all faces, concatenated
+  std::vector<Vec2> cornerUV;           // empty, or one per corner (parallel to faceVerts)
+  std::vector<Vec3> vertexColor;        // empty, or one per vertex, linear RGB in [0,1]
+  std::vector<std::string> warnings;    // reader notes (e.g. "UVs dropped: ..."); cleanMesh carries them
+
+  size_t vertexCount() const { return positions.size(); }
+  size_t faceCount() const { return faceStart.size() - 1; }
+  size_t faceSize(size_t f) const { return faceStart[f + 1] - faceStart[f]; }
+  const uint32_t* face(size_t f) const { return faceVerts.data() + faceStart[f]; }
+  void addFace(const std::vector<uint32_t>& corners);  // appends corners, updates faceStart
+};
+
+// Vector area ½ Σ xᵢ × xᵢ₊₁ of face f (its norm is the face area, its direction the normal).
+Vec3 faceVectorArea(const PolyMesh& mesh, size_t f);
+// Average of the face's corner positions (the centre of the fan used by isolines and projection).
+Vec3 faceCenter(const PolyMesh& mesh, size_t f);
+// Axis-aligned bounding box diagonal length (0 for an empty mesh).
+double boundingBoxDiagonal(const PolyMesh& mesh);
+
+// What cleaning did (METHOD §1, "clean in this order").
+struct CleanReport {
+  size_t inputVertices = 0, inputFaces = 0;
+  size_t weldedVertices = 0;        // vertices merged into another
+  size_t repeatedCornersRemoved = 0;  // consecutive repeats removed cyclically
+  size_t collapsedFacesDropped = 0;   // < 3 distinct vertices or a non-consecutive repeat
+  size_t degenerateFacesDropped = 0;  // area < 1e-12 × mean face area
+  size_t unreferencedVerticesDropped = 0;
+  size_t nonFiniteVertices = 0;       // kept (unwelded) so the tube holding them can be reported
+};
+
+struct CleanMesh {
+  PolyMesh mesh;                        // welded, cleaned; UVs per corner and colours carried through
+  std::vector<int32_t> fileToClean;     // file vertex -> clean vertex, -1 if dropped
+  std::vector<uint32_t> cleanToFile;    // clean vertex -> first file vertex welded into it
+  std::vector<uint32_t> cleanFaceToFile;// clean face -> file face
+  std::vector<uint8_t> nonFinite;       // per clean vertex: 1 if its coordinates are not finite
+  CleanReport report;
+};
+
+// Weld (tolerance × bbox diagonal), remove repeated consecutive corners, drop collapsed and degenerate
+// faces, drop unreferenced vertices. Non-finite vertices are never welded (they make their tube an error
+// later, not the whole file). Fails only on an empty result.
+Result<CleanMesh> cleanMesh(const PolyMesh& input, double weldTolerance = 1e-6);
+
+// One connected component of the clean mesh (by shared vertices).
+struct Tube {
+  int id = 0;                          // order of the component's first face in the file
+  PolyMesh mesh;                       // local numbering
+  std::vector<uint32_t> cleanVertex;   // local vertex -> clean vertex
+  std::vector<uint32_t> cleanFace;     // local face -> clean face
+  bool hasNonFinite = false;
+};
+
+std::vector<Tube> splitTubes(const CleanMesh& clean);
+
+// Half-edge derived facts about a mesh.
+struct Topology {
+  size_t edges = 0;
+  size_t nonManifoldEdges = 0;     // edges with more than two incident faces
+  size_t nonManifoldVertices = 0;  // vertices whose faces do not form one fan
+  size_t inconsistentOrientation = 0;  // interior edges traversed the same way by both faces
+  std::vector<std::vector<uint32_t>> boundaryLoops;  // each an ordered cycle of vertex indices
+  int euler = 0;                   // V − E + F
+  int genus = 0;                   // (2 − χ − b) / 2 when manifold, else -1
+  bool manifold() const { return nonManifoldEdges == 0 && nonManifoldVertices == 0; }
+};
+
+Topology analyzeTopology(const PolyMesh& mesh);
+
+// Per-face neighbours across edges (for local closest-point search); CSR.
+struct FaceAdjacency {
+  std::vector<uint32_t> start;      // #F+1
+  std::vector<uint32_t> neighbours;
+};
+FaceAdjacency faceAdjacency(const PolyMesh& mesh);
+
+// The validation report of one tube (METHOD §1), serialized by the pipeline as JSON.
+struct TubeReport {
+  int id = 0;
+  size_t vertices = 0, faces = 0;
+  std::map<int, size_t> faceSizes;   // face size -> count
+  std::vector<size_t> boundaryLoopSizes;
+  size_t nonManifoldEdges = 0, nonManifoldVertices = 0;
+  int euler = 0, genus = 0;
+  bool nonFinite = false;
+  std::vector<std::string> warnings;
+};
+
+TubeReport validateTube(const Tube& tube, const Topology& topo);
+
+}  // namespace hairtubes

@@ -1,0 +1,117 @@
+// The groom session: mesh → tubes → (L, M) → field → rings → strands → buffers, each stage cached per tube
+// and recomputed only when its inputs change (METHOD: "every stage is a pure function of its inputs").
+//
+// One long-lived Pipeline per worker; JS talks to it through JSON records and typed arrays only.
+#pragma once
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <set>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "hairtubes/field.h"
+#include "hairtubes/laplacian.h"
+#include "hairtubes/mesh.h"
+#include "hairtubes/rings.h"
+#include "hairtubes/strands.h"
+
+namespace hairtubes {
+
+struct GroomParams {
+  FieldParams field;
+  RingParams rings;
+  StrandParams strands;
+  bool flipAll = false;          // global override: reverse every tube's automatic root choice
+  std::set<int> flipTubes;       // per-tube override
+};
+
+// JSON <-> params. parseParams applies the keys present in `json` on top of `base` and validates ranges
+// (InvalidArgument names the key). The schema is documented in the README ("Parameters").
+Result<GroomParams> parseParams(std::string_view json, const GroomParams& base = GroomParams{});
+std::string paramsToJson(const GroomParams& params);
+
+// 32-bit FNV-1a over bytes (the positions checksum shared by the CLI's --stats and window.hairtubes).
+uint32_t fnv1a32(const void* data, size_t bytes);
+
+// The flat buffers that cross the worker boundary (METHOD §11). Strands of all groomed tubes, in tube order.
+struct StrandBuffers {
+  std::vector<float> positions;      // P × 3
+  std::vector<uint32_t> offsets;     // S + 1 point offsets
+  std::vector<uint32_t> tube;        // S
+  std::vector<float> r, theta;       // S
+  std::vector<uint32_t> flags;       // S
+  std::vector<float> rootUV;         // S × 2
+  std::vector<float> color;          // S × 3
+  std::vector<float> t;              // P
+  std::vector<float> width;          // P
+};
+
+// Layers for the viewer and the education mode.
+struct DebugLayers {
+  std::vector<float> meshPositions;     // clean vertices × 3
+  std::vector<uint32_t> meshTriangles;  // fan triangulation of every clean face (display only)
+  std::vector<uint32_t> meshEdges;      // polygon edges, pairs (wireframe without fan diagonals)
+  std::vector<uint32_t> vertexTube;     // clean vertex -> tube id
+  std::vector<float> field;             // clean vertex -> oriented field value, NaN where none
+  std::vector<float> isolinePoints;     // traced isolines (before cleanup), polylines
+  std::vector<uint32_t> isolineOffsets;
+  std::vector<float> ringPoints;        // final rings, n points each
+  std::vector<uint32_t> ringOffsets;
+  std::vector<float> medialPoints;      // medial axes, one polyline per tube
+  std::vector<uint32_t> medialOffsets;
+};
+
+struct StageCounters {
+  uint64_t loads = 0, operators = 0, eigenSolves = 0, fields = 0, rings = 0, strands = 0, buffers = 0;
+};
+
+struct StageTimes {  // milliseconds
+  double operators = 0, field = 0, rings = 0, strands = 0;
+};
+
+class Pipeline {
+ public:
+  Pipeline();
+  ~Pipeline();
+  Pipeline(const Pipeline&) = delete;
+  Pipeline& operator=(const Pipeline&) = delete;
+
+  // Replace the mesh. A parse error keeps the previous mesh and its caches.
+  Status loadMesh(std::string_view bytes, std::string_view format);
+  Status loadPolyMesh(PolyMesh mesh);
+
+  // Replace the parameters; invalidates only the stages whose inputs changed.
+  Status setParams(const GroomParams& params);
+  const GroomParams& params() const;
+
+  // Restrict grooming to these tube ids (a worker of a pool grooms its share); empty = all tubes.
+  void setActiveTubes(std::vector<int> ids);
+
+  // Bring every active tube up to date. Returns Ok when the groom ran, even if some tubes failed (their
+  // statuses are in tubeStatuses() and stats); an error only when there is no mesh.
+  Status run();
+
+  size_t tubeCount() const;
+  std::vector<Status> tubeStatuses() const;   // one per tube (Ok for groomed tubes)
+  const StrandBuffers& buffers() const;
+  const DebugLayers& debug() const;
+  StageCounters counters() const;
+
+  // JSON records (schemas in the README).
+  std::string reportJson() const;   // validation report: cleaning + per tube TubeReport + class
+  std::string statsJson() const;    // per tube stats, totals, checksum (the CLI's --stats)
+  std::string fieldJson() const;    // per tube: file vertex indices and field values, eigenvalues
+
+  // L (or M) of the whole clean mesh in Matrix Market format, plus the map file vertex -> row as JSON.
+  std::string matrixMarket(bool mass) const;
+  std::string fileVertexMapJson() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace hairtubes

@@ -1,0 +1,71 @@
+// Outer and inner strands and their attributes (METHOD §6–8).
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "hairtubes/mesh.h"
+#include "hairtubes/ramp.h"
+#include "hairtubes/rings.h"
+
+namespace hairtubes {
+
+struct StrandParams {
+  int hairsPerTube = 4000;      // outer + inner strands (outer = points per ring)
+  int smoothingIterations = 0;  // Laplacian smoothing along each outer strand (root and tip fixed)
+  double smoothingStrength = 0.5;
+  bool project = true;          // project smoothed outer strands back onto the surface
+  Ramp density;                 // density over r ∈ [0,1] (0 = medial axis, 1 = surface)
+  double jitter = 0.5;          // 0 = pure low-discrepancy pattern, 1 = a full cell of random offset
+  uint64_t seed = 1;
+  int upsample = 1;             // points per ring interval (1 = one point per ring)
+  double rootWidth = 0.01;      // width at the root, in mesh units
+  Ramp taper{{{0.0, 1.0}, {1.0, 0.2}}, Ramp::Interp::Linear};  // width multiplier over t
+};
+
+enum StrandFlag : uint32_t {
+  kStrandOuter = 1u << 0,   // lies on the tube surface
+  kStrandStray = 1u << 1,   // set by the style stage
+};
+
+// Strands of one tube; every strand of a tube has the same number of points.
+struct StrandSet {
+  int strands = 0;
+  int pointsPerStrand = 0;
+  std::vector<float> positions;   // strands × pointsPerStrand × 3
+  std::vector<float> t;           // strands × pointsPerStrand, arc length fraction in [0,1]
+  std::vector<float> width;       // strands × pointsPerStrand
+  std::vector<float> r, theta;    // per strand, cross-section coordinate (theta in [0, 2π))
+  std::vector<uint32_t> flags;    // per strand, StrandFlag bits
+  std::vector<float> rootUV;      // per strand × 2 (0,0 when the mesh has no UVs)
+  std::vector<float> color;       // per strand × 3 (1,1,1 when the mesh has no colours)
+};
+
+// Outer strand j = (ring₀[j], …, ring_{N−1}[j]), optionally smoothed and projected (root/tip fixed);
+// inner strands at (r, θ) from a seeded sunflower pattern with jitter and the density ramp, placed at
+// c_k + r·(R_k(θ) − c_k) with R_k the ring at parametric angle θ.
+// Strands are outer first (j order), then inner. hairsPerTube < n: only hairsPerTube outer strands, evenly
+// spaced (j = ⌊s·n/hairsPerTube⌋). R_k and c_k are the final (smoothed, projected) outer points of ring k and
+// their mean, i.e. exactly ring k and its centroid without smoothing. upsample > 1 inserts uniform Catmull–Rom
+// points between rings (ring points kept; projected onto the surface for outer strands when `project`).
+// Inconsistent rings (differing sizes) or hairsPerTube ≤ 0 give an empty set.
+StrandSet buildStrands(const PolyMesh& mesh, const RingSet& rings, const StrandParams& params, int tubeId);
+
+// The inner-strand cross-section coordinates alone (deterministic for seed and tube), for tests.
+std::vector<std::pair<double, double>> innerCoordinates(int count, const Ramp& density, double jitter,
+                                                        uint64_t seed, int tubeId);
+
+// --- building blocks, exposed for tests ---
+
+// The closest point to `p` on the mesh surface (each polygon as the fan of isolines.h), searched locally:
+// from `startFace`, walking to neighbouring faces while the distance improves (projection.cpp, §6).
+// found = false when startFace is out of range.
+struct SurfaceHit {
+  bool found = false;
+  SurfacePoint where;
+  Vec3 position = Vec3::Zero();
+  double distance = 0;
+};
+SurfaceHit closestSurfacePointNear(const PolyMesh& mesh, const FaceAdjacency& adjacency, const Vec3& p,
+                                   uint32_t startFace);
+
+}  // namespace hairtubes

@@ -1,0 +1,267 @@
+// Cleaning, in METHOD §1's order: weld; remove repeated consecutive corners (cyclically); drop collapsed faces
+// (< 3 distinct vertices or a non-consecutive repeat) and degenerate faces (area < 1e-12 × mean); drop
+// unreferenced vertices. Skipping the weld would turn a tapered tip into zero-area faces (§1).
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <new>
+#include <numeric>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "hairtubes/mesh.h"
+
+namespace hairtubes {
+
+namespace {
+
+using Cell = std::array<int64_t, 3>;
+
+// Open-addressing map from a grid cell to the first representative in it (the rest chained through
+// `next`). Only looked up, never iterated, so results cannot depend on its layout.
+class CellTable {
+ public:
+  explicit CellTable(size_t expected) {
+    size_t size = 16;
+    while (size < 2 * expected) size *= 2;
+    keys_.resize(size);
+    heads_.assign(size, kNone);
+  }
+  static constexpr uint32_t kNone = std::numeric_limits<uint32_t>::max();
+  uint32_t find(const Cell& c) const {
+    for (size_t i = slot(c);; i = (i + 1) & (keys_.size() - 1)) {
+      if (heads_[i] == kNone) return kNone;
+      if (keys_[i] == c) return heads_[i];
+    }
+  }
+  // Makes v the head of its cell's chain; returns the previous head (kNone if the cell was empty).
+  uint32_t push(const Cell& c, uint32_t v) {
+    for (size_t i = slot(c);; i = (i + 1) & (keys_.size() - 1)) {
+      if (heads_[i] == kNone) {
+        keys_[i] = c;
+        heads_[i] = v;
+        return kNone;
+      }
+      if (keys_[i] == c) return std::exchange(heads_[i], v);
+    }
+  }
+
+ private:
+  size_t slot(const Cell& c) const {
+    uint64_t h = 0;
+    for (int64_t x : c) {  // splitmix64 finalizer per coordinate: neighbouring cells land far apart
+      h += uint64_t(x) + 0x9E3779B97F4A7C15ull;
+      h = (h ^ (h >> 30)) * 0xBF58476D1CE4E5B9ull;
+      h = (h ^ (h >> 27)) * 0x94D049BB133111EBull;
+      h ^= h >> 31;
+    }
+    return size_t(h) & (keys_.size() - 1);
+  }
+  std::vector<Cell> keys_;
+  std::vector<uint32_t> heads_;
+};
+
+int64_t bitsOf(double x) {
+  if (x == 0) x = 0;  // -0 and +0 weld
+  int64_t b;
+  std::memcpy(&b, &x, sizeof b);
+  return b;
+}
+
+// file vertex -> representative file vertex. A vertex joins the lowest-index earlier representative within
+// `tol` (Euclidean). Cells are h = 2.02·tol wide, so along each axis a partner lies in this cell or the one on
+// the side of the cell half the point is in: 8 cells hold every candidate, with 0.01·tol to spare for rounding
+// near cell boundaries.
+std::vector<uint32_t> weld(const std::vector<Vec3>& p, double tol) {
+  const size_t n = p.size();
+  std::vector<uint32_t> rep(n);
+  std::iota(rep.begin(), rep.end(), 0u);
+  Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  for (const Vec3& x : p)
+    if (x.allFinite()) lo = lo.cwiseMin(x), hi = hi.cwiseMax(x);
+  if (!lo.allFinite()) return rep;  // nothing finite
+  const double h = 2.02 * tol;
+  // Cell indices must fit comfortably in int64; a tolerance this small only welds exact duplicates.
+  const bool exactOnly = !(tol > 0) || (hi - lo).maxCoeff() / h > 1e15;
+  CellTable table(n);
+  std::vector<uint32_t> next(n, CellTable::kNone);
+  for (size_t i = 0; i < n; ++i) {
+    if (!p[i].allFinite()) continue;  // never welded (§1: their tube is reported)
+    Cell cell;
+    uint32_t best = CellTable::kNone;
+    if (exactOnly) {
+      cell = {bitsOf(p[i].x()), bitsOf(p[i].y()), bitsOf(p[i].z())};
+      for (uint32_t r = table.find(cell); r != CellTable::kNone; r = next[r])
+        if (p[r] == p[i]) best = std::min(best, r);
+    } else {
+      int side[3];
+      for (int k = 0; k < 3; ++k) {
+        const double u = (p[i][k] - lo[k]) / h;
+        cell[k] = int64_t(std::floor(u));
+        side[k] = u - double(cell[k]) < 0.5 ? -1 : 1;
+      }
+      for (int m = 0; m < 8; ++m) {
+        const Cell c{cell[0] + ((m & 1) ? side[0] : 0), cell[1] + ((m & 2) ? side[1] : 0),
+                     cell[2] + ((m & 4) ? side[2] : 0)};
+        for (uint32_t r = table.find(c); r != CellTable::kNone; r = next[r])
+          if (r < best && (p[r] - p[i]).norm() <= tol) best = r;
+      }
+    }
+    if (best != CellTable::kNone) {
+      rep[i] = best;
+    } else {
+      next[i] = table.push(cell, uint32_t(i));
+    }
+  }
+  return rep;
+}
+
+// Area of a polygon, measured from its first corner (less cancellation than the origin-based sum far from
+// the origin).
+double polygonArea(const std::vector<Vec3>& p, const uint32_t* v, size_t n) {
+  Vec3 a = Vec3::Zero();
+  for (size_t i = 1; i + 1 < n; ++i) a += (p[v[i]] - p[v[0]]).cross(p[v[i + 1]] - p[v[0]]);
+  return 0.5 * a.norm();
+}
+
+Status validateInput(const PolyMesh& m) {
+  auto bad = [](std::string msg) { return Status::error(StatusCode::InvalidArgument, msg); };
+  if (m.faceStart.empty() || m.faceStart[0] != 0 || m.faceStart.back() != m.faceVerts.size())
+    return bad("mesh face offsets are inconsistent");
+  for (size_t f = 0; f + 1 < m.faceStart.size(); ++f)
+    if (m.faceStart[f + 1] < m.faceStart[f]) return bad("mesh face offsets decrease at face " + std::to_string(f));
+  for (size_t c = 0; c < m.faceVerts.size(); ++c)
+    if (m.faceVerts[c] >= m.positions.size())
+      return bad("corner " + std::to_string(c) + ": vertex " + std::to_string(m.faceVerts[c]) + " out of range (" +
+                 std::to_string(m.positions.size()) + " vertices)");
+  if (!m.cornerUV.empty() && m.cornerUV.size() != m.faceVerts.size()) return bad("cornerUV size differs from corners");
+  if (!m.vertexColor.empty() && m.vertexColor.size() != m.positions.size()) return bad("vertexColor size differs from vertices");
+  return Status::success();
+}
+
+Result<CleanMesh> clean(const PolyMesh& in, double weldTolerance) {
+  using R = Result<CleanMesh>;
+  if (!(weldTolerance >= 0) || !std::isfinite(weldTolerance))
+    return R::failure(Status::error(StatusCode::InvalidArgument, "weld tolerance must be finite and ≥ 0"));
+  if (Status s = validateInput(in); !s.ok()) return R::failure(s);
+
+  CleanMesh out;
+  CleanReport& rep = out.report;
+  rep.inputVertices = in.vertexCount();
+  rep.inputFaces = in.faceCount();
+  const bool hasUV = !in.cornerUV.empty();
+
+  // 1. Weld.
+  const std::vector<uint32_t> toRep = weld(in.positions, weldTolerance * boundingBoxDiagonal(in));
+  for (size_t v = 0; v < toRep.size(); ++v) rep.weldedVertices += toRep[v] != v;
+
+  // 2–3. Remove repeated consecutive corners cyclically; drop collapsed faces. Faces hold file indices of
+  // representatives for now.
+  std::vector<uint32_t> start{0}, verts, fileFace;
+  std::vector<Vec2> uv;
+  std::vector<uint32_t> corner, sorted;
+  for (size_t f = 0; f < in.faceCount(); ++f) {
+    corner.clear();
+    const size_t first = verts.size();
+    for (uint32_t c = in.faceStart[f]; c < in.faceStart[f + 1]; ++c) {
+      const uint32_t v = toRep[in.faceVerts[c]];
+      if (!corner.empty() && corner.back() == v) continue;
+      corner.push_back(v);
+      if (hasUV) uv.push_back(in.cornerUV[c]);
+    }
+    while (corner.size() > 1 && corner.back() == corner.front()) {
+      corner.pop_back();
+      if (hasUV) uv.pop_back();
+    }
+    rep.repeatedCornersRemoved += in.faceSize(f) - corner.size();
+    sorted = corner;
+    std::sort(sorted.begin(), sorted.end());
+    const bool repeat = std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end();
+    if (corner.size() < 3 || repeat) {
+      ++rep.collapsedFacesDropped;
+      if (hasUV) uv.resize(first);
+      continue;
+    }
+    verts.insert(verts.end(), corner.begin(), corner.end());
+    start.push_back(uint32_t(verts.size()));
+    fileFace.push_back(uint32_t(f));
+  }
+
+  // 3b. Degenerate faces: area < 1e-12 × mean area of the finite faces. Faces touching a non-finite vertex
+  // are kept so splitTubes can flag their tube.
+  const size_t nf = fileFace.size();
+  std::vector<double> area(nf, 0.0);
+  std::vector<uint8_t> finiteFace(nf, 1);
+  double sum = 0;
+  size_t finiteCount = 0;
+  for (size_t f = 0; f < nf; ++f) {
+    for (uint32_t c = start[f]; c < start[f + 1]; ++c)
+      if (!in.positions[verts[c]].allFinite()) finiteFace[f] = 0;
+    if (!finiteFace[f]) continue;
+    area[f] = polygonArea(in.positions, verts.data() + start[f], start[f + 1] - start[f]);
+    sum += area[f];
+    ++finiteCount;
+  }
+  const double threshold = finiteCount > 0 ? 1e-12 * (sum / double(finiteCount)) : 0.0;
+
+  PolyMesh& m = out.mesh;
+  m.warnings = in.warnings;
+  std::vector<uint8_t> used(in.vertexCount(), 0);
+  for (size_t f = 0; f < nf; ++f) {
+    if (finiteFace[f] && (area[f] < threshold || area[f] == 0)) {
+      ++rep.degenerateFacesDropped;
+      continue;
+    }
+    for (uint32_t c = start[f]; c < start[f + 1]; ++c) {
+      m.faceVerts.push_back(verts[c]);
+      used[verts[c]] = 1;
+      if (hasUV) m.cornerUV.push_back(uv[c]);
+    }
+    m.faceStart.push_back(uint32_t(m.faceVerts.size()));
+    out.cleanFaceToFile.push_back(fileFace[f]);
+  }
+
+  // 4. Drop unreferenced vertices; clean vertices keep file order (each is its lowest file index).
+  out.fileToClean.assign(in.vertexCount(), -1);
+  std::vector<int32_t> repToClean(in.vertexCount(), -1);
+  size_t representatives = 0;
+  for (size_t v = 0; v < in.vertexCount(); ++v) {
+    if (toRep[v] != v) continue;
+    ++representatives;
+    if (!used[v]) continue;
+    repToClean[v] = int32_t(m.positions.size());
+    out.cleanToFile.push_back(uint32_t(v));
+    m.positions.push_back(in.positions[v]);
+    if (!in.vertexColor.empty()) m.vertexColor.push_back(in.vertexColor[v]);  // colours follow the representative
+    const bool finite = in.positions[v].allFinite();
+    out.nonFinite.push_back(finite ? 0 : 1);
+    if (!finite) ++rep.nonFiniteVertices;
+  }
+  rep.unreferencedVerticesDropped = representatives - m.positions.size();
+  for (size_t v = 0; v < in.vertexCount(); ++v) out.fileToClean[v] = repToClean[toRep[v]];
+  for (uint32_t& v : m.faceVerts) v = uint32_t(repToClean[v]);
+
+  if (m.faceCount() == 0)
+    return R::failure(Status::error(
+        StatusCode::EmptyMesh, "no faces left after cleaning (" + std::to_string(rep.inputFaces) + " input faces, " +
+                                   std::to_string(rep.collapsedFacesDropped) + " collapsed, " +
+                                   std::to_string(rep.degenerateFacesDropped) + " degenerate)"));
+  return R::success(std::move(out));
+}
+
+}  // namespace
+
+Result<CleanMesh> cleanMesh(const PolyMesh& input, double weldTolerance) {
+  try {
+    return clean(input, weldTolerance);
+  } catch (const std::bad_alloc&) {
+    return Result<CleanMesh>::failure(Status::error(StatusCode::Internal, "out of memory cleaning the mesh"));
+  } catch (...) {
+    return Result<CleanMesh>::failure(Status::error(StatusCode::Internal, "unexpected exception cleaning the mesh"));
+  }
+}
+
+}  // namespace hairtubes

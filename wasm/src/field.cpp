@@ -1,0 +1,265 @@
+// Classifying a tube and choosing its field and root (METHOD §3).
+//
+// The class is decided by boundary loops and genus, and — decisively — by the isolines: a closed-tip tube and
+// a flat card are both discs with one loop, and only their mid isolines (closed loops vs. open arcs) tell them
+// apart. Fields are tried in the class's order; the first that passes the validity test wins.
+#include "hairtubes/field.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "hairtubes/isolines.h"
+
+namespace hairtubes {
+
+const char* toString(FieldMode m) {
+  switch (m) {
+    case FieldMode::Auto: return "auto";
+    case FieldMode::Harmonic: return "harmonic";
+    case FieldMode::Fiedler: return "fiedler";
+  }
+  return "auto";
+}
+
+const char* toString(TubeClass c) {
+  switch (c) {
+    case TubeClass::OpenBoth: return "open-both";
+    case TubeClass::ClosedTip: return "closed-tip";
+    case TubeClass::Closed: return "closed";
+    case TubeClass::Card: return "card";
+    case TubeClass::Ring: return "ring";
+    case TubeClass::Branching: return "branching";
+    case TubeClass::NonManifold: return "non-manifold";
+    case TubeClass::Unknown: return "unknown";
+  }
+  return "unknown";
+}
+
+namespace {
+
+constexpr int kValidityLevels = 15;  // METHOD §3: 15 values evenly spread over [0.1, 0.9]
+
+Eigen::VectorXd normalized(const Eigen::VectorXd& v) {
+  const double lo = v.minCoeff(), hi = v.maxCoeff();
+  if (!(hi > lo)) return Eigen::VectorXd::Zero(v.size());
+  return (v.array() - lo) / (hi - lo);
+}
+
+double meanOver(const Eigen::VectorXd& v, const std::vector<uint32_t>& idx) {
+  double s = 0;
+  for (uint32_t i : idx) s += v[i];
+  return idx.empty() ? 0 : s / double(idx.size());
+}
+
+// Total length and length-weighted centroid of the level set at `value` (the end widths of §3's root rule).
+void levelSetExtent(const PolyMesh& mesh, const Eigen::VectorXd& values, double value, double& width,
+                    Vec3& center) {
+  width = 0;
+  Vec3 acc = Vec3::Zero();
+  for (const Isoline& line : traceIsolines(mesh, values, value)) {
+    const size_t n = line.points.size();
+    const size_t segments = line.closed ? n : (n ? n - 1 : 0);
+    for (size_t i = 0; i < segments; ++i) {
+      const Vec3& a = line.points[i];
+      const Vec3& b = line.points[(i + 1) % n];
+      const double len = (b - a).norm();
+      width += len;
+      acc += len * 0.5 * (a + b);
+    }
+  }
+  center = width > 0 ? Vec3(acc / width) : Vec3::Zero();
+}
+
+struct Candidate {
+  Eigen::VectorXd values;
+  int chosen;
+  std::string source;
+};
+
+}  // namespace
+
+std::string fieldValidity(const PolyMesh& mesh, const Eigen::VectorXd& values, bool card) {
+  for (int i = 0; i < kValidityLevels; ++i) {
+    const double value = 0.1 + 0.8 * double(i) / double(kValidityLevels - 1);
+    const std::vector<Isoline> lines = traceIsolines(mesh, values, value);
+    size_t closed = 0, open = 0;
+    for (const Isoline& l : lines) (l.closed ? closed : open)++;
+    const bool pass = card ? (open == 1 && closed == 0) : (closed == 1 && open == 0);
+    if (!pass) {
+      std::ostringstream why;
+      why.precision(3);
+      why << "level " << value << " has " << closed << " closed loop" << (closed == 1 ? "" : "s") << " and "
+          << open << " open arc" << (open == 1 ? "" : "s");
+      return why.str();
+    }
+  }
+  return {};
+}
+
+Result<TubeField> computeField(const Tube& tube, const Topology& topo, const Operators& ops,
+                               const FieldParams& params) {
+  const PolyMesh& mesh = tube.mesh;
+  auto fail = [&](StatusCode code, const std::string& msg) {
+    return Result<TubeField>::failure(Status::error(code, "tube " + std::to_string(tube.id) + ": " + msg, tube.id));
+  };
+  TubeField field;
+  if (!topo.manifold()) {
+    std::ostringstream why;
+    why << "non-manifold (" << topo.nonManifoldEdges << " edges shared by more than two faces, "
+        << topo.nonManifoldVertices << " non-manifold vertices); split or repair it";
+    return fail(StatusCode::UnsupportedTopology, why.str());
+  }
+  const size_t loops = topo.boundaryLoops.size();
+  if (loops > 2) {
+    return fail(StatusCode::UnsupportedTopology,
+                "branching: " + std::to_string(loops) + " boundary loops; split it into simple tubes");
+  }
+  if (loops == 0 && topo.genus == 1) {
+    return fail(StatusCode::UnsupportedTopology,
+                "closed ring (genus 1): a periodic field is not supported yet");
+  }
+  if (loops == 0 && topo.genus > 1) {
+    return fail(StatusCode::UnsupportedTopology, "closed surface of genus " + std::to_string(topo.genus));
+  }
+
+  std::vector<Candidate> candidates;
+  bool eigenSolved = false;
+  Eigenpairs pairs;
+  auto solveEigen = [&]() -> Status {
+    if (eigenSolved) return Status::success();
+    Result<Eigenpairs> r = smallestEigenpairs(ops, params.nev);
+    if (!r.ok()) return r.status;
+    pairs = std::move(r.value);
+    eigenSolved = true;
+    field.eigenvalues.assign(pairs.values.data(), pairs.values.data() + pairs.values.size());
+    return Status::success();
+  };
+
+  // Open both ends: the harmonic field first (beyond the paper, METHOD §3 explains why), then x1..x4.
+  const bool open2 = loops == 2;
+  const bool tryHarmonic = open2 && params.mode != FieldMode::Fiedler;
+  const bool tryEigen = !open2 || params.mode != FieldMode::Harmonic;
+
+  auto test = [&](const Eigen::VectorXd& values, const std::string& source, TubeClass& cls) -> bool {
+    if (loops == 1) {
+      // A disc: mid isolines closed => closed tip; open edge to edge => card.
+      std::string whyClosed = fieldValidity(mesh, values, false);
+      if (whyClosed.empty()) { cls = TubeClass::ClosedTip; return true; }
+      std::string whyCard = fieldValidity(mesh, values, true);
+      if (whyCard.empty()) { cls = TubeClass::Card; return true; }
+      field.tried.push_back(source + ": " + whyClosed);
+      return false;
+    }
+    std::string why = fieldValidity(mesh, values, false);
+    if (why.empty()) { cls = open2 ? TubeClass::OpenBoth : TubeClass::Closed; return true; }
+    field.tried.push_back(source + ": " + why);
+    return false;
+  };
+
+  TubeClass cls = TubeClass::Unknown;
+  bool found = false;
+  if (tryHarmonic) {
+    Result<Eigen::VectorXd> h = harmonicField(ops, topo.boundaryLoops[0], topo.boundaryLoops[1]);
+    if (h.ok()) {
+      Eigen::VectorXd v = normalized(h.value);
+      if (test(v, "harmonic", cls)) {
+        field.values = std::move(v);
+        field.chosen = -1;
+        field.source = "harmonic";
+        found = true;
+      }
+    } else {
+      field.tried.push_back("harmonic: " + h.status.message);
+    }
+  }
+  if (!found && tryEigen) {
+    Status s = solveEigen();
+    if (!s.ok()) return fail(StatusCode::SolverFailed, s.message);
+    const int available = int(pairs.vectors.cols());
+    for (int k = 1; k < std::min(available, 5) && !found; ++k) {
+      Eigen::VectorXd v = normalized(pairs.vectors.col(k));
+      const std::string source = "fiedler x" + std::to_string(k);
+      if (test(v, source, cls)) {
+        field.values = std::move(v);
+        field.chosen = k;
+        field.source = source;
+        found = true;
+      }
+    }
+  }
+  if (!found) {
+    std::string msg = "no field gives one cross-section per level (";
+    for (size_t i = 0; i < field.tried.size(); ++i) msg += (i ? "; " : "") + field.tried[i];
+    msg += ")";
+    return fail(StatusCode::NoValidField, msg);
+  }
+  field.tubeClass = cls;
+
+  // Assign boundary loops to ends by their mean field value (METHOD §5); two loops at one end: report.
+  if (loops == 2) {
+    const double m0 = meanOver(field.values, topo.boundaryLoops[0]);
+    const double m1 = meanOver(field.values, topo.boundaryLoops[1]);
+    if ((m0 < 0.5) == (m1 < 0.5)) {
+      return fail(StatusCode::UnsupportedTopology, "both boundary loops lie at the same end of the field");
+    }
+    const int first = m0 < m1 ? 0 : 1;
+    field.endLoop[0] = topo.boundaryLoops[first];
+    field.endLoop[1] = topo.boundaryLoops[1 - first];
+  } else if (loops == 1 && cls == TubeClass::ClosedTip) {
+    const double m = meanOver(field.values, topo.boundaryLoops[0]);
+    field.openEnd = m < 0.5 ? 0 : 1;
+    field.endLoop[field.openEnd] = topo.boundaryLoops[0];
+  }
+  levelSetExtent(mesh, field.values, 0.1, field.endWidth[0], field.endCenter[0]);
+  levelSetExtent(mesh, field.values, 0.9, field.endWidth[1], field.endCenter[1]);
+  return Result<TubeField>::success(std::move(field));
+}
+
+bool rootIsTie(const TubeField& f) {
+  if (f.tubeClass == TubeClass::ClosedTip) return false;
+  const double w0 = f.endWidth[0], w1 = f.endWidth[1];
+  return std::abs(w0 - w1) <= 0.1 * std::max(w0, w1);
+}
+
+namespace {
+void reverse(TubeField& f) {
+  f.values = (1.0 - f.values.array()).matrix();
+  std::swap(f.endWidth[0], f.endWidth[1]);
+  std::swap(f.endCenter[0], f.endCenter[1]);
+  std::swap(f.endLoop[0], f.endLoop[1]);
+  if (f.openEnd >= 0) f.openEnd = 1 - f.openEnd;
+  f.flipped = !f.flipped;
+}
+
+bool lexicographicLess(const Vec3& a, const Vec3& b) {
+  for (int i = 0; i < 3; ++i) {
+    if (a[i] != b[i]) return a[i] < b[i];
+  }
+  return false;
+}
+}  // namespace
+
+TubeField orientField(TubeField f, const Vec3& tieHint, bool flip) {
+  // Decide which end (0 or 1) is the root, then make it value 0.
+  int root = 0;
+  if (f.tubeClass == TubeClass::ClosedTip) {
+    root = f.openEnd;
+  } else if (!rootIsTie(f)) {
+    root = f.endWidth[0] >= f.endWidth[1] ? 0 : 1;
+  } else {
+    const double d0 = (f.endCenter[0] - tieHint).squaredNorm();
+    const double d1 = (f.endCenter[1] - tieHint).squaredNorm();
+    const double scale = std::max(d0, d1);
+    if (std::abs(d0 - d1) > 1e-12 * scale) {
+      root = d0 < d1 ? 0 : 1;
+    } else {
+      root = lexicographicLess(f.endCenter[1], f.endCenter[0]) ? 1 : 0;
+    }
+  }
+  if (flip) root = 1 - root;
+  if (root == 1) reverse(f);
+  return f;
+}
+
+}  // namespace hairtubes

@@ -1,0 +1,275 @@
+// Wavefront OBJ reader (METHOD §1): polygons kept as polygons, UVs per corner, all-or-nothing attributes.
+// Works on the bytes in place: tokens are string_views, numbers parsed without per-token allocation.
+#include <charconv>
+#include <limits>
+#include <new>
+#include <string>
+#include <vector>
+
+#include "hairtubes/io.h"
+
+namespace hairtubes {
+
+namespace {
+
+using R = Result<PolyMesh>;
+
+bool isSpace(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f'; }
+
+// Whitespace-separated tokens of one logical line.
+struct Tokens {
+  std::string_view rest;
+  std::string_view next() {
+    size_t i = 0;
+    while (i < rest.size() && isSpace(rest[i])) ++i;
+    size_t j = i;
+    while (j < rest.size() && !isSpace(rest[j])) ++j;
+    std::string_view t = rest.substr(i, j - i);
+    rest = rest.substr(j);
+    return t;
+  }
+};
+
+bool parseInt(std::string_view s, int64_t& out) {
+  if (s.empty()) return false;
+  const char* b = s.data();
+  if (*b == '+') ++b;  // from_chars rejects a leading '+'
+  const auto [ptr, ec] = std::from_chars(b, s.data() + s.size(), out);
+  return ec == std::errc() && ptr == s.data() + s.size();
+}
+
+bool isIdentifier(std::string_view s) {
+  if (s.empty()) return false;
+  for (size_t i = 0; i < s.size(); ++i) {
+    const char c = s[i];
+    const bool alpha = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || c == '_';
+    if (!alpha && !(i > 0 && c >= '0' && c <= '9')) return false;
+  }
+  return true;
+}
+
+// Statements we know and do not need (grouping, materials, smoothing, lines, points, free-form geometry).
+bool isIgnoredKeyword(std::string_view k) {
+  static constexpr std::string_view kIgnored[] = {
+      "vn", "vp", "o", "g", "s", "usemtl", "mtllib", "l", "p", "mg", "lod", "maplib", "usemap", "cstype",
+      "deg", "bmat", "step", "curv", "curv2", "surf", "parm", "trim", "hole", "scrv", "sp", "end", "con",
+      "c_interp", "d_interp", "bevel", "shadow_obj", "trace_obj", "ctech", "stech", "call", "csh", "res"};
+  for (std::string_view i : kIgnored)
+    if (k == i) return true;
+  return false;
+}
+
+std::string lineError(size_t line, const std::string& what) { return "line " + std::to_string(line) + ": " + what; }
+
+class ObjReader {
+ public:
+  explicit ObjReader(std::string_view bytes) : bytes_(bytes) {}
+
+  R run() {
+    std::string joined;  // only used for `\` continuations
+    size_t pos = 0, physicalLine = 0;
+    while (pos < bytes_.size()) {
+      const size_t startLine = physicalLine + 1;
+      std::string_view line = nextPhysical(pos, physicalLine);
+      if (endsWithBackslash(line)) {  // rare: join the continued lines into one buffer
+        joined.clear();
+        while (endsWithBackslash(line)) {
+          joined.append(trimRight(line).substr(0, trimRight(line).size() - 1)).push_back(' ');
+          if (pos >= bytes_.size()) { line = {}; break; }
+          line = nextPhysical(pos, physicalLine);
+        }
+        joined.append(line);
+        line = joined;
+      }
+      if (Status s = statement(line, startLine); !s.ok()) return R::failure(s);
+    }
+    return finish();
+  }
+
+ private:
+  static std::string_view trimRight(std::string_view s) {
+    while (!s.empty() && isSpace(s.back())) s.remove_suffix(1);
+    return s;
+  }
+  static bool endsWithBackslash(std::string_view s) {
+    s = trimRight(s);
+    return !s.empty() && s.back() == '\\';
+  }
+  std::string_view nextPhysical(size_t& pos, size_t& lineNo) const {
+    size_t nl = bytes_.find('\n', pos);
+    if (nl == std::string_view::npos) nl = bytes_.size();
+    std::string_view line = bytes_.substr(pos, nl - pos);
+    pos = nl + 1;
+    ++lineNo;
+    return line;
+  }
+
+  Status error(size_t line, const std::string& what) const {
+    return Status::error(StatusCode::ParseError, lineError(line, what));
+  }
+
+  Status statement(std::string_view line, size_t lineNo) {
+    const size_t hash = line.find('#');
+    if (hash != std::string_view::npos) line = line.substr(0, hash);
+    Tokens tokens{line};
+    const std::string_view keyword = tokens.next();
+    if (keyword.empty()) return Status::success();
+    if (keyword == "v") return vertex(tokens, lineNo);
+    if (keyword == "vt") return texcoord(tokens, lineNo);
+    if (keyword == "f" || keyword == "fo") return face(tokens, lineNo);
+    if (isIgnoredKeyword(keyword)) return Status::success();
+    if (!isIdentifier(keyword)) return error(lineNo, "not an OBJ statement");
+    if (unknownLines_++ == 0) {
+      firstUnknownLine_ = lineNo;
+      firstUnknown_ = std::string(keyword.substr(0, 32));
+    }
+    return Status::success();
+  }
+
+  Status numbers(Tokens& tokens, size_t lineNo, double* out, int maxCount, int& count) {
+    count = 0;
+    for (std::string_view t = tokens.next(); !t.empty(); t = tokens.next()) {
+      const std::optional<double> x = parseDecimal(t);
+      if (!x) return error(lineNo, "bad number '" + std::string(t.substr(0, 32)) + "'");
+      if (count < maxCount) out[count] = *x;
+      ++count;
+    }
+    return Status::success();
+  }
+
+  Status vertex(Tokens& tokens, size_t lineNo) {
+    double x[7];
+    int n = 0;
+    if (Status s = numbers(tokens, lineNo, x, 7, n); !s.ok()) return s;
+    if (n < 3) return error(lineNo, "vertex with " + std::to_string(n) + " coordinates (needs 3)");
+    if (n > 7) return error(lineNo, "vertex with " + std::to_string(n) + " values (at most x y z w r g b)");
+    mesh_.positions.emplace_back(x[0], x[1], x[2]);
+    // `v x y z r g b` (and `v x y z w r g b`): the trailing three are a colour.
+    if (n >= 6) {
+      colors_.emplace_back(x[n - 3], x[n - 2], x[n - 1]);
+    } else {
+      colors_.emplace_back(0, 0, 0);
+      ++verticesWithoutColor_;
+    }
+    return Status::success();
+  }
+
+  Status texcoord(Tokens& tokens, size_t lineNo) {
+    double x[3] = {0, 0, 0};
+    int n = 0;
+    if (Status s = numbers(tokens, lineNo, x, 3, n); !s.ok()) return s;
+    if (n < 1 || n > 3) return error(lineNo, "texture coordinate with " + std::to_string(n) + " values");
+    texcoords_.emplace_back(x[0], x[1]);
+    return Status::success();
+  }
+
+  // A 1-based or negative (relative) index into a list of `count` items, as 0-based; positive indices are
+  // range-checked at the end (files may reference vertices defined later).
+  Status resolve(std::string_view text, size_t count, const char* what, size_t lineNo, uint32_t& out) {
+    int64_t i = 0;
+    if (!parseInt(text, i)) return error(lineNo, std::string("bad ") + what + " index '" + std::string(text.substr(0, 32)) + "'");
+    if (i == 0) return error(lineNo, std::string(what) + " index 0 (OBJ indices start at 1)");
+    int64_t zeroBased = i > 0 ? i - 1 : int64_t(count) + i;
+    if (zeroBased < 0 || zeroBased > int64_t(std::numeric_limits<uint32_t>::max()) - 1)
+      return error(lineNo, std::string(what) + " index " + std::to_string(i) + " out of range (" +
+                               std::to_string(count) + (what[0] == 'f' ? " vertices)" : " texture coordinates)"));
+    out = uint32_t(zeroBased);
+    return Status::success();
+  }
+
+  Status face(Tokens& tokens, size_t lineNo) {
+    const size_t first = mesh_.faceVerts.size();
+    bool allUV = true;
+    for (std::string_view t = tokens.next(); !t.empty(); t = tokens.next()) {
+      // v, v/vt, v//vn, v/vt/vn
+      const size_t s1 = t.find('/');
+      const std::string_view vPart = t.substr(0, s1);
+      std::string_view vtPart;
+      if (s1 != std::string_view::npos) {
+        const size_t s2 = t.find('/', s1 + 1);
+        vtPart = t.substr(s1 + 1, s2 == std::string_view::npos ? std::string_view::npos : s2 - s1 - 1);
+        if (s2 != std::string_view::npos && t.find('/', s2 + 1) != std::string_view::npos)
+          return error(lineNo, "bad face corner '" + std::string(t.substr(0, 32)) + "'");
+      }
+      uint32_t v = 0, vt = 0;
+      if (Status s = resolve(vPart, mesh_.positions.size(), "face", lineNo, v); !s.ok()) return s;
+      if (!vtPart.empty()) {
+        if (Status s = resolve(vtPart, texcoords_.size(), "texture", lineNo, vt); !s.ok()) return s;
+      } else {
+        allUV = false;
+      }
+      mesh_.faceVerts.push_back(v);
+      uvIndex_.push_back(vt);
+    }
+    const size_t corners = mesh_.faceVerts.size() - first;
+    if (corners < 3) return error(lineNo, "face with " + std::to_string(corners) + " corners (needs at least 3)");
+    mesh_.faceStart.push_back(uint32_t(mesh_.faceVerts.size()));
+    faceLine_.push_back(uint32_t(lineNo));
+    faceHasUV_.push_back(allUV);
+    if (!allUV) ++facesWithoutUV_;
+    return Status::success();
+  }
+
+  R finish() {
+    const size_t nf = mesh_.faceCount(), nv = mesh_.positions.size(), nt = texcoords_.size();
+    if (nf == 0) {
+      if (unknownLines_ > 0)
+        return R::failure(error(firstUnknownLine_, "unknown statement '" + firstUnknown_ + "'"));
+      return R::failure(Status::error(StatusCode::EmptyMesh,
+                                      "OBJ has no faces (" + std::to_string(nv) + " vertices)"));
+    }
+    for (size_t f = 0; f < nf; ++f) {
+      for (uint32_t c = mesh_.faceStart[f]; c < mesh_.faceStart[f + 1]; ++c) {
+        if (mesh_.faceVerts[c] >= nv)
+          return R::failure(error(faceLine_[f], "face index " + std::to_string(uint64_t(mesh_.faceVerts[c]) + 1) +
+                                                    " out of range (" + std::to_string(nv) + " vertices)"));
+        if (faceHasUV_[f] && uvIndex_[c] >= nt)
+          return R::failure(error(faceLine_[f], "texture index " + std::to_string(uint64_t(uvIndex_[c]) + 1) +
+                                                    " out of range (" + std::to_string(nt) + " texture coordinates)"));
+      }
+    }
+    // Attributes are all or nothing (§1): a partial set would leave some strands without a value.
+    if (facesWithoutUV_ == 0) {
+      mesh_.cornerUV.resize(mesh_.faceVerts.size());
+      for (size_t c = 0; c < uvIndex_.size(); ++c) mesh_.cornerUV[c] = texcoords_[uvIndex_[c]];
+    } else if (facesWithoutUV_ < nf) {
+      mesh_.warnings.push_back("UVs dropped: " + std::to_string(facesWithoutUV_) + " of " + std::to_string(nf) +
+                               " faces have no vt indices");
+    }
+    if (verticesWithoutColor_ == 0 && nv > 0) {
+      mesh_.vertexColor = std::move(colors_);
+    } else if (verticesWithoutColor_ < nv) {
+      mesh_.warnings.push_back("vertex colours dropped: " + std::to_string(verticesWithoutColor_) + " of " +
+                               std::to_string(nv) + " vertices have none");
+    }
+    if (unknownLines_ > 0)
+      mesh_.warnings.push_back("ignored " + std::to_string(unknownLines_) + " lines with unknown statements (first: line " +
+                               std::to_string(firstUnknownLine_) + " '" + firstUnknown_ + "')");
+    return R::success(std::move(mesh_));
+  }
+
+  std::string_view bytes_;
+  PolyMesh mesh_;
+  std::vector<Vec2> texcoords_;
+  std::vector<Vec3> colors_;
+  std::vector<uint32_t> uvIndex_;   // per corner (valid where the face has UVs)
+  std::vector<uint32_t> faceLine_;  // per face, for deferred range errors
+  std::vector<bool> faceHasUV_;
+  size_t facesWithoutUV_ = 0, verticesWithoutColor_ = 0;
+  size_t unknownLines_ = 0, firstUnknownLine_ = 0;
+  std::string firstUnknown_;
+};
+
+}  // namespace
+
+Result<PolyMesh> readObj(std::string_view bytes) {
+  try {
+    return ObjReader(bytes).run();
+  } catch (const std::bad_alloc&) {
+    return R::failure(Status::error(StatusCode::Internal, "out of memory reading OBJ"));
+  } catch (...) {
+    return R::failure(Status::error(StatusCode::Internal, "unexpected exception reading OBJ"));
+  }
+}
+
+}  // namespace hairtubes

@@ -1,0 +1,132 @@
+// Polygon Laplace–Beltrami operator of de Goes, Butts & Desbrun 2020, "Discrete Differential Operators on
+// Polygonal Meshes" (METHOD §2). L is PSD; mass is lumped.
+//
+// The local operator is written once as a template over the face size: fixed sizes for triangles and quads
+// (no heap allocation per face, which keeps assembly of a 2,300-vertex tube well under a millisecond) and a
+// bounded-dynamic size for small n-gons; only faces with more than kMaxStack corners allocate.
+#include <Eigen/Core>
+#include <Eigen/SparseCore>
+#include <vector>
+
+#include "hairtubes/laplacian.h"
+
+namespace hairtubes {
+namespace {
+
+constexpr int kMaxStack = 16;
+
+// L_f for a face with n corners given by `x(i)` (a callable returning the i-th position). N is the fixed
+// size (3, 4) or Eigen::Dynamic; MaxN bounds the storage of the dynamic case.
+template <int N, int MaxN, class Corner>
+Eigen::Matrix<double, N, N, 0, MaxN, MaxN> local(int n, const Corner& x, double lambda) {
+  using MatN = Eigen::Matrix<double, N, N, 0, MaxN, MaxN>;
+  using Mat3N = Eigen::Matrix<double, 3, N, 0, 3, MaxN>;
+  using MatN3 = Eigen::Matrix<double, N, 3, 0, MaxN, 3>;
+
+  // Work relative to the corner average: the operator is translation invariant and this keeps the vector
+  // area accurate for faces far from the origin.
+  Vec3 c = Vec3::Zero();
+  for (int i = 0; i < n; ++i) c += x(i);
+  c /= double(n);
+  MatN3 X(n, 3);
+  for (int i = 0; i < n; ++i) X.row(i) = (x(i) - c).transpose();
+
+  // E = D X: rows e_i = x_{i+1} − x_i; vector area a = ½ Σ x_i × x_{i+1}.
+  MatN3 E(n, 3);
+  Vec3 a = Vec3::Zero();
+  for (int i = 0; i < n; ++i) {
+    const int j = (i + 1) % n;
+    E.row(i) = X.row(j) - X.row(i);
+    a += Vec3(X.row(i)).cross(Vec3(X.row(j)));
+  }
+  a *= 0.5;
+  const double area = a.norm();
+  const Vec3 nrm = a / area;
+
+  // G = −(1/A_f)[n]ₓ Eᵀ A; column i is n × (x_{i−1} − x_{i+1}) / (2 A_f) (de Goes et al. 2020, eq. 5).
+  Mat3N G(3, n);
+  for (int i = 0; i < n; ++i) {
+    const int prev = (i + n - 1) % n, next = (i + 1) % n;
+    const Vec3 d = Vec3(X.row(prev)) - Vec3(X.row(next));
+    G.col(i) = nrm.cross(d) / (2.0 * area);
+  }
+
+  // P = D − E G: what a linear function cannot explain along the edges (vanishes on triangles).
+  MatN P(n, n);
+  P.noalias() = -E * G;
+  for (int i = 0; i < n; ++i) {
+    P(i, i) -= 1.0;
+    P(i, (i + 1) % n) += 1.0;
+  }
+  MatN Lf(n, n);
+  Lf.noalias() = area * (G.transpose() * G);
+  Lf.noalias() += lambda * (P.transpose() * P);
+  return Lf;
+}
+
+template <class Corner>
+Eigen::MatrixXd localAny(int n, const Corner& x, double lambda) {
+  if (n == 3) return local<3, 3>(n, x, lambda);
+  if (n == 4) return local<4, 4>(n, x, lambda);
+  if (n <= kMaxStack) return local<Eigen::Dynamic, kMaxStack>(n, x, lambda);
+  return local<Eigen::Dynamic, Eigen::Dynamic>(n, x, lambda);
+}
+
+// Scatter one local matrix into the triplet list.
+template <class Mat>
+void scatter(const Mat& Lf, const uint32_t* v, int n, std::vector<Eigen::Triplet<double, int>>& trip) {
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) trip.emplace_back(int(v[i]), int(v[j]), Lf(i, j));
+}
+
+}  // namespace
+
+Eigen::MatrixXd localLaplacian(const Eigen::MatrixX3d& corners, double lambda) {
+  const int n = int(corners.rows());
+  if (n < 3) return Eigen::MatrixXd::Zero(n, n);
+  auto x = [&](int i) -> Vec3 { return corners.row(i).transpose(); };
+  return localAny(n, x, lambda);
+}
+
+Operators buildOperators(const PolyMesh& mesh, double lambda) {
+  Operators ops;
+  ops.lambda = lambda;
+  const int nv = int(mesh.vertexCount());
+  const size_t nf = mesh.faceCount();
+  ops.mass = Eigen::VectorXd::Zero(nv);
+
+  size_t ntrip = 0;
+  for (size_t f = 0; f < nf; ++f) ntrip += mesh.faceSize(f) * mesh.faceSize(f);
+  std::vector<Eigen::Triplet<double, int>> trip;
+  trip.reserve(ntrip);
+
+  for (size_t f = 0; f < nf; ++f) {
+    const uint32_t* v = mesh.face(f);
+    const int n = int(mesh.faceSize(f));
+    if (n < 3) continue;
+    auto x = [&](int i) -> const Vec3& { return mesh.positions[v[i]]; };
+    if (n == 3) {
+      scatter(local<3, 3>(n, x, lambda), v, n, trip);
+    } else if (n == 4) {
+      scatter(local<4, 4>(n, x, lambda), v, n, trip);
+    } else if (n <= kMaxStack) {
+      scatter(local<Eigen::Dynamic, kMaxStack>(n, x, lambda), v, n, trip);
+    } else {
+      scatter(local<Eigen::Dynamic, Eigen::Dynamic>(n, x, lambda), v, n, trip);
+    }
+    // Lumped mass: each corner gets an equal share of the face area (METHOD §2).
+    const double share = faceVectorArea(mesh, f).norm() / double(n);
+    for (int i = 0; i < n; ++i) ops.mass[v[i]] += share;
+  }
+
+  Eigen::SparseMatrix<double> L(nv, nv);
+  L.setFromTriplets(trip.begin(), trip.end());
+  // Rounding leaves L_f asymmetric in the last bit; Spectra and LDLT read one triangle only, so make both
+  // triangles agree exactly (METHOD §2).
+  Eigen::SparseMatrix<double> Lt = L.transpose();
+  ops.L = 0.5 * (L + Lt);
+  ops.L.makeCompressed();
+  return ops;
+}
+
+}  // namespace hairtubes

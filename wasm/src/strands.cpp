@@ -1,0 +1,289 @@
+// Outer strands, inner strands and their attributes (METHOD §6 last item, §7, §8; paper §2.3–2.4).
+//
+// Layout of the work: the n outer strands are built at ring resolution first (smoothed and projected if
+// asked); their per-ring mean is c_k, and every inner strand is the fixed blend c_k + r·(R_k(θ) − c_k)
+// of them (so with no smoothing R_k is exactly ring k, and with smoothing the inner hair follows the
+// smoothed outer hair instead of leaving it). Then each strand is upsampled, measured by arc length and
+// written straight into the flat float arrays; the only allocations are per call, never per strand.
+#include <algorithm>
+#include <cmath>
+
+#include "hairtubes/rng.h"
+#include "hairtubes/strands.h"
+
+namespace hairtubes {
+namespace {
+
+constexpr double kTwoPi = 6.283185307179586476925286766559;
+constexpr double kInvPhi = 0.61803398874989484820458683436564;  // (√5 − 1)/2, the golden ratio's inverse
+
+// θ as a float strictly below 2π (float(2π) rounds up past it).
+float thetaToFloat(double theta) {
+  float f = float(theta);
+  if (!(double(f) < kTwoPi)) f = std::nextafter(float(kTwoPi), 0.0f);
+  return f < 0 ? 0.0f : f;
+}
+
+// Value at the root of an outer strand: UV and colour through the fan barycentrics (METHOD §8).
+struct RootAttr {
+  Vec2 uv = Vec2::Zero();
+  Vec3 color = Vec3::Ones();
+};
+
+RootAttr sampleRoot(const PolyMesh& mesh, const Ring& ring0, int j) {
+  RootAttr a;
+  if (size_t(j) >= ring0.where.size()) return a;
+  const SurfacePoint& sp = ring0.where[size_t(j)];
+  if (sp.face >= mesh.faceCount()) return a;
+  const bool hasUV = mesh.cornerUV.size() == mesh.faceVerts.size() && !mesh.faceVerts.empty();
+  const bool hasColor = mesh.vertexColor.size() == mesh.positions.size() && !mesh.positions.empty();
+  if (!hasUV && !hasColor) return a;
+  const std::vector<double> w = cornerWeights(mesh, sp);
+  const size_t n = std::min(w.size(), mesh.faceSize(sp.face));
+  const uint32_t* v = mesh.face(sp.face);
+  if (hasUV) {
+    a.uv.setZero();
+    for (size_t c = 0; c < n; ++c) a.uv += w[c] * mesh.cornerUV[mesh.faceStart[sp.face] + c];
+  }
+  if (hasColor) {
+    a.color.setZero();
+    for (size_t c = 0; c < n; ++c) a.color += w[c] * mesh.vertexColor[v[c]];
+  }
+  return a;
+}
+
+// Uniform Catmull–Rom weights for P0..P3 at parameter s (no pow: a polynomial).
+void catmullRomWeights(double s, double w[4]) {
+  const double s2 = s * s, s3 = s2 * s;
+  w[0] = 0.5 * (-s + 2 * s2 - s3);
+  w[1] = 0.5 * (2 - 5 * s2 + 3 * s3);
+  w[2] = 0.5 * (s + 4 * s2 - 3 * s3);
+  w[3] = 0.5 * (-s2 + s3);
+}
+
+}  // namespace
+
+std::vector<std::pair<double, double>> innerCoordinates(int count, const Ramp& density, double jitter,
+                                                        uint64_t seed, int tubeId) {
+  std::vector<std::pair<double, double>> out;
+  if (count <= 0) return out;
+  try {
+    out.reserve(size_t(count));
+  } catch (...) {  // std::bad_alloc: no coordinates rather than a throw
+    return out;
+  }
+  const double jit = jitter > 0 ? std::min(jitter, 1.0) : 0.0;  // NaN -> 0
+  const RadialSampler sampler(density);
+  Rng rng(mixSeed(seed, uint64_t(int64_t(tubeId))));
+  const double offset = rng.uniform();  // per-tube rotation of the sunflower
+  const double M = double(count);
+  for (int i = 0; i < count; ++i) {
+    // Always two draws per point, so jitter = 0 and jitter > 0 share the stream.
+    const double ju = rng.uniform() - 0.5, jt = rng.uniform() - 0.5;
+    // Sunflower pattern (§7): area coordinate u in the i-th of M equal cells, jittered within it.
+    const double u = std::min(1.0, std::max(0.0, (double(i) + 0.5 + jit * ju) / M));
+    // One cell in θ: neighbours in the pattern sit ~√(π/M) apart at pattern radius √u, i.e. a fraction
+    // 1/(2√(πM)·√u) of the circumference (capped at a full turn near the centre).
+    const double r0 = std::sqrt(u);
+    const double cellT = r0 > 0 ? std::min(1.0, 1.0 / (2.0 * std::sqrt(3.14159265358979323846 * M) * r0)) : 1.0;
+    double f = double(i) * kInvPhi + offset + jit * jt * cellT;
+    f -= std::floor(f);
+    double theta = kTwoPi * f;
+    if (!(theta < kTwoPi) || theta < 0) theta = 0;
+    out.emplace_back(sampler.radius(u), theta);
+  }
+  return out;
+}
+
+namespace {
+StrandSet buildStrandsImpl(const PolyMesh& mesh, const RingSet& ringSet, const StrandParams& params, int tubeId) {
+  StrandSet out;
+  const std::vector<Ring>& rings = ringSet.rings;
+  const int N = int(rings.size());
+  if (N == 0 || params.hairsPerTube <= 0) return out;
+  const int n = int(rings[0].points.size());
+  if (n == 0) return out;
+  for (const Ring& ring : rings)
+    if (int(ring.points.size()) != n) return out;  // rings.cpp guarantees equal sizes; refuse otherwise
+
+  const int S = params.hairsPerTube;
+  const int outerCount = std::min(S, n);  // fewer hairs than ring points: evenly spaced outer strands only
+  const int innerCount = S - outerCount;
+  const int U = std::max(1, params.upsample);
+  const int P = (N - 1) * U + 1;
+
+  // --- outer strands at ring resolution, strand-major: outer[j·N + k] (§6) ---
+  std::vector<Vec3> outer(size_t(n) * size_t(N));
+  std::vector<int64_t> face(size_t(n) * size_t(N), -1);  // the face each point lies on (-1 unknown)
+  for (int k = 0; k < N; ++k) {
+    const Ring& ring = rings[size_t(k)];
+    const bool hasWhere = int(ring.where.size()) == n;
+    for (int j = 0; j < n; ++j) {
+      outer[size_t(j) * N + k] = ring.points[size_t(j)];
+      if (hasWhere) face[size_t(j) * N + k] = ring.where[size_t(j)].face;
+    }
+  }
+  const bool smooth = params.smoothingIterations > 0 && N >= 3;
+  const bool projectRings = params.project && smooth;
+  const bool projectInserted = params.project && U > 1;
+  FaceAdjacency adjacency;
+  if (projectRings || projectInserted) adjacency = faceAdjacency(mesh);
+  if (smooth) {
+    // Jacobi Laplacian smoothing along each strand, root and tip fixed.
+    const double a = params.smoothingStrength;
+    std::vector<Vec3> prev(static_cast<size_t>(N));
+    for (int j = 0; j < n; ++j) {
+      Vec3* s = &outer[size_t(j) * N];
+      for (int it = 0; it < params.smoothingIterations; ++it) {
+        std::copy(s, s + N, prev.begin());
+        for (int k = 1; k + 1 < N; ++k)
+          s[k] = prev[size_t(k)] + a * (0.5 * (prev[size_t(k) - 1] + prev[size_t(k) + 1]) - prev[size_t(k)]);
+      }
+      if (projectRings) {
+        for (int k = 1; k + 1 < N; ++k) {
+          const int64_t f = face[size_t(j) * N + k];
+          if (f < 0) continue;
+          const SurfaceHit h = closestSurfacePointNear(mesh, adjacency, s[k], uint32_t(f));
+          if (!h.found) continue;
+          s[k] = h.position;
+          face[size_t(j) * N + k] = h.where.face;
+        }
+      }
+    }
+  }
+  // c_k: mean of the (final) outer points of ring k, i.e. the resampled ring's centroid (§7).
+  std::vector<Vec3> centroid(size_t(N), Vec3::Zero());
+  for (int k = 0; k < N; ++k) {
+    Vec3 c = Vec3::Zero();
+    for (int j = 0; j < n; ++j) c += outer[size_t(j) * N + k];
+    centroid[size_t(k)] = c / double(n);
+  }
+
+  // --- root attributes of the outer strands; inner strands interpolate them (§8) ---
+  std::vector<RootAttr> rootAttr(static_cast<size_t>(n));
+  RootAttr meanAttr;
+  meanAttr.uv.setZero();
+  meanAttr.color.setZero();
+  for (int j = 0; j < n; ++j) {
+    rootAttr[size_t(j)] = sampleRoot(mesh, rings[0], j);
+    meanAttr.uv += rootAttr[size_t(j)].uv;
+    meanAttr.color += rootAttr[size_t(j)].color;
+  }
+  meanAttr.uv /= double(n);
+  meanAttr.color /= double(n);
+
+  const std::vector<std::pair<double, double>> inner =
+      innerCoordinates(innerCount, params.density, params.jitter, params.seed, tubeId);
+
+  out.strands = S;
+  out.pointsPerStrand = P;
+  out.positions.resize(size_t(S) * P * 3);
+  out.t.resize(size_t(S) * P);
+  out.width.resize(size_t(S) * P);
+  out.r.resize(size_t(S));
+  out.theta.resize(size_t(S));
+  out.flags.resize(size_t(S));
+  out.rootUV.resize(size_t(S) * 2);
+  out.color.resize(size_t(S) * 3);
+
+  std::vector<double> cw(size_t(std::max(0, U - 1)) * 4);
+  for (int q = 1; q < U; ++q) catmullRomWeights(double(q) / U, &cw[size_t(q - 1) * 4]);
+
+  std::vector<Vec3> ringPts(static_cast<size_t>(N)), pts(static_cast<size_t>(P));
+  std::vector<double> cum(static_cast<size_t>(P));
+  for (int s = 0; s < S; ++s) {
+    const bool isOuter = s < outerCount;
+    int j = 0;
+    if (isOuter) {
+      j = int((int64_t(s) * n) / outerCount);
+      std::copy(&outer[size_t(j) * N], &outer[size_t(j) * N] + N, ringPts.begin());
+      out.r[size_t(s)] = 1.0f;
+      out.theta[size_t(s)] = thetaToFloat(kTwoPi * j / n);
+      out.flags[size_t(s)] = kStrandOuter;
+      const RootAttr& ra = rootAttr[size_t(j)];
+      out.rootUV[size_t(s) * 2] = float(ra.uv.x());
+      out.rootUV[size_t(s) * 2 + 1] = float(ra.uv.y());
+      for (int c = 0; c < 3; ++c) out.color[size_t(s) * 3 + c] = float(ra.color[c]);
+    } else {
+      const double r = inner[size_t(s - outerCount)].first, theta = inner[size_t(s - outerCount)].second;
+      // Parametric angle (§7): position θ·n/2π along the ring, linear between samples j0 and j1.
+      const double a = theta / kTwoPi * n;
+      const double fl = std::floor(a);
+      const double f = a - fl;
+      const int j0 = ((int(fl) % n) + n) % n, j1 = (j0 + 1) % n;
+      const Vec3* o0 = &outer[size_t(j0) * N];
+      const Vec3* o1 = &outer[size_t(j1) * N];
+      for (int k = 0; k < N; ++k) {
+        const Vec3& c = centroid[size_t(k)];
+        ringPts[size_t(k)] = c + r * (((1 - f) * o0[k] + f * o1[k]) - c);
+      }
+      out.r[size_t(s)] = float(r);
+      out.theta[size_t(s)] = thetaToFloat(theta);
+      out.flags[size_t(s)] = 0;
+      // Attributes as positions: interpolate at θ, then toward the ring-0 mean by r.
+      const RootAttr &a0 = rootAttr[size_t(j0)], &a1 = rootAttr[size_t(j1)];
+      const Vec2 uv = meanAttr.uv + r * (((1 - f) * a0.uv + f * a1.uv) - meanAttr.uv);
+      const Vec3 col = meanAttr.color + r * (((1 - f) * a0.color + f * a1.color) - meanAttr.color);
+      out.rootUV[size_t(s) * 2] = float(uv.x());
+      out.rootUV[size_t(s) * 2 + 1] = float(uv.y());
+      for (int c = 0; c < 3; ++c) out.color[size_t(s) * 3 + c] = float(col[c]);
+    }
+
+    // Upsample: ring points kept exactly, U−1 uniform Catmull–Rom points between (ends mirrored).
+    if (U == 1) {
+      std::copy(ringPts.begin(), ringPts.end(), pts.begin());
+    } else {
+      for (int k = 0; k + 1 < N; ++k) {
+        const Vec3& p1 = ringPts[size_t(k)];
+        const Vec3& p2 = ringPts[size_t(k) + 1];
+        const Vec3 p0 = k > 0 ? ringPts[size_t(k) - 1] : Vec3(2 * p1 - p2);
+        const Vec3 p3 = k + 2 < N ? ringPts[size_t(k) + 2] : Vec3(2 * p2 - p1);
+        pts[size_t(k) * U] = p1;
+        for (int q = 1; q < U; ++q) {
+          const double* w = &cw[size_t(q - 1) * 4];
+          Vec3 x = w[0] * p0 + w[1] * p1 + w[2] * p2 + w[3] * p3;
+          if (isOuter && projectInserted) {
+            const int64_t fc = face[size_t(j) * N + k];
+            if (fc >= 0) {
+              const SurfaceHit h = closestSurfacePointNear(mesh, adjacency, x, uint32_t(fc));
+              if (h.found) x = h.position;
+            }
+          }
+          pts[size_t(k) * U + q] = x;
+        }
+      }
+      pts[size_t(P) - 1] = ringPts[size_t(N) - 1];
+    }
+
+    // Per point: t by arc length (§8), width = rootWidth × taper(t).
+    cum[0] = 0;
+    for (int i = 1; i < P; ++i) cum[size_t(i)] = cum[size_t(i) - 1] + (pts[size_t(i)] - pts[size_t(i) - 1]).norm();
+    const double total = cum[size_t(P) - 1];
+    const double invTotal = total > 0 ? 1.0 / total : 0.0;
+    float* pos = &out.positions[size_t(s) * P * 3];
+    float* tt = &out.t[size_t(s) * P];
+    float* wd = &out.width[size_t(s) * P];
+    for (int i = 0; i < P; ++i) {
+      const Vec3& x = pts[size_t(i)];
+      pos[3 * i] = float(x.x());
+      pos[3 * i + 1] = float(x.y());
+      pos[3 * i + 2] = float(x.z());
+      double ti = P == 1 ? 0.0 : (total > 0 ? std::min(1.0, cum[size_t(i)] * invTotal) : double(i) / (P - 1));
+      if (i == P - 1 && P > 1) ti = 1.0;
+      tt[i] = float(ti);
+      wd[i] = float(params.rootWidth * params.taper.eval(double(tt[i])));
+    }
+  }
+  return out;
+}
+}  // namespace
+
+StrandSet buildStrands(const PolyMesh& mesh, const RingSet& ringSet, const StrandParams& params, int tubeId) {
+  try {
+    return buildStrandsImpl(mesh, ringSet, params, tubeId);
+  } catch (...) {  // only std::bad_alloc can get here (an absurd hairsPerTube): no strands, no throw
+    return StrandSet{};
+  }
+}
+
+}  // namespace hairtubes

@@ -1,0 +1,194 @@
+// Half-edge facts of a polygon mesh: edges, boundary loops (METHOD §5), non-manifold edges and vertices,
+// orientation consistency, Euler characteristic and genus (§1's validation report), face adjacency.
+// Edges are found by sorting half-edges on their (min, max) vertex pair, so every result is deterministic.
+#include <algorithm>
+#include <numeric>
+#include <tuple>
+#include <vector>
+
+#include "hairtubes/mesh.h"
+
+namespace hairtubes {
+
+namespace {
+
+struct HalfEdge {
+  uint32_t lo, hi;      // the undirected edge
+  uint32_t from, to;    // direction in its face
+  uint32_t face;
+  bool operator<(const HalfEdge& o) const {
+    return std::tie(lo, hi, face, from) < std::tie(o.lo, o.hi, o.face, o.from);
+  }
+};
+
+std::vector<HalfEdge> sortedHalfEdges(const PolyMesh& m) {
+  std::vector<HalfEdge> h;
+  h.reserve(m.faceVerts.size());
+  for (size_t f = 0; f < m.faceCount(); ++f) {
+    const uint32_t* v = m.face(f);
+    const size_t n = m.faceSize(f);
+    for (size_t i = 0; i < n; ++i) {
+      const uint32_t a = v[i], b = v[(i + 1) % n];
+      h.push_back({std::min(a, b), std::max(a, b), a, b, uint32_t(f)});
+    }
+  }
+  std::sort(h.begin(), h.end());
+  return h;
+}
+
+// Runs of half-edges with the same undirected edge: [begin, end) index pairs.
+template <class Fn>
+void forEachEdge(const std::vector<HalfEdge>& h, Fn fn) {
+  for (size_t i = 0; i < h.size();) {
+    size_t j = i + 1;
+    while (j < h.size() && h[j].lo == h[i].lo && h[j].hi == h[i].hi) ++j;
+    fn(i, j);
+    i = j;
+  }
+}
+
+uint32_t findRoot(std::vector<uint32_t>& parent, uint32_t x) {
+  while (parent[x] != x) {
+    parent[x] = parent[parent[x]];
+    x = parent[x];
+  }
+  return x;
+}
+
+// Vertices whose incident faces split into more than one fan (faces joined across edges at the vertex):
+// a pinch, e.g. two boundary cycles through one vertex. Union-find over corners of the same vertex.
+size_t countNonManifoldVertices(const PolyMesh& m) {
+  struct Spoke { uint32_t v, w, corner; };
+  std::vector<Spoke> spokes;
+  spokes.reserve(2 * m.faceVerts.size());
+  for (size_t f = 0; f < m.faceCount(); ++f) {
+    const size_t n = m.faceSize(f), s = m.faceStart[f];
+    for (size_t i = 0; i < n; ++i) {
+      const uint32_t c = uint32_t(s + i);
+      spokes.push_back({m.faceVerts[c], m.faceVerts[s + (i + n - 1) % n], c});
+      spokes.push_back({m.faceVerts[c], m.faceVerts[s + (i + 1) % n], c});
+    }
+  }
+  std::sort(spokes.begin(), spokes.end(), [](const Spoke& a, const Spoke& b) {
+    return std::tie(a.v, a.w, a.corner) < std::tie(b.v, b.w, b.corner);
+  });
+  std::vector<uint32_t> parent(m.faceVerts.size());
+  std::iota(parent.begin(), parent.end(), 0u);
+  for (size_t i = 1; i < spokes.size(); ++i) {
+    if (spokes[i].v == spokes[i - 1].v && spokes[i].w == spokes[i - 1].w) {
+      const uint32_t a = findRoot(parent, spokes[i - 1].corner), b = findRoot(parent, spokes[i].corner);
+      if (a != b) parent[std::max(a, b)] = std::min(a, b);
+    }
+  }
+  std::vector<uint32_t> fans(m.vertexCount(), 0);
+  for (uint32_t c = 0; c < parent.size(); ++c)
+    if (findRoot(parent, c) == c) ++fans[m.faceVerts[c]];
+  return size_t(std::count_if(fans.begin(), fans.end(), [](uint32_t k) { return k > 1; }));
+}
+
+// Boundary half-edges chained into cycles. Each walk starts at the lowest vertex with an unused boundary
+// edge and follows the faces' direction (an edge against it only where orientation is inconsistent);
+// revisiting a vertex of the current path cuts that cycle out, so pinched boundaries give simple loops.
+std::vector<std::vector<uint32_t>> boundaryLoops(const std::vector<HalfEdge>& h, size_t nv) {
+  struct BEdge { uint32_t from, to; };
+  std::vector<BEdge> edges;
+  forEachEdge(h, [&](size_t i, size_t j) {
+    if (j - i == 1 && h[i].from != h[i].to) edges.push_back({h[i].from, h[i].to});
+  });
+  // Incidence lists per vertex (CSR), outgoing first, each sorted by the other endpoint.
+  std::vector<std::tuple<uint32_t, bool, uint32_t, uint32_t>> inc;  // (vertex, incoming?, other, edge)
+  for (uint32_t e = 0; e < edges.size(); ++e) {
+    inc.emplace_back(edges[e].from, false, edges[e].to, e);
+    inc.emplace_back(edges[e].to, true, edges[e].from, e);
+  }
+  std::sort(inc.begin(), inc.end());
+  std::vector<uint32_t> start(nv + 1, 0);
+  for (const auto& t : inc) ++start[std::get<0>(t) + 1];
+  for (size_t v = 0; v < nv; ++v) start[v + 1] += start[v];
+
+  std::vector<uint8_t> used(edges.size(), 0);
+  std::vector<int32_t> onPath(nv, -1);
+  std::vector<std::vector<uint32_t>> loops;
+  auto nextEdge = [&](uint32_t v, uint32_t& other) {
+    for (uint32_t k = start[v]; k < start[v + 1]; ++k) {
+      const uint32_t e = std::get<3>(inc[k]);
+      if (!used[e]) {
+        used[e] = 1;
+        other = std::get<2>(inc[k]);
+        return true;
+      }
+    }
+    return false;
+  };
+  auto emit = [&](std::vector<uint32_t> loop, bool closed) {
+    if (closed) std::rotate(loop.begin(), std::min_element(loop.begin(), loop.end()), loop.end());
+    loops.push_back(std::move(loop));
+  };
+  std::vector<uint32_t> path;
+  for (uint32_t v = 0; v < nv; ++v) {
+    uint32_t next = 0;
+    while (nextEdge(v, next)) {
+      path.assign(1, v);
+      onPath[v] = 0;
+      while (true) {
+        if (onPath[next] >= 0) {  // closed a cycle: cut it out
+          const size_t at = size_t(onPath[next]);
+          emit(std::vector<uint32_t>(path.begin() + long(at), path.end()), true);
+          for (size_t k = at + 1; k < path.size(); ++k) onPath[path[k]] = -1;
+          path.resize(at + 1);
+          if (path.size() == 1) break;
+        } else {
+          onPath[next] = int32_t(path.size());
+          path.push_back(next);
+        }
+        if (!nextEdge(path.back(), next)) {  // dead end: only next to non-manifold edges
+          emit(path, false);
+          break;
+        }
+      }
+      for (uint32_t p : path) onPath[p] = -1;
+    }
+  }
+  std::sort(loops.begin(), loops.end());
+  return loops;
+}
+
+}  // namespace
+
+Topology analyzeTopology(const PolyMesh& mesh) {
+  Topology t;
+  const std::vector<HalfEdge> h = sortedHalfEdges(mesh);
+  forEachEdge(h, [&](size_t i, size_t j) {
+    ++t.edges;
+    if (j - i > 2) ++t.nonManifoldEdges;
+    if (j - i == 2 && h[i].from == h[i + 1].from) ++t.inconsistentOrientation;
+  });
+  t.nonManifoldVertices = countNonManifoldVertices(mesh);
+  t.boundaryLoops = boundaryLoops(h, mesh.vertexCount());
+  t.euler = int(mesh.vertexCount()) - int(t.edges) + int(mesh.faceCount());
+  const int twiceGenus = 2 - t.euler - int(t.boundaryLoops.size());
+  // Odd or negative: not a single orientable surface (e.g. a Möbius strip, or several components).
+  t.genus = t.manifold() && twiceGenus >= 0 && twiceGenus % 2 == 0 ? twiceGenus / 2 : -1;
+  return t;
+}
+
+FaceAdjacency faceAdjacency(const PolyMesh& mesh) {
+  const std::vector<HalfEdge> h = sortedHalfEdges(mesh);
+  std::vector<std::pair<uint32_t, uint32_t>> pairs;
+  forEachEdge(h, [&](size_t i, size_t j) {
+    for (size_t a = i; a < j; ++a)
+      for (size_t b = i; b < j; ++b)
+        if (h[a].face != h[b].face) pairs.emplace_back(h[a].face, h[b].face);
+  });
+  std::sort(pairs.begin(), pairs.end());
+  pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
+  FaceAdjacency adj;
+  adj.start.assign(mesh.faceCount() + 1, 0);
+  for (const auto& p : pairs) ++adj.start[p.first + 1];
+  for (size_t f = 0; f < mesh.faceCount(); ++f) adj.start[f + 1] += adj.start[f];
+  adj.neighbours.reserve(pairs.size());
+  for (const auto& p : pairs) adj.neighbours.push_back(p.second);
+  return adj;
+}
+
+}  // namespace hairtubes

@@ -1,0 +1,101 @@
+// Tubes are the connected components of the clean mesh (METHOD terms, §1), and their validation reports.
+#include <numeric>
+#include <string>
+#include <vector>
+
+#include "hairtubes/mesh.h"
+
+namespace hairtubes {
+
+namespace {
+
+uint32_t findRoot(std::vector<uint32_t>& parent, uint32_t x) {
+  while (parent[x] != x) {
+    parent[x] = parent[parent[x]];  // path halving
+    x = parent[x];
+  }
+  return x;
+}
+
+std::string plural(size_t n, const char* one, const char* many) {
+  return std::to_string(n) + " " + (n == 1 ? one : many);
+}
+
+}  // namespace
+
+std::vector<Tube> splitTubes(const CleanMesh& clean) {
+  const PolyMesh& m = clean.mesh;
+  const size_t nv = m.vertexCount(), nf = m.faceCount();
+  std::vector<uint32_t> parent(nv);
+  std::iota(parent.begin(), parent.end(), 0u);
+  for (size_t f = 0; f < nf; ++f) {
+    const uint32_t* v = m.face(f);
+    const uint32_t a = findRoot(parent, v[0]);
+    for (size_t i = 1; i < m.faceSize(f); ++i) {
+      const uint32_t b = findRoot(parent, v[i]);
+      if (a != b) parent[b] = a;
+    }
+  }
+  // Tube ids in order of each component's first clean face; local vertices in order of first appearance.
+  std::vector<int> rootTube(nv, -1);
+  std::vector<int32_t> local(nv, -1);
+  std::vector<Tube> tubes;
+  const bool hasUV = !m.cornerUV.empty(), hasColor = !m.vertexColor.empty();
+  for (size_t f = 0; f < nf; ++f) {
+    const uint32_t root = findRoot(parent, m.face(f)[0]);
+    if (rootTube[root] < 0) {
+      rootTube[root] = int(tubes.size());
+      tubes.emplace_back();
+      tubes.back().id = rootTube[root];
+    }
+    Tube& t = tubes[size_t(rootTube[root])];
+    for (uint32_t c = m.faceStart[f]; c < m.faceStart[f + 1]; ++c) {
+      const uint32_t v = m.faceVerts[c];
+      if (local[v] < 0) {
+        local[v] = int32_t(t.cleanVertex.size());
+        t.cleanVertex.push_back(v);
+        t.mesh.positions.push_back(m.positions[v]);
+        if (hasColor) t.mesh.vertexColor.push_back(m.vertexColor[v]);
+        if (v < clean.nonFinite.size() && clean.nonFinite[v]) t.hasNonFinite = true;
+      }
+      t.mesh.faceVerts.push_back(uint32_t(local[v]));
+      if (hasUV) t.mesh.cornerUV.push_back(m.cornerUV[c]);
+    }
+    t.mesh.faceStart.push_back(uint32_t(t.mesh.faceVerts.size()));
+    t.cleanFace.push_back(uint32_t(f));
+  }
+  return tubes;
+}
+
+TubeReport validateTube(const Tube& tube, const Topology& topo) {
+  TubeReport r;
+  r.id = tube.id;
+  r.vertices = tube.mesh.vertexCount();
+  r.faces = tube.mesh.faceCount();
+  for (size_t f = 0; f < r.faces; ++f) ++r.faceSizes[int(tube.mesh.faceSize(f))];
+  for (const auto& loop : topo.boundaryLoops) r.boundaryLoopSizes.push_back(loop.size());
+  r.nonManifoldEdges = topo.nonManifoldEdges;
+  r.nonManifoldVertices = topo.nonManifoldVertices;
+  r.euler = topo.euler;
+  r.genus = topo.genus;
+  r.nonFinite = tube.hasNonFinite;
+  if (r.nonFinite) {
+    size_t n = 0;
+    for (const Vec3& p : tube.mesh.positions) n += p.allFinite() ? 0 : 1;
+    r.warnings.push_back(plural(n, "vertex", "vertices") + " with non-finite coordinates");
+  }
+  if (topo.nonManifoldEdges > 0) r.warnings.push_back(plural(topo.nonManifoldEdges, "non-manifold edge", "non-manifold edges"));
+  if (topo.nonManifoldVertices > 0)
+    r.warnings.push_back(plural(topo.nonManifoldVertices, "non-manifold vertex", "non-manifold vertices"));
+  if (topo.inconsistentOrientation > 0)
+    r.warnings.push_back(plural(topo.inconsistentOrientation, "edge", "edges") + " with inconsistent face orientation");
+  if (topo.manifold() && topo.genus < 0) r.warnings.push_back("not an orientable surface (Euler characteristic " +
+                                                              std::to_string(topo.euler) + ")");
+  if (topo.manifold() && topo.genus > 0)
+    r.warnings.push_back("genus " + std::to_string(topo.genus) + " (handles)");
+  if (topo.boundaryLoops.size() > 2)
+    r.warnings.push_back(std::to_string(topo.boundaryLoops.size()) + " boundary loops (branching?)");
+  return r;
+}
+
+}  // namespace hairtubes

@@ -1,0 +1,364 @@
+// One groom session over one long-lived C++ Pipeline (STYLE.md: one pipeline per worker, only typed arrays and
+// plain records cross the boundary). Every JSON reply is parsed here; a failed status becomes a HairtubesError.
+// run() copies each strand buffer and debug layer out of the wasm heap exactly once (METHOD §11): heap views die
+// at the next call into the module and Chromium refuses to transfer them, the copies can be transferred as-is.
+import type {
+  Float32BufferName,
+  HairtubesCore,
+  MeshFormat,
+  Pipeline,
+  Uint32BufferName,
+} from '../../wasm/bindings/hairtubes';
+import { checkStatus, HairtubesError, parseReply } from './errors';
+
+export type { HairtubesCore, MeshFormat };
+
+// --- the params JSON (parsed by the core's parseParams; all keys optional there, full here) -----------------------
+
+export type RampKeys = Array<[number, number]>;
+export interface RampParams {
+  keys: RampKeys;
+  interp: 'linear' | 'smooth';
+}
+
+export interface GroomParams {
+  lambda: number;
+  field: 'auto' | 'harmonic' | 'fiedler';
+  nev: number;
+  isolines: number | 'auto';
+  spacing: 'arclength' | 'isovalue';
+  pointsPerRing: number;
+  denseValues: number;
+  maxTurnDegrees: number;
+  hairsPerTube: number;
+  smoothing: { iterations: number; strength: number };
+  project: boolean;
+  density: RampParams;
+  jitter: number;
+  seed: number;
+  upsample: number;
+  rootWidth: number;
+  taper: RampParams;
+  flipAll: boolean;
+  flip: number[];
+}
+
+/** What setParams accepts: any subset of the keys (nested objects are replaced whole by the core). */
+export type GroomParamsPatch = Partial<GroomParams>;
+
+// --- the stats record (the CLI's `--stats`) ------------------------------------------------------------------------
+
+export type TubeClass =
+  | 'open-both' | 'closed-tip' | 'closed' | 'card' | 'ring' | 'branching' | 'non-manifold' | 'unknown';
+
+export interface TubeStats {
+  id: number;
+  /** 'ok' or the status code of the tube's failure. */
+  status: 'ok' | string;
+  message?: string;
+  class: TubeClass;
+  vertices: number;
+  faces: number;
+  /** The 5 smallest μ; empty when the harmonic field made the eigen solve unnecessary. */
+  eigenvalues: number[];
+  /** 'harmonic', 'fiedler x1', …; null when the tube got no field. */
+  field: string | null;
+  /** -1 harmonic, k ≥ 1 eigenvector x_k. */
+  chosenEigenvector: number;
+  flipped: boolean;
+  rings: number;
+  strands: number;
+  points: number;
+  warnings: string[];
+  ms: { operators: number; field: number; rings: number; strands: number };
+  /** null for a tube that was not groomed. */
+  diagnostics: {
+    spacingCV: number;
+    maxTwistDegrees: number;
+    droppedOpenIsolines: number;
+    interpolatedRings: number;
+  } | null;
+}
+
+export interface StageCounters {
+  loads: number;
+  operators: number;
+  eigenSolves: number;
+  fields: number;
+  rings: number;
+  strands: number;
+  buffers: number;
+}
+
+export interface GroomStats {
+  tubes: TubeStats[];
+  totals: {
+    tubes: number;
+    groomed: number;
+    failed: number;
+    strands: number;
+    points: number;
+    ms: { load: number; operators: number; field: number; rings: number; strands: number; buffers: number; run: number };
+  };
+  /** 'fnv1a32:' + 8 hex digits over the bytes of `positions` (see checksum.ts). */
+  checksum: string;
+  counters: StageCounters;
+}
+
+// --- the validation report -------------------------------------------------------------------------------------------
+
+export interface CleanReport {
+  inputVertices: number;
+  inputFaces: number;
+  weldedVertices: number;
+  repeatedCornersRemoved: number;
+  collapsedFacesDropped: number;
+  degenerateFacesDropped: number;
+  unreferencedVerticesDropped: number;
+  nonFiniteVertices: number;
+}
+
+export interface TubeReport {
+  id: number;
+  vertices: number;
+  faces: number;
+  /** Face size ("3", "4", …) → count. */
+  faceSizes: Record<string, number>;
+  boundaryLoops: number[];
+  nonManifoldEdges: number;
+  nonManifoldVertices: number;
+  euler: number;
+  genus: number;
+  nonFinite: boolean;
+  warnings: string[];
+  class: TubeClass;
+}
+
+export interface ValidationReport {
+  clean: CleanReport;
+  tubes: TubeReport[];
+}
+
+// --- the field record ----------------------------------------------------------------------------------------------
+
+export interface TubeFieldRecord {
+  id: number;
+  /** 'ok' or the status code of the tube's failure. */
+  status: 'ok' | string;
+  /** File vertex indices (0-based) of the tube's vertices, parallel to `values` (empty for a failed tube). */
+  vertices: number[];
+  /** Oriented field, root = 0. */
+  values: number[];
+  /** The next three are present for groomed tubes only. */
+  eigenvalues?: number[];
+  /** 'harmonic', 'fiedler x1', … */
+  source?: string;
+  flipped?: boolean;
+}
+
+export interface FieldRecord {
+  tubes: TubeFieldRecord[];
+}
+
+export interface FileVertexMap {
+  /** File vertex → row of L/M (-1 for vertices dropped by cleaning). */
+  fileToRow: number[];
+}
+
+// --- buffers ---------------------------------------------------------------------------------------------------------
+
+/** The strand buffers of METHOD §11: S strands, P points, all groomed tubes in tube order. */
+export interface StrandBuffers {
+  positions: Float32Array; // P × 3
+  offsets: Uint32Array; //    S + 1 point offsets
+  tube: Uint32Array; //       S
+  r: Float32Array; //         S
+  theta: Float32Array; //     S
+  flags: Uint32Array; //      S
+  rootUV: Float32Array; //    S × 2
+  color: Float32Array; //     S × 3
+  t: Float32Array; //         P
+  width: Float32Array; //     P
+}
+
+/** Layers for the viewer and the education mode. */
+export interface DebugLayers {
+  meshPositions: Float32Array; //  clean vertices × 3
+  meshTriangles: Uint32Array; //   fan triangulation, display only
+  meshEdges: Uint32Array; //       polygon edges, pairs
+  vertexTube: Uint32Array; //      clean vertex → tube
+  field: Float32Array; //          clean vertex → oriented field, NaN where none
+  isolinePoints: Float32Array; //  traced isolines, polylines × 3
+  isolineOffsets: Uint32Array;
+  ringPoints: Float32Array; //     final rings
+  ringOffsets: Uint32Array;
+  medialPoints: Float32Array; //   one polyline per tube
+  medialOffsets: Uint32Array;
+}
+
+export interface RunResult {
+  stats: GroomStats;
+  buffers: StrandBuffers;
+  debug: DebugLayers;
+}
+
+type BufferKind = 'f32' | 'u32';
+const strandBufferKinds: Record<keyof StrandBuffers, BufferKind> = {
+  positions: 'f32', offsets: 'u32', tube: 'u32', r: 'f32', theta: 'f32', flags: 'u32',
+  rootUV: 'f32', color: 'f32', t: 'f32', width: 'f32',
+};
+const debugLayerKinds: Record<keyof DebugLayers, BufferKind> = {
+  meshPositions: 'f32', meshTriangles: 'u32', meshEdges: 'u32', vertexTube: 'u32', field: 'f32',
+  isolinePoints: 'f32', isolineOffsets: 'u32', ringPoints: 'f32', ringOffsets: 'u32',
+  medialPoints: 'f32', medialOffsets: 'u32',
+};
+
+export const STRAND_BUFFER_NAMES = Object.keys(strandBufferKinds) as Array<keyof StrandBuffers>;
+export const DEBUG_LAYER_NAMES = Object.keys(debugLayerKinds) as Array<keyof DebugLayers>;
+
+/**
+ * The ArrayBuffers to transfer with postMessage. Pass only copies made by run(): a heap view's buffer is the whole
+ * wasm memory (Chromium refuses it, Node would silently detach the heap).
+ */
+export function transferList(...groups: Array<StrandBuffers | DebugLayers | Record<string, ArrayBufferView>>): ArrayBuffer[] {
+  const seen = new Set<ArrayBuffer>();
+  for (const group of groups) {
+    for (const view of Object.values(group) as ArrayBufferView[]) {
+      const buffer = view.buffer;
+      if (buffer instanceof ArrayBuffer && !seen.has(buffer)) seen.add(buffer);
+    }
+  }
+  return [...seen];
+}
+
+export interface RunOptions {
+  /** Copy the debug layers too (default true); the CLI and the bench's cold path can skip them. */
+  debug?: boolean;
+}
+
+export class CoreSession {
+  private pipeline: Pipeline | null;
+
+  constructor(readonly core: HairtubesCore) {
+    this.pipeline = new core.Pipeline();
+  }
+
+  /** Parse and load a mesh file (the bytes are copied into the core). A parse error keeps the previous mesh. */
+  loadMesh(bytes: Uint8Array, format: MeshFormat = 'auto'): void {
+    if (!(bytes instanceof Uint8Array)) throw new HairtubesError('invalid-argument', 'loadMesh: bytes must be a Uint8Array');
+    checkStatus(this.live().loadMesh(bytes, format), 'loadMesh');
+  }
+
+  /**
+   * Load positions + indices (glTF via three.js). faceSizes empty = triangles; uvs/colors empty = none.
+   * Checked here so a bad call is a HairtubesError, not a wasm abort (STYLE.md, meshoptimizer).
+   */
+  loadIndexed(
+    positions: Float32Array,
+    indices: Uint32Array,
+    faceSizes: Uint32Array = new Uint32Array(0),
+    uvs: Float32Array = new Float32Array(0),
+    colors: Float32Array = new Float32Array(0),
+  ): void {
+    const nverts = positions.length / 3;
+    if (!Number.isInteger(nverts)) throw new HairtubesError('invalid-argument', 'loadIndexed: positions.length must be a multiple of 3');
+    if (uvs.length !== 0 && uvs.length !== nverts * 2) throw new HairtubesError('invalid-argument', `loadIndexed: uvs must hold 2 floats per vertex (${nverts * 2}), got ${uvs.length}`);
+    if (colors.length !== 0 && colors.length !== nverts * 3) throw new HairtubesError('invalid-argument', `loadIndexed: colors must hold 3 floats per vertex (${nverts * 3}), got ${colors.length}`);
+    checkStatus(this.live().loadIndexed(positions, indices, faceSizes, uvs, colors), 'loadIndexed');
+  }
+
+  /** Apply the keys present in `patch` on top of the current parameters (invalid-argument names the key). */
+  setParams(patch: GroomParamsPatch | Record<string, unknown>): void {
+    checkStatus(this.live().setParams(JSON.stringify(patch)), 'setParams');
+  }
+
+  /** The current parameters, every key present. */
+  params(): GroomParams {
+    return parseReply<GroomParams>(this.live().params(), 'params');
+  }
+
+  /** Restrict grooming to these tube ids; [] = all tubes. */
+  setActiveTubes(ids: readonly number[]): void {
+    for (const id of ids) {
+      if (!Number.isInteger(id) || id < 0) throw new HairtubesError('invalid-argument', `setActiveTubes: bad tube id ${String(id)}`);
+    }
+    checkStatus(this.live().setActiveTubes(JSON.stringify(ids)), 'setActiveTubes');
+  }
+
+  /** Bring the groom up to date and copy its results out. Per-tube failures are in stats, not thrown. */
+  run(options: RunOptions = {}): RunResult {
+    const pipeline = this.live();
+    checkStatus(pipeline.run(), 'run');
+    const stats = parseReply<GroomStats>(pipeline.stats(), 'stats');
+    const buffers = copyBuffers(pipeline, strandBufferKinds);
+    const debug = options.debug === false ? emptyDebugLayers() : copyBuffers(pipeline, debugLayerKinds);
+    return { stats, buffers, debug };
+  }
+
+  tubeCount(): number {
+    return this.live().tubeCount();
+  }
+
+  /** The stats record of the last run. */
+  stats(): GroomStats {
+    return parseReply<GroomStats>(this.live().stats(), 'stats');
+  }
+
+  counters(): StageCounters {
+    return parseReply<StageCounters>(this.live().counters(), 'counters');
+  }
+
+  /** The validation report of the loaded mesh. */
+  report(): ValidationReport {
+    return parseReply<ValidationReport>(this.live().report(), 'report');
+  }
+
+  /** Per tube: file vertex indices, oriented field values, eigenvalues, source. */
+  field(): FieldRecord {
+    return parseReply<FieldRecord>(this.live().field(), 'field');
+  }
+
+  /** Matrix Market text of L (mass = false) or the lumped M (mass = true) over the welded vertices. */
+  matrixMarket(mass = false): string {
+    const text = this.live().matrixMarket(mass);
+    // Success is Matrix Market text; a failure is a status record, and no mesh is an empty string.
+    if (text.startsWith('{')) parseReply(text, 'matrixMarket');
+    if (text === '') throw new HairtubesError('empty-mesh', 'matrixMarket: no mesh loaded');
+    return text;
+  }
+
+  /** File vertex → row of L/M. */
+  fileVertexMap(): FileVertexMap {
+    return parseReply<FileVertexMap>(this.live().fileVertexMap(), 'fileVertexMap');
+  }
+
+  /** Free the C++ pipeline; the session is unusable afterwards. */
+  dispose(): void {
+    this.pipeline?.delete();
+    this.pipeline = null;
+  }
+
+  private live(): Pipeline {
+    if (!this.pipeline) throw new HairtubesError('invalid-argument', 'CoreSession: used after dispose()');
+    return this.pipeline;
+  }
+}
+
+/** Copy every named buffer out of the heap: slice() right after buffer(), before any other call into the module. */
+function copyBuffers<T extends object>(pipeline: Pipeline, kinds: Record<keyof T, BufferKind>): T {
+  const out: Record<string, Float32Array | Uint32Array> = {};
+  for (const [name, kind] of Object.entries(kinds) as Array<[string, BufferKind]>) {
+    out[name] = kind === 'f32'
+      ? pipeline.buffer(name as Float32BufferName).slice()
+      : pipeline.buffer(name as Uint32BufferName).slice();
+  }
+  return out as T;
+}
+
+function emptyDebugLayers(): DebugLayers {
+  const out: Record<string, Float32Array | Uint32Array> = {};
+  for (const [name, kind] of Object.entries(debugLayerKinds)) {
+    out[name] = kind === 'f32' ? new Float32Array(0) : new Uint32Array(0);
+  }
+  return out as unknown as DebugLayers;
+}

@@ -1,0 +1,66 @@
+// Strands as a JSON document ("hairtubes-strands" v1): the §11 buffers as flat arrays, for tools and tests.
+// Floats are written as the shortest decimal that reads back as the same float32, so a round trip through
+// Float32Array.from(doc.positions) reproduces the buffers bit for bit.
+import type { StrandBuffers } from '../core/session';
+import { formatFloat32 } from './exportObj';
+
+export const STRANDS_FORMAT = 'hairtubes-strands';
+export const STRANDS_VERSION = 1;
+
+/** The document's shape once parsed. */
+export interface StrandsDocument {
+  format: typeof STRANDS_FORMAT;
+  version: typeof STRANDS_VERSION;
+  strands: number;
+  points: number;
+  offsets: number[];
+  positions: number[];
+  tube: number[];
+  r: number[];
+  theta: number[];
+  flags: number[];
+  rootUV: number[];
+  color: number[];
+  t: number[];
+  width: number[];
+}
+
+// Key order of the document (offsets first: a reader can size everything before positions arrive).
+const ARRAY_KEYS = ['offsets', 'positions', 'tube', 'r', 'theta', 'flags', 'rootUV', 'color', 't', 'width'] as const;
+const VALUES_PER_CHUNK = 65536;
+
+function pushArray(chunks: string[], values: Float32Array | Uint32Array): void {
+  const float = values instanceof Float32Array;
+  chunks.push('[');
+  for (let start = 0; start < values.length; start += VALUES_PER_CHUNK) {
+    const end = Math.min(values.length, start + VALUES_PER_CHUNK);
+    const parts = new Array<string>(end - start);
+    for (let i = start; i < end; i++) {
+      const v = values[i];
+      // JSON has no NaN/Infinity; the core never emits them in strand buffers, but never write invalid JSON.
+      parts[i - start] = float ? (Number.isFinite(v) ? formatFloat32(v) : 'null') : String(v);
+    }
+    chunks.push((start > 0 ? ',' : '') + parts.join(','));
+  }
+  chunks.push(']');
+}
+
+/** The JSON document as chunks (concatenate them in order). */
+export function exportJsonChunks(buffers: StrandBuffers): string[] {
+  const strands = Math.max(0, buffers.offsets.length - 1);
+  const points = buffers.positions.length / 3;
+  const chunks: string[] = [
+    `{"format":"${STRANDS_FORMAT}","version":${STRANDS_VERSION},"strands":${strands},"points":${points}`,
+  ];
+  for (const key of ARRAY_KEYS) {
+    chunks.push(`,\n"${key}":`);
+    pushArray(chunks, buffers[key]);
+  }
+  chunks.push('}\n');
+  return chunks;
+}
+
+/** The whole JSON document as one string. */
+export function exportJson(buffers: StrandBuffers): string {
+  return exportJsonChunks(buffers).join('');
+}
