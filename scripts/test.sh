@@ -1,17 +1,19 @@
 #!/usr/bin/env bash
-# npm test: setup, then the native GoogleTest suite (ctest) and the Vitest suite (wasm in Node, TS modules).
-# Both suites always run; the exit status is non-zero if either failed.
-# Usage: scripts/test.sh [--native-only | --unit-only] [--] [vitest args, e.g. a file filter]
+# npm test: setup, then the native GoogleTest suite (ctest), the Vitest suite (wasm in Node, TS modules) and the
+# end-to-end suite (scripts/e2e.sh: the built app in headless Chromium).
+# All suites always run; the exit status is non-zero if any failed. --native-only and --unit-only skip e2e.
+# Usage: scripts/test.sh [--native-only | --unit-only | --no-e2e] [--] [vitest args, e.g. a file filter]
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
 
-RUN_NATIVE=1 RUN_UNIT=1 SETUP_ARGS=()
+RUN_NATIVE=1 RUN_UNIT=1 RUN_E2E=1 SETUP_ARGS=()
 while [ $# -gt 0 ]; do
   case "$1" in
-    --native-only) RUN_UNIT=0; SETUP_ARGS+=(--native-only) ;;
-    --unit-only) RUN_NATIVE=0 ;;  # the unit suite loads the wasm module and fixtures: it needs both builds
+    --native-only) RUN_UNIT=0; RUN_E2E=0; SETUP_ARGS+=(--native-only) ;;
+    --unit-only) RUN_NATIVE=0; RUN_E2E=0 ;;
+    --no-e2e) RUN_E2E=0 ;;  # the unit suite loads the wasm module and fixtures: it needs both builds
     --) shift; break ;;
     *) break ;;  # anything else goes to vitest (e.g. a file filter)
   esac
@@ -20,7 +22,7 @@ done
 
 bash scripts/setup.sh "${SETUP_ARGS[@]+"${SETUP_ARGS[@]}"}"
 
-native="skipped" unit="skipped" failed=0
+native="skipped" unit="skipped" e2e="skipped" failed=0
 if [ "$RUN_NATIVE" = 1 ]; then
   echo "test: native (ctest)"
   # --no-tests=ignore: an empty suite (before tests/cpp has files) is not a failure.
@@ -32,5 +34,10 @@ if [ "$RUN_UNIT" = 1 ]; then
   if npx --no-install vitest run --passWithNoTests "$@"; then unit="passed"; else unit="FAILED"; failed=1; fi
 fi
 
-echo "test: native $native, unit $unit"
+if [ "$RUN_E2E" = 1 ]; then
+  echo "test: e2e (chromium)"
+  if bash scripts/e2e.sh; then e2e="passed"; else e2e="FAILED"; failed=1; fi
+fi
+
+echo "test: native $native, unit $unit, e2e $e2e"
 exit "$failed"

@@ -34,7 +34,7 @@ class CellTable {
   uint32_t find(const Cell& c) const {
     for (size_t i = slot(c);; i = (i + 1) & (keys_.size() - 1)) {
       if (heads_[i] == kNone) return kNone;
-      if (keys_[i] == c) return heads_[i];
+      if (same(keys_[i], c)) return heads_[i];
     }
   }
   // Makes v the head of its cell's chain; returns the previous head (kNone if the cell was empty).
@@ -45,11 +45,13 @@ class CellTable {
         heads_[i] = v;
         return kNone;
       }
-      if (keys_[i] == c) return std::exchange(heads_[i], v);
+      if (same(keys_[i], c)) return std::exchange(heads_[i], v);
     }
   }
 
  private:
+  // Spelled out: std::array's operator== compiles to a memcmp call, the hottest line of the weld.
+  static bool same(const Cell& a, const Cell& b) { return a[0] == b[0] && a[1] == b[1] && a[2] == b[2]; }
   size_t slot(const Cell& c) const {
     uint64_t h = 0;
     for (int64_t x : c) {  // splitmix64 finalizer per coordinate: neighbouring cells land far apart

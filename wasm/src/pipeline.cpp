@@ -355,8 +355,10 @@ void Pipeline::Impl::rebuildStaticDebug() {
 }
 
 void Pipeline::Impl::rebuildBuffers() {
+  // clear(), not a fresh object: the vectors keep their capacity, so a restyle does not page-fault ~200 MB anew.
   StrandBuffers& b = buffers;
-  b = StrandBuffers{};
+  for (auto* v : {&b.positions, &b.r, &b.theta, &b.rootUV, &b.color, &b.t, &b.width}) v->clear();
+  for (auto* v : {&b.offsets, &b.tube, &b.flags}) v->clear();
   size_t strands = 0, points = 0;
   for (const TubeState& t : tubes) {
     if (!t.groomed) continue;
