@@ -1,7 +1,15 @@
 // Tests of the polygon Laplacian (METHOD §2) against its known answers.
 #include <gtest/gtest.h>
 
+// GCC 12 reports a false -Wmaybe-uninitialized inside Eigen's tridiagonalization.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 #include <Eigen/Eigenvalues>
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
 #include <algorithm>
 #include <cmath>
 #include <numeric>

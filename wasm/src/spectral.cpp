@@ -216,10 +216,10 @@ Result<Eigenpairs> detail::smallestEigenpairsTuned(const Operators& ops, int nev
     const int ncv = tuning.ncv > 0 ? int(std::min<Eigen::Index>(n, tuning.ncv))
                                    : int(std::min<Eigen::Index>(n, std::max(2 * nev + 1, 20)));
     // σ must be < 0: L is singular (the constant mode), so σ = 0 makes L − σM singular and the shift-invert
-    // product meaningless (METHOD §3). Its size sets the convergence rate: the transformed values are
-    // 1/(μ − σ), and the wanted μ₁…μ₄ separate best when |σ| is a little below μ₁. Weyl's law gives
-    // μ_k ≈ 4πk / area for a surface, so σ = −0.1·4π/area sits below μ₁ on tubes of any size; unlike a
-    // fraction of diag(L)/diag(M) (≈ 1/h², the top of the spectrum) it does not grow with mesh resolution.
+    // product meaningless (METHOD §3). Its scale: Weyl's law gives μ_k ≈ 4πk / area, so σ = −0.1·4π/area
+    // sits a little below μ₁ on tubes of any size and resolution. A fraction of diag(L)/diag(M) (≈ 1/h², the
+    // top of the spectrum) would grow with resolution and land above μ₁…μ₄, compressing the transformed
+    // values 1/(μ − σ). Measured on a 24×96 tube: 0.01–0.3 × 4π/area all converge in one Lanczos pass.
     const double area = ops.mass.sum();
     const double sigma = -tuning.sigmaScale * 4.0 * 3.14159265358979323846 / area;
 

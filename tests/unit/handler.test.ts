@@ -1,0 +1,326 @@
+// The worker's message handler (web/core/handler.ts), called directly — no Worker: load, groom one tube at a time
+// with streamed results, latest wins (a newer groom or a cancel stops the stale job at the next tube), errors as
+// data, fatal errors for a dead core, and transfer lists holding only copies. On the real wasm core when it is
+// built, and on a small scripted session otherwise (the protocol logic does not need the core).
+import { existsSync, readFileSync } from 'node:fs';
+import { fileURLToPath } from 'node:url';
+import { beforeAll, describe, expect, it } from 'vitest';
+import { HairtubesError } from '../../web/core/errors';
+import { Handler, type SessionLike } from '../../web/core/handler';
+import type { MainToWorker, WorkerToMain } from '../../web/core/protocol';
+import { CoreSession, type GroomParamsPatch, type HairtubesCore, type RunResult } from '../../web/core/session';
+
+const here = (p: string) => fileURLToPath(new URL(p, import.meta.url));
+const hasWasm = existsSync(here('../../build/wasm/hairtubes.mjs')) && existsSync(here('../../build/wasm/hairtubes.wasm'));
+const fixtures = process.env.HAIRTUBES_FIXTURES_DIR ?? here('../../build/fixtures/');
+const hasFixtures = existsSync(`${fixtures}many_tubes.obj`);
+const fixture = (name: string) => new Uint8Array(readFileSync(fixtures + name));
+
+interface Sent {
+  message: WorkerToMain;
+  transfer: Transferable[];
+}
+
+/** A handler whose posts are recorded, structured-cloned with their transfer lists the way postMessage does. */
+function harness(session: SessionLike) {
+  const sent: Sent[] = [];
+  const handler = new Handler(session, (message, transfer = []) => {
+    sent.push({ message: structuredClone(message, { transfer }), transfer });
+  });
+  const of = <T extends WorkerToMain['type']>(type: T) =>
+    sent.filter((s) => s.message.type === type).map((s) => s.message as Extract<WorkerToMain, { type: T }>);
+  return { handler, sent, of };
+}
+
+// --- a scripted session: N tubes, hairsPerTube strands of 4 points each, deterministic positions -------------------
+
+class ScriptedSession implements SessionLike {
+  params_: Record<string, unknown> = { hairsPerTube: 3, seed: 1 };
+  active: number[] = [];
+  tubes = 0;
+  runs = 0;
+  /** Throw a non-HairtubesError (a wasm abort) when this tube runs. */
+  abortOn = -1;
+
+  loadMesh(bytes: Uint8Array): void {
+    const text = new TextDecoder().decode(bytes);
+    const m = /^tubes (\d+)$/.exec(text.trim());
+    if (!m) throw new HairtubesError('parse-error', 'not a scripted mesh');
+    this.tubes = Number(m[1]);
+  }
+  loadIndexed(): void {
+    throw new HairtubesError('invalid-argument', 'unsupported');
+  }
+  setParams(patch: GroomParamsPatch | Record<string, unknown>): void {
+    const h = (patch as { hairsPerTube?: unknown }).hairsPerTube;
+    if (h !== undefined && (typeof h !== 'number' || h < 1)) throw new HairtubesError('invalid-argument', 'hairsPerTube: out of range');
+    this.params_ = { ...this.params_, ...patch };
+  }
+  params() {
+    return this.params_ as never;
+  }
+  setActiveTubes(ids: readonly number[]): void {
+    this.active = [...ids];
+  }
+  tubeCount(): number {
+    return this.tubes;
+  }
+  report() {
+    return { clean: {} as never, tubes: [] };
+  }
+  counters() {
+    return { loads: 1, operators: 0, eigenSolves: 0, fields: 0, rings: 0, strands: this.runs, buffers: 0 };
+  }
+  run(): RunResult {
+    if (this.tubes === 0) throw new HairtubesError('empty-mesh', 'no mesh loaded');
+    this.runs++;
+    const ids = this.active.length ? this.active.filter((t) => t < this.tubes) : [...Array(this.tubes).keys()];
+    if (ids.includes(this.abortOn)) throw new Error('RuntimeError: unreachable');
+    const hairs = this.params_.hairsPerTube as number;
+    const S = ids.length * hairs;
+    const positions = new Float32Array(S * 4 * 3).map((_, i) => ids[Math.floor(i / (hairs * 12))] + i * 0.001);
+    const offsets = Uint32Array.from({ length: S + 1 }, (_, i) => i * 4);
+    const f = (n: number) => new Float32Array(n);
+    const u = (n: number) => new Uint32Array(n);
+    return {
+      stats: {
+        tubes: ids.map((id) => ({
+          id, status: 'ok', class: 'open-both', vertices: 10, faces: 8, eigenvalues: [], field: 'harmonic',
+          chosenEigenvector: -1, flipped: false, rings: 4, strands: hairs, points: hairs * 4, warnings: [],
+          ms: { operators: 0, field: 0, rings: 0, strands: 0 }, diagnostics: null,
+        })),
+        totals: {} as never,
+        checksum: '',
+        counters: this.counters(),
+      },
+      buffers: {
+        positions, offsets, tube: Uint32Array.from({ length: S }, (_, i) => ids[Math.floor(i / hairs)]),
+        r: f(S), theta: f(S), flags: u(S), rootUV: f(2 * S), color: f(3 * S), t: f(S * 4), width: f(S * 4),
+      },
+      debug: {
+        meshPositions: f(30), meshTriangles: u(24), meshEdges: u(16), vertexTube: u(10), field: f(10),
+        isolinePoints: f(0), isolineOffsets: u(1), ringPoints: f(0), ringOffsets: u(1), medialPoints: f(0), medialOffsets: u(1),
+      },
+    };
+  }
+}
+
+const scriptedMesh = (tubes: number): MainToWorker => ({
+  type: 'load', id: 1, source: { kind: 'file', name: 'scripted.obj', format: 'obj', bytes: new TextEncoder().encode(`tubes ${tubes}`) },
+});
+const groom = (jobId: number, tubes: number[], params: GroomParamsPatch = {}): MainToWorker => ({
+  type: 'groom', id: 100 + jobId, jobId, params, tubes,
+});
+
+describe('Handler (scripted session)', () => {
+  it('announces itself with the default parameters', () => {
+    const { handler, of } = harness(new ScriptedSession());
+    handler.ready('test');
+    expect(of('ready')).toEqual([{ type: 'ready', version: 'test', params: { hairsPerTube: 3, seed: 1 } }]);
+  });
+
+  it('loads, then grooms its tubes one at a time, streaming each, then says done', async () => {
+    const { handler, of, sent } = harness(new ScriptedSession());
+    await handler.handle(scriptedMesh(5));
+    expect(of('loaded')[0].result.tubeCount).toBe(5);
+    await handler.handle(groom(1, [0, 2, 4], { hairsPerTube: 2 }));
+    const tubes = of('tube');
+    expect(tubes.map((m) => m.result.tube)).toEqual([0, 2, 4]);
+    for (const m of tubes) {
+      expect(m.jobId).toBe(1);
+      expect(m.result.stats.strands).toBe(2);
+      expect(m.result.buffers?.offsets.length).toBe(3);
+      expect(m.result.debug?.field).toBeInstanceOf(Float32Array);
+    }
+    // progress announces each tube before it runs; done comes last
+    const order = sent.map((s) => s.message.type).filter((t) => t !== 'loaded');
+    expect(order).toEqual(['progress', 'tube', 'progress', 'tube', 'progress', 'tube', 'done']);
+    expect(of('done')[0]).toMatchObject({ id: 101, jobId: 1, cancelled: false, params: { hairsPerTube: 2 } });
+  });
+
+  it('sends a tube\'s debug layers only when the app does not hold their current version', async () => {
+    const { handler, of } = harness(new ScriptedSession());
+    await handler.handle(scriptedMesh(3));
+    await handler.handle(groom(1, [0, 1, 2]));
+    const first = of('tube');
+    expect(first.every((m) => m.result.debug !== undefined && typeof m.debugVersion === 'string')).toBe(true);
+    const held = Object.fromEntries(first.map((m) => [m.result.tube, m.debugVersion!]));
+    await handler.handle({ ...groom(2, [0, 1, 2], { hairsPerTube: 4 }), debugVersions: { 0: held[0], 2: held[2] } } as MainToWorker);
+    const second = of('tube').filter((m) => m.jobId === 2);
+    expect(second.map((m) => m.result.debug !== undefined)).toEqual([false, true, false]);
+    expect(second[1].debugVersion).toBe(held[1]);
+    expect(second.every((m) => m.result.buffers !== undefined)).toBe(true);
+    await handler.handle({ ...groom(3, [0], {}), debug: false } as MainToWorker);
+    expect(of('tube').filter((m) => m.jobId === 3)[0].result.debug).toBeUndefined();
+  });
+
+  it('a newer groom stops the stale job at the next tube (latest wins)', async () => {
+    const { handler, of } = harness(new ScriptedSession());
+    await handler.handle(scriptedMesh(20));
+    const a = handler.handle(groom(1, [...Array(20).keys()]));
+    await Promise.resolve();
+    const b = handler.handle(groom(2, [0, 1, 2]));
+    await Promise.all([a, b]);
+    const aTubes = of('tube').filter((m) => m.jobId === 1);
+    expect(aTubes.length).toBeLessThan(20);
+    expect(of('done').find((d) => d.jobId === 1)?.cancelled).toBe(true);
+    expect(of('done').find((d) => d.jobId === 2)?.cancelled).toBe(false);
+    expect(of('tube').filter((m) => m.jobId === 2).map((m) => m.result.tube)).toEqual([0, 1, 2]);
+  });
+
+  it('cancel stops the job mid-way; a load stops it too', async () => {
+    const { handler, of } = harness(new ScriptedSession());
+    await handler.handle(scriptedMesh(20));
+    const a = handler.handle(groom(1, [...Array(20).keys()]));
+    await new Promise((r) => setImmediate(r));
+    await handler.handle({ type: 'cancel', jobId: 1 });
+    await a;
+    expect(of('tube').length).toBeGreaterThan(0);
+    expect(of('tube').length).toBeLessThan(20);
+    expect(of('done')[0].cancelled).toBe(true);
+
+    const c = handler.handle(groom(2, [...Array(20).keys()]));
+    await new Promise((r) => setImmediate(r));
+    await handler.handle(scriptedMesh(3));
+    await c;
+    expect(of('done').find((d) => d.jobId === 2)?.cancelled).toBe(true);
+  });
+
+  it('reports bad input as data and a dead core as fatal', async () => {
+    const session = new ScriptedSession();
+    const { handler, of } = harness(session);
+    await handler.handle({ type: 'load', id: 7, source: { kind: 'file', name: 'x.obj', format: 'obj', bytes: new Uint8Array([1, 2, 3]) } });
+    expect(of('error')[0]).toMatchObject({ id: 7, error: { code: 'parse-error' } });
+    expect(of('error')[0].fatal).toBeUndefined();
+    await handler.handle(groom(1, [0]));
+    expect(of('error')[1]).toMatchObject({ id: 101, jobId: 1, error: { code: 'empty-mesh', tube: 0 } });
+
+    await handler.handle(scriptedMesh(4));
+    await handler.handle(groom(2, [0], { hairsPerTube: -1 }));
+    expect(of('error')[2]).toMatchObject({ jobId: 2, error: { code: 'invalid-argument', tube: -1 } });
+
+    session.abortOn = 2;
+    await handler.handle(groom(3, [0, 2, 3]));
+    expect(of('tube').filter((m) => m.jobId === 3).map((m) => m.result.tube)).toEqual([0]);
+    expect(of('error')[3]).toMatchObject({ jobId: 3, fatal: true, error: { code: 'internal', tube: 2 } });
+  });
+});
+
+// --- the real core -------------------------------------------------------------------------------------------------
+
+describe.skipIf(!hasWasm || !hasFixtures)('Handler on the wasm core', () => {
+  let core: HairtubesCore;
+  beforeAll(async () => {
+    const { loadCoreNode } = await import('../../web/core/loadCoreNode');
+    core = await loadCoreNode();
+  });
+
+  /** The wasm memory's buffer right now (a heap view's buffer is the whole memory). */
+  function heapBuffer(): ArrayBufferLike {
+    const probe = new core.Pipeline();
+    const buffer = probe.buffer('positions').buffer;
+    probe.delete();
+    return buffer;
+  }
+
+  it('loads a fixture with the mesh layers and grooms it tube by tube', async () => {
+    const session = new CoreSession(core);
+    const { handler, of } = harness(session);
+    handler.ready(core.version());
+    expect(of('ready')[0].params.hairsPerTube).toBeGreaterThan(0);
+    await handler.handle({ type: 'load', id: 1, withMesh: true, source: { kind: 'file', name: 'many_tubes.obj', format: 'obj', bytes: fixture('many_tubes.obj') } });
+    const loaded = of('loaded')[0].result;
+    expect(loaded.tubeCount).toBe(8);
+    expect(loaded.report.tubes.length).toBe(8);
+    expect(loaded.mesh.meshPositions.length).toBeGreaterThan(0);
+    expect(loaded.mesh.meshTriangles.length % 3).toBe(0);
+
+    await handler.handle(groom(1, [1, 3, 5, 7], { hairsPerTube: 50 }));
+    const tubes = of('tube');
+    expect(tubes.map((m) => m.result.tube)).toEqual([1, 3, 5, 7]);
+    for (const { result } of tubes) {
+      expect(result.stats.status).toBe('ok');
+      expect(result.stats.id).toBe(result.tube);
+      expect(result.stats.strands).toBe(50);
+      const b = result.buffers!;
+      expect(b.offsets.length).toBe(51);
+      expect(b.positions.length / 3).toBe(b.offsets[50]);
+      expect([...new Set(b.tube)]).toEqual([result.tube]);
+      expect(result.debug!.field.length).toBe(loaded.mesh.meshPositions.length / 3);
+    }
+    expect(of('done')[0].cancelled).toBe(false);
+    session.dispose();
+  });
+
+  it('re-sends debug layers only after their rings were rebuilt', async () => {
+    const session = new CoreSession(core);
+    const { handler, of } = harness(session);
+    await handler.handle({ type: 'load', id: 1, source: { kind: 'file', name: 'many_tubes.obj', format: 'obj', bytes: fixture('many_tubes.obj') } });
+    await handler.handle(groom(1, [0, 1], { hairsPerTube: 20, isolines: 24 }));
+    const held = Object.fromEntries(of('tube').map((m) => [m.result.tube, m.debugVersion!]));
+    expect(Object.values(held).every((v) => typeof v === 'string')).toBe(true);
+    await handler.handle({ ...groom(2, [0, 1], { hairsPerTube: 25 }), debugVersions: held } as MainToWorker);
+    expect(of('tube').filter((m) => m.jobId === 2).map((m) => m.result.debug)).toEqual([undefined, undefined]);
+    await handler.handle({ ...groom(3, [0, 1], { isolines: 30 }), debugVersions: held } as MainToWorker);
+    const third = of('tube').filter((m) => m.jobId === 3);
+    expect(third.every((m) => m.result.debug !== undefined && m.debugVersion !== held[m.result.tube])).toBe(true);
+    session.dispose();
+  });
+
+  it('transfers only exact copies, never the wasm heap (the core keeps working after the transfer)', async () => {
+    const session = new CoreSession(core);
+    const { handler, sent, of } = harness(session);
+    await handler.handle({ type: 'load', id: 1, source: { kind: 'file', name: 'many_tubes.obj', format: 'obj', bytes: fixture('many_tubes.obj') } });
+    await handler.handle(groom(1, [0, 1, 2, 3, 4, 5, 6, 7], { hairsPerTube: 40 }));
+    await handler.handle(groom(2, [0, 1, 2, 3, 4, 5, 6, 7], { hairsPerTube: 41 }));
+    const heap = heapBuffer();
+    const transferred = sent.flatMap((s) => s.transfer as ArrayBuffer[]);
+    expect(transferred.length).toBeGreaterThan(16);
+    for (const buffer of transferred) {
+      expect(buffer).not.toBe(heap);
+      expect(buffer.byteLength).toBe(0); // detached by the clone: it was ours to give away
+    }
+    // every received array owns exactly its bytes
+    for (const { result } of of('tube')) {
+      for (const view of Object.values(result.buffers!)) expect(view.buffer.byteLength).toBe(view.byteLength);
+    }
+    expect(of('tube').filter((m) => m.jobId === 2).every((m) => m.result.stats.strands === 41)).toBe(true);
+    session.dispose();
+  });
+
+  it('latest wins and cancel mid-job on the real core', async () => {
+    const session = new CoreSession(core);
+    const { handler, of } = harness(session);
+    await handler.handle({ type: 'load', id: 1, source: { kind: 'file', name: 'many_tubes.obj', format: 'obj', bytes: fixture('many_tubes.obj') } });
+    const all = [0, 1, 2, 3, 4, 5, 6, 7];
+    const a = handler.handle(groom(1, all, { hairsPerTube: 30 }));
+    await Promise.resolve();
+    const b = handler.handle(groom(2, all, { hairsPerTube: 31 }));
+    await Promise.all([a, b]);
+    expect(of('tube').filter((m) => m.jobId === 1).length).toBeLessThan(8);
+    expect(of('done').find((d) => d.jobId === 1)?.cancelled).toBe(true);
+    const bTubes = of('tube').filter((m) => m.jobId === 2);
+    expect(bTubes.map((m) => m.result.tube)).toEqual(all);
+    expect(bTubes.every((m) => m.result.stats.strands === 31)).toBe(true);
+
+    const c = handler.handle(groom(3, all, { hairsPerTube: 32 }));
+    await new Promise((r) => setImmediate(r));
+    await handler.handle({ type: 'cancel', jobId: 3 });
+    await c;
+    expect(of('tube').filter((m) => m.jobId === 3).length).toBeLessThan(8);
+    expect(of('done').find((d) => d.jobId === 3)?.cancelled).toBe(true);
+    session.dispose();
+  });
+
+  it('a bad file is an error and the previous mesh stays', async () => {
+    const session = new CoreSession(core);
+    const { handler, of } = harness(session);
+    await handler.handle({ type: 'load', id: 1, source: { kind: 'file', name: 'many_tubes.obj', format: 'obj', bytes: fixture('many_tubes.obj') } });
+    await handler.handle({ type: 'load', id: 2, source: { kind: 'file', name: 'garbage.obj', format: 'obj', bytes: fixture('garbage.obj') } });
+    expect(of('error')[0]).toMatchObject({ id: 2, error: { code: 'parse-error' } });
+    expect(of('error')[0].fatal).toBeUndefined();
+    await handler.handle(groom(1, [0]));
+    expect(of('tube')[0].result.stats.status).toBe('ok');
+    session.dispose();
+  });
+});

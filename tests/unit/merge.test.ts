@@ -1,0 +1,133 @@
+// Merging per-tube results (web/core/merge.ts): buffers concatenated in tube order with rebased offsets, totals
+// summed, and — on the wasm core — the checksum of the merged per-tube runs equal to one run over all tubes, which
+// is what the CLI prints for the same mesh and parameters.
+import { existsSync, readFileSync } from 'node:fs';
+import { fileURLToPath } from 'node:url';
+import { beforeAll, describe, expect, it } from 'vitest';
+import { positionsChecksum } from '../../web/core/checksum';
+import type { TubeResult } from '../../web/core/groomService';
+import { concatBuffers, failedTubeStats, mergeTubeResults, sumCounters } from '../../web/core/merge';
+import { CoreSession, type GroomParamsPatch, type HairtubesCore, STRAND_BUFFER_NAMES, type StrandBuffers } from '../../web/core/session';
+
+const here = (p: string) => fileURLToPath(new URL(p, import.meta.url));
+const hasWasm = existsSync(here('../../build/wasm/hairtubes.mjs')) && existsSync(here('../../build/wasm/hairtubes.wasm'));
+const fixtures = process.env.HAIRTUBES_FIXTURES_DIR ?? here('../../build/fixtures/');
+const hasFixtures = existsSync(`${fixtures}sample_groom.obj`);
+const fixture = (name: string) => new Uint8Array(readFileSync(fixtures + name));
+
+function sameBytes(a: ArrayBufferView, b: ArrayBufferView): boolean {
+  return Buffer.from(a.buffer, a.byteOffset, a.byteLength).equals(Buffer.from(b.buffer, b.byteOffset, b.byteLength));
+}
+
+/** S strands of `points` points each, every value tagged with the tube id. */
+function strands(tube: number, S: number, points: number): StrandBuffers {
+  const P = S * points;
+  const f = (n: number) => new Float32Array(n).fill(tube);
+  return {
+    positions: new Float32Array(P * 3).map((_, i) => tube * 1000 + i),
+    offsets: Uint32Array.from({ length: S + 1 }, (_, i) => i * points),
+    tube: new Uint32Array(S).fill(tube),
+    r: f(S), theta: f(S), flags: new Uint32Array(S).fill(tube), rootUV: f(2 * S), color: f(3 * S), t: f(P), width: f(P),
+  };
+}
+
+function okResult(tube: number, S: number, points: number): TubeResult {
+  const stats = failedTubeStats(tube, 'ok', '');
+  return {
+    tube,
+    stats: { ...stats, status: 'ok', strands: S, points: S * points, ms: { operators: 1, field: 2, rings: 3, strands: 4 } },
+    buffers: strands(tube, S, points),
+  };
+}
+
+describe('concatBuffers / mergeTubeResults', () => {
+  it('rebases offsets and concatenates every buffer', () => {
+    const merged = concatBuffers([strands(0, 2, 3), strands(1, 1, 5), strands(2, 0, 4)]);
+    expect([...merged.offsets]).toEqual([0, 3, 6, 11]);
+    expect([...merged.tube]).toEqual([0, 0, 1]);
+    expect(merged.positions.length).toBe(11 * 3);
+    expect(merged.t.length).toBe(11);
+    expect(merged.rootUV.length).toBe(6);
+    expect(merged.color.length).toBe(9);
+    for (const name of STRAND_BUFFER_NAMES) expect(merged[name].buffer.byteLength).toBe(merged[name].byteLength);
+    const empty = concatBuffers([]);
+    expect([...empty.offsets]).toEqual([0]);
+    expect(empty.positions.length).toBe(0);
+  });
+
+  it('orders by tube, skips failed tubes in the buffers, sums the totals, checksums the positions', () => {
+    const results = [okResult(2, 3, 4), { tube: 1, stats: failedTubeStats(1, 'no-valid-field', 'tube 1: no field') }, okResult(0, 2, 4)];
+    const { tubes, stats, buffers } = mergeTubeResults(results, { loadMs: 5, runMs: 50 });
+    expect(tubes.map((t) => t.tube)).toEqual([0, 1, 2]);
+    expect(stats.tubes.map((t) => t.status)).toEqual(['ok', 'no-valid-field', 'ok']);
+    expect(stats.totals).toMatchObject({ tubes: 3, groomed: 2, failed: 1, strands: 5, points: 20 });
+    expect(stats.totals.ms).toMatchObject({ load: 5, operators: 2, field: 4, rings: 6, strands: 8, run: 50 });
+    expect([...buffers.tube]).toEqual([0, 0, 2, 2, 2]);
+    expect(buffers.positions[0]).toBe(0);
+    expect(buffers.positions[2 * 4 * 3]).toBe(2000);
+    expect(stats.checksum).toBe(positionsChecksum(buffers.positions));
+  });
+
+  it('sums counters', () => {
+    const c = { loads: 1, operators: 2, eigenSolves: 3, fields: 4, rings: 5, strands: 6, buffers: 7 };
+    expect(sumCounters([c, c])).toEqual({ loads: 2, operators: 4, eigenSolves: 6, fields: 8, rings: 10, strands: 12, buffers: 14 });
+  });
+});
+
+describe.skipIf(!hasWasm || !hasFixtures)('merged per-tube runs equal one run over all tubes', () => {
+  let core: HairtubesCore;
+  beforeAll(async () => {
+    const { loadCoreNode } = await import('../../web/core/loadCoreNode');
+    core = await loadCoreNode();
+  });
+
+  function perTube(bytes: Uint8Array, params: GroomParamsPatch, order: (n: number) => number[]): TubeResult[] {
+    const session = new CoreSession(core);
+    session.loadMesh(bytes, 'auto');
+    session.setParams(params);
+    const out: TubeResult[] = [];
+    for (const tube of order(session.tubeCount())) {
+      session.setActiveTubes([tube]);
+      const run = session.run({ debug: false });
+      const stats = run.stats.tubes.find((t) => t.id === tube)!;
+      out.push(stats.status === 'ok' ? { tube, stats, buffers: run.buffers } : { tube, stats });
+    }
+    session.dispose();
+    return out;
+  }
+
+  function whole(bytes: Uint8Array, params: GroomParamsPatch) {
+    const session = new CoreSession(core);
+    session.loadMesh(bytes, 'auto');
+    session.setParams(params);
+    const run = session.run({ debug: false });
+    session.dispose();
+    return run;
+  }
+
+  const cases: Array<[string, GroomParamsPatch]> = [
+    ['sample_groom.obj', {}],
+    ['sample_groom.obj', { hairsPerTube: 300, seed: 11, jitter: 0.3 }],
+    ['many_tubes.obj', { hairsPerTube: 150 }],
+    ['nan.obj', {}],
+    ['nonmanifold.obj', {}],
+  ];
+  it.each(cases)('%s %j', (name, params) => {
+    const bytes = fixture(name);
+    const reference = whole(bytes, params);
+    // shuffled grooming order (as several workers deliver), merged back into tube order
+    const results = perTube(bytes, params, (n) => [...Array(n).keys()].sort((a, b) => ((a * 7) % n) - ((b * 7) % n)));
+    const merged = mergeTubeResults(results);
+    expect(merged.stats.checksum).toBe(reference.stats.checksum);
+    expect(merged.stats.totals).toMatchObject({
+      tubes: reference.stats.totals.tubes,
+      groomed: reference.stats.totals.groomed,
+      failed: reference.stats.totals.failed,
+      strands: reference.stats.totals.strands,
+      points: reference.stats.totals.points,
+    });
+    // Byte-wise (toEqual on million-element typed arrays is far too slow).
+    for (const key of STRAND_BUFFER_NAMES) expect(sameBytes(merged.buffers[key], reference.buffers[key]), key).toBe(true);
+    expect(merged.stats.tubes.map((t) => t.status)).toEqual(reference.stats.tubes.map((t) => t.status));
+  });
+});

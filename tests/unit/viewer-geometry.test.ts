@@ -1,0 +1,170 @@
+// Strand buffers → three.js geometry without copying the typed arrays, with the right segment counts, and the
+// display subset's stability.
+import { describe, expect, it } from 'vitest';
+import * as THREE from 'three';
+import type { StrandBuffers } from '../../web/core/session';
+import { buildRankedSegmentIndex, createFastStrands } from '../../web/viewer/strandsFast';
+import { createShadedStrands, segmentHashes } from '../../web/viewer/strandsShaded';
+import { rankByHash, strandHashes } from '../../web/viewer/displaySubset';
+import { DebugLayerSet, mergeFields, mergePolylines, polylineSegments } from '../../web/viewer/debugLayers';
+import { concatBuffers } from '../../web/app/buffers';
+
+/** Two strands: 3 points (tube 0) and 4 points (tube 1). */
+function twoStrands(): StrandBuffers {
+  const points = 7;
+  const positions = new Float32Array(points * 3);
+  for (let p = 0; p < points; p++) positions.set([p < 3 ? 0 : 1, p, 0], p * 3);
+  return {
+    positions,
+    offsets: new Uint32Array([0, 3, 7]),
+    tube: new Uint32Array([0, 1]),
+    r: new Float32Array([0.5, 1]),
+    theta: new Float32Array([0, 1]),
+    flags: new Uint32Array([1, 0]),
+    rootUV: new Float32Array(4),
+    color: new Float32Array(6),
+    t: new Float32Array([0, 0.5, 1, 0, 1 / 3, 2 / 3, 1]),
+    width: new Float32Array(points).fill(0.01),
+  };
+}
+
+describe('fast strands (LineSegments)', () => {
+  it('uses the buffers as attribute arrays without copying', () => {
+    const buffers = twoStrands();
+    const fast = createFastStrands(buffers);
+    expect(fast.object).toBeInstanceOf(THREE.LineSegments);
+    expect(fast.geometry.getAttribute('position').array).toBe(buffers.positions);
+    expect(fast.geometry.getAttribute('t').array).toBe(buffers.t);
+  });
+
+  it('has (points − strands) segments, none across strands', () => {
+    const buffers = twoStrands();
+    const fast = createFastStrands(buffers);
+    const index = fast.geometry.getIndex()!;
+    expect(index.count).toBe(2 * (7 - 2));
+    const pairs = new Set<string>();
+    for (let i = 0; i < index.count; i += 2) pairs.add(`${index.getX(i)}-${index.getX(i + 1)}`);
+    expect(pairs).toEqual(new Set(['0-1', '1-2', '3-4', '4-5', '5-6']));
+    expect(pairs.has('2-3')).toBe(false);
+  });
+
+  it('display % is a draw range over the ranked index', () => {
+    const buffers = twoStrands();
+    const fast = createFastStrands(buffers);
+    fast.setPercent(100);
+    expect(fast.geometry.drawRange.count).toBe(10);
+    fast.setPercent(0);
+    expect(fast.geometry.drawRange.count).toBe(0);
+    const [h0, h1] = fast.hashes;
+    const between = (Math.min(h0, h1) + Math.max(h0, h1)) / 2 * 100;
+    fast.setPercent(between);
+    const first = h0 < h1 ? 2 : 3; // segments of the lower-hash strand
+    expect(fast.geometry.drawRange.count).toBe(first * 2);
+  });
+
+  it('ranked index: ends are cumulative per rank', () => {
+    const { index, ends } = buildRankedSegmentIndex(new Uint32Array([0, 3, 7]), new Uint32Array([1, 0]));
+    expect([...ends]).toEqual([0, 6, 10]);
+    expect([...index.subarray(0, 6)]).toEqual([3, 4, 4, 5, 5, 6]);
+  });
+});
+
+describe('shaded strands (instanced ribbons)', () => {
+  it('one instance per point pair, attributes viewing the buffers themselves', () => {
+    const buffers = twoStrands();
+    const shaded = createShadedStrands(buffers);
+    expect(shaded.geometry.instanceCount).toBe(6);
+    const start = shaded.geometry.getAttribute('aStart') as THREE.InterleavedBufferAttribute;
+    const end = shaded.geometry.getAttribute('aEnd') as THREE.InterleavedBufferAttribute;
+    expect(start.data.array).toBe(buffers.positions);
+    expect(end.data).toBe(start.data);
+    expect(end.offset).toBe(3);
+    expect((shaded.geometry.getAttribute('tStart') as THREE.InterleavedBufferAttribute).data.array).toBe(buffers.t);
+    expect((shaded.geometry.getAttribute('wEnd') as THREE.InterleavedBufferAttribute).data.array).toBe(buffers.width);
+    expect(shaded.geometry.getIndex()!.count).toBe(6);
+  });
+
+  it('hides the segment between strands', () => {
+    const buffers = twoStrands();
+    const hashes = strandHashes(buffers.tube);
+    const seg = segmentHashes(buffers.offsets, hashes);
+    expect(seg.length).toBe(6);
+    expect(seg[2]).toBe(2); // point 2 (last of strand 0) → point 3 (root of strand 1)
+    expect([seg[0], seg[1]]).toEqual([hashes[0], hashes[0]]);
+    expect([seg[3], seg[4], seg[5]]).toEqual([hashes[1], hashes[1], hashes[1]]);
+  });
+});
+
+describe('display subset', () => {
+  const tubes = new Uint32Array(20000);
+  for (let s = 0; s < tubes.length; s++) tubes[s] = Math.floor(s / 4000);
+  const hashes = strandHashes(tubes);
+
+  it('the subset at 30 % contains the subset at 20 %', () => {
+    const at20 = new Set<number>(), at30 = new Set<number>();
+    for (let s = 0; s < hashes.length; s++) {
+      if (hashes[s] < 0.2) at20.add(s);
+      if (hashes[s] < 0.3) at30.add(s);
+    }
+    for (const s of at20) expect(at30.has(s)).toBe(true);
+    expect(at20.size / hashes.length).toBeGreaterThan(0.18);
+    expect(at20.size / hashes.length).toBeLessThan(0.22);
+    // the draw-range form: prefixes of one order
+    const order = rankByHash(hashes);
+    const first20 = new Set(order.subarray(0, at20.size));
+    expect(first20).toEqual(at20);
+  });
+
+  it('depends on (tube, index in tube), not on other tubes', () => {
+    const alone = strandHashes(new Uint32Array(4000).fill(3));
+    expect([...alone.subarray(0, 50)]).toEqual([...hashes.subarray(3 * 4000, 3 * 4000 + 50)]);
+  });
+
+  it('is evenly spread per tube', () => {
+    for (let t = 0; t < 5; t++) {
+      let shown = 0;
+      for (let s = t * 4000; s < (t + 1) * 4000; s++) if (hashes[s] < 0.5) shown++;
+      expect(shown / 4000).toBeGreaterThan(0.45);
+      expect(shown / 4000).toBeLessThan(0.55);
+    }
+  });
+});
+
+describe('debug layers and buffer helpers', () => {
+  it('polyline segments, open and closed', () => {
+    expect([...polylineSegments(new Uint32Array([0, 3, 5]), false)]).toEqual([0, 1, 1, 2, 3, 4]);
+    expect([...polylineSegments(new Uint32Array([0, 3, 5]), true)]).toEqual([0, 1, 1, 2, 2, 0, 3, 4]);
+  });
+
+  it('merges per-tube polylines and fields', () => {
+    const a = { points: new Float32Array(6), offsets: new Uint32Array([0, 2]) };
+    const b = { points: new Float32Array(9), offsets: new Uint32Array([0, 1, 3]) };
+    const m = mergePolylines([a, b]);
+    expect(m.points.length).toBe(15);
+    expect([...m.offsets]).toEqual([0, 2, 3, 5]);
+    const f = mergeFields([new Float32Array([0, NaN, NaN]), new Float32Array([NaN, 0.5, NaN])], 3);
+    expect(f[0]).toBe(0);
+    expect(f[1]).toBe(0.5);
+    expect(Number.isNaN(f[2])).toBe(true);
+  });
+
+  it('root/tip markers share the strand positions', () => {
+    const buffers = twoStrands();
+    const layers = new DebugLayerSet();
+    layers.setStrands(buffers);
+    const points = layers.group.children.filter((c): c is THREE.Points => c instanceof THREE.Points);
+    expect(points).toHaveLength(2);
+    expect(points[0].geometry.getAttribute('position').array).toBe(buffers.positions);
+    expect([...points[0].geometry.getIndex()!.array]).toEqual([0, 3]);
+    expect([...points[1].geometry.getIndex()!.array]).toEqual([2, 6]);
+  });
+
+  it('concatenates strand buffers with rebased offsets', () => {
+    const a = twoStrands(), b = twoStrands();
+    const c = concatBuffers([a, b]);
+    expect([...c.offsets]).toEqual([0, 3, 7, 10, 14]);
+    expect(c.positions.length).toBe(42);
+    expect([...c.tube]).toEqual([0, 1, 0, 1]);
+    expect(c.t[7]).toBe(0);
+  });
+});

@@ -1,0 +1,51 @@
+// window.hairtubes — the page's automation contract (end-to-end tests, benchmarks and scripts rely on it).
+//
+//   window.hairtubes = {
+//     state: { params: GroomParams, display: DisplaySettings },   // live objects; change them through setParams
+//     stats: {                                                    // the last completed groom, or null
+//       tubes: number,            // tubes in the mesh
+//       groomedTubes: number,     // tubes that got strands
+//       strands: number,
+//       points: number,
+//       errors: Array<{ tube: number, code: string, message: string }>,  // skipped/failed/crashed tubes
+//       ms: { operators, field, rings, strands, buffers, wall },   // stage ms summed over tubes; wall = request→hair
+//       checksum: string,         // 'fnv1a32:xxxxxxxx', the merged GroomResult.stats.checksum (= CLI --stats)
+//     } | null,
+//     ready(): Promise<stats>,    // resolves when the current groom completes (including one a param change started)
+//     setParams(patch): Promise<stats>,            // patch GroomParams (nested objects replaced whole) and regroom
+//     loadSample(id): Promise<stats>,              // id from public/samples/manifest.json
+//     loadFile(name, bytes: Uint8Array): Promise<stats>,  // as if dropped; rejects with the message for a bad file
+//     setDisplay(patch): void,                     // patch DisplaySettings (viewer only, never regrooms)
+//     select(tube): void,                          // select a tube (-1: none), as a click would
+//     report: ValidationReport | null,             // of the loaded mesh
+//     version: string,                             // app version + core version
+//   }
+//
+// All promises resolve with the same stats object as `stats` (null if no mesh is loaded). A rejected setParams
+// (invalid parameters) or loadFile (bad file) leaves the previous mesh, settings and hair in place.
+import type { GroomParams, GroomParamsPatch, ValidationReport } from '../core/session';
+import type { AutomationStats } from './buffers';
+import type { DisplaySettings } from './state';
+
+export interface HairtubesAutomation {
+  readonly state: { params: GroomParams; display: DisplaySettings };
+  readonly stats: AutomationStats | null;
+  ready(): Promise<AutomationStats | null>;
+  setParams(patch: GroomParamsPatch): Promise<AutomationStats | null>;
+  loadSample(id: string): Promise<AutomationStats | null>;
+  loadFile(name: string, bytes: Uint8Array): Promise<AutomationStats | null>;
+  setDisplay(patch: Partial<DisplaySettings>): void;
+  select(tube: number): void;
+  readonly report: ValidationReport | null;
+  readonly version: string;
+}
+
+declare global {
+  interface Window {
+    hairtubes?: HairtubesAutomation;
+  }
+}
+
+export function installAutomation(api: HairtubesAutomation): void {
+  Object.defineProperty(window, 'hairtubes', { value: api, configurable: true, enumerable: true, writable: false });
+}

@@ -1,0 +1,174 @@
+// The groom loop between the state and the GroomService: load a mesh, (re)groom when params change — coalesced
+// to one request per animation frame while a slider is dragged, latest wins in the pool — and publish results.
+// Errors never lose work: a failed load keeps the current mesh, settings and hair; a cancelled or superseded job
+// leaves the last hair on screen; a worker crash keeps that tube's previous hair and names it.
+import type { GroomProgress, GroomResult, GroomService, LoadResult, MeshSource, TubeResult } from '../core/groomService';
+import type { StrandBuffers } from '../core/session';
+import { automationStats, buffersOfTubes, concatBuffers, type AutomationStats } from './buffers';
+import { Signal } from './signals';
+import type { AppState } from './state';
+
+export interface GroomDone {
+  result: GroomResult;
+  /** What to display: the result's buffers, or with crashed tubes' previous hair spliced back in. */
+  buffers: StrandBuffers;
+  stats: AutomationStats;
+  wallMs: number;
+}
+
+export class GroomController {
+  loaded: LoadResult | null = null;
+  /** The last groom that completed (not cancelled) for the loaded mesh. */
+  last: GroomDone | null = null;
+  running: { jobId: number; started: number } | null = null;
+
+  readonly loadedSignal = new Signal<LoadResult>();
+  readonly groomStarted = new Signal<number>();
+  readonly progress = new Signal<GroomProgress>();
+  /** A tube streamed in (partial display while the groom runs). */
+  readonly partial = new Signal<StrandBuffers>();
+  readonly tubeArrived = new Signal<TubeResult>();
+  readonly groomDone = new Signal<GroomDone>();
+  readonly groomCancelled = new Signal<void>();
+  readonly error = new Signal<{ message: string; error: unknown }>();
+  /** Fired whenever the controller becomes idle (no scheduled or running groom). */
+  readonly idle = new Signal<AutomationStats | null>();
+
+  private scheduled = false;
+  private waiters: Array<(stats: AutomationStats | null) => void> = [];
+  private streamed: TubeResult[] = [];
+  private lastPartial = 0;
+  /** Whether the hair on screen belongs to the loaded mesh (else stream tubes in as they come). */
+  private hairOnScreen = false;
+
+  constructor(private service: GroomService, private state: AppState) {}
+
+  /** Load a mesh; on failure the previous mesh, params and hair are untouched and the error is rethrown. */
+  async load(source: MeshSource): Promise<LoadResult> {
+    this.service.cancel();
+    const result = await this.service.load(source);
+    this.loaded = result;
+    this.last = null;
+    this.hairOnScreen = false;
+    this.loadedSignal.dispatch(result);
+    return result;
+  }
+
+  /** Ask for a groom with the current params; returns when that groom (or a later one) has finished. */
+  requestGroom(): Promise<AutomationStats | null> {
+    if (!this.loaded) return this.ready();
+    if (!this.scheduled) {
+      this.scheduled = true;
+      let fired = false;
+      const fire = (): void => {
+        if (fired) return;
+        fired = true;
+        this.scheduled = false;
+        this.start();
+      };
+      // One request per frame while dragging; the timeout covers hidden tabs, where rAF stops.
+      if (typeof requestAnimationFrame === 'function') requestAnimationFrame(fire);
+      setTimeout(fire, 100);
+    }
+    return this.ready();
+  }
+
+  /** Resolves with the stats once nothing is scheduled or running. */
+  ready(): Promise<AutomationStats | null> {
+    if (!this.scheduled && !this.running) return Promise.resolve(this.last?.stats ?? null);
+    return new Promise((resolve) => this.waiters.push(resolve));
+  }
+
+  cancel(): void {
+    this.service.cancel();
+  }
+
+  private start(): void {
+    const started = performance.now();
+    let job: { jobId: number; done: Promise<GroomResult> };
+    this.streamed = [];
+    try {
+      job = this.service.groom(structuredClone(this.state.params), {
+        onTube: (tube, jobId) => this.onTube(tube, jobId),
+        onProgress: (p) => { if (this.running?.jobId === p.jobId) this.progress.dispatch(p); },
+      });
+    } catch (error) {
+      this.fail(error);
+      return;
+    }
+    this.running = { jobId: job.jobId, started };
+    this.groomStarted.dispatch(job.jobId);
+    job.done.then(
+      (result) => this.finish(result, started),
+      (error: unknown) => { if (this.running?.jobId === job.jobId) this.fail(error); },
+    );
+  }
+
+  private onTube(tube: TubeResult, jobId: number): void {
+    if (this.running?.jobId !== jobId) return;
+    this.streamed.push(tube);
+    this.tubeArrived.dispatch(tube);
+    // Nothing of this mesh on screen yet: show tubes as they arrive (throttled; the final result replaces it).
+    if (this.hairOnScreen) return;
+    const now = performance.now();
+    if (now - this.lastPartial < 200) return;
+    this.lastPartial = now;
+    this.partial.dispatch(buffersOfTubes(this.streamed));
+  }
+
+  private finish(result: GroomResult, started: number): void {
+    if (this.running?.jobId !== result.jobId) return; // superseded: a newer job owns the screen
+    this.running = null;
+    if (result.cancelled) {
+      this.groomCancelled.dispatch();
+      this.settle();
+      return;
+    }
+    const wallMs = performance.now() - started;
+    let buffers = result.buffers;
+    if (result.crashes.length > 0 && this.last) {
+      buffers = this.spliceCrashed(result, this.last.result);
+    }
+    const done: GroomDone = { result, buffers, stats: automationStats(result, wallMs), wallMs };
+    this.last = done;
+    this.hairOnScreen = true;
+    this.groomDone.dispatch(done);
+    if (result.crashes.length > 0) {
+      const names = result.crashes.map((c) => `tube ${c.tube}: ${c.message}`).join('; ');
+      this.error.dispatch({
+        message: `A worker crashed (${names}). ${this.last ? 'That tube keeps its previous hair; ' : ''}the worker was restarted.`,
+        error: result.crashes,
+      });
+    }
+    this.settle();
+  }
+
+  /** New hair for good tubes, the previous result's hair for tubes that crashed this time. */
+  private spliceCrashed(result: GroomResult, previous: GroomResult): StrandBuffers {
+    const crashed = new Set(result.crashes.map((c) => c.tube));
+    const old = new Map(previous.tubes.map((t) => [t.tube, t]));
+    const parts: StrandBuffers[] = [];
+    const ids = new Set([...result.tubes.map((t) => t.tube), ...crashed]);
+    for (const id of [...ids].sort((a, b) => a - b)) {
+      const now = result.tubes.find((t) => t.tube === id);
+      const buffers = crashed.has(id) ? old.get(id)?.buffers : now?.buffers;
+      if (buffers) parts.push(buffers);
+    }
+    return concatBuffers(parts);
+  }
+
+  private fail(error: unknown): void {
+    this.running = null;
+    this.error.dispatch({ message: `Groom failed: ${error instanceof Error ? error.message : String(error)}`, error });
+    this.settle();
+  }
+
+  private settle(): void {
+    if (this.scheduled || this.running) return;
+    const stats = this.last?.stats ?? null;
+    const waiters = this.waiters;
+    this.waiters = [];
+    for (const resolve of waiters) resolve(stats);
+    this.idle.dispatch(stats);
+  }
+}

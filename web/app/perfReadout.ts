@@ -1,0 +1,32 @@
+// The performance readout: ms per stage of the last groom (summed over tubes, so with several workers the sum
+// exceeds the wall time), the groom's wall time, strands, points and the viewport's frame rate.
+import type { AutomationStats } from './buffers';
+import { el, fmtCount, fmtMs } from './dom';
+
+export class PerfReadout {
+  readonly dom = el('div', 'perf-readout');
+  private stages = el('div', 'perf-stages');
+  private totals = el('div', 'perf-totals');
+  private fps = el('span', 'perf-fps', '– fps');
+
+  constructor(workers: number) {
+    this.dom.title = `Stage times are summed over tubes across ${workers} worker(s); wall is the time from request to hair.`;
+    this.dom.append(this.totals, this.stages, this.fps);
+    this.update(null);
+  }
+
+  update(stats: AutomationStats | null): void {
+    if (!stats) {
+      this.totals.textContent = 'no groom yet';
+      this.stages.textContent = '';
+      return;
+    }
+    this.totals.textContent = `${fmtCount(stats.strands)} strands · ${fmtCount(stats.points)} points · wall ${fmtMs(stats.ms.wall)}`;
+    const m = stats.ms;
+    this.stages.textContent = `operators ${fmtMs(m.operators)} · field ${fmtMs(m.field)} · rings ${fmtMs(m.rings)} · strands ${fmtMs(m.strands)} · buffers ${fmtMs(m.buffers)}`;
+  }
+
+  setFps(fps: number): void {
+    this.fps.textContent = fps > 0 ? `${fps} fps` : 'idle (renders on change)';
+  }
+}

@@ -1,0 +1,26 @@
+// A minimal typed signal (the three.js editor's `signals` pattern): add a listener, dispatch a value.
+export type Listener<T> = (value: T) => void;
+
+export class Signal<T = void> {
+  private listeners = new Set<Listener<T>>();
+
+  add(listener: Listener<T>): () => void {
+    this.listeners.add(listener);
+    return () => this.listeners.delete(listener);
+  }
+
+  remove(listener: Listener<T>): void {
+    this.listeners.delete(listener);
+  }
+
+  dispatch(value: T): void {
+    for (const listener of [...this.listeners]) {
+      try {
+        listener(value);
+      } catch (error) {
+        // One broken listener must not stop the others (or the groom): report and go on.
+        console.error('signal listener failed', error);
+      }
+    }
+  }
+}

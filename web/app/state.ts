@@ -1,0 +1,133 @@
+// The one state object of the app (STYLE.md, three.js editor): the groom parameters (sent to the core as-is),
+// the display settings (viewer only, never regroom) and the selection, each with a change signal.
+// The panel is bound to these plain objects; whoever edits them calls the matching notify method.
+import type { GroomParams } from '../core/session';
+import { Signal } from './signals';
+
+export type DisplayMode = 'fast' | 'shaded';
+export type MeshDisplay = 'hidden' | 'wireframe' | 'translucent';
+
+export interface DisplaySettings {
+  mode: DisplayMode;
+  /** Percentage of strands shown (a stable subset, see viewer/displaySubset.ts). */
+  percent: number;
+  rootColor: string;
+  tipColor: string;
+  /** Width multiplier over the core's per-point width (shaded mode); fast mode draws 1-pixel lines. */
+  width: number;
+  /** Minimum ribbon width in pixels (shaded mode). */
+  minPixels: number;
+  mesh: MeshDisplay;
+  fieldColors: boolean;
+  isolines: boolean;
+  rings: boolean;
+  medialAxes: boolean;
+  rootTipMarkers: boolean;
+}
+
+/**
+ * The defaults of the core (wasm/src/params.cpp), except hairsPerTube: the app opens at 1000 hairs per tube so
+ * slider drags stay interactive on a CPU (the core's and the CLI's default, METHOD's 4000, is one drag away).
+ * The same params in the CLI give the same strands (same checksum).
+ */
+export function defaultParams(): GroomParams {
+  return {
+    lambda: 1.5,
+    field: 'auto',
+    nev: 5,
+    isolines: 32,
+    spacing: 'arclength',
+    pointsPerRing: 24,
+    denseValues: 64,
+    maxTurnDegrees: 15,
+    hairsPerTube: 1000,
+    smoothing: { iterations: 0, strength: 0.5 },
+    project: true,
+    density: { keys: [[0, 1], [1, 1]], interp: 'linear' },
+    jitter: 0.5,
+    seed: 1,
+    upsample: 1,
+    rootWidth: 0.01,
+    taper: { keys: [[0, 1], [1, 0.2]], interp: 'linear' },
+    flipAll: false,
+    flip: [],
+  };
+}
+
+export function defaultDisplay(): DisplaySettings {
+  return {
+    mode: 'shaded',
+    percent: 100,
+    rootColor: '#3b2314',
+    tipColor: '#d9a066',
+    width: 1,
+    minPixels: 1,
+    mesh: 'hidden',
+    fieldColors: false,
+    isolines: false,
+    rings: false,
+    medialAxes: false,
+    rootTipMarkers: false,
+  };
+}
+
+/** Keys whose change re-runs the parameterization (field, isolines, rings): regroom on release, not while dragging. */
+export const SLOW_KEYS: ReadonlyArray<keyof GroomParams> = ['isolines', 'spacing', 'lambda', 'field', 'pointsPerRing', 'nev', 'denseValues', 'maxTurnDegrees'];
+
+export interface ParamsChange {
+  keys: Array<keyof GroomParams>;
+  /** true while a slider is being dragged (coalesce, the pool drops stale work). */
+  live: boolean;
+}
+
+export class AppState {
+  readonly params: GroomParams = defaultParams();
+  readonly display: DisplaySettings = defaultDisplay();
+  /** The selected tube id, or -1. */
+  selectedTube = -1;
+
+  readonly paramsChanged = new Signal<ParamsChange>();
+  readonly displayChanged = new Signal<keyof DisplaySettings | null>();
+  readonly selectionChanged = new Signal<number>();
+
+  /** Apply a patch to params (nested objects replaced whole, like the core) and notify. */
+  setParams(patch: Partial<GroomParams>, live = false): void {
+    const keys = Object.keys(patch) as Array<keyof GroomParams>;
+    for (const key of keys) {
+      const value = patch[key];
+      if (value === undefined) continue;
+      (this.params as unknown as Record<string, unknown>)[key] = structuredCloneSafe(value);
+    }
+    this.paramsChanged.dispatch({ keys, live });
+  }
+
+  notifyParams(keys: Array<keyof GroomParams>, live = false): void {
+    this.paramsChanged.dispatch({ keys, live });
+  }
+
+  setDisplay(patch: Partial<DisplaySettings>): void {
+    Object.assign(this.display, patch);
+    const keys = Object.keys(patch) as Array<keyof DisplaySettings>;
+    this.displayChanged.dispatch(keys.length === 1 ? keys[0] : null);
+  }
+
+  notifyDisplay(key: keyof DisplaySettings | null = null): void {
+    this.displayChanged.dispatch(key);
+  }
+
+  select(tube: number): void {
+    if (tube === this.selectedTube) return;
+    this.selectedTube = tube;
+    this.selectionChanged.dispatch(tube);
+  }
+
+  toggleFlip(tube: number): void {
+    const flip = new Set(this.params.flip);
+    if (flip.has(tube)) flip.delete(tube); else flip.add(tube);
+    this.setParams({ flip: [...flip].sort((a, b) => a - b) });
+  }
+}
+
+function structuredCloneSafe<T>(value: T): T {
+  return typeof value === 'object' && value !== null ? JSON.parse(JSON.stringify(value)) as T : value;
+}

@@ -1,0 +1,89 @@
+// The contract between the app (web/app, web/viewer) and the worker pool (web/core/pool.ts): what the main thread
+// may ask of the core and what comes back. Everything here is plain records and typed arrays, so it can cross
+// postMessage; strand buffers arrive as transferred copies and the main thread never copies them again.
+import type {
+  DebugLayers,
+  GroomParams,
+  GroomParamsPatch,
+  GroomStats,
+  StrandBuffers,
+  TubeStats,
+  ValidationReport,
+} from './session';
+
+/** A mesh as the app hands it over: file bytes the core parses (OBJ, PLY) or indexed triangles (glTF via three.js). */
+export type MeshSource =
+  | { kind: 'file'; name: string; format: 'obj' | 'ply'; bytes: Uint8Array }
+  | {
+      kind: 'indexed';
+      name: string;
+      positions: Float32Array;
+      indices: Uint32Array;
+      uvs?: Float32Array;
+      colors?: Float32Array;
+    };
+
+export interface LoadResult {
+  name: string;
+  tubeCount: number;
+  report: ValidationReport;
+  /** The cleaned mesh for display (positions, fan triangles, polygon edges, vertex → tube). */
+  mesh: Pick<DebugLayers, 'meshPositions' | 'meshTriangles' | 'meshEdges' | 'vertexTube'>;
+}
+
+/** One tube's hair, streamed as soon as its worker has it. */
+export interface TubeResult {
+  tube: number;
+  stats: TubeStats;
+  /** Absent when the tube failed (stats.status !== 'ok'). */
+  buffers?: StrandBuffers;
+  /** Field values of this tube's clean vertices (NaN elsewhere), its isolines, rings and medial axis. */
+  debug?: Pick<DebugLayers, 'field' | 'isolinePoints' | 'isolineOffsets' | 'ringPoints' | 'ringOffsets' | 'medialPoints' | 'medialOffsets'>;
+}
+
+export type Stage = 'load' | 'operators' | 'field' | 'rings' | 'strands' | 'buffers';
+
+export interface GroomProgress {
+  jobId: number;
+  /** Tubes finished so far, of `total`. */
+  done: number;
+  total: number;
+  /** The tube and stage being worked on, when known. */
+  tube?: number;
+  stage?: Stage;
+}
+
+export interface GroomResult {
+  jobId: number;
+  /** true when a newer groom() or cancel() superseded this job; then results may be partial. */
+  cancelled: boolean;
+  /** All tubes in tube order (failed ones included, with their status and message). */
+  tubes: TubeResult[];
+  /** Merged like the CLI's --stats (same checksum over the concatenated positions). */
+  stats: GroomStats;
+  /** All groomed tubes' strands concatenated in tube order. */
+  buffers: StrandBuffers;
+  /** Worker crashes during this job, each naming the tube it was grooming. */
+  crashes: Array<{ tube: number; message: string }>;
+}
+
+export interface GroomHandlers {
+  onTube?: (result: TubeResult, jobId: number) => void;
+  onProgress?: (progress: GroomProgress) => void;
+}
+
+export interface GroomService {
+  /** Load a mesh into every worker. Rejects with a HairtubesError for a bad file; the previous mesh stays loaded. */
+  load(source: MeshSource): Promise<LoadResult>;
+  /**
+   * Groom with these parameters (a patch over the current ones). Latest wins: starting a job supersedes the
+   * previous one, whose promise resolves with cancelled = true. Rejects only for invalid parameters.
+   */
+  groom(params: GroomParamsPatch, handlers?: GroomHandlers): { jobId: number; done: Promise<GroomResult> };
+  /** Supersede the running job (its promise resolves with cancelled = true); caches stay warm. */
+  cancel(): void;
+  /** The full current parameters. */
+  params(): GroomParams;
+  readonly workerCount: number;
+  dispose(): void;
+}

@@ -1,0 +1,213 @@
+// The worker's brain, without the Worker: a message handler over one long-lived CoreSession (STYLE.md: one
+// pipeline per worker). worker.ts feeds it `onmessage` events; tests call handle() directly with a recorder as
+// `post`. Grooming goes one tube at a time (setActiveTubes([t]); run(); post the copies) and yields to the event
+// loop between tubes, so a newer groom, a cancel or a load arriving meanwhile stops the stale job: a slider drag
+// never queues stale work. The per-tube caches of the pipeline survive switching the active tube (pipeline.h),
+// so a restyle re-runs only the stages whose inputs changed — and sends only the strands: a tube's debug layers go
+// out again only when its rings were rebuilt or the app does not hold their current version.
+import type { LoadResult, TubeResult } from './groomService';
+import { isHairtubesError } from './errors';
+import type { CoreSession, DebugLayers, RunResult } from './session';
+import { transferList } from './session';
+import { failedTubeStats } from './merge';
+import type { GroomRequest, LoadRequest, MainToWorker, Post, WireError } from './protocol';
+
+/** What the handler needs of a CoreSession (a fake in tests may implement just this). */
+export type SessionLike = Pick<
+  CoreSession,
+  'loadMesh' | 'loadIndexed' | 'setParams' | 'params' | 'setActiveTubes' | 'run' | 'tubeCount' | 'report' | 'counters'
+>;
+
+export interface HandlerOptions {
+  /** Resolves after the event loop had a chance to deliver pending messages (default: a macrotask tick). */
+  yieldToEventLoop?: () => Promise<void>;
+}
+
+const TUBE_DEBUG_NAMES = [
+  'field', 'isolinePoints', 'isolineOffsets', 'ringPoints', 'ringOffsets', 'medialPoints', 'medialOffsets',
+] as const;
+const MESH_NAMES = ['meshPositions', 'meshTriangles', 'meshEdges', 'vertexTube'] as const;
+
+export class Handler {
+  /** The job being groomed; a newer groom, a cancel or a load replaces it, and its loop stops at the next tube. */
+  private current: { jobId: number } | null = null;
+  private readonly yieldToEventLoop: () => Promise<void>;
+  /** Tube → version of its current debug layers; a new version whenever its rings were rebuilt. */
+  private readonly debugVersions = new Map<number, string>();
+  private readonly nonce = Math.random().toString(36).slice(2, 10);
+  private versionSeq = 0;
+
+  constructor(
+    private readonly session: SessionLike,
+    private readonly post: Post,
+    options: HandlerOptions = {},
+  ) {
+    this.yieldToEventLoop = options.yieldToEventLoop ?? macrotask;
+  }
+
+  /** Announce a fresh worker: its core version and default parameters. */
+  ready(version: string): void {
+    this.post({ type: 'ready', version, params: this.session.params() });
+  }
+
+  /** Handle one message. Never rejects: failures are posted as error messages (fatal ones ask for a new worker). */
+  async handle(message: MainToWorker): Promise<void> {
+    switch (message.type) {
+      case 'load':
+        this.load(message);
+        return;
+      case 'groom':
+        return this.groom(message);
+      case 'cancel':
+        if (this.current?.jobId === message.jobId) this.current = null;
+        return;
+      default:
+        this.post({
+          type: 'error',
+          id: -1,
+          error: { code: 'invalid-argument', message: `worker: unknown message ${JSON.stringify(message)}`, tube: -1 },
+        });
+    }
+  }
+
+  private load(message: LoadRequest): void {
+    this.current = null; // the mesh changes under any running job
+    const s = this.session;
+    try {
+      const source = message.source;
+      if (source.kind === 'file') {
+        s.loadMesh(source.bytes, source.format);
+      } else {
+        s.loadIndexed(source.positions, source.indices, undefined, source.uvs, source.colors);
+      }
+      this.debugVersions.clear();
+      const tubeCount = s.tubeCount();
+      const report = s.report();
+      let mesh: LoadResult['mesh'] = {
+        meshPositions: new Float32Array(0),
+        meshTriangles: new Uint32Array(0),
+        meshEdges: new Uint32Array(0),
+        vertexTube: new Uint32Array(0),
+      };
+      if (message.withMesh !== false) {
+        // The cleaned mesh layers are built at load; a run over a tube id that does not exist grooms nothing and
+        // copies them out (cheap: no tube is touched, every cache survives).
+        s.setActiveTubes([tubeCount]);
+        mesh = pick(s.run({ debug: true }).debug, MESH_NAMES);
+      }
+      const result: LoadResult = { name: source.name, tubeCount, report, mesh };
+      this.post({ type: 'loaded', id: message.id, result }, transferList(mesh));
+    } catch (error) {
+      this.fail(message.id, undefined, error, -1);
+    }
+  }
+
+  private async groom(message: GroomRequest): Promise<void> {
+    const job = { jobId: message.jobId };
+    this.current = job;
+    const s = this.session;
+    const debug = message.debug !== false;
+    try {
+      s.setParams(message.params);
+    } catch (error) {
+      if (this.current === job) this.current = null;
+      this.fail(message.id, message.jobId, error, -1);
+      return;
+    }
+    const count = message.tubes.length;
+    const held = message.debugVersions ?? {};
+    for (let index = 0; index < count; index++) {
+      if (this.current !== job) return this.done(message, true);
+      const tube = message.tubes[index];
+      this.post({ type: 'progress', jobId: message.jobId, tube, stage: 'operators', index, count });
+      let result: TubeResult;
+      let debugVersion: string | undefined;
+      try {
+        const ringsBefore = s.counters().rings;
+        s.setActiveTubes([tube]);
+        result = tubeResult(tube, s.run({ debug: false }));
+        if (s.counters().rings !== ringsBefore || !this.debugVersions.has(tube)) {
+          this.debugVersions.set(tube, `${this.nonce}:${++this.versionSeq}`);
+        }
+        const version = this.debugVersions.get(tube);
+        if (debug && result.buffers && held[tube] !== version) {
+          // Everything is cached now: this second run only copies the layers out.
+          result.debug = pick(s.run({ debug: true }).debug, TUBE_DEBUG_NAMES);
+          debugVersion = version;
+        }
+      } catch (error) {
+        if (this.current === job) this.current = null;
+        this.fail(message.id, message.jobId, error, tube);
+        return;
+      }
+      const transfer = transferList(...[result.buffers, result.debug].filter((g) => g !== undefined));
+      this.post({ type: 'tube', jobId: message.jobId, result, ...(debugVersion ? { debugVersion } : {}) }, transfer);
+      // Let a newer groom / cancel / load in before the next tube.
+      if (index + 1 < count) await this.yieldToEventLoop();
+    }
+    const cancelled = this.current !== job;
+    if (!cancelled) this.current = null;
+    this.done(message, cancelled);
+  }
+
+  private done(message: GroomRequest, cancelled: boolean): void {
+    try {
+      this.post({
+        type: 'done',
+        id: message.id,
+        jobId: message.jobId,
+        cancelled,
+        counters: this.session.counters(),
+        params: this.session.params(),
+      });
+    } catch (error) {
+      this.fail(message.id, message.jobId, error, -1);
+    }
+  }
+
+  /** A HairtubesError is data (the request failed, the core is fine); anything else means the core is gone. */
+  private fail(id: number, jobId: number | undefined, error: unknown, tube: number): void {
+    const wire = toWireError(error, tube);
+    const fatal = !isHairtubesError(error);
+    this.post({ type: 'error', id, ...(jobId === undefined ? {} : { jobId }), error: wire, ...(fatal ? { fatal } : {}) });
+  }
+}
+
+export function toWireError(error: unknown, tube = -1): WireError {
+  if (isHairtubesError(error)) return { code: error.code, message: error.message, tube: error.tube >= 0 ? error.tube : tube };
+  const message = error instanceof Error ? `${error.name}: ${error.message}` : String(error);
+  return { code: 'internal', message, tube };
+}
+
+/** One tube's result out of a run restricted to that tube (its buffers hold exactly that tube's strands). */
+function tubeResult(tube: number, run: RunResult): TubeResult {
+  const stats = run.stats.tubes.find((t) => t.id === tube);
+  if (!stats) {
+    return { tube, stats: failedTubeStats(tube, 'invalid-argument', `tube ${tube} does not exist`) };
+  }
+  if (stats.status !== 'ok') return { tube, stats };
+  return { tube, stats, buffers: run.buffers };
+}
+
+function pick<K extends keyof DebugLayers>(layers: DebugLayers, names: readonly K[]): Pick<DebugLayers, K> {
+  const out = {} as Pick<DebugLayers, K>;
+  for (const name of names) out[name] = layers[name];
+  return out;
+}
+
+// A macrotask tick: setImmediate in Node, a MessageChannel round trip in browsers and workers (setTimeout(0) is
+// clamped to ≥ 4 ms after a few nestings; a channel message is not).
+let channel: MessageChannel | null = null;
+const waiting: Array<() => void> = [];
+export function macrotask(): Promise<void> {
+  if (typeof setImmediate === 'function') return new Promise((resolve) => setImmediate(resolve));
+  if (!channel) {
+    channel = new MessageChannel();
+    channel.port1.onmessage = () => waiting.shift()?.();
+  }
+  const port = channel.port2;
+  return new Promise((resolve) => {
+    waiting.push(resolve);
+    port.postMessage(0);
+  });
+}

@@ -1,0 +1,501 @@
+// The worker pool behind GroomService (groomService.ts). Each worker holds one long-lived CoreSession with the
+// full mesh (the bytes are copied into every worker; the app keeps its own), and grooms a fixed share of the tubes:
+// tube t goes to worker t mod n, always, so each worker's caches stay warm for its own tubes across restyles and a
+// restyle never re-solves an eigenvector. Results stream per tube (onTube); the final result merges the tubes in
+// tube order (merge.ts), so its checksum equals the CLI's. A tube's debug layers (field, isolines, rings) come
+// with its result only when they changed since the version the app last received (a restyle sends strands only;
+// the app keeps the layers it has).
+//
+// Latest wins: a new groom() supersedes the running job at once (its promise resolves with cancelled = true and
+// none of its later tube results reach the app); the workers drop it at their next tube boundary.
+// A worker that crashes (an error event, a messageerror, a wasm abort reported as fatal) is terminated and
+// replaced by a fresh one that reloads the mesh (STYLE.md: manifold's discipline); the job names the tube it was on
+// in `crashes`, and the fresh worker grooms the rest of its share.
+import type {
+  GroomHandlers,
+  GroomResult,
+  GroomService,
+  LoadResult,
+  MeshSource,
+  TubeResult,
+} from './groomService';
+import { HairtubesError } from './errors';
+import type { StatusCode } from './errors';
+import type { GroomParams, GroomParamsPatch, StageCounters } from './session';
+import { failedTubeStats, mergeTubeResults, sumCounters, zeroCounters } from './merge';
+import type { MainToWorker, WireError, WorkerLike, WorkerToMain } from './protocol';
+
+export type { WorkerLike };
+
+export interface PoolOptions {
+  /** Number of workers; default min(hardwareConcurrency − 1, 4), at least 1. */
+  workers?: number;
+  /** Makes a worker (tests pass an in-process fake); default the module worker worker.ts. */
+  workerFactory?: () => WorkerLike;
+  /** Copy the per-tube debug layers (field, isolines, rings, medial axis) into each TubeResult; default true. */
+  debug?: boolean;
+  /** A worker slot that crashes this many times in a row without one successful reply is given up; default 3. */
+  maxConsecutiveCrashes?: number;
+}
+
+export function defaultWorkerCount(): number {
+  const cores = typeof navigator !== 'undefined' && navigator.hardwareConcurrency ? navigator.hardwareConcurrency : 2;
+  return Math.max(1, Math.min(cores - 1, 4));
+}
+
+function moduleWorker(): WorkerLike {
+  // Written out literally so Vite sees and bundles the worker.
+  return new Worker(new URL('./worker.ts', import.meta.url), { type: 'module' }) as unknown as WorkerLike;
+}
+
+export function createGroomService(options: PoolOptions = {}): GroomService {
+  return new Pool(options);
+}
+
+class WorkerCrash extends Error {}
+
+interface PendingLoad {
+  resolve: (result: LoadResult) => void;
+  reject: (error: Error) => void;
+}
+
+interface Slot {
+  index: number;
+  worker: WorkerLike;
+  /** Bumped when the worker is replaced: events of a terminated worker are ignored. */
+  generation: number;
+  ready: boolean;
+  /** Crashes since the slot's last successful reply (a load, a tube, a done). */
+  crashes: number;
+  dead: boolean;
+  loads: Map<number, PendingLoad>;
+  /** The live worker's cumulative counters (from its last done). */
+  counters: StageCounters;
+}
+
+interface Job {
+  jobId: number;
+  params: GroomParamsPatch;
+  handlers: GroomHandlers;
+  total: number;
+  shares: Map<number, number[]>;
+  /** Slot → id of its outstanding groom request; a slot leaves the map when its share is finished. */
+  requests: Map<number, number>;
+  results: Map<number, TubeResult>;
+  crashes: Array<{ tube: number; message: string }>;
+  started: number;
+  validated: boolean;
+  settled: boolean;
+  resolve: (result: GroomResult) => void;
+  reject: (error: Error) => void;
+}
+
+class Pool implements GroomService {
+  readonly workerCount: number;
+  private readonly factory: () => WorkerLike;
+  private readonly debug: boolean;
+  private readonly maxCrashes: number;
+  private readonly slots: Slot[] = [];
+  private nextId = 1;
+  private nextJobId = 1;
+  private job: Job | null = null;
+  private disposed = false;
+
+  /** The mesh every worker holds (a copy of the last source that loaded), and what its load returned. */
+  private source: MeshSource | null = null;
+  private loaded: LoadResult | null = null;
+  private loadMs = 0;
+  private loading: Promise<void> | null = null;
+
+  /** Core defaults (from the first ready worker), the accumulated patch, and the last patch the core accepted. */
+  private defaults: GroomParams | null = null;
+  private accum: GroomParamsPatch = {};
+  private validAccum: GroomParamsPatch = {};
+  private retiredCounters: StageCounters = zeroCounters();
+  /** Tube → version of the debug layers the app was handed (protocol.ts, GroomRequest.debugVersions). */
+  private debugHeld = new Map<number, string>();
+
+  constructor(options: PoolOptions) {
+    const n = options.workers ?? defaultWorkerCount();
+    if (!Number.isInteger(n) || n < 1) throw new HairtubesError('invalid-argument', `createGroomService: workers must be a positive integer, got ${String(n)}`);
+    this.workerCount = n;
+    this.factory = options.workerFactory ?? moduleWorker;
+    this.debug = options.debug !== false;
+    this.maxCrashes = options.maxConsecutiveCrashes ?? 3;
+    for (let i = 0; i < n; i++) {
+      const slot: Slot = {
+        index: i, worker: null as unknown as WorkerLike, generation: 0, ready: false, crashes: 0, dead: false,
+        loads: new Map(), counters: zeroCounters(),
+      };
+      this.slots.push(slot);
+      this.spawn(slot);
+    }
+  }
+
+  // --- GroomService ------------------------------------------------------------------------------------------------
+
+  load(source: MeshSource): Promise<LoadResult> {
+    if (this.disposed) return Promise.reject(new HairtubesError('internal', 'GroomService: used after dispose()'));
+    let copy: MeshSource;
+    try {
+      copy = copySource(source);
+    } catch (error) {
+      return Promise.reject(error);
+    }
+    this.supersede();
+    const started = now();
+    const run = (async () => {
+      const live = this.slots.filter((s) => !s.dead);
+      if (live.length === 0) throw new HairtubesError('internal', 'no worker could be started');
+      const outcomes = await Promise.allSettled(live.map((slot, i) => this.loadOnSlot(slot, copy, i === 0, 1)));
+      const failure = outcomes.find((o): o is PromiseRejectedResult => o.status === 'rejected');
+      if (failure) {
+        // Every worker parses the same bytes, so they normally fail together; if some took the new mesh, put the
+        // previous one back so all workers agree with `this.source`.
+        const previous = this.source;
+        if (previous) {
+          live.forEach((slot, i) => {
+            if (outcomes[i].status === 'fulfilled') this.loadOnSlot(slot, previous, false, 0).catch(() => {});
+          });
+        }
+        throw failure.reason instanceof WorkerCrash
+          ? new HairtubesError('internal', `a worker crashed while loading ${source.name}: ${failure.reason.message}`)
+          : failure.reason;
+      }
+      const result = (outcomes[0] as PromiseFulfilledResult<LoadResult>).value;
+      this.source = copy;
+      this.loaded = result;
+      this.debugHeld.clear();
+      this.loadMs = now() - started;
+      return result;
+    })();
+    const settled = run.then(() => undefined, () => undefined);
+    this.loading = settled;
+    void settled.then(() => {
+      if (this.loading === settled) this.loading = null;
+    });
+    return run;
+  }
+
+  groom(patch: GroomParamsPatch, handlers: GroomHandlers = {}): { jobId: number; done: Promise<GroomResult> } {
+    const jobId = this.nextJobId++;
+    if (this.disposed) return { jobId, done: Promise.reject(new HairtubesError('internal', 'GroomService: used after dispose()')) };
+    if (typeof patch !== 'object' || patch === null || Array.isArray(patch)) {
+      return { jobId, done: Promise.reject(new HairtubesError('invalid-argument', 'groom: params must be an object')) };
+    }
+    this.supersede();
+    const params = { ...this.accum, ...patch };
+    this.accum = params;
+    let resolve!: (r: GroomResult) => void;
+    let reject!: (e: Error) => void;
+    const done = new Promise<GroomResult>((res, rej) => {
+      resolve = res;
+      reject = rej;
+    });
+    const job: Job = {
+      jobId, params, handlers, total: 0, shares: new Map(), requests: new Map(), results: new Map(), crashes: [],
+      started: now(), validated: false, settled: false, resolve, reject,
+    };
+    this.job = job;
+    if (this.loading) {
+      const loading = this.loading;
+      void loading.then(() => this.dispatch(job));
+    } else {
+      this.dispatch(job);
+    }
+    return { jobId, done };
+  }
+
+  cancel(): void {
+    const job = this.job;
+    if (!job) return;
+    for (const slot of this.slots) if (!slot.dead) this.send(slot, { type: 'cancel', jobId: job.jobId });
+    this.finish(job, true);
+  }
+
+  params(): GroomParams {
+    return { ...(this.defaults ?? {}), ...this.accum } as GroomParams;
+  }
+
+  dispose(): void {
+    if (this.disposed) return;
+    if (this.job) this.finish(this.job, true);
+    this.disposed = true;
+    for (const slot of this.slots) {
+      slot.generation++;
+      slot.worker.terminate();
+      for (const pending of slot.loads.values()) pending.reject(new HairtubesError('internal', 'GroomService disposed'));
+      slot.loads.clear();
+    }
+  }
+
+  // --- workers -----------------------------------------------------------------------------------------------------
+
+  private spawn(slot: Slot): void {
+    const generation = ++slot.generation;
+    slot.ready = false;
+    slot.counters = zeroCounters();
+    let worker: WorkerLike;
+    try {
+      worker = this.factory();
+    } catch (error) {
+      slot.dead = true;
+      slot.worker = { postMessage() {}, addEventListener() {}, terminate() {} };
+      console.error('hairtubes: cannot start a worker', error);
+      return;
+    }
+    slot.worker = worker;
+    worker.addEventListener('message', (event) => {
+      if (slot.generation === generation) this.onMessage(slot, event.data);
+    });
+    worker.addEventListener('error', (event) => {
+      if (slot.generation === generation) this.crash(slot, describeEvent(event, 'worker error'));
+    });
+    worker.addEventListener('messageerror', (event) => {
+      if (slot.generation === generation) this.crash(slot, describeEvent(event, 'message could not be deserialized'));
+    });
+  }
+
+  private send(slot: Slot, message: MainToWorker): void {
+    try {
+      slot.worker.postMessage(message);
+    } catch (error) {
+      // A DataCloneError would be our bug; a terminated worker cannot throw here. Report it as a crash.
+      queueMicrotask(() => this.crash(slot, `postMessage failed: ${String(error)}`));
+    }
+  }
+
+  private loadOnSlot(slot: Slot, source: MeshSource, withMesh: boolean, retries: number): Promise<LoadResult> {
+    if (slot.dead) return Promise.reject(new WorkerCrash('the worker could not be started'));
+    const id = this.nextId++;
+    const request = new Promise<LoadResult>((resolve, reject) => slot.loads.set(id, { resolve, reject }));
+    this.send(slot, { type: 'load', id, source, withMesh });
+    return request.catch((error: unknown) => {
+      if (error instanceof WorkerCrash && retries > 0 && !this.disposed) return this.loadOnSlot(slot, source, withMesh, retries - 1);
+      throw error;
+    });
+  }
+
+  private onMessage(slot: Slot, message: WorkerToMain): void {
+    const job = this.job;
+    switch (message.type) {
+      case 'ready':
+        slot.ready = true;
+        this.defaults ??= message.params;
+        return;
+      case 'loaded': {
+        slot.crashes = 0;
+        const pending = slot.loads.get(message.id);
+        slot.loads.delete(message.id);
+        pending?.resolve(message.result);
+        return;
+      }
+      case 'progress':
+        if (job && job.jobId === message.jobId && job.requests.has(slot.index)) {
+          job.handlers.onProgress?.({
+            jobId: job.jobId, done: job.results.size, total: job.total, tube: message.tube, stage: message.stage,
+          });
+        }
+        return;
+      case 'tube':
+        slot.crashes = 0;
+        if (job && job.jobId === message.jobId && job.requests.has(slot.index) && !job.results.has(message.result.tube)) {
+          this.validated(job);
+          if (message.result.debug && message.debugVersion) this.debugHeld.set(message.result.tube, message.debugVersion);
+          this.deliver(job, message.result);
+        }
+        return;
+      case 'done':
+        slot.crashes = 0;
+        slot.counters = message.counters;
+        if (job && job.jobId === message.jobId && job.requests.get(slot.index) === message.id) {
+          this.defaults ??= message.params;
+          this.validated(job);
+          job.requests.delete(slot.index);
+          this.maybeFinish(job);
+        }
+        return;
+      case 'error':
+        this.onError(slot, message.id, message.jobId, message.error, message.fatal === true);
+        return;
+    }
+  }
+
+  private onError(slot: Slot, id: number, jobId: number | undefined, error: WireError, fatal: boolean): void {
+    if (fatal) {
+      this.crash(slot, error.message);
+      return;
+    }
+    const pending = slot.loads.get(id);
+    if (pending) {
+      slot.loads.delete(id);
+      pending.reject(new HairtubesError(error.code, error.message, error.tube));
+      return;
+    }
+    const job = this.job;
+    if (!job || job.jobId !== jobId || job.requests.get(slot.index) !== id) return;
+    if (error.tube < 0 && error.code === 'invalid-argument') {
+      // setParams refused the patch: the job fails, and later grooms build on the last accepted parameters.
+      if (this.accum === job.params) this.accum = this.validAccum;
+      for (const other of this.slots) if (other !== slot && !other.dead) this.send(other, { type: 'cancel', jobId: job.jobId });
+      job.settled = true;
+      this.job = null;
+      job.reject(new HairtubesError(error.code, error.message, error.tube));
+      return;
+    }
+    // Any other request failure: the rest of this worker's share fails with that status.
+    this.failRest(job, slot.index, error.code, error.message);
+    job.requests.delete(slot.index);
+    this.maybeFinish(job);
+  }
+
+  /** Terminate a broken worker, start a fresh one with the mesh, and let it finish the share (minus the bad tube). */
+  private crash(slot: Slot, message: string): void {
+    if (this.disposed || slot.dead) return;
+    slot.worker.terminate();
+    this.retiredCounters = sumCounters([this.retiredCounters, slot.counters]);
+    slot.crashes++;
+    for (const pending of slot.loads.values()) pending.reject(new WorkerCrash(message));
+    slot.loads.clear();
+    const job = this.job;
+    const inJob = job !== null && job.requests.has(slot.index);
+    if (job && inJob) {
+      const tube = this.remaining(job, slot.index)[0];
+      if (tube !== undefined) {
+        job.crashes.push({ tube, message });
+        this.deliver(job, {
+          tube,
+          stats: failedTubeStats(tube, 'internal', `worker crashed on tube ${tube}: ${message}`, this.loaded?.report.tubes[tube]),
+        });
+      }
+    }
+    if (slot.crashes >= this.maxCrashes) {
+      slot.dead = true;
+      slot.generation++;
+      console.error(`hairtubes: worker ${slot.index} crashed ${slot.crashes} times in a row; giving up on it: ${message}`);
+      if (job && inJob) {
+        this.failRest(job, slot.index, 'internal', `worker ${slot.index} could not be started: ${message}`);
+        job.requests.delete(slot.index);
+        this.maybeFinish(job);
+      }
+      return;
+    }
+    this.spawn(slot);
+    if (this.source) this.loadOnSlot(slot, this.source, false, 0).catch(() => {});
+    if (job && inJob) {
+      const rest = this.remaining(job, slot.index);
+      if (rest.length === 0) {
+        job.requests.delete(slot.index);
+        this.maybeFinish(job);
+      } else {
+        const id = this.nextId++;
+        job.requests.set(slot.index, id);
+        this.send(slot, { type: 'groom', id, jobId: job.jobId, params: job.params, tubes: rest, debug: this.debug, debugVersions: this.held(rest) });
+      }
+    }
+  }
+
+  // --- jobs --------------------------------------------------------------------------------------------------------
+
+  private dispatch(job: Job): void {
+    if (this.job !== job || job.settled) return;
+    const n = this.slots.length;
+    const tubeCount = this.source && this.loaded ? this.loaded.tubeCount : 0;
+    job.total = tubeCount;
+    job.started = now();
+    for (const slot of this.slots) {
+      const share: number[] = [];
+      for (let t = slot.index; t < tubeCount; t += n) share.push(t);
+      job.shares.set(slot.index, share);
+      if (slot.dead) continue;
+      const id = this.nextId++;
+      job.requests.set(slot.index, id);
+      this.send(slot, { type: 'groom', id, jobId: job.jobId, params: job.params, tubes: share, debug: this.debug, debugVersions: this.held(share) });
+    }
+    for (const slot of this.slots) {
+      if (slot.dead) this.failRest(job, slot.index, 'internal', `worker ${slot.index} could not be started`);
+    }
+    this.maybeFinish(job);
+  }
+
+  private held(tubes: number[]): Record<number, string> {
+    const out: Record<number, string> = {};
+    for (const t of tubes) {
+      const v = this.debugHeld.get(t);
+      if (v !== undefined) out[t] = v;
+    }
+    return out;
+  }
+
+  private remaining(job: Job, slotIndex: number): number[] {
+    return (job.shares.get(slotIndex) ?? []).filter((t) => !job.results.has(t));
+  }
+
+  private failRest(job: Job, slotIndex: number, code: StatusCode | string, message: string): void {
+    for (const tube of this.remaining(job, slotIndex)) {
+      this.deliver(job, { tube, stats: failedTubeStats(tube, code, message, this.loaded?.report.tubes[tube]) });
+    }
+  }
+
+  private deliver(job: Job, result: TubeResult): void {
+    job.results.set(result.tube, result);
+    job.handlers.onTube?.(result, job.jobId);
+    job.handlers.onProgress?.({
+      jobId: job.jobId, done: job.results.size, total: job.total, tube: result.tube, stage: 'buffers',
+    });
+  }
+
+  private validated(job: Job): void {
+    if (job.validated) return;
+    job.validated = true;
+    this.validAccum = job.params;
+  }
+
+  private maybeFinish(job: Job): void {
+    if (!job.settled && job.requests.size === 0 && this.job === job) this.finish(job, false);
+  }
+
+  private supersede(): void {
+    if (this.job) this.finish(this.job, true);
+  }
+
+  private finish(job: Job, cancelled: boolean): void {
+    if (job.settled) return;
+    job.settled = true;
+    if (this.job === job) this.job = null;
+    const counters = sumCounters([this.retiredCounters, ...this.slots.map((s) => s.counters)]);
+    const merged = mergeTubeResults([...job.results.values()], { counters, loadMs: this.loadMs, runMs: now() - job.started });
+    job.resolve({
+      jobId: job.jobId,
+      cancelled,
+      tubes: merged.tubes,
+      stats: merged.stats,
+      buffers: merged.buffers,
+      crashes: job.crashes,
+    });
+  }
+}
+
+function copySource(source: MeshSource): MeshSource {
+  if (source.kind === 'file') {
+    if (!(source.bytes instanceof Uint8Array)) throw new HairtubesError('invalid-argument', 'load: bytes must be a Uint8Array');
+    return { ...source, bytes: source.bytes.slice() };
+  }
+  return {
+    ...source,
+    positions: source.positions.slice(),
+    indices: source.indices.slice(),
+    ...(source.uvs ? { uvs: source.uvs.slice() } : {}),
+    ...(source.colors ? { colors: source.colors.slice() } : {}),
+  };
+}
+
+function describeEvent(event: { message?: string; error?: unknown }, fallback: string): string {
+  if (event && typeof event.message === 'string' && event.message) return event.message;
+  if (event && event.error instanceof Error) return event.error.message;
+  return fallback;
+}
+
+function now(): number {
+  return typeof performance !== 'undefined' ? performance.now() : Date.now();
+}

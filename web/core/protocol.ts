@@ -1,0 +1,125 @@
+// The messages between the worker pool (pool.ts, main thread) and one worker (worker.ts → handler.ts).
+// Request ids pair a request with its reply (meshoptimizer's `{id, resolve|reject}` RPC); groom jobs also carry
+// a jobId, shared by every worker of the pool, so a reply of a superseded job is recognised and dropped.
+// Latest wins: a worker grooms one tube at a time and yields between tubes, so a newer groom/cancel/load is seen
+// and the stale job stops. Typed arrays in replies are copies out of the wasm heap and travel in transfer lists.
+import type { GroomProgress, LoadResult, MeshSource, Stage, TubeResult } from './groomService';
+import type { GroomParams, GroomParamsPatch, StageCounters } from './session';
+import type { StatusCode } from './errors';
+
+// --- main → worker -----------------------------------------------------------------------------------------------
+
+export interface LoadRequest {
+  type: 'load';
+  id: number;
+  /** Structured-cloned (copied) into the worker: the app keeps its bytes. */
+  source: MeshSource;
+  /** Copy the cleaned mesh layers into the reply (one worker of the pool does; the others skip the copy). */
+  withMesh?: boolean;
+}
+
+export interface GroomRequest {
+  type: 'groom';
+  id: number;
+  jobId: number;
+  /** The accumulated patch over the core defaults (keys replace whole), so every worker ends up identical. */
+  params: GroomParamsPatch;
+  /** This worker's share, groomed in this order, one at a time. */
+  tubes: number[];
+  /** Copy the per-tube debug layers (field, isolines, rings, medial axis); default true. */
+  debug?: boolean;
+  /**
+   * Tube → version of the debug layers the app already holds (from an earlier TubeMessage.debugVersion). A tube's
+   * layers are copied and sent only when its version differs: they change only when its field or rings are
+   * recomputed, so a restyle (hairs, ramps, seed) sends strands alone.
+   */
+  debugVersions?: Record<number, string>;
+}
+
+export interface CancelRequest {
+  type: 'cancel';
+  jobId: number;
+}
+
+export type MainToWorker = LoadRequest | GroomRequest | CancelRequest;
+
+// --- worker → main -----------------------------------------------------------------------------------------------
+
+/** Posted once by a fresh worker when its core is up: the core version and its default parameters. */
+export interface ReadyMessage {
+  type: 'ready';
+  version: string;
+  params: GroomParams;
+}
+
+export interface LoadedMessage {
+  type: 'loaded';
+  id: number;
+  result: LoadResult;
+}
+
+export interface TubeMessage {
+  type: 'tube';
+  jobId: number;
+  /** Its typed arrays are transferred. */
+  result: TubeResult;
+  /** Present with result.debug: the version of those layers (unique across workers and restarts). */
+  debugVersion?: string;
+}
+
+/** A tube is about to be groomed (its worker's share position `index` of `count`). */
+export interface ProgressMessage {
+  type: 'progress';
+  jobId: number;
+  tube: number;
+  stage: Stage;
+  index: number;
+  count: number;
+}
+
+export interface DoneMessage {
+  type: 'done';
+  id: number;
+  jobId: number;
+  /** true when a newer request stopped this job before its last tube. */
+  cancelled: boolean;
+  /** This worker's pipeline counters (cumulative over the worker's life). */
+  counters: StageCounters;
+  /** The worker's full parameters after the job's patch. */
+  params: GroomParams;
+}
+
+export interface WireError {
+  code: StatusCode;
+  message: string;
+  /** The tube the error concerns, -1 for the whole request. */
+  tube: number;
+}
+
+export interface ErrorMessage {
+  type: 'error';
+  /** The request id, -1 for an error outside any request (a failed start). */
+  id: number;
+  jobId?: number;
+  error: WireError;
+  /**
+   * The worker's core is unusable (a wasm abort, a failed start): the pool terminates it and starts a fresh one
+   * (STYLE.md, manifold's discipline).
+   */
+  fatal?: boolean;
+}
+
+export type WorkerToMain = ReadyMessage | LoadedMessage | TubeMessage | ProgressMessage | DoneMessage | ErrorMessage;
+
+/** What a worker (or a fake in a test) must offer the pool: the subset of the DOM Worker the pool uses. */
+export interface WorkerLike {
+  postMessage(message: MainToWorker, transfer?: Transferable[]): void;
+  addEventListener(type: 'message', listener: (event: { data: WorkerToMain }) => void): void;
+  addEventListener(type: 'error' | 'messageerror', listener: (event: { message?: string; error?: unknown }) => void): void;
+  terminate(): void;
+}
+
+/** The function a handler posts with (worker.ts: `self.postMessage`; tests: a recorder). */
+export type Post = (message: WorkerToMain, transfer?: Transferable[]) => void;
+
+export type { GroomProgress };

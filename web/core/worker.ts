@@ -1,0 +1,37 @@
+// The module worker of the pool (pool.ts): one core, one long-lived CoreSession, all logic in handler.ts.
+// Messages that arrive while the core is still loading wait for it, in order. A failed start or a wasm abort is
+// reported as a fatal error; the pool then terminates this worker and starts a fresh one.
+import { CoreSession } from './session';
+import { Handler, toWireError } from './handler';
+import { loadCoreBrowser } from './loadCoreBrowser';
+import type { MainToWorker, Post, WorkerToMain } from './protocol';
+
+interface WorkerScope {
+  postMessage(message: WorkerToMain, transfer?: Transferable[]): void;
+  addEventListener(type: 'message', listener: (event: MessageEvent<MainToWorker>) => void): void;
+  addEventListener(type: 'unhandledrejection', listener: (event: PromiseRejectionEvent) => void): void;
+}
+const scope = self as unknown as WorkerScope;
+const post: Post = (message, transfer = []) => scope.postMessage(message, transfer);
+
+const handler: Promise<Handler | null> = loadCoreBrowser().then(
+  (core) => {
+    const h = new Handler(new CoreSession(core), post);
+    h.ready(core.version());
+    return h;
+  },
+  (error: unknown) => {
+    post({ type: 'error', id: -1, error: toWireError(error), fatal: true });
+    return null;
+  },
+);
+
+// Chained so messages are handled in arrival order even while the core loads; a groom's loop yields between
+// tubes, so the next message's handling starts while the stale job is parked (and stops it).
+scope.addEventListener('message', (event) => {
+  void handler.then((h) => h?.handle(event.data));
+});
+
+scope.addEventListener('unhandledrejection', (event) => {
+  post({ type: 'error', id: -1, error: toWireError(event.reason), fatal: true });
+});

@@ -1,0 +1,154 @@
+// Debug layers: the traced isolines, the final rings, the medial axes (polylines as line segments) and root/tip
+// markers (Points over the strand positions themselves, indexed by the strand offsets: no copy).
+import * as THREE from 'three';
+import type { StrandBuffers, DebugLayers as CoreDebugLayers } from '../core/session';
+import type { TubeResult } from '../core/groomService';
+
+type Polylines = { points: Float32Array; offsets: Uint32Array };
+type TubeDebug = NonNullable<TubeResult['debug']>;
+
+/** Segment index pairs for polylines; `closed` adds the closing segment of each polyline. */
+export function polylineSegments(offsets: Uint32Array, closed: boolean): Uint32Array {
+  let count = 0;
+  for (let i = 0; i + 1 < offsets.length; i++) {
+    const n = offsets[i + 1] - offsets[i];
+    if (n >= 2) count += closed && n >= 3 ? n : n - 1;
+  }
+  const out = new Uint32Array(count * 2);
+  let k = 0;
+  for (let i = 0; i + 1 < offsets.length; i++) {
+    const a = offsets[i], b = offsets[i + 1];
+    if (b - a < 2) continue;
+    for (let p = a; p + 1 < b; p++) { out[k++] = p; out[k++] = p + 1; }
+    if (closed && b - a >= 3) { out[k++] = b - 1; out[k++] = a; }
+  }
+  return out;
+}
+
+/** Concatenate per-tube polylines (points and offsets) in tube order. */
+export function mergePolylines(parts: Polylines[]): Polylines {
+  let points = 0, lines = 0;
+  for (const p of parts) { points += p.points.length; lines += Math.max(0, p.offsets.length - 1); }
+  const outPoints = new Float32Array(points);
+  const outOffsets = new Uint32Array(lines + 1);
+  let pBase = 0, lBase = 0;
+  for (const p of parts) {
+    outPoints.set(p.points, pBase);
+    const base = pBase / 3;
+    for (let i = 1; i < p.offsets.length; i++) outOffsets[lBase + i] = base + p.offsets[i] - p.offsets[0];
+    lBase += Math.max(0, p.offsets.length - 1);
+    pBase += p.points.length;
+  }
+  return { points: outPoints, offsets: outOffsets };
+}
+
+/** Merge per-tube field arrays (each: the tube's clean vertices, NaN elsewhere) into one per-vertex field. */
+export function mergeFields(fields: Float32Array[], vertexCount: number): Float32Array {
+  const out = new Float32Array(vertexCount).fill(NaN);
+  for (const f of fields) {
+    const n = Math.min(f.length, vertexCount);
+    for (let v = 0; v < n; v++) if (!Number.isNaN(f[v])) out[v] = f[v];
+  }
+  return out;
+}
+
+export interface DebugVisibility { isolines: boolean; rings: boolean; medialAxes: boolean; rootTipMarkers: boolean }
+
+export class DebugLayerSet {
+  readonly group = new THREE.Group();
+  private isolines: THREE.LineSegments | null = null;
+  private rings: THREE.LineSegments | null = null;
+  private medial: THREE.LineSegments | null = null;
+  private roots: THREE.Points | null = null;
+  private tips: THREE.Points | null = null;
+  private visibility: DebugVisibility = { isolines: false, rings: false, medialAxes: false, rootTipMarkers: false };
+  private readonly materials = {
+    isolines: new THREE.LineBasicMaterial({ color: 0x9ad0ff, transparent: true, opacity: 0.7, depthTest: true }),
+    rings: new THREE.LineBasicMaterial({ color: 0xffc86b, transparent: true, opacity: 0.85 }),
+    medial: new THREE.LineBasicMaterial({ color: 0xff5f7a, depthTest: false, transparent: true }),
+    roots: new THREE.PointsMaterial({ color: 0x5dff9a, size: 4, sizeAttenuation: false, depthTest: false, transparent: true }),
+    tips: new THREE.PointsMaterial({ color: 0xff6b5d, size: 4, sizeAttenuation: false, depthTest: false, transparent: true }),
+  };
+
+  constructor() {
+    this.group.name = 'debug-layers';
+  }
+
+  /** Layers from the tubes of one groom (tubes without debug are skipped). */
+  setTubes(tubes: TubeResult[]): void {
+    const debugs = tubes.map((t) => t.debug).filter((d): d is TubeDebug => !!d);
+    this.replace('isolines', this.lines(debugs.map((d) => ({ points: d.isolinePoints, offsets: d.isolineOffsets })), false, this.materials.isolines));
+    this.replace('rings', this.lines(debugs.map((d) => ({ points: d.ringPoints, offsets: d.ringOffsets })), true, this.materials.rings));
+    this.replace('medial', this.lines(debugs.map((d) => ({ points: d.medialPoints, offsets: d.medialOffsets })), false, this.materials.medial));
+    this.apply();
+  }
+
+  /** Root and tip markers over the merged strand buffers. */
+  setStrands(buffers: StrandBuffers | null): void {
+    for (const key of ['roots', 'tips'] as const) {
+      const object = this[key];
+      if (object) { this.group.remove(object); object.geometry.dispose(); this[key] = null; }
+    }
+    if (!buffers || buffers.offsets.length < 2) { this.apply(); return; }
+    const strands = buffers.offsets.length - 1;
+    const position = new THREE.BufferAttribute(buffers.positions, 3);
+    const rootIndex = new Uint32Array(strands);
+    const tipIndex = new Uint32Array(strands);
+    for (let s = 0; s < strands; s++) {
+      rootIndex[s] = buffers.offsets[s];
+      tipIndex[s] = Math.max(buffers.offsets[s], buffers.offsets[s + 1] - 1);
+    }
+    const make = (index: Uint32Array, material: THREE.PointsMaterial): THREE.Points => {
+      const g = new THREE.BufferGeometry();
+      g.setAttribute('position', position);
+      g.setIndex(new THREE.BufferAttribute(index, 1));
+      g.computeBoundingSphere();
+      const p = new THREE.Points(g, material);
+      p.renderOrder = 10;
+      return p;
+    };
+    this.roots = make(rootIndex, this.materials.roots);
+    this.tips = make(tipIndex, this.materials.tips);
+    this.group.add(this.roots, this.tips);
+    this.apply();
+  }
+
+  setVisibility(visibility: DebugVisibility): void {
+    this.visibility = { ...visibility };
+    this.apply();
+  }
+
+  clear(): void {
+    this.setTubes([]);
+    this.setStrands(null);
+  }
+
+  private lines(parts: Polylines[], closed: boolean, material: THREE.LineBasicMaterial): THREE.LineSegments | null {
+    const merged = mergePolylines(parts);
+    if (merged.points.length === 0) return null;
+    const g = new THREE.BufferGeometry();
+    g.setAttribute('position', new THREE.BufferAttribute(merged.points, 3));
+    g.setIndex(new THREE.BufferAttribute(polylineSegments(merged.offsets, closed), 1));
+    g.computeBoundingSphere();
+    const object = new THREE.LineSegments(g, material);
+    object.renderOrder = 8;
+    return object;
+  }
+
+  private replace(key: 'isolines' | 'rings' | 'medial', object: THREE.LineSegments | null): void {
+    const old = this[key];
+    if (old) { this.group.remove(old); old.geometry.dispose(); }
+    this[key] = object;
+    if (object) this.group.add(object);
+  }
+
+  private apply(): void {
+    if (this.isolines) this.isolines.visible = this.visibility.isolines;
+    if (this.rings) this.rings.visible = this.visibility.rings;
+    if (this.medial) this.medial.visible = this.visibility.medialAxes;
+    if (this.roots) this.roots.visible = this.visibility.rootTipMarkers;
+    if (this.tips) this.tips.visible = this.visibility.rootTipMarkers;
+  }
+}
+
+export type { CoreDebugLayers };

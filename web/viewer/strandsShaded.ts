@@ -1,0 +1,191 @@
+// Shaded strand display: camera-facing ribbons, all strands in ONE draw call. Each segment (point j → j+1) is an
+// instance of a 4-vertex quad; the vertex shader expands it sideways, perpendicular to both the segment and the
+// view direction, by the per-point width (world units, never thinner than `minPixels`), and shades it with a
+// Kajiya–Kay highlight from the tangent (Kajiya & Kay 1989).
+//
+// No copy of the strand buffers: the instance attributes are interleaved views over buffers.positions, buffers.t
+// and buffers.width themselves (start = element j, end = element j + 1 of the same array). The only array built
+// here is one float per segment: the strand's display hash (displaySubset.ts), or 2 for the segment that would
+// join the last point of one strand to the root of the next (never drawn). "Display %" is a uniform.
+import * as THREE from 'three';
+import type { StrandBuffers } from '../core/session';
+import { strandHashes } from './displaySubset';
+
+export interface ShadedStrands {
+  object: THREE.Mesh;
+  geometry: THREE.InstancedBufferGeometry;
+  material: THREE.ShaderMaterial;
+  setPercent(percent: number): void;
+  setColors(root: THREE.ColorRepresentation, tip: THREE.ColorRepresentation): void;
+  setWidth(scale: number, minPixels: number): void;
+  setViewport(heightPx: number): void;
+  dispose(): void;
+}
+
+/** Per segment j (points j, j+1): the strand's hash, or 2 where j is a strand's last point. */
+export function segmentHashes(offsets: Uint32Array, hashes: Float32Array): Float32Array {
+  const points = offsets.length > 0 ? offsets[offsets.length - 1] : 0;
+  const out = new Float32Array(Math.max(0, points - 1)).fill(2);
+  for (let s = 0; s + 1 < offsets.length; s++) {
+    for (let p = offsets[s]; p + 1 < offsets[s + 1]; p++) out[p] = hashes[s];
+  }
+  return out;
+}
+
+const vertexShader = /* glsl */ `
+attribute vec3 aStart;
+attribute vec3 aEnd;
+attribute float tStart;
+attribute float tEnd;
+attribute float wStart;
+attribute float wEnd;
+attribute float segHash;
+uniform float percent;
+uniform float widthScale;
+uniform float minPixels;
+uniform float viewportHeight;
+varying float vT;
+varying vec3 vTangent;
+varying vec3 vWorld;
+varying float vHash;
+varying float vSide;
+varying float vCoverage;
+void main() {
+  if (segHash >= percent) { gl_Position = vec4(2.0, 2.0, 2.0, 1.0); return; }
+  float e = position.x;      // 0 at the segment start, 1 at its end
+  float side = position.y;   // -1 or +1
+  vec3 a = (modelMatrix * vec4(aStart, 1.0)).xyz;
+  vec3 b = (modelMatrix * vec4(aEnd, 1.0)).xyz;
+  vec3 p = mix(a, b, e);
+  vec3 tangent = b - a;
+  float len = length(tangent);
+  tangent = len > 0.0 ? tangent / len : vec3(0.0, 1.0, 0.0);
+  vec3 toEye = normalize(cameraPosition - p);
+  vec3 across = cross(tangent, toEye);
+  float al = length(across);
+  across = al > 1e-6 ? across / al : normalize(cross(tangent, vec3(0.0, 0.0, 1.0) + 1e-3));
+  float width = mix(wStart, wEnd, e) * widthScale;
+  // World size of one pixel at this depth (perspective: 2 w / (P11 · H); orthographic: 2 / (P11 · H)).
+  vec4 clip = projectionMatrix * viewMatrix * vec4(p, 1.0);
+  float w = projectionMatrix[2][3] != 0.0 ? clip.w : 1.0;
+  float pixel = 2.0 * w / (projectionMatrix[1][1] * viewportHeight);
+  float minWidth = minPixels * pixel;
+  vCoverage = clamp(width / max(minWidth, 1e-12), 0.25, 1.0); // sub-pixel hairs fade instead of flickering
+  width = max(width, minWidth);
+  p += across * side * 0.5 * width;
+  vT = mix(tStart, tEnd, e);
+  vTangent = tangent;
+  vWorld = p;
+  vHash = segHash;
+  vSide = side;
+  gl_Position = projectionMatrix * viewMatrix * vec4(p, 1.0);
+}`;
+
+const fragmentShader = /* glsl */ `
+uniform vec3 rootColor;
+uniform vec3 tipColor;
+uniform vec3 specColor;
+uniform vec3 keyDir;
+uniform vec3 fillDir;
+uniform vec3 keyColor;
+uniform vec3 fillColor;
+uniform vec3 ambient;
+varying float vT;
+varying vec3 vTangent;
+varying vec3 vWorld;
+varying float vHash;
+varying float vSide;
+varying float vCoverage;
+
+// Kajiya–Kay: diffuse ∝ sin(T, L), specular ∝ sin(T, H)^p.
+vec3 kk(vec3 T, vec3 L, vec3 V, vec3 lightColor, vec3 base) {
+  float tl = dot(T, L);
+  float diffuse = sqrt(max(0.0, 1.0 - tl * tl));
+  vec3 H = normalize(L + V);
+  float th = dot(T, H);
+  float spec = pow(sqrt(max(0.0, 1.0 - th * th)), 80.0);
+  float spec2 = pow(sqrt(max(0.0, 1.0 - th * th)), 12.0);  // broad secondary lobe tinted by the hair colour
+  return lightColor * (base * (0.25 + 0.75 * diffuse) + specColor * spec * 0.5 + base * spec2 * 0.35);
+}
+
+void main() {
+  vec3 T = normalize(vTangent);
+  vec3 V = normalize(cameraPosition - vWorld);
+  float variation = 0.82 + 0.36 * fract(vHash * 7919.0);
+  vec3 base = mix(rootColor, tipColor, smoothstep(0.0, 1.0, vT)) * variation;
+  float occlusion = mix(0.45, 1.0, smoothstep(0.0, 0.6, vT));
+  vec3 color = base * ambient + kk(T, normalize(keyDir), V, keyColor, base) + kk(T, normalize(fillDir), V, fillColor, base) * 0.6;
+  color *= occlusion;
+  // soft edges across the ribbon read as a round fibre
+  float across = 1.0 - vSide * vSide * 0.35;
+  gl_FragColor = vec4(color * across, vCoverage);
+  #include <colorspace_fragment>
+}`;
+
+export function createShadedStrands(buffers: StrandBuffers, hashes = strandHashes(buffers.tube)): ShadedStrands {
+  const points = buffers.positions.length / 3;
+  const segments = Math.max(0, points - 1);
+  const geometry = new THREE.InstancedBufferGeometry();
+  // The quad: x = position along the segment (0/1), y = side (-1/+1).
+  geometry.setAttribute('position', new THREE.BufferAttribute(new Float32Array([0, -1, 0, 0, 1, 0, 1, -1, 0, 1, 1, 0]), 3));
+  geometry.setIndex([0, 2, 1, 1, 2, 3]);
+
+  const pos = new THREE.InstancedInterleavedBuffer(buffers.positions, 3, 1);
+  geometry.setAttribute('aStart', new THREE.InterleavedBufferAttribute(pos, 3, 0));
+  geometry.setAttribute('aEnd', new THREE.InterleavedBufferAttribute(pos, 3, 3));
+  const t = new THREE.InstancedInterleavedBuffer(buffers.t, 1, 1);
+  geometry.setAttribute('tStart', new THREE.InterleavedBufferAttribute(t, 1, 0));
+  geometry.setAttribute('tEnd', new THREE.InterleavedBufferAttribute(t, 1, 1));
+  const width = new THREE.InstancedInterleavedBuffer(buffers.width, 1, 1);
+  geometry.setAttribute('wStart', new THREE.InterleavedBufferAttribute(width, 1, 0));
+  geometry.setAttribute('wEnd', new THREE.InterleavedBufferAttribute(width, 1, 1));
+  geometry.setAttribute('segHash', new THREE.InstancedBufferAttribute(segmentHashes(buffers.offsets, hashes), 1));
+  geometry.instanceCount = segments;
+
+  const material = new THREE.ShaderMaterial({
+    uniforms: {
+      percent: { value: 1 },
+      widthScale: { value: 1 },
+      minPixels: { value: 1 },
+      viewportHeight: { value: 800 },
+      rootColor: { value: new THREE.Color('#3b2314') },
+      tipColor: { value: new THREE.Color('#d9a066') },
+      specColor: { value: new THREE.Color('#fff1dc') },
+      keyDir: { value: new THREE.Vector3(0.6, 0.8, 0.5).normalize() },
+      fillDir: { value: new THREE.Vector3(-0.7, 0.2, -0.4).normalize() },
+      keyColor: { value: new THREE.Color(1.0, 0.97, 0.92) },
+      fillColor: { value: new THREE.Color(0.55, 0.62, 0.75) },
+      ambient: { value: new THREE.Color(0.18, 0.18, 0.2) },
+    },
+    vertexShader,
+    fragmentShader,
+    side: THREE.DoubleSide,
+    transparent: false,
+    alphaToCoverage: true, // with MSAA, sub-pixel hairs thin out instead of aliasing
+  });
+  const object = new THREE.Mesh(geometry, material);
+  object.name = 'strands-shaded';
+  object.frustumCulled = false; // the quad attribute says nothing about where the strands are
+
+  return {
+    object, geometry, material,
+    setPercent(percent: number) {
+      material.uniforms.percent.value = percent >= 100 ? 1.5 : percent / 100;
+    },
+    setColors(root, tip) {
+      (material.uniforms.rootColor.value as THREE.Color).set(root);
+      (material.uniforms.tipColor.value as THREE.Color).set(tip);
+    },
+    setWidth(scale: number, minPixels: number) {
+      material.uniforms.widthScale.value = scale;
+      material.uniforms.minPixels.value = minPixels;
+    },
+    setViewport(heightPx: number) {
+      material.uniforms.viewportHeight.value = Math.max(1, heightPx);
+    },
+    dispose() {
+      geometry.dispose();
+      material.dispose();
+    },
+  };
+}

@@ -1,0 +1,86 @@
+// The viewer as the app sees it: the viewport plus the hair, mesh and debug layers, driven by display settings.
+import * as THREE from 'three';
+import type { LoadResult, TubeResult } from '../core/groomService';
+import type { StrandBuffers } from '../core/session';
+import type { DisplaySettings } from '../app/state';
+import { DebugLayerSet, mergeFields } from './debugLayers';
+import { HairView } from './hairView';
+import { MeshLayer } from './meshLayer';
+import { attachPicking } from './picking';
+import { Viewport } from './scene';
+
+export class Viewer {
+  readonly viewport: Viewport;
+  readonly hair: HairView;
+  readonly mesh = new MeshLayer();
+  readonly debug = new DebugLayerSet();
+  private vertexTube: Uint32Array | null = null;
+  private framed = false;
+
+  constructor(container: HTMLElement, private display: DisplaySettings, onPick: (tube: number) => void) {
+    this.viewport = new Viewport(container);
+    this.hair = new HairView(display);
+    this.viewport.content.add(this.mesh.group, this.hair.group, this.debug.group);
+    this.viewport.onResize((_w, h) => this.hair.setViewportHeight(h));
+    attachPicking(this.viewport.renderer.domElement, this.viewport.camera,
+      () => ({ mesh: this.mesh.mesh, vertexTube: this.vertexTube }), onPick);
+    this.applyDisplay();
+  }
+
+  /** A new mesh: show it, drop the old hair and debug layers, frame on the next hair (or the mesh). */
+  setMesh(mesh: LoadResult['mesh']): void {
+    this.vertexTube = mesh.vertexTube;
+    this.mesh.setMesh(mesh);
+    this.hair.setBuffers(null);
+    this.debug.clear();
+    this.framed = false;
+    const sphere = this.mesh.boundingSphere();
+    if (sphere) this.viewport.frame(sphere);
+    this.applyDisplay();
+  }
+
+  /** Hair (complete or partial). The first hair of a mesh frames the view. */
+  setHair(buffers: StrandBuffers): void {
+    this.hair.setBuffers(buffers);
+    this.debug.setStrands(buffers);
+    if (!this.framed) {
+      const sphere = this.hair.boundingSphere();
+      const meshSphere = this.mesh.boundingSphere();
+      if (sphere && meshSphere) sphere.union(meshSphere);
+      if (sphere) { this.viewport.frame(sphere); this.framed = true; }
+    }
+    this.applyDisplay();
+  }
+
+  setTubeDebug(tubes: TubeResult[], vertexCount: number): void {
+    this.debug.setTubes(tubes);
+    this.mesh.setField(mergeFields(tubes.flatMap((t) => (t.debug?.field ? [t.debug.field] : [])), vertexCount));
+    this.applyDisplay();
+  }
+
+  setSelected(tube: number): void {
+    this.mesh.setSelected(tube);
+    this.viewport.requestRender();
+  }
+
+  applyDisplay(): void {
+    const d = this.display;
+    this.hair.apply();
+    this.mesh.setDisplay(d.mesh, d.fieldColors);
+    this.debug.setVisibility(d);
+    this.viewport.requestRender();
+  }
+
+  frameAll(): void {
+    const sphere = this.hair.boundingSphere() ?? this.mesh.boundingSphere();
+    if (sphere) this.viewport.frame(sphere);
+  }
+
+  dispose(): void {
+    this.hair.dispose();
+    this.mesh.clear();
+    this.viewport.dispose();
+  }
+}
+
+export { THREE };
