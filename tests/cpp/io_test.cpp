@@ -2,10 +2,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
+#include <optional>
 #include <cstring>
 #include <string>
 
 #include "hairtubes/io.h"
+#include "hairtubes/rng.h"
 #include "tubegen.h"
 
 using namespace hairtubes;
@@ -350,5 +353,25 @@ TEST(Readers, CorruptedBytesGiveStatusesNotCrashes) {
             << toString(r.status.code) << " " << r.status.message;
       }
     }
+  }
+}
+
+// The fast path of parseDecimal (≤ 15 digits, |exponent| ≤ 22) must agree bit for bit with a correctly
+// rounded parser (glibc's strtod) on the kind of numbers DCC tools write.
+TEST(ParseDecimal, FastPathMatchesStrtod) {
+  hairtubes::Rng rng(7);
+  for (int i = 0; i < 20000; ++i) {
+    const int digits = 1 + int(rng.uniform() * 17);
+    std::string s = rng.uniform() < 0.5 ? "-" : "";
+    const int point = int(rng.uniform() * (digits + 1));
+    for (int d = 0; d < digits; ++d) {
+      if (d == point) s += d == 0 ? "0." : ".";
+      s += char('0' + int(rng.uniform() * 10));
+    }
+    if (rng.uniform() < 0.3) s += "e" + std::to_string(int(rng.uniform() * 50) - 25);
+    const std::optional<double> ours = hairtubes::parseDecimal(s);
+    ASSERT_TRUE(ours.has_value()) << s;
+    const double theirs = std::strtod(s.c_str(), nullptr);
+    ASSERT_EQ(std::memcmp(&*ours, &theirs, sizeof theirs), 0) << s;
   }
 }

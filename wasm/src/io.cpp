@@ -1,6 +1,7 @@
 // Reader entry points (METHOD §1): format dispatch, meshes handed over as index buffers (glTF via three.js),
 // and the one decimal parser both readers share.
 #include <cerrno>
+#include <cstdint>
 #include <charconv>
 #include <cstdlib>
 #include <limits>
@@ -77,6 +78,31 @@ std::optional<double> parseDecimal(std::string_view token) {
   if (!seenSignificant) return sign * 0.0;
   decimalExponent = exponent + (integerDigits > 0 ? integerDigits : -leadingFractionZeros);
   const double outOfRange = decimalExponent > 0 ? sign * kInf : sign * 0.0;
+
+  // Clinger's fast path: a mantissa of at most 15 digits and |exponent| ≤ 22 are both exact doubles, so one
+  // IEEE multiply or divide is the correctly rounded result — identical in both builds and ~10× cheaper than
+  // musl's strtod, which made wasm parsing 4× slower than native. Everything else takes the general path.
+  {
+    uint64_t digits = 0;
+    int count = 0;
+    long fraction = 0;
+    bool inFraction = false, fits = true;
+    for (char c : body) {
+      if (c == '.') { inFraction = true; continue; }
+      if (!isDigit(c)) break;
+      if (digits == 0 && c == '0') { fraction += inFraction; continue; }  // leading zeros carry no digits
+      if (++count > 15) { fits = false; break; }
+      digits = digits * 10 + uint64_t(c - '0');
+      fraction += inFraction;
+    }
+    const long e = exponent - fraction;
+    if (fits && e >= -22 && e <= 22) {
+      static constexpr double kPow10[] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,  1e8,  1e9,  1e10, 1e11,
+                                          1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+      const double m = double(digits);
+      return sign * (e >= 0 ? m * kPow10[e] : m / kPow10[-e]);
+    }
+  }
 
   double magnitude = 0;
 #if defined(__cpp_lib_to_chars) && __cpp_lib_to_chars >= 201611L
