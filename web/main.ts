@@ -71,6 +71,14 @@ async function main(): Promise<void> {
   const tubeDebug = new Map<number, TubeResult>();
 
   const viewer = new Viewer(viewportHost, state.display, (tube) => state.select(tube));
+  const softwareRendering = viewer.viewport.isSoftwareRenderer();
+  if (!saved?.display && softwareRendering) {
+    // Measured in headless Chromium (SwiftShader), sample groom at 1000 hairs/tube: the first shaded frame took
+    // 40 s, all strands as lines ~4 s a frame; a fifth of them as lines keeps the tab responsive.
+    state.display.mode = 'fast';
+    state.display.percent = 20;
+    messages.show('Software rendering detected: showing 20 % of the strands as lines (Display → mode, display %).', 'info');
+  }
   const report = new ReportPanel();
   const tubeCard = new TubeCard((tube) => state.toggleFlip(tube), () => state.select(-1));
   leftDock.append(tubeCard.dom, report.dom);
@@ -140,7 +148,9 @@ async function main(): Promise<void> {
   controller.groomStarted.add(() => { tubeDebug.clear(); progress.start(); });
   controller.progress.add((p) => progress.update(p));
   controller.tubeArrived.add((t) => { if (t.debug) tubeDebug.set(t.tube, t); });
-  controller.partial.add((buffers) => viewer.setHair(buffers));
+  // Progressive hair while a groom streams in; not on a software rasterizer, where each partial frame costs
+  // most of a second and delayed the complete groom from ~1 s to 16 s (measured on the sample).
+  controller.partial.add((buffers) => { if (!softwareRendering) viewer.setHair(buffers); });
   controller.groomCancelled.add(() => messages.show('Groom cancelled; showing the last finished hair.', 'info'));
   controller.idle.add(() => progress.stop());
   controller.error.add(({ message }) => messages.error(message));

@@ -97,6 +97,17 @@ export class Viewport {
     this.requestRender();
   }
 
+  /**
+   * True when WebGL runs on a software rasterizer (SwiftShader, llvmpipe): there, instanced ribbons for a
+   * full groom take tens of seconds per frame, so the app starts in the line mode instead.
+   */
+  isSoftwareRenderer(): boolean {
+    const gl = this.renderer.getContext();
+    const info = gl.getExtension('WEBGL_debug_renderer_info');
+    const name = String(info ? gl.getParameter(info.UNMASKED_RENDERER_WEBGL) : gl.getParameter(gl.RENDERER));
+    return /swiftshader|llvmpipe|software|softpipe/i.test(name);
+  }
+
   dispose(): void {
     this.running = false;
     this.controls.dispose();
