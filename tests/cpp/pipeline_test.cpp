@@ -279,3 +279,31 @@ TEST(Pipeline, MatrixMarketRowsSumToZero) {
   const json map = json::parse(p.fileVertexMapJson());
   EXPECT_EQ(map["fileToRow"].size(), 20u);
 }
+
+TEST(Pipeline, RestyleReusingBuffersMatchesAFreshGroom) {
+  // Strand sets are rebuilt in place (buildStrandsInto): shrinking and growing must leave no stale values.
+  const std::string obj = tubegen::toObj(tubegen::makeTube(simpleSpec()));
+  Pipeline reused, fresh;
+  reused.loadMesh(obj, "obj");
+  fresh.loadMesh(obj, "obj");
+  GroomParams params = smallParams();
+  for (int hairs : {500, 120, 700, 300}) {
+    params.strands.hairsPerTube = hairs;
+    reused.setParams(params);
+    reused.run();
+  }
+  fresh.setParams(params);
+  fresh.run();
+  const StrandBuffers& a = reused.buffers();
+  const StrandBuffers& b = fresh.buffers();
+  ASSERT_EQ(a.positions.size(), b.positions.size());
+  EXPECT_EQ(a.positions, b.positions);
+  EXPECT_EQ(a.t, b.t);
+  EXPECT_EQ(a.width, b.width);
+  EXPECT_EQ(a.r, b.r);
+  EXPECT_EQ(a.theta, b.theta);
+  EXPECT_EQ(a.flags, b.flags);
+  EXPECT_EQ(a.rootUV, b.rootUV);
+  EXPECT_EQ(a.color, b.color);
+  EXPECT_EQ(a.offsets, b.offsets);
+}

@@ -275,7 +275,7 @@ void Pipeline::Impl::groomTube(TubeState& t) {
   const std::string sk = strandsKey(params.strands);
   if (sk != t.strandsKey) {
     const auto t0 = clock::now();
-    t.strands = buildStrands(t.tube.mesh, t.rings.value, params.strands, id);
+    buildStrandsInto(t.strands, t.tube.mesh, t.rings.value, params.strands, id);
     t.ms.strands = msSince(t0);
     counters.strands++;
     t.strandsKey = sk;

@@ -96,15 +96,23 @@ std::vector<std::pair<double, double>> innerCoordinates(int count, const Ramp& d
 }
 
 namespace {
-StrandSet buildStrandsImpl(const PolyMesh& mesh, const RingSet& ringSet, const StrandParams& params, int tubeId) {
-  StrandSet out;
+// An empty set that keeps its vectors' capacity.
+void clearKeepingCapacity(StrandSet& out) {
+  out.strands = out.pointsPerStrand = 0;
+  for (auto* v : {&out.positions, &out.t, &out.width, &out.r, &out.theta, &out.rootUV, &out.color}) v->clear();
+  out.flags.clear();
+}
+
+void buildStrandsImpl(StrandSet& out, const PolyMesh& mesh, const RingSet& ringSet, const StrandParams& params,
+                      int tubeId) {
+  clearKeepingCapacity(out);
   const std::vector<Ring>& rings = ringSet.rings;
   const int N = int(rings.size());
-  if (N == 0 || params.hairsPerTube <= 0) return out;
+  if (N == 0 || params.hairsPerTube <= 0) return;
   const int n = int(rings[0].points.size());
-  if (n == 0) return out;
+  if (n == 0) return;
   for (const Ring& ring : rings)
-    if (int(ring.points.size()) != n) return out;  // rings.cpp guarantees equal sizes; refuse otherwise
+    if (int(ring.points.size()) != n) return;  // rings.cpp guarantees equal sizes; refuse otherwise
 
   const int S = params.hairsPerTube;
   const int outerCount = std::min(S, n);  // fewer hairs than ring points: evenly spaced outer strands only
@@ -274,16 +282,22 @@ StrandSet buildStrandsImpl(const PolyMesh& mesh, const RingSet& ringSet, const S
       wd[i] = float(params.rootWidth * params.taper.eval(double(tt[i])));
     }
   }
-  return out;
 }
 }  // namespace
 
-StrandSet buildStrands(const PolyMesh& mesh, const RingSet& ringSet, const StrandParams& params, int tubeId) {
+void buildStrandsInto(StrandSet& out, const PolyMesh& mesh, const RingSet& ringSet, const StrandParams& params,
+                      int tubeId) {
   try {
-    return buildStrandsImpl(mesh, ringSet, params, tubeId);
+    buildStrandsImpl(out, mesh, ringSet, params, tubeId);
   } catch (...) {  // only std::bad_alloc can get here (an absurd hairsPerTube): no strands, no throw
-    return StrandSet{};
+    out = StrandSet{};
   }
+}
+
+StrandSet buildStrands(const PolyMesh& mesh, const RingSet& ringSet, const StrandParams& params, int tubeId) {
+  StrandSet out;
+  buildStrandsInto(out, mesh, ringSet, params, tubeId);
+  return out;
 }
 
 }  // namespace hairtubes

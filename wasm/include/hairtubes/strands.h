@@ -49,6 +49,10 @@ struct StrandSet {
 // points between rings (ring points kept; projected onto the surface for outer strands when `project`).
 // Inconsistent rings (differing sizes) or hairsPerTube ≤ 0 give an empty set.
 StrandSet buildStrands(const PolyMesh& mesh, const RingSet& rings, const StrandParams& params, int tubeId);
+// The same, into `out`, reusing its vectors' capacity: a restyle of a big groom then writes ~200 MB without
+// allocating, zero-filling and page-faulting it again (the pipeline's restyle path).
+void buildStrandsInto(StrandSet& out, const PolyMesh& mesh, const RingSet& rings, const StrandParams& params,
+                      int tubeId);
 
 // The inner-strand cross-section coordinates alone (deterministic for seed and tube), for tests.
 std::vector<std::pair<double, double>> innerCoordinates(int count, const Ramp& density, double jitter,
