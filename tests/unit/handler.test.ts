@@ -5,10 +5,10 @@
 import { existsSync, readFileSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
 import { beforeAll, describe, expect, it } from 'vitest';
-import { HairtubesError } from '../../web/core/errors';
 import { Handler, type SessionLike } from '../../web/core/handler';
 import type { MainToWorker, WorkerToMain } from '../../web/core/protocol';
-import { CoreSession, type GroomParamsPatch, type HairtubesCore, type RunResult } from '../../web/core/session';
+import { CoreSession, type GroomParamsPatch, type HairtubesCore } from '../../web/core/session';
+import { ScriptedSession, scriptedMeshBytes } from './support/scriptedSession';
 
 const here = (p: string) => fileURLToPath(new URL(p, import.meta.url));
 const hasWasm = existsSync(here('../../build/wasm/hairtubes.mjs')) && existsSync(here('../../build/wasm/hairtubes.wasm'));
@@ -32,81 +32,11 @@ function harness(session: SessionLike) {
   return { handler, sent, of };
 }
 
-// --- a scripted session: N tubes, hairsPerTube strands of 4 points each, deterministic positions -------------------
+// --- the scripted session (tests/unit/support/scriptedSession.ts) ---------------------------------------------------
 
-class ScriptedSession implements SessionLike {
-  params_: Record<string, unknown> = { hairsPerTube: 3, seed: 1 };
-  active: number[] = [];
-  tubes = 0;
-  runs = 0;
-  /** Throw a non-HairtubesError (a wasm abort) when this tube runs. */
-  abortOn = -1;
-
-  loadMesh(bytes: Uint8Array): void {
-    const text = new TextDecoder().decode(bytes);
-    const m = /^tubes (\d+)$/.exec(text.trim());
-    if (!m) throw new HairtubesError('parse-error', 'not a scripted mesh');
-    this.tubes = Number(m[1]);
-  }
-  loadIndexed(): void {
-    throw new HairtubesError('invalid-argument', 'unsupported');
-  }
-  setParams(patch: GroomParamsPatch | Record<string, unknown>): void {
-    const h = (patch as { hairsPerTube?: unknown }).hairsPerTube;
-    if (h !== undefined && (typeof h !== 'number' || h < 1)) throw new HairtubesError('invalid-argument', 'hairsPerTube: out of range');
-    this.params_ = { ...this.params_, ...patch };
-  }
-  params() {
-    return this.params_ as never;
-  }
-  setActiveTubes(ids: readonly number[]): void {
-    this.active = [...ids];
-  }
-  tubeCount(): number {
-    return this.tubes;
-  }
-  report() {
-    return { clean: {} as never, tubes: [] };
-  }
-  counters() {
-    return { loads: 1, operators: 0, eigenSolves: 0, fields: 0, rings: 0, strands: this.runs, buffers: 0 };
-  }
-  run(): RunResult {
-    if (this.tubes === 0) throw new HairtubesError('empty-mesh', 'no mesh loaded');
-    this.runs++;
-    const ids = this.active.length ? this.active.filter((t) => t < this.tubes) : [...Array(this.tubes).keys()];
-    if (ids.includes(this.abortOn)) throw new Error('RuntimeError: unreachable');
-    const hairs = this.params_.hairsPerTube as number;
-    const S = ids.length * hairs;
-    const positions = new Float32Array(S * 4 * 3).map((_, i) => ids[Math.floor(i / (hairs * 12))] + i * 0.001);
-    const offsets = Uint32Array.from({ length: S + 1 }, (_, i) => i * 4);
-    const f = (n: number) => new Float32Array(n);
-    const u = (n: number) => new Uint32Array(n);
-    return {
-      stats: {
-        tubes: ids.map((id) => ({
-          id, status: 'ok', class: 'open-both', vertices: 10, faces: 8, eigenvalues: [], field: 'harmonic',
-          chosenEigenvector: -1, flipped: false, rings: 4, strands: hairs, points: hairs * 4, warnings: [],
-          ms: { operators: 0, field: 0, rings: 0, strands: 0 }, diagnostics: null,
-        })),
-        totals: {} as never,
-        checksum: '',
-        counters: this.counters(),
-      },
-      buffers: {
-        positions, offsets, tube: Uint32Array.from({ length: S }, (_, i) => ids[Math.floor(i / hairs)]),
-        r: f(S), theta: f(S), flags: u(S), rootUV: f(2 * S), color: f(3 * S), t: f(S * 4), width: f(S * 4),
-      },
-      debug: {
-        meshPositions: f(30), meshTriangles: u(24), meshEdges: u(16), vertexTube: u(10), field: f(10),
-        isolinePoints: f(0), isolineOffsets: u(1), ringPoints: f(0), ringOffsets: u(1), medialPoints: f(0), medialOffsets: u(1),
-      },
-    };
-  }
-}
 
 const scriptedMesh = (tubes: number): MainToWorker => ({
-  type: 'load', id: 1, source: { kind: 'file', name: 'scripted.obj', format: 'obj', bytes: new TextEncoder().encode(`tubes ${tubes}`) },
+  type: 'load', id: 1, source: { kind: 'file', name: 'scripted.obj', format: 'obj', bytes: scriptedMeshBytes(tubes) },
 });
 const groom = (jobId: number, tubes: number[], params: GroomParamsPatch = {}): MainToWorker => ({
   type: 'groom', id: 100 + jobId, jobId, params, tubes,

@@ -10,7 +10,8 @@ import type { GroomService, MeshSource } from '../../web/core/groomService';
 import { Handler, type SessionLike } from '../../web/core/handler';
 import { createGroomService, defaultWorkerCount } from '../../web/core/pool';
 import type { GroomRequest, MainToWorker, WorkerLike } from '../../web/core/protocol';
-import { CoreSession, type GroomParamsPatch, type HairtubesCore, type RunResult } from '../../web/core/session';
+import { CoreSession, type HairtubesCore } from '../../web/core/session';
+import { ScriptedSession, scriptedMeshBytes } from './support/scriptedSession';
 
 const here = (p: string) => fileURLToPath(new URL(p, import.meta.url));
 const hasWasm = existsSync(here('../../build/wasm/hairtubes.mjs')) && existsSync(here('../../build/wasm/hairtubes.wasm'));
@@ -19,76 +20,8 @@ const hasFixtures = existsSync(`${fixtures}many_tubes.obj`);
 const fixture = (name: string) => new Uint8Array(readFileSync(fixtures + name));
 const fileSource = (name: string, bytes: Uint8Array): MeshSource => ({ kind: 'file', name, format: 'obj', bytes });
 
-// --- a scripted session (as in handler.test.ts): N tubes, hairsPerTube strands of 4 points --------------------------
-
-class ScriptedSession implements SessionLike {
-  params_: Record<string, unknown> = { hairsPerTube: 3, seed: 1 };
-  active: number[] = [];
-  tubes = 0;
-  runs = 0;
-  constructor(private readonly hooks: { onRun?: (tube: number) => void } = {}) {}
-  loadMesh(bytes: Uint8Array): void {
-    const m = /^tubes (\d+)$/.exec(new TextDecoder().decode(bytes).trim());
-    if (!m) throw new HairtubesError('parse-error', 'not a scripted mesh');
-    this.tubes = Number(m[1]);
-  }
-  loadIndexed(): void {
-    throw new HairtubesError('invalid-argument', 'unsupported');
-  }
-  setParams(patch: GroomParamsPatch | Record<string, unknown>): void {
-    const h = (patch as { hairsPerTube?: unknown }).hairsPerTube;
-    if (h !== undefined && (typeof h !== 'number' || h < 1)) throw new HairtubesError('invalid-argument', 'hairsPerTube: out of range');
-    this.params_ = { ...this.params_, ...patch };
-  }
-  params() {
-    return this.params_ as never;
-  }
-  setActiveTubes(ids: readonly number[]): void {
-    this.active = [...ids];
-  }
-  tubeCount(): number {
-    return this.tubes;
-  }
-  report() {
-    return { clean: {} as never, tubes: [] };
-  }
-  counters() {
-    return { loads: 1, operators: 0, eigenSolves: 0, fields: 0, rings: 0, strands: this.runs, buffers: 0 };
-  }
-  run(): RunResult {
-    if (this.tubes === 0) throw new HairtubesError('empty-mesh', 'no mesh loaded');
-    const ids = this.active.filter((t) => t < this.tubes);
-    for (const id of ids) this.hooks.onRun?.(id);
-    this.runs++;
-    const hairs = this.params_.hairsPerTube as number;
-    const S = ids.length * hairs;
-    const positions = new Float32Array(S * 12).map((_, i) => ids[Math.floor(i / (hairs * 12))] * 10 + i * 0.001 + hairs);
-    const f = (n: number) => new Float32Array(n);
-    const u = (n: number) => new Uint32Array(n);
-    return {
-      stats: {
-        tubes: ids.map((id) => ({
-          id, status: 'ok', class: 'open-both', vertices: 10, faces: 8, eigenvalues: [], field: 'harmonic',
-          chosenEigenvector: -1, flipped: false, rings: 4, strands: hairs, points: hairs * 4, warnings: [],
-          ms: { operators: 0, field: 0, rings: 0, strands: 0 }, diagnostics: null,
-        })),
-        totals: {} as never,
-        checksum: '',
-        counters: this.counters(),
-      },
-      buffers: {
-        positions, offsets: Uint32Array.from({ length: S + 1 }, (_, i) => i * 4),
-        tube: Uint32Array.from({ length: S }, (_, i) => ids[Math.floor(i / hairs)]),
-        r: f(S), theta: f(S), flags: u(S), rootUV: f(2 * S), color: f(3 * S), t: f(S * 4), width: f(S * 4),
-      },
-      debug: {
-        meshPositions: f(30), meshTriangles: u(24), meshEdges: u(16), vertexTube: u(10), field: f(10),
-        isolinePoints: f(0), isolineOffsets: u(1), ringPoints: f(0), ringOffsets: u(1), medialPoints: f(0), medialOffsets: u(1),
-      },
-    };
-  }
-}
-const scripted = (tubes: number) => fileSource('scripted.obj', new TextEncoder().encode(`tubes ${tubes}`));
+// A scripted mesh for ScriptedSession (tests/unit/support/scriptedSession.ts): N tubes.
+const scripted = (tubes: number) => fileSource('scripted.obj', scriptedMeshBytes(tubes));
 
 // --- an in-process Worker ------------------------------------------------------------------------------------------
 
