@@ -123,13 +123,7 @@ class PipelineBinding {
   std::string field() const {
     return guarded([&] { return pipeline_.fieldJson(); });
   }
-  std::string counters() const {
-    const hairtubes::StageCounters c = pipeline_.counters();
-    return json{{"loads", c.loads},     {"operators", c.operators}, {"eigenSolves", c.eigenSolves},
-                {"fields", c.fields},   {"rings", c.rings},         {"strands", c.strands},
-                {"buffers", c.buffers}}
-        .dump();
-  }
+  std::string counters() const { return hairtubes::countersToJson(pipeline_.counters()); }
   std::string matrixMarket(bool mass) const {
     return guarded([&] { return pipeline_.matrixMarket(mass); });
   }

@@ -427,6 +427,12 @@ const StrandBuffers& Pipeline::buffers() const { return impl_->buffers; }
 const DebugLayers& Pipeline::debug() const { return impl_->debug; }
 StageCounters Pipeline::counters() const { return impl_->counters; }
 
+std::string countersToJson(const StageCounters& c) {
+  return json{{"loads", c.loads}, {"operators", c.operators}, {"eigenSolves", c.eigenSolves}, {"fields", c.fields},
+              {"rings", c.rings}, {"strands", c.strands},     {"buffers", c.buffers}}
+      .dump();
+}
+
 uint32_t fnv1a32(const void* data, size_t bytes) {
   const auto* p = static_cast<const unsigned char*>(data);
   uint32_t h = 0x811c9dc5u;
@@ -445,10 +451,6 @@ std::string checksumString(const std::vector<float>& positions) {
   return buf;
 }
 
-json countersJson(const StageCounters& c) {
-  return {{"loads", c.loads},   {"operators", c.operators}, {"eigenSolves", c.eigenSolves}, {"fields", c.fields},
-          {"rings", c.rings},   {"strands", c.strands},     {"buffers", c.buffers}};
-}
 
 json reportTubeJson(const TubeReport& r) {
   json sizes = json::object();
@@ -567,7 +569,7 @@ std::string Pipeline::statsJson() const {
                      {"buffers", m.buffersMs},
                      {"run", m.runMs}}}};
   out["checksum"] = checksumString(m.buffers.positions);
-  out["counters"] = countersJson(m.counters);
+  out["counters"] = json::parse(countersToJson(m.counters));
   return out.dump();
 }
 

@@ -68,6 +68,9 @@ struct StageCounters {
   uint64_t loads = 0, operators = 0, eigenSolves = 0, fields = 0, rings = 0, strands = 0, buffers = 0;
 };
 
+// {"loads", "operators", "eigenSolves", "fields", "rings", "strands", "buffers"} (the stats' "counters").
+std::string countersToJson(const StageCounters& counters);
+
 struct StageTimes {  // milliseconds
   double operators = 0, field = 0, rings = 0, strands = 0;
 };
