@@ -166,7 +166,10 @@ function reportFailedTubes(stats: GroomStats): number {
   for (const tube of stats.tubes) {
     if (tube.status === 'ok') continue;
     failed++;
-    process.stderr.write(`hairtubes: tube ${tube.id}: ${tube.status}: ${tube.message ?? '(no message)'}\n`);
+    // The core's messages already name the tube ("tube 3: …"); name it here only when one does not.
+    const message = tube.message ?? '(no message)';
+    const named = message.startsWith(`tube ${tube.id}:`) ? message : `tube ${tube.id}: ${message}`;
+    process.stderr.write(`hairtubes: ${named} [${tube.status}]\n`);
   }
   return failed;
 }
