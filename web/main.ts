@@ -12,7 +12,7 @@ import type { AutomationStats } from './app/buffers';
 import { GroomController } from './app/controller';
 import { el } from './app/dom';
 import { installDropZone } from './app/dropZone';
-import { linkFor, readAutosave, readLink, writeAutosave, type SavedGroom } from './app/link';
+import { assignKnown, linkFor, readAutosave, readLink, writeAutosave, type SavedGroom } from './app/link';
 import { Messages } from './app/messages';
 import { Panel } from './app/panel';
 import { PerfReadout } from './app/perfReadout';
@@ -52,8 +52,8 @@ async function main(): Promise<void> {
     // The pool may not know the core's parameters before the first load; the app's defaults match the core's.
   }
   if (saved) {
-    Object.assign(state.params, saved.params);
-    Object.assign(state.display, saved.display ?? {});
+    const refused = [...assignKnown(state.params, saved.params), ...assignKnown(state.display, saved.display ?? {})];
+    if (refused.length) messages.show(`Ignored unknown or malformed saved settings: ${refused.slice(0, 8).join(', ')}.`, 'warning');
   }
   const controller = new GroomController(service, state);
 

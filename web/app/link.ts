@@ -29,6 +29,34 @@ export function decodeGroom(text: string): SavedGroom {
   return value;
 }
 
+/**
+ * Copy into `target` only the keys it already has, and only values of the same kind (number, string, boolean,
+ * array, plain object): a link or an autosave is untrusted text, and a wrong-typed value must not reach the
+ * viewer or the panel. Finite numbers only; nested objects are checked the same way, one level down. Returns the
+ * keys that were refused (for a message). The core validates ranges of the params again.
+ */
+export function assignKnown(target: object, source: unknown): string[] {
+  const refused: string[] = [];
+  if (!source || typeof source !== 'object' || Array.isArray(source)) return refused;
+  const into = target as Record<string, unknown>;
+  for (const [key, value] of Object.entries(source as Record<string, unknown>)) {
+    if (!Object.prototype.hasOwnProperty.call(into, key)) { refused.push(key); continue; }
+    const current = into[key];
+    const sameKind =
+      Array.isArray(current) ? Array.isArray(value)
+      : current !== null && typeof current === 'object' ? value !== null && typeof value === 'object' && !Array.isArray(value)
+      : typeof value === typeof current && (typeof value !== 'number' || Number.isFinite(value));
+    if (!sameKind) { refused.push(key); continue; }
+    if (Array.isArray(value)) into[key] = JSON.parse(JSON.stringify(value)) as unknown;  // a plain copy, no shared refs
+    else if (typeof value === 'object') {
+      const copy = JSON.parse(JSON.stringify(current)) as object;
+      refused.push(...assignKnown(copy, value).map((k) => `${key}.${k}`));
+      into[key] = copy;
+    } else into[key] = value;
+  }
+  return refused;
+}
+
 /** The groom in the URL hash, if any (throws for a malformed one). */
 export function readLink(hash = location.hash): SavedGroom | null {
   const match = /(?:^#|&)g=([A-Za-z0-9_-]+)/.exec(hash);
