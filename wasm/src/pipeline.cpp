@@ -278,8 +278,16 @@ void Pipeline::Impl::groomTube(TubeState& t) {
     buildStrandsInto(t.strands, t.tube.mesh, t.rings.value, params.strands, id);
     t.ms.strands = msSince(t0);
     counters.strands++;
-    t.strandsKey = sk;
     buffersStale = true;
+    if (t.strands.strands == 0) {  // buildStrands returns no strands only when it could not allocate them
+      t.strandsKey.clear();
+      t.status = Status::error(StatusCode::Internal,
+                               "tube " + std::to_string(id) + ": out of memory building " +
+                                   std::to_string(params.strands.hairsPerTube) + " strands; lower hairs per tube",
+                               id);
+      return;
+    }
+    t.strandsKey = sk;
   }
   t.status = Status::success();
   t.groomed = true;
@@ -309,7 +317,14 @@ Status Pipeline::run() {
   }
   if (m.buffersStale) {
     const auto tb = std::chrono::steady_clock::now();
-    m.rebuildBuffers();
+    try {
+      m.rebuildBuffers();
+    } catch (const std::bad_alloc&) {
+      m.buffers = StrandBuffers{};
+      m.buffersStale = true;
+      return Status::error(StatusCode::Internal,
+                           "out of memory assembling the strand buffers; lower hairs per tube or points per ring");
+    }
     m.buffersMs = msSince(tb);
     m.counters.buffers++;
     m.buffersStale = false;
