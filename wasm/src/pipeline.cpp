@@ -77,11 +77,6 @@ void appendPoints(std::vector<float>& dst, const std::vector<Vec3>& pts) {
   }
 }
 
-json statusJson(const Status& s) {
-  if (s.ok()) return {{"ok", true}};
-  return {{"ok", false}, {"code", toString(s.code)}, {"message", s.message}, {"tube", s.tube}};
-}
-
 // Field results survive mesh reloads (re-dropping a file, editing one tube): keyed by geometry + field params.
 struct FieldCacheEntry {
   Result<TubeField> field;
