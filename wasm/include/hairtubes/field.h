@@ -48,12 +48,13 @@ Result<TubeField> computeField(const Tube& tube, const Topology& topo, const Ope
                                const FieldParams& params);
 
 // Root choice: the root is value 0. Closed-tip: the open end. Otherwise the wider end; if the widths are
-// within 10 %, the end nearer `tieHint` (the centroid of the roots already decided, or the groom's bbox
-// centre), then lexicographic order of the end centres. `flip` (per tube or global override) always wins:
+// within 10 %, the end nearer `tieHint` (the pipeline passes the groom's bounding-box centre: unlike METHOD's
+// "centroid of the roots already decided" it does not depend on tube order or on how tubes are shared among
+// workers), then lexicographic order of the end centres. `flip` (per tube or global override) always wins:
 // it reverses the automatic choice. Returns the oriented field (flipped = true if values were reversed).
 TubeField orientField(TubeField field, const Vec3& tieHint, bool flip);
 
-// Is the automatic choice a tie (widths within 10 %)? Lets the pipeline decide the clear cases first.
+// Is the automatic choice a tie (widths within 10 %)? Closed-tip tubes never tie (their root is the open end).
 bool rootIsTie(const TubeField& field);
 
 }  // namespace hairtubes
