@@ -103,32 +103,27 @@ configure_if_needed() {
   fi
 }
 
+# generate <generator> <out-dir> <label>: run a generator from build/native into out-dir, only when it was rebuilt
+# since its last run (a stamp file); skipped while the generator does not exist.
+generate() {
+  local bin="$NATIVE_DIR/$1" dir="$2" stamp="$2/.stamp"
+  [ -x "$bin" ] || return 0
+  if [ ! -f "$stamp" ] || [ "$stamp" -ot "$bin" ]; then
+    say "native: $3"
+    mkdir -p "$dir"
+    run "$1" "$bin" "$dir"
+    touch "$stamp"
+  fi
+}
+
 # --- 3. native build -----------------------------------------------------------------------------------------
 if [ "$DO_NATIVE" = 1 ]; then
   configure_if_needed native "$NATIVE_DIR" \
     cmake -S wasm -B "$NATIVE_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release
   say "native: build"
   run native-build cmake --build "$NATIVE_DIR" -j2
-  if [ -x "$NATIVE_DIR/make_fixtures" ]; then
-    # Regenerate only when the generator was rebuilt since the last run.
-    stamp="$FIXTURES_DIR/.stamp"
-    if [ ! -f "$stamp" ] || [ "$stamp" -ot "$NATIVE_DIR/make_fixtures" ]; then
-      say "native: fixtures -> build/fixtures"
-      mkdir -p "$FIXTURES_DIR"
-      run make-fixtures "$NATIVE_DIR/make_fixtures" "$FIXTURES_DIR"
-      touch "$stamp"
-    fi
-  fi
-  if [ -x "$NATIVE_DIR/make_samples" ]; then
-    # The app's sample grooms (generated, git-ignored); again only when the generator was rebuilt.
-    samples_stamp="$SAMPLES_DIR/.stamp"
-    if [ ! -f "$samples_stamp" ] || [ "$samples_stamp" -ot "$NATIVE_DIR/make_samples" ]; then
-      say "native: samples -> public/samples"
-      mkdir -p "$SAMPLES_DIR"
-      run make-samples "$NATIVE_DIR/make_samples" "$SAMPLES_DIR"
-      touch "$samples_stamp"
-    fi
-  fi
+  generate make_fixtures "$FIXTURES_DIR" "fixtures -> build/fixtures"
+  generate make_samples "$SAMPLES_DIR" "samples -> public/samples"  # the app's sample grooms (git-ignored)
 fi
 
 # --- 4. wasm build -------------------------------------------------------------------------------------------
