@@ -24,14 +24,8 @@ float thetaToFloat(double theta) {
   return f < 0 ? 0.0f : f;
 }
 
-// Value at the root of an outer strand: UV and colour through the fan barycentrics (METHOD §8).
-struct RootAttr {
-  Vec2 uv = Vec2::Zero();
-  Vec3 color = Vec3::Ones();
-};
-
-RootAttr sampleRoot(const PolyMesh& mesh, const Ring& ring0, int j) {
-  RootAttr a;
+RootAttribute sampleRoot(const PolyMesh& mesh, const Ring& ring0, int j) {
+  RootAttribute a;
   if (size_t(j) >= ring0.where.size()) return a;
   const SurfacePoint& sp = ring0.where[size_t(j)];
   if (sp.face >= mesh.faceCount()) return a;
@@ -62,6 +56,34 @@ void catmullRomWeights(double s, double w[4]) {
 }
 
 }  // namespace
+
+std::vector<RootAttribute> outerRootAttributes(const PolyMesh& mesh, const Ring& ring0) {
+  std::vector<RootAttribute> out(ring0.points.size());
+  for (size_t j = 0; j < out.size(); ++j) out[j] = sampleRoot(mesh, ring0, int(j));
+  return out;
+}
+
+RootAttribute innerRootAttribute(const std::vector<RootAttribute>& outer, double r, double theta) {
+  RootAttribute a;
+  const int n = int(outer.size());
+  if (n == 0) return a;
+  RootAttribute mean;
+  mean.uv.setZero();
+  mean.color.setZero();
+  for (const RootAttribute& o : outer) {
+    mean.uv += o.uv;
+    mean.color += o.color;
+  }
+  mean.uv /= double(n);
+  mean.color /= double(n);
+  const double x = theta / kTwoPi * n;
+  const double fl = std::floor(x);
+  const double f = x - fl;
+  const int j0 = ((int(fl) % n) + n) % n, j1 = (j0 + 1) % n;
+  a.uv = mean.uv + r * (((1 - f) * outer[size_t(j0)].uv + f * outer[size_t(j1)].uv) - mean.uv);
+  a.color = mean.color + r * (((1 - f) * outer[size_t(j0)].color + f * outer[size_t(j1)].color) - mean.color);
+  return a;
+}
 
 std::vector<std::pair<double, double>> innerCoordinates(int count, const Ramp& density, double jitter,
                                                         uint64_t seed, int tubeId) {
@@ -99,8 +121,11 @@ namespace {
 // An empty set that keeps its vectors' capacity.
 void clearKeepingCapacity(StrandSet& out) {
   out.strands = out.pointsPerStrand = 0;
-  for (auto* v : {&out.positions, &out.t, &out.width, &out.r, &out.theta, &out.rootUV, &out.color}) v->clear();
+  for (auto* v : {&out.positions, &out.t, &out.width, &out.r, &out.theta, &out.rootUV, &out.color, &out.axis,
+                  &out.axisRadius})
+    v->clear();
   out.flags.clear();
+  out.clump.clear();
 }
 
 void buildStrandsImpl(StrandSet& out, const PolyMesh& mesh, const RingSet& ringSet, const StrandParams& params,
@@ -168,8 +193,8 @@ void buildStrandsImpl(StrandSet& out, const PolyMesh& mesh, const RingSet& ringS
   }
 
   // --- root attributes of the outer strands; inner strands interpolate them (§8) ---
-  std::vector<RootAttr> rootAttr(static_cast<size_t>(n));
-  RootAttr meanAttr;
+  std::vector<RootAttribute> rootAttr(static_cast<size_t>(n));
+  RootAttribute meanAttr;
   meanAttr.uv.setZero();
   meanAttr.color.setZero();
   for (int j = 0; j < n; ++j) {
@@ -193,9 +218,40 @@ void buildStrandsImpl(StrandSet& out, const PolyMesh& mesh, const RingSet& ringS
   out.flags.resize(size_t(S));
   out.rootUV.resize(size_t(S) * 2);
   out.color.resize(size_t(S) * 3);
+  out.clump.assign(size_t(S), 0u);
 
   std::vector<double> cw(size_t(std::max(0, U - 1)) * 4);
   for (int q = 1; q < U; ++q) catmullRomWeights(double(q) / U, &cw[size_t(q - 1) * 4]);
+
+  // The medial axis per point index: centroids upsampled by the same Catmull–Rom as the strands; its radius
+  // is the mean distance of the (final) outer points of ring k from c_k, interpolated linearly between rings.
+  std::vector<double> ringRadius(size_t(N), 0.0);
+  for (int k = 0; k < N; ++k) {
+    double sum = 0;
+    for (int j = 0; j < n; ++j) sum += (outer[size_t(j) * N + k] - centroid[size_t(k)]).norm();
+    ringRadius[size_t(k)] = sum / n;
+  }
+  out.axis.resize(size_t(P) * 3);
+  out.axisRadius.resize(size_t(P));
+  for (int k = 0; k < N; ++k) {
+    for (int q = 0; q < (k + 1 < N ? U : 1); ++q) {
+      Vec3 x = centroid[size_t(k)];
+      double rad = ringRadius[size_t(k)];
+      if (q > 0) {
+        const Vec3& p1 = centroid[size_t(k)];
+        const Vec3& p2 = centroid[size_t(k) + 1];
+        const Vec3 p0 = k > 0 ? centroid[size_t(k) - 1] : Vec3(2 * p1 - p2);
+        const Vec3 p3 = k + 2 < N ? centroid[size_t(k) + 2] : Vec3(2 * p2 - p1);
+        const double* w = &cw[size_t(q - 1) * 4];
+        x = w[0] * p0 + w[1] * p1 + w[2] * p2 + w[3] * p3;
+        const double f = double(q) / U;
+        rad = (1 - f) * ringRadius[size_t(k)] + f * ringRadius[size_t(k) + 1];
+      }
+      const size_t i = size_t(k) * U + size_t(q);
+      for (int c = 0; c < 3; ++c) out.axis[i * 3 + size_t(c)] = float(x[c]);
+      out.axisRadius[i] = float(rad);
+    }
+  }
 
   std::vector<Vec3> ringPts(static_cast<size_t>(N)), pts(static_cast<size_t>(P));
   std::vector<double> cum(static_cast<size_t>(P));
@@ -208,7 +264,7 @@ void buildStrandsImpl(StrandSet& out, const PolyMesh& mesh, const RingSet& ringS
       out.r[size_t(s)] = 1.0f;
       out.theta[size_t(s)] = thetaToFloat(kTwoPi * j / n);
       out.flags[size_t(s)] = kStrandOuter;
-      const RootAttr& ra = rootAttr[size_t(j)];
+      const RootAttribute& ra = rootAttr[size_t(j)];
       out.rootUV[size_t(s) * 2] = float(ra.uv.x());
       out.rootUV[size_t(s) * 2 + 1] = float(ra.uv.y());
       for (int c = 0; c < 3; ++c) out.color[size_t(s) * 3 + c] = float(ra.color[c]);
@@ -229,7 +285,7 @@ void buildStrandsImpl(StrandSet& out, const PolyMesh& mesh, const RingSet& ringS
       out.theta[size_t(s)] = thetaToFloat(theta);
       out.flags[size_t(s)] = 0;
       // Attributes as positions: interpolate at θ, then toward the ring-0 mean by r.
-      const RootAttr &a0 = rootAttr[size_t(j0)], &a1 = rootAttr[size_t(j1)];
+      const RootAttribute &a0 = rootAttr[size_t(j0)], &a1 = rootAttr[size_t(j1)];
       const Vec2 uv = meanAttr.uv + r * (((1 - f) * a0.uv + f * a1.uv) - meanAttr.uv);
       const Vec3 col = meanAttr.color + r * (((1 - f) * a0.color + f * a1.color) - meanAttr.color);
       out.rootUV[size_t(s) * 2] = float(uv.x());

@@ -25,6 +25,8 @@ struct StrandParams {
 enum StrandFlag : uint32_t {
   kStrandOuter = 1u << 0,   // lies on the tube surface
   kStrandStray = 1u << 1,   // set by the style stage
+  kStrandSubTube = 1u << 2, // grown in a voronoi-fracture sub-tube (fracture.h); kStrandOuter then means
+                            // "on its sub-tube's surface"
 };
 
 // Strands of one tube; every strand of a tube has the same number of points.
@@ -38,7 +40,24 @@ struct StrandSet {
   std::vector<uint32_t> flags;    // per strand, StrandFlag bits
   std::vector<float> rootUV;      // per strand × 2 (0,0 when the mesh has no UVs)
   std::vector<float> color;       // per strand × 3 (1,1,1 when the mesh has no colours)
+  std::vector<uint32_t> clump;    // per strand: fracture cell (0 without fracture); the style stage refines it
+  // The tube's medial axis at each point index (ring centroids, upsampled like the strands): P × 3, and the
+  // mean distance of the outer strands from it, P. The style stage's frame ("away from the axis", radius scale).
+  std::vector<float> axis;
+  std::vector<float> axisRadius;
 };
+
+// Root UV and colour (METHOD §8).
+struct RootAttribute {
+  Vec2 uv = Vec2::Zero();
+  Vec3 color = Vec3::Ones();
+};
+// Of the n outer strands, from ring 0's surface points (defaults when the mesh has no UVs / colours, or the
+// ring has no surface points).
+std::vector<RootAttribute> outerRootAttributes(const PolyMesh& mesh, const Ring& ring0);
+// Of an inner strand at (r, θ): interpolated at parametric θ between outer strands, then toward their mean
+// by r — the same blend as the positions.
+RootAttribute innerRootAttribute(const std::vector<RootAttribute>& outer, double r, double theta);
 
 // Outer strand j = (ring₀[j], …, ring_{N−1}[j]), optionally smoothed and projected (root/tip fixed);
 // inner strands at (r, θ) from a seeded sunflower pattern with jitter and the density ramp, placed at

@@ -1,0 +1,66 @@
+// Style: clumping, frizz (scraggle) and strays on top of a tube's strands (METHOD §9, paper §3). Seeded and
+// cheap: it reads a built StrandSet and writes styled positions, t, width, flags and clump ids — so a style
+// slider never rebuilds strands, rings or the field. Order: clump, then frizz, then strays.
+//
+// Units: amplitudes are fractions of the tube's local radius (StrandSet::axisRadius at that point), so one style
+// suits thin and thick locks alike. t is the strand's arc-length fraction as built.
+#pragma once
+#include <cstdint>
+
+#include "hairtubes/ramp.h"
+#include "hairtubes/strands.h"
+
+namespace hairtubes {
+
+struct ClumpParams {
+  int count = 0;                   // clumps per tube (or per fracture cell); 0 = off
+  double strength = 0.5;           // pull toward the clump centre at profile = 1 (1 = onto the centre)
+  Ramp profile{{{0.0, 0.0}, {1.0, 1.0}}, Ramp::Interp::Smooth};  // strength multiplier over t
+};
+
+struct FrizzParams {               // "scraggle": periodic noise along each strand
+  double amplitude = 0;            // × local radius; 0 = off
+  double frequency = 6;            // periods per strand, along the point order
+  Ramp profile{{{0.0, 0.0}, {0.3, 0.6}, {1.0, 1.0}}, Ramp::Interp::Smooth};  // amplitude multiplier over t
+};
+
+struct StrayParams {
+  double percent = 0;              // of the tube's strands (count = round(percent/100 · S)); 0 = off
+  Ramp distribution{{{0.0, 0.05}, {0.7, 0.3}, {1.0, 1.0}}, Ramp::Interp::Linear};  // selection weight over r
+  double amount = 0.6;             // push away from the axis at the tip, × local radius
+  double noise = 0.3;              // 0 = smooth arcs, 1 = as much wobble as push
+  double length = 0.0;             // length change: each stray's length × (1 + length·u), u ∈ [0,1) seeded
+};
+
+struct StyleParams {
+  ClumpParams clump;
+  FrizzParams frizz;
+  StrayParams strays;
+  bool active() const { return clump.count > 0 || frizz.amplitude > 0 || strays.percent > 0; }
+};
+
+// Where the styled strand goes: arrays sized like the input set (positions S·P·3, t and width S·P, flags and
+// clump S). The pipeline points these into the concatenated strand buffers, so styling costs no extra copy.
+struct StrandOutput {
+  float* positions = nullptr;
+  float* t = nullptr;
+  float* width = nullptr;
+  uint32_t* flags = nullptr;
+  uint32_t* clump = nullptr;
+};
+
+// Style `in` into `out`. `seed` and `tubeId` select the random streams; `rootWidth` and `taper` recompute the
+// width where a stray's length change moves t. With style inactive, out is an exact copy of in.
+// clump id out = in.clump · max(1, clump.count) + (index of the strand's clump within its cell, 0 if off).
+void styleStrandsInto(const StrandSet& in, const StyleParams& style, uint64_t seed, int tubeId, double rootWidth,
+                      const Ramp& taper, const StrandOutput& out);
+
+// The same into a copy of `in` (tests, tools).
+StrandSet styleStrands(const StrandSet& in, const StyleParams& style, uint64_t seed, int tubeId, double rootWidth,
+                       const Ramp& taper);
+
+// The strands chosen as strays, ascending (exposed for tests): exactly round(percent/100 · S) of them, drawn
+// without replacement with probability ∝ distribution(r) (Efraimidis–Spirakis keys with det::log).
+std::vector<int> chooseStrays(const StrandSet& in, const StrayParams& strays, uint64_t seed, int tubeId);
+
+}  // namespace hairtubes
