@@ -245,7 +245,16 @@ function readStyle(path: string): Record<string, unknown> {
   if (typeof value !== 'object' || value === null || Array.isArray(value)) {
     throw new CliError(`--style ${path}: expected a params object`, EXIT_INPUT);
   }
-  return value as Record<string, unknown>;
+  // The app's "Export style" document wraps the params: {"format": "hairtubes-style", "version": 1, "params": {…}}.
+  const doc = value as Record<string, unknown>;
+  if (doc.format === 'hairtubes-style') {
+    const params = doc.params;
+    if (typeof params !== 'object' || params === null || Array.isArray(params)) {
+      throw new CliError(`--style ${path}: a hairtubes-style document needs a "params" object`, EXIT_INPUT);
+    }
+    return params as Record<string, unknown>;
+  }
+  return doc;
 }
 
 /** The params given on the command line (only the keys that were given). */

@@ -142,6 +142,7 @@ class PipelineBinding {
     if (name == "flags") return view(b.flags);
     if (name == "rootUV") return view(b.rootUV);
     if (name == "color") return view(b.color);
+    if (name == "clump") return view(b.clump);
     if (name == "t") return view(b.t);
     if (name == "width") return view(b.width);
     if (name == "meshPositions") return view(d.meshPositions);
@@ -155,6 +156,12 @@ class PipelineBinding {
     if (name == "ringOffsets") return view(d.ringOffsets);
     if (name == "medialPoints") return view(d.medialPoints);
     if (name == "medialOffsets") return view(d.medialOffsets);
+    if (name == "cellPoints") return view(d.cellPoints);
+    if (name == "cellOffsets") return view(d.cellOffsets);
+    if (name == "cellTube") return view(d.cellTube);
+    if (name == "subTubeRingPoints") return view(d.subTubeRingPoints);
+    if (name == "subTubeRingOffsets") return view(d.subTubeRingOffsets);
+    if (name == "subTubeInfo") return view(d.subTubeInfo);
     return val::null();
   }
 

@@ -21,10 +21,11 @@ export type MeshFormat = 'obj' | 'ply' | 'auto';
 /** Strand buffers (METHOD §11) and debug layers. */
 export type Float32BufferName =
   | 'positions' | 'r' | 'theta' | 'rootUV' | 'color' | 't' | 'width'
-  | 'meshPositions' | 'field' | 'isolinePoints' | 'ringPoints' | 'medialPoints';
+  | 'meshPositions' | 'field' | 'isolinePoints' | 'ringPoints' | 'medialPoints' | 'cellPoints' | 'subTubeRingPoints';
 export type Uint32BufferName =
-  | 'offsets' | 'tube' | 'flags'
-  | 'meshTriangles' | 'meshEdges' | 'vertexTube' | 'isolineOffsets' | 'ringOffsets' | 'medialOffsets';
+  | 'offsets' | 'tube' | 'flags' | 'clump'
+  | 'meshTriangles' | 'meshEdges' | 'vertexTube' | 'isolineOffsets' | 'ringOffsets' | 'medialOffsets'
+  | 'cellOffsets' | 'cellTube' | 'subTubeRingOffsets' | 'subTubeInfo';
 export type BufferName = Float32BufferName | Uint32BufferName;
 
 export interface Pipeline {

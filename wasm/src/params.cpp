@@ -75,6 +75,64 @@ Status readRamp(const json& v, const std::string& key, Ramp& out) {
   return Status::success();
 }
 
+using FieldSetter = std::function<Status(const json&)>;
+
+// A nested object whose keys are applied one by one over the current values (like the top level).
+Status readObject(const json& v, const std::string& key, const std::map<std::string, FieldSetter>& fields) {
+  if (!v.is_object()) return bad(key, "expected an object");
+  for (auto it = v.begin(); it != v.end(); ++it) {
+    auto f = fields.find(it.key());
+    if (f == fields.end()) return bad(key + "." + it.key(), "unknown key");
+    Status s = f->second(*it);
+    if (!s.ok()) return s;
+  }
+  return Status::success();
+}
+
+// Seeds are integers in [0, 2^53 − 1]: every one survives a round trip through a JavaScript number (links).
+Status readSeed(const json& v, const std::string& key, uint64_t& out) {
+  constexpr uint64_t kMaxSafe = (uint64_t(1) << 53) - 1;
+  if (!v.is_number_unsigned() && !(v.is_number_integer() && v.get<long long>() >= 0)) {
+    return bad(key, "expected a non-negative integer");
+  }
+  const uint64_t x = v.get<uint64_t>();
+  if (x > kMaxSafe) return bad(key, "must be at most 2^53 - 1");
+  out = x;
+  return Status::success();
+}
+
+Status readTubeCells(const json& v, std::vector<std::pair<int, int>>& out) {
+  const std::string key = "fracture.tubeCells";
+  if (!v.is_array() || v.size() > 4096) return bad(key, "expected up to 4096 [tube id, cells] pairs");
+  std::map<int, int> cells;
+  for (const json& e : v) {
+    if (!e.is_array() || e.size() != 2) return bad(key, "each entry is [tube id, cells]");
+    int id = 0, k = 0;
+    Status s = readInt(e[0], key + "[][0]", 0, 1 << 30, id);
+    if (s.ok()) s = readInt(e[1], key + "[][1]", 1, 256, k);
+    if (!s.ok()) return s;
+    cells[id] = k;
+  }
+  out.assign(cells.begin(), cells.end());
+  return Status::success();
+}
+
+Status readSites(const json& v, std::vector<Vec2>& out) {
+  const std::string key = "fracture.sites";
+  if (!v.is_array() || v.size() > 256) return bad(key, "expected up to 256 [x, y] points");
+  std::vector<Vec2> sites;
+  for (const json& e : v) {
+    if (!e.is_array() || e.size() != 2 || !e[0].is_number() || !e[1].is_number()) {
+      return bad(key, "each site is [x, y] with numbers");
+    }
+    const Vec2 q(e[0].get<double>(), e[1].get<double>());
+    if (!q.allFinite() || q.squaredNorm() > 1.0 + 1e-9) return bad(key, "sites lie in the unit disc (x² + y² ≤ 1)");
+    sites.push_back(q);
+  }
+  out = std::move(sites);
+  return Status::success();
+}
+
 json rampToJson(const Ramp& r) {
   json keys = json::array();
   for (const auto& k : r.keys) keys.push_back({k.first, k.second});
@@ -131,16 +189,46 @@ Result<GroomParams> parseParams(std::string_view text, const GroomParams& base) 
       {"project", [&](const json& v) { return readBool(v, "project", p.strands.project); }},
       {"density", [&](const json& v) { return readRamp(v, "density", p.strands.density); }},
       {"jitter", [&](const json& v) { return readNumber(v, "jitter", 0, 1, p.strands.jitter); }},
-      {"seed", [&](const json& v) -> Status {
-         if (!v.is_number_unsigned() && !(v.is_number_integer() && v.get<long long>() >= 0)) {
-           return bad("seed", "expected a non-negative integer");
-         }
-         p.strands.seed = v.get<uint64_t>();
-         return Status::success();
-       }},
+      {"seed", [&](const json& v) { return readSeed(v, "seed", p.strands.seed); }},
       {"upsample", [&](const json& v) { return readInt(v, "upsample", 1, 8, p.strands.upsample); }},
       {"rootWidth", [&](const json& v) { return readNumber(v, "rootWidth", 1e-9, 1e6, p.strands.rootWidth); }},
       {"taper", [&](const json& v) { return readRamp(v, "taper", p.strands.taper); }},
+      {"clump", [&](const json& v) -> Status {
+         return readObject(v, "clump", {
+             {"count", [&](const json& x) { return readInt(x, "clump.count", 0, 1024, p.style.clump.count); }},
+             {"strength", [&](const json& x) { return readNumber(x, "clump.strength", 0, 1, p.style.clump.strength); }},
+             {"profile", [&](const json& x) { return readRamp(x, "clump.profile", p.style.clump.profile); }},
+         });
+       }},
+      {"frizz", [&](const json& v) -> Status {
+         return readObject(v, "frizz", {
+             {"amplitude", [&](const json& x) { return readNumber(x, "frizz.amplitude", 0, 4, p.style.frizz.amplitude); }},
+             {"frequency", [&](const json& x) { return readNumber(x, "frizz.frequency", 0, 64, p.style.frizz.frequency); }},
+             {"profile", [&](const json& x) { return readRamp(x, "frizz.profile", p.style.frizz.profile); }},
+         });
+       }},
+      {"strays", [&](const json& v) -> Status {
+         return readObject(v, "strays", {
+             {"percent", [&](const json& x) { return readNumber(x, "strays.percent", 0, 100, p.style.strays.percent); }},
+             {"distribution", [&](const json& x) { return readRamp(x, "strays.distribution", p.style.strays.distribution); }},
+             {"amount", [&](const json& x) { return readNumber(x, "strays.amount", 0, 20, p.style.strays.amount); }},
+             {"noise", [&](const json& x) { return readNumber(x, "strays.noise", 0, 1, p.style.strays.noise); }},
+             {"length", [&](const json& x) { return readNumber(x, "strays.length", -0.9, 3, p.style.strays.length); }},
+         });
+       }},
+      {"fracture", [&](const json& v) -> Status {
+         FractureParams& f = p.fracture;
+         return readObject(v, "fracture", {
+             {"enabled", [&](const json& x) { return readBool(x, "fracture.enabled", f.enabled); }},
+             {"cells", [&](const json& x) { return readInt(x, "fracture.cells", 1, 256, f.cells); }},
+             {"tubeCells", [&](const json& x) { return readTubeCells(x, f.tubeCells); }},
+             {"seed", [&](const json& x) { return readSeed(x, "fracture.seed", f.seed); }},
+             {"sites", [&](const json& x) { return readSites(x, f.sites); }},
+             {"section", [&](const json& x) { return readNumber(x, "fracture.section", 0, 1, f.section); }},
+             {"separation", [&](const json& x) { return readNumber(x, "fracture.separation", 0, 0.95, f.separation); }},
+             {"taper", [&](const json& x) { return readNumber(x, "fracture.taper", 0, 1, f.taper); }},
+         });
+       }},
       {"flipAll", [&](const json& v) { return readBool(v, "flipAll", p.flipAll); }},
       {"flip", [&](const json& v) -> Status {
          if (!v.is_array()) return bad("flip", "expected an array of tube ids");
@@ -186,6 +274,19 @@ std::string paramsToJson(const GroomParams& p) {
   j["upsample"] = p.strands.upsample;
   j["rootWidth"] = p.strands.rootWidth;
   j["taper"] = rampToJson(p.strands.taper);
+  const StyleParams& st = p.style;
+  j["clump"] = {{"count", st.clump.count}, {"strength", st.clump.strength}, {"profile", rampToJson(st.clump.profile)}};
+  j["frizz"] = {{"amplitude", st.frizz.amplitude}, {"frequency", st.frizz.frequency},
+                {"profile", rampToJson(st.frizz.profile)}};
+  j["strays"] = {{"percent", st.strays.percent}, {"distribution", rampToJson(st.strays.distribution)},
+                 {"amount", st.strays.amount}, {"noise", st.strays.noise}, {"length", st.strays.length}};
+  json sites = json::array();
+  for (const Vec2& q : p.fracture.sites) sites.push_back({q.x(), q.y()});
+  json tubeCells = json::array();
+  for (const auto& [id, k] : p.fracture.tubeCells) tubeCells.push_back({id, k});
+  j["fracture"] = {{"enabled", p.fracture.enabled}, {"cells", p.fracture.cells}, {"tubeCells", tubeCells},
+                   {"seed", p.fracture.seed}, {"sites", sites}, {"section", p.fracture.section},
+                   {"separation", p.fracture.separation}, {"taper", p.fracture.taper}};
   j["flipAll"] = p.flipAll;
   j["flip"] = json(std::vector<int>(p.flipTubes.begin(), p.flipTubes.end()));
   return j.dump();

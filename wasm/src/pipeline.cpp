@@ -5,7 +5,9 @@
 //   operators   geometry hash, λ
 //   field       geometry hash, λ, field mode, nev       (kept across mesh reloads: a lookaside cache)
 //   rings       field key, root orientation, ring params
-//   strands     rings key, strand params
+//   strands     rings key, strand params, the tube's fracture params (fracture.h)
+//   style       strand params' seed, root width and taper, style params — applied while the buffers are
+//               assembled (written straight into them: no second copy of the strands is kept)
 #include "hairtubes/pipeline.h"
 
 #include <nlohmann/json.hpp>
@@ -64,6 +66,22 @@ std::string strandsKey(const StrandParams& s) {
       .dump();
 }
 
+// Only what changes this tube's sub-tubes: another tube's cell override leaves it alone.
+std::string fractureKey(const FractureParams& f, int tubeId) {
+  if (!f.enabled || cellCountFor(f, tubeId) <= 1) return "off";
+  json sites = json::array();
+  for (const Vec2& q : f.sites) sites.push_back({q.x(), q.y()});
+  return json{cellCountFor(f, tubeId), f.seed, sites, f.section, f.separation, f.taper}.dump();
+}
+
+std::string styleKey(const StyleParams& st, const StrandParams& s) {
+  if (!st.active()) return "off";
+  return json{st.clump.count, st.clump.strength, rampJson(st.clump.profile), st.frizz.amplitude, st.frizz.frequency,
+              rampJson(st.frizz.profile), st.strays.percent, rampJson(st.strays.distribution), st.strays.amount,
+              st.strays.noise, st.strays.length, s.seed, s.rootWidth, rampJson(s.taper)}
+      .dump();
+}
+
 template <class T>
 void append(std::vector<T>& dst, const std::vector<T>& src) {
   dst.insert(dst.end(), src.begin(), src.end());
@@ -75,6 +93,26 @@ void appendPoints(std::vector<float>& dst, const std::vector<Vec3>& pts) {
     dst.push_back(float(p.y()));
     dst.push_back(float(p.z()));
   }
+}
+
+// The fracture pattern for the viewer: every cell's image on the cross-section that defines it (§10).
+std::vector<std::vector<Vec3>> cellOutlinesOnSection(const RingSet& rings, const FractureParams& f, int tubeId) {
+  std::vector<std::vector<Vec3>> out;
+  if (rings.rings.empty()) return out;
+  const CellPattern pattern = makeCellPattern(rings, f, tubeId);
+  const int last = int(rings.rings.size()) - 1;
+  int k = int(std::floor(f.section * last + 0.5));
+  k = std::max(0, std::min(last, k));
+  // A pole (closed end) has no area to draw on: the nearest ring that is not one.
+  for (int d = 1; rings.rings[size_t(k)].pole && d <= last; ++d) {
+    if (k + d <= last && !rings.rings[size_t(k + d)].pole) k += d;
+    else if (k - d >= 0 && !rings.rings[size_t(k - d)].pole) k -= d;
+  }
+  for (const auto& cell : pattern.cells) {
+    if (cell.size() < 3) continue;
+    out.push_back(mapPolygonToRing(cell, rings.rings[size_t(k)], pattern.n));
+  }
+  return out;
 }
 
 // Field results survive mesh reloads (re-dropping a file, editing one tube): keyed by geometry + field params.
@@ -101,7 +139,11 @@ struct Pipeline::Impl {
     std::string ringsKey;
     Result<RingSet> rings;
     std::string strandsKey;
-    StrandSet strands;
+    StrandSet strands;                       // unstyled: the style stage writes into the buffers
+    std::vector<SubTube> subTubes;           // fracture (empty when off)
+    std::vector<std::vector<Vec3>> cellOutlines;  // cells drawn on the pattern's cross-section
+    std::string styleKey;
+    int strays = 0;                          // strays in the last styled buffers
 
     Status status;      // outcome of the last run
     TubeField oriented;
@@ -267,10 +309,18 @@ void Pipeline::Impl::groomTube(TubeState& t) {
     return;
   }
 
-  const std::string sk = strandsKey(params.strands);
+  const std::string sk = strandsKey(params.strands) + fractureKey(params.fracture, id);
   if (sk != t.strandsKey) {
     const auto t0 = clock::now();
-    buildStrandsInto(t.strands, t.tube.mesh, t.rings.value, params.strands, id);
+    t.subTubes.clear();
+    t.cellOutlines.clear();
+    if (fractureKey(params.fracture, id) == "off") {
+      buildStrandsInto(t.strands, t.tube.mesh, t.rings.value, params.strands, id);
+    } else {
+      buildFracturedStrandsInto(t.strands, t.tube.mesh, t.rings.value, params.strands, params.fracture, id,
+                                &t.subTubes);
+      t.cellOutlines = cellOutlinesOnSection(t.rings.value, params.fracture, id);
+    }
     t.ms.strands = msSince(t0);
     counters.strands++;
     buffersStale = true;
@@ -283,7 +333,10 @@ void Pipeline::Impl::groomTube(TubeState& t) {
       return;
     }
     t.strandsKey = sk;
+    t.styleKey.clear();
   }
+  const std::string stk = styleKey(params.style, params.strands);
+  if (stk != t.styleKey) buffersStale = true;  // styled while the buffers are assembled
   t.status = Status::success();
   t.groomed = true;
 }
@@ -365,36 +418,54 @@ void Pipeline::Impl::rebuildStaticDebug() {
 }
 
 void Pipeline::Impl::rebuildBuffers() {
-  // clear(), not a fresh object: the vectors keep their capacity, so a restyle does not page-fault ~200 MB anew.
+  // clear() + resize, not a fresh object: the vectors keep their capacity, so a restyle does not page-fault
+  // ~200 MB anew.
   StrandBuffers& b = buffers;
   for (auto* v : {&b.positions, &b.r, &b.theta, &b.rootUV, &b.color, &b.t, &b.width}) v->clear();
-  for (auto* v : {&b.offsets, &b.tube, &b.flags}) v->clear();
+  for (auto* v : {&b.offsets, &b.tube, &b.flags, &b.clump}) v->clear();
   size_t strands = 0, points = 0;
   for (const TubeState& t : tubes) {
     if (!t.groomed) continue;
     strands += size_t(t.strands.strands);
     points += size_t(t.strands.strands) * size_t(t.strands.pointsPerStrand);
   }
-  b.positions.reserve(points * 3);
+  // The styled arrays are written in place by the style stage; the rest are appended as built.
+  b.positions.resize(points * 3);
+  b.t.resize(points);
+  b.width.resize(points);
+  b.flags.resize(strands);
+  b.clump.resize(strands);
   b.offsets.reserve(strands + 1);
-  b.t.reserve(points);
-  b.width.reserve(points);
   b.offsets.push_back(0);
-  for (const TubeState& t : tubes) {
+  size_t strandAt = 0, pointAt = 0;
+  const std::string stk = styleKey(params.style, params.strands);
+  for (TubeState& t : tubes) {
     if (!t.groomed) continue;
     const StrandSet& s = t.strands;
-    append(b.positions, s.positions);
-    append(b.t, s.t);
-    append(b.width, s.width);
+    const auto t0 = std::chrono::steady_clock::now();
+    StrandOutput out;
+    out.positions = b.positions.data() + pointAt * 3;
+    out.t = b.t.data() + pointAt;
+    out.width = b.width.data() + pointAt;
+    out.flags = b.flags.data() + strandAt;
+    out.clump = b.clump.data() + strandAt;
+    styleStrandsInto(s, params.style, params.strands.seed, t.tube.id, params.strands.rootWidth, params.strands.taper,
+                     out);
+    t.styleKey = stk;
+    t.strays = 0;
+    for (int i = 0; i < s.strands; ++i) t.strays += (out.flags[i] & kStrandStray) ? 1 : 0;
+    t.ms.style = msSince(t0);
+    counters.styles++;
     append(b.r, s.r);
     append(b.theta, s.theta);
-    append(b.flags, s.flags);
     append(b.rootUV, s.rootUV);
     append(b.color, s.color);
     for (int i = 0; i < s.strands; ++i) {
       b.offsets.push_back(b.offsets.back() + uint32_t(s.pointsPerStrand));
       b.tube.push_back(uint32_t(t.tube.id));
     }
+    strandAt += size_t(s.strands);
+    pointAt += size_t(s.strands) * size_t(s.pointsPerStrand);
   }
 
   // Dynamic debug layers: field values, traced isolines, rings, medial axes.
@@ -406,6 +477,12 @@ void Pipeline::Impl::rebuildBuffers() {
   d.ringOffsets.assign(1, 0);
   d.medialPoints.clear();
   d.medialOffsets.assign(1, 0);
+  d.cellPoints.clear();
+  d.cellOffsets.assign(1, 0);
+  d.cellTube.clear();
+  d.subTubeRingPoints.clear();
+  d.subTubeRingOffsets.assign(1, 0);
+  d.subTubeInfo.clear();
   for (const TubeState& t : tubes) {
     if (!t.groomed) continue;
     for (size_t v = 0; v < t.tube.cleanVertex.size(); ++v) {
@@ -422,6 +499,22 @@ void Pipeline::Impl::rebuildBuffers() {
     }
     appendPoints(d.medialPoints, t.rings.value.medialAxis);
     d.medialOffsets.push_back(uint32_t(d.medialPoints.size() / 3));
+    for (const std::vector<Vec3>& outline : t.cellOutlines) {
+      if (outline.empty()) continue;
+      appendPoints(d.cellPoints, outline);
+      appendPoints(d.cellPoints, {outline.front()});
+      d.cellOffsets.push_back(uint32_t(d.cellPoints.size() / 3));
+      d.cellTube.push_back(uint32_t(t.tube.id));
+    }
+    for (const SubTube& sub : t.subTubes) {
+      const uint32_t first = uint32_t(d.subTubeRingOffsets.size() - 1);
+      for (const Ring& ring : sub.rings.rings) {
+        appendPoints(d.subTubeRingPoints, ring.points);
+        d.subTubeRingOffsets.push_back(uint32_t(d.subTubeRingPoints.size() / 3));
+      }
+      for (uint32_t x : {uint32_t(t.tube.id), uint32_t(sub.cell), first, uint32_t(sub.rings.rings.size())})
+        d.subTubeInfo.push_back(x);
+    }
   }
 }
 
@@ -439,7 +532,7 @@ StageCounters Pipeline::counters() const { return impl_->counters; }
 
 std::string countersToJson(const StageCounters& c) {
   return json{{"loads", c.loads}, {"operators", c.operators}, {"eigenSolves", c.eigenSolves}, {"fields", c.fields},
-              {"rings", c.rings}, {"strands", c.strands},     {"buffers", c.buffers}}
+              {"rings", c.rings}, {"strands", c.strands},     {"styles", c.styles},   {"buffers", c.buffers}}
       .dump();
 }
 
@@ -543,7 +636,10 @@ std::string Pipeline::statsJson() const {
       for (const std::string& w : t.rings.value.warnings) warnings.push_back(w);
     }
     j["warnings"] = warnings;
-    j["ms"] = {{"operators", t.ms.operators}, {"field", t.ms.field}, {"rings", t.ms.rings}, {"strands", t.ms.strands}};
+    j["strays"] = t.groomed ? t.strays : 0;
+    j["subTubes"] = t.groomed ? t.subTubes.size() : 0;
+    j["ms"] = {{"operators", t.ms.operators}, {"field", t.ms.field},     {"rings", t.ms.rings},
+               {"strands", t.ms.strands},     {"style", t.ms.style}};
     if (t.groomed) {
       const RingDiagnostics& d = t.rings.value.diagnostics;
       j["diagnostics"] = {{"spacingCV", d.spacingCV},
@@ -561,6 +657,7 @@ std::string Pipeline::statsJson() const {
     total.field += t.ms.field;
     total.rings += t.ms.rings;
     total.strands += t.ms.strands;
+    total.style += t.ms.style;
     tubes.push_back(j);
   }
   json out;
@@ -576,6 +673,7 @@ std::string Pipeline::statsJson() const {
                      {"field", total.field},
                      {"rings", total.rings},
                      {"strands", total.strands},
+                     {"style", total.style},
                      {"buffers", m.buffersMs},
                      {"run", m.runMs}}}};
   out["checksum"] = checksumString(m.buffers.positions);

@@ -26,9 +26,12 @@ export interface DisplaySettings {
 }
 
 /**
- * The defaults of the core (wasm/src/params.cpp), except hairsPerTube: the app opens at 1000 hairs per tube so
- * slider drags stay interactive on a CPU (the core's and the CLI's default, METHOD's 4000, is one drag away).
- * The same params in the CLI give the same strands (same checksum).
+ * The defaults of the core (wasm/src/params.cpp), except:
+ * - hairsPerTube: the app opens at 1000 hairs per tube so slider drags stay interactive on a CPU (the core's and
+ *   the CLI's default, METHOD's 4000, is one drag away);
+ * - style: the core's defaults are the bare method (no clumps, frizz or strays, so the CLI's output is the
+ *   paper's); the app opens with a light groom look, chosen on the sample groom.
+ * The same params in the CLI give the same strands (same checksum): "Export style" writes them for --style.
  */
 export function defaultParams(): GroomParams {
   return {
@@ -49,6 +52,25 @@ export function defaultParams(): GroomParams {
     upsample: 1,
     rootWidth: 0.01,
     taper: { keys: [[0, 1], [1, 0.2]], interp: 'linear' },
+    clump: { count: 6, strength: 0.3, profile: { keys: [[0, 0], [1, 1]], interp: 'smooth' } },
+    frizz: { amplitude: 0.04, frequency: 5, profile: { keys: [[0, 0], [0.3, 0.6], [1, 1]], interp: 'smooth' } },
+    strays: {
+      percent: 1,
+      distribution: { keys: [[0, 0.05], [0.7, 0.3], [1, 1]], interp: 'linear' },
+      amount: 0.8,
+      noise: 0.3,
+      length: 0.15,
+    },
+    fracture: {
+      enabled: false,
+      cells: 5,
+      tubeCells: [],
+      seed: 1,
+      sites: [],
+      section: 0,
+      separation: 0.3,
+      taper: 0,
+    },
     flipAll: false,
     flip: [],
   };

@@ -38,7 +38,11 @@ export interface TubeResult {
   /** Absent when the tube failed (stats.status !== 'ok'). */
   buffers?: StrandBuffers;
   /** Field values of this tube's clean vertices (NaN elsewhere), its isolines, rings and medial axis. */
-  debug?: Pick<DebugLayers, 'field' | 'isolinePoints' | 'isolineOffsets' | 'ringPoints' | 'ringOffsets' | 'medialPoints' | 'medialOffsets'>;
+  debug?: Pick<
+    DebugLayers,
+    | 'field' | 'isolinePoints' | 'isolineOffsets' | 'ringPoints' | 'ringOffsets' | 'medialPoints' | 'medialOffsets'
+    | 'cellPoints' | 'cellOffsets' | 'cellTube' | 'subTubeRingPoints' | 'subTubeRingOffsets' | 'subTubeInfo'
+  >;
 }
 
 export type Stage = 'load' | 'operators' | 'field' | 'rings' | 'strands' | 'buffers';

@@ -25,6 +25,7 @@ export interface HandlerOptions {
 
 const TUBE_DEBUG_NAMES = [
   'field', 'isolinePoints', 'isolineOffsets', 'ringPoints', 'ringOffsets', 'medialPoints', 'medialOffsets',
+  'cellPoints', 'cellOffsets', 'cellTube', 'subTubeRingPoints', 'subTubeRingOffsets', 'subTubeInfo',
 ] as const;
 const MESH_NAMES = ['meshPositions', 'meshTriangles', 'meshEdges', 'vertexTube'] as const;
 
@@ -32,8 +33,10 @@ export class Handler {
   /** The job being groomed; a newer groom, a cancel or a load replaces it, and its loop stops at the next tube. */
   private current: { jobId: number } | null = null;
   private readonly yieldToEventLoop: () => Promise<void>;
-  /** Tube → version of its current debug layers; a new version whenever its rings were rebuilt. */
+  /** Tube → version of its current debug layers; a new version whenever its rings or its fracture changed. */
   private readonly debugVersions = new Map<number, string>();
+  /** The fracture params the current debug versions were made with (sub-tubes and cells are debug layers too). */
+  private debugFracture = '';
   private readonly nonce = Math.random().toString(36).slice(2, 10);
   private versionSeq = 0;
 
@@ -116,6 +119,11 @@ export class Handler {
     }
     const count = message.tubes.length;
     const held = message.debugVersions ?? {};
+    const fracture = JSON.stringify(s.params().fracture ?? null);
+    if (fracture !== this.debugFracture) {
+      this.debugVersions.clear();
+      this.debugFracture = fracture;
+    }
     for (let index = 0; index < count; index++) {
       if (this.current !== job) return this.done(message, true);
       const tube = message.tubes[index];

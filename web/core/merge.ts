@@ -76,8 +76,10 @@ export function failedTubeStats(id: number, code: string, message: string, repor
     rings: 0,
     strands: 0,
     points: 0,
+    strays: 0,
+    subTubes: 0,
     warnings: [],
-    ms: { operators: 0, field: 0, rings: 0, strands: 0 },
+    ms: { operators: 0, field: 0, rings: 0, strands: 0, style: 0 },
     diagnostics: null,
   };
 }
@@ -91,7 +93,7 @@ export function mergeTubeResults(
   const tubes = [...results].sort((a, b) => a.tube - b.tube);
   const groomed = tubes.filter((r) => r.stats.status === 'ok' && r.buffers !== undefined);
   const buffers = concatBuffers(groomed.map((r) => r.buffers as StrandBuffers));
-  const ms = { operators: 0, field: 0, rings: 0, strands: 0 };
+  const ms = { operators: 0, field: 0, rings: 0, strands: 0, style: 0 };
   let strands = 0;
   let points = 0;
   for (const r of tubes) {
@@ -99,6 +101,7 @@ export function mergeTubeResults(
     ms.field += r.stats.ms.field;
     ms.rings += r.stats.ms.rings;
     ms.strands += r.stats.ms.strands;
+    ms.style += r.stats.ms.style ?? 0;
   }
   for (const r of groomed) {
     strands += r.stats.strands;
@@ -117,7 +120,7 @@ export function mergeTubeResults(
         load: info.loadMs ?? 0,
         ...ms,
         buffers: buffersMs,
-        run: info.runMs ?? ms.operators + ms.field + ms.rings + ms.strands + buffersMs,
+        run: info.runMs ?? ms.operators + ms.field + ms.rings + ms.strands + ms.style + buffersMs,
       },
     },
     checksum: positionsChecksum(buffers.positions),

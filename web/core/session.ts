@@ -39,8 +39,62 @@ export interface GroomParams {
   upsample: number;
   rootWidth: number;
   taper: RampParams;
+  /** Style (style.h): applied while the buffers are assembled; never re-runs strands, rings or the field. */
+  clump: ClumpParams;
+  frizz: FrizzParams;
+  strays: StrayParams;
+  /** Voronoi fracture (fracture.h): sub-tubes before strands; no eigen solve. */
+  fracture: FractureParams;
   flipAll: boolean;
   flip: number[];
+}
+
+export interface ClumpParams {
+  /** Clumps per tube (per fracture cell); 0 = off. */
+  count: number;
+  /** Pull toward the clump centre at profile 1 (1 = onto it). */
+  strength: number;
+  /** Strength multiplier over t. */
+  profile: RampParams;
+}
+
+/** "Scraggle": periodic noise along the strand. */
+export interface FrizzParams {
+  /** × the tube's local radius; 0 = off. */
+  amplitude: number;
+  /** Periods per strand. */
+  frequency: number;
+  /** Amplitude multiplier over t. */
+  profile: RampParams;
+}
+
+export interface StrayParams {
+  /** Percentage of each tube's strands (exact count: round(percent/100 · S)). */
+  percent: number;
+  /** Selection weight over r (0 = medial axis, 1 = surface). */
+  distribution: RampParams;
+  /** Push away from the axis at the tip, × local radius. */
+  amount: number;
+  noise: number;
+  /** Length change: each stray × (1 + length·u), u ∈ [0, 1). */
+  length: number;
+}
+
+export interface FractureParams {
+  enabled: boolean;
+  /** K, cells per tube. */
+  cells: number;
+  /** Per-tube overrides [tube id, K]. */
+  tubeCells: Array<[number, number]>;
+  seed: number;
+  /** User sites in the unit disc (r cos θ, r sin θ); empty = seeded random sites. */
+  sites: Array<[number, number]>;
+  /** Which cross-section defines the pattern: 0 = root, 1 = tip. */
+  section: number;
+  /** Sub-tubes shrink about their own centroid by separation·t. */
+  separation: number;
+  /** And toward their tip by taper·t². */
+  taper: number;
 }
 
 /** What setParams accepts: any subset of the keys (nested objects are replaced whole by the core). */
@@ -70,7 +124,11 @@ export interface TubeStats {
   strands: number;
   points: number;
   warnings: string[];
-  ms: { operators: number; field: number; rings: number; strands: number };
+  /** Strays in the current buffers. */
+  strays: number;
+  /** Fracture sub-tubes (0 when fracture is off for this tube). */
+  subTubes: number;
+  ms: { operators: number; field: number; rings: number; strands: number; style: number };
   /** null for a tube that was not groomed. */
   diagnostics: {
     spacingCV: number;
@@ -87,6 +145,8 @@ export interface StageCounters {
   fields: number;
   rings: number;
   strands: number;
+  /** Tubes styled (every buffer assembly styles every groomed tube). */
+  styles: number;
   buffers: number;
 }
 
@@ -98,7 +158,8 @@ export interface GroomStats {
     failed: number;
     strands: number;
     points: number;
-    ms: { load: number; operators: number; field: number; rings: number; strands: number; buffers: number; run: number };
+    /** buffers includes style (the style stage writes into the buffers). */
+    ms: { load: number; operators: number; field: number; rings: number; strands: number; style: number; buffers: number; run: number };
   };
   /** 'fnv1a32:' + 8 hex digits over the bytes of `positions` (see checksum.ts). */
   checksum: string;
@@ -177,6 +238,7 @@ export interface StrandBuffers {
   flags: Uint32Array; //      S
   rootUV: Float32Array; //    S × 2
   color: Float32Array; //     S × 3
+  clump: Uint32Array; //      S: fracture cell · max(1, clump count) + clump
   t: Float32Array; //         P
   width: Float32Array; //     P
 }
@@ -194,6 +256,12 @@ export interface DebugLayers {
   ringOffsets: Uint32Array;
   medialPoints: Float32Array; //   one polyline per tube
   medialOffsets: Uint32Array;
+  cellPoints: Float32Array; //     fracture: each cell's outline on the pattern's cross-section (closed polylines)
+  cellOffsets: Uint32Array;
+  cellTube: Uint32Array; //        tube id of each outline
+  subTubeRingPoints: Float32Array; // fracture: every sub-tube's rings, n points each
+  subTubeRingOffsets: Uint32Array;
+  subTubeInfo: Uint32Array; //     4 per sub-tube: tube id, cell, first ring, ring count
 }
 
 export interface RunResult {
@@ -205,12 +273,14 @@ export interface RunResult {
 type BufferKind = 'f32' | 'u32';
 const strandBufferKinds: Record<keyof StrandBuffers, BufferKind> = {
   positions: 'f32', offsets: 'u32', tube: 'u32', r: 'f32', theta: 'f32', flags: 'u32',
-  rootUV: 'f32', color: 'f32', t: 'f32', width: 'f32',
+  rootUV: 'f32', color: 'f32', clump: 'u32', t: 'f32', width: 'f32',
 };
 const debugLayerKinds: Record<keyof DebugLayers, BufferKind> = {
   meshPositions: 'f32', meshTriangles: 'u32', meshEdges: 'u32', vertexTube: 'u32', field: 'f32',
   isolinePoints: 'f32', isolineOffsets: 'u32', ringPoints: 'f32', ringOffsets: 'u32',
   medialPoints: 'f32', medialOffsets: 'u32',
+  cellPoints: 'f32', cellOffsets: 'u32', cellTube: 'u32',
+  subTubeRingPoints: 'f32', subTubeRingOffsets: 'u32', subTubeInfo: 'u32',
 };
 
 export const STRAND_BUFFER_NAMES = Object.keys(strandBufferKinds) as Array<keyof StrandBuffers>;

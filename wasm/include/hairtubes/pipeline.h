@@ -13,10 +13,12 @@
 #include <vector>
 
 #include "hairtubes/field.h"
+#include "hairtubes/fracture.h"
 #include "hairtubes/laplacian.h"
 #include "hairtubes/mesh.h"
 #include "hairtubes/rings.h"
 #include "hairtubes/strands.h"
+#include "hairtubes/style.h"
 
 namespace hairtubes {
 
@@ -24,6 +26,8 @@ struct GroomParams {
   FieldParams field;
   RingParams rings;
   StrandParams strands;
+  FractureParams fracture;       // splits tubes into sub-tubes before strands (a strands-stage input)
+  StyleParams style;             // clump, frizz, strays: applied while assembling the buffers
   bool flipAll = false;          // global override: reverse every tube's automatic root choice
   std::set<int> flipTubes;       // per-tube override
 };
@@ -45,6 +49,7 @@ struct StrandBuffers {
   std::vector<uint32_t> flags;       // S
   std::vector<float> rootUV;         // S × 2
   std::vector<float> color;          // S × 3
+  std::vector<uint32_t> clump;       // S: fracture cell · max(1, clump count) + clump (style.h)
   std::vector<float> t;              // P
   std::vector<float> width;          // P
 };
@@ -62,17 +67,27 @@ struct DebugLayers {
   std::vector<uint32_t> ringOffsets;
   std::vector<float> medialPoints;      // medial axes, one polyline per tube
   std::vector<uint32_t> medialOffsets;
+  // Voronoi fracture: each cell's outline on the cross-section that defines the pattern (closed polylines,
+  // first point repeated), with its tube id; and every sub-tube's rings (n points each) with, per sub-tube,
+  // [tube id, cell, first ring, ring count].
+  std::vector<float> cellPoints;
+  std::vector<uint32_t> cellOffsets;
+  std::vector<uint32_t> cellTube;
+  std::vector<float> subTubeRingPoints;
+  std::vector<uint32_t> subTubeRingOffsets;
+  std::vector<uint32_t> subTubeInfo;
 };
 
 struct StageCounters {
-  uint64_t loads = 0, operators = 0, eigenSolves = 0, fields = 0, rings = 0, strands = 0, buffers = 0;
+  uint64_t loads = 0, operators = 0, eigenSolves = 0, fields = 0, rings = 0, strands = 0, styles = 0, buffers = 0;
 };
 
-// {"loads", "operators", "eigenSolves", "fields", "rings", "strands", "buffers"} (the stats' "counters").
+// {"loads", "operators", "eigenSolves", "fields", "rings", "strands", "styles", "buffers"} (the stats' "counters").
+// styles counts tubes styled (every buffer assembly styles every groomed tube).
 std::string countersToJson(const StageCounters& counters);
 
 struct StageTimes {  // milliseconds
-  double operators = 0, field = 0, rings = 0, strands = 0;
+  double operators = 0, field = 0, rings = 0, strands = 0, style = 0;
 };
 
 class Pipeline {
