@@ -5,9 +5,12 @@ import { closeSync, openSync, readFileSync, writeFileSync, writeSync } from 'nod
 import { extname } from 'node:path';
 import { HairtubesError } from '../web/core/errors';
 import { loadCoreNode } from '../web/core/loadCoreNode';
-import { CoreSession, type GroomParamsPatch, type GroomStats, type MeshFormat } from '../web/core/session';
+import { CoreSession, type GroomParamsPatch, type GroomStats, type MeshFormat, type StrandBuffers } from '../web/core/session';
 import { exportJsonChunks } from '../web/io/exportJson';
 import { exportObjChunks } from '../web/io/exportObj';
+import { exportHair } from '../web/io/exportHair';
+import { generateGuidesObjChunks, generateSubTubesObjChunks } from '../web/io/exportObjExtras';
+import { generateUsdChunks } from '../web/io/exportUsd';
 import {
   booleanFlag,
   choiceFlag,
@@ -40,7 +43,8 @@ const usage: Record<string, string> = {
   info: 'hairtubes info MESH',
   groom:
     'hairtubes groom MESH [--hairs-per-tube N] [--isolines N|auto] [--spacing arclength|isovalue] ' +
-    '[--points-per-ring N] [--lambda L] [--seed S] [--style FILE.json] [-o OUT.json|OUT.obj] [--stats]',
+    '[--points-per-ring N] [--lambda L] [--seed S] [--style FILE.json] [-o OUT.json|.obj|.usda|.hair] ' +
+    '[--guides GUIDES.obj] [--subtubes SUB.obj] [--stats]',
   field: 'hairtubes field MESH [-o FIELD.json]',
   laplacian: 'hairtubes laplacian MESH [--lambda L] -o L.mtx [--mass M.mtx]',
 };
@@ -67,8 +71,14 @@ Grooms every tube of MESH into strands.
   --points-per-ring N      points per ring = outer strands per tube (params "pointsPerRing", default 24)
   --lambda L               polygon Laplacian stabilisation λ (params "lambda", default 1.5)
   --seed S                 seed of the inner-strand pattern and jitter (params "seed", default 1)
-  --style FILE.json        a params object (any keys of the params JSON) applied first; the flags above win
-  -o, --output OUT         write the strands: OUT.json (hairtubes-strands v1) or OUT.obj (one 'l' per strand)
+  --style FILE.json        a params object (any keys of the params JSON, style and fracture included), or the
+                           app's "Export style" document ({"format": "hairtubes-style", "params": {…}}), applied
+                           first; the flags above win
+  -o, --output OUT         write the strands, by extension: OUT.json (hairtubes-strands v1), OUT.obj (one 'l'
+                           per strand), OUT.usda (USD BasisCurves, one prim per tube, Unreal groom primvars) or
+                           OUT.hair (Cem Yuksel's binary .hair)
+  --guides GUIDES.obj      write the medial axes (one 'l' per tube) as guide curves
+  --subtubes SUB.obj       write the voronoi-fracture sub-tubes as meshes (one object per sub-tube)
   --stats                  print the stats JSON (per tube, totals, checksum, stage counters) on stdout
 A summary line goes to stderr.
 ${meshNote}
@@ -151,9 +161,9 @@ function applyParams(session: CoreSession, patch: GroomParamsPatch | Record<stri
   }
 }
 
-function runGroom(session: CoreSession, path: string) {
+function runGroom(session: CoreSession, path: string, debug = false) {
   try {
-    return session.run({ debug: false });
+    return session.run({ debug });
   } catch (error) {
     if (error instanceof HairtubesError) throw new CliError(`${path}: ${error.message}`, EXIT_INPUT);
     throw error;
@@ -174,7 +184,7 @@ function reportFailedTubes(stats: GroomStats): number {
   return failed;
 }
 
-function writeChunks(path: string, chunks: readonly string[]): void {
+function writeChunks(path: string, chunks: Iterable<string>): void {
   let fd: number;
   try {
     fd = openSync(path, 'w');
@@ -223,15 +233,40 @@ const groomFlags: FlagSpecs = {
   seed: { value: true },
   style: { value: true },
   output: { value: true, aliases: ['-o'] },
+  guides: { value: true },
+  subtubes: { value: true },
   stats: { value: false },
 };
 
+type Exporter = (path: string, buffers: StrandBuffers) => void;
+
 /** The exporter for -o, chosen by extension before any work is done. */
-function exporterFor(path: string): typeof exportObjChunks {
+function exporterFor(path: string): Exporter {
   const ext = extname(path).toLowerCase();
-  if (ext === '.obj') return exportObjChunks;
-  if (ext === '.json') return exportJsonChunks;
-  throw new UsageError(`cannot write '${ext || '(no extension)'}' files: -o takes OUT.json or OUT.obj`, 'groom');
+  if (ext === '.obj') return (out, b) => writeChunks(out, exportObjChunks(b));
+  if (ext === '.json') return (out, b) => writeChunks(out, exportJsonChunks(b));
+  if (ext === '.usda') return (out, b) => writeChunks(out, generateUsdChunks(b));
+  if (ext === '.hair') return (out, b) => writeBytes(out, exportHair(b));
+  throw new UsageError(
+    `cannot write '${ext || '(no extension)'}' files: -o takes OUT.json, OUT.obj, OUT.usda or OUT.hair`,
+    'groom',
+  );
+}
+
+function objPath(args: ParsedArgs, flag: 'guides' | 'subtubes'): string | undefined {
+  const path = stringFlag(args, flag);
+  if (path !== undefined && extname(path).toLowerCase() !== '.obj') {
+    throw new UsageError(`--${flag} writes an OBJ file: give it a name ending in .obj`, 'groom');
+  }
+  return path;
+}
+
+function writeBytes(path: string, bytes: Uint8Array): void {
+  try {
+    writeFileSync(path, bytes);
+  } catch (error) {
+    throw new CliError(`${path}: cannot write (${describe(error)})`, EXIT_INPUT);
+  }
 }
 
 function readStyle(path: string): Record<string, unknown> {
@@ -286,6 +321,8 @@ async function groom(args: ParsedArgs): Promise<number> {
   const patch = groomPatch(args);
   const output = stringFlag(args, 'output');
   const exporter = output === undefined ? undefined : exporterFor(output);
+  const guidesPath = objPath(args, 'guides');
+  const subTubesPath = objPath(args, 'subtubes');
   const stylePath = stringFlag(args, 'style');
   const style = stylePath === undefined ? undefined : readStyle(stylePath);
 
@@ -293,9 +330,21 @@ async function groom(args: ParsedArgs): Promise<number> {
   try {
     if (style) applyParams(session, style, `--style ${stylePath}`);
     applyParams(session, patch, 'params');
-    const { stats, buffers } = runGroom(session, mesh);
+    const needDebug = guidesPath !== undefined || subTubesPath !== undefined;
+    const { stats, buffers, debug } = runGroom(session, mesh, needDebug);
     const failed = reportFailedTubes(stats);
-    if (output !== undefined && exporter) writeChunks(output, exporter(buffers));
+    if (output !== undefined && exporter) exporter(output, buffers);
+    if (guidesPath !== undefined) writeChunks(guidesPath, generateGuidesObjChunks(debug.medialPoints, debug.medialOffsets));
+    if (subTubesPath !== undefined) {
+      if (debug.subTubeInfo.length === 0) {
+        process.stderr.write('hairtubes: --subtubes: no sub-tubes (fracture is off: set {"fracture": {"enabled": true}} with --style)\n');
+      }
+      writeChunks(subTubesPath, generateSubTubesObjChunks({
+        ringPoints: debug.subTubeRingPoints,
+        ringOffsets: debug.subTubeRingOffsets,
+        info: debug.subTubeInfo,
+      }));
+    }
     const t = stats.totals;
     process.stderr.write(
       `hairtubes: ${mesh}: groomed ${t.groomed}/${t.tubes} tubes, ${t.strands} strands, ${t.points} points` +

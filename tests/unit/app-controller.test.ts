@@ -12,7 +12,7 @@ function strand(tube: number, points = 3): StrandBuffers {
   const t = new Float32Array(points).map((_, i) => i / (points - 1));
   return {
     positions, offsets: new Uint32Array([0, points]), tube: new Uint32Array([tube]), r: new Float32Array(1),
-    theta: new Float32Array(1), flags: new Uint32Array(1), rootUV: new Float32Array(2), color: new Float32Array(3),
+    theta: new Float32Array(1), flags: new Uint32Array(1), rootUV: new Float32Array(2), color: new Float32Array(3), clump: new Uint32Array(1),
     t, width: new Float32Array(points).fill(0.01),
   };
 }
@@ -21,7 +21,7 @@ function tubeStats(id: number, status = 'ok', message?: string): TubeStats {
   return {
     id, status, message, class: 'open-both', vertices: 10, faces: 8, eigenvalues: [], field: 'harmonic',
     chosenEigenvector: -1, flipped: false, rings: 3, strands: status === 'ok' ? 1 : 0, points: status === 'ok' ? 3 : 0,
-    warnings: [], ms: { operators: 1, field: 2, rings: 3, strands: 4 }, diagnostics: null,
+    warnings: [], strays: 0, subTubes: 0, ms: { operators: 1, field: 2, rings: 3, strands: 4, style: 0 }, diagnostics: null,
   };
 }
 
@@ -62,9 +62,9 @@ class FakeService implements GroomService {
       tubes: tubes.map((t) => t.stats),
       totals: { tubes: this.tubes, groomed: tubes.filter((t) => t.buffers).length, failed: tubes.filter((t) => !t.buffers).length,
         strands: buffers.offsets.length - 1, points: buffers.positions.length / 3,
-        ms: { load: 0, operators: 0, field: 0, rings: 0, strands: 0, buffers: 0.5, run: 1 } },
+        ms: { load: 0, operators: 0, field: 0, rings: 0, strands: 0, style: 0, buffers: 0.5, run: 1 } },
       checksum: `fnv1a32:${jobId.toString(16).padStart(8, '0')}`,
-      counters: { loads: 1, operators: 0, eigenSolves: 0, fields: 0, rings: 0, strands: 0, buffers: 0 },
+      counters: { loads: 1, operators: 0, eigenSolves: 0, fields: 0, rings: 0, strands: 0, styles: 0, buffers: 0 },
     };
     const result: GroomResult = { jobId, cancelled: false, tubes, stats, buffers, crashes };
     const done = new Promise<GroomResult>((resolve) => {
@@ -176,7 +176,7 @@ describe('automation stats', () => {
   it('adds crashes not already listed', () => {
     const result = {
       jobId: 1, cancelled: false, tubes: [], buffers: strand(0), crashes: [{ tube: 5, message: 'boom' }],
-      stats: { tubes: [tubeStats(0)], totals: { tubes: 6, groomed: 1, failed: 0, strands: 1, points: 3, ms: { load: 0, operators: 0, field: 0, rings: 0, strands: 0, buffers: 2, run: 0 } }, checksum: 'fnv1a32:deadbeef', counters: {} as GroomStats['counters'] },
+      stats: { tubes: [tubeStats(0)], totals: { tubes: 6, groomed: 1, failed: 0, strands: 1, points: 3, ms: { load: 0, operators: 0, field: 0, rings: 0, strands: 0, style: 0, buffers: 2, run: 0 } }, checksum: 'fnv1a32:deadbeef', counters: {} as GroomStats['counters'] },
     } as GroomResult;
     const s = automationStats(result, 12);
     expect(s.errors).toEqual([{ tube: 5, code: 'worker-crash', message: 'boom' }]);

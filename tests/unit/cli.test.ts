@@ -54,6 +54,7 @@ describe('exporters', () => {
     flags: new Uint32Array([1, 0]),
     rootUV: new Float32Array([0.25, 0.5, 0.75, 1]),
     color: new Float32Array([1, 1, 1, 0.2, 0.4, 0.6]),
+    clump: new Uint32Array(2),
     t: new Float32Array([0, 0.5, 1, 0, 1]),
     width: new Float32Array([0.01, 0.006, 0.002, 0.01, 0.002]),
   };
@@ -95,7 +96,7 @@ describe('exporters', () => {
   it('handles an empty groom', () => {
     const empty: StrandBuffers = {
       positions: new Float32Array(0), offsets: new Uint32Array([0]), tube: new Uint32Array(0), r: new Float32Array(0),
-      theta: new Float32Array(0), flags: new Uint32Array(0), rootUV: new Float32Array(0), color: new Float32Array(0),
+      theta: new Float32Array(0), flags: new Uint32Array(0), rootUV: new Float32Array(0), color: new Float32Array(0), clump: new Uint32Array(0),
       t: new Float32Array(0), width: new Float32Array(0),
     };
     expect(exportObj(empty)).toContain('0 tubes, 0 strands, 0 points');

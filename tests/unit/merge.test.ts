@@ -27,7 +27,7 @@ function strands(tube: number, S: number, points: number): StrandBuffers {
     positions: new Float32Array(P * 3).map((_, i) => tube * 1000 + i),
     offsets: Uint32Array.from({ length: S + 1 }, (_, i) => i * points),
     tube: new Uint32Array(S).fill(tube),
-    r: f(S), theta: f(S), flags: new Uint32Array(S).fill(tube), rootUV: f(2 * S), color: f(3 * S), t: f(P), width: f(P),
+    r: f(S), theta: f(S), flags: new Uint32Array(S).fill(tube), rootUV: f(2 * S), color: f(3 * S), clump: new Uint32Array(S), t: f(P), width: f(P),
   };
 }
 
@@ -35,7 +35,7 @@ function okResult(tube: number, S: number, points: number): TubeResult {
   const stats = failedTubeStats(tube, 'ok', '');
   return {
     tube,
-    stats: { ...stats, status: 'ok', strands: S, points: S * points, ms: { operators: 1, field: 2, rings: 3, strands: 4 } },
+    stats: { ...stats, status: 'ok', strands: S, points: S * points, ms: { operators: 1, field: 2, rings: 3, strands: 4, style: 0 } },
     buffers: strands(tube, S, points),
   };
 }
@@ -69,8 +69,8 @@ describe('concatBuffers / mergeTubeResults', () => {
   });
 
   it('sums counters', () => {
-    const c = { loads: 1, operators: 2, eigenSolves: 3, fields: 4, rings: 5, strands: 6, buffers: 7 };
-    expect(sumCounters([c, c])).toEqual({ loads: 2, operators: 4, eigenSolves: 6, fields: 8, rings: 10, strands: 12, buffers: 14 });
+    const c = { loads: 1, operators: 2, eigenSolves: 3, fields: 4, rings: 5, strands: 6, styles: 1, buffers: 7 };
+    expect(sumCounters([c, c])).toEqual({ loads: 2, operators: 4, eigenSolves: 6, fields: 8, rings: 10, strands: 12, styles: 2, buffers: 14 });
   });
 });
 

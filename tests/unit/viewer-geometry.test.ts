@@ -23,6 +23,7 @@ function twoStrands(): StrandBuffers {
     flags: new Uint32Array([1, 0]),
     rootUV: new Float32Array(4),
     color: new Float32Array(6),
+    clump: new Uint32Array(2),
     t: new Float32Array([0, 0.5, 1, 0, 1 / 3, 2 / 3, 1]),
     width: new Float32Array(points).fill(0.01),
   };

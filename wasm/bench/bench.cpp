@@ -90,7 +90,7 @@ json counterDelta(const hairtubes::StageCounters& a, const hairtubes::StageCount
           {"buffers", b.buffers - a.buffers}};
 }
 
-const char* kStageNames[] = {"load", "operators", "field", "rings", "strands", "buffers", "run"};
+const char* kStageNames[] = {"load", "operators", "field", "rings", "strands", "style", "buffers", "run"};
 const char* kTubeStageNames[] = {"operators", "field", "rings", "strands"};
 
 // Per-stage medians over runs of the stats' totals.ms.
@@ -199,6 +199,14 @@ int checksumMode(const std::string& path) {
 struct Restyle {
   const char* name;
   std::string changed, restored;  // params JSON: the change timed, and the way back (untimed)
+};
+
+// The style controls' restyles (shared with benchWasm.ts: keep the two lists equal).
+const Restyle kStyleRestyles[] = {
+    {"clump", R"({"clump":{"count":8,"strength":0.5}})", R"({"clump":{"count":0}})"},
+    {"frizz", R"({"frizz":{"amplitude":0.1}})", R"({"frizz":{"amplitude":0}})"},
+    {"strays", R"({"strays":{"percent":5}})", R"({"strays":{"percent":0}})"},
+    {"fracture", R"({"fracture":{"enabled":true,"cells":5}})", R"({"fracture":{"enabled":false}})"},
 };
 
 json benchRestyle(hairtubes::Pipeline& pipeline, const Restyle& r, int repeat) {
@@ -340,6 +348,13 @@ json runBench(const Options& o) {
                          R"({"density":{"keys":[[0,1],[1,1]],"interp":"linear"}})"};
   const json a = benchRestyle(*warm, restyleA, o.repeat);
   const json b = benchRestyle(*warm, restyleB, o.repeat);
+  // One restyle per style control (METHOD §9–10), each from the unstyled groom and back.
+  json styles = json::object();
+  bool stylesUntouched = true;
+  for (const Restyle& r : kStyleRestyles) {
+    styles[r.name] = benchRestyle(*warm, r, o.repeat);
+    stylesUntouched = stylesUntouched && styles[r.name]["noEigenResolve"].get<bool>();
+  }
 
   json out;
   out["build"] = "native";
@@ -358,7 +373,8 @@ json runBench(const Options& o) {
                  {"counters", countersJson(afterCold)}};
   out["restyleA"] = a;
   out["restyleB"] = b;
-  out["noEigenResolveOnRestyle"] = a["noEigenResolve"].get<bool>() && b["noEigenResolve"].get<bool>();
+  out["styleRestyles"] = styles;
+  out["noEigenResolveOnRestyle"] = a["noEigenResolve"].get<bool>() && b["noEigenResolve"].get<bool>() && stylesUntouched;
   out["totals"] = {{"tubes", last["totals"]["tubes"]},
                    {"groomed", last["totals"]["groomed"]},
                    {"failed", last["totals"]["failed"]},
@@ -395,6 +411,10 @@ void printTable(const json& r) {
     const json& s = r[name];
     std::cout << "  " << name << " " << s["change"].dump() << " " << ms(s["ms"]) << "   (wasm target <= 100 ms)"
               << "  counters delta " << s["counterDelta"].dump() << "\n";
+  }
+  for (auto it = r["styleRestyles"].begin(); it != r["styleRestyles"].end(); ++it) {
+    std::cout << "  style " << it.key() << " " << (*it)["change"].dump() << " " << ms((*it)["ms"])
+              << "   (wasm target <= 100 ms)  counters delta " << (*it)["counterDelta"].dump() << "\n";
   }
   std::cout << "  no eigen re-solve on restyle: " << (r["noEigenResolveOnRestyle"].get<bool>() ? "yes" : "NO") << "\n";
   const json& st = r["singleTube"];

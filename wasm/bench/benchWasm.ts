@@ -7,7 +7,7 @@ import { spawnSync } from 'node:child_process';
 import { existsSync, mkdirSync, readFileSync, writeFileSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
 import { loadCoreNode } from '../../web/core/loadCoreNode';
-import { CoreSession, type GroomStats, type HairtubesCore, type StageCounters } from '../../web/core/session';
+import { CoreSession, type GroomParamsPatch, type GroomStats, type HairtubesCore, type StageCounters } from '../../web/core/session';
 
 const root = fileURLToPath(new URL('../../', import.meta.url));
 const groomPath = `${root}build/fixtures/benchmark_groom.obj`;
@@ -73,7 +73,7 @@ function summary(values: readonly number[]): Summary {
   };
 }
 
-const STAGES = ['load', 'operators', 'field', 'rings', 'strands', 'buffers', 'run'] as const;
+const STAGES = ['load', 'operators', 'field', 'rings', 'strands', 'style', 'buffers', 'run'] as const;
 const TUBE_STAGES = ['operators', 'field', 'rings', 'strands'] as const;
 type Stage = (typeof STAGES)[number];
 
@@ -109,25 +109,33 @@ const RESTYLES = {
     restored: { density: { keys: [[0, 1], [1, 1]], interp: 'linear' } },
   },
 } as const;
+// One restyle per style control (METHOD §9–10), from the unstyled groom and back; the same list as bench.cpp.
+const STYLE_RESTYLES = {
+  clump: { changed: { clump: { count: 8, strength: 0.5 } }, restored: { clump: { count: 0 } } },
+  frizz: { changed: { frizz: { amplitude: 0.1 } }, restored: { frizz: { amplitude: 0 } } },
+  strays: { changed: { strays: { percent: 5 } }, restored: { strays: { percent: 0 } } },
+  fracture: { changed: { fracture: { enabled: true, cells: 5 } }, restored: { fracture: { enabled: false } } },
+} as const;
+type RestyleSpec = { changed: object; restored: object };
 
 /** With --tubes N below the file's count, groom only tubes 0…N−1 (the file always holds the full groom). */
 function activate(session: CoreSession, tubes: number): void {
   if (tubes < session.tubeCount()) session.setActiveTubes([...Array(tubes).keys()]);
 }
 
-function restyle(session: CoreSession, r: (typeof RESTYLES)[keyof typeof RESTYLES], repeat: number) {
+function restyle(session: CoreSession, r: RestyleSpec, repeat: number) {
   const before = session.counters();
   const runs: number[] = [];
   const stats: GroomStats[] = [];
   let delta: StageCounters | undefined;
   for (let k = 0; k < repeat; k++) {
     const start = performance.now();
-    session.setParams(r.changed);
+    session.setParams(r.changed as GroomParamsPatch);
     const result = session.run({ debug: false });
     runs.push(performance.now() - start);
     stats.push(result.stats);
     if (k === 0) delta = counterDelta(before, session.counters());
-    session.setParams(r.restored);
+    session.setParams(r.restored as GroomParamsPatch);
     session.run({ debug: false });
   }
   const loopDelta = counterDelta(before, session.counters());
@@ -175,6 +183,9 @@ async function benchWasm(o: Options) {
   const afterCold = session.counters();
   const restyleA = restyle(session, RESTYLES.restyleA, o.repeat);
   const restyleB = restyle(session, RESTYLES.restyleB, o.repeat);
+  const styleRestyles = Object.fromEntries(
+    Object.entries(STYLE_RESTYLES).map(([name, r]) => [name, restyle(session, r, o.repeat)]),
+  ) as Record<keyof typeof STYLE_RESTYLES, ReturnType<typeof restyle>>;
   const heapAfterGroom = wasmHeapBytes(core);
   session.dispose();
 
@@ -197,7 +208,9 @@ async function benchWasm(o: Options) {
     cold: { ms: median(coldRuns), runs: coldRuns, stages: stageMedians(coldStats), perTube: perTube(last), counters: afterCold },
     restyleA,
     restyleB,
-    noEigenResolveOnRestyle: restyleA.noEigenResolve && restyleB.noEigenResolve,
+    styleRestyles,
+    noEigenResolveOnRestyle:
+      restyleA.noEigenResolve && restyleB.noEigenResolve && Object.values(styleRestyles).every((r) => r.noEigenResolve),
     totals: {
       tubes: last.totals.tubes, groomed: last.totals.groomed, failed: last.totals.failed,
       strands: last.totals.strands, points: last.totals.points,
@@ -254,6 +267,10 @@ function table(native: NativeResult | undefined, wasm: WasmResult, nativeNote?: 
     ...(['strands', 'buffers', 'run'] as const).map((s): Row => [`  restyle A ${s}`, native?.restyleA?.stages?.[s], wasm.restyleA.stages[s], '', true]),
     ['restyle B (density ramp)', native?.restyleB?.ms, wasm.restyleB.ms, `≤ ${TARGETS.restyleMs} ms`, true],
     ...(['strands', 'buffers', 'run'] as const).map((s): Row => [`  restyle B ${s}`, native?.restyleB?.stages?.[s], wasm.restyleB.stages[s], '', true]),
+    ...(Object.keys(STYLE_RESTYLES) as Array<keyof typeof STYLE_RESTYLES>).flatMap((name): Row[] => [
+      [`style ${name} ${JSON.stringify(STYLE_RESTYLES[name].changed)}`, native?.styleRestyles?.[name]?.ms, wasm.styleRestyles[name].ms, `≤ ${TARGETS.restyleMs} ms`, true],
+      [`  style ${name}: style stage`, native?.styleRestyles?.[name]?.stages?.style, wasm.styleRestyles[name].stages.style, '', true],
+    ]),
     ['tube 0 alone: operators + field (cold)', native?.firstTube?.cold, wasm.firstTube.cold, `≤ ${TARGETS.perTubeParameterizationMs} ms`, true],
     ['tube 0 alone: operators + field (median)', native?.firstTube?.median, wasm.firstTube.median, `≤ ${TARGETS.perTubeParameterizationMs} ms`, true],
     ['single 24×96 tube: operators + field (cold)', native?.singleTube?.cold.total, undefined, `≤ ${TARGETS.perTubeParameterizationMs} ms`],

@@ -4,7 +4,7 @@ import type { GroomResult, TubeResult } from '../core/groomService';
 import type { StrandBuffers } from '../core/session';
 
 const PER_POINT = { positions: 3, t: 1, width: 1 } as const;
-const PER_STRAND = { tube: 1, r: 1, theta: 1, flags: 1, rootUV: 2, color: 3 } as const;
+const PER_STRAND = { tube: 1, r: 1, theta: 1, flags: 1, rootUV: 2, color: 3, clump: 1 } as const;
 
 /** Concatenate strand buffers in order (offsets rebased). */
 export function concatBuffers(parts: StrandBuffers[]): StrandBuffers {
@@ -19,6 +19,7 @@ export function concatBuffers(parts: StrandBuffers[]): StrandBuffers {
     flags: new Uint32Array(strands),
     rootUV: new Float32Array(strands * 2),
     color: new Float32Array(strands * 3),
+    clump: new Uint32Array(strands),
     t: new Float32Array(points),
     width: new Float32Array(points),
   };

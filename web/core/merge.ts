@@ -16,7 +16,7 @@ export interface MergeInfo {
 }
 
 export function zeroCounters(): StageCounters {
-  return { loads: 0, operators: 0, eigenSolves: 0, fields: 0, rings: 0, strands: 0, buffers: 0 };
+  return { loads: 0, operators: 0, eigenSolves: 0, fields: 0, rings: 0, strands: 0, styles: 0, buffers: 0 };
 }
 
 export function sumCounters(list: Iterable<StageCounters>): StageCounters {

@@ -64,8 +64,8 @@ function asciiInfo(text: string): string {
 }
 
 /** The header fields, the arrays present and the byte length for these buffers and options. */
-export function hairLayout(buffers: StrandBuffers, options: HairExportOptions = {}): HairLayout {
-  const strands = buffers as ExportStrands;
+export function hairLayout(buffers: ExportStrands, options: HairExportOptions = {}): HairLayout {
+  const strands = buffers;
   checkStrandBuffers(strands, options.colors);
   const { offsets, width, t } = strands;
   const colors = options.colors ?? strands.color;
@@ -138,7 +138,7 @@ export function hairLayout(buffers: StrandBuffers, options: HairExportOptions = 
 export function writeHair(
   target: Uint8Array,
   byteOffset: number,
-  buffers: StrandBuffers,
+  buffers: ExportStrands,
   options: HairExportOptions = {},
 ): number {
   return writeLayout(target, byteOffset, buffers, options, hairLayout(buffers, options));
@@ -147,7 +147,7 @@ export function writeHair(
 function writeLayout(
   target: Uint8Array,
   byteOffset: number,
-  buffers: StrandBuffers,
+  buffers: ExportStrands,
   options: HairExportOptions,
   layout: HairLayout,
 ): number {
@@ -204,7 +204,7 @@ function writeLayout(
 }
 
 /** The .hair file as bytes. */
-export function exportHair(buffers: StrandBuffers, options: HairExportOptions = {}): Uint8Array {
+export function exportHair(buffers: ExportStrands, options: HairExportOptions = {}): Uint8Array {
   const layout = hairLayout(buffers, options);
   const bytes = new Uint8Array(layout.byteLength);
   writeLayout(bytes, 0, buffers, options, layout);

@@ -282,8 +282,8 @@ function* layerChunks(header: string, prims: PrimSpec[], onProgress?: ProgressCa
  * The .usda text as a generator of chunks of about CHUNK_CHARS characters (concatenate them in order). The buffers
  * are checked now, not at the first next(), so a bad call throws here.
  */
-export function generateUsdChunks(buffers: StrandBuffers, options: UsdExportOptions = {}): Generator<string> {
-  const strands = buffers as ExportStrands;
+export function generateUsdChunks(buffers: ExportStrands, options: UsdExportOptions = {}): Generator<string> {
+  const strands = buffers;
   checkStrandBuffers(strands, options.colors);
   const metersPerUnit = options.metersPerUnit ?? UNREAL_METERS_PER_UNIT;
   if (!(metersPerUnit > 0 && Number.isFinite(metersPerUnit))) throw new RangeError('metersPerUnit must be a finite number > 0');
@@ -309,13 +309,13 @@ export function generateUsdChunks(buffers: StrandBuffers, options: UsdExportOpti
 }
 
 /** The .usda text as chunks (concatenate them in order). */
-export function exportUsdChunks(buffers: StrandBuffers, options: UsdExportOptions = {}): string[] {
+export function exportUsdChunks(buffers: ExportStrands, options: UsdExportOptions = {}): string[] {
   return Array.from(generateUsdChunks(buffers, options));
 }
 
 /** exportUsdChunks without freezing the page: yields to the event loop every `yieldEvery` chunks. */
 export function exportUsdChunksAsync(
-  buffers: StrandBuffers,
+  buffers: ExportStrands,
   options: UsdExportOptions & AsyncChunkOptions = {},
 ): Promise<string[]> {
   try {
@@ -326,6 +326,6 @@ export function exportUsdChunksAsync(
 }
 
 /** The whole .usda document as one string. */
-export function exportUsd(buffers: StrandBuffers, options: UsdExportOptions = {}): string {
+export function exportUsd(buffers: ExportStrands, options: UsdExportOptions = {}): string {
   return exportUsdChunks(buffers, options).join('');
 }

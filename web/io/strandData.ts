@@ -4,7 +4,8 @@
 import type { StrandBuffers } from '../core/session';
 
 /** The strand buffers as the exporters take them; `clump` is optional until every producer fills it. */
-export type ExportStrands = StrandBuffers & { clump?: Uint32Array };
+/** Strand buffers as exporters take them: `clump` may be missing (older files, synthetic data). */
+export type ExportStrands = Omit<StrandBuffers, 'clump'> & { clump?: Uint32Array };
 
 export type Rgb = readonly [number, number, number];
 

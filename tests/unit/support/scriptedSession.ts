@@ -43,7 +43,7 @@ export class ScriptedSession implements SessionLike {
     return { clean: {} as never, tubes: [] };
   }
   counters() {
-    return { loads: 1, operators: 0, eigenSolves: 0, fields: 0, rings: 0, strands: this.runs, buffers: 0 };
+    return { loads: 1, operators: 0, eigenSolves: 0, fields: 0, rings: 0, strands: this.runs, styles: 0, buffers: 0 };
   }
   run(): RunResult {
     if (this.tubes === 0) throw new HairtubesError('empty-mesh', 'no mesh loaded');
@@ -61,7 +61,7 @@ export class ScriptedSession implements SessionLike {
         tubes: ids.map((id) => ({
           id, status: 'ok', class: 'open-both', vertices: 10, faces: 8, eigenvalues: [], field: 'harmonic',
           chosenEigenvector: -1, flipped: false, rings: 4, strands: hairs, points: hairs * 4, warnings: [],
-          ms: { operators: 0, field: 0, rings: 0, strands: 0 }, diagnostics: null,
+          strays: 0, subTubes: 0, ms: { operators: 0, field: 0, rings: 0, strands: 0, style: 0 }, diagnostics: null,
         })),
         totals: {} as never,
         checksum: '',
@@ -70,11 +70,12 @@ export class ScriptedSession implements SessionLike {
       buffers: {
         positions, offsets: Uint32Array.from({ length: S + 1 }, (_, i) => i * 4),
         tube: Uint32Array.from({ length: S }, (_, i) => ids[Math.floor(i / hairs)]),
-        r: f(S), theta: f(S), flags: u(S), rootUV: f(2 * S), color: f(3 * S), t: f(S * 4), width: f(S * 4),
+        r: f(S), theta: f(S), flags: u(S), rootUV: f(2 * S), color: f(3 * S), clump: u(S), t: f(S * 4), width: f(S * 4),
       },
       debug: {
         meshPositions: f(30), meshTriangles: u(24), meshEdges: u(16), vertexTube: u(10), field: f(10),
         isolinePoints: f(0), isolineOffsets: u(1), ringPoints: f(0), ringOffsets: u(1), medialPoints: f(0), medialOffsets: u(1),
+        cellPoints: f(0), cellOffsets: u(1), cellTube: u(0), subTubeRingPoints: f(0), subTubeRingOffsets: u(1), subTubeInfo: u(0),
       },
     };
   }

@@ -3,7 +3,7 @@
 // root UVs — every value a float32 already, so exact comparisons after a round trip are meaningful.
 import type { StrandBuffers } from '../../../web/core/session';
 
-export type Strands = StrandBuffers & { clump?: Uint32Array };
+export type Strands = Omit<StrandBuffers, 'clump'> & { clump?: Uint32Array };
 
 /** mulberry32: small, seeded, good enough for test data. */
 export function random(seed: number): () => number {

@@ -1,0 +1,214 @@
+// Style and fracture inside the groom session: params, caching (a style slider never re-solves, a style change
+// never rebuilds strands), determinism, buffers and debug layers.
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <cstring>
+
+#include "hairtubes/pipeline.h"
+#include "tubegen.h"
+
+using namespace hairtubes;
+using nlohmann::json;
+
+namespace {
+
+GroomParams smallParams() {
+  GroomParams p;
+  p.strands.hairsPerTube = 400;
+  p.rings.count = 16;
+  p.rings.pointsPerRing = 16;
+  return p;
+}
+
+std::string twoTubes() {
+  tubegen::TubeSpec a;
+  a.around = 16;
+  a.along = 40;
+  a.length = 4;
+  a.radius = 0.3;
+  a.tipRadius = 0.2;
+  a.bend = 0.8;
+  tubegen::TubeSpec b = a;
+  b.origin = Vec3(2, 0, 0);
+  b.bend = -0.5;
+  return tubegen::toObj(tubegen::merge({tubegen::makeTube(a), tubegen::makeTube(b)}));
+}
+
+json stats(const Pipeline& p) { return json::parse(p.statsJson()); }
+
+bool samePositions(const StrandBuffers& a, const StrandBuffers& b) {
+  return a.positions.size() == b.positions.size() &&
+         std::memcmp(a.positions.data(), b.positions.data(), a.positions.size() * sizeof(float)) == 0;
+}
+
+GroomParams styled() {
+  GroomParams p = smallParams();
+  p.style.clump.count = 5;
+  p.style.frizz.amplitude = 0.1;
+  p.style.strays.percent = 5;
+  p.style.strays.length = 0.3;
+  return p;
+}
+
+}  // namespace
+
+TEST(PipelineStyle, StyleChangesRestyleWithoutRebuildingStrandsOrTheField) {
+  Pipeline p;
+  ASSERT_TRUE(p.loadMesh(twoTubes(), "obj").ok());
+  GroomParams params = smallParams();
+  params.field.mode = FieldMode::Fiedler;  // an eigen solve per tube, so the counter means something
+  p.setParams(params);
+  ASSERT_TRUE(p.run().ok());
+  const StageCounters c0 = p.counters();
+  ASSERT_EQ(c0.eigenSolves, 2u);
+  const StrandBuffers plain = p.buffers();
+
+  for (int step = 0; step < 4; ++step) {
+    if (step == 0) params.style.clump.count = 6;
+    if (step == 1) params.style.frizz.amplitude = 0.2;
+    if (step == 2) params.style.strays.percent = 10;
+    if (step == 3) params.style.strays.distribution.keys = {{0, 1}, {1, 0}};
+    p.setParams(params);
+    ASSERT_TRUE(p.run().ok());
+  }
+  const StageCounters c1 = p.counters();
+  EXPECT_EQ(c1.eigenSolves, c0.eigenSolves);
+  EXPECT_EQ(c1.fields, c0.fields);
+  EXPECT_EQ(c1.rings, c0.rings);
+  EXPECT_EQ(c1.strands, c0.strands);       // styling reads the cached strands
+  EXPECT_EQ(c1.buffers, c0.buffers + 4);
+  EXPECT_FALSE(samePositions(plain, p.buffers()));
+
+  // Back to no style: exactly the unstyled buffers again.
+  params.style = StyleParams{};
+  p.setParams(params);
+  p.run();
+  EXPECT_TRUE(samePositions(plain, p.buffers()));
+}
+
+TEST(PipelineStyle, StrayCountsAndFlagsInStatsAndBuffers) {
+  Pipeline p;
+  ASSERT_TRUE(p.loadMesh(twoTubes(), "obj").ok());
+  GroomParams params = styled();
+  params.style.strays.percent = 2.5;  // 10 of 400 per tube
+  p.setParams(params);
+  ASSERT_TRUE(p.run().ok());
+  const json s = stats(p);
+  for (const json& t : s["tubes"]) EXPECT_EQ(t["strays"], 10);
+  size_t flagged = 0;
+  for (uint32_t f : p.buffers().flags) flagged += (f & kStrandStray) ? 1 : 0;
+  EXPECT_EQ(flagged, 20u);
+  EXPECT_EQ(p.buffers().clump.size(), p.buffers().r.size());
+}
+
+TEST(PipelineStyle, StyledAndFracturedGroomsAreDeterministic) {
+  const std::string obj = twoTubes();
+  GroomParams params = styled();
+  params.fracture.enabled = true;
+  params.fracture.cells = 4;
+  Pipeline a, b;
+  a.loadMesh(obj, "obj");
+  b.loadMesh(obj, "obj");
+  a.setParams(params);
+  b.setParams(params);
+  ASSERT_TRUE(a.run().ok());
+  ASSERT_TRUE(b.run().ok());
+  EXPECT_TRUE(samePositions(a.buffers(), b.buffers()));
+  EXPECT_EQ(stats(a)["checksum"], stats(b)["checksum"]);
+
+  params.strands.seed = 2;  // a different seed moves the style's random streams too
+  b.setParams(params);
+  b.run();
+  EXPECT_FALSE(samePositions(a.buffers(), b.buffers()));
+}
+
+TEST(PipelineStyle, FractureBuildsSubTubesWithoutAnEigenSolve) {
+  Pipeline p;
+  ASSERT_TRUE(p.loadMesh(twoTubes(), "obj").ok());
+  GroomParams params = smallParams();
+  params.field.mode = FieldMode::Fiedler;
+  p.setParams(params);
+  ASSERT_TRUE(p.run().ok());
+  const StageCounters c0 = p.counters();
+
+  params.fracture.enabled = true;
+  params.fracture.cells = 5;
+  params.fracture.tubeCells = {{1, 3}};  // tube 1 overrides the cell count
+  p.setParams(params);
+  ASSERT_TRUE(p.run().ok());
+  const StageCounters c1 = p.counters();
+  EXPECT_EQ(c1.eigenSolves, c0.eigenSolves);
+  EXPECT_EQ(c1.rings, c0.rings);
+  EXPECT_EQ(c1.strands, c0.strands + 2);
+
+  const json s = stats(p);
+  EXPECT_EQ(s["tubes"][0]["subTubes"], 5);
+  EXPECT_EQ(s["tubes"][1]["subTubes"], 3);
+  EXPECT_EQ(s["totals"]["strands"], 800);
+  const StrandBuffers& b = p.buffers();
+  for (size_t i = 0; i < b.flags.size(); ++i) {
+    ASSERT_TRUE(b.flags[i] & kStrandSubTube);
+    ASSERT_LT(b.clump[i], b.tube[i] == 0 ? 5u : 3u);
+  }
+
+  // Debug layers: one outline per cell, and every sub-tube's 16 rings of 16 points.
+  const DebugLayers& d = p.debug();
+  EXPECT_EQ(d.cellTube.size(), 8u);
+  EXPECT_EQ(d.cellOffsets.size(), 9u);
+  ASSERT_EQ(d.subTubeInfo.size(), 8u * 4);
+  for (size_t k = 0; k < 8; ++k) {
+    const uint32_t first = d.subTubeInfo[k * 4 + 2], count = d.subTubeInfo[k * 4 + 3];
+    EXPECT_EQ(count, 16u);
+    for (uint32_t r = first; r < first + count; ++r) EXPECT_EQ(d.subTubeRingOffsets[r + 1] - d.subTubeRingOffsets[r], 16u);
+  }
+
+  // Another tube's override leaves tube 0's strands cached.
+  params.fracture.tubeCells = {{1, 4}};
+  p.setParams(params);
+  p.run();
+  EXPECT_EQ(p.counters().strands, c1.strands + 1);
+
+  // Off again: the plain strands, no sub-tubes.
+  params.fracture.enabled = false;
+  p.setParams(params);
+  p.run();
+  EXPECT_EQ(stats(p)["tubes"][0]["subTubes"], 0);
+  EXPECT_TRUE(p.debug().subTubeInfo.empty());
+}
+
+TEST(PipelineStyle, ParamsRoundTripAndRangeErrorsNameTheKey) {
+  GroomParams p = styled();
+  p.fracture.enabled = true;
+  p.fracture.cells = 7;
+  p.fracture.sites = {Vec2(0.5, 0), Vec2(-0.25, 0.5)};
+  p.fracture.tubeCells = {{0, 2}, {3, 9}};
+  p.style.clump.profile.interp = Ramp::Interp::Linear;
+  const std::string text = paramsToJson(p);
+  Result<GroomParams> back = parseParams(text);
+  ASSERT_TRUE(back.ok()) << back.status.message;
+  EXPECT_EQ(paramsToJson(back.value), text);
+
+  // Partial nested objects apply over the base.
+  Result<GroomParams> partial = parseParams(R"({"strays": {"percent": 3}})", p);
+  ASSERT_TRUE(partial.ok());
+  EXPECT_EQ(partial.value.style.strays.percent, 3);
+  EXPECT_EQ(partial.value.style.strays.length, p.style.strays.length);
+
+  const std::pair<const char*, const char*> bad[] = {
+      {R"({"strays": {"percent": 101}})", "strays.percent"},
+      {R"({"frizz": {"amplitud": 1}})", "frizz.amplitud"},
+      {R"({"clump": {"count": 1.5}})", "clump.count"},
+      {R"({"fracture": {"cells": 0}})", "fracture.cells"},
+      {R"({"fracture": {"sites": [[1, 1]]}})", "fracture.sites"},
+      {R"({"fracture": {"tubeCells": [[0, 300]]}})", "fracture.tubeCells"},
+      {R"({"fracture": {"separation": 1}})", "fracture.separation"},
+      {R"({"seed": 9007199254740993})", "seed"},
+      {R"({"clump": []})", "clump"},
+  };
+  for (const auto& [text, key] : bad) {
+    Result<GroomParams> r = parseParams(text);
+    ASSERT_FALSE(r.ok()) << text;
+    EXPECT_NE(r.status.message.find(key), std::string::npos) << r.status.message;
+  }
+}
