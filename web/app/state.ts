@@ -6,6 +6,12 @@ import { Signal } from './signals';
 
 export type DisplayMode = 'fast' | 'shaded';
 export type MeshDisplay = 'hidden' | 'wireframe' | 'translucent';
+/**
+ * Where each strand's colour comes from (viewer/strandColors.ts has the formulas): the root → tip gradient alone;
+ * the mesh's vertex colours or a dropped texture at the root, shaded by the gradient's brightness; or a palette
+ * over clump ids (shows fracture cells and clumps on any renderer).
+ */
+export type ColorSource = 'gradient' | 'mesh' | 'texture' | 'clump';
 
 export interface DisplaySettings {
   mode: DisplayMode;
@@ -13,6 +19,7 @@ export interface DisplaySettings {
   percent: number;
   rootColor: string;
   tipColor: string;
+  colorSource: ColorSource;
   /** Width multiplier over the core's per-point width (shaded mode); fast mode draws 1-pixel lines. */
   width: number;
   /** Minimum ribbon width in pixels (shaded mode). */
@@ -23,6 +30,10 @@ export interface DisplaySettings {
   rings: boolean;
   medialAxes: boolean;
   rootTipMarkers: boolean;
+  /** Fracture: each cell's outline on the cross-section that defines the pattern (only there when fracture is on). */
+  fracturePattern: boolean;
+  /** Fracture: every sub-tube's rings, coloured by cell. */
+  subTubes: boolean;
 }
 
 /**
@@ -82,6 +93,7 @@ export function defaultDisplay(): DisplaySettings {
     percent: 100,
     rootColor: '#3b2314',
     tipColor: '#d9a066',
+    colorSource: 'gradient',
     width: 1,
     minPixels: 1,
     mesh: 'hidden',
@@ -90,6 +102,8 @@ export function defaultDisplay(): DisplaySettings {
     rings: false,
     medialAxes: false,
     rootTipMarkers: false,
+    fracturePattern: true,
+    subTubes: false,
   };
 }
 

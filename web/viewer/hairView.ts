@@ -1,10 +1,13 @@
 // The hair on screen: one groom's merged strand buffers, drawn by the fast (lines) or shaded (ribbons) renderer.
 // A new groom replaces the old one only when its buffers arrive, so the previous hair stays visible meanwhile.
-// Only the active mode's renderer exists (built on switch); both use the same per-strand hashes.
+// Only the active mode's renderer exists (built on switch); both use the same per-strand hashes and the same
+// per-point colour bytes (strandColors.ts), which are rebuilt only when the buffers, the colour source or the
+// texture change — never for a root/tip colour drag (uniforms).
 import * as THREE from 'three';
 import type { StrandBuffers } from '../core/session';
-import type { DisplaySettings } from '../app/state';
+import type { ColorSource, DisplaySettings } from '../app/state';
 import { strandHashes } from './displaySubset';
+import { colorShading, pointColorBytes, resolveStrandColors, type StrandTexture } from './strandColors';
 import { createFastStrands, type FastStrands } from './strandsFast';
 import { createShadedStrands, type ShadedStrands } from './strandsShaded';
 
@@ -15,9 +18,34 @@ export class HairView {
   private fast: FastStrands | null = null;
   private shaded: ShadedStrands | null = null;
   private viewportHeight = 800;
+  private texture: StrandTexture | null = null;
+  /** Per-point sRGB bytes for the current buffers (allocated on first use, refilled in place). */
+  private pointColors: Uint8Array | null = null;
+  /** What pointColors holds: source and texture it was built from (null: stale or never built). */
+  private colorsFor: { source: ColorSource; texture: StrandTexture | null } | null = null;
+  /** The colour source actually shown and why it differs from the requested one, if it does. */
+  private shown: { source: ColorSource; note: string | null } = { source: 'gradient', note: null };
+  /** Told when the reason for a colour fallback changes (null: none). */
+  onColorNote: ((note: string | null) => void) | null = null;
 
   constructor(private display: DisplaySettings) {
     this.group.name = 'hair';
+  }
+
+  /** The texture for colour source 'texture' (null: none). */
+  setTexture(texture: StrandTexture | null): void {
+    this.texture = texture;
+    this.colorsFor = null;
+    this.apply();
+  }
+
+  get hasTexture(): boolean {
+    return this.texture !== null;
+  }
+
+  /** The colour source on screen (the gradient when the requested one had nothing to show). */
+  get shownColorSource(): ColorSource {
+    return this.shown.source;
   }
 
   get current(): StrandBuffers | null {
@@ -28,6 +56,8 @@ export class HairView {
     this.disposeRenderers();
     this.buffers = buffers && buffers.offsets.length > 1 ? buffers : null;
     this.hashes = this.buffers ? strandHashes(this.buffers.tube) : null;
+    this.pointColors = null;
+    this.colorsFor = null;
     this.apply();
   }
 
@@ -61,22 +91,46 @@ export class HairView {
       this.shaded.setViewport(this.viewportHeight);
       this.group.add(this.shaded.object);
     }
+    const renderer = this.fast ?? this.shaded;
+    const fresh = this.updateColors();
+    // A renderer built since the bytes were filled has no attribute yet: hand them over too.
+    if (renderer && this.pointColors && this.shown.source !== 'gradient' && (fresh || !renderer.geometry.getAttribute('strandColor'))) {
+      renderer.setStrandColors(this.pointColors);
+    }
+    const shading = colorShading(this.shown.source, d.rootColor, d.tipColor);
     if (this.fast) {
       this.fast.object.visible = d.mode === 'fast';
       this.fast.setPercent(d.percent);
-      this.fast.setColors(d.rootColor, d.tipColor);
+      this.fast.setColors(d.rootColor, d.tipColor, shading);
     }
     if (this.shaded) {
       this.shaded.object.visible = d.mode === 'shaded';
       this.shaded.setPercent(d.percent);
-      this.shaded.setColors(d.rootColor, d.tipColor);
+      this.shaded.setColors(d.rootColor, d.tipColor, shading);
       this.shaded.setWidth(d.width, d.minPixels);
     }
+  }
+
+  /** Rebuild the per-point colours if the source or texture changed; true when the bytes were (re)filled. */
+  private updateColors(): boolean {
+    if (!this.buffers) return false;
+    const source = this.display.colorSource;
+    if (this.colorsFor && this.colorsFor.source === source && this.colorsFor.texture === this.texture) return false;
+    this.colorsFor = { source, texture: this.texture };
+    const resolved = resolveStrandColors(source, this.buffers, this.texture);
+    const previousNote = this.shown.note;
+    this.shown = { source: resolved.source, note: resolved.note };
+    if (resolved.note !== previousNote) this.onColorNote?.(resolved.note);
+    if (!resolved.rgb) return false;
+    this.pointColors = pointColorBytes(this.buffers.offsets, resolved.rgb, this.pointColors ?? undefined);
+    return true;
   }
 
   dispose(): void {
     this.disposeRenderers();
     this.buffers = null;
+    this.pointColors = null;
+    this.colorsFor = null;
   }
 
   private disposeRenderers(): void {

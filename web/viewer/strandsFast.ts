@@ -1,12 +1,16 @@
 // Fast strand display: every strand in ONE draw call, a LineSegments over the core's own buffers. The position
 // and t attributes ARE buffers.positions and buffers.t (no copy, METHOD §11: copied once out of the heap,
-// transferred once, used as-is); only the segment index is built here. Colour is a root → tip gradient from t.
+// transferred once, used as-is); only the segment index is built here. Colour is a root → tip gradient from t,
+// optionally multiplied by a per-point colour attribute (strandColors.ts: the formulas, shared GLSL).
 //
 // Index order is by display-subset rank (displaySubset.ts): strands sorted by hash, so "display %" is a draw
 // range over a prefix of the index, not a rebuild.
 import * as THREE from 'three';
 import type { StrandBuffers } from '../core/session';
 import { prefixCount, rankByHash, strandHashes } from './displaySubset';
+import {
+  applyShading, colorShading, STRAND_COLOR_FRAGMENT, STRAND_COLOR_VERTEX, strandColorUniforms, type ColorShading,
+} from './strandColors';
 
 export interface FastStrands {
   object: THREE.LineSegments;
@@ -15,7 +19,10 @@ export interface FastStrands {
   /** Per strand hash (shared with the shaded renderer). */
   hashes: Float32Array;
   setPercent(percent: number): void;
-  setColors(root: THREE.ColorRepresentation, tip: THREE.ColorRepresentation): void;
+  /** Root/tip colours and the colour formula (default: the plain gradient). */
+  setColors(root: THREE.ColorRepresentation, tip: THREE.ColorRepresentation, shading?: ColorShading): void;
+  /** Per-point sRGB bytes (P × 4, strandColors.pointColorBytes); pass the same array again after editing it. */
+  setStrandColors(bytes: Uint8Array): void;
   dispose(): void;
 }
 
@@ -41,18 +48,19 @@ export function buildRankedSegmentIndex(offsets: Uint32Array, order: Uint32Array
 const vertexShader = /* glsl */ `
 attribute float t;
 varying float vT;
+${STRAND_COLOR_VERTEX}
 void main() {
   vT = t;
+  strandColorVertex();
   gl_Position = projectionMatrix * modelViewMatrix * vec4(position, 1.0);
 }`;
 
 const fragmentShader = /* glsl */ `
-uniform vec3 rootColor;
-uniform vec3 tipColor;
 uniform float opacity;
 varying float vT;
+${STRAND_COLOR_FRAGMENT}
 void main() {
-  gl_FragColor = vec4(mix(rootColor, tipColor, smoothstep(0.0, 1.0, vT)), opacity);
+  gl_FragColor = vec4(strandBaseColor(vT), opacity);
   #include <colorspace_fragment>
 }`;
 
@@ -67,8 +75,7 @@ export function createFastStrands(buffers: StrandBuffers, hashes = strandHashes(
 
   const material = new THREE.ShaderMaterial({
     uniforms: {
-      rootColor: { value: new THREE.Color('#3b2314') },
-      tipColor: { value: new THREE.Color('#d9a066') },
+      ...strandColorUniforms(),
       opacity: { value: 1 },
     },
     vertexShader,
@@ -83,13 +90,35 @@ export function createFastStrands(buffers: StrandBuffers, hashes = strandHashes(
       const count = percent >= 100 ? order.length : prefixCount(hashes, order, percent);
       geometry.setDrawRange(0, ends[count]);
     },
-    setColors(root, tip) {
-      (material.uniforms.rootColor.value as THREE.Color).set(root);
-      (material.uniforms.tipColor.value as THREE.Color).set(tip);
+    setColors(root, tip, shading = colorShading('gradient', root, tip)) {
+      applyShading(material.uniforms, root, tip, shading);
+    },
+    setStrandColors(bytes) {
+      setPointColors(geometry, bytes, (array) => new THREE.BufferAttribute(array, 4, true));
     },
     dispose() {
       geometry.dispose();
       material.dispose();
     },
   };
+}
+
+/**
+ * Put per-point colour bytes on a geometry: upload in place when the attribute already holds (or can hold) them,
+ * else add it once. Replacing an attribute would leave its GL buffer behind, and the length never changes for
+ * one renderer (it is P × 4 of the buffers it was built for).
+ */
+export function setPointColors(
+  geometry: THREE.BufferGeometry,
+  bytes: Uint8Array,
+  make: (array: Uint8Array) => THREE.BufferAttribute,
+): void {
+  const current = geometry.getAttribute('strandColor') as THREE.BufferAttribute | undefined;
+  if (current && current.array.length === bytes.length) {
+    if (current.array !== bytes) (current.array as Uint8Array).set(bytes);
+    current.needsUpdate = true;
+    return;
+  }
+  if (current) geometry.deleteAttribute('strandColor');
+  geometry.setAttribute('strandColor', make(bytes));
 }

@@ -6,17 +6,25 @@
 // No copy of the strand buffers: the instance attributes are interleaved views over buffers.positions, buffers.t
 // and buffers.width themselves (start = element j, end = element j + 1 of the same array). The only array built
 // here is one float per segment: the strand's display hash (displaySubset.ts), or 2 for the segment that would
-// join the last point of one strand to the root of the next (never drawn). "Display %" is a uniform.
+// join the last point of one strand to the root of the next (never drawn). "Display %" is a uniform. An optional
+// per-point colour (strandColors.ts) is an instance attribute too: segment j takes point j's colour.
 import * as THREE from 'three';
 import type { StrandBuffers } from '../core/session';
 import { strandHashes } from './displaySubset';
+import {
+  applyShading, colorShading, STRAND_COLOR_FRAGMENT, STRAND_COLOR_VERTEX, strandColorUniforms, type ColorShading,
+} from './strandColors';
+import { setPointColors } from './strandsFast';
 
 export interface ShadedStrands {
   object: THREE.Mesh;
   geometry: THREE.InstancedBufferGeometry;
   material: THREE.ShaderMaterial;
   setPercent(percent: number): void;
-  setColors(root: THREE.ColorRepresentation, tip: THREE.ColorRepresentation): void;
+  /** Root/tip colours and the colour formula (default: the plain gradient). */
+  setColors(root: THREE.ColorRepresentation, tip: THREE.ColorRepresentation, shading?: ColorShading): void;
+  /** Per-point sRGB bytes (P × 4, strandColors.pointColorBytes); pass the same array again after editing it. */
+  setStrandColors(bytes: Uint8Array): void;
   setWidth(scale: number, minPixels: number): void;
   setViewport(heightPx: number): void;
   dispose(): void;
@@ -50,6 +58,7 @@ varying vec3 vWorld;
 varying float vHash;
 varying float vSide;
 varying float vCoverage;
+${STRAND_COLOR_VERTEX}
 void main() {
   if (segHash >= percent) { gl_Position = vec4(2.0, 2.0, 2.0, 1.0); return; }
   float e = position.x;      // 0 at the segment start, 1 at its end
@@ -78,12 +87,12 @@ void main() {
   vWorld = p;
   vHash = segHash;
   vSide = side;
+  strandColorVertex();
   gl_Position = projectionMatrix * viewMatrix * vec4(p, 1.0);
 }`;
 
 const fragmentShader = /* glsl */ `
-uniform vec3 rootColor;
-uniform vec3 tipColor;
+${STRAND_COLOR_FRAGMENT}
 uniform vec3 specColor;
 uniform vec3 keyDir;
 uniform vec3 fillDir;
@@ -112,7 +121,7 @@ void main() {
   vec3 T = normalize(vTangent);
   vec3 V = normalize(cameraPosition - vWorld);
   float variation = 0.82 + 0.36 * fract(vHash * 7919.0);
-  vec3 base = mix(rootColor, tipColor, smoothstep(0.0, 1.0, vT)) * variation;
+  vec3 base = strandBaseColor(vT) * variation;
   float occlusion = mix(0.45, 1.0, smoothstep(0.0, 0.6, vT));
   vec3 color = base * ambient + kk(T, normalize(keyDir), V, keyColor, base) + kk(T, normalize(fillDir), V, fillColor, base) * 0.6;
   color *= occlusion;
@@ -148,8 +157,7 @@ export function createShadedStrands(buffers: StrandBuffers, hashes = strandHashe
       widthScale: { value: 1 },
       minPixels: { value: 1 },
       viewportHeight: { value: 800 },
-      rootColor: { value: new THREE.Color('#3b2314') },
-      tipColor: { value: new THREE.Color('#d9a066') },
+      ...strandColorUniforms(),
       specColor: { value: new THREE.Color('#fff1dc') },
       keyDir: { value: new THREE.Vector3(0.6, 0.8, 0.5).normalize() },
       fillDir: { value: new THREE.Vector3(-0.7, 0.2, -0.4).normalize() },
@@ -172,9 +180,12 @@ export function createShadedStrands(buffers: StrandBuffers, hashes = strandHashe
     setPercent(percent: number) {
       material.uniforms.percent.value = percent >= 100 ? 1.5 : percent / 100;
     },
-    setColors(root, tip) {
-      (material.uniforms.rootColor.value as THREE.Color).set(root);
-      (material.uniforms.tipColor.value as THREE.Color).set(tip);
+    setColors(root, tip, shading = colorShading('gradient', root, tip)) {
+      applyShading(material.uniforms, root, tip, shading);
+    },
+    setStrandColors(bytes) {
+      // One colour per point, read per instance (segment j → point j); the last point's entry is never read.
+      setPointColors(geometry, bytes, (array) => new THREE.InstancedBufferAttribute(array, 4, true, 1));
     },
     setWidth(scale: number, minPixels: number) {
       material.uniforms.widthScale.value = scale;

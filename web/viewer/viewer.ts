@@ -4,23 +4,26 @@ import type { LoadResult, TubeResult } from '../core/groomService';
 import type { StrandBuffers } from '../core/session';
 import type { DisplaySettings } from '../app/state';
 import { DebugLayerSet, mergeFields } from './debugLayers';
+import { FractureLayer } from './fractureLayer';
 import { HairView } from './hairView';
 import { MeshLayer } from './meshLayer';
 import { attachPicking } from './picking';
 import { Viewport } from './scene';
+import type { StrandTexture } from './strandColors';
 
 export class Viewer {
   readonly viewport: Viewport;
   readonly hair: HairView;
   readonly mesh = new MeshLayer();
   readonly debug = new DebugLayerSet();
+  readonly fracture = new FractureLayer();
   private vertexTube: Uint32Array | null = null;
   private framed = false;
 
   constructor(container: HTMLElement, private display: DisplaySettings, onPick: (tube: number) => void) {
     this.viewport = new Viewport(container);
     this.hair = new HairView(display);
-    this.viewport.content.add(this.mesh.group, this.hair.group, this.debug.group);
+    this.viewport.content.add(this.mesh.group, this.hair.group, this.debug.group, this.fracture.group);
     this.viewport.onResize((_w, h) => this.hair.setViewportHeight(h));
     attachPicking(this.viewport.renderer.domElement, this.viewport.camera,
       () => ({ mesh: this.mesh.mesh, vertexTube: this.vertexTube }), onPick);
@@ -33,6 +36,7 @@ export class Viewer {
     this.mesh.setMesh(mesh);
     this.hair.setBuffers(null);
     this.debug.clear();
+    this.fracture.clear();
     this.framed = false;
     const sphere = this.mesh.boundingSphere();
     if (sphere) this.viewport.frame(sphere);
@@ -54,8 +58,15 @@ export class Viewer {
 
   setTubeDebug(tubes: TubeResult[], vertexCount: number): void {
     this.debug.setTubes(tubes);
+    this.fracture.setTubes(tubes);
     this.mesh.setField(mergeFields(tubes.flatMap((t) => (t.debug?.field ? [t.debug.field] : [])), vertexCount));
     this.applyDisplay();
+  }
+
+  /** The texture strands sample at their root UV (colour source 'texture'); null removes it. */
+  setTexture(texture: StrandTexture | null): void {
+    this.hair.setTexture(texture);
+    this.viewport.requestRender();
   }
 
   setSelected(tube: number): void {
@@ -68,6 +79,7 @@ export class Viewer {
     this.hair.apply();
     this.mesh.setDisplay(d.mesh, d.fieldColors);
     this.debug.setVisibility(d);
+    this.fracture.setVisibility(d);
     this.viewport.requestRender();
   }
 
@@ -78,6 +90,7 @@ export class Viewer {
 
   dispose(): void {
     this.hair.dispose();
+    this.fracture.dispose();
     this.mesh.clear();
     this.viewport.dispose();
   }
