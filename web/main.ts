@@ -11,7 +11,7 @@ import { installAutomation } from './app/automation';
 import type { AutomationStats } from './app/buffers';
 import { GroomController } from './app/controller';
 import { el } from './app/dom';
-import { installDropZone } from './app/dropZone';
+import { installDropZone, partitionDrop } from './app/dropZone';
 import { assignKnown, linkFor, readAutosave, readLink, writeAutosave, type SavedGroom } from './app/link';
 import { Messages } from './app/messages';
 import { Panel } from './app/panel';
@@ -20,7 +20,11 @@ import { ProgressBar } from './app/progressBar';
 import { ReportPanel } from './app/reportPanel';
 import { DEFAULT_SAMPLE, fetchManifest, fetchSample, SampleMenu, type SampleEntry } from './app/samples';
 import { AppState, defaultDisplay, defaultParams } from './app/state';
+import { tubeCellsFor } from './app/styleBindings';
+import { installStylePanel } from './app/stylePanel';
+import { decodeTextureImage, isTextureName } from './app/textureColors';
 import { TubeCard } from './app/tubeCard';
+import { normalizeColorSource } from './viewer/strandColors';
 import { Viewer } from './viewer/viewer';
 import pkg from '../package.json';
 
@@ -54,6 +58,8 @@ async function main(): Promise<void> {
   if (saved) {
     const refused = [...assignKnown(state.params, saved.params), ...assignKnown(state.display, saved.display ?? {})];
     if (refused.length) messages.show(`Ignored unknown or malformed saved settings: ${refused.slice(0, 8).join(', ')}.`, 'warning');
+    // assignKnown checks kinds, not enumerations: an unknown colour source is the gradient.
+    state.display.colorSource = normalizeColorSource(state.display.colorSource);
   }
   const controller = new GroomController(service, state);
 
@@ -110,8 +116,10 @@ async function main(): Promise<void> {
       state.notifyDisplay();
     },
   });
-  // Extension slot for the next issue (style, fracture): e.g. panel.registerSection('Style', (folder) => { … }).
-  const registerSection = panel.registerSection.bind(panel);
+  // Clump, Frizz, Strays, Fracture: the panel's extension slot (between Distribution and Display).
+  installStylePanel(panel, state);
+  // A colour source with nothing to show (no texture, no UVs, no vertex colours) falls back to the gradient: say why.
+  viewer.hair.onColorNote = (note) => { if (note) messages.show(note, 'warning', 10000); };
 
   function download(name: string, chunks: (buffers: StrandBuffers) => string[], type: string): void {
     const buffers = controller.last?.buffers;
@@ -140,7 +148,8 @@ async function main(): Promise<void> {
     if (tube < 0) { tubeCard.hide(); return; }
     const stats = controller.last?.result.stats.tubes.find((t) => t.id === tube);
     const tubeReport = controller.loaded?.report.tubes.find((t) => t.id === tube);
-    tubeCard.show(tube, stats, tubeReport, state.params.flip.includes(tube));
+    tubeCard.show(tube, stats, tubeReport, state.params.flip.includes(tube),
+      { enabled: state.params.fracture.enabled, ...tubeCellsFor(state.params.fracture, tube) });
   }
 
   // --- work → screen ---
@@ -174,7 +183,8 @@ async function main(): Promise<void> {
   window.setInterval(() => perf.setFps(viewer.viewport.fps()), 500);
 
   // --- loading ---
-  async function openMesh(name: string, source: () => Promise<MeshSource>, sample = '', keepFlip = false): Promise<AutomationStats | null> {
+  /** keepFlip: the tube ids still refer to this mesh (a link's sample); keepTexture: a texture came with it. */
+  async function openMesh(name: string, source: () => Promise<MeshSource>, sample = '', keepFlip = false, keepTexture = false): Promise<AutomationStats | null> {
     let result;
     try {
       result = await controller.load(await source());
@@ -191,15 +201,38 @@ async function main(): Promise<void> {
     report.show(name, result.report);
     document.title = `${name} — hairtubes`;
     if (!keepFlip && state.params.flip.length) state.params.flip = [];
+    if (!keepFlip && state.params.fracture.tubeCells.length) state.params.fracture = { ...state.params.fracture, tubeCells: [] };
+    if (!keepTexture) viewer.setTexture(null); // the old texture belongs to the old mesh
     panel.refresh();
     autosave();
     return controller.requestGroom();
   }
 
   async function openFiles(files: File[]): Promise<void> {
-    if (files.length > 1) messages.show(`${files.length} files dropped; opening "${files[0].name}" (one mesh at a time).`, 'info');
-    const file = files[0];
-    await openMesh(file.name, () => readDroppedFile(file)).catch(() => {});
+    const { mesh, texture, ignored } = partitionDrop(files);
+    if (ignored.length) {
+      const opened = [mesh, texture].flatMap((f) => (f ? [`"${f.name}"`] : [])).join(' and ');
+      messages.show(`${files.length} files dropped; opening ${opened} (one mesh and one texture at a time).`, 'info');
+    }
+    // Decode the texture while the mesh loads; a glTF's UVs have v down, OBJ/PLY's v up.
+    const textureDone = texture ? openTexture(texture.name, texture, mesh?.name ?? current.name).catch(() => {}) : Promise.resolve();
+    if (mesh) await openMesh(mesh.name, () => readDroppedFile(mesh), '', false, texture !== null).catch(() => {});
+    await textureDone;
+  }
+
+  /** Decode a texture image and colour the strands by it (Display → colour: texture). Rejects after saying why. */
+  async function openTexture(name: string, blob: Blob, meshName: string): Promise<void> {
+    let image;
+    try {
+      image = await decodeTextureImage(blob);
+    } catch (error) {
+      messages.error(`Could not read the texture "${name}": ${errorText(error)}. The strand colours are unchanged.`);
+      throw error;
+    }
+    viewer.setTexture({ image, flipV: !/\.(glb|gltf)$/i.test(meshName) });
+    state.setDisplay({ colorSource: 'texture' });
+    panel.refresh();
+    messages.show(`Texture "${name}" (${image.width} × ${image.height}): each strand takes its colour at its root UV (Display → colour).`, 'info');
   }
 
   async function openSample(entry: SampleEntry, keepFlip = false): Promise<AutomationStats | null> {
@@ -228,7 +261,12 @@ async function main(): Promise<void> {
       if (!entry) throw new Error(`no sample "${id}" (have: ${manifest.map((e) => e.id).join(', ') || 'none'})`);
       return openSample(entry);
     },
-    loadFile: (name: string, bytes: Uint8Array) => openMesh(name, () => meshSourceFromBytes(name, bytes)),
+    // As if dropped: a mesh, or a texture image for the mesh that is open.
+    loadFile: async (name: string, bytes: Uint8Array) => {
+      if (!isTextureName(name)) return openMesh(name, () => meshSourceFromBytes(name, bytes));
+      await openTexture(name, new Blob([bytes.slice()]), current.name);
+      return controller.ready();
+    },
     setDisplay: (patch) => { state.setDisplay(patch); panel.refresh(); },
     select: (tube: number) => state.select(tube),
     get report() { return controller.loaded?.report ?? null; },
@@ -241,8 +279,6 @@ async function main(): Promise<void> {
     if (e.key === 'f') viewer.frameAll();
     else if (e.key === 'Escape') state.select(-1);
   });
-
-  void registerSection;
 
   // --- start: the saved sample, else the default sample, so hair is on screen ---
   await manifestReady;

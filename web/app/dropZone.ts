@@ -1,9 +1,23 @@
-// Document-level drag and drop (three.js editor) with a visible overlay, plus a file input button.
+// Document-level drag and drop (three.js editor) with a visible overlay, plus a file input button. A drop may
+// carry a mesh and a texture image for it (or a texture alone, for the mesh already open): partitionDrop sorts them.
 import { el } from './dom';
+import { isTextureName, TEXTURE_EXTENSIONS } from './textureColors';
+
+/** A drop's files: the mesh to open (the first non-image), the texture (the first image), and the rest. */
+export function partitionDrop<T extends { name: string }>(files: readonly T[]): { mesh: T | null; texture: T | null; ignored: T[] } {
+  let mesh: T | null = null, texture: T | null = null;
+  const ignored: T[] = [];
+  for (const file of files) {
+    if (isTextureName(file.name)) { if (texture) ignored.push(file); else texture = file; }
+    else if (mesh) ignored.push(file);
+    else mesh = file;
+  }
+  return { mesh, texture, ignored };
+}
 
 export function installDropZone(onFiles: (files: File[]) => void): { overlay: HTMLElement; pickButton: HTMLButtonElement } {
   const overlay = el('div', 'drop-overlay');
-  overlay.append(el('div', 'drop-overlay-text', 'Drop a hair-tube mesh (.obj, .ply, .glb, .gltf, .stl)'));
+  overlay.append(el('div', 'drop-overlay-text', 'Drop a hair-tube mesh (.obj, .ply, .glb, .gltf, .stl) and/or its texture (.png, .jpg, .webp)'));
   overlay.hidden = true;
   document.body.append(overlay);
 
@@ -35,7 +49,8 @@ export function installDropZone(onFiles: (files: File[]) => void): { overlay: HT
 
   const input = el('input');
   input.type = 'file';
-  input.accept = '.obj,.ply,.glb,.gltf,.stl';
+  input.accept = ['.obj', '.ply', '.glb', '.gltf', '.stl', ...TEXTURE_EXTENSIONS.map((e) => `.${e}`)].join(',');
+  input.multiple = true;
   input.hidden = true;
   input.addEventListener('change', () => {
     const files = [...(input.files ?? [])];
@@ -45,7 +60,7 @@ export function installDropZone(onFiles: (files: File[]) => void): { overlay: HT
   document.body.append(input);
   const pickButton = el('button', 'open-button', 'Open mesh…');
   pickButton.type = 'button';
-  pickButton.title = 'Open a mesh file (or drop one anywhere on the page)';
+  pickButton.title = 'Open a mesh file, and optionally its texture image (or drop them anywhere on the page)';
   pickButton.addEventListener('click', () => input.click());
   return { overlay, pickButton };
 }

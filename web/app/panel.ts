@@ -5,7 +5,7 @@
 // never regroom.
 //
 // Between "Distribution" and "Display" sits the extension slot: registerSection() adds a folder there (the style
-// and fracture controls of the next issue). With nothing registered the slot is empty.
+// and fracture folders of stylePanel.ts); onRefresh() lets them pull state on refresh() too.
 import GUI from 'lil-gui';
 import type { GroomParams } from '../core/session';
 import { fromParams, toParams, type Ramp } from './rampModel';
@@ -26,6 +26,7 @@ export class Panel {
   private readonly rampWidget: RampWidget;
   private readonly displayFolder: GUI;
   private readonly extensions: GUI[] = [];
+  private readonly refreshListeners: Array<() => void> = [];
 
   constructor(container: HTMLElement, private state: AppState, actions: PanelActions) {
     this.gui = new GUI({ container, title: 'hairtubes' });
@@ -100,6 +101,12 @@ export class Panel {
     disp.add(d, 'percent', 0, 100, 1).name('display %').onChange(show('percent'));
     disp.addColor(d, 'rootColor').name('root colour').onChange(show('rootColor'));
     disp.addColor(d, 'tipColor').name('tip colour').onChange(show('tipColor'));
+    disp.add(d, 'colorSource', {
+      'root → tip gradient': 'gradient',
+      'mesh colours × gradient': 'mesh',
+      'texture × gradient': 'texture',
+      'by clump / cell': 'clump',
+    }).name('colour').onChange(show('colorSource'));
     disp.add(d, 'width', 0.1, 10, 0.05).name('width ×').onChange(show('width'));
     disp.add(d, 'minPixels', 0.25, 4, 0.05).name('min width (px)').onChange(show('minPixels'));
     disp.add(d, 'mesh', ['hidden', 'wireframe', 'translucent']).name('mesh').onChange(show('mesh'));
@@ -126,6 +133,11 @@ export class Panel {
     return folder;
   }
 
+  /** Call `listener` at the end of every refresh() (extension folders with state of their own, e.g. ramps). */
+  onRefresh(listener: () => void): void {
+    this.refreshListeners.push(listener);
+  }
+
   /** Pull the state into every control (after a link, reset or automation setParams). */
   refresh(): void {
     const p = this.state.params;
@@ -138,5 +150,6 @@ export class Panel {
       if (c.property === 'isolineCount') c.enable(!this.ui.isolinesAuto);
     }
     this.rampWidget.set(fromParams(p.density));
+    for (const listener of this.refreshListeners) listener();
   }
 }

@@ -1,4 +1,5 @@
-// The density ramp editor: a canvas curve over the cross-section radius r (0 = medial axis, 1 = tube surface),
+// The ramp editor: a canvas curve over [0, 1] — the density ramp over the cross-section radius r (0 = medial axis,
+// 1 = tube surface) by default, or any other ramp (style profiles over t) with its own axis labels and presets —
 // drawn from rampModel.evaluate (the core's formula). Drag a key; double-click (or click on the curve) to add one;
 // right-click a key, or select it and press Delete/Backspace, to remove it. The end keys are pinned in x.
 // Built with DOM APIs only; labels use textContent.
@@ -9,6 +10,13 @@ import {
 
 export interface RampWidgetOptions {
   title?: string;
+  /** Labels under the curve: left end, middle, right end (default: the density ramp's radius axis). */
+  axis?: readonly [string, string, string];
+  /** Short names of x and y in the selected key's readout (default 'r', 'ρ'). */
+  xName?: string;
+  yName?: string;
+  /** Preset buttons (default: the density presets). */
+  presets?: Readonly<Record<string, Ramp>>;
   /** Called on every edit while dragging (coalesce downstream). */
   onInput: (ramp: Ramp) => void;
   /** Called when an edit is finished (pointer up, add, remove, preset, interp). */
@@ -60,12 +68,12 @@ export class RampWidget {
     this.canvas.tabIndex = 0;
     this.canvas.height = HEIGHT;
     this.canvas.setAttribute('role', 'img');
-    this.canvas.setAttribute('aria-label', 'Density ramp: drag keys, double-click to add, right-click or Delete to remove');
+    this.canvas.setAttribute('aria-label', `${options.title ?? 'Density ramp'}: drag keys, double-click to add, right-click or Delete to remove`);
     this.dom.append(this.canvas);
 
     const axis = document.createElement('div');
     axis.className = 'ramp-axis';
-    for (const text of ['axis (r=0)', 'radius', 'surface (r=1)']) {
+    for (const text of options.axis ?? ['axis (r=0)', 'radius', 'surface (r=1)']) {
       const span = document.createElement('span');
       span.textContent = text;
       axis.append(span);
@@ -74,13 +82,15 @@ export class RampWidget {
 
     const presets = document.createElement('div');
     presets.className = 'ramp-presets';
-    for (const name of Object.keys(PRESETS) as PresetName[]) {
+    const presetRamps: Readonly<Record<string, Ramp>> = options.presets ?? PRESETS;
+    for (const name of Object.keys(presetRamps)) {
       const button = document.createElement('button');
       button.type = 'button';
       button.textContent = name;
       button.addEventListener('click', () => {
         this.selected = -1;
-        this.commit(preset(name));
+        const chosen = options.presets ? presetRamps[name] : preset(name as PresetName);
+        this.commit({ keys: chosen.keys.map((k) => ({ ...k })), interp: chosen.interp });
       });
       presets.append(button);
     }
@@ -316,7 +326,7 @@ export class RampWidget {
       const k = this.ramp.keys[this.selected];
       g.fillStyle = '#c8ccd4';
       g.font = '10px system-ui, sans-serif';
-      g.fillText(`r ${k.x.toFixed(2)}  ρ ${k.y.toFixed(2)}`, PAD + 2, PAD + 10);
+      g.fillText(`${this.options.xName ?? 'r'} ${k.x.toFixed(2)}  ${this.options.yName ?? 'ρ'} ${k.y.toFixed(2)}`, PAD + 2, PAD + 10);
     }
   }
 }

@@ -1,5 +1,6 @@
 // The selected tube's diagnostics (class, field source, eigenvalues, rings, strands, warnings, ms per stage) and
-// its "Flip root" button (toggles the id in params.flip; the core re-runs only rings and strands).
+// its "Flip root" button (toggles the id in params.flip; the core re-runs only rings and strands), and its style
+// and fracture figures (strays, sub-tubes, which cell count applies: the Fracture folder edits it).
 import type { TubeReport, TubeStats } from '../core/session';
 import { el, fmtCount, fmtMs, row } from './dom';
 
@@ -25,7 +26,9 @@ export class TubeCard {
     this.dom.hidden = true;
   }
 
-  show(tube: number, stats: TubeStats | undefined, report: TubeReport | undefined, flipped: boolean): void {
+  /** `fracture`: the cell count that applies to this tube and whether it is the tube's own override. */
+  show(tube: number, stats: TubeStats | undefined, report: TubeReport | undefined, flipped: boolean,
+    fracture?: { enabled: boolean; cells: number; override: boolean }): void {
     if (tube < 0) { this.dom.hidden = true; return; }
     this.dom.hidden = false;
     this.dom.dataset.tube = String(tube);
@@ -44,7 +47,14 @@ export class TubeCard {
       row('rings', fmtCount(stats?.rings)),
       row('strands', fmtCount(stats?.strands)),
       row('points', fmtCount(stats?.points)),
+      row('strays', fmtCount(stats?.strays)),
     );
+    if (fracture?.enabled) {
+      this.body.append(
+        row('fracture cells', `${fracture.cells} (${fracture.override ? 'this tube' : 'groom'})`),
+        row('sub-tubes', fmtCount(stats?.subTubes)),
+      );
+    }
     if (stats?.diagnostics) {
       const d = stats.diagnostics;
       this.body.append(
@@ -59,6 +69,7 @@ export class TubeCard {
       ms.append(
         row('operators', fmtMs(stats.ms.operators)), row('field', fmtMs(stats.ms.field)),
         row('rings', fmtMs(stats.ms.rings)), row('strands', fmtMs(stats.ms.strands)),
+        row('style', fmtMs(stats.ms.style)),
       );
       this.body.append(el('h4', undefined, 'time per stage'), ms);
     }
