@@ -47,7 +47,9 @@ class FakeController implements ControllerLike {
 class FakeFolder implements FolderLike {
   readonly controllers: FakeController[] = [];
   readonly $children = {} as HTMLElement;
+  open = true;
   constructor(readonly title: string) {}
+  close(): this { this.open = false; return this; }
   add<T extends object>(object: T, property: keyof T & string, ...range: unknown[]): FakeController {
     const c = new FakeController(object as Record<string, unknown>, property, range);
     this.controllers.push(c);
@@ -154,6 +156,7 @@ describe('style panel (lil-gui protocol on a fake folder)', () => {
   it('registers the four folders through the panel seam', () => {
     const { folders } = setup();
     expect(folders.map((f) => f.title)).toEqual(['Clump', 'Frizz (scraggle)', 'Strays', 'Fracture']);
+    expect(folders.map((f) => f.open)).toEqual([true, false, false, true]);
   });
 
   it('each slider and toggle edits exactly its path: live while dragging, committed on release', () => {

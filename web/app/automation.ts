@@ -15,7 +15,9 @@
 //     setParams(patch): Promise<stats>,            // patch GroomParams (nested objects replaced whole) and regroom
 //     loadSample(id): Promise<stats>,              // id from public/samples/manifest.json
 //     loadFile(name, bytes: Uint8Array): Promise<stats>,  // as if dropped; rejects with the message for a bad file
-//     setDisplay(patch): void,                     // patch DisplaySettings (viewer only, never regrooms)
+//                                                  // (a .png/.jpg/.jpeg/.webp is the open mesh's texture: colorSource 'texture')
+//     setDisplay(patch): void,                     // patch DisplaySettings (viewer only, never regrooms), e.g.
+//                                                  // { colorSource: 'gradient'|'mesh'|'texture'|'clump', fracturePattern, subTubes }
 //     select(tube): void,                          // select a tube (-1: none), as a click would
 //     report: ValidationReport | null,             // of the loaded mesh
 //     version: string,                             // app version + core version

@@ -35,7 +35,13 @@ export interface RampBinding { kind: 'ramp'; group: StyleGroup; key: string; tit
 
 export type StyleBinding = NumberBinding | BooleanBinding | RampBinding;
 
-export interface StyleSection { title: string; group: StyleGroup; bindings: readonly StyleBinding[] }
+export interface StyleSection {
+  title: string;
+  group: StyleGroup;
+  /** Open on start (the secondary folders start closed so Display stays in reach). */
+  open: boolean;
+  bindings: readonly StyleBinding[];
+}
 
 function num<G extends StyleGroup>(
   group: G, key: KeysOfType<StyleParams[G], number>, label: string,
@@ -59,21 +65,21 @@ const SEED_CORE: [number, number] = [0, 2 ** 32 - 1];
 /** The four folders, in panel order. Labels follow groom tools (XGen, Ornatrix, Blender hair nodes). */
 export const STYLE_SECTIONS: readonly StyleSection[] = [
   {
-    title: 'Clump', group: 'clump', bindings: [
+    title: 'Clump', group: 'clump', open: true, bindings: [
       num('clump', 'count', 'count', [0, 64, 1], [0, 1024]),
       num('clump', 'strength', 'strength', [0, 1, 0.01]),
       ramp('clump', 'profile', 'clump strength along the strand', 't'),
     ],
   },
   {
-    title: 'Frizz (scraggle)', group: 'frizz', bindings: [
+    title: 'Frizz (scraggle)', group: 'frizz', open: false, bindings: [
       num('frizz', 'amplitude', 'amplitude', [0, 1, 0.005], [0, 4]),
       num('frizz', 'frequency', 'frequency', [0, 32, 0.1]),
       ramp('frizz', 'profile', 'frizz amplitude along the strand', 't'),
     ],
   },
   {
-    title: 'Strays', group: 'strays', bindings: [
+    title: 'Strays', group: 'strays', open: false, bindings: [
       num('strays', 'percent', 'percent', [0, 20, 0.1], [0, 100]),
       ramp('strays', 'distribution', 'stray likelihood over radius', 'r'),
       num('strays', 'amount', 'amount', [0, 5, 0.01]),
@@ -82,7 +88,7 @@ export const STYLE_SECTIONS: readonly StyleSection[] = [
     ],
   },
   {
-    title: 'Fracture', group: 'fracture', bindings: [
+    title: 'Fracture', group: 'fracture', open: true, bindings: [
       bool('fracture', 'enabled', 'enabled'),
       num('fracture', 'cells', 'cells', [1, 32, 1], [1, 256]),
       num('fracture', 'seed', 'seed', SEED_RANGE, SEED_CORE),

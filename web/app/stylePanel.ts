@@ -27,6 +27,7 @@ export interface ControllerLike {
 export interface FolderLike {
   add<T extends object>(object: T, property: keyof T & string, min?: number | object | unknown[], max?: number, step?: number): ControllerLike;
   readonly $children: HTMLElement;
+  close(): unknown;
 }
 
 /** The panel's extension seam (Panel implements it). */
@@ -123,6 +124,7 @@ export function installStylePanel(host: SectionHost, state: AppState, mountRamp:
       const proxy: Record<string, unknown> = {};
       for (const b of section.bindings) bindOne(folder, proxy, b);
       if (section.group === 'fracture') addFractureExtras(folder);
+      if (!section.open) folder.close();
     });
   }
 
