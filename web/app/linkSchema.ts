@@ -115,7 +115,9 @@ export const DisplaySchema = v.object({
   rings: bool,
   medialAxes: bool,
   rootTipMarkers: bool,
-  colorSource: oneOf(['gradient', 'mesh', 'texture']),
+  colorSource: oneOf(['gradient', 'mesh', 'texture', 'clump']),
+  fracturePattern: bool,
+  subTubes: bool,
 });
 
 // --- source, camera, education --------------------------------------------------------------------------------------
@@ -192,25 +194,12 @@ void paramsCovered; void displayCovered;
 
 // --- defaults -----------------------------------------------------------------------------------------------------
 
-/**
- * Style and fracture defaults of the core (wasm/include/hairtubes/style.h, fracture.h), for as long as
- * defaultParams() (state.ts) does not have them; once it does, its values win (spread last).
- */
-function styleDefaults(): Pick<LinkParams, 'clump' | 'frizz' | 'strays' | 'fracture'> {
-  return {
-    clump: { count: 0, strength: 0.5, profile: { keys: [[0, 0], [1, 1]], interp: 'smooth' } },
-    frizz: { amplitude: 0, frequency: 6, profile: { keys: [[0, 0], [0.3, 0.6], [1, 1]], interp: 'smooth' } },
-    strays: { percent: 0, distribution: { keys: [[0, 0.05], [0.7, 0.3], [1, 1]], interp: 'linear' }, amount: 0.6, noise: 0.3, length: 0 },
-    fracture: { enabled: false, cells: 5, tubeCells: [], seed: 1, sites: [], section: 0, separation: 0.3, taper: 0 },
-  };
-}
-
 export function defaultLinkParams(): LinkParams {
-  return { ...styleDefaults(), ...defaultParams() } as LinkParams;
+  return defaultParams() as LinkParams;
 }
 
 export function defaultLinkDisplay(): LinkDisplay {
-  return { colorSource: 'gradient', ...defaultDisplay() } as LinkDisplay;
+  return defaultDisplay() as LinkDisplay;
 }
 
 export function defaultLinkState(): LinkState {
