@@ -27,6 +27,7 @@ function polylines(sizes: number[], make: (n: number, i: number) => number[]): {
 function debug(over: Partial<Debug>): Debug {
   return {
     field: new Float32Array(0), isolinePoints: new Float32Array(0), isolineOffsets: new Uint32Array(0),
+    isolineFlags: new Uint32Array(0), ringFlags: new Uint32Array(0), geodesic: new Float32Array(0),
     ringPoints: new Float32Array(0), ringOffsets: new Uint32Array(0), medialPoints: new Float32Array(0), medialOffsets: new Uint32Array(0),
     cellPoints: new Float32Array(0), cellOffsets: new Uint32Array(0), cellTube: new Uint32Array(0),
     subTubeRingPoints: new Float32Array(0), subTubeRingOffsets: new Uint32Array(0), subTubeInfo: new Uint32Array(0),

@@ -156,6 +156,9 @@ class PipelineBinding {
     if (name == "ringOffsets") return view(d.ringOffsets);
     if (name == "medialPoints") return view(d.medialPoints);
     if (name == "medialOffsets") return view(d.medialOffsets);
+    if (name == "isolineFlags") return view(d.isolineFlags);
+    if (name == "ringFlags") return view(d.ringFlags);
+    if (name == "geodesic") return view(d.geodesic);
     if (name == "cellPoints") return view(d.cellPoints);
     if (name == "cellOffsets") return view(d.cellOffsets);
     if (name == "cellTube") return view(d.cellTube);

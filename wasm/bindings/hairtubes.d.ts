@@ -21,11 +21,11 @@ export type MeshFormat = 'obj' | 'ply' | 'auto';
 /** Strand buffers (METHOD §11) and debug layers. */
 export type Float32BufferName =
   | 'positions' | 'r' | 'theta' | 'rootUV' | 'color' | 't' | 'width'
-  | 'meshPositions' | 'field' | 'isolinePoints' | 'ringPoints' | 'medialPoints' | 'cellPoints' | 'subTubeRingPoints';
+  | 'meshPositions' | 'field' | 'isolinePoints' | 'ringPoints' | 'medialPoints' | 'cellPoints' | 'subTubeRingPoints' | 'geodesic';
 export type Uint32BufferName =
   | 'offsets' | 'tube' | 'flags' | 'clump'
   | 'meshTriangles' | 'meshEdges' | 'vertexTube' | 'isolineOffsets' | 'ringOffsets' | 'medialOffsets'
-  | 'cellOffsets' | 'cellTube' | 'subTubeRingOffsets' | 'subTubeInfo';
+  | 'cellOffsets' | 'cellTube' | 'subTubeRingOffsets' | 'subTubeInfo' | 'isolineFlags' | 'ringFlags';
 export type BufferName = Float32BufferName | Uint32BufferName;
 
 export interface Pipeline {

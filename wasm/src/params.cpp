@@ -229,6 +229,7 @@ Result<GroomParams> parseParams(std::string_view text, const GroomParams& base) 
              {"taper", [&](const json& x) { return readNumber(x, "fracture.taper", 0, 1, f.taper); }},
          });
        }},
+      {"geodesic", [&](const json& v) { return readBool(v, "geodesic", p.geodesic); }},
       {"flipAll", [&](const json& v) { return readBool(v, "flipAll", p.flipAll); }},
       {"flip", [&](const json& v) -> Status {
          if (!v.is_array()) return bad("flip", "expected an array of tube ids");
@@ -287,6 +288,7 @@ std::string paramsToJson(const GroomParams& p) {
   j["fracture"] = {{"enabled", p.fracture.enabled}, {"cells", p.fracture.cells}, {"tubeCells", tubeCells},
                    {"seed", p.fracture.seed}, {"sites", sites}, {"section", p.fracture.section},
                    {"separation", p.fracture.separation}, {"taper", p.fracture.taper}};
+  j["geodesic"] = p.geodesic;
   j["flipAll"] = p.flipAll;
   j["flip"] = json(std::vector<int>(p.flipTubes.begin(), p.flipTubes.end()));
   return j.dump();

@@ -19,6 +19,7 @@
 #include <map>
 #include <sstream>
 
+#include "hairtubes/geodesic.h"
 #include "hairtubes/io.h"
 
 namespace hairtubes {
@@ -144,6 +145,9 @@ struct Pipeline::Impl {
     std::vector<std::vector<Vec3>> cellOutlines;  // cells drawn on the pattern's cross-section
     std::string styleKey;
     int strays = 0;                          // strays in the last styled buffers
+    std::string geodesicKey;                 // field key + orientation of `geodesic`
+    Eigen::VectorXd geodesic;                // per tube vertex (params.geodesic), empty when off or failed
+    double geodesicMs = 0;
 
     Status status;      // outcome of the last run
     TubeField oriented;
@@ -163,6 +167,7 @@ struct Pipeline::Impl {
   StrandBuffers buffers;
   DebugLayers debug;
   bool buffersStale = true;
+  bool debugHasGeodesic = false;  // params.geodesic when the debug layers were last built
   StageCounters counters;
 
   std::map<std::string, FieldCacheEntry> fieldCache;
@@ -174,6 +179,7 @@ struct Pipeline::Impl {
 
   Status load(PolyMesh mesh, double parseMs);
   void groomTube(TubeState& t);
+  void updateGeodesic(TubeState& t);
   void rebuildBuffers();
   void rebuildStaticDebug();
 };
@@ -337,8 +343,26 @@ void Pipeline::Impl::groomTube(TubeState& t) {
   }
   const std::string stk = styleKey(params.style, params.strands);
   if (stk != t.styleKey) buffersStale = true;  // styled while the buffers are assembled
+  if (params.geodesic) updateGeodesic(t);
   t.status = Status::success();
   t.groomed = true;
+}
+
+void Pipeline::Impl::updateGeodesic(TubeState& t) {
+  const std::string key = t.fieldKey + (t.oriented.flipped ? "F" : "-");
+  if (key == t.geodesicKey) return;
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::string ok = json{t.geometry, params.field.lambda}.dump();
+  if (ok != t.operatorsKey) {  // a field from the lookaside cache skipped the operators
+    t.ops = buildOperators(t.tube.mesh, params.field.lambda);
+    t.operatorsKey = ok;
+    counters.operators++;
+  }
+  Result<Eigen::VectorXd> g = geodesicFromRoot(t.tube.mesh, t.topo, t.ops, t.oriented.values);
+  t.geodesic = g.ok() ? std::move(g.value) : Eigen::VectorXd();
+  t.geodesicKey = key;
+  t.geodesicMs = msSince(t0);
+  buffersStale = true;  // the debug layers are rebuilt with the buffers
 }
 
 Status Pipeline::run() {
@@ -363,6 +387,7 @@ Status Pipeline::run() {
     }
     if (was != t.groomed) m.buffersStale = true;
   }
+  if (m.params.geodesic != m.debugHasGeodesic) m.buffersStale = true;
   if (m.buffersStale) {
     const auto tb = std::chrono::steady_clock::now();
     try {
@@ -473,8 +498,12 @@ void Pipeline::Impl::rebuildBuffers() {
   d.field.assign(clean.mesh.vertexCount(), std::numeric_limits<float>::quiet_NaN());
   d.isolinePoints.clear();
   d.isolineOffsets.assign(1, 0);
+  d.isolineFlags.clear();
   d.ringPoints.clear();
   d.ringOffsets.assign(1, 0);
+  d.ringFlags.clear();
+  debugHasGeodesic = params.geodesic;
+  d.geodesic.assign(params.geodesic ? clean.mesh.vertexCount() : 0, std::numeric_limits<float>::quiet_NaN());
   d.medialPoints.clear();
   d.medialOffsets.assign(1, 0);
   d.cellPoints.clear();
@@ -488,14 +517,23 @@ void Pipeline::Impl::rebuildBuffers() {
     for (size_t v = 0; v < t.tube.cleanVertex.size(); ++v) {
       d.field[t.tube.cleanVertex[v]] = float(t.oriented.values[Eigen::Index(v)]);
     }
-    for (const Isoline& line : t.rings.value.tracedIsolines) {
+    const RingSet& rs = t.rings.value;
+    for (size_t i = 0; i < rs.tracedIsolines.size(); ++i) {
+      const Isoline& line = rs.tracedIsolines[i];
       appendPoints(d.isolinePoints, line.points);
       if (line.closed && !line.points.empty()) appendPoints(d.isolinePoints, {line.points.front()});
       d.isolineOffsets.push_back(uint32_t(d.isolinePoints.size() / 3));
+      const bool kept = i < rs.tracedKept.size() && rs.tracedKept[i];
+      d.isolineFlags.push_back((line.closed ? 1u : 0u) | (kept ? 2u : 0u));
+    }
+    if (params.geodesic && size_t(t.geodesic.size()) == t.tube.cleanVertex.size()) {
+      for (size_t v = 0; v < t.tube.cleanVertex.size(); ++v)
+        d.geodesic[t.tube.cleanVertex[v]] = float(t.geodesic[Eigen::Index(v)]);
     }
     for (const Ring& ring : t.rings.value.rings) {
       appendPoints(d.ringPoints, ring.points);
       d.ringOffsets.push_back(uint32_t(d.ringPoints.size() / 3));
+      d.ringFlags.push_back((ring.interpolated ? 1u : 0u) | (ring.pole ? 2u : 0u) | (ring.flat ? 4u : 0u));
     }
     appendPoints(d.medialPoints, t.rings.value.medialAxis);
     d.medialOffsets.push_back(uint32_t(d.medialPoints.size() / 3));
@@ -637,6 +675,7 @@ std::string Pipeline::statsJson() const {
     }
     j["warnings"] = warnings;
     j["strays"] = t.groomed ? t.strays : 0;
+    if (m.params.geodesic) j["geodesicMs"] = t.geodesicMs;
     j["subTubes"] = t.groomed ? t.subTubes.size() : 0;
     j["ms"] = {{"operators", t.ms.operators}, {"field", t.ms.field},     {"rings", t.ms.rings},
                {"strands", t.ms.strands},     {"style", t.ms.style}};

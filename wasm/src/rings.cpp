@@ -384,7 +384,10 @@ Result<RingSet> buildRings(const PolyMesh& mesh, const TubeField& field, const R
   int lo = 0, hi = N - 1;  // rings 1..lo and hi..N−2 are interpolated
   for (int k = 1; k <= N - 2; ++k) {
     Level lv = traceLevel(mesh, values, ranges, ringValue[size_t(k)], card);
-    for (Isoline& iso : lv.isolines) out.tracedIsolines.push_back(std::move(iso));
+    for (Isoline& iso : lv.isolines) {
+      out.tracedIsolines.push_back(std::move(iso));
+      out.tracedKept.push_back(lv.good ? 1 : 0);
+    }
     if (lv.good) { loops[size_t(k)] = std::move(lv.loop); continue; }
     const double v = lv.value;
     if (droppable(v) && v < 0.5) lo = std::max(lo, k);
@@ -466,6 +469,7 @@ Result<RingSet> buildRings(const PolyMesh& mesh, const TubeField& field, const R
     const Ring &A = out.rings[size_t(a)], &B = out.rings[size_t(b)];
     Ring& ring = out.rings[size_t(k)];
     ring.value = ringValue[size_t(k)];
+    ring.interpolated = true;
     const double den = B.value - A.value;
     const double w = den != 0 ? (ring.value - A.value) / den : double(k - a) / double(b - a);
     ring.points.resize(size_t(n));

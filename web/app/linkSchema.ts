@@ -77,6 +77,7 @@ export const ParamsSchema = v.object({
   upsample: int(1, 8),
   rootWidth: num(1e-9, 1e6),
   taper: RampSchema,
+  geodesic: bool,
   flipAll: bool,
   flip: list(int(0, 2 ** 30), 65536, 'tube ids (integers ≥ 0)'),
   clump: v.object({ count: int(0, 1024), strength: num(0, 1), profile: RampSchema }),

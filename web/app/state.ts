@@ -82,6 +82,7 @@ export function defaultParams(): GroomParams {
       separation: 0.3,
       taper: 0,
     },
+    geodesic: false,
     flipAll: false,
     flip: [],
   };

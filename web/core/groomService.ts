@@ -42,6 +42,7 @@ export interface TubeResult {
     DebugLayers,
     | 'field' | 'isolinePoints' | 'isolineOffsets' | 'ringPoints' | 'ringOffsets' | 'medialPoints' | 'medialOffsets'
     | 'cellPoints' | 'cellOffsets' | 'cellTube' | 'subTubeRingPoints' | 'subTubeRingOffsets' | 'subTubeInfo'
+    | 'isolineFlags' | 'ringFlags' | 'geodesic'
   >;
 }
 

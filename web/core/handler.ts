@@ -26,6 +26,7 @@ export interface HandlerOptions {
 const TUBE_DEBUG_NAMES = [
   'field', 'isolinePoints', 'isolineOffsets', 'ringPoints', 'ringOffsets', 'medialPoints', 'medialOffsets',
   'cellPoints', 'cellOffsets', 'cellTube', 'subTubeRingPoints', 'subTubeRingOffsets', 'subTubeInfo',
+  'isolineFlags', 'ringFlags', 'geodesic',
 ] as const;
 const MESH_NAMES = ['meshPositions', 'meshTriangles', 'meshEdges', 'vertexTube'] as const;
 
@@ -119,7 +120,8 @@ export class Handler {
     }
     const count = message.tubes.length;
     const held = message.debugVersions ?? {};
-    const fracture = JSON.stringify(s.params().fracture ?? null);
+    const current = s.params();
+    const fracture = JSON.stringify([current.fracture ?? null, current.geodesic ?? false]);
     if (fracture !== this.debugFracture) {
       this.debugVersions.clear();
       this.debugFracture = fracture;

@@ -45,6 +45,8 @@ export interface GroomParams {
   strays: StrayParams;
   /** Voronoi fracture (fracture.h): sub-tubes before strands; no eigen solve. */
   fracture: FractureParams;
+  /** Also compute the heat-method distance from each tube's root (debug layer `geodesic`; education Figure 3). */
+  geodesic: boolean;
   flipAll: boolean;
   flip: number[];
 }
@@ -252,8 +254,11 @@ export interface DebugLayers {
   field: Float32Array; //          clean vertex → oriented field, NaN where none
   isolinePoints: Float32Array; //  traced isolines, polylines × 3
   isolineOffsets: Uint32Array;
+  isolineFlags: Uint32Array; //    per isoline: bit 0 closed, bit 1 kept as a ring (0: dropped at an open end)
   ringPoints: Float32Array; //     final rings
   ringOffsets: Uint32Array;
+  ringFlags: Uint32Array; //       per ring: bit 0 interpolated, bit 1 pole, bit 2 flat (card)
+  geodesic: Float32Array; //       clean vertex → heat-method distance from the root (params.geodesic), else empty
   medialPoints: Float32Array; //   one polyline per tube
   medialOffsets: Uint32Array;
   cellPoints: Float32Array; //     fracture: each cell's outline on the pattern's cross-section (closed polylines)
@@ -277,7 +282,8 @@ const strandBufferKinds: Record<keyof StrandBuffers, BufferKind> = {
 };
 const debugLayerKinds: Record<keyof DebugLayers, BufferKind> = {
   meshPositions: 'f32', meshTriangles: 'u32', meshEdges: 'u32', vertexTube: 'u32', field: 'f32',
-  isolinePoints: 'f32', isolineOffsets: 'u32', ringPoints: 'f32', ringOffsets: 'u32',
+  isolinePoints: 'f32', isolineOffsets: 'u32', isolineFlags: 'u32', ringPoints: 'f32', ringOffsets: 'u32',
+  ringFlags: 'u32', geodesic: 'f32',
   medialPoints: 'f32', medialOffsets: 'u32',
   cellPoints: 'f32', cellOffsets: 'u32', cellTube: 'u32',
   subTubeRingPoints: 'f32', subTubeRingOffsets: 'u32', subTubeInfo: 'u32',

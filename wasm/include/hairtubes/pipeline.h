@@ -28,6 +28,8 @@ struct GroomParams {
   StrandParams strands;
   FractureParams fracture;       // splits tubes into sub-tubes before strands (a strands-stage input)
   StyleParams style;             // clump, frizz, strays: applied while assembling the buffers
+  bool geodesic = false;         // also the heat-method distance from each tube's root (debug layer only:
+                                 // the education mode's Figure 3); never changes strands
   bool flipAll = false;          // global override: reverse every tube's automatic root choice
   std::set<int> flipTubes;       // per-tube override
 };
@@ -63,8 +65,11 @@ struct DebugLayers {
   std::vector<float> field;             // clean vertex -> oriented field value, NaN where none
   std::vector<float> isolinePoints;     // traced isolines (before cleanup), polylines
   std::vector<uint32_t> isolineOffsets;
+  std::vector<uint32_t> isolineFlags;   // per isoline: bit 0 closed, bit 1 kept as a ring (0: dropped, §5)
   std::vector<float> ringPoints;        // final rings, n points each
   std::vector<uint32_t> ringOffsets;
+  std::vector<uint32_t> ringFlags;      // per ring: bit 0 interpolated (§5), bit 1 pole, bit 2 flat (card)
+  std::vector<float> geodesic;          // clean vertex -> distance from its tube's root (params.geodesic), NaN
   std::vector<float> medialPoints;      // medial axes, one polyline per tube
   std::vector<uint32_t> medialOffsets;
   // Voronoi fracture: each cell's outline on the cross-section that defines the pattern (closed polylines,

@@ -24,6 +24,7 @@ struct Ring {
   double value = 0;                  // field value of this cross-section
   bool flat = false;                 // a card arc resampled out and back (zero vector area)
   bool pole = false;                 // collapsed to a point (closed end)
+  bool interpolated = false;         // filled in between the end loop and the last good level set (§5)
   std::vector<Vec3> points;          // n points, uniform in arc length, consistent winding and start
   std::vector<SurfacePoint> where;   // parallel to points
   Vec3 centroid = Vec3::Zero();      // mean of the resampled points
@@ -40,6 +41,7 @@ struct RingSet {
   std::vector<Ring> rings;                 // N rings, root (field 0) to tip (field 1)
   std::vector<Vec3> medialAxis;            // the ring centroids
   std::vector<Isoline> tracedIsolines;     // as traced, before cleanup (debug / education (b))
+  std::vector<char> tracedKept;            // parallel: 1 when that level set became a ring, 0 when dropped (§5)
   RingDiagnostics diagnostics;
   std::vector<std::string> warnings;
 };
