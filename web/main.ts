@@ -3,16 +3,24 @@
 import './styles.css';
 import { createGroomService } from './core/pool';
 import type { MeshSource, TubeResult } from './core/groomService';
-import type { GroomParamsPatch, StrandBuffers } from './core/session';
+import type { GroomParamsPatch } from './core/session';
 import { exportObjChunks } from './io/exportObj';
 import { exportJsonChunks } from './io/exportJson';
-import { LoadError, meshSourceFromBytes, readDroppedFile } from './io/loaders';
+import { exportHair } from './io/exportHair';
+import { generateGuidesObjChunks, generateSubTubesObjChunks } from './io/exportObjExtras';
+import { exportStyleJson } from './io/exportStyle';
+import { exportUsdChunksAsync } from './io/exportUsd';
+import { collectChunksAsync } from './io/chunks';
+import { checkSize, LoadError, meshSourceFromBytes } from './io/loaders';
 import { installAutomation } from './app/automation';
 import type { AutomationStats } from './app/buffers';
 import { GroomController } from './app/controller';
 import { el } from './app/dom';
 import { installDropZone, partitionDrop } from './app/dropZone';
-import { assignKnown, linkFor, readAutosave, readLink, writeAutosave, type SavedGroom } from './app/link';
+import { LINK_SCHEMA_VERSION, type LinkCamera, type LinkSource, type LinkState } from './app/linkSchema';
+import { checkMeshMatch, createMeshStore, hashBytes, type MeshMeta } from './app/meshStore';
+import { browserUrlEnv, restoreState, UrlSync } from './app/urlSync';
+import { fetchMeshUrl, meshNameFromUrl } from './app/meshUrl';
 import { Messages } from './app/messages';
 import { Panel } from './app/panel';
 import { PerfReadout } from './app/perfReadout';
@@ -34,20 +42,67 @@ function errorText(error: unknown): string {
   return error instanceof Error ? error.message : String(error);
 }
 
+/** localStorage, or null where it is unavailable (private mode, sandboxed frames). */
+function safeStorage(): Storage | null {
+  try {
+    return window.localStorage;
+  } catch {
+    return null;
+  }
+}
+
+type TubeDebug = NonNullable<TubeResult['debug']>;
+
+/** Every tube's medial axis as guide polylines (tube id per polyline), for the guides OBJ and the USD guides. */
+function guidesOf(tubes: readonly TubeResult[], debugOf: (t: TubeResult) => TubeDebug | undefined): { points: Float32Array; offsets: Uint32Array; tube: Uint32Array } {
+  const points: number[] = [];
+  const offsets = [0];
+  const ids: number[] = [];
+  for (const t of tubes) {
+    const d = debugOf(t);
+    if (!d || t.stats.status !== 'ok') continue;
+    for (let i = 0; i + 1 < d.medialOffsets.length; i++) {
+      for (let p = d.medialOffsets[i]; p < d.medialOffsets[i + 1]; p++) points.push(d.medialPoints[3 * p], d.medialPoints[3 * p + 1], d.medialPoints[3 * p + 2]);
+      offsets.push(points.length / 3);
+      ids.push(t.tube);
+    }
+  }
+  return { points: new Float32Array(points), offsets: new Uint32Array(offsets), tube: new Uint32Array(ids) };
+}
+
+/** The fracture sub-tubes of every tube, merged (ring indices rebased), for the sub-tubes OBJ. */
+function subTubesOf(tubes: readonly TubeResult[], debugOf: (t: TubeResult) => TubeDebug | undefined): { ringPoints: Float32Array; ringOffsets: Uint32Array; info: Uint32Array } {
+  const points: number[] = [];
+  const offsets = [0];
+  const info: number[] = [];
+  for (const t of tubes) {
+    const d = debugOf(t);
+    if (!d || t.stats.status !== 'ok') continue;
+    const ringBase = offsets.length - 1;
+    for (let r = 0; r + 1 < d.subTubeRingOffsets.length; r++) {
+      for (let p = d.subTubeRingOffsets[r]; p < d.subTubeRingOffsets[r + 1]; p++) points.push(d.subTubeRingPoints[3 * p], d.subTubeRingPoints[3 * p + 1], d.subTubeRingPoints[3 * p + 2]);
+      offsets.push(points.length / 3);
+    }
+    for (let k = 0; k + 3 < d.subTubeInfo.length; k += 4) info.push(d.subTubeInfo[k], d.subTubeInfo[k + 1], d.subTubeInfo[k + 2] + ringBase, d.subTubeInfo[k + 3]);
+  }
+  return { ringPoints: new Float32Array(points), ringOffsets: new Uint32Array(offsets), info: new Uint32Array(info) };
+}
+
 async function main(): Promise<void> {
   const root = document.querySelector<HTMLElement>('#app')!;
   root.replaceChildren();
   const state = new AppState();
   const messages = new Messages();
 
-  // --- restore: a link wins over the autosave ---
-  let saved: SavedGroom | null = null;
-  try {
-    saved = readLink();
-  } catch (error) {
-    messages.show(`The link's groom settings could not be read (${errorText(error)}); using defaults.`, 'warning');
+  // --- restore: a link wins over the autosave; both are untrusted and validated (linkSchema.ts) ---
+  const restored = restoreState(location.hash, safeStorage());
+  if (restored.linkError) messages.show(`${restored.linkError} Opening the default groom instead.`, 'warning');
+  const saved: LinkState | null = restored.from === 'none' ? null : restored.state;
+  if (saved && restored.from !== 'none' && restored.warnings.length) {
+    const where = restored.from === 'link' ? 'the link' : 'the saved groom';
+    messages.show(`Some settings in ${where} were not valid and were reset: ${restored.warnings.slice(0, 6).join('; ')}.`, 'warning');
   }
-  saved ??= readAutosave();
+  const meshStore = createMeshStore();
 
   const service = createGroomService();
   try {
@@ -56,9 +111,9 @@ async function main(): Promise<void> {
     // The pool may not know the core's parameters before the first load; the app's defaults match the core's.
   }
   if (saved) {
-    const refused = [...assignKnown(state.params, saved.params), ...assignKnown(state.display, saved.display ?? {})];
-    if (refused.length) messages.show(`Ignored unknown or malformed saved settings: ${refused.slice(0, 8).join(', ')}.`, 'warning');
-    // assignKnown checks kinds, not enumerations: an unknown colour source is the gradient.
+    // Complete and valid already (every key present, ranges checked; the core checks them again).
+    Object.assign(state.params, structuredClone(saved.params));
+    Object.assign(state.display, saved.display);
     state.display.colorSource = normalizeColorSource(state.display.colorSource);
   }
   const controller = new GroomController(service, state);
@@ -73,12 +128,15 @@ async function main(): Promise<void> {
   const footer = el('footer', 'statusbar');
   root.append(top, viewportHost, panelHost, leftDock, footer, messages.dom);
 
-  let current = { name: '', sample: '' };
+  let current: { name: string; sample: string; source: LinkSource | null } = { name: '', sample: '', source: null };
+  /** A link's local mesh not found on this machine: the file the user is asked to drop, and the link's per-tube
+   * settings to put back when it arrives. */
+  let awaitedFile: { meta: MeshMeta; flip: number[]; tubeCells: Array<[number, number]> } | null = null;
   const tubeDebug = new Map<number, TubeResult>();
 
   const viewer = new Viewer(viewportHost, state.display, (tube) => state.select(tube));
   const softwareRendering = viewer.viewport.isSoftwareRenderer();
-  if (!saved?.display && softwareRendering) {
+  if (!saved && softwareRendering) {
     // Measured in headless Chromium (SwiftShader), sample groom at 1000 hairs/tube: the first shaded frame took
     // 40 s, all strands as lines ~4 s a frame; a fifth of them as lines keeps the tab responsive.
     state.display.mode = 'fast';
@@ -99,12 +157,24 @@ async function main(): Promise<void> {
 
   const panel = new Panel(panelHost, state, {
     openFile: () => pickButton.click(),
-    exportObj: () => download('strands.obj', exportObjChunks, 'text/plain'),
-    exportJson: () => download('strands.json', exportJsonChunks, 'application/json'),
+    openUrl: () => {
+      const url = window.prompt('Mesh URL (https, .obj/.ply/.glb/.gltf/.stl; the server must allow cross-origin requests):');
+      if (url) void openUrl(url).catch(() => {});
+    },
+    exportObj: () => { void exportStrands('obj'); },
+    exportJson: () => { void exportStrands('json'); },
+    exportUsd: () => { void exportStrands('usda'); },
+    exportHair: () => { void exportStrands('hair'); },
+    exportGuides: () => { void exportStrands('guides'); },
+    exportSubTubes: () => { void exportStrands('subtubes'); },
+    exportStyle: () => { void exportStrands('style'); },
     copyLink: () => {
-      const url = linkFor(snapshot());
+      const url = sync.shareLink(snapshot());
+      const note = current.source?.kind === 'file'
+        ? `Link copied. It names the local file "${current.source.name}": whoever opens it is asked to drop that same file.`
+        : 'Link copied: it reproduces this groom exactly (same mesh, settings, camera).';
       void navigator.clipboard?.writeText(url).then(
-        () => messages.show('Link copied: it reproduces these settings on the same sample.', 'info'),
+        () => messages.show(note, 'info'),
         () => messages.show(url, 'info', 15000),
       );
     },
@@ -121,24 +191,79 @@ async function main(): Promise<void> {
   // A colour source with nothing to show (no texture, no UVs, no vertex colours) falls back to the gradient: say why.
   viewer.hair.onColorNote = (note) => { if (note) messages.show(note, 'warning', 10000); };
 
-  function download(name: string, chunks: (buffers: StrandBuffers) => string[], type: string): void {
+  type ExportKind = 'obj' | 'json' | 'usda' | 'hair' | 'guides' | 'subtubes' | 'style';
+  const EXPORTS: Record<ExportKind, { suffix: string; type: string }> = {
+    obj: { suffix: 'strands.obj', type: 'text/plain' },
+    json: { suffix: 'strands.json', type: 'application/json' },
+    usda: { suffix: 'strands.usda', type: 'text/plain' },
+    hair: { suffix: 'strands.hair', type: 'application/octet-stream' },
+    guides: { suffix: 'guides.obj', type: 'text/plain' },
+    subtubes: { suffix: 'subtubes.obj', type: 'text/plain' },
+    style: { suffix: 'style.json', type: 'application/json' },
+  };
+
+  /** Build an export and download it. Text formats are built in chunks that yield to the page (no freeze). */
+  async function exportStrands(kind: ExportKind): Promise<string> {
     const buffers = controller.last?.buffers;
-    if (!buffers || buffers.offsets.length < 2) { messages.show('No finished hair to export yet.', 'warning'); return; }
-    const url = URL.createObjectURL(new Blob(chunks(buffers), { type }));
+    if (kind !== 'style' && (!buffers || buffers.offsets.length < 2)) {
+      messages.show('No finished hair to export yet.', 'warning');
+      throw new Error('no finished hair to export');
+    }
+    const tubes = controller.last?.result.tubes ?? [];
+    const debugOf = (t: TubeResult) => t.debug ?? tubeDebug.get(t.tube)?.debug;
+    let parts: BlobPart[];
+    const started = performance.now();
+    const progress = (fraction: number): void => { if (performance.now() - started > 300) perf.setNote(`exporting ${Math.round(fraction * 100)} %`); };
+    if (kind === 'style') {
+      parts = [exportStyleJson(state.params, { app: APP_VERSION })];
+    } else if (kind === 'hair') {
+      parts = [exportHair(buffers!) as Uint8Array<ArrayBuffer>];
+    } else if (kind === 'usda') {
+      parts = await exportUsdChunksAsync(buffers!, { onProgress: progress, guides: guidesOf(tubes, debugOf) });
+    } else if (kind === 'guides') {
+      const g = guidesOf(tubes, debugOf);
+      parts = await collectChunksAsync(generateGuidesObjChunks(g.points, g.offsets, g.tube));
+    } else if (kind === 'subtubes') {
+      const sub = subTubesOf(tubes, debugOf);
+      if (sub.info.length === 0) {
+        messages.show('No sub-tubes to export: turn Fracture on first.', 'warning');
+        throw new Error('no sub-tubes');
+      }
+      parts = await collectChunksAsync(generateSubTubesObjChunks(sub));
+    } else {
+      parts = await collectChunksAsync((kind === 'obj' ? exportObjChunks : exportJsonChunks)(buffers!));
+    }
+    perf.setNote('');
+    const name = `${current.name.replace(/\.[^.]+$/, '') || 'hairtubes'}-${EXPORTS[kind].suffix}`;
+    const url = URL.createObjectURL(new Blob(parts, { type: EXPORTS[kind].type }));
     const link = el('a');
     link.href = url;
-    link.download = `${current.name.replace(/\.[^.]+$/, '') || 'hairtubes'}-${name}`;
+    link.download = name;
     link.click();
-    window.setTimeout(() => URL.revokeObjectURL(url), 5000);
+    window.setTimeout(() => URL.revokeObjectURL(url), 10000);
+    return name;
   }
 
-  // --- state → work ---
-  let autosaveTimer = 0;
-  const snapshot = (): SavedGroom => ({ v: 1, params: structuredClone(state.params), display: { ...state.display }, sample: current.sample || undefined });
-  const autosave = (): void => {
-    window.clearTimeout(autosaveTimer);
-    autosaveTimer = window.setTimeout(() => writeAutosave(snapshot()), 400);
-  };
+  // --- state → work; the whole state → the URL (debounced replaceState) and the autosave ---
+  const sync = new UrlSync(browserUrlEnv(), {
+    onTooLong: (chars) => messages.show(`This groom's link would be ${chars.toLocaleString()} characters, over the limit; it is not saved in the URL.`, 'warning'),
+  });
+  const snapshot = (): LinkState => ({
+    v: LINK_SCHEMA_VERSION,
+    source: current.source ?? { kind: 'sample', id: DEFAULT_SAMPLE },
+    params: structuredClone(state.params),
+    display: { ...state.display },
+    camera: viewer.viewport.getCamera(),
+    ...educationSnapshot(),
+  });
+  let educationSnapshot: () => Partial<Pick<LinkState, 'education'>> = () => ({});
+  // Nothing is written before the first mesh is open: the link being opened must not be overwritten half-applied.
+  const autosave = (): void => { if (current.source) sync.update(snapshot()); };
+  viewer.viewport.onCameraEnd = autosave;
+  sync.onNavigate((result) => {
+    if (result.ok) void applyLinkState(result.state).catch(() => {});
+    else if (result.reason !== 'absent') messages.show(result.message, 'warning');
+  });
   state.paramsChanged.add(() => { void controller.requestGroom(); autosave(); });
   state.displayChanged.add(() => { viewer.applyDisplay(); autosave(); });
   state.selectionChanged.add((tube) => { viewer.setSelected(tube); showTubeCard(); });
@@ -184,7 +309,8 @@ async function main(): Promise<void> {
 
   // --- loading ---
   /** keepFlip: the tube ids still refer to this mesh (a link's sample); keepTexture: a texture came with it. */
-  async function openMesh(name: string, source: () => Promise<MeshSource>, sample = '', keepFlip = false, keepTexture = false): Promise<AutomationStats | null> {
+  async function openMesh(name: string, source: () => Promise<MeshSource>, origin: LinkSource, keepFlip = false, keepTexture = false): Promise<AutomationStats | null> {
+    const sample = origin.kind === 'sample' ? origin.id : '';
     let result;
     try {
       result = await controller.load(await source());
@@ -193,7 +319,7 @@ async function main(): Promise<void> {
       messages.error(`${text}${/[.!?]$/.test(text) ? '' : '.'} The current groom is unchanged.`);
       throw error;
     }
-    current = { name, sample };
+    current = { name, sample, source: origin };
     sampleMenu.setCurrent(sample);
     announcedErrorsFor = '';
     state.select(-1);
@@ -216,8 +342,59 @@ async function main(): Promise<void> {
     }
     // Decode the texture while the mesh loads; a glTF's UVs have v down, OBJ/PLY's v up.
     const textureDone = texture ? openTexture(texture.name, texture, mesh?.name ?? current.name).catch(() => {}) : Promise.resolve();
-    if (mesh) await openMesh(mesh.name, () => readDroppedFile(mesh), '', false, texture !== null).catch(() => {});
+    if (mesh) await openDroppedMesh(mesh, texture !== null).catch(() => {});
     await textureDone;
+  }
+
+  /**
+   * A dropped (or picked) mesh file: hashed and kept in IndexedDB, so a link naming it (name + sha256) reopens on
+   * this machine. When a link asked for a file, a different one is flagged but opened.
+   */
+  async function openDroppedMesh(file: File, keepTexture: boolean): Promise<AutomationStats | null> {
+    let bytes: Uint8Array;
+    try {
+      checkSize(file.name, file.size);
+      bytes = new Uint8Array(await file.arrayBuffer());
+    } catch (error) {
+      const text = error instanceof LoadError ? error.message : `Could not read "${file.name}": ${errorText(error)}`;
+      messages.error(`${text} The current groom is unchanged.`);
+      throw error;
+    }
+    let meta: MeshMeta;
+    try {
+      meta = { name: file.name, bytes: bytes.byteLength, sha256: await hashBytes(bytes) };
+    } catch {
+      meta = { name: file.name, bytes: bytes.byteLength, sha256: '0'.repeat(64) };  // no crypto.subtle (not https)
+    }
+    const awaited = awaitedFile;
+    let keep = false;
+    if (awaited) {
+      const match = checkMeshMatch(meta, awaited.meta);
+      if (match.ok) {
+        state.params.flip = awaited.flip;
+        state.params.fracture = { ...state.params.fracture, tubeCells: awaited.tubeCells };
+        keep = true;
+      } else {
+        messages.show(`This is not the mesh the link was made with (${match.message}); its per-tube settings are not applied.`, 'warning', 12000);
+      }
+    }
+    const stats = await openMesh(file.name, () => meshSourceFromBytes(file.name, bytes), { kind: 'file', ...meta }, keep, keepTexture);
+    awaitedFile = null;
+    void meshStore.saveMesh(file.name, bytes).catch(() => {});
+    return stats;
+  }
+
+  /** A mesh from an https URL (a link's source, or File → Open mesh from URL). */
+  async function openUrl(url: string, keepFlip = false): Promise<AutomationStats | null> {
+    let bytes: Uint8Array;
+    try {
+      bytes = await fetchMeshUrl(url);
+    } catch (error) {
+      messages.error(`${errorText(error)} The current groom is unchanged.`);
+      throw error;
+    }
+    const name = meshNameFromUrl(url);
+    return openMesh(name, () => meshSourceFromBytes(name, bytes), { kind: 'url', url: new URL(url).href }, keepFlip);
   }
 
   /** Decode a texture image and colour the strands by it (Display → colour: texture). Rejects after saying why. */
@@ -236,7 +413,50 @@ async function main(): Promise<void> {
   }
 
   async function openSample(entry: SampleEntry, keepFlip = false): Promise<AutomationStats | null> {
-    return openMesh(entry.name || entry.id, async () => meshSourceFromBytes(entry.file, await fetchSample(entry)), entry.id, keepFlip);
+    return openMesh(entry.name || entry.id, async () => meshSourceFromBytes(entry.file, await fetchSample(entry)), { kind: 'sample', id: entry.id }, keepFlip);
+  }
+
+  /**
+   * Open a link's state: its settings, then its mesh (sample, URL, or a local file from IndexedDB — else the user
+   * is asked to drop it), then its camera and education step. Never throws past a message.
+   */
+  async function applyLinkState(link: LinkState): Promise<AutomationStats | null> {
+    Object.assign(state.params, structuredClone(link.params));
+    Object.assign(state.display, link.display);
+    state.display.colorSource = normalizeColorSource(state.display.colorSource);
+    panel.refresh();
+    state.notifyDisplay();
+    await manifestReady;
+    const source = link.source;
+    let stats: AutomationStats | null = null;
+    if (source.kind === 'url') {
+      stats = await openUrl(source.url, true).catch(() => openDefaultSample());
+    } else if (source.kind === 'file') {
+      const stored = await meshStore.loadMesh(source.sha256).catch(() => null);
+      if (stored) {
+        const bytes = new Uint8Array(stored.data);
+        stats = await openMesh(source.name, () => meshSourceFromBytes(source.name, bytes), { kind: 'file', name: source.name, bytes: source.bytes, sha256: source.sha256 }, true)
+          .catch(() => openDefaultSample());
+      } else {
+        awaitedFile = { meta: { name: source.name, bytes: source.bytes, sha256: source.sha256 }, flip: link.params.flip, tubeCells: link.params.fracture.tubeCells };
+        messages.show(`This link was made with the local file "${source.name}" (${source.bytes.toLocaleString()} bytes): drop that file to see its groom. Showing the sample meanwhile.`, 'warning', 30000);
+        stats = await openDefaultSample();
+      }
+    } else {
+      const entry = manifest.find((e) => e.id === source.id);
+      if (!entry) messages.show(`The link's sample "${source.id}" is not in this version; opening the default sample.`, 'warning');
+      stats = await (entry ? openSample(entry, true) : openDefaultSample()).catch(() => null);
+    }
+    if (link.camera) viewer.viewport.setCamera(link.camera);
+    applyEducation(link);
+    return stats;
+  }
+  let applyEducation: (link: LinkState) => void = () => {};
+
+  async function openDefaultSample(): Promise<AutomationStats | null> {
+    await manifestReady;
+    const entry = manifest.find((e) => e.id === DEFAULT_SAMPLE) ?? manifest[0];
+    return entry ? openSample(entry).catch(() => null) : null;
   }
 
   let manifest: SampleEntry[] = [];
@@ -263,10 +483,22 @@ async function main(): Promise<void> {
     },
     // As if dropped: a mesh, or a texture image for the mesh that is open.
     loadFile: async (name: string, bytes: Uint8Array) => {
-      if (!isTextureName(name)) return openMesh(name, () => meshSourceFromBytes(name, bytes));
+      if (!isTextureName(name)) return openDroppedMesh(new File([bytes.slice()], name), false);
       await openTexture(name, new Blob([bytes.slice()]), current.name);
       return controller.ready();
     },
+    loadUrl: (url: string) => openUrl(url),
+    link: () => sync.shareLink(snapshot()),
+    openLink: async (hash: string) => {
+      const result = restoreState(hash, null);
+      if (result.from === 'none') throw new Error(result.linkError ?? 'no hairtubes state in that fragment');
+      return applyLinkState(result.state);
+    },
+    exportFile: (kind: string) => {
+      if (!(kind in EXPORTS)) return Promise.reject(new Error(`no export "${kind}" (have: ${Object.keys(EXPORTS).join(', ')})`));
+      return exportStrands(kind as ExportKind);
+    },
+    setCamera: (camera: LinkCamera) => { viewer.viewport.setCamera(camera); autosave(); },
     setDisplay: (patch) => { state.setDisplay(patch); panel.refresh(); },
     select: (tube: number) => state.select(tube),
     get report() { return controller.loaded?.report ?? null; },
@@ -280,11 +512,10 @@ async function main(): Promise<void> {
     else if (e.key === 'Escape') state.select(-1);
   });
 
-  // --- start: the saved sample, else the default sample, so hair is on screen ---
-  await manifestReady;
-  const startId = saved?.sample && manifest.some((e) => e.id === saved!.sample) ? saved.sample : DEFAULT_SAMPLE;
-  const start = manifest.find((e) => e.id === startId) ?? manifest[0];
-  if (start) await openSample(start, start.id === saved?.sample).catch(() => {});
+  // --- start: the link's (or the autosave's) groom, else the default sample, so hair is on screen ---
+  if (saved) await applyLinkState(saved);
+  else await openDefaultSample();
+  autosave();
   root.dataset.ready = 'true';
 }
 

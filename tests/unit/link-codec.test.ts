@@ -3,7 +3,7 @@
 import { deflateSync } from 'fflate';
 import * as v from 'valibot';
 import { describe, expect, it } from 'vitest';
-import { encodeGroom } from '../../web/app/link';
+import { encodeGroom } from './support/v1Link';
 import {
   decodeFragment, encodeFragment, fromBase64Url, hasLinkState, inflateCapped, MAX_FRAGMENT_CHARS, MIGRATIONS, toBase64Url,
   type DecodeResult,

@@ -1,7 +1,7 @@
 // Keeping the URL in step with the groom: debounced replaceState, pushState only when the mesh changes,
 // autosave, restore order and share links — against a fake window (no DOM).
 import { describe, expect, it } from 'vitest';
-import { encodeGroom } from '../../web/app/link';
+import { encodeGroom } from './support/v1Link';
 import { decodeFragment, encodeFragment } from '../../web/app/linkCodec';
 import { defaultLinkState, type LinkState } from '../../web/app/linkSchema';
 import {

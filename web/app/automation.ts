@@ -18,6 +18,13 @@
 //                                                  // (a .png/.jpg/.jpeg/.webp is the open mesh's texture: colorSource 'texture')
 //     setDisplay(patch): void,                     // patch DisplaySettings (viewer only, never regrooms), e.g.
 //                                                  // { colorSource: 'gradient'|'mesh'|'texture'|'clump', fracturePattern, subTubes }
+//     loadUrl(url): Promise<stats>,                // an https mesh URL (rejects with the CORS/network/HTTP message)
+//     link(): string,                              // the share link of the current state (what Copy link copies)
+//     openLink(hash): Promise<stats>,              // apply a link's fragment ('#s=2.…' or a v1 '#g=…') in place
+//     exportFile(kind): Promise<string>,           // download an export as the File → Export buttons do; kind:
+//                                                  // 'usda'|'hair'|'obj'|'json'|'guides'|'subtubes'|'style';
+//                                                  // resolves with the file name once the download started
+//     setCamera({position, target, fov?}): void,   // as a link sets it
 //     select(tube): void,                          // select a tube (-1: none), as a click would
 //     report: ValidationReport | null,             // of the loaded mesh
 //     version: string,                             // app version + core version
@@ -27,6 +34,7 @@
 // (invalid parameters) or loadFile (bad file) leaves the previous mesh, settings and hair in place.
 import type { GroomParams, GroomParamsPatch, ValidationReport } from '../core/session';
 import type { AutomationStats } from './buffers';
+import type { LinkCamera } from './linkSchema';
 import type { DisplaySettings } from './state';
 
 export interface HairtubesAutomation {
@@ -36,6 +44,11 @@ export interface HairtubesAutomation {
   setParams(patch: GroomParamsPatch): Promise<AutomationStats | null>;
   loadSample(id: string): Promise<AutomationStats | null>;
   loadFile(name: string, bytes: Uint8Array): Promise<AutomationStats | null>;
+  loadUrl(url: string): Promise<AutomationStats | null>;
+  link(): string;
+  openLink(hash: string): Promise<AutomationStats | null>;
+  exportFile(kind: string): Promise<string>;
+  setCamera(camera: LinkCamera): void;
   setDisplay(patch: Partial<DisplaySettings>): void;
   select(tube: number): void;
   readonly report: ValidationReport | null;

@@ -14,8 +14,14 @@ import type { AppState } from './state';
 
 export interface PanelActions {
   openFile(): void;
+  openUrl(): void;
   exportObj(): void;
   exportJson(): void;
+  exportUsd(): void;
+  exportHair(): void;
+  exportGuides(): void;
+  exportSubTubes(): void;
+  exportStyle(): void;
   copyLink(): void;
   resetParams(): void;
 }
@@ -42,9 +48,16 @@ export class Panel {
 
     const file = this.gui.addFolder('File');
     file.add(actions, 'openFile').name('Open mesh… (or drop)');
-    file.add(actions, 'exportObj').name('Export strands (.obj)');
-    file.add(actions, 'exportJson').name('Export strands (.json)');
+    file.add(actions, 'openUrl').name('Open mesh from URL…');
     file.add(actions, 'copyLink').name('Copy link to this groom');
+    const exports = file.addFolder('Export');
+    exports.add(actions, 'exportUsd').name('Strands, USD (.usda)');
+    exports.add(actions, 'exportHair').name('Strands, Cem Yuksel (.hair)');
+    exports.add(actions, 'exportObj').name('Strands, OBJ polylines');
+    exports.add(actions, 'exportJson').name('Strands, JSON');
+    exports.add(actions, 'exportGuides').name('Guides (medial axes), OBJ');
+    exports.add(actions, 'exportSubTubes').name('Fracture sub-tubes, OBJ');
+    exports.add(actions, 'exportStyle').name('Style (for the CLI\'s --style)');
     file.add(actions, 'resetParams').name('Reset parameters');
     file.close();
 

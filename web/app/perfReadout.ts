@@ -8,10 +8,11 @@ export class PerfReadout {
   private stages = el('div', 'perf-stages');
   private totals = el('div', 'perf-totals');
   private fps = el('span', 'perf-fps', '– fps');
+  private note = el('span', 'perf-note');
 
   constructor(workers: number) {
     this.dom.title = `Stage times are summed over tubes across ${workers} worker(s); wall is the time from request to hair.`;
-    this.dom.append(this.totals, this.stages, this.fps);
+    this.dom.append(this.totals, this.stages, this.fps, this.note);
     this.update(null);
   }
 
@@ -24,6 +25,11 @@ export class PerfReadout {
     this.totals.textContent = `${fmtCount(stats.strands)} strands · ${fmtCount(stats.points)} points · wall ${fmtMs(stats.ms.wall)}`;
     const m = stats.ms;
     this.stages.textContent = `operators ${fmtMs(m.operators)} · field ${fmtMs(m.field)} · rings ${fmtMs(m.rings)} · strands ${fmtMs(m.strands)} · buffers ${fmtMs(m.buffers)}`;
+  }
+
+  /** A transient note (e.g. export progress); '' clears it. */
+  setNote(text: string): void {
+    this.note.textContent = text;
   }
 
   setFps(fps: number): void {

@@ -31,6 +31,8 @@ export class Viewport {
     this.controls.enableDamping = true;
     this.controls.dampingFactor = 0.12;
     this.controls.addEventListener('change', () => this.requestRender());
+    // A finished orbit/zoom is part of the groom's link (debounced by the URL sync).
+    this.controls.addEventListener('end', () => this.onCameraEnd?.());
 
     // Three-point light: warm key, cool fill, bright rim from behind; a hemisphere for the shadows' floor.
     const key = new THREE.DirectionalLight(0xfff2e0, 2.2);
@@ -79,6 +81,31 @@ export class Viewport {
     const now = performance.now();
     this.frameTimes = this.frameTimes.filter((t) => now - t < 1000);
     return this.frameTimes.length;
+  }
+
+  /** Called when the user finishes moving the camera. */
+  onCameraEnd: (() => void) | null = null;
+
+  /** The camera as a link carries it (6 significant digits: a view, not geometry). */
+  getCamera(): { position: [number, number, number]; target: [number, number, number]; fov: number } {
+    const r = (x: number): number => Number(x.toPrecision(6));
+    const p = this.camera.position, t = this.controls.target;
+    return { position: [r(p.x), r(p.y), r(p.z)], target: [r(t.x), r(t.y), r(t.z)], fov: r(this.camera.fov) };
+  }
+
+  /** Put the camera where a link had it (values already validated as finite). */
+  setCamera(c: { position: readonly number[]; target: readonly number[]; fov?: number }): void {
+    this.camera.position.set(c.position[0], c.position[1], c.position[2]);
+    this.controls.target.set(c.target[0], c.target[1], c.target[2]);
+    if (c.fov !== undefined) this.camera.fov = c.fov;
+    const distance = this.camera.position.distanceTo(this.controls.target);
+    if (distance > 0) {
+      this.camera.near = distance / 1000;
+      this.camera.far = distance * 100;
+    }
+    this.camera.updateProjectionMatrix();
+    this.controls.update();
+    this.requestRender();
   }
 
   /** Point the camera at a bounding sphere so it fills the view. */
