@@ -6,6 +6,8 @@
 // suits thin and thick locks alike. t is the strand's arc-length fraction as built.
 #pragma once
 #include <cstdint>
+#include <utility>
+#include <vector>
 
 #include "hairtubes/ramp.h"
 #include "hairtubes/strands.h"
@@ -60,7 +62,13 @@ StrandSet styleStrands(const StrandSet& in, const StyleParams& style, uint64_t s
                        const Ramp& taper);
 
 // The strands chosen as strays, ascending (exposed for tests): exactly round(percent/100 · S) of them, drawn
-// without replacement with probability ∝ distribution(r) (Efraimidis–Spirakis keys with det::log).
+// without replacement with probability ∝ distribution(r) (Efraimidis–Spirakis keys with det::log). Strands of
+// zero weight are chosen only when the weighted ones run out. Depends on the stray distribution, seed and tube
+// only — never on the other effects.
 std::vector<int> chooseStrays(const StrandSet& in, const StrayParams& strays, uint64_t seed, int tubeId);
+
+// The `count` clump centres of a tube in the unit disc, (x, y) = (r cos θ, r sin θ): a sunflower with a seeded
+// rotation (exposed for tests). A strand joins the centre nearest its (r, θ) (ties: the lower index).
+std::vector<std::pair<double, double>> clumpCentres(int count, uint64_t seed, int tubeId);
 
 }  // namespace hairtubes

@@ -1,0 +1,873 @@
+// Style stage: clumping, frizz and strays (METHOD §9; the contract is style.h).
+//
+// Layout of the work, per tube: whatever depends only on the point index (the axis frame, the noise harmonics,
+// the radius scale) or only on t (the ramps, tabulated) is computed once; then one pass per strand reads its
+// input points, adds the clump pull, the frizz and the stray push in double, and writes floats. So there is no
+// trig per point and no allocation per strand.
+//
+// Random numbers: the stray choice draws one u per strand, in index order, from the tube's selection stream;
+// everything else a strand needs comes from its own sub-stream mixSeed(purpose stream, strand), with a fixed
+// number of draws. A strand's randomness therefore never depends on other strands, effects or settings.
+#include "hairtubes/style.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+#include "hairtubes/detmath.h"
+#include "hairtubes/rng.h"
+
+namespace hairtubes {
+namespace {
+
+// Purpose constants, xor-ed into the seed: one independent stream family per use.
+constexpr uint64_t kClumpPurpose = 0x436C756D70436E74ull;       // clump centre rotation
+constexpr uint64_t kFrizzPurpose = 0x4672697A7A4E6F69ull;       // frizz noise, per strand
+constexpr uint64_t kStrayPickPurpose = 0x5374725069636B21ull;   // stray selection u, per strand in order
+constexpr uint64_t kStrayShapePurpose = 0x5374726179536870ull;  // stray amplitude, length and noise, per strand
+
+constexpr double kInvPhi = 0.61803398874989484820458683436564;  // golden ratio's inverse (sunflower)
+constexpr int kRampSteps = 1024;         // ramps over t are tabulated at this many intervals
+constexpr int kHarmonics = 3;            // harmonics per periodic noise
+constexpr int kPhaseBits = 10;           // random phases are multiples of 2π/1024 (a table, no trig per strand)
+constexpr double kStrayNoisePeriods = 2; // the strays' wobble: periods per strand
+
+uint64_t tubeStream(uint64_t seed, uint64_t purpose, int tubeId) {
+  return mixSeed(seed ^ purpose, uint64_t(int64_t(tubeId)));
+}
+
+double finiteOr0(double x) { return std::isfinite(x) ? x : 0.0; }
+
+// ---------------------------------------------------------------------------------------------------------------
+// Input checks and the plain copy
+
+bool consistent(const StrandSet& in) {
+  if (in.strands < 0 || in.pointsPerStrand < 0) return false;
+  if (in.strands > 0 && in.pointsPerStrand == 0) return false;
+  const size_t S = size_t(in.strands), SP = S * size_t(in.pointsPerStrand);
+  return in.positions.size() == SP * 3 && in.t.size() == SP && in.width.size() == SP && in.flags.size() == S &&
+         in.clump.size() == S && in.r.size() == S && in.theta.size() == S;
+}
+
+bool complete(const StrandOutput& out) {
+  return out.positions && out.t && out.width && out.flags && out.clump;
+}
+
+// n elements of src into dst (memcpy), zero-filling what src lacks; nothing when dst is null.
+template <class T>
+void copyArray(T* dst, size_t n, const std::vector<T>& src) {
+  if (!dst || n == 0) return;
+  const size_t k = std::min(n, src.size());
+  if (k > 0) std::memcpy(dst, src.data(), k * sizeof(T));
+  if (k < n) std::memset(dst + k, 0, (n - k) * sizeof(T));
+}
+
+void plainCopy(const StrandSet& in, const StrandOutput& out) {
+  const size_t S = in.strands > 0 ? size_t(in.strands) : 0;
+  const size_t SP = S * size_t(std::max(0, in.pointsPerStrand));
+  copyArray(out.positions, SP * 3, in.positions);
+  copyArray(out.t, SP, in.t);
+  copyArray(out.width, SP, in.width);
+  copyArray(out.flags, S, in.flags);
+  copyArray(out.clump, S, in.clump);
+}
+
+// ---------------------------------------------------------------------------------------------------------------
+// Ramps over t, tabulated: Ramp::eval per point would cost more than the rest of the stage together.
+
+// N ramps on one table (node j holds value and step of each), so the profiles a point needs share one index.
+template <int N>
+class RampTable {
+ public:
+  void build(const Ramp* const (&ramps)[N]) {
+    e_.assign(size_t(kRampSteps + 1) * 2 * N, 0.0);
+    for (int r = 0; r < N; ++r) {
+      for (int j = 0; j <= kRampSteps; ++j) e_[(size_t(j) * N + r) * 2] = ramps[r]->eval(double(j) / kRampSteps);
+      for (int j = 0; j < kRampSteps; ++j)
+        e_[(size_t(j) * N + r) * 2 + 1] = e_[(size_t(j + 1) * N + r) * 2] - e_[(size_t(j) * N + r) * 2];
+    }
+  }
+  // Linear between nodes; exact at the nodes (t = 0 and 1 included) and on flat stretches. Branch-free.
+  void eval(double t, double (&out)[N]) const {
+    double x = t * kRampSteps;
+    x = x > 0 ? x : 0.0;  // NaN -> 0
+    x = x < kRampSteps ? x : double(kRampSteps);
+    const int j = int(x);
+    const double f = x - j;
+    const double* e = &e_[size_t(j) * 2 * N];
+    for (int r = 0; r < N; ++r) out[r] = e[2 * r] + f * e[2 * r + 1];
+  }
+
+ private:
+  std::vector<double> e_;
+};
+
+// ---------------------------------------------------------------------------------------------------------------
+// The axis and its rotation-minimising frame, per point index
+
+struct AxisFrame {
+  std::vector<Vec3> point, T, N, B;
+  std::vector<double> radius;
+};
+
+// The axis as the strands carry it; without it (a hand-made set), the per-index mean of the strands and their
+// mean distance from it.
+void loadAxis(const StrandSet& in, AxisFrame& f) {
+  const int S = in.strands, P = in.pointsPerStrand;
+  f.point.assign(size_t(P), Vec3::Zero());
+  f.radius.assign(size_t(P), 0.0);
+  if (in.axis.size() == size_t(P) * 3 && in.axisRadius.size() == size_t(P)) {
+    for (int i = 0; i < P; ++i) {
+      f.point[size_t(i)] = Vec3(in.axis[size_t(i) * 3], in.axis[size_t(i) * 3 + 1], in.axis[size_t(i) * 3 + 2]);
+      f.radius[size_t(i)] = in.axisRadius[size_t(i)];
+    }
+    return;
+  }
+  if (S == 0) return;
+  for (int s = 0; s < S; ++s)
+    for (int i = 0; i < P; ++i) {
+      const float* p = &in.positions[(size_t(s) * P + i) * 3];
+      f.point[size_t(i)] += Vec3(p[0], p[1], p[2]);
+    }
+  for (Vec3& c : f.point) c /= double(S);
+  for (int s = 0; s < S; ++s)
+    for (int i = 0; i < P; ++i) {
+      const float* p = &in.positions[(size_t(s) * P + i) * 3];
+      f.radius[size_t(i)] += (Vec3(p[0], p[1], p[2]) - f.point[size_t(i)]).norm();
+    }
+  for (double& r : f.radius) r /= double(S);
+}
+
+// A unit normal to unit t: the world axis least aligned with it, made orthogonal.
+Vec3 someNormal(const Vec3& t) {
+  const Vec3 a = t.cwiseAbs();
+  const Vec3 e = (a.x() <= a.y() && a.x() <= a.z()) ? Vec3::UnitX() : (a.y() <= a.z() ? Vec3::UnitY() : Vec3::UnitZ());
+  return (e - e.dot(t) * t).normalized();
+}
+
+// Tangents by differences (central inside, one-sided at the ends); a degenerate one copies its neighbour;
+// a degenerate axis (one point, or all coincident) gets the world frame. Normals by the double reflection
+// method (Wang et al. 2008), which is rotation-minimising to O(h⁴).
+void buildFrames(AxisFrame& f) {
+  const int P = int(f.point.size());
+  f.T.assign(size_t(P), Vec3::UnitZ());
+  f.N.assign(size_t(P), Vec3::UnitX());
+  f.B.assign(size_t(P), Vec3::UnitY());
+  double extent = 0;
+  for (const Vec3& p : f.point) extent = std::max(extent, (p - f.point[0]).norm());
+  if (!(extent > 0) || !std::isfinite(extent)) return;
+  const double tiny = 1e-9 * extent;
+  int firstValid = -1;
+  for (int i = 0; i < P; ++i) {
+    const Vec3 d = f.point[size_t(std::min(i + 1, P - 1))] - f.point[size_t(std::max(i - 1, 0))];
+    const double n = d.norm();
+    if (n > tiny) {
+      f.T[size_t(i)] = d / n;
+      if (firstValid < 0) firstValid = i;
+    } else if (firstValid >= 0) {
+      f.T[size_t(i)] = f.T[size_t(i) - 1];
+    }
+  }
+  for (int i = 0; i < firstValid; ++i) f.T[size_t(i)] = f.T[size_t(firstValid)];
+  f.N[0] = someNormal(f.T[0]);
+  for (int i = 0; i + 1 < P; ++i) {
+    const Vec3& t1 = f.T[size_t(i) + 1];
+    Vec3 n = f.N[size_t(i)];
+    const Vec3 v1 = f.point[size_t(i) + 1] - f.point[size_t(i)];
+    const double c1 = v1.squaredNorm();
+    if (c1 > tiny * tiny) {
+      // Reflect frame i across the bisector plane of the chord, then across the one taking its tangent to t1.
+      const Vec3 nL = n - (2.0 / c1) * v1.dot(n) * v1;
+      const Vec3 tL = f.T[size_t(i)] - (2.0 / c1) * v1.dot(f.T[size_t(i)]) * v1;
+      const Vec3 v2 = t1 - tL;
+      const double c2 = v2.squaredNorm();
+      n = c2 > 0 ? Vec3(nL - (2.0 / c2) * v2.dot(nL) * v2) : nL;
+    }
+    // Coincident axis points: parallel transport by projection. Either way, re-orthonormalise against t1.
+    n -= n.dot(t1) * t1;
+    const double len = n.norm();
+    f.N[size_t(i) + 1] = len > 1e-12 ? Vec3(n / len) : someNormal(t1);
+  }
+  for (int i = 0; i < P; ++i) f.B[size_t(i)] = f.T[size_t(i)].cross(f.N[size_t(i)]);
+}
+
+// The same per point index as separate arrays (x of every point, then y, …), so the per-strand loops vectorise.
+struct Lanes {
+  int P = 0;
+  std::vector<double> v;
+  void resize(int points, int arrays) {
+    P = points;
+    v.resize(size_t(points) * size_t(arrays));
+  }
+  double* operator[](int a) { return v.data() + size_t(a) * P; }
+  const double* operator[](int a) const { return v.data() + size_t(a) * P; }
+};
+
+enum FrameLane { kAx, kAy, kAz, kTx, kTy, kTz, kNx, kNy, kNz, kBx, kBy, kBz, kRadius, kFrameLanes };
+
+void frameLanes(const AxisFrame& f, Lanes& l) {
+  const int P = int(f.point.size());
+  l.resize(P, kFrameLanes);
+  const std::vector<Vec3>* src[4] = {&f.point, &f.T, &f.N, &f.B};
+  for (int v = 0; v < 4; ++v)
+    for (int c = 0; c < 3; ++c)
+      for (int i = 0; i < P; ++i) l[3 * v + c][i] = (*src[v])[size_t(i)][c];
+  for (int i = 0; i < P; ++i) l[kRadius][i] = f.radius[size_t(i)];
+}
+
+// ---------------------------------------------------------------------------------------------------------------
+// Periodic noise: n(x) = Σ_k w_k sin(2πk·x + φ_k) / Σ_k w_k with x = periods·i/(P−1), period 1 in x. The tube's
+// table holds sin and cos of 2πk·x_i; a strand only holds w_k cos φ_k and w_k sin φ_k (sin(a + φ) =
+// sin a cos φ + cos a sin φ), so a point costs six multiply-adds. (The per-strand phase of x is folded into the
+// per-harmonic phases.)
+
+struct Harmonics {
+  Lanes sc;                 // lane 2k: sin 2π(k+1)x_i, lane 2k+1: cos
+  double fade[kHarmonics];  // weight multipliers: harmonics near the point order's Nyquist limit fade out
+  int active = 1;           // harmonics with weight (fade only falls with k)
+};
+
+void buildHarmonics(int P, double periods, Harmonics& h) {
+  h.sc.resize(P, 2 * kHarmonics);
+  for (int i = 0; i < P; ++i) {
+    const double x = P > 1 ? periods * i / (P - 1) : 0.0;
+    for (int k = 0; k < kHarmonics; ++k) det::sincos(det::kTwoPi * (k + 1) * x, h.sc[2 * k][i], h.sc[2 * k + 1][i]);
+  }
+  // Harmonic k makes k·periods cycles over P−1 intervals; above half the Nyquist rate it fades linearly to 0
+  // at Nyquist (it would alias into jagged noise). The fundamental always stays.
+  const double nyquist = P > 1 ? 0.5 * (P - 1) : 0.0;
+  for (int k = 0; k < kHarmonics; ++k) {
+    const double nu = nyquist > 0 ? (k + 1) * std::fabs(periods) / nyquist : 0.0;
+    h.fade[k] = k == 0 ? 1.0 : std::min(1.0, std::max(0.0, 2.0 * (1.0 - nu)));
+  }
+  h.active = 1;
+  while (h.active < kHarmonics && h.fade[h.active] > 0) ++h.active;
+}
+
+// (cos, sin) of 2π·j/2^kPhaseBits: built once, by det::sincos, so both builds share it.
+const double* phaseTable() {
+  static const std::vector<double> table = [] {
+    std::vector<double> t(size_t(2) << kPhaseBits);
+    for (int j = 0; j < (1 << kPhaseBits); ++j)
+      det::sincos(det::kTwoPi * j / double(1 << kPhaseBits), t[size_t(j) * 2 + 1], t[size_t(j) * 2]);
+    return t;
+  }();
+  return table.data();
+}
+
+struct Noise {
+  double a[kHarmonics] = {0, 0, 0}, b[kHarmonics] = {0, 0, 0};
+  // n at every point index into out.
+  void eval(const Harmonics& h, double* __restrict out) const {
+    const int P = h.sc.P;
+    const double *__restrict s = h.sc[0], *__restrict c = h.sc[1];
+    for (int i = 0; i < P; ++i) out[i] = a[0] * s[i] + b[0] * c[i];
+    for (int k = 1; k < h.active; ++k) {
+      const double *__restrict sk = h.sc[2 * k], *__restrict ck = h.sc[2 * k + 1];
+      const double ak = a[k], bk = b[k];
+      for (int i = 0; i < P; ++i) out[i] += ak * sk[i] + bk * ck[i];
+    }
+  }
+};
+
+// One draw: per harmonic a phase (10 bits) and a weight (0.5 + u)/k (u on 8 bits), normalised so |n| ≤ scale.
+Noise drawNoise(Rng& rng, const Harmonics& h, double scale) {
+  const double* phases = phaseTable();
+  const uint64_t bits = rng.next();
+  double w[kHarmonics], sum = 0;
+  for (int k = 0; k < kHarmonics; ++k) {
+    constexpr double kInvK[kHarmonics] = {1.0, 1.0 / 2, 1.0 / 3};
+    w[k] = h.fade[k] * (0.5 + double((bits >> (8 * k)) & 255) * (1.0 / 256)) * kInvK[k];
+    sum += w[k];
+  }
+  const double norm = scale / sum;
+  Noise n;
+  for (int k = 0; k < kHarmonics; ++k) {
+    const size_t ph = size_t((bits >> (64 - kPhaseBits * (k + 1))) & ((1u << kPhaseBits) - 1));
+    n.a[k] = norm * w[k] * phases[ph * 2];      // × sin(2πk·x): cos φ
+    n.b[k] = norm * w[k] * phases[ph * 2 + 1];  // × cos(2πk·x): sin φ
+  }
+  return n;
+}
+
+// ---------------------------------------------------------------------------------------------------------------
+// Clumping
+
+// Nearest clump centre, exact, ties to the lower index (as a scan would). Few centres: G×G boxes over
+// [−1, 1]², each listing every centre that can be nearest somewhere in it (usually one or two), so a query reads
+// a short list. Many centres (building the lists would cost C²): a grid of about one centre per cell, searched
+// in growing rings.
+class CentreFinder {
+ public:
+  explicit CentreFinder(const std::vector<std::pair<double, double>>& c) {
+    const size_t C = c.size();
+    cx_.resize(C);
+    cy_.resize(C);
+    for (size_t j = 0; j < C; ++j) {
+      cx_[j] = c[j].first;
+      cy_[j] = c[j].second;
+    }
+    if (C == 0) return;
+    lists_ = C <= kListLimit;
+    const double cells = std::ceil(std::sqrt((lists_ ? 9.0 : 1.28) * double(C)));
+    g_ = int(std::min(1024.0, std::max(1.0, cells)));
+    h_ = 2.0 / g_;
+    start_.assign(size_t(g_) * g_ + 1, 0);
+    if (lists_) {
+      buildLists();
+      return;
+    }
+    for (size_t j = 0; j < C; ++j) ++start_[cellIndex(cx_[j], cy_[j]) + 1];
+    for (size_t k = 1; k < start_.size(); ++k) start_[k] += start_[k - 1];
+    items_.resize(C);
+    std::vector<int> fill(start_.begin(), start_.end() - 1);
+    for (size_t j = 0; j < C; ++j) items_[size_t(fill[cellIndex(cx_[j], cy_[j])]++)] = int(j);
+  }
+
+  int nearest(double x, double y) const {
+    int best = -1;
+    double bestD = std::numeric_limits<double>::infinity();
+    if (!(std::fabs(x) <= 1 && std::fabs(y) <= 1)) {  // off the grid (or NaN): a plain scan
+      for (int j = 0; j < int(cx_.size()); ++j) consider(j, x, y, best, bestD);
+      return best < 0 ? 0 : best;
+    }
+    const size_t b = cellIndex(x, y);
+    if (lists_) {
+      for (int q = start_[b]; q < start_[b + 1]; ++q) consider(items_[size_t(q)], x, y, best, bestD);
+      return best < 0 ? 0 : best;
+    }
+    const int cx = cell(x), cy = cell(y);
+    for (int k = 0;; ++k) {
+      for (int j = cy - k; j <= cy + k; ++j) {
+        if (j < 0 || j >= g_) continue;
+        const bool edgeRow = j == cy - k || j == cy + k;
+        for (int i = cx - k; i <= cx + k; i += (edgeRow || k == 0) ? 1 : 2 * k)
+          if (i >= 0 && i < g_) {
+            const size_t c = size_t(j) * g_ + size_t(i);
+            for (int q = start_[c]; q < start_[c + 1]; ++q) consider(items_[size_t(q)], x, y, best, bestD);
+          }
+      }
+      if (cx - k <= 0 && cy - k <= 0 && cx + k >= g_ - 1 && cy + k >= g_ - 1) break;  // the whole grid seen
+      // Every unseen centre lies beyond the block's inner sides (sides on the grid's edge hide nothing).
+      double bound = std::numeric_limits<double>::infinity();
+      if (cx - k > 0) bound = std::min(bound, x - (-1.0 + (cx - k) * h_));
+      if (cx + k < g_ - 1) bound = std::min(bound, (-1.0 + (cx + k + 1) * h_) - x);
+      if (cy - k > 0) bound = std::min(bound, y - (-1.0 + (cy - k) * h_));
+      if (cy + k < g_ - 1) bound = std::min(bound, (-1.0 + (cy + k + 1) * h_) - y);
+      if (best >= 0 && bound > 0 && bestD < bound * bound * (1.0 - 1e-9)) break;
+    }
+    return best < 0 ? 0 : best;
+  }
+
+ private:
+  static constexpr size_t kListLimit = 64;
+
+  // Box b's list: the centres whose nearest distance to the box is within the smallest farthest distance of
+  // any centre (with a relative margin far above rounding), in index order.
+  void buildLists() {
+    const size_t C = cx_.size();
+    std::vector<double> dmin(C);
+    for (int by = 0; by < g_; ++by)
+      for (int bx = 0; bx < g_; ++bx) {
+        const double x0 = -1.0 + bx * h_, x1 = x0 + h_, y0 = -1.0 + by * h_, y1 = y0 + h_;
+        double threshold = std::numeric_limits<double>::infinity();
+        for (size_t j = 0; j < C; ++j) {
+          const double ox = std::max({0.0, x0 - cx_[j], cx_[j] - x1}), oy = std::max({0.0, y0 - cy_[j], cy_[j] - y1});
+          const double fx = std::max(std::fabs(cx_[j] - x0), std::fabs(cx_[j] - x1));
+          const double fy = std::max(std::fabs(cy_[j] - y0), std::fabs(cy_[j] - y1));
+          dmin[j] = ox * ox + oy * oy;
+          threshold = std::min(threshold, fx * fx + fy * fy);
+        }
+        threshold = threshold * (1.0 + 1e-9) + 1e-300;
+        for (size_t j = 0; j < C; ++j)
+          if (dmin[j] <= threshold) items_.push_back(int(j));
+        start_[size_t(by) * g_ + size_t(bx) + 1] = int(items_.size());
+      }
+  }
+  int cell(double v) const {
+    const double c = (v + 1.0) / h_;  // ≥ 0 on the grid, where truncation is floor (and cheaper)
+    return c > 0 ? (c < g_ - 1 ? int(c) : g_ - 1) : 0;  // NaN -> 0
+  }
+  size_t cellIndex(double x, double y) const { return size_t(cell(y)) * g_ + size_t(cell(x)); }
+  void consider(int j, double x, double y, int& best, double& bestD) const {
+    const double dx = cx_[size_t(j)] - x, dy = cy_[size_t(j)] - y;
+    const double d = dx * dx + dy * dy;
+    if (d < bestD || (d == bestD && j < best)) {
+      bestD = d;
+      best = j;
+    }
+  }
+
+  std::vector<double> cx_, cy_;
+  bool lists_ = true;
+  int g_ = 1;
+  double h_ = 2.0;
+  std::vector<int> start_, items_;  // per box (CSR): its candidate list, or the centres inside it
+};
+
+struct Clumps {
+  std::vector<uint32_t> index;  // per strand: its clump within its cell (0..C−1)
+  std::vector<int> group;       // per strand: compact id of (cell, clump)
+  std::vector<double> centre;   // per group: x lane, y lane, z lane (P each), the mean of its members' inputs
+};
+
+// Compact ids for the keys cell·C + clump, in order of first appearance.
+void groupKeys(const std::vector<uint64_t>& key, uint64_t keyRange, std::vector<int>& group, int& groups) {
+  const size_t S = key.size();
+  group.resize(S);
+  groups = 0;
+  if (keyRange <= std::max<uint64_t>(4096, 4 * uint64_t(S))) {
+    std::vector<int> table(size_t(keyRange), -1);
+    for (size_t s = 0; s < S; ++s) {
+      int& g = table[size_t(key[s])];
+      if (g < 0) g = groups++;
+      group[s] = g;
+    }
+    return;
+  }
+  std::vector<uint64_t> sorted = key;  // many cells: a sort instead of a sparse table
+  std::sort(sorted.begin(), sorted.end());
+  sorted.erase(std::unique(sorted.begin(), sorted.end()), sorted.end());
+  for (size_t s = 0; s < S; ++s)
+    group[s] = int(std::lower_bound(sorted.begin(), sorted.end(), key[s]) - sorted.begin());
+  groups = int(sorted.size());
+}
+
+void assignClumps(const StrandSet& in, int C, uint64_t seed, int tubeId, Clumps& out) {
+  const int S = in.strands, P = in.pointsPerStrand;
+  const CentreFinder finder(clumpCentres(C, seed, tubeId));
+  out.index.resize(size_t(S));
+  std::vector<uint64_t> key(static_cast<size_t>(S));
+  uint64_t maxCell = 0;
+  for (int s = 0; s < S; ++s) {
+    double sn, cs;
+    det::sincos(in.theta[size_t(s)], sn, cs);
+    const double r = in.r[size_t(s)];
+    out.index[size_t(s)] = uint32_t(finder.nearest(r * cs, r * sn));
+    key[size_t(s)] = uint64_t(in.clump[size_t(s)]) * uint64_t(C) + out.index[size_t(s)];
+    maxCell = std::max<uint64_t>(maxCell, in.clump[size_t(s)]);
+  }
+  int groups = 0;
+  groupKeys(key, (maxCell + 1) * uint64_t(C), out.group, groups);
+  // Centre curves: the mean of each group's input points, per point index (summed in strand order).
+  std::vector<double> sum(size_t(groups) * P * 3, 0.0);
+  std::vector<int> members(size_t(groups), 0);
+  for (int s = 0; s < S; ++s) {
+    double* c = &sum[size_t(out.group[size_t(s)]) * P * 3];
+    const float* p = &in.positions[size_t(s) * P * 3];
+    for (int k = 0; k < 3 * P; ++k) c[k] += p[k];
+    ++members[size_t(out.group[size_t(s)])];
+  }
+  out.centre.resize(sum.size());
+  for (int g = 0; g < groups; ++g) {
+    const double inv = 1.0 / members[size_t(g)];
+    const double* c = &sum[size_t(g) * P * 3];
+    double* lanes = &out.centre[size_t(g) * P * 3];
+    for (int i = 0; i < P; ++i)
+      for (int d = 0; d < 3; ++d) lanes[size_t(d) * P + i] = c[3 * i + d] * inv;
+  }
+}
+
+// ---------------------------------------------------------------------------------------------------------------
+// Strays
+
+std::vector<int> chooseStraysImpl(const StrandSet& in, const StrayParams& strays, uint64_t seed, int tubeId) {
+  std::vector<int> chosen;
+  const int S = in.strands;
+  if (S <= 0 || in.r.size() != size_t(S) || !(strays.percent > 0)) return chosen;
+  const double pct = std::min(100.0, strays.percent);
+  const long long m = std::min<long long>(S, std::max(0LL, std::llround(pct / 100.0 * S)));
+  if (m == 0) return chosen;
+  // Efraimidis–Spirakis: key = log(u)/w, the m largest win. Zero weights rank after every weighted strand, by u.
+  struct Cand {
+    bool weighted;
+    double key;
+    int index;
+  };
+  std::vector<Cand> c(static_cast<size_t>(S));
+  Rng rng(tubeStream(seed, kStrayPickPurpose, tubeId));
+  for (int s = 0; s < S; ++s) {
+    const double u = rng.uniform();  // always drawn: the stream does not depend on the weights
+    const double w = strays.distribution.eval(in.r[size_t(s)]);
+    const bool weighted = w > 0 && std::isfinite(w);
+    c[size_t(s)] = Cand{weighted, weighted ? det::log(u) / w : u, s};
+  }
+  // A strict total order (ties by index), so the chosen set is unique whatever the sort's algorithm.
+  auto better = [](const Cand& a, const Cand& b) {
+    if (a.weighted != b.weighted) return a.weighted;
+    if (a.key != b.key) return a.key > b.key;
+    return a.index < b.index;
+  };
+  if (m < S) std::nth_element(c.begin(), c.begin() + (m - 1), c.end(), better);
+  chosen.resize(size_t(m));
+  for (long long k = 0; k < m; ++k) chosen[size_t(k)] = c[size_t(k)].index;
+  std::sort(chosen.begin(), chosen.end());
+  return chosen;
+}
+
+// Cumulative arc length of the polyline (x, y, z lanes of P points) into cum.
+void cumulativeLength(const double* x, const double* y, const double* z, int P, double* cum) {
+  cum[0] = 0;
+  for (int i = 1; i < P; ++i) {
+    const double dx = x[i] - x[i - 1], dy = y[i] - y[i - 1], dz = z[i] - z[i - 1];
+    cum[i] = cum[i - 1] + std::sqrt(dx * dx + dy * dy + dz * dz);
+  }
+}
+
+// Point i moves to arc length λ·cum_i of the polyline (x, y, z lanes), extrapolated along the last segment with
+// length beyond the tip; the result goes to the out lanes (not aliasing the input).
+void resampleByLength(const double* const in[3], int P, double lambda, const double* cum, double* const out[3]) {
+  const double total = cum[P - 1];
+  int last = P - 1;
+  while (last > 0 && !(cum[last] > cum[last - 1])) --last;
+  double dir[3] = {0, 0, 0};
+  if (last > 0) {
+    const double len = cum[last] - cum[last - 1];
+    for (int c = 0; c < 3; ++c) dir[c] = (in[c][last] - in[c][last - 1]) / len;
+  }
+  int seg = 0;  // targets grow with i, so the segment only moves forward
+  for (int i = 0; i < P; ++i) {
+    const double target = lambda * cum[i];
+    if (!(target < total)) {
+      const double beyond = target - total;
+      for (int c = 0; c < 3; ++c) out[c][i] = in[c][P - 1] + beyond * dir[c];
+      continue;
+    }
+    while (seg + 1 < P - 1 && !(target < cum[seg + 1])) ++seg;
+    const double len = cum[seg + 1] - cum[seg];
+    const double f = len > 0 ? (target - cum[seg]) / len : 0.0;
+    for (int c = 0; c < 3; ++c) out[c][i] = in[c][seg] + f * (in[c][seg + 1] - in[c][seg]);
+  }
+}
+
+// t by arc length (last = 1, as buildStrands) and width = rootWidth·taper(t).
+void arcLengthT(const double* cum, int P, double rootWidth, const RampTable<1>& taper, float* t, float* width) {
+  const double total = cum[P - 1];
+  for (int i = 0; i < P; ++i) {
+    double ti = P == 1 ? 0.0 : (total > 0 ? std::min(1.0, cum[i] / total) : double(i) / (P - 1));
+    if (i == P - 1 && P > 1) ti = 1.0;
+    t[i] = float(ti);
+    double v[1];
+    taper.eval(double(t[i]), v);
+    width[i] = float(rootWidth * v[0]);
+  }
+}
+
+// ---------------------------------------------------------------------------------------------------------------
+// The stage
+
+struct Settings {
+  int clumps = 0;       // C (ids), 0 = off
+  double strength = 0;  // clump pull; 0 = ids only
+  double frizz = 0;     // amplitude; 0 = off
+  double frequency = 0;
+  double strayAmount = 0, strayNoise = 0, strayLength = 0;
+};
+
+Settings sanitize(const StyleParams& style) {
+  Settings s;
+  s.clumps = style.clump.count > 0 ? style.clump.count : 0;
+  s.strength = std::max(0.0, finiteOr0(style.clump.strength));
+  s.frizz = std::max(0.0, finiteOr0(style.frizz.amplitude));
+  s.frequency = finiteOr0(style.frizz.frequency);
+  s.strayAmount = finiteOr0(style.strays.amount);
+  s.strayNoise = finiteOr0(style.strays.noise);
+  s.strayLength = finiteOr0(style.strays.length);
+  return s;
+}
+
+// What one tube's styling shares across its strands.
+struct TubeWork {
+  Settings set;
+  bool pull = false, frizz = false, lengthChange = false;
+  Lanes frame;
+  RampTable<2> profiles;  // clump pull and frizz amplitude over t
+  RampTable<1> taper;
+  Harmonics frizzWaves, strayWaves;
+  std::vector<double> frizzScale;  // amplitude × local radius
+  Clumps clumps;
+  uint64_t frizzStream = 0, shapeStream = 0;
+  double rootWidth = 0;
+};
+
+// Per-strand scratch lanes, reused for every strand: points, pull weight, frizz scale and noises, the direction
+// away from the axis, resampled points, arc length.
+enum StrandLane { kX, kY, kZ, kW, kG, kN1, kN2, kRx, kRy, kRz, kMx, kMy, kMz, kCum, kStrandLanes };
+
+// W = min(1, strength·clumpProfile(t)) and G = amplitude·R·frizzProfile(t), one table index per point.
+void profileLanes(const TubeWork& tw, const float* __restrict t, Lanes& l) {
+  double *__restrict w = l[kW], *__restrict g = l[kG];
+  const double* __restrict scale = tw.frizzScale.data();
+  const double strength = tw.set.strength;
+  for (int i = 0; i < l.P; ++i) {
+    double v[2];
+    tw.profiles.eval(t[i], v);
+    w[i] = std::min(1.0, strength * v[0]);
+    g[i] = scale[i] * v[1];
+  }
+}
+
+// The strand's two frizz noises, n1 and n2, with |(n1, n2)| ≤ 1 so the amplitude bounds the offset.
+void frizzNoise(const TubeWork& tw, int s, Lanes& l) {
+  constexpr double kInvSqrt2 = 0.70710678118654752440;
+  Rng rng(mixSeed(tw.frizzStream, uint64_t(s)));  // two draws, always
+  const Noise n1 = drawNoise(rng, tw.frizzWaves, kInvSqrt2), n2 = drawNoise(rng, tw.frizzWaves, kInvSqrt2);
+  n1.eval(tw.frizzWaves, l[kN1]);
+  n2.eval(tw.frizzWaves, l[kN2]);
+}
+
+// Strands that are not strays, in one pass from input to output: p += W·(centre − p), then
+// p += G·(n1·N + n2·B). The stray path below does the same arithmetic in the same order.
+template <bool kPull, bool kFrizz>
+void styleDirect(const TubeWork& tw, const float* __restrict p, const double* __restrict centre, const Lanes& l,
+                 float* __restrict o) {
+  const int P = l.P;
+  const Lanes& f = tw.frame;
+  const double *__restrict w = l[kW], *__restrict g = l[kG], *__restrict n1 = l[kN1], *__restrict n2 = l[kN2];
+  const double *__restrict nx = f[kNx], *__restrict ny = f[kNy], *__restrict nz = f[kNz];
+  const double *__restrict bx = f[kBx], *__restrict by = f[kBy], *__restrict bz = f[kBz];
+  for (int i = 0; i < P; ++i) {
+    double x = p[3 * i], y = p[3 * i + 1], z = p[3 * i + 2];
+    if (kPull) {
+      x += w[i] * (centre[i] - x);
+      y += w[i] * (centre[P + i] - y);
+      z += w[i] * (centre[2 * P + i] - z);
+    }
+    if (kFrizz) {
+      const double a = g[i] * n1[i], b = g[i] * n2[i];
+      x += a * nx[i] + b * bx[i];
+      y += a * ny[i] + b * by[i];
+      z += a * nz[i] + b * bz[i];
+    }
+    o[3 * i] = float(x);
+    o[3 * i + 1] = float(y);
+    o[3 * i + 2] = float(z);
+  }
+}
+using DirectFn = void (*)(const TubeWork&, const float*, const double*, const Lanes&, float*);
+
+// The unit direction away from the axis (in the normal plane) of the current points; on the axis, the frame
+// normal rotated by the strand's θ.
+void awayFromAxis(const TubeWork& tw, double theta, Lanes& l) {
+  const Lanes& f = tw.frame;
+  bool ready = false;
+  double sn = 0, cs = 1;
+  for (int i = 0; i < l.P; ++i) {
+    const Vec3 tan(f[kTx][i], f[kTy][i], f[kTz][i]);
+    Vec3 d(l[kX][i] - f[kAx][i], l[kY][i] - f[kAy][i], l[kZ][i] - f[kAz][i]);
+    d -= d.dot(tan) * tan;
+    const double len = d.norm();
+    if (len > 1e-3 * f[kRadius][i] && len > 0) {
+      d /= len;
+    } else {
+      if (!ready) det::sincos(theta, sn, cs);
+      ready = true;
+      d = cs * Vec3(f[kNx][i], f[kNy][i], f[kNz][i]) + sn * Vec3(f[kBx][i], f[kBy][i], f[kBz][i]);
+    }
+    l[kRx][i] = d.x();
+    l[kRy][i] = d.y();
+    l[kRz][i] = d.z();
+  }
+}
+
+// A stray's push amount·factor·R·t²·(radial·(1 + noise·m1) + noise·m2·(T × radial)), then its length change.
+// Returns whether t and width were rewritten (the points are then in the M lanes).
+bool shapeStray(const TubeWork& tw, int s, const float* t, Lanes& l, float* tOut, float* widthOut) {
+  const int P = l.P;
+  Rng rng(mixSeed(tw.shapeStream, uint64_t(s)));  // four draws, always
+  const double factor = rng.uniform(0.5, 1.5);
+  const double lengthU = rng.uniform();
+  const Noise m1 = drawNoise(rng, tw.strayWaves, 1.0), m2 = drawNoise(rng, tw.strayWaves, 1.0);
+  const double amp = tw.set.strayAmount * factor, nu = tw.set.strayNoise;
+  if (amp != 0) {
+    const Lanes& f = tw.frame;
+    double *g = l[kG], *a = l[kN1], *b = l[kN2];
+    m1.eval(tw.strayWaves, a);
+    m2.eval(tw.strayWaves, b);
+    for (int i = 0; i < P; ++i) {
+      const double ti = t[i];
+      g[i] = amp * f[kRadius][i] * ti * ti;
+    }
+    const double *rx = l[kRx], *ry = l[kRy], *rz = l[kRz];
+    const double *tx = f[kTx], *ty = f[kTy], *tz = f[kTz];
+    double *x = l[kX], *y = l[kY], *z = l[kZ];
+    for (int i = 0; i < P; ++i) {
+      const double along = g[i] * (1.0 + nu * a[i]), side = g[i] * nu * b[i];
+      x[i] += along * rx[i] + side * (ty[i] * rz[i] - tz[i] * ry[i]);
+      y[i] += along * ry[i] + side * (tz[i] * rx[i] - tx[i] * rz[i]);
+      z[i] += along * rz[i] + side * (tx[i] * ry[i] - ty[i] * rx[i]);
+    }
+  }
+  if (!tw.lengthChange) return false;
+  const double lambda = std::max(0.05, 1.0 + tw.set.strayLength * lengthU);
+  const double* pts[3] = {l[kX], l[kY], l[kZ]};
+  double* const moved[3] = {l[kMx], l[kMy], l[kMz]};
+  cumulativeLength(pts[0], pts[1], pts[2], P, l[kCum]);
+  resampleByLength(pts, P, lambda, l[kCum], moved);
+  cumulativeLength(moved[0], moved[1], moved[2], P, l[kCum]);
+  arcLengthT(l[kCum], P, tw.rootWidth, tw.taper, tOut, widthOut);
+  return true;
+}
+
+// A stray: clumped and frizzed like the others (same arithmetic), its direction away from the axis taken
+// between the two (so the push arcs smoothly), then pushed and maybe resampled.
+void styleStray(const TubeWork& tw, const StrandSet& in, int s, const double* centre, Lanes& l,
+                const StrandOutput& out) {
+  const int P = l.P;
+  const float* p = &in.positions[size_t(s) * P * 3];
+  const float* t = &in.t[size_t(s) * P];
+  double *x = l[kX], *y = l[kY], *z = l[kZ];
+  const double *w = l[kW], *g = l[kG], *n1 = l[kN1], *n2 = l[kN2];
+  for (int i = 0; i < P; ++i) {
+    x[i] = p[3 * i];
+    y[i] = p[3 * i + 1];
+    z[i] = p[3 * i + 2];
+    if (tw.pull) {
+      x[i] += w[i] * (centre[i] - x[i]);
+      y[i] += w[i] * (centre[P + i] - y[i]);
+      z[i] += w[i] * (centre[2 * P + i] - z[i]);
+    }
+  }
+  awayFromAxis(tw, in.theta[size_t(s)], l);
+  if (tw.frizz) {
+    const Lanes& f = tw.frame;
+    for (int i = 0; i < P; ++i) {
+      const double a = g[i] * n1[i], b = g[i] * n2[i];
+      x[i] += a * f[kNx][i] + b * f[kBx][i];
+      y[i] += a * f[kNy][i] + b * f[kBy][i];
+      z[i] += a * f[kNz][i] + b * f[kBz][i];
+    }
+  }
+  const bool resampled = shapeStray(tw, s, t, l, out.t + size_t(s) * P, out.width + size_t(s) * P);
+  const double *rx = resampled ? l[kMx] : x, *ry = resampled ? l[kMy] : y, *rz = resampled ? l[kMz] : z;
+  float* o = out.positions + size_t(s) * P * 3;
+  for (int i = 0; i < P; ++i) {
+    o[3 * i] = float(rx[i]);
+    o[3 * i + 1] = float(ry[i]);
+    o[3 * i + 2] = float(rz[i]);
+  }
+}
+
+void prepareTube(const StrandSet& in, const StyleParams& style, const Ramp& taper, bool anyStray, TubeWork& tw) {
+  const int P = in.pointsPerStrand;
+  AxisFrame axis;
+  loadAxis(in, axis);
+  buildFrames(axis);
+  frameLanes(axis, tw.frame);
+  const Ramp* profiles[2] = {&style.clump.profile, &style.frizz.profile};
+  if (tw.pull || tw.frizz) tw.profiles.build(profiles);
+  tw.frizzScale.assign(size_t(P), 0.0);
+  if (tw.frizz) {
+    buildHarmonics(P, tw.set.frequency, tw.frizzWaves);
+    for (int i = 0; i < P; ++i) tw.frizzScale[size_t(i)] = tw.set.frizz * axis.radius[size_t(i)];
+  }
+  if (anyStray) buildHarmonics(P, kStrayNoisePeriods, tw.strayWaves);
+  const Ramp* taperRamp[1] = {&taper};
+  if (tw.lengthChange) tw.taper.build(taperRamp);
+}
+
+void styleImpl(const StrandSet& in, const StyleParams& style, uint64_t seed, int tubeId, double rootWidth,
+               const Ramp& taper, const StrandOutput& out) {
+  const int S = in.strands, P = in.pointsPerStrand;
+  const size_t SP = size_t(S) * size_t(P);
+  TubeWork tw;
+  tw.set = sanitize(style);
+  tw.pull = tw.set.clumps > 0 && tw.set.strength > 0;
+  tw.frizz = tw.set.frizz > 0;
+  const std::vector<int> strays = chooseStrays(in, style.strays, seed, tubeId);
+  const bool anyStray = !strays.empty();
+  tw.lengthChange = anyStray && tw.set.strayLength != 0;
+  tw.rootWidth = rootWidth;
+  tw.frizzStream = tubeStream(seed, kFrizzPurpose, tubeId);
+  tw.shapeStream = tubeStream(seed, kStrayShapePurpose, tubeId);
+  const bool moves = tw.pull || tw.frizz;  // every strand's points change
+
+  // Whatever the effects leave alone is a copy; t and width change only on strays that change length.
+  std::memcpy(out.t, in.t.data(), SP * sizeof(float));
+  std::memcpy(out.width, in.width.data(), SP * sizeof(float));
+  if (!moves) std::memcpy(out.positions, in.positions.data(), SP * 3 * sizeof(float));
+
+  std::vector<char> isStray(size_t(S), 0);
+  for (int s : strays) isStray[size_t(s)] = 1;
+  if (tw.set.clumps > 0) assignClumps(in, tw.set.clumps, seed, tubeId, tw.clumps);
+  for (int s = 0; s < S; ++s) {
+    out.flags[s] = (in.flags[size_t(s)] & ~uint32_t(kStrandStray)) | (isStray[size_t(s)] ? kStrandStray : 0u);
+    out.clump[s] = tw.set.clumps > 0 ? in.clump[size_t(s)] * uint32_t(tw.set.clumps) + tw.clumps.index[size_t(s)]
+                                     : in.clump[size_t(s)];
+  }
+  if (!moves && !anyStray) return;
+
+  prepareTube(in, style, taper, anyStray, tw);
+  const DirectFn direct = tw.pull ? (tw.frizz ? styleDirect<true, true> : styleDirect<true, false>)
+                                  : (tw.frizz ? styleDirect<false, true> : styleDirect<false, false>);
+  Lanes l;
+  l.resize(P, kStrandLanes);
+  for (int s = 0; s < S; ++s) {
+    const bool stray = isStray[size_t(s)] != 0;
+    if (!moves && !stray) continue;
+    if (moves) profileLanes(tw, &in.t[size_t(s) * P], l);
+    if (tw.frizz) frizzNoise(tw, s, l);
+    const double* centre = tw.pull ? &tw.clumps.centre[size_t(tw.clumps.group[size_t(s)]) * P * 3] : nullptr;
+    if (stray)
+      styleStray(tw, in, s, centre, l, out);
+    else
+      direct(tw, &in.positions[size_t(s) * P * 3], centre, l, out.positions + size_t(s) * P * 3);
+  }
+}
+
+}  // namespace
+
+std::vector<std::pair<double, double>> clumpCentres(int count, uint64_t seed, int tubeId) {
+  std::vector<std::pair<double, double>> c;
+  if (count <= 0) return c;
+  c.resize(size_t(count));
+  Rng rng(tubeStream(seed, kClumpPurpose, tubeId));
+  const double rotation = rng.uniform();
+  for (int j = 0; j < count; ++j) {
+    const double rho = std::sqrt((j + 0.5) / count);
+    double f = j * kInvPhi + rotation;
+    f -= std::floor(f);
+    double s, co;
+    det::sincos(det::kTwoPi * f, s, co);
+    c[size_t(j)] = {rho * co, rho * s};
+  }
+  return c;
+}
+
+std::vector<int> chooseStrays(const StrandSet& in, const StrayParams& strays, uint64_t seed, int tubeId) {
+  try {
+    return chooseStraysImpl(in, strays, seed, tubeId);
+  } catch (...) {  // std::bad_alloc: no strays rather than a throw
+    return {};
+  }
+}
+
+void styleStrandsInto(const StrandSet& in, const StyleParams& style, uint64_t seed, int tubeId, double rootWidth,
+                      const Ramp& taper, const StrandOutput& out) {
+  if (!style.active() || !consistent(in) || !complete(out) || in.strands == 0) {
+    plainCopy(in, out);
+    return;
+  }
+  try {
+    styleImpl(in, style, seed, tubeId, rootWidth, taper, out);
+  } catch (...) {  // std::bad_alloc on the scratch: unstyled rather than a throw
+    plainCopy(in, out);
+  }
+}
+
+StrandSet styleStrands(const StrandSet& in, const StyleParams& style, uint64_t seed, int tubeId, double rootWidth,
+                       const Ramp& taper) {
+  try {
+    StrandSet out = in;
+    if (!consistent(in)) return out;
+    styleStrandsInto(in, style, seed, tubeId, rootWidth, taper,
+                     StrandOutput{out.positions.data(), out.t.data(), out.width.data(), out.flags.data(),
+                                  out.clump.data()});
+    return out;
+  } catch (...) {  // the copy itself did not fit
+    return StrandSet{};
+  }
+}
+
+}  // namespace hairtubes
