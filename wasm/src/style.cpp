@@ -219,20 +219,21 @@ void frameLanes(const AxisFrame& f, Lanes& l) {
 // ---------------------------------------------------------------------------------------------------------------
 // Periodic noise: n(x) = Σ_k w_k sin(2πk·x + φ_k) / Σ_k w_k with x = periods·i/(P−1), period 1 in x. The tube's
 // table holds sin and cos of 2πk·x_i; a strand only holds w_k cos φ_k and w_k sin φ_k (sin(a + φ) =
-// sin a cos φ + cos a sin φ), so a point costs six multiply-adds. (The per-strand phase of x is folded into the
-// per-harmonic phases.)
+// sin a cos φ + cos a sin φ), so a point costs two multiply-adds per harmonic and no trig. (The per-strand phase
+// of x is folded into the per-harmonic phases.)
 
 struct Harmonics {
-  Lanes sc;                 // lane 2k: sin 2π(k+1)x_i, lane 2k+1: cos
+  std::vector<double> sc;   // per point i: sin, cos of 2π(k+1)x_i for k = 0, 1, 2
   double fade[kHarmonics];  // weight multipliers: harmonics near the point order's Nyquist limit fade out
   int active = 1;           // harmonics with weight (fade only falls with k)
 };
 
 void buildHarmonics(int P, double periods, Harmonics& h) {
-  h.sc.resize(P, 2 * kHarmonics);
+  h.sc.resize(size_t(P) * 2 * kHarmonics);
   for (int i = 0; i < P; ++i) {
     const double x = P > 1 ? periods * i / (P - 1) : 0.0;
-    for (int k = 0; k < kHarmonics; ++k) det::sincos(det::kTwoPi * (k + 1) * x, h.sc[2 * k][i], h.sc[2 * k + 1][i]);
+    double* row = &h.sc[size_t(i) * 2 * kHarmonics];
+    for (int k = 0; k < kHarmonics; ++k) det::sincos(det::kTwoPi * (k + 1) * x, row[2 * k], row[2 * k + 1]);
   }
   // Harmonic k makes k·periods cycles over P−1 intervals; above half the Nyquist rate it fades linearly to 0
   // at Nyquist (it would alias into jagged noise). The fundamental always stays.
@@ -258,16 +259,17 @@ const double* phaseTable() {
 
 struct Noise {
   double a[kHarmonics] = {0, 0, 0}, b[kHarmonics] = {0, 0, 0};
-  // n at every point index into out.
-  void eval(const Harmonics& h, double* __restrict out) const {
-    const int P = h.sc.P;
-    const double *__restrict s = h.sc[0], *__restrict c = h.sc[1];
-    for (int i = 0; i < P; ++i) out[i] = a[0] * s[i] + b[0] * c[i];
-    for (int k = 1; k < h.active; ++k) {
-      const double *__restrict sk = h.sc[2 * k], *__restrict ck = h.sc[2 * k + 1];
-      const double ak = a[k], bk = b[k];
-      for (int i = 0; i < P; ++i) out[i] += ak * sk[i] + bk * ck[i];
-    }
+  // n at a point, from its row of the harmonics table, with H harmonics (the others have weight 0).
+  template <int H>
+  double at(const double* row) const {
+    double v = a[0] * row[0] + b[0] * row[1];
+    if (H > 1) v += a[1] * row[2] + b[1] * row[3];
+    if (H > 2) v += a[2] * row[4] + b[2] * row[5];
+    return v;
+  }
+  double at(const Harmonics& h, int i) const {
+    const double* row = &h.sc[size_t(i) * 2 * kHarmonics];
+    return h.active == 1 ? at<1>(row) : (h.active == 2 ? at<2>(row) : at<3>(row));
   }
 };
 
@@ -591,51 +593,43 @@ struct TubeWork {
   double rootWidth = 0;
 };
 
-// Per-strand scratch lanes, reused for every strand: points, pull weight, frizz scale and noises, the direction
-// away from the axis, resampled points, arc length.
-enum StrandLane { kX, kY, kZ, kW, kG, kN1, kN2, kRx, kRy, kRz, kMx, kMy, kMz, kCum, kStrandLanes };
+// The pull toward the clump centre at profile value v: min(1, strength·v), so strands never overshoot it.
+inline double pullWeight(const TubeWork& tw, double v) { return std::min(1.0, tw.set.strength * v); }
 
-// W = min(1, strength·clumpProfile(t)) and G = amplitude·R·frizzProfile(t), one table index per point.
-void profileLanes(const TubeWork& tw, const float* __restrict t, Lanes& l) {
-  double *__restrict w = l[kW], *__restrict g = l[kG];
-  const double* __restrict scale = tw.frizzScale.data();
-  const double strength = tw.set.strength;
-  for (int i = 0; i < l.P; ++i) {
-    double v[2];
-    tw.profiles.eval(t[i], v);
-    w[i] = std::min(1.0, strength * v[0]);
-    g[i] = scale[i] * v[1];
-  }
-}
-
-// The strand's two frizz noises, n1 and n2, with |(n1, n2)| ≤ 1 so the amplitude bounds the offset.
-void frizzNoise(const TubeWork& tw, int s, Lanes& l) {
+// The strand's two frizz noises, n1 and n2, scaled so |(n1, n2)| ≤ 1: the amplitude bounds the offset.
+void frizzNoise(const TubeWork& tw, int s, Noise& n1, Noise& n2) {
   constexpr double kInvSqrt2 = 0.70710678118654752440;
   Rng rng(mixSeed(tw.frizzStream, uint64_t(s)));  // two draws, always
-  const Noise n1 = drawNoise(rng, tw.frizzWaves, kInvSqrt2), n2 = drawNoise(rng, tw.frizzWaves, kInvSqrt2);
-  n1.eval(tw.frizzWaves, l[kN1]);
-  n2.eval(tw.frizzWaves, l[kN2]);
+  n1 = drawNoise(rng, tw.frizzWaves, kInvSqrt2);
+  n2 = drawNoise(rng, tw.frizzWaves, kInvSqrt2);
 }
 
-// Strands that are not strays, in one pass from input to output: p += W·(centre − p), then
-// p += G·(n1·N + n2·B). The stray path below does the same arithmetic in the same order.
-template <bool kPull, bool kFrizz>
-void styleDirect(const TubeWork& tw, const float* __restrict p, const double* __restrict centre, const Lanes& l,
-                 float* __restrict o) {
-  const int P = l.P;
+// A strand that is not a stray, in one pass from input to output: p += w·(centre − p), then
+// p += g·(n1·N + n2·B) with g = amplitude·R·frizzProfile(t). kFrizz = the active harmonics, 0 = no frizz.
+// styleStray does the same arithmetic in the same order.
+template <bool kPull, int kFrizz>
+void styleDirect(const TubeWork& tw, int s, int P, const float* __restrict p, const float* __restrict t,
+                 const double* __restrict centre, float* __restrict o) {
+  Noise n1, n2;
+  if (kFrizz > 0) frizzNoise(tw, s, n1, n2);
   const Lanes& f = tw.frame;
-  const double *__restrict w = l[kW], *__restrict g = l[kG], *__restrict n1 = l[kN1], *__restrict n2 = l[kN2];
   const double *__restrict nx = f[kNx], *__restrict ny = f[kNy], *__restrict nz = f[kNz];
   const double *__restrict bx = f[kBx], *__restrict by = f[kBy], *__restrict bz = f[kBz];
+  const double *__restrict scale = tw.frizzScale.data(), *__restrict waves = tw.frizzWaves.sc.data();
   for (int i = 0; i < P; ++i) {
+    double v[2];
+    tw.profiles.eval(t[i], v);
     double x = p[3 * i], y = p[3 * i + 1], z = p[3 * i + 2];
     if (kPull) {
-      x += w[i] * (centre[i] - x);
-      y += w[i] * (centre[P + i] - y);
-      z += w[i] * (centre[2 * P + i] - z);
+      const double w = pullWeight(tw, v[0]);
+      x += w * (centre[i] - x);
+      y += w * (centre[P + i] - y);
+      z += w * (centre[2 * P + i] - z);
     }
-    if (kFrizz) {
-      const double a = g[i] * n1[i], b = g[i] * n2[i];
+    if (kFrizz > 0) {
+      const double g = scale[i] * v[1];
+      const double* row = waves + size_t(i) * 2 * kHarmonics;
+      const double a = g * n1.at<kFrizz>(row), b = g * n2.at<kFrizz>(row);
       x += a * nx[i] + b * bx[i];
       y += a * ny[i] + b * by[i];
       z += a * nz[i] + b * bz[i];
@@ -645,7 +639,21 @@ void styleDirect(const TubeWork& tw, const float* __restrict p, const double* __
     o[3 * i + 2] = float(z);
   }
 }
-using DirectFn = void (*)(const TubeWork&, const float*, const double*, const Lanes&, float*);
+using DirectFn = void (*)(const TubeWork&, int, int, const float*, const float*, const double*, float*);
+
+template <bool kPull>
+DirectFn directFor(int frizzHarmonics) {
+  switch (frizzHarmonics) {
+    case 0: return styleDirect<kPull, 0>;
+    case 1: return styleDirect<kPull, 1>;
+    case 2: return styleDirect<kPull, 2>;
+    default: return styleDirect<kPull, 3>;
+  }
+}
+
+// Per-stray scratch lanes, reused: points, frizz scale, the direction away from the axis, resampled points,
+// arc length.
+enum StrayLane { kX, kY, kZ, kG, kRx, kRy, kRz, kMx, kMy, kMz, kCum, kStrayLanes };
 
 // The unit direction away from the axis (in the normal plane) of the current points; on the axis, the frame
 // normal rotated by the strand's θ.
@@ -682,18 +690,13 @@ bool shapeStray(const TubeWork& tw, int s, const float* t, Lanes& l, float* tOut
   const double amp = tw.set.strayAmount * factor, nu = tw.set.strayNoise;
   if (amp != 0) {
     const Lanes& f = tw.frame;
-    double *g = l[kG], *a = l[kN1], *b = l[kN2];
-    m1.eval(tw.strayWaves, a);
-    m2.eval(tw.strayWaves, b);
-    for (int i = 0; i < P; ++i) {
-      const double ti = t[i];
-      g[i] = amp * f[kRadius][i] * ti * ti;
-    }
     const double *rx = l[kRx], *ry = l[kRy], *rz = l[kRz];
     const double *tx = f[kTx], *ty = f[kTy], *tz = f[kTz];
     double *x = l[kX], *y = l[kY], *z = l[kZ];
     for (int i = 0; i < P; ++i) {
-      const double along = g[i] * (1.0 + nu * a[i]), side = g[i] * nu * b[i];
+      const double ti = t[i];
+      const double g = amp * f[kRadius][i] * ti * ti;
+      const double along = g * (1.0 + nu * m1.at(tw.strayWaves, i)), side = g * nu * m2.at(tw.strayWaves, i);
       x[i] += along * rx[i] + side * (ty[i] * rz[i] - tz[i] * ry[i]);
       y[i] += along * ry[i] + side * (tz[i] * rx[i] - tx[i] * rz[i]);
       z[i] += along * rz[i] + side * (tx[i] * ry[i] - ty[i] * rx[i]);
@@ -710,30 +713,35 @@ bool shapeStray(const TubeWork& tw, int s, const float* t, Lanes& l, float* tOut
   return true;
 }
 
-// A stray: clumped and frizzed like the others (same arithmetic), its direction away from the axis taken
-// between the two (so the push arcs smoothly), then pushed and maybe resampled.
+// A stray: clumped and frizzed like the others, its direction away from the axis taken between the two (so the
+// push arcs smoothly whatever the frizz), then pushed and maybe resampled.
 void styleStray(const TubeWork& tw, const StrandSet& in, int s, const double* centre, Lanes& l,
                 const StrandOutput& out) {
   const int P = l.P;
   const float* p = &in.positions[size_t(s) * P * 3];
   const float* t = &in.t[size_t(s) * P];
-  double *x = l[kX], *y = l[kY], *z = l[kZ];
-  const double *w = l[kW], *g = l[kG], *n1 = l[kN1], *n2 = l[kN2];
+  double *x = l[kX], *y = l[kY], *z = l[kZ], *g = l[kG];
   for (int i = 0; i < P; ++i) {
+    double v[2] = {0, 0};
+    if (tw.pull || tw.frizz) tw.profiles.eval(t[i], v);
     x[i] = p[3 * i];
     y[i] = p[3 * i + 1];
     z[i] = p[3 * i + 2];
     if (tw.pull) {
-      x[i] += w[i] * (centre[i] - x[i]);
-      y[i] += w[i] * (centre[P + i] - y[i]);
-      z[i] += w[i] * (centre[2 * P + i] - z[i]);
+      const double w = pullWeight(tw, v[0]);
+      x[i] += w * (centre[i] - x[i]);
+      y[i] += w * (centre[P + i] - y[i]);
+      z[i] += w * (centre[2 * P + i] - z[i]);
     }
+    g[i] = tw.frizzScale[size_t(i)] * v[1];
   }
   awayFromAxis(tw, in.theta[size_t(s)], l);
   if (tw.frizz) {
+    Noise n1, n2;
+    frizzNoise(tw, s, n1, n2);
     const Lanes& f = tw.frame;
     for (int i = 0; i < P; ++i) {
-      const double a = g[i] * n1[i], b = g[i] * n2[i];
+      const double a = g[i] * n1.at(tw.frizzWaves, i), b = g[i] * n2.at(tw.frizzWaves, i);
       x[i] += a * f[kNx][i] + b * f[kBx][i];
       y[i] += a * f[kNy][i] + b * f[kBy][i];
       z[i] += a * f[kNz][i] + b * f[kBz][i];
@@ -799,20 +807,19 @@ void styleImpl(const StrandSet& in, const StyleParams& style, uint64_t seed, int
   if (!moves && !anyStray) return;
 
   prepareTube(in, style, taper, anyStray, tw);
-  const DirectFn direct = tw.pull ? (tw.frizz ? styleDirect<true, true> : styleDirect<true, false>)
-                                  : (tw.frizz ? styleDirect<false, true> : styleDirect<false, false>);
+  const DirectFn direct = tw.pull ? directFor<true>(tw.frizz ? tw.frizzWaves.active : 0)
+                                  : directFor<false>(tw.frizz ? tw.frizzWaves.active : 0);
   Lanes l;
-  l.resize(P, kStrandLanes);
+  l.resize(P, kStrayLanes);
   for (int s = 0; s < S; ++s) {
     const bool stray = isStray[size_t(s)] != 0;
     if (!moves && !stray) continue;
-    if (moves) profileLanes(tw, &in.t[size_t(s) * P], l);
-    if (tw.frizz) frizzNoise(tw, s, l);
     const double* centre = tw.pull ? &tw.clumps.centre[size_t(tw.clumps.group[size_t(s)]) * P * 3] : nullptr;
     if (stray)
       styleStray(tw, in, s, centre, l, out);
     else
-      direct(tw, &in.positions[size_t(s) * P * 3], centre, l, out.positions + size_t(s) * P * 3);
+      direct(tw, s, P, &in.positions[size_t(s) * P * 3], &in.t[size_t(s) * P], centre,
+             out.positions + size_t(s) * P * 3);
   }
 }
 

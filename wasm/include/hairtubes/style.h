@@ -3,7 +3,25 @@
 // slider never rebuilds strands, rings or the field. Order: clump, then frizz, then strays.
 //
 // Units: amplitudes are fractions of the tube's local radius (StrandSet::axisRadius at that point), so one style
-// suits thin and thick locks alike. t is the strand's arc-length fraction as built.
+// suits thin and thick locks alike. t is the strand's arc-length fraction as built. The profiles over t are
+// tabulated per tube (1024 intervals, linear between them; exact at t = 0 and 1).
+//
+// Clumping: `count` centres in the unit disc (a sunflower with a seeded rotation, clumpCentres); a strand joins
+// the one nearest its (r, θ) among strands of its own fracture cell (in.clump), and is pulled toward the mean of
+// its clump's input points by min(1, strength·profile(t)).
+// Frizz: offset g·(n1·N + n2·B) with g = amplitude·R·profile(t), (N, B) the rotation-minimising frame of the
+// axis per point index, n1, n2 per-strand sums of three harmonics of period 1 in x = frequency·i/(P−1) (random
+// phases and weights; harmonics past half the Nyquist rate of the point order fade out), scaled so
+// |(n1, n2)| ≤ 1: the offset is ⟂ the axis and never longer than g.
+// Strays: each gets an amplitude factor in [0.5, 1.5), a length u and two wobbles (two periods per strand);
+// it moves by amount·factor·R·t²·(radial·(1 + noise·m1) + noise·m2·(T × radial)), radial = away from the axis in
+// its normal plane, measured on the clumped curve before frizz (the frame normal turned by θ for strands on
+// the axis). With length ≠ 0 it is then resampled to λ = max(0.05, 1 + length·u) times its arc length (straight
+// on past the tip when λ > 1), and its t (arc fraction) and width = rootWidth·taper(t) are recomputed.
+//
+// Randomness: strays are chosen from one u per strand drawn in index order (a stream of seed, tube); everything
+// else comes from per-strand streams of (seed, tube, purpose, strand). So no effect's settings move another's
+// draws: the stray choice never changes with frizz or clumping.
 #pragma once
 #include <cstdint>
 #include <utility>
@@ -52,12 +70,17 @@ struct StrandOutput {
 };
 
 // Style `in` into `out`. `seed` and `tubeId` select the random streams; `rootWidth` and `taper` recompute the
-// width where a stray's length change moves t. With style inactive, out is an exact copy of in.
-// clump id out = in.clump · max(1, clump.count) + (index of the strand's clump within its cell, 0 if off).
+// width where a stray's length change moves t. With style inactive, out is an exact copy of in (memcpy); an
+// effect that is off (count 0, amplitude 0, strength 0, percent rounding to no strands) adds exactly nothing.
+// clump id out = in.clump · max(1, clump.count) + (index of the strand's clump within its cell, 0 if off), in
+// uint32 arithmetic. flags out = in.flags with kStrandStray set on exactly the chosen strays (the stage owns that
+// bit). in and out must not overlap. Never throws: an inconsistent set (array sizes that disagree with
+// strands × pointsPerStrand), a null output array or an allocation failure give a plain copy (missing input
+// zero-filled; null arrays skipped). A set without axis data uses the per-index mean of its strands.
 void styleStrandsInto(const StrandSet& in, const StyleParams& style, uint64_t seed, int tubeId, double rootWidth,
                       const Ramp& taper, const StrandOutput& out);
 
-// The same into a copy of `in` (tests, tools).
+// The same into a copy of `in` (tests, tools); an empty set if even the copy does not fit.
 StrandSet styleStrands(const StrandSet& in, const StyleParams& style, uint64_t seed, int tubeId, double rootWidth,
                        const Ramp& taper);
 
