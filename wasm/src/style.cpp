@@ -231,7 +231,8 @@ struct Harmonics {
 void buildHarmonics(int P, double periods, Harmonics& h) {
   h.sc.resize(size_t(P) * 2 * kHarmonics);
   for (int i = 0; i < P; ++i) {
-    const double x = P > 1 ? periods * i / (P - 1) : 0.0;
+    double x = P > 1 ? periods * i / (P - 1) : 0.0;
+    x -= std::floor(x);  // the noise has period 1 in x: keep det::sincos in its accurate range
     double* row = &h.sc[size_t(i) * 2 * kHarmonics];
     for (int k = 0; k < kHarmonics; ++k) det::sincos(det::kTwoPi * (k + 1) * x, row[2 * k], row[2 * k + 1]);
   }
@@ -408,6 +409,24 @@ class CentreFinder {
   std::vector<int> start_, items_;  // per box (CSR): its candidate list, or the centres inside it
 };
 
+// C centres in the unit disc: a sunflower (golden-angle spiral, equal areas) turned by a seeded rotation.
+std::vector<std::pair<double, double>> sunflowerCentres(int count, uint64_t seed, int tubeId) {
+  std::vector<std::pair<double, double>> c;
+  if (count <= 0) return c;
+  c.resize(size_t(count));
+  Rng rng(tubeStream(seed, kClumpPurpose, tubeId));
+  const double rotation = rng.uniform();
+  for (int j = 0; j < count; ++j) {
+    const double rho = std::sqrt((j + 0.5) / count);
+    double f = j * kInvPhi + rotation;
+    f -= std::floor(f);
+    double s, co;
+    det::sincos(det::kTwoPi * f, s, co);
+    c[size_t(j)] = {rho * co, rho * s};
+  }
+  return c;
+}
+
 struct Clumps {
   std::vector<uint32_t> index;  // per strand: its clump within its cell (0..C−1)
   std::vector<int> group;       // per strand: compact id of (cell, clump)
@@ -438,7 +457,7 @@ void groupKeys(const std::vector<uint64_t>& key, uint64_t keyRange, std::vector<
 
 void assignClumps(const StrandSet& in, int C, uint64_t seed, int tubeId, Clumps& out) {
   const int S = in.strands, P = in.pointsPerStrand;
-  const CentreFinder finder(clumpCentres(C, seed, tubeId));
+  const CentreFinder finder(sunflowerCentres(C, seed, tubeId));
   out.index.resize(size_t(S));
   std::vector<uint64_t> key(static_cast<size_t>(S));
   uint64_t maxCell = 0;
@@ -826,20 +845,11 @@ void styleImpl(const StrandSet& in, const StyleParams& style, uint64_t seed, int
 }  // namespace
 
 std::vector<std::pair<double, double>> clumpCentres(int count, uint64_t seed, int tubeId) {
-  std::vector<std::pair<double, double>> c;
-  if (count <= 0) return c;
-  c.resize(size_t(count));
-  Rng rng(tubeStream(seed, kClumpPurpose, tubeId));
-  const double rotation = rng.uniform();
-  for (int j = 0; j < count; ++j) {
-    const double rho = std::sqrt((j + 0.5) / count);
-    double f = j * kInvPhi + rotation;
-    f -= std::floor(f);
-    double s, co;
-    det::sincos(det::kTwoPi * f, s, co);
-    c[size_t(j)] = {rho * co, rho * s};
+  try {
+    return sunflowerCentres(count, seed, tubeId);
+  } catch (...) {  // std::bad_alloc for an absurd count: no centres rather than a throw
+    return {};
   }
-  return c;
 }
 
 std::vector<int> chooseStrays(const StrandSet& in, const StrayParams& strays, uint64_t seed, int tubeId) {
