@@ -1,7 +1,7 @@
 // Deterministic elementary functions for output geometry. libm's sin/cos/log differ in the last bit between
 // glibc (native) and musl (wasm); strands must be byte-identical in both builds, so geometry that depends on an
 // angle or a logarithm uses these instead: only +, −, ×, ÷ and frexp/ldexp, which IEEE 754 rounds exactly
-// (with -ffp-contract=off, no fused multiply-adds). Accuracy ~1 ulp-scale (≤ 2e-16 relative) on the ranges
+// (with -ffp-contract=off, no fused multiply-adds). Accuracy: sin/cos within 1e-15 absolute, log within 5e-16 relative, on the ranges
 // the core uses; not for |x| > 1e6 (the two-part π/2 reduction loses bits there).
 #pragma once
 #include <cmath>
