@@ -12,6 +12,7 @@ import type { AutomationStats } from './app/buffers';
 import { GroomController } from './app/controller';
 import { el } from './app/dom';
 import { installDropZone, partitionDrop } from './app/dropZone';
+import { installEducation } from './app/educationSetup';
 import { assignKnown, linkFor, readAutosave, readLink, writeAutosave, type SavedGroom } from './app/link';
 import { Messages } from './app/messages';
 import { Panel } from './app/panel';
@@ -245,8 +246,13 @@ async function main(): Promise<void> {
     (error: unknown) => { sampleMenu.setEntries([]); messages.show(`No samples: ${errorText(error)}. Drop a mesh to start.`, 'warning'); },
   );
 
+  // --- education mode (app/educationSetup.ts): the step-through of the method; EducationMode.changed / setStep
+  // are what a link can drive ---
+  const education = installEducation({ state, controller, viewer, panel, dock: leftDock });
+
   // --- automation ---
   installAutomation({
+    education: education.automation,
     state: { params: state.params, display: state.display },
     get stats() { return controller.last?.stats ?? null; },
     ready: () => controller.ready(),

@@ -21,13 +21,27 @@
 //     select(tube): void,                          // select a tube (-1: none), as a click would
 //     report: ValidationReport | null,             // of the loaded mesh
 //     version: string,                             // app version + core version
+//     education: {                                 // the step-through of the method (app/educationSetup.ts)
+//       step: 'off'|'a'|'b'|'c'|'d'|'e'|'f'|'fig3'|'fig5',  // the step shown; 'off' = the mode is closed
+//       setStep(step): Promise<void>,              // show a step ('off' leaves); resolves after the groom the step
+//                                                  // needs is done (steps set field 'fiedler', fig3 also geodesic;
+//                                                  // 'off' restores the user's values); rejects for an unknown step
+//       steps: string[],                           // every step, 'off' first, in teaching order
+//     },
 //   }
 //
 // All promises resolve with the same stats object as `stats` (null if no mesh is loaded). A rejected setParams
 // (invalid parameters) or loadFile (bad file) leaves the previous mesh, settings and hair in place.
 import type { GroomParams, GroomParamsPatch, ValidationReport } from '../core/session';
 import type { AutomationStats } from './buffers';
+import type { EducationStep } from './linkSchema';
 import type { DisplaySettings } from './state';
+
+export interface EducationAutomation {
+  readonly step: EducationStep;
+  setStep(step: EducationStep): Promise<void>;
+  readonly steps: readonly EducationStep[];
+}
 
 export interface HairtubesAutomation {
   readonly state: { params: GroomParams; display: DisplaySettings };
@@ -40,6 +54,7 @@ export interface HairtubesAutomation {
   select(tube: number): void;
   readonly report: ValidationReport | null;
   readonly version: string;
+  readonly education: EducationAutomation;
 }
 
 declare global {

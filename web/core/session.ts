@@ -131,6 +131,8 @@ export interface TubeStats {
   /** Fracture sub-tubes (0 when fracture is off for this tube). */
   subTubes: number;
   ms: { operators: number; field: number; rings: number; strands: number; style: number };
+  /** The heat-method distance's ms (last computed); present only when params.geodesic is on. */
+  geodesicMs?: number;
   /** null for a tube that was not groomed. */
   diagnostics: {
     spacingCV: number;

@@ -4,6 +4,7 @@ import type { LoadResult, TubeResult } from '../core/groomService';
 import type { StrandBuffers } from '../core/session';
 import type { DisplaySettings } from '../app/state';
 import { DebugLayerSet, mergeFields } from './debugLayers';
+import { EducationLayers } from './educationLayers';
 import { FractureLayer } from './fractureLayer';
 import { HairView } from './hairView';
 import { MeshLayer } from './meshLayer';
@@ -17,13 +18,16 @@ export class Viewer {
   readonly mesh = new MeshLayer();
   readonly debug = new DebugLayerSet();
   readonly fracture = new FractureLayer();
+  /** The education mode's layers (educationLayers.ts); shown instead of the rest while a step is on. */
+  readonly education = new EducationLayers();
+  private educationView: { hair: boolean } | null = null;
   private vertexTube: Uint32Array | null = null;
   private framed = false;
 
   constructor(container: HTMLElement, private display: DisplaySettings, onPick: (tube: number) => void) {
     this.viewport = new Viewport(container);
     this.hair = new HairView(display);
-    this.viewport.content.add(this.mesh.group, this.hair.group, this.debug.group, this.fracture.group);
+    this.viewport.content.add(this.mesh.group, this.hair.group, this.debug.group, this.fracture.group, this.education.group);
     this.viewport.onResize((_w, h) => this.hair.setViewportHeight(h));
     attachPicking(this.viewport.renderer.domElement, this.viewport.camera,
       () => ({ mesh: this.mesh.mesh, vertexTube: this.vertexTube }), onPick);
@@ -80,7 +84,19 @@ export class Viewer {
     this.mesh.setDisplay(d.mesh, d.fieldColors);
     this.debug.setVisibility(d);
     this.fracture.setVisibility(d);
+    // Education mode hides the mesh and overlays (and the hair, unless the step shows it); the display settings
+    // are never touched, so leaving the mode shows exactly what they say.
+    const edu = this.educationView;
+    this.hair.group.visible = !edu || edu.hair;
+    this.mesh.group.visible = this.debug.group.visible = this.fracture.group.visible = !edu;
+    this.education.group.visible = !!edu;
     this.viewport.requestRender();
+  }
+
+  /** Education mode on (hair: whether the step keeps the hair on screen) or off (null). */
+  setEducationView(view: { hair: boolean } | null): void {
+    this.educationView = view;
+    this.applyDisplay();
   }
 
   frameAll(): void {
