@@ -17,6 +17,7 @@ import type { AutomationStats } from './app/buffers';
 import { GroomController } from './app/controller';
 import { el } from './app/dom';
 import { installDropZone, partitionDrop } from './app/dropZone';
+import { installEducation } from './app/educationSetup';
 import { LINK_SCHEMA_VERSION, type LinkCamera, type LinkSource, type LinkState } from './app/linkSchema';
 import { checkMeshMatch, createMeshStore, hashBytes, type MeshMeta } from './app/meshStore';
 import { browserUrlEnv, restoreState, UrlSync } from './app/urlSync';
@@ -251,12 +252,15 @@ async function main(): Promise<void> {
   const snapshot = (): LinkState => ({
     v: LINK_SCHEMA_VERSION,
     source: current.source ?? { kind: 'sample', id: DEFAULT_SAMPLE },
-    params: structuredClone(state.params),
+    // The user's params: while the education mode is on it forces field/geodesic, and a reload must not keep that.
+    params: userParams(structuredClone(state.params)),
     display: { ...state.display },
     camera: viewer.viewport.getCamera(),
     ...educationSnapshot(),
   });
+  // Filled in once the education mode exists (below).
   let educationSnapshot: () => Partial<Pick<LinkState, 'education'>> = () => ({});
+  let userParams = <T,>(params: T): T => params;
   // Nothing is written before the first mesh is open: the link being opened must not be overwritten half-applied.
   const autosave = (): void => { if (current.source) sync.update(snapshot()); };
   viewer.viewport.onCameraEnd = autosave;
@@ -279,9 +283,14 @@ async function main(): Promise<void> {
 
   // --- work → screen ---
   let announcedErrorsFor = '';
-  controller.groomStarted.add(() => { tubeDebug.clear(); progress.start(); });
+  // The pool resends a tube's debug layers only when they changed, so the last ones are kept per tube until the
+  // mesh changes (clearing them per groom lost every tube not resent: the overlays showed only a flipped tube).
+  controller.groomStarted.add(() => progress.start());
   controller.progress.add((p) => progress.update(p));
-  controller.tubeArrived.add((t) => { if (t.debug) tubeDebug.set(t.tube, t); });
+  controller.tubeArrived.add((t) => {
+    if (t.debug) tubeDebug.set(t.tube, t);
+    else if (t.stats.status !== 'ok') tubeDebug.delete(t.tube);
+  });
   // Progressive hair while a groom streams in; not on a software rasterizer, where each partial frame costs
   // most of a second and delayed the complete groom from ~1 s to 16 s (measured on the sample).
   controller.partial.add((buffers) => { if (!softwareRendering) viewer.setHair(buffers); });
@@ -320,6 +329,7 @@ async function main(): Promise<void> {
       throw error;
     }
     current = { name, sample, source: origin };
+    tubeDebug.clear();
     sampleMenu.setCurrent(sample);
     announcedErrorsFor = '';
     state.select(-1);
@@ -465,8 +475,17 @@ async function main(): Promise<void> {
     (error: unknown) => { sampleMenu.setEntries([]); messages.show(`No samples: ${errorText(error)}. Drop a mesh to start.`, 'warning'); },
   );
 
+  // --- education mode (app/educationSetup.ts): the step-through of the method; EducationMode.changed / setStep
+  // are what a link can drive ---
+  const education = installEducation({ state, controller, viewer, panel, dock: leftDock });
+  educationSnapshot = () => (education.mode.step === 'off' ? {} : { education: { step: education.mode.step } });
+  userParams = (params) => education.mode.withUserParams(params as never) as typeof params;
+  applyEducation = (link) => { void education.mode.setStep(link.education?.step ?? 'off').catch(() => {}); };
+  education.mode.changed.add(() => autosave());
+
   // --- automation ---
   installAutomation({
+    education: education.automation,
     state: { params: state.params, display: state.display },
     get stats() { return controller.last?.stats ?? null; },
     ready: () => controller.ready(),
