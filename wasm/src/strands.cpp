@@ -57,6 +57,37 @@ void catmullRomWeights(double s, double w[4]) {
 
 }  // namespace
 
+void upsampleMedialAxis(const std::vector<Vec3>& centroid, const std::vector<double>& ringRadius, int upsample,
+                        std::vector<float>& axis, std::vector<float>& axisRadius) {
+  const int N = int(std::min(centroid.size(), ringRadius.size()));
+  const int U = std::max(1, upsample);
+  const int P = N > 0 ? (N - 1) * U + 1 : 0;
+  axis.resize(size_t(P) * 3);
+  axisRadius.resize(size_t(P));
+  std::vector<double> cw(size_t(U - 1) * 4);
+  for (int q = 1; q < U; ++q) catmullRomWeights(double(q) / U, &cw[size_t(q - 1) * 4]);
+  // Centroids upsampled by the same Catmull–Rom as the strands (ends mirrored); radius linear between rings.
+  for (int k = 0; k < N; ++k) {
+    for (int q = 0; q < (k + 1 < N ? U : 1); ++q) {
+      Vec3 x = centroid[size_t(k)];
+      double rad = ringRadius[size_t(k)];
+      if (q > 0) {
+        const Vec3& p1 = centroid[size_t(k)];
+        const Vec3& p2 = centroid[size_t(k) + 1];
+        const Vec3 p0 = k > 0 ? centroid[size_t(k) - 1] : Vec3(2 * p1 - p2);
+        const Vec3 p3 = k + 2 < N ? centroid[size_t(k) + 2] : Vec3(2 * p2 - p1);
+        const double* w = &cw[size_t(q - 1) * 4];
+        x = w[0] * p0 + w[1] * p1 + w[2] * p2 + w[3] * p3;
+        const double f = double(q) / U;
+        rad = (1 - f) * ringRadius[size_t(k)] + f * ringRadius[size_t(k) + 1];
+      }
+      const size_t i = size_t(k) * U + size_t(q);
+      for (int c = 0; c < 3; ++c) axis[i * 3 + size_t(c)] = float(x[c]);
+      axisRadius[i] = float(rad);
+    }
+  }
+}
+
 std::vector<RootAttribute> outerRootAttributes(const PolyMesh& mesh, const Ring& ring0) {
   std::vector<RootAttribute> out(ring0.points.size());
   for (size_t j = 0; j < out.size(); ++j) out[j] = sampleRoot(mesh, ring0, int(j));
@@ -223,35 +254,15 @@ void buildStrandsImpl(StrandSet& out, const PolyMesh& mesh, const RingSet& ringS
   std::vector<double> cw(size_t(std::max(0, U - 1)) * 4);
   for (int q = 1; q < U; ++q) catmullRomWeights(double(q) / U, &cw[size_t(q - 1) * 4]);
 
-  // The medial axis per point index: centroids upsampled by the same Catmull–Rom as the strands; its radius
-  // is the mean distance of the (final) outer points of ring k from c_k, interpolated linearly between rings.
+  // The medial axis per point index; its radius is the mean distance of the (final) outer points of ring k
+  // from c_k.
   std::vector<double> ringRadius(size_t(N), 0.0);
   for (int k = 0; k < N; ++k) {
     double sum = 0;
     for (int j = 0; j < n; ++j) sum += (outer[size_t(j) * N + k] - centroid[size_t(k)]).norm();
     ringRadius[size_t(k)] = sum / n;
   }
-  out.axis.resize(size_t(P) * 3);
-  out.axisRadius.resize(size_t(P));
-  for (int k = 0; k < N; ++k) {
-    for (int q = 0; q < (k + 1 < N ? U : 1); ++q) {
-      Vec3 x = centroid[size_t(k)];
-      double rad = ringRadius[size_t(k)];
-      if (q > 0) {
-        const Vec3& p1 = centroid[size_t(k)];
-        const Vec3& p2 = centroid[size_t(k) + 1];
-        const Vec3 p0 = k > 0 ? centroid[size_t(k) - 1] : Vec3(2 * p1 - p2);
-        const Vec3 p3 = k + 2 < N ? centroid[size_t(k) + 2] : Vec3(2 * p2 - p1);
-        const double* w = &cw[size_t(q - 1) * 4];
-        x = w[0] * p0 + w[1] * p1 + w[2] * p2 + w[3] * p3;
-        const double f = double(q) / U;
-        rad = (1 - f) * ringRadius[size_t(k)] + f * ringRadius[size_t(k) + 1];
-      }
-      const size_t i = size_t(k) * U + size_t(q);
-      for (int c = 0; c < 3; ++c) out.axis[i * 3 + size_t(c)] = float(x[c]);
-      out.axisRadius[i] = float(rad);
-    }
-  }
+  upsampleMedialAxis(centroid, ringRadius, U, out.axis, out.axisRadius);
 
   std::vector<Vec3> ringPts(static_cast<size_t>(N)), pts(static_cast<size_t>(P));
   std::vector<double> cum(static_cast<size_t>(P));

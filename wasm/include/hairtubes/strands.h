@@ -79,6 +79,13 @@ std::vector<std::pair<double, double>> innerCoordinates(int count, const Ramp& d
 
 // --- building blocks, exposed for tests ---
 
+// StrandSet::axis / axisRadius from per-ring centroids and radii (N each): the centroids upsampled by the
+// strands' uniform Catmull–Rom (`upsample` points per ring interval, ends mirrored), the radii linearly; P × 3
+// and P floats. buildStrands uses it with c_k and the outer strands' mean distance from c_k; a fractured tube
+// (fracture.h) with its parent's.
+void upsampleMedialAxis(const std::vector<Vec3>& centroid, const std::vector<double>& ringRadius, int upsample,
+                        std::vector<float>& axis, std::vector<float>& axisRadius);
+
 // The closest point to `p` on the mesh surface (each polygon as the fan of isolines.h), searched locally:
 // from `startFace`, walking to neighbouring faces while the distance improves (projection.cpp, §6).
 // found = false when startFace is out of range.
