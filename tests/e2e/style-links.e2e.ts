@@ -58,7 +58,7 @@ describe.skipIf(!url)('style, fracture, links, exports and education in Chromium
     await browser?.close();
   });
 
-  it('strays change the hair, with exactly the asked count flagged', { timeout: 120000 }, async () => {
+  it('strays change the hair and keep the strand count', { timeout: 120000 }, async () => {
     const before = (await ready(page))!;
     const percent = await page.evaluate(() => window.hairtubes!.state.params.strays.percent);
     const next = percent === 5 ? 6 : 5;

@@ -11,6 +11,8 @@ import { positionsChecksum } from '../../web/core/checksum';
 import type { GroomStats, StrandBuffers } from '../../web/core/session';
 import { exportJson, type StrandsDocument } from '../../web/io/exportJson';
 import { exportObj, formatFloat32 } from '../../web/io/exportObj';
+import { readHair } from './support/hairReader';
+import { allPrims, parseUsda } from './support/usdaReader';
 
 const root = fileURLToPath(new URL('../../', import.meta.url));
 const hasBinding = existsSync(join(root, 'wasm/bindings/embind.cpp'));
@@ -39,10 +41,10 @@ function expectNoStack(stderr: string): void {
 }
 
 const TUBE_KEYS = ['id', 'status', 'class', 'vertices', 'faces', 'eigenvalues', 'field', 'chosenEigenvector', 'flipped',
-  'rings', 'strands', 'points', 'warnings', 'ms', 'diagnostics'];
+  'rings', 'strands', 'points', 'strays', 'subTubes', 'warnings', 'ms', 'diagnostics'];
 const TOTALS_KEYS = ['tubes', 'groomed', 'failed', 'strands', 'points', 'ms'];
-const TOTALS_MS_KEYS = ['load', 'operators', 'field', 'rings', 'strands', 'buffers', 'run'];
-const COUNTER_KEYS = ['loads', 'operators', 'eigenSolves', 'fields', 'rings', 'strands', 'buffers'];
+const TOTALS_MS_KEYS = ['load', 'operators', 'field', 'rings', 'strands', 'style', 'buffers', 'run'];
+const COUNTER_KEYS = ['loads', 'operators', 'eigenSolves', 'fields', 'rings', 'strands', 'styles', 'buffers'];
 
 describe('exporters', () => {
   const buffers: StrandBuffers = {
@@ -168,7 +170,7 @@ describe.skipIf(!hasBinding)('hairtubes CLI on fixtures', () => {
     expect(Object.keys(stats).sort()).toEqual(['checksum', 'counters', 'totals', 'tubes']);
     expect(stats.tubes).toHaveLength(1);
     for (const k of TUBE_KEYS) expect(stats.tubes[0], k).toHaveProperty(k);
-    expect(Object.keys(stats.tubes[0].ms).sort()).toEqual(['field', 'operators', 'rings', 'strands']);
+    expect(Object.keys(stats.tubes[0].ms).sort()).toEqual(['field', 'operators', 'rings', 'strands', 'style']);
     expect(Object.keys(stats.tubes[0].diagnostics!).sort())
       .toEqual(['droppedOpenIsolines', 'interpolatedRings', 'maxTwistDegrees', 'spacingCV']);
     for (const k of TOTALS_KEYS) expect(stats.totals, k).toHaveProperty(k);
@@ -218,6 +220,52 @@ describe.skipIf(!hasBinding)('hairtubes CLI on fixtures', () => {
     expect(bad.stderr).toContain('hairsPerTub');
     writeFileSync(style, '{ not json');
     expect(cli('groom', fx('tube_quads.obj'), '--style', style).code).toBe(2);
+  });
+
+  it('groom --style: the app\'s style document, with style and fracture keys', () => {
+    const style = out('style-doc.json');
+    writeFileSync(style, JSON.stringify({
+      format: 'hairtubes-style', version: 1, app: 'test',
+      params: { hairsPerTube: 400, strays: { percent: 5 }, fracture: { enabled: true, cells: 4 } },
+    }));
+    const r = cli('groom', fx('tube_quads.obj'), '--style', style, '--stats');
+    expect(r.code, r.stderr).toBe(0);
+    const stats = JSON.parse(r.stdout) as GroomStats;
+    expect(stats.tubes[0]).toMatchObject({ strands: 400, strays: 20, subTubes: 4 });
+    writeFileSync(style, JSON.stringify({ format: 'hairtubes-style', version: 1 }));
+    const bad = cli('groom', fx('tube_quads.obj'), '--style', style);
+    expect(bad.code).toBe(2);
+    expect(bad.stderr).toContain('"params" object');
+  });
+
+  it('groom -o .usda / .hair, --guides, --subtubes: files that read back with the stats\' counts', () => {
+    const style = out('fracture.json');
+    writeFileSync(style, JSON.stringify({ hairsPerTube: 120, fracture: { enabled: true, cells: 3 } }));
+    const usda = out('many.usda'), hair = out('many.hair'), guides = out('guides.obj'), sub = out('sub.obj');
+    const r = cli('groom', fx('many_tubes.obj'), '--style', style, '-o', usda, '--guides', guides, '--subtubes', sub, '--stats');
+    expect(r.code, r.stderr).toBe(0);
+    const stats = JSON.parse(r.stdout) as GroomStats;
+    const layer = parseUsda(readFileSync(usda, 'utf8'));
+    const prims = allPrims(layer).filter((p) => p.typeName === 'BasisCurves' && p.name.startsWith('tube_'));
+    expect(prims).toHaveLength(stats.totals.groomed);
+    const counts = prims.flatMap((p) => p.attributes.get('curveVertexCounts')!.value as number[]);
+    expect(counts).toHaveLength(stats.totals.strands);
+    expect(counts.reduce((a, b) => a + b, 0)).toBe(stats.totals.points);
+
+    expect(cli('groom', fx('many_tubes.obj'), '--style', style, '-o', hair).code).toBe(0);
+    const h = readHair(new Uint8Array(readFileSync(hair)));
+    expect(h.hairCount).toBe(stats.totals.strands);
+    expect(h.pointCount).toBe(stats.totals.points);
+
+    expect((readFileSync(guides, 'utf8').match(/^l /gm) ?? []).length).toBe(stats.totals.groomed);
+    const objects = readFileSync(sub, 'utf8').match(/^o tube_\d+_cell_\d+$/gm) ?? [];
+    expect(objects).toHaveLength(stats.tubes.reduce((a, t) => a + t.subTubes, 0));
+    expect(objects.length).toBe(3 * stats.totals.groomed);
+
+    const wrong = cli('groom', fx('many_tubes.obj'), '-o', out('x.abc'));
+    expect(wrong.code).toBe(2);
+    expect(wrong.stderr).toContain('.usda');
+    expect(cli('groom', fx('many_tubes.obj'), '--guides', out('g.txt')).code).toBe(2);
   });
 
   it('groom: exit 2 for garbage, unreadable files and out-of-range params, naming the problem', () => {
@@ -303,6 +351,25 @@ describe.skipIf(!hasBinding)('hairtubes CLI on fixtures', () => {
     expect(Math.min(...map.fileToRow)).toBe(0);
     expect(Math.max(...map.fileToRow)).toBe(2303);
   });
+
+  it.skipIf(!existsSync(nativeBench)).each(['tube_bent_tapered.obj', 'many_tubes.obj'])(
+    'native vs wasm: %s styled and fractured grooms to byte-identical positions (checksum)',
+    (file) => {
+      // Every style control and the fracture on: their geometry uses det::sin/cos/log, never libm (glibc ≠ musl).
+      const style = out(`styled-${file}.json`);
+      writeFileSync(style, JSON.stringify({
+        hairsPerTube: 700, upsample: 2,
+        clump: { count: 5, strength: 0.6 }, frizz: { amplitude: 0.2, frequency: 7 },
+        strays: { percent: 4, length: 0.5, noise: 0.6 },
+        fracture: { enabled: true, cells: 6, section: 0.5, separation: 0.3, taper: 0.4 },
+      }));
+      const native = spawnSync(nativeBench, ['--checksum', fx(file), '--style', style], { encoding: 'utf8' });
+      expect(native.status, native.stderr).toBe(0);
+      const r = cli('groom', fx(file), '--style', style, '--stats');
+      expect(r.code, r.stderr).toBe(0);
+      expect((JSON.parse(r.stdout) as GroomStats).checksum).toBe(native.stdout.trim());
+    },
+  );
 
   it.skipIf(!existsSync(nativeBench)).each(['tube_quads.obj', 'tube_bent_tapered.obj', 'many_tubes.obj', 'tube_binary.ply'])(
     'native vs wasm: %s grooms to byte-identical positions (checksum)',

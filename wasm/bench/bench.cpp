@@ -128,12 +128,13 @@ struct Options {
   int tubes = 100;
   int repeat = 1;
   std::string checksumFile;
+  std::string styleFile;  // --checksum with params (a style file), the CLI's --style
   std::string groomFile;
 };
 
 [[noreturn]] void usage(const std::string& problem) {
   std::cerr << "hairtubes_bench: " << problem << "\n"
-            << "usage: hairtubes_bench [--json] [--tubes N] [--repeat K] [--groom FILE] | --checksum FILE\n";
+            << "usage: hairtubes_bench [--json] [--tubes N] [--repeat K] [--groom FILE] | --checksum FILE [--style PARAMS.json]\n";
   std::exit(2);
 }
 
@@ -155,6 +156,7 @@ Options parseOptions(int argc, char** argv) {
     else if (a == "--tubes") o.tubes = positive(value());
     else if (a == "--repeat") o.repeat = positive(value());
     else if (a == "--checksum") o.checksumFile = value();
+    else if (a == "--style") o.styleFile = value();
     else if (a == "--groom") o.groomFile = value();
     else if (a == "-h" || a == "--help") {
       std::cout << "usage: hairtubes_bench [--json] [--tubes N] [--repeat K] [--groom FILE] | --checksum FILE\n";
@@ -176,7 +178,7 @@ std::string readFileOrDie(const std::string& path) {
   return bytes.str();
 }
 
-int checksumMode(const std::string& path) {
+int checksumMode(const std::string& path, const std::string& stylePath) {
   const std::string text = readFileOrDie(path);
   std::string format = "auto";
   const auto dot = path.find_last_of('.');
@@ -191,6 +193,7 @@ int checksumMode(const std::string& path) {
     std::cerr << "hairtubes_bench: " << path << ": " << loaded.message << "\n";
     return 1;
   }
+  if (!stylePath.empty()) checkOrDie(pipeline.setParams(paramsOrDie(readFileOrDie(stylePath), pipeline.params())), "setParams");
   checkOrDie(pipeline.run(), "run");
   std::cout << json::parse(pipeline.statsJson())["checksum"].get<std::string>() << "\n";
   return 0;
@@ -431,7 +434,7 @@ void printTable(const json& r) {
 
 int main(int argc, char** argv) {
   const Options o = parseOptions(argc, argv);
-  if (!o.checksumFile.empty()) return checksumMode(o.checksumFile);
+  if (!o.checksumFile.empty()) return checksumMode(o.checksumFile, o.styleFile);
   const json result = runBench(o);
   if (o.json) std::cout << result.dump() << "\n";
   else printTable(result);
