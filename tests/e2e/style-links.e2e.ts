@@ -199,10 +199,53 @@ describe.skipIf(!url)('style, fracture, links, exports and education in Chromium
     }
   });
 
+  it('a dropped file travels in the link by name and hash: reopens from IndexedDB, elsewhere asks for the file', { timeout: 240000 }, async () => {
+    const mesh = readFileSync(join(root, 'build/fixtures/many_tubes.obj'));
+    const before = (await ready(page))!;
+    await dropFile(page, 'many_tubes.obj', mesh);
+    await page.waitForFunction((previous) => window.hairtubes!.stats?.checksum !== previous, before.checksum, { timeout: 60000 });
+    const s = (await ready(page))!;
+    expect(s.tubes).toBe(8);
+    const link = await page.evaluate(() => window.hairtubes!.link());
+    // Same browser profile: the file is in IndexedDB, the link opens it by its hash.
+    const same = await openPage(context, link);
+    await same.waitForFunction(() => window.hairtubes!.stats?.tubes === 8, undefined, { timeout: 60000 });
+    expect((await ready(same))!.checksum).toBe(s.checksum);
+    await same.close();
+    // Another profile: the sample meanwhile, a message naming the file; a different file dropped is flagged.
+    const fresh = await browser.newContext({ viewport: { width: 1280, height: 800 } });
+    try {
+      const other = await openPage(fresh, link);
+      await other.waitForFunction(() => document.querySelector('.messages')?.textContent?.includes('many_tubes.obj') ?? false, undefined, { timeout: 60000 });
+      const sample = (await ready(other))!;
+      await dropFile(other, 'other.obj', readFileSync(join(root, 'build/fixtures/tube_quads.obj')));
+      await other.waitForFunction((previous) => window.hairtubes!.stats?.checksum !== previous, sample.checksum, { timeout: 60000 });
+      expect((await other.locator('.message-warning').allInnerTexts()).join(' ')).toMatch(/not the mesh the link was made with/);
+      // The right file dropped: the link's groom, byte for byte.
+      await dropFile(other, 'many_tubes.obj', mesh);
+      await other.waitForFunction(() => window.hairtubes!.stats?.tubes === 8, undefined, { timeout: 60000 });
+      expect((await ready(other))!.checksum).toBe(s.checksum);
+      await other.close();
+    } finally {
+      await fresh.close();
+    }
+  });
+
   it('no console or page errors', () => {
     expect(pageErrors).toEqual([]);
   });
 });
+
+/** Drop a file on the document, as a user would. */
+async function dropFile(page: Page, name: string, bytes: Buffer): Promise<void> {
+  await page.evaluate(({ name, base64 }) => {
+    const data = new DataTransfer();
+    data.items.add(new File([Uint8Array.from(atob(base64), (c) => c.charCodeAt(0))], name));
+    for (const type of ['dragenter', 'dragover', 'drop']) {
+      document.dispatchEvent(new DragEvent(type, { dataTransfer: data, bubbles: true, cancelable: true }));
+    }
+  }, { name, base64: bytes.toString('base64') });
+}
 
 /** Trigger an export the way the File → Export buttons do, and return the downloaded bytes. */
 async function download(page: Page, kind: string): Promise<Buffer> {
