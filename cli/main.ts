@@ -6,8 +6,8 @@ import { extname } from 'node:path';
 import { HairtubesError } from '../web/core/errors';
 import { loadCoreNode } from '../web/core/loadCoreNode';
 import { CoreSession, type GroomParamsPatch, type GroomStats, type MeshFormat, type StrandBuffers } from '../web/core/session';
-import { exportJsonChunks } from '../web/io/exportJson';
-import { exportObjChunks } from '../web/io/exportObj';
+import { generateJsonChunks } from '../web/io/exportJson';
+import { generateObjChunks } from '../web/io/exportObj';
 import { exportHair } from '../web/io/exportHair';
 import { generateGuidesObjChunks, generateSubTubesObjChunks } from '../web/io/exportObjExtras';
 import { generateUsdChunks } from '../web/io/exportUsd';
@@ -243,8 +243,8 @@ type Exporter = (path: string, buffers: StrandBuffers) => void;
 /** The exporter for -o, chosen by extension before any work is done. */
 function exporterFor(path: string): Exporter {
   const ext = extname(path).toLowerCase();
-  if (ext === '.obj') return (out, b) => writeChunks(out, exportObjChunks(b));
-  if (ext === '.json') return (out, b) => writeChunks(out, exportJsonChunks(b));
+  if (ext === '.obj') return (out, b) => writeChunks(out, generateObjChunks(b));
+  if (ext === '.json') return (out, b) => writeChunks(out, generateJsonChunks(b));
   if (ext === '.usda') return (out, b) => writeChunks(out, generateUsdChunks(b));
   if (ext === '.hair') return (out, b) => writeBytes(out, exportHair(b));
   throw new UsageError(

@@ -4,8 +4,8 @@ import './styles.css';
 import { createGroomService } from './core/pool';
 import type { MeshSource, TubeResult } from './core/groomService';
 import type { GroomParamsPatch } from './core/session';
-import { exportObjChunks } from './io/exportObj';
-import { exportJsonChunks } from './io/exportJson';
+import { generateObjChunks } from './io/exportObj';
+import { generateJsonChunks } from './io/exportJson';
 import { exportHair } from './io/exportHair';
 import { generateGuidesObjChunks, generateSubTubesObjChunks } from './io/exportObjExtras';
 import { exportStyleJson } from './io/exportStyle';
@@ -232,7 +232,7 @@ async function main(): Promise<void> {
       }
       parts = await collectChunksAsync(generateSubTubesObjChunks(sub));
     } else {
-      parts = await collectChunksAsync((kind === 'obj' ? exportObjChunks : exportJsonChunks)(buffers!));
+      parts = await collectChunksAsync((kind === 'obj' ? generateObjChunks : generateJsonChunks)(buffers!));
     }
     perf.setNote('');
     const name = `${current.name.replace(/\.[^.]+$/, '') || 'hairtubes'}-${EXPORTS[kind].suffix}`;

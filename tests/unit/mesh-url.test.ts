@@ -4,7 +4,7 @@ import { describe, expect, it } from 'vitest';
 import { checkMeshUrl, fetchMeshUrl, meshNameFromUrl } from '../../web/app/meshUrl';
 
 const ok = (bytes: Uint8Array, headers: Record<string, string> = {}) =>
-  (async () => new Response(bytes, { status: 200, headers })) as unknown as typeof fetch;
+  (async () => new Response(new Blob([bytes as Uint8Array<ArrayBuffer>]), { status: 200, headers })) as unknown as typeof fetch;
 
 describe('mesh URLs', () => {
   it('accepts https only, without credentials', () => {

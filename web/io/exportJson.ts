@@ -29,9 +29,9 @@ export interface StrandsDocument {
 const ARRAY_KEYS = ['offsets', 'positions', 'tube', 'r', 'theta', 'flags', 'rootUV', 'color', 't', 'width'] as const;
 const VALUES_PER_CHUNK = 65536;
 
-function pushArray(chunks: string[], values: Float32Array | Uint32Array): void {
+function* arrayChunks(values: Float32Array | Uint32Array): Generator<string> {
   const float = values instanceof Float32Array;
-  chunks.push('[');
+  yield '[';
   for (let start = 0; start < values.length; start += VALUES_PER_CHUNK) {
     const end = Math.min(values.length, start + VALUES_PER_CHUNK);
     const parts = new Array<string>(end - start);
@@ -40,24 +40,26 @@ function pushArray(chunks: string[], values: Float32Array | Uint32Array): void {
       // JSON has no NaN/Infinity; the core never emits them in strand buffers, but never write invalid JSON.
       parts[i - start] = float ? (Number.isFinite(v) ? formatFloat32(v) : 'null') : String(v);
     }
-    chunks.push((start > 0 ? ',' : '') + parts.join(','));
+    yield (start > 0 ? ',' : '') + parts.join(',');
   }
-  chunks.push(']');
+  yield ']';
+}
+
+/** The JSON document as a generator of chunks (a page drains it in slices, yielding between: no freeze). */
+export function* generateJsonChunks(buffers: StrandBuffers): Generator<string> {
+  const strands = Math.max(0, buffers.offsets.length - 1);
+  const points = buffers.positions.length / 3;
+  yield `{"format":"${STRANDS_FORMAT}","version":${STRANDS_VERSION},"strands":${strands},"points":${points}`;
+  for (const key of ARRAY_KEYS) {
+    yield `,\n"${key}":`;
+    yield* arrayChunks(buffers[key]);
+  }
+  yield '}\n';
 }
 
 /** The JSON document as chunks (concatenate them in order). */
 export function exportJsonChunks(buffers: StrandBuffers): string[] {
-  const strands = Math.max(0, buffers.offsets.length - 1);
-  const points = buffers.positions.length / 3;
-  const chunks: string[] = [
-    `{"format":"${STRANDS_FORMAT}","version":${STRANDS_VERSION},"strands":${strands},"points":${points}`,
-  ];
-  for (const key of ARRAY_KEYS) {
-    chunks.push(`,\n"${key}":`);
-    pushArray(chunks, buffers[key]);
-  }
-  chunks.push('}\n');
-  return chunks;
+  return [...generateJsonChunks(buffers)];
 }
 
 /** The whole JSON document as one string. */

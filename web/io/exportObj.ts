@@ -32,20 +32,18 @@ export function countTubes(buffers: StrandBuffers): number {
 
 const LINES_PER_CHUNK = 8192;
 
-/** The OBJ text as chunks (concatenate them in order). */
-export function exportObjChunks(buffers: StrandBuffers): string[] {
+/** The OBJ text as a generator of chunks (a page drains it in slices, yielding between: no freeze). */
+export function* generateObjChunks(buffers: StrandBuffers): Generator<string> {
   const { positions, offsets } = buffers;
   const strands = Math.max(0, offsets.length - 1);
   const points = positions.length / 3;
-  const chunks: string[] = [
-    `# hairtubes strands: ${countTubes(buffers)} tubes, ${strands} strands, ${points} points\n` +
-      '# one `l` polyline per strand, root first\n',
-  ];
+  yield `# hairtubes strands: ${countTubes(buffers)} tubes, ${strands} strands, ${points} points\n` +
+    '# one `l` polyline per strand, root first\n';
   let lines: string[] = [];
   for (let p = 0; p < points; p++) {
     lines.push(`v ${formatFloat32(positions[3 * p])} ${formatFloat32(positions[3 * p + 1])} ${formatFloat32(positions[3 * p + 2])}\n`);
     if (lines.length >= LINES_PER_CHUNK) {
-      chunks.push(lines.join(''));
+      yield lines.join('');
       lines = [];
     }
   }
@@ -54,12 +52,16 @@ export function exportObjChunks(buffers: StrandBuffers): string[] {
     for (let p = offsets[s]; p < offsets[s + 1]; p++) line += ` ${p + 1}`;
     lines.push(`${line}\n`);
     if (lines.length >= LINES_PER_CHUNK) {
-      chunks.push(lines.join(''));
+      yield lines.join('');
       lines = [];
     }
   }
-  if (lines.length > 0) chunks.push(lines.join(''));
-  return chunks;
+  if (lines.length > 0) yield lines.join('');
+}
+
+/** The OBJ text as chunks (concatenate them in order). */
+export function exportObjChunks(buffers: StrandBuffers): string[] {
+  return [...generateObjChunks(buffers)];
 }
 
 /** The whole OBJ document as one string. */
