@@ -536,25 +536,8 @@ Vec2 subStrandPattern(const SubTube& sub, int s, int share, const std::vector<st
   const int outerCount = std::min(share, n);
   if (s < outerCount) return rp[size_t((int64_t(s) * n) / outerCount)];
   const double r = inner[size_t(s - outerCount)].first, theta = inner[size_t(s - outerCount)].second;
-  const double a = theta / det::kTwoPi * n;
-  const double fl = std::floor(a);
-  const double f = a - fl;
-  const int j0 = ((int(fl) % n) + n) % n, j1 = (j0 + 1) % n;
+  const auto [j0, j1, f] = ringPosition(theta, n);
   return qc + r * (((1 - f) * rp[size_t(j0)] + f * rp[size_t(j1)]) - qc);
-}
-
-void resizeFor(StrandSet& out, int S, int P) {
-  out.strands = S;
-  out.pointsPerStrand = P;
-  out.positions.resize(size_t(S) * P * 3);
-  out.t.resize(size_t(S) * P);
-  out.width.resize(size_t(S) * P);
-  out.r.resize(size_t(S));
-  out.theta.resize(size_t(S));
-  out.flags.resize(size_t(S));
-  out.rootUV.resize(size_t(S) * 2);
-  out.color.resize(size_t(S) * 3);
-  out.clump.resize(size_t(S));
 }
 
 void buildFracturedImpl(StrandSet& out, const PolyMesh& mesh, const RingSet& rings, const StrandParams& sp,
@@ -576,7 +559,7 @@ void buildFracturedImpl(StrandSet& out, const PolyMesh& mesh, const RingSet& rin
   const int P = (N - 1) * std::max(1, sp.upsample) + 1;
   const std::vector<RootAttribute> parentAttr = outerRootAttributes(mesh, rings.rings[0]);
 
-  resizeFor(out, sp.hairsPerTube, P);
+  resizeStrandSet(out, sp.hairsPerTube, P);
   parentAxis(rings, sp.upsample, out.axis, out.axisRadius);
   StrandSet sub;
   size_t base = 0;  // first strand of the current sub-tube in `out`

@@ -88,6 +88,31 @@ void upsampleMedialAxis(const std::vector<Vec3>& centroid, const std::vector<dou
   }
 }
 
+RingPosition ringPosition(double theta, int n) {
+  RingPosition p;
+  if (n <= 0) return p;
+  const double a = theta / kTwoPi * n;
+  const double fl = std::floor(a);
+  p.f = a - fl;
+  p.j0 = ((int(fl) % n) + n) % n;
+  p.j1 = (p.j0 + 1) % n;
+  return p;
+}
+
+void resizeStrandSet(StrandSet& out, int S, int P) {
+  out.strands = S;
+  out.pointsPerStrand = P;
+  out.positions.resize(size_t(S) * P * 3);
+  out.t.resize(size_t(S) * P);
+  out.width.resize(size_t(S) * P);
+  out.r.resize(size_t(S));
+  out.theta.resize(size_t(S));
+  out.flags.resize(size_t(S));
+  out.rootUV.resize(size_t(S) * 2);
+  out.color.resize(size_t(S) * 3);
+  out.clump.assign(size_t(S), 0u);
+}
+
 std::vector<RootAttribute> outerRootAttributes(const PolyMesh& mesh, const Ring& ring0) {
   std::vector<RootAttribute> out(ring0.points.size());
   for (size_t j = 0; j < out.size(); ++j) out[j] = sampleRoot(mesh, ring0, int(j));
@@ -107,10 +132,7 @@ RootAttribute innerRootAttribute(const std::vector<RootAttribute>& outer, double
   }
   mean.uv /= double(n);
   mean.color /= double(n);
-  const double x = theta / kTwoPi * n;
-  const double fl = std::floor(x);
-  const double f = x - fl;
-  const int j0 = ((int(fl) % n) + n) % n, j1 = (j0 + 1) % n;
+  const auto [j0, j1, f] = ringPosition(theta, n);
   a.uv = mean.uv + r * (((1 - f) * outer[size_t(j0)].uv + f * outer[size_t(j1)].uv) - mean.uv);
   a.color = mean.color + r * (((1 - f) * outer[size_t(j0)].color + f * outer[size_t(j1)].color) - mean.color);
   return a;
@@ -239,17 +261,7 @@ void buildStrandsImpl(StrandSet& out, const PolyMesh& mesh, const RingSet& ringS
   const std::vector<std::pair<double, double>> inner =
       innerCoordinates(innerCount, params.density, params.jitter, params.seed, tubeId);
 
-  out.strands = S;
-  out.pointsPerStrand = P;
-  out.positions.resize(size_t(S) * P * 3);
-  out.t.resize(size_t(S) * P);
-  out.width.resize(size_t(S) * P);
-  out.r.resize(size_t(S));
-  out.theta.resize(size_t(S));
-  out.flags.resize(size_t(S));
-  out.rootUV.resize(size_t(S) * 2);
-  out.color.resize(size_t(S) * 3);
-  out.clump.assign(size_t(S), 0u);
+  resizeStrandSet(out, S, P);
 
   std::vector<double> cw(size_t(std::max(0, U - 1)) * 4);
   for (int q = 1; q < U; ++q) catmullRomWeights(double(q) / U, &cw[size_t(q - 1) * 4]);
@@ -281,11 +293,8 @@ void buildStrandsImpl(StrandSet& out, const PolyMesh& mesh, const RingSet& ringS
       for (int c = 0; c < 3; ++c) out.color[size_t(s) * 3 + c] = float(ra.color[c]);
     } else {
       const double r = inner[size_t(s - outerCount)].first, theta = inner[size_t(s - outerCount)].second;
-      // Parametric angle (§7): position θ·n/2π along the ring, linear between samples j0 and j1.
-      const double a = theta / kTwoPi * n;
-      const double fl = std::floor(a);
-      const double f = a - fl;
-      const int j0 = ((int(fl) % n) + n) % n, j1 = (j0 + 1) % n;
+      // Parametric angle (§7), linear between samples j0 and j1.
+      const auto [j0, j1, f] = ringPosition(theta, n);
       const Vec3* o0 = &outer[size_t(j0) * N];
       const Vec3* o1 = &outer[size_t(j1) * N];
       for (int k = 0; k < N; ++k) {

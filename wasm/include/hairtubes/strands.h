@@ -47,6 +47,17 @@ struct StrandSet {
   std::vector<float> axisRadius;
 };
 
+// A parametric angle θ on a ring of n samples (§7): position θ·n/2π along the ring, between samples j0 and
+// j1 = j0 + 1 (mod n) at fraction f. The one split every strand, attribute and fracture pattern point uses.
+struct RingPosition {
+  int j0 = 0, j1 = 0;
+  double f = 0;
+};
+RingPosition ringPosition(double theta, int n);
+
+// Size every per-strand and per-point array of `out` for S strands of P points (capacity kept; clump ids 0).
+void resizeStrandSet(StrandSet& out, int S, int P);
+
 // Root UV and colour (METHOD §8).
 struct RootAttribute {
   Vec2 uv = Vec2::Zero();
