@@ -6,21 +6,12 @@
 import { existsSync, mkdirSync, readFileSync, writeFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { fileURLToPath } from 'node:url';
-import { type Browser, type BrowserContext, chromium, type Page } from 'playwright-core';
+import type { Browser, BrowserContext, Page } from 'playwright-core';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
+import { type AppStats as Stats, launchChromium } from './browser';
 
 const root = fileURLToPath(new URL('../../', import.meta.url));
 const url = process.env.HAIRTUBES_E2E_URL;
-
-interface Stats {
-  tubes: number;
-  groomedTubes: number;
-  strands: number;
-  points: number;
-  errors: Array<{ tube: number; code: string; message: string }>;
-  ms: Record<string, number>;
-  checksum: string;
-}
 
 /** The OBJ to drop: a multi-tube fixture when the fixtures are built, else a generated sample. */
 function dropMesh(): { name: string; bytes: Buffer; tubes: number } {
@@ -49,15 +40,7 @@ describe.skipIf(!url)('hairtubes in Chromium', () => {
   let firstChecksum = '';
 
   beforeAll(async () => {
-    browser = await chromium.launch({
-      executablePath: '/usr/bin/chromium',
-      headless: true,
-      args: [
-        '--no-sandbox', '--disable-gpu', '--disable-background-networking', '--disable-component-update',
-        '--disable-sync', '--no-first-run', '--disable-quic', '--use-gl=angle', '--use-angle=swiftshader',
-        '--enable-unsafe-swiftshader',
-      ],
-    });
+    browser = await launchChromium();
     // launch() gives every run a fresh temporary profile (playwright forbids --user-data-dir there).
     context = await browser.newContext({ viewport: { width: 1280, height: 800 } });
     page = await context.newPage();

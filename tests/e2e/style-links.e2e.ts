@@ -7,29 +7,15 @@ import { execFileSync } from 'node:child_process';
 import { mkdirSync, readFileSync, writeFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { fileURLToPath } from 'node:url';
-import { type Browser, type BrowserContext, chromium, type Page } from 'playwright-core';
+import type { Browser, BrowserContext, Page } from 'playwright-core';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { readHair } from '../unit/support/hairReader';
+import { type AppStats as Stats, launchChromium } from './browser';
 import { allPrims, parseUsda } from '../unit/support/usdaReader';
 
 const root = fileURLToPath(new URL('../../', import.meta.url));
 const url = process.env.HAIRTUBES_E2E_URL;
 const out = join(root, 'build/e2e');
-
-interface Stats {
-  tubes: number;
-  groomedTubes: number;
-  strands: number;
-  points: number;
-  errors: Array<{ tube: number; code: string; message: string }>;
-  checksum: string;
-}
-
-const CHROMIUM_ARGS = [
-  '--no-sandbox', '--disable-gpu', '--disable-background-networking', '--disable-component-update',
-  '--disable-sync', '--no-first-run', '--disable-quic', '--use-gl=angle', '--use-angle=swiftshader',
-  '--enable-unsafe-swiftshader',
-];
 
 describe.skipIf(!url)('style, fracture, links, exports and education in Chromium', () => {
   let browser: Browser;
@@ -49,7 +35,7 @@ describe.skipIf(!url)('style, fracture, links, exports and education in Chromium
 
   beforeAll(async () => {
     mkdirSync(out, { recursive: true });
-    browser = await chromium.launch({ executablePath: '/usr/bin/chromium', headless: true, args: CHROMIUM_ARGS });
+    browser = await launchChromium();
     context = await browser.newContext({ viewport: { width: 1280, height: 800 }, acceptDownloads: true });
     page = await openPage(context, url!);
   }, 170000);
