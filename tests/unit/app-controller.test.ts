@@ -3,9 +3,9 @@
 import { describe, expect, it } from 'vitest';
 import type { GroomHandlers, GroomResult, GroomService, LoadResult, MeshSource, TubeResult } from '../../web/core/groomService';
 import type { GroomParams, GroomParamsPatch, GroomStats, StrandBuffers, TubeStats, ValidationReport } from '../../web/core/session';
-import { GroomController } from '../../web/app/controller';
-import { AppState } from '../../web/app/state';
-import { automationStats, concatBuffers } from '../../web/app/buffers';
+import { GroomController } from '../../web/app/state/controller';
+import { AppState } from '../../web/app/state/state';
+import { automationStats, concatBuffers } from '../../web/app/state/buffers';
 
 function strand(tube: number, points = 3): StrandBuffers {
   const positions = new Float32Array(points * 3).map((_, i) => tube + i * 0.1);

@@ -5,7 +5,7 @@ import { describe, expect, it } from 'vitest';
 import * as THREE from 'three';
 import type { TubeResult } from '../../web/core/groomService';
 import type { StrandBuffers, TubeStats } from '../../web/core/session';
-import { EducationData, type MeshData, type TubeDebug, type TubeLayers } from '../../web/app/educationData';
+import { EducationData, type MeshData, type TubeDebug, type TubeLayers } from '../../web/app/education/educationData';
 import {
   arrowSpan, correspondenceLines, EDU_COLORS, EducationLayers, isolineLines, outerStrandLines, ringLines, stepShowsHair, windingArrows,
   type Fig3Source,

@@ -4,9 +4,9 @@
 // (distance, field) scatter of one tube with its rank correlation.
 import { describe, expect, it } from 'vitest';
 import type { RampParams } from '../../web/core/session';
-import { crossSectionData, RadialCdf, tubeStrandRange } from '../../web/app/crossSectionPlot';
-import { fieldDistanceData, normalizePerTube, spearman } from '../../web/app/fieldDistancePlot';
-import { createRamp } from '../../web/app/rampModel';
+import { crossSectionData, RadialCdf, tubeStrandRange } from '../../web/app/education/crossSectionPlot';
+import { fieldDistanceData, normalizePerTube, spearman } from '../../web/app/education/fieldDistancePlot';
+import { createRamp } from '../../web/app/panel/rampModel';
 
 const uniform: RampParams = { keys: [[0, 1], [1, 1]], interp: 'linear' };
 const hollow: RampParams = { keys: [[0, 0], [0.6, 0.05], [0.85, 1], [1, 1]], interp: 'smooth' };

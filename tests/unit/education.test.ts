@@ -3,11 +3,11 @@
 // mode owns params.field / params.geodesic only while it is on (the user's values come back when it is left).
 import { describe, expect, it } from 'vitest';
 import type { TubeStats } from '../../web/core/session';
-import { EducationMode, paramsForStep, SHOWN_STEPS, STEPS } from '../../web/app/education';
-import { captionFor, STEP_CAPTIONS } from '../../web/app/educationCaptions';
-import { chosenEigenvalue, stageReadout, tubesInScope } from '../../web/app/educationStats';
-import { EDUCATION_STEPS } from '../../web/app/linkSchema';
-import { AppState, type ParamsChange } from '../../web/app/state';
+import { EducationMode, paramsForStep, SHOWN_STEPS, STEPS } from '../../web/app/education/education';
+import { captionFor, STEP_CAPTIONS } from '../../web/app/education/educationCaptions';
+import { chosenEigenvalue, stageReadout, tubesInScope } from '../../web/app/education/educationStats';
+import { EDUCATION_STEPS } from '../../web/app/link/linkSchema';
+import { AppState, type ParamsChange } from '../../web/app/state/state';
 
 /** Sentences: a run of text ending in . ! or ? followed by whitespace or the end (decimals like 0.5 do not end one). */
 const sentences = (text: string): string[] => text.split(/(?<=[.!?])\s+/).filter((s) => s.trim() !== '');

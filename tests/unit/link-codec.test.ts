@@ -7,11 +7,11 @@ import { encodeGroom } from './support/v1Link';
 import {
   decodeFragment, encodeFragment, fromBase64Url, hasLinkState, inflateCapped, MAX_FRAGMENT_CHARS, MIGRATIONS, toBase64Url,
   type DecodeResult,
-} from '../../web/app/linkCodec';
+} from '../../web/app/link/linkCodec';
 import {
   defaultLinkState, LINK_SCHEMA_VERSION, LinkStateSchema, validateLinkState, type LinkState,
-} from '../../web/app/linkSchema';
-import { DEFAULT_SAMPLE } from '../../web/app/samples';
+} from '../../web/app/link/linkSchema';
+import { DEFAULT_SAMPLE } from '../../web/app/shell/samples';
 
 // --- helpers ------------------------------------------------------------------------------------------------------
 

@@ -1,7 +1,7 @@
 // The local mesh store (in-memory backend: Node has no IndexedDB): fingerprints, LRU eviction by size, and the
 // "is this the file the link expects" check.
 import { describe, expect, it } from 'vitest';
-import { checkDroppedFile, checkMeshMatch, createMeshStore, hashBytes, memoryBackend } from '../../web/app/meshStore';
+import { checkDroppedFile, checkMeshMatch, createMeshStore, hashBytes, memoryBackend } from '../../web/app/link/meshStore';
 
 const bytes = (n: number, fill = 1): Uint8Array => new Uint8Array(n).fill(fill);
 const ABC_SHA256 = 'ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad';

@@ -1,7 +1,7 @@
 // Meshes from URLs (web/app/meshUrl.ts): only https without credentials, and every failure a sentence that names
 // the URL and says what to do (CORS/network, HTTP status, size).
 import { describe, expect, it } from 'vitest';
-import { checkMeshUrl, fetchMeshUrl, meshNameFromUrl } from '../../web/app/meshUrl';
+import { checkMeshUrl, fetchMeshUrl, meshNameFromUrl } from '../../web/app/link/meshUrl';
 
 const ok = (bytes: Uint8Array, headers: Record<string, string> = {}) =>
   (async () => new Response(new Blob([bytes as Uint8Array<ArrayBuffer>]), { status: 200, headers })) as unknown as typeof fetch;

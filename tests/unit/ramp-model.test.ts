@@ -4,7 +4,7 @@ import { describe, expect, it } from 'vitest';
 import {
   addKey, addKeyOnCurve, createRamp, evaluate, fromParams, MAX_KEYS, moveKey, normalize, preset, PRESETS,
   removeKey, sampleCurve, setInterp, toParams, type PresetName,
-} from '../../web/app/rampModel';
+} from '../../web/app/panel/rampModel';
 
 describe('ramp model: editing', () => {
   it('normalizes: sorts, clamps y to [0,1], pins the ends at x = 0 and 1', () => {

@@ -4,9 +4,9 @@
 import { describe, expect, it } from 'vitest';
 import * as THREE from 'three';
 import type { StrandBuffers } from '../../web/core/session';
-import { decodeSize, isTextureName, sampleTextureColors, type TextureImage } from '../../web/app/textureColors';
-import { partitionDrop } from '../../web/app/dropZone';
-import { defaultDisplay, type DisplaySettings } from '../../web/app/state';
+import { decodeSize, isTextureName, sampleTextureColors, type TextureImage } from '../../web/viewer/textureColors';
+import { partitionDrop } from '../../web/app/shell/dropZone';
+import { defaultDisplay, type DisplaySettings } from '../../web/app/state/state';
 import { linearToSrgb, PALETTE_SIZE, PALETTE_SRGB, paletteIndex, paletteLinear, paletteSRGB, srgbToLinear } from '../../web/viewer/palette';
 import {
   baseColor, colorShading, normalizeColorSource, NOTES, pointColorBytes, resolveStrandColors,

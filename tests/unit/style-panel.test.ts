@@ -5,13 +5,13 @@
 // compile time: stylePanel.GuiIsFolderLike).
 import { describe, expect, it } from 'vitest';
 import type { GroomParams } from '../../web/core/session';
-import { createRamp, type Ramp } from '../../web/app/rampModel';
-import { AppState, defaultDisplay, defaultParams, SLOW_KEYS, type ParamsChange } from '../../web/app/state';
+import { createRamp, type Ramp } from '../../web/app/panel/rampModel';
+import { AppState, defaultDisplay, defaultParams, SLOW_KEYS, type ParamsChange } from '../../web/app/state/state';
 import {
   allBindings, bindingPath, coerceNumber, FRACTURE_DISPLAY, nextPatternSeed, patchFor, STYLE_SECTIONS, tubeCellsFor,
   withTubeCells, type NumberBinding,
-} from '../../web/app/styleBindings';
-import { installStylePanel, type ControllerLike, type FolderLike, type RampMountOptions, type SectionHost } from '../../web/app/stylePanel';
+} from '../../web/app/panel/styleBindings';
+import { installStylePanel, type ControllerLike, type FolderLike, type RampMountOptions, type SectionHost } from '../../web/app/panel/stylePanel';
 
 /** lil-gui's controller protocol: setValue assigns and calls onChange when the value differs; release = onFinishChange. */
 class FakeController implements ControllerLike {

@@ -2,11 +2,11 @@
 // autosave, restore order and share links — against a fake window (no DOM).
 import { describe, expect, it } from 'vitest';
 import { encodeGroom } from './support/v1Link';
-import { decodeFragment, encodeFragment } from '../../web/app/linkCodec';
-import { defaultLinkState, type LinkState } from '../../web/app/linkSchema';
+import { decodeFragment, encodeFragment } from '../../web/app/link/linkCodec';
+import { defaultLinkState, type LinkState } from '../../web/app/link/linkSchema';
 import {
   AUTOSAVE_KEY, LEGACY_AUTOSAVE_KEY, restoreState, shareLink, UrlSync, withStateFragment, type StorageLike, type UrlEnv,
-} from '../../web/app/urlSync';
+} from '../../web/app/link/urlSync';
 
 type Event = 'popstate' | 'hashchange' | 'pagehide';
 

@@ -10,8 +10,7 @@
 //   fig3   the mesh coloured by the field or the per-tube normalized geodesic distance (A/B)
 //   fig5   the viewer's hair, with the plotted tube's root ring marked
 import * as THREE from 'three';
-import type { EducationStep } from '../app/linkSchema';
-import type { EducationData, MeshData, TubeLayers } from '../app/educationData';
+import type { EducationSource as EducationData, EducationStep, MeshData, TubeLayers } from './displayTypes';
 import type { StrandBuffers } from '../core/session';
 import { polylineSegments } from './debugLayers';
 import { fieldColor } from './meshLayer';

@@ -5,7 +5,7 @@
 // texture change — never for a root/tip colour drag (uniforms).
 import * as THREE from 'three';
 import type { StrandBuffers } from '../core/session';
-import type { ColorSource, DisplaySettings } from '../app/state';
+import type { ColorSource, DisplaySettings } from './displayTypes';
 import { strandHashes } from './displaySubset';
 import { colorShading, pointColorBytes, resolveStrandColors, type StrandTexture } from './strandColors';
 import { createFastStrands, type FastStrands } from './strandsFast';

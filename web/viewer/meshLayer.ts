@@ -3,7 +3,7 @@
 // tube highlighted. The triangle mesh also serves picking (picking.ts), visible or not.
 import * as THREE from 'three';
 import type { LoadResult } from '../core/groomService';
-import type { MeshDisplay } from '../app/state';
+import type { MeshDisplay } from './displayTypes';
 
 type MeshData = LoadResult['mesh'];
 

@@ -16,8 +16,8 @@
 // source, texture); the root/tip colours stay uniforms, so colour-picker drags rebuild nothing.
 import * as THREE from 'three';
 import type { StrandBuffers } from '../core/session';
-import type { ColorSource } from '../app/state';
-import { sampleTextureColors, type TextureImage } from '../app/textureColors';
+import type { ColorSource } from './displayTypes';
+import { sampleTextureColors, type TextureImage } from './textureColors';
 import { linearToSrgb, paletteSRGB, srgbToLinear } from './palette';
 
 export const COLOR_SOURCES: readonly ColorSource[] = ['gradient', 'mesh', 'texture', 'clump'];

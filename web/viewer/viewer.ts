@@ -2,7 +2,7 @@
 import * as THREE from 'three';
 import type { LoadResult, TubeResult } from '../core/groomService';
 import type { StrandBuffers } from '../core/session';
-import type { DisplaySettings } from '../app/state';
+import type { DisplaySettings } from './displayTypes';
 import { DebugLayerSet, mergeFields } from './debugLayers';
 import { EducationLayers } from './educationLayers';
 import { FractureLayer } from './fractureLayer';

@@ -1,6 +1,6 @@
 // The performance readout: ms per stage of the last groom (summed over tubes, so with several workers the sum
 // exceeds the wall time), the groom's wall time, strands, points and the viewport's frame rate.
-import type { AutomationStats } from './buffers';
+import type { AutomationStats } from '../state/buffers';
 import { el, fmtCount, fmtMs } from './dom';
 
 export class PerfReadout {

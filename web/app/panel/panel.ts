@@ -7,10 +7,10 @@
 // Between "Distribution" and "Display" sits the extension slot: registerSection() adds a folder there (the style
 // and fracture folders of stylePanel.ts); onRefresh() lets them pull state on refresh() too.
 import GUI from 'lil-gui';
-import type { GroomParams } from '../core/session';
+import type { GroomParams } from '../../core/session';
 import { fromParams, toParams, type Ramp } from './rampModel';
 import { RampWidget } from './rampWidget';
-import type { AppState } from './state';
+import type { AppState } from '../state/state';
 
 export interface PanelActions {
   openFile(): void;

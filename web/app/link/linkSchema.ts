@@ -6,9 +6,10 @@
 // dropped with a warning. The output is built only from schema outputs and defaults, so no key of the input
 // (__proto__, constructor, …) can reach an object of the app. Ranges are the core's (wasm/src/params.cpp).
 import * as v from 'valibot';
-import type { GroomParams } from '../core/session';
-import { DEFAULT_SAMPLE } from './samples';
-import { defaultDisplay, defaultParams, type DisplaySettings } from './state';
+import { EDUCATION_STEPS, type EducationStep } from '../../viewer/displayTypes';
+import type { GroomParams } from '../../core/session';
+import { DEFAULT_SAMPLE } from '../shell/samples';
+import { defaultDisplay, defaultParams, type DisplaySettings } from '../state/state';
 
 export const LINK_SCHEMA_VERSION = 2;
 
@@ -164,7 +165,7 @@ export const CameraSchema = v.object({
   fov: v.optional(v.pipe(finite, v.gtValue(0, 'must be between 0 and 180 degrees'), v.ltValue(180, 'must be between 0 and 180 degrees'))),
 }, 'must be {position: [x, y, z], target: [x, y, z], fov?}');
 
-export const EDUCATION_STEPS = ['off', 'a', 'b', 'c', 'd', 'e', 'f', 'fig3', 'fig5'] as const;
+export { EDUCATION_STEPS };
 export const EducationSchema = v.object({ step: oneOf(EDUCATION_STEPS) }, 'must be {step}');
 
 /** The whole state, strict (all keys present, nothing unknown is kept): what validateLinkState returns. */
@@ -183,7 +184,7 @@ export type LinkDisplay = v.InferOutput<typeof DisplaySchema>;
 export type LinkSource = v.InferOutput<typeof SourceSchema>;
 export type LinkCamera = v.InferOutput<typeof CameraSchema>;
 export type LinkEducation = v.InferOutput<typeof EducationSchema>;
-export type EducationStep = LinkEducation['step'];
+export type { EducationStep };
 export type LinkState = v.InferOutput<typeof LinkStateSchema>;
 
 // The link must stay able to carry every GroomParams / DisplaySettings key: these fail to compile when the app's

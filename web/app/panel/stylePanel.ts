@@ -8,7 +8,7 @@
 import type GUI from 'lil-gui';
 import { fromParams, type Ramp } from './rampModel';
 import { RampWidget } from './rampWidget';
-import type { AppState } from './state';
+import type { AppState } from '../state/state';
 import {
   bindingPath, FRACTURE_DISPLAY, nextPatternSeed, patchFor, readBinding, STYLE_SECTIONS, TUBE_CELLS_RANGE,
   tubeCellsFor, tubeCellsPatch, type RampAxis, type RampBinding, type StyleBinding,

@@ -4,9 +4,9 @@
 // Every one of these keys is fast: style runs while the buffers are assembled and fracture splits the rings, so
 // none of them re-runs the eigen solve (they are not in state.SLOW_KEYS) and all regroom live while dragging.
 // Nested params objects are replaced whole (state.setParams({ clump: { ...clump, count } })), as the core does.
-import type { ClumpParams, FractureParams, FrizzParams, GroomParams, GroomParamsPatch, StrayParams } from '../core/session';
+import type { ClumpParams, FractureParams, FrizzParams, GroomParams, GroomParamsPatch, StrayParams } from '../../core/session';
 import type { Ramp } from './rampModel';
-import type { DisplaySettings } from './state';
+import type { DisplaySettings } from '../state/state';
 
 export interface StyleParams { clump: ClumpParams; frizz: FrizzParams; strays: StrayParams; fracture: FractureParams }
 export type StyleGroup = keyof StyleParams;

@@ -39,10 +39,10 @@
 //
 // All promises resolve with the same stats object as `stats` (null if no mesh is loaded). A rejected setParams
 // (invalid parameters) or loadFile (bad file) leaves the previous mesh, settings and hair in place.
-import type { GroomParams, GroomParamsPatch, ValidationReport } from '../core/session';
-import type { AutomationStats } from './buffers';
-import type { EducationStep, LinkCamera } from './linkSchema';
-import type { DisplaySettings } from './state';
+import type { GroomParams, GroomParamsPatch, ValidationReport } from '../../core/session';
+import type { AutomationStats } from '../state/buffers';
+import type { EducationStep, LinkCamera } from '../link/linkSchema';
+import type { DisplaySettings } from '../state/state';
 
 export interface EducationAutomation {
   readonly step: EducationStep;

@@ -3,16 +3,15 @@
 // they are kept per tube here across grooms, exactly as the pool assumes the app holds them; a tube that failed
 // drops its entry (its old layers belong to a field it no longer has). Merged per-vertex arrays are cached per
 // version of the data.
-import type { LoadResult, TubeResult } from '../core/groomService';
-import type { StrandBuffers } from '../core/session';
-import { mergeFields } from '../viewer/debugLayers';
+import type { LoadResult, TubeResult } from '../../core/groomService';
+import type { StrandBuffers } from '../../core/session';
+import type { EducationSource, MeshData, TubeDebug, TubeLayers } from '../../viewer/displayTypes';
+import { mergeFields } from '../../viewer/debugLayers';
 import { normalizePerTube } from './fieldDistancePlot';
 
-export type MeshData = LoadResult['mesh'];
-export type TubeDebug = NonNullable<TubeResult['debug']>;
-export interface TubeLayers { tube: number; debug: TubeDebug }
+export type { MeshData, TubeDebug, TubeLayers };
 
-export class EducationData {
+export class EducationData implements EducationSource {
   mesh: MeshData | null = null;
   buffers: StrandBuffers | null = null;
   /** Bumped whenever anything here changes (the layers and plots rebuild on a new version). */

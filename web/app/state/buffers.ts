@@ -1,7 +1,7 @@
 // Pure helpers over StrandBuffers used by the app shell: concatenation (progressive display while tubes stream in,
 // and keeping a crashed tube's previous hair) and the automation stats record.
-import type { GroomResult, TubeResult } from '../core/groomService';
-import type { StrandBuffers } from '../core/session';
+import type { GroomResult, TubeResult } from '../../core/groomService';
+import type { StrandBuffers } from '../../core/session';
 
 const PER_POINT = { positions: 3, t: 1, width: 1 } as const;
 const PER_STRAND = { tube: 1, r: 1, theta: 1, flags: 1, rootUV: 2, color: 3, clump: 1 } as const;

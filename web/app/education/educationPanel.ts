@@ -2,13 +2,13 @@
 // and caption, the measured time of the stage, and the 2D plots of Figure 3 and Figure 5. Text only (textContent),
 // every control a real button; it shows what it is given and calls back, the state lives in EducationMode.
 import './education.css';
-import { el, row } from './dom';
+import { el, row } from '../shell/dom';
 import { captionFor, STEP_CAPTIONS, type ShownStep } from './educationCaptions';
 import { SHOWN_STEPS, type EducationStep } from './education';
 import type { StageReadout } from './educationStats';
 import { drawCrossSection, type CrossSectionData } from './crossSectionPlot';
 import { drawFieldDistance, type FieldDistanceData } from './fieldDistancePlot';
-import type { Fig3Source } from '../viewer/educationLayers';
+import type { Fig3Source } from '../../viewer/educationLayers';
 
 export interface EducationPanelActions {
   setStep(step: EducationStep): void;

@@ -1,5 +1,5 @@
 // Shown while a groom runs: tubes done / total, the current stage, and a Cancel button.
-import type { GroomProgress } from '../core/groomService';
+import type { GroomProgress } from '../../core/groomService';
 import { el } from './dom';
 
 export class ProgressBar {

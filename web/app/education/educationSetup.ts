@@ -1,18 +1,18 @@
 // Wires the education mode into the app: the "Learn" button at the top of the panel, the docked card, the 3D
 // layers, ←/→ while a step is on, and window.hairtubes.education. main.ts calls installEducation once; everything
 // else listens to the controller, the state and EducationMode.changed (which a link can also drive via setStep).
-import type { EducationAutomation } from './automation';
-import type { GroomController } from './controller';
+import type { EducationAutomation } from '../shell/automation';
+import type { GroomController } from '../state/controller';
 import { EducationData } from './educationData';
 import { EducationMode, STEPS, type EducationStep } from './education';
 import { EducationPanel } from './educationPanel';
 import { stageReadout } from './educationStats';
 import { crossSectionData } from './crossSectionPlot';
 import { fieldDistanceData } from './fieldDistancePlot';
-import type { Panel } from './panel';
-import type { AppState } from './state';
-import { stepShowsHair, type Fig3Source } from '../viewer/educationLayers';
-import type { Viewer } from '../viewer/viewer';
+import type { Panel } from '../panel/panel';
+import type { AppState } from '../state/state';
+import { stepShowsHair, type Fig3Source } from '../../viewer/educationLayers';
+import type { Viewer } from '../../viewer/viewer';
 
 export interface EducationHost {
   state: AppState;

@@ -13,7 +13,7 @@
 // Limits: a fragment over MAX_FRAGMENT_CHARS, or JSON over MAX_JSON_BYTES once inflated, is refused (the
 // inflate is streamed in small chunks and stopped at the cap, so a deflate bomb costs at most ~1 MB).
 import { deflateSync, Inflate } from 'fflate';
-import { DEFAULT_SAMPLE } from './samples';
+import { DEFAULT_SAMPLE } from '../shell/samples';
 import { LINK_SCHEMA_VERSION, validateLinkState, type LinkState, type ValidateOptions } from './linkSchema';
 
 export const MAX_FRAGMENT_CHARS = 64 * 1024;

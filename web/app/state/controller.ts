@@ -2,8 +2,8 @@
 // to one request per animation frame while a slider is dragged, latest wins in the pool — and publish results.
 // Errors never lose work: a failed load keeps the current mesh, settings and hair; a cancelled or superseded job
 // leaves the last hair on screen; a worker crash keeps that tube's previous hair and names it.
-import type { GroomProgress, GroomResult, GroomService, LoadResult, MeshSource, TubeResult } from '../core/groomService';
-import type { StrandBuffers } from '../core/session';
+import type { GroomProgress, GroomResult, GroomService, LoadResult, MeshSource, TubeResult } from '../../core/groomService';
+import type { StrandBuffers } from '../../core/session';
 import { automationStats, buffersOfTubes, concatBuffers, type AutomationStats } from './buffers';
 import { Signal } from './signals';
 import type { AppState } from './state';

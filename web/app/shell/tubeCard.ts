@@ -1,7 +1,7 @@
 // The selected tube's diagnostics (class, field source, eigenvalues, rings, strands, warnings, ms per stage) and
 // its "Flip root" button (toggles the id in params.flip; the core re-runs only rings and strands), and its style
 // and fracture figures (strays, sub-tubes, which cell count applies: the Fracture folder edits it).
-import type { TubeReport, TubeStats } from '../core/session';
+import type { TubeReport, TubeStats } from '../../core/session';
 import { el, fmtCount, fmtMs, row } from './dom';
 
 export class TubeCard {

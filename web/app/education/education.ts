@@ -5,10 +5,10 @@
 // fields per mode, so switching back and forth is cheap after the first time).
 // DOM-free: the panel (educationPanel.ts), the 3D layers (viewer/educationLayers.ts) and the wiring
 // (educationSetup.ts) listen to `changed`.
-import type { GroomParams, GroomParamsPatch } from '../core/session';
-import { EDUCATION_STEPS, type EducationStep } from './linkSchema';
-import { Signal } from './signals';
-import type { AppState } from './state';
+import type { GroomParams, GroomParamsPatch } from '../../core/session';
+import { EDUCATION_STEPS, type EducationStep } from '../link/linkSchema';
+import { Signal } from '../state/signals';
+import type { AppState } from '../state/state';
 
 export type { EducationStep };
 

@@ -1,9 +1,9 @@
 // The education panel's measured figures: the time of the stage a step shows, from the last groom's per-tube
 // stats, summed over every tube or taken from the selected one, plus the counts that step is about.
 // Times are the core's last measurement of each stage (a cached stage keeps the time it took when it ran).
-import { fmtCount, fmtMs } from './dom';
+import { fmtCount, fmtMs } from '../shell/dom';
 import type { ShownStep } from './educationCaptions';
-import type { TubeStats } from '../core/session';
+import type { TubeStats } from '../../core/session';
 
 export interface ReadoutRow { label: string; value: string }
 export interface StageReadout {

@@ -1,7 +1,7 @@
 // Document-level drag and drop (three.js editor) with a visible overlay, plus a file input button. A drop may
 // carry a mesh and a texture image for it (or a texture alone, for the mesh already open): partitionDrop sorts them.
 import { el } from './dom';
-import { isTextureName, TEXTURE_EXTENSIONS } from './textureColors';
+import { isTextureName, TEXTURE_EXTENSIONS } from '../../viewer/textureColors';
 
 /** A drop's files: the mesh to open (the first non-image), the texture (the first image), and the rest. */
 export function partitionDrop<T extends { name: string }>(files: readonly T[]): { mesh: T | null; texture: T | null; ignored: T[] } {

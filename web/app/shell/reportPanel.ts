@@ -1,6 +1,6 @@
 // The validation report of the loaded mesh (ValidationReport from the core) plus the per-tube errors of the last
 // groom: what was cleaned, the face kinds, boundary loops, warnings, and every tube that was skipped and why.
-import type { ValidationReport, TubeStats } from '../core/session';
+import type { ValidationReport, TubeStats } from '../../core/session';
 import { clear, el, fmtCount, row } from './dom';
 
 export interface FaceKinds { tri: number; quad: number; ngon: number }

@@ -5,8 +5,8 @@
 // strands in a band [r₀, r₁) is N_inner·(C(r₁) − C(r₀)). C is tabulated exactly as the core does (ramp.cpp:
 // Simpson steps, negative ρ as 0, ρ ≡ 0 falls back to uniform), with rampModel's evaluation of ρ.
 // Pure data plus one draw function over a 2D canvas context.
-import type { RampParams, StrandBuffers } from '../core/session';
-import { evaluate, fromParams, type Ramp } from './rampModel';
+import type { RampParams, StrandBuffers } from '../../core/session';
+import { evaluate, fromParams, type Ramp } from '../panel/rampModel';
 
 /** Strand index range [start, end) of `tube` in merged buffers (a tube's strands are contiguous), or null. */
 export function tubeStrandRange(tube: Uint32Array, id: number): [number, number] | null {

@@ -1,6 +1,6 @@
 // Meshes from https URLs (a link's mesh source, File → Open mesh from URL). The URL is untrusted input: https
 // only, no credentials, a size cap, and every failure is a sentence that says what to do instead.
-import { checkSize, extensionOf, MAX_FILE_BYTES } from '../io/loaders';
+import { checkSize, extensionOf, MAX_FILE_BYTES } from '../../io/loaders';
 
 export class MeshUrlError extends Error {
   constructor(message: string) {

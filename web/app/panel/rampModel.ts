@@ -3,7 +3,7 @@
 //
 // Keys are kept sorted by x; the first key is pinned at x = 0 and the last at x = 1 (their y is free), so there
 // are always ≥ 2 keys and the curve covers the whole cross-section. y is clamped to [0, 1] (shown as density).
-import type { RampParams } from '../core/session';
+import type { RampParams } from '../../core/session';
 
 export type Interp = 'linear' | 'smooth';
 export interface RampKey { x: number; y: number }

@@ -1,40 +1,11 @@
 // The one state object of the app (STYLE.md, three.js editor): the groom parameters (sent to the core as-is),
 // the display settings (viewer only, never regroom) and the selection, each with a change signal.
 // The panel is bound to these plain objects; whoever edits them calls the matching notify method.
-import type { GroomParams } from '../core/session';
+import type { GroomParams } from '../../core/session';
+import type { ColorSource, DisplayMode, DisplaySettings, MeshDisplay } from '../../viewer/displayTypes';
 import { Signal } from './signals';
 
-export type DisplayMode = 'fast' | 'shaded';
-export type MeshDisplay = 'hidden' | 'wireframe' | 'translucent';
-/**
- * Where each strand's colour comes from (viewer/strandColors.ts has the formulas): the root → tip gradient alone;
- * the mesh's vertex colours or a dropped texture at the root, shaded by the gradient's brightness; or a palette
- * over clump ids (shows fracture cells and clumps on any renderer).
- */
-export type ColorSource = 'gradient' | 'mesh' | 'texture' | 'clump';
-
-export interface DisplaySettings {
-  mode: DisplayMode;
-  /** Percentage of strands shown (a stable subset, see viewer/displaySubset.ts). */
-  percent: number;
-  rootColor: string;
-  tipColor: string;
-  colorSource: ColorSource;
-  /** Width multiplier over the core's per-point width (shaded mode); fast mode draws 1-pixel lines. */
-  width: number;
-  /** Minimum ribbon width in pixels (shaded mode). */
-  minPixels: number;
-  mesh: MeshDisplay;
-  fieldColors: boolean;
-  isolines: boolean;
-  rings: boolean;
-  medialAxes: boolean;
-  rootTipMarkers: boolean;
-  /** Fracture: each cell's outline on the cross-section that defines the pattern (only there when fracture is on). */
-  fracturePattern: boolean;
-  /** Fracture: every sub-tube's rings, coloured by cell. */
-  subTubes: boolean;
-}
+export type { ColorSource, DisplayMode, DisplaySettings, MeshDisplay };
 
 /**
  * The defaults of the core (wasm/src/params.cpp), except:
