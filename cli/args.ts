@@ -14,6 +14,8 @@ export interface FlagSpec {
   value: boolean;
   /** Other spellings, e.g. '-o' for '--output'. */
   aliases?: string[];
+  /** A switch that may also be given a value as `--flag=V` (booleans: `--project`, `--project=false`). */
+  optionalValue?: boolean;
 }
 
 export type FlagSpecs = Record<string, FlagSpec>;
@@ -58,8 +60,12 @@ export function parseArgs(argv: readonly string[], specs: FlagSpecs, command: st
     if (name === undefined) throw new UsageError(`unknown option '${written}'`, command);
     const spec = specs[name];
     if (!spec.value) {
-      if (eq > 0 && arg.startsWith('--')) throw new UsageError(`option '${written}' takes no value`, command);
-      flags.set(name, true);
+      if (eq > 0 && arg.startsWith('--')) {
+        if (!spec.optionalValue) throw new UsageError(`option '${written}' takes no value`, command);
+        flags.set(name, arg.slice(eq + 1));
+      } else {
+        flags.set(name, true);
+      }
       continue;
     }
     let value: string | undefined;

@@ -5,24 +5,17 @@ import { closeSync, openSync, readFileSync, writeFileSync, writeSync } from 'nod
 import { extname } from 'node:path';
 import { HairtubesError } from '../web/core/errors';
 import { loadCoreNode } from '../web/core/loadCoreNode';
+import type { HairtubesCore } from '../web/core/loadCoreNode';
+import type { ParamSchema } from '../web/core/params';
+import { paramsMarkdownTable, paramsText } from '../web/core/paramsDoc';
 import { CoreSession, type GroomParamsPatch, type GroomStats, type MeshFormat, type StrandBuffers } from '../web/core/session';
 import { generateJsonChunks } from '../web/io/exportJson';
 import { generateObjChunks } from '../web/io/exportObj';
 import { exportHair } from '../web/io/exportHair';
 import { generateGuidesObjChunks, generateSubTubesObjChunks } from '../web/io/exportObjExtras';
 import { generateUsdChunks } from '../web/io/exportUsd';
-import {
-  booleanFlag,
-  choiceFlag,
-  expectPositionals,
-  type FlagSpecs,
-  integerFlag,
-  numberFlag,
-  parseArgs,
-  type ParsedArgs,
-  stringFlag,
-  UsageError,
-} from './args';
+import { booleanFlag, expectPositionals, type FlagSpecs, parseArgs, type ParsedArgs, stringFlag, UsageError } from './args';
+import { paramFlagSpecs, paramFlagsHelp, patchFromFlags } from './paramFlags';
 
 /** A failure with a message for the user and the exit code it maps to. */
 class CliError extends Error {
@@ -42,19 +35,22 @@ const EXIT_TUBES_FAILED = 3;
 const usage: Record<string, string> = {
   info: 'hairtubes info MESH',
   groom:
-    'hairtubes groom MESH [--hairs-per-tube N] [--isolines N|auto] [--spacing arclength|isovalue] ' +
-    '[--points-per-ring N] [--lambda L] [--seed S] [--style FILE.json] [-o OUT.json|.obj|.usda|.hair] ' +
+    'hairtubes groom MESH [--PARAMETER VALUE …] [--style FILE.json] [-o OUT.json|.obj|.usda|.hair] ' +
     '[--guides GUIDES.obj] [--subtubes SUB.obj] [--stats]',
   field: 'hairtubes field MESH [-o FIELD.json]',
   laplacian: 'hairtubes laplacian MESH [--lambda L] -o L.mtx [--mass M.mtx]',
+  params: 'hairtubes params [--json | --markdown]',
 };
+
+/** The flags of the parameters that shape the operators (the laplacian command's only parameters). */
+const isOperatorParam = (spec: { stage: string }): boolean => spec.stage === 'operators';
 
 const meshNote =
   'MESH is an .obj or .ply file (any other extension is sniffed: PLY magic, else OBJ). glTF/GLB is not supported ' +
   'by the CLI yet.';
 
-const help: Record<string, string> = {
-  info: `Usage: ${usage.info}
+const help: Record<string, (schema: ParamSchema) => string> = {
+  info: () => `Usage: ${usage.info}
 
 Prints the validation report of MESH as JSON: what cleaning did (welded vertices, dropped faces, non-finite
 vertices) and per tube its counts, face sizes, boundary loops, non-manifold edges/vertices, Euler characteristic,
@@ -62,18 +58,15 @@ genus, warnings and class.
 ${meshNote}
 Exit: 0 the file parsed; 1 it did not (the reason on stderr); 2 usage error.`,
 
-  groom: `Usage: ${usage.groom}
+  groom: (schema) => `Usage: ${usage.groom}
 
-Grooms every tube of MESH into strands.
-  --hairs-per-tube N       strands per tube, outer + inner (params "hairsPerTube", default 4000)
-  --isolines N|auto        rings per tube including both end rings (params "isolines", default 32)
-  --spacing S              arclength (even rings along the medial path, default) | isovalue (the paper's)
-  --points-per-ring N      points per ring = outer strands per tube (params "pointsPerRing", default 24)
-  --lambda L               polygon Laplacian stabilisation λ (params "lambda", default 1.5)
-  --seed S                 seed of the inner-strand pattern and jitter (params "seed", default 1)
+Grooms every tube of MESH into strands. Every parameter of the params JSON is a flag ('hairtubes params' lists
+them; ramps and lists take JSON):
+${paramFlagsHelp(schema)}
+Other options:
   --style FILE.json        a params object (any keys of the params JSON, style and fracture included), or the
                            app's "Export style" document ({"format": "hairtubes-style", "params": {…}}), applied
-                           first; the flags above win
+                           first; the parameter flags win
   -o, --output OUT         write the strands, by extension: OUT.json (hairtubes-strands v1), OUT.obj (one 'l'
                            per strand), OUT.usda (USD BasisCurves, one prim per tube, Unreal groom primvars) or
                            OUT.hair (Cem Yuksel's binary .hair)
@@ -85,7 +78,7 @@ ${meshNote}
 Exit: 0 all tubes groomed; 2 the file could not be read or parsed, or the params are invalid; 3 some tubes
 failed (each named on stderr; the other tubes are still written and counted in the stats).`,
 
-  field: `Usage: ${usage.field}
+  field: () => `Usage: ${usage.field}
 
 Computes the field along each tube and writes JSON {"tubes": [{id, vertices, values, eigenvalues, source}]}:
 vertices are file vertex indices (0-based), values the oriented field (root = 0), eigenvalues the smallest μ
@@ -94,16 +87,24 @@ stdout.
 ${meshNote}
 Exit: 0 every tube has a field; 2 the file could not be read or parsed; 3 some tubes failed (named on stderr).`,
 
-  laplacian: `Usage: ${usage.laplacian}
+  laplacian: (schema) => `Usage: ${usage.laplacian}
 
 Writes the polygon Laplace–Beltrami matrix L (positive semi-definite, METHOD §2) of the cleaned, welded mesh as a
 Matrix Market file, optionally the lumped mass matrix M with --mass, and L.mtx.map.json holding
 {"fileToRow": [...]}: the row of each file vertex (-1 for vertices dropped by cleaning).
-  --lambda L               stabilisation λ (default 1.5)
+${paramFlagsHelp(schema, isOperatorParam)}
   -o, --output L.mtx       where to write L (required)
   --mass M.mtx             also write M
 ${meshNote}
 Exit: 0 written; 2 the file could not be read or parsed, or usage error.`,
+
+  params: () => `Usage: ${usage.params}
+
+Prints the parameter schema of the core: every key of the params JSON with its type, default, accepted values,
+the stage its change invalidates and what it does. --json prints Pipeline.schema()'s record
+({"params": [{key, type, default, min?, max?, options?, maxItems?, stage, description}]}); --markdown the
+README's table.
+Exit: 0; 2 usage error.`,
 };
 
 const mainHelp = `hairtubes: turn polygon hair-tube meshes into hair strands.
@@ -113,6 +114,7 @@ Usage:
   ${usage.groom}
   ${usage.field}
   ${usage.laplacian}
+  ${usage.params}
 
 Run 'hairtubes COMMAND --help' for a command's options and exit codes.`;
 
@@ -137,11 +139,27 @@ function readInput(path: string, exitCode: number): Uint8Array {
   }
 }
 
+let corePromise: Promise<HairtubesCore> | null = null;
+/** One core per run: the schema (for the flags) and the groom share it. */
+function core(): Promise<HairtubesCore> {
+  corePromise ??= loadCoreNode();
+  return corePromise;
+}
+
+async function coreSchema(): Promise<ParamSchema> {
+  const session = new CoreSession(await core());
+  try {
+    return session.schema();
+  } finally {
+    session.dispose();
+  }
+}
+
 /** A session with MESH loaded; any failure to read or parse maps to `exitCode`. */
 async function openMesh(path: string, exitCode: number): Promise<CoreSession> {
   const format = meshFormat(path, exitCode);
   const bytes = readInput(path, exitCode);
-  const session = new CoreSession(await loadCoreNode());
+  const session = new CoreSession(await core());
   try {
     session.loadMesh(bytes, format);
   } catch (error) {
@@ -224,19 +242,14 @@ async function info(args: ParsedArgs): Promise<number> {
   return EXIT_OK;
 }
 
-const groomFlags: FlagSpecs = {
-  'hairs-per-tube': { value: true },
-  isolines: { value: true },
-  spacing: { value: true },
-  'points-per-ring': { value: true },
-  lambda: { value: true },
-  seed: { value: true },
+const groomFlags = (schema: ParamSchema): FlagSpecs => ({
+  ...paramFlagSpecs(schema),
   style: { value: true },
   output: { value: true, aliases: ['-o'] },
   guides: { value: true },
   subtubes: { value: true },
   stats: { value: false },
-};
+});
 
 type Exporter = (path: string, buffers: StrandBuffers) => void;
 
@@ -292,33 +305,9 @@ function readStyle(path: string): Record<string, unknown> {
   return doc;
 }
 
-/** The params given on the command line (only the keys that were given). */
-function groomPatch(args: ParsedArgs): GroomParamsPatch {
-  const patch: GroomParamsPatch = {};
-  const hairs = integerFlag(args, 'hairs-per-tube', 'groom');
-  if (hairs !== undefined) patch.hairsPerTube = hairs;
-  const isolines = stringFlag(args, 'isolines');
-  if (isolines !== undefined) patch.isolines = isolines === 'auto' ? 'auto' : integerFlagOrAuto(args);
-  const spacing = choiceFlag(args, 'spacing', ['arclength', 'isovalue'] as const, 'groom');
-  if (spacing !== undefined) patch.spacing = spacing;
-  const points = integerFlag(args, 'points-per-ring', 'groom');
-  if (points !== undefined) patch.pointsPerRing = points;
-  const lambda = numberFlag(args, 'lambda', 'groom');
-  if (lambda !== undefined) patch.lambda = lambda;
-  const seed = integerFlag(args, 'seed', 'groom');
-  if (seed !== undefined) patch.seed = seed;
-  return patch;
-}
-
-function integerFlagOrAuto(args: ParsedArgs): number {
-  const text = stringFlag(args, 'isolines') ?? '';
-  if (!/^[+-]?\d+$/.test(text)) throw new UsageError(`--isolines expects an integer or 'auto', got '${text}'`, 'groom');
-  return Number(text);
-}
-
-async function groom(args: ParsedArgs): Promise<number> {
+async function groom(args: ParsedArgs, schema: ParamSchema): Promise<number> {
   const [mesh] = expectPositionals(args, ['MESH'], 'groom');
-  const patch = groomPatch(args);
+  const patch = patchFromFlags(schema, args, 'groom');
   const output = stringFlag(args, 'output');
   const exporter = output === undefined ? undefined : exporterFor(output);
   const guidesPath = objPath(args, 'guides');
@@ -357,7 +346,7 @@ async function groom(args: ParsedArgs): Promise<number> {
   }
 }
 
-const fieldFlags: FlagSpecs = { output: { value: true, aliases: ['-o'] } };
+const fieldFlags = (): FlagSpecs => ({ output: { value: true, aliases: ['-o'] } });
 
 async function field(args: ParsedArgs): Promise<number> {
   const [mesh] = expectPositionals(args, ['MESH'], 'field');
@@ -375,21 +364,21 @@ async function field(args: ParsedArgs): Promise<number> {
   }
 }
 
-const laplacianFlags: FlagSpecs = {
-  lambda: { value: true },
+const laplacianFlags = (schema: ParamSchema): FlagSpecs => ({
+  ...paramFlagSpecs(schema, isOperatorParam),
   output: { value: true, aliases: ['-o'] },
   mass: { value: true },
-};
+});
 
-async function laplacian(args: ParsedArgs): Promise<number> {
+async function laplacian(args: ParsedArgs, schema: ParamSchema): Promise<number> {
   const [mesh] = expectPositionals(args, ['MESH'], 'laplacian');
   const output = stringFlag(args, 'output');
   if (output === undefined) throw new UsageError('missing -o L.mtx', 'laplacian');
-  const lambda = numberFlag(args, 'lambda', 'laplacian');
+  const patch = patchFromFlags(schema, args, 'laplacian');
   const massPath = stringFlag(args, 'mass');
   const session = await openMesh(mesh, EXIT_INPUT);
   try {
-    if (lambda !== undefined) applyParams(session, { lambda }, 'params');
+    applyParams(session, patch, 'params');
     writeText(output, matrix(session, false, mesh));
     if (massPath !== undefined) writeText(massPath, matrix(session, true, mesh));
     writeText(`${output}.map.json`, `${JSON.stringify(session.fileVertexMap())}\n`);
@@ -410,11 +399,22 @@ function matrix(session: CoreSession, mass: boolean, path: string): string {
 
 // --- dispatch ----------------------------------------------------------------------------------------------------------
 
-const commands: Record<string, { flags: FlagSpecs; run: (args: ParsedArgs) => Promise<number> }> = {
-  info: { flags: {}, run: info },
+async function params(args: ParsedArgs, schema: ParamSchema): Promise<number> {
+  expectPositionals(args, [], 'params');
+  if (booleanFlag(args, 'json') && booleanFlag(args, 'markdown')) throw new UsageError('give --json or --markdown, not both', 'params');
+  if (booleanFlag(args, 'json')) process.stdout.write(`${JSON.stringify({ params: schema.params }, null, 2)}\n`);
+  else if (booleanFlag(args, 'markdown')) process.stdout.write(paramsMarkdownTable(schema));
+  else process.stdout.write(paramsText(schema));
+  return EXIT_OK;
+}
+
+type Command = { flags: (schema: ParamSchema) => FlagSpecs; run: (args: ParsedArgs, schema: ParamSchema) => Promise<number> };
+const commands: Record<string, Command> = {
+  info: { flags: () => ({}), run: info },
   groom: { flags: groomFlags, run: groom },
   field: { flags: fieldFlags, run: field },
   laplacian: { flags: laplacianFlags, run: laplacian },
+  params: { flags: () => ({ json: { value: false }, markdown: { value: false } }), run: params },
 };
 
 export async function main(argv: readonly string[]): Promise<number> {
@@ -423,17 +423,18 @@ export async function main(argv: readonly string[]): Promise<number> {
     if (name === undefined) throw new UsageError('missing command');
     if (name === '-h' || name === '--help' || name === 'help') {
       const topic = name === 'help' ? rest[0] : undefined;
-      process.stdout.write(`${topic && help[topic] ? help[topic] : mainHelp}\n`);
+      process.stdout.write(`${topic && help[topic] ? help[topic](await coreSchema()) : mainHelp}\n`);
       return EXIT_OK;
     }
     const command = commands[name];
     if (!command) throw new UsageError(`unknown command '${name}'`);
-    const args = parseArgs(rest, command.flags, name);
+    const schema = await coreSchema();  // the parameter flags are the schema's keys
+    const args = parseArgs(rest, command.flags(schema), name);
     if (args.help) {
-      process.stdout.write(`${help[name]}\n`);
+      process.stdout.write(`${help[name](schema)}\n`);
       return EXIT_OK;
     }
-    return await command.run(args);
+    return await command.run(args, schema);
   } catch (error) {
     if (error instanceof UsageError) {
       const line = error.command ? usage[error.command] : Object.values(usage).join('\n       ');

@@ -6,6 +6,7 @@
 #   3. native build  -> build/native (core, gtest suite, bench, make_fixtures, make_samples); then fixtures ->
 #      build/fixtures and the app's samples -> public/samples
 #   4. wasm build    -> build/wasm/hairtubes.{mjs,wasm} (skipped until wasm/bindings/embind.cpp exists)
+#   5. the parameter schema -> build/generated/params.schema.json (from the wasm core, for the app and tests)
 # Usage: scripts/setup.sh [--native-only | --wasm-only] [--no-browser] [--quiet] [--verbose]
 # Tool output goes to build/logs/<step>.log and is shown when a step fails (--verbose streams it instead).
 set -euo pipefail
@@ -136,4 +137,14 @@ if [ "$DO_WASM" = 1 ]; then
   else
     say "wasm: skipped (wasm/bindings/embind.cpp does not exist yet)"
   fi
+fi
+
+# --- 5. the core's parameter schema -> build/generated/params.schema.json --------------------------------------
+# Pipeline.schema() as `hairtubes params --json` prints it: the app and the tests import it (web/core/coreSchema.ts),
+# so the page knows every parameter's range and default before a worker has started.
+SCHEMA_FILE="$ROOT/build/generated/params.schema.json"
+if [ "$DO_WASM" = 1 ] && { [ ! -f "$SCHEMA_FILE" ] || [ "$SCHEMA_FILE" -ot "$WASM_DIR/hairtubes.wasm" ]; }; then
+  say "schema: build/generated/params.schema.json"
+  mkdir -p "$(dirname "$SCHEMA_FILE")"
+  run params-schema sh -c 'node cli/bin.mjs params --json > "$1.tmp" && mv "$1.tmp" "$1"' _ "$SCHEMA_FILE"
 fi

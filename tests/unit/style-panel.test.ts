@@ -99,14 +99,16 @@ describe('style binding table', () => {
     ]);
   });
 
-  it('uses the UI ranges of the brief and the core ranges behind them', () => {
+  it('uses the UI ranges of the brief and the core ranges behind them (from the core schema)', () => {
     const ranges = Object.fromEntries(allBindings().filter((b): b is NumberBinding => b.kind === 'number')
       .map((b) => [bindingPath(b), [b.min, b.max, b.coreMax]]));
+    // The core's maxima: frizz.frequency 64 and strays.amount 20 (the hand-written table said 32 and 5).
     expect(ranges).toMatchObject({
       'clump.count': [0, 64, 1024], 'clump.strength': [0, 1, 1],
-      'frizz.amplitude': [0, 1, 4], 'frizz.frequency': [0, 32, 32],
-      'strays.percent': [0, 20, 100], 'strays.amount': [0, 5, 5], 'strays.noise': [0, 1, 1], 'strays.length': [-0.9, 3, 3],
-      'fracture.cells': [1, 32, 256], 'fracture.section': [0, 1, 1], 'fracture.separation': [0, 0.95, 0.95], 'fracture.taper': [0, 1, 1],
+      'frizz.amplitude': [0, 1, 4], 'frizz.frequency': [0, 32, 64],
+      'strays.percent': [0, 20, 100], 'strays.amount': [0, 5, 20], 'strays.noise': [0, 1, 1], 'strays.length': [-0.9, 3, 3],
+      'fracture.cells': [1, 32, 256], 'fracture.seed': [0, 99999, 2 ** 53 - 1], 'fracture.section': [0, 1, 1],
+      'fracture.separation': [0, 0.95, 0.95], 'fracture.taper': [0, 1, 1],
     });
   });
 
@@ -142,7 +144,8 @@ describe('style binding table', () => {
 
   it('new pattern bumps the seed; per-tube cells stay sorted and clamped', () => {
     expect(nextPatternSeed(1)).toBe(2);
-    expect(nextPatternSeed(2 ** 32 - 1)).toBe(0);
+    expect(nextPatternSeed(2 ** 32 - 1)).toBe(2 ** 32);  // the core takes seeds up to 2^53 − 1
+    expect(nextPatternSeed(2 ** 53 - 1)).toBe(0);
     expect(withTubeCells([[7, 3]], 2, 40)).toEqual([[2, 40], [7, 3]]);
     expect(withTubeCells([[2, 40], [7, 3]], 2, 900)).toEqual([[2, 256], [7, 3]]);
     expect(withTubeCells([[2, 40], [7, 3]], 2, null)).toEqual([[7, 3]]);

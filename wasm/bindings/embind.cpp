@@ -91,6 +91,9 @@ class PipelineBinding {
 
   std::string params() const { return hairtubes::paramsToJson(pipeline_.params()); }
 
+  // The parameter table (params.h): the app's link schema and the UI's ranges are built from it.
+  std::string schema() const { return hairtubes::paramSchemaJson(); }
+
   std::string setActiveTubes(const std::string& text) {
     return guarded([&] {
       json ids = json::parse(text, nullptr, false);
@@ -184,6 +187,7 @@ EMSCRIPTEN_BINDINGS(hairtubes) {
       .function("loadIndexed", &PipelineBinding::loadIndexed)
       .function("setParams", &PipelineBinding::setParams)
       .function("params", &PipelineBinding::params)
+      .function("schema", &PipelineBinding::schema)
       .function("setActiveTubes", &PipelineBinding::setActiveTubes)
       .function("run", &PipelineBinding::run)
       .function("tubeCount", &PipelineBinding::tubeCount)

@@ -38,6 +38,8 @@ export interface Pipeline {
   setParams(json: string): string;
   /** The current parameters as a full JSON params object. */
   params(): string;
+  /** JSON: the parameter schema, {"params": ParamSpec[]} (web/core/params.ts; README: Parameters). */
+  schema(): string;
   /** JSON array of tube ids this pipeline grooms ([] = all). */
   setActiveTubes(idsJson: string): string;
   /** Bring the groom up to date; per-tube failures are in stats(), not in this status. */

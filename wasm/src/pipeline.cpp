@@ -47,41 +47,33 @@ uint64_t geometryHash(const PolyMesh& m) {
   return fnv1a64(m.faceVerts.data(), m.faceVerts.size() * sizeof(uint32_t), h);
 }
 
-json rampJson(const Ramp& r) {
-  json keys = json::array();
-  for (const auto& k : r.keys) keys.push_back({k.first, k.second});
-  return {keys, int(r.interp)};
+// Stage cache keys, from the parameter table (params.h): a stage's key holds the values of its parameters.
+std::string operatorsKey(uint64_t geometry, const GroomParams& p) {
+  return std::to_string(geometry) + stageKey(p, ParamStage::Operators);
 }
 
-std::string fieldKey(uint64_t geometry, const FieldParams& f) {
-  return json{geometry, f.lambda, int(f.mode), f.nev}.dump();
+std::string fieldKey(uint64_t geometry, const GroomParams& p) {
+  return operatorsKey(geometry, p) + stageKey(p, ParamStage::Field);
 }
 
-std::string ringsKey(const RingParams& r) {
-  return json{r.count, r.autoCount, int(r.spacing), r.pointsPerRing, r.denseValues, r.maxTurnDegrees}.dump();
+std::string ringsKey(const GroomParams& p) { return stageKey(p, ParamStage::Rings); }
+
+std::string strandsKey(const GroomParams& p) { return stageKey(p, ParamStage::Strands); }
+
+// Only what changes this tube's sub-tubes: its own cell count stands in for `cells` and `tubeCells`, so
+// another tube's cell override leaves it alone.
+std::string fractureKey(const GroomParams& p, int tubeId) {
+  if (!p.fracture.enabled || cellCountFor(p.fracture, tubeId) <= 1) return "off";
+  GroomParams mine;
+  mine.fracture = p.fracture;
+  mine.fracture.cells = cellCountFor(p.fracture, tubeId);
+  mine.fracture.tubeCells.clear();
+  return stageKey(mine, ParamStage::Fracture);
 }
 
-std::string strandsKey(const StrandParams& s) {
-  return json{s.hairsPerTube, s.smoothingIterations, s.smoothingStrength, s.project, rampJson(s.density),
-              s.jitter, s.seed, s.upsample, s.rootWidth, rampJson(s.taper)}
-      .dump();
-}
-
-// Only what changes this tube's sub-tubes: another tube's cell override leaves it alone.
-std::string fractureKey(const FractureParams& f, int tubeId) {
-  if (!f.enabled || cellCountFor(f, tubeId) <= 1) return "off";
-  json sites = json::array();
-  for (const Vec2& q : f.sites) sites.push_back({q.x(), q.y()});
-  return json{cellCountFor(f, tubeId), f.seed, sites, f.section, f.separation, f.taper}.dump();
-}
-
-std::string styleKey(const StyleParams& st, const StrandParams& s) {
-  if (!st.active()) return "off";
-  return json{st.clump.count, st.clump.strength, rampJson(st.clump.profile), st.frizz.amplitude, st.frizz.frequency,
-              rampJson(st.frizz.profile), st.strays.percent, rampJson(st.strays.distribution), st.strays.amount,
-              st.strays.noise, st.strays.length, s.seed, s.rootWidth, rampJson(s.taper)}
-      .dump();
-}
+// Style reads strands-stage inputs too (seed, width, taper), but a change of those rebuilds the strands, which
+// clears the style key.
+std::string styleKey(const GroomParams& p) { return p.style.active() ? stageKey(p, ParamStage::Style) : "off"; }
 
 template <class T>
 void append(std::vector<T>& dst, const std::vector<T>& src) {
@@ -236,8 +228,9 @@ Status Pipeline::Impl::load(PolyMesh mesh, double parseMs) {
 }
 
 Status Pipeline::setParams(const GroomParams& params) {
-  impl_->params = params;
-  return Status::success();
+  Status valid = validateParams(params);
+  if (valid.ok()) impl_->params = params;
+  return valid;
 }
 
 const GroomParams& Pipeline::params() const { return impl_->params; }
@@ -261,14 +254,14 @@ void Pipeline::Impl::groomTube(TubeState& t) {
   t.ms = StageTimes{};
 
   // (L, M): only needed when the field must be computed.
-  const std::string fk = fieldKey(t.geometry, params.field);
+  const std::string fk = fieldKey(t.geometry, params);
   if (fk != t.fieldKey) {
     auto cached = fieldCache.find(fk);
     if (cached != fieldCache.end()) {
       t.rawField = cached->second.field;
       cached->second.lastUse = ++useClock;
     } else {
-      const std::string ok = json{t.geometry, params.field.lambda}.dump();
+      const std::string ok = operatorsKey(t.geometry, params);
       if (ok != t.operatorsKey) {
         const auto t0 = clock::now();
         t.ops = buildOperators(t.tube.mesh, params.field.lambda);
@@ -299,7 +292,7 @@ void Pipeline::Impl::groomTube(TubeState& t) {
 
   const bool flip = params.flipAll != (params.flipTubes.count(id) > 0);
   TubeField oriented = orientField(t.rawField.value, groomCenter, flip);
-  const std::string rk = ringsKey(params.rings) + (oriented.flipped ? "F" : "-");
+  const std::string rk = ringsKey(params) + (oriented.flipped ? "F" : "-");
   if (rk != t.ringsKey) {
     const auto t0 = clock::now();
     t.rings = buildRings(t.tube.mesh, oriented, params.rings);
@@ -315,12 +308,12 @@ void Pipeline::Impl::groomTube(TubeState& t) {
     return;
   }
 
-  const std::string sk = strandsKey(params.strands) + fractureKey(params.fracture, id);
+  const std::string sk = strandsKey(params) + fractureKey(params, id);
   if (sk != t.strandsKey) {
     const auto t0 = clock::now();
     t.subTubes.clear();
     t.cellOutlines.clear();
-    if (fractureKey(params.fracture, id) == "off") {
+    if (fractureKey(params, id) == "off") {
       buildStrandsInto(t.strands, t.tube.mesh, t.rings.value, params.strands, id);
     } else {
       buildFracturedStrandsInto(t.strands, t.tube.mesh, t.rings.value, params.strands, params.fracture, id,
@@ -341,7 +334,7 @@ void Pipeline::Impl::groomTube(TubeState& t) {
     t.strandsKey = sk;
     t.styleKey.clear();
   }
-  const std::string stk = styleKey(params.style, params.strands);
+  const std::string stk = styleKey(params);
   if (stk != t.styleKey) buffersStale = true;  // styled while the buffers are assembled
   if (params.geodesic) updateGeodesic(t);
   t.status = Status::success();
@@ -352,7 +345,7 @@ void Pipeline::Impl::updateGeodesic(TubeState& t) {
   const std::string key = t.fieldKey + (t.oriented.flipped ? "F" : "-");
   if (key == t.geodesicKey) return;
   const auto t0 = std::chrono::steady_clock::now();
-  const std::string ok = json{t.geometry, params.field.lambda}.dump();
+  const std::string ok = operatorsKey(t.geometry, params);
   if (ok != t.operatorsKey) {  // a field from the lookaside cache skipped the operators
     t.ops = buildOperators(t.tube.mesh, params.field.lambda);
     t.operatorsKey = ok;
@@ -463,7 +456,7 @@ void Pipeline::Impl::rebuildBuffers() {
   b.offsets.reserve(strands + 1);
   b.offsets.push_back(0);
   size_t strandAt = 0, pointAt = 0;
-  const std::string stk = styleKey(params.style, params.strands);
+  const std::string stk = styleKey(params);
   for (TubeState& t : tubes) {
     if (!t.groomed) continue;
     const StrandSet& s = t.strands;

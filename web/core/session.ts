@@ -10,97 +10,15 @@ import type {
   Uint32BufferName,
 } from '../../wasm/bindings/hairtubes';
 import { checkStatus, HairtubesError, parseReply } from './errors';
+import { parseSchema, type GroomParams, type GroomParamsPatch, type ParamSchema } from './params';
 
 export type { HairtubesCore, MeshFormat };
 
-// --- the params JSON (parsed by the core's parseParams; all keys optional there, full here) -----------------------
+// --- the params JSON: its types and schema live in params.ts (derived from the core's table) ---------------------
 
-export type RampKeys = Array<[number, number]>;
-export interface RampParams {
-  keys: RampKeys;
-  interp: 'linear' | 'smooth';
-}
-
-export interface GroomParams {
-  lambda: number;
-  field: 'auto' | 'harmonic' | 'fiedler';
-  nev: number;
-  isolines: number | 'auto';
-  spacing: 'arclength' | 'isovalue';
-  pointsPerRing: number;
-  denseValues: number;
-  maxTurnDegrees: number;
-  hairsPerTube: number;
-  smoothing: { iterations: number; strength: number };
-  project: boolean;
-  density: RampParams;
-  jitter: number;
-  seed: number;
-  upsample: number;
-  rootWidth: number;
-  taper: RampParams;
-  /** Style (style.h): applied while the buffers are assembled; never re-runs strands, rings or the field. */
-  clump: ClumpParams;
-  frizz: FrizzParams;
-  strays: StrayParams;
-  /** Voronoi fracture (fracture.h): sub-tubes before strands; no eigen solve. */
-  fracture: FractureParams;
-  /** Also compute the heat-method distance from each tube's root (debug layer `geodesic`; education Figure 3). */
-  geodesic: boolean;
-  flipAll: boolean;
-  flip: number[];
-}
-
-export interface ClumpParams {
-  /** Clumps per tube (per fracture cell); 0 = off. */
-  count: number;
-  /** Pull toward the clump centre at profile 1 (1 = onto it). */
-  strength: number;
-  /** Strength multiplier over t. */
-  profile: RampParams;
-}
-
-/** "Scraggle": periodic noise along the strand. */
-export interface FrizzParams {
-  /** × the tube's local radius; 0 = off. */
-  amplitude: number;
-  /** Periods per strand. */
-  frequency: number;
-  /** Amplitude multiplier over t. */
-  profile: RampParams;
-}
-
-export interface StrayParams {
-  /** Percentage of each tube's strands (exact count: round(percent/100 · S)). */
-  percent: number;
-  /** Selection weight over r (0 = medial axis, 1 = surface). */
-  distribution: RampParams;
-  /** Push away from the axis at the tip, × local radius. */
-  amount: number;
-  noise: number;
-  /** Length change: each stray × (1 + length·u), u ∈ [0, 1). */
-  length: number;
-}
-
-export interface FractureParams {
-  enabled: boolean;
-  /** K, cells per tube. */
-  cells: number;
-  /** Per-tube overrides [tube id, K]. */
-  tubeCells: Array<[number, number]>;
-  seed: number;
-  /** User sites in the unit disc (r cos θ, r sin θ); empty = seeded random sites. */
-  sites: Array<[number, number]>;
-  /** Which cross-section defines the pattern: 0 = root, 1 = tip. */
-  section: number;
-  /** Sub-tubes shrink about their own centroid by separation·t. */
-  separation: number;
-  /** And toward their tip by taper·t². */
-  taper: number;
-}
-
-/** What setParams accepts: any subset of the keys (nested objects are replaced whole by the core). */
-export type GroomParamsPatch = Partial<GroomParams>;
+export type {
+  ClumpParams, FractureParams, FrizzParams, GroomParams, GroomParamsPatch, RampKeys, RampParams, StrayParams,
+} from './params';
 
 // --- the stats record (the CLI's `--stats`) ------------------------------------------------------------------------
 
@@ -351,6 +269,11 @@ export class CoreSession {
   }
 
   /** The current parameters, every key present. */
+  /** The core's parameter table (params.ts: parseSchema). */
+  schema(): ParamSchema {
+    return parseSchema(this.live().schema());
+  }
+
   params(): GroomParams {
     return parseReply<GroomParams>(this.live().params(), 'params');
   }

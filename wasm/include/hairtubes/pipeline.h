@@ -16,28 +16,12 @@
 #include "hairtubes/fracture.h"
 #include "hairtubes/laplacian.h"
 #include "hairtubes/mesh.h"
+#include "hairtubes/params.h"
 #include "hairtubes/rings.h"
 #include "hairtubes/strands.h"
 #include "hairtubes/style.h"
 
 namespace hairtubes {
-
-struct GroomParams {
-  FieldParams field;
-  RingParams rings;
-  StrandParams strands;
-  FractureParams fracture;       // splits tubes into sub-tubes before strands (a strands-stage input)
-  StyleParams style;             // clump, frizz, strays: applied while assembling the buffers
-  bool geodesic = false;         // also the heat-method distance from each tube's root (debug layer only:
-                                 // the education mode's Figure 3); never changes strands
-  bool flipAll = false;          // global override: reverse every tube's automatic root choice
-  std::set<int> flipTubes;       // per-tube override
-};
-
-// JSON <-> params. parseParams applies the keys present in `json` on top of `base` and validates ranges
-// (InvalidArgument names the key). The schema is documented in the README ("Parameters").
-Result<GroomParams> parseParams(std::string_view json, const GroomParams& base = GroomParams{});
-std::string paramsToJson(const GroomParams& params);
 
 // 32-bit FNV-1a over bytes (the positions checksum shared by the CLI's --stats and window.hairtubes).
 uint32_t fnv1a32(const void* data, size_t bytes);
@@ -106,7 +90,8 @@ class Pipeline {
   Status loadMesh(std::string_view bytes, std::string_view format);
   Status loadPolyMesh(PolyMesh mesh);
 
-  // Replace the parameters; invalidates only the stages whose inputs changed.
+  // Replace the parameters; invalidates only the stages whose inputs changed. Params outside the schema's
+  // ranges (params.h) are refused with InvalidArgument naming the key, and the current ones are kept.
   Status setParams(const GroomParams& params);
   const GroomParams& params() const;
 

@@ -4,10 +4,11 @@
 // A link is untrusted text. validateLinkState keeps every valid key and falls back to the default, per key, for
 // the rest (with a warning naming it): a damaged link opens as much of the groom as survived. Unknown keys are
 // dropped with a warning. The output is built only from schema outputs and defaults, so no key of the input
-// (__proto__, constructor, …) can reach an object of the app. Ranges are the core's (wasm/src/params.cpp).
+// (__proto__, constructor, …) can reach an object of the app. Params come from the core's table (params.h).
 import * as v from 'valibot';
 import { EDUCATION_STEPS, type EducationStep } from '../../viewer/displayTypes';
-import type { GroomParams } from '../../core/session';
+import { CORE_SCHEMA } from '../../core/coreSchema';
+import { MAX_TUBE_ID, type GroomParams, type ParamSchema, type ParamSpec } from '../../core/params';
 import { DEFAULT_SAMPLE } from '../shell/samples';
 import { defaultDisplay, defaultParams, type DisplaySettings } from '../state/state';
 
@@ -58,47 +59,44 @@ export const RampSchema = v.object({
 
 const UINT53 = Number.MAX_SAFE_INTEGER;
 
-// --- params -------------------------------------------------------------------------------------------------------
+// --- params: built from the core's parameter table (web/core/coreSchema.ts), key by key ----------------------------
 
-export const ParamsSchema = v.object({
-  lambda: num(0, 100),
-  field: oneOf(['auto', 'harmonic', 'fiedler']),
-  nev: int(2, 10),
-  isolines: v.union([v.literal('auto'), int(3, 512)], 'must be "auto" or an integer from 3 to 512'),
-  spacing: oneOf(['arclength', 'isovalue']),
-  pointsPerRing: int(4, 256),
-  denseValues: int(16, 1024),
-  maxTurnDegrees: num(1, 90),
-  hairsPerTube: int(1, 200000),
-  smoothing: v.object({ iterations: int(0, 100), strength: num(0, 1) }),
-  project: bool,
-  density: RampSchema,
-  jitter: num(0, 1),
-  seed: int(0, UINT53),
-  upsample: int(1, 8),
-  rootWidth: num(1e-9, 1e6),
-  taper: RampSchema,
-  geodesic: bool,
-  flipAll: bool,
-  flip: list(int(0, 2 ** 30), 65536, 'tube ids (integers ≥ 0)'),
-  clump: v.object({ count: int(0, 1024), strength: num(0, 1), profile: RampSchema }),
-  frizz: v.object({ amplitude: num(0, 4), frequency: num(0, 64), profile: RampSchema }),
-  strays: v.object({ percent: num(0, 100), distribution: RampSchema, amount: num(0, 20), noise: num(0, 1), length: num(-0.9, 3) }),
-  fracture: v.object({
-    enabled: bool,
-    cells: int(1, 256),
-    tubeCells: list(v.tuple([int(0, 2 ** 30), int(1, 256)], 'each entry is [tube id, cells 1..256]'), 4096, '[tube id, cells] entries'),
-    seed: int(0, UINT53),
-    sites: list(
-      v.pipe(v.tuple([num(-1, 1), num(-1, 1)], 'each site is [x, y] in the unit disc'),
-        v.check(([x, y]) => x * x + y * y <= 1 + 1e-12, 'each site is [x, y] in the unit disc')),
-      256, 'sites',
-    ),
-    section: num(0, 1),
-    separation: num(0, 0.95),
-    taper: num(0, 1),
-  }),
-});
+function leafSchema(spec: ParamSpec): v.GenericSchema {
+  const lo = spec.min ?? 0, hi = spec.max ?? 0, max = spec.maxItems ?? 0;
+  switch (spec.type) {
+    case 'number': return num(lo, hi);
+    case 'integer': return int(lo, hi);
+    case 'integerOrAuto': return v.union([v.literal('auto'), int(lo, hi)], `must be "auto" or an integer from ${lo} to ${hi}`);
+    case 'boolean': return bool;
+    case 'enum': return oneOf((spec.options ?? []) as [string, ...string[]]);
+    case 'ramp': return RampSchema;
+    case 'tubeIds': return list(int(0, MAX_TUBE_ID), max, 'tube ids (integers ≥ 0)');
+    case 'tubeCells':
+      return list(v.tuple([int(0, MAX_TUBE_ID), int(lo, hi)], `each entry is [tube id, cells ${lo}..${hi}]`), max, '[tube id, cells] entries');
+    case 'sites':
+      return list(
+        v.pipe(v.tuple([num(-1, 1), num(-1, 1)], 'each site is [x, y] in the unit disc'),
+          v.check(([x, y]) => x * x + y * y <= 1 + 1e-12, 'each site is [x, y] in the unit disc')),
+        max, 'sites',
+      );
+  }
+}
+
+/** One v.object over the schema's keys; dotted keys ("frizz.amplitude") become nested objects. */
+function paramsSchemaOf(schema: ParamSchema): v.GenericSchema<unknown, GroomParams> {
+  const top: Record<string, v.GenericSchema> = {};
+  const groups = new Map<string, Record<string, v.GenericSchema>>();
+  for (const spec of schema.params) {
+    const [head, tail] = spec.key.split('.');
+    if (tail === undefined) { top[head] = leafSchema(spec); continue; }
+    if (!groups.has(head)) groups.set(head, {});
+    groups.get(head)![tail] = leafSchema(spec);
+  }
+  for (const [head, entries] of groups) top[head] = v.object(entries);
+  return v.object(top) as unknown as v.GenericSchema<unknown, GroomParams>;
+}
+
+export const ParamsSchema = paramsSchemaOf(CORE_SCHEMA);
 
 // --- display ------------------------------------------------------------------------------------------------------
 
@@ -187,12 +185,11 @@ export type LinkEducation = v.InferOutput<typeof EducationSchema>;
 export type { EducationStep };
 export type LinkState = v.InferOutput<typeof LinkStateSchema>;
 
-// The link must stay able to carry every GroomParams / DisplaySettings key: these fail to compile when the app's
-// types grow a key the schema lacks (or change a key's type).
+// The link must stay able to carry every DisplaySettings key: this fails to compile when the viewer's settings
+// grow a key the schema lacks (or change a key's type). Params are the core's table itself.
 type Covers<TSchema, TApp> = TSchema extends TApp ? true : never;
-const paramsCovered: Covers<LinkParams, GroomParams> = true;
 const displayCovered: Covers<LinkDisplay, DisplaySettings> = true;
-void paramsCovered; void displayCovered;
+void displayCovered;
 
 // --- defaults -----------------------------------------------------------------------------------------------------
 

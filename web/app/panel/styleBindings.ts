@@ -1,9 +1,12 @@
-// The style and fracture controls as data (METHOD §9–10): which params path each control edits, its UI range and
-// the range the core accepts. stylePanel.ts turns this table into lil-gui folders; the tests read it directly.
+// The style and fracture controls as data (METHOD §9–10): which params path each control edits, its label and its
+// slider span. The range the core accepts comes from the core's parameter table (web/core/coreSchema.ts); a test
+// keeps every span inside it. stylePanel.ts turns this table into lil-gui folders; the tests read it directly.
 //
 // Every one of these keys is fast: style runs while the buffers are assembled and fracture splits the rings, so
-// none of them re-runs the eigen solve (they are not in state.SLOW_KEYS) and all regroom live while dragging.
+// none of them re-runs the eigen solve (their schema stage is style or fracture) and all regroom while dragging.
 // Nested params objects are replaced whole (state.setParams({ clump: { ...clump, count } })), as the core does.
+import { CORE_SCHEMA } from '../../core/coreSchema';
+import { paramSpec } from '../../core/params';
 import type { ClumpParams, FractureParams, FrizzParams, GroomParams, GroomParamsPatch, StrayParams } from '../../core/session';
 import type { Ramp } from './rampModel';
 import type { DisplaySettings } from '../state/state';
@@ -22,7 +25,7 @@ export interface NumberBinding {
   min: number;
   max: number;
   step: number;
-  /** What the core accepts (params.cpp); typed or linked values are clamped to this, not to the slider. */
+  /** What the core accepts (its schema); typed or linked values are clamped to this, not to the slider. */
   coreMin: number;
   coreMax: number;
   integer: boolean;
@@ -43,11 +46,18 @@ export interface StyleSection {
   bindings: readonly StyleBinding[];
 }
 
+/** The core's range of a params key. */
+function coreRange(key: string): [number, number] {
+  const spec = paramSpec(CORE_SCHEMA, key);
+  return [spec.min ?? 0, spec.max ?? 0];
+}
+
 function num<G extends StyleGroup>(
-  group: G, key: KeysOfType<StyleParams[G], number>, label: string,
-  [min, max, step]: [number, number, number], [coreMin, coreMax]: [number, number] = [min, max],
+  group: G, key: KeysOfType<StyleParams[G], number>, label: string, [min, max, step]: [number, number, number],
 ): NumberBinding {
-  return { kind: 'number', group, key, label, min, max, step, coreMin, coreMax, integer: Number.isInteger(step) && step >= 1 };
+  const [coreMin, coreMax] = coreRange(`${group}.${key}`);
+  const integer = paramSpec(CORE_SCHEMA, `${group}.${key}`).type === 'integer';
+  return { kind: 'number', group, key, label, min, max, step, coreMin, coreMax, integer };
 }
 
 function bool<G extends StyleGroup>(group: G, key: KeysOfType<StyleParams[G], boolean>, label: string): BooleanBinding {
@@ -58,29 +68,28 @@ function ramp<G extends StyleGroup>(group: G, key: KeysOfType<StyleParams[G], { 
   return { kind: 'ramp', group, key, title, axis };
 }
 
-/** Seeds are integers ≥ 0 in the core; the slider covers the same span as the strands' seed. */
+/** Seeds: the slider covers the same span as the strands' seed (the core takes up to 2^53 − 1). */
 const SEED_RANGE: [number, number, number] = [0, 99999, 1];
-const SEED_CORE: [number, number] = [0, 2 ** 32 - 1];
 
 /** The four folders, in panel order. Labels follow groom tools (XGen, Ornatrix, Blender hair nodes). */
 export const STYLE_SECTIONS: readonly StyleSection[] = [
   {
     title: 'Clump', group: 'clump', open: true, bindings: [
-      num('clump', 'count', 'count', [0, 64, 1], [0, 1024]),
+      num('clump', 'count', 'count', [0, 64, 1]),
       num('clump', 'strength', 'strength', [0, 1, 0.01]),
       ramp('clump', 'profile', 'clump strength along the strand', 't'),
     ],
   },
   {
     title: 'Frizz (scraggle)', group: 'frizz', open: false, bindings: [
-      num('frizz', 'amplitude', 'amplitude', [0, 1, 0.005], [0, 4]),
+      num('frizz', 'amplitude', 'amplitude', [0, 1, 0.005]),
       num('frizz', 'frequency', 'frequency', [0, 32, 0.1]),
       ramp('frizz', 'profile', 'frizz amplitude along the strand', 't'),
     ],
   },
   {
     title: 'Strays', group: 'strays', open: false, bindings: [
-      num('strays', 'percent', 'percent', [0, 20, 0.1], [0, 100]),
+      num('strays', 'percent', 'percent', [0, 20, 0.1]),
       ramp('strays', 'distribution', 'stray likelihood over radius', 'r'),
       num('strays', 'amount', 'amount', [0, 5, 0.01]),
       num('strays', 'noise', 'noise', [0, 1, 0.01]),
@@ -90,8 +99,8 @@ export const STYLE_SECTIONS: readonly StyleSection[] = [
   {
     title: 'Fracture', group: 'fracture', open: true, bindings: [
       bool('fracture', 'enabled', 'enabled'),
-      num('fracture', 'cells', 'cells', [1, 32, 1], [1, 256]),
-      num('fracture', 'seed', 'seed', SEED_RANGE, SEED_CORE),
+      num('fracture', 'cells', 'cells', [1, 32, 1]),
+      num('fracture', 'seed', 'seed', SEED_RANGE),
       num('fracture', 'section', 'pattern section (root → tip)', [0, 1, 0.01]),
       num('fracture', 'separation', 'separation', [0, 0.95, 0.01]),
       num('fracture', 'taper', 'taper', [0, 1, 0.01]),
@@ -105,8 +114,8 @@ export const FRACTURE_DISPLAY: ReadonlyArray<{ key: keyof DisplaySettings & ('fr
   { key: 'subTubes', label: 'show sub-tubes' },
 ];
 
-/** The per-tube cell override's range (the same as `cells`). */
-export const TUBE_CELLS_RANGE = { min: 1, max: 32, step: 1, coreMax: 256 } as const;
+/** The per-tube cell override's slider (the same span as `cells`); coreMax from the core's schema. */
+export const TUBE_CELLS_RANGE = { min: 1, max: 32, step: 1, coreMax: paramSpec(CORE_SCHEMA, 'fracture.tubeCells').max ?? 1 } as const;
 
 export function bindingPath(b: StyleBinding): string {
   return `${b.group}.${b.key}`;
@@ -147,7 +156,7 @@ function rampParams(r: Ramp): { keys: Array<[number, number]>; interp: 'linear' 
 /** "New pattern": the next seed (wrapping inside the core's range). */
 export function nextPatternSeed(seed: number): number {
   const s = Number.isFinite(seed) ? Math.floor(seed) : 0;
-  return s >= SEED_CORE[1] || s < 0 ? 0 : s + 1;
+  return s >= coreRange('fracture.seed')[1] || s < 0 ? 0 : s + 1;
 }
 
 /** K for one tube: its override, else the groom's `cells`. */

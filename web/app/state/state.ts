@@ -1,62 +1,33 @@
 // The one state object of the app (STYLE.md, three.js editor): the groom parameters (sent to the core as-is),
 // the display settings (viewer only, never regroom) and the selection, each with a change signal.
 // The panel is bound to these plain objects; whoever edits them calls the matching notify method.
-import type { GroomParams } from '../../core/session';
+import { CORE_SCHEMA, coreDefaults } from '../../core/coreSchema';
+import { applyParamsPatch, type GroomParams, type GroomParamsPatch } from '../../core/params';
 import type { ColorSource, DisplayMode, DisplaySettings, MeshDisplay } from '../../viewer/displayTypes';
 import { Signal } from './signals';
 
 export type { ColorSource, DisplayMode, DisplaySettings, MeshDisplay };
 
 /**
- * The defaults of the core (wasm/src/params.cpp), except:
+ * Where the app's defaults differ from the core's, on purpose (the one place that says so):
  * - hairsPerTube: the app opens at 1000 hairs per tube so slider drags stay interactive on a CPU (the core's and
- *   the CLI's default, METHOD's 4000, is one drag away);
- * - style: the core's defaults are the bare method (no clumps, frizz or strays, so the CLI's output is the
- *   paper's); the app opens with a light groom look, chosen on the sample groom.
+ *   the CLI's default, the paper's 4000, is one drag away);
+ * - clump, frizz, strays: the core's defaults are the bare method (no clumps, frizz or strays, so the CLI's output
+ *   is the paper's); the app opens with a light groom look, chosen on the sample groom.
  * The same params in the CLI give the same strands (same checksum): "Export style" writes them for --style.
  */
+export const APP_DEFAULTS: GroomParamsPatch = {
+  hairsPerTube: 1000,
+  clump: { count: 6, strength: 0.3 },
+  frizz: { amplitude: 0.04, frequency: 5 },
+  strays: { percent: 1, amount: 0.8, length: 0.15 },
+};
+
+/** The core's defaults (its parameter table) with APP_DEFAULTS over them. */
 export function defaultParams(): GroomParams {
-  return {
-    lambda: 1.5,
-    field: 'auto',
-    nev: 5,
-    isolines: 32,
-    spacing: 'arclength',
-    pointsPerRing: 24,
-    denseValues: 64,
-    maxTurnDegrees: 15,
-    hairsPerTube: 1000,
-    smoothing: { iterations: 0, strength: 0.5 },
-    project: true,
-    density: { keys: [[0, 1], [1, 1]], interp: 'linear' },
-    jitter: 0.5,
-    seed: 1,
-    upsample: 1,
-    rootWidth: 0.01,
-    taper: { keys: [[0, 1], [1, 0.2]], interp: 'linear' },
-    clump: { count: 6, strength: 0.3, profile: { keys: [[0, 0], [1, 1]], interp: 'smooth' } },
-    frizz: { amplitude: 0.04, frequency: 5, profile: { keys: [[0, 0], [0.3, 0.6], [1, 1]], interp: 'smooth' } },
-    strays: {
-      percent: 1,
-      distribution: { keys: [[0, 0.05], [0.7, 0.3], [1, 1]], interp: 'linear' },
-      amount: 0.8,
-      noise: 0.3,
-      length: 0.15,
-    },
-    fracture: {
-      enabled: false,
-      cells: 5,
-      tubeCells: [],
-      seed: 1,
-      sites: [],
-      section: 0,
-      separation: 0.3,
-      taper: 0,
-    },
-    geodesic: false,
-    flipAll: false,
-    flip: [],
-  };
+  const merged = applyParamsPatch(CORE_SCHEMA, coreDefaults(), APP_DEFAULTS);
+  if (!merged.ok) throw new Error(`APP_DEFAULTS: ${merged.message}`);  // a programming error, caught by the tests
+  return merged.params;
 }
 
 export function defaultDisplay(): DisplaySettings {
@@ -88,6 +59,8 @@ export interface ParamsChange {
   live: boolean;
 }
 
+export type ParamsUpdate = { ok: true } | { ok: false; message: string };
+
 export class AppState {
   readonly params: GroomParams = defaultParams();
   readonly display: DisplaySettings = defaultDisplay();
@@ -98,15 +71,18 @@ export class AppState {
   readonly displayChanged = new Signal<keyof DisplaySettings | null>();
   readonly selectionChanged = new Signal<number>();
 
-  /** Apply a patch to params (nested objects replaced whole, like the core) and notify. */
-  setParams(patch: Partial<GroomParams>, live = false): void {
-    const keys = Object.keys(patch) as Array<keyof GroomParams>;
-    for (const key of keys) {
-      const value = patch[key];
-      if (value === undefined) continue;
-      (this.params as unknown as Record<string, unknown>)[key] = structuredCloneSafe(value);
-    }
+  /**
+   * Merge a patch into params as the core does (nested objects key by key: `{fracture: {cells: 4}}` changes one
+   * key) and notify. The patch is checked against the core's schema first: a refused patch changes nothing and
+   * returns the reason, naming the key.
+   */
+  setParams(patch: GroomParamsPatch, live = false): ParamsUpdate {
+    const result = applyParamsPatch(CORE_SCHEMA, this.params, patch);
+    if (!result.ok) return { ok: false, message: result.message };
+    const keys = [...new Set(result.keys.map((k) => k.split('.')[0]))] as Array<keyof GroomParams>;
+    for (const key of keys) (this.params as unknown as Record<string, unknown>)[key] = result.params[key];
     this.paramsChanged.dispatch({ keys, live });
+    return { ok: true };
   }
 
   notifyParams(keys: Array<keyof GroomParams>, live = false): void {
@@ -136,6 +112,3 @@ export class AppState {
   }
 }
 
-function structuredCloneSafe<T>(value: T): T {
-  return typeof value === 'object' && value !== null ? JSON.parse(JSON.stringify(value)) as T : value;
-}
