@@ -1,6 +1,6 @@
 // The .usda exporter, read back with an independent parser (support/usdaReader.ts): stage metadata, one linear
-// BasisCurves per tube, topology, bit-exact float32 values, interpolation vs array lengths, extent, the Unreal
-// groom primvars, guides, options, errors, and the chunked / async / progress plumbing.
+// BasisCurves per tube, topology, bit-exact float32 values, interpolation vs array lengths, extent, Blender's root
+// UV, the Unreal groom primvars, guides, options, errors, and the chunked / async / progress plumbing.
 import { describe, expect, it } from 'vitest';
 import { CHUNK_CHARS, MAX_PART_CHARS } from '../../web/io/chunks';
 import { exportUsd, exportUsdChunks, exportUsdChunksAsync, generateUsdChunks } from '../../web/io/exportUsd';
@@ -107,10 +107,10 @@ describe('USD export', () => {
         checked++;
       }
     }
-    expect(checked).toBe(root.children.length * 9);
+    expect(checked).toBe(root.children.length * 10);
   });
 
-  it('widths (vertex diameters), displayColor, st and the groom primvars carry the buffer values', () => {
+  it('widths (vertex diameters), displayColor, st, surface_uv_coordinate and the groom primvars carry the buffer values', () => {
     for (const [id, strands] of tubes) {
       const prim = findPrim(layer, `/hairtubes/tube_${id}`)!;
       const widths = attr(prim, 'widths');
@@ -120,6 +120,12 @@ describe('USD export', () => {
       expectFloat32(numbers(attr(prim, 'primvars:displayColor').value), gather(buffers.color, strands, 3));
       expect(attr(prim, 'primvars:st')).toMatchObject({ typeName: 'texCoord2f', metadata: { interpolation: { value: 'uniform' } } });
       expectFloat32(numbers(attr(prim, 'primvars:st').value), gather(buffers.rootUV, strands, 2));
+      // Blender's importer turns a uniform float2 primvar into a curve-domain attribute of its name; it attaches
+      // hair to a surface by `surface_uv_coordinate`.
+      expect(attr(prim, 'primvars:surface_uv_coordinate')).toMatchObject({
+        typeName: 'texCoord2f', isArray: true, metadata: { interpolation: { value: 'uniform' } },
+      });
+      expectFloat32(numbers(attr(prim, 'primvars:surface_uv_coordinate').value), gather(buffers.rootUV, strands, 2));
 
       expect(attr(prim, 'primvars:groom_root_uv').typeName).toBe('float2');
       expectFloat32(numbers(attr(prim, 'primvars:groom_root_uv').value), gather(buffers.rootUV, strands, 2));
@@ -163,6 +169,7 @@ describe('USD export', () => {
     const names = allPrims(bare).flatMap((p) => [...p.attributes.keys()]);
     expect(names.some((n) => n.includes('groom_'))).toBe(false);
     expect(names).toContain('primvars:displayColor');
+    expect(names).toContain('primvars:surface_uv_coordinate'); // Blender's, not Unreal's: written either way
   });
 
   it('options: upAxis Z, metersPerUnit (groom_width in centimetres), colors override', () => {

@@ -13,7 +13,9 @@
 //   for bit), float[] widths (vertex) — the strand buffers' width is already the full width, and USD widths are
 //   diameters, so it is written unchanged —, float3[] extent (bbox of the points grown by half the widest width,
 //   as UsdGeomCurves::ComputeExtent does, rounded outward to float32), color3f[] primvars:displayColor (uniform:
-//   options.colors or the root colour), texCoord2f[] primvars:st (uniform: root UV).
+//   options.colors or the root colour), texCoord2f[] primvars:st (uniform: root UV), texCoord2f[]
+//   primvars:surface_uv_coordinate (uniform: root UV again, under the name Blender's hair curves keep it: its USD
+//   importer makes every uniform primvar a curve-domain attribute of the same name).
 // Unreal groom primvars (unrealGroom, default on; Unreal reads primvars named groom_*):
 //   float2[] groom_root_uv (uniform), float[] groom_width (vertex, in centimetres: width × metersPerUnit / 0.01,
 //   because Unreal scales `widths` to its unit but takes primvars as they are), float3[] groom_color (uniform;
@@ -165,6 +167,12 @@ function strandPrim(
     { decl: 'float3[] extent', count: 2, value: (i) => tuple(extent, 3 * i, 3) },
     { decl: 'color3f[] primvars:displayColor', count: curves.length, value: (i) => tuple(colors, 3 * curves[i], 3), interpolation: 'uniform' },
     { decl: 'texCoord2f[] primvars:st', count: curves.length, value: (i) => tuple(rootUV, 2 * curves[i], 2), interpolation: 'uniform' },
+    {
+      decl: 'texCoord2f[] primvars:surface_uv_coordinate',
+      count: curves.length,
+      value: (i) => tuple(rootUV, 2 * curves[i], 2),
+      interpolation: 'uniform',
+    },
   ];
   if (groom) {
     const clump = buffers.clump;
