@@ -69,5 +69,5 @@ fi
 
 echo "e2e: serving $URL"
 rc=0
-HAIRTUBES_E2E_URL="$URL" npx --no-install vitest run -c vitest.e2e.config.ts "$@" || rc=$?
+HAIRTUBES_E2E_URL="$URL" bash scripts/suites.sh e2e "$@" || rc=$?
 exit "$rc"

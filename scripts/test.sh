@@ -2,6 +2,7 @@
 # npm test: setup, then the native GoogleTest suite (ctest), the Vitest suite (wasm in Node, TS modules) and the
 # end-to-end suite (scripts/e2e.sh: the built app in headless Chromium).
 # All suites always run; the exit status is non-zero if any failed. --native-only and --unit-only skip e2e.
+# The suites' commands are in scripts/suites.sh.
 # Usage: scripts/test.sh [--native-only | --unit-only | --no-e2e] [--] [vitest args, e.g. a file filter]
 set -euo pipefail
 
@@ -25,13 +26,11 @@ bash scripts/setup.sh "${SETUP_ARGS[@]+"${SETUP_ARGS[@]}"}"
 native="skipped" unit="skipped" e2e="skipped" failed=0
 if [ "$RUN_NATIVE" = 1 ]; then
   echo "test: native (ctest)"
-  # --no-tests=ignore: an empty suite (before tests/cpp has files) is not a failure.
-  if ctest --test-dir build/native --output-on-failure -j2 --no-tests=ignore; then native="passed"; else native="FAILED"; failed=1; fi
+  if bash scripts/suites.sh native; then native="passed"; else native="FAILED"; failed=1; fi
 fi
 if [ "$RUN_UNIT" = 1 ]; then
   echo "test: unit (vitest)"
-  # --passWithNoTests: likewise for an empty tests/unit.
-  if npx --no-install vitest run --passWithNoTests "$@"; then unit="passed"; else unit="FAILED"; failed=1; fi
+  if bash scripts/suites.sh unit "$@"; then unit="passed"; else unit="FAILED"; failed=1; fi
 fi
 
 if [ "$RUN_E2E" = 1 ]; then
