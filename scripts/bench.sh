@@ -9,20 +9,8 @@ cd "$ROOT"
 bash scripts/setup.sh --quiet
 
 rc=0
-if [ -x build/native/hairtubes_bench ]; then
-  echo "bench: native (build/native/hairtubes_bench)"
-  build/native/hairtubes_bench "$@" || rc=$?
-else
-  echo "bench: native skipped (no wasm/bench/*.cpp yet, so no build/native/hairtubes_bench)"
-fi
-if [ -f wasm/bench/bench-wasm.mjs ]; then
-  if [ -f build/wasm/hairtubes.wasm ]; then
-    echo "bench: wasm (wasm/bench/bench-wasm.mjs)"
-    node wasm/bench/bench-wasm.mjs "$@" || rc=$?
-  else
-    echo "bench: wasm skipped (build/wasm/hairtubes.wasm not built: wasm/bindings/embind.cpp missing?)"
-  fi
-else
-  echo "bench: wasm skipped (wasm/bench/bench-wasm.mjs does not exist yet)"
-fi
+echo "bench: native (build/native/hairtubes_bench)"
+build/native/hairtubes_bench "$@" || rc=$?
+echo "bench: wasm (wasm/bench/bench-wasm.mjs)"
+node wasm/bench/bench-wasm.mjs "$@" || rc=$?
 exit "$rc"

@@ -5,7 +5,7 @@
 #   2. npm ci, when node_modules is missing or older than package-lock.json
 #   3. native build  -> build/native (core, gtest suite, bench, make_fixtures, make_samples); then fixtures ->
 #      build/fixtures and the app's samples -> public/samples
-#   4. wasm build    -> build/wasm/hairtubes.{mjs,wasm} (skipped until wasm/bindings/embind.cpp exists)
+#   4. wasm build    -> build/wasm/hairtubes.{mjs,wasm}
 # Usage: scripts/setup.sh [--native-only | --wasm-only] [--no-browser] [--quiet] [--verbose]
 # Tool output goes to build/logs/<step>.log and is shown when a step fails (--verbose streams it instead).
 set -euo pipefail
@@ -104,10 +104,13 @@ configure_if_needed() {
 }
 
 # generate <generator> <out-dir> <label>: run a generator from build/native into out-dir, only when it was rebuilt
-# since its last run (a stamp file); skipped while the generator does not exist.
+# since its last run (a stamp file).
 generate() {
   local bin="$NATIVE_DIR/$1" dir="$2" stamp="$2/.stamp"
-  [ -x "$bin" ] || return 0
+  if [ ! -x "$bin" ]; then
+    echo "setup: FAILED: the native build made no ${bin#"$ROOT"/}" >&2
+    exit 1
+  fi
   if [ ! -f "$stamp" ] || [ "$stamp" -ot "$bin" ]; then
     say "native: $3"
     mkdir -p "$dir"
@@ -128,12 +131,8 @@ fi
 
 # --- 4. wasm build -------------------------------------------------------------------------------------------
 if [ "$DO_WASM" = 1 ]; then
-  if [ -f wasm/bindings/embind.cpp ]; then
-    configure_if_needed wasm "$WASM_DIR" \
-      emcmake cmake -S wasm -B "$WASM_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release
-    say "wasm: build"
-    run wasm-build cmake --build "$WASM_DIR" -j2
-  else
-    say "wasm: skipped (wasm/bindings/embind.cpp does not exist yet)"
-  fi
+  configure_if_needed wasm "$WASM_DIR" \
+    emcmake cmake -S wasm -B "$WASM_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release
+  say "wasm: build"
+  run wasm-build cmake --build "$WASM_DIR" -j2
 fi

@@ -12,10 +12,9 @@ cd "$(dirname "${BASH_SOURCE[0]}")/.."
 suite="${1:-}"
 if [ $# -gt 0 ]; then shift; fi
 case "$suite" in
-  # --no-tests=ignore: an empty suite (before tests/cpp has files) is not a failure.
-  native) exec ctest --test-dir build/native --output-on-failure -j2 --no-tests=ignore "$@" ;;
-  # --passWithNoTests: likewise for an empty tests/unit.
-  unit) exec npx --no-install vitest run --passWithNoTests "$@" ;;
+  # --no-tests=error: ctest passes an empty selection by default; vitest fails one by itself.
+  native) exec ctest --test-dir build/native --output-on-failure -j2 --no-tests=error "$@" ;;
+  unit) exec npx --no-install vitest run "$@" ;;
   e2e) exec npx --no-install vitest run -c vitest.e2e.config.ts "$@" ;;
   *) echo "suites: unknown suite '$suite' (native, unit or e2e)" >&2; exit 2 ;;
 esac
