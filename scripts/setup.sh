@@ -86,7 +86,10 @@ else
 fi
 
 # --- 2. npm dependencies -------------------------------------------------------------------------------------
-if [ ! -f node_modules/.package-lock.json ] || [ node_modules/.package-lock.json -ot package-lock.json ]; then
+if [ -L node_modules ]; then
+  # A worktree borrowing another checkout's node_modules: npm ci would empty that checkout's copy.
+  say "npm dependencies: node_modules links to $(readlink node_modules); left alone"
+elif [ ! -f node_modules/.package-lock.json ] || [ node_modules/.package-lock.json -ot package-lock.json ]; then
   say "npm ci"
   run npm-ci npm ci --no-audit --no-fund
 else
