@@ -8,10 +8,10 @@ import { join } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import type { Browser, BrowserContext, Page } from 'playwright-core';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
-import { type AppStats as Stats, launchChromium } from './browser';
+import { type AppStats as Stats, appUrl, launchChromium } from './browser';
 
 const root = fileURLToPath(new URL('../../', import.meta.url));
-const url = process.env.HAIRTUBES_E2E_URL;
+const url = appUrl();
 
 /** The OBJ to drop: a multi-tube fixture when the fixtures are built, else a generated sample. */
 function dropMesh(): { name: string; bytes: Buffer; tubes: number } {
@@ -32,7 +32,7 @@ function garbage(): { name: string; bytes: Buffer } {
   return { name: 'garbage.obj', bytes: Buffer.concat([Buffer.from('v 1 2\nf 1 2 x\n'), noise]) };
 }
 
-describe.skipIf(!url)('hairtubes in Chromium', () => {
+describe('hairtubes in Chromium', () => {
   let browser: Browser;
   let context: BrowserContext;
   let page: Page;
@@ -60,7 +60,7 @@ describe.skipIf(!url)('hairtubes in Chromium', () => {
         /* longtask unsupported: the report says so */
       }
     });
-    await page.goto(url!, { waitUntil: 'load' });
+    await page.goto(url, { waitUntil: 'load' });
     await page.waitForFunction(() => window.hairtubes !== undefined, undefined, { timeout: 60000 });
   });
 

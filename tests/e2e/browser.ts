@@ -1,5 +1,13 @@
-// What the e2e suites share: the stats record of window.hairtubes and headless Chromium with WebGL on SwiftShader.
+// What the e2e suites share: the served app's address, the stats record of window.hairtubes and headless Chromium
+// with WebGL on SwiftShader.
 import { type Browser, chromium } from 'playwright-core';
+
+/** The address scripts/e2e.sh serves the built app on. Without it the suite fails: skipping would read green. */
+export function appUrl(): string {
+  const url = process.env.HAIRTUBES_E2E_URL;
+  if (!url) throw new Error('HAIRTUBES_E2E_URL is not set: run the e2e suite through scripts/e2e.sh, which serves the app');
+  return url;
+}
 
 /** window.hairtubes.stats (web/app/automation.ts). */
 export interface AppStats {

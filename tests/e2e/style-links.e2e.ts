@@ -10,14 +10,14 @@ import { fileURLToPath } from 'node:url';
 import type { Browser, BrowserContext, Page } from 'playwright-core';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { readHair } from '../unit/support/hairReader';
-import { type AppStats as Stats, launchChromium } from './browser';
+import { type AppStats as Stats, appUrl, launchChromium } from './browser';
 import { allPrims, parseUsda } from '../unit/support/usdaReader';
 
 const root = fileURLToPath(new URL('../../', import.meta.url));
-const url = process.env.HAIRTUBES_E2E_URL;
+const url = appUrl();
 const out = join(root, 'build/e2e');
 
-describe.skipIf(!url)('style, fracture, links, exports and education in Chromium', () => {
+describe('style, fracture, links, exports and education in Chromium', () => {
   let browser: Browser;
   let context: BrowserContext;
   let page: Page;
@@ -37,7 +37,7 @@ describe.skipIf(!url)('style, fracture, links, exports and education in Chromium
     mkdirSync(out, { recursive: true });
     browser = await launchChromium();
     context = await browser.newContext({ viewport: { width: 1280, height: 800 }, acceptDownloads: true });
-    page = await openPage(context, url!);
+    page = await openPage(context, url);
   }, 170000);
 
   afterAll(async () => {
@@ -172,7 +172,7 @@ describe.skipIf(!url)('style, fracture, links, exports and education in Chromium
   it('a damaged link gives a message and the default groom', { timeout: 200000 }, async () => {
     const fresh = await browser.newContext({ viewport: { width: 1280, height: 800 } });
     try {
-      const base = url!.replace(/#.*$/, '');
+      const base = url.replace(/#.*$/, '');
       const other = await openPage(fresh, `${base}#s=2.z.AAAA%3Cimg%20src%3Dx%20onerror%3Dalert(1)%3E`);
       const s = (await ready(other))!;
       expect(s.strands).toBeGreaterThan(0);

@@ -1,12 +1,11 @@
 // The hand-written hairtubes.d.ts against the runtime module: every declared Pipeline method exists on the prototype
 // with the declared arity and returns the declared type, and the prototype has nothing the d.ts does not declare.
-import { existsSync, readFileSync } from 'node:fs';
+import { readFileSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { loadCoreNode } from '../../web/core/loadCoreNode';
 
 const here = (p: string) => fileURLToPath(new URL(p, import.meta.url));
-const hasBinding = existsSync(here('../../wasm/bindings/embind.cpp'));
 const dts = readFileSync(here('../../wasm/bindings/hairtubes.d.ts'), 'utf8');
 
 interface Declared {
@@ -95,7 +94,7 @@ describe('hairtubes.d.ts parsing (the test itself)', () => {
   });
 });
 
-describe.skipIf(!hasBinding)('Pipeline binding matches hairtubes.d.ts', () => {
+describe('Pipeline binding matches hairtubes.d.ts', () => {
   let core: any;
   let pipeline: any;
   const methods = declaredMethods('Pipeline');

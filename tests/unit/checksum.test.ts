@@ -1,6 +1,6 @@
 // The JS FNV-1a checksum: the published test vectors, the byte range of a view, and equality with the core's
 // stats checksum on real grooms (the CLI, the tests and window.hairtubes all compare grooms by it).
-import { existsSync, readFileSync } from 'node:fs';
+import { readFileSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
 import { beforeAll, describe, expect, it } from 'vitest';
 import { fnv1a32, formatChecksum, positionsChecksum } from '../../web/core/checksum';
@@ -8,7 +8,6 @@ import { loadCoreNode } from '../../web/core/loadCoreNode';
 import { CoreSession, type HairtubesCore } from '../../web/core/session';
 
 const here = (p: string) => fileURLToPath(new URL(p, import.meta.url));
-const hasBinding = existsSync(here('../../wasm/bindings/embind.cpp'));
 const ascii = (s: string) => new TextEncoder().encode(s);
 
 describe('fnv1a32', () => {
@@ -40,7 +39,7 @@ describe('fnv1a32', () => {
   });
 });
 
-describe.skipIf(!hasBinding)('fnv1a32 against the core', () => {
+describe('fnv1a32 against the core', () => {
   let core: HairtubesCore;
   beforeAll(async () => {
     core = await loadCoreNode();

@@ -2,7 +2,7 @@
 // documented stats keys, exit codes, and native vs wasm identity of the strands (checksum of the positions).
 // Also the exporters it shares with the app, as pure functions.
 import { spawnSync } from 'node:child_process';
-import { existsSync, mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
+import { mkdtempSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { fileURLToPath } from 'node:url';
@@ -15,7 +15,6 @@ import { readHair } from './support/hairReader';
 import { allPrims, parseUsda } from './support/usdaReader';
 
 const root = fileURLToPath(new URL('../../', import.meta.url));
-const hasBinding = existsSync(join(root, 'wasm/bindings/embind.cpp'));
 const fixtures = join(root, 'build/fixtures');
 const nativeBench = join(root, 'build/native/hairtubes_bench');
 const fx = (name: string) => join(fixtures, name);
@@ -144,7 +143,7 @@ describe('hairtubes CLI: usage', () => {
   });
 });
 
-describe.skipIf(!hasBinding)('hairtubes CLI on fixtures', () => {
+describe('hairtubes CLI on fixtures', () => {
   it('info: the validation report as JSON', () => {
     const r = cli('info', fx('tube_quads.obj'));
     expect(r.code).toBe(0);
@@ -352,7 +351,7 @@ describe.skipIf(!hasBinding)('hairtubes CLI on fixtures', () => {
     expect(Math.max(...map.fileToRow)).toBe(2303);
   });
 
-  it.skipIf(!existsSync(nativeBench)).each(['tube_bent_tapered.obj', 'many_tubes.obj'])(
+  it.each(['tube_bent_tapered.obj', 'many_tubes.obj'])(
     'native vs wasm: %s styled and fractured grooms to byte-identical positions (checksum)',
     (file) => {
       // Every style control and the fracture on: their geometry uses det::sin/cos/log, never libm (glibc ≠ musl).
@@ -371,7 +370,7 @@ describe.skipIf(!hasBinding)('hairtubes CLI on fixtures', () => {
     },
   );
 
-  it.skipIf(!existsSync(nativeBench)).each(['tube_quads.obj', 'tube_bent_tapered.obj', 'many_tubes.obj', 'tube_binary.ply'])(
+  it.each(['tube_quads.obj', 'tube_bent_tapered.obj', 'many_tubes.obj', 'tube_binary.ply'])(
     'native vs wasm: %s grooms to byte-identical positions (checksum)',
     (file) => {
       const native = spawnSync(nativeBench, ['--checksum', fx(file)], { encoding: 'utf8' });

@@ -1,7 +1,7 @@
 // Style, fracture and the geodesic layer on the real wasm core (METHOD §9–10, §12): a style slider restyles
 // without re-solving anything, strays are an exact count, fracture gives K sub-tubes and their layers, and the
 // heat-method distance on a cylinder is the distance along its axis.
-import { existsSync, readFileSync } from 'node:fs';
+import { readFileSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
 import { afterEach, beforeAll, describe, expect, it } from 'vitest';
 import { loadCoreNode } from '../../web/core/loadCoreNode';
@@ -9,10 +9,9 @@ import { CoreSession, type HairtubesCore } from '../../web/core/session';
 
 const here = (p: string) => fileURLToPath(new URL(p, import.meta.url));
 const fixtures = here('../../build/fixtures/');
-const hasFixtures = existsSync(`${fixtures}manifest.json`);
 const fixture = (name: string) => new Uint8Array(readFileSync(fixtures + name));
 
-describe.skipIf(!hasFixtures)('style, fracture and geodesic in the wasm core', () => {
+describe('style, fracture and geodesic in the wasm core', () => {
   let core: HairtubesCore;
   const sessions: CoreSession[] = [];
   const open = (file: string) => {

@@ -1,8 +1,8 @@
 // The worker's message handler (web/core/handler.ts), called directly — no Worker: load, groom one tube at a time
 // with streamed results, latest wins (a newer groom or a cancel stops the stale job at the next tube), errors as
-// data, fatal errors for a dead core, and transfer lists holding only copies. On the real wasm core when it is
-// built, and on a small scripted session otherwise (the protocol logic does not need the core).
-import { existsSync, readFileSync } from 'node:fs';
+// data, fatal errors for a dead core, and transfer lists holding only copies. On the real wasm core, and on a small
+// scripted session (the protocol logic does not need the core).
+import { readFileSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
 import { beforeAll, describe, expect, it } from 'vitest';
 import { Handler, type SessionLike } from '../../web/core/handler';
@@ -11,9 +11,7 @@ import { CoreSession, type GroomParamsPatch, type HairtubesCore } from '../../we
 import { ScriptedSession, scriptedMeshBytes } from './support/scriptedSession';
 
 const here = (p: string) => fileURLToPath(new URL(p, import.meta.url));
-const hasWasm = existsSync(here('../../build/wasm/hairtubes.mjs')) && existsSync(here('../../build/wasm/hairtubes.wasm'));
 const fixtures = process.env.HAIRTUBES_FIXTURES_DIR ?? here('../../build/fixtures/');
-const hasFixtures = existsSync(`${fixtures}many_tubes.obj`);
 const fixture = (name: string) => new Uint8Array(readFileSync(fixtures + name));
 
 interface Sent {
@@ -138,7 +136,7 @@ describe('Handler (scripted session)', () => {
 
 // --- the real core -------------------------------------------------------------------------------------------------
 
-describe.skipIf(!hasWasm || !hasFixtures)('Handler on the wasm core', () => {
+describe('Handler on the wasm core', () => {
   let core: HairtubesCore;
   beforeAll(async () => {
     const { loadCoreNode } = await import('../../web/core/loadCoreNode');

@@ -1,7 +1,7 @@
 // Merging per-tube results (web/core/merge.ts): buffers concatenated in tube order with rebased offsets, totals
 // summed, and — on the wasm core — the checksum of the merged per-tube runs equal to one run over all tubes, which
 // is what the CLI prints for the same mesh and parameters.
-import { existsSync, readFileSync } from 'node:fs';
+import { readFileSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
 import { beforeAll, describe, expect, it } from 'vitest';
 import { positionsChecksum } from '../../web/core/checksum';
@@ -10,9 +10,7 @@ import { concatBuffers, failedTubeStats, mergeTubeResults, sumCounters } from '.
 import { CoreSession, type GroomParamsPatch, type HairtubesCore, STRAND_BUFFER_NAMES, type StrandBuffers } from '../../web/core/session';
 
 const here = (p: string) => fileURLToPath(new URL(p, import.meta.url));
-const hasWasm = existsSync(here('../../build/wasm/hairtubes.mjs')) && existsSync(here('../../build/wasm/hairtubes.wasm'));
 const fixtures = process.env.HAIRTUBES_FIXTURES_DIR ?? here('../../build/fixtures/');
-const hasFixtures = existsSync(`${fixtures}sample_groom.obj`);
 const fixture = (name: string) => new Uint8Array(readFileSync(fixtures + name));
 
 function sameBytes(a: ArrayBufferView, b: ArrayBufferView): boolean {
@@ -74,7 +72,7 @@ describe('concatBuffers / mergeTubeResults', () => {
   });
 });
 
-describe.skipIf(!hasWasm || !hasFixtures)('merged per-tube runs equal one run over all tubes', () => {
+describe('merged per-tube runs equal one run over all tubes', () => {
   let core: HairtubesCore;
   beforeAll(async () => {
     const { loadCoreNode } = await import('../../web/core/loadCoreNode');

@@ -1,8 +1,8 @@
 // The worker pool (web/core/pool.ts) with in-process fake Workers: each fake runs the real handler (handler.ts)
-// over a session — a scripted one always, the wasm core when it is built — and delivers messages as macrotasks,
+// over a session — a scripted one, and the wasm core — and delivers messages as macrotasks,
 // structured-cloned with their transfer lists, as postMessage does. Covers the fixed round-robin tube shares,
 // latest wins, crash → fresh worker, bad input, and (on the wasm core) the CLI's checksum and warm restyles.
-import { existsSync, readFileSync } from 'node:fs';
+import { readFileSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
 import { afterEach, describe, expect, it, vi } from 'vitest';
 import { HairtubesError } from '../../web/core/errors';
@@ -14,9 +14,7 @@ import { CoreSession, type HairtubesCore } from '../../web/core/session';
 import { ScriptedSession, scriptedMeshBytes } from './support/scriptedSession';
 
 const here = (p: string) => fileURLToPath(new URL(p, import.meta.url));
-const hasWasm = existsSync(here('../../build/wasm/hairtubes.mjs')) && existsSync(here('../../build/wasm/hairtubes.wasm'));
 const fixtures = process.env.HAIRTUBES_FIXTURES_DIR ?? here('../../build/fixtures/');
-const hasFixtures = existsSync(`${fixtures}many_tubes.obj`);
 const fixture = (name: string) => new Uint8Array(readFileSync(fixtures + name));
 const fileSource = (name: string, bytes: Uint8Array): MeshSource => ({ kind: 'file', name, format: 'obj', bytes });
 
@@ -288,7 +286,7 @@ describe('GroomService over scripted workers', () => {
 
 // --- the real core -------------------------------------------------------------------------------------------------
 
-describe.skipIf(!hasWasm || !hasFixtures)('GroomService over the wasm core', () => {
+describe('GroomService over the wasm core', () => {
   async function realPool(n: number) {
     const { loadCoreNode } = await import('../../web/core/loadCoreNode');
     const cores: HairtubesCore[] = [];

@@ -1,6 +1,6 @@
 // CoreSession on the real wasm core: grooming a fixture, the buffers being copies (never heap views), restyles
 // reusing the cached parameterization, and failures arriving as HairtubesError with the core's code.
-import { existsSync, readFileSync } from 'node:fs';
+import { readFileSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
 import { afterEach, beforeAll, describe, expect, it } from 'vitest';
 import { HairtubesError } from '../../web/core/errors';
@@ -15,7 +15,6 @@ import {
 } from '../../web/core/session';
 
 const here = (p: string) => fileURLToPath(new URL(p, import.meta.url));
-const hasBinding = existsSync(here('../../wasm/bindings/embind.cpp'));
 const fixtures = here('../../build/fixtures/');
 
 interface ManifestEntry {
@@ -61,7 +60,7 @@ function expectConsistent(b: StrandBuffers): void {
   expect(b.width.length).toBe(P);
 }
 
-describe.skipIf(!hasBinding)('CoreSession', () => {
+describe('CoreSession', () => {
   let core: HairtubesCore;
   const sessions: CoreSession[] = [];
   const open = () => {

@@ -1,13 +1,8 @@
 // The wasm module builds, loads in Node from its bytes, and exposes the pipeline binding.
-import { existsSync } from 'node:fs';
-import { fileURLToPath } from 'node:url';
 import { describe, expect, it } from 'vitest';
 import { loadCoreNode } from '../../web/core/loadCoreNode';
 
-// Keyed on the binding's source, not on the build: once embind.cpp exists, a missing or broken build fails here.
-const hasBinding = existsSync(fileURLToPath(new URL('../../wasm/bindings/embind.cpp', import.meta.url)));
-
-describe.skipIf(!hasBinding)('wasm core', () => {
+describe('wasm core', () => {
   it('loads in Node and exports a Pipeline constructor', async () => {
     const core = await loadCoreNode();
     expect(typeof core).toBe('object');

@@ -43,6 +43,12 @@ describe.concurrent('a suite that finds no tests fails', () => {
     expect(r.code).not.toBe(0);
   });
 
+  it('e2e: without the served app (no HAIRTUBES_E2E_URL) it fails, not skips', async ({ expect }) => {
+    const r = await suite('e2e', 'app.e2e'); // one file is enough: both take the address from browser.ts's appUrl()
+    expect(r.output).toContain('HAIRTUBES_E2E_URL is not set');
+    expect(r.code).not.toBe(0);
+  });
+
   it('an unknown suite name is a usage error', async ({ expect }) => {
     const r = await suite('nonsense');
     expect(r.output).toContain("unknown suite 'nonsense'");
