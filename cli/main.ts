@@ -114,7 +114,7 @@ Usage:
   ${usage.field}
   ${usage.laplacian}
 
-Run 'hairtubes COMMAND --help' for a command's options and exit codes.`;
+Run 'hairtubes COMMAND --help' for a command's options and exit codes; 'hairtubes --version' prints the version.`;
 
 // --- shared steps ------------------------------------------------------------------------------------------------------
 
@@ -424,6 +424,11 @@ export async function main(argv: readonly string[]): Promise<number> {
     if (name === '-h' || name === '--help' || name === 'help') {
       const topic = name === 'help' ? rest[0] : undefined;
       process.stdout.write(`${topic && help[topic] ? help[topic] : mainHelp}\n`);
+      return EXIT_OK;
+    }
+    if (name === '--version' || name === 'version') {
+      // The core's version (package.json's, compiled in): a stale build/wasm shows here.
+      process.stdout.write(`hairtubes ${(await loadCoreNode()).version()}\n`);
       return EXIT_OK;
     }
     const command = commands[name];

@@ -24,6 +24,14 @@ option(HAIRTUBES_SANITIZE "Native only: build with -fsanitize=address,undefined"
 get_filename_component(HT_ROOT ${CMAKE_CURRENT_SOURCE_DIR}/.. ABSOLUTE)
 set(HT_FIXTURES_DIR ${HT_ROOT}/tests/fixtures)
 
+# The one version is package.json's: read here, compiled into the core (hairtubes::version(), src/version.cpp).
+file(READ ${HT_ROOT}/package.json HT_PACKAGE_JSON)
+string(JSON HT_VERSION GET "${HT_PACKAGE_JSON}" version)
+if(NOT HT_VERSION MATCHES "^[0-9]+\\.[0-9]+\\.[0-9]+")
+  message(FATAL_ERROR "package.json: version '${HT_VERSION}' is not major.minor.patch")
+endif()
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${HT_ROOT}/package.json)
+
 # --- third-party headers ------------------------------------------------------------------------------------
 # Eigen lives alone in /usr/include/eigen3. Spectra and nlohmann live directly in /usr/include, which must never
 # reach emcc (it would pick up glibc headers), so both builds see them through a directory of symlinks.
@@ -65,6 +73,8 @@ add_library(hairtubes_core STATIC ${HT_CORE_SOURCES})
 target_compile_options(hairtubes_core PRIVATE ${HT_WARNINGS})
 target_include_directories(hairtubes_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(hairtubes_core PUBLIC ht_third_party ht_flags)
+# Only version.cpp sees the version, so a new version recompiles one file.
+set_property(SOURCE ${CMAKE_CURRENT_SOURCE_DIR}/src/version.cpp APPEND PROPERTY COMPILE_DEFINITIONS HT_VERSION="${HT_VERSION}")
 
 # --- test mesh generator (shared by tests, fixtures and bench) ---------------------------------------------------
 add_library(tubegen STATIC ${HT_FIXTURES_DIR}/tubegen.cpp)

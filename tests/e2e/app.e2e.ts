@@ -12,6 +12,7 @@ import { type AppStats as Stats, appUrl, launchChromium } from './browser';
 
 const root = fileURLToPath(new URL('../../', import.meta.url));
 const url = appUrl();
+const packageVersion: string = JSON.parse(readFileSync(join(root, 'package.json'), 'utf8')).version;
 
 /** The OBJ to drop: a multi-tube fixture when the fixtures are built, else a generated sample. */
 function dropMesh(): { name: string; bytes: Buffer; tubes: number } {
@@ -79,6 +80,8 @@ describe('hairtubes in Chromium', () => {
     expect(s!.strands).toBeGreaterThan(0);
     expect(s!.groomedTubes).toBeGreaterThan(0);
     expect(s!.checksum).toMatch(/^fnv1a32:[0-9a-f]{8}$/);
+    // The app's version is package.json's, like the core's and the CLI's.
+    expect(await page.evaluate(() => window.hairtubes!.version)).toBe(`hairtubes ${packageVersion}`);
     const version = await page.evaluate(() => `${window.hairtubes!.version} at ${(performance.now() / 1000).toFixed(1)} s`);
     console.log(`e2e: ${version}; sample groom: ${s!.tubes} tubes, ${s!.strands} strands, ${s!.points} points in ${Math.round(s!.ms.wall ?? 0)} ms`);
   });

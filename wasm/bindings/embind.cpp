@@ -11,6 +11,7 @@
 
 #include "hairtubes/io.h"
 #include "hairtubes/pipeline.h"
+#include "hairtubes/version.h"
 
 namespace {
 
@@ -172,7 +173,7 @@ class PipelineBinding {
   hairtubes::Pipeline pipeline_;
 };
 
-std::string version() { return "0.1.0"; }
+std::string version() { return hairtubes::version(); }
 
 }  // namespace
 

@@ -67,7 +67,7 @@ export interface Pipeline {
 
 export interface HairtubesCore {
   Pipeline: { new (): Pipeline };
-  /** Core version string, e.g. "0.1.0". */
+  /** The version, package.json's (compiled in by wasm/CMakeLists.txt), e.g. "0.1.0". */
   version(): string;
 }
 
