@@ -24,6 +24,14 @@ option(HAIRTUBES_SANITIZE "Native only: build with -fsanitize=address,undefined"
 get_filename_component(HT_ROOT ${CMAKE_CURRENT_SOURCE_DIR}/.. ABSOLUTE)
 set(HT_FIXTURES_DIR ${HT_ROOT}/tests/fixtures)
 
+# The one version is package.json's: read here, compiled into the core (hairtubes::version(), src/version.cpp).
+file(READ ${HT_ROOT}/package.json HT_PACKAGE_JSON)
+string(JSON HT_VERSION GET "${HT_PACKAGE_JSON}" version)
+if(NOT HT_VERSION MATCHES "^[0-9]+\\.[0-9]+\\.[0-9]+")
+  message(FATAL_ERROR "package.json: version '${HT_VERSION}' is not major.minor.patch")
+endif()
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${HT_ROOT}/package.json)
+
 # --- third-party headers ------------------------------------------------------------------------------------
 # Eigen lives alone in /usr/include/eigen3. Spectra and nlohmann live directly in /usr/include, which must never
 # reach emcc (it would pick up glibc headers), so both builds see them through a directory of symlinks.
@@ -61,95 +69,66 @@ set(HT_WARNINGS -Wall -Wextra)
 
 # --- core library ---------------------------------------------------------------------------------------------
 file(GLOB HT_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
-if(HT_CORE_SOURCES)
-  add_library(hairtubes_core STATIC ${HT_CORE_SOURCES})
-else()
-  # Before the first source lands: a header-only target so everything below still configures.
-  add_library(hairtubes_core INTERFACE)
-endif()
-get_target_property(HT_CORE_TYPE hairtubes_core TYPE)
-if(HT_CORE_TYPE STREQUAL "INTERFACE_LIBRARY")
-  set(HT_PUBLIC INTERFACE)
-else()
-  set(HT_PUBLIC PUBLIC)
-  target_compile_options(hairtubes_core PRIVATE ${HT_WARNINGS})
-endif()
-target_include_directories(hairtubes_core ${HT_PUBLIC} ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(hairtubes_core ${HT_PUBLIC} ht_third_party ht_flags)
-
-# Optional sources are found with CONFIGURE_DEPENDS globs rather than if(EXISTS): a build dir configured before
-# they were written then re-configures by itself when they appear.
-file(GLOB HT_TUBEGEN_SOURCE CONFIGURE_DEPENDS ${HT_FIXTURES_DIR}/tubegen.cpp)
-file(GLOB HT_FIXTURES_SOURCE CONFIGURE_DEPENDS ${HT_FIXTURES_DIR}/make_fixtures.cpp)
-file(GLOB HT_SAMPLES_SOURCE CONFIGURE_DEPENDS ${HT_FIXTURES_DIR}/make_samples.cpp)
-file(GLOB HT_EMBIND_SOURCE CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bindings/embind.cpp)
+add_library(hairtubes_core STATIC ${HT_CORE_SOURCES})
+target_compile_options(hairtubes_core PRIVATE ${HT_WARNINGS})
+target_include_directories(hairtubes_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(hairtubes_core PUBLIC ht_third_party ht_flags)
+# Only version.cpp sees the version, so a new version recompiles one file.
+set_property(SOURCE ${CMAKE_CURRENT_SOURCE_DIR}/src/version.cpp APPEND PROPERTY COMPILE_DEFINITIONS HT_VERSION="${HT_VERSION}")
 
 # --- test mesh generator (shared by tests, fixtures and bench) ---------------------------------------------------
-if(HT_TUBEGEN_SOURCE)
-  add_library(tubegen STATIC ${HT_TUBEGEN_SOURCE})
-  target_include_directories(tubegen PUBLIC ${HT_FIXTURES_DIR})
-  target_link_libraries(tubegen PUBLIC hairtubes_core)
-  target_compile_options(tubegen PRIVATE ${HT_WARNINGS})
-  set(HT_TUBEGEN tubegen)
-else()
-  set(HT_TUBEGEN "")
-endif()
+add_library(tubegen STATIC ${HT_FIXTURES_DIR}/tubegen.cpp)
+target_include_directories(tubegen PUBLIC ${HT_FIXTURES_DIR})
+target_link_libraries(tubegen PUBLIC hairtubes_core)
+target_compile_options(tubegen PRIVATE ${HT_WARNINGS})
 
 if(NOT EMSCRIPTEN)
   # --- fixtures ---------------------------------------------------------------------------------------------------
-  if(HT_FIXTURES_SOURCE)
-    add_executable(make_fixtures ${HT_FIXTURES_SOURCE})
-    target_link_libraries(make_fixtures PRIVATE hairtubes_core ${HT_TUBEGEN})
-    target_compile_options(make_fixtures PRIVATE ${HT_WARNINGS})
-  endif()
+  add_executable(make_fixtures ${HT_FIXTURES_DIR}/make_fixtures.cpp)
+  target_link_libraries(make_fixtures PRIVATE hairtubes_core tubegen)
+  target_compile_options(make_fixtures PRIVATE ${HT_WARNINGS})
 
   # --- the app's sample grooms (public/samples, run by scripts/setup.sh) -----------------------------------------
-  if(HT_SAMPLES_SOURCE AND HT_TUBEGEN)
-    add_executable(make_samples ${HT_SAMPLES_SOURCE} ${HT_FIXTURES_DIR}/samples.cpp)
-    target_link_libraries(make_samples PRIVATE hairtubes_core ${HT_TUBEGEN})
-    target_compile_options(make_samples PRIVATE ${HT_WARNINGS})
-  endif()
+  add_executable(make_samples ${HT_FIXTURES_DIR}/make_samples.cpp ${HT_FIXTURES_DIR}/samples.cpp)
+  target_link_libraries(make_samples PRIVATE hairtubes_core tubegen)
+  target_compile_options(make_samples PRIVATE ${HT_WARNINGS})
 
   # --- GoogleTest suite -------------------------------------------------------------------------------------------
   enable_testing()
   file(GLOB HT_TEST_SOURCES CONFIGURE_DEPENDS ${HT_ROOT}/tests/cpp/*.cpp)
-  if(HT_TEST_SOURCES)
-    find_package(GTest QUIET)
-    if(NOT TARGET GTest::gtest_main)
-      if(EXISTS /usr/src/googletest/CMakeLists.txt)
-        set(INSTALL_GTEST OFF CACHE BOOL "" FORCE)
-        set(BUILD_GMOCK OFF CACHE BOOL "" FORCE)
-        add_subdirectory(/usr/src/googletest ${CMAKE_CURRENT_BINARY_DIR}/googletest EXCLUDE_FROM_ALL)
-        if(NOT TARGET GTest::gtest_main)
-          add_library(GTest::gtest_main ALIAS gtest_main)
-        endif()
-      else()
-        message(FATAL_ERROR "GoogleTest not found: run scripts/setup.sh (installs googletest libgtest-dev)")
+  find_package(GTest QUIET)
+  if(NOT TARGET GTest::gtest_main)
+    if(EXISTS /usr/src/googletest/CMakeLists.txt)
+      set(INSTALL_GTEST OFF CACHE BOOL "" FORCE)
+      set(BUILD_GMOCK OFF CACHE BOOL "" FORCE)
+      add_subdirectory(/usr/src/googletest ${CMAKE_CURRENT_BINARY_DIR}/googletest EXCLUDE_FROM_ALL)
+      if(NOT TARGET GTest::gtest_main)
+        add_library(GTest::gtest_main ALIAS gtest_main)
       endif()
+    else()
+      message(FATAL_ERROR "GoogleTest not found: run scripts/setup.sh (installs googletest libgtest-dev)")
     endif()
-    include(GoogleTest)
-    add_executable(hairtubes_tests ${HT_TEST_SOURCES})
-    target_link_libraries(hairtubes_tests PRIVATE hairtubes_core ${HT_TUBEGEN} GTest::gtest_main)
-    target_compile_options(hairtubes_tests PRIVATE ${HT_WARNINGS})
-    # Tests read generated fixtures and checked-in goldens from these directories.
-    target_compile_definitions(hairtubes_tests PRIVATE
-      HT_FIXTURES_DIR="${HT_FIXTURES_DIR}"
-      HT_BUILD_FIXTURES_DIR="${HT_ROOT}/build/fixtures")
-    gtest_discover_tests(hairtubes_tests WORKING_DIRECTORY ${HT_ROOT} DISCOVERY_TIMEOUT 60)
   endif()
+  include(GoogleTest)
+  add_executable(hairtubes_tests ${HT_TEST_SOURCES})
+  target_link_libraries(hairtubes_tests PRIVATE hairtubes_core tubegen GTest::gtest_main)
+  target_compile_options(hairtubes_tests PRIVATE ${HT_WARNINGS})
+  # Tests read generated fixtures and checked-in goldens from these directories.
+  target_compile_definitions(hairtubes_tests PRIVATE
+    HT_FIXTURES_DIR="${HT_FIXTURES_DIR}"
+    HT_BUILD_FIXTURES_DIR="${HT_ROOT}/build/fixtures")
+  gtest_discover_tests(hairtubes_tests WORKING_DIRECTORY ${HT_ROOT} DISCOVERY_TIMEOUT 60)
 
   # --- native bench -----------------------------------------------------------------------------------------------
   file(GLOB HT_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cpp)
-  if(HT_BENCH_SOURCES)
-    add_executable(hairtubes_bench ${HT_BENCH_SOURCES})
-    target_link_libraries(hairtubes_bench PRIVATE hairtubes_core ${HT_TUBEGEN})
-    target_compile_options(hairtubes_bench PRIVATE ${HT_WARNINGS})
-  endif()
+  add_executable(hairtubes_bench ${HT_BENCH_SOURCES})
+  target_link_libraries(hairtubes_bench PRIVATE hairtubes_core tubegen)
+  target_compile_options(hairtubes_bench PRIVATE ${HT_WARNINGS})
 endif()
 
-if(EMSCRIPTEN AND HT_EMBIND_SOURCE)
+if(EMSCRIPTEN)
   # --- the WebAssembly module: build/wasm/hairtubes.mjs + hairtubes.wasm ------------------------------------------
-  add_executable(hairtubes ${HT_EMBIND_SOURCE})
+  add_executable(hairtubes ${CMAKE_CURRENT_SOURCE_DIR}/bindings/embind.cpp)
   target_link_libraries(hairtubes PRIVATE hairtubes_core)
   target_compile_options(hairtubes PRIVATE ${HT_WARNINGS})
   set_target_properties(hairtubes PROPERTIES SUFFIX ".mjs")

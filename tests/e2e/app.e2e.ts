@@ -8,10 +8,11 @@ import { join } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import type { Browser, BrowserContext, Page } from 'playwright-core';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
-import { type AppStats as Stats, launchChromium } from './browser';
+import { type AppStats as Stats, appUrl, launchChromium } from './browser';
 
 const root = fileURLToPath(new URL('../../', import.meta.url));
-const url = process.env.HAIRTUBES_E2E_URL;
+const url = appUrl();
+const packageVersion: string = JSON.parse(readFileSync(join(root, 'package.json'), 'utf8')).version;
 
 /** The OBJ to drop: a multi-tube fixture when the fixtures are built, else a generated sample. */
 function dropMesh(): { name: string; bytes: Buffer; tubes: number } {
@@ -32,7 +33,7 @@ function garbage(): { name: string; bytes: Buffer } {
   return { name: 'garbage.obj', bytes: Buffer.concat([Buffer.from('v 1 2\nf 1 2 x\n'), noise]) };
 }
 
-describe.skipIf(!url)('hairtubes in Chromium', () => {
+describe('hairtubes in Chromium', () => {
   let browser: Browser;
   let context: BrowserContext;
   let page: Page;
@@ -60,7 +61,7 @@ describe.skipIf(!url)('hairtubes in Chromium', () => {
         /* longtask unsupported: the report says so */
       }
     });
-    await page.goto(url!, { waitUntil: 'load' });
+    await page.goto(url, { waitUntil: 'load' });
     await page.waitForFunction(() => window.hairtubes !== undefined, undefined, { timeout: 60000 });
   });
 
@@ -79,6 +80,8 @@ describe.skipIf(!url)('hairtubes in Chromium', () => {
     expect(s!.strands).toBeGreaterThan(0);
     expect(s!.groomedTubes).toBeGreaterThan(0);
     expect(s!.checksum).toMatch(/^fnv1a32:[0-9a-f]{8}$/);
+    // The app's version is package.json's, like the core's and the CLI's.
+    expect(await page.evaluate(() => window.hairtubes!.version)).toBe(`hairtubes ${packageVersion}`);
     const version = await page.evaluate(() => `${window.hairtubes!.version} at ${(performance.now() / 1000).toFixed(1)} s`);
     console.log(`e2e: ${version}; sample groom: ${s!.tubes} tubes, ${s!.strands} strands, ${s!.points} points in ${Math.round(s!.ms.wall ?? 0)} ms`);
   });
