@@ -60,7 +60,7 @@ endif()
 set(HT_WARNINGS -Wall -Wextra)
 
 # --- core library ---------------------------------------------------------------------------------------------
-file(GLOB HT_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+file(GLOB_RECURSE HT_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 if(HT_CORE_SOURCES)
   add_library(hairtubes_core STATIC ${HT_CORE_SOURCES})
 else()

@@ -703,7 +703,7 @@ TEST(FractureStrands, Deterministic) {
 }
 
 TEST(FractureSource, NoLibmTrigonometry) {
-  std::ifstream in(std::string(HT_FIXTURES_DIR) + "/../../wasm/src/fracture.cpp");
+  std::ifstream in(std::string(HT_FIXTURES_DIR) + "/../../wasm/src/style/fracture.cpp");
   ASSERT_TRUE(in.good());
   std::stringstream ss;
   ss << in.rdbuf();
