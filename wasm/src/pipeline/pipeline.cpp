@@ -8,6 +8,9 @@
 //   strands     rings key, strand params, the tube's fracture params (fracture.h)
 //   style       strand params' seed, root width and taper, style params — applied while the buffers are
 //               assembled (written straight into them: no second copy of the strands is kept)
+//
+// This file runs the stages and keeps their caches; the state is declared in pipeline_state.h, which the
+// records (records.cpp) read.
 #include "hairtubes/pipeline.h"
 
 #include <nlohmann/json.hpp>
@@ -16,11 +19,11 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
-#include <map>
 #include <sstream>
 
 #include "hairtubes/geodesic.h"
 #include "hairtubes/io.h"
+#include "pipeline_state.h"
 
 namespace hairtubes {
 
@@ -88,14 +91,6 @@ void append(std::vector<T>& dst, const std::vector<T>& src) {
   dst.insert(dst.end(), src.begin(), src.end());
 }
 
-void appendPoints(std::vector<float>& dst, const std::vector<Vec3>& pts) {
-  for (const Vec3& p : pts) {
-    dst.push_back(float(p.x()));
-    dst.push_back(float(p.y()));
-    dst.push_back(float(p.z()));
-  }
-}
-
 // The fracture pattern for the viewer: every cell's image on the cross-section that defines it (§10).
 std::vector<std::vector<Vec3>> cellOutlinesOnSection(const RingSet& rings, const FractureParams& f, int tubeId) {
   std::vector<std::vector<Vec3>> out;
@@ -116,73 +111,18 @@ std::vector<std::vector<Vec3>> cellOutlinesOnSection(const RingSet& rings, const
   return out;
 }
 
-// Field results survive mesh reloads (re-dropping a file, editing one tube): keyed by geometry + field params.
-struct FieldCacheEntry {
-  Result<TubeField> field;
-  uint64_t lastUse = 0;
-};
+void appendPoints(std::vector<float>& dst, const std::vector<Vec3>& pts) {
+  for (const Vec3& p : pts) {
+    dst.push_back(float(p.x()));
+    dst.push_back(float(p.y()));
+    dst.push_back(float(p.z()));
+  }
+}
+
+// Entries of the field lookaside cache (Impl::fieldCache), oldest use evicted first.
 constexpr size_t kFieldCacheCapacity = 512;
 
 }  // namespace
-
-struct Pipeline::Impl {
-  struct TubeState {
-    Tube tube;
-    Topology topo;
-    TubeReport report;
-    uint64_t geometry = 0;
-
-    std::string operatorsKey;
-    Operators ops;
-    std::string fieldKey;
-    Result<TubeField> rawField;
-    bool flippedKey = false;
-    std::string ringsKey;
-    Result<RingSet> rings;
-    std::string strandsKey;
-    StrandSet strands;                       // unstyled: the style stage writes into the buffers
-    std::vector<SubTube> subTubes;           // fracture (empty when off)
-    std::vector<std::vector<Vec3>> cellOutlines;  // cells drawn on the pattern's cross-section
-    std::string styleKey;
-    int strays = 0;                          // strays in the last styled buffers
-    std::string geodesicKey;                 // field key + orientation of `geodesic`
-    Eigen::VectorXd geodesic;                // per tube vertex (params.geodesic), empty when off or failed
-    double geodesicMs = 0;
-
-    Status status;      // outcome of the last run
-    TubeField oriented;
-    StageTimes ms;
-    bool groomed = false;
-  };
-
-  GroomParams params;
-  bool hasMesh = false;
-  CleanMesh clean;
-  std::vector<TubeState> tubes;
-  std::vector<int32_t> cleanVertexTube, cleanVertexLocal;
-  Vec3 groomCenter = Vec3::Zero();
-  std::vector<int> active;  // empty = all
-  double loadMs = 0, buffersMs = 0, runMs = 0;
-
-  StrandBuffers buffers;
-  DebugLayers debug;
-  bool buffersStale = true;
-  bool debugHasGeodesic = false;  // params.geodesic when the debug layers were last built
-  StageCounters counters;
-
-  std::map<std::string, FieldCacheEntry> fieldCache;
-  uint64_t useClock = 0;
-
-  bool isActive(int id) const {
-    return active.empty() || std::binary_search(active.begin(), active.end(), id);
-  }
-
-  Status load(PolyMesh mesh, double parseMs);
-  void groomTube(TubeState& t);
-  void updateGeodesic(TubeState& t);
-  void rebuildBuffers();
-  void rebuildStaticDebug();
-};
 
 Pipeline::Pipeline() : impl_(std::make_unique<Impl>()) {}
 Pipeline::~Pipeline() = default;
@@ -413,11 +353,7 @@ void Pipeline::Impl::rebuildStaticDebug() {
   d = DebugLayers{};
   const PolyMesh& mesh = clean.mesh;
   d.meshPositions.reserve(mesh.vertexCount() * 3);
-  for (const Vec3& p : mesh.positions) {
-    d.meshPositions.push_back(float(p.x()));
-    d.meshPositions.push_back(float(p.y()));
-    d.meshPositions.push_back(float(p.z()));
-  }
+  appendPoints(d.meshPositions, mesh.positions);
   // Display triangulation: a fan from corner 0 (the viewer's shading only; the core uses polygons).
   std::vector<std::pair<uint32_t, uint32_t>> edges;
   for (size_t f = 0; f < mesh.faceCount(); ++f) {
@@ -568,191 +504,6 @@ const StrandBuffers& Pipeline::buffers() const { return impl_->buffers; }
 const DebugLayers& Pipeline::debug() const { return impl_->debug; }
 StageCounters Pipeline::counters() const { return impl_->counters; }
 
-std::string countersToJson(const StageCounters& c) {
-  return json{{"loads", c.loads}, {"operators", c.operators}, {"eigenSolves", c.eigenSolves}, {"fields", c.fields},
-              {"rings", c.rings}, {"strands", c.strands},     {"styles", c.styles},   {"buffers", c.buffers}}
-      .dump();
-}
-
-uint32_t fnv1a32(const void* data, size_t bytes) {
-  const auto* p = static_cast<const unsigned char*>(data);
-  uint32_t h = 0x811c9dc5u;
-  for (size_t i = 0; i < bytes; ++i) {
-    h ^= p[i];
-    h *= 0x01000193u;
-  }
-  return h;
-}
-
-namespace {
-
-std::string checksumString(const std::vector<float>& positions) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "fnv1a32:%08x", fnv1a32(positions.data(), positions.size() * sizeof(float)));
-  return buf;
-}
-
-
-json reportTubeJson(const TubeReport& r) {
-  json sizes = json::object();
-  for (const auto& [size, count] : r.faceSizes) sizes[std::to_string(size)] = count;
-  return {{"id", r.id},
-          {"vertices", r.vertices},
-          {"faces", r.faces},
-          {"faceSizes", sizes},
-          {"boundaryLoops", r.boundaryLoopSizes},
-          {"nonManifoldEdges", r.nonManifoldEdges},
-          {"nonManifoldVertices", r.nonManifoldVertices},
-          {"euler", r.euler},
-          {"genus", r.genus},
-          {"nonFinite", r.nonFinite},
-          {"warnings", r.warnings}};
-}
-
-// A guess from topology alone, before any field is computed (the report is available without a run).
-TubeClass topologyClass(const Tube& tube, const Topology& topo) {
-  if (tube.hasNonFinite) return TubeClass::Unknown;
-  if (!topo.manifold()) return TubeClass::NonManifold;
-  const size_t loops = topo.boundaryLoops.size();
-  if (loops > 2) return TubeClass::Branching;
-  if (loops == 2) return TubeClass::OpenBoth;
-  if (loops == 0) return topo.genus == 1 ? TubeClass::Ring : TubeClass::Closed;
-  return TubeClass::Unknown;  // one loop: closed tip or card, decided by the isolines
-}
-
-}  // namespace
-
-std::string Pipeline::reportJson() const {
-  const Impl& m = *impl_;
-  if (!m.hasMesh) return json{{"clean", nullptr}, {"tubes", json::array()}}.dump();
-  const CleanReport& c = m.clean.report;
-  json out;
-  out["clean"] = {{"inputVertices", c.inputVertices},
-                  {"inputFaces", c.inputFaces},
-                  {"weldedVertices", c.weldedVertices},
-                  {"repeatedCornersRemoved", c.repeatedCornersRemoved},
-                  {"collapsedFacesDropped", c.collapsedFacesDropped},
-                  {"degenerateFacesDropped", c.degenerateFacesDropped},
-                  {"unreferencedVerticesDropped", c.unreferencedVerticesDropped},
-                  {"nonFiniteVertices", c.nonFiniteVertices}};
-  json tubes = json::array();
-  for (const auto& t : m.tubes) {
-    json r = reportTubeJson(t.report);
-    const bool decided = t.rawField.ok() && !t.fieldKey.empty();
-    r["class"] = toString(decided ? t.rawField.value.tubeClass : topologyClass(t.tube, t.topo));
-    tubes.push_back(r);
-  }
-  out["tubes"] = tubes;
-  return out.dump();
-}
-
-std::string Pipeline::statsJson() const {
-  const Impl& m = *impl_;
-  json tubes = json::array();
-  size_t groomed = 0, failed = 0, strands = 0, points = 0;
-  StageTimes total;
-  for (const auto& t : m.tubes) {
-    if (!m.isActive(t.tube.id)) continue;
-    json j;
-    j["id"] = t.tube.id;
-    j["status"] = t.status.ok() ? "ok" : toString(t.status.code);
-    if (!t.status.ok()) j["message"] = t.status.message;
-    const bool hasField = t.rawField.ok() && !t.fieldKey.empty();
-    j["class"] = toString(hasField ? t.rawField.value.tubeClass : topologyClass(t.tube, t.topo));
-    j["vertices"] = t.tube.mesh.vertexCount();
-    j["faces"] = t.tube.mesh.faceCount();
-    j["eigenvalues"] = hasField ? json(t.rawField.value.eigenvalues) : json::array();
-    j["field"] = hasField ? json(t.rawField.value.source) : json(nullptr);
-    j["chosenEigenvector"] = hasField ? t.rawField.value.chosen : 0;
-    j["flipped"] = t.groomed && t.oriented.flipped;
-    const int ringCount = t.groomed ? int(t.rings.value.rings.size()) : 0;
-    j["rings"] = ringCount;
-    j["strands"] = t.groomed ? t.strands.strands : 0;
-    j["points"] = t.groomed ? t.strands.strands * t.strands.pointsPerStrand : 0;
-    json warnings = t.report.warnings;
-    if (t.groomed) {
-      for (const std::string& w : t.rings.value.warnings) warnings.push_back(w);
-    }
-    j["warnings"] = warnings;
-    j["strays"] = t.groomed ? t.strays : 0;
-    if (m.params.geodesic) j["geodesicMs"] = t.geodesicMs;
-    j["subTubes"] = t.groomed ? t.subTubes.size() : 0;
-    j["ms"] = {{"operators", t.ms.operators}, {"field", t.ms.field},     {"rings", t.ms.rings},
-               {"strands", t.ms.strands},     {"style", t.ms.style}};
-    if (t.groomed) {
-      const RingDiagnostics& d = t.rings.value.diagnostics;
-      j["diagnostics"] = {{"spacingCV", d.spacingCV},
-                          {"maxTwistDegrees", d.maxTwistDegrees},
-                          {"droppedOpenIsolines", d.droppedOpenIsolines},
-                          {"interpolatedRings", d.interpolatedRings}};
-      groomed++;
-      strands += size_t(t.strands.strands);
-      points += size_t(t.strands.strands) * size_t(t.strands.pointsPerStrand);
-    } else {
-      j["diagnostics"] = nullptr;
-      failed++;
-    }
-    total.operators += t.ms.operators;
-    total.field += t.ms.field;
-    total.rings += t.ms.rings;
-    total.strands += t.ms.strands;
-    total.style += t.ms.style;
-    tubes.push_back(j);
-  }
-  json out;
-  out["tubes"] = tubes;
-  out["totals"] = {{"tubes", tubes.size()},
-                   {"groomed", groomed},
-                   {"failed", failed},
-                   {"strands", strands},
-                   {"points", points},
-                   {"ms",
-                    {{"load", m.loadMs},
-                     {"operators", total.operators},
-                     {"field", total.field},
-                     {"rings", total.rings},
-                     {"strands", total.strands},
-                     {"style", total.style},
-                     {"buffers", m.buffersMs},
-                     {"run", m.runMs}}}};
-  out["checksum"] = checksumString(m.buffers.positions);
-  out["counters"] = json::parse(countersToJson(m.counters));
-  return out.dump();
-}
-
-std::string Pipeline::fieldJson() const {
-  const Impl& m = *impl_;
-  json tubes = json::array();
-  // File vertex order: several file vertices may weld into one clean vertex; each is listed.
-  std::vector<json> vertices(m.tubes.size(), json::array()), values(m.tubes.size(), json::array());
-  for (size_t fv = 0; fv < m.clean.fileToClean.size(); ++fv) {
-    const int32_t c = m.clean.fileToClean[fv];
-    if (c < 0) continue;
-    const int32_t tube = m.cleanVertexTube[size_t(c)];
-    if (tube < 0) continue;
-    const auto& t = m.tubes[size_t(tube)];
-    if (!t.groomed) continue;
-    vertices[size_t(tube)].push_back(fv);
-    values[size_t(tube)].push_back(t.oriented.values[m.cleanVertexLocal[size_t(c)]]);
-  }
-  for (size_t i = 0; i < m.tubes.size(); ++i) {
-    const auto& t = m.tubes[i];
-    if (!m.isActive(t.tube.id)) continue;
-    json j;
-    j["id"] = t.tube.id;
-    j["status"] = t.status.ok() ? "ok" : toString(t.status.code);
-    if (t.groomed) {
-      j["source"] = t.oriented.source;
-      j["eigenvalues"] = t.oriented.eigenvalues;
-      j["flipped"] = t.oriented.flipped;
-    }
-    j["vertices"] = std::move(vertices[i]);
-    j["values"] = std::move(values[i]);
-    tubes.push_back(j);
-  }
-  return json{{"tubes", tubes}}.dump();
-}
-
 std::string Pipeline::matrixMarket(bool mass) const {
   const Impl& m = *impl_;
   if (!m.hasMesh) return {};
@@ -783,7 +534,7 @@ std::string Pipeline::matrixMarket(bool mass) const {
 }
 
 std::string Pipeline::fileVertexMapJson() const {
-  return json{{"fileToRow", impl_->clean.fileToClean}}.dump();
+  return nlohmann::json{{"fileToRow", impl_->clean.fileToClean}}.dump();
 }
 
 }  // namespace hairtubes

@@ -1,0 +1,87 @@
+// The groom session's state, internal to wasm/src/pipeline/: pipeline.cpp runs the stages and owns every write;
+// the records file only reads it (through const Impl&). Not a public header: JS and the CLI see pipeline.h only.
+#pragma once
+#include <Eigen/Core>
+
+#include <algorithm>
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "hairtubes/pipeline.h"
+
+namespace hairtubes {
+
+struct Pipeline::Impl {
+  struct TubeState {
+    Tube tube;
+    Topology topo;
+    TubeReport report;
+    uint64_t geometry = 0;
+
+    std::string operatorsKey;
+    Operators ops;
+    std::string fieldKey;
+    Result<TubeField> rawField;
+    bool flippedKey = false;
+    std::string ringsKey;
+    Result<RingSet> rings;
+    std::string strandsKey;
+    StrandSet strands;                       // unstyled: the style stage writes into the buffers
+    std::vector<SubTube> subTubes;           // fracture (empty when off)
+    std::vector<std::vector<Vec3>> cellOutlines;  // cells drawn on the pattern's cross-section
+    std::string styleKey;
+    int strays = 0;                          // strays in the last styled buffers
+    std::string geodesicKey;                 // field key + orientation of `geodesic`
+    Eigen::VectorXd geodesic;                // per tube vertex (params.geodesic), empty when off or failed
+    double geodesicMs = 0;
+
+    Status status;      // outcome of the last run
+    TubeField oriented;
+    StageTimes ms;
+    bool groomed = false;
+
+    // A field was computed for the current parameters (so its class, eigenvalues and source are known).
+    bool fieldDecided() const { return rawField.ok() && !fieldKey.empty(); }
+    // What the report and the stats call this tube: the class its field decided, else a guess from topology
+    // alone (the report is available before any run). tube_class.cpp.
+    TubeClass reportedClass() const;
+  };
+
+  // Field results survive mesh reloads (re-dropping a file, editing one tube): keyed by geometry + field params.
+  struct FieldCacheEntry {
+    Result<TubeField> field;
+    uint64_t lastUse = 0;
+  };
+
+  GroomParams params;
+  bool hasMesh = false;
+  CleanMesh clean;
+  std::vector<TubeState> tubes;
+  std::vector<int32_t> cleanVertexTube, cleanVertexLocal;
+  Vec3 groomCenter = Vec3::Zero();
+  std::vector<int> active;  // empty = all
+  double loadMs = 0, buffersMs = 0, runMs = 0;
+
+  StrandBuffers buffers;
+  DebugLayers debug;
+  bool buffersStale = true;
+  bool debugHasGeodesic = false;  // params.geodesic when the debug layers were last built
+  StageCounters counters;
+
+  std::map<std::string, FieldCacheEntry> fieldCache;
+  uint64_t useClock = 0;
+
+  bool isActive(int id) const {
+    return active.empty() || std::binary_search(active.begin(), active.end(), id);
+  }
+
+  Status load(PolyMesh mesh, double parseMs);        // pipeline.cpp
+  void groomTube(TubeState& t);                      // pipeline.cpp
+  void updateGeodesic(TubeState& t);                 // pipeline.cpp
+  void rebuildBuffers();                             // pipeline.cpp: strands, style and the debug layers
+  void rebuildStaticDebug();                         // pipeline.cpp: the mesh debug layers (on load)
+};
+
+}  // namespace hairtubes

@@ -1,0 +1,185 @@
+// One job: the session's JSON records (schemas in the README) — the validation report, the per-tube stats with
+// the positions checksum (the CLI's --stats), the field values, the stage counters. Read-only over the state.
+#include <nlohmann/json.hpp>
+
+#include <cstdio>
+
+#include "pipeline_state.h"
+
+namespace hairtubes {
+
+using nlohmann::json;
+
+std::string countersToJson(const StageCounters& c) {
+  return json{{"loads", c.loads}, {"operators", c.operators}, {"eigenSolves", c.eigenSolves}, {"fields", c.fields},
+              {"rings", c.rings}, {"strands", c.strands},     {"styles", c.styles},   {"buffers", c.buffers}}
+      .dump();
+}
+
+uint32_t fnv1a32(const void* data, size_t bytes) {
+  const auto* p = static_cast<const unsigned char*>(data);
+  uint32_t h = 0x811c9dc5u;
+  for (size_t i = 0; i < bytes; ++i) {
+    h ^= p[i];
+    h *= 0x01000193u;
+  }
+  return h;
+}
+
+namespace {
+
+std::string checksumString(const std::vector<float>& positions) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "fnv1a32:%08x", fnv1a32(positions.data(), positions.size() * sizeof(float)));
+  return buf;
+}
+
+json reportTubeJson(const TubeReport& r) {
+  json sizes = json::object();
+  for (const auto& [size, count] : r.faceSizes) sizes[std::to_string(size)] = count;
+  return {{"id", r.id},
+          {"vertices", r.vertices},
+          {"faces", r.faces},
+          {"faceSizes", sizes},
+          {"boundaryLoops", r.boundaryLoopSizes},
+          {"nonManifoldEdges", r.nonManifoldEdges},
+          {"nonManifoldVertices", r.nonManifoldVertices},
+          {"euler", r.euler},
+          {"genus", r.genus},
+          {"nonFinite", r.nonFinite},
+          {"warnings", r.warnings}};
+}
+
+}  // namespace
+
+std::string Pipeline::reportJson() const {
+  const Impl& m = *impl_;
+  if (!m.hasMesh) return json{{"clean", nullptr}, {"tubes", json::array()}}.dump();
+  const CleanReport& c = m.clean.report;
+  json out;
+  out["clean"] = {{"inputVertices", c.inputVertices},
+                  {"inputFaces", c.inputFaces},
+                  {"weldedVertices", c.weldedVertices},
+                  {"repeatedCornersRemoved", c.repeatedCornersRemoved},
+                  {"collapsedFacesDropped", c.collapsedFacesDropped},
+                  {"degenerateFacesDropped", c.degenerateFacesDropped},
+                  {"unreferencedVerticesDropped", c.unreferencedVerticesDropped},
+                  {"nonFiniteVertices", c.nonFiniteVertices}};
+  json tubes = json::array();
+  for (const auto& t : m.tubes) {
+    json r = reportTubeJson(t.report);
+    r["class"] = toString(t.reportedClass());
+    tubes.push_back(r);
+  }
+  out["tubes"] = tubes;
+  return out.dump();
+}
+
+std::string Pipeline::statsJson() const {
+  const Impl& m = *impl_;
+  json tubes = json::array();
+  size_t groomed = 0, failed = 0, strands = 0, points = 0;
+  StageTimes total;
+  for (const auto& t : m.tubes) {
+    if (!m.isActive(t.tube.id)) continue;
+    json j;
+    j["id"] = t.tube.id;
+    j["status"] = t.status.ok() ? "ok" : toString(t.status.code);
+    if (!t.status.ok()) j["message"] = t.status.message;
+    const bool hasField = t.fieldDecided();
+    j["class"] = toString(t.reportedClass());
+    j["vertices"] = t.tube.mesh.vertexCount();
+    j["faces"] = t.tube.mesh.faceCount();
+    j["eigenvalues"] = hasField ? json(t.rawField.value.eigenvalues) : json::array();
+    j["field"] = hasField ? json(t.rawField.value.source) : json(nullptr);
+    j["chosenEigenvector"] = hasField ? t.rawField.value.chosen : 0;
+    j["flipped"] = t.groomed && t.oriented.flipped;
+    const int ringCount = t.groomed ? int(t.rings.value.rings.size()) : 0;
+    j["rings"] = ringCount;
+    j["strands"] = t.groomed ? t.strands.strands : 0;
+    j["points"] = t.groomed ? t.strands.strands * t.strands.pointsPerStrand : 0;
+    json warnings = t.report.warnings;
+    if (t.groomed) {
+      for (const std::string& w : t.rings.value.warnings) warnings.push_back(w);
+    }
+    j["warnings"] = warnings;
+    j["strays"] = t.groomed ? t.strays : 0;
+    if (m.params.geodesic) j["geodesicMs"] = t.geodesicMs;
+    j["subTubes"] = t.groomed ? t.subTubes.size() : 0;
+    j["ms"] = {{"operators", t.ms.operators}, {"field", t.ms.field},     {"rings", t.ms.rings},
+               {"strands", t.ms.strands},     {"style", t.ms.style}};
+    if (t.groomed) {
+      const RingDiagnostics& d = t.rings.value.diagnostics;
+      j["diagnostics"] = {{"spacingCV", d.spacingCV},
+                          {"maxTwistDegrees", d.maxTwistDegrees},
+                          {"droppedOpenIsolines", d.droppedOpenIsolines},
+                          {"interpolatedRings", d.interpolatedRings}};
+      groomed++;
+      strands += size_t(t.strands.strands);
+      points += size_t(t.strands.strands) * size_t(t.strands.pointsPerStrand);
+    } else {
+      j["diagnostics"] = nullptr;
+      failed++;
+    }
+    total.operators += t.ms.operators;
+    total.field += t.ms.field;
+    total.rings += t.ms.rings;
+    total.strands += t.ms.strands;
+    total.style += t.ms.style;
+    tubes.push_back(j);
+  }
+  json out;
+  out["tubes"] = tubes;
+  out["totals"] = {{"tubes", tubes.size()},
+                   {"groomed", groomed},
+                   {"failed", failed},
+                   {"strands", strands},
+                   {"points", points},
+                   {"ms",
+                    {{"load", m.loadMs},
+                     {"operators", total.operators},
+                     {"field", total.field},
+                     {"rings", total.rings},
+                     {"strands", total.strands},
+                     {"style", total.style},
+                     {"buffers", m.buffersMs},
+                     {"run", m.runMs}}}};
+  out["checksum"] = checksumString(m.buffers.positions);
+  out["counters"] = json::parse(countersToJson(m.counters));
+  return out.dump();
+}
+
+std::string Pipeline::fieldJson() const {
+  const Impl& m = *impl_;
+  json tubes = json::array();
+  // File vertex order: several file vertices may weld into one clean vertex; each is listed.
+  std::vector<json> vertices(m.tubes.size(), json::array()), values(m.tubes.size(), json::array());
+  for (size_t fv = 0; fv < m.clean.fileToClean.size(); ++fv) {
+    const int32_t c = m.clean.fileToClean[fv];
+    if (c < 0) continue;
+    const int32_t tube = m.cleanVertexTube[size_t(c)];
+    if (tube < 0) continue;
+    const auto& t = m.tubes[size_t(tube)];
+    if (!t.groomed) continue;
+    vertices[size_t(tube)].push_back(fv);
+    values[size_t(tube)].push_back(t.oriented.values[m.cleanVertexLocal[size_t(c)]]);
+  }
+  for (size_t i = 0; i < m.tubes.size(); ++i) {
+    const auto& t = m.tubes[i];
+    if (!m.isActive(t.tube.id)) continue;
+    json j;
+    j["id"] = t.tube.id;
+    j["status"] = t.status.ok() ? "ok" : toString(t.status.code);
+    if (t.groomed) {
+      j["source"] = t.oriented.source;
+      j["eigenvalues"] = t.oriented.eigenvalues;
+      j["flipped"] = t.oriented.flipped;
+    }
+    j["vertices"] = std::move(vertices[i]);
+    j["values"] = std::move(values[i]);
+    tubes.push_back(j);
+  }
+  return json{{"tubes", tubes}}.dump();
+}
+
+}  // namespace hairtubes
