@@ -10,7 +10,7 @@
 //               assembled (written straight into them: no second copy of the strands is kept)
 //
 // This file runs the stages and keeps their caches; the state is declared in pipeline_state.h, which the
-// records (records.cpp) read.
+// records (records.cpp) and debug layers (debug_layers.cpp) read.
 #include "hairtubes/pipeline.h"
 
 #include <nlohmann/json.hpp>
@@ -109,14 +109,6 @@ std::vector<std::vector<Vec3>> cellOutlinesOnSection(const RingSet& rings, const
     out.push_back(mapPolygonToRing(cell, rings.rings[size_t(k)], pattern.n));
   }
   return out;
-}
-
-void appendPoints(std::vector<float>& dst, const std::vector<Vec3>& pts) {
-  for (const Vec3& p : pts) {
-    dst.push_back(float(p.x()));
-    dst.push_back(float(p.y()));
-    dst.push_back(float(p.z()));
-  }
 }
 
 // Entries of the field lookaside cache (Impl::fieldCache), oldest use evicted first.
@@ -348,36 +340,6 @@ Status Pipeline::run() {
   return Status::success();
 }
 
-void Pipeline::Impl::rebuildStaticDebug() {
-  DebugLayers& d = debug;
-  d = DebugLayers{};
-  const PolyMesh& mesh = clean.mesh;
-  d.meshPositions.reserve(mesh.vertexCount() * 3);
-  appendPoints(d.meshPositions, mesh.positions);
-  // Display triangulation: a fan from corner 0 (the viewer's shading only; the core uses polygons).
-  std::vector<std::pair<uint32_t, uint32_t>> edges;
-  for (size_t f = 0; f < mesh.faceCount(); ++f) {
-    const uint32_t* v = mesh.face(f);
-    const size_t n = mesh.faceSize(f);
-    for (size_t i = 1; i + 1 < n; ++i) {
-      d.meshTriangles.push_back(v[0]);
-      d.meshTriangles.push_back(v[i]);
-      d.meshTriangles.push_back(v[i + 1]);
-    }
-    for (size_t i = 0; i < n; ++i) {
-      uint32_t a = v[i], b = v[(i + 1) % n];
-      edges.emplace_back(std::min(a, b), std::max(a, b));
-    }
-  }
-  std::sort(edges.begin(), edges.end());
-  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
-  for (const auto& e : edges) {
-    d.meshEdges.push_back(e.first);
-    d.meshEdges.push_back(e.second);
-  }
-  d.vertexTube.assign(cleanVertexTube.begin(), cleanVertexTube.end());
-}
-
 void Pipeline::Impl::rebuildBuffers() {
   // clear() + resize, not a fresh object: the vectors keep their capacity, so a restyle does not page-fault
   // ~200 MB anew.
@@ -429,67 +391,7 @@ void Pipeline::Impl::rebuildBuffers() {
     pointAt += size_t(s.strands) * size_t(s.pointsPerStrand);
   }
 
-  // Dynamic debug layers: field values, traced isolines, rings, medial axes.
-  DebugLayers& d = debug;
-  d.field.assign(clean.mesh.vertexCount(), std::numeric_limits<float>::quiet_NaN());
-  d.isolinePoints.clear();
-  d.isolineOffsets.assign(1, 0);
-  d.isolineFlags.clear();
-  d.ringPoints.clear();
-  d.ringOffsets.assign(1, 0);
-  d.ringFlags.clear();
-  debugHasGeodesic = params.geodesic;
-  d.geodesic.assign(params.geodesic ? clean.mesh.vertexCount() : 0, std::numeric_limits<float>::quiet_NaN());
-  d.medialPoints.clear();
-  d.medialOffsets.assign(1, 0);
-  d.cellPoints.clear();
-  d.cellOffsets.assign(1, 0);
-  d.cellTube.clear();
-  d.subTubeRingPoints.clear();
-  d.subTubeRingOffsets.assign(1, 0);
-  d.subTubeInfo.clear();
-  for (const TubeState& t : tubes) {
-    if (!t.groomed) continue;
-    for (size_t v = 0; v < t.tube.cleanVertex.size(); ++v) {
-      d.field[t.tube.cleanVertex[v]] = float(t.oriented.values[Eigen::Index(v)]);
-    }
-    const RingSet& rs = t.rings.value;
-    for (size_t i = 0; i < rs.tracedIsolines.size(); ++i) {
-      const Isoline& line = rs.tracedIsolines[i];
-      appendPoints(d.isolinePoints, line.points);
-      if (line.closed && !line.points.empty()) appendPoints(d.isolinePoints, {line.points.front()});
-      d.isolineOffsets.push_back(uint32_t(d.isolinePoints.size() / 3));
-      const bool kept = i < rs.tracedKept.size() && rs.tracedKept[i];
-      d.isolineFlags.push_back((line.closed ? 1u : 0u) | (kept ? 2u : 0u));
-    }
-    if (params.geodesic && size_t(t.geodesic.size()) == t.tube.cleanVertex.size()) {
-      for (size_t v = 0; v < t.tube.cleanVertex.size(); ++v)
-        d.geodesic[t.tube.cleanVertex[v]] = float(t.geodesic[Eigen::Index(v)]);
-    }
-    for (const Ring& ring : t.rings.value.rings) {
-      appendPoints(d.ringPoints, ring.points);
-      d.ringOffsets.push_back(uint32_t(d.ringPoints.size() / 3));
-      d.ringFlags.push_back((ring.interpolated ? 1u : 0u) | (ring.pole ? 2u : 0u) | (ring.flat ? 4u : 0u));
-    }
-    appendPoints(d.medialPoints, t.rings.value.medialAxis);
-    d.medialOffsets.push_back(uint32_t(d.medialPoints.size() / 3));
-    for (const std::vector<Vec3>& outline : t.cellOutlines) {
-      if (outline.empty()) continue;
-      appendPoints(d.cellPoints, outline);
-      appendPoints(d.cellPoints, {outline.front()});
-      d.cellOffsets.push_back(uint32_t(d.cellPoints.size() / 3));
-      d.cellTube.push_back(uint32_t(t.tube.id));
-    }
-    for (const SubTube& sub : t.subTubes) {
-      const uint32_t first = uint32_t(d.subTubeRingOffsets.size() - 1);
-      for (const Ring& ring : sub.rings.rings) {
-        appendPoints(d.subTubeRingPoints, ring.points);
-        d.subTubeRingOffsets.push_back(uint32_t(d.subTubeRingPoints.size() / 3));
-      }
-      for (uint32_t x : {uint32_t(t.tube.id), uint32_t(sub.cell), first, uint32_t(sub.rings.rings.size())})
-        d.subTubeInfo.push_back(x);
-    }
-  }
+  rebuildDynamicDebug();  // debug_layers.cpp: field values, isolines, rings, fracture outlines, ...
 }
 
 size_t Pipeline::tubeCount() const { return impl_->tubes.size(); }

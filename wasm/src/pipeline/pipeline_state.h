@@ -1,5 +1,6 @@
 // The groom session's state, internal to wasm/src/pipeline/: pipeline.cpp runs the stages and owns every write;
-// the records file only reads it (through const Impl&). Not a public header: JS and the CLI see pipeline.h only.
+// the records and debug-layer files only read it (through const Impl&, or in the debug layers their own
+// output). Not a public header: JS and the CLI see pipeline.h only.
 #pragma once
 #include <Eigen/Core>
 
@@ -80,8 +81,9 @@ struct Pipeline::Impl {
   Status load(PolyMesh mesh, double parseMs);        // pipeline.cpp
   void groomTube(TubeState& t);                      // pipeline.cpp
   void updateGeodesic(TubeState& t);                 // pipeline.cpp
-  void rebuildBuffers();                             // pipeline.cpp: strands, style and the debug layers
-  void rebuildStaticDebug();                         // pipeline.cpp: the mesh debug layers (on load)
+  void rebuildBuffers();                             // pipeline.cpp: strands + style, then rebuildDynamicDebug
+  void rebuildStaticDebug();                         // debug_layers.cpp: the mesh layers (on load)
+  void rebuildDynamicDebug();                        // debug_layers.cpp: the per-groom layers (with the buffers)
 };
 
 }  // namespace hairtubes

@@ -1,0 +1,116 @@
+// One job: the viewer's and the education mode's debug layers (pipeline.h, DebugLayers) — the mesh layers built
+// once per load, and the per-groom layers (field values, traced isolines, rings, geodesic distance, medial axes,
+// fracture cell outlines, sub-tube rings) rebuilt with the strand buffers. They never change strands.
+#include <algorithm>
+#include <limits>
+#include <utility>
+
+#include "pipeline_state.h"
+
+namespace hairtubes {
+namespace {
+
+void appendPoints(std::vector<float>& dst, const std::vector<Vec3>& pts) {
+  for (const Vec3& p : pts) {
+    dst.push_back(float(p.x()));
+    dst.push_back(float(p.y()));
+    dst.push_back(float(p.z()));
+  }
+}
+
+}  // namespace
+
+void Pipeline::Impl::rebuildStaticDebug() {
+  DebugLayers& d = debug;
+  d = DebugLayers{};
+  const PolyMesh& mesh = clean.mesh;
+  d.meshPositions.reserve(mesh.vertexCount() * 3);
+  appendPoints(d.meshPositions, mesh.positions);
+  // Display triangulation: a fan from corner 0 (the viewer's shading only; the core uses polygons).
+  std::vector<std::pair<uint32_t, uint32_t>> edges;
+  for (size_t f = 0; f < mesh.faceCount(); ++f) {
+    const uint32_t* v = mesh.face(f);
+    const size_t n = mesh.faceSize(f);
+    for (size_t i = 1; i + 1 < n; ++i) {
+      d.meshTriangles.push_back(v[0]);
+      d.meshTriangles.push_back(v[i]);
+      d.meshTriangles.push_back(v[i + 1]);
+    }
+    for (size_t i = 0; i < n; ++i) {
+      uint32_t a = v[i], b = v[(i + 1) % n];
+      edges.emplace_back(std::min(a, b), std::max(a, b));
+    }
+  }
+  std::sort(edges.begin(), edges.end());
+  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+  for (const auto& e : edges) {
+    d.meshEdges.push_back(e.first);
+    d.meshEdges.push_back(e.second);
+  }
+  d.vertexTube.assign(cleanVertexTube.begin(), cleanVertexTube.end());
+}
+
+void Pipeline::Impl::rebuildDynamicDebug() {
+  DebugLayers& d = debug;
+  d.field.assign(clean.mesh.vertexCount(), std::numeric_limits<float>::quiet_NaN());
+  d.isolinePoints.clear();
+  d.isolineOffsets.assign(1, 0);
+  d.isolineFlags.clear();
+  d.ringPoints.clear();
+  d.ringOffsets.assign(1, 0);
+  d.ringFlags.clear();
+  debugHasGeodesic = params.geodesic;
+  d.geodesic.assign(params.geodesic ? clean.mesh.vertexCount() : 0, std::numeric_limits<float>::quiet_NaN());
+  d.medialPoints.clear();
+  d.medialOffsets.assign(1, 0);
+  d.cellPoints.clear();
+  d.cellOffsets.assign(1, 0);
+  d.cellTube.clear();
+  d.subTubeRingPoints.clear();
+  d.subTubeRingOffsets.assign(1, 0);
+  d.subTubeInfo.clear();
+  for (const TubeState& t : tubes) {
+    if (!t.groomed) continue;
+    for (size_t v = 0; v < t.tube.cleanVertex.size(); ++v) {
+      d.field[t.tube.cleanVertex[v]] = float(t.oriented.values[Eigen::Index(v)]);
+    }
+    const RingSet& rs = t.rings.value;
+    for (size_t i = 0; i < rs.tracedIsolines.size(); ++i) {
+      const Isoline& line = rs.tracedIsolines[i];
+      appendPoints(d.isolinePoints, line.points);
+      if (line.closed && !line.points.empty()) appendPoints(d.isolinePoints, {line.points.front()});
+      d.isolineOffsets.push_back(uint32_t(d.isolinePoints.size() / 3));
+      const bool kept = i < rs.tracedKept.size() && rs.tracedKept[i];
+      d.isolineFlags.push_back((line.closed ? 1u : 0u) | (kept ? 2u : 0u));
+    }
+    if (params.geodesic && size_t(t.geodesic.size()) == t.tube.cleanVertex.size()) {
+      for (size_t v = 0; v < t.tube.cleanVertex.size(); ++v)
+        d.geodesic[t.tube.cleanVertex[v]] = float(t.geodesic[Eigen::Index(v)]);
+    }
+    for (const Ring& ring : t.rings.value.rings) {
+      appendPoints(d.ringPoints, ring.points);
+      d.ringOffsets.push_back(uint32_t(d.ringPoints.size() / 3));
+      d.ringFlags.push_back((ring.interpolated ? 1u : 0u) | (ring.pole ? 2u : 0u) | (ring.flat ? 4u : 0u));
+    }
+    appendPoints(d.medialPoints, t.rings.value.medialAxis);
+    d.medialOffsets.push_back(uint32_t(d.medialPoints.size() / 3));
+    for (const std::vector<Vec3>& outline : t.cellOutlines) {
+      if (outline.empty()) continue;
+      appendPoints(d.cellPoints, outline);
+      appendPoints(d.cellPoints, {outline.front()});
+      d.cellOffsets.push_back(uint32_t(d.cellPoints.size() / 3));
+      d.cellTube.push_back(uint32_t(t.tube.id));
+    }
+    for (const SubTube& sub : t.subTubes) {
+      const uint32_t first = uint32_t(d.subTubeRingOffsets.size() - 1);
+      for (const Ring& ring : sub.rings.rings) {
+        appendPoints(d.subTubeRingPoints, ring.points);
+        d.subTubeRingOffsets.push_back(uint32_t(d.subTubeRingPoints.size() / 3));
+      }
+      for (uint32_t x : {uint32_t(t.tube.id), uint32_t(sub.cell), first, uint32_t(sub.rings.rings.size())})
+        d.subTubeInfo.push_back(x);
+    }
+  }
+}
+
+}  // namespace hairtubes
