@@ -1,6 +1,6 @@
 // The groom session's state, internal to wasm/src/pipeline/: pipeline.cpp runs the stages and owns every write;
-// the records and debug-layer files only read it (through const Impl&, or in the debug layers their own
-// output). Not a public header: JS and the CLI see pipeline.h only.
+// the records, debug-layer and Matrix Market files only read it (through const Impl&, or in the debug layers
+// their own output). Not a public header: JS and the CLI see pipeline.h only.
 #pragma once
 #include <Eigen/Core>
 
