@@ -426,6 +426,40 @@ TEST(FractureMetric, SectionChoosesTheRingAndSkipsPoles) {
   EXPECT_TRUE(makeCellPattern(card, p, 0).metric.isApprox(Eigen::Matrix2d::Identity()));
 }
 
+// The viewer's cell outlines and the strands' cells come from one ring (patternRingIndex). A pole at the
+// section's ring with non-pole rings at equal distance either side: both take the rootward one (the pipeline
+// used to draw the outlines on the tipward one while the metric came from the rootward one).
+TEST(FractureMetric, OutlinesOnTheRingThatDefinesThePattern) {
+  RingSet rs = circleRings(5, 24, 1.0);
+  for (Vec3& q : rs.rings[1].points) q.y() *= 0.5;  // ring 1 wide in x, ring 3 wide in y: the metric
+  for (Vec3& q : rs.rings[3].points) q.x() *= 0.5;  // says which of the two defined the cells
+  for (Vec3& q : rs.rings[2].points) q = rs.rings[2].centroid;
+  rs.rings[2].pole = true;
+  FractureParams p = fracture(4);
+  p.section = 0.5;  // round(0.5 · 4) = ring 2, the pole
+  ASSERT_EQ(patternRingIndex(rs, p.section), 1);
+  Eigen::Matrix2d M = makeCellPattern(rs, p, 0).metric;
+  M = M.transpose() * M;
+  EXPECT_NEAR(M(0, 0), 1.0, 1e-12);  // ring 1's shape, not ring 3's (0.25, 1)
+  EXPECT_NEAR(M(1, 1), 0.25, 1e-12);
+
+  const std::vector<std::vector<Vec3>> outlines = cellOutlinesOnSection(rs, p, 0);
+  ASSERT_EQ(outlines.size(), 4u);
+  Vec3 area = Vec3::Zero();
+  for (const std::vector<Vec3>& outline : outlines) {
+    ASSERT_GE(outline.size(), 3u);
+    for (const Vec3& q : outline) EXPECT_NEAR(q.z(), rs.rings[1].centroid.z(), 1e-12);
+    area += loopVectorArea(outline);
+  }
+  // They tile ring 1.
+  EXPECT_NEAR((area - loopVectorArea(rs.rings[1].points)).norm(), 0.0, 1e-12);
+
+  // Every ring collapsed: no ring to draw on.
+  for (Ring& ring : rs.rings) ring.pole = true;
+  EXPECT_EQ(patternRingIndex(rs, p.section), -1);
+  EXPECT_TRUE(cellOutlinesOnSection(rs, p, 0).empty());
+}
+
 // --- cells on rings ---
 
 TEST(FractureRings, CellsPartitionEveryRing) {

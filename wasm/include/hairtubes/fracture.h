@@ -12,8 +12,8 @@
 // (a fraction of the tube, 0 = root): the least-squares affine map A of the n-gon onto that ring (in the ring's
 // plane) is applied to sites and n-gon before clipping, and the cells are mapped back by A⁻¹ — so a flat
 // section gets cells that look round on it, not stretched. (Equivalently: Voronoi distance |A(x − s)|, whose
-// bisectors are still straight lines.) Pole rings are skipped for the nearest non-pole ring (rootward on a tie);
-// a ring with no plane (a card) or a near-singular A gives the identity.
+// bisectors are still straight lines.) Pole rings are skipped for the nearest non-pole ring (rootward on a tie;
+// patternRingIndex); a ring with no plane (a card) or a near-singular A gives the identity.
 //
 // Limitation. On an elliptic section the §7 map is only piecewise affine, so a cell's image kinks where its
 // edges cross wedge rays, and buildStrands' straight blend from a sub-ring's centre can cut across a reflex
@@ -45,6 +45,11 @@ struct FractureParams {
 // clamped to [1, 256]. Cells the hairs cannot fill (hairsPerTube < K) simply get no strands.
 int cellCountFor(const FractureParams& params, int tubeId);
 
+// The ring that defines the pattern (its metric, and where the viewer draws the cells): round(section·(N−1)),
+// section clamped to [0, 1] (NaN: 0), or the nearest ring that is not collapsed (a pole, or all points equal),
+// rootward first on a tie; −1 when every ring is collapsed.
+int patternRingIndex(const RingSet& rings, double section);
+
 // A 2-D point of pattern space (the n-gon) <-> cross-section coordinates (r, θ), θ ∈ [0, 2π). Inverse of
 // each other to ~1e-15; the origin is (0, 0). No libm trigonometry (det::sincos; wedges by cross products).
 Vec2 patternPoint(double r, double theta, int n);
@@ -69,6 +74,11 @@ CellPattern makeCellPattern(const RingSet& rings, const FractureParams& params, 
 // §7 map. `pattern` receives the pattern-space point of each output vertex (parallel), when not null.
 std::vector<Vec3> mapPolygonToRing(const std::vector<Vec2>& polygon, const Ring& ring, int n,
                                    std::vector<Vec2>* pattern = nullptr);
+
+// The fracture pattern for the viewer: each cell's image (mapPolygonToRing) on ring patternRingIndex, the ring
+// that defined the cells, in cell order; cells with fewer than 3 corners are skipped. Empty when every ring is
+// collapsed.
+std::vector<std::vector<Vec3>> cellOutlinesOnSection(const RingSet& rings, const FractureParams& params, int tubeId);
 
 // One sub-tube: N rings of n points each, plus the pattern-space point of each sample (for root attributes
 // and the parent (r, θ)). The n samples are pattern points on the cell's boundary, chosen once per cell —

@@ -17,7 +17,6 @@
 
 #include <algorithm>
 #include <chrono>
-#include <cmath>
 #include <limits>
 
 #include "hairtubes/geodesic.h"
@@ -88,26 +87,6 @@ std::string styleKey(const StyleParams& st, const StrandParams& s) {
 template <class T>
 void append(std::vector<T>& dst, const std::vector<T>& src) {
   dst.insert(dst.end(), src.begin(), src.end());
-}
-
-// The fracture pattern for the viewer: every cell's image on the cross-section that defines it (§10).
-std::vector<std::vector<Vec3>> cellOutlinesOnSection(const RingSet& rings, const FractureParams& f, int tubeId) {
-  std::vector<std::vector<Vec3>> out;
-  if (rings.rings.empty()) return out;
-  const CellPattern pattern = makeCellPattern(rings, f, tubeId);
-  const int last = int(rings.rings.size()) - 1;
-  int k = int(std::floor(f.section * last + 0.5));
-  k = std::max(0, std::min(last, k));
-  // A pole (closed end) has no area to draw on: the nearest ring that is not one.
-  for (int d = 1; rings.rings[size_t(k)].pole && d <= last; ++d) {
-    if (k + d <= last && !rings.rings[size_t(k + d)].pole) k += d;
-    else if (k - d >= 0 && !rings.rings[size_t(k - d)].pole) k -= d;
-  }
-  for (const auto& cell : pattern.cells) {
-    if (cell.size() < 3) continue;
-    out.push_back(mapPolygonToRing(cell, rings.rings[size_t(k)], pattern.n));
-  }
-  return out;
 }
 
 // Entries of the field lookaside cache (Impl::fieldCache), oldest use evicted first.

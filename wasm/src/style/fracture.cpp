@@ -129,24 +129,11 @@ bool collapsed(const Ring& ring) {
   return true;
 }
 
-// The ring defining the pattern: round(section·(N−1)), or the nearest ring that is not a pole (rootward first
-// on a tie); −1 when every ring is collapsed.
-int sectionRing(const RingSet& rings, double section) {
-  const int N = int(rings.rings.size());
-  if (N == 0) return -1;
-  const double s = std::isfinite(section) ? std::min(1.0, std::max(0.0, section)) : 0.0;
-  const int k = std::min(N - 1, int(std::floor(s * (N - 1) + 0.5)));
-  for (int d = 0; d < N; ++d)
-    for (int kk : {k - d, k + d})
-      if (kk >= 0 && kk < N && !collapsed(rings.rings[size_t(kk)])) return kk;
-  return -1;
-}
-
 // Least-squares affine fit ring_j ≈ c + A·e_j in the ring's plane (normal = its vector area, basis from its
 // first point); identity when the ring has no plane (a card) or A is (nearly) singular.
 Eigen::Matrix2d sectionMetric(const RingSet& rings, double section, const NGon& g) {
   const Eigen::Matrix2d identity = Eigen::Matrix2d::Identity();
-  const int k = sectionRing(rings, section);
+  const int k = patternRingIndex(rings, section);
   if (k < 0) return identity;
   const std::vector<Vec3>& p = rings.rings[size_t(k)].points;
   if (int(p.size()) != g.n() || g.n() < 3) return identity;
@@ -606,6 +593,17 @@ void buildFracturedImpl(StrandSet& out, const PolyMesh& mesh, const RingSet& rin
 
 }  // namespace
 
+int patternRingIndex(const RingSet& rings, double section) {
+  const int N = int(rings.rings.size());
+  if (N == 0) return -1;
+  const double s = std::isfinite(section) ? std::min(1.0, std::max(0.0, section)) : 0.0;
+  const int k = std::min(N - 1, int(std::floor(s * (N - 1) + 0.5)));
+  for (int d = 0; d < N; ++d)
+    for (int kk : {k - d, k + d})  // rootward first on a tie
+      if (kk >= 0 && kk < N && !collapsed(rings.rings[size_t(kk)])) return kk;
+  return -1;
+}
+
 int cellCountFor(const FractureParams& params, int tubeId) {
   int K = params.cells;
   if (!params.sites.empty()) {
@@ -661,6 +659,18 @@ std::vector<Vec3> mapPolygonToRing(const std::vector<Vec2>& polygon, const Ring&
   std::vector<Vec3> image = mapWedgePoints(wedgePoints(split, g), ring, n);
   if (pattern) *pattern = std::move(split);
   return image;
+}
+
+std::vector<std::vector<Vec3>> cellOutlinesOnSection(const RingSet& rings, const FractureParams& params, int tubeId) {
+  std::vector<std::vector<Vec3>> out;
+  const int k = patternRingIndex(rings, params.section);
+  if (k < 0) return out;
+  const CellPattern pattern = makeCellPattern(rings, params, tubeId);
+  for (const auto& cell : pattern.cells) {
+    if (cell.size() < 3) continue;
+    out.push_back(mapPolygonToRing(cell, rings.rings[size_t(k)], pattern.n));
+  }
+  return out;
 }
 
 std::vector<SubTube> buildSubTubes(const RingSet& rings, const CellPattern& pattern,
