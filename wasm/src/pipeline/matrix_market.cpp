@@ -1,5 +1,5 @@
 // One job: the operators of the whole clean mesh in Matrix Market format (L or the lumped M), and the map from
-// file vertex to matrix row that goes with them (the CLI's `operators` command).
+// file vertex to matrix row that goes with them (the CLI's `laplacian` command).
 #include <nlohmann/json.hpp>
 
 #include <sstream>
