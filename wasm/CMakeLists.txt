@@ -68,7 +68,7 @@ endif()
 set(HT_WARNINGS -Wall -Wextra)
 
 # --- core library ---------------------------------------------------------------------------------------------
-file(GLOB HT_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+file(GLOB_RECURSE HT_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(hairtubes_core STATIC ${HT_CORE_SOURCES})
 target_compile_options(hairtubes_core PRIVATE ${HT_WARNINGS})
 target_include_directories(hairtubes_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -1,0 +1,380 @@
+// The groom session (pipeline.h). Each tube carries its own chain of cached stages; a stage is recomputed only
+// when the key of its inputs changes, so restyling (hairs, ramp, seed) never touches the eigen solve.
+//
+//   stage       key (the values of the parameters of that stage in the table, params.h: stageKey)
+//   operators   geometry hash + operators params (λ)
+//   field       operators key + field params        (kept across mesh reloads: a lookaside cache)
+//   rings       rings params + this tube's root orientation
+//   strands     strands params + this tube's fracture (its own cell count, so another tube's override is no change)
+//   style       style params — applied while the buffers are assembled (written straight into them: no second
+//               copy of the strands is kept); a strands change clears it too
+//
+// This file runs the stages and keeps their caches; the state is declared in pipeline_state.h, which the
+// records (records.cpp), debug layers (debug_layers.cpp) and Matrix Market output (matrix_market.cpp) read.
+#include "hairtubes/pipeline.h"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <limits>
+
+#include "hairtubes/geodesic.h"
+#include "hairtubes/io.h"
+#include "pipeline_state.h"
+
+namespace hairtubes {
+
+using nlohmann::json;
+
+namespace {
+
+double msSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+uint64_t fnv1a64(const void* data, size_t bytes, uint64_t h = 0xcbf29ce484222325ull) {
+  const auto* p = static_cast<const unsigned char*>(data);
+  for (size_t i = 0; i < bytes; ++i) {
+    h ^= p[i];
+    h *= 0x100000001b3ull;
+  }
+  return h;
+}
+
+uint64_t geometryHash(const PolyMesh& m) {
+  uint64_t h = fnv1a64(m.positions.data(), m.positions.size() * sizeof(Vec3));
+  h = fnv1a64(m.faceStart.data(), m.faceStart.size() * sizeof(uint32_t), h);
+  return fnv1a64(m.faceVerts.data(), m.faceVerts.size() * sizeof(uint32_t), h);
+}
+
+// Stage cache keys, from the parameter table (params.h): a stage's key holds the values of its parameters.
+std::string operatorsKey(uint64_t geometry, const GroomParams& p) {
+  return std::to_string(geometry) + stageKey(p, ParamStage::Operators);
+}
+
+std::string fieldKey(uint64_t geometry, const GroomParams& p) {
+  return operatorsKey(geometry, p) + stageKey(p, ParamStage::Field);
+}
+
+std::string ringsKey(const GroomParams& p) { return stageKey(p, ParamStage::Rings); }
+
+std::string strandsKey(const GroomParams& p) { return stageKey(p, ParamStage::Strands); }
+
+// Only what changes this tube's sub-tubes: its own cell count stands in for `cells` and `tubeCells`, so
+// another tube's cell override leaves it alone.
+std::string fractureKey(const GroomParams& p, int tubeId) {
+  if (!p.fracture.enabled || cellCountFor(p.fracture, tubeId) <= 1) return "off";
+  GroomParams mine;
+  mine.fracture = p.fracture;
+  mine.fracture.cells = cellCountFor(p.fracture, tubeId);
+  mine.fracture.tubeCells.clear();
+  return stageKey(mine, ParamStage::Fracture);
+}
+
+// Style reads strands-stage inputs too (seed, width, taper), but a change of those rebuilds the strands, which
+// clears the style key.
+std::string styleKey(const GroomParams& p) { return p.style.active() ? stageKey(p, ParamStage::Style) : "off"; }
+
+template <class T>
+void append(std::vector<T>& dst, const std::vector<T>& src) {
+  dst.insert(dst.end(), src.begin(), src.end());
+}
+
+// Entries of the field lookaside cache (Impl::fieldCache), oldest use evicted first.
+constexpr size_t kFieldCacheCapacity = 512;
+
+}  // namespace
+
+Pipeline::Pipeline() : impl_(std::make_unique<Impl>()) {}
+Pipeline::~Pipeline() = default;
+
+Status Pipeline::loadMesh(std::string_view bytes, std::string_view format) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Result<PolyMesh> parsed = readMesh(bytes, format);
+  if (!parsed.ok()) return parsed.status;
+  return impl_->load(std::move(parsed.value), msSince(t0));
+}
+
+Status Pipeline::loadPolyMesh(PolyMesh mesh) { return impl_->load(std::move(mesh), 0); }
+
+Status Pipeline::Impl::load(PolyMesh mesh, double parseMs) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Result<CleanMesh> cleaned = cleanMesh(mesh);
+  if (!cleaned.ok()) return cleaned.status;
+  clean = std::move(cleaned.value);
+  std::vector<Tube> split = splitTubes(clean);
+  tubes.clear();
+  tubes.resize(split.size());
+  cleanVertexTube.assign(clean.mesh.vertexCount(), -1);
+  cleanVertexLocal.assign(clean.mesh.vertexCount(), -1);
+  for (size_t i = 0; i < split.size(); ++i) {
+    TubeState& t = tubes[i];
+    t.tube = std::move(split[i]);
+    t.topo = analyzeTopology(t.tube.mesh);
+    t.report = validateTube(t.tube, t.topo);
+    t.geometry = geometryHash(t.tube.mesh);
+    for (size_t v = 0; v < t.tube.cleanVertex.size(); ++v) {
+      cleanVertexTube[t.tube.cleanVertex[v]] = t.tube.id;
+      cleanVertexLocal[t.tube.cleanVertex[v]] = int32_t(v);
+    }
+  }
+  // Root ties are broken toward the groom's bounding-box centre (field.h): independent of tube order and of
+  // how tubes are shared among workers, so every worker of a pool and the CLI choose the same roots.
+  Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  for (size_t v = 0; v < clean.mesh.vertexCount(); ++v) {
+    if (clean.nonFinite[v]) continue;
+    lo = lo.cwiseMin(clean.mesh.positions[v]);
+    hi = hi.cwiseMax(clean.mesh.positions[v]);
+  }
+  groomCenter = (lo + hi).allFinite() ? Vec3(0.5 * (lo + hi)) : Vec3::Zero();
+  hasMesh = true;
+  active.clear();
+  buffersStale = true;
+  counters.loads++;
+  loadMs = parseMs + msSince(t0);
+  rebuildStaticDebug();
+  return Status::success();
+}
+
+Status Pipeline::setParams(const GroomParams& params) {
+  Status valid = validateParams(params);
+  if (valid.ok()) impl_->params = params;
+  return valid;
+}
+
+const GroomParams& Pipeline::params() const { return impl_->params; }
+
+void Pipeline::setActiveTubes(std::vector<int> ids) {
+  std::sort(ids.begin(), ids.end());
+  ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+  if (ids != impl_->active) impl_->buffersStale = true;
+  impl_->active = std::move(ids);
+}
+
+void Pipeline::Impl::groomTube(TubeState& t) {
+  using clock = std::chrono::steady_clock;
+  const int id = t.tube.id;
+  t.groomed = false;
+  if (t.tube.hasNonFinite) {
+    t.status = Status::error(StatusCode::NonFinite,
+                             "tube " + std::to_string(id) + ": non-finite (NaN or infinite) vertex coordinates", id);
+    return;
+  }
+  t.ms = StageTimes{};
+
+  // (L, M): only needed when the field must be computed.
+  const std::string fk = fieldKey(t.geometry, params);
+  if (fk != t.fieldKey) {
+    auto cached = fieldCache.find(fk);
+    if (cached != fieldCache.end()) {
+      t.rawField = cached->second.field;
+      cached->second.lastUse = ++useClock;
+    } else {
+      const std::string ok = operatorsKey(t.geometry, params);
+      if (ok != t.operatorsKey) {
+        const auto t0 = clock::now();
+        t.ops = buildOperators(t.tube.mesh, params.field.lambda);
+        t.operatorsKey = ok;
+        counters.operators++;
+        t.ms.operators = msSince(t0);
+      }
+      const auto t0 = clock::now();
+      t.rawField = computeField(t.tube, t.topo, t.ops, params.field);
+      t.ms.field = msSince(t0);
+      counters.fields++;
+      if (!t.rawField.value.eigenvalues.empty()) counters.eigenSolves++;
+      if (fieldCache.size() >= kFieldCacheCapacity) {
+        auto oldest = std::min_element(fieldCache.begin(), fieldCache.end(), [](const auto& a, const auto& b) {
+          return a.second.lastUse < b.second.lastUse;
+        });
+        fieldCache.erase(oldest);
+      }
+      fieldCache[fk] = FieldCacheEntry{t.rawField, ++useClock};
+    }
+    t.fieldKey = fk;
+    t.ringsKey.clear();
+  }
+  if (!t.rawField.ok()) {
+    t.status = t.rawField.status;
+    return;
+  }
+
+  const bool flip = params.flipAll != (params.flipTubes.count(id) > 0);
+  TubeField oriented = orientField(t.rawField.value, groomCenter, flip);
+  const std::string rk = ringsKey(params) + (oriented.flipped ? "F" : "-");
+  if (rk != t.ringsKey) {
+    const auto t0 = clock::now();
+    t.rings = buildRings(t.tube.mesh, oriented, params.rings);
+    t.ms.rings = msSince(t0);
+    counters.rings++;
+    t.ringsKey = rk;
+    t.strandsKey.clear();
+  }
+  t.oriented = std::move(oriented);
+  if (!t.rings.ok()) {
+    t.status = t.rings.status;
+    if (t.status.tube < 0) t.status.tube = id;
+    return;
+  }
+
+  const std::string sk = strandsKey(params) + fractureKey(params, id);
+  if (sk != t.strandsKey) {
+    const auto t0 = clock::now();
+    t.subTubes.clear();
+    t.cellOutlines.clear();
+    if (fractureKey(params, id) == "off") {
+      buildStrandsInto(t.strands, t.tube.mesh, t.rings.value, params.strands, id);
+    } else {
+      buildFracturedStrandsInto(t.strands, t.tube.mesh, t.rings.value, params.strands, params.fracture, id,
+                                &t.subTubes);
+      t.cellOutlines = cellOutlinesOnSection(t.rings.value, params.fracture, id);
+    }
+    t.ms.strands = msSince(t0);
+    counters.strands++;
+    buffersStale = true;
+    if (t.strands.strands == 0) {  // buildStrands returns no strands only when it could not allocate them
+      t.strandsKey.clear();
+      t.status = Status::error(StatusCode::Internal,
+                               "tube " + std::to_string(id) + ": out of memory building " +
+                                   std::to_string(params.strands.hairsPerTube) + " strands; lower hairs per tube",
+                               id);
+      return;
+    }
+    t.strandsKey = sk;
+    t.styleKey.clear();
+  }
+  const std::string stk = styleKey(params);
+  if (stk != t.styleKey) buffersStale = true;  // styled while the buffers are assembled
+  if (params.geodesic) updateGeodesic(t);
+  t.status = Status::success();
+  t.groomed = true;
+}
+
+void Pipeline::Impl::updateGeodesic(TubeState& t) {
+  const std::string key = t.fieldKey + (t.oriented.flipped ? "F" : "-");
+  if (key == t.geodesicKey) return;
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::string ok = operatorsKey(t.geometry, params);
+  if (ok != t.operatorsKey) {  // a field from the lookaside cache skipped the operators
+    t.ops = buildOperators(t.tube.mesh, params.field.lambda);
+    t.operatorsKey = ok;
+    counters.operators++;
+  }
+  Result<Eigen::VectorXd> g = geodesicFromRoot(t.tube.mesh, t.topo, t.ops, t.oriented.values);
+  t.geodesic = g.ok() ? std::move(g.value) : Eigen::VectorXd();
+  t.geodesicKey = key;
+  t.geodesicMs = msSince(t0);
+  buffersStale = true;  // the debug layers are rebuilt with the buffers
+}
+
+Status Pipeline::run() {
+  Impl& m = *impl_;
+  if (!m.hasMesh) return Status::error(StatusCode::EmptyMesh, "no mesh loaded");
+  const auto t0 = std::chrono::steady_clock::now();
+  for (Impl::TubeState& t : m.tubes) {
+    if (!m.isActive(t.tube.id)) {
+      if (t.groomed) m.buffersStale = true;
+      t.groomed = false;
+      continue;
+    }
+    const bool was = t.groomed;
+    try {
+      m.groomTube(t);
+    } catch (const std::bad_alloc&) {
+      t.status = Status::error(StatusCode::Internal, "tube " + std::to_string(t.tube.id) + ": out of memory", t.tube.id);
+      t.groomed = false;
+    } catch (const std::exception& e) {
+      t.status = Status::error(StatusCode::Internal, "tube " + std::to_string(t.tube.id) + ": " + e.what(), t.tube.id);
+      t.groomed = false;
+    }
+    if (was != t.groomed) m.buffersStale = true;
+  }
+  if (m.params.geodesic != m.debugHasGeodesic) m.buffersStale = true;
+  if (m.buffersStale) {
+    const auto tb = std::chrono::steady_clock::now();
+    try {
+      m.rebuildBuffers();
+    } catch (const std::bad_alloc&) {
+      m.buffers = StrandBuffers{};
+      m.buffersStale = true;
+      return Status::error(StatusCode::Internal,
+                           "out of memory assembling the strand buffers; lower hairs per tube or points per ring");
+    }
+    m.buffersMs = msSince(tb);
+    m.counters.buffers++;
+    m.buffersStale = false;
+  } else {
+    m.buffersMs = 0;
+  }
+  m.runMs = msSince(t0);
+  return Status::success();
+}
+
+void Pipeline::Impl::rebuildBuffers() {
+  // clear() + resize, not a fresh object: the vectors keep their capacity, so a restyle does not page-fault
+  // ~200 MB anew.
+  StrandBuffers& b = buffers;
+  for (auto* v : {&b.positions, &b.r, &b.theta, &b.rootUV, &b.color, &b.t, &b.width}) v->clear();
+  for (auto* v : {&b.offsets, &b.tube, &b.flags, &b.clump}) v->clear();
+  size_t strands = 0, points = 0;
+  for (const TubeState& t : tubes) {
+    if (!t.groomed) continue;
+    strands += size_t(t.strands.strands);
+    points += size_t(t.strands.strands) * size_t(t.strands.pointsPerStrand);
+  }
+  // The styled arrays are written in place by the style stage; the rest are appended as built.
+  b.positions.resize(points * 3);
+  b.t.resize(points);
+  b.width.resize(points);
+  b.flags.resize(strands);
+  b.clump.resize(strands);
+  b.offsets.reserve(strands + 1);
+  b.offsets.push_back(0);
+  size_t strandAt = 0, pointAt = 0;
+  const std::string stk = styleKey(params);
+  for (TubeState& t : tubes) {
+    if (!t.groomed) continue;
+    const StrandSet& s = t.strands;
+    const auto t0 = std::chrono::steady_clock::now();
+    StrandOutput out;
+    out.positions = b.positions.data() + pointAt * 3;
+    out.t = b.t.data() + pointAt;
+    out.width = b.width.data() + pointAt;
+    out.flags = b.flags.data() + strandAt;
+    out.clump = b.clump.data() + strandAt;
+    styleStrandsInto(s, params.style, params.strands.seed, t.tube.id, params.strands.rootWidth, params.strands.taper,
+                     out);
+    t.styleKey = stk;
+    t.strays = 0;
+    for (int i = 0; i < s.strands; ++i) t.strays += (out.flags[i] & kStrandStray) ? 1 : 0;
+    t.ms.style = msSince(t0);
+    counters.styles++;
+    append(b.r, s.r);
+    append(b.theta, s.theta);
+    append(b.rootUV, s.rootUV);
+    append(b.color, s.color);
+    for (int i = 0; i < s.strands; ++i) {
+      b.offsets.push_back(b.offsets.back() + uint32_t(s.pointsPerStrand));
+      b.tube.push_back(uint32_t(t.tube.id));
+    }
+    strandAt += size_t(s.strands);
+    pointAt += size_t(s.strands) * size_t(s.pointsPerStrand);
+  }
+
+  rebuildDynamicDebug();  // debug_layers.cpp: field values, isolines, rings, fracture outlines, ...
+}
+
+size_t Pipeline::tubeCount() const { return impl_->tubes.size(); }
+
+std::vector<Status> Pipeline::tubeStatuses() const {
+  std::vector<Status> out;
+  for (const auto& t : impl_->tubes) out.push_back(t.status);
+  return out;
+}
+
+const StrandBuffers& Pipeline::buffers() const { return impl_->buffers; }
+const DebugLayers& Pipeline::debug() const { return impl_->debug; }
+StageCounters Pipeline::counters() const { return impl_->counters; }
+
+}  // namespace hairtubes
