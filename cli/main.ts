@@ -89,7 +89,7 @@ Exit: 0 every tube has a field; 2 the file could not be read or parsed; 3 some t
 
   laplacian: (schema) => `Usage: ${usage.laplacian}
 
-Writes the polygon Laplace–Beltrami matrix L (positive semi-definite, METHOD §2) of the cleaned, welded mesh as a
+Writes the polygon Laplace–Beltrami matrix L (positive semi-definite, docs/method.md §2) of the cleaned, welded mesh as a
 Matrix Market file, optionally the lumped mass matrix M with --mass, and L.mtx.map.json holding
 {"fileToRow": [...]}: the row of each file vertex (-1 for vertices dropped by cleaning).
 ${paramFlagsHelp(schema, isOperatorParam)}

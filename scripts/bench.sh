@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# npm run bench: setup, then the native bench and the wasm bench (METHOD.md §13). Arguments go to both.
+# npm run bench: setup, then the native bench and the wasm bench (docs/method.md §13). Arguments go to both.
 # Prints the figures; a missed figure is not a failure (benchmarks measure, tests judge), a crash is.
 set -euo pipefail
 

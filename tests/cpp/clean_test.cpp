@@ -1,4 +1,4 @@
-// Cleaning and tube splitting (METHOD §1): weld, repeat removal, collapsed/degenerate/unreferenced drops,
+// Cleaning and tube splitting (docs/method.md §1): weld, repeat removal, collapsed/degenerate/unreferenced drops,
 // non-finite vertices kept and flagged, connected components.
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-// Voronoi fracture (METHOD §10, fracture.h): pattern space, cells, their images on rings, sub-tubes, strands.
+// Voronoi fracture (docs/method.md §10, fracture.h): pattern space, cells, their images on rings, sub-tubes, strands.
 #include <gtest/gtest.h>
 
 #include <algorithm>

@@ -1,4 +1,4 @@
-// Tests of the heat-method geodesic distance (METHOD §12) against known distances.
+// Tests of the heat-method geodesic distance (docs/method.md §12) against known distances.
 //
 // Accuracy measured when these tests were written (native, λ = 1.5 as the pipeline uses):
 //   cylinder r 0.5, l 4, 32×64 quads / triangles / hexagons   max |φ − z| 2.3e-13·l / 9.6e-14·l / 6.3e-13·l
@@ -29,7 +29,7 @@ using namespace hairtubes;
 
 namespace {
 
-constexpr double kLambda = 1.5;  // the pipeline's default (METHOD §2)
+constexpr double kLambda = 1.5;  // the pipeline's default (docs/method.md §2)
 
 // Vertices whose coordinate `axis` equals `value` (to 1e-12).
 std::vector<uint32_t> verticesAt(const PolyMesh& m, int axis, double value) {

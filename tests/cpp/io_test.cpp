@@ -1,4 +1,4 @@
-// Readers (METHOD §1): OBJ and PLY forms, attributes, errors that name the line or element.
+// Readers (docs/method.md §1): OBJ and PLY forms, attributes, errors that name the line or element.
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -1,4 +1,4 @@
-// Level sets on polygon meshes (METHOD §4): known lengths on cylinders of every face kind, level sets through
+// Level sets on polygon meshes (docs/method.md §4): known lengths on cylinders of every face kind, level sets through
 // vertices, open arcs, saddles, and exact surface-point round trips.
 #include <gtest/gtest.h>
 

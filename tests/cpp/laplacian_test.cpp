@@ -1,4 +1,4 @@
-// Tests of the polygon Laplacian (METHOD §2) against its known answers.
+// Tests of the polygon Laplacian (docs/method.md §2) against its known answers.
 #include <gtest/gtest.h>
 
 // GCC 12 reports a false -Wmaybe-uninitialized inside Eigen's tridiagonalization.

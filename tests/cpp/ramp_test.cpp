@@ -1,4 +1,4 @@
-// Ramps (linear, monotone cubic) and the radial inverse-CDF sampler (METHOD §7).
+// Ramps (linear, monotone cubic) and the radial inverse-CDF sampler (docs/method.md §7).
 #include <gtest/gtest.h>
 
 #include <algorithm>

@@ -1,4 +1,4 @@
-// Rings and the medial axis (METHOD §4–6): building blocks against closed forms, then buildRings on analytic
+// Rings and the medial axis (docs/method.md §4–6): building blocks against closed forms, then buildRings on analytic
 // tubes with analytic fields (ring fraction along the centre line), so nothing here depends on the eigen solver.
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-// Tests of the eigen solve and the harmonic field (METHOD §3) against analytic answers.
+// Tests of the eigen solve and the harmonic field (docs/method.md §3) against analytic answers.
 #include <gtest/gtest.h>
 
 #include <Eigen/SparseCholesky>
@@ -114,7 +114,7 @@ TEST(SmallestEigenpairs, FiedlerVectorOfLongCylinderIsCosineAlongAxis) {
 }
 
 TEST(SmallestEigenpairs, NegativeShiftWorksWhereSigmaZeroIsSingular) {
-  // The pitfall METHOD §3 names: L·1 = 0, so factorizing L − 0·M hits a zero pivot (D has an entry at
+  // The pitfall docs/method.md §3 names: L·1 = 0, so factorizing L − 0·M hits a zero pivot (D has an entry at
   // rounding level), and shift-invert with σ = 0 multiplies by garbage. Our σ < 0 makes L − σM definite.
   const PolyMesh m = tubegen::makeCylinder(0.4, 3.0, 12, 20);
   const Operators ops = buildOperators(m);

@@ -1,4 +1,4 @@
-// Outer and inner strands, projection and attributes (METHOD §6–8).
+// Outer and inner strands, projection and attributes (docs/method.md §6–8).
 #include <gtest/gtest.h>
 
 #include <algorithm>

@@ -1,4 +1,4 @@
-// Style stage: clumping, frizz, strays (METHOD §9), and the deterministic elementary functions it relies on.
+// Style stage: clumping, frizz, strays (docs/method.md §9), and the deterministic elementary functions it relies on.
 #include <gtest/gtest.h>
 
 #include <algorithm>

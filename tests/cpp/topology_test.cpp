@@ -1,4 +1,4 @@
-// Half-edge topology (METHOD §1 validation, §5 boundary loops): loops, Euler characteristic, genus,
+// Half-edge topology (docs/method.md §1 validation, §5 boundary loops): loops, Euler characteristic, genus,
 // non-manifold edges and vertices, orientation, face adjacency, tube reports.
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-// Style, fracture and the geodesic layer on the real wasm core (METHOD §9–10, §12): a style slider restyles
+// Style, fracture and the geodesic layer on the real wasm core (docs/method.md §9–10, §12): a style slider restyles
 // without re-solving anything, strays are an exact count, fracture gives K sub-tubes and their layers, and the
 // heat-method distance on a cylinder is the distance along its axis.
 import { readFileSync } from 'node:fs';

@@ -1,4 +1,4 @@
-// The density ramp model: editing rules, presets, evaluation identical to the core (wasm/src/ramp.cpp's tests),
+// The density ramp model: editing rules, presets, evaluation identical to the core (wasm/src/strands/ramp.cpp's tests),
 // serialization to the params form.
 import { describe, expect, it } from 'vitest';
 import {

@@ -1,4 +1,4 @@
-// Native benchmark of the groom pipeline on the benchmark groom (METHOD §13): cold (bytes → strand buffers),
+// Native benchmark of the groom pipeline on the benchmark groom (docs/method.md §13): cold (bytes → strand buffers),
 // per stage and per tube, two restyles on the cached parameterization (with the stage counters that prove no
 // eigen re-solve), the single-tube parameterization figure, and peak memory. wasm/bench/benchWasm.ts runs the
 // same scenarios on the wasm build and puts the two side by side; it reads this program's --json output.
@@ -243,7 +243,7 @@ json benchRestyle(hairtubes::Pipeline& pipeline, const Restyle& r, int repeat) {
           {"points", stats.front()["totals"]["points"]}};
 }
 
-// METHOD §13's single-tube figure: a bent, tapered 24×96 quad tube, operators + field, called directly.
+// docs/method.md §13's single-tube figure: a bent, tapered 24×96 quad tube, operators + field, called directly.
 json benchSingleTube(int repeat) {
   tubegen::TubeSpec spec;
   spec.around = 24;
@@ -351,7 +351,7 @@ json runBench(const Options& o) {
                          R"({"density":{"keys":[[0,1],[1,1]],"interp":"linear"}})"};
   const json a = benchRestyle(*warm, restyleA, o.repeat);
   const json b = benchRestyle(*warm, restyleB, o.repeat);
-  // One restyle per style control (METHOD §9–10), each from the unstyled groom and back.
+  // One restyle per style control (docs/method.md §9–10), each from the unstyled groom and back.
   json styles = json::object();
   bool stylesUntouched = true;
   for (const Restyle& r : kStyleRestyles) {

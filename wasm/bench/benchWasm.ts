@@ -1,4 +1,4 @@
-// The wasm benchmark (METHOD §13): the native bench's scenarios through CoreSession on the wasm core in Node, side by
+// The wasm benchmark (docs/method.md §13): the native bench's scenarios through CoreSession on the wasm core in Node, side by
 // side with build/native/hairtubes_bench --json when it is built. Prints a table (stage × native/wasm, the §13
 // target next to each figure), writes the combined JSON to build/bench/bench.json and prints it as the last line.
 //   node wasm/bench/bench-wasm.mjs [--json] [--tubes N] [--repeat K]
@@ -14,7 +14,7 @@ const groomPath = `${root}build/fixtures/benchmark_groom.obj`;
 const nativeBench = `${root}build/native/hairtubes_bench`;
 const outDir = `${root}build/bench`;
 
-/** METHOD §13, for WebAssembly on a 2-core machine. */
+/** docs/method.md §13, for WebAssembly on a 2-core machine. */
 const TARGETS = {
   coldMs: 1500,
   restyleMs: 100,
@@ -109,7 +109,7 @@ const RESTYLES = {
     restored: { density: { keys: [[0, 1], [1, 1]], interp: 'linear' } },
   },
 } as const;
-// One restyle per style control (METHOD §9–10), from the unstyled groom and back; the same list as bench.cpp.
+// One restyle per style control (docs/method.md §9–10), from the unstyled groom and back; the same list as bench.cpp.
 const STYLE_RESTYLES = {
   clump: { changed: { clump: { count: 8, strength: 0.5 } }, restored: { clump: { count: 0 } } },
   frizz: { changed: { frizz: { amplitude: 0.1 } }, restored: { frizz: { amplitude: 0 } } },

@@ -18,7 +18,7 @@ export type StatusCode =
 
 export type MeshFormat = 'obj' | 'ply' | 'auto';
 
-/** Strand buffers (METHOD §11) and debug layers. */
+/** Strand buffers (docs/method.md §11) and debug layers. */
 export type Float32BufferName =
   | 'positions' | 'r' | 'theta' | 'rootUV' | 'color' | 't' | 'width'
   | 'meshPositions' | 'field' | 'isolinePoints' | 'ringPoints' | 'medialPoints' | 'cellPoints' | 'subTubeRingPoints' | 'geodesic';

@@ -1,6 +1,6 @@
 // One groom session over one long-lived C++ Pipeline (STYLE.md: one pipeline per worker, only typed arrays and
 // plain records cross the boundary). Every JSON reply is parsed here; a failed status becomes a HairtubesError.
-// run() copies each strand buffer and debug layer out of the wasm heap exactly once (METHOD §11): heap views die
+// run() copies each strand buffer and debug layer out of the wasm heap exactly once (docs/method.md §11): heap views die
 // at the next call into the module and Chromium refuses to transfer them, the copies can be transferred as-is.
 import type {
   Float32BufferName,
@@ -150,7 +150,7 @@ export interface FileVertexMap {
 
 // --- buffers ---------------------------------------------------------------------------------------------------------
 
-/** The strand buffers of METHOD §11: S strands, P points, all groomed tubes in tube order. */
+/** The strand buffers of docs/method.md §11: S strands, P points, all groomed tubes in tube order. */
 export interface StrandBuffers {
   positions: Float32Array; // P × 3
   offsets: Uint32Array; //    S + 1 point offsets

@@ -1,6 +1,6 @@
 // Dropped or picked files → a MeshSource for GroomService.load, switching on the extension (three.js editor's
 // Loader pattern, parsers imported lazily). OBJ and PLY go to the core as bytes (it keeps polygons as polygons,
-// METHOD §1); glTF/GLB and STL are parsed by three.js and merged into one indexed triangle mesh (world
+// docs/method.md §1); glTF/GLB and STL are parsed by three.js and merged into one indexed triangle mesh (world
 // transforms applied), which the core welds.
 import type { MeshSource } from '../core/groomService';
 

@@ -1,4 +1,4 @@
-// The Voronoi fracture overlay (METHOD §10): each cell's outline drawn on the cross-section that defines the
+// The Voronoi fracture overlay (docs/method.md §10): each cell's outline drawn on the cross-section that defines the
 // pattern (debug cellPoints/cellOffsets/cellTube, closed polylines), and optionally every sub-tube's rings
 // (subTubeRingPoints/Offsets, one polyline per ring; subTubeInfo: tube, cell, first ring, ring count per
 // sub-tube). One colour per (tube, cell) from the stable palette, the same colour "colour by clump" gives that

@@ -1,5 +1,5 @@
 // Fast strand display: every strand in ONE draw call, a LineSegments over the core's own buffers. The position
-// and t attributes ARE buffers.positions and buffers.t (no copy, METHOD §11: copied once out of the heap,
+// and t attributes ARE buffers.positions and buffers.t (no copy, docs/method.md §11: copied once out of the heap,
 // transferred once, used as-is); only the segment index is built here. Colour is a root → tip gradient from t,
 // optionally multiplied by a per-point colour attribute (strandColors.ts: the formulas, shared GLSL).
 //

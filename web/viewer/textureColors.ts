@@ -1,5 +1,5 @@
 // Strand colours from a texture image dropped next to the mesh: each strand takes the texel under its root UV
-// (buffers.rootUV, METHOD §8). The sampling is pure (unit-tested on synthetic images); decoding a dropped file
+// (buffers.rootUV, docs/method.md §8). The sampling is pure (unit-tested on synthetic images); decoding a dropped file
 // into pixels is the small DOM part at the bottom.
 
 /** RGBA pixels, row 0 at the top of the image (ImageData's layout). */

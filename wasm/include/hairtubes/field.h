@@ -1,4 +1,4 @@
-// Choosing the field along a tube, classifying the tube and choosing its root (METHOD §3).
+// Choosing the field along a tube, classifying the tube and choosing its root (docs/method.md §3).
 #pragma once
 #include <Eigen/Core>
 #include <string>
@@ -38,7 +38,7 @@ struct TubeField {
   bool flipped = false;               // set by orientField: values were replaced by 1 − values
 };
 
-// METHOD §3's validity test: at 15 values evenly spread over [0.1, 0.9], each level set is exactly one closed
+// docs/method.md §3's validity test: at 15 values evenly spread over [0.1, 0.9], each level set is exactly one closed
 // loop (card: exactly one open arc). Returns an empty string when it passes, else the reason.
 std::string fieldValidity(const PolyMesh& mesh, const Eigen::VectorXd& values, bool card);
 
@@ -48,7 +48,7 @@ Result<TubeField> computeField(const Tube& tube, const Topology& topo, const Ope
                                const FieldParams& params);
 
 // Root choice: the root is value 0. Closed-tip: the open end. Otherwise the wider end; if the widths are
-// within 10 %, the end nearer `tieHint` (the pipeline passes the groom's bounding-box centre: unlike METHOD's
+// within 10 %, the end nearer `tieHint` (the pipeline passes the groom's bounding-box centre: unlike the spec's
 // "centroid of the roots already decided" it does not depend on tube order or on how tubes are shared among
 // workers), then lexicographic order of the end centres. `flip` (per tube or global override) always wins:
 // it reverses the automatic choice. Returns the oriented field (flipped = true if values were reversed).

@@ -1,12 +1,12 @@
-// Voronoi fracture: splitting a big tube into K sub-tubes, each its own clump of hair (METHOD §10, paper §3).
+// Voronoi fracture: splitting a big tube into K sub-tubes, each its own clump of hair (docs/method.md §10, paper §3).
 //
 // Pattern space. The §7 map carries a cross-section coordinate (r, θ) to c_k + r·(R_k(θ) − c_k), with R_k linear
 // between the n ring samples. Write θ·n/2π = j + f and q(r, θ) = r·((1 − f)·e_j + f·e_{j+1}), e_j the vertices of
 // the regular n-gon (cos 2πj/n, sin 2πj/n). On each wedge triangle (0, e_j, e_{j+1}) the map q → ring k is then
 // affine, so a straight-edged polygon in the n-gon, split where it crosses the wedge rays, maps to an exact
 // polygon on every ring. The cells are therefore Voronoi cells of the n-gon (convex: half-plane clipping), and
-// they partition every ring exactly (vector areas add up). METHOD speaks of the unit disc; the n-gon is the
-// same (r, θ) chart with straight wedge edges, which is what makes the partition exact (README, "Fracture").
+// they partition every ring exactly (vector areas add up). A unit disc is the obvious chart (docs/method.md §10);
+// the n-gon is the same (r, θ) chart with straight wedge edges, which is what makes the partition exact.
 //
 // The defining cross-section. The Voronoi distance is measured as the cells would look on ring `section`
 // (a fraction of the tube, 0 = root): the least-squares affine map A of the n-gon onto that ring (in the ring's

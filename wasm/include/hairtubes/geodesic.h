@@ -1,5 +1,5 @@
 // Geodesic distance by the heat method (Crane, Weischedel & Wardetzky 2013) on the polygon operators of
-// METHOD §2, for the education mode's Figure 3 (METHOD §12, beyond the paper).
+// docs/method.md §2, for the education mode's Figure 3 (docs/method.md §12, beyond the paper).
 //
 //   1. heat:    (M + tL) u = M·1_sources (one backward-Euler step from u₀ = 1 on the sources), t = h̄²
 //               with h̄ the mean edge length
@@ -8,7 +8,7 @@
 //
 // L = Σ_f A_f G_fᵀG_f + λ·(stabilization), so step 3 is exactly the normal equations of
 // min Σ_f A_f |G_f φ − X_f|² + λ·(the same stabilization) subject to φ = 0 on the sources: the divergence is
-// the gradient's adjoint. Two departures from METHOD §12, both measured (geodesic.cpp says why): φ is held at 0
+// the gradient's adjoint. Two departures from docs/method.md §12, both measured (geodesic.cpp says why): φ is held at 0
 // on every source rather than fixed at one vertex and shifted, and when the heat is not positive everywhere
 // (λ-stabilized L is not an M-matrix) t is doubled until it is.
 //

@@ -1,4 +1,4 @@
-// Mesh readers working from memory buffers (METHOD §1). They parse; cleaning happens in cleanMesh().
+// Mesh readers working from memory buffers (docs/method.md §1). They parse; cleaning happens in cleanMesh().
 #pragma once
 #include <cstdint>
 #include <optional>

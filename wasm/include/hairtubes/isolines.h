@@ -1,4 +1,4 @@
-// Level sets of a per-vertex field on a polygon mesh (METHOD §4).
+// Level sets of a per-vertex field on a polygon mesh (docs/method.md §4).
 //
 // Each polygon is split into a fan around its vertex average (carrying the averaged value), so n-gons and
 // saddles are handled exactly like triangles. Vertex values equal to the isovalue are treated as above it

@@ -1,4 +1,4 @@
-// Polygon Laplace–Beltrami operator of de Goes, Butts & Desbrun 2020 (METHOD §2).
+// Polygon Laplace–Beltrami operator of de Goes, Butts & Desbrun 2020 (docs/method.md §2).
 //
 // Sign convention: L is positive semi-definite (L·1 = 0, xᵀLx ≥ 0). Mass is lumped: M_vv = Σ_{f∋v} A_f / n_f.
 #pragma once

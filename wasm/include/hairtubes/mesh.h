@@ -1,4 +1,4 @@
-// Polygon meshes, cleaning, tubes and topology (METHOD §1).
+// Polygon meshes, cleaning, tubes and topology (docs/method.md §1).
 //
 // Conventions: faces are kept as polygons (triangles, quads, n-gons) in CSR form; vertex indices are
 // 0-based; a face's corners are in file order (orientation is not assumed consistent across tubes).
@@ -39,7 +39,7 @@ Vec3 faceCenter(const PolyMesh& mesh, size_t f);
 // Axis-aligned bounding box diagonal length (0 for an empty mesh).
 double boundingBoxDiagonal(const PolyMesh& mesh);
 
-// What cleaning did (METHOD §1, "clean in this order").
+// What cleaning did (docs/method.md §1, "clean in this order").
 struct CleanReport {
   size_t inputVertices = 0, inputFaces = 0;
   size_t weldedVertices = 0;        // vertices merged into another
@@ -96,7 +96,7 @@ struct FaceAdjacency {
 };
 FaceAdjacency faceAdjacency(const PolyMesh& mesh);
 
-// The validation report of one tube (METHOD §1), serialized by the pipeline as JSON.
+// The validation report of one tube (docs/method.md §1), serialized by the pipeline as JSON.
 struct TubeReport {
   int id = 0;
   size_t vertices = 0, faces = 0;

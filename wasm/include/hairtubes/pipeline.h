@@ -1,5 +1,5 @@
 // The groom session: mesh → tubes → (L, M) → field → rings → strands → buffers, each stage cached per tube
-// and recomputed only when its inputs change (METHOD: "every stage is a pure function of its inputs").
+// and recomputed only when its inputs change (docs/method.md: every stage is a pure function of its inputs).
 //
 // One long-lived Pipeline per worker; JS talks to it through JSON records and typed arrays only.
 #pragma once
@@ -26,7 +26,7 @@ namespace hairtubes {
 // 32-bit FNV-1a over bytes (the positions checksum shared by the CLI's --stats and window.hairtubes).
 uint32_t fnv1a32(const void* data, size_t bytes);
 
-// The flat buffers that cross the worker boundary (METHOD §11). Strands of all groomed tubes, in tube order.
+// The flat buffers that cross the worker boundary (docs/method.md §11). Strands of all groomed tubes, in tube order.
 struct StrandBuffers {
   std::vector<float> positions;      // P × 3
   std::vector<uint32_t> offsets;     // S + 1 point offsets

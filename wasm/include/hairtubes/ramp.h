@@ -14,7 +14,7 @@ struct Ramp {
   double eval(double x) const;
 };
 
-// Inverse-CDF sampler for radii in the unit disc under a density ramp ρ(r) (METHOD §7): r = C⁻¹(u) with
+// Inverse-CDF sampler for radii in the unit disc under a density ramp ρ(r) (docs/method.md §7): r = C⁻¹(u) with
 // C(r) = ∫₀ʳ ρ(s)·2s ds / C(1). A constant ramp gives r = √u. Tabulated once (`samples` steps), then
 // inverted by binary search + linear interpolation.
 class RadialSampler {

@@ -1,4 +1,4 @@
-// Cross-section rings of a tube, root to tip, and the medial axis (METHOD §4–6).
+// Cross-section rings of a tube, root to tip, and the medial axis (docs/method.md §4–6).
 #pragma once
 #include <vector>
 

@@ -1,4 +1,4 @@
-// The scalar fields along a tube (METHOD §3): low Laplace–Beltrami eigenpairs and the harmonic field.
+// The scalar fields along a tube (docs/method.md §3): low Laplace–Beltrami eigenpairs and the harmonic field.
 #pragma once
 #include <Eigen/Core>
 #include <cstdint>

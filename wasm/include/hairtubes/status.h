@@ -12,7 +12,7 @@ enum class StatusCode {
   EmptyMesh,         // no usable faces
   NonFinite,         // NaN/Inf coordinates in a tube
   UnsupportedTopology,  // branching, several loops at one end, non-manifold, genus-1 ring...
-  NoValidField,      // no field passed the isoline validity test (METHOD §3)
+  NoValidField,      // no field passed the isoline validity test (docs/method.md §3)
   SolverFailed,      // the eigen or linear solve did not converge
   Internal,          // a bug: an exception that should not happen
 };

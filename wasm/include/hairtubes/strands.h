@@ -1,4 +1,4 @@
-// Outer and inner strands and their attributes (METHOD §6–8).
+// Outer and inner strands and their attributes (docs/method.md §6–8).
 #pragma once
 #include <cstdint>
 #include <vector>
@@ -58,7 +58,7 @@ RingPosition ringPosition(double theta, int n);
 // Size every per-strand and per-point array of `out` for S strands of P points (capacity kept; clump ids 0).
 void resizeStrandSet(StrandSet& out, int S, int P);
 
-// Root UV and colour (METHOD §8).
+// Root UV and colour (docs/method.md §8).
 struct RootAttribute {
   Vec2 uv = Vec2::Zero();
   Vec3 color = Vec3::Ones();

@@ -1,4 +1,4 @@
-// Style: clumping, frizz (scraggle) and strays on top of a tube's strands (METHOD §9, paper §3). Seeded and
+// Style: clumping, frizz (scraggle) and strays on top of a tube's strands (docs/method.md §9, paper §3). Seeded and
 // cheap: it reads a built StrandSet and writes styled positions, t, width, flags and clump ids — so a style
 // slider never rebuilds strands, rings or the field. Order: clump, then frizz, then strays.
 //

@@ -1,4 +1,4 @@
-// Classifying a tube and choosing its field and root (METHOD §3).
+// Classifying a tube and choosing its field and root (docs/method.md §3).
 //
 // The class is decided by boundary loops and genus, and — decisively — by the isolines: a closed-tip tube and
 // a flat card are both discs with one loop, and only their mid isolines (closed loops vs. open arcs) tell them
@@ -38,7 +38,7 @@ const char* toString(TubeClass c) {
 
 namespace {
 
-constexpr int kValidityLevels = 15;  // METHOD §3: 15 values evenly spread over [0.1, 0.9]
+constexpr int kValidityLevels = 15;  // docs/method.md §3: 15 values evenly spread over [0.1, 0.9]
 
 Eigen::VectorXd normalized(const Eigen::VectorXd& v) {
   const double lo = v.minCoeff(), hi = v.maxCoeff();
@@ -136,7 +136,7 @@ Result<TubeField> computeField(const Tube& tube, const Topology& topo, const Ope
     return Status::success();
   };
 
-  // Open both ends: the harmonic field first (beyond the paper, METHOD §3 explains why), then x1..x4.
+  // Open both ends: the harmonic field first (beyond the paper, docs/method.md §3 explains why), then x1..x4.
   const bool open2 = loops == 2;
   const bool tryHarmonic = open2 && params.mode != FieldMode::Fiedler;
   const bool tryEigen = !open2 || params.mode != FieldMode::Harmonic;
@@ -196,7 +196,7 @@ Result<TubeField> computeField(const Tube& tube, const Topology& topo, const Ope
   }
   field.tubeClass = cls;
 
-  // Assign boundary loops to ends by their mean field value (METHOD §5); two loops at one end: report.
+  // Assign boundary loops to ends by their mean field value (docs/method.md §5); two loops at one end: report.
   if (loops == 2) {
     const double m0 = meanOver(field.values, topo.boundaryLoops[0]);
     const double m1 = meanOver(field.values, topo.boundaryLoops[1]);

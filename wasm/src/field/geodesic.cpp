@@ -1,10 +1,10 @@
-// Heat-method geodesic distance on the polygon operators (METHOD §12). See geodesic.h for the three steps.
+// Heat-method geodesic distance on the polygon operators (docs/method.md §12). See geodesic.h for the three steps.
 //
 // Both solves are SimplicialLDLT (AMD ordering, no SIMD: deterministic, so native and wasm agree bit for bit).
 // L is singular (constants), so the Poisson step holds φ = 0 on every source and solves for the rest: L's rows
 // and columns of the sources are replaced by the identity (the reduced system, without renumbering). That is
-// the least-squares fit of ∇φ to X under the constraint φ_S = 0. METHOD's "fix one value, then shift" is the
-// same on a single source; on a source loop it leaves the loop's values ±0.01 apart on a bent 24×96 tube and is
+// the least-squares fit of ∇φ to X under the constraint φ_S = 0. The textbook "fix one value, then shift"
+// (docs/method.md §12) is the same on a single source; on a source loop it leaves the loop's values ±0.01 apart on a bent 24×96 tube and is
 // no more accurate elsewhere (measured on five bent tubes: errors against a reference within 0.001 of these).
 #include "hairtubes/geodesic.h"
 
@@ -139,7 +139,7 @@ R positiveHeat(const Operators& ops, const std::vector<uint8_t>& isSource, doubl
 }
 
 // Steps 2 and the right-hand side of 3: b = Σ_f A_f G_fᵀ X_f with X_f = −G_f u / |G_f u|.
-// Column i of G_f is n × d_i / (2A_f), d_i = x_{i−1} − x_{i+1} (METHOD §2), so A_f (G_fᵀ X)_i = ½ d_i · (X × n).
+// Column i of G_f is n × d_i / (2A_f), d_i = x_{i−1} − x_{i+1} (docs/method.md §2), so A_f (G_fᵀ X)_i = ½ d_i · (X × n).
 // The factor 1/(2A_f) cancels in X; dividing by the largest component first keeps |G_f u| from underflowing
 // far from the sources, where u is exponentially small but its direction is still good.
 Eigen::VectorXd divergenceOfUnitGradient(const PolyMesh& mesh, const Eigen::VectorXd& u) {

@@ -1,5 +1,5 @@
 // Polygon Laplace–Beltrami operator of de Goes, Butts & Desbrun 2020, "Discrete Differential Operators on
-// Polygonal Meshes" (METHOD §2). L is PSD; mass is lumped.
+// Polygonal Meshes" (docs/method.md §2). L is PSD; mass is lumped.
 //
 // The local operator is written once as a template over the face size: fixed sizes for triangles and quads
 // (no heap allocation per face, which keeps assembly of a 2,300-vertex tube well under a millisecond) and a
@@ -114,7 +114,7 @@ Operators buildOperators(const PolyMesh& mesh, double lambda) {
     } else {
       scatter(local<Eigen::Dynamic, Eigen::Dynamic>(n, x, lambda), v, n, trip);
     }
-    // Lumped mass: each corner gets an equal share of the face area (METHOD §2).
+    // Lumped mass: each corner gets an equal share of the face area (docs/method.md §2).
     const double share = faceVectorArea(mesh, f).norm() / double(n);
     for (int i = 0; i < n; ++i) ops.mass[v[i]] += share;
   }
@@ -122,7 +122,7 @@ Operators buildOperators(const PolyMesh& mesh, double lambda) {
   Eigen::SparseMatrix<double> L(nv, nv);
   L.setFromTriplets(trip.begin(), trip.end());
   // Rounding leaves L_f asymmetric in the last bit; Spectra and LDLT read one triangle only, so make both
-  // triangles agree exactly (METHOD §2).
+  // triangles agree exactly (docs/method.md §2).
   Eigen::SparseMatrix<double> Lt = L.transpose();
   ops.L = 0.5 * (L + Lt);
   ops.L.makeCompressed();

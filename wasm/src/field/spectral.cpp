@@ -1,4 +1,4 @@
-// The scalar fields along a tube (METHOD §3): the smallest Laplace–Beltrami eigenpairs of L x = μ M x
+// The scalar fields along a tube (docs/method.md §3): the smallest Laplace–Beltrami eigenpairs of L x = μ M x
 // (Spectra shift-invert Lanczos on a SimplicialLDLT factor of L − σM, or a dense solve for small pieces)
 // and the harmonic field between two boundary loops.
 // GCC 12 reports a false -Wmaybe-uninitialized inside Eigen's tridiagonalization; keep our build clean.
@@ -26,7 +26,7 @@ namespace {
 using SpMat = Eigen::SparseMatrix<double>;
 
 // y = (L − σM)⁻¹ x through a sparse LDLᵀ factor: the interface SymGEigsShiftSolver's ShiftInvert mode needs
-// (rows, cols, set_shift, perform_op). METHOD §13 measured it ~3× faster than Spectra's SparseLU default.
+// (rows, cols, set_shift, perform_op). docs/method.md §13 measured it ~3× faster than Spectra's SparseLU default.
 class LdltShiftInvert {
  public:
   using Scalar = double;
@@ -186,7 +186,7 @@ namespace detail {
 // Knobs of the sparse path, exposed (undeclared in the public header) only for measurements.
 struct EigenTuning {
   double sigmaScale = 0.1;                 // σ = −sigmaScale · 4π / area
-  int ncv = 0;                             // 0: METHOD's min(n, max(2·nev+1, 20))
+  int ncv = 0;                             // 0: min(n, max(2·nev+1, 20)) (docs/method.md §3)
   const Eigen::VectorXd* start = nullptr;  // Lanczos start vector, else startVector()
   int* operations = nullptr;               // out: number of operator applications
 };
@@ -216,7 +216,7 @@ Result<Eigenpairs> detail::smallestEigenpairsTuned(const Operators& ops, int nev
     const int ncv = tuning.ncv > 0 ? int(std::min<Eigen::Index>(n, tuning.ncv))
                                    : int(std::min<Eigen::Index>(n, std::max(2 * nev + 1, 20)));
     // σ must be < 0: L is singular (the constant mode), so σ = 0 makes L − σM singular and the shift-invert
-    // product meaningless (METHOD §3). Its scale: Weyl's law gives μ_k ≈ 4πk / area, so σ = −0.1·4π/area
+    // product meaningless (docs/method.md §3). Its scale: Weyl's law gives μ_k ≈ 4πk / area, so σ = −0.1·4π/area
     // sits a little below μ₁ on tubes of any size and resolution. A fraction of diag(L)/diag(M) (≈ 1/h², the
     // top of the spectrum) would grow with resolution and land above μ₁…μ₄, compressing the transformed
     // values 1/(μ − σ). Measured on a 24×96 tube: 0.01–0.3 × 4π/area all converge in one Lanczos pass.

@@ -1,4 +1,4 @@
-// Reader entry points (METHOD §1): format dispatch, meshes handed over as index buffers (glTF via three.js),
+// Reader entry points (docs/method.md §1): format dispatch, meshes handed over as index buffers (glTF via three.js),
 // and the one decimal parser both readers share.
 #include <cerrno>
 #include <cstdint>

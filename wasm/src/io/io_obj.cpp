@@ -1,4 +1,4 @@
-// Wavefront OBJ reader (METHOD §1): polygons kept as polygons, UVs per corner, all-or-nothing attributes.
+// Wavefront OBJ reader (docs/method.md §1): polygons kept as polygons, UVs per corner, all-or-nothing attributes.
 // Works on the bytes in place: tokens are string_views, numbers parsed without per-token allocation.
 #include <charconv>
 #include <limits>

@@ -1,4 +1,4 @@
-// PLY reader (METHOD §1): ascii and binary (both endians), faces of any size, every scalar type and its old
+// PLY reader (docs/method.md §1): ascii and binary (both endians), faces of any size, every scalar type and its old
 // name. Counts in the header are checked against the bytes present before anything is allocated.
 #include <charconv>
 #include <cmath>

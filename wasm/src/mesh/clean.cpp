@@ -1,4 +1,4 @@
-// Cleaning, in METHOD §1's order: weld; remove repeated consecutive corners (cyclically); drop collapsed faces
+// Cleaning, in docs/method.md §1's order: weld; remove repeated consecutive corners (cyclically); drop collapsed faces
 // (< 3 distinct vertices or a non-consecutive repeat) and degenerate faces (area < 1e-12 × mean); drop
 // unreferenced vertices. Skipping the weld would turn a tapered tip into zero-area faces (§1).
 #include <algorithm>

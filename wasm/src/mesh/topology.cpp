@@ -1,4 +1,4 @@
-// Half-edge facts of a polygon mesh: edges, boundary loops (METHOD §5), non-manifold edges and vertices,
+// Half-edge facts of a polygon mesh: edges, boundary loops (docs/method.md §5), non-manifold edges and vertices,
 // orientation consistency, Euler characteristic and genus (§1's validation report), face adjacency.
 // Edges are found by sorting half-edges on their (min, max) vertex pair, so every result is deterministic.
 #include <algorithm>

@@ -1,4 +1,4 @@
-// Tubes are the connected components of the clean mesh (METHOD terms, §1), and their validation reports.
+// Tubes are the connected components of the clean mesh (docs/method.md, Terms and §1), and their validation reports.
 #include <numeric>
 #include <string>
 #include <vector>

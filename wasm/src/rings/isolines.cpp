@@ -1,4 +1,4 @@
-// Level sets of a per-vertex field on a polygon mesh (METHOD §4).
+// Level sets of a per-vertex field on a polygon mesh (docs/method.md §4).
 //
 // Each polygon is split into a fan around its vertex average carrying the averaged value, so the field is
 // linear on every fan triangle and n-gons and saddles behave like triangles. A vertex value ≥ iso counts as

@@ -1,4 +1,4 @@
-// Building blocks of the rings stage (METHOD §4 "N auto", §5 flat rings, §6 resampling and alignment):
+// Building blocks of the rings stage (docs/method.md §4 "N auto", §5 flat rings, §6 resampling and alignment):
 // arc-length resampling, vector area, the best fractional cyclic shift, and the automatic ring count.
 // Everything here uses only + − × ÷ and sqrt so native and wasm agree bit for bit.
 #include <algorithm>

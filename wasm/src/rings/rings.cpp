@@ -1,4 +1,4 @@
-// Cross-section rings of one tube and its medial axis (METHOD §4 spacing, §5 open ends and cards, §6
+// Cross-section rings of one tube and its medial axis (docs/method.md §4 spacing, §5 open ends and cards, §6
 // resampling, winding and alignment). The building blocks (resampling, shifts, N auto) are in
 // ring_alignment.cpp.
 //

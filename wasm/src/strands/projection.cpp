@@ -1,4 +1,4 @@
-// Local closest-point projection onto the tube surface (METHOD §6: smoothed outer strands are projected back,
+// Local closest-point projection onto the tube surface (docs/method.md §6: smoothed outer strands are projected back,
 // "searched locally from the face each point came from"). Each polygon is the fan of isolines.h (centre =
 // vertex average, triangles (centre, corner i, corner i+1)), so the result is a SurfacePoint that UV and
 // colour transfer can read. Only + − × ÷ (Ericson, Real-Time Collision Detection §5.1.5), so native and

@@ -1,4 +1,4 @@
-// Ramps (editable 1-D curves) and the inverse-CDF radial sampler of the density ramp (METHOD §7).
+// Ramps (editable 1-D curves) and the inverse-CDF radial sampler of the density ramp (docs/method.md §7).
 //
 // Smooth ramps are monotone piecewise cubic Hermite curves (Fritsch & Carlson 1980, "Monotone piecewise
 // cubic interpolation"). Tangents are the mean of the adjacent secants, zero at a local extremum, and

@@ -1,4 +1,4 @@
-// Outer strands, inner strands and their attributes (METHOD §6 last item, §7, §8; paper §2.3–2.4).
+// Outer strands, inner strands and their attributes (docs/method.md §6 last item, §7, §8; paper §2.3–2.4).
 //
 // Layout of the work: the n outer strands are built at ring resolution first (smoothed and projected if
 // asked); their per-ring mean is c_k, and every inner strand is the fixed blend c_k + r·(R_k(θ) − c_k)

@@ -1,4 +1,4 @@
-// Voronoi fracture (METHOD §10): cells in pattern space, their images on every ring, sub-tubes and their
+// Voronoi fracture (docs/method.md §10): cells in pattern space, their images on every ring, sub-tubes and their
 // strands. The geometry (pattern space = the regular n-gon, the section metric) is explained in fracture.h.
 //
 // Determinism: everything here is +, −, ×, ÷, sqrt and floor, with angles through det::sincos only — libm's

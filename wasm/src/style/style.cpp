@@ -1,4 +1,4 @@
-// Style stage: clumping, frizz and strays (METHOD §9; the contract is style.h).
+// Style stage: clumping, frizz and strays (docs/method.md §9; the contract is style.h).
 //
 // Layout of the work, per tube: whatever depends only on the point index (the axis frame, the noise harmonics,
 // the radius scale) or only on t (the ramps, tabulated) is computed once; then one pass per strand reads its

@@ -1,5 +1,5 @@
 // Figure 5 of the paper for one tube: its strands in the unit disc of cross-section coordinates
-// (x, y) = (r cos θ, r sin θ) (METHOD §7; the outer strands on the circle), the density ramp ρ(r), and a radial
+// (x, y) = (r cos θ, r sin θ) (docs/method.md §7; the outer strands on the circle), the density ramp ρ(r), and a radial
 // histogram of the strands against what the ramp predicts. Inner radii are drawn by inverting
 // C(r) = ∫₀ʳ ρ(s)·2s ds / C(1), so r has the density p(r) = ρ(r)·2r / C(1) on [0, 1]; the expected count of inner
 // strands in a band [r₀, r₁) is N_inner·(C(r₁) − C(r₀)). C is tabulated exactly as the core does (ramp.cpp:

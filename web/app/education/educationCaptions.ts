@@ -1,6 +1,6 @@
 // What a teacher reads at each step of the education mode: the paper's figure title (Figure 2 (a)…(f), Figure 3,
 // Figure 5 of "Hair Tubes", SIGGRAPH Asia 2023) and two sentences on what the step computes. Written from the paper
-// (§2.1–2.4) and METHOD.md (§3–7, §12); where this app differs from the paper the caption says so, because the
+// (§2.1–2.4) and docs/method.md (§3–7, §12); where this app differs from the paper the caption says so, because the
 // picture on screen is this app's. Colours named here are the ones educationLayers.ts draws.
 import type { EducationStep } from '../link/linkSchema';
 

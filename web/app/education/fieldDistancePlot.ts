@@ -1,4 +1,4 @@
-// Figure 3 as a plot: each vertex of one tube at x = its geodesic distance from the root (heat method, METHOD §12)
+// Figure 3 as a plot: each vertex of one tube at x = its geodesic distance from the root (heat method, docs/method.md §12)
 // normalized to [0, 1] over the tube, y = its field value (root 0, tip 1). Points that only rise left to right show
 // the field is a monotone function of the distance along the tube; Spearman's rank correlation says how nearly
 // (1 = exactly monotone). Pure data plus one draw function over a 2D canvas context.

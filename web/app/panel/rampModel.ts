@@ -1,5 +1,5 @@
-// The density ramp as an editable curve (METHOD §7): a pure model the widget draws and edits, and the exact
-// evaluation the core uses (wasm/src/ramp.cpp), so what the widget shows is what the strands get.
+// The density ramp as an editable curve (docs/method.md §7): a pure model the widget draws and edits, and the exact
+// evaluation the core uses (wasm/src/strands/ramp.cpp), so what the widget shows is what the strands get.
 //
 // Keys are kept sorted by x; the first key is pinned at x = 0 and the last at x = 1 (their y is free), so there
 // are always ≥ 2 keys and the curve covers the whole cross-section. y is clamped to [0, 1] (shown as density).
@@ -85,7 +85,7 @@ export function setInterp(ramp: Ramp, interp: Interp): Ramp {
   return { keys: ramp.keys.map((k) => ({ ...k })), interp };
 }
 
-// --- evaluation: a line-for-line port of wasm/src/ramp.cpp -------------------------------------------------------
+// --- evaluation: a line-for-line port of wasm/src/strands/ramp.cpp -------------------------------------------------------
 
 /** Fritsch–Carlson tangent at key k (keys sorted, ≥ 2): mean secant, 0 at an extremum, limited to 3× the smaller. */
 function tangentAt(keys: readonly RampKey[], k: number): number {

@@ -1,4 +1,4 @@
-// The style and fracture controls as data (METHOD §9–10): which params path each control edits, its label and its
+// The style and fracture controls as data (docs/method.md §9–10): which params path each control edits, its label and its
 // slider span. The range the core accepts comes from the core's parameter table (web/core/coreSchema.ts); a test
 // keeps every span inside it. stylePanel.ts turns this table into lil-gui folders; the tests read it directly.
 //
