@@ -5,7 +5,8 @@ import type { GroomHandlers, GroomResult, GroomService, LoadResult, MeshSource, 
 import type { GroomParams, GroomParamsPatch, GroomStats, StrandBuffers, TubeStats, ValidationReport } from '../../web/core/session';
 import { GroomController } from '../../web/app/state/controller';
 import { AppState } from '../../web/app/state/state';
-import { automationStats, concatBuffers } from '../../web/app/state/buffers';
+import { automationStats } from '../../web/app/state/buffers';
+import { concatBuffers } from '../../web/core/strandBuffers';
 
 function strand(tube: number, points = 3): StrandBuffers {
   const positions = new Float32Array(points * 3).map((_, i) => tube + i * 0.1);

@@ -6,7 +6,8 @@ import { fileURLToPath } from 'node:url';
 import { beforeAll, describe, expect, it } from 'vitest';
 import { positionsChecksum } from '../../web/core/checksum';
 import type { TubeResult } from '../../web/core/groomService';
-import { concatBuffers, failedTubeStats, mergeTubeResults, sumCounters } from '../../web/core/merge';
+import { failedTubeStats, mergeTubeResults, sumCounters } from '../../web/core/merge';
+import { concatBuffers } from '../../web/core/strandBuffers';
 import { CoreSession, type GroomParamsPatch, type HairtubesCore, STRAND_BUFFER_NAMES, type StrandBuffers } from '../../web/core/session';
 
 const here = (p: string) => fileURLToPath(new URL(p, import.meta.url));

@@ -7,7 +7,7 @@ import { buildRankedSegmentIndex, createFastStrands } from '../../web/viewer/str
 import { createShadedStrands, segmentHashes } from '../../web/viewer/strandsShaded';
 import { rankByHash, strandHashes } from '../../web/viewer/displaySubset';
 import { DebugLayerSet, mergeFields, mergePolylines, polylineSegments } from '../../web/viewer/debugLayers';
-import { concatBuffers } from '../../web/app/state/buffers';
+import { concatBuffers } from '../../web/core/strandBuffers';
 
 /** Two strands: 3 points (tube 0) and 4 points (tube 1). */
 function twoStrands(): StrandBuffers {

@@ -4,7 +4,7 @@
 import type { TubeResult } from './groomService';
 import { positionsChecksum } from './checksum';
 import type { GroomStats, StageCounters, StrandBuffers, TubeReport, TubeStats } from './session';
-import { STRAND_BUFFER_NAMES } from './session';
+import { concatBuffers } from './strandBuffers';
 
 export interface MergeInfo {
   /** Stage counters to report (the pool sums its workers'); zeros when absent. */
@@ -25,39 +25,6 @@ export function sumCounters(list: Iterable<StageCounters>): StageCounters {
     for (const key of Object.keys(out) as Array<keyof StageCounters>) out[key] += c[key] ?? 0;
   }
   return out;
-}
-
-export function emptyBuffers(): StrandBuffers {
-  return concatBuffers([]);
-}
-
-/** Concatenate strand buffers; offsets are rebased so each part's strands point at its own points. */
-export function concatBuffers(parts: readonly StrandBuffers[]): StrandBuffers {
-  const out: Record<string, Float32Array | Uint32Array> = {};
-  for (const name of STRAND_BUFFER_NAMES) {
-    if (name === 'offsets') continue;
-    let length = 0;
-    for (const p of parts) length += p[name].length;
-    const Ctor = name === 'tube' || name === 'flags' ? Uint32Array : Float32Array;
-    const merged = new Ctor(length);
-    let at = 0;
-    for (const p of parts) {
-      merged.set(p[name] as never, at);
-      at += p[name].length;
-    }
-    out[name] = merged;
-  }
-  let strands = 0;
-  for (const p of parts) strands += Math.max(0, p.offsets.length - 1);
-  const offsets = new Uint32Array(strands + 1);
-  let s = 0;
-  let base = 0;
-  for (const p of parts) {
-    for (let i = 1; i < p.offsets.length; i++) offsets[++s] = base + p.offsets[i];
-    base += p.positions.length / 3;
-  }
-  out.offsets = offsets;
-  return out as unknown as StrandBuffers;
 }
 
 /** Stats for a tube that produced nothing (a worker crash, a failed request). */

@@ -10,6 +10,7 @@ import type {
   Uint32BufferName,
 } from '../../wasm/bindings/hairtubes';
 import { checkStatus, HairtubesError, parseReply } from './errors';
+import { type BufferKind, STRAND_BUFFER_NAMES, STRAND_BUFFERS } from './strandBuffers';
 
 export type { HairtubesCore, MeshFormat };
 
@@ -277,11 +278,8 @@ export interface RunResult {
   debug: DebugLayers;
 }
 
-type BufferKind = 'f32' | 'u32';
-const strandBufferKinds: Record<keyof StrandBuffers, BufferKind> = {
-  positions: 'f32', offsets: 'u32', tube: 'u32', r: 'f32', theta: 'f32', flags: 'u32',
-  rootUV: 'f32', color: 'f32', clump: 'u32', t: 'f32', width: 'f32',
-};
+const strandBufferKinds = Object.fromEntries(STRAND_BUFFER_NAMES.map((n) => [n, STRAND_BUFFERS[n].kind])) as Record<keyof StrandBuffers, BufferKind>;
+/** The debug layers' element types (the strand buffers' are in strandBuffers.ts). */
 const debugLayerKinds: Record<keyof DebugLayers, BufferKind> = {
   meshPositions: 'f32', meshTriangles: 'u32', meshEdges: 'u32', vertexTube: 'u32', field: 'f32',
   isolinePoints: 'f32', isolineOffsets: 'u32', isolineFlags: 'u32', ringPoints: 'f32', ringOffsets: 'u32',
@@ -291,7 +289,7 @@ const debugLayerKinds: Record<keyof DebugLayers, BufferKind> = {
   subTubeRingPoints: 'f32', subTubeRingOffsets: 'u32', subTubeInfo: 'u32',
 };
 
-export const STRAND_BUFFER_NAMES = Object.keys(strandBufferKinds) as Array<keyof StrandBuffers>;
+export { STRAND_BUFFER_NAMES };
 export const DEBUG_LAYER_NAMES = Object.keys(debugLayerKinds) as Array<keyof DebugLayers>;
 
 /**
@@ -368,7 +366,7 @@ export class CoreSession {
     const pipeline = this.live();
     checkStatus(pipeline.run(), 'run');
     const stats = parseReply<GroomStats>(pipeline.stats(), 'stats');
-    const buffers = copyBuffers(pipeline, strandBufferKinds);
+    const buffers = copyBuffers<StrandBuffers>(pipeline, strandBufferKinds);
     const debug = options.debug === false ? emptyDebugLayers() : copyBuffers(pipeline, debugLayerKinds);
     return { stats, buffers, debug };
   }

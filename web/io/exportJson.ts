@@ -25,7 +25,8 @@ export interface StrandsDocument {
   width: number[];
 }
 
-// Key order of the document (offsets first: a reader can size everything before positions arrive).
+// The v1 document's keys, in order (offsets first: a reader can size everything before positions arrive). A file
+// format, so listed here rather than taken from core/strandBuffers.ts: a new buffer does not change v1.
 const ARRAY_KEYS = ['offsets', 'positions', 'tube', 'r', 'theta', 'flags', 'rootUV', 'color', 't', 'width'] as const;
 const VALUES_PER_CHUNK = 65536;
 

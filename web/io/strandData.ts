@@ -2,8 +2,8 @@
 // would otherwise surface as NaN or `undefined` deep inside a file), the strands grouped by tube, and per-strand or
 // per-point colours.
 import type { StrandBuffers } from '../core/session';
+import { expectedLength, STRAND_BUFFER_NAMES } from '../core/strandBuffers';
 
-/** The strand buffers as the exporters take them; `clump` is optional until every producer fills it. */
 /** Strand buffers as exporters take them: `clump` may be missing (older files, synthetic data). */
 export type ExportStrands = Omit<StrandBuffers, 'clump'> & { clump?: Uint32Array };
 
@@ -37,12 +37,11 @@ export function checkStrandBuffers(buffers: ExportStrands, colors?: Float32Array
   const expect = (name: string, length: number, wanted: number) => {
     if (length !== wanted) throw new RangeError(`strand buffers: ${name} has ${length} values, expected ${wanted}`);
   };
-  expect('tube', buffers.tube.length, strands);
-  expect('rootUV', buffers.rootUV.length, 2 * strands);
-  expect('color', buffers.color.length, 3 * strands);
-  expect('width', buffers.width.length, points);
-  expect('t', buffers.t.length, points);
-  if (buffers.clump) expect('clump', buffers.clump.length, strands);
+  for (const name of STRAND_BUFFER_NAMES) {
+    const buffer = buffers[name];
+    if (name === 'positions' || name === 'offsets' || buffer === undefined) continue; // checked above; clump optional
+    expect(name, buffer.length, expectedLength(name, strands, points));
+  }
   if (colors) expect('colors', colors.length, 3 * strands);
 }
 

@@ -4,7 +4,8 @@
 // leaves the last hair on screen; a worker crash keeps that tube's previous hair and names it.
 import type { GroomProgress, GroomResult, GroomService, LoadResult, MeshSource, TubeResult } from '../../core/groomService';
 import type { StrandBuffers } from '../../core/session';
-import { automationStats, buffersOfTubes, concatBuffers, type AutomationStats } from './buffers';
+import { concatBuffers } from '../../core/strandBuffers';
+import { automationStats, buffersOfTubes, type AutomationStats } from './buffers';
 import { Signal } from './signals';
 import type { AppState } from './state';
 

@@ -1,0 +1,87 @@
+// The strand buffers of METHOD §11 as one table: each buffer's element type (the core's, checked against
+// wasm/bindings/hairtubes.d.ts at compile time), whether it runs per strand or per point, and its components.
+// Copying out of the core, concatenating, allocating and size checks all read this table, so adding a buffer
+// is one row here plus its field in StrandBuffers (session.ts).
+import type { Float32BufferName, Uint32BufferName } from '../../wasm/bindings/hairtubes';
+import type { StrandBuffers } from './session';
+
+export type StrandBufferName = keyof StrandBuffers;
+export type BufferKind = 'f32' | 'u32';
+
+/** The kind the core hands this buffer out as (a name in neither union is a compile error below). */
+type CoreKind<K extends string> = K extends Float32BufferName ? 'f32' : K extends Uint32BufferName ? 'u32' : never;
+/** The kind StrandBuffers declares. */
+type DeclaredKind<K extends StrandBufferName> = StrandBuffers[K] extends Float32Array ? 'f32' : 'u32';
+
+export interface StrandBufferSpec<K extends BufferKind = BufferKind> {
+  kind: K;
+  /** 'offsets': S + 1 point offsets; else `components` values per strand or per point. */
+  per: 'strand' | 'point' | 'offsets';
+  components: number;
+}
+
+/** Every strand buffer, in the order the core lists them. */
+export const STRAND_BUFFERS: {
+  readonly [K in StrandBufferName]: StrandBufferSpec<CoreKind<K> & DeclaredKind<K>>;
+} = {
+  positions: { kind: 'f32', per: 'point', components: 3 },
+  offsets: { kind: 'u32', per: 'offsets', components: 1 },
+  tube: { kind: 'u32', per: 'strand', components: 1 },
+  r: { kind: 'f32', per: 'strand', components: 1 },
+  theta: { kind: 'f32', per: 'strand', components: 1 },
+  flags: { kind: 'u32', per: 'strand', components: 1 },
+  rootUV: { kind: 'f32', per: 'strand', components: 2 },
+  color: { kind: 'f32', per: 'strand', components: 3 },
+  clump: { kind: 'u32', per: 'strand', components: 1 },
+  t: { kind: 'f32', per: 'point', components: 1 },
+  width: { kind: 'f32', per: 'point', components: 1 },
+};
+
+export const STRAND_BUFFER_NAMES = Object.keys(STRAND_BUFFERS) as StrandBufferName[];
+
+/** A typed array of the buffer's element type. */
+export function allocateBuffer(name: StrandBufferName, length: number): Float32Array | Uint32Array {
+  return STRAND_BUFFERS[name].kind === 'f32' ? new Float32Array(length) : new Uint32Array(length);
+}
+
+/** The length a buffer must have for S strands and P points. */
+export function expectedLength(name: StrandBufferName, strands: number, points: number): number {
+  const spec = STRAND_BUFFERS[name];
+  if (spec.per === 'offsets') return strands + 1;
+  return spec.components * (spec.per === 'strand' ? strands : points);
+}
+
+export function emptyBuffers(): StrandBuffers {
+  return concatBuffers([]);
+}
+
+/**
+ * Concatenate strand buffers in order: each buffer keeps its element type, offsets are rebased so each part's
+ * strands point at its own points (a part's offsets may start above 0: a slice of a larger groom).
+ */
+export function concatBuffers(parts: readonly StrandBuffers[]): StrandBuffers {
+  const counts = parts.map((p) => ({ strands: Math.max(0, p.offsets.length - 1), points: p.positions.length / 3 }));
+  const strands = counts.reduce((n, c) => n + c.strands, 0);
+  const points = counts.reduce((n, c) => n + c.points, 0);
+  const out = {} as Record<StrandBufferName, Float32Array | Uint32Array>;
+  for (const name of STRAND_BUFFER_NAMES) {
+    if (name === 'offsets') continue;
+    const merged = allocateBuffer(name, expectedLength(name, strands, points));
+    let at = 0;
+    parts.forEach((p, i) => {
+      const n = expectedLength(name, counts[i].strands, counts[i].points);
+      merged.set(p[name].subarray(0, n), at);
+      at += n;
+    });
+    out[name] = merged;
+  }
+  const offsets = new Uint32Array(strands + 1);
+  let s = 0, base = 0;
+  parts.forEach((p, i) => {
+    const first = p.offsets.length > 0 ? p.offsets[0] : 0;
+    for (let k = 1; k < p.offsets.length; k++) offsets[++s] = base + p.offsets[k] - first;
+    base += counts[i].points;
+  });
+  out.offsets = offsets;
+  return out as unknown as StrandBuffers;
+}
