@@ -166,6 +166,25 @@ describe('GroomController', () => {
     expect(stats).toBe(last!.stats);
   });
 
+  it('a groom superseded by a new mesh is not a cancel: only the user\'s Cancel says so', async () => {
+    const service = new FakeService();
+    const c = new GroomController(service, new AppState());
+    let cancelled = 0;
+    c.groomCancelled.add(() => cancelled++);
+    await c.load(objSource());
+    const first = c.requestGroom();
+    await new Promise((r) => setTimeout(r, 105)); // the sample's groom is running
+    expect(c.running).not.toBeNull();
+    await c.load(objSource('v 1 1 1'));
+    await first;
+    expect(cancelled).toBe(0);
+    const second = c.requestGroom();
+    await new Promise((r) => setTimeout(r, 105));
+    c.cancel();
+    await second;
+    expect(cancelled).toBe(1);
+  });
+
   it('ready() without a mesh resolves null', async () => {
     const c = new GroomController(new FakeService(), new AppState());
     expect(await c.requestGroom()).toBeNull();

@@ -1,7 +1,10 @@
 // The groom loop between the state and the GroomService: load a mesh, (re)groom when params change — coalesced
 // to one request per animation frame while a slider is dragged, latest wins in the pool — and publish results.
 // Errors never lose work: a failed load keeps the current mesh, settings and hair; a cancelled or superseded job
-// leaves the last hair on screen; a worker crash keeps that tube's previous hair and names it.
+// leaves the last hair on screen; a worker crash keeps that tube's previous hair and names it. Only the user's
+// Cancel is reported as a cancel: a job a new mesh superseded just ends.
+// The pool resends a tube's debug layers only when they changed, so the last ones are kept per tube here until the
+// mesh changes (clearing them per groom lost every tube not resent: the overlays showed only a flipped tube).
 import type { GroomProgress, GroomResult, GroomService, LoadResult, MeshSource, TubeResult } from '../../core/groomService';
 import type { StrandBuffers } from '../../core/session';
 import { concatBuffers } from '../../core/strandBuffers';
@@ -11,6 +14,8 @@ import type { AppState } from './state';
 
 export interface GroomDone {
   result: GroomResult;
+  /** result.tubes with each groomed tube's latest debug layers (this groom's, or the last ones sent). */
+  tubes: TubeResult[];
   /** What to display: the result's buffers, or with crashed tubes' previous hair spliced back in. */
   buffers: StrandBuffers;
   stats: AutomationStats;
@@ -41,6 +46,9 @@ export class GroomController {
   private lastPartial = 0;
   /** Whether the hair on screen belongs to the loaded mesh (else stream tubes in as they come). */
   private hairOnScreen = false;
+  /** The job the user cancelled (cancel()); any other cancelled job was superseded. */
+  private userCancelled: number | null = null;
+  private readonly debug = new Map<number, NonNullable<TubeResult['debug']>>();
 
   constructor(private service: GroomService, private state: AppState) {}
 
@@ -51,6 +59,7 @@ export class GroomController {
     this.loaded = result;
     this.last = null;
     this.hairOnScreen = false;
+    this.debug.clear();
     this.loadedSignal.dispatch(result);
     return result;
   }
@@ -80,7 +89,9 @@ export class GroomController {
     return new Promise((resolve) => this.waiters.push(resolve));
   }
 
+  /** The user's Cancel: the running job stops, the last hair stays, groomCancelled says so. */
   cancel(): void {
+    if (this.running) this.userCancelled = this.running.jobId;
     this.service.cancel();
   }
 
@@ -108,6 +119,8 @@ export class GroomController {
   private onTube(tube: TubeResult, jobId: number): void {
     if (this.running?.jobId !== jobId) return;
     this.streamed.push(tube);
+    if (tube.debug) this.debug.set(tube.tube, tube.debug);
+    else if (tube.stats.status !== 'ok') this.debug.delete(tube.tube);
     this.tubeArrived.dispatch(tube);
     // Nothing of this mesh on screen yet: show tubes as they arrive (throttled; the final result replaces it).
     if (this.hairOnScreen) return;
@@ -121,7 +134,7 @@ export class GroomController {
     if (this.running?.jobId !== result.jobId) return; // superseded: a newer job owns the screen
     this.running = null;
     if (result.cancelled) {
-      this.groomCancelled.dispatch();
+      if (this.userCancelled === result.jobId) this.groomCancelled.dispatch();
       this.settle();
       return;
     }
@@ -130,7 +143,8 @@ export class GroomController {
     if (result.crashes.length > 0 && this.last) {
       buffers = this.spliceCrashed(result, this.last.result);
     }
-    const done: GroomDone = { result, buffers, stats: automationStats(result, wallMs), wallMs };
+    const tubes = result.tubes.map((t) => (t.debug || t.stats.status !== 'ok' || !this.debug.has(t.tube) ? t : { ...t, debug: this.debug.get(t.tube) }));
+    const done: GroomDone = { result, tubes, buffers, stats: automationStats(result, wallMs), wallMs };
     this.last = done;
     this.hairOnScreen = true;
     this.groomDone.dispatch(done);
