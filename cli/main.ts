@@ -5,12 +5,8 @@ import { closeSync, openSync, readFileSync, writeFileSync, writeSync } from 'nod
 import { extname } from 'node:path';
 import { HairtubesError } from '../web/core/errors';
 import { loadCoreNode } from '../web/core/loadCoreNode';
-import { CoreSession, type GroomParamsPatch, type GroomStats, type MeshFormat, type StrandBuffers } from '../web/core/session';
-import { generateJsonChunks } from '../web/io/exportJson';
-import { generateObjChunks } from '../web/io/exportObj';
-import { exportHair } from '../web/io/exportHair';
-import { generateGuidesObjChunks, generateSubTubesObjChunks } from '../web/io/exportObjExtras';
-import { generateUsdChunks } from '../web/io/exportUsd';
+import { CoreSession, type GroomParamsPatch, type GroomStats, type MeshFormat } from '../web/core/session';
+import { type ExportParts, exportParts, strandsKindOfPath, type StrandsKind, tubeSourcesOfRun } from '../web/io/exports';
 import {
   booleanFlag,
   choiceFlag,
@@ -238,19 +234,21 @@ const groomFlags: FlagSpecs = {
   stats: { value: false },
 };
 
-type Exporter = (path: string, buffers: StrandBuffers) => void;
-
-/** The exporter for -o, chosen by extension before any work is done. */
-function exporterFor(path: string): Exporter {
+/** The strands kind for -o, chosen by extension before any work is done. */
+function strandsKindFor(path: string): StrandsKind {
+  const kind = strandsKindOfPath(path);
+  if (kind) return kind;
   const ext = extname(path).toLowerCase();
-  if (ext === '.obj') return (out, b) => writeChunks(out, generateObjChunks(b));
-  if (ext === '.json') return (out, b) => writeChunks(out, generateJsonChunks(b));
-  if (ext === '.usda') return (out, b) => writeChunks(out, generateUsdChunks(b));
-  if (ext === '.hair') return (out, b) => writeBytes(out, exportHair(b));
   throw new UsageError(
     `cannot write '${ext || '(no extension)'}' files: -o takes OUT.json, OUT.obj, OUT.usda or OUT.hair`,
     'groom',
   );
+}
+
+/** Text chunks are written as they come (no whole-file string); bytes in one write. */
+function writeParts(path: string, parts: ExportParts): void {
+  if ('bytes' in parts) writeBytes(path, parts.bytes);
+  else writeChunks(path, parts.text);
 }
 
 function objPath(args: ParsedArgs, flag: 'guides' | 'subtubes'): string | undefined {
@@ -320,7 +318,7 @@ async function groom(args: ParsedArgs): Promise<number> {
   const [mesh] = expectPositionals(args, ['MESH'], 'groom');
   const patch = groomPatch(args);
   const output = stringFlag(args, 'output');
-  const exporter = output === undefined ? undefined : exporterFor(output);
+  const outputKind = output === undefined ? undefined : strandsKindFor(output);
   const guidesPath = objPath(args, 'guides');
   const subTubesPath = objPath(args, 'subtubes');
   const stylePath = stringFlag(args, 'style');
@@ -333,17 +331,14 @@ async function groom(args: ParsedArgs): Promise<number> {
     const needDebug = guidesPath !== undefined || subTubesPath !== undefined;
     const { stats, buffers, debug } = runGroom(session, mesh, needDebug);
     const failed = reportFailedTubes(stats);
-    if (output !== undefined && exporter) exporter(output, buffers);
-    if (guidesPath !== undefined) writeChunks(guidesPath, generateGuidesObjChunks(debug.medialPoints, debug.medialOffsets));
+    if (output !== undefined && outputKind) writeParts(output, exportParts(outputKind, { buffers }));
+    const tubes = needDebug ? tubeSourcesOfRun(stats, debug) : [];
+    if (guidesPath !== undefined) writeParts(guidesPath, exportParts('guides', { tubes }));
     if (subTubesPath !== undefined) {
       if (debug.subTubeInfo.length === 0) {
         process.stderr.write('hairtubes: --subtubes: no sub-tubes (fracture is off: set {"fracture": {"enabled": true}} with --style)\n');
       }
-      writeChunks(subTubesPath, generateSubTubesObjChunks({
-        ringPoints: debug.subTubeRingPoints,
-        ringOffsets: debug.subTubeRingOffsets,
-        info: debug.subTubeInfo,
-      }));
+      writeParts(subTubesPath, exportParts('subtubes', { tubes }));
     }
     const t = stats.totals;
     process.stderr.write(
