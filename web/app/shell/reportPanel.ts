@@ -1,5 +1,6 @@
 // The validation report of the loaded mesh (ValidationReport from the core) plus the per-tube errors of the last
-// groom: what was cleaned, the face kinds, boundary loops, warnings, and every tube that was skipped and why.
+// groom: what was cleaned, the face kinds, boundary loops, warnings, every tube that was skipped and why, and the
+// tube classes (the groom's, once there is one).
 import type { ValidationReport, TubeStats } from '../../core/session';
 import { clear, el, fmtCount, row } from './dom';
 
@@ -14,6 +15,16 @@ export function faceKinds(report: ValidationReport): FaceKinds {
     }
   }
   return out;
+}
+
+/**
+ * The report with each groomed tube's class from its stats: the load-time report only guesses from topology (one
+ * boundary loop is "unknown": a card or a closed tip), the groom's field decides it.
+ */
+export function withGroomClasses(report: ValidationReport, tubeStats: readonly TubeStats[]): ValidationReport {
+  if (tubeStats.length === 0) return report;
+  const decided = new Map(tubeStats.map((t) => [t.id, t.class]));
+  return { ...report, tubes: report.tubes.map((t) => ({ ...t, class: decided.get(t.id) ?? t.class })) };
 }
 
 export class ReportPanel {
@@ -94,7 +105,7 @@ export class ReportPanel {
       this.body.append(box);
     }
     const classes = new Map<string, number>();
-    for (const t of report.tubes) classes.set(t.class, (classes.get(t.class) ?? 0) + 1);
+    for (const t of withGroomClasses(report, tubeStats).tubes) classes.set(t.class, (classes.get(t.class) ?? 0) + 1);
     this.body.append(row('classes', [...classes].map(([k, v]) => `${k} ${v}`).join(', ')));
   }
 }
