@@ -68,8 +68,16 @@ function setup(params: Partial<GroomParams> = {}) {
     registerSection(title, build) { const f = new FakeFolder(title); folders.push(f); build(f); return f; },
     onRefresh(listener) { refreshers.push(listener); },
   };
+  // As the real Panel does: every state change refreshes every control and the extensions' listeners.
+  const refresh = (): void => {
+    for (const f of folders) for (const c of f.controllers) c.updateDisplay();
+    for (const r of refreshers) r();
+  };
+  state.paramsChanged.add(refresh);
+  state.displayChanged.add(refresh);
   const ramps: FakeRamp[] = [];
-  const panel = installStylePanel(host, state, (folder, options) => {
+  // The state stands in for the app's actions (the same setParams / setDisplay).
+  const panel = installStylePanel(host, state, state, (folder, options) => {
     const ramp: FakeRamp = { folder: (folder as FakeFolder).title, options, shown: options.initial };
     ramps.push(ramp);
     return { set: (r) => { ramp.shown = r; } };
@@ -83,7 +91,7 @@ function setup(params: Partial<GroomParams> = {}) {
     if (!c) throw new Error(`no control "${label}" in ${folder}`);
     return c;
   };
-  return { state, folders, panel, ramps, changes, displayChanges, byLabel, refresh: () => refreshers.forEach((r) => r()) };
+  return { state, folders, panel, ramps, changes, displayChanges, byLabel, refresh };
 }
 
 const sectionOf = (group: string): string => STYLE_SECTIONS.find((s) => s.group === group)!.title;

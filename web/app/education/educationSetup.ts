@@ -1,10 +1,11 @@
 // Wires the education mode into the app: the "Learn" button at the top of the panel, the docked card, the 3D
-// layers, ←/→ while a step is on, and window.hairtubes.education. main.ts calls installEducation once; everything
-// else listens to the controller, the state and EducationMode.changed (which a link can also drive via setStep).
+// layers, ←/→ while a step is on, and window.hairtubes.education. main.ts creates the EducationMode (DOM-free state:
+// a link drives it too, via setStep) and calls installEducation once; everything here listens to the controller,
+// the state and EducationMode.changed. The params the mode sets refresh the panel like any other change.
 import type { EducationAutomation } from '../shell/automation';
 import type { GroomController } from '../state/controller';
 import { EducationData } from './educationData';
-import { EducationMode, STEPS, type EducationStep } from './education';
+import { type EducationMode, STEPS, type EducationStep } from './education';
 import { EducationPanel } from './educationPanel';
 import { stageReadout } from './educationStats';
 import { crossSectionData } from './crossSectionPlot';
@@ -15,6 +16,7 @@ import { stepShowsHair, type Fig3Source } from '../../viewer/educationLayers';
 import type { Viewer } from '../../viewer/viewer';
 
 export interface EducationHost {
+  mode: EducationMode;
   state: AppState;
   controller: GroomController;
   viewer: Viewer;
@@ -31,9 +33,8 @@ function isTextEntry(target: EventTarget | null): boolean {
   return !!node && (node.tagName === 'INPUT' || node.tagName === 'SELECT' || node.tagName === 'TEXTAREA' || node.isContentEditable);
 }
 
-export function installEducation(host: EducationHost): { mode: EducationMode; automation: EducationAutomation } {
-  const { state, controller, viewer, panel } = host;
-  const mode = new EducationMode(state, () => controller.ready());
+export function installEducation(host: EducationHost): { automation: EducationAutomation } {
+  const { mode, state, controller, viewer, panel } = host;
   const data = new EducationData();
   let fig3Source: Fig3Source = 'field';
   /** Whether the card shows a plot now. */
@@ -109,16 +110,15 @@ export function installEducation(host: EducationHost): { mode: EducationMode; au
 
   // The groom's data, kept whether the mode is on or not (the pool only resends layers that changed).
   if (controller.loaded) data.setMesh(controller.loaded.mesh);
-  if (controller.last) data.groomDone(controller.last.result.tubes, controller.last.buffers);
+  if (controller.last) data.groomDone(controller.last.tubes, controller.last.buffers);
   controller.loadedSignal.add((loaded) => { data.setMesh(loaded.mesh); if (mode.active) refresh(); });
   controller.tubeArrived.add((tube) => data.tubeArrived(tube));
   // A groom starting only changes the card's note while a plot waits for its data ("Computing…").
   controller.groomStarted.add(() => { if ((mode.step === 'fig3' || mode.step === 'fig5') && !plotted) refresh(); });
-  controller.groomDone.add((done) => { data.groomDone(done.result.tubes, done.buffers); if (mode.active) refresh(); });
+  controller.groomDone.add((done) => { data.groomDone(done.tubes, done.buffers); if (mode.active) refresh(); });
   state.selectionChanged.add(() => { if (mode.active) refresh(); });
   mode.changed.add(() => {
     if (!mode.active) fig3Source = 'field';
-    panel.refresh(); // the field and geodesic the mode set (or restored)
     refresh();
   });
 
@@ -135,7 +135,7 @@ export function installEducation(host: EducationHost): { mode: EducationMode; au
     setStep: (step) => mode.setStep(step),
     steps: STEPS,
   };
-  return { mode, automation };
+  return { automation };
 }
 
 /** Outer strands (flags bit 0) of `tube`, or of every tube for −1. */

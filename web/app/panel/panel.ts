@@ -1,29 +1,70 @@
-// The control panel: lil-gui bound to the state's params and display objects (STYLE.md, three.js examples).
+// The control panel: lil-gui over the state's params and display settings (STYLE.md, three.js examples).
 // Slow parameters (they re-run the parameterization: isolines, spacing, λ, field mode, points per ring) regroom on
 // release (onFinishChange); fast ones (hairs, ramp, jitter, seed, smoothing, upsample) regroom while dragging
 // (onChange, coalesced to one request per frame by the controller; the pool drops stale work). Display settings
 // never regroom.
 //
+// Controls are bound to views of the state that write through the actions (the same ones window.hairtubes uses),
+// and the panel refreshes itself on every params or display change, whoever made it.
 // Between "Distribution" and "Display" sits the extension slot: registerSection() adds a folder there (the style
-// and fracture folders of stylePanel.ts); onRefresh() lets them pull state on refresh() too.
+// and fracture folders of stylePanel.ts); onRefresh() lets them pull state on every refresh too.
 import GUI from 'lil-gui';
 import type { GroomParams } from '../../core/session';
+import type { ExportKind } from '../../io/exports';
 import { fromParams, toParams, type Ramp } from './rampModel';
 import { RampWidget } from './rampWidget';
-import type { AppState } from '../state/state';
+import { SLOW_KEYS, type AppState, type DisplaySettings } from '../state/state';
 
+/** What the panel's controls do: the same actions window.hairtubes is built from (shell/actions.ts). */
 export interface PanelActions {
-  openFile(): void;
-  openUrl(): void;
-  exportObj(): void;
-  exportJson(): void;
-  exportUsd(): void;
-  exportHair(): void;
-  exportGuides(): void;
-  exportSubTubes(): void;
-  exportStyle(): void;
-  copyLink(): void;
+  setParams(patch: Partial<GroomParams>, live?: boolean): unknown;
+  setDisplay(patch: Partial<DisplaySettings>): void;
+  pickFile(): void;
+  promptUrl(): void;
+  exportFile(kind: ExportKind): unknown;
+  copyLink(): unknown;
   resetParams(): void;
+}
+
+type PanelParamKey = 'spacing' | 'lambda' | 'field' | 'hairsPerTube' | 'pointsPerRing' | 'project' | 'seed' | 'upsample' | 'jitter';
+const PANEL_PARAM_KEYS: readonly PanelParamKey[] = ['spacing', 'lambda', 'field', 'hairsPerTube', 'pointsPerRing', 'project', 'seed', 'upsample', 'jitter'];
+
+/**
+ * The object lil-gui binds the params controls to: reads the state, writes through actions.setParams. A slow key's
+ * dragged value waits here until release (commit), so nothing regrooms the parameterization mid-drag.
+ */
+function paramsView(state: AppState, actions: PanelActions): { view: Pick<GroomParams, PanelParamKey>; commit: (key: PanelParamKey) => () => void } {
+  const draft = new Map<PanelParamKey, unknown>();
+  const view = {} as Pick<GroomParams, PanelParamKey>;
+  for (const key of PANEL_PARAM_KEYS) {
+    Object.defineProperty(view, key, {
+      enumerable: true,
+      get: () => (draft.has(key) ? draft.get(key) : state.params[key]),
+      set: (value: unknown) => {
+        if (SLOW_KEYS.includes(key)) draft.set(key, value);
+        else actions.setParams({ [key]: value }, true);
+      },
+    });
+  }
+  const commit = (key: PanelParamKey) => (): void => {
+    const value = view[key];
+    draft.delete(key);
+    actions.setParams({ [key]: value }, false);
+  };
+  return { view, commit };
+}
+
+/** The display controls' object: reads the state, every write is a setDisplay (display never regrooms). */
+function displayView(state: AppState, actions: PanelActions): DisplaySettings {
+  const view = {} as DisplaySettings;
+  for (const key of Object.keys(state.display) as Array<keyof DisplaySettings>) {
+    Object.defineProperty(view, key, {
+      enumerable: true,
+      get: () => state.display[key],
+      set: (value: unknown) => actions.setDisplay({ [key]: value }),
+    });
+  }
+  return view;
 }
 
 export class Panel {
@@ -43,93 +84,103 @@ export class Panel {
       smoothingIterations: p.smoothing.iterations,
       smoothingStrength: p.smoothing.strength,
     };
-    const live = (keys: Array<keyof GroomParams>) => () => state.notifyParams(keys, true);
-    const commit = (keys: Array<keyof GroomParams>) => () => state.notifyParams(keys, false);
+    const { view: params, commit } = paramsView(state, actions);
 
     const file = this.gui.addFolder('File');
-    file.add(actions, 'openFile').name('Open mesh… (or drop)');
-    file.add(actions, 'openUrl').name('Open mesh from URL…');
-    file.add(actions, 'copyLink').name('Copy link to this groom');
+    const buttons = {
+      openFile: () => actions.pickFile(),
+      openUrl: () => actions.promptUrl(),
+      copyLink: () => { void actions.copyLink(); },
+      resetParams: () => actions.resetParams(),
+    };
+    file.add(buttons, 'openFile').name('Open mesh… (or drop)');
+    file.add(buttons, 'openUrl').name('Open mesh from URL…');
+    file.add(buttons, 'copyLink').name('Copy link to this groom');
     const exports = file.addFolder('Export');
-    exports.add(actions, 'exportUsd').name('Strands, USD (.usda)');
-    exports.add(actions, 'exportHair').name('Strands, Cem Yuksel (.hair)');
-    exports.add(actions, 'exportObj').name('Strands, OBJ polylines');
-    exports.add(actions, 'exportJson').name('Strands, JSON');
-    exports.add(actions, 'exportGuides').name('Guides (medial axes), OBJ');
-    exports.add(actions, 'exportSubTubes').name('Fracture sub-tubes, OBJ');
-    exports.add(actions, 'exportStyle').name('Style (for the CLI\'s --style)');
-    file.add(actions, 'resetParams').name('Reset parameters');
+    const exportButton = (kind: ExportKind, label: string): void => {
+      exports.add({ [kind]: () => { void actions.exportFile(kind); } }, kind).name(label);
+    };
+    exportButton('usda', 'Strands, USD (.usda)');
+    exportButton('hair', 'Strands, Cem Yuksel (.hair)');
+    exportButton('obj', 'Strands, OBJ polylines');
+    exportButton('json', 'Strands, JSON');
+    exportButton('guides', 'Guides (medial axes), OBJ');
+    exportButton('subtubes', 'Fracture sub-tubes, OBJ');
+    exportButton('style', 'Style (for the CLI\'s --style)');
+    file.add(buttons, 'resetParams').name('Reset parameters');
     file.close();
 
     // --- Parameterization (slow) ---
     const param = this.gui.addFolder('Parameterization');
     const setIsolines = (): void => {
-      p.isolines = this.ui.isolinesAuto ? 'auto' : Math.round(this.ui.isolineCount);
       count.enable(!this.ui.isolinesAuto);
-      state.notifyParams(['isolines']);
+      actions.setParams({ isolines: this.ui.isolinesAuto ? 'auto' : Math.round(this.ui.isolineCount) });
     };
     param.add(this.ui, 'isolinesAuto').name('isolines: auto').onFinishChange(setIsolines);
     const count = param.add(this.ui, 'isolineCount', 4, 128, 1).name('isolines').onFinishChange(setIsolines);
     count.enable(!this.ui.isolinesAuto);
-    param.add(p, 'spacing', ['arclength', 'isovalue']).name('spacing').onFinishChange(commit(['spacing']));
-    param.add(p, 'lambda', 0, 10, 0.05).name('λ (polygon stiffness)').onFinishChange(commit(['lambda']));
-    param.add(p, 'field', ['auto', 'harmonic', 'fiedler']).name('field').onFinishChange(commit(['field']));
+    param.add(params, 'spacing', ['arclength', 'isovalue']).name('spacing').onFinishChange(commit('spacing'));
+    param.add(params, 'lambda', 0, 10, 0.05).name('λ (polygon stiffness)').onFinishChange(commit('lambda'));
+    param.add(params, 'field', ['auto', 'harmonic', 'fiedler']).name('field').onFinishChange(commit('field'));
 
     // --- Strands (fast unless noted) ---
     const strands = this.gui.addFolder('Strands');
-    strands.add(p, 'hairsPerTube', 1, 20000, 1).name('hairs per tube').onChange(live(['hairsPerTube'])).onFinishChange(commit(['hairsPerTube']));
-    strands.add(p, 'pointsPerRing', 4, 64, 1).name('points per ring').onFinishChange(commit(['pointsPerRing']));
+    strands.add(params, 'hairsPerTube', 1, 20000, 1).name('hairs per tube').onFinishChange(commit('hairsPerTube'));
+    strands.add(params, 'pointsPerRing', 4, 64, 1).name('points per ring').onFinishChange(commit('pointsPerRing'));
     const setSmoothing = (isLive: boolean) => (): void => {
-      p.smoothing = { iterations: Math.round(this.ui.smoothingIterations), strength: this.ui.smoothingStrength };
-      state.notifyParams(['smoothing'], isLive);
+      actions.setParams({ smoothing: { iterations: Math.round(this.ui.smoothingIterations), strength: this.ui.smoothingStrength } }, isLive);
     };
     strands.add(this.ui, 'smoothingIterations', 0, 20, 1).name('smoothing iterations').onChange(setSmoothing(true)).onFinishChange(setSmoothing(false));
     strands.add(this.ui, 'smoothingStrength', 0, 1, 0.01).name('smoothing strength').onChange(setSmoothing(true)).onFinishChange(setSmoothing(false));
-    strands.add(p, 'project').name('project onto surface').onChange(commit(['project']));
-    strands.add(p, 'seed', 0, 99999, 1).name('seed').onChange(live(['seed'])).onFinishChange(commit(['seed']));
-    strands.add({ reseed: () => { p.seed = Math.floor(Math.random() * 100000); this.refresh(); state.notifyParams(['seed']); } }, 'reseed').name('new seed');
-    strands.add(p, 'upsample', 1, 8, 1).name('upsample').onChange(live(['upsample'])).onFinishChange(commit(['upsample']));
+    strands.add(params, 'project').name('project onto surface').onFinishChange(commit('project'));
+    strands.add(params, 'seed', 0, 99999, 1).name('seed').onFinishChange(commit('seed'));
+    strands.add({ reseed: () => actions.setParams({ seed: Math.floor(Math.random() * 100000) }) }, 'reseed').name('new seed');
+    strands.add(params, 'upsample', 1, 8, 1).name('upsample').onFinishChange(commit('upsample'));
 
     // --- Distribution ---
     const dist = this.gui.addFolder('Distribution');
     this.rampWidget = new RampWidget(fromParams(p.density), {
       title: 'density over radius (axis → surface)',
-      onInput: (ramp: Ramp) => { p.density = toParams(ramp); state.notifyParams(['density'], true); },
-      onCommit: (ramp: Ramp) => { p.density = toParams(ramp); state.notifyParams(['density'], false); },
+      onInput: (ramp: Ramp) => actions.setParams({ density: toParams(ramp) }, true),
+      onCommit: (ramp: Ramp) => actions.setParams({ density: toParams(ramp) }, false),
     });
     const rampHost = document.createElement('div');
     rampHost.className = 'lil-custom ramp-host';
     rampHost.append(this.rampWidget.dom);
     dist.$children.append(rampHost);
-    dist.add(p, 'jitter', 0, 1, 0.01).name('jitter').onChange(live(['jitter'])).onFinishChange(commit(['jitter']));
+    dist.add(params, 'jitter', 0, 1, 0.01).name('jitter').onFinishChange(commit('jitter'));
 
     // --- (extension slot: style, fracture) ---
 
     // --- Display (viewer only) ---
-    const d = state.display;
+    const d = displayView(state, actions);
     const disp = this.gui.addFolder('Display');
     this.displayFolder = disp;
-    const show = (key: keyof typeof d) => () => state.notifyDisplay(key);
-    disp.add(d, 'mode', { 'fast (lines)': 'fast', 'shaded (ribbons)': 'shaded' }).name('mode').onChange(show('mode'));
-    disp.add(d, 'percent', 0, 100, 1).name('display %').onChange(show('percent'));
-    disp.addColor(d, 'rootColor').name('root colour').onChange(show('rootColor'));
-    disp.addColor(d, 'tipColor').name('tip colour').onChange(show('tipColor'));
+    disp.add(d, 'mode', { 'fast (lines)': 'fast', 'shaded (ribbons)': 'shaded' }).name('mode');
+    disp.add(d, 'percent', 0, 100, 1).name('display %');
+    disp.addColor(d, 'rootColor').name('root colour');
+    disp.addColor(d, 'tipColor').name('tip colour');
     disp.add(d, 'colorSource', {
       'root → tip gradient': 'gradient',
       'mesh colours × gradient': 'mesh',
       'texture × gradient': 'texture',
       'by clump / cell': 'clump',
-    }).name('colour').onChange(show('colorSource'));
-    disp.add(d, 'width', 0.1, 10, 0.05).name('width ×').onChange(show('width'));
-    disp.add(d, 'minPixels', 0.25, 4, 0.05).name('min width (px)').onChange(show('minPixels'));
-    disp.add(d, 'mesh', ['hidden', 'wireframe', 'translucent']).name('mesh').onChange(show('mesh'));
+    }).name('colour');
+    disp.add(d, 'width', 0.1, 10, 0.05).name('width ×');
+    disp.add(d, 'minPixels', 0.25, 4, 0.05).name('min width (px)');
+    disp.add(d, 'mesh', ['hidden', 'wireframe', 'translucent']).name('mesh');
     const debug = disp.addFolder('Debug layers');
-    debug.add(d, 'fieldColors').name('field colour map').onChange(show('fieldColors'));
-    debug.add(d, 'isolines').name('isolines').onChange(show('isolines'));
-    debug.add(d, 'rings').name('rings').onChange(show('rings'));
-    debug.add(d, 'medialAxes').name('medial axes').onChange(show('medialAxes'));
-    debug.add(d, 'rootTipMarkers').name('root / tip markers').onChange(show('rootTipMarkers'));
+    debug.add(d, 'fieldColors').name('field colour map');
+    debug.add(d, 'isolines').name('isolines');
+    debug.add(d, 'rings').name('rings');
+    debug.add(d, 'medialAxes').name('medial axes');
+    debug.add(d, 'rootTipMarkers').name('root / tip markers');
     debug.close();
+
+    // Whoever changed the state (a link, reset, the education mode, automation, another control), every control
+    // shows it.
+    state.paramsChanged.add(() => this.refresh());
+    state.displayChanged.add(() => this.refresh());
   }
 
   /**
@@ -146,13 +197,13 @@ export class Panel {
     return folder;
   }
 
-  /** Call `listener` at the end of every refresh() (extension folders with state of their own, e.g. ramps). */
+  /** Call `listener` whenever the panel refreshes (extension folders with state of their own, e.g. ramps). */
   onRefresh(listener: () => void): void {
     this.refreshListeners.push(listener);
   }
 
-  /** Pull the state into every control (after a link, reset or automation setParams). */
-  refresh(): void {
+  /** Pull the state into every control; runs on every params or display change. */
+  private refresh(): void {
     const p = this.state.params;
     this.ui.isolinesAuto = p.isolines === 'auto';
     if (typeof p.isolines === 'number') this.ui.isolineCount = p.isolines;
@@ -162,7 +213,9 @@ export class Panel {
       c.updateDisplay();
       if (c.property === 'isolineCount') c.enable(!this.ui.isolinesAuto);
     }
-    this.rampWidget.set(fromParams(p.density));
+    // Not while it is the widget's own edit coming back (a redraw per pointer move for nothing).
+    const density = fromParams(p.density);
+    if (JSON.stringify(density) !== JSON.stringify(this.rampWidget.value)) this.rampWidget.set(density);
     for (const listener of this.refreshListeners) listener();
   }
 }

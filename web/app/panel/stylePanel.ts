@@ -2,13 +2,14 @@
 // styleBindings.ts through the panel's extension slot (Panel.registerSection).
 //
 // Controls are bound to small proxy objects whose getters read state.params at the moment, so a link, a reset or
-// automation never leaves a stale slider (Panel.refresh → updateDisplay), and whose setters replace the whole
-// nested object through state.setParams(…, live = true): every style key regrooms while dragging (coalesced by
-// the controller) and commits on release (onFinishChange). Ramps reuse the density ramp's editor.
+// automation never leaves a stale slider (the host refreshes on every change), and whose setters replace the whole
+// nested object through the actions' setParams(…, live = true): every style key regrooms while dragging (coalesced
+// by the controller) and commits on release (onFinishChange). Ramps reuse the density ramp's editor.
 import type GUI from 'lil-gui';
 import { fromParams, type Ramp } from './rampModel';
 import { RampWidget } from './rampWidget';
-import type { AppState } from '../state/state';
+import type { GroomParams } from '../../core/session';
+import type { AppState, DisplaySettings } from '../state/state';
 import {
   bindingPath, FRACTURE_DISPLAY, nextPatternSeed, patchFor, readBinding, STYLE_SECTIONS, TUBE_CELLS_RANGE,
   tubeCellsFor, tubeCellsPatch, type RampAxis, type RampBinding, type StyleBinding,
@@ -30,7 +31,13 @@ export interface FolderLike {
   close(): unknown;
 }
 
-/** The panel's extension seam (Panel implements it). */
+/** Where the controls' edits go: the app's actions (an AppState in tests: the same two methods). */
+export interface StyleActions {
+  setParams(patch: Partial<GroomParams>, live?: boolean): unknown;
+  setDisplay(patch: Partial<DisplaySettings>): void;
+}
+
+/** The panel's extension seam (Panel implements it; it calls the onRefresh listeners on every state change). */
 export interface SectionHost {
   registerSection(title: string, build: (folder: FolderLike) => void): unknown;
   onRefresh(listener: () => void): void;
@@ -78,7 +85,8 @@ export const mountRampWidget: RampMount = (folder, options) => {
   host.className = 'lil-custom ramp-host';
   host.append(widget.dom);
   folder.$children.append(host);
-  return widget;
+  // Refreshes run on every change, the widget's own edits included: redraw only for a different ramp.
+  return { set: (ramp) => { if (JSON.stringify(ramp) !== JSON.stringify(widget.value)) widget.set(ramp); } };
 };
 
 export interface StylePanel {
@@ -89,20 +97,21 @@ export interface StylePanel {
   refresh(): void;
 }
 
-export function installStylePanel(host: SectionHost, state: AppState, mountRamp: RampMount = mountRampWidget): StylePanel {
+export function installStylePanel(host: SectionHost, state: AppState, actions: StyleActions, mountRamp: RampMount = mountRampWidget): StylePanel {
   const controllers = new Map<string, ControllerLike>();
   const ramps = new Map<string, RampHandle>();
   const refreshers: Array<() => void> = [];
 
   const bindOne = (folder: FolderLike, proxy: Record<string, unknown>, b: StyleBinding): void => {
     const path = bindingPath(b);
-    const commit = (): void => state.notifyParams([b.group], false);
+    // Release: the group as it is now, committed (not live).
+    const commit = (): void => { actions.setParams({ [b.group]: state.params[b.group] }, false); };
     if (b.kind === 'ramp') {
       ramps.set(path, mountRamp(folder, {
         title: b.title,
         axis: b.axis,
         initial: rampOf(state, b),
-        onInput: (r) => state.setParams(patchFor(state.params, b, r), true),
+        onInput: (r) => actions.setParams(patchFor(state.params, b, r), true),
         onCommit: commit,
       }));
       refreshers.push(() => ramps.get(path)?.set(rampOf(state, b)));
@@ -111,7 +120,7 @@ export function installStylePanel(host: SectionHost, state: AppState, mountRamp:
     Object.defineProperty(proxy, b.key, {
       enumerable: true,
       get: () => readBinding(state.params, b),
-      set: (value: unknown) => state.setParams(patchFor(state.params, b, value), true),
+      set: (value: unknown) => actions.setParams(patchFor(state.params, b, value), true),
     });
     const c = b.kind === 'number'
       ? folder.add(proxy, b.key, b.min, b.max, b.step)
@@ -129,19 +138,17 @@ export function installStylePanel(host: SectionHost, state: AppState, mountRamp:
   }
 
   function addFractureExtras(folder: FolderLike): void {
-    const actions = {
+    const buttons = {
       newPattern: (): void => {
         const f = state.params.fracture;
-        state.setParams({ fracture: { ...f, seed: nextPatternSeed(f.seed) } });
-        controllers.get('fracture.seed')?.updateDisplay();
+        actions.setParams({ fracture: { ...f, seed: nextPatternSeed(f.seed) } });
       },
       clearTubeCells: (): void => {
         if (state.selectedTube < 0) return;
-        state.setParams(tubeCellsPatch(state.params, state.selectedTube, null));
-        updateTubeControls();
+        actions.setParams(tubeCellsPatch(state.params, state.selectedTube, null));
       },
     };
-    controllers.set('fracture.newPattern', folder.add(actions, 'newPattern').name('new pattern'));
+    controllers.set('fracture.newPattern', folder.add(buttons, 'newPattern').name('new pattern'));
 
     // K for the selected tube: an override in params.fracture.tubeCells (the tube card shows which applies).
     const perTube: Record<string, unknown> = {};
@@ -150,17 +157,23 @@ export function installStylePanel(host: SectionHost, state: AppState, mountRamp:
       get: () => tubeCellsFor(state.params.fracture, state.selectedTube).cells,
       set: (value: unknown) => {
         if (state.selectedTube < 0) return;
-        state.setParams(tubeCellsPatch(state.params, state.selectedTube, Number(value)), true);
+        actions.setParams(tubeCellsPatch(state.params, state.selectedTube, Number(value)), true);
       },
     });
     const tubeCells = folder.add(perTube, 'tubeCells', TUBE_CELLS_RANGE.min, TUBE_CELLS_RANGE.max, TUBE_CELLS_RANGE.step)
-      .onFinishChange(() => { state.notifyParams(['fracture'], false); updateTubeControls(); });
-    const clear = folder.add(actions, 'clearTubeCells').name('selected tube: use the groom’s cells');
+      .onFinishChange(() => { actions.setParams({ fracture: state.params.fracture }, false); });
+    const clear = folder.add(buttons, 'clearTubeCells').name('selected tube: use the groom’s cells');
     controllers.set('fracture.tubeCells', tubeCells);
     controllers.set('fracture.clearTubeCells', clear);
 
+    const display: Record<string, unknown> = {};
     for (const { key, label } of FRACTURE_DISPLAY) {
-      controllers.set(`display.${key}`, folder.add(state.display, key).name(label).onChange(() => state.notifyDisplay(key)));
+      Object.defineProperty(display, key, {
+        enumerable: true,
+        get: () => state.display[key],
+        set: (value: unknown) => actions.setDisplay({ [key]: value }),
+      });
+      controllers.set(`display.${key}`, folder.add(display, key).name(label));
     }
 
     const updateTubeControls = (): void => {
@@ -173,7 +186,6 @@ export function installStylePanel(host: SectionHost, state: AppState, mountRamp:
       // The pattern's controls mean nothing while fracture is off (the toggle itself and the display stay live).
       for (const key of ['cells', 'seed', 'section', 'separation', 'taper', 'newPattern']) controllers.get(`fracture.${key}`)?.enable(on);
     };
-    controllers.get('fracture.enabled')?.onChange(() => updateTubeControls());
     state.selectionChanged.add(updateTubeControls);
     refreshers.push(updateTubeControls);
     updateTubeControls();

@@ -26,7 +26,7 @@
 //                                                  // resolves with the file name once the download started
 //     setCamera({position, target, fov?}): void,   // as a link sets it
 //     select(tube): void,                          // select a tube (-1: none), as a click would
-//     report: ValidationReport | null,             // of the loaded mesh
+//     report: ValidationReport | null,             // of the loaded mesh (tube classes: the last groom's)
 //     version: string,                             // app version + core version
 //     education: {                                 // the step-through of the method (app/educationSetup.ts)
 //       step: 'off'|'a'|'b'|'c'|'d'|'e'|'f'|'fig3'|'fig5',  // the step shown; 'off' = the mode is closed
@@ -41,8 +41,11 @@
 // (invalid parameters) or loadFile (bad file) leaves the previous mesh, settings and hair in place.
 import type { GroomParams, GroomParamsPatch, ValidationReport } from '../../core/session';
 import type { AutomationStats } from '../state/buffers';
+import type { GroomController } from '../state/controller';
 import type { EducationStep, LinkCamera } from '../link/linkSchema';
-import type { DisplaySettings } from '../state/state';
+import type { AppState, DisplaySettings } from '../state/state';
+import type { AppActions } from './actions';
+import { withGroomClasses } from './reportPanel';
 
 export interface EducationAutomation {
   readonly step: EducationStep;
@@ -73,6 +76,39 @@ declare global {
   interface Window {
     hairtubes?: HairtubesAutomation;
   }
+}
+
+export interface AutomationExtras {
+  state: AppState;
+  controller: Pick<GroomController, 'last' | 'loaded'>;
+  education: EducationAutomation;
+  version: string;
+}
+
+/** window.hairtubes from the app's actions (the ones the panel uses) plus read-only views of the state. */
+export function createAutomation(actions: AppActions, { state, controller, education, version }: AutomationExtras): HairtubesAutomation {
+  return {
+    education,
+    state: { params: state.params, display: state.display },
+    get stats() { return controller.last?.stats ?? null; },
+    ready: () => actions.ready(),
+    setParams: (patch) => actions.setParams(patch),
+    loadSample: (id) => actions.loadSample(id),
+    loadFile: (name, bytes) => actions.openFile(name, bytes),
+    loadUrl: (url) => actions.openUrl(url),
+    link: () => actions.link(),
+    openLink: (hash) => actions.openLinkFragment(hash),
+    exportFile: (kind) => actions.exportFile(kind),
+    setCamera: (camera) => actions.setCamera(camera),
+    setDisplay: (patch) => actions.setDisplay(patch),
+    select: (tube) => actions.select(tube),
+    // The groom's tube classes once there is one (the load-time report can only guess cards and closed tips).
+    get report() {
+      const loaded = controller.loaded;
+      return loaded ? withGroomClasses(loaded.report, controller.last?.result.stats.tubes ?? []) : null;
+    },
+    version,
+  };
 }
 
 export function installAutomation(api: HairtubesAutomation): void {

@@ -1,6 +1,7 @@
 // Document-level drag and drop (three.js editor) with a visible overlay, plus a file input button. A drop may
 // carry a mesh and a texture image for it (or a texture alone, for the mesh already open): partitionDrop sorts them.
 import { el } from './dom';
+import { Signal } from '../state/signals';
 import { isTextureName, TEXTURE_EXTENSIONS } from '../../viewer/textureColors';
 
 /** A drop's files: the mesh to open (the first non-image), the texture (the first image), and the rest. */
@@ -15,7 +16,9 @@ export function partitionDrop<T extends { name: string }>(files: readonly T[]): 
   return { mesh, texture, ignored };
 }
 
-export function installDropZone(onFiles: (files: File[]) => void): { overlay: HTMLElement; pickButton: HTMLButtonElement } {
+/** The page-wide drop target and the "Open mesh…" button; `files` fires with each drop or pick. */
+export function installDropZone(): { overlay: HTMLElement; pickButton: HTMLButtonElement; files: Signal<File[]> } {
+  const onFiles = new Signal<File[]>();
   const overlay = el('div', 'drop-overlay');
   overlay.append(el('div', 'drop-overlay-text', 'Drop a hair-tube mesh (.obj, .ply, .glb, .gltf, .stl) and/or its texture (.png, .jpg, .webp)'));
   overlay.hidden = true;
@@ -44,7 +47,7 @@ export function installDropZone(onFiles: (files: File[]) => void): { overlay: HT
     depth = 0;
     overlay.hidden = true;
     const files = [...(e.dataTransfer?.files ?? [])];
-    if (files.length) onFiles(files);
+    if (files.length) onFiles.dispatch(files);
   });
 
   const input = el('input');
@@ -55,12 +58,12 @@ export function installDropZone(onFiles: (files: File[]) => void): { overlay: HT
   input.addEventListener('change', () => {
     const files = [...(input.files ?? [])];
     input.value = '';
-    if (files.length) onFiles(files);
+    if (files.length) onFiles.dispatch(files);
   });
   document.body.append(input);
   const pickButton = el('button', 'open-button', 'Open mesh…');
   pickButton.type = 'button';
   pickButton.title = 'Open a mesh file, and optionally its texture image (or drop them anywhere on the page)';
   pickButton.addEventListener('click', () => input.click());
-  return { overlay, pickButton };
+  return { overlay, pickButton, files: onFiles };
 }

@@ -1,6 +1,6 @@
 // The one state object of the app (STYLE.md, three.js editor): the groom parameters (sent to the core as-is),
-// the display settings (viewer only, never regroom) and the selection, each with a change signal.
-// The panel is bound to these plain objects; whoever edits them calls the matching notify method.
+// the display settings (viewer only, never regroom) and the selection, each with a change signal. Every change
+// goes through a method here, which notifies: the panel, the groom loop and the autosave listen.
 import type { GroomParams } from '../../core/session';
 import type { ColorSource, DisplayMode, DisplaySettings, MeshDisplay } from '../../viewer/displayTypes';
 import { Signal } from './signals';
@@ -89,10 +89,12 @@ export interface ParamsChange {
 }
 
 export class AppState {
+  /** Read freely; change only through the methods below, which notify (the panel refreshes on their signals). */
   readonly params: GroomParams = defaultParams();
   readonly display: DisplaySettings = defaultDisplay();
   /** The selected tube id, or -1. */
   selectedTube = -1;
+  private restoringNow = false;
 
   readonly paramsChanged = new Signal<ParamsChange>();
   readonly displayChanged = new Signal<keyof DisplaySettings | null>();
@@ -100,17 +102,7 @@ export class AppState {
 
   /** Apply a patch to params (nested objects replaced whole, like the core) and notify. */
   setParams(patch: Partial<GroomParams>, live = false): void {
-    const keys = Object.keys(patch) as Array<keyof GroomParams>;
-    for (const key of keys) {
-      const value = patch[key];
-      if (value === undefined) continue;
-      (this.params as unknown as Record<string, unknown>)[key] = structuredCloneSafe(value);
-    }
-    this.paramsChanged.dispatch({ keys, live });
-  }
-
-  notifyParams(keys: Array<keyof GroomParams>, live = false): void {
-    this.paramsChanged.dispatch({ keys, live });
+    this.paramsChanged.dispatch({ keys: this.assignParams(patch), live });
   }
 
   setDisplay(patch: Partial<DisplaySettings>): void {
@@ -119,8 +111,24 @@ export class AppState {
     this.displayChanged.dispatch(keys.length === 1 ? keys[0] : null);
   }
 
-  notifyDisplay(key: keyof DisplaySettings | null = null): void {
-    this.displayChanged.dispatch(key);
+  /**
+   * Replace params and display with a link's or the autosave's, applied before their mesh opens, and notify both.
+   * Listeners see `restoring`: views refresh, nothing regrooms or autosaves (the mesh about to open grooms with
+   * these settings, and it is what the autosave must name).
+   */
+  restore(params: GroomParams, display: DisplaySettings): void {
+    this.restoringNow = true;
+    try {
+      this.paramsChanged.dispatch({ keys: this.assignParams(params), live: false });
+      this.setDisplay(display);
+    } finally {
+      this.restoringNow = false;
+    }
+  }
+
+  /** true while restore() notifies. */
+  get restoring(): boolean {
+    return this.restoringNow;
   }
 
   select(tube: number): void {
@@ -129,10 +137,14 @@ export class AppState {
     this.selectionChanged.dispatch(tube);
   }
 
-  toggleFlip(tube: number): void {
-    const flip = new Set(this.params.flip);
-    if (flip.has(tube)) flip.delete(tube); else flip.add(tube);
-    this.setParams({ flip: [...flip].sort((a, b) => a - b) });
+  private assignParams(patch: Partial<GroomParams>): Array<keyof GroomParams> {
+    const keys = Object.keys(patch) as Array<keyof GroomParams>;
+    for (const key of keys) {
+      const value = patch[key];
+      if (value === undefined) continue;
+      (this.params as unknown as Record<string, unknown>)[key] = structuredCloneSafe(value);
+    }
+    return keys;
   }
 }
 

@@ -1,0 +1,99 @@
+// Work → screen: what the groom loop (GroomController) and the open mesh (MeshDocument) show — the progress bar,
+// hair as it streams in and when done, the debug overlays, the validation report, the perf readout, the tube card,
+// and the banners about the groom.
+import type { LoadResult } from '../../core/groomService';
+import type { GroomProgress } from '../../core/groomService';
+import type { StrandBuffers, TubeReport, TubeStats, ValidationReport } from '../../core/session';
+import type { StrandTexture } from '../../viewer/strandColors';
+import type { TubeResult } from '../../core/groomService';
+import type { OpenedMesh } from '../document/meshDocument';
+import { tubeCellsFor } from '../panel/styleBindings';
+import type { AutomationStats } from '../state/buffers';
+import type { GroomController } from '../state/controller';
+import type { Signal } from '../state/signals';
+import type { AppState } from '../state/state';
+import type { Notices } from './messages';
+
+/** The parts of the screen the groom drives (the real Viewer, ReportPanel, … implement them). */
+export interface GroomScreen {
+  viewer: {
+    setMesh(mesh: LoadResult['mesh']): void;
+    setHair(buffers: StrandBuffers): void;
+    setTubeDebug(tubes: TubeResult[], vertexCount: number): void;
+    setTexture(texture: StrandTexture | null): void;
+    setSelected(tube: number): void;
+    applyDisplay(): void;
+  };
+  report: { show(name: string, report: ValidationReport | null, tubeStats?: TubeStats[]): void; setOpen(open: boolean): void };
+  perf: { update(stats: AutomationStats | null): void };
+  progress: { start(): void; update(p: GroomProgress): void; stop(): void };
+  tubeCard: {
+    show(tube: number, stats: TubeStats | undefined, report: TubeReport | undefined, flipped: boolean,
+      fracture?: { enabled: boolean; cells: number; override: boolean }): void;
+    hide(): void;
+  };
+  sampleMenu: { setCurrent(id: string): void };
+  setTitle(title: string): void;
+}
+
+export interface GroomViewDeps {
+  state: AppState;
+  controller: GroomController;
+  document: { readonly name: string; readonly opened: Signal<OpenedMesh>; readonly textureChanged: Signal<StrandTexture | null> };
+  notices: Notices;
+  screen: GroomScreen;
+  /**
+   * No progressive hair on a software rasterizer: each partial frame costs most of a second, and it delayed the
+   * complete groom from ~1 s to 16 s (measured on the sample).
+   */
+  softwareRendering: boolean;
+}
+
+export function installGroomView({ state, controller, document, notices, screen, softwareRendering }: GroomViewDeps): void {
+  const { viewer, report, tubeCard } = screen;
+  /** The mesh and failure count last announced, so a regroom with the same failures does not say it again. */
+  let announced = '';
+
+  const showTubeCard = (): void => {
+    const tube = state.selectedTube;
+    if (tube < 0) { tubeCard.hide(); return; }
+    const stats = controller.last?.result.stats.tubes.find((t) => t.id === tube);
+    const tubeReport = controller.loaded?.report.tubes.find((t) => t.id === tube);
+    tubeCard.show(tube, stats, tubeReport, state.params.flip.includes(tube),
+      { enabled: state.params.fracture.enabled, ...tubeCellsFor(state.params.fracture, tube) });
+  };
+
+  document.opened.add(({ name, sample, loaded }) => {
+    announced = '';
+    screen.sampleMenu.setCurrent(sample);
+    viewer.setMesh(loaded.mesh);
+    report.show(name, loaded.report);
+    screen.setTitle(`${name} — hairtubes`);
+  });
+  document.textureChanged.add((texture) => viewer.setTexture(texture));
+  state.displayChanged.add(() => viewer.applyDisplay());
+  state.selectionChanged.add((tube) => { viewer.setSelected(tube); showTubeCard(); });
+
+  controller.groomStarted.add(() => screen.progress.start());
+  controller.progress.add((p) => screen.progress.update(p));
+  controller.idle.add(() => screen.progress.stop());
+  controller.partial.add((buffers) => { if (!softwareRendering) viewer.setHair(buffers); });
+  controller.groomCancelled.add(() => notices.show('Groom cancelled; showing the last finished hair.', 'info'));
+  controller.error.add(({ message }) => notices.error(message));
+  controller.groomDone.add((done) => {
+    viewer.setHair(done.buffers);
+    if (done.tubes.some((t) => t.debug) && controller.loaded) {
+      viewer.setTubeDebug(done.tubes, controller.loaded.mesh.meshPositions.length / 3);
+    }
+    report.show(document.name, controller.loaded?.report ?? null, done.result.stats.tubes);
+    screen.perf.update(done.stats);
+    showTubeCard();
+    const failed = done.stats.errors.length;
+    const key = `${document.name}#${failed}`;
+    if (failed > 0 && announced !== key) {
+      announced = key;
+      report.setOpen(true);
+      notices.show(`${failed} of ${done.stats.tubes} tube(s) could not be groomed and were skipped: see the validation report.`, 'warning');
+    }
+  });
+}
