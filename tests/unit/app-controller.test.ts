@@ -1,91 +1,12 @@
 // The app's groom loop against an in-test GroomService: coalescing, latest wins, ready(), errors that keep work,
 // crash splicing, and the automation stats record.
 import { describe, expect, it } from 'vitest';
-import type { GroomHandlers, GroomResult, GroomService, LoadResult, MeshSource, TubeResult } from '../../web/core/groomService';
-import type { GroomParams, GroomParamsPatch, GroomStats, StrandBuffers, TubeStats, ValidationReport } from '../../web/core/session';
+import type { GroomResult, MeshSource } from '../../web/core/groomService';
+import type { GroomStats } from '../../web/core/session';
 import { GroomController } from '../../web/app/state/controller';
 import { AppState } from '../../web/app/state/state';
 import { automationStats } from '../../web/app/state/buffers';
-import { concatBuffers } from '../../web/core/strandBuffers';
-
-function strand(tube: number, points = 3): StrandBuffers {
-  const positions = new Float32Array(points * 3).map((_, i) => tube + i * 0.1);
-  const t = new Float32Array(points).map((_, i) => i / (points - 1));
-  return {
-    positions, offsets: new Uint32Array([0, points]), tube: new Uint32Array([tube]), r: new Float32Array(1),
-    theta: new Float32Array(1), flags: new Uint32Array(1), rootUV: new Float32Array(2), color: new Float32Array(3), clump: new Uint32Array(1),
-    t, width: new Float32Array(points).fill(0.01),
-  };
-}
-
-function tubeStats(id: number, status = 'ok', message?: string): TubeStats {
-  return {
-    id, status, message, class: 'open-both', vertices: 10, faces: 8, eigenvalues: [], field: 'harmonic',
-    chosenEigenvector: -1, flipped: false, rings: 3, strands: status === 'ok' ? 1 : 0, points: status === 'ok' ? 3 : 0,
-    warnings: [], strays: 0, subTubes: 0, ms: { operators: 1, field: 2, rings: 3, strands: 4, style: 0 }, diagnostics: null,
-  };
-}
-
-/** A fake pool: `tubes` tubes, tube ids in `crash` crash, `bad` fail; resolves on a microtask chain. */
-class FakeService implements GroomService {
-  readonly workerCount = 1;
-  grooms: GroomParamsPatch[] = [];
-  loads = 0;
-  crash = new Set<number>();
-  bad = new Set<number>();
-  private job = 0;
-  private current: { jobId: number; resolve: (r: GroomResult) => void; partial: GroomResult } | null = null;
-  constructor(public tubes = 2) {}
-
-  async load(source: MeshSource): Promise<LoadResult> {
-    if (source.kind === 'file' && new TextDecoder().decode(source.bytes) === 'bad') throw new Error('parse-error: line 1');
-    this.loads++;
-    const report: ValidationReport = { clean: {} as ValidationReport['clean'], tubes: [] };
-    return {
-      name: source.name, tubeCount: this.tubes, report,
-      mesh: { meshPositions: new Float32Array(9), meshTriangles: new Uint32Array([0, 1, 2]), meshEdges: new Uint32Array(0), vertexTube: new Uint32Array(3) },
-    };
-  }
-
-  groom(params: GroomParamsPatch, handlers?: GroomHandlers): { jobId: number; done: Promise<GroomResult> } {
-    this.grooms.push(params);
-    const jobId = ++this.job;
-    if (this.current) this.current.resolve({ ...this.current.partial, cancelled: true });
-    const tubes: TubeResult[] = [];
-    const crashes: GroomResult['crashes'] = [];
-    for (let id = 0; id < this.tubes; id++) {
-      if (this.crash.has(id)) { crashes.push({ tube: id, message: 'RuntimeError: unreachable' }); tubes.push({ tube: id, stats: tubeStats(id, 'internal', 'worker crashed') }); continue; }
-      if (this.bad.has(id)) { tubes.push({ tube: id, stats: tubeStats(id, 'no-valid-field', 'no field passes') }); continue; }
-      tubes.push({ tube: id, stats: tubeStats(id), buffers: strand(id + jobId * 100) });
-    }
-    const buffers = concatBuffers(tubes.flatMap((t) => (t.buffers ? [t.buffers] : [])));
-    const stats: GroomStats = {
-      tubes: tubes.map((t) => t.stats),
-      totals: { tubes: this.tubes, groomed: tubes.filter((t) => t.buffers).length, failed: tubes.filter((t) => !t.buffers).length,
-        strands: buffers.offsets.length - 1, points: buffers.positions.length / 3,
-        ms: { load: 0, operators: 0, field: 0, rings: 0, strands: 0, style: 0, buffers: 0.5, run: 1 } },
-      checksum: `fnv1a32:${jobId.toString(16).padStart(8, '0')}`,
-      counters: { loads: 1, operators: 0, eigenSolves: 0, fields: 0, rings: 0, strands: 0, styles: 0, buffers: 0 },
-    };
-    const result: GroomResult = { jobId, cancelled: false, tubes, stats, buffers, crashes };
-    const done = new Promise<GroomResult>((resolve) => {
-      this.current = { jobId, resolve, partial: result };
-      setTimeout(() => {
-        for (const t of tubes) handlers?.onTube?.(t, jobId);
-        if (this.current?.jobId === jobId) this.current = null;
-        resolve(result);
-      }, 50);
-    });
-    return { jobId, done };
-  }
-
-  cancel(): void {
-    if (this.current) { this.current.resolve({ ...this.current.partial, cancelled: true }); this.current = null; }
-  }
-
-  params(): GroomParams { return new AppState().params; }
-  dispose(): void {}
-}
+import { FakeService, strand, tubeStats } from './support/fakeGroomService';
 
 const objSource = (text = 'v 0 0 0'): MeshSource => ({ kind: 'file', name: 'a.obj', format: 'obj', bytes: new TextEncoder().encode(text) });
 

@@ -26,7 +26,7 @@ export interface ActionsUi {
 export interface ActionsDeps {
   state: AppState;
   document: MeshDocument;
-  controller: Pick<GroomController, 'ready' | 'cancel' | 'last'>;
+  controller: Pick<GroomController, 'cancel' | 'last'>;
   link: Pick<AppLink, 'shareLink' | 'autosave'>;
   notices: Notices;
   education: { setStep(step: EducationStep): Promise<void> };
@@ -40,8 +40,11 @@ export type AppActions = ReturnType<typeof createActions>;
 
 export function createActions({ state, document, controller, link, notices, education, camera, ui, appVersion }: ActionsDeps) {
   const actions = {
-    /** Resolves with the stats once nothing is opening, scheduled or grooming. */
-    ready: (): Promise<Stats> => controller.ready(),
+    /**
+     * Resolves with the stats once nothing is opening, scheduled or grooming: asked at startup, before the first
+     * mesh is even fetched, it waits for that mesh's groom (the controller alone would answer null).
+     */
+    ready: (): Promise<Stats> => document.ready(),
 
     /** Patch params (nested objects replaced whole) and regroom; `live` while a control is being dragged. */
     setParams(patch: Partial<GroomParams>, live = false): Promise<Stats> {

@@ -11,7 +11,8 @@
 //       ms: { operators, field, rings, strands, buffers, wall },   // stage ms summed over tubes; wall = request→hair
 //       checksum: string,         // 'fnv1a32:xxxxxxxx', the merged GroomResult.stats.checksum (= CLI --stats)
 //     } | null,
-//     ready(): Promise<stats>,    // resolves when the current groom completes (including one a param change started)
+//     ready(): Promise<stats>,    // resolves when the current groom completes (including one a param change or a
+//                                 // mesh being opened started; at startup: the first mesh's groom)
 //     setParams(patch): Promise<stats>,            // patch GroomParams (nested objects replaced whole) and regroom
 //     loadSample(id): Promise<stats>,              // id from public/samples/manifest.json
 //     loadFile(name, bytes: Uint8Array): Promise<stats>,  // as if dropped; rejects with the message for a bad file

@@ -1,0 +1,136 @@
+// The app's rooms wired as main.ts wires them, without the browser: the MeshDocument (every open path), the
+// actions and window.hairtubes built from them, the groom's screen wiring and the real banners (on a fake DOM),
+// over an in-test GroomService. What a new user meets first: ready() at startup, banners when the mesh changes.
+import { afterAll, beforeAll, describe, expect, it } from 'vitest';
+import { MeshDocument } from '../../web/app/document/meshDocument';
+import { EducationMode, STEPS } from '../../web/app/education/education';
+import { AppLink } from '../../web/app/link/appLink';
+import type { LinkState } from '../../web/app/link/linkSchema';
+import { createMeshStore } from '../../web/app/link/meshStore';
+import { createActions } from '../../web/app/shell/actions';
+import { createAutomation } from '../../web/app/shell/automation';
+import { installGroomView, type GroomScreen } from '../../web/app/shell/groomView';
+import { Messages } from '../../web/app/shell/messages';
+import type { SampleEntry } from '../../web/app/shell/samples';
+import { GroomController } from '../../web/app/state/controller';
+import { AppState } from '../../web/app/state/state';
+import { installFakeDom } from './support/fakeDom';
+import { FakeService } from './support/fakeGroomService';
+
+const obj = (text: string) => new TextEncoder().encode(text);
+const sleep = (ms: number) => new Promise((r) => setTimeout(r, ms));
+const SAMPLES: SampleEntry[] = [{ id: 'sample_groom', name: 'Sample groom', file: 'sample_groom.obj' }];
+
+/** The rooms as main.ts wires them; the sample list arrives `manifestMs` after the start (a fetch). */
+function app(options: { tubes?: number; manifestMs?: number } = {}) {
+  const state = new AppState();
+  const service = new FakeService(options.tubes ?? 2);
+  const controller = new GroomController(service, state);
+  state.paramsChanged.add(() => { if (!state.restoring) void controller.requestGroom(); });
+  const messages = new Messages();
+  const samples = sleep(options.manifestMs ?? 0).then(() => SAMPLES);
+  const document = new MeshDocument({
+    state, controller, notices: messages, samples,
+    fetchSample: async () => obj('v 0 0 0'),
+    fetchUrl: async () => obj('v 1 1 1'),
+    meshStore: createMeshStore({ indexedDB: null }),
+    decodeTexture: async () => ({ width: 1, height: 1, data: new Uint8ClampedArray(4) }),
+  });
+  const education = new EducationMode(state, () => controller.ready());
+  const written: LinkState[] = [];
+  const link = new AppLink({
+    state, document, education, camera: { get: () => ({ position: [0, 0, 5], target: [0, 0, 0], fov: 45 }) },
+    sync: { update: (s) => { written.push(s); }, shareLink: () => 'https://example.test/#s=x' },
+  });
+  const actions = createActions({
+    state, document, controller, link, notices: messages, education, camera: { set: () => {} },
+    ui: { pickFile: () => {}, promptUrl: () => null, copyText: async () => {}, download: () => {}, exportNote: () => {} },
+    appVersion: 'hairtubes test',
+  });
+  const nothing = (): void => {};
+  const screen: GroomScreen = {
+    viewer: { setMesh: nothing, setHair: nothing, setTubeDebug: nothing, setTexture: nothing, setSelected: nothing, applyDisplay: nothing },
+    report: { show: nothing, setOpen: nothing },
+    perf: { update: nothing },
+    progress: { start: nothing, update: nothing, stop: nothing },
+    tubeCard: { show: nothing, hide: nothing },
+    sampleMenu: { setCurrent: nothing },
+    setTitle: nothing,
+  };
+  installGroomView({ state, controller, document, notices: messages, screen, softwareRendering: false });
+  const automation = createAutomation(actions, {
+    state, controller, version: 'hairtubes test',
+    education: { get step() { return education.step; }, setStep: (s) => education.setStep(s), steps: STEPS },
+  });
+  return { state, service, controller, messages, document, actions, automation, written };
+}
+
+let removeDom: () => void;
+beforeAll(() => { removeDom = installFakeDom(); });
+afterAll(() => removeDom?.());
+
+describe('startup', () => {
+  it('ready() asked as soon as window.hairtubes exists resolves with the first groom\'s stats', async () => {
+    const { document, automation, controller } = app({ manifestMs: 30 });
+    const started = document.openDefault(); // main.ts starts the default sample, then installs window.hairtubes
+    const stats = await automation.ready();
+    expect(stats).not.toBeNull();
+    expect(stats).toBe(controller.last?.stats);
+    expect(stats).toMatchObject({ tubes: 2, groomedTubes: 2 });
+    expect(await started).toBe(stats);
+  });
+
+  it('opens a link\'s sample with its settings and names it in the autosave', async () => {
+    const { actions, state, document, written } = app();
+    const link: LinkState = {
+      v: 2, source: { kind: 'sample', id: 'sample_groom' },
+      params: { ...state.params, hairsPerTube: 321, flip: [1] }, display: { ...state.display, percent: 40 },
+    };
+    const stats = await actions.openLink(link);
+    expect(stats).toMatchObject({ tubes: 2 });
+    expect(state.params).toMatchObject({ hairsPerTube: 321, flip: [1] }); // a link's sample keeps its flips
+    expect(state.display.percent).toBe(40);
+    expect(document.source).toEqual({ kind: 'sample', id: 'sample_groom' });
+    // Nothing was written while the link was half applied (the old mesh still open); then the link's groom.
+    expect(written.length).toBeGreaterThan(0);
+    expect(written.every((s) => s.source.kind === 'sample' && s.params.hairsPerTube === 321)).toBe(true);
+  });
+});
+
+describe('banners when another mesh opens', () => {
+  const failedText = '1 of 2 tube(s) could not be groomed and were skipped: see the validation report.';
+
+  it('the previous mesh\'s "tubes could not be groomed" banner is dismissed', async () => {
+    const { actions, service, messages } = app();
+    service.bad.add(1);
+    await actions.openFile('a.obj', obj('v 0 0 0'));
+    expect(messages.texts()).toContain(failedText);
+    service.bad.clear();
+    await actions.openFile('b.obj', obj('v 1 1 1'));
+    expect(messages.texts()).not.toContain(failedText);
+  });
+
+  it('a failed open keeps the mesh and its banners', async () => {
+    const { actions, service, messages } = app();
+    service.bad.add(1);
+    await actions.openFile('a.obj', obj('v 0 0 0'));
+    await expect(actions.openFile('broken.obj', obj('bad'))).rejects.toThrow(/parse-error/);
+    expect(messages.texts()).toContain(failedText);
+    expect(messages.texts().some((t) => t.startsWith('Could not open "broken.obj"'))).toBe(true);
+  });
+
+  it('opening a mesh while the sample grooms is not a cancel; the user\'s Cancel is', async () => {
+    const { actions, controller, messages } = app();
+    const first = actions.loadSample('sample_groom');
+    while (!controller.running) await sleep(5); // the sample is grooming
+    await actions.openFile('b.obj', obj('v 1 1 1'));
+    await first;
+    const cancelled = 'Groom cancelled; showing the last finished hair.';
+    expect(messages.texts()).not.toContain(cancelled);
+    const again = actions.setParams({ seed: 7 });
+    while (!controller.running) await sleep(5);
+    actions.cancel();
+    await again;
+    expect(messages.texts()).toContain(cancelled);
+  });
+});
