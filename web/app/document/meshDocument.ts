@@ -11,7 +11,7 @@ import type { LinkSource, LinkState } from '../link/linkSchema';
 import { checkMeshMatch, hashBytes, type MeshMeta, type MeshStore } from '../link/meshStore';
 import { meshNameFromUrl } from '../link/meshUrl';
 import { partitionDrop } from '../shell/dropZone';
-import type { Notices } from '../shell/messages';
+import { MESH_SCOPE, type Notices } from '../shell/messages';
 import { DEFAULT_SAMPLE, type SampleEntry } from '../shell/samples';
 import type { AutomationStats } from '../state/buffers';
 import type { GroomController } from '../state/controller';
@@ -238,6 +238,7 @@ export class MeshDocument {
     }
     const sample = origin.kind === 'sample' ? origin.id : '';
     this.current = { name, sample, source: origin };
+    notices.dismissScope(MESH_SCOPE); // "3 of 51 tubes could not be groomed", crashes, colour notes: the old mesh's
     state.select(-1);
     const tubes = options.tubes ?? 'clear';
     if (tubes !== 'keep') {

@@ -1,6 +1,6 @@
 // Work → screen: what the groom loop (GroomController) and the open mesh (MeshDocument) show — the progress bar,
 // hair as it streams in and when done, the debug overlays, the validation report, the perf readout, the tube card,
-// and the banners about the groom.
+// and the banners about the groom, which belong to the mesh (MESH_SCOPE: another mesh opening dismisses them).
 import type { LoadResult } from '../../core/groomService';
 import type { GroomProgress } from '../../core/groomService';
 import type { StrandBuffers, TubeReport, TubeStats, ValidationReport } from '../../core/session';
@@ -12,7 +12,7 @@ import type { AutomationStats } from '../state/buffers';
 import type { GroomController } from '../state/controller';
 import type { Signal } from '../state/signals';
 import type { AppState } from '../state/state';
-import type { Notices } from './messages';
+import { MESH_SCOPE, type Notices } from './messages';
 
 /** The parts of the screen the groom drives (the real Viewer, ReportPanel, … implement them). */
 export interface GroomScreen {
@@ -78,8 +78,8 @@ export function installGroomView({ state, controller, document, notices, screen,
   controller.progress.add((p) => screen.progress.update(p));
   controller.idle.add(() => screen.progress.stop());
   controller.partial.add((buffers) => { if (!softwareRendering) viewer.setHair(buffers); });
-  controller.groomCancelled.add(() => notices.show('Groom cancelled; showing the last finished hair.', 'info'));
-  controller.error.add(({ message }) => notices.error(message));
+  controller.groomCancelled.add(() => notices.show('Groom cancelled; showing the last finished hair.', 'info', { scope: MESH_SCOPE }));
+  controller.error.add(({ message }) => notices.error(message, { scope: MESH_SCOPE }));
   controller.groomDone.add((done) => {
     viewer.setHair(done.buffers);
     if (done.tubes.some((t) => t.debug) && controller.loaded) {
@@ -93,7 +93,7 @@ export function installGroomView({ state, controller, document, notices, screen,
     if (failed > 0 && announced !== key) {
       announced = key;
       report.setOpen(true);
-      notices.show(`${failed} of ${done.stats.tubes} tube(s) could not be groomed and were skipped: see the validation report.`, 'warning');
+      notices.show(`${failed} of ${done.stats.tubes} tube(s) could not be groomed and were skipped: see the validation report.`, 'warning', { scope: MESH_SCOPE });
     }
   });
 }
