@@ -38,6 +38,8 @@ describe.skipIf(!url)('hairtubes in Chromium', () => {
   let page: Page;
   const consoleErrors: string[] = [];
   let firstChecksum = '';
+  /** ready() asked the moment window.hairtubes exists, before the default sample has groomed (or even loaded). */
+  let earlyReady: Promise<Stats | null>;
 
   beforeAll(async () => {
     browser = await launchChromium();
@@ -61,7 +63,8 @@ describe.skipIf(!url)('hairtubes in Chromium', () => {
       }
     });
     await page.goto(url!, { waitUntil: 'load' });
-    await page.waitForFunction(() => window.hairtubes !== undefined, undefined, { timeout: 60000 });
+    await page.waitForFunction(() => window.hairtubes !== undefined, undefined, { timeout: 60000, polling: 10 });
+    earlyReady = page.evaluate(() => window.hairtubes!.ready() as Promise<Stats | null>);
   });
 
   afterAll(async () => {
@@ -71,10 +74,12 @@ describe.skipIf(!url)('hairtubes in Chromium', () => {
   const stats = () => page.evaluate(() => window.hairtubes!.ready() as Promise<Stats | null>);
 
   it('(a) opens with the sample groom and grooms it', { timeout: 170000 }, async () => {
-    // ready() answers null until the default sample is loaded; wait for the first groom.
-    await page.waitForFunction(() => window.hairtubes!.stats !== null, undefined, { timeout: 150000, polling: 200 });
+    // ready() asked at once waits for the first groom and resolves with its stats.
+    const early = await earlyReady;
+    expect(early).not.toBeNull();
     const s = await stats();
     expect(s).not.toBeNull();
+    expect(early!.checksum).toBe(s!.checksum);
     expect(s!.tubes).toBeGreaterThanOrEqual(40);
     expect(s!.strands).toBeGreaterThan(0);
     expect(s!.groomedTubes).toBeGreaterThan(0);

@@ -80,16 +80,13 @@ export class MeshDocument {
   get sample(): string { return this.current.sample; }
   /** What a share link names; null until the first mesh is open. */
   get source(): LinkSource | null { return this.current.source; }
-  /** Whether a mesh is being fetched, read or loaded. */
-  get busy(): boolean { return this.inflight.size > 0; }
-
   /** Resolves with the stats once no open is in flight and the groom it started (or any later one) is done. */
   async ready(): Promise<Stats> {
     while (this.inflight.size > 0) await Promise.allSettled([...this.inflight]);
     return this.deps.controller.ready();
   }
 
-  /** A sample by id; rejects (after no message: the caller names the ids) for an id not in the list. */
+  /** A sample by id; an id not in the list rejects with the ids there are (no banner: a script asked). */
   openSample(id: string): Promise<Stats> {
     return this.track(async () => {
       const samples = await this.deps.samples;
