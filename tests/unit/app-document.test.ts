@@ -97,6 +97,28 @@ describe('startup', () => {
   });
 });
 
+describe('window.hairtubes is built from the actions', () => {
+  it('setParams takes a nested partial patch, and refuses a bad one unchanged with the reason', async () => {
+    const { automation, actions, state, messages } = app();
+    await actions.loadSample('sample_groom');
+    const before = structuredClone(state.params.fracture);
+    const stats = await automation.setParams({ fracture: { enabled: true, cells: 4 } });
+    expect(stats).toMatchObject({ tubes: 2 });
+    expect(state.params.fracture).toEqual({ ...before, enabled: true, cells: 4 });
+    await expect(automation.setParams({ fracture: { cells: -3 } })).rejects.toThrow(/fracture\.cells/);
+    expect(state.params.fracture.cells).toBe(4);
+    expect(messages.texts().some((t) => t.startsWith('Not applied: ') && t.includes('fracture.cells'))).toBe(true);
+  });
+
+  it('report: the loaded mesh\'s, with the groom\'s tube classes; exportFile names the kinds', async () => {
+    const { automation, actions } = app();
+    expect(automation.report).toBeNull();
+    await actions.loadSample('sample_groom');
+    expect(automation.report!.tubes.map((t) => t.class)).toEqual(['open-both', 'open-both']); // the load said 'unknown'
+    await expect(automation.exportFile('nope')).rejects.toThrow(/no export "nope" \(have: obj, json, usda, hair, guides, subtubes, style\)/);
+  });
+});
+
 describe('banners when another mesh opens', () => {
   const failedText = '1 of 2 tube(s) could not be groomed and were skipped: see the validation report.';
 

@@ -38,7 +38,12 @@ export class FakeService implements GroomService {
   async load(source: MeshSource): Promise<LoadResult> {
     if (source.kind === 'file' && new TextDecoder().decode(source.bytes) === 'bad') throw new Error('parse-error: line 1');
     this.loads++;
-    const report: ValidationReport = { clean: {} as ValidationReport['clean'], tubes: [] };
+    // One boundary loop each: the load-time report cannot tell a card from a closed tip ('unknown').
+    const tubes = Array.from({ length: this.tubes }, (_, id) => ({
+      id, vertices: 10, faces: 8, faceSizes: { 4: 8 }, boundaryLoops: [5], nonManifoldEdges: 0, nonManifoldVertices: 0,
+      euler: 1, genus: 0, nonFinite: false, warnings: [], class: 'unknown' as const,
+    }));
+    const report: ValidationReport = { clean: {} as ValidationReport['clean'], tubes };
     return {
       name: source.name, tubeCount: this.tubes, report,
       mesh: { meshPositions: new Float32Array(9), meshTriangles: new Uint32Array([0, 1, 2]), meshEdges: new Uint32Array(0), vertexTube: new Uint32Array(3) },

@@ -152,7 +152,8 @@ export class MeshDocument {
   applyLink(link: LinkState): Promise<Stats> {
     return this.track(async () => {
       const { state, notices } = this.deps;
-      state.restore(structuredClone(link.params), { ...link.display, colorSource: normalizeColorSource(link.display.colorSource) });
+      const restored = state.restore(structuredClone(link.params), { ...link.display, colorSource: normalizeColorSource(link.display.colorSource) });
+      if (!restored.ok) notices.show(`The link's parameters were not applied (${restored.message}); the current ones are kept.`, 'warning');
       const samples = await this.deps.samples;
       const source = link.source;
       if (source.kind === 'url') return this.openUrl(source.url, true).catch(() => this.openDefault());

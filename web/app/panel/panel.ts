@@ -9,7 +9,7 @@
 // Between "Distribution" and "Display" sits the extension slot: registerSection() adds a folder there (the style
 // and fracture folders of stylePanel.ts); onRefresh() lets them pull state on every refresh too.
 import GUI from 'lil-gui';
-import type { GroomParams } from '../../core/session';
+import type { GroomParams, GroomParamsPatch } from '../../core/session';
 import type { ExportKind } from '../../io/exports';
 import { fromParams, toParams, type Ramp } from './rampModel';
 import { RampWidget } from './rampWidget';
@@ -17,7 +17,8 @@ import { SLOW_KEYS, type AppState, type DisplaySettings } from '../state/state';
 
 /** What the panel's controls do: the same actions window.hairtubes is built from (shell/actions.ts). */
 export interface PanelActions {
-  setParams(patch: Partial<GroomParams>, live?: boolean): unknown;
+  /** May reject (a refused patch: nothing changed, and the action said why). */
+  setParams(patch: GroomParamsPatch, live?: boolean): unknown;
   setDisplay(patch: Partial<DisplaySettings>): void;
   pickFile(): void;
   promptUrl(): void;
@@ -33,7 +34,7 @@ const PANEL_PARAM_KEYS: readonly PanelParamKey[] = ['spacing', 'lambda', 'field'
  * The object lil-gui binds the params controls to: reads the state, writes through actions.setParams. A slow key's
  * dragged value waits here until release (commit), so nothing regrooms the parameterization mid-drag.
  */
-function paramsView(state: AppState, actions: PanelActions): { view: Pick<GroomParams, PanelParamKey>; commit: (key: PanelParamKey) => () => void } {
+function paramsView(state: AppState, set: (patch: GroomParamsPatch, live?: boolean) => void): { view: Pick<GroomParams, PanelParamKey>; commit: (key: PanelParamKey) => () => void } {
   const draft = new Map<PanelParamKey, unknown>();
   const view = {} as Pick<GroomParams, PanelParamKey>;
   for (const key of PANEL_PARAM_KEYS) {
@@ -42,14 +43,14 @@ function paramsView(state: AppState, actions: PanelActions): { view: Pick<GroomP
       get: () => (draft.has(key) ? draft.get(key) : state.params[key]),
       set: (value: unknown) => {
         if (SLOW_KEYS.includes(key)) draft.set(key, value);
-        else actions.setParams({ [key]: value }, true);
+        else set({ [key]: value }, true);
       },
     });
   }
   const commit = (key: PanelParamKey) => (): void => {
     const value = view[key];
     draft.delete(key);
-    actions.setParams({ [key]: value }, false);
+    set({ [key]: value }, false);
   };
   return { view, commit };
 }
@@ -84,7 +85,11 @@ export class Panel {
       smoothingIterations: p.smoothing.iterations,
       smoothingStrength: p.smoothing.strength,
     };
-    const { view: params, commit } = paramsView(state, actions);
+    // A refused patch changed nothing: show the state again (the control still shows what was refused).
+    const set = (patch: GroomParamsPatch, live = false): void => {
+      void Promise.resolve(actions.setParams(patch, live)).catch(() => this.refresh());
+    };
+    const { view: params, commit } = paramsView(state, set);
 
     const file = this.gui.addFolder('File');
     const buttons = {
@@ -114,7 +119,7 @@ export class Panel {
     const param = this.gui.addFolder('Parameterization');
     const setIsolines = (): void => {
       count.enable(!this.ui.isolinesAuto);
-      actions.setParams({ isolines: this.ui.isolinesAuto ? 'auto' : Math.round(this.ui.isolineCount) });
+      set({ isolines: this.ui.isolinesAuto ? 'auto' : Math.round(this.ui.isolineCount) });
     };
     param.add(this.ui, 'isolinesAuto').name('isolines: auto').onFinishChange(setIsolines);
     const count = param.add(this.ui, 'isolineCount', 4, 128, 1).name('isolines').onFinishChange(setIsolines);
@@ -128,21 +133,21 @@ export class Panel {
     strands.add(params, 'hairsPerTube', 1, 20000, 1).name('hairs per tube').onFinishChange(commit('hairsPerTube'));
     strands.add(params, 'pointsPerRing', 4, 64, 1).name('points per ring').onFinishChange(commit('pointsPerRing'));
     const setSmoothing = (isLive: boolean) => (): void => {
-      actions.setParams({ smoothing: { iterations: Math.round(this.ui.smoothingIterations), strength: this.ui.smoothingStrength } }, isLive);
+      set({ smoothing: { iterations: Math.round(this.ui.smoothingIterations), strength: this.ui.smoothingStrength } }, isLive);
     };
     strands.add(this.ui, 'smoothingIterations', 0, 20, 1).name('smoothing iterations').onChange(setSmoothing(true)).onFinishChange(setSmoothing(false));
     strands.add(this.ui, 'smoothingStrength', 0, 1, 0.01).name('smoothing strength').onChange(setSmoothing(true)).onFinishChange(setSmoothing(false));
     strands.add(params, 'project').name('project onto surface').onFinishChange(commit('project'));
     strands.add(params, 'seed', 0, 99999, 1).name('seed').onFinishChange(commit('seed'));
-    strands.add({ reseed: () => actions.setParams({ seed: Math.floor(Math.random() * 100000) }) }, 'reseed').name('new seed');
+    strands.add({ reseed: () => set({ seed: Math.floor(Math.random() * 100000) }) }, 'reseed').name('new seed');
     strands.add(params, 'upsample', 1, 8, 1).name('upsample').onFinishChange(commit('upsample'));
 
     // --- Distribution ---
     const dist = this.gui.addFolder('Distribution');
     this.rampWidget = new RampWidget(fromParams(p.density), {
       title: 'density over radius (axis → surface)',
-      onInput: (ramp: Ramp) => actions.setParams({ density: toParams(ramp) }, true),
-      onCommit: (ramp: Ramp) => actions.setParams({ density: toParams(ramp) }, false),
+      onInput: (ramp: Ramp) => set({ density: toParams(ramp) }, true),
+      onCommit: (ramp: Ramp) => set({ density: toParams(ramp) }, false),
     });
     const rampHost = document.createElement('div');
     rampHost.className = 'lil-custom ramp-host';

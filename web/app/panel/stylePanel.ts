@@ -8,7 +8,7 @@
 import type GUI from 'lil-gui';
 import { fromParams, type Ramp } from './rampModel';
 import { RampWidget } from './rampWidget';
-import type { GroomParams } from '../../core/session';
+import type { GroomParamsPatch } from '../../core/session';
 import type { AppState, DisplaySettings } from '../state/state';
 import {
   bindingPath, FRACTURE_DISPLAY, nextPatternSeed, patchFor, readBinding, STYLE_SECTIONS, TUBE_CELLS_RANGE,
@@ -33,7 +33,8 @@ export interface FolderLike {
 
 /** Where the controls' edits go: the app's actions (an AppState in tests: the same two methods). */
 export interface StyleActions {
-  setParams(patch: Partial<GroomParams>, live?: boolean): unknown;
+  /** May reject (a refused patch: nothing changed, and the action said why). */
+  setParams(patch: GroomParamsPatch, live?: boolean): unknown;
   setDisplay(patch: Partial<DisplaySettings>): void;
 }
 
@@ -101,17 +102,25 @@ export function installStylePanel(host: SectionHost, state: AppState, actions: S
   const controllers = new Map<string, ControllerLike>();
   const ramps = new Map<string, RampHandle>();
   const refreshers: Array<() => void> = [];
+  const showState = (): void => {
+    for (const c of controllers.values()) c.updateDisplay();
+    for (const r of refreshers) r();
+  };
+  // A refused patch changed nothing: show the state again (the control still shows what was refused).
+  const apply = (patch: GroomParamsPatch, live = false): void => {
+    void Promise.resolve(actions.setParams(patch, live)).catch(showState);
+  };
 
   const bindOne = (folder: FolderLike, proxy: Record<string, unknown>, b: StyleBinding): void => {
     const path = bindingPath(b);
     // Release: the group as it is now, committed (not live).
-    const commit = (): void => { actions.setParams({ [b.group]: state.params[b.group] }, false); };
+    const commit = (): void => apply({ [b.group]: state.params[b.group] }, false);
     if (b.kind === 'ramp') {
       ramps.set(path, mountRamp(folder, {
         title: b.title,
         axis: b.axis,
         initial: rampOf(state, b),
-        onInput: (r) => actions.setParams(patchFor(state.params, b, r), true),
+        onInput: (r) => apply(patchFor(state.params, b, r), true),
         onCommit: commit,
       }));
       refreshers.push(() => ramps.get(path)?.set(rampOf(state, b)));
@@ -120,7 +129,7 @@ export function installStylePanel(host: SectionHost, state: AppState, actions: S
     Object.defineProperty(proxy, b.key, {
       enumerable: true,
       get: () => readBinding(state.params, b),
-      set: (value: unknown) => actions.setParams(patchFor(state.params, b, value), true),
+      set: (value: unknown) => apply(patchFor(state.params, b, value), true),
     });
     const c = b.kind === 'number'
       ? folder.add(proxy, b.key, b.min, b.max, b.step)
@@ -141,11 +150,11 @@ export function installStylePanel(host: SectionHost, state: AppState, actions: S
     const buttons = {
       newPattern: (): void => {
         const f = state.params.fracture;
-        actions.setParams({ fracture: { ...f, seed: nextPatternSeed(f.seed) } });
+        apply({ fracture: { ...f, seed: nextPatternSeed(f.seed) } });
       },
       clearTubeCells: (): void => {
         if (state.selectedTube < 0) return;
-        actions.setParams(tubeCellsPatch(state.params, state.selectedTube, null));
+        apply(tubeCellsPatch(state.params, state.selectedTube, null));
       },
     };
     controllers.set('fracture.newPattern', folder.add(buttons, 'newPattern').name('new pattern'));
@@ -157,11 +166,11 @@ export function installStylePanel(host: SectionHost, state: AppState, actions: S
       get: () => tubeCellsFor(state.params.fracture, state.selectedTube).cells,
       set: (value: unknown) => {
         if (state.selectedTube < 0) return;
-        actions.setParams(tubeCellsPatch(state.params, state.selectedTube, Number(value)), true);
+        apply(tubeCellsPatch(state.params, state.selectedTube, Number(value)), true);
       },
     });
     const tubeCells = folder.add(perTube, 'tubeCells', TUBE_CELLS_RANGE.min, TUBE_CELLS_RANGE.max, TUBE_CELLS_RANGE.step)
-      .onFinishChange(() => { actions.setParams({ fracture: state.params.fracture }, false); });
+      .onFinishChange(() => apply({ fracture: state.params.fracture }, false));
     const clear = folder.add(buttons, 'clearTubeCells').name('selected tube: use the groom’s cells');
     controllers.set('fracture.tubeCells', tubeCells);
     controllers.set('fracture.clearTubeCells', clear);

@@ -2,7 +2,7 @@
 // do to the app: one object, so both take the same paths. Every params change goes through setParams here, then
 // AppState.setParams; every mesh open through the MeshDocument. Promises resolve with the stats of the groom the
 // action started (null without a mesh) and reject, after a message, when the action failed.
-import type { GroomParams } from '../../core/session';
+import type { GroomParamsPatch } from '../../core/session';
 import { collectChunksAsync } from '../../io/chunks';
 import { EXPORT_KIND_NAMES, EXPORT_KINDS, exportFileName, exportParts, isExportKind } from '../../io/exports';
 import type { MeshDocument, Stats } from '../document/meshDocument';
@@ -46,12 +46,15 @@ export function createActions({ state, document, controller, link, notices, educ
      */
     ready: (): Promise<Stats> => document.ready(),
 
-    /** Patch params (nested objects replaced whole) and regroom; `live` while a control is being dragged. */
-    setParams(patch: Partial<GroomParams>, live = false): Promise<Stats> {
-      try {
-        state.setParams(patch, live);
-      } catch (error) {
-        return Promise.reject(error);
+    /**
+     * Patch params (nested objects merge key by key, checked against the core's schema) and regroom; `live` while a
+     * control is being dragged. A refused patch changes nothing: it is said, and the promise rejects with why.
+     */
+    setParams(patch: GroomParamsPatch, live = false): Promise<Stats> {
+      const update = state.setParams(patch, live);
+      if (!update.ok) {
+        notices.show(`Not applied: ${update.message}.`, 'warning');
+        return Promise.reject(new Error(update.message));
       }
       return actions.ready();
     },
@@ -63,7 +66,7 @@ export function createActions({ state, document, controller, link, notices, educ
 
     /** The app's defaults, keeping the flipped tubes (they are the user's fixes to this mesh). */
     resetParams(): void {
-      void actions.setParams({ ...defaultParams(), flip: state.params.flip });
+      void actions.setParams({ ...defaultParams(), flip: state.params.flip }).catch(() => {});
       actions.setDisplay(defaultDisplay());
     },
 
@@ -72,7 +75,7 @@ export function createActions({ state, document, controller, link, notices, educ
     },
 
     toggleFlip(tube: number): void {
-      void actions.setParams({ flip: toggled(state.params.flip, tube) });
+      void actions.setParams({ flip: toggled(state.params.flip, tube) }).catch(() => {});
     },
 
     cancel(): void {
