@@ -1,11 +1,9 @@
 // Work → screen: what the groom loop (GroomController) and the open mesh (MeshDocument) show — the progress bar,
 // hair as it streams in and when done, the debug overlays, the validation report, the perf readout, the tube card,
 // and the banners about the groom, which belong to the mesh (MESH_SCOPE: another mesh opening dismisses them).
-import type { LoadResult } from '../../core/groomService';
-import type { GroomProgress } from '../../core/groomService';
+import type { GroomProgress, LoadResult, TubeResult } from '../../core/groomService';
 import type { StrandBuffers, TubeReport, TubeStats, ValidationReport } from '../../core/session';
 import type { StrandTexture } from '../../viewer/strandColors';
-import type { TubeResult } from '../../core/groomService';
 import type { OpenedMesh } from '../document/meshDocument';
 import { tubeCellsFor } from '../panel/styleBindings';
 import type { AutomationStats } from '../state/buffers';
