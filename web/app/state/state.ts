@@ -1,6 +1,6 @@
 // The one state object of the app (STYLE.md, three.js editor): the groom parameters (sent to the core as-is),
-// the display settings (viewer only, never regroom) and the selection, each with a change signal.
-// The panel is bound to these plain objects; whoever edits them calls the matching notify method.
+// the display settings (viewer only, never regroom) and the selection, each with a change signal. Every change
+// goes through a method here, which notifies: the panel, the groom loop and the autosave listen.
 import { CORE_SCHEMA, coreDefaults } from '../../core/coreSchema';
 import { applyParamsPatch, type GroomParams, type GroomParamsPatch } from '../../core/params';
 import type { ColorSource, DisplayMode, DisplaySettings, MeshDisplay } from '../../viewer/displayTypes';
@@ -62,10 +62,12 @@ export interface ParamsChange {
 export type ParamsUpdate = { ok: true } | { ok: false; message: string };
 
 export class AppState {
+  /** Read freely; change only through the methods below, which notify (the panel refreshes on their signals). */
   readonly params: GroomParams = defaultParams();
   readonly display: DisplaySettings = defaultDisplay();
   /** The selected tube id, or -1. */
   selectedTube = -1;
+  private restoringNow = false;
 
   readonly paramsChanged = new Signal<ParamsChange>();
   readonly displayChanged = new Signal<keyof DisplaySettings | null>();
@@ -85,30 +87,37 @@ export class AppState {
     return { ok: true };
   }
 
-  notifyParams(keys: Array<keyof GroomParams>, live = false): void {
-    this.paramsChanged.dispatch({ keys, live });
-  }
-
   setDisplay(patch: Partial<DisplaySettings>): void {
     Object.assign(this.display, patch);
     const keys = Object.keys(patch) as Array<keyof DisplaySettings>;
     this.displayChanged.dispatch(keys.length === 1 ? keys[0] : null);
   }
 
-  notifyDisplay(key: keyof DisplaySettings | null = null): void {
-    this.displayChanged.dispatch(key);
+  /**
+   * Replace params and display with a link's or the autosave's, applied before their mesh opens, and notify both.
+   * Listeners see `restoring`: views refresh, nothing regrooms or autosaves (the mesh about to open grooms with
+   * these settings, and it is what the autosave must name).
+   */
+  restore(params: GroomParams, display: DisplaySettings): ParamsUpdate {
+    this.restoringNow = true;
+    try {
+      const update = this.setParams(params);
+      this.setDisplay(display);
+      return update;
+    } finally {
+      this.restoringNow = false;
+    }
+  }
+
+  /** true while restore() notifies. */
+  get restoring(): boolean {
+    return this.restoringNow;
   }
 
   select(tube: number): void {
     if (tube === this.selectedTube) return;
     this.selectedTube = tube;
     this.selectionChanged.dispatch(tube);
-  }
-
-  toggleFlip(tube: number): void {
-    const flip = new Set(this.params.flip);
-    if (flip.has(tube)) flip.delete(tube); else flip.add(tube);
-    this.setParams({ flip: [...flip].sort((a, b) => a - b) });
   }
 }
 
