@@ -85,6 +85,32 @@ describe('style, fracture, links, exports and education in Chromium', () => {
     expect(more.errors).toEqual([]);
   });
 
+  it('setParams merges a nested partial patch; a refused one leaves the state as it was and says why', { timeout: 180000 }, async () => {
+    await ready(page);
+    // Was: TypeError in the tubeCells getter, and every later mesh open threw until a reload.
+    const merged = await page.evaluate(async () => {
+      const stats = await window.hairtubes!.setParams({ fracture: { enabled: true, cells: 4 } });
+      const f = window.hairtubes!.state.params.fracture;
+      return { cells: f.cells, enabled: f.enabled, tubeCells: f.tubeCells, errors: (stats as Stats | null)?.errors ?? null };
+    });
+    expect(merged).toEqual({ cells: 4, enabled: true, tubeCells: [], errors: [] });
+    const refused = await page.evaluate(async () => {
+      const before = JSON.stringify(window.hairtubes!.state.params);
+      try {
+        await window.hairtubes!.setParams({ hairsPerTube: 50, fracture: { cells: 999 } });
+        return { message: null, unchanged: true };
+      } catch (error) {
+        return { message: (error as Error).message, unchanged: JSON.stringify(window.hairtubes!.state.params) === before };
+      }
+    });
+    expect(refused.message).toContain('parameter "fracture.cells": must be an integer from 1 to 256');
+    expect(refused.unchanged).toBe(true);
+    // And the app still opens meshes.
+    const reopened = (await page.evaluate(() => window.hairtubes!.loadSample('sample_groom') as Promise<Stats | null>))!;
+    expect(reopened.errors).toEqual([]);
+    expect(reopened.strands).toBeGreaterThan(0);
+  });
+
   it('a copied link opens in a fresh page with the same strands, and the CLI agrees', { timeout: 240000 }, async () => {
     const s = (await ready(page))!;
     await page.evaluate(() => window.hairtubes!.setCamera({ position: [0.5, 1.5, 3.5], target: [0, 1, 0], fov: 35 }));

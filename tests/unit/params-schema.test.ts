@@ -13,6 +13,7 @@ import { HairtubesError } from '../../web/core/errors';
 import { CoreSession } from '../../web/core/session';
 import { ParamsSchema } from '../../web/app/link/linkSchema';
 import { allBindings, type NumberBinding, bindingPath, TUBE_CELLS_RANGE } from '../../web/app/panel/styleBindings';
+import { CONTROLLED_ELSEWHERE, isSlowKey, PARAM_CONTROLS } from '../../web/app/panel/paramControls';
 import { APP_DEFAULTS, AppState, defaultParams } from '../../web/app/state/state';
 
 const readme = readFileSync(fileURLToPath(new URL('../../README.md', import.meta.url)), 'utf8');
@@ -157,6 +158,33 @@ describe('everything else derived from the schema', () => {
       expect(b.max, bindingPath(b)).toBeLessThanOrEqual(spec.max!);
     }
     expect(TUBE_CELLS_RANGE.coreMax).toBe(CORE_SCHEMA.byKey.get('fracture.tubeCells')!.max);
+  });
+
+  it('every parameter of the core has a control: a panel row, a style binding, or one named elsewhere', () => {
+    const owned = [...PARAM_CONTROLS.map((c) => c.key), ...allBindings().map(bindingPath), ...Object.keys(CONTROLLED_ELSEWHERE)];
+    expect([...new Set(owned)].sort()).toEqual(schemaKeys);
+    expect(owned).toHaveLength(new Set(owned).size);  // and only one
+  });
+
+  it('every panel slider span lies inside the core\'s range, and its kind is the schema\'s', () => {
+    for (const c of PARAM_CONTROLS) {
+      const spec = CORE_SCHEMA.byKey.get(c.key)!;
+      if (spec.type === 'number' || spec.type === 'integer' || spec.type === 'integerOrAuto') {
+        expect(c.span, c.key).toBeDefined();
+        const [min, max, step] = c.span!;
+        expect(min, c.key).toBeGreaterThanOrEqual(spec.min!);
+        expect(max, c.key).toBeLessThanOrEqual(spec.max!);
+        if (spec.type !== 'number') expect(Number.isInteger(step), c.key).toBe(true);
+      } else {
+        expect(c.span, `${c.key} is a ${spec.type}: no slider span`).toBeUndefined();
+      }
+      if (spec.type === 'ramp') expect(c.axis, c.key).toBeDefined();
+    }
+  });
+
+  it('slow keys are exactly those whose stage re-runs the parameterization', () => {
+    const slow = schemaKeys.filter(isSlowKey);
+    expect(slow).toEqual(['denseValues', 'field', 'isolines', 'lambda', 'maxTurnDegrees', 'nev', 'pointsPerRing', 'spacing']);
   });
 
   it('the README\'s parameter table is the schema\'s (npm run docs:params regenerates it)', () => {

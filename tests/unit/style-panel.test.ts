@@ -6,7 +6,8 @@
 import { describe, expect, it } from 'vitest';
 import type { GroomParams } from '../../web/core/session';
 import { createRamp, type Ramp } from '../../web/app/panel/rampModel';
-import { AppState, defaultDisplay, defaultParams, SLOW_KEYS, type ParamsChange } from '../../web/app/state/state';
+import { AppState, defaultDisplay, defaultParams, type ParamsChange } from '../../web/app/state/state';
+import { isSlowKey } from '../../web/app/panel/paramControls';
 import {
   allBindings, bindingPath, coerceNumber, FRACTURE_DISPLAY, nextPatternSeed, patchFor, STYLE_SECTIONS, tubeCellsFor,
   withTubeCells, type NumberBinding,
@@ -131,7 +132,7 @@ describe('style binding table', () => {
   });
 
   it('none of them is a slow key (style and fracture never re-solve)', () => {
-    for (const group of ['clump', 'frizz', 'strays', 'fracture'] as const) expect(SLOW_KEYS).not.toContain(group);
+    for (const b of allBindings()) expect(isSlowKey(bindingPath(b)), bindingPath(b)).toBe(false);
   });
 
   it('patches replace the whole nested object, coerced to what the core takes', () => {

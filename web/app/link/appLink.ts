@@ -24,7 +24,8 @@ export interface AppLinkDeps {
 export class AppLink {
   constructor(private readonly deps: AppLinkDeps) {
     const save = (): void => this.autosave();
-    deps.state.paramsChanged.add(save);
+    // Mid-drag changes are not saved: the commit on release is (a link per pointer move is work for nothing).
+    deps.state.paramsChanged.add((change) => { if (!change.live) save(); });
     deps.state.displayChanged.add(save);
     deps.document.opened.add(save);
     deps.education.changed.add(save);

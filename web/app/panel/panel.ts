@@ -1,19 +1,21 @@
 // The control panel: lil-gui over the state's params and display settings (STYLE.md, three.js examples).
-// Slow parameters (they re-run the parameterization: isolines, spacing, λ, field mode, points per ring) regroom on
-// release (onFinishChange); fast ones (hairs, ramp, jitter, seed, smoothing, upsample) regroom while dragging
-// (onChange, coalesced to one request per frame by the controller; the pool drops stale work). Display settings
-// never regroom.
+// The params controls are the rows of paramControls.ts (label, slider span) over the core's schema (kind, options,
+// range, stage): a key whose stage re-runs the parameterization (isolines, spacing, λ, field, points per ring, …)
+// regrooms on release; the others regroom while dragging (coalesced to one request per frame by the controller;
+// the pool drops stale work). Display settings never regroom.
 //
 // Controls are bound to views of the state that write through the actions (the same ones window.hairtubes uses),
 // and the panel refreshes itself on every params or display change, whoever made it.
 // Between "Distribution" and "Display" sits the extension slot: registerSection() adds a folder there (the style
 // and fracture folders of stylePanel.ts); onRefresh() lets them pull state on every refresh too.
 import GUI from 'lil-gui';
-import type { GroomParams, GroomParamsPatch } from '../../core/session';
+import type { GroomParamsPatch } from '../../core/session';
 import type { ExportKind } from '../../io/exports';
+import { getPath } from '../../core/params';
+import { isSlowKey, PARAM_CONTROLS, specOf, type ParamControl, type ParamFolder } from './paramControls';
 import { fromParams, toParams, type Ramp } from './rampModel';
-import { RampWidget } from './rampWidget';
-import { SLOW_KEYS, type AppState, type DisplaySettings } from '../state/state';
+import { mountRampWidget, type RampHandle } from './stylePanel';
+import type { AppState, DisplaySettings } from '../state/state';
 
 /** What the panel's controls do: the same actions window.hairtubes is built from (shell/actions.ts). */
 export interface PanelActions {
@@ -27,30 +29,40 @@ export interface PanelActions {
   resetParams(): void;
 }
 
-type PanelParamKey = 'spacing' | 'lambda' | 'field' | 'hairsPerTube' | 'pointsPerRing' | 'project' | 'seed' | 'upsample' | 'jitter';
-const PANEL_PARAM_KEYS: readonly PanelParamKey[] = ['spacing', 'lambda', 'field', 'hairsPerTube', 'pointsPerRing', 'project', 'seed', 'upsample', 'jitter'];
+/** A params patch setting one key path ("smoothing.strength" → {smoothing: {strength}}): nested keys merge. */
+function patchOf(key: string, value: unknown): GroomParamsPatch {
+  const [head, tail] = key.split('.');
+  return (tail === undefined ? { [head]: value } : { [head]: { [tail]: value } }) as GroomParamsPatch;
+}
+
+/** lil-gui binds one property per control: the key path with its dot replaced. */
+const propOf = (key: string): string => key.replace('.', '_');
 
 /**
  * The object lil-gui binds the params controls to: reads the state, writes through actions.setParams. A slow key's
- * dragged value waits here until release (commit), so nothing regrooms the parameterization mid-drag.
+ * dragged value waits here until release (commit), so nothing re-runs the parameterization mid-drag; a fast key
+ * regrooms live while dragging and commits on release. Integer keys are rounded (a typed 2.6 is 3).
  */
-function paramsView(state: AppState, set: (patch: GroomParamsPatch, live?: boolean) => void): { view: Pick<GroomParams, PanelParamKey>; commit: (key: PanelParamKey) => () => void } {
-  const draft = new Map<PanelParamKey, unknown>();
-  const view = {} as Pick<GroomParams, PanelParamKey>;
-  for (const key of PANEL_PARAM_KEYS) {
-    Object.defineProperty(view, key, {
+function paramsView(state: AppState, set: (patch: GroomParamsPatch, live?: boolean) => void): { view: Record<string, unknown>; commit: (key: string) => () => void } {
+  const draft = new Map<string, unknown>();
+  const view: Record<string, unknown> = {};
+  for (const control of PARAM_CONTROLS) {
+    const spec = specOf(control);
+    if (spec.type === 'ramp' || spec.type === 'integerOrAuto') continue;  // their own editors
+    Object.defineProperty(view, propOf(control.key), {
       enumerable: true,
-      get: () => (draft.has(key) ? draft.get(key) : state.params[key]),
-      set: (value: unknown) => {
-        if (SLOW_KEYS.includes(key)) draft.set(key, value);
-        else set({ [key]: value }, true);
+      get: () => (draft.has(control.key) ? draft.get(control.key) : getPath(state.params as unknown as Record<string, unknown>, control.key)),
+      set: (raw: unknown) => {
+        const value = spec.type === 'integer' ? Math.round(Number(raw)) : raw;
+        if (isSlowKey(control.key)) draft.set(control.key, value);
+        else set(patchOf(control.key, value), true);
       },
     });
   }
-  const commit = (key: PanelParamKey) => (): void => {
-    const value = view[key];
+  const commit = (key: string) => (): void => {
+    const value = view[propOf(key)];
     draft.delete(key);
-    set({ [key]: value }, false);
+    set(patchOf(key, value), false);
   };
   return { view, commit };
 }
@@ -70,8 +82,8 @@ function displayView(state: AppState, actions: PanelActions): DisplaySettings {
 
 export class Panel {
   readonly gui: GUI;
-  private readonly ui: { isolinesAuto: boolean; isolineCount: number; smoothingIterations: number; smoothingStrength: number };
-  private readonly rampWidget: RampWidget;
+  private readonly ui: { isolinesAuto: boolean; isolineCount: number };
+  private readonly ramps = new Map<'density' | 'taper', RampHandle>();
   private readonly displayFolder: GUI;
   private readonly extensions: GUI[] = [];
   private readonly refreshListeners: Array<() => void> = [];
@@ -82,8 +94,6 @@ export class Panel {
     this.ui = {
       isolinesAuto: p.isolines === 'auto',
       isolineCount: typeof p.isolines === 'number' ? p.isolines : 32,
-      smoothingIterations: p.smoothing.iterations,
-      smoothingStrength: p.smoothing.strength,
     };
     // A refused patch changed nothing: show the state again (the control still shows what was refused).
     const set = (patch: GroomParamsPatch, live = false): void => {
@@ -115,45 +125,48 @@ export class Panel {
     file.add(buttons, 'resetParams').name('Reset parameters');
     file.close();
 
-    // --- Parameterization (slow) ---
-    const param = this.gui.addFolder('Parameterization');
-    const setIsolines = (): void => {
-      count.enable(!this.ui.isolinesAuto);
-      set({ isolines: this.ui.isolinesAuto ? 'auto' : Math.round(this.ui.isolineCount) });
+    // --- Parameterization, Strands, Distribution: one control per row of PARAM_CONTROLS, its kind from the schema ---
+    const folders: Record<ParamFolder, GUI> = {
+      Parameterization: this.gui.addFolder('Parameterization'),
+      Strands: this.gui.addFolder('Strands'),
+      Distribution: this.gui.addFolder('Distribution'),
     };
-    param.add(this.ui, 'isolinesAuto').name('isolines: auto').onFinishChange(setIsolines);
-    const count = param.add(this.ui, 'isolineCount', 4, 128, 1).name('isolines').onFinishChange(setIsolines);
-    count.enable(!this.ui.isolinesAuto);
-    param.add(params, 'spacing', ['arclength', 'isovalue']).name('spacing').onFinishChange(commit('spacing'));
-    param.add(params, 'lambda', 0, 10, 0.05).name('λ (polygon stiffness)').onFinishChange(commit('lambda'));
-    param.add(params, 'field', ['auto', 'harmonic', 'fiedler']).name('field').onFinishChange(commit('field'));
-
-    // --- Strands (fast unless noted) ---
-    const strands = this.gui.addFolder('Strands');
-    strands.add(params, 'hairsPerTube', 1, 20000, 1).name('hairs per tube').onFinishChange(commit('hairsPerTube'));
-    strands.add(params, 'pointsPerRing', 4, 64, 1).name('points per ring').onFinishChange(commit('pointsPerRing'));
-    const setSmoothing = (isLive: boolean) => (): void => {
-      set({ smoothing: { iterations: Math.round(this.ui.smoothingIterations), strength: this.ui.smoothingStrength } }, isLive);
+    const advanced = new Map<ParamFolder, GUI>();
+    const hostOf = (control: ParamControl): GUI => {
+      if (!control.advanced) return folders[control.folder];
+      let folder = advanced.get(control.folder);
+      if (!folder) {
+        folder = folders[control.folder].addFolder('advanced');
+        folder.close();
+        advanced.set(control.folder, folder);
+      }
+      return folder;
     };
-    strands.add(this.ui, 'smoothingIterations', 0, 20, 1).name('smoothing iterations').onChange(setSmoothing(true)).onFinishChange(setSmoothing(false));
-    strands.add(this.ui, 'smoothingStrength', 0, 1, 0.01).name('smoothing strength').onChange(setSmoothing(true)).onFinishChange(setSmoothing(false));
-    strands.add(params, 'project').name('project onto surface').onFinishChange(commit('project'));
-    strands.add(params, 'seed', 0, 99999, 1).name('seed').onFinishChange(commit('seed'));
-    strands.add({ reseed: () => set({ seed: Math.floor(Math.random() * 100000) }) }, 'reseed').name('new seed');
-    strands.add(params, 'upsample', 1, 8, 1).name('upsample').onFinishChange(commit('upsample'));
-
-    // --- Distribution ---
-    const dist = this.gui.addFolder('Distribution');
-    this.rampWidget = new RampWidget(fromParams(p.density), {
-      title: 'density over radius (axis → surface)',
-      onInput: (ramp: Ramp) => set({ density: toParams(ramp) }, true),
-      onCommit: (ramp: Ramp) => set({ density: toParams(ramp) }, false),
-    });
-    const rampHost = document.createElement('div');
-    rampHost.className = 'lil-custom ramp-host';
-    rampHost.append(this.rampWidget.dom);
-    dist.$children.append(rampHost);
-    dist.add(params, 'jitter', 0, 1, 0.01).name('jitter').onFinishChange(commit('jitter'));
+    for (const control of PARAM_CONTROLS) {
+      const spec = specOf(control);
+      const host = hostOf(control);
+      const prop = propOf(control.key);
+      if (spec.type === 'integerOrAuto') {
+        this.addIsolines(host, control, set);
+      } else if (spec.type === 'ramp') {
+        const key = control.key as 'density' | 'taper';
+        this.ramps.set(key, mountRampWidget(host, {
+          title: control.title ?? control.label,
+          axis: control.axis ?? 't',
+          initial: fromParams(state.params[key]),
+          onInput: (ramp: Ramp) => set({ [key]: toParams(ramp) }, true),
+          onCommit: (ramp: Ramp) => set({ [key]: toParams(ramp) }, false),
+        }));
+      } else if (spec.type === 'enum') {
+        host.add(params, prop, spec.options ?? []).name(control.label).onFinishChange(commit(control.key));
+      } else if (spec.type === 'boolean') {
+        host.add(params, prop).name(control.label).onFinishChange(commit(control.key));
+      } else {
+        const [min, max, step] = control.span ?? [spec.min ?? 0, spec.max ?? 1, spec.type === 'integer' ? 1 : 0.01];
+        host.add(params, prop, min, max, step).name(control.label).onFinishChange(commit(control.key));
+      }
+      if (control.key === 'seed') host.add({ reseed: () => set({ seed: Math.floor(Math.random() * 100000) }) }, 'reseed').name('new seed');
+    }
 
     // --- (extension slot: style, fracture) ---
 
@@ -188,6 +201,18 @@ export class Panel {
     state.displayChanged.add(() => this.refresh());
   }
 
+  /** isolines: "auto" or a count (the schema's integerOrAuto), as a checkbox and a slider; slow, so on release. */
+  private addIsolines(host: GUI, control: ParamControl, set: (patch: GroomParamsPatch) => void): void {
+    const [min, max, step] = control.span ?? [3, 128, 1];
+    const apply = (): void => {
+      count.enable(!this.ui.isolinesAuto);
+      set({ isolines: this.ui.isolinesAuto ? 'auto' : Math.round(this.ui.isolineCount) });
+    };
+    host.add(this.ui, 'isolinesAuto').name(`${control.label}: auto`).onFinishChange(apply);
+    const count = host.add(this.ui, 'isolineCount', min, max, step).name(control.label).onFinishChange(apply);
+    count.enable(!this.ui.isolinesAuto);
+  }
+
   /**
    * Add a folder in the extension slot (after Distribution, before Display) and let `build` fill it. Safe to call
    * with no builder (an empty folder is not created) and any number of times; returns the folder or null.
@@ -212,15 +237,11 @@ export class Panel {
     const p = this.state.params;
     this.ui.isolinesAuto = p.isolines === 'auto';
     if (typeof p.isolines === 'number') this.ui.isolineCount = p.isolines;
-    this.ui.smoothingIterations = p.smoothing.iterations;
-    this.ui.smoothingStrength = p.smoothing.strength;
     for (const c of this.gui.controllersRecursive()) {
       c.updateDisplay();
       if (c.property === 'isolineCount') c.enable(!this.ui.isolinesAuto);
     }
-    // Not while it is the widget's own edit coming back (a redraw per pointer move for nothing).
-    const density = fromParams(p.density);
-    if (JSON.stringify(density) !== JSON.stringify(this.rampWidget.value)) this.rampWidget.set(density);
+    for (const [key, ramp] of this.ramps) ramp.set(fromParams(p[key]));  // redraws only a different ramp
     for (const listener of this.refreshListeners) listener();
   }
 }

@@ -175,6 +175,24 @@ export function installStylePanel(host: SectionHost, state: AppState, actions: S
     controllers.set('fracture.tubeCells', tubeCells);
     controllers.set('fracture.clearTubeCells', clear);
 
+    // The user's own cell sites, as JSON in the unit disc ([] = seeded random sites). lil-gui writes the text on
+    // every keystroke: it is kept as a draft and applied on Enter or blur, so half-typed JSON is never refused.
+    let sitesDraft: string | null = null;
+    const sites: Record<string, unknown> = {};
+    Object.defineProperty(sites, 'sites', {
+      enumerable: true,
+      get: () => sitesDraft ?? JSON.stringify(state.params.fracture.sites),
+      set: (text: unknown) => { sitesDraft = String(text); },
+    });
+    const sitesControl = folder.add(sites, 'sites').name('sites [[x, y], …]').onFinishChange(() => {
+      const text = sitesDraft ?? '[]';
+      sitesDraft = null;
+      let value: unknown = text;  // not JSON: the schema check refuses it and says what a site list is
+      try { value = JSON.parse(text); } catch { /* keep the text */ }
+      apply({ fracture: { sites: value as Array<[number, number]> } });
+    });
+    controllers.set('fracture.sites', sitesControl);
+
     const display: Record<string, unknown> = {};
     for (const { key, label } of FRACTURE_DISPLAY) {
       Object.defineProperty(display, key, {
@@ -193,7 +211,7 @@ export function installStylePanel(host: SectionHost, state: AppState, actions: S
       tubeCells.enable(on && tube >= 0).updateDisplay();
       clear.enable(on && override);
       // The pattern's controls mean nothing while fracture is off (the toggle itself and the display stay live).
-      for (const key of ['cells', 'seed', 'section', 'separation', 'taper', 'newPattern']) controllers.get(`fracture.${key}`)?.enable(on);
+      for (const key of ['cells', 'seed', 'section', 'separation', 'taper', 'newPattern', 'sites']) controllers.get(`fracture.${key}`)?.enable(on);
     };
     state.selectionChanged.add(updateTubeControls);
     refreshers.push(updateTubeControls);

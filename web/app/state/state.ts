@@ -50,12 +50,9 @@ export function defaultDisplay(): DisplaySettings {
   };
 }
 
-/** Keys whose change re-runs the parameterization (field, isolines, rings): regroom on release, not while dragging. */
-export const SLOW_KEYS: ReadonlyArray<keyof GroomParams> = ['isolines', 'spacing', 'lambda', 'field', 'pointsPerRing', 'nev', 'denseValues', 'maxTurnDegrees'];
-
 export interface ParamsChange {
   keys: Array<keyof GroomParams>;
-  /** true while a slider is being dragged (coalesce, the pool drops stale work). */
+  /** true while a slider is being dragged; the commit on release comes with false (the autosave waits for it). */
   live: boolean;
 }
 
