@@ -1,6 +1,7 @@
 // The app's copy of the core's parameter table: Pipeline.schema() as written by `hairtubes params --json` into
 // build/generated/params.schema.json at build time (scripts/setup.sh), so the page has it before any worker
-// starts (a link is validated before the first groom). The pool checks each worker's schema against it.
+// starts (a link is validated before the first groom). setup.sh rewrites it whenever the wasm is rebuilt, and
+// tests/unit/params-schema.test.ts checks it against the built core's Pipeline.schema().
 import schemaJson from '../../build/generated/params.schema.json';
 import { parseSchema, schemaDefaults, type GroomParams, type ParamSchema } from './params';
 
