@@ -83,7 +83,7 @@ void Pipeline::Impl::rebuildDynamicDebug() {
       const bool kept = i < rs.tracedKept.size() && rs.tracedKept[i];
       d.isolineFlags.push_back((line.closed ? 1u : 0u) | (kept ? 2u : 0u));
     }
-    if (params.geodesic && size_t(t.geodesic.size()) == t.tube.cleanVertex.size()) {
+    if (params.geodesic && size_t(t.geodesic.size()) >= t.tube.cleanVertex.size()) {
       for (size_t v = 0; v < t.tube.cleanVertex.size(); ++v)
         d.geodesic[t.tube.cleanVertex[v]] = float(t.geodesic[Eigen::Index(v)]);
     }

@@ -21,6 +21,7 @@
 
 #include "hairtubes/geodesic.h"
 #include "hairtubes/io.h"
+#include "hairtubes/repair.h"
 #include "pipeline_state.h"
 
 namespace hairtubes {
@@ -112,7 +113,9 @@ Status Pipeline::Impl::load(PolyMesh mesh, double parseMs) {
     TubeState& t = tubes[i];
     t.tube = std::move(split[i]);
     t.topo = analyzeTopology(t.tube.mesh);
+    std::vector<std::string> repairs = fillSmallHoles(t.tube, t.topo);  // before the field: it sees a simple tube
     t.report = validateTube(t.tube, t.topo);
+    append(t.report.warnings, repairs);
     t.geometry = geometryHash(t.tube.mesh);
     for (size_t v = 0; v < t.tube.cleanVertex.size(); ++v) {
       cleanVertexTube[t.tube.cleanVertex[v]] = t.tube.id;
