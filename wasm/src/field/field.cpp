@@ -71,6 +71,73 @@ void levelSetExtent(const PolyMesh& mesh, const Eigen::VectorXd& values, double 
   center = width > 0 ? Vec3(acc / width) : Vec3::Zero();
 }
 
+// Card end check: the levels a card's end rings come close to (rings.cpp starts them at ε ≥ 0.001). A Fiedler
+// field whose extremes sit at two corners (a notched tip, a ragged root) passes the 15 levels in [0.1, 0.9]
+// but splits into two arcs here; then the field is wrong, not the card (METHOD §5).
+constexpr double kCardEndLevels[] = {0.01, 0.02, 0.04, 0.07};
+
+std::string cardEndValidity(const PolyMesh& mesh, const Eigen::VectorXd& values) {
+  for (double level : kCardEndLevels) {
+    for (double value : {level, 1 - level}) {
+      size_t closed = 0, open = 0;
+      for (const Isoline& l : traceIsolines(mesh, values, value)) (l.closed ? closed : open)++;
+      if (open != 1 || closed != 0) {
+        std::ostringstream why;
+        why.precision(3);
+        why << "card level " << value << " has " << open << " open arc" << (open == 1 ? "" : "s");
+        if (closed) why << " and " << closed << " closed loop" << (closed == 1 ? "" : "s");
+        return why.str();
+      }
+    }
+  }
+  return {};
+}
+
+// Root and tip edges of a card (METHOD §5): the boundary runs at the Fiedler vector's extremes. On the
+// loop, "low" vertices lie within kCardEdgeBand of the boundary minimum and "high" ones within it of the
+// maximum (relative to the boundary range); the tip edge is the shortest run holding every high vertex (a
+// notched tip has two prongs: the notch between them belongs to the tip), the root edge the run from the
+// first to the last low vertex outside it. The rest of the loop are the two sides (free: natural boundary).
+constexpr double kCardEdgeBand = 0.02;
+
+bool cardEdges(const std::vector<uint32_t>& loop, const Eigen::VectorXd& x, std::vector<uint32_t>& root,
+               std::vector<uint32_t>& tip) {
+  const size_t m = loop.size();
+  if (m < 4) return false;
+  double lo = x[loop[0]], hi = lo;
+  size_t argmin = 0;
+  for (size_t i = 1; i < m; ++i) {
+    const double v = x[loop[i]];
+    if (v < lo) { lo = v; argmin = i; }
+    hi = std::max(hi, v);
+  }
+  if (!(hi > lo)) return false;
+  const double band = kCardEdgeBand * (hi - lo);
+  auto isLow = [&](size_t i) { return x[loop[i % m]] <= lo + band; };
+  auto isHigh = [&](size_t i) { return x[loop[i % m]] >= hi - band; };
+  // Walk forward and backward from the minimum to the first high vertex: the tip run lies between them.
+  size_t fwd = 0, bwd = 0;
+  while (fwd < m && !isHigh(argmin + fwd)) ++fwd;
+  while (bwd < m && !isHigh(argmin + m - bwd)) ++bwd;
+  if (fwd >= m || bwd >= m || fwd + bwd >= m) return false;
+  // Root: the low vertices in the open run (argmin − bwd, argmin + fwd), from the first to the last.
+  size_t first = 0, last = 0;
+  bool any = false;
+  for (size_t d = 1; d < fwd + bwd; ++d) {
+    const size_t i = argmin + m - bwd + d;
+    if (isLow(i)) { if (!any) first = d; last = d; any = true; }
+  }
+  if (!any) return false;
+  root.clear();
+  tip.clear();
+  for (size_t d = first; d <= last; ++d) root.push_back(loop[(argmin + m - bwd + d) % m]);
+  for (size_t d = fwd; d <= m - bwd; ++d) tip.push_back(loop[(argmin + d) % m]);
+  // A low vertex inside the tip run means the extremes interleave: no root/tip split.
+  for (size_t d = fwd; d <= m - bwd; ++d)
+    if (isLow(argmin + d)) return false;
+  return !root.empty() && !tip.empty();
+}
+
 struct Candidate {
   Eigen::VectorXd values;
   int chosen;
@@ -147,8 +214,11 @@ Result<TubeField> computeField(const Tube& tube, const Topology& topo, const Ope
       std::string whyClosed = fieldValidity(mesh, values, false);
       if (whyClosed.empty()) { cls = TubeClass::ClosedTip; return true; }
       std::string whyCard = fieldValidity(mesh, values, true);
+      if (whyCard.empty()) whyCard = cardEndValidity(mesh, values);
       if (whyCard.empty()) { cls = TubeClass::Card; return true; }
-      field.tried.push_back(source + ": " + whyClosed);
+      // Report the card reason when the mid levels were open arcs (a card), else the closed-loop one.
+      const bool readsAsCard = whyCard.rfind("card", 0) == 0 || whyClosed.find(" 0 closed loops") != std::string::npos;
+      field.tried.push_back(source + ": " + (readsAsCard ? whyCard : whyClosed));
       return false;
     }
     std::string why = fieldValidity(mesh, values, false);
@@ -185,6 +255,36 @@ Result<TubeField> computeField(const Tube& tube, const Topology& topo, const Ope
         field.chosen = k;
         field.source = source;
         found = true;
+      }
+    }
+  }
+  // A card the Fiedler vector x1 fails: the harmonic card field between the root and tip edges found on x1
+  // (METHOD §5), tried when every eigenvector fails and preferred to a card read from x2 … x4 (a higher mode
+  // across a card whose x1 failed). The same operator, one sparse solve, no further eigen solve.
+  const bool higherModeCard = found && cls == TubeClass::Card && field.chosen >= 2;
+  if ((!found || higherModeCard) && loops == 1 && eigenSolved && pairs.vectors.cols() > 1 &&
+      params.mode != FieldMode::Fiedler) {
+    std::vector<uint32_t> root, tip;
+    if (!cardEdges(topo.boundaryLoops[0], pairs.vectors.col(1), root, tip)) {
+      field.tried.push_back("harmonic card: no root and tip edge at the Fiedler vector's extremes");
+    } else {
+      Result<Eigen::VectorXd> h = harmonicField(ops, root, tip);
+      if (!h.ok()) {
+        field.tried.push_back("harmonic card: " + h.status.message);
+      } else {
+        Eigen::VectorXd v = normalized(h.value);
+        std::string why = fieldValidity(mesh, v, true);
+        if (why.empty()) why = cardEndValidity(mesh, v);
+        if (why.empty()) {
+          if (higherModeCard) field.tried.push_back(field.source + ": a card read from a higher mode");
+          cls = TubeClass::Card;
+          field.values = std::move(v);
+          field.chosen = -1;
+          field.source = "harmonic card";
+          found = true;
+        } else if (!higherModeCard) {
+          field.tried.push_back("harmonic card: " + why);
+        }
       }
     }
   }
