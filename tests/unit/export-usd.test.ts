@@ -4,6 +4,7 @@
 import { describe, expect, it } from 'vitest';
 import { CHUNK_CHARS, MAX_PART_CHARS } from '../../web/io/chunks';
 import { exportUsd, exportUsdChunks, exportUsdChunksAsync, generateUsdChunks } from '../../web/io/exportUsd';
+import { STRAND_PERIODIC } from '../../web/io/strandData';
 import { makeStrands, sampleSpecs, type Strands } from './support/syntheticStrands';
 import { allPrims, findPrim, parseUsda, type UsdAttribute, type UsdPrim, type UsdValue } from './support/usdaReader';
 
@@ -75,6 +76,15 @@ describe('USD export', () => {
       expect(attr(prim, 'type')).toMatchObject({ typeName: 'token', variability: 'uniform', isArray: false, value: 'linear' });
       expect(attr(prim, 'wrap')).toMatchObject({ typeName: 'token', variability: 'uniform', value: 'nonperiodic' });
     }
+  });
+
+  it('a ring tube (closed strands, STRAND_PERIODIC) is a periodic prim; the points are not repeated', () => {
+    const ring = makeStrands([{ tube: 0, points: 4 }, { tube: 0, points: 4 }, { tube: 3, points: 3 }]);
+    ring.flags = Uint32Array.from([STRAND_PERIODIC | 1, STRAND_PERIODIC, 1]);
+    const prims = findPrim(parseUsda(exportUsd(ring)), '/hairtubes')!.children;
+    expect(prims.map((p) => [p.name, attr(p, 'wrap').value])).toEqual([['tube_0', 'periodic'], ['tube_3', 'nonperiodic']]);
+    expect(numbers(attr(prims[0], 'curveVertexCounts').value)).toEqual([4, 4]);
+    expect((attr(prims[0], 'points').value as UsdValue[]).length).toBe(8);
   });
 
   it('topology: curveVertexCounts sum to the points, points equal the float32 buffers exactly', () => {

@@ -4,6 +4,7 @@ import { describe, expect, it } from 'vitest';
 import * as THREE from 'three';
 import type { StrandBuffers } from '../../web/core/session';
 import { buildRankedSegmentIndex, createFastStrands } from '../../web/viewer/strandsFast';
+import { STRAND_PERIODIC } from '../../web/io/strandData';
 import { createShadedStrands, segmentHashes } from '../../web/viewer/strandsShaded';
 import { rankByHash, strandHashes } from '../../web/viewer/displaySubset';
 import { DebugLayerSet, mergeFields, mergePolylines, polylineSegments } from '../../web/viewer/debugLayers';
@@ -61,6 +62,17 @@ describe('fast strands (LineSegments)', () => {
     fast.setPercent(between);
     const first = h0 < h1 ? 2 : 3; // segments of the lower-hash strand
     expect(fast.geometry.drawRange.count).toBe(first * 2);
+  });
+
+  it('ranked index: a closed strand (STRAND_PERIODIC) gets its closing segment, last point to first', () => {
+    const flags = new Uint32Array([STRAND_PERIODIC, 1]);
+    const { index, ends } = buildRankedSegmentIndex(new Uint32Array([0, 3, 7]), new Uint32Array([0, 1]), flags);
+    expect([...ends]).toEqual([0, 6, 12]);
+    expect([...index.subarray(0, 6)]).toEqual([0, 1, 1, 2, 2, 0]);
+    expect([...index.subarray(6)]).toEqual([3, 4, 4, 5, 5, 6]);
+    const fast = createFastStrands({ ...twoStrands(), flags });
+    fast.setPercent(100);
+    expect(fast.geometry.drawRange.count).toBe(12);
   });
 
   it('ranked index: ends are cumulative per rank', () => {

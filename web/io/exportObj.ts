@@ -1,9 +1,11 @@
 // Strands as a Wavefront OBJ: one `v` per point, one `l` polyline per strand (1-based indices), the way DCC tools
-// import curves. Pure functions over StrandBuffers, shared by the app and the CLI.
+// import curves; a closed strand (a ring tube's, STRAND_PERIODIC) repeats its first index at the end of its line.
+// Pure functions over StrandBuffers, shared by the app and the CLI.
 //
 // Output is built as an array of chunks joined once (string concatenation in a loop is quadratic in the worst
 // case); exportObjChunks lets the CLI stream a groom too large for one JS string (V8 caps strings at ~512 MB).
 import type { StrandBuffers } from '../core/session';
+import { isPeriodicStrand } from './strandData';
 
 /** Shortest decimal that reads back as the same float32 (7 significant digits usually do, 9 always do). */
 export function formatFloat32(value: number): string {
@@ -50,6 +52,8 @@ export function* generateObjChunks(buffers: StrandBuffers): Generator<string> {
   for (let s = 0; s < strands; s++) {
     let line = 'l';
     for (let p = offsets[s]; p < offsets[s + 1]; p++) line += ` ${p + 1}`;
+    // A closed loop (STRAND_PERIODIC) ends on its first vertex again.
+    if (offsets[s + 1] - offsets[s] > 1 && isPeriodicStrand(buffers.flags, s)) line += ` ${offsets[s] + 1}`;
     lines.push(`${line}\n`);
     if (lines.length >= LINES_PER_CHUNK) {
       yield lines.join('');

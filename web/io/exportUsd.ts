@@ -5,7 +5,9 @@
 // Layout (4-space indentation, one line per attribute, arrays on one line split across chunks):
 //   /hairtubes                 Xform, the defaultPrim; `apiSchemas = ["GroomAPI"]` when unrealGroom (Unreal only
 //                              imports a prim carrying its GroomAPI as a groom; other tools ignore the name)
-//   /hairtubes/tube_<id>       BasisCurves, type "linear", wrap "nonperiodic" — our strands are polylines
+//   /hairtubes/tube_<id>       BasisCurves, type "linear", wrap "nonperiodic" — our strands are polylines; wrap
+//                              "periodic" for a ring tube (its strands are closed loops, STRAND_PERIODIC: a tube's
+//                              strands are all one kind, so its first curve decides)
 //   /hairtubes/guides_<id>     BasisCurves of options.guides (e.g. medial axes), purpose "guide", groom_guide = 1
 //
 // Per tube prim:
@@ -34,7 +36,14 @@ import {
   ProgressMeter,
 } from './chunks';
 import { formatFloat32 } from './exportObj';
-import { checkStrandBuffers, type CurveGroup, type ExportStrands, groupCurvesById, MIN_CURVE_POINTS } from './strandData';
+import {
+  checkStrandBuffers,
+  type CurveGroup,
+  type ExportStrands,
+  groupCurvesById,
+  isPeriodicStrand,
+  MIN_CURVE_POINTS,
+} from './strandData';
 
 /** Extra curves exported beside the strands, e.g. the medial axes (DebugLayers.medialPoints / medialOffsets). */
 export interface UsdGuides {
@@ -194,7 +203,8 @@ function strandPrim(
       { decl: 'int[] primvars:groom_guide', count: 1, value: () => '0', interpolation: 'constant' },
     );
   }
-  return { name: `tube_${group.id}`, lines: ['uniform token type = "linear"', 'uniform token wrap = "nonperiodic"'], arrays };
+  const wrap = curves.length > 0 && isPeriodicStrand(buffers.flags, curves[0]) ? 'periodic' : 'nonperiodic';
+  return { name: `tube_${group.id}`, lines: ['uniform token type = "linear"', `uniform token wrap = "${wrap}"`], arrays };
 }
 
 function checkGuides(guides: UsdGuides): void {

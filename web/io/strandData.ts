@@ -18,6 +18,17 @@ export interface ColorGradient {
   tip: Rgb;
 }
 
+/**
+ * Strand flag bit (StrandBuffers.flags, strands.h kStrandPeriodic): the strand is a closed loop (a ring tube,
+ * genus 1) — its last point connects back to its first, which is not repeated; t runs over [0, 1).
+ */
+export const STRAND_PERIODIC = 1 << 3;
+
+/** Is strand s a closed loop? (false when there are no flags) */
+export function isPeriodicStrand(flags: ArrayLike<number> | undefined, s: number): boolean {
+  return flags !== undefined && s < flags.length && (flags[s] & STRAND_PERIODIC) !== 0;
+}
+
 /** Fewer points than this is not a curve (a linear curve needs two vertices); such strands are not exported. */
 export const MIN_CURVE_POINTS = 2;
 

@@ -7,6 +7,7 @@
 // range over a prefix of the index, not a rebuild.
 import * as THREE from 'three';
 import type { StrandBuffers } from '../core/session';
+import { isPeriodicStrand } from '../io/strandData';
 import { prefixCount, rankByHash, strandHashes } from './displaySubset';
 import {
   applyShading, colorShading, STRAND_COLOR_FRAGMENT, STRAND_COLOR_VERTEX, strandColorUniforms, type ColorShading,
@@ -26,11 +27,19 @@ export interface FastStrands {
   dispose(): void;
 }
 
-/** The segment index in rank order plus, per rank k, the index count covering the first k strands. */
-export function buildRankedSegmentIndex(offsets: Uint32Array, order: Uint32Array): { index: Uint32Array; ends: Uint32Array } {
+/**
+ * The segment index in rank order plus, per rank k, the index count covering the first k strands. A closed strand
+ * (STRAND_PERIODIC in `flags`) gets its closing segment, last point → first.
+ */
+export function buildRankedSegmentIndex(
+  offsets: Uint32Array,
+  order: Uint32Array,
+  flags?: Uint32Array,
+): { index: Uint32Array; ends: Uint32Array } {
   const strands = offsets.length - 1;
+  const closes = (s: number) => offsets[s + 1] - offsets[s] > 2 && isPeriodicStrand(flags, s);
   let total = 0;
-  for (let s = 0; s < strands; s++) total += Math.max(0, offsets[s + 1] - offsets[s] - 1) * 2;
+  for (let s = 0; s < strands; s++) total += (Math.max(0, offsets[s + 1] - offsets[s] - 1) + (closes(s) ? 1 : 0)) * 2;
   const index = new Uint32Array(total);
   const ends = new Uint32Array(order.length + 1);
   let k = 0;
@@ -39,6 +48,10 @@ export function buildRankedSegmentIndex(offsets: Uint32Array, order: Uint32Array
     for (let p = offsets[s]; p + 1 < offsets[s + 1]; p++) {
       index[k++] = p;
       index[k++] = p + 1;
+    }
+    if (closes(s)) {
+      index[k++] = offsets[s + 1] - 1;
+      index[k++] = offsets[s];
     }
     ends[rank + 1] = k;
   }
@@ -69,7 +82,7 @@ export function createFastStrands(buffers: StrandBuffers, hashes = strandHashes(
   geometry.setAttribute('position', new THREE.BufferAttribute(buffers.positions, 3));
   geometry.setAttribute('t', new THREE.BufferAttribute(buffers.t, 1));
   const order = rankByHash(hashes);
-  const { index, ends } = buildRankedSegmentIndex(buffers.offsets, order);
+  const { index, ends } = buildRankedSegmentIndex(buffers.offsets, order, buffers.flags);
   geometry.setIndex(new THREE.BufferAttribute(index, 1));
   geometry.computeBoundingSphere();
 
