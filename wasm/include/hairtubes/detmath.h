@@ -77,4 +77,32 @@ inline double log(double x) {
   return (double(e) * kLn2Hi + 2.0 * s * series) + double(e) * kLn2Lo;
 }
 
+// atan2(y, x) in (−π, π] (0 for (0, 0)): atan of the smaller over the larger magnitude, reduced below
+// tan(π/16) by two half-angle steps atan(z) = 2·atan(z / (1 + √(1+z²))) (sqrt is exactly rounded), then its
+// odd series; the octant restored by π/2 − and π −. Accuracy within 2e-16·|result| + 4e-16.
+inline double atan2(double y, double x) {
+  if (std::isnan(x) || std::isnan(y)) return x + y;
+  const double ax = std::abs(x), ay = std::abs(y);
+  if (ax == 0 && ay == 0) return std::signbit(x) ? (std::signbit(y) ? -kPi : kPi) : (std::signbit(y) ? -0.0 : 0.0);
+  if (std::isinf(ax) || std::isinf(ay)) {
+    const double a = std::isinf(ax) && std::isinf(ay) ? 0.25 * kPi : (std::isinf(ay) ? 0.5 * kPi : 0.0);
+    const double b = std::isinf(ax) && !std::isinf(ay) ? 0.0 : a;
+    double r = std::signbit(x) ? kPi - b : b;
+    return std::signbit(y) ? -r : r;
+  }
+  const bool swap = ay > ax;
+  double z = swap ? ax / ay : ay / ax;  // in [0, 1]
+  for (int k = 0; k < 2; ++k) z = z / (1.0 + std::sqrt(1.0 + z * z));
+  const double z2 = z * z;
+  double term = z, sum = 0;
+  for (int k = 0; k < 13; ++k) {  // z ≤ tan(π/16) ≈ 0.199: the 13th term is below 1e-19
+    sum += term / double(2 * k + 1);
+    term *= -z2;
+  }
+  double a = 4.0 * sum;
+  if (swap) a = 0.5 * kPi - a;
+  if (std::signbit(x)) a = kPi - a;
+  return std::signbit(y) ? -a : a;
+}
+
 }  // namespace hairtubes::det

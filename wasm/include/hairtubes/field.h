@@ -36,7 +36,15 @@ struct TubeField {
   int openEnd = -1;                   // closed-tip tubes: which end (0/1) is the open one, else -1
   std::vector<uint32_t> endLoop[2];   // boundary loop at each end (open ends), else empty
   bool flipped = false;               // set by orientField: values were replaced by 1 − values
+  // Ring (genus 1): values are periodic, θ/2π in [0, 1) (value 1 is value 0 again). ringLevelCenter[i] is the
+  // centroid of the level set at i/K (K = its size), for orientField's seam choice.
+  std::vector<Vec3> ringLevelCenter;
 };
+
+// A ring's validity test: at 15 values i/15 the periodic level set (tracePeriodicIsolines) is exactly one
+// closed loop. Empty when it passes, else the reason; `centers` (optional) gets each level set's centroid.
+std::string periodicFieldValidity(const PolyMesh& mesh, const Eigen::VectorXd& values,
+                                  std::vector<Vec3>* centers = nullptr);
 
 // METHOD §3's validity test: at 15 values evenly spread over [0.1, 0.9], each level set is exactly one closed
 // loop (card: exactly one open arc). Returns an empty string when it passes, else the reason.
@@ -47,7 +55,8 @@ std::string fieldValidity(const PolyMesh& mesh, const Eigen::VectorXd& values, b
 Result<TubeField> computeField(const Tube& tube, const Topology& topo, const Operators& ops,
                                const FieldParams& params);
 
-// Root choice: the root is value 0. Closed-tip: the open end. Otherwise the wider end; if the widths are
+// Root choice: the root is value 0. Ring: the seam (value 0) moves to the level set of ringLevelCenter
+// nearest `tieHint` (lowest i on a tie) and `flip` reverses the direction of θ. Closed-tip: the open end. Otherwise the wider end; if the widths are
 // within 10 %, the end nearer `tieHint` (the pipeline passes the groom's bounding-box centre: unlike METHOD's
 // "centroid of the roots already decided" it does not depend on tube order or on how tubes are shared among
 // workers), then lexicographic order of the end centres. `flip` (per tube or global override) always wins:

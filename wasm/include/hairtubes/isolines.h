@@ -47,4 +47,9 @@ FaceRanges faceRanges(const PolyMesh& mesh, const Eigen::VectorXd& field);
 std::vector<Isoline> traceIsolines(const PolyMesh& mesh, const Eigen::VectorXd& field, double value,
                                    const FaceRanges& ranges);
 
+// Level sets of a periodic field (period 1, values in [0, 1): a ring's θ, METHOD §3) at `value`: the field is
+// re-centred to frac(field − value + ½) and traced at ½, skipping the faces that straddle its seam (a corner
+// range above ½), where the raw values jump from ~1 back to ~0. Isoline::value is `value`.
+std::vector<Isoline> tracePeriodicIsolines(const PolyMesh& mesh, const Eigen::VectorXd& field, double value);
+
 }  // namespace hairtubes

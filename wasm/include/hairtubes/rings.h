@@ -33,12 +33,14 @@ struct Ring {
 struct RingDiagnostics {
   double spacingCV = 0;              // coefficient of variation of centroid-to-centroid distances
   double maxTwistDegrees = 0;        // largest per-step rotation of the start point about the axis
+  double seamResidualSamples = 0;    // periodic: twist (in ring samples) found at the seam, spread over the rings
   int droppedOpenIsolines = 0;       // open isolines near open ends replaced by interpolation (§5)
   int interpolatedRings = 0;
 };
 
 struct RingSet {
-  std::vector<Ring> rings;                 // N rings, root (field 0) to tip (field 1)
+  std::vector<Ring> rings;                 // N rings, root (field 0) to tip (field 1); periodic: θ = k/N
+  bool periodic = false;                   // a ring tube (genus 1): ring N−1 is followed by ring 0 again
   std::vector<Vec3> medialAxis;            // the ring centroids
   std::vector<Isoline> tracedIsolines;     // as traced, before cleanup (debug / education (b))
   std::vector<char> tracedKept;            // parallel: 1 when that level set became a ring, 0 when dropped (§5)
@@ -49,7 +51,9 @@ struct RingSet {
 // Build the N rings of one tube from its oriented field. Open ends use their boundary loops as end rings;
 // closed ends end at the pole; cards use open arcs as flattened rings. Rings are resampled to n points,
 // oriented by vector area along the medial tangent, aligned by the best cyclic shift refined to a
-// fractional shift (§6).
+// fractional shift (§6). A ring tube (genus 1, periodic field): N level sets at θ = k/N (arclength spacing:
+// k/N of the closed centroid path), no end rings; the alignment also matches ring 0 to ring N−1 and spreads
+// the residual shift evenly over the rings (ring k's start moves back by k/N of it), so the seam has no jump.
 Result<RingSet> buildRings(const PolyMesh& mesh, const TubeField& field, const RingParams& params);
 
 // --- building blocks, exposed for tests ---

@@ -27,6 +27,8 @@ enum StrandFlag : uint32_t {
   kStrandStray = 1u << 1,   // set by the style stage
   kStrandSubTube = 1u << 2, // grown in a voronoi-fracture sub-tube (fracture.h); kStrandOuter then means
                             // "on its sub-tube's surface"
+  kStrandPeriodic = 1u << 3,  // a closed loop (a ring tube, genus 1): the last point connects to the first;
+                              // t runs over [0, 1) along the loop, and point 0 lies on the seam ring
 };
 
 // Strands of one tube; every strand of a tube has the same number of points.
@@ -34,7 +36,7 @@ struct StrandSet {
   int strands = 0;
   int pointsPerStrand = 0;
   std::vector<float> positions;   // strands × pointsPerStrand × 3
-  std::vector<float> t;           // strands × pointsPerStrand, arc length fraction in [0,1]
+  std::vector<float> t;           // strands × pointsPerStrand, arc length fraction in [0,1] ([0,1) when periodic)
   std::vector<float> width;       // strands × pointsPerStrand
   std::vector<float> r, theta;    // per strand, cross-section coordinate (theta in [0, 2π))
   std::vector<uint32_t> flags;    // per strand, StrandFlag bits
@@ -78,6 +80,9 @@ RootAttribute innerRootAttribute(const std::vector<RootAttribute>& outer, double
 // their mean, i.e. exactly ring k and its centroid without smoothing. upsample > 1 inserts uniform Catmull–Rom
 // points between rings (ring points kept; projected onto the surface for outer strands when `project`).
 // Inconsistent rings (differing sizes) or hairsPerTube ≤ 0 give an empty set.
+// Periodic rings (a ring tube): closed strands of N·upsample points (no repeated first point), flag
+// kStrandPeriodic, smoothing and Catmull–Rom wrap around (nothing is fixed), t by arc length over the closed
+// loop, and the width is rootWidth × taper(0) all along (a loop has no tip).
 StrandSet buildStrands(const PolyMesh& mesh, const RingSet& rings, const StrandParams& params, int tubeId);
 // The same, into `out`, reusing its vectors' capacity: a restyle of a big groom then writes ~200 MB without
 // allocating, zero-filling and page-faulting it again (the pipeline's restyle path).
@@ -94,8 +99,9 @@ std::vector<std::pair<double, double>> innerCoordinates(int count, const Ramp& d
 // strands' uniform Catmull–Rom (`upsample` points per ring interval, ends mirrored), the radii linearly; P × 3
 // and P floats. buildStrands uses it with c_k and the outer strands' mean distance from c_k; a fractured tube
 // (fracture.h) with its parent's.
+// periodic: the centroids close (N·upsample points, Catmull–Rom wrapping, no mirrored ends).
 void upsampleMedialAxis(const std::vector<Vec3>& centroid, const std::vector<double>& ringRadius, int upsample,
-                        std::vector<float>& axis, std::vector<float>& axisRadius);
+                        std::vector<float>& axis, std::vector<float>& axisRadius, bool periodic = false);
 
 // The closest point to `p` on the mesh surface (each polygon as the fan of isolines.h), searched locally:
 // from `startFace`, walking to neighbouring faces while the distance improves (projection.cpp, §6).

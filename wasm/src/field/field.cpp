@@ -9,6 +9,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "hairtubes/detmath.h"
 #include "hairtubes/isolines.h"
 
 namespace hairtubes {
@@ -97,6 +98,73 @@ std::string fieldValidity(const PolyMesh& mesh, const Eigen::VectorXd& values, b
   return {};
 }
 
+std::string periodicFieldValidity(const PolyMesh& mesh, const Eigen::VectorXd& values, std::vector<Vec3>* centers) {
+  if (centers) centers->clear();
+  for (int i = 0; i < kValidityLevels; ++i) {
+    const double value = double(i) / double(kValidityLevels);
+    const std::vector<Isoline> lines = tracePeriodicIsolines(mesh, values, value);
+    size_t closed = 0, open = 0;
+    for (const Isoline& l : lines) (l.closed ? closed : open)++;
+    if (closed != 1 || open != 0) {
+      std::ostringstream why;
+      why.precision(3);
+      why << "level " << value << " has " << closed << " closed loop" << (closed == 1 ? "" : "s") << " and "
+          << open << " open arc" << (open == 1 ? "" : "s");
+      return why.str();
+    }
+    if (centers) {
+      Vec3 c = Vec3::Zero();
+      for (const Vec3& p : lines[0].points) c += p;
+      centers->push_back(c / double(lines[0].points.size()));
+    }
+  }
+  return {};
+}
+
+namespace {
+
+// A genus-1 ring (METHOD §3): θ = atan2(x_b, x_a) of two low eigenvectors, as a fraction of a turn in [0, 1).
+// On a ring the two lowest modes are the cos/sin pair along it; the other pairs of x1..x4 are tried after
+// (in order) for uneven rings where the pair is split by another mode. One eigen solve, no extra one.
+Result<TubeField> ringField(const Tube& tube, const Topology&, const Operators& ops, const FieldParams& params) {
+  const PolyMesh& mesh = tube.mesh;
+  auto fail = [&](StatusCode code, const std::string& msg) {
+    return Result<TubeField>::failure(Status::error(code, "tube " + std::to_string(tube.id) + ": " + msg, tube.id));
+  };
+  Result<Eigenpairs> r = smallestEigenpairs(ops, std::max(params.nev, 3));
+  if (!r.ok()) return fail(StatusCode::SolverFailed, r.status.message);
+  const Eigenpairs& pairs = r.value;
+  TubeField field;
+  field.eigenvalues.assign(pairs.values.data(), pairs.values.data() + pairs.values.size());
+  const int available = std::min(int(pairs.vectors.cols()), 5);
+  for (int a = 1; a < available; ++a) {
+    for (int b = a + 1; b < available; ++b) {
+      Eigen::VectorXd v(pairs.vectors.rows());
+      for (Eigen::Index i = 0; i < v.size(); ++i) {
+        double x = det::atan2(pairs.vectors(i, b), pairs.vectors(i, a)) / det::kTwoPi;
+        if (x < 0) x += 1;
+        v[i] = x < 1 ? x : 0.0;
+      }
+      const std::string source = "periodic atan2(x" + std::to_string(b) + ", x" + std::to_string(a) + ")";
+      const std::string why = periodicFieldValidity(mesh, v, &field.ringLevelCenter);
+      if (!why.empty()) {
+        field.tried.push_back(source + ": " + why);
+        continue;
+      }
+      field.tubeClass = TubeClass::Ring;
+      field.values = std::move(v);
+      field.chosen = a;
+      field.source = source;
+      return Result<TubeField>::success(std::move(field));
+    }
+  }
+  std::string msg = "closed ring (genus 1): no periodic field gives one closed cross-section per level (";
+  for (size_t i = 0; i < field.tried.size(); ++i) msg += (i ? "; " : "") + field.tried[i];
+  return fail(StatusCode::NoValidField, msg + ")");
+}
+
+}  // namespace
+
 Result<TubeField> computeField(const Tube& tube, const Topology& topo, const Operators& ops,
                                const FieldParams& params) {
   const PolyMesh& mesh = tube.mesh;
@@ -115,13 +183,13 @@ Result<TubeField> computeField(const Tube& tube, const Topology& topo, const Ope
     return fail(StatusCode::UnsupportedTopology,
                 "branching: " + std::to_string(loops) + " boundary loops; split it into simple tubes");
   }
-  if (loops == 0 && topo.genus == 1) {
-    return fail(StatusCode::UnsupportedTopology,
-                "closed ring (genus 1): a periodic field is not supported yet");
-  }
   if (loops == 0 && topo.genus > 1) {
-    return fail(StatusCode::UnsupportedTopology, "closed surface of genus " + std::to_string(topo.genus));
+    return fail(StatusCode::UnsupportedTopology,
+                "closed surface of genus " + std::to_string(topo.genus) + " (" + std::to_string(topo.genus) +
+                    " handles, no boundary): no single tube runs through it; split it into tubes (open, "
+                    "closed-tip or one ring each) or remove the extra handles");
   }
+  if (loops == 0 && topo.genus == 1) return ringField(tube, topo, ops, params);
 
   std::vector<Candidate> candidates;
   bool eigenSolved = false;
@@ -217,7 +285,7 @@ Result<TubeField> computeField(const Tube& tube, const Topology& topo, const Ope
 }
 
 bool rootIsTie(const TubeField& f) {
-  if (f.tubeClass == TubeClass::ClosedTip) return false;
+  if (f.tubeClass == TubeClass::ClosedTip || f.tubeClass == TubeClass::Ring) return false;
   const double w0 = f.endWidth[0], w1 = f.endWidth[1];
   return std::abs(w0 - w1) <= 0.1 * std::max(w0, w1);
 }
@@ -241,6 +309,22 @@ bool lexicographicLess(const Vec3& a, const Vec3& b) {
 }  // namespace
 
 TubeField orientField(TubeField f, const Vec3& tieHint, bool flip) {
+  if (f.tubeClass == TubeClass::Ring) {
+    // The seam: the level set whose centre is nearest the hint (lowest i on a tie) becomes value 0.
+    const size_t K = f.ringLevelCenter.size();
+    size_t best = 0;
+    for (size_t i = 1; i < K; ++i)
+      if ((f.ringLevelCenter[i] - tieHint).squaredNorm() < (f.ringLevelCenter[best] - tieHint).squaredNorm()) best = i;
+    const double seam = K ? double(best) / double(K) : 0.0;
+    for (Eigen::Index v = 0; v < f.values.size(); ++v) {
+      double x = f.values[v] - seam;
+      if (x < 0) x += 1;
+      if (flip) x = x > 0 ? 1 - x : 0.0;
+      f.values[v] = x < 1 ? x : 0.0;
+    }
+    f.flipped = flip;
+    return f;
+  }
   // Decide which end (0 or 1) is the root, then make it value 0.
   int root = 0;
   if (f.tubeClass == TubeClass::ClosedTip) {

@@ -259,4 +259,20 @@ std::vector<Isoline> traceIsolines(const PolyMesh& mesh, const Eigen::VectorXd& 
   return out;
 }
 
+std::vector<Isoline> tracePeriodicIsolines(const PolyMesh& mesh, const Eigen::VectorXd& field, double value) {
+  if (size_t(field.size()) != mesh.vertexCount() || !std::isfinite(value)) return {};
+  Eigen::VectorXd g(field.size());
+  for (Eigen::Index v = 0; v < field.size(); ++v) {
+    double x = field[v] - value + 0.5;
+    x -= std::floor(x);
+    g[v] = x;
+  }
+  FaceRanges ranges = faceRanges(mesh, g);
+  for (size_t f = 0; f < ranges.min.size(); ++f)
+    if (ranges.max[f] - ranges.min[f] > 0.5) ranges.min[f] = ranges.max[f] = 2.0;  // the seam: never straddled
+  std::vector<Isoline> out = traceIsolines(mesh, g, 0.5, ranges);
+  for (Isoline& iso : out) iso.value = value;
+  return out;
+}
+
 }  // namespace hairtubes

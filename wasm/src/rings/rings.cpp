@@ -240,6 +240,153 @@ double argmaxAlong(const std::vector<Vec3>& pts, const Vec3& c, const Vec3& axis
   return s;
 }
 
+// Twist diagnostic of the step A → B: rotation of the start point about the centroid step (degrees).
+double stepTwistDegrees(const Ring& A, const Ring& B) {
+  Vec3 t = B.centroid - A.centroid;
+  if (!(t.norm() > 0)) return 0;
+  t.normalize();
+  Vec3 u = A.points[0] - A.centroid, w = B.points[0] - B.centroid;
+  u -= u.dot(t) * t;
+  w -= w.dot(t) * t;
+  if (!(u.norm() > 0) || !(w.norm() > 0)) return 0;
+  return std::atan2(u.cross(w).norm(), u.dot(w)) * (180 / 3.14159265358979323846);  // diagnostic only
+}
+
+Level tracePeriodicLevel(const PolyMesh& mesh, const Eigen::VectorXd& values, double v) {
+  Level lv;
+  lv.value = v;
+  lv.isolines = tracePeriodicIsolines(mesh, values, v);
+  lv.loops = lv.isolines.size();
+  for (const Isoline& iso : lv.isolines) lv.open += iso.closed ? 0 : 1;
+  if (lv.loops != 1) return lv;
+  lv.good = lv.isolines[0].closed && lv.isolines[0].points.size() >= 3;
+  if (lv.good) lv.loop = loopFromIsoline(lv.isolines[0]);
+  if (lv.good && !(lv.loop.length > 0)) lv.good = false;
+  return lv;
+}
+
+// A ring tube: periodic field θ in [0, 1), N closed level sets, the sequence wraps (rings.h).
+Result<RingSet> buildPeriodicRings(const PolyMesh& mesh, const Eigen::VectorXd& values, const RingParams& params) {
+  using R = Result<RingSet>;
+  const int n = params.pointsPerRing;
+  RingSet out;
+  out.periodic = true;
+  auto centroidOf = [&](const SurfLoop& L) { return mean(samplePoints(mesh, L, n, 0, 1, nullptr)); };
+
+  // Dense closed path of centroids at j/D (arclength spacing, N auto).
+  const bool needDense = params.spacing == Spacing::Arclength || params.autoCount;
+  std::vector<Vec3> path;
+  std::vector<double> pathValue;
+  bool denseOk = true;
+  std::string denseWhy;
+  double meanCirc = 0;
+  if (needDense) {
+    const int D = params.denseValues;
+    for (int j = 0; j < D; ++j) {
+      Level lv = tracePeriodicLevel(mesh, values, double(j) / double(D));
+      if (!lv.good) {
+        if (denseOk) { denseOk = false; denseWhy = describe(lv); }
+        continue;
+      }
+      path.push_back(centroidOf(lv.loop));
+      pathValue.push_back(lv.value);
+      meanCirc += lv.loop.length;
+    }
+    if (!path.empty()) {
+      meanCirc /= double(path.size());
+      path.push_back(path.front());  // the path closes
+      pathValue.push_back(pathValue.front() + 1);
+    } else {
+      denseOk = false;
+    }
+  }
+  int N = params.count;
+  if (params.autoCount) {
+    if (meanCirc > 0) N = autoRingCount(path, meanCirc, params.maxTurnDegrees);
+    else out.warnings.push_back("N auto: no usable dense level set, using count " + std::to_string(N));
+    if (N < 3) N = 3;
+  }
+  bool arclength = params.spacing == Spacing::Arclength;
+  if (arclength && !denseOk) {
+    out.warnings.push_back("arclength spacing needs one loop at every dense value (" + denseWhy +
+                           "); fell back to isovalue spacing");
+    arclength = false;
+  }
+  std::vector<double> S(path.size(), 0.0);
+  for (size_t i = 1; i < path.size(); ++i) S[i] = S[i - 1] + (path[i] - path[i - 1]).norm();
+  if (arclength && !(path.size() >= 2 && S.back() > 0)) arclength = false;
+
+  std::vector<SurfLoop> loops(static_cast<size_t>(N));
+  std::vector<double> ringValue(static_cast<size_t>(N));
+  for (int k = 0; k < N; ++k) {
+    double v = double(k) / double(N);
+    if (arclength && k > 0) {
+      const double target = S.back() * double(k) / double(N) + S[0];
+      size_t i = size_t(std::upper_bound(S.begin(), S.end(), target) - S.begin());
+      i = std::min(std::max<size_t>(i, 1), S.size() - 1);
+      const double len = S[i] - S[i - 1];
+      const double a = len > 0 ? (target - S[i - 1]) / len : 0;
+      v = (1 - a) * pathValue[i - 1] + a * pathValue[i];
+      v -= std::floor(v);
+    }
+    ringValue[size_t(k)] = v;
+    Level lv = tracePeriodicLevel(mesh, values, v);
+    for (Isoline& iso : lv.isolines) {
+      out.tracedIsolines.push_back(std::move(iso));
+      out.tracedKept.push_back(lv.good ? 1 : 0);
+    }
+    if (!lv.good)
+      return R::failure(Status::error(lv.loops > 1 ? StatusCode::UnsupportedTopology : StatusCode::NoValidField,
+                                      "ring " + std::to_string(k) + ": " + describe(lv) + " (a ring needs one closed loop)"));
+    loops[size_t(k)] = std::move(lv.loop);
+  }
+
+  // Winding along the closed medial tangent, alignment ring to ring (§6).
+  std::vector<Vec3> c0(static_cast<size_t>(N));
+  for (int k = 0; k < N; ++k) c0[size_t(k)] = centroidOf(loops[size_t(k)]);
+  out.rings.assign(size_t(N), Ring{});
+  std::vector<int> dir(size_t(N), 1);
+  std::vector<double> shift(size_t(N), 0.0);
+  for (int k = 0; k < N; ++k) {
+    const SurfLoop& L = loops[size_t(k)];
+    Vec3 t = c0[size_t((k + 1) % N)] - c0[size_t((k + N - 1) % N)];
+    const int d = loopVectorArea(samplePoints(mesh, L, n, 0, 1, nullptr)).dot(t) >= 0 ? 1 : -1;
+    const std::vector<Vec3> pts0 = samplePoints(mesh, L, n, 0, d, nullptr);
+    dir[size_t(k)] = d;
+    shift[size_t(k)] = k > 0 ? bestCyclicShift(out.rings[size_t(k - 1)].points, pts0)
+                             : argmaxAlong(pts0, mean(pts0), canonicalAxis(t));
+    Ring& ring = out.rings[size_t(k)];
+    ring.value = ringValue[size_t(k)];
+    ring.points = samplePoints(mesh, L, n, d * shift[size_t(k)] / double(n), d, &ring.where);
+  }
+  // Close the loop: ring 0 against ring N−1. The residual δ (samples, in (−n/2, n/2]) would be a jump at the
+  // seam; moving ring k's start back by k·δ/N leaves δ/N at every step instead.
+  double delta = bestCyclicShift(out.rings[size_t(N - 1)].points, out.rings[0].points);
+  if (delta > 0.5 * n) delta -= double(n);
+  out.diagnostics.seamResidualSamples = delta;
+  for (int k = 1; k < N && delta != 0; ++k) {
+    Ring& ring = out.rings[size_t(k)];
+    const double s = shift[size_t(k)] - double(k) * delta / double(N);
+    ring.points = samplePoints(mesh, loops[size_t(k)], n, dir[size_t(k)] * s / double(n), dir[size_t(k)], &ring.where);
+  }
+
+  for (Ring& ring : out.rings) {
+    ring.centroid = mean(ring.points);
+    out.medialAxis.push_back(ring.centroid);
+  }
+  double sum = 0, sum2 = 0;
+  for (int k = 0; k < N; ++k) {
+    const Ring &A = out.rings[size_t(k)], &B = out.rings[size_t((k + 1) % N)];
+    const double d = (B.centroid - A.centroid).norm();
+    sum += d;
+    sum2 += d * d;
+    out.diagnostics.maxTwistDegrees = std::max(out.diagnostics.maxTwistDegrees, stepTwistDegrees(A, B));
+  }
+  const double m = sum / double(N);
+  out.diagnostics.spacingCV = m > 0 ? std::sqrt(std::max(0.0, sum2 / double(N) - m * m)) / m : 0;
+  return R::success(std::move(out));
+}
+
 }  // namespace
 
 Result<RingSet> buildRings(const PolyMesh& mesh, const TubeField& field, const RingParams& params) {
@@ -258,7 +405,7 @@ Result<RingSet> buildRings(const PolyMesh& mesh, const TubeField& field, const R
                                                  std::to_string(mesh.vertexCount()) + " vertices");
   if (!values.allFinite()) return fail(StatusCode::NoValidField, "field has non-finite values");
   switch (field.tubeClass) {
-    case TubeClass::Ring: return fail(StatusCode::UnsupportedTopology, "no rings for a genus-1 (ring) tube");
+    case TubeClass::Ring: return buildPeriodicRings(mesh, values, params);
     case TubeClass::Branching: return fail(StatusCode::UnsupportedTopology, "no rings for a branching tube");
     case TubeClass::NonManifold: return fail(StatusCode::UnsupportedTopology, "no rings for a non-manifold tube");
     default: break;

@@ -58,28 +58,30 @@ void catmullRomWeights(double s, double w[4]) {
 }  // namespace
 
 void upsampleMedialAxis(const std::vector<Vec3>& centroid, const std::vector<double>& ringRadius, int upsample,
-                        std::vector<float>& axis, std::vector<float>& axisRadius) {
+                        std::vector<float>& axis, std::vector<float>& axisRadius, bool periodic) {
   const int N = int(std::min(centroid.size(), ringRadius.size()));
   const int U = std::max(1, upsample);
-  const int P = N > 0 ? (N - 1) * U + 1 : 0;
+  const int P = N > 0 ? (periodic ? N * U : (N - 1) * U + 1) : 0;
   axis.resize(size_t(P) * 3);
   axisRadius.resize(size_t(P));
   std::vector<double> cw(size_t(U - 1) * 4);
   for (int q = 1; q < U; ++q) catmullRomWeights(double(q) / U, &cw[size_t(q - 1) * 4]);
-  // Centroids upsampled by the same Catmull–Rom as the strands (ends mirrored); radius linear between rings.
+  // Centroids upsampled by the same Catmull–Rom as the strands (ends mirrored, or wrapped); radius linear.
   for (int k = 0; k < N; ++k) {
-    for (int q = 0; q < (k + 1 < N ? U : 1); ++q) {
+    const bool last = k + 1 == N && !periodic;
+    for (int q = 0; q < (last ? 1 : U); ++q) {
       Vec3 x = centroid[size_t(k)];
       double rad = ringRadius[size_t(k)];
       if (q > 0) {
+        const size_t k2 = size_t((k + 1) % N);
         const Vec3& p1 = centroid[size_t(k)];
-        const Vec3& p2 = centroid[size_t(k) + 1];
-        const Vec3 p0 = k > 0 ? centroid[size_t(k) - 1] : Vec3(2 * p1 - p2);
-        const Vec3 p3 = k + 2 < N ? centroid[size_t(k) + 2] : Vec3(2 * p2 - p1);
+        const Vec3& p2 = centroid[k2];
+        const Vec3 p0 = periodic ? centroid[size_t((k + N - 1) % N)] : (k > 0 ? centroid[size_t(k) - 1] : Vec3(2 * p1 - p2));
+        const Vec3 p3 = periodic ? centroid[size_t((k + 2) % N)] : (k + 2 < N ? centroid[size_t(k) + 2] : Vec3(2 * p2 - p1));
         const double* w = &cw[size_t(q - 1) * 4];
         x = w[0] * p0 + w[1] * p1 + w[2] * p2 + w[3] * p3;
         const double f = double(q) / U;
-        rad = (1 - f) * ringRadius[size_t(k)] + f * ringRadius[size_t(k) + 1];
+        rad = (1 - f) * ringRadius[size_t(k)] + f * ringRadius[k2];
       }
       const size_t i = size_t(k) * U + size_t(q);
       for (int c = 0; c < 3; ++c) axis[i * 3 + size_t(c)] = float(x[c]);
@@ -196,7 +198,8 @@ void buildStrandsImpl(StrandSet& out, const PolyMesh& mesh, const RingSet& ringS
   const int outerCount = std::min(S, n);  // fewer hairs than ring points: evenly spaced outer strands only
   const int innerCount = S - outerCount;
   const int U = std::max(1, params.upsample);
-  const int P = (N - 1) * U + 1;
+  const bool periodic = ringSet.periodic;
+  const int P = periodic ? N * U : (N - 1) * U + 1;
 
   // --- outer strands at ring resolution, strand-major: outer[j·N + k] (§6) ---
   std::vector<Vec3> outer(size_t(n) * size_t(N));
@@ -210,23 +213,25 @@ void buildStrandsImpl(StrandSet& out, const PolyMesh& mesh, const RingSet& ringS
     }
   }
   const bool smooth = params.smoothingIterations > 0 && N >= 3;
+  const int k0 = periodic ? 0 : 1, k1 = periodic ? N : N - 1;  // the points smoothing moves
   const bool projectRings = params.project && smooth;
   const bool projectInserted = params.project && U > 1;
   FaceAdjacency adjacency;
   if (projectRings || projectInserted) adjacency = faceAdjacency(mesh);
   if (smooth) {
-    // Jacobi Laplacian smoothing along each strand, root and tip fixed.
+    // Jacobi Laplacian smoothing along each strand, root and tip fixed (a closed strand: all points, wrapping).
     const double a = params.smoothingStrength;
     std::vector<Vec3> prev(static_cast<size_t>(N));
     for (int j = 0; j < n; ++j) {
       Vec3* s = &outer[size_t(j) * N];
       for (int it = 0; it < params.smoothingIterations; ++it) {
         std::copy(s, s + N, prev.begin());
-        for (int k = 1; k + 1 < N; ++k)
-          s[k] = prev[size_t(k)] + a * (0.5 * (prev[size_t(k) - 1] + prev[size_t(k) + 1]) - prev[size_t(k)]);
+        for (int k = k0; k < k1; ++k)
+          s[k] = prev[size_t(k)] +
+                 a * (0.5 * (prev[size_t((k + N - 1) % N)] + prev[size_t((k + 1) % N)]) - prev[size_t(k)]);
       }
       if (projectRings) {
-        for (int k = 1; k + 1 < N; ++k) {
+        for (int k = k0; k < k1; ++k) {
           const int64_t f = face[size_t(j) * N + k];
           if (f < 0) continue;
           const SurfaceHit h = closestSurfacePointNear(mesh, adjacency, s[k], uint32_t(f));
@@ -274,7 +279,8 @@ void buildStrandsImpl(StrandSet& out, const PolyMesh& mesh, const RingSet& ringS
     for (int j = 0; j < n; ++j) sum += (outer[size_t(j) * N + k] - centroid[size_t(k)]).norm();
     ringRadius[size_t(k)] = sum / n;
   }
-  upsampleMedialAxis(centroid, ringRadius, U, out.axis, out.axisRadius);
+  upsampleMedialAxis(centroid, ringRadius, U, out.axis, out.axisRadius, periodic);
+  const uint32_t periodicFlag = periodic ? uint32_t(kStrandPeriodic) : 0u;
 
   std::vector<Vec3> ringPts(static_cast<size_t>(N)), pts(static_cast<size_t>(P));
   std::vector<double> cum(static_cast<size_t>(P));
@@ -286,7 +292,7 @@ void buildStrandsImpl(StrandSet& out, const PolyMesh& mesh, const RingSet& ringS
       std::copy(&outer[size_t(j) * N], &outer[size_t(j) * N] + N, ringPts.begin());
       out.r[size_t(s)] = 1.0f;
       out.theta[size_t(s)] = thetaToFloat(kTwoPi * j / n);
-      out.flags[size_t(s)] = kStrandOuter;
+      out.flags[size_t(s)] = kStrandOuter | periodicFlag;
       const RootAttribute& ra = rootAttr[size_t(j)];
       out.rootUV[size_t(s) * 2] = float(ra.uv.x());
       out.rootUV[size_t(s) * 2 + 1] = float(ra.uv.y());
@@ -303,7 +309,7 @@ void buildStrandsImpl(StrandSet& out, const PolyMesh& mesh, const RingSet& ringS
       }
       out.r[size_t(s)] = float(r);
       out.theta[size_t(s)] = thetaToFloat(theta);
-      out.flags[size_t(s)] = 0;
+      out.flags[size_t(s)] = periodicFlag;
       // Attributes as positions: interpolate at θ, then toward the ring-0 mean by r.
       const RootAttribute &a0 = rootAttr[size_t(j0)], &a1 = rootAttr[size_t(j1)];
       const Vec2 uv = meanAttr.uv + r * (((1 - f) * a0.uv + f * a1.uv) - meanAttr.uv);
@@ -317,11 +323,11 @@ void buildStrandsImpl(StrandSet& out, const PolyMesh& mesh, const RingSet& ringS
     if (U == 1) {
       std::copy(ringPts.begin(), ringPts.end(), pts.begin());
     } else {
-      for (int k = 0; k + 1 < N; ++k) {
+      for (int k = 0; k < (periodic ? N : N - 1); ++k) {
         const Vec3& p1 = ringPts[size_t(k)];
-        const Vec3& p2 = ringPts[size_t(k) + 1];
-        const Vec3 p0 = k > 0 ? ringPts[size_t(k) - 1] : Vec3(2 * p1 - p2);
-        const Vec3 p3 = k + 2 < N ? ringPts[size_t(k) + 2] : Vec3(2 * p2 - p1);
+        const Vec3& p2 = ringPts[size_t((k + 1) % N)];
+        const Vec3 p0 = periodic ? ringPts[size_t((k + N - 1) % N)] : (k > 0 ? ringPts[size_t(k) - 1] : Vec3(2 * p1 - p2));
+        const Vec3 p3 = periodic ? ringPts[size_t((k + 2) % N)] : (k + 2 < N ? ringPts[size_t(k) + 2] : Vec3(2 * p2 - p1));
         pts[size_t(k) * U] = p1;
         for (int q = 1; q < U; ++q) {
           const double* w = &cw[size_t(q - 1) * 4];
@@ -336,13 +342,14 @@ void buildStrandsImpl(StrandSet& out, const PolyMesh& mesh, const RingSet& ringS
           pts[size_t(k) * U + q] = x;
         }
       }
-      pts[size_t(P) - 1] = ringPts[size_t(N) - 1];
+      if (!periodic) pts[size_t(P) - 1] = ringPts[size_t(N) - 1];
     }
 
     // Per point: t by arc length (§8), width = rootWidth × taper(t).
     cum[0] = 0;
     for (int i = 1; i < P; ++i) cum[size_t(i)] = cum[size_t(i) - 1] + (pts[size_t(i)] - pts[size_t(i) - 1]).norm();
-    const double total = cum[size_t(P) - 1];
+    // A closed strand's length includes the closing segment, so t stays below 1 (the seam is t = 0).
+    const double total = cum[size_t(P) - 1] + (periodic ? (pts[0] - pts[size_t(P) - 1]).norm() : 0.0);
     const double invTotal = total > 0 ? 1.0 / total : 0.0;
     float* pos = &out.positions[size_t(s) * P * 3];
     float* tt = &out.t[size_t(s) * P];
@@ -353,9 +360,11 @@ void buildStrandsImpl(StrandSet& out, const PolyMesh& mesh, const RingSet& ringS
       pos[3 * i + 1] = float(x.y());
       pos[3 * i + 2] = float(x.z());
       double ti = P == 1 ? 0.0 : (total > 0 ? std::min(1.0, cum[size_t(i)] * invTotal) : double(i) / (P - 1));
-      if (i == P - 1 && P > 1) ti = 1.0;
-      tt[i] = float(ti);
-      wd[i] = float(params.rootWidth * params.taper.eval(double(tt[i])));
+      if (i == P - 1 && P > 1 && !periodic) ti = 1.0;
+      float tf = float(ti);
+      if (periodic && !(tf < 1.0f)) tf = std::nextafter(1.0f, 0.0f);
+      tt[i] = tf;
+      wd[i] = float(params.rootWidth * params.taper.eval(periodic ? 0.0 : double(tt[i])));
     }
   }
 }

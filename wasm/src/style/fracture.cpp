@@ -530,7 +530,9 @@ Vec2 subStrandPattern(const SubTube& sub, int s, int share, const std::vector<st
 void buildFracturedImpl(StrandSet& out, const PolyMesh& mesh, const RingSet& rings, const StrandParams& sp,
                         const FractureParams& params, int tubeId, std::vector<SubTube>* subTubesOut) {
   const int n = rings.rings.empty() ? 0 : int(rings.rings[0].points.size());
-  if (!params.enabled || cellCountFor(params, tubeId) <= 1 || !consistentRings(rings, n) || sp.hairsPerTube <= 0) {
+  // A ring tube (periodic) is not fractured yet: its sub-tubes would need closed rings too.
+  if (!params.enabled || cellCountFor(params, tubeId) <= 1 || !consistentRings(rings, n) || sp.hairsPerTube <= 0 ||
+      rings.periodic) {
     buildStrandsInto(out, mesh, rings, sp, tubeId);
     return;
   }
