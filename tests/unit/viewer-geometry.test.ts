@@ -5,7 +5,7 @@ import * as THREE from 'three';
 import type { StrandBuffers } from '../../web/core/session';
 import { buildRankedSegmentIndex, createFastStrands } from '../../web/viewer/strandsFast';
 import { STRAND_PERIODIC } from '../../web/io/strandData';
-import { createShadedStrands, segmentHashes } from '../../web/viewer/strandsShaded';
+import { closingSegments, createShadedStrands, segmentHashes } from '../../web/viewer/strandsShaded';
 import { rankByHash, strandHashes } from '../../web/viewer/displaySubset';
 import { DebugLayerSet, mergeFields, mergePolylines, polylineSegments } from '../../web/viewer/debugLayers';
 import { concatBuffers } from '../../web/app/state/buffers';
@@ -83,6 +83,24 @@ describe('fast strands (LineSegments)', () => {
 });
 
 describe('shaded strands (instanced ribbons)', () => {
+  it('a closed strand (STRAND_PERIODIC) gets a closing ribbon, last point to first, in a child mesh', () => {
+    const buffers = { ...twoStrands(), flags: new Uint32Array([1, STRAND_PERIODIC]) };
+    expect(closingSegments(buffers.offsets, buffers.flags)).toEqual({
+      strand: new Uint32Array([1]), last: new Uint32Array([6]), first: new Uint32Array([3]),
+    });
+    const shaded = createShadedStrands(buffers);
+    expect(shaded.geometry.instanceCount).toBe(6); // the buffer views are unchanged
+    expect(shaded.object.children).toHaveLength(1);
+    const child = shaded.object.children[0] as THREE.Mesh<THREE.InstancedBufferGeometry>;
+    expect(child.material).toBe(shaded.material);
+    expect(child.geometry.instanceCount).toBe(1);
+    expect([...(child.geometry.getAttribute('aStart').array as Float32Array)]).toEqual([1, 6, 0]);
+    expect([...(child.geometry.getAttribute('aEnd').array as Float32Array)]).toEqual([1, 3, 0]);
+    shaded.setStrandColors(new Uint8Array(7 * 4).map((_, i) => i));
+    expect([...(child.geometry.getAttribute('strandColor').array as Uint8Array)]).toEqual([24, 25, 26, 27]);
+    expect(createShadedStrands(twoStrands()).object.children).toHaveLength(0); // open strands: no child
+  });
+
   it('one instance per point pair, attributes viewing the buffers themselves', () => {
     const buffers = twoStrands();
     const shaded = createShadedStrands(buffers);

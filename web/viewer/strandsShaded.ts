@@ -8,8 +8,12 @@
 // here is one float per segment: the strand's display hash (displaySubset.ts), or 2 for the segment that would
 // join the last point of one strand to the root of the next (never drawn). "Display %" is a uniform. An optional
 // per-point colour (strandColors.ts) is an instance attribute too: segment j takes point j's colour.
+// Closed strands (STRAND_PERIODIC, a ring tube) need one more segment each, last point → first, which no view
+// of the buffers can express: those few instances get their own small arrays, in a child mesh with the same
+// material (closingSegments).
 import * as THREE from 'three';
 import type { StrandBuffers } from '../core/session';
+import { isPeriodicStrand } from '../io/strandData';
 import { strandHashes } from './displaySubset';
 import {
   applyShading, colorShading, STRAND_COLOR_FRAGMENT, STRAND_COLOR_VERTEX, strandColorUniforms, type ColorShading,
@@ -38,6 +42,36 @@ export function segmentHashes(offsets: Uint32Array, hashes: Float32Array): Float
     for (let p = offsets[s]; p + 1 < offsets[s + 1]; p++) out[p] = hashes[s];
   }
   return out;
+}
+
+/** The closing segments of the closed strands: per segment the strand, its last point and its first point. */
+export function closingSegments(offsets: Uint32Array, flags: Uint32Array | undefined): { strand: Uint32Array; last: Uint32Array; first: Uint32Array } {
+  const strands: number[] = [];
+  for (let s = 0; s + 1 < offsets.length; s++) if (offsets[s + 1] - offsets[s] > 2 && isPeriodicStrand(flags, s)) strands.push(s);
+  const strand = Uint32Array.from(strands);
+  return { strand, last: strand.map((s) => offsets[s + 1] - 1), first: strand.map((s) => offsets[s]) };
+}
+
+function closingGeometry(buffers: StrandBuffers, hashes: Float32Array, quad: THREE.InstancedBufferGeometry) {
+  const { strand, last, first } = closingSegments(buffers.offsets, buffers.flags);
+  if (strand.length === 0) return null;
+  const geometry = new THREE.InstancedBufferGeometry();
+  geometry.setAttribute('position', quad.getAttribute('position'));
+  geometry.setIndex(quad.getIndex());
+  const gather = (src: Float32Array, at: Uint32Array, size: number) => {
+    const out = new Float32Array(at.length * size);
+    at.forEach((p, i) => out.set(src.subarray(p * size, p * size + size), i * size));
+    return new THREE.InstancedBufferAttribute(out, size);
+  };
+  geometry.setAttribute('aStart', gather(buffers.positions, last, 3));
+  geometry.setAttribute('aEnd', gather(buffers.positions, first, 3));
+  geometry.setAttribute('tStart', gather(buffers.t, last, 1));
+  geometry.setAttribute('tEnd', gather(buffers.t, last, 1)); // the tip colour on, not back to the root's
+  geometry.setAttribute('wStart', gather(buffers.width, last, 1));
+  geometry.setAttribute('wEnd', gather(buffers.width, first, 1));
+  geometry.setAttribute('segHash', new THREE.InstancedBufferAttribute(Float32Array.from(strand, (s) => hashes[s]), 1));
+  geometry.instanceCount = strand.length;
+  return { geometry, last };
 }
 
 const vertexShader = /* glsl */ `
@@ -174,6 +208,13 @@ export function createShadedStrands(buffers: StrandBuffers, hashes = strandHashe
   const object = new THREE.Mesh(geometry, material);
   object.name = 'strands-shaded';
   object.frustumCulled = false; // the quad attribute says nothing about where the strands are
+  const closing = closingGeometry(buffers, hashes, geometry);
+  if (closing) {
+    const child = new THREE.Mesh(closing.geometry, material);
+    child.name = 'strands-shaded-closing';
+    child.frustumCulled = false;
+    object.add(child);
+  }
 
   return {
     object, geometry, material,
@@ -186,6 +227,11 @@ export function createShadedStrands(buffers: StrandBuffers, hashes = strandHashe
     setStrandColors(bytes) {
       // One colour per point, read per instance (segment j → point j); the last point's entry is never read.
       setPointColors(geometry, bytes, (array) => new THREE.InstancedBufferAttribute(array, 4, true, 1));
+      if (closing) {
+        const own = new Uint8Array(closing.last.length * 4);
+        closing.last.forEach((p, i) => own.set(bytes.subarray(4 * p, 4 * p + 4), 4 * i));
+        setPointColors(closing.geometry, own, (array) => new THREE.InstancedBufferAttribute(array, 4, true, 1));
+      }
     },
     setWidth(scale: number, minPixels: number) {
       material.uniforms.widthScale.value = scale;
@@ -196,6 +242,7 @@ export function createShadedStrands(buffers: StrandBuffers, hashes = strandHashe
     },
     dispose() {
       geometry.dispose();
+      closing?.geometry.dispose();
       material.dispose();
     },
   };
