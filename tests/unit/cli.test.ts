@@ -11,6 +11,7 @@ import { positionsChecksum } from '../../web/core/checksum';
 import type { GroomStats, StrandBuffers } from '../../web/core/session';
 import { exportJson, type StrandsDocument } from '../../web/io/exportJson';
 import { exportObj, formatFloat32 } from '../../web/io/exportObj';
+import { STRAND_PERIODIC } from '../../web/io/strandData';
 import { readHair } from './support/hairReader';
 import { allPrims, parseUsda } from './support/usdaReader';
 
@@ -80,6 +81,13 @@ describe('exporters', () => {
     expect(lines.filter((l) => l.startsWith('l '))).toEqual(['l 1 2 3', 'l 4 5']);
     expect(lines).toContain('v 0.1 0.2 0.3');
     expect(lines).toContain('v 1e-7 -2.5 3');
+  });
+
+  it('OBJ: a closed strand (STRAND_PERIODIC) ends its l on its first vertex', () => {
+    const closed: StrandBuffers = { ...buffers, flags: new Uint32Array([STRAND_PERIODIC | 1, 0]) };
+    const lines = exportObj(closed).trimEnd().split('\n');
+    expect(lines.filter((l) => l.startsWith('l '))).toEqual(['l 1 2 3 1', 'l 4 5']);
+    expect(lines.filter((l) => l.startsWith('v '))).toHaveLength(5); // no vertex is duplicated
   });
 
   it('JSON: the hairtubes-strands v1 document round-trips the buffers bit for bit', () => {
@@ -370,7 +378,8 @@ describe('hairtubes CLI on fixtures', () => {
     },
   );
 
-  it.each(['tube_quads.obj', 'tube_bent_tapered.obj', 'many_tubes.obj', 'tube_binary.ply'])(
+  it.each(['tube_quads.obj', 'tube_bent_tapered.obj', 'many_tubes.obj', 'tube_binary.ply', 'torus.obj', 'trefoil.obj',
+    'torus_irregular.obj'])(
     'native vs wasm: %s grooms to byte-identical positions (checksum)',
     (file) => {
       const native = spawnSync(nativeBench, ['--checksum', fx(file)], { encoding: 'utf8' });
