@@ -1,5 +1,5 @@
 // Cards whose Fiedler vector is wrong (a forked tip, an irregular forked card): the harmonic
-// card field between the root and tip edges (METHOD §5) grooms them, one open arc per level, strands on the
+// card field between the root and tip edges (docs/method.md §5) grooms them, one open arc per level, strands on the
 // card from the root edge to the tip edge; cards the Fiedler vector already serves keep it.
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>

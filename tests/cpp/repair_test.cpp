@@ -1,4 +1,4 @@
-// Repairs before the field (METHOD §1): small holes are filled with a warning; ends, tapered tips and branches
+// Repairs before the field (docs/method.md §1): small holes are filled with a warning; ends, tapered tips and branches
 // are not holes; the repaired tubes groom, their strands inside the mesh, from the root ring to the tip.
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>

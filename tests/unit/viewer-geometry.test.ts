@@ -4,7 +4,8 @@ import { describe, expect, it } from 'vitest';
 import * as THREE from 'three';
 import type { StrandBuffers } from '../../web/core/session';
 import { buildRankedSegmentIndex, createFastStrands } from '../../web/viewer/strandsFast';
-import { createShadedStrands, segmentHashes } from '../../web/viewer/strandsShaded';
+import { STRAND_PERIODIC } from '../../web/io/strandData';
+import { closingSegments, createShadedStrands, segmentHashes } from '../../web/viewer/strandsShaded';
 import { rankByHash, strandHashes } from '../../web/viewer/displaySubset';
 import { DebugLayerSet, mergeFields, mergePolylines, polylineSegments } from '../../web/viewer/debugLayers';
 import { concatBuffers } from '../../web/core/strandBuffers';
@@ -63,6 +64,17 @@ describe('fast strands (LineSegments)', () => {
     expect(fast.geometry.drawRange.count).toBe(first * 2);
   });
 
+  it('ranked index: a closed strand (STRAND_PERIODIC) gets its closing segment, last point to first', () => {
+    const flags = new Uint32Array([STRAND_PERIODIC, 1]);
+    const { index, ends } = buildRankedSegmentIndex(new Uint32Array([0, 3, 7]), new Uint32Array([0, 1]), flags);
+    expect([...ends]).toEqual([0, 6, 12]);
+    expect([...index.subarray(0, 6)]).toEqual([0, 1, 1, 2, 2, 0]);
+    expect([...index.subarray(6)]).toEqual([3, 4, 4, 5, 5, 6]);
+    const fast = createFastStrands({ ...twoStrands(), flags });
+    fast.setPercent(100);
+    expect(fast.geometry.drawRange.count).toBe(12);
+  });
+
   it('ranked index: ends are cumulative per rank', () => {
     const { index, ends } = buildRankedSegmentIndex(new Uint32Array([0, 3, 7]), new Uint32Array([1, 0]));
     expect([...ends]).toEqual([0, 6, 10]);
@@ -71,6 +83,24 @@ describe('fast strands (LineSegments)', () => {
 });
 
 describe('shaded strands (instanced ribbons)', () => {
+  it('a closed strand (STRAND_PERIODIC) gets a closing ribbon, last point to first, in a child mesh', () => {
+    const buffers = { ...twoStrands(), flags: new Uint32Array([1, STRAND_PERIODIC]) };
+    expect(closingSegments(buffers.offsets, buffers.flags)).toEqual({
+      strand: new Uint32Array([1]), last: new Uint32Array([6]), first: new Uint32Array([3]),
+    });
+    const shaded = createShadedStrands(buffers);
+    expect(shaded.geometry.instanceCount).toBe(6); // the buffer views are unchanged
+    expect(shaded.object.children).toHaveLength(1);
+    const child = shaded.object.children[0] as THREE.Mesh<THREE.InstancedBufferGeometry>;
+    expect(child.material).toBe(shaded.material);
+    expect(child.geometry.instanceCount).toBe(1);
+    expect([...(child.geometry.getAttribute('aStart').array as Float32Array)]).toEqual([1, 6, 0]);
+    expect([...(child.geometry.getAttribute('aEnd').array as Float32Array)]).toEqual([1, 3, 0]);
+    shaded.setStrandColors(new Uint8Array(7 * 4).map((_, i) => i));
+    expect([...(child.geometry.getAttribute('strandColor').array as Uint8Array)]).toEqual([24, 25, 26, 27]);
+    expect(createShadedStrands(twoStrands()).object.children).toHaveLength(0); // open strands: no child
+  });
+
   it('one instance per point pair, attributes viewing the buffers themselves', () => {
     const buffers = twoStrands();
     const shaded = createShadedStrands(buffers);

@@ -1,4 +1,4 @@
-// Repairs of a tube before its field (METHOD §1): small holes filled, so the field sees a simple tube.
+// Repairs of a tube before its field (docs/method.md §1): small holes filled, so the field sees a simple tube.
 #pragma once
 #include <string>
 #include <vector>

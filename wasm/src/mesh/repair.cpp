@@ -1,4 +1,4 @@
-// Repairs before the field (METHOD §1): small holes in a tube's wall are filled, so the field sees a simple tube.
+// Repairs before the field (docs/method.md §1): small holes in a tube's wall are filled, so the field sees a simple tube.
 //
 // The rule (docs/method.md §1): the loop with the longest perimeter is an end (the root candidate). From it, a
 // graph (Dijkstra) distance d over the tube's edges stands in for the field. Another loop L is a hole when
