@@ -145,14 +145,14 @@ TEST(Cards, EveryLevelIsOneArc) {
       EXPECT_FALSE(lines[0].closed);
     }
     RingParams rp;
-    rp.count = 24;
+    rp.isolines = 24;
     const Result<RingSet> rings = buildRings(m, o, rp);
     ASSERT_TRUE(rings.ok()) << rings.status.message;
     for (const Ring& r : rings.value.rings) {
       EXPECT_TRUE(r.flat);
       EXPECT_FALSE(r.interpolated);
     }
-    EXPECT_EQ(rings.value.tracedIsolines.size(), size_t(rp.count - 2));  // one arc per interior level
+    EXPECT_EQ(rings.value.tracedIsolines.size(), size_t(rp.isolines - 2));  // one arc per interior level
   }
 }
 
@@ -163,7 +163,7 @@ TEST(Cards, GroomOnTheCardFromRootEdgeToTipEdge) {
     ASSERT_TRUE(p.loadMesh(tubegen::toObj(m), "obj").ok());
     GroomParams gp;
     gp.strands.hairsPerTube = 200;
-    gp.rings.count = 20;
+    gp.rings.isolines = 20;
     ASSERT_TRUE(p.setParams(gp).ok());
     ASSERT_TRUE(p.run().ok());
     const json st = json::parse(p.statsJson());

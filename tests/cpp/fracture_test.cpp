@@ -141,7 +141,7 @@ TestTube realTube(double flatten, double bend, double twist, int N = 12) {
     f.endLoop[1].push_back(uint32_t((s.along - 1) * s.around + i));
   }
   RingParams p;
-  p.count = N;
+  p.isolines = N;
   Result<RingSet> r = buildRings(t.mesh, f, p);
   EXPECT_TRUE(r.ok()) << r.status.message;
   t.rings = std::move(r.value);

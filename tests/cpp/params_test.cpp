@@ -72,7 +72,7 @@ TEST(ParamSchema, SerialiserCoversEveryKeyAndNothingElse) {
 TEST(ParseParams, RoundTripsEveryValue) {
   GroomParams p;
   p.field.lambda = 2.25;
-  p.rings.autoCount = true;
+  p.rings.autoIsolines = true;
   p.strands.seed = 9007199254740991ull;  // 2^53 − 1 survives
   p.style.frizz.profile.keys = {{0.0, 0.5}, {1.0, 2.0}};
   p.fracture.tubeCells = {{3, 7}, {9, 2}};
@@ -140,12 +140,12 @@ TEST(PipelineSetParams, RefusesInvalidParamsAndKeepsTheCurrentOnes) {
   good.strands.hairsPerTube = 77;
   ASSERT_TRUE(pipeline.setParams(good).ok());
   GroomParams bad = good;
-  bad.rings.count = 2;
+  bad.rings.isolines = 2;
   Status s = pipeline.setParams(bad);
   EXPECT_EQ(s.code, StatusCode::InvalidArgument);
   EXPECT_EQ(s.message, "parameter \"isolines\": must be an integer from 3 to 512");
   EXPECT_EQ(pipeline.params().strands.hairsPerTube, 77);
-  EXPECT_EQ(pipeline.params().rings.count, good.rings.count);
+  EXPECT_EQ(pipeline.params().rings.isolines, good.rings.isolines);
 }
 
 // A change of one key changes the key of its own stage and of no other.

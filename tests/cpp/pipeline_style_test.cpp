@@ -16,7 +16,7 @@ namespace {
 GroomParams smallParams() {
   GroomParams p;
   p.strands.hairsPerTube = 400;
-  p.rings.count = 16;
+  p.rings.isolines = 16;
   p.rings.pointsPerRing = 16;
   return p;
 }

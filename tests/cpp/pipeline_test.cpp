@@ -15,7 +15,7 @@ namespace {
 GroomParams smallParams() {
   GroomParams p;
   p.strands.hairsPerTube = 300;
-  p.rings.count = 16;
+  p.rings.isolines = 16;
   p.rings.pointsPerRing = 16;
   return p;
 }
@@ -86,7 +86,7 @@ TEST(Pipeline, RestyleNeverResolvesTheField) {
   EXPECT_EQ(c1.strands, c0.strands + 3);
   EXPECT_EQ(stats(p)["totals"]["strands"], 500);
 
-  params.rings.count = 20;  // rings and strands, not the field
+  params.rings.isolines = 20;  // rings and strands, not the field
   p.setParams(params);
   p.run();
   c1 = p.counters();
@@ -236,7 +236,7 @@ TEST(Params, RoundTripAndStrictness) {
   p.strands.density.keys = {{0, 0.5}, {0.7, 1}, {1, 0.25}};
   p.strands.density.interp = Ramp::Interp::Smooth;
   p.flipTubes = {2, 5};
-  p.rings.autoCount = true;
+  p.rings.autoIsolines = true;
   const std::string text = paramsToJson(p);
   Result<GroomParams> back = parseParams(text);
   ASSERT_TRUE(back.ok()) << back.status.message;

@@ -138,7 +138,7 @@ bool onRingDisc(const RingShape& r, const Vec3& p, double tol) {
 GroomParams params() {
   GroomParams p;
   p.strands.hairsPerTube = 200;
-  p.rings.count = 24;
+  p.rings.isolines = 24;
   p.rings.pointsPerRing = 16;
   return p;
 }

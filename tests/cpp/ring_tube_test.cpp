@@ -71,7 +71,7 @@ Groomed groom(const PolyMesh& mesh, int hairs = 300, int rings = 24, int upsampl
   GroomParams params;
   params.strands.hairsPerTube = hairs;
   params.strands.upsample = upsample;
-  params.rings.count = rings;
+  params.rings.isolines = rings;
   params.rings.pointsPerRing = 16;
   EXPECT_TRUE(p.setParams(params).ok());
   EXPECT_TRUE(p.run().ok());
@@ -146,7 +146,7 @@ RingSet ringsOf(const PolyMesh& mesh, int count, bool flip = false) {
   EXPECT_EQ(f.value.tubeClass, TubeClass::Ring);
   const TubeField o = orientField(f.value, Vec3::Zero(), flip);
   RingParams rp;
-  rp.count = count;
+  rp.isolines = count;
   rp.pointsPerRing = 16;
   Result<RingSet> r = buildRings(mesh, o, rp);
   EXPECT_TRUE(r.ok()) << r.status.message;

@@ -210,7 +210,7 @@ TEST(BuildRings, CylinderIsovalueSpacing) {
   const PolyMesh m = tubegen::makeTube(s);
   RingParams p;
   p.spacing = Spacing::Isovalue;
-  p.count = 12;
+  p.isolines = 12;
   const Result<RingSet> r = buildRings(m, openField(m, s), p);
   ASSERT_TRUE(r.ok()) << r.status.message;
   ASSERT_EQ(r.value.rings.size(), 12u);
@@ -238,7 +238,7 @@ TEST(BuildRings, MisWoundMeshesGiveStraightStrands) {
       std::swap(f.endLoop[0], f.endLoop[1]);
     }
     RingParams p;
-    p.count = 20;
+    p.isolines = 20;
     p.pointsPerRing = 17;  // not a divisor of the mesh's 24: samples fall between vertices
     const Result<RingSet> r = buildRings(m, f, p);
     ASSERT_TRUE(r.ok()) << r.status.message;
@@ -367,7 +367,7 @@ TEST(BuildRings, CardGivesFlatRings) {
   f.values.resize(m.vertexCount());
   for (size_t v = 0; v < m.vertexCount(); ++v) f.values[v] = double(v / 7) / 30.0;  // row index along the card
   RingParams p;
-  p.count = 16;
+  p.isolines = 16;
   const Result<RingSet> r = buildRings(m, f, p);
   ASSERT_TRUE(r.ok()) << r.status.message;
   const RingSet& rs = r.value;
@@ -452,7 +452,7 @@ TEST(BuildRings, AutoCountForTheBenchmarkTubeAndARinglet) {
   tubegen::TubeSpec s;
   const PolyMesh m = tubegen::makeTube(s);
   RingParams p;
-  p.autoCount = true;
+  p.autoIsolines = true;
   const Result<RingSet> r = buildRings(m, openField(m, s), p);
   ASSERT_TRUE(r.ok()) << r.status.message;
   EXPECT_GE(r.value.rings.size(), 31u);

@@ -102,11 +102,11 @@ const std::vector<Entry>& table() {
        HT_NUMBER(field.nev)},
       // --- rings ---
       {ranged("isolines", T::IntegerOrAuto, 3, 512, S::Rings,
-              "Rings per tube N, both end rings included; \"auto\" derives N from the tube's length and girth."),
-       [](const GroomParams& p) -> json { return p.rings.autoCount ? json("auto") : json(p.rings.count); },
+              "Isolines per tube N, each one ring (both end rings included); \"auto\" derives N from the tube's length and girth."),
+       [](const GroomParams& p) -> json { return p.rings.autoIsolines ? json("auto") : json(p.rings.isolines); },
        [](GroomParams& p, const json& v) {
-         p.rings.autoCount = v == "auto";
-         if (!p.rings.autoCount) setNumber(p.rings.count, v);
+         p.rings.autoIsolines = v == "auto";
+         if (!p.rings.autoIsolines) setNumber(p.rings.isolines, v);
        }},
       {choice("spacing", {"arclength", "isovalue"}, S::Rings,
               "Ring placement: even steps along the medial path (arclength) or even field values (isovalue, "

@@ -12,8 +12,8 @@ enum class Spacing { Arclength, Isovalue };
 const char* toString(Spacing s);
 
 struct RingParams {
-  int count = 32;             // N, rings per tube including both end rings (≥ 3)
-  bool autoCount = false;     // N "auto": from length / mean circumference, turning ≤ maxTurnDegrees per ring
+  int isolines = 32;          // N, the isolines per tube, each a ring (both end rings included, ≥ 3)
+  bool autoIsolines = false;  // N "auto": from length / mean circumference, turning ≤ maxTurnDegrees per ring
   Spacing spacing = Spacing::Arclength;
   int pointsPerRing = 24;     // n (≥ 4)
   int denseValues = 64;       // arclength spacing: isovalues traced to measure the medial path

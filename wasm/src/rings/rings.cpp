@@ -274,7 +274,7 @@ Result<RingSet> buildPeriodicRings(const PolyMesh& mesh, const Eigen::VectorXd& 
   auto centroidOf = [&](const SurfLoop& L) { return mean(samplePoints(mesh, L, n, 0, 1, nullptr)); };
 
   // Dense closed path of centroids at j/D (arclength spacing, N auto).
-  const bool needDense = params.spacing == Spacing::Arclength || params.autoCount;
+  const bool needDense = params.spacing == Spacing::Arclength || params.autoIsolines;
   std::vector<Vec3> path;
   std::vector<double> pathValue;
   bool denseOk = true;
@@ -300,8 +300,8 @@ Result<RingSet> buildPeriodicRings(const PolyMesh& mesh, const Eigen::VectorXd& 
       denseOk = false;
     }
   }
-  int N = params.count;
-  if (params.autoCount) {
+  int N = params.isolines;
+  if (params.autoIsolines) {
     if (meanCirc > 0) N = autoRingCount(path, meanCirc, params.maxTurnDegrees);
     else out.warnings.push_back("N auto: no usable dense level set, using count " + std::to_string(N));
     if (N < 3) N = 3;
@@ -394,7 +394,7 @@ Result<RingSet> buildRings(const PolyMesh& mesh, const TubeField& field, const R
   auto fail = [](StatusCode c, const std::string& m) { return R::failure(Status::error(c, m)); };
   const int n = params.pointsPerRing;
   if (n < 4 || n > 4096) return fail(StatusCode::InvalidArgument, "pointsPerRing must be in [4, 4096]");
-  if (!params.autoCount && (params.count < 3 || params.count > 4096))
+  if (!params.autoIsolines && (params.isolines < 3 || params.isolines > 4096))
     return fail(StatusCode::InvalidArgument, "rings count must be in [3, 4096]");
   if (params.denseValues < 2 || params.denseValues > 100000)
     return fail(StatusCode::InvalidArgument, "denseValues must be in [2, 100000]");
@@ -454,7 +454,7 @@ Result<RingSet> buildRings(const PolyMesh& mesh, const TubeField& field, const R
   auto centroidOf = [&](const SurfLoop& L) { return L.pole ? L.pts[0] : mean(samplePoints(mesh, L, n, 0, 1, nullptr)); };
 
   // --- Dense path (arclength spacing and N auto, §4) ---
-  const bool needDense = params.spacing == Spacing::Arclength || params.autoCount;
+  const bool needDense = params.spacing == Spacing::Arclength || params.autoIsolines;
   std::vector<Vec3> path;
   std::vector<double> pathValue;
   bool denseOk = true;
@@ -483,8 +483,8 @@ Result<RingSet> buildRings(const PolyMesh& mesh, const TubeField& field, const R
     else { denseOk = false; if (denseWhy.empty()) denseWhy = "no dense level set is a single loop"; }
   }
 
-  int N = params.count;
-  if (params.autoCount) {
+  int N = params.isolines;
+  if (params.autoIsolines) {
     if (meanCirc > 0) N = autoRingCount(path, meanCirc, params.maxTurnDegrees);
     else out.warnings.push_back("N auto: no usable dense level set, using count " + std::to_string(N));
     if (N < 3) N = 3;
