@@ -1,4 +1,4 @@
-// The strand buffers of METHOD §11 as one table: each buffer's element type (the core's, checked against
+// The strand buffers of docs/method.md §11 as one table: each buffer's element type (the core's, checked against
 // wasm/bindings/hairtubes.d.ts at compile time), whether it runs per strand or per point, and its components.
 // Copying out of the core, concatenating, allocating and size checks all read this table, so adding a buffer
 // is one row here plus its field in StrandBuffers (session.ts).

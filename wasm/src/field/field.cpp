@@ -9,6 +9,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "hairtubes/detmath.h"
 #include "hairtubes/isolines.h"
 
 namespace hairtubes {
@@ -71,6 +72,73 @@ void levelSetExtent(const PolyMesh& mesh, const Eigen::VectorXd& values, double 
   center = width > 0 ? Vec3(acc / width) : Vec3::Zero();
 }
 
+// Card end check: the levels a card's end rings come close to (rings.cpp starts them at ε ≥ 0.001). A Fiedler
+// field whose extremes sit at two corners (a notched tip, a ragged root) passes the 15 levels in [0.1, 0.9]
+// but splits into two arcs here; then the field is wrong, not the card (docs/method.md §5).
+constexpr double kCardEndLevels[] = {0.01, 0.02, 0.04, 0.07};
+
+std::string cardEndValidity(const PolyMesh& mesh, const Eigen::VectorXd& values) {
+  for (double level : kCardEndLevels) {
+    for (double value : {level, 1 - level}) {
+      size_t closed = 0, open = 0;
+      for (const Isoline& l : traceIsolines(mesh, values, value)) (l.closed ? closed : open)++;
+      if (open != 1 || closed != 0) {
+        std::ostringstream why;
+        why.precision(3);
+        why << "card level " << value << " has " << open << " open arc" << (open == 1 ? "" : "s");
+        if (closed) why << " and " << closed << " closed loop" << (closed == 1 ? "" : "s");
+        return why.str();
+      }
+    }
+  }
+  return {};
+}
+
+// Root and tip edges of a card (docs/method.md §5): the boundary runs at the Fiedler vector's extremes. On the
+// loop, "low" vertices lie within kCardEdgeBand of the boundary minimum and "high" ones within it of the
+// maximum (relative to the boundary range); the tip edge is the shortest run holding every high vertex (a
+// notched tip has two prongs: the notch between them belongs to the tip), the root edge the run from the
+// first to the last low vertex outside it. The rest of the loop are the two sides (free: natural boundary).
+constexpr double kCardEdgeBand = 0.02;
+
+bool cardEdges(const std::vector<uint32_t>& loop, const Eigen::VectorXd& x, std::vector<uint32_t>& root,
+               std::vector<uint32_t>& tip) {
+  const size_t m = loop.size();
+  if (m < 4) return false;
+  double lo = x[loop[0]], hi = lo;
+  size_t argmin = 0;
+  for (size_t i = 1; i < m; ++i) {
+    const double v = x[loop[i]];
+    if (v < lo) { lo = v; argmin = i; }
+    hi = std::max(hi, v);
+  }
+  if (!(hi > lo)) return false;
+  const double band = kCardEdgeBand * (hi - lo);
+  auto isLow = [&](size_t i) { return x[loop[i % m]] <= lo + band; };
+  auto isHigh = [&](size_t i) { return x[loop[i % m]] >= hi - band; };
+  // Walk forward and backward from the minimum to the first high vertex: the tip run lies between them.
+  size_t fwd = 0, bwd = 0;
+  while (fwd < m && !isHigh(argmin + fwd)) ++fwd;
+  while (bwd < m && !isHigh(argmin + m - bwd)) ++bwd;
+  if (fwd >= m || bwd >= m || fwd + bwd >= m) return false;
+  // Root: the low vertices in the open run (argmin − bwd, argmin + fwd), from the first to the last.
+  size_t first = 0, last = 0;
+  bool any = false;
+  for (size_t d = 1; d < fwd + bwd; ++d) {
+    const size_t i = argmin + m - bwd + d;
+    if (isLow(i)) { if (!any) first = d; last = d; any = true; }
+  }
+  if (!any) return false;
+  root.clear();
+  tip.clear();
+  for (size_t d = first; d <= last; ++d) root.push_back(loop[(argmin + m - bwd + d) % m]);
+  for (size_t d = fwd; d <= m - bwd; ++d) tip.push_back(loop[(argmin + d) % m]);
+  // A low vertex inside the tip run means the extremes interleave: no root/tip split.
+  for (size_t d = fwd; d <= m - bwd; ++d)
+    if (isLow(argmin + d)) return false;
+  return !root.empty() && !tip.empty();
+}
+
 struct Candidate {
   Eigen::VectorXd values;
   int chosen;
@@ -97,6 +165,73 @@ std::string fieldValidity(const PolyMesh& mesh, const Eigen::VectorXd& values, b
   return {};
 }
 
+std::string periodicFieldValidity(const PolyMesh& mesh, const Eigen::VectorXd& values, std::vector<Vec3>* centers) {
+  if (centers) centers->clear();
+  for (int i = 0; i < kValidityLevels; ++i) {
+    const double value = double(i) / double(kValidityLevels);
+    const std::vector<Isoline> lines = tracePeriodicIsolines(mesh, values, value);
+    size_t closed = 0, open = 0;
+    for (const Isoline& l : lines) (l.closed ? closed : open)++;
+    if (closed != 1 || open != 0) {
+      std::ostringstream why;
+      why.precision(3);
+      why << "level " << value << " has " << closed << " closed loop" << (closed == 1 ? "" : "s") << " and "
+          << open << " open arc" << (open == 1 ? "" : "s");
+      return why.str();
+    }
+    if (centers) {
+      Vec3 c = Vec3::Zero();
+      for (const Vec3& p : lines[0].points) c += p;
+      centers->push_back(c / double(lines[0].points.size()));
+    }
+  }
+  return {};
+}
+
+namespace {
+
+// A genus-1 ring (docs/method.md §3): θ = atan2(x_b, x_a) of two low eigenvectors, as a fraction of a turn in [0, 1).
+// On a ring the two lowest modes are the cos/sin pair along it; the other pairs of x1..x4 are tried after
+// (in order) for uneven rings where the pair is split by another mode. One eigen solve, no extra one.
+Result<TubeField> ringField(const Tube& tube, const Topology&, const Operators& ops, const FieldParams& params) {
+  const PolyMesh& mesh = tube.mesh;
+  auto fail = [&](StatusCode code, const std::string& msg) {
+    return Result<TubeField>::failure(Status::error(code, "tube " + std::to_string(tube.id) + ": " + msg, tube.id));
+  };
+  Result<Eigenpairs> r = smallestEigenpairs(ops, std::max(params.nev, 3));
+  if (!r.ok()) return fail(StatusCode::SolverFailed, r.status.message);
+  const Eigenpairs& pairs = r.value;
+  TubeField field;
+  field.eigenvalues.assign(pairs.values.data(), pairs.values.data() + pairs.values.size());
+  const int available = std::min(int(pairs.vectors.cols()), 5);
+  for (int a = 1; a < available; ++a) {
+    for (int b = a + 1; b < available; ++b) {
+      Eigen::VectorXd v(pairs.vectors.rows());
+      for (Eigen::Index i = 0; i < v.size(); ++i) {
+        double x = det::atan2(pairs.vectors(i, b), pairs.vectors(i, a)) / det::kTwoPi;
+        if (x < 0) x += 1;
+        v[i] = x < 1 ? x : 0.0;
+      }
+      const std::string source = "periodic atan2(x" + std::to_string(b) + ", x" + std::to_string(a) + ")";
+      const std::string why = periodicFieldValidity(mesh, v, &field.ringLevelCenter);
+      if (!why.empty()) {
+        field.tried.push_back(source + ": " + why);
+        continue;
+      }
+      field.tubeClass = TubeClass::Ring;
+      field.values = std::move(v);
+      field.chosen = a;
+      field.source = source;
+      return Result<TubeField>::success(std::move(field));
+    }
+  }
+  std::string msg = "closed ring (genus 1): no periodic field gives one closed cross-section per level (";
+  for (size_t i = 0; i < field.tried.size(); ++i) msg += (i ? "; " : "") + field.tried[i];
+  return fail(StatusCode::NoValidField, msg + ")");
+}
+
+}  // namespace
+
 Result<TubeField> computeField(const Tube& tube, const Topology& topo, const Operators& ops,
                                const FieldParams& params) {
   const PolyMesh& mesh = tube.mesh;
@@ -115,13 +250,13 @@ Result<TubeField> computeField(const Tube& tube, const Topology& topo, const Ope
     return fail(StatusCode::UnsupportedTopology,
                 "branching: " + std::to_string(loops) + " boundary loops; split it into simple tubes");
   }
-  if (loops == 0 && topo.genus == 1) {
-    return fail(StatusCode::UnsupportedTopology,
-                "closed ring (genus 1): a periodic field is not supported yet");
-  }
   if (loops == 0 && topo.genus > 1) {
-    return fail(StatusCode::UnsupportedTopology, "closed surface of genus " + std::to_string(topo.genus));
+    return fail(StatusCode::UnsupportedTopology,
+                "closed surface of genus " + std::to_string(topo.genus) + " (" + std::to_string(topo.genus) +
+                    " handles, no boundary): no single tube runs through it; split it into tubes (open, "
+                    "closed-tip or one ring each) or remove the extra handles");
   }
+  if (loops == 0 && topo.genus == 1) return ringField(tube, topo, ops, params);
 
   std::vector<Candidate> candidates;
   bool eigenSolved = false;
@@ -147,8 +282,11 @@ Result<TubeField> computeField(const Tube& tube, const Topology& topo, const Ope
       std::string whyClosed = fieldValidity(mesh, values, false);
       if (whyClosed.empty()) { cls = TubeClass::ClosedTip; return true; }
       std::string whyCard = fieldValidity(mesh, values, true);
+      if (whyCard.empty()) whyCard = cardEndValidity(mesh, values);
       if (whyCard.empty()) { cls = TubeClass::Card; return true; }
-      field.tried.push_back(source + ": " + whyClosed);
+      // Report the card reason when the mid levels were open arcs (a card), else the closed-loop one.
+      const bool readsAsCard = whyCard.rfind("card", 0) == 0 || whyClosed.find(" 0 closed loops") != std::string::npos;
+      field.tried.push_back(source + ": " + (readsAsCard ? whyCard : whyClosed));
       return false;
     }
     std::string why = fieldValidity(mesh, values, false);
@@ -188,6 +326,36 @@ Result<TubeField> computeField(const Tube& tube, const Topology& topo, const Ope
       }
     }
   }
+  // A card the Fiedler vector x1 fails: the harmonic card field between the root and tip edges found on x1
+  // (docs/method.md §5), tried when every eigenvector fails and preferred to a card read from x2 … x4 (a higher mode
+  // across a card whose x1 failed). The same operator, one sparse solve, no further eigen solve.
+  const bool higherModeCard = found && cls == TubeClass::Card && field.chosen >= 2;
+  if ((!found || higherModeCard) && loops == 1 && eigenSolved && pairs.vectors.cols() > 1 &&
+      params.mode != FieldMode::Fiedler) {
+    std::vector<uint32_t> root, tip;
+    if (!cardEdges(topo.boundaryLoops[0], pairs.vectors.col(1), root, tip)) {
+      field.tried.push_back("harmonic card: no root and tip edge at the Fiedler vector's extremes");
+    } else {
+      Result<Eigen::VectorXd> h = harmonicField(ops, root, tip);
+      if (!h.ok()) {
+        field.tried.push_back("harmonic card: " + h.status.message);
+      } else {
+        Eigen::VectorXd v = normalized(h.value);
+        std::string why = fieldValidity(mesh, v, true);
+        if (why.empty()) why = cardEndValidity(mesh, v);
+        if (why.empty()) {
+          if (higherModeCard) field.tried.push_back(field.source + ": a card read from a higher mode");
+          cls = TubeClass::Card;
+          field.values = std::move(v);
+          field.chosen = -1;
+          field.source = "harmonic card";
+          found = true;
+        } else if (!higherModeCard) {
+          field.tried.push_back("harmonic card: " + why);
+        }
+      }
+    }
+  }
   if (!found) {
     std::string msg = "no field gives one cross-section per level (";
     for (size_t i = 0; i < field.tried.size(); ++i) msg += (i ? "; " : "") + field.tried[i];
@@ -217,7 +385,7 @@ Result<TubeField> computeField(const Tube& tube, const Topology& topo, const Ope
 }
 
 bool rootIsTie(const TubeField& f) {
-  if (f.tubeClass == TubeClass::ClosedTip) return false;
+  if (f.tubeClass == TubeClass::ClosedTip || f.tubeClass == TubeClass::Ring) return false;
   const double w0 = f.endWidth[0], w1 = f.endWidth[1];
   return std::abs(w0 - w1) <= 0.1 * std::max(w0, w1);
 }
@@ -241,6 +409,22 @@ bool lexicographicLess(const Vec3& a, const Vec3& b) {
 }  // namespace
 
 TubeField orientField(TubeField f, const Vec3& tieHint, bool flip) {
+  if (f.tubeClass == TubeClass::Ring) {
+    // The seam: the level set whose centre is nearest the hint (lowest i on a tie) becomes value 0.
+    const size_t K = f.ringLevelCenter.size();
+    size_t best = 0;
+    for (size_t i = 1; i < K; ++i)
+      if ((f.ringLevelCenter[i] - tieHint).squaredNorm() < (f.ringLevelCenter[best] - tieHint).squaredNorm()) best = i;
+    const double seam = K ? double(best) / double(K) : 0.0;
+    for (Eigen::Index v = 0; v < f.values.size(); ++v) {
+      double x = f.values[v] - seam;
+      if (x < 0) x += 1;
+      if (flip) x = x > 0 ? 1 - x : 0.0;
+      f.values[v] = x < 1 ? x : 0.0;
+    }
+    f.flipped = flip;
+    return f;
+  }
   // Decide which end (0 or 1) is the root, then make it value 0.
   int root = 0;
   if (f.tubeClass == TubeClass::ClosedTip) {
