@@ -91,8 +91,8 @@ const std::vector<Entry>& table() {
               "Stabilisation λ of the polygon Laplace–Beltrami operator (higher: stiffer on non-planar polygons)."),
        HT_NUMBER(field.lambda)},
       {choice("field", {"auto", "harmonic", "fiedler"}, S::Field,
-              "The field along each tube: harmonic between two open ends, the best Fiedler eigenvector "
-              "otherwise (auto), or forced."),
+              "The field along each tube (auto): harmonic between two open ends, else the best Fiedler "
+              "eigenvector; a card none serves gets the harmonic root-to-tip-edge field, a ring the periodic one."),
        [](const GroomParams& p) -> json { return toString(p.field.mode); },
        [](GroomParams& p, const json& v) {
          p.field.mode = v == "harmonic" ? FieldMode::Harmonic : v == "fiedler" ? FieldMode::Fiedler : FieldMode::Auto;
