@@ -265,6 +265,28 @@ Level tracePeriodicLevel(const PolyMesh& mesh, const Eigen::VectorXd& values, do
   return lv;
 }
 
+// N: the isolines parameter, or with "auto" the count from the dense path's length, girth and turning (§4).
+int ringCount(const RingParams& params, const std::vector<Vec3>& path, double meanCirc,
+              std::vector<std::string>& warnings) {
+  int N = params.isolines;
+  if (params.autoIsolines) {
+    if (meanCirc > 0) N = autoRingCount(path, meanCirc, params.maxTurnDegrees);
+    else warnings.push_back("N auto: no usable dense level set, using count " + std::to_string(N));
+    if (N < 3) N = 3;
+  }
+  return N;
+}
+
+// Arclength spacing needs one loop at every dense value; without them it falls back to isovalue spacing, saying so.
+bool arclengthSpacing(const RingParams& params, bool denseOk, const std::string& denseWhy,
+                      std::vector<std::string>& warnings) {
+  if (params.spacing != Spacing::Arclength) return false;
+  if (denseOk) return true;
+  warnings.push_back("arclength spacing needs one loop at every dense value (" + denseWhy +
+                     "); fell back to isovalue spacing");
+  return false;
+}
+
 // A ring tube: periodic field θ in [0, 1), N closed level sets, the sequence wraps (rings.h).
 Result<RingSet> buildPeriodicRings(const PolyMesh& mesh, const Eigen::VectorXd& values, const RingParams& params) {
   using R = Result<RingSet>;
@@ -300,18 +322,8 @@ Result<RingSet> buildPeriodicRings(const PolyMesh& mesh, const Eigen::VectorXd& 
       denseOk = false;
     }
   }
-  int N = params.isolines;
-  if (params.autoIsolines) {
-    if (meanCirc > 0) N = autoRingCount(path, meanCirc, params.maxTurnDegrees);
-    else out.warnings.push_back("N auto: no usable dense level set, using count " + std::to_string(N));
-    if (N < 3) N = 3;
-  }
-  bool arclength = params.spacing == Spacing::Arclength;
-  if (arclength && !denseOk) {
-    out.warnings.push_back("arclength spacing needs one loop at every dense value (" + denseWhy +
-                           "); fell back to isovalue spacing");
-    arclength = false;
-  }
+  const int N = ringCount(params, path, meanCirc, out.warnings);
+  bool arclength = arclengthSpacing(params, denseOk, denseWhy, out.warnings);
   std::vector<double> S(path.size(), 0.0);
   for (size_t i = 1; i < path.size(); ++i) S[i] = S[i - 1] + (path[i] - path[i - 1]).norm();
   if (arclength && !(path.size() >= 2 && S.back() > 0)) arclength = false;
@@ -483,23 +495,13 @@ Result<RingSet> buildRings(const PolyMesh& mesh, const TubeField& field, const R
     else { denseOk = false; if (denseWhy.empty()) denseWhy = "no dense level set is a single loop"; }
   }
 
-  int N = params.isolines;
-  if (params.autoIsolines) {
-    if (meanCirc > 0) N = autoRingCount(path, meanCirc, params.maxTurnDegrees);
-    else out.warnings.push_back("N auto: no usable dense level set, using count " + std::to_string(N));
-    if (N < 3) N = 3;
-  }
+  const int N = ringCount(params, path, meanCirc, out.warnings);
 
   // --- Interior values ---
   std::vector<double> ringValue(static_cast<size_t>(N));
   ringValue[0] = endValue[0];
   ringValue[size_t(N - 1)] = endValue[1];
-  bool arclength = params.spacing == Spacing::Arclength;
-  if (arclength && !denseOk) {
-    out.warnings.push_back("arclength spacing needs one loop at every dense value (" + denseWhy +
-                           "); fell back to isovalue spacing");
-    arclength = false;
-  }
+  bool arclength = arclengthSpacing(params, denseOk, denseWhy, out.warnings);
   std::vector<double> S(path.size(), 0.0);
   for (size_t i = 1; i < path.size(); ++i) S[i] = S[i - 1] + (path[i] - path[i - 1]).norm();
   if (arclength && !(path.size() >= 2 && S.back() > 0)) {
