@@ -125,7 +125,9 @@ TEST(Cards, HarmonicCardFieldIsZeroOnTheRootAndOneOnTheTip) {
   // Along a side: non-decreasing root to tip, strictly between the two rows the 2 % bands take at each corner.
   for (int k = 1; k <= s.along; ++k) {
     EXPECT_GE(u[k * row], u[(k - 1) * row]) << k;
-    if (k > 3 && k < s.along - 2) EXPECT_GT(u[k * row], u[(k - 1) * row]) << k;
+    if (k > 3 && k < s.along - 2) {
+      EXPECT_GT(u[k * row], u[(k - 1) * row]) << k;
+    }
   }
   // The flip override still reverses it.
   TubeField flipped = orientField(f.field.value, Vec3::Zero(), true);

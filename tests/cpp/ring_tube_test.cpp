@@ -30,16 +30,7 @@ PolyMesh trefoil() {
   return tubegen::makeRingTube(s);
 }
 
-PolyMesh irregularTorus() {
-  tubegen::RingTubeSpec s;
-  s.around = 14;
-  s.along = 56;
-  s.jitter = 0.15;
-  s.radiusWave = 0.3;
-  s.uneven = true;
-  s.triangles = true;
-  return tubegen::makeRingTube(s);
-}
+PolyMesh irregularTorus() { return tubegen::makeRingTube(tubegen::irregularRingTubeSpec()); }
 
 // Generalized winding number of p with respect to the closed mesh, each face fanned from its vertex average —
 // the surface the rings are traced on (isolines.h), so an outer strand's points lie exactly on it.

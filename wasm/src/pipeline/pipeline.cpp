@@ -49,18 +49,11 @@ uint64_t geometryHash(const PolyMesh& m) {
   return fnv1a64(m.faceVerts.data(), m.faceVerts.size() * sizeof(uint32_t), h);
 }
 
-// Stage cache keys, from the parameter table (params.h): a stage's key holds the values of its parameters.
-std::string operatorsKey(uint64_t geometry, const GroomParams& p) {
-  return std::to_string(geometry) + stageKey(p, ParamStage::Operators);
+// Stage cache keys, from the parameter table (params.h): a stage's key holds the values of its parameters (their
+// text is computed once per setParams, Impl::updateKeys).
+std::string operatorsKey(uint64_t geometry, const std::string& operatorsParams) {
+  return std::to_string(geometry) + operatorsParams;
 }
-
-std::string fieldKey(uint64_t geometry, const GroomParams& p) {
-  return operatorsKey(geometry, p) + stageKey(p, ParamStage::Field);
-}
-
-std::string ringsKey(const GroomParams& p) { return stageKey(p, ParamStage::Rings); }
-
-std::string strandsKey(const GroomParams& p) { return stageKey(p, ParamStage::Strands); }
 
 // Only what changes this tube's sub-tubes: its own cell count stands in for `cells` and `tubeCells`, so
 // another tube's cell override leaves it alone.
@@ -73,10 +66,6 @@ std::string fractureKey(const GroomParams& p, int tubeId) {
   return stageKey(mine, ParamStage::Fracture);
 }
 
-// Style reads strands-stage inputs too (seed, width, taper), but a change of those rebuilds the strands, which
-// clears the style key.
-std::string styleKey(const GroomParams& p) { return p.style.active() ? stageKey(p, ParamStage::Style) : "off"; }
-
 template <class T>
 void append(std::vector<T>& dst, const std::vector<T>& src) {
   dst.insert(dst.end(), src.begin(), src.end());
@@ -87,7 +76,7 @@ constexpr size_t kFieldCacheCapacity = 512;
 
 }  // namespace
 
-Pipeline::Pipeline() : impl_(std::make_unique<Impl>()) {}
+Pipeline::Pipeline() : impl_(std::make_unique<Impl>()) { impl_->updateKeys(); }
 Pipeline::~Pipeline() = default;
 
 Status Pipeline::loadMesh(std::string_view bytes, std::string_view format) {
@@ -142,8 +131,20 @@ Status Pipeline::Impl::load(PolyMesh mesh, double parseMs) {
 
 Status Pipeline::setParams(const GroomParams& params) {
   Status valid = validateParams(params);
-  if (valid.ok()) impl_->params = params;
+  if (!valid.ok()) return valid;
+  impl_->params = params;
+  impl_->updateKeys();
   return valid;
+}
+
+void Pipeline::Impl::updateKeys() {
+  keys.operators = stageKey(params, ParamStage::Operators);
+  keys.field = stageKey(params, ParamStage::Field);
+  keys.rings = stageKey(params, ParamStage::Rings);
+  keys.strands = stageKey(params, ParamStage::Strands);
+  // Style reads strands-stage inputs too (seed, width, taper), but a change of those rebuilds the strands,
+  // which clears the style key.
+  keys.style = params.style.active() ? stageKey(params, ParamStage::Style) : "off";
 }
 
 const GroomParams& Pipeline::params() const { return impl_->params; }
@@ -167,14 +168,14 @@ void Pipeline::Impl::groomTube(TubeState& t) {
   t.ms = StageTimes{};
 
   // (L, M): only needed when the field must be computed.
-  const std::string fk = fieldKey(t.geometry, params);
+  const std::string fk = operatorsKey(t.geometry, keys.operators) + keys.field;
   if (fk != t.fieldKey) {
     auto cached = fieldCache.find(fk);
     if (cached != fieldCache.end()) {
       t.rawField = cached->second.field;
       cached->second.lastUse = ++useClock;
     } else {
-      const std::string ok = operatorsKey(t.geometry, params);
+      const std::string ok = operatorsKey(t.geometry, keys.operators);
       if (ok != t.operatorsKey) {
         const auto t0 = clock::now();
         t.ops = buildOperators(t.tube.mesh, params.field.lambda);
@@ -205,7 +206,7 @@ void Pipeline::Impl::groomTube(TubeState& t) {
 
   const bool flip = params.flipAll != (params.flipTubes.count(id) > 0);
   TubeField oriented = orientField(t.rawField.value, groomCenter, flip);
-  const std::string rk = ringsKey(params) + (oriented.flipped ? "F" : "-");
+  const std::string rk = keys.rings + (oriented.flipped ? "F" : "-");
   if (rk != t.ringsKey) {
     const auto t0 = clock::now();
     t.rings = buildRings(t.tube.mesh, oriented, params.rings);
@@ -221,12 +222,13 @@ void Pipeline::Impl::groomTube(TubeState& t) {
     return;
   }
 
-  const std::string sk = strandsKey(params) + fractureKey(params, id);
+  const std::string fracture = fractureKey(params, id);
+  const std::string sk = keys.strands + fracture;
   if (sk != t.strandsKey) {
     const auto t0 = clock::now();
     t.subTubes.clear();
     t.cellOutlines.clear();
-    if (fractureKey(params, id) == "off") {
+    if (fracture == "off") {
       buildStrandsInto(t.strands, t.tube.mesh, t.rings.value, params.strands, id);
     } else {
       buildFracturedStrandsInto(t.strands, t.tube.mesh, t.rings.value, params.strands, params.fracture, id,
@@ -247,7 +249,7 @@ void Pipeline::Impl::groomTube(TubeState& t) {
     t.strandsKey = sk;
     t.styleKey.clear();
   }
-  const std::string stk = styleKey(params);
+  const std::string stk = keys.style;
   if (stk != t.styleKey) buffersStale = true;  // styled while the buffers are assembled
   if (params.geodesic) updateGeodesic(t);
   t.status = Status::success();
@@ -258,7 +260,7 @@ void Pipeline::Impl::updateGeodesic(TubeState& t) {
   const std::string key = t.fieldKey + (t.oriented.flipped ? "F" : "-");
   if (key == t.geodesicKey) return;
   const auto t0 = std::chrono::steady_clock::now();
-  const std::string ok = operatorsKey(t.geometry, params);
+  const std::string ok = operatorsKey(t.geometry, keys.operators);
   if (ok != t.operatorsKey) {  // a field from the lookaside cache skipped the operators
     t.ops = buildOperators(t.tube.mesh, params.field.lambda);
     t.operatorsKey = ok;
@@ -335,7 +337,7 @@ void Pipeline::Impl::rebuildBuffers() {
   b.offsets.reserve(strands + 1);
   b.offsets.push_back(0);
   size_t strandAt = 0, pointAt = 0;
-  const std::string stk = styleKey(params);
+  const std::string stk = keys.style;
   for (TubeState& t : tubes) {
     if (!t.groomed) continue;
     const StrandSet& s = t.strands;

@@ -57,6 +57,9 @@ struct Pipeline::Impl {
   };
 
   GroomParams params;
+  // The params' part of each stage's cache key: the same for every tube, so computed once per setParams.
+  struct ParamKeys { std::string operators, field, rings, strands, style; } keys;
+  void updateKeys();
   bool hasMesh = false;
   CleanMesh clean;
   std::vector<TubeState> tubes;
