@@ -77,7 +77,7 @@ target_link_libraries(hairtubes_core PUBLIC ht_third_party ht_flags)
 set_property(SOURCE ${CMAKE_CURRENT_SOURCE_DIR}/src/version.cpp APPEND PROPERTY COMPILE_DEFINITIONS HT_VERSION="${HT_VERSION}")
 
 # --- test mesh generator (shared by tests, fixtures and bench) ---------------------------------------------------
-add_library(tubegen STATIC ${HT_FIXTURES_DIR}/tubegen.cpp)
+add_library(tubegen STATIC ${HT_FIXTURES_DIR}/tubegen.cpp ${HT_FIXTURES_DIR}/tubegen_skin.cpp)
 target_include_directories(tubegen PUBLIC ${HT_FIXTURES_DIR})
 target_link_libraries(tubegen PUBLIC hairtubes_core)
 target_compile_options(tubegen PRIVATE ${HT_WARNINGS})
