@@ -29,6 +29,8 @@ enum StrandFlag : uint32_t {
                             // "on its sub-tube's surface"
   kStrandPeriodic = 1u << 3,  // a closed loop (a ring tube, genus 1): the last point connects to the first;
                               // t runs over [0, 1) along the loop, and point 0 lies on the seam ring
+  kStrandBranch = 1u << 4,    // grown through a junction of a branching tube (segments.h): r, θ, root UV and
+                              // colour are its root segment's
 };
 
 // Strands of one tube; every strand of a tube has the same number of points.
