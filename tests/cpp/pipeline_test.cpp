@@ -152,7 +152,9 @@ TEST(Pipeline, BadTubesAreReportedAndTheRestGrooms) {
   EXPECT_GT(s["totals"]["strands"].get<int>(), 0);
 }
 
-TEST(Pipeline, BranchingAndNonManifoldTubesAreSkippedNotGuessed) {
+// A branching tube grooms as a tree of segments (segments.h; branching_test.cpp has the details); a
+// non-manifold one is skipped with its reason, and neither disturbs the simple tube beside it.
+TEST(Pipeline, BranchingTubesGroomAndNonManifoldAreSkippedNotGuessed) {
   Pipeline p;
   // Apart from each other, so welding does not join them.
   PolyMesh branching = tubegen::makeBranching(12, 30), nonManifold = tubegen::makeNonManifold();
@@ -165,11 +167,12 @@ TEST(Pipeline, BranchingAndNonManifoldTubesAreSkippedNotGuessed) {
   const json s = stats(p);
   ASSERT_EQ(s["tubes"].size(), 3u);
   EXPECT_EQ(s["tubes"][0]["status"], "ok");
-  EXPECT_EQ(s["tubes"][1]["status"], "unsupported-topology");
-  EXPECT_NE(s["tubes"][1]["message"].get<std::string>().find("branching"), std::string::npos);
+  EXPECT_EQ(s["tubes"][1]["status"], "ok") << s["tubes"][1].dump();
+  EXPECT_EQ(s["tubes"][1]["class"], "branching");
+  EXPECT_EQ(s["tubes"][1]["segments"]["segments"].size(), 3u);
   EXPECT_EQ(s["tubes"][2]["status"], "unsupported-topology");
   EXPECT_NE(s["tubes"][2]["message"].get<std::string>().find("non-manifold"), std::string::npos);
-  EXPECT_EQ(s["totals"]["groomed"], 1);
+  EXPECT_EQ(s["totals"]["groomed"], 2);
 }
 
 TEST(Pipeline, RootIsTheWiderEndAndFlipWins) {

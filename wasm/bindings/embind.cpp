@@ -169,6 +169,7 @@ class PipelineBinding {
     if (name == "subTubeRingPoints") return view(d.subTubeRingPoints);
     if (name == "subTubeRingOffsets") return view(d.subTubeRingOffsets);
     if (name == "subTubeInfo") return view(d.subTubeInfo);
+    if (name == "segment") return view(d.segment);
     return val::null();
   }
 

@@ -21,7 +21,7 @@ export type MeshFormat = 'obj' | 'ply' | 'auto';
 /** Strand buffers (docs/method.md §11) and debug layers. */
 export type Float32BufferName =
   | 'positions' | 'r' | 'theta' | 'rootUV' | 'color' | 't' | 'width'
-  | 'meshPositions' | 'field' | 'isolinePoints' | 'ringPoints' | 'medialPoints' | 'cellPoints' | 'subTubeRingPoints' | 'geodesic';
+  | 'meshPositions' | 'field' | 'isolinePoints' | 'ringPoints' | 'medialPoints' | 'cellPoints' | 'subTubeRingPoints' | 'geodesic' | 'segment';
 export type Uint32BufferName =
   | 'offsets' | 'tube' | 'flags' | 'clump'
   | 'meshTriangles' | 'meshEdges' | 'vertexTube' | 'isolineOffsets' | 'ringOffsets' | 'medialOffsets'

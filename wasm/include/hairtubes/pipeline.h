@@ -54,7 +54,7 @@ struct DebugLayers {
   std::vector<uint32_t> ringOffsets;
   std::vector<uint32_t> ringFlags;      // per ring: bit 0 interpolated (§5), bit 1 pole, bit 2 flat (card)
   std::vector<float> geodesic;          // clean vertex -> distance from its tube's root (params.geodesic), NaN
-  std::vector<float> medialPoints;      // medial axes, one polyline per tube
+  std::vector<float> medialPoints;      // medial axes, one polyline per tube (per segment of a branching tube)
   std::vector<uint32_t> medialOffsets;
   // Voronoi fracture: each cell's outline on the cross-section that defines the pattern (closed polylines,
   // first point repeated), with its tube id; and every sub-tube's rings (n points each) with, per sub-tube,
@@ -65,6 +65,9 @@ struct DebugLayers {
   std::vector<float> subTubeRingPoints;
   std::vector<uint32_t> subTubeRingOffsets;
   std::vector<uint32_t> subTubeInfo;
+  // Branching tubes (segments.h): clean vertex -> its segment, NaN in a junction, the hub or any other tube
+  // (a float like `field`: the same per-vertex layer path in the viewer).
+  std::vector<float> segment;
 };
 
 struct StageCounters {
@@ -77,6 +80,7 @@ std::string countersToJson(const StageCounters& counters);
 
 struct StageTimes {  // milliseconds
   double operators = 0, field = 0, rings = 0, strands = 0, style = 0;
+  double segments = 0;  // a branching tube's segmentation (segments.h): distance, tree and cut
 };
 
 class Pipeline {

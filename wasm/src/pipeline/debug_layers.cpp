@@ -20,6 +20,34 @@ void appendPoints(std::vector<float>& dst, const std::vector<Vec3>& pts) {
 
 }  // namespace
 
+// A branching tube's layers: the distance from its root as the field (normalised), each segment's traced
+// isolines, rings and medial axis, and which segment each vertex lies in (the education mode's segmentation).
+void Pipeline::Impl::appendBranching(const TubeState& t, DebugLayers& d) const {
+  const SegmentTree& tree = t.tree.value;
+  const double dmax = tree.distance.size() ? tree.distance.maxCoeff() : 0.0;
+  for (size_t v = 0; v < t.tube.cleanVertex.size() && v < size_t(tree.distance.size()); ++v) {
+    d.field[t.tube.cleanVertex[v]] = float(dmax > 0 ? tree.distance[Eigen::Index(v)] / dmax : 0.0);
+    if (tree.vertexSegment[v] >= 0) d.segment[t.tube.cleanVertex[v]] = float(tree.vertexSegment[v]);
+  }
+  for (const RingSet& rs : t.segmentRings.value) {
+    for (size_t i = 0; i < rs.tracedIsolines.size(); ++i) {
+      const Isoline& line = rs.tracedIsolines[i];
+      appendPoints(d.isolinePoints, line.points);
+      if (line.closed && !line.points.empty()) appendPoints(d.isolinePoints, {line.points.front()});
+      d.isolineOffsets.push_back(uint32_t(d.isolinePoints.size() / 3));
+      const bool kept = i < rs.tracedKept.size() && rs.tracedKept[i];
+      d.isolineFlags.push_back((line.closed ? 1u : 0u) | (kept ? 2u : 0u));
+    }
+    for (const Ring& ring : rs.rings) {
+      appendPoints(d.ringPoints, ring.points);
+      d.ringOffsets.push_back(uint32_t(d.ringPoints.size() / 3));
+      d.ringFlags.push_back((ring.interpolated ? 1u : 0u) | (ring.pole ? 2u : 0u) | (ring.flat ? 4u : 0u));
+    }
+    appendPoints(d.medialPoints, rs.medialAxis);
+    d.medialOffsets.push_back(uint32_t(d.medialPoints.size() / 3));
+  }
+}
+
 void Pipeline::Impl::rebuildStaticDebug() {
   DebugLayers& d = debug;
   d = DebugLayers{};
@@ -69,8 +97,13 @@ void Pipeline::Impl::rebuildDynamicDebug() {
   d.subTubeRingPoints.clear();
   d.subTubeRingOffsets.assign(1, 0);
   d.subTubeInfo.clear();
+  d.segment.assign(clean.mesh.vertexCount(), std::numeric_limits<float>::quiet_NaN());
   for (const TubeState& t : tubes) {
     if (!t.groomed) continue;
+    if (t.branching) {
+      appendBranching(t, d);
+      continue;
+    }
     for (size_t v = 0; v < t.tube.cleanVertex.size(); ++v) {
       d.field[t.tube.cleanVertex[v]] = float(t.oriented.values[Eigen::Index(v)]);
     }

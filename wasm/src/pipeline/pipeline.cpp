@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <limits>
 
@@ -69,6 +70,16 @@ std::string fractureKey(const GroomParams& p, int tubeId) {
 template <class T>
 void append(std::vector<T>& dst, const std::vector<T>& src) {
   dst.insert(dst.end(), src.begin(), src.end());
+}
+
+// rings.cpp's reason for a level set of several closed loops ("… has 2 curve(s), 0 open …").
+bool ringsSplit(const Status& s) {
+  const std::string& m = s.message;
+  const size_t at = m.find(" curve(s), 0 open");
+  if (at == std::string::npos) return false;
+  size_t b = at;
+  while (b > 0 && std::isdigit(static_cast<unsigned char>(m[b - 1]))) --b;
+  return b < at && std::stoi(m.substr(b, at - b)) >= 2;
 }
 
 // Entries of the field lookaside cache (Impl::fieldCache), oldest use evicted first.
@@ -200,9 +211,15 @@ void Pipeline::Impl::groomTube(TubeState& t) {
     t.ringsKey.clear();
   }
   if (!t.rawField.ok()) {
-    t.status = t.rawField.status;
+    if (looksBranching(t.topo, t.rawField.status)) {
+      groomBranching(t);
+    } else {
+      t.branching = false;
+      t.status = t.rawField.status;
+    }
     return;
   }
+  t.branching = false;
 
   const bool flip = params.flipAll != (params.flipTubes.count(id) > 0);
   TubeField oriented = orientField(t.rawField.value, groomCenter, flip);
@@ -216,6 +233,11 @@ void Pipeline::Impl::groomTube(TubeState& t) {
     t.strandsKey.clear();
   }
   t.oriented = std::move(oriented);
+  if (!t.rings.ok() && ringsSplit(t.rings.status)) {
+    // The field passed its 15-level test, but a denser level found a second loop: an arm x1 missed.
+    groomBranching(t);
+    return;
+  }
   if (!t.rings.ok()) {
     t.status = t.rings.status;
     if (t.status.tube < 0) t.status.tube = id;
@@ -256,16 +278,73 @@ void Pipeline::Impl::groomTube(TubeState& t) {
   t.groomed = true;
 }
 
+void Pipeline::Impl::ensureOperators(TubeState& t) {
+  const std::string ok = operatorsKey(t.geometry, keys.operators);
+  if (ok == t.operatorsKey) return;  // a field from the lookaside cache skipped the operators
+  const auto t0 = std::chrono::steady_clock::now();
+  t.ops = buildOperators(t.tube.mesh, params.field.lambda);
+  t.operatorsKey = ok;
+  t.ms.operators += msSince(t0);
+  counters.operators++;
+}
+
+// A piece whose level sets split (segments.h): segmented once per field key and root choice, each segment's
+// rings per rings key, the strands of every root-to-tip path per strands key.
+void Pipeline::Impl::groomBranching(TubeState& t) {
+  using clock = std::chrono::steady_clock;
+  const int id = t.tube.id;
+  t.branching = true;
+  const bool flip = params.flipAll != (params.flipTubes.count(id) > 0);
+  const std::string tk = t.fieldKey + (flip ? "F" : "-");
+  if (tk != t.treeKey) {
+    ensureOperators(t);
+    const auto t0 = clock::now();
+    t.tree = segmentTube(t.tube, t.topo, t.ops, params.field, groomCenter, flip);
+    t.segmentsMs = msSince(t0);
+    t.ms.segments = t.segmentsMs;
+    t.treeKey = tk;
+    t.segmentRingsKey.clear();
+  }
+  if (!t.tree.ok()) {
+    t.status = t.tree.status;
+    return;
+  }
+  if (keys.rings != t.segmentRingsKey) {
+    const auto t0 = clock::now();
+    t.segmentRings = buildSegmentRings(t.tree.value, params.rings);
+    t.ms.rings = msSince(t0);
+    counters.rings++;
+    t.segmentRingsKey = keys.rings;
+    t.branchKey.clear();
+  }
+  if (!t.segmentRings.ok()) {
+    t.status = t.segmentRings.status;
+    return;
+  }
+  if (keys.strands != t.branchKey) {
+    const auto t0 = clock::now();
+    Status built = buildBranchStrands(t.tree.value, t.segmentRings.value, params.strands, id, t.branch);
+    t.ms.strands = msSince(t0);
+    counters.strands++;
+    buffersStale = true;
+    if (!built.ok()) {
+      t.branchKey.clear();
+      t.status = built;
+      return;
+    }
+    t.branchKey = keys.strands;
+    t.styleKey.clear();
+  }
+  if (keys.style != t.styleKey) buffersStale = true;
+  t.status = Status::success();
+  t.groomed = true;
+}
+
 void Pipeline::Impl::updateGeodesic(TubeState& t) {
   const std::string key = t.fieldKey + (t.oriented.flipped ? "F" : "-");
   if (key == t.geodesicKey) return;
   const auto t0 = std::chrono::steady_clock::now();
-  const std::string ok = operatorsKey(t.geometry, keys.operators);
-  if (ok != t.operatorsKey) {  // a field from the lookaside cache skipped the operators
-    t.ops = buildOperators(t.tube.mesh, params.field.lambda);
-    t.operatorsKey = ok;
-    counters.operators++;
-  }
+  ensureOperators(t);
   Result<Eigen::VectorXd> g = geodesicFromRoot(t.tube.mesh, t.topo, t.ops, t.oriented.values);
   t.geodesic = g.ok() ? std::move(g.value) : Eigen::VectorXd();
   t.geodesicKey = key;
@@ -325,8 +404,8 @@ void Pipeline::Impl::rebuildBuffers() {
   size_t strands = 0, points = 0;
   for (const TubeState& t : tubes) {
     if (!t.groomed) continue;
-    strands += size_t(t.strands.strands);
-    points += size_t(t.strands.strands) * size_t(t.strands.pointsPerStrand);
+    strands += t.strandCount();
+    points += t.pointCount();
   }
   // The styled arrays are written in place by the style stage; the rest are appended as built.
   b.positions.resize(points * 3);
@@ -340,31 +419,36 @@ void Pipeline::Impl::rebuildBuffers() {
   const std::string stk = keys.style;
   for (TubeState& t : tubes) {
     if (!t.groomed) continue;
-    const StrandSet& s = t.strands;
     const auto t0 = std::chrono::steady_clock::now();
-    StrandOutput out;
-    out.positions = b.positions.data() + pointAt * 3;
-    out.t = b.t.data() + pointAt;
-    out.width = b.width.data() + pointAt;
-    out.flags = b.flags.data() + strandAt;
-    out.clump = b.clump.data() + strandAt;
-    styleStrandsInto(s, params.style, params.strands.seed, t.tube.id, params.strands.rootWidth, params.strands.taper,
-                     out);
     t.styleKey = stk;
     t.strays = 0;
-    for (int i = 0; i < s.strands; ++i) t.strays += (out.flags[i] & kStrandStray) ? 1 : 0;
+    const std::vector<const StrandSet*> sets = t.strandSets();
+    for (size_t k = 0; k < sets.size(); ++k) {
+      const StrandSet& s = *sets[k];
+      StrandOutput out;
+      out.positions = b.positions.data() + pointAt * 3;
+      out.t = b.t.data() + pointAt;
+      out.width = b.width.data() + pointAt;
+      out.flags = b.flags.data() + strandAt;
+      out.clump = b.clump.data() + strandAt;
+      // Each tip path of a branching tube draws its own random streams (path 0 is the tube's own).
+      const int stream = k == 0 ? t.tube.id : int((uint32_t(t.tube.id) * 2654435761u ^ uint32_t(k)) & 0x7fffffffu);
+      styleStrandsInto(s, params.style, params.strands.seed, stream, params.strands.rootWidth, params.strands.taper,
+                       out);
+      for (int i = 0; i < s.strands; ++i) t.strays += (out.flags[i] & kStrandStray) ? 1 : 0;
+      append(b.r, s.r);
+      append(b.theta, s.theta);
+      append(b.rootUV, s.rootUV);
+      append(b.color, s.color);
+      for (int i = 0; i < s.strands; ++i) {
+        b.offsets.push_back(b.offsets.back() + uint32_t(s.pointsPerStrand));
+        b.tube.push_back(uint32_t(t.tube.id));
+      }
+      strandAt += size_t(s.strands);
+      pointAt += size_t(s.strands) * size_t(s.pointsPerStrand);
+    }
     t.ms.style = msSince(t0);
     counters.styles++;
-    append(b.r, s.r);
-    append(b.theta, s.theta);
-    append(b.rootUV, s.rootUV);
-    append(b.color, s.color);
-    for (int i = 0; i < s.strands; ++i) {
-      b.offsets.push_back(b.offsets.back() + uint32_t(s.pointsPerStrand));
-      b.tube.push_back(uint32_t(t.tube.id));
-    }
-    strandAt += size_t(s.strands);
-    pointAt += size_t(s.strands) * size_t(s.pointsPerStrand);
   }
 
   rebuildDynamicDebug();  // debug_layers.cpp: field values, isolines, rings, fracture outlines, ...

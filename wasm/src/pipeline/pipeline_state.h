@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "hairtubes/pipeline.h"
+#include "hairtubes/segments.h"
 
 namespace hairtubes {
 
@@ -38,6 +39,17 @@ struct Pipeline::Impl {
     Eigen::VectorXd geodesic;                // per tube vertex (params.geodesic), empty when off or failed
     double geodesicMs = 0;
 
+    // A branching piece (segments.h), when its field failed because its level sets split: the tree, each
+    // segment's rings, and one strand set per tip (`strands` stays empty).
+    bool branching = false;
+    std::string treeKey;
+    Result<SegmentTree> tree;
+    double segmentsMs = 0;
+    std::string segmentRingsKey;
+    Result<std::vector<RingSet>> segmentRings;
+    std::string branchKey;
+    BranchStrands branch;
+
     Status status;      // outcome of the last run
     TubeField oriented;
     StageTimes ms;
@@ -45,6 +57,24 @@ struct Pipeline::Impl {
 
     // A field was computed for the current parameters (so its class, eigenvalues and source are known).
     bool fieldDecided() const { return rawField.ok() && !fieldKey.empty(); }
+    // Every strand set of the tube: the tube's own, or a branching tube's one per tip.
+    std::vector<const StrandSet*> strandSets() const {
+      std::vector<const StrandSet*> out;
+      if (!branching) out.push_back(&strands);
+      for (const StrandSet& s : branch.paths) if (branching) out.push_back(&s);
+      return out;
+    }
+    size_t strandCount() const {
+      size_t n = 0;
+      for (const StrandSet* s : strandSets()) n += size_t(s->strands);
+      return n;
+    }
+    size_t pointCount() const {
+      size_t n = 0;
+      for (const StrandSet* s : strandSets()) n += size_t(s->strands) * size_t(s->pointsPerStrand);
+      return n;
+    }
+
     // What the report and the stats call this tube: the class its field decided, else a guess from topology
     // alone (the report is available before any run). tube_class.cpp.
     TubeClass reportedClass() const;
@@ -84,9 +114,12 @@ struct Pipeline::Impl {
   Status load(PolyMesh mesh, double parseMs);        // pipeline.cpp
   void groomTube(TubeState& t);                      // pipeline.cpp
   void updateGeodesic(TubeState& t);                 // pipeline.cpp
+  void groomBranching(TubeState& t);                 // pipeline.cpp: segments.h's path
+  void ensureOperators(TubeState& t);                // pipeline.cpp
   void rebuildBuffers();                             // pipeline.cpp: strands + style, then rebuildDynamicDebug
   void rebuildStaticDebug();                         // debug_layers.cpp: the mesh layers (on load)
   void rebuildDynamicDebug();                        // debug_layers.cpp: the per-groom layers (with the buffers)
+  void appendBranching(const TubeState& t, DebugLayers& d) const;  // debug_layers.cpp
 };
 
 }  // namespace hairtubes

@@ -50,6 +50,37 @@ json reportTubeJson(const TubeReport& r) {
           {"warnings", r.warnings}};
 }
 
+json point(const Vec3& p) { return json::array({p.x(), p.y(), p.z()}); }
+
+// A branching tube's segment graph (segments.h): each segment with its strands and tipward end, each junction
+// with the segment it continues and its branches (segment -1: the hub, or a root loop right at a fork).
+json segmentGraphJson(const SegmentTree& tree, const std::vector<RingSet>& rings, const BranchStrands& branch) {
+  json segments = json::array(), junctions = json::array();
+  std::vector<int> roots;
+  for (const TubeSegment& s : tree.segments) {
+    const RingSet& rs = rings[size_t(s.id)];
+    segments.push_back({{"id", s.id},
+                        {"parent", s.parent},
+                        {"children", s.children},
+                        {"strands", branch.segmentStrands[size_t(s.id)]},
+                        {"rings", rs.rings.size()},
+                        {"field", s.field.source},
+                        {"length", s.to - s.from},
+                        {"faces", s.piece.mesh.faceCount()},
+                        {"tip", s.children.empty()},
+                        {"end", point(rs.rings.back().centroid)}});
+    if (s.parent < 0) roots.push_back(s.id);
+    if (!s.children.empty())
+      junctions.push_back({{"segment", s.id}, {"branches", s.children}, {"at", point(rs.rings.back().centroid)}});
+  }
+  if (roots.size() > 1) {  // the root is a region (a hub) that every root segment leaves
+    Vec3 c = Vec3::Zero();
+    for (int r : roots) c += rings[size_t(r)].rings[0].centroid / double(roots.size());
+    junctions.insert(junctions.begin(), json{{"segment", -1}, {"branches", roots}, {"at", point(c)}});
+  }
+  return {{"root", tree.root}, {"segments", segments}, {"junctions", junctions}};
+}
+
 }  // namespace
 
 std::string Pipeline::reportJson() const {
@@ -93,13 +124,25 @@ std::string Pipeline::statsJson() const {
     j["eigenvalues"] = hasField ? json(t.rawField.value.eigenvalues) : json::array();
     j["field"] = hasField ? json(t.rawField.value.source) : json(nullptr);
     j["chosenEigenvector"] = hasField ? t.rawField.value.chosen : 0;
-    j["flipped"] = t.groomed && t.oriented.flipped;
-    const int ringCount = t.groomed ? int(t.rings.value.rings.size()) : 0;
+    const bool branched = t.groomed && t.branching;
+    const bool flip = m.params.flipAll != (m.params.flipTubes.count(t.tube.id) > 0);
+    j["flipped"] = t.groomed && (branched ? flip : t.oriented.flipped);
+    int ringCount = 0;
+    if (branched) {
+      for (const RingSet& rs : t.segmentRings.value) ringCount += int(rs.rings.size());
+    } else if (t.groomed) {
+      ringCount = int(t.rings.value.rings.size());
+    }
     j["rings"] = ringCount;
-    j["strands"] = t.groomed ? t.strands.strands : 0;
-    j["points"] = t.groomed ? t.strands.strands * t.strands.pointsPerStrand : 0;
+    j["strands"] = t.groomed ? t.strandCount() : 0;
+    j["points"] = t.groomed ? t.pointCount() : 0;
     json warnings = t.report.warnings;
-    if (t.groomed) {
+    if (branched) {
+      for (const std::string& w : t.tree.value.warnings) warnings.push_back(w);
+      for (const RingSet& rs : t.segmentRings.value)
+        for (const std::string& w : rs.warnings) warnings.push_back(w);
+      j["segments"] = segmentGraphJson(t.tree.value, t.segmentRings.value, t.branch);
+    } else if (t.groomed) {
       for (const std::string& w : t.rings.value.warnings) warnings.push_back(w);
     }
     j["warnings"] = warnings;
@@ -108,15 +151,21 @@ std::string Pipeline::statsJson() const {
     j["subTubes"] = t.groomed ? t.subTubes.size() : 0;
     j["ms"] = {{"operators", t.ms.operators}, {"field", t.ms.field},     {"rings", t.ms.rings},
                {"strands", t.ms.strands},     {"style", t.ms.style}};
-    if (t.groomed) {
+    if (t.branching) j["ms"]["segments"] = t.ms.segments;
+    if (branched) {
+      j["diagnostics"] = nullptr;
+      groomed++;
+      strands += t.strandCount();
+      points += t.pointCount();
+    } else if (t.groomed) {
       const RingDiagnostics& d = t.rings.value.diagnostics;
       j["diagnostics"] = {{"spacingCV", d.spacingCV},
                           {"maxTwistDegrees", d.maxTwistDegrees},
                           {"droppedOpenIsolines", d.droppedOpenIsolines},
                           {"interpolatedRings", d.interpolatedRings}};
       groomed++;
-      strands += size_t(t.strands.strands);
-      points += size_t(t.strands.strands) * size_t(t.strands.pointsPerStrand);
+      strands += t.strandCount();
+      points += t.pointCount();
     } else {
       j["diagnostics"] = nullptr;
       failed++;
@@ -126,6 +175,7 @@ std::string Pipeline::statsJson() const {
     total.rings += t.ms.rings;
     total.strands += t.ms.strands;
     total.style += t.ms.style;
+    total.segments += t.ms.segments;
     tubes.push_back(j);
   }
   json out;
@@ -142,6 +192,7 @@ std::string Pipeline::statsJson() const {
                      {"rings", total.rings},
                      {"strands", total.strands},
                      {"style", total.style},
+                     {"segments", total.segments},
                      {"buffers", m.buffersMs},
                      {"run", m.runMs}}}};
   out["checksum"] = checksumString(m.buffers.positions);

@@ -19,6 +19,7 @@ TubeClass topologyClass(const Tube& tube, const Topology& topo) {
 }  // namespace
 
 TubeClass Pipeline::Impl::TubeState::reportedClass() const {
+  if (branching && tree.ok()) return TubeClass::Branching;
   return fieldDecided() ? rawField.value.tubeClass : topologyClass(tube, topo);
 }
 
