@@ -43,7 +43,7 @@ function expectNoStack(stderr: string): void {
 const TUBE_KEYS = ['id', 'status', 'class', 'vertices', 'faces', 'eigenvalues', 'field', 'chosenEigenvector', 'flipped',
   'rings', 'strands', 'points', 'strays', 'subTubes', 'warnings', 'ms', 'diagnostics'];
 const TOTALS_KEYS = ['tubes', 'groomed', 'failed', 'strands', 'points', 'ms'];
-const TOTALS_MS_KEYS = ['load', 'operators', 'field', 'rings', 'strands', 'style', 'buffers', 'run'];
+const TOTALS_MS_KEYS = ['load', 'operators', 'field', 'rings', 'strands', 'style', 'segments', 'buffers', 'run'];
 const COUNTER_KEYS = ['loads', 'operators', 'eigenSolves', 'fields', 'rings', 'strands', 'styles', 'buffers'];
 
 describe('exporters', () => {
@@ -359,7 +359,7 @@ describe('hairtubes CLI on fixtures', () => {
     expect(Math.max(...map.fileToRow)).toBe(2303);
   });
 
-  it.each(['tube_bent_tapered.obj', 'many_tubes.obj'])(
+  it.each(['tube_bent_tapered.obj', 'many_tubes.obj', 'fork_open.obj'])(
     'native vs wasm: %s styled and fractured grooms to byte-identical positions (checksum)',
     (file) => {
       // Every style control and the fracture on: their geometry uses det::sin/cos/log, never libm (glibc ≠ musl).
@@ -379,7 +379,7 @@ describe('hairtubes CLI on fixtures', () => {
   );
 
   it.each(['tube_quads.obj', 'tube_bent_tapered.obj', 'many_tubes.obj', 'tube_binary.ply', 'torus.obj', 'trefoil.obj',
-    'torus_irregular.obj'])(
+    'torus_irregular.obj', 'fork_irregular.obj', 'star5.obj', 'tree.obj', 'vessel.obj'])(
     'native vs wasm: %s grooms to byte-identical positions (checksum)',
     (file) => {
       const native = spawnSync(nativeBench, ['--checksum', fx(file)], { encoding: 'utf8' });

@@ -18,6 +18,7 @@ function debug(over: Partial<TubeDebug>): TubeDebug {
     ringPoints: new Float32Array(0), ringOffsets: new Uint32Array([0]), medialPoints: new Float32Array(0), medialOffsets: new Uint32Array([0]),
     cellPoints: new Float32Array(0), cellOffsets: new Uint32Array([0]), cellTube: new Uint32Array(0),
     subTubeRingPoints: new Float32Array(0), subTubeRingOffsets: new Uint32Array([0]), subTubeInfo: new Uint32Array(0),
+    segment: new Float32Array(0),
     ...over,
   };
 }
@@ -196,7 +197,9 @@ describe('EducationLayers', () => {
   const t1 = tubeLayers(1, 3, 6, [0, 0, 0], [{ points: 9, closed: true, flags: 3 }]);
   const data = new EducationData();
   data.setMesh(mesh);
-  data.groomDone([result(0, { ...t0.debug, field: field0, geodesic: geo0 }), result(1, { ...t1.debug, field: field1 })],
+  // Tube 0 branches: its vertices 0–1 lie in segment 0, vertex 2 in a junction, vertex 3 in segment 1.
+  const segment0 = new Float32Array(8).fill(NaN); segment0.set([0, 0, NaN, 1], 0);
+  data.groomDone([result(0, { ...t0.debug, field: field0, geodesic: geo0, segment: segment0, medialPoints: new Float32Array([0, 0, 0, 1, 0, 0]), medialOffsets: new Uint32Array([0, 2]) }), result(1, { ...t1.debug, field: field1 })],
     strands([[0, true, 4], [0, false, 4], [1, true, 3]]));
 
   const view: { selected: number; fig3Source: Fig3Source; plotTube: number } = { selected: -1, fig3Source: 'field', plotTube: -1 };
@@ -214,9 +217,10 @@ describe('EducationLayers', () => {
     expect(show('fig3')).toEqual(['edu-field-mesh']);
     expect(show('fig3', { fig3Source: 'geodesic' })).toEqual(['edu-geodesic-mesh']);
     expect(show('fig5', { plotTube: 1 })).toEqual(['edu-cross-section']);
+    expect(show('seg')).toEqual(['edu-segment-mesh', 'edu-segment-axes']);
     expect(show('off')).toEqual([]);
     expect(layers.group.children).toHaveLength(0);
-    expect(['a', 'b', 'c', 'd', 'e', 'fig3'].some((s) => stepShowsHair(s as never))).toBe(false);
+    expect(['a', 'b', 'c', 'd', 'e', 'fig3', 'seg'].some((s) => stepShowsHair(s as never))).toBe(false);
     expect(stepShowsHair('f') && stepShowsHair('fig5')).toBe(true);
   });
 
@@ -240,6 +244,27 @@ describe('EducationLayers', () => {
     // The cross-section ring of fig5 is the plotted tube's root ring: n segments.
     show('fig5', { plotTube: 0 });
     expect((layers.group.children[0] as THREE.LineSegments).geometry.getIndex()!.count / 2).toBe(6);
+  });
+});
+
+describe('EducationLayers, segments step', () => {
+  it('colours each segment of a branching tube by the palette, junctions and simple tubes grey', () => {
+    const mesh = meshOf([0, 0, 0, 0, 1, 1, 1, 1]);
+    const seg = new Float32Array(8).fill(NaN); seg.set([0, 0, NaN, 1], 0);
+    const data = new EducationData();
+    data.setMesh(mesh);
+    const t0 = tubeLayers(0, 4, 6, [0, 1, 0, 0], []);
+    data.groomDone([result(0, { ...t0.debug, segment: seg }), result(1, { ...t0.debug })], null);
+    const layers = new EducationLayers();
+    layers.show({ step: 'seg', selected: -1, fig3Source: 'field', plotTube: -1 }, data);
+    const m = layers.group.children.find((o) => o.name === 'edu-segment-mesh') as THREE.Mesh;
+    const rgb = [...(m.geometry.getAttribute('color') as THREE.BufferAttribute).array as Float32Array];
+    const at = (v: number) => rgb.slice(3 * v, 3 * v + 3).map((x) => Math.round(x * 1000) / 1000);
+    const grey = EDU_COLORS.unsegmented.map((x) => Math.round(x * 1000) / 1000);
+    expect(at(0)).toEqual(at(1));
+    expect(at(0)).not.toEqual(at(3));
+    expect(at(2)).toEqual(grey);
+    for (const v of [4, 5, 6, 7]) expect(at(v)).toEqual(grey);
   });
 });
 

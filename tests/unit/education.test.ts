@@ -17,7 +17,7 @@ describe('captions', () => {
     expect(Object.keys(STEP_CAPTIONS).sort()).toEqual(EDUCATION_STEPS.filter((s) => s !== 'off').sort());
     for (const step of SHOWN_STEPS) {
       const c = captionFor(step)!;
-      expect(c.figure, step).toMatch(/^Figure [235]( \([a-f]\))?$/);
+      expect(c.figure, step).toMatch(/^(Figure [235]( \([a-f]\))?|Beyond the paper \(§\d+b?\))$/);
       expect(c.title.length, step).toBeGreaterThan(5);
       const parts = sentences(c.caption);
       expect(parts, `${step}: ${c.caption}`).toHaveLength(2);
@@ -30,7 +30,9 @@ describe('captions', () => {
   it('figure 2 (a)…(f) in order, then figure 3 and figure 5; (a) says the mode shows the Fiedler vector', () => {
     expect(SHOWN_STEPS.map((s) => STEP_CAPTIONS[s].figure)).toEqual([
       'Figure 2 (a)', 'Figure 2 (b)', 'Figure 2 (c)', 'Figure 2 (d)', 'Figure 2 (e)', 'Figure 2 (f)', 'Figure 3', 'Figure 5',
+      'Beyond the paper (§3b)',
     ]);
+    expect(STEP_CAPTIONS.seg.caption).toMatch(/conserves strands/);
     expect(STEP_CAPTIONS.a.caption).toMatch(/Fiedler vector/);
     expect(STEP_CAPTIONS.a.caption).toMatch(/harmonic/);
     expect(STEP_CAPTIONS.c.caption).toMatch(/red/);
@@ -144,7 +146,7 @@ function setup(field: 'auto' | 'harmonic' | 'fiedler' = 'auto', geodesic = false
 describe('EducationMode', () => {
   it('steps: off first, then the shown ones in the link schema\'s order', () => {
     expect(STEPS).toEqual(EDUCATION_STEPS);
-    expect(SHOWN_STEPS).toEqual(['a', 'b', 'c', 'd', 'e', 'f', 'fig3', 'fig5']);
+    expect(SHOWN_STEPS).toEqual(['a', 'b', 'c', 'd', 'e', 'f', 'fig3', 'fig5', 'seg']);
     expect(paramsForStep('off')).toBeNull();
     expect(paramsForStep('b')).toEqual({ field: 'fiedler', geodesic: false });
     expect(paramsForStep('fig3')).toEqual({ field: 'fiedler', geodesic: true });
@@ -214,9 +216,9 @@ describe('EducationMode', () => {
     await mode.previous();
     expect(mode.step).toBe('a');
     for (let i = 0; i < 20; i++) await mode.next();
-    expect(mode.step).toBe('fig5');
+    expect(mode.step).toBe('seg');
     await mode.previous();
-    expect(mode.step).toBe('fig3');
+    expect(mode.step).toBe('fig5');
     expect(ready()).toBe(23);
   });
 

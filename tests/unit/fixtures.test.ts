@@ -47,15 +47,24 @@ describe('fixtures', () => {
       const { stats, buffers, debug } = session.run();
       expect(stats.tubes.map((t) => t.status)).toEqual(entry.expected);
       for (const tube of stats.tubes) {
-        if (tube.status === 'ok') {
+        if (tube.status === 'ok' && tube.segments) {
+          // A branching tube (docs/method.md §3b): each root segment is a lock of 200; rings are its segments'.
+          const segs = tube.segments.segments;
+          expect(tube.class).toBe('branching');
+          expect(tube.strands).toBe(200 * segs.filter((g) => g.parent < 0).length);
+          expect(tube.rings).toBe(segs.reduce((n, g) => n + g.rings, 0));
+          for (const g of segs) {
+            if (g.children.length) expect(g.children.reduce((n, c) => n + segs[c].strands, 0), `junction after ${g.id}`).toBe(g.strands);
+          }
+        } else if (tube.status === 'ok') {
           expect(tube.strands).toBe(200);
           expect(tube.rings).toBe(12);
         } else {
           expect(tube.message).toContain(`tube ${tube.id}`);
         }
       }
-      const groomed = stats.tubes.filter((t) => t.status === 'ok').length;
-      expect(buffers.offsets.length).toBe(groomed * 200 + 1);
+      const strands = stats.tubes.reduce((n, t) => n + (t.status === 'ok' ? t.strands : 0), 0);
+      expect(buffers.offsets.length).toBe(strands + 1);
       expect(buffers.positions.length).toBe(buffers.offsets[buffers.offsets.length - 1] * 3);
 
       // Strands stay within the bounding box of their own tube's (clean) vertices, up to float rounding.

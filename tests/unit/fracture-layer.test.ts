@@ -30,6 +30,7 @@ function debug(over: Partial<Debug>): Debug {
     isolineFlags: new Uint32Array(0), ringFlags: new Uint32Array(0), geodesic: new Float32Array(0),
     ringPoints: new Float32Array(0), ringOffsets: new Uint32Array(0), medialPoints: new Float32Array(0), medialOffsets: new Uint32Array(0),
     cellPoints: new Float32Array(0), cellOffsets: new Uint32Array(0), cellTube: new Uint32Array(0),
+    segment: new Float32Array(0),
     subTubeRingPoints: new Float32Array(0), subTubeRingOffsets: new Uint32Array(0), subTubeInfo: new Uint32Array(0),
     ...over,
   };

@@ -42,7 +42,7 @@ export interface TubeResult {
     DebugLayers,
     | 'field' | 'isolinePoints' | 'isolineOffsets' | 'ringPoints' | 'ringOffsets' | 'medialPoints' | 'medialOffsets'
     | 'cellPoints' | 'cellOffsets' | 'cellTube' | 'subTubeRingPoints' | 'subTubeRingOffsets' | 'subTubeInfo'
-    | 'isolineFlags' | 'ringFlags' | 'geodesic'
+    | 'isolineFlags' | 'ringFlags' | 'geodesic' | 'segment'
   >;
 }
 

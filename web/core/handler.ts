@@ -26,7 +26,7 @@ export interface HandlerOptions {
 const TUBE_DEBUG_NAMES = [
   'field', 'isolinePoints', 'isolineOffsets', 'ringPoints', 'ringOffsets', 'medialPoints', 'medialOffsets',
   'cellPoints', 'cellOffsets', 'cellTube', 'subTubeRingPoints', 'subTubeRingOffsets', 'subTubeInfo',
-  'isolineFlags', 'ringFlags', 'geodesic',
+  'isolineFlags', 'ringFlags', 'geodesic', 'segment',
 ] as const;
 const MESH_NAMES = ['meshPositions', 'meshTriangles', 'meshEdges', 'vertexTube'] as const;
 

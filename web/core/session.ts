@@ -49,7 +49,10 @@ export interface TubeStats {
   strays: number;
   /** Fracture sub-tubes (0 when fracture is off for this tube). */
   subTubes: number;
-  ms: { operators: number; field: number; rings: number; strands: number; style: number };
+  /** `segments`: a branching tube's segmentation (docs/method.md §3b), when it ran in this groom. */
+  ms: { operators: number; field: number; rings: number; strands: number; style: number; segments?: number };
+  /** A branching tube's segment graph (docs/method.md §3b; README: --stats JSON). */
+  segments?: SegmentGraph;
   /** The heat-method distance's ms (last computed); present only when params.geodesic is on. */
   geodesicMs?: number;
   /** null for a tube that was not groomed. */
@@ -59,6 +62,28 @@ export interface TubeStats {
     droppedOpenIsolines: number;
     interpolatedRings: number;
   } | null;
+}
+
+export interface SegmentGraph {
+  /** How the root was chosen. */
+  root: 'open loop' | 'trunk end' | 'hub';
+  segments: Array<{
+    id: number;
+    /** −1: it starts at the root. */
+    parent: number;
+    children: number[];
+    strands: number;
+    rings: number;
+    field: string;
+    length: number;
+    faces: number;
+    /** Ends at a tip (no children). */
+    tip: boolean;
+    /** Its tipward ring's centroid. */
+    end: [number, number, number];
+  }>;
+  /** segment −1: a hub every root segment leaves. */
+  junctions: Array<{ segment: number; branches: number[]; at: [number, number, number] }>;
 }
 
 export interface StageCounters {
@@ -188,6 +213,7 @@ export interface DebugLayers {
   subTubeRingPoints: Float32Array; // fracture: every sub-tube's rings, n points each
   subTubeRingOffsets: Uint32Array;
   subTubeInfo: Uint32Array; //     4 per sub-tube: tube id, cell, first ring, ring count
+  segment: Float32Array; //        clean vertex → its segment of a branching tube, NaN elsewhere (junctions, hub)
 }
 
 export interface RunResult {
@@ -204,7 +230,7 @@ const debugLayerKinds: Record<keyof DebugLayers, BufferKind> = {
   ringFlags: 'u32', geodesic: 'f32',
   medialPoints: 'f32', medialOffsets: 'u32',
   cellPoints: 'f32', cellOffsets: 'u32', cellTube: 'u32',
-  subTubeRingPoints: 'f32', subTubeRingOffsets: 'u32', subTubeInfo: 'u32',
+  subTubeRingPoints: 'f32', subTubeRingOffsets: 'u32', subTubeInfo: 'u32', segment: 'f32',
 };
 
 export { STRAND_BUFFER_NAMES };

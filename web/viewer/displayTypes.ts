@@ -35,8 +35,9 @@ export interface DisplaySettings {
   subTubes: boolean;
 }
 
-/** The education mode's steps: Figure 2 (a)–(f), Figure 3, Figure 5 of the paper (docs/method.md). */
-export const EDUCATION_STEPS = ['off', 'a', 'b', 'c', 'd', 'e', 'f', 'fig3', 'fig5'] as const;
+/** The education mode's steps: Figure 2 (a)–(f), Figure 3, Figure 5 of the paper, then the segmentation of branching
+ * tubes (beyond the paper, docs/method.md §3b). */
+export const EDUCATION_STEPS = ['off', 'a', 'b', 'c', 'd', 'e', 'f', 'fig3', 'fig5', 'seg'] as const;
 export type EducationStep = (typeof EDUCATION_STEPS)[number];
 
 export type MeshData = LoadResult['mesh'];
@@ -53,4 +54,6 @@ export interface EducationSource {
   tubes(selected: number): TubeLayers[];
   field(): Float32Array | null;
   geodesic(): Float32Array | null;
+  /** Per clean vertex: its segment of a branching tube, NaN elsewhere; null without a mesh. */
+  segment(): Float32Array | null;
 }

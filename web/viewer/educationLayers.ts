@@ -9,11 +9,14 @@
 //   (f)    the viewer's own hair
 //   fig3   the mesh coloured by the field or the per-tube normalized geodesic distance (A/B)
 //   fig5   the viewer's hair, with the plotted tube's root ring marked
+//   seg    the mesh coloured by segment (branching tubes, docs/method.md §3b; junctions and hubs grey), with each
+//          segment's medial axis
 import * as THREE from 'three';
 import type { EducationSource as EducationData, EducationStep, MeshData, TubeLayers } from './displayTypes';
 import type { StrandBuffers } from '../core/session';
 import { polylineSegments } from './debugLayers';
 import { fieldColor } from './meshLayer';
+import { PALETTE_SRGB, paletteIndex } from './palette';
 
 export type Fig3Source = 'field' | 'geodesic';
 export interface EducationView {
@@ -37,6 +40,7 @@ export const EDU_COLORS = {
   correspondence: [0.95, 0.95, 0.95] as RGB,
   arrow: [0.3, 0.9, 1.0] as RGB,
   outer: [1.0, 0.45, 0.16] as RGB,
+  unsegmented: [0.35, 0.35, 0.38] as RGB,
 };
 
 /** Whether the viewer's hair stays on screen at this step. */
@@ -103,6 +107,11 @@ export function ringLines(tubes: readonly TubeLayers[], onlyInterpolated: boolea
     keep: onlyInterpolated ? (i: number) => ((debug.ringFlags[i] ?? 0) & RING_INTERPOLATED) !== 0 : undefined,
     color: () => (onlyInterpolated ? EDU_COLORS.interpolated : EDU_COLORS.ring),
   })), true);
+}
+
+/** Every medial axis (one per tube; one per segment of a branching tube). */
+export function medialLines(tubes: readonly TubeLayers[]): LineData {
+  return polylineSet(tubes.map(({ debug }) => ({ points: debug.medialPoints, offsets: debug.medialOffsets, color: () => EDU_COLORS.point0 })), false);
 }
 
 /** Point 0 of every ring (the dots) and, per tube, the polyline through them root to tip (the correspondence line). */
@@ -263,6 +272,8 @@ export class EducationLayers {
     side: THREE.DoubleSide, polygonOffset: true, polygonOffsetFactor: 1, polygonOffsetUnits: 1,
   });
   private colors: { version: number; source: Fig3Source; rgb: Float32Array; value: Float32Array } | null = null;
+  private readonly segmentMaterial = new THREE.MeshStandardMaterial({ vertexColors: true, roughness: 0.8, metalness: 0, side: THREE.DoubleSide });
+  private segmentColors: { version: number; rgb: Float32Array } | null = null;
   private built: THREE.Object3D[] = [];
 
   constructor() {
@@ -276,6 +287,7 @@ export class EducationLayers {
     this.geometry?.dispose();
     this.geometry = null;
     this.colors = null;
+    this.segmentColors = null;
     this.mesh = mesh;
     if (!mesh || mesh.meshTriangles.length === 0) return;
     const g = new THREE.BufferGeometry();
@@ -327,6 +339,10 @@ export class EducationLayers {
         break;
       case 'f':
         break;
+      case 'seg':
+        add(this.segmentMesh(data));
+        add(lineObject(medialLines(tubes), EDU_COLORS.point0, 'edu-segment-axes', 1, true));
+        break;
       case 'fig5': {
         const plotted = view.plotTube >= 0 ? data.tubes(view.plotTube) : [];
         const root = plotted.map(({ tube, debug }) => ({ tube, debug: { ...debug, ringOffsets: debug.ringOffsets.subarray(0, 2) } }));
@@ -341,6 +357,7 @@ export class EducationLayers {
     this.setMesh(null);
     this.banded.dispose();
     this.translucent.dispose();
+    this.segmentMaterial.dispose();
   }
 
   private translucentMesh(): THREE.Mesh | null {
@@ -353,6 +370,28 @@ export class EducationLayers {
   }
 
   /** The mesh in the banded colour map of the field or the normalized geodesic (geometry shared, attributes set). */
+  /** The mesh with each segment of a branching tube in its palette colour; junctions, hubs and simple tubes grey. */
+  private segmentMesh(data: EducationData): THREE.Mesh | null {
+    if (!this.geometry) return null;
+    const segment = data.segment();
+    if (!segment) return this.translucentMesh();
+    if (!this.segmentColors || this.segmentColors.version !== data.version) {
+      const rgb = new Float32Array(segment.length * 3);
+      const tubeOf = this.mesh?.vertexTube;
+      for (let v = 0; v < segment.length; v++) {
+        const s = segment[v];
+        const c: readonly number[] = Number.isFinite(s) ? PALETTE_SRGB[paletteIndex(tubeOf ? tubeOf[v] : 0, s)] : EDU_COLORS.unsegmented;
+        for (let k = 0; k < 3; k++) rgb[v * 3 + k] = c[k];
+      }
+      this.segmentColors = { version: data.version, rgb };
+      this.geometry.setAttribute('color', new THREE.BufferAttribute(rgb, 3));  // only vertex-colour materials read it
+    }
+    const mesh = new THREE.Mesh(this.geometry, this.segmentMaterial);
+    mesh.name = 'edu-segment-mesh';
+    mesh.raycast = () => {};
+    return mesh;
+  }
+
   private fieldMesh(data: EducationData, source: Fig3Source): THREE.Mesh | null {
     if (!this.geometry) return null;
     const values = source === 'geodesic' ? data.geodesic() : data.field();

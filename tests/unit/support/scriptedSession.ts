@@ -77,6 +77,7 @@ export class ScriptedSession implements SessionLike {
         isolinePoints: f(0), isolineOffsets: u(1), ringPoints: f(0), ringOffsets: u(1), medialPoints: f(0), medialOffsets: u(1),
         isolineFlags: u(0), ringFlags: u(0), geodesic: f(0),
         cellPoints: f(0), cellOffsets: u(1), cellTube: u(0), subTubeRingPoints: f(0), subTubeRingOffsets: u(1), subTubeInfo: u(0),
+        segment: f(10).fill(NaN),
       },
     };
   }

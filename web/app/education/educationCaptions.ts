@@ -106,6 +106,18 @@ export const STEP_CAPTIONS: Readonly<Record<ShownStep, StepCaption>> = {
       'The histogram counts strands per band of r against the count ρ(r)·2r / C(1) predicts; edit the ramp ' +
       '(Distribution) to pack or hollow out the tube.',
   },
+  seg: {
+    figure: 'Beyond the paper (§3b)',
+    title: 'Branching pieces: a tree of segments',
+    short: 'segments',
+    caption:
+      'A piece whose cross-sections split (a fork, a star of spikes, a tree) is cut, along level curves of the ' +
+      'geodesic distance from its root, into simple tubes joined at junctions (grey), each coloured by segment, and ' +
+      'every segment is groomed like any tube. ' +
+      'At a junction the trunk\'s last ring is divided into one cell per branch, with areas in proportion to the ' +
+      'branches\' cross-sections, and each cell\'s strands continue into its branch, so every strand runs from a ' +
+      'root to a tip and a junction conserves strands.',
+  },
 };
 
 /** The caption of a shown step (undefined for 'off'). */

@@ -17,7 +17,7 @@ export class EducationData implements EducationSource {
   /** Bumped whenever anything here changes (the layers and plots rebuild on a new version). */
   version = 0;
   private readonly debug = new Map<number, TubeDebug>();
-  private merged: { version: number; field: Float32Array | null; geodesic: Float32Array | null } | null = null;
+  private merged: { version: number; field: Float32Array | null; geodesic: Float32Array | null; segment: Float32Array | null } | null = null;
   private lists: { mesh: MeshData; byTube: Map<number, Uint32Array> } | null = null;
 
   /** A new mesh: every tube's layers and the hair belong to the old one. */
@@ -71,6 +71,11 @@ export class EducationData implements EducationSource {
     return this.mergedArrays().geodesic;
   }
 
+  /** Each clean vertex's segment of a branching tube (NaN elsewhere), or null without a mesh. */
+  segment(): Float32Array | null {
+    return this.mergedArrays().segment;
+  }
+
   /**
    * Each tube's array holds every clean vertex (NaN outside the tube): copy only the tube's own vertices, so a
    * groom of T tubes costs O(V), not O(T·V) (mergeFields' general form).
@@ -104,19 +109,20 @@ export class EducationData implements EducationSource {
     return byTube;
   }
 
-  private mergedArrays(): { field: Float32Array | null; geodesic: Float32Array | null } {
+  private mergedArrays(): { field: Float32Array | null; geodesic: Float32Array | null; segment: Float32Array | null } {
     if (this.merged?.version === this.version) return this.merged;
-    let field: Float32Array | null = null, geodesic: Float32Array | null = null;
+    let field: Float32Array | null = null, geodesic: Float32Array | null = null, segment: Float32Array | null = null;
     if (this.mesh) {
       const count = this.mesh.vertexTube.length;
       const tubes = this.tubes();
       field = this.merge(tubes.map((t) => ({ tube: t.tube, values: t.debug.field })), count);
+      segment = this.merge(tubes.map((t) => ({ tube: t.tube, values: t.debug.segment })), count);
       const withGeodesic = tubes.filter((t) => t.debug.geodesic.length > 0);
       if (withGeodesic.length) {
         geodesic = normalizePerTube(this.merge(withGeodesic.map((t) => ({ tube: t.tube, values: t.debug.geodesic })), count), this.mesh.vertexTube);
       }
     }
-    this.merged = { version: this.version, field, geodesic };
+    this.merged = { version: this.version, field, geodesic, segment };
     return this.merged;
   }
 }

@@ -104,6 +104,9 @@ export function installEducation(host: EducationHost): { automation: EducationAu
       return step === 'fig3' ? 'No tube has a geodesic distance to plot.' : 'No strands to plot.';
     }
     const keys = '← / → change the step.';
+    if (step === 'seg' && !(controller.last?.result.stats.tubes ?? []).some((t) => t.segments && (selected < 0 || t.id === selected))) {
+      return `${selected >= 0 ? `Tube ${selected} does` : 'No tube of this groom does'} not branch: every simple tube is one segment. ${keys}`;
+    }
     if (plotted) return selected >= 0 ? keys : `Plotting tube ${plotTube}: click a tube to plot another. ${keys}`;
     return selected >= 0 ? `Showing tube ${selected}; Escape shows every tube. ${keys}` : `Click a tube to focus on it. ${keys}`;
   }

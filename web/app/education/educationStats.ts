@@ -113,6 +113,16 @@ export function stageReadout(step: ShownStep, all: readonly TubeStats[], selecte
     case 'fig5':
       rows.push({ label: 'strands stage', value: ms((t) => t.ms.strands) }, { label: 'strands', value: fmtCount(sum(tubes, (t) => t.strands)) });
       break;
+    case 'seg': {
+      const branching = tubes.filter((t) => t.segments);
+      rows.push(
+        { label: 'segmentation', value: ms((t) => t.ms.segments ?? 0) },
+        { label: 'branching tubes', value: fmtCount(branching.length) },
+        { label: 'segments', value: fmtCount(sum(branching, (t) => t.segments!.segments.length)) },
+        { label: 'junctions', value: fmtCount(sum(branching, (t) => t.segments!.junctions.length)) },
+      );
+      break;
+    }
     case 'fig3': {
       const measured = tubes.filter((t) => t.geodesicMs !== undefined);
       rows.push(
