@@ -152,7 +152,7 @@ TEST(Pipeline, BadTubesAreReportedAndTheRestGrooms) {
   EXPECT_GT(s["totals"]["strands"].get<int>(), 0);
 }
 
-TEST(Pipeline, BranchingAndNonManifoldTubesAreSkippedNotGuessed) {
+TEST(Pipeline, BranchingIsSkippedAndNonManifoldIsSplitNotGuessed) {
   Pipeline p;
   // Apart from each other, so welding does not join them.
   PolyMesh branching = tubegen::makeBranching(12, 30), nonManifold = tubegen::makeNonManifold();
@@ -163,13 +163,21 @@ TEST(Pipeline, BranchingAndNonManifoldTubesAreSkippedNotGuessed) {
   p.setParams(smallParams());
   p.run();
   const json s = stats(p);
-  ASSERT_EQ(s["tubes"].size(), 3u);
+  // The three fins on one edge traverse it the same way: none pairs, each is a one-quad card (tubes 2, 3, 4).
+  ASSERT_EQ(s["tubes"].size(), 5u);
   EXPECT_EQ(s["tubes"][0]["status"], "ok");
   EXPECT_EQ(s["tubes"][1]["status"], "unsupported-topology");
   EXPECT_NE(s["tubes"][1]["message"].get<std::string>().find("branching"), std::string::npos);
-  EXPECT_EQ(s["tubes"][2]["status"], "unsupported-topology");
-  EXPECT_NE(s["tubes"][2]["message"].get<std::string>().find("non-manifold"), std::string::npos);
-  EXPECT_EQ(s["totals"]["groomed"], 1);
+  const std::string warning =
+      "non-manifold tube 2: cut 1 edge shared by more than two faces and split 2 vertices into 3 manifold pieces "
+      "(tubes 2, 3, 4)";
+  for (int i = 2; i < 5; ++i) {
+    EXPECT_EQ(s["tubes"][i]["id"], i);
+    EXPECT_EQ(s["tubes"][i]["status"], "ok") << s["tubes"][i].dump();
+    EXPECT_EQ(s["tubes"][i]["faces"], 1);
+    EXPECT_EQ(s["tubes"][i]["warnings"], json::array({warning}));
+  }
+  EXPECT_EQ(s["totals"]["groomed"], 4);
 }
 
 TEST(Pipeline, RootIsTheWiderEndAndFlipWins) {

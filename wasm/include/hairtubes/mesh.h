@@ -71,6 +71,7 @@ struct Tube {
   std::vector<uint32_t> cleanVertex;   // local vertex -> clean vertex
   std::vector<uint32_t> cleanFace;     // local face -> clean face
   bool hasNonFinite = false;
+  std::vector<std::string> warnings;   // what the mesh stage did to it (a non-manifold split); into its report
 };
 
 std::vector<Tube> splitTubes(const CleanMesh& clean);

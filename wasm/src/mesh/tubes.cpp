@@ -79,6 +79,7 @@ TubeReport validateTube(const Tube& tube, const Topology& topo) {
   r.euler = topo.euler;
   r.genus = topo.genus;
   r.nonFinite = tube.hasNonFinite;
+  r.warnings = tube.warnings;
   if (r.nonFinite) {
     size_t n = 0;
     for (const Vec3& p : tube.mesh.positions) n += p.allFinite() ? 0 : 1;

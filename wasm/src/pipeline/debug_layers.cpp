@@ -71,7 +71,9 @@ void Pipeline::Impl::rebuildDynamicDebug() {
   d.subTubeInfo.clear();
   for (const TubeState& t : tubes) {
     if (!t.groomed) continue;
+    // Per clean vertex: the owner's value (cleanVertexTube), where split pieces share a vertex.
     for (size_t v = 0; v < t.tube.cleanVertex.size(); ++v) {
+      if (cleanVertexTube[t.tube.cleanVertex[v]] != t.tube.id) continue;
       d.field[t.tube.cleanVertex[v]] = float(t.oriented.values[Eigen::Index(v)]);
     }
     const RingSet& rs = t.rings.value;
@@ -85,7 +87,8 @@ void Pipeline::Impl::rebuildDynamicDebug() {
     }
     if (params.geodesic && size_t(t.geodesic.size()) >= t.tube.cleanVertex.size()) {
       for (size_t v = 0; v < t.tube.cleanVertex.size(); ++v)
-        d.geodesic[t.tube.cleanVertex[v]] = float(t.geodesic[Eigen::Index(v)]);
+        if (cleanVertexTube[t.tube.cleanVertex[v]] == t.tube.id)
+          d.geodesic[t.tube.cleanVertex[v]] = float(t.geodesic[Eigen::Index(v)]);
     }
     for (const Ring& ring : t.rings.value.rings) {
       appendPoints(d.ringPoints, ring.points);

@@ -21,6 +21,7 @@
 
 #include "hairtubes/geodesic.h"
 #include "hairtubes/io.h"
+#include "hairtubes/manifold_split.h"
 #include "hairtubes/repair.h"
 #include "pipeline_state.h"
 
@@ -93,11 +94,11 @@ Status Pipeline::Impl::load(PolyMesh mesh, double parseMs) {
   Result<CleanMesh> cleaned = cleanMesh(mesh);
   if (!cleaned.ok()) return cleaned.status;
   clean = std::move(cleaned.value);
-  std::vector<Tube> split = splitTubes(clean);
+  // Non-manifold pieces become manifold ones first; their extra pieces are numbered after all the tubes.
+  std::vector<Tube> split = splitNonManifoldTubes(splitTubes(clean));
   tubes.clear();
   tubes.resize(split.size());
   cleanVertexTube.assign(clean.mesh.vertexCount(), -1);
-  cleanVertexLocal.assign(clean.mesh.vertexCount(), -1);
   for (size_t i = 0; i < split.size(); ++i) {
     TubeState& t = tubes[i];
     t.tube = std::move(split[i]);
@@ -106,10 +107,9 @@ Status Pipeline::Impl::load(PolyMesh mesh, double parseMs) {
     t.report = validateTube(t.tube, t.topo);
     append(t.report.warnings, repairs);
     t.geometry = geometryHash(t.tube.mesh);
-    for (size_t v = 0; v < t.tube.cleanVertex.size(); ++v) {
-      cleanVertexTube[t.tube.cleanVertex[v]] = t.tube.id;
-      cleanVertexLocal[t.tube.cleanVertex[v]] = int32_t(v);
-    }
+    // A clean vertex where a non-manifold tube was split belongs to several pieces: the lowest id owns it.
+    for (uint32_t c : t.tube.cleanVertex)
+      if (cleanVertexTube[c] < 0) cleanVertexTube[c] = t.tube.id;
   }
   // Root ties are broken toward the groom's bounding-box centre (field.h): independent of tube order and of
   // how tubes are shared among workers, so every worker of a pool and the CLI choose the same roots.

@@ -63,7 +63,9 @@ struct Pipeline::Impl {
   bool hasMesh = false;
   CleanMesh clean;
   std::vector<TubeState> tubes;
-  std::vector<int32_t> cleanVertexTube, cleanVertexLocal;
+  // Clean vertex -> tube id. Pieces of a split non-manifold tube share clean vertices: the lowest id owns them
+  // here (the viewer's vertexTube, field and geodesic layers); fieldJson lists every piece's copy.
+  std::vector<int32_t> cleanVertexTube;
   Vec3 groomCenter = Vec3::Zero();
   std::vector<int> active;  // empty = all
   double loadMs = 0, buffersMs = 0, runMs = 0;

@@ -153,16 +153,28 @@ std::string Pipeline::fieldJson() const {
   const Impl& m = *impl_;
   json tubes = json::array();
   // File vertex order: several file vertices may weld into one clean vertex; each is listed.
+  // Pieces of a split non-manifold tube share clean vertices: each copy is listed (owners of each clean vertex,
+  // CSR, in tube order; a piece pinched onto itself lists its two copies).
+  std::vector<uint32_t> start(m.clean.mesh.vertexCount() + 1, 0);
+  for (const auto& t : m.tubes)
+    for (uint32_t c : t.tube.cleanVertex) ++start[c + 1];
+  for (size_t c = 0; c + 1 < start.size(); ++c) start[c + 1] += start[c];
+  std::vector<std::pair<uint32_t, uint32_t>> owners(start.back());
+  std::vector<uint32_t> fill(start.begin(), start.end() - 1);
+  for (size_t i = 0; i < m.tubes.size(); ++i)
+    for (size_t v = 0; v < m.tubes[i].tube.cleanVertex.size(); ++v)
+      owners[fill[m.tubes[i].tube.cleanVertex[v]]++] = {uint32_t(i), uint32_t(v)};
   std::vector<json> vertices(m.tubes.size(), json::array()), values(m.tubes.size(), json::array());
   for (size_t fv = 0; fv < m.clean.fileToClean.size(); ++fv) {
     const int32_t c = m.clean.fileToClean[fv];
     if (c < 0) continue;
-    const int32_t tube = m.cleanVertexTube[size_t(c)];
-    if (tube < 0) continue;
-    const auto& t = m.tubes[size_t(tube)];
-    if (!t.groomed) continue;
-    vertices[size_t(tube)].push_back(fv);
-    values[size_t(tube)].push_back(t.oriented.values[m.cleanVertexLocal[size_t(c)]]);
+    for (uint32_t k = start[size_t(c)]; k < start[size_t(c) + 1]; ++k) {
+      const auto [tube, local] = owners[k];
+      const auto& t = m.tubes[tube];
+      if (!t.groomed) continue;
+      vertices[tube].push_back(fv);
+      values[tube].push_back(t.oriented.values[Eigen::Index(local)]);
+    }
   }
   for (size_t i = 0; i < m.tubes.size(); ++i) {
     const auto& t = m.tubes[i];
