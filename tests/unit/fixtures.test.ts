@@ -58,13 +58,13 @@ describe('fixtures', () => {
       expect(buffers.offsets.length).toBe(groomed * 200 + 1);
       expect(buffers.positions.length).toBe(buffers.offsets[buffers.offsets.length - 1] * 3);
 
-      // Strands stay within the bounding box of their own tube's (clean) vertices, up to float rounding.
+      // Strands stay within the bounding box of their own tube's vertices, up to float rounding. The pieces of a
+      // split non-manifold tube share vertices, and vertexTube names one owner only: for OBJ fixtures each tube's
+      // vertices come from field() (every piece lists its copies) at the file's `v` positions.
       const lo = new Map<number, number[]>();
       const hi = new Map<number, number[]>();
-      for (let v = 0; v < debug.vertexTube.length; v++) {
-        const t = debug.vertexTube[v];
-        const p = [debug.meshPositions[3 * v], debug.meshPositions[3 * v + 1], debug.meshPositions[3 * v + 2]];
-        if (!p.every(Number.isFinite)) continue;
+      const grow = (t: number, p: number[]) => {
+        if (!p.every(Number.isFinite)) return;
         const l = lo.get(t) ?? [Infinity, Infinity, Infinity];
         const h = hi.get(t) ?? [-Infinity, -Infinity, -Infinity];
         for (let c = 0; c < 3; c++) {
@@ -73,6 +73,18 @@ describe('fixtures', () => {
         }
         lo.set(t, l);
         hi.set(t, h);
+      };
+      if (format === 'obj') {
+        const filePositions = new TextDecoder()
+          .decode(bytes)
+          .split('\n')
+          .filter((line) => line.startsWith('v '))
+          .map((line) => line.trim().split(/\s+/).slice(1, 4).map(Number));
+        for (const tube of session.field().tubes) for (const v of tube.vertices) grow(tube.id, filePositions[v]);
+      } else {
+        for (let v = 0; v < debug.vertexTube.length; v++) {
+          grow(debug.vertexTube[v], [debug.meshPositions[3 * v], debug.meshPositions[3 * v + 1], debug.meshPositions[3 * v + 2]]);
+        }
       }
       for (let s = 0; s + 1 < buffers.offsets.length; s++) {
         const t = buffers.tube[s];
