@@ -164,6 +164,18 @@ TEST(ManifoldSplit, ManifoldTubesAndTheirIdsAreUntouched) {
   const std::vector<Tube> before = splitTubes(clean), after = splitNonManifoldTubes(before);
   ASSERT_EQ(before.size(), 3u);
   ASSERT_EQ(after.size(), 4u);
+  // The pipeline's call: the topology of each tube in, of each result out.
+  std::vector<Topology> topo;
+  for (const Tube& t : before) topo.push_back(analyzeTopology(t.mesh));
+  const std::vector<Tube> same = splitNonManifoldTubes(before, &topo);
+  ASSERT_EQ(topo.size(), 4u);
+  for (size_t i = 0; i < same.size(); ++i) {
+    expectSameTube(same[i], after[i]);
+    const Topology t = analyzeTopology(same[i].mesh);
+    EXPECT_TRUE(topo[i].manifold());
+    EXPECT_EQ(topo[i].edges, t.edges);
+    EXPECT_EQ(topo[i].boundaryLoops, t.boundaryLoops);
+  }
   for (size_t i = 0; i < after.size(); ++i) EXPECT_EQ(after[i].id, int(i));
   expectSameTube(after[0], before[0]);
   expectSameTube(after[2], before[2]);

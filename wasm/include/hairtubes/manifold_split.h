@@ -27,6 +27,8 @@ ManifoldSplit splitNonManifold(const Tube& tube);
 // Ids: a split tube's first piece keeps its id, its other pieces get ids after all the original tubes (in tube
 // order, then piece order), so the ids of untouched tubes never change and tubes[i].id == i still holds. Every
 // piece of a split tube carries a warning naming the original tube, the counts and the resulting ids.
-std::vector<Tube> splitNonManifoldTubes(std::vector<Tube> tubes);
+// `topology`, when given, holds analyzeTopology of each tube (the manifold test, so it is not computed twice)
+// and comes back parallel to the result.
+std::vector<Tube> splitNonManifoldTubes(std::vector<Tube> tubes, std::vector<Topology>* topology = nullptr);
 
 }  // namespace hairtubes

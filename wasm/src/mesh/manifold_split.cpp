@@ -124,15 +124,10 @@ std::string plural(size_t n, const char* one, const char* many) {
   return std::to_string(n) + " " + (n == 1 ? one : many);
 }
 
-}  // namespace
-
-ManifoldSplit splitNonManifold(const Tube& tube) {
+// The split of a tube known to be non-manifold (and finite).
+ManifoldSplit splitPieces(const Tube& tube) {
   ManifoldSplit out;
   const PolyMesh& m = tube.mesh;
-  if (tube.hasNonFinite || analyzeTopology(m).manifold()) {
-    out.pieces.push_back(tube);
-    return out;
-  }
   std::vector<uint8_t> dropped = duplicateFaces(m);
   out.duplicateFaces = size_t(std::count(dropped.begin(), dropped.end(), uint8_t(1)));
 
@@ -246,12 +241,27 @@ ManifoldSplit splitNonManifold(const Tube& tube) {
   return out;
 }
 
-std::vector<Tube> splitNonManifoldTubes(std::vector<Tube> tubes) {
+}  // namespace
+
+ManifoldSplit splitNonManifold(const Tube& tube) {
+  if (!tube.hasNonFinite && !analyzeTopology(tube.mesh).manifold()) return splitPieces(tube);
+  ManifoldSplit out;
+  out.pieces.push_back(tube);
+  return out;
+}
+
+std::vector<Tube> splitNonManifoldTubes(std::vector<Tube> tubes, std::vector<Topology>* topology) {
+  std::vector<Topology> own;
+  if (!topology) {
+    for (const Tube& t : tubes) own.push_back(analyzeTopology(t.mesh));
+    topology = &own;
+  }
+  std::vector<Topology>& topo = *topology;
   const size_t original = tubes.size();
   std::vector<Tube> extra;
   for (size_t i = 0; i < original; ++i) {
-    ManifoldSplit s = splitNonManifold(tubes[i]);
-    if (s.pieces.size() == 1 && s.duplicateFaces == 0 && s.cutEdges == 0 && s.splitVertices == 0) continue;
+    if (tubes[i].hasNonFinite || topo[i].manifold()) continue;
+    ManifoldSplit s = splitPieces(tubes[i]);
     std::vector<int> ids;
     for (size_t k = 1; k < s.pieces.size(); ++k) ids.push_back(int(original + extra.size() + k - 1));
     std::string what;
@@ -266,9 +276,13 @@ std::vector<Tube> splitNonManifoldTubes(std::vector<Tube> tubes) {
       if (k > 0) s.pieces[k].id = ids[k - 1];
     }
     tubes[i] = std::move(s.pieces[0]);
+    topo[i] = analyzeTopology(tubes[i].mesh);
     for (size_t k = 1; k < s.pieces.size(); ++k) extra.push_back(std::move(s.pieces[k]));
   }
-  for (Tube& t : extra) tubes.push_back(std::move(t));
+  for (Tube& t : extra) {
+    topo.push_back(analyzeTopology(t.mesh));
+    tubes.push_back(std::move(t));
+  }
   return tubes;
 }
 

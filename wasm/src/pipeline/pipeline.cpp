@@ -94,15 +94,19 @@ Status Pipeline::Impl::load(PolyMesh mesh, double parseMs) {
   Result<CleanMesh> cleaned = cleanMesh(mesh);
   if (!cleaned.ok()) return cleaned.status;
   clean = std::move(cleaned.value);
-  // Non-manifold pieces become manifold ones first; their extra pieces are numbered after all the tubes.
-  std::vector<Tube> split = splitNonManifoldTubes(splitTubes(clean));
+  std::vector<Tube> split = splitTubes(clean);
+  std::vector<Topology> topology;
+  topology.reserve(split.size());
+  for (const Tube& t : split) topology.push_back(analyzeTopology(t.mesh));
+  // Non-manifold tubes become manifold pieces first; their extra pieces are numbered after all the tubes.
+  split = splitNonManifoldTubes(std::move(split), &topology);
   tubes.clear();
   tubes.resize(split.size());
   cleanVertexTube.assign(clean.mesh.vertexCount(), -1);
   for (size_t i = 0; i < split.size(); ++i) {
     TubeState& t = tubes[i];
     t.tube = std::move(split[i]);
-    t.topo = analyzeTopology(t.tube.mesh);
+    t.topo = std::move(topology[i]);
     std::vector<std::string> repairs = fillSmallHoles(t.tube, t.topo);  // before the field: it sees a simple tube
     t.report = validateTube(t.tube, t.topo);
     append(t.report.warnings, repairs);
