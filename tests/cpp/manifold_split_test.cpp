@@ -180,8 +180,8 @@ TEST(ManifoldSplit, ManifoldTubesAndTheirIdsAreUntouched) {
   expectSameTube(after[0], before[0]);
   expectSameTube(after[2], before[2]);
   const std::string warning =
-      "non-manifold tube 1: cut 24 edges shared by more than two faces and split 25 vertices into 2 manifold pieces "
-      "(tubes 1, 3)";
+      "non-manifold tube 1 became 2 manifold pieces (tubes 1, 3): cut 24 edges shared by more than two faces, split "
+      "25 vertices";
   EXPECT_EQ(after[1].warnings, std::vector<std::string>{warning});
   EXPECT_EQ(after[3].warnings, std::vector<std::string>{warning});
 
@@ -197,13 +197,17 @@ TEST(ManifoldSplit, ManifoldTubesAndTheirIdsAreUntouched) {
 TEST(ManifoldSplit, WarningNamesTheDuplicatesAndThePieces) {
   const std::vector<Tube> t = splitNonManifoldTubes(splitTubes(cleaned(tubegen::makeDoubleSidedCard(plainCard()))));
   ASSERT_EQ(t.size(), 1u);
-  EXPECT_EQ(t[0].warnings, std::vector<std::string>{"non-manifold tube 0: dropped 144 duplicate faces, cut 0 edges "
-                                                    "shared by more than two faces and split 0 vertices into 1 "
-                                                    "manifold piece (tube 0)"});
+  EXPECT_EQ(t[0].warnings,
+            std::vector<std::string>{"non-manifold tube 0 became 1 manifold piece (tube 0): dropped 144 duplicate faces"});
   const std::vector<Tube> fan = splitNonManifoldTubes(splitTubes(cleaned(tubegen::makeEdgeFan(6, true))));
   ASSERT_EQ(fan.size(), 3u);
-  EXPECT_EQ(fan[2].warnings, std::vector<std::string>{"non-manifold tube 0: cut 1 edge shared by more than two faces "
-                                                      "and split 2 vertices into 3 manifold pieces (tubes 0, 1, 2)"});
+  EXPECT_EQ(fan[2].warnings, std::vector<std::string>{"non-manifold tube 0 became 3 manifold pieces (tubes 0, 1, 2): "
+                                                      "cut 1 edge shared by more than two faces, split 2 vertices"});
+  // More than two extra ids are a range.
+  const std::vector<Tube> eight = splitNonManifoldTubes(splitTubes(cleaned(tubegen::makeEdgeFan(8, false))));
+  ASSERT_EQ(eight.size(), 4u);
+  EXPECT_EQ(eight[3].warnings, std::vector<std::string>{"non-manifold tube 0 became 4 manifold pieces (tubes 0, 1–3): "
+                                                        "cut 1 edge shared by more than two faces, split 2 vertices"});
 }
 
 TEST(ManifoldSplit, EveryPieceGroomsOnItsOwnSurface) {

@@ -169,8 +169,8 @@ TEST(Pipeline, BranchingIsSkippedAndNonManifoldIsSplitNotGuessed) {
   EXPECT_EQ(s["tubes"][1]["status"], "unsupported-topology");
   EXPECT_NE(s["tubes"][1]["message"].get<std::string>().find("branching"), std::string::npos);
   const std::string warning =
-      "non-manifold tube 2: cut 1 edge shared by more than two faces and split 2 vertices into 3 manifold pieces "
-      "(tubes 2, 3, 4)";
+      "non-manifold tube 2 became 3 manifold pieces (tubes 2, 3, 4): cut 1 edge shared by more than two faces, "
+      "split 2 vertices";
   for (int i = 2; i < 5; ++i) {
     EXPECT_EQ(s["tubes"][i]["id"], i);
     EXPECT_EQ(s["tubes"][i]["status"], "ok") << s["tubes"][i].dump();

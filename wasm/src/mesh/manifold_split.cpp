@@ -264,13 +264,14 @@ std::vector<Tube> splitNonManifoldTubes(std::vector<Tube> tubes, std::vector<Top
     ManifoldSplit s = splitPieces(tubes[i]);
     std::vector<int> ids;
     for (size_t k = 1; k < s.pieces.size(); ++k) ids.push_back(int(original + extra.size() + k - 1));
-    std::string what;
-    if (s.duplicateFaces > 0) what += "dropped " + plural(s.duplicateFaces, "duplicate face", "duplicate faces") + ", ";
-    what += "cut " + plural(s.cutEdges, "edge", "edges") + " shared by more than two faces and split " +
-            plural(s.splitVertices, "vertex", "vertices");
-    const std::string warning = "non-manifold tube " + std::to_string(tubes[i].id) + ": " + what + " into " +
-                                plural(s.pieces.size(), "manifold piece", "manifold pieces") + " (" +
-                                (s.pieces.size() == 1 ? "tube " : "tubes ") + idList(tubes[i].id, ids) + ")";
+    std::vector<std::string> what;
+    if (s.duplicateFaces > 0) what.push_back("dropped " + plural(s.duplicateFaces, "duplicate face", "duplicate faces"));
+    if (s.cutEdges > 0) what.push_back("cut " + plural(s.cutEdges, "edge", "edges") + " shared by more than two faces");
+    if (s.splitVertices > 0) what.push_back("split " + plural(s.splitVertices, "vertex", "vertices"));
+    std::string warning = "non-manifold tube " + std::to_string(tubes[i].id) + " became " +
+                          plural(s.pieces.size(), "manifold piece", "manifold pieces") + " (" +
+                          (s.pieces.size() == 1 ? "tube " : "tubes ") + idList(tubes[i].id, ids) + "):";
+    for (size_t k = 0; k < what.size(); ++k) warning += (k ? ", " : " ") + what[k];
     for (size_t k = 0; k < s.pieces.size(); ++k) {
       s.pieces[k].warnings.push_back(warning);
       if (k > 0) s.pieces[k].id = ids[k - 1];
