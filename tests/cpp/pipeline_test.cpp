@@ -153,8 +153,8 @@ TEST(Pipeline, BadTubesAreReportedAndTheRestGrooms) {
 }
 
 // A branching tube grooms as a tree of segments (segments.h; branching_test.cpp has the details); a
-// non-manifold one is skipped with its reason, and neither disturbs the simple tube beside it.
-TEST(Pipeline, BranchingTubesGroomAndNonManifoldAreSkippedNotGuessed) {
+// non-manifold one is split into manifold pieces, each groomed; neither disturbs the simple tube beside it.
+TEST(Pipeline, BranchingGroomsAndNonManifoldIsSplitNotGuessed) {
   Pipeline p;
   // Apart from each other, so welding does not join them.
   PolyMesh branching = tubegen::makeBranching(12, 30), nonManifold = tubegen::makeNonManifold();
@@ -165,14 +165,22 @@ TEST(Pipeline, BranchingTubesGroomAndNonManifoldAreSkippedNotGuessed) {
   p.setParams(smallParams());
   p.run();
   const json s = stats(p);
-  ASSERT_EQ(s["tubes"].size(), 3u);
+  // The three fins on one edge traverse it the same way: none pairs, each is a one-quad card (tubes 2, 3, 4).
+  ASSERT_EQ(s["tubes"].size(), 5u);
   EXPECT_EQ(s["tubes"][0]["status"], "ok");
   EXPECT_EQ(s["tubes"][1]["status"], "ok") << s["tubes"][1].dump();
   EXPECT_EQ(s["tubes"][1]["class"], "branching");
   EXPECT_EQ(s["tubes"][1]["segments"]["segments"].size(), 3u);
-  EXPECT_EQ(s["tubes"][2]["status"], "unsupported-topology");
-  EXPECT_NE(s["tubes"][2]["message"].get<std::string>().find("non-manifold"), std::string::npos);
-  EXPECT_EQ(s["totals"]["groomed"], 2);
+  const std::string warning =
+      "non-manifold tube 2 became 3 manifold pieces (tubes 2, 3, 4): cut 1 edge shared by more than two faces, "
+      "split 2 vertices";
+  for (int i = 2; i < 5; ++i) {
+    EXPECT_EQ(s["tubes"][i]["id"], i);
+    EXPECT_EQ(s["tubes"][i]["status"], "ok") << s["tubes"][i].dump();
+    EXPECT_EQ(s["tubes"][i]["faces"], 1);
+    EXPECT_EQ(s["tubes"][i]["warnings"], json::array({warning}));
+  }
+  EXPECT_EQ(s["totals"]["groomed"], 5);
 }
 
 TEST(Pipeline, RootIsTheWiderEndAndFlipWins) {

@@ -26,6 +26,7 @@ void Pipeline::Impl::appendBranching(const TubeState& t, DebugLayers& d) const {
   const SegmentTree& tree = t.tree.value;
   const double dmax = tree.distance.size() ? tree.distance.maxCoeff() : 0.0;
   for (size_t v = 0; v < t.tube.cleanVertex.size() && v < size_t(tree.distance.size()); ++v) {
+    if (cleanVertexTube[t.tube.cleanVertex[v]] != t.tube.id) continue;  // a vertex shared by split pieces
     d.field[t.tube.cleanVertex[v]] = float(dmax > 0 ? tree.distance[Eigen::Index(v)] / dmax : 0.0);
     if (tree.vertexSegment[v] >= 0) d.segment[t.tube.cleanVertex[v]] = float(tree.vertexSegment[v]);
   }
@@ -104,7 +105,9 @@ void Pipeline::Impl::rebuildDynamicDebug() {
       appendBranching(t, d);
       continue;
     }
+    // Per clean vertex: the owner's value (cleanVertexTube), where split pieces share a vertex.
     for (size_t v = 0; v < t.tube.cleanVertex.size(); ++v) {
+      if (cleanVertexTube[t.tube.cleanVertex[v]] != t.tube.id) continue;
       d.field[t.tube.cleanVertex[v]] = float(t.oriented.values[Eigen::Index(v)]);
     }
     const RingSet& rs = t.rings.value;
@@ -118,7 +121,8 @@ void Pipeline::Impl::rebuildDynamicDebug() {
     }
     if (params.geodesic && size_t(t.geodesic.size()) >= t.tube.cleanVertex.size()) {
       for (size_t v = 0; v < t.tube.cleanVertex.size(); ++v)
-        d.geodesic[t.tube.cleanVertex[v]] = float(t.geodesic[Eigen::Index(v)]);
+        if (cleanVertexTube[t.tube.cleanVertex[v]] == t.tube.id)
+          d.geodesic[t.tube.cleanVertex[v]] = float(t.geodesic[Eigen::Index(v)]);
     }
     for (const Ring& ring : t.rings.value.rings) {
       appendPoints(d.ringPoints, ring.points);

@@ -22,6 +22,7 @@
 
 #include "hairtubes/geodesic.h"
 #include "hairtubes/io.h"
+#include "hairtubes/manifold_split.h"
 #include "hairtubes/repair.h"
 #include "pipeline_state.h"
 
@@ -105,22 +106,25 @@ Status Pipeline::Impl::load(PolyMesh mesh, double parseMs) {
   if (!cleaned.ok()) return cleaned.status;
   clean = std::move(cleaned.value);
   std::vector<Tube> split = splitTubes(clean);
+  std::vector<Topology> topology;
+  topology.reserve(split.size());
+  for (const Tube& t : split) topology.push_back(analyzeTopology(t.mesh));
+  // Non-manifold tubes become manifold pieces first; their extra pieces are numbered after all the tubes.
+  split = splitNonManifoldTubes(std::move(split), &topology);
   tubes.clear();
   tubes.resize(split.size());
   cleanVertexTube.assign(clean.mesh.vertexCount(), -1);
-  cleanVertexLocal.assign(clean.mesh.vertexCount(), -1);
   for (size_t i = 0; i < split.size(); ++i) {
     TubeState& t = tubes[i];
     t.tube = std::move(split[i]);
-    t.topo = analyzeTopology(t.tube.mesh);
+    t.topo = std::move(topology[i]);
     std::vector<std::string> repairs = fillSmallHoles(t.tube, t.topo);  // before the field: it sees a simple tube
     t.report = validateTube(t.tube, t.topo);
     append(t.report.warnings, repairs);
     t.geometry = geometryHash(t.tube.mesh);
-    for (size_t v = 0; v < t.tube.cleanVertex.size(); ++v) {
-      cleanVertexTube[t.tube.cleanVertex[v]] = t.tube.id;
-      cleanVertexLocal[t.tube.cleanVertex[v]] = int32_t(v);
-    }
+    // A clean vertex where a non-manifold tube was split belongs to several pieces: the lowest id owns it.
+    for (uint32_t c : t.tube.cleanVertex)
+      if (cleanVertexTube[c] < 0) cleanVertexTube[c] = t.tube.id;
   }
   // Root ties are broken toward the groom's bounding-box centre (field.h): independent of tube order and of
   // how tubes are shared among workers, so every worker of a pool and the CLI choose the same roots.
