@@ -28,6 +28,10 @@ struct Ring {
   std::vector<Vec3> points;          // n points, uniform in arc length, consistent winding and start
   std::vector<SurfacePoint> where;   // parallel to points
   Vec3 centroid = Vec3::Zero();      // mean of the resampled points
+  // Flat rings: the traced arc itself, from point 0's end to the far end (point n/2), and the fan triangle
+  // of each of its segments; inner card strands sit on it (docs/method.md §7). Empty otherwise.
+  std::vector<Vec3> arc;
+  std::vector<SurfacePoint> arcWhere;  // arc.size() − 1 entries
 };
 
 struct RingDiagnostics {

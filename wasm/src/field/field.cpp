@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <tuple>
 
 #include "hairtubes/detmath.h"
 #include "hairtubes/isolines.h"
@@ -137,6 +138,127 @@ bool cardEdges(const std::vector<uint32_t>& loop, const Eigen::VectorXd& x, std:
   for (size_t d = fwd; d <= m - bwd; ++d)
     if (isLow(argmin + d)) return false;
   return !root.empty() && !tip.empty();
+}
+
+// Per-vertex V (the mean of its corners' V): the hair direction of a card with UVs (docs/method.md §5).
+bool vertexV(const PolyMesh& mesh, Eigen::VectorXd& v) {
+  if (mesh.cornerUV.size() != mesh.faceVerts.size() || mesh.faceVerts.empty()) return false;
+  v = Eigen::VectorXd::Zero(Eigen::Index(mesh.vertexCount()));
+  Eigen::VectorXd count = Eigen::VectorXd::Zero(v.size());
+  for (size_t c = 0; c < mesh.faceVerts.size(); ++c) {
+    v[mesh.faceVerts[c]] += mesh.cornerUV[c].y();
+    count[mesh.faceVerts[c]] += 1;
+  }
+  for (Eigen::Index i = 0; i < v.size(); ++i) {
+    if (!(count[i] > 0)) return false;
+    v[i] /= count[i];
+  }
+  return v.allFinite() && v.maxCoeff() > v.minCoeff();
+}
+
+// Pearson correlation over vertices.
+double correlation(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+  const Eigen::ArrayXd x = a.array() - a.mean(), y = b.array() - b.mean();
+  const double den = std::sqrt((x * x).sum() * (y * y).sum());
+  return den > 0 ? (x * y).sum() / den : 0.0;
+}
+
+// A card field already runs along V when it correlates with V at least this much (x₁ along a long card ≈ 0.99;
+// across a wide sheet ≈ 0).
+constexpr double kAlongV = 0.9;
+
+// Fingers (docs/method.md §5): a card cut into fingers gets a harmonic card field that is flat over them (a free
+// finger takes its base's value, a finger whose walls belong to the tip edge is held at 1), so no ring reaches
+// into them. Flat: a face whose corner range over its longest edge is below kFlatGradient of the card's
+// area-mean; a field flat over more than kFlatArea of the card is refused, naming the fingers (flat pieces of
+// at least 1 % of the area, edge-connected) and the levels they hang from. Measured (cards_test): healthy
+// harmonic card fields ≤ 0.055, fingered or deeply forked sheets ≥ 0.12.
+constexpr double kFlatGradient = 0.1, kFlatArea = 0.1;
+
+// Prongs of a card's tip: the loop's local maxima of `coord` (plateaus count once) in its upper half.
+size_t prongs(const std::vector<uint32_t>& loop, const Eigen::VectorXd& coord) {
+  std::vector<double> c;  // the loop's values, plateaus merged
+  for (uint32_t v : loop)
+    if (c.empty() || coord[v] != c.back()) c.push_back(coord[v]);
+  while (c.size() > 1 && c.front() == c.back()) c.pop_back();
+  double lo = c.empty() ? 0 : c[0], hi = lo;
+  for (double x : c) { lo = std::min(lo, x); hi = std::max(hi, x); }
+  size_t count = 0;
+  for (size_t i = 0; i < c.size() && c.size() >= 3; ++i)
+    count += c[i] > c[(i + c.size() - 1) % c.size()] && c[i] > c[(i + 1) % c.size()] && c[i] > 0.5 * (lo + hi);
+  return count;
+}
+
+std::string fingersNote(const PolyMesh& mesh, const Eigen::VectorXd& values, const std::vector<uint32_t>& loop,
+                        const Eigen::VectorXd& coord) {
+  const size_t F = mesh.faceCount();
+  std::vector<double> grad(F), area(F), level(F);
+  double total = 0, mean = 0;
+  for (size_t f = 0; f < F; ++f) {
+    const uint32_t* v = mesh.face(f);
+    const size_t n = mesh.faceSize(f);
+    double lo = values[v[0]], hi = lo, edge = 0, sum = 0;
+    Vec3 twice = Vec3::Zero();
+    for (size_t i = 0; i < n; ++i) {
+      const Vec3 &a = mesh.positions[v[i]], &b = mesh.positions[v[(i + 1) % n]];
+      lo = std::min(lo, values[v[i]]);
+      hi = std::max(hi, values[v[i]]);
+      sum += values[v[i]];
+      edge = std::max(edge, (b - a).norm());
+      twice += a.cross(b);
+    }
+    area[f] = 0.5 * twice.norm();
+    grad[f] = edge > 0 ? (hi - lo) / edge : 0;
+    level[f] = sum / double(n);
+    total += area[f];
+    mean += grad[f] * area[f];
+  }
+  if (!(total > 0)) return {};
+  mean /= total;
+  std::vector<uint32_t> parent(F);
+  for (size_t f = 0; f < F; ++f) parent[f] = uint32_t(f);
+  auto find = [&](uint32_t x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  auto flat = [&](size_t f) { return grad[f] < kFlatGradient * mean; };
+  double flatArea = 0;
+  for (size_t f = 0; f < F; ++f) flatArea += flat(f) ? area[f] : 0;
+  if (flatArea <= kFlatArea * total) return {};
+  // Join flat faces across shared edges (edges sorted by their vertex pair).
+  std::vector<std::tuple<uint32_t, uint32_t, uint32_t>> edges;
+  for (size_t f = 0; f < F; ++f) {
+    if (!flat(f)) continue;
+    const uint32_t* v = mesh.face(f);
+    const size_t n = mesh.faceSize(f);
+    for (size_t i = 0; i < n; ++i)
+      edges.emplace_back(std::min(v[i], v[(i + 1) % n]), std::max(v[i], v[(i + 1) % n]), uint32_t(f));
+  }
+  std::sort(edges.begin(), edges.end());
+  for (size_t e = 1; e < edges.size(); ++e)
+    if (std::get<0>(edges[e]) == std::get<0>(edges[e - 1]) && std::get<1>(edges[e]) == std::get<1>(edges[e - 1]))
+      parent[find(std::get<2>(edges[e]))] = find(std::get<2>(edges[e - 1]));
+  std::vector<double> pieceArea(F, 0.0), pieceLow(F, 2.0);
+  for (size_t f = 0; f < F; ++f) {
+    if (!flat(f)) continue;
+    const uint32_t r = find(uint32_t(f));
+    pieceArea[r] += area[f];
+    pieceLow[r] = std::min(pieceLow[r], level[f]);
+  }
+  const size_t fingers = prongs(loop, coord);
+  double first = 2, last = -1;
+  for (size_t f = 0; f < F; ++f) {
+    if (pieceArea[f] < 0.01 * total) continue;
+    first = std::min(first, pieceLow[f]);
+    last = std::max(last, pieceLow[f]);
+  }
+  std::ostringstream why;
+  why.precision(2);
+  why << "the card forks into " << fingers << " fingers (prongs of the tip edge), the field flat over them from "
+      << "level " << first << " to " << last << " (over " << int(100 * flatArea / total + 0.5)
+      << " % of the card: no ring reaches into them); branching cards are not groomed yet: split it into one "
+         "card per finger";
+  return why.str();
 }
 
 struct Candidate {
@@ -343,6 +465,7 @@ Result<TubeField> computeField(const Tube& tube, const Topology& topo, const Ope
         Eigen::VectorXd v = normalized(h.value);
         std::string why = fieldValidity(mesh, v, true);
         if (why.empty()) why = cardEndValidity(mesh, v);
+        if (why.empty()) why = fingersNote(mesh, v, topo.boundaryLoops[0], pairs.vectors.col(1));
         if (why.empty()) {
           if (higherModeCard) field.tried.push_back(field.source + ": a card read from a higher mode");
           cls = TubeClass::Card;
@@ -352,6 +475,36 @@ Result<TubeField> computeField(const Tube& tube, const Topology& topo, const Ope
           found = true;
         } else if (!higherModeCard) {
           field.tried.push_back("harmonic card: " + why);
+        }
+      }
+    }
+  }
+  // A card with UVs whose field runs across V (a sheet wider than long, x₁ along its width): the harmonic card
+  // field from the min-V edge to the max-V edge, V being the hair direction of game cards (docs/method.md §5).
+  Eigen::VectorXd V;
+  if (loops == 1 && (!found || cls == TubeClass::Card) && params.mode != FieldMode::Fiedler && vertexV(mesh, V) &&
+      !(found && std::abs(correlation(field.values, V)) >= kAlongV)) {
+    std::vector<uint32_t> root, tip;
+    if (!cardEdges(topo.boundaryLoops[0], V, root, tip)) {
+      field.tried.push_back("harmonic card (uv): the boundary does not split into a min-V and a max-V edge");
+    } else {
+      Result<Eigen::VectorXd> h = harmonicField(ops, root, tip);
+      if (!h.ok()) {
+        field.tried.push_back("harmonic card (uv): " + h.status.message);
+      } else {
+        Eigen::VectorXd v = normalized(h.value);
+        std::string why = fieldValidity(mesh, v, true);
+        if (why.empty()) why = cardEndValidity(mesh, v);
+        if (why.empty()) why = fingersNote(mesh, v, topo.boundaryLoops[0], V);
+        if (why.empty()) {
+          if (found) field.tried.push_back(field.source + ": runs across the card's V");
+          cls = TubeClass::Card;
+          field.values = std::move(v);
+          field.chosen = -1;
+          field.source = "harmonic card (uv)";
+          found = true;
+        } else {
+          field.tried.push_back("harmonic card (uv): " + why);
         }
       }
     }

@@ -595,6 +595,12 @@ Result<RingSet> buildRings(const PolyMesh& mesh, const TubeField& field, const R
       }
       const double start = reverse ? L.cum[L.arcLast] / L.length : 0.0;
       ring.points = samplePoints(mesh, L, n, start, 1, &ring.where);
+      ring.arc.assign(L.pts.begin(), L.pts.begin() + std::ptrdiff_t(L.arcLast + 1));
+      ring.arcWhere.assign(L.tri.begin(), L.tri.begin() + std::ptrdiff_t(L.arcLast));  // forward segment i
+      if (reverse) {
+        std::reverse(ring.arc.begin(), ring.arc.end());
+        std::reverse(ring.arcWhere.begin(), ring.arcWhere.end());
+      }
       prevStart = reverse ? b : a;
       prevEnd = reverse ? a : b;
       havePrevArc = true;

@@ -55,6 +55,30 @@ void catmullRomWeights(double s, double w[4]) {
   w[3] = 0.5 * (-s2 + s3);
 }
 
+// A card ring's arc by cumulative length, for inner card strands (§7).
+struct ArcTable {
+  const Ring* ring = nullptr;
+  std::vector<double> cum;  // cum[i]: arc length up to arc point i
+};
+
+// The arc point at fraction s ∈ [0, 1] of its length (on the segment's fan triangle), and that face.
+Vec3 arcPoint(const ArcTable& a, double s, int64_t& face) {
+  const std::vector<Vec3>& p = a.ring->arc;
+  const size_t m = p.size();
+  const double total = a.cum.back();
+  if (m == 1 || !(total > 0)) {
+    face = a.ring->arcWhere.empty() ? -1 : int64_t(a.ring->arcWhere[0].face);
+    return p[0];
+  }
+  const double target = std::min(1.0, std::max(0.0, s)) * total;
+  size_t seg = size_t(std::upper_bound(a.cum.begin(), a.cum.end(), target) - a.cum.begin());
+  seg = seg == 0 ? 0 : std::min(seg - 1, m - 2);
+  const double len = a.cum[seg + 1] - a.cum[seg];
+  const double w = len > 0 ? std::min(1.0, std::max(0.0, (target - a.cum[seg]) / len)) : 0.0;
+  face = int64_t(a.ring->arcWhere[seg].face);
+  return (1 - w) * p[seg] + w * p[seg + 1];
+}
+
 }  // namespace
 
 void upsampleMedialAxis(const std::vector<Vec3>& centroid, const std::vector<double>& ringRadius, int upsample,
@@ -218,30 +242,40 @@ void buildStrandsImpl(StrandSet& out, const PolyMesh& mesh, const RingSet& ringS
   const bool projectInserted = params.project && U > 1;
   FaceAdjacency adjacency;
   if (projectRings || projectInserted) adjacency = faceAdjacency(mesh);
-  if (smooth) {
-    // Jacobi Laplacian smoothing along each strand, root and tip fixed (a closed strand: all points, wrapping).
+  // Jacobi Laplacian smoothing along one strand's N ring points, root and tip fixed (a closed strand: all
+  // points, wrapping), then projected back from the faces the points came from.
+  std::vector<Vec3> prev(static_cast<size_t>(N));
+  auto smoothStrand = [&](Vec3* s, int64_t* fc) {
     const double a = params.smoothingStrength;
-    std::vector<Vec3> prev(static_cast<size_t>(N));
-    for (int j = 0; j < n; ++j) {
-      Vec3* s = &outer[size_t(j) * N];
-      for (int it = 0; it < params.smoothingIterations; ++it) {
-        std::copy(s, s + N, prev.begin());
-        for (int k = k0; k < k1; ++k)
-          s[k] = prev[size_t(k)] +
-                 a * (0.5 * (prev[size_t((k + N - 1) % N)] + prev[size_t((k + 1) % N)]) - prev[size_t(k)]);
-      }
-      if (projectRings) {
-        for (int k = k0; k < k1; ++k) {
-          const int64_t f = face[size_t(j) * N + k];
-          if (f < 0) continue;
-          const SurfaceHit h = closestSurfacePointNear(mesh, adjacency, s[k], uint32_t(f));
-          if (!h.found) continue;
-          s[k] = h.position;
-          face[size_t(j) * N + k] = h.where.face;
-        }
-      }
+    for (int it = 0; it < params.smoothingIterations; ++it) {
+      std::copy(s, s + N, prev.begin());
+      for (int k = k0; k < k1; ++k)
+        s[k] = prev[size_t(k)] +
+               a * (0.5 * (prev[size_t((k + N - 1) % N)] + prev[size_t((k + 1) % N)]) - prev[size_t(k)]);
     }
+    if (!projectRings) return;
+    for (int k = k0; k < k1; ++k) {
+      if (fc[k] < 0) continue;
+      const SurfaceHit h = closestSurfacePointNear(mesh, adjacency, s[k], uint32_t(fc[k]));
+      if (!h.found) continue;
+      s[k] = h.position;
+      fc[k] = h.where.face;
+    }
+  };
+  if (smooth)
+    for (int j = 0; j < n; ++j) smoothStrand(&outer[size_t(j) * N], &face[size_t(j) * N]);
+  // A card (every ring a flat ring with its arc): inner strands lie on the arcs, not on chords (§7).
+  bool cardArcs = !periodic;
+  for (const Ring& ring : rings)
+    cardArcs = cardArcs && ring.flat && !ring.arc.empty() && ring.arcWhere.size() + 1 == ring.arc.size();
+  std::vector<ArcTable> arcs(cardArcs ? size_t(N) : 0);
+  for (size_t k = 0; k < arcs.size(); ++k) {
+    arcs[k].ring = &rings[k];
+    const std::vector<Vec3>& p = rings[k].arc;
+    arcs[k].cum.assign(p.size(), 0.0);
+    for (size_t i = 1; i < p.size(); ++i) arcs[k].cum[i] = arcs[k].cum[i - 1] + (p[i] - p[i - 1]).norm();
   }
+  std::vector<int64_t> innerFace(static_cast<size_t>(N), -1);
   // c_k: mean of the (final) outer points of ring k, i.e. the resampled ring's centroid (§7).
   std::vector<Vec3> centroid(size_t(N), Vec3::Zero());
   for (int k = 0; k < N; ++k) {
@@ -301,11 +335,20 @@ void buildStrandsImpl(StrandSet& out, const PolyMesh& mesh, const RingSet& ringS
       const double r = inner[size_t(s - outerCount)].first, theta = inner[size_t(s - outerCount)].second;
       // Parametric angle (§7), linear between samples j0 and j1.
       const auto [j0, j1, f] = ringPosition(theta, n);
-      const Vec3* o0 = &outer[size_t(j0) * N];
-      const Vec3* o1 = &outer[size_t(j1) * N];
-      for (int k = 0; k < N; ++k) {
-        const Vec3& c = centroid[size_t(k)];
-        ringPts[size_t(k)] = c + r * (((1 - f) * o0[k] + f * o1[k]) - c);
+      if (cardArcs) {
+        // Sample j sits at arc fraction min(2j, 2n − 2j)/n (the arc out and back); r = 0 is the arc's middle.
+        auto frac = [n](int jj) { return double(std::min(2 * jj, 2 * n - 2 * jj)) / double(n); };
+        const double a = (1 - f) * frac(j0) + f * frac(j1);
+        const double sArc = 0.5 + r * (a - 0.5);
+        for (int k = 0; k < N; ++k) ringPts[size_t(k)] = arcPoint(arcs[size_t(k)], sArc, innerFace[size_t(k)]);
+        if (smooth) smoothStrand(ringPts.data(), innerFace.data());
+      } else {
+        const Vec3* o0 = &outer[size_t(j0) * N];
+        const Vec3* o1 = &outer[size_t(j1) * N];
+        for (int k = 0; k < N; ++k) {
+          const Vec3& c = centroid[size_t(k)];
+          ringPts[size_t(k)] = c + r * (((1 - f) * o0[k] + f * o1[k]) - c);
+        }
       }
       out.r[size_t(s)] = float(r);
       out.theta[size_t(s)] = thetaToFloat(theta);
@@ -332,8 +375,8 @@ void buildStrandsImpl(StrandSet& out, const PolyMesh& mesh, const RingSet& ringS
         for (int q = 1; q < U; ++q) {
           const double* w = &cw[size_t(q - 1) * 4];
           Vec3 x = w[0] * p0 + w[1] * p1 + w[2] * p2 + w[3] * p3;
-          if (isOuter && projectInserted) {
-            const int64_t fc = face[size_t(j) * N + k];
+          if ((isOuter || cardArcs) && projectInserted) {
+            const int64_t fc = isOuter ? face[size_t(j) * N + k] : innerFace[size_t(k)];
             if (fc >= 0) {
               const SurfaceHit h = closestSurfacePointNear(mesh, adjacency, x, uint32_t(fc));
               if (h.found) x = h.position;
