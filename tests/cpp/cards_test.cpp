@@ -61,14 +61,49 @@ double pointTriangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c)
   return (p - (a + ab * (vb * den) + ac * (vc * den))).norm();
 }
 
+// Distance to the surface as the pipeline reads it: each face the fan of its vertex average (isolines.h).
 double distanceToMesh(const PolyMesh& m, const Vec3& p) {
   double best = 1e300;
   for (size_t f = 0; f < m.faceCount(); ++f) {
     const uint32_t* v = m.face(f);
-    for (size_t i = 1; i + 1 < m.faceSize(f); ++i)
-      best = std::min(best, pointTriangle(p, m.positions[v[0]], m.positions[v[i]], m.positions[v[i + 1]]));
+    const size_t n = m.faceSize(f);
+    const Vec3 c = faceCenter(m, uint32_t(f));
+    for (size_t i = 0; i < n; ++i) best = std::min(best, pointTriangle(p, c, m.positions[v[i]], m.positions[v[(i + 1) % n]]));
   }
   return best;
+}
+
+double diagonal(const PolyMesh& m) {
+  Vec3 lo = m.positions[0], hi = lo;
+  for (const Vec3& q : m.positions) {
+    lo = lo.cwiseMin(q);
+    hi = hi.cwiseMax(q);
+  }
+  return (hi - lo).norm();
+}
+
+Vec3 point(const StrandBuffers& b, uint32_t q) { return Vec3(b.positions[3 * q], b.positions[3 * q + 1], b.positions[3 * q + 2]); }
+
+// Groom one card; `uv` false drops its UVs from the OBJ.
+json groom(Pipeline& p, const PolyMesh& m, bool uv, int hairs, int upsample = 1, int smoothing = 0) {
+  EXPECT_TRUE(p.loadMesh(tubegen::toObj(m, uv), "obj").ok());
+  GroomParams gp;
+  gp.strands.hairsPerTube = hairs;
+  gp.rings.isolines = 16;
+  gp.strands.upsample = upsample;
+  gp.strands.smoothingIterations = smoothing;
+  EXPECT_TRUE(p.setParams(gp).ok());
+  EXPECT_TRUE(p.run().ok());
+  return json::parse(p.statsJson());
+}
+
+// Fraction of all strand points within 1e-4 × the bounding-box diagonal of the sheet.
+double onSheetFraction(const PolyMesh& m, const StrandBuffers& b) {
+  const double tol = 1e-4 * diagonal(m);
+  const size_t points = b.positions.size() / 3;
+  size_t on = 0;
+  for (size_t q = 0; q < points; ++q) on += distanceToMesh(m, point(b, uint32_t(q))) < tol;
+  return points ? double(on) / double(points) : 0.0;
 }
 
 struct Field {
@@ -178,8 +213,8 @@ TEST(Cards, GroomOnTheCardFromRootEdgeToTipEdge) {
     // Each strand starts at one edge and ends at the other: its first and last points lie on the card, next
     // to a vertex of field value < 0.1 at one end and > 0.9 at the other (the root is whichever end the
     // orientation rule picks; here the notched tip's 0.9 level is as long as the root, a tie). Every strand
-    // runs the same way. Inner strands of the notch's V-shaped arcs cut its chord (left for later): not
-    // asserted on the surface; the outer strands are, along their whole length.
+    // runs the same way. The outer strands lie on the card along their whole length (the inner ones too:
+    // InnerStrandsLieOnTheSheet).
     const double rowStep = s.length / double(s.along);
     const Field f = fieldOf(m);
     const TubeField o = orientField(f.field.value, Vec3::Zero(), false);
@@ -212,4 +247,120 @@ TEST(Cards, GroomOnTheCardFromRootEdgeToTipEdge) {
     EXPECT_EQ(std::max(forward, backward), 200) << forward << " " << backward;
     EXPECT_EQ(std::min(forward, backward), 0);
   }
+}
+
+TEST(Cards, InnerStrandsLieOnTheSheet) {
+  // docs/method.md §7: inner card strands sit on the arcs (before: on chords toward the centroid, off a curved
+  // sheet: 8 % of the points on the V-fold and the half pipe, 94 % on the forked card, were on it).
+  tubegen::CardSpec flat;  // build/fixtures/card.obj's shape: straight arcs
+  flat.width = 0.6;
+  flat.length = 4.0;
+  flat.bend = 0.8;
+  const std::vector<std::pair<const char*, tubegen::CardSpec>> cards = {
+      {"v-fold", tubegen::vFoldCardSpec()}, {"half pipe", tubegen::halfPipeCardSpec()}, {"forked", forked()},
+      {"irregular", irregular()}, {"flat", flat}, {"wide", tubegen::wideSheetSpec(true)}};
+  for (const auto& [name, spec] : cards) {
+    const PolyMesh m = tubegen::makeShapedCard(spec);
+    for (const auto& [upsample, smoothing] : {std::pair<int, int>(1, 0), std::pair<int, int>(3, 4)}) {
+      Pipeline p;
+      const json st = groom(p, m, true, 300, upsample, smoothing);
+      ASSERT_EQ(st["tubes"][0]["status"], "ok") << name;
+      EXPECT_EQ(st["tubes"][0]["class"], "card") << name;
+      EXPECT_EQ(p.buffers().offsets.size(), 301u) << name;
+      EXPECT_EQ(onSheetFraction(m, p.buffers()), 1.0) << name << " upsample " << upsample;
+    }
+  }
+}
+
+TEST(Cards, InnerCardStrandsSpreadAcrossTheWidth) {
+  // The arc rule keeps today's pattern across the card: on the half pipe (a semicircle of radius 1/π), inner
+  // strands fill the whole arc, not a band near its middle.
+  const tubegen::CardSpec spec = tubegen::halfPipeCardSpec();
+  Pipeline p;
+  groom(p, tubegen::makeShapedCard(spec), true, 400);
+  const StrandBuffers& b = p.buffers();
+  double lo = 1e9, hi = -1e9;
+  for (size_t k = 24; k + 1 < b.offsets.size(); ++k) {
+    const Vec3 r = point(b, b.offsets[k]);
+    lo = std::min(lo, r.x());
+    hi = std::max(hi, r.x());
+  }
+  const double R = spec.width / spec.sectionBend;
+  EXPECT_LT(lo, -0.8 * R);
+  EXPECT_GT(hi, 0.8 * R);
+}
+
+TEST(Cards, WideSheetHairRunsDownItsV) {
+  // A bangs sheet 3 wide, 0.8 long: x1 runs across the width; with UVs the field runs from the V = 0 edge
+  // (z = 0, the wider: the root) to the V = 1 edge (z = 0.8).
+  for (bool irregularSheet : {false, true}) {
+    const tubegen::CardSpec spec = tubegen::wideSheetSpec(irregularSheet);
+    const PolyMesh m = tubegen::makeShapedCard(spec);
+    Pipeline p;
+    const json st = groom(p, m, true, 300);
+    ASSERT_EQ(st["tubes"][0]["status"], "ok");
+    EXPECT_EQ(st["tubes"][0]["field"], "harmonic card (uv)");
+    const Field f = fieldOf(m);
+    ASSERT_TRUE(f.field.ok());
+    ASSERT_FALSE(f.field.value.tried.empty());
+    EXPECT_EQ(f.field.value.tried.back(), "fiedler x1: runs across the card's V");
+    const StrandBuffers& b = p.buffers();
+    ASSERT_EQ(b.offsets.size(), 301u);
+    for (size_t k = 0; k + 1 < b.offsets.size(); ++k) {
+      EXPECT_LT(point(b, b.offsets[k]).z(), 0.02 * spec.length) << k;            // on the root edge
+      EXPECT_GT(point(b, b.offsets[k + 1] - 1).z(), 0.98 * spec.length) << k;    // on the tip edge
+    }
+    EXPECT_EQ(onSheetFraction(m, b), 1.0);
+  }
+}
+
+TEST(Cards, WideSheetRootIsTheWiderEdge) {
+  // The root rule still applies to the V field: the V = 1 edge 3 wide, the V = 0 edge 2.4: the root is at z = 0.8.
+  tubegen::CardSpec spec = tubegen::wideSheetSpec(false);
+  std::swap(spec.width, spec.tipWidth);
+  Pipeline p;
+  const json st = groom(p, tubegen::makeShapedCard(spec), true, 100);
+  ASSERT_EQ(st["tubes"][0]["status"], "ok");
+  EXPECT_EQ(st["tubes"][0]["field"], "harmonic card (uv)");
+  const StrandBuffers& b = p.buffers();
+  for (size_t k = 0; k + 1 < b.offsets.size(); ++k) {
+    EXPECT_GT(point(b, b.offsets[k]).z(), 0.98 * spec.length) << k;
+    EXPECT_LT(point(b, b.offsets[k + 1] - 1).z(), 0.02 * spec.length) << k;
+  }
+}
+
+TEST(Cards, WideSheetWithoutUVsKeepsItsFiedlerField) {
+  // Without UVs nothing says which way the hair runs: x1 (along the width) is kept, strands run sideways.
+  const PolyMesh m = tubegen::makeShapedCard(tubegen::wideSheetSpec(false));
+  Pipeline p;
+  const json st = groom(p, m, false, 50);
+  ASSERT_EQ(st["tubes"][0]["status"], "ok");
+  EXPECT_EQ(st["tubes"][0]["field"], "fiedler x1");
+  const StrandBuffers& b = p.buffers();
+  const Vec3 a = point(b, b.offsets[0]), e = point(b, b.offsets[1] - 1);
+  EXPECT_GT(std::abs(e.x() - a.x()), 2.0);
+}
+
+TEST(Cards, FingeredCardIsRefusedNamingItsFingers) {
+  // Six fingers of 5 … 10 rows: the harmonic card field is flat over the fingers that do not reach the tip
+  // edge (or over all of them, held at 1, when their walls belong to it): refused, to be split or branched.
+  const PolyMesh m = tubegen::makeShapedCard(tubegen::fingeredSheetSpec());
+  for (bool uv : {true, false}) {
+    Pipeline p;
+    const json st = groom(p, m, uv, 50);
+    ASSERT_EQ(st["tubes"].size(), 1u);
+    EXPECT_EQ(st["tubes"][0]["status"], "no-valid-field");
+    const std::string msg = st["tubes"][0]["message"];
+    EXPECT_NE(msg.find("the card forks into "), std::string::npos) << msg;
+    if (uv) EXPECT_NE(msg.find("harmonic card (uv): the card forks into 6 fingers"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("split it into one card per finger"), std::string::npos) << msg;
+  }
+  // Equal fingers whose walls belong to the max-V edge: held at 1, refused too.
+  tubegen::CardSpec equal = tubegen::fingeredSheetSpec();
+  equal.fingerStep = 0;
+  Pipeline p;
+  const json st = groom(p, tubegen::makeShapedCard(equal), true, 50);
+  EXPECT_EQ(st["tubes"][0]["status"], "no-valid-field");
+  const std::string msg = st["tubes"][0]["message"];
+  EXPECT_NE(msg.find("harmonic card (uv): the card forks into 6 fingers"), std::string::npos) << msg;
 }
