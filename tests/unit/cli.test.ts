@@ -379,7 +379,7 @@ describe('hairtubes CLI on fixtures', () => {
   );
 
   it.each(['tube_quads.obj', 'tube_bent_tapered.obj', 'many_tubes.obj', 'tube_binary.ply', 'torus.obj', 'trefoil.obj',
-    'torus_irregular.obj'])(
+    'torus_irregular.obj', 'card_forked.obj', 'card_wide_irregular.obj'])(
     'native vs wasm: %s grooms to byte-identical positions (checksum)',
     (file) => {
       const native = spawnSync(nativeBench, ['--checksum', fx(file)], { encoding: 'utf8' });
