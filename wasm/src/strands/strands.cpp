@@ -3,7 +3,8 @@
 // Layout of the work: the n outer strands are built at ring resolution first (smoothed and projected if
 // asked); their per-ring mean is c_k, and every inner strand is the fixed blend c_k + r·(R_k(θ) − c_k)
 // of them (so with no smoothing R_k is exactly ring k, and with smoothing the inner hair follows the
-// smoothed outer hair instead of leaving it). Then each strand is upsampled, measured by arc length and
+// smoothed outer hair instead of leaving it); a card's inner strands sit on its rings' arcs instead (a chord
+// leaves a bent sheet). Then each strand is upsampled, measured by arc length and
 // written straight into the flat float arrays; the only allocations are per call, never per strand.
 #include <algorithm>
 #include <cmath>
