@@ -243,6 +243,26 @@ describe('style, fracture, links, exports and education in Chromium', () => {
     }
   });
 
+  it('a branching sample grooms as one lock per spike; the segments step shows it; the CLI agrees', { timeout: 240000 }, async () => {
+    const s = await page.evaluate(() => window.hairtubes!.loadSample('spiky_hairdo'));
+    expect(s.errors).toEqual([]);
+    expect(s.tubes).toBe(1);
+    const hairs = await page.evaluate(() => window.hairtubes!.state.params.hairsPerTube);
+    expect(s.strands).toBe(11 * hairs);  // docs/method.md §3b: the hub is the root, each spike a lock
+    await page.evaluate(() => window.hairtubes!.education.setStep('seg'));
+    const panel = page.locator('.edu-panel[data-step="seg"]');
+    await panel.waitFor({ state: 'visible', timeout: 60000 });
+    expect(await panel.locator('.edu-readout').innerText()).toMatch(/segments\s*11/);
+    await page.screenshot({ path: join(out, 'education-seg-spiky.png') });
+    await page.evaluate(() => window.hairtubes!.education.setStep('off'));
+    const styled = (await ready(page))!;
+    writeFileSync(join(out, 'spiky-style.json'), JSON.stringify(await page.evaluate(() => window.hairtubes!.state.params)));
+    const cli = execFileSync(process.execPath, [join(root, 'cli/bin.mjs'), 'groom', join(root, 'public/samples/spiky_hairdo.obj'),
+      '--style', join(out, 'spiky-style.json'), '--stats'], { cwd: root, maxBuffer: 256 * 1024 * 1024 }).toString();
+    expect(JSON.parse(cli).checksum).toBe(styled.checksum);
+    await page.evaluate(() => window.hairtubes!.loadSample('sample_groom'));
+  });
+
   it('no console or page errors', () => {
     expect(pageErrors).toEqual([]);
   });

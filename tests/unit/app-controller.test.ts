@@ -117,7 +117,7 @@ describe('automation stats', () => {
   it('adds crashes not already listed', () => {
     const result = {
       jobId: 1, cancelled: false, tubes: [], buffers: strand(0), crashes: [{ tube: 5, message: 'boom' }],
-      stats: { tubes: [tubeStats(0)], totals: { tubes: 6, groomed: 1, failed: 0, strands: 1, points: 3, ms: { load: 0, operators: 0, field: 0, rings: 0, strands: 0, style: 0, buffers: 2, run: 0 } }, checksum: 'fnv1a32:deadbeef', counters: {} as GroomStats['counters'] },
+      stats: { tubes: [tubeStats(0)], totals: { tubes: 6, groomed: 1, failed: 0, strands: 1, points: 3, ms: { load: 0, operators: 0, field: 0, rings: 0, strands: 0, style: 0, segments: 0, buffers: 2, run: 0 } }, checksum: 'fnv1a32:deadbeef', counters: {} as GroomStats['counters'] },
     } as GroomResult;
     const s = automationStats(result, 12);
     expect(s.errors).toEqual([{ tube: 5, code: 'worker-crash', message: 'boom' }]);

@@ -90,7 +90,7 @@ json counterDelta(const hairtubes::StageCounters& a, const hairtubes::StageCount
           {"buffers", b.buffers - a.buffers}};
 }
 
-const char* kStageNames[] = {"load", "operators", "field", "rings", "strands", "style", "buffers", "run"};
+const char* kStageNames[] = {"load", "operators", "field", "rings", "strands", "style", "segments", "buffers", "run"};
 const char* kTubeStageNames[] = {"operators", "field", "rings", "strands"};
 
 // Per-stage medians over runs of the stats' totals.ms.
@@ -116,7 +116,8 @@ json perTube(const json& stats) {
   for (const json& t : stats["tubes"]) {
     const json& ms = t["ms"];
     opsField.push_back(ms["operators"].get<double>() + ms["field"].get<double>());
-    param.push_back(opsField.back() + ms["rings"].get<double>());
+    // A branching tube's segmentation is part of its parameterization (docs/method.md §3b).
+    param.push_back(opsField.back() + ms["rings"].get<double>() + ms.value("segments", 0.0));
   }
   out["operatorsAndField"] = summary(opsField);
   out["parameterization"] = summary(param);

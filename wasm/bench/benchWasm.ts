@@ -73,7 +73,7 @@ function summary(values: readonly number[]): Summary {
   };
 }
 
-const STAGES = ['load', 'operators', 'field', 'rings', 'strands', 'style', 'buffers', 'run'] as const;
+const STAGES = ['load', 'operators', 'field', 'rings', 'strands', 'style', 'segments', 'buffers', 'run'] as const;
 const TUBE_STAGES = ['operators', 'field', 'rings', 'strands'] as const;
 type Stage = (typeof STAGES)[number];
 
@@ -87,7 +87,7 @@ function perTube(stats: GroomStats): Record<string, Summary> {
   const out: Record<string, Summary> = {};
   for (const s of TUBE_STAGES) out[s] = summary(stats.tubes.map((t) => t.ms[s]));
   out.operatorsAndField = summary(stats.tubes.map((t) => t.ms.operators + t.ms.field));
-  out.parameterization = summary(stats.tubes.map((t) => t.ms.operators + t.ms.field + t.ms.rings));
+  out.parameterization = summary(stats.tubes.map((t) => t.ms.operators + t.ms.field + t.ms.rings + (t.ms.segments ?? 0)));
   return out;
 }
 

@@ -60,7 +60,7 @@ export function mergeTubeResults(
   const tubes = [...results].sort((a, b) => a.tube - b.tube);
   const groomed = tubes.filter((r) => r.stats.status === 'ok' && r.buffers !== undefined);
   const buffers = concatBuffers(groomed.map((r) => r.buffers as StrandBuffers));
-  const ms = { operators: 0, field: 0, rings: 0, strands: 0, style: 0 };
+  const ms = { operators: 0, field: 0, rings: 0, strands: 0, style: 0, segments: 0 };
   let strands = 0;
   let points = 0;
   for (const r of tubes) {
@@ -69,6 +69,7 @@ export function mergeTubeResults(
     ms.rings += r.stats.ms.rings;
     ms.strands += r.stats.ms.strands;
     ms.style += r.stats.ms.style ?? 0;
+    ms.segments += r.stats.ms.segments ?? 0;
   }
   for (const r of groomed) {
     strands += r.stats.strands;
@@ -87,7 +88,7 @@ export function mergeTubeResults(
         load: info.loadMs ?? 0,
         ...ms,
         buffers: buffersMs,
-        run: info.runMs ?? ms.operators + ms.field + ms.rings + ms.strands + ms.style + buffersMs,
+        run: info.runMs ?? ms.operators + ms.field + ms.rings + ms.strands + ms.style + ms.segments + buffersMs,
       },
     },
     checksum: positionsChecksum(buffers.positions),

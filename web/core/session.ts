@@ -107,7 +107,8 @@ export interface GroomStats {
     strands: number;
     points: number;
     /** buffers includes style (the style stage writes into the buffers). */
-    ms: { load: number; operators: number; field: number; rings: number; strands: number; style: number; buffers: number; run: number };
+    /** segments: the branching tubes' segmentation (docs/method.md §3b). */
+    ms: { load: number; operators: number; field: number; rings: number; strands: number; style: number; segments: number; buffers: number; run: number };
   };
   /** 'fnv1a32:' + 8 hex digits over the bytes of `positions` (see checksum.ts). */
   checksum: string;

@@ -66,7 +66,7 @@ export class FakeService implements GroomService {
       tubes: tubes.map((t) => t.stats),
       totals: { tubes: this.tubes, groomed: tubes.filter((t) => t.buffers).length, failed: tubes.filter((t) => !t.buffers).length,
         strands: buffers.offsets.length - 1, points: buffers.positions.length / 3,
-        ms: { load: 0, operators: 0, field: 0, rings: 0, strands: 0, style: 0, buffers: 0.5, run: 1 } },
+        ms: { load: 0, operators: 0, field: 0, rings: 0, strands: 0, style: 0, segments: 0, buffers: 0.5, run: 1 } },
       checksum: `fnv1a32:${jobId.toString(16).padStart(8, '0')}`,
       counters: { loads: 1, operators: 0, eigenSolves: 0, fields: 0, rings: 0, strands: 0, styles: 0, buffers: 0 },
     };
