@@ -322,3 +322,28 @@ TEST(Branching, PowerCellsHitTheirAreasAndPartitionTheNGon) {
   }
   EXPECT_NEAR(sum, area, 1e-12 * area);
 }
+
+// Robustness: irregular random forks, octopuses, closed forks with stubby arms and crowded spiky caps (seeded, so
+// this is a fixed set): every piece of every one grooms, and every junction conserves strands.
+TEST(Branching, RandomIrregularShapesAllGroom) {
+  int shapes = 0;
+  for (uint64_t seed = 1; seed <= 4; ++seed) {
+    for (int kind = 0; kind < 4; ++kind) {
+      const PolyMesh m = skin(tubegen::randomSkin(kind, seed));
+      const Groomed g = groom(m, 200);
+      for (const json& t : g.stats["tubes"]) {
+        ASSERT_EQ(t["status"], "ok") << "kind " << kind << " seed " << seed << ": " << t.dump().substr(0, 400);
+        if (!t.contains("segments")) continue;
+        const json& segs = t["segments"]["segments"];
+        for (const json& s : segs) {
+          if (s["children"].empty()) continue;
+          int sum = 0;
+          for (const json& c : s["children"]) sum += int(segs[size_t(c)]["strands"]);
+          EXPECT_EQ(sum, int(s["strands"])) << "kind " << kind << " seed " << seed;
+        }
+      }
+      ++shapes;
+    }
+  }
+  EXPECT_EQ(shapes, 16);
+}

@@ -69,7 +69,7 @@ double onSheetFraction(const PolyMesh& m, const StrandBuffers& b) {
   const double tol = 1e-4 * diagonal(m);
   const size_t points = b.positions.size() / 3;
   size_t on = 0;
-  for (size_t q = 0; q < points; ++q) on += meshdist::distanceToMesh(m, point(b, uint32_t(q))) < tol;
+  for (size_t q = 0; q < points; ++q) on += meshdist::distanceToFannedMesh(m, point(b, uint32_t(q))) < tol;
   return points ? double(on) / double(points) : 0.0;
 }
 

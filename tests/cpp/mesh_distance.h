@@ -42,4 +42,17 @@ inline double distanceToMesh(const PolyMesh& m, const Vec3& p) {
   return best;
 }
 
+// The same over the surface as the pipeline reads it (isolines.h): each face the fan of its vertex average, so a
+// non-planar quad's strands lie on it exactly.
+inline double distanceToFannedMesh(const PolyMesh& m, const Vec3& p) {
+  double best = 1e300;
+  for (size_t f = 0; f < m.faceCount(); ++f) {
+    const uint32_t* v = m.face(f);
+    const size_t n = m.faceSize(f);
+    const Vec3 c = faceCenter(m, f);
+    for (size_t i = 0; i < n; ++i) best = std::min(best, pointTriangle(p, c, m.positions[v[i]], m.positions[v[(i + 1) % n]]));
+  }
+  return best;
+}
+
 }  // namespace meshdist

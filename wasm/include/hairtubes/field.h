@@ -39,6 +39,9 @@ struct TubeField {
   // Ring (genus 1): values are periodic, θ/2π in [0, 1) (value 1 is value 0 again). ringLevelCenter[i] is the
   // centroid of the level set at i/K (K = its size), for orientField's seam choice.
   std::vector<Vec3> ringLevelCenter;
+  // > 0: buildRings drops closed loops shorter than this fraction of their level's longest (1 for the segments of
+  // a branching tube, segments.h: there any other loop is a bump's, or the noise of a distance field).
+  double smallLoops = 0;
 };
 
 // A ring's validity test: at 15 values i/15 the periodic level set (tracePeriodicIsolines) is exactly one

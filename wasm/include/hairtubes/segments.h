@@ -79,7 +79,8 @@ Status buildBranchStrands(const SegmentTree& tree, const std::vector<RingSet>& r
 
 // Power cells of the unit n-gon (fracture.h's pattern space) around `sites` whose areas are `targets` (summing to
 // the n-gon's area; each > 0): convex polygons, counter-clockwise, partitioning the n-gon, cell i around site i.
-// Weights found by a damped fixed-point iteration; areas match to 1e-9 of the n-gon's area or after 200 steps.
+// Weights by Gauss–Seidel (each weight bisected to its cell's target, the others held; an area rises with its own
+// weight): areas match to 1e-9 of the n-gon's area, or the best after 60 sweeps.
 std::vector<std::vector<Vec2>> powerCells(const std::vector<Vec2>& sites, const std::vector<double>& targets, int n);
 
 }  // namespace hairtubes

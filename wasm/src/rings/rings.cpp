@@ -176,6 +176,16 @@ bool boundaryLoop(const PolyMesh& mesh, const std::vector<uint32_t>& loop, SurfL
   return true;
 }
 
+// Closed loops shorter than `fraction` of the level's longest closed loop dropped (TubeField::smallLoops).
+void dropSmallLoops(std::vector<Isoline>& lines, double fraction) {
+  double longest = 0;
+  for (const Isoline& l : lines)
+    if (l.closed) longest = std::max(longest, l.length());
+  lines.erase(std::remove_if(lines.begin(), lines.end(),
+                             [&](const Isoline& l) { return l.closed && l.length() < fraction * longest; }),
+              lines.end());
+}
+
 // One traced level set and whether it is usable as a ring (one closed loop; one open arc for cards).
 struct Level {
   double value = 0;
@@ -186,10 +196,11 @@ struct Level {
 };
 
 Level traceLevel(const PolyMesh& mesh, const Eigen::VectorXd& values, const FaceRanges& ranges, double v,
-                 bool card) {
+                 bool card, double smallLoops = 0) {
   Level lv;
   lv.value = v;
   lv.isolines = traceIsolines(mesh, values, v, ranges);
+  if (smallLoops > 0 && !card) dropSmallLoops(lv.isolines, smallLoops);
   lv.loops = lv.isolines.size();
   for (const Isoline& iso : lv.isolines) lv.open += iso.closed ? 0 : 1;
   if (lv.loops != 1) return lv;
@@ -479,7 +490,7 @@ Result<RingSet> buildRings(const PolyMesh& mesh, const TubeField& field, const R
     size_t good = 0;
     for (int j = 0; j < D; ++j) {
       const double v = endValue[0] + (double(j) + 0.5) / double(D) * (endValue[1] - endValue[0]);
-      Level lv = traceLevel(mesh, values, ranges, v, card);
+      Level lv = traceLevel(mesh, values, ranges, v, card, field.smallLoops);
       if (!lv.good) {
         if (!droppable(v) && denseOk) { denseOk = false; denseWhy = describe(lv); }
         continue;
@@ -532,7 +543,7 @@ Result<RingSet> buildRings(const PolyMesh& mesh, const TubeField& field, const R
   loops[size_t(N - 1)] = std::move(endLoop[1]);
   int lo = 0, hi = N - 1;  // rings 1..lo and hi..N−2 are interpolated
   for (int k = 1; k <= N - 2; ++k) {
-    Level lv = traceLevel(mesh, values, ranges, ringValue[size_t(k)], card);
+    Level lv = traceLevel(mesh, values, ranges, ringValue[size_t(k)], card, field.smallLoops);
     for (Isoline& iso : lv.isolines) {
       out.tracedIsolines.push_back(std::move(iso));
       out.tracedKept.push_back(lv.good ? 1 : 0);

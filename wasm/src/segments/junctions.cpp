@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "hairtubes/detmath.h"
 #include "hairtubes/fracture.h"
 #include "hairtubes/rng.h"
 #include "hairtubes/segments.h"
@@ -37,21 +38,24 @@ std::vector<Vec2> clipHalfPlane(const std::vector<Vec2>& p, const Vec2& a, doubl
   return out;
 }
 
+// Power cell i: |x − sᵢ|² − wᵢ ≤ |x − sⱼ|² − wⱼ for every j, clipped from the n-gon by half-planes.
+std::vector<Vec2> cellFor(size_t i, const std::vector<Vec2>& sites, const std::vector<double>& w,
+                          const std::vector<Vec2>& ngon) {
+  std::vector<Vec2> c = ngon;
+  for (size_t j = 0; j < sites.size() && c.size() >= 3; ++j) {
+    if (j == i) continue;
+    const Vec2 a = 2.0 * (sites[j] - sites[i]);
+    const double b = sites[j].squaredNorm() - sites[i].squaredNorm() + w[i] - w[j];
+    c = clipHalfPlane(c, a, b);
+  }
+  if (c.size() < 3) c.clear();
+  return c;
+}
+
 std::vector<std::vector<Vec2>> cellsFor(const std::vector<Vec2>& sites, const std::vector<double>& w,
                                         const std::vector<Vec2>& ngon) {
   std::vector<std::vector<Vec2>> cells;
-  for (size_t i = 0; i < sites.size(); ++i) {
-    std::vector<Vec2> c = ngon;
-    for (size_t j = 0; j < sites.size() && c.size() >= 3; ++j) {
-      if (j == i) continue;
-      // |x − sᵢ|² − wᵢ ≤ |x − sⱼ|² − wⱼ
-      const Vec2 a = 2.0 * (sites[j] - sites[i]);
-      const double b = sites[j].squaredNorm() - sites[i].squaredNorm() + w[i] - w[j];
-      c = clipHalfPlane(c, a, b);
-    }
-    if (c.size() < 3) c.clear();
-    cells.push_back(std::move(c));
-  }
+  for (size_t i = 0; i < sites.size(); ++i) cells.push_back(cellFor(i, sites, w, ngon));
   return cells;
 }
 
@@ -127,28 +131,28 @@ std::vector<std::vector<Vec2>> powerCells(const std::vector<Vec2>& sites, const 
   for (int j = 0; j < n; ++j) ngon.push_back(patternPoint(1.0, kTwoPi * j / n, n));
   const double total = polygonArea(ngon);
   std::vector<double> w(sites.size(), 0.0);
-  std::vector<std::vector<Vec2>> cells = cellsFor(sites, w, ngon);
-  auto error = [&](const std::vector<std::vector<Vec2>>& c) {
-    double e = 0;
-    for (size_t i = 0; i < c.size(); ++i) e = std::max(e, std::abs(polygonArea(c[i]) - targets[i]));
-    return e;
+  auto areaOf = [&](size_t i) {
+    const std::vector<Vec2> c = cellFor(i, sites, w, ngon);
+    return c.size() >= 3 ? polygonArea(c) : 0.0;
   };
-  double err = error(cells), step = 1.0;
-  for (int it = 0; it < 200 && err > 1e-9 * total; ++it) {
-    std::vector<double> next = w;
-    for (size_t i = 0; i < sites.size(); ++i) next[i] += step * (targets[i] - polygonArea(cells[i]));
-    std::vector<std::vector<Vec2>> tried = cellsFor(sites, next, ngon);
-    const double e = error(tried);
-    if (e < err) {
-      w = std::move(next);
-      cells = std::move(tried);
-      err = e;
-      step = std::min(4.0, step * 1.25);
-    } else {
-      step *= 0.5;
+  // Gauss–Seidel: each cell's area rises monotonically with its own weight, so bisect one weight at a time
+  // (the others held) to its target; sweeps until every area is within 1e-9 of the n-gon's.
+  for (int sweep = 0; sweep < 60; ++sweep) {
+    const std::vector<std::vector<Vec2>> cells = cellsFor(sites, w, ngon);
+    double err = 0;
+    for (size_t i = 0; i < cells.size(); ++i)
+      err = std::max(err, std::abs((cells[i].size() >= 3 ? polygonArea(cells[i]) : 0.0) - targets[i]));
+    if (err <= 1e-9 * total) break;
+    for (size_t i = 0; i < sites.size(); ++i) {
+      double lo = w[i] - 8, hi = w[i] + 8;  // squared distances in the unit n-gon are below 4
+      for (int it = 0; it < 60; ++it) {
+        w[i] = 0.5 * (lo + hi);
+        (areaOf(i) < targets[i] ? lo : hi) = w[i];
+      }
+      w[i] = 0.5 * (lo + hi);
     }
   }
-  return cells;
+  return cellsFor(sites, w, ngon);
 }
 
 Result<std::vector<RingSet>> buildSegmentRings(const SegmentTree& tree, const RingParams& params) {
@@ -226,6 +230,18 @@ Status buildBranchStrands(const SegmentTree& tree, const std::vector<RingSet>& r
       pattern.n = n;
       pattern.sites = sites;
       pattern.cells = powerCells(sites, targets, n);
+      auto starved = [&](const std::vector<Vec2>& c) { return c.size() < 3 || !(polygonArea(c) > 1e-9 * ngonArea); };
+      if (std::any_of(pattern.cells.begin(), pattern.cells.end(), starved)) {
+        // Many branches crowding one side: the same angular order, spread evenly round the rim, always has room.
+        std::vector<size_t> order(sites.size());
+        for (size_t k = 0; k < order.size(); ++k) order[k] = k;
+        auto angle = [&](size_t k) { return det::atan2(sites[k].y(), sites[k].x()); };
+        std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return angle(a) < angle(b); });
+        for (size_t r = 0; r < order.size(); ++r)
+          sites[order[r]] = 0.55 * patternPoint(1.0, kTwoPi * double(r) / double(order.size()), n);
+        pattern.sites = sites;
+        pattern.cells = powerCells(sites, targets, n);
+      }
       FractureParams whole;  // sub-tubes exactly the cells: no separation, no taper
       whole.separation = 0;
       whole.taper = 0;

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cctype>
+#include <cstdio>
 #include <functional>
 #include <cmath>
 #include <map>
@@ -12,6 +13,7 @@
 #include <unordered_map>
 
 #include "hairtubes/geodesic.h"
+#include "hairtubes/isolines.h"
 #include "hairtubes/laplacian.h"
 #include "hairtubes/spectral.h"
 
@@ -20,7 +22,12 @@ namespace {
 
 constexpr double kTwoPi = 6.283185307179586476925;
 // A dead end shorter than this many base radii is a bump (or a hub's far side), not a lock.
+// (A stub 1.5 radii long is a lock: short spikes of stylised hair are.)
 constexpr double kNubFactor = 1.5;
+// Within a segment every closed loop but its level's longest is a bump's (a dead end shorter than 1.5 radii, or
+// the noise of the distance on an irregular mesh), not a cross-section: segments keep only the longest
+// (TubeField::smallLoops = 1), and the strands pass the bump by.
+constexpr double kSmallLoop = 1.0;
 // A closed piece roots at a trunk end when that end is this much thicker than every other end.
 constexpr double kDominantTrunk = 1.5;
 
@@ -126,6 +133,7 @@ struct Reeb {
   };
   std::vector<Comp> comps;
   int root = -1;                     // the component holding the sources
+  std::vector<int> owner;            // per component: the rooted piece a pit joined, −1 for rooted pieces
   uint32_t node(size_t t, int b) const { return nodeBase[t] + uint32_t(b - bandLo[t]); }
 };
 
@@ -226,12 +234,50 @@ Result<Reeb> buildReeb(const Fan& fan, double dmax, int K, const std::vector<uin
     for (uint32_t x : fan.tri[t])
       if (!sources.empty() && x == sources[0]) g.root = int(g.comp[g.node(t, g.bandLo[t])]);
   if (g.root < 0) return fail("the root has no faces");
-  for (size_t i = 0; i < g.comps.size(); ++i) {
+  // Pits: pieces the root does not reach going up (a dent, or noise, where d has a second local minimum). Each
+  // such set joins the first rooted piece above it; what is left is a tree unless a level set truly merges.
+  const size_t C = g.comps.size();
+  std::vector<char> rooted(C, 0);
+  std::vector<int> stack{g.root};
+  rooted[size_t(g.root)] = 1;
+  while (!stack.empty()) {
+    const int c = stack.back();
+    stack.pop_back();
+    for (int u : g.comps[size_t(c)].upper)
+      if (!rooted[size_t(u)]) {
+        rooted[size_t(u)] = 1;
+        stack.push_back(u);
+      }
+  }
+  g.owner.assign(C, -1);
+  for (size_t i = 0; i < C; ++i) {
+    if (!rooted[i]) continue;
+    for (int low : g.comps[i].lower) {
+      if (rooted[size_t(low)] || g.owner[size_t(low)] >= 0) continue;
+      std::vector<int> pit{low};  // the whole unrooted set around `low`
+      g.owner[size_t(low)] = int(i);
+      while (!pit.empty()) {
+        const int c = pit.back();
+        pit.pop_back();
+        for (const std::vector<int>* side : {&g.comps[size_t(c)].lower, &g.comps[size_t(c)].upper})
+          for (int x : *side)
+            if (!rooted[size_t(x)] && g.owner[size_t(x)] < 0) {
+              g.owner[size_t(x)] = int(i);
+              pit.push_back(x);
+            }
+      }
+    }
+  }
+  for (size_t i = 0; i < C; ++i) {
+    auto& low = g.comps[i].lower;
+    low.erase(std::remove_if(low.begin(), low.end(), [&](int x) { return !rooted[size_t(x)]; }), low.end());
+    if (!rooted[i]) g.comps[i].upper.clear();  // an absorbed piece is no one's parent
+  }
+  for (size_t i = 0; i < C; ++i) {
     const Reeb::Comp& c = g.comps[i];
     const double at = c.band > 0 ? g.levels[size_t(c.band - 1)] : 0.0;
-    if (int(i) != g.root && c.lower.empty())
-      return fail("the distance from the root has a local minimum near d = " + std::to_string(at) +
-                  " (a pit in the surface); smooth it or split the piece");
+    if (rooted[i] && int(i) != g.root && c.lower.empty())
+      return fail("a piece near d = " + std::to_string(at) + " is reached from no other (internal)");
     if (c.lower.size() > 1)
       return fail("level sets merge again near d = " + std::to_string(at) +
                   ": the piece has a handle (genus ≥ 1) as well as branches; cut the handle or split the piece");
@@ -261,7 +307,7 @@ Layout layOut(const Reeb& g, double bandWidth) {
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return g.comps[size_t(a)].band > g.comps[size_t(b)].band; });
   std::vector<double> subMax(C, 0);
-  std::vector<char> chain(C, 1), nub(C, 0);
+  std::vector<char> chain(C, 1), nub(C, 0), bump(C, 0);
   std::vector<std::vector<int>> kids(C);
   for (int c : order) {
     const Reeb::Comp& k = g.comps[size_t(c)];
@@ -271,17 +317,21 @@ Layout layOut(const Reeb& g, double bandWidth) {
       const double base = g.comps[size_t(u)].band > 0 ? g.levels[size_t(g.comps[size_t(u)].band - 1)] : 0.0;
       const double radius = g.comps[size_t(u)].lowerLength / kTwoPi;
       const double extent = subMax[size_t(u)] - base;
-      // A tooth of a jagged open end is as short: under two bands, nothing to hold rings.
-      if (chain[size_t(u)] && (extent < kNubFactor * radius || extent < 2 * bandWidth))
+      // A tooth of a jagged open end is as short: within one band, nothing to hold rings.
+      if (chain[size_t(u)] && (extent < kNubFactor * radius || extent < bandWidth)) {
         nub[size_t(u)] = 1;
-      else
+        bump[size_t(c)] |= extent >= bandWidth ? 1 : 0;  // more than a tooth: its level sets are loops too
+      } else {
         kids[size_t(c)].push_back(u);
+      }
     }
     chain[size_t(c)] = kids[size_t(c)].size() <= 1 && (kids[size_t(c)].empty() || chain[size_t(kids[size_t(c)][0])]);
   }
   Layout L;
   L.group.assign(C, 0);
-  auto isJunction = [&](int c) { return kids[size_t(c)].size() >= 2; };
+  // A junction: where the piece splits, or where a bump leaves the side of a tube (its band would give the
+  // segment's field a second loop: a junction region with one branch, which the strands bridge).
+  auto isJunction = [&](int c) { return kids[size_t(c)].size() >= 2 || (kids[size_t(c)].size() == 1 && bump[size_t(c)]); };
   // A nub's whole subtree joins the group of the piece it hangs from.
   std::function<void(int, int)> absorb = [&](int c, int group) {
     L.group[size_t(c)] = group;
@@ -332,12 +382,16 @@ Layout layOut(const Reeb& g, double bandWidth) {
       cur = next[0];
     }
   };
-  if (isJunction(g.root)) {
+  // The root splits right away (a hub, a root loop at a fork); a bump there stays in the root segment, whose
+  // field copes (harmonic from a root loop; from a pole, the harmonic fall-back of segmentField).
+  if (kids[size_t(g.root)].size() >= 2) {
     L.rootIsRegion = true;
     openRegion(g.root, -1);
   } else {
     startSegment(g.root, -1);
   }
+  for (size_t c = 0; c < C; ++c)
+    if (g.owner[c] >= 0) L.group[c] = L.group[size_t(g.owner[c])];  // a pit: its piece's group
   return L;
 }
 
@@ -565,6 +619,29 @@ Eigen::VectorXd byArea(const PolyMesh& m, const Eigen::VectorXd& u) {
   return normalised(out);
 }
 
+// §3's test at 15 levels, then one closed loop at 47 more (a segment's rings are traced densely, and a short
+// bump between two test levels must not reach the rings).
+std::string segmentValidity(const PolyMesh& m, const Eigen::VectorXd& values) {
+  const FaceRanges ranges = faceRanges(m, values);
+  for (int i = 0; i < 62; ++i) {
+    // §3's 15 test levels over [0.1, 0.9], and 47 more over [0.03, 0.97].
+    const double level = i < 15 ? 0.1 + 0.8 * i / 14.0 : 0.03 + 0.94 * (i - 14) / 48.0;
+    std::vector<Isoline> lines = traceIsolines(m, values, level, ranges);
+    double longest = 0;
+    for (const Isoline& l : lines)
+      if (l.closed) longest = std::max(longest, l.length());
+    int closed = 0, open = 0;
+    for (const Isoline& l : lines)
+      if (!(l.closed && l.length() < kSmallLoop * longest)) (l.closed ? closed : open)++;
+    if (closed != 1 || open != 0) {
+      char buf[96];
+      std::snprintf(buf, sizeof buf, "level %.3f has %d closed loops and %d open arcs", level, closed, open);
+      return buf;
+    }
+  }
+  return "";
+}
+
 // The field of one segment: harmonic between its two end loops, or the distance itself toward a closed end.
 Status segmentField(TubeSegment& s, const std::vector<double>& d, const FieldParams& params) {
   const PolyMesh& m = s.piece.mesh;
@@ -601,7 +678,7 @@ Status segmentField(TubeSegment& s, const std::vector<double>& d, const FieldPar
     }
   }
   f.chosen = -1;
-  std::string why = fieldValidity(m, f.values, false);
+  std::string why = segmentValidity(m, f.values);
   if (!why.empty() && loops.size() == 1) {
     // A bump on the segment (an absorbed dead end) gives the distance a second loop there. A harmonic field
     // from the open end to the closed end's farthest vertex has no such loop (no interior extremum); it is
@@ -616,11 +693,12 @@ Status segmentField(TubeSegment& s, const std::vector<double>& d, const FieldPar
     if (h.ok()) {
       f.values = byArea(m, normalised(h.value));
       f.source = "harmonic to the pole (segment)";
-      why = fieldValidity(m, f.values, false);
+      why = segmentValidity(m, f.values);
     }
     if (!why.empty()) why = first + "; " + f.source + ": " + (h.ok() ? why : h.status.message);
   }
   if (!why.empty()) return Status::error(StatusCode::NoValidField, name + (loops.size() == 1 ? "" : f.source + ": ") + why, s.piece.id);
+  f.smallLoops = kSmallLoop;
   s.field = std::move(f);
   return Status::success();
 }
@@ -792,6 +870,24 @@ Result<SegmentTree> segmentTube(const Tube& tube, const Topology& topo, const Op
                   best = a.d[v];
                   tip = v;
                 }
+      }
+      if (a.layout.segs.size() == 1) {
+        // No junction seen from the seed (what split the field was a bump): a simple closed tube, rooted at its
+        // thicker end, as orientField roots one.
+        const auto& comps = a.layout.segs[0].comps;
+        auto third = [&](size_t from, size_t to) {
+          std::vector<double> v;
+          for (size_t k = from; k < to && k < comps.size(); ++k)
+            if (a.reeb.comps[size_t(comps[k])].lowerLength > 0) v.push_back(a.reeb.comps[size_t(comps[k])].lowerLength);
+          std::sort(v.begin(), v.end());
+          return v.empty() ? 0.0 : v[v.size() / 2];
+        };
+        const size_t n = comps.size();
+        if (third(2 * n / 3, n) > third(0, n / 3) != flip) {
+          Eigen::Index far = 0;
+          a.d.maxCoeff(&far);
+          tip = uint32_t(far);
+        }
       }
       sources = {tip};
       tree.root = "trunk end";
