@@ -1,12 +1,13 @@
 // Branching pieces as a tree of simple tube segments joined at junctions (docs/method.md §3b).
 //
 //   1. root      an open boundary loop (the widest; within 10 %: the one nearer the groom centre), else, for a
-//                closed piece, the far end of a clearly dominant trunk, else the hub (a star: every spike a lock)
+//                closed piece, the far end of a clearly dominant trunk, else the hub (a star: every spike a lock;
+//                there the distance is taken in space from the hub's centre, which cuts each spike where it leaves)
 //   2. distance  heat-method geodesic distance d from the root (geodesic.h): one pair of factorizations per
 //                piece, no eigen solve; its level sets split exactly where the piece branches
 //   3. Reeb tree the level sets at `bands` values cut the surface into band pieces; pieces adjacent across a level
 //                form a graph, which for a genus-0 piece and a distance from one root is a tree. Short dead ends
-//                (shorter than 1.5 × their base radius: a bump, a hub's far side) are absorbed, not locks.
+//                (shorter than their base radius: a bump, a hub's far side) are absorbed, not locks.
 //   4. segments  chains of pieces between junctions (pieces whose top splits into several). The surface is cut
 //                exactly along the level curves that bound a junction, so every segment is a simple tube:
 //                open at both ends (harmonic field between its end loops, as any open tube), or closed at its tip

@@ -21,10 +21,10 @@ namespace hairtubes {
 namespace {
 
 constexpr double kTwoPi = 6.283185307179586476925;
-// A dead end shorter than this many base radii is a bump (or a hub's far side), not a lock.
-// (A stub 1.5 radii long is a lock: short spikes of stylised hair are.)
-constexpr double kNubFactor = 1.5;
-// Within a segment every closed loop but its level's longest is a bump's (a dead end shorter than 1.5 radii, or
+// A dead end shorter than its base radius is a bump (or a hub's far side), not a lock; a stub any longer is a lock
+// (short spikes of stylised hair are).
+constexpr double kNubFactor = 1.0;
+// Within a segment every closed loop but its level's longest is a bump's (a dead end shorter than its radius, or
 // the noise of the distance on an irregular mesh), not a cross-section: segments keep only the longest
 // (TubeField::smallLoops = 1), and the strands pass the bump by.
 constexpr double kSmallLoop = 1.0;
@@ -711,16 +711,10 @@ struct Analysis {
   double dmax = 0;
 };
 
-Result<Analysis> analyse(const Tube& tube, const Operators& ops, const std::vector<uint32_t>& sources, int K) {
-  Result<Eigen::VectorXd> d = heatGeodesic(tube.mesh, ops, sources);
-  if (!d.ok()) {
-    Status s = d.status;
-    s.message = "tube " + std::to_string(tube.id) + ": branching: distance from the root: " + s.message;
-    s.tube = tube.id;
-    return Result<Analysis>::failure(s);
-  }
+// The tree of one distance field d (≥ 0, 0 on `sources`).
+Result<Analysis> analyseField(const Tube& tube, Eigen::VectorXd d, const std::vector<uint32_t>& sources, int K) {
   Analysis a;
-  a.d = std::move(d.value);
+  a.d = std::move(d);
   a.dmax = a.d.maxCoeff();
   if (!(a.dmax > 0))
     return Result<Analysis>::failure(Status::error(StatusCode::NoValidField,
@@ -734,12 +728,30 @@ Result<Analysis> analyse(const Tube& tube, const Operators& ops, const std::vect
   return Result<Analysis>::success(std::move(a));
 }
 
+// The tree of the heat-method distance from `sources`.
+Result<Analysis> analyse(const Tube& tube, const Operators& ops, const std::vector<uint32_t>& sources, int K) {
+  Result<Eigen::VectorXd> d = heatGeodesic(tube.mesh, ops, sources);
+  if (!d.ok()) {
+    Status s = d.status;
+    s.message = "tube " + std::to_string(tube.id) + ": branching: distance from the root: " + s.message;
+    s.tube = tube.id;
+    return Result<Analysis>::failure(s);
+  }
+  return analyseField(tube, std::move(d.value), sources, K);
+}
+
 // A segment's thickness: the median level-curve length over its pieces (a piece with no curve below, the root,
 // skipped). The median, so the part of an explored end that runs onto a hub does not count.
-double segmentThickness(const Analysis& a, const Layout::Seg& s) {
+// `outer`: over the half at its free end only (the start of the explored root segment, the end of a tip), so an
+// end that runs onto a hub before it reaches a junction is measured as the spike it is.
+double segmentThickness(const Analysis& a, const Layout::Seg& s, int outer = 0) {
   std::vector<double> lengths;
-  for (int c : s.comps)
+  const size_t n = s.comps.size();
+  const size_t from = outer > 0 ? n / 2 : 0, to = outer < 0 ? (n + 1) / 2 : n;
+  for (size_t k = from; k < to; ++k) {
+    const int c = s.comps[k];
     if (a.reeb.comps[size_t(c)].lowerLength > 0) lengths.push_back(a.reeb.comps[size_t(c)].lowerLength);
+  }
   if (lengths.empty()) return 0.0;
   std::sort(lengths.begin(), lengths.end());
   return lengths[(lengths.size() - 1) / 2];
@@ -813,6 +825,7 @@ Result<SegmentTree> segmentTube(const Tube& tube, const Topology& topo, const Op
   const int K = std::max(8, std::min(256, bands));
   SegmentTree tree;
   std::vector<uint32_t> sources;
+  Vec3 hubCentre = Vec3::Zero();
   if (!topo.boundaryLoops.empty()) {
     // The widest open loop is the scalp side; within 10 %, the one nearer the groom centre.
     std::vector<size_t> order(topo.boundaryLoops.size());
@@ -852,7 +865,8 @@ Result<SegmentTree> segmentTube(const Tube& tube, const Topology& topo, const Op
     std::vector<End> ends;
     for (size_t s = 0; s < a.layout.segs.size(); ++s) {
       const auto& sg = a.layout.segs[s];
-      if (sg.children.empty() || (sg.parent < 0 && !a.layout.rootIsRegion)) ends.push_back({int(s), segmentThickness(a, sg)});
+      const bool explored = sg.parent < 0 && !a.layout.rootIsRegion;  // the seed's own end
+      if (sg.children.empty() || explored) ends.push_back({int(s), segmentThickness(a, sg, explored ? -1 : 1)});
     }
     std::stable_sort(ends.begin(), ends.end(), [](const End& x, const End& y) { return x.thickness > y.thickness; });
     const bool dominant = ends.size() >= 2 && ends[0].thickness >= kDominantTrunk * ends[1].thickness;
@@ -912,11 +926,22 @@ Result<SegmentTree> segmentTube(const Tube& tube, const Topology& topo, const Op
       for (uint32_t v = 1; v < mesh.vertexCount(); ++v)
         if ((mesh.positions[v] - centre).squaredNorm() < (mesh.positions[middle] - centre).squaredNorm()) middle = v;
       sources = {middle};
+      hubCentre = centre;
       tree.root = "hub";
     }
   }
 
-  Result<Analysis> analysed = analyse(tube, ops, sources, K);
+  Result<Analysis> analysed = Result<Analysis>::failure(Status::error(StatusCode::Internal, "not analysed"));
+  if (tree.root == "hub") {
+    // A hub's spikes radiate from it: the distance from its centre in space cuts each spike across where it leaves
+    // the hub (a geodesic from one point of the hub reaches a spike's far side late, swallowing short spikes).
+    Eigen::VectorXd d(Eigen::Index(mesh.vertexCount()));
+    for (size_t v = 0; v < mesh.vertexCount(); ++v) d[Eigen::Index(v)] = (mesh.positions[v] - hubCentre).norm();
+    Eigen::Index nearest = 0;
+    const double lo = d.minCoeff(&nearest);
+    analysed = analyseField(tube, (d.array() - lo).matrix(), {uint32_t(nearest)}, K);
+  }
+  if (!analysed.ok()) analysed = analyse(tube, ops, sources, K);  // and the geodesic from the hub's middle
   if (!analysed.ok()) return R::failure(analysed.status);
   Analysis& a = analysed.value;
   if (tree.root == "hub" && !a.layout.rootIsRegion && !a.layout.segs.empty() && !a.layout.segs[0].children.empty())
