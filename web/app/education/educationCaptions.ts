@@ -111,9 +111,9 @@ export const STEP_CAPTIONS: Readonly<Record<ShownStep, StepCaption>> = {
     title: 'Branching pieces: a tree of segments',
     short: 'segments',
     caption:
-      'A piece whose cross-sections split (a fork, a star of spikes, a tree) is cut, along level curves of the ' +
-      'geodesic distance from its root, into simple tubes joined at junctions (grey), each coloured by segment, and ' +
-      'every segment is groomed like any tube. ' +
+      'A piece whose cross-sections split (a fork, a star of spikes, a tree) is cut, along level curves of its ' +
+      'distance from the root (geodesic; for a hub of spikes, in space from its centre), into simple tubes joined ' +
+      'at junctions (grey), each coloured by segment, and every segment is groomed like any tube. ' +
       'At a junction the trunk\'s last ring is divided into one cell per branch, with areas in proportion to the ' +
       'branches\' cross-sections, and each cell\'s strands continue into its branch, so every strand runs from a ' +
       'root to a tip and a junction conserves strands.',
