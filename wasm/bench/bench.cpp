@@ -124,6 +124,41 @@ json perTube(const json& stats) {
   return out;
 }
 
+// One memory pass (issue 11): write a float32 array the size of the positions buffer once, the value depending on
+// the index so the stores stay. First a pass that faults the pages in, then `passes` timed ones (median): what one
+// write of the strand buffers costs at best in this runtime, the unit the figures are also given in.
+json memoryPass(size_t floats, int passes) {
+  std::vector<float> a(floats);
+  auto pass = [&](float salt) {
+    const auto start = Clock::now();
+    float* p = a.data();
+    for (size_t i = 0; i < floats; ++i) p[i] = float(i & 1023) + salt;
+    volatile float sink = p[floats / 2];
+    (void)sink;
+    return msSince(start);
+  };
+  const double firstMs = floats ? pass(0.5f) : 0;
+  std::vector<double> runs;
+  for (int k = 0; k < passes && floats; ++k) runs.push_back(pass(float(k)));
+  return {{"ms", median(runs)}, {"firstMs", firstMs}, {"bytes", floats * sizeof(float)}, {"runs", runs}};
+}
+
+// Beside a scenario's ms figures: each as a multiple of the memory pass, and the point-proportional ones (the
+// whole scenario and its strands, style, buffers and run stages) in ns per point of the groom.
+void annotate(json& scenario, double passMs, double points) {
+  const double ms = scenario["ms"].get<double>();
+  scenario["xMemoryPass"] = passMs > 0 ? json(ms / passMs) : json(nullptr);
+  scenario["nsPerPoint"] = points > 0 ? json(ms * 1e6 / points) : json(nullptr);
+  json x = json::object(), ns = json::object();
+  for (auto it = scenario["stages"].begin(); it != scenario["stages"].end(); ++it) {
+    x[it.key()] = passMs > 0 ? json(it->get<double>() / passMs) : json(nullptr);
+    if (it.key() == "strands" || it.key() == "style" || it.key() == "buffers" || it.key() == "run")
+      ns[it.key()] = points > 0 ? json(it->get<double>() * 1e6 / points) : json(nullptr);
+  }
+  scenario["stagesXMemoryPass"] = x;
+  scenario["stagesNsPerPoint"] = ns;
+}
+
 struct Options {
   bool json = false;
   int tubes = 100;
@@ -387,7 +422,16 @@ json runBench(const Options& o) {
   out["checksum"] = last["checksum"];
   out["singleTube"] = benchSingleTube(o.repeat);
   out["firstTube"] = benchFirstTube(obj, base, o.repeat);
-  out["peakRssMB"] = peakRssMB();
+  out["peakRssMB"] = peakRssMB();  // before the memory pass, whose array is not the pipeline's
+  const size_t positionFloats = warm->buffers().positions.size();
+  warm.reset();
+  out["memoryPass"] = memoryPass(positionFloats, 3);
+  const double passMs = out["memoryPass"]["ms"].get<double>();
+  out["memoryPassMs"] = passMs;
+  annotate(out["cold"], passMs, last["totals"]["points"].get<double>());
+  for (const char* name : {"restyleA", "restyleB"}) annotate(out[name], passMs, out[name]["points"].get<double>());
+  for (auto it = out["styleRestyles"].begin(); it != out["styleRestyles"].end(); ++it)
+    annotate(*it, passMs, (*it)["points"].get<double>());
   return out;
 }
 
@@ -401,9 +445,20 @@ void printTable(const json& r) {
   std::cout << "hairtubes_bench (native): " << g["tubes"] << " tubes, " << g["vertices"] << " vertices, "
             << g["hairsPerTube"] << " hairs/tube, " << g["isolines"] << " isolines; median of " << r["repeat"]
             << " run(s)\n";
-  std::cout << "  cold (bytes -> buffers) " << ms(r["cold"]["ms"]) << "   (wasm target <= 1500 ms)\n";
+  // "× pass": the figure as a multiple of one memory pass; ns/pt: per point of the groom.
+  auto rel = [](const json& scenario, const char* stage = nullptr) {
+    const json& x = stage ? scenario["stagesXMemoryPass"][stage] : scenario["xMemoryPass"];
+    const json& ns = stage ? scenario["stagesNsPerPoint"].value(stage, json()) : scenario["nsPerPoint"];
+    char buf[64];
+    int n = std::snprintf(buf, sizeof buf, "  %7.2f x pass", x.is_number() ? x.get<double>() : 0.0);
+    if (ns.is_number()) std::snprintf(buf + n, sizeof buf - size_t(n), "  %7.2f ns/pt", ns.get<double>());
+    return std::string(buf);
+  };
+  std::printf("  memory pass (write %.0f MB of float32 once) %s\n", r["memoryPass"]["bytes"].get<double>() / 1e6,
+              ms(r["memoryPassMs"]).c_str());
+  std::cout << "  cold (bytes -> buffers) " << ms(r["cold"]["ms"]) << rel(r["cold"]) << "   (wasm target <= 1500 ms)\n";
   for (const char* name : kStageNames) {
-    std::printf("    %-10s %s\n", name, ms(r["cold"]["stages"][name]).c_str());
+    std::printf("    %-10s %s%s\n", name, ms(r["cold"]["stages"][name]).c_str(), rel(r["cold"], name).c_str());
   }
   std::cout << "  per tube (mean / median / max):\n";
   for (const char* name : {"operators", "field", "rings", "strands", "operatorsAndField", "parameterization"}) {
@@ -413,11 +468,11 @@ void printTable(const json& r) {
   }
   for (const char* name : {"restyleA", "restyleB"}) {
     const json& s = r[name];
-    std::cout << "  " << name << " " << s["change"].dump() << " " << ms(s["ms"]) << "   (wasm target <= 100 ms)"
+    std::cout << "  " << name << " " << s["change"].dump() << " " << ms(s["ms"]) << rel(s) << "   (wasm target <= 100 ms)"
               << "  counters delta " << s["counterDelta"].dump() << "\n";
   }
   for (auto it = r["styleRestyles"].begin(); it != r["styleRestyles"].end(); ++it) {
-    std::cout << "  style " << it.key() << " " << (*it)["change"].dump() << " " << ms((*it)["ms"])
+    std::cout << "  style " << it.key() << " " << (*it)["change"].dump() << " " << ms((*it)["ms"]) << rel(*it)
               << "   (wasm target <= 100 ms)  counters delta " << (*it)["counterDelta"].dump() << "\n";
   }
   std::cout << "  no eigen re-solve on restyle: " << (r["noEigenResolveOnRestyle"].get<bool>() ? "yes" : "NO") << "\n";

@@ -152,6 +152,44 @@ function restyle(session: CoreSession, r: RestyleSpec, repeat: number) {
   };
 }
 
+/**
+ * One memory pass (issue 11): write a Float32Array the size of the positions buffer once, the value depending on the
+ * index so the stores stay. A first pass faults the pages in, then `passes` timed ones (median): what one write of
+ * the strand buffers costs at best in this runtime, the unit the figures are also given in.
+ */
+function memoryPass(floats: number, passes: number) {
+  const a = new Float32Array(floats);
+  const pass = (salt: number): number => {
+    const start = performance.now();
+    for (let i = 0; i < floats; i++) a[i] = (i & 1023) + salt;
+    const ms = performance.now() - start;
+    if (floats > 0 && Number.isNaN(a[floats >> 1])) throw new Error('memory pass: unreachable');
+    return ms;
+  };
+  const firstMs = floats > 0 ? pass(0.5) : 0;
+  const runs: number[] = [];
+  for (let k = 0; k < passes && floats > 0; k++) runs.push(pass(k));
+  return { ms: median(runs), firstMs, bytes: floats * 4, runs };
+}
+
+const NS_PER_POINT_STAGES = ['strands', 'style', 'buffers', 'run'] as const;
+
+/** Beside a scenario's ms figures: each as a multiple of the memory pass, the point-proportional ones in ns per point. */
+function annotate<T extends { ms: number; stages: Record<Stage, number> }>(scenario: T, passMs: number, points: number) {
+  const x = (ms: number) => (passMs > 0 ? ms / passMs : null);
+  const ns = (ms: number) => (points > 0 ? (ms * 1e6) / points : null);
+  return {
+    ...scenario,
+    xMemoryPass: x(scenario.ms),
+    nsPerPoint: ns(scenario.ms),
+    stagesXMemoryPass: Object.fromEntries(STAGES.map((s) => [s, x(scenario.stages[s])])) as Record<Stage, number | null>,
+    stagesNsPerPoint: Object.fromEntries(NS_PER_POINT_STAGES.map((s) => [s, ns(scenario.stages[s])])) as Record<
+      (typeof NS_PER_POINT_STAGES)[number],
+      number | null
+    >,
+  };
+}
+
 function wasmHeapBytes(core: HairtubesCore): number | null {
   // Emscripten 3.1.6 still hangs HEAP8 on the module object; the d.ts does not declare it (not part of our API).
   const heap = (core as unknown as { HEAP8?: Int8Array }).HEAP8;
@@ -201,14 +239,22 @@ async function benchWasm(o: Options) {
     s.dispose();
   }
 
+  // The process's peak is read before the memory pass, whose array is not the core's.
+  const peakRssMB = process.resourceUsage().maxRSS / 1024;
+  const rssMB = process.memoryUsage().rss / (1024 * 1024);
+  const pass = memoryPass(last.totals.points * 3, 3);
+  const cold = { ms: median(coldRuns), runs: coldRuns, stages: stageMedians(coldStats), perTube: perTube(last), counters: afterCold };
+
   return {
     build: 'wasm',
     repeat: o.repeat,
     groom: { tubes: last.totals.tubes, file: 'build/fixtures/benchmark_groom.obj', bytes: bytes.length, ...BASE },
-    cold: { ms: median(coldRuns), runs: coldRuns, stages: stageMedians(coldStats), perTube: perTube(last), counters: afterCold },
-    restyleA,
-    restyleB,
-    styleRestyles,
+    cold: annotate(cold, pass.ms, last.totals.points),
+    restyleA: annotate(restyleA, pass.ms, restyleA.points),
+    restyleB: annotate(restyleB, pass.ms, restyleB.points),
+    styleRestyles: Object.fromEntries(
+      Object.entries(styleRestyles).map(([name, r]) => [name, annotate(r, pass.ms, r.points)]),
+    ) as Record<keyof typeof STYLE_RESTYLES, ReturnType<typeof annotate<ReturnType<typeof restyle>>>>,
     noEigenResolveOnRestyle:
       restyleA.noEigenResolve && restyleB.noEigenResolve && Object.values(styleRestyles).every((r) => r.noEigenResolve),
     totals: {
@@ -218,8 +264,10 @@ async function benchWasm(o: Options) {
     checksum: last.checksum,
     firstTube: { cold: first[0], median: median(first) },
     // maxRSS is the process's peak (kB); rss is now. The heap only grows, so its size now is its peak.
-    peakRssMB: process.resourceUsage().maxRSS / 1024,
-    rssMB: process.memoryUsage().rss / (1024 * 1024),
+    peakRssMB,
+    rssMB,
+    memoryPass: pass,
+    memoryPassMs: pass.ms,
     wasmHeapMB: heapAfterGroom === null ? null : heapAfterGroom / (1024 * 1024),
   };
 }
@@ -247,7 +295,15 @@ function benchNative(o: Options): { result?: NativeResult; note?: string } {
 
 // --- the table ---------------------------------------------------------------------------------------------------------
 
-type Row = [label: string, native: number | null | undefined, wasm: number | null | undefined, target: string, ratio?: boolean];
+type Row = [label: string, native: number | null | undefined, wasm: number | null | undefined, target: string, ratio?: boolean, rel?: Rel];
+/** A figure relative to the memory pass (× pass) and per point (ns/pt), native and wasm. */
+type Rel = { nx?: number | null; wx?: number | null; nns?: number | null; wns?: number | null };
+type Annotated = { xMemoryPass?: number | null; nsPerPoint?: number | null; stagesXMemoryPass?: Partial<Record<string, number | null>>; stagesNsPerPoint?: Partial<Record<string, number | null>> };
+
+function rel(n: Annotated | undefined, w: Annotated, stage?: string): Rel {
+  if (stage === undefined) return { nx: n?.xMemoryPass, wx: w.xMemoryPass, nns: n?.nsPerPoint, wns: w.nsPerPoint };
+  return { nx: n?.stagesXMemoryPass?.[stage], wx: w.stagesXMemoryPass?.[stage], nns: n?.stagesNsPerPoint?.[stage], wns: w.stagesNsPerPoint?.[stage] };
+}
 
 function fmt(v: number | null | undefined, unit = 'ms'): string {
   if (v === null || v === undefined || !Number.isFinite(v)) return '—';
@@ -256,36 +312,43 @@ function fmt(v: number | null | undefined, unit = 'ms'): string {
 
 function table(native: NativeResult | undefined, wasm: WasmResult, nativeNote?: string): string {
   const rows: Row[] = [
-    ['cold: bytes → buffers', native?.cold?.ms, wasm.cold.ms, `≤ ${TARGETS.coldMs} ms`, true],
-    ...STAGES.map((s): Row => [`  cold ${s} (all tubes)`, native?.cold?.stages?.[s], wasm.cold.stages[s], '', true]),
+    ['cold: bytes → buffers', native?.cold?.ms, wasm.cold.ms, `≤ ${TARGETS.coldMs} ms`, true, rel(native?.cold, wasm.cold)],
+    ...STAGES.map((s): Row => [`  cold ${s} (all tubes)`, native?.cold?.stages?.[s], wasm.cold.stages[s], '', true, rel(native?.cold, wasm.cold, s)]),
     ...(['operators', 'field', 'rings', 'strands', 'operatorsAndField', 'parameterization'] as const).flatMap((s): Row[] => [
       [`  per tube ${s} mean`, native?.cold?.perTube?.[s]?.mean, wasm.cold.perTube[s].mean, s === 'parameterization' ? `≤ ${TARGETS.perTubeParameterizationMs} ms` : '', true],
       [`  per tube ${s} median`, native?.cold?.perTube?.[s]?.median, wasm.cold.perTube[s].median, '', true],
       [`  per tube ${s} max`, native?.cold?.perTube?.[s]?.max, wasm.cold.perTube[s].max, '', true],
     ]),
-    ['restyle A (hairsPerTube 4000→3000)', native?.restyleA?.ms, wasm.restyleA.ms, `≤ ${TARGETS.restyleMs} ms`, true],
-    ...(['strands', 'buffers', 'run'] as const).map((s): Row => [`  restyle A ${s}`, native?.restyleA?.stages?.[s], wasm.restyleA.stages[s], '', true]),
-    ['restyle B (density ramp)', native?.restyleB?.ms, wasm.restyleB.ms, `≤ ${TARGETS.restyleMs} ms`, true],
-    ...(['strands', 'buffers', 'run'] as const).map((s): Row => [`  restyle B ${s}`, native?.restyleB?.stages?.[s], wasm.restyleB.stages[s], '', true]),
+    ['restyle A (hairsPerTube 4000→3000)', native?.restyleA?.ms, wasm.restyleA.ms, `≤ ${TARGETS.restyleMs} ms`, true, rel(native?.restyleA, wasm.restyleA)],
+    ...(['strands', 'buffers', 'run'] as const).map((s): Row => [`  restyle A ${s}`, native?.restyleA?.stages?.[s], wasm.restyleA.stages[s], '', true, rel(native?.restyleA, wasm.restyleA, s)]),
+    ['restyle B (density ramp)', native?.restyleB?.ms, wasm.restyleB.ms, `≤ ${TARGETS.restyleMs} ms`, true, rel(native?.restyleB, wasm.restyleB)],
+    ...(['strands', 'buffers', 'run'] as const).map((s): Row => [`  restyle B ${s}`, native?.restyleB?.stages?.[s], wasm.restyleB.stages[s], '', true, rel(native?.restyleB, wasm.restyleB, s)]),
     ...(Object.keys(STYLE_RESTYLES) as Array<keyof typeof STYLE_RESTYLES>).flatMap((name): Row[] => [
-      [`style ${name} ${JSON.stringify(STYLE_RESTYLES[name].changed)}`, native?.styleRestyles?.[name]?.ms, wasm.styleRestyles[name].ms, `≤ ${TARGETS.restyleMs} ms`, true],
-      [`  style ${name}: style stage`, native?.styleRestyles?.[name]?.stages?.style, wasm.styleRestyles[name].stages.style, '', true],
+      [`style ${name} ${JSON.stringify(STYLE_RESTYLES[name].changed)}`, native?.styleRestyles?.[name]?.ms, wasm.styleRestyles[name].ms, `≤ ${TARGETS.restyleMs} ms`, true, rel(native?.styleRestyles?.[name], wasm.styleRestyles[name])],
+      [`  style ${name}: style stage`, native?.styleRestyles?.[name]?.stages?.style, wasm.styleRestyles[name].stages.style, '', true, rel(native?.styleRestyles?.[name], wasm.styleRestyles[name], 'style')],
     ]),
     ['tube 0 alone: operators + field (cold)', native?.firstTube?.cold, wasm.firstTube.cold, `≤ ${TARGETS.perTubeParameterizationMs} ms`, true],
     ['tube 0 alone: operators + field (median)', native?.firstTube?.median, wasm.firstTube.median, `≤ ${TARGETS.perTubeParameterizationMs} ms`, true],
     ['single 24×96 tube: operators + field (cold)', native?.singleTube?.cold.total, undefined, `≤ ${TARGETS.perTubeParameterizationMs} ms`],
     ['single 24×96 tube: operators + field (median)', native?.singleTube?.median.total, undefined, `≤ ${TARGETS.perTubeParameterizationMs} ms`],
   ];
-  const header = ['figure', 'native', 'wasm', 'wasm/native', 'target (§13)'];
-  const body = rows.map(([label, n, w, target, ratio]) => [
+  // × pass: the figure over one memory pass of the same runtime; ns/pt: per point of the groom.
+  const header = ['figure', 'native', 'wasm', 'wasm/native', 'native × pass', 'wasm × pass', 'native ns/pt', 'wasm ns/pt', 'target (§13)'];
+  const num = (v: number | null | undefined, digits: number) => (v === null || v === undefined || !Number.isFinite(v) ? '' : v.toFixed(digits));
+  const body = rows.map(([label, n, w, target, ratio, r]) => [
     label,
     fmt(n),
     fmt(w),
     ratio && n && w && n > 0 ? `${(w / n).toFixed(2)}×` : '',
+    num(r?.nx, 2),
+    num(r?.wx, 2),
+    num(r?.nns, 1),
+    num(r?.wns, 1),
     target,
   ]);
-  body.push(['peak RSS', fmt(native?.peakRssMB, 'MB'), fmt(wasm.peakRssMB, 'MB'), '', '']);
-  body.push(['wasm heap (after the groom)', '', fmt(wasm.wasmHeapMB, 'MB'), '', '']);
+  body.unshift(['memory pass (write the positions once)', fmt(native?.memoryPassMs), fmt(wasm.memoryPassMs), '', '1.00', '1.00', '', '', '']);
+  body.push(['peak RSS', fmt(native?.peakRssMB, 'MB'), fmt(wasm.peakRssMB, 'MB'), '', '', '', '', '', '']);
+  body.push(['wasm heap (after the groom)', '', fmt(wasm.wasmHeapMB, 'MB'), '', '', '', '', '', '']);
   const widths = header.map((h, i) => Math.max(h.length, ...body.map((r) => r[i].length)));
   const line = (r: string[]) => r.map((c, i) => (i === 0 ? c.padEnd(widths[i]) : c.padStart(widths[i]))).join('  ');
   const lines = [
@@ -321,6 +384,7 @@ const combined = {
     restyleB: ratio(native?.restyleB?.ms, wasm.restyleB.ms),
     perTubeParameterizationMean: ratio(native?.cold?.perTube?.parameterization?.mean, wasm.cold.perTube.parameterization.mean),
     firstTube: ratio(native?.firstTube?.median, wasm.firstTube.median),
+    memoryPass: ratio(native?.memoryPassMs, wasm.memoryPassMs),
   },
   checksumsMatch: native?.checksum === undefined ? null : native.checksum === wasm.checksum,
 };

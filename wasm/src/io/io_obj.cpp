@@ -3,6 +3,7 @@
 #include <charconv>
 #include <limits>
 #include <new>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -36,6 +37,40 @@ bool parseInt(std::string_view s, int64_t& out) {
   if (*b == '+') ++b;  // from_chars rejects a leading '+'
   const auto [ptr, ec] = std::from_chars(b, s.data() + s.size(), out);
   return ec == std::errc() && ptr == s.data() + s.size();
+}
+
+// parseDecimal's result for the common plain decimal, in one pass: [sign] digits [. digits], at most 15
+// significant digits and 22 fraction digits (Clinger's exact case, as in parseDecimal). Anything else (an
+// exponent, inf/nan, more digits, a bad character) goes to parseDecimal itself, so every result is its result.
+std::optional<double> parseNumber(std::string_view t) {
+  static constexpr double kPow10[] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,  1e8,  1e9,  1e10, 1e11,
+                                      1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+  size_t i = 0;
+  const bool negative = !t.empty() && t[0] == '-';
+  if (!t.empty() && (t[0] == '-' || t[0] == '+')) ++i;
+  uint64_t digits = 0;
+  int count = 0, fraction = 0, mantissaDigits = 0;
+  bool inFraction = false;
+  for (; i < t.size(); ++i) {
+    const char c = t[i];
+    if (c == '.' && !inFraction) {
+      inFraction = true;
+      continue;
+    }
+    if (c < '0' || c > '9') return parseDecimal(t);
+    ++mantissaDigits;
+    if (digits == 0 && c == '0') {  // leading zeros carry no digits
+      fraction += inFraction;
+      continue;
+    }
+    if (++count > 15) return parseDecimal(t);
+    digits = digits * 10 + uint64_t(c - '0');
+    fraction += inFraction;
+  }
+  if (mantissaDigits == 0 || fraction > 22) return parseDecimal(t);
+  const double sign = negative ? -1.0 : 1.0;
+  if (digits == 0) return sign * 0.0;
+  return sign * (fraction > 0 ? double(digits) / kPow10[fraction] : double(digits) * kPow10[0]);
 }
 
 bool isIdentifier(std::string_view s) {
@@ -129,7 +164,7 @@ class ObjReader {
   Status numbers(Tokens& tokens, size_t lineNo, double* out, int maxCount, int& count) {
     count = 0;
     for (std::string_view t = tokens.next(); !t.empty(); t = tokens.next()) {
-      const std::optional<double> x = parseDecimal(t);
+      const std::optional<double> x = parseNumber(t);
       if (!x) return error(lineNo, "bad number '" + std::string(t.substr(0, 32)) + "'");
       if (count < maxCount) out[count] = *x;
       ++count;

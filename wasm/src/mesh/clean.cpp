@@ -73,10 +73,28 @@ int64_t bitsOf(double x) {
   return b;
 }
 
+// Cell width as a multiple of 2.02·tol: about half the typical vertex spacing (the lower quartile of the distances
+// between consecutive file vertices), so a cell holds about one vertex and most vertices look up one cell, not
+// eight (the eight lookups in a table of 2·n cells were the weld's cost: cache misses). Bounded by the extent /
+// ∛n so vertices in file order far apart do not pile into few cells. 1 (the plain 2.02·tol grid) when the spacing
+// is not much more than the tolerance, or the grid would be so fine that rounding nears the 0.01·tol margin.
+double cellScale(const std::vector<Vec3>& p, double tol, double extent) {
+  if (!(extent / tol < 1e9) || p.size() < 64) return 1;
+  std::vector<double> gaps;
+  gaps.reserve(p.size());
+  for (size_t i = 1; i < p.size(); ++i)
+    if (p[i].allFinite() && p[i - 1].allFinite()) gaps.push_back((p[i] - p[i - 1]).norm());
+  if (gaps.size() < 16) return 1;
+  std::nth_element(gaps.begin(), gaps.begin() + long(gaps.size() / 4), gaps.end());
+  const double spacing = std::min(0.5 * gaps[gaps.size() / 4], extent / std::cbrt(double(p.size())));
+  return std::max(1.0, std::floor(spacing / (2.02 * tol)));
+}
+
 // file vertex -> representative file vertex. A vertex joins the lowest-index earlier representative within
-// `tol` (Euclidean). Cells are h = 2.02·tol wide, so along each axis a partner lies in this cell or the one on
-// the side of the cell half the point is in: 8 cells hold every candidate, with 0.01·tol to spare for rounding
-// near cell boundaries.
+// `tol` (Euclidean). Cells are h = 2.02·tol·k wide (k ≥ 1, cellScale), so along each axis a partner lies in
+// this cell or, when the point is within h/2k = 1.01·tol of a side, the cell on that side (k = 1: the side
+// of the cell half it is in): at most 8 cells hold every candidate, with 0.01·tol to spare for rounding near
+// cell boundaries. The result is the same for every k: the candidates are complete, the lowest index wins.
 std::vector<uint32_t> weld(const std::vector<Vec3>& p, double tol) {
   const size_t n = p.size();
   std::vector<uint32_t> rep(n);
@@ -85,9 +103,10 @@ std::vector<uint32_t> weld(const std::vector<Vec3>& p, double tol) {
   for (const Vec3& x : p)
     if (x.allFinite()) lo = lo.cwiseMin(x), hi = hi.cwiseMax(x);
   if (!lo.allFinite()) return rep;  // nothing finite
-  const double h = 2.02 * tol;
   // Cell indices must fit comfortably in int64; a tolerance this small only welds exact duplicates.
-  const bool exactOnly = !(tol > 0) || (hi - lo).maxCoeff() / h > 1e15;
+  const bool exactOnly = !(tol > 0) || (hi - lo).maxCoeff() / (2.02 * tol) > 1e15;
+  const double k = exactOnly ? 1 : cellScale(p, tol, (hi - lo).maxCoeff());
+  const double h = 2.02 * tol * k, edge = 0.5 / k;  // edge: 1.01·tol in cell units
   CellTable table(n);
   std::vector<uint32_t> next(n, CellTable::kNone);
   for (size_t i = 0; i < n; ++i) {
@@ -100,12 +119,14 @@ std::vector<uint32_t> weld(const std::vector<Vec3>& p, double tol) {
         if (p[r] == p[i]) best = std::min(best, r);
     } else {
       int side[3];
-      for (int k = 0; k < 3; ++k) {
-        const double u = (p[i][k] - lo[k]) / h;
-        cell[k] = int64_t(std::floor(u));
-        side[k] = u - double(cell[k]) < 0.5 ? -1 : 1;
+      for (int a = 0; a < 3; ++a) {
+        const double u = (p[i][a] - lo[a]) / h;
+        cell[a] = int64_t(std::floor(u));
+        const double f = u - double(cell[a]);
+        side[a] = f < edge ? -1 : f >= 1 - edge ? 1 : 0;
       }
       for (int m = 0; m < 8; ++m) {
+        if (((m & 1) && !side[0]) || ((m & 2) && !side[1]) || ((m & 4) && !side[2])) continue;
         const Cell c{cell[0] + ((m & 1) ? side[0] : 0), cell[1] + ((m & 2) ? side[1] : 0),
                      cell[2] + ((m & 4) ? side[2] : 0)};
         for (uint32_t r = table.find(c); r != CellTable::kNone; r = next[r])

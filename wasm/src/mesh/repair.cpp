@@ -34,13 +34,21 @@ double loopPerimeter(const PolyMesh& m, const std::vector<uint32_t>& loop) {
 // Shortest edge-path distance from the vertices of `sources`. Ties pop in vertex order: deterministic.
 Eigen::VectorXd graphDistance(const PolyMesh& m, const std::vector<uint32_t>& sources) {
   const size_t nv = m.vertexCount();
-  std::vector<std::vector<uint32_t>> adj(nv);
+  // Neighbours in CSR (one allocation, not one per vertex), in the order the faces list them.
+  std::vector<uint32_t> start(nv + 1, 0), adj(2 * m.faceVerts.size());
+  for (size_t f = 0; f < m.faceCount(); ++f) {
+    const uint32_t* v = m.face(f);
+    const size_t n = m.faceSize(f);
+    for (size_t i = 0; i < n; ++i) ++start[v[i] + 1], ++start[v[(i + 1) % n] + 1];
+  }
+  for (size_t i = 0; i < nv; ++i) start[i + 1] += start[i];
+  std::vector<uint32_t> at(start.begin(), start.end() - 1);
   for (size_t f = 0; f < m.faceCount(); ++f) {
     const uint32_t* v = m.face(f);
     const size_t n = m.faceSize(f);
     for (size_t i = 0; i < n; ++i) {
-      adj[v[i]].push_back(v[(i + 1) % n]);
-      adj[v[(i + 1) % n]].push_back(v[i]);
+      adj[at[v[i]]++] = v[(i + 1) % n];
+      adj[at[v[(i + 1) % n]]++] = v[i];
     }
   }
   Eigen::VectorXd d = Eigen::VectorXd::Constant(Eigen::Index(nv), std::numeric_limits<double>::infinity());
@@ -54,7 +62,8 @@ Eigen::VectorXd graphDistance(const PolyMesh& m, const std::vector<uint32_t>& so
     const auto [dist, v] = queue.top();
     queue.pop();
     if (dist > d[v]) continue;
-    for (uint32_t w : adj[v]) {
+    for (uint32_t k = start[v]; k < start[v + 1]; ++k) {
+      const uint32_t w = adj[k];
       const double nd = dist + (m.positions[w] - m.positions[v]).norm();
       if (nd < d[w]) {
         d[w] = nd;

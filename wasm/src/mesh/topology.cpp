@@ -21,6 +21,34 @@ struct HalfEdge {
   }
 };
 
+// Sorting a small run of elements by `less` (insertion sort: runs here are a vertex's few edges).
+template <class T, class Less>
+void sortRun(T* b, T* e, Less less) {
+  for (T* i = b + 1; i < e; ++i) {
+    T x = *i;
+    T* j = i;
+    for (; j > b && less(x, *(j - 1)); --j) *j = *(j - 1);
+    *j = x;
+  }
+}
+
+// Items bucketed by key(item) < buckets (a counting sort, stable), then each bucket sorted by `less`: the order
+// of one std::sort by `less` when key is its leading field, in linear time (a vertex has few edges).
+template <class T, class Key, class Less>
+void bucketSort(std::vector<T>& items, size_t buckets, Key key, Less less) {
+  std::vector<uint32_t> start(buckets + 1, 0);
+  for (const T& x : items) ++start[key(x) + 1];
+  for (size_t b = 0; b < buckets; ++b) start[b + 1] += start[b];
+  std::vector<T> out(items.size());
+  std::vector<uint32_t> at(start.begin(), start.end() - 1);
+  for (const T& x : items) out[at[key(x)]++] = x;
+  for (size_t b = 0; b < buckets; ++b) {
+    if (start[b + 1] - start[b] > 32) std::sort(out.data() + start[b], out.data() + start[b + 1], less);
+    else sortRun(out.data() + start[b], out.data() + start[b + 1], less);
+  }
+  items.swap(out);
+}
+
 std::vector<HalfEdge> sortedHalfEdges(const PolyMesh& m) {
   std::vector<HalfEdge> h;
   h.reserve(m.faceVerts.size());
@@ -32,7 +60,8 @@ std::vector<HalfEdge> sortedHalfEdges(const PolyMesh& m) {
       h.push_back({std::min(a, b), std::max(a, b), a, b, uint32_t(f)});
     }
   }
-  std::sort(h.begin(), h.end());
+  bucketSort(h, m.vertexCount(), [](const HalfEdge& e) { return e.lo; },
+             [](const HalfEdge& a, const HalfEdge& b) { return a < b; });
   return h;
 }
 
@@ -69,7 +98,7 @@ size_t countNonManifoldVertices(const PolyMesh& m) {
       spokes.push_back({m.faceVerts[c], m.faceVerts[s + (i + 1) % n], c});
     }
   }
-  std::sort(spokes.begin(), spokes.end(), [](const Spoke& a, const Spoke& b) {
+  bucketSort(spokes, m.vertexCount(), [](const Spoke& s) { return s.v; }, [](const Spoke& a, const Spoke& b) {
     return std::tie(a.v, a.w, a.corner) < std::tie(b.v, b.w, b.corner);
   });
   std::vector<uint32_t> parent(m.faceVerts.size());
@@ -101,7 +130,8 @@ std::vector<std::vector<uint32_t>> boundaryLoops(const std::vector<HalfEdge>& h,
     inc.emplace_back(edges[e].from, false, edges[e].to, e);
     inc.emplace_back(edges[e].to, true, edges[e].from, e);
   }
-  std::sort(inc.begin(), inc.end());
+  using Inc = std::tuple<uint32_t, bool, uint32_t, uint32_t>;
+  bucketSort(inc, nv, [](const Inc& t) { return std::get<0>(t); }, [](const Inc& a, const Inc& b) { return a < b; });
   std::vector<uint32_t> start(nv + 1, 0);
   for (const auto& t : inc) ++start[std::get<0>(t) + 1];
   for (size_t v = 0; v < nv; ++v) start[v + 1] += start[v];

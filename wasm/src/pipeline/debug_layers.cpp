@@ -70,11 +70,23 @@ void Pipeline::Impl::rebuildStaticDebug() {
       edges.emplace_back(std::min(a, b), std::max(a, b));
     }
   }
-  std::sort(edges.begin(), edges.end());
-  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
-  for (const auto& e : edges) {
-    d.meshEdges.push_back(e.first);
-    d.meshEdges.push_back(e.second);
+  // Sorted and unique, bucketed by the lower vertex (a counting sort; each vertex has few edges): the order of
+  // one std::sort, in linear time.
+  std::vector<uint32_t> start(mesh.vertexCount() + 1, 0), others(edges.size());
+  for (const auto& e : edges) ++start[e.first + 1];
+  for (size_t v = 0; v < mesh.vertexCount(); ++v) start[v + 1] += start[v];
+  std::vector<uint32_t> at(start.begin(), start.end() - 1);
+  for (const auto& e : edges) others[at[e.first]++] = e.second;
+  d.meshEdges.reserve(edges.size());
+  for (size_t v = 0; v < mesh.vertexCount(); ++v) {
+    uint32_t* b = others.data() + start[v];
+    uint32_t* e = others.data() + start[v + 1];
+    std::sort(b, e);
+    for (uint32_t* w = b; w < e; ++w) {
+      if (w > b && *w == *(w - 1)) continue;
+      d.meshEdges.push_back(uint32_t(v));
+      d.meshEdges.push_back(*w);
+    }
   }
   d.vertexTube.assign(cleanVertexTube.begin(), cleanVertexTube.end());
 }
