@@ -32,6 +32,17 @@ struct Tokens {
 };
 
 bool parseInt(std::string_view s, int64_t& out) {
+  // Common case by hand, [-] and at most 18 digits (no overflow); the rest as from_chars reads it.
+  const size_t sign = !s.empty() && s[0] == '-' ? 1 : 0;
+  if (s.size() > sign && s.size() - sign <= 18) {
+    int64_t v = 0;
+    size_t i = sign;
+    for (; i < s.size() && s[i] >= '0' && s[i] <= '9'; ++i) v = v * 10 + (s[i] - '0');
+    if (i == s.size()) {
+      out = sign ? -v : v;
+      return true;
+    }
+  }
   if (s.empty()) return false;
   const char* b = s.data();
   if (*b == '+') ++b;  // from_chars rejects a leading '+'
@@ -101,7 +112,9 @@ class ObjReader {
   explicit ObjReader(std::string_view bytes) : bytes_(bytes) {}
 
   R run() {
-    std::string joined;  // only used for `\` continuations
+    // No destructible local lives across the loop: in wasm (JS exceptions) every call that may throw while one
+    // does goes through an invoke_* trampoline in JS, which was a third of the parse.
+    std::string& joined = joined_;  // only used for `\` continuations
     size_t pos = 0, physicalLine = 0;
     while (pos < bytes_.size()) {
       const size_t startLine = physicalLine + 1;
@@ -131,8 +144,9 @@ class ObjReader {
     return !s.empty() && s.back() == '\\';
   }
   std::string_view nextPhysical(size_t& pos, size_t& lineNo) const {
-    size_t nl = bytes_.find('\n', pos);
-    if (nl == std::string_view::npos) nl = bytes_.size();
+    // A plain loop: lines are short, and wasm's memchr (find) cost more than the scan.
+    size_t nl = pos;
+    while (nl < bytes_.size() && bytes_[nl] != '\n') ++nl;
     std::string_view line = bytes_.substr(pos, nl - pos);
     pos = nl + 1;
     ++lineNo;
@@ -144,8 +158,11 @@ class ObjReader {
   }
 
   Status statement(std::string_view line, size_t lineNo) {
-    const size_t hash = line.find('#');
-    if (hash != std::string_view::npos) line = line.substr(0, hash);
+    for (size_t i = 0; i < line.size(); ++i)
+      if (line[i] == '#') {
+        line = line.substr(0, i);
+        break;
+      }
     Tokens tokens{line};
     const std::string_view keyword = tokens.next();
     if (keyword.empty()) return Status::success();
@@ -284,6 +301,7 @@ class ObjReader {
   }
 
   std::string_view bytes_;
+  std::string joined_;
   PolyMesh mesh_;
   std::vector<Vec2> texcoords_;
   std::vector<Vec3> colors_;
