@@ -155,13 +155,18 @@ function restyle(session: CoreSession, r: RestyleSpec, repeat: number) {
 /**
  * One memory pass (issue 11): write a Float32Array the size of the positions buffer once, the value depending on the
  * index so the stores stay. A first pass faults the pages in, then `passes` timed ones (median): what one write of
- * the strand buffers costs at best in this runtime, the unit the figures are also given in.
+ * the strand buffers costs at best in this runtime, the unit the figures are also given in. The values come from a
+ * 64 K-float block copied along the array: an element-by-element JS loop measures V8 (~160 ms here), not memory.
  */
 function memoryPass(floats: number, passes: number) {
   const a = new Float32Array(floats);
+  const block = new Float32Array(Math.min(floats, 1 << 16));
   const pass = (salt: number): number => {
     const start = performance.now();
-    for (let i = 0; i < floats; i++) a[i] = (i & 1023) + salt;
+    for (let i = 0; i < block.length; i++) block[i] = (i & 1023) + salt;
+    for (let at = 0; at < floats; at += block.length) {
+      a.set(at + block.length <= floats ? block : block.subarray(0, floats - at), at);
+    }
     const ms = performance.now() - start;
     if (floats > 0 && Number.isNaN(a[floats >> 1])) throw new Error('memory pass: unreachable');
     return ms;
