@@ -3,6 +3,7 @@
 #include <charconv>
 #include <limits>
 #include <new>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -31,11 +32,56 @@ struct Tokens {
 };
 
 bool parseInt(std::string_view s, int64_t& out) {
+  // Common case by hand, [-] and at most 18 digits (no overflow); the rest as from_chars reads it.
+  const size_t sign = !s.empty() && s[0] == '-' ? 1 : 0;
+  if (s.size() > sign && s.size() - sign <= 18) {
+    int64_t v = 0;
+    size_t i = sign;
+    for (; i < s.size() && s[i] >= '0' && s[i] <= '9'; ++i) v = v * 10 + (s[i] - '0');
+    if (i == s.size()) {
+      out = sign ? -v : v;
+      return true;
+    }
+  }
   if (s.empty()) return false;
   const char* b = s.data();
   if (*b == '+') ++b;  // from_chars rejects a leading '+'
   const auto [ptr, ec] = std::from_chars(b, s.data() + s.size(), out);
   return ec == std::errc() && ptr == s.data() + s.size();
+}
+
+// parseDecimal's result for the common plain decimal, in one pass: [sign] digits [. digits], at most 15
+// significant digits and 22 fraction digits (Clinger's exact case, as in parseDecimal). Anything else (an
+// exponent, inf/nan, more digits, a bad character) goes to parseDecimal itself, so every result is its result.
+std::optional<double> parseNumber(std::string_view t) {
+  static constexpr double kPow10[] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,  1e8,  1e9,  1e10, 1e11,
+                                      1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+  size_t i = 0;
+  const bool negative = !t.empty() && t[0] == '-';
+  if (!t.empty() && (t[0] == '-' || t[0] == '+')) ++i;
+  uint64_t digits = 0;
+  int count = 0, fraction = 0, mantissaDigits = 0;
+  bool inFraction = false;
+  for (; i < t.size(); ++i) {
+    const char c = t[i];
+    if (c == '.' && !inFraction) {
+      inFraction = true;
+      continue;
+    }
+    if (c < '0' || c > '9') return parseDecimal(t);
+    ++mantissaDigits;
+    if (digits == 0 && c == '0') {  // leading zeros carry no digits
+      fraction += inFraction;
+      continue;
+    }
+    if (++count > 15) return parseDecimal(t);
+    digits = digits * 10 + uint64_t(c - '0');
+    fraction += inFraction;
+  }
+  if (mantissaDigits == 0 || fraction > 22) return parseDecimal(t);
+  const double sign = negative ? -1.0 : 1.0;
+  if (digits == 0) return sign * 0.0;
+  return sign * (fraction > 0 ? double(digits) / kPow10[fraction] : double(digits) * kPow10[0]);
 }
 
 bool isIdentifier(std::string_view s) {
@@ -66,7 +112,9 @@ class ObjReader {
   explicit ObjReader(std::string_view bytes) : bytes_(bytes) {}
 
   R run() {
-    std::string joined;  // only used for `\` continuations
+    // No destructible local lives across the loop: in wasm (JS exceptions) every call that may throw while one
+    // does goes through an invoke_* trampoline in JS, which was a third of the parse.
+    std::string& joined = joined_;  // only used for `\` continuations
     size_t pos = 0, physicalLine = 0;
     while (pos < bytes_.size()) {
       const size_t startLine = physicalLine + 1;
@@ -96,8 +144,9 @@ class ObjReader {
     return !s.empty() && s.back() == '\\';
   }
   std::string_view nextPhysical(size_t& pos, size_t& lineNo) const {
-    size_t nl = bytes_.find('\n', pos);
-    if (nl == std::string_view::npos) nl = bytes_.size();
+    // A plain loop: lines are short, and wasm's memchr (find) cost more than the scan.
+    size_t nl = pos;
+    while (nl < bytes_.size() && bytes_[nl] != '\n') ++nl;
     std::string_view line = bytes_.substr(pos, nl - pos);
     pos = nl + 1;
     ++lineNo;
@@ -109,8 +158,11 @@ class ObjReader {
   }
 
   Status statement(std::string_view line, size_t lineNo) {
-    const size_t hash = line.find('#');
-    if (hash != std::string_view::npos) line = line.substr(0, hash);
+    for (size_t i = 0; i < line.size(); ++i)
+      if (line[i] == '#') {
+        line = line.substr(0, i);
+        break;
+      }
     Tokens tokens{line};
     const std::string_view keyword = tokens.next();
     if (keyword.empty()) return Status::success();
@@ -129,7 +181,7 @@ class ObjReader {
   Status numbers(Tokens& tokens, size_t lineNo, double* out, int maxCount, int& count) {
     count = 0;
     for (std::string_view t = tokens.next(); !t.empty(); t = tokens.next()) {
-      const std::optional<double> x = parseDecimal(t);
+      const std::optional<double> x = parseNumber(t);
       if (!x) return error(lineNo, "bad number '" + std::string(t.substr(0, 32)) + "'");
       if (count < maxCount) out[count] = *x;
       ++count;
@@ -249,6 +301,7 @@ class ObjReader {
   }
 
   std::string_view bytes_;
+  std::string joined_;
   PolyMesh mesh_;
   std::vector<Vec2> texcoords_;
   std::vector<Vec3> colors_;
