@@ -244,7 +244,7 @@ describe('style, fracture, links, exports and education in Chromium', () => {
   });
 
   it('a branching sample grooms as one lock per spike; the segments step shows it; the CLI agrees', { timeout: 240000 }, async () => {
-    const s = await page.evaluate(() => window.hairtubes!.loadSample('spiky_hairdo'));
+    const s = (await page.evaluate(() => window.hairtubes!.loadSample('spiky_hairdo')))!;
     expect(s.errors).toEqual([]);
     expect(s.tubes).toBe(1);
     const hairs = await page.evaluate(() => window.hairtubes!.state.params.hairsPerTube);
