@@ -11,6 +11,7 @@
 
 #include "hairtubes/pipeline.h"
 #include "hairtubes/segments.h"
+#include "mesh_distance.h"
 #include "tubegen.h"
 
 using namespace hairtubes;
@@ -51,37 +52,6 @@ double windingNumber(const PolyMesh& m, const Vec3& p) {
     }
   }
   return total / (4 * kPi);
-}
-
-double pointTriangleDistance(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
-  // Closest point by the triangle's Voronoi regions (Ericson, Real-Time Collision Detection §5.1.5).
-  const Vec3 ab = b - a, ac = c - a, ap = p - a;
-  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
-  if (d1 <= 0 && d2 <= 0) return ap.norm();
-  const Vec3 bp = p - b;
-  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
-  if (d3 >= 0 && d4 <= d3) return bp.norm();
-  const double vc = d1 * d4 - d3 * d2;
-  if (vc <= 0 && d1 >= 0 && d3 <= 0) return (p - (a + ab * (d1 / (d1 - d3)))).norm();
-  const Vec3 cp = p - c;
-  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
-  if (d6 >= 0 && d5 <= d6) return cp.norm();
-  const double vb = d5 * d2 - d1 * d6;
-  if (vb <= 0 && d2 >= 0 && d6 <= 0) return (p - (a + ac * (d2 / (d2 - d6)))).norm();
-  const double va = d3 * d6 - d5 * d4;
-  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) return (p - (b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6))))).norm();
-  const double denom = 1 / (va + vb + vc);
-  return (p - (a + ab * (vb * denom) + ac * (vc * denom))).norm();
-}
-
-double surfaceDistance(const PolyMesh& m, const Vec3& p) {
-  double best = std::numeric_limits<double>::infinity();
-  for (size_t f = 0; f < m.faceCount(); ++f) {
-    const uint32_t* v = m.face(f);
-    for (size_t i = 1; i + 1 < m.faceSize(f); ++i)
-      best = std::min(best, pointTriangleDistance(p, m.positions[v[0]], m.positions[v[i]], m.positions[v[i + 1]]));
-  }
-  return best;
 }
 
 struct Groomed {
@@ -191,7 +161,7 @@ void expectTreeOfStrands(const PolyMesh& mesh, const SkinSpec* spec, const Expec
     const Vec3 q(P[i * 3], P[i * 3 + 1], P[i * 3 + 2]);
     ++tested;
     if (windingNumber(closed, q) > 0.5) continue;
-    if (surfaceDistance(closed, q) < onSurface) continue;  // on the surface or an open end's cap
+    if (meshdist::distanceToMesh(closed, q) < onSurface) continue;  // on the surface or an open end's cap
     ++outside;
   }
   EXPECT_LE(double(outside), 0.01 * double(tested)) << outside << " of " << tested << " points outside";

@@ -18,6 +18,25 @@ void appendPoints(std::vector<float>& dst, const std::vector<Vec3>& pts) {
   }
 }
 
+// One tube's (or segment's) traced isolines, rings and medial axis.
+void appendRingLayers(const RingSet& rs, DebugLayers& d) {
+  for (size_t i = 0; i < rs.tracedIsolines.size(); ++i) {
+    const Isoline& line = rs.tracedIsolines[i];
+    appendPoints(d.isolinePoints, line.points);
+    if (line.closed && !line.points.empty()) appendPoints(d.isolinePoints, {line.points.front()});
+    d.isolineOffsets.push_back(uint32_t(d.isolinePoints.size() / 3));
+    const bool kept = i < rs.tracedKept.size() && rs.tracedKept[i];
+    d.isolineFlags.push_back((line.closed ? 1u : 0u) | (kept ? 2u : 0u));
+  }
+  for (const Ring& ring : rs.rings) {
+    appendPoints(d.ringPoints, ring.points);
+    d.ringOffsets.push_back(uint32_t(d.ringPoints.size() / 3));
+    d.ringFlags.push_back((ring.interpolated ? 1u : 0u) | (ring.pole ? 2u : 0u) | (ring.flat ? 4u : 0u));
+  }
+  appendPoints(d.medialPoints, rs.medialAxis);
+  d.medialOffsets.push_back(uint32_t(d.medialPoints.size() / 3));
+}
+
 }  // namespace
 
 // A branching tube's layers: the distance from its root as the field (normalised), each segment's traced
@@ -30,23 +49,7 @@ void Pipeline::Impl::appendBranching(const TubeState& t, DebugLayers& d) const {
     d.field[t.tube.cleanVertex[v]] = float(dmax > 0 ? tree.distance[Eigen::Index(v)] / dmax : 0.0);
     if (tree.vertexSegment[v] >= 0) d.segment[t.tube.cleanVertex[v]] = float(tree.vertexSegment[v]);
   }
-  for (const RingSet& rs : t.segmentRings.value) {
-    for (size_t i = 0; i < rs.tracedIsolines.size(); ++i) {
-      const Isoline& line = rs.tracedIsolines[i];
-      appendPoints(d.isolinePoints, line.points);
-      if (line.closed && !line.points.empty()) appendPoints(d.isolinePoints, {line.points.front()});
-      d.isolineOffsets.push_back(uint32_t(d.isolinePoints.size() / 3));
-      const bool kept = i < rs.tracedKept.size() && rs.tracedKept[i];
-      d.isolineFlags.push_back((line.closed ? 1u : 0u) | (kept ? 2u : 0u));
-    }
-    for (const Ring& ring : rs.rings) {
-      appendPoints(d.ringPoints, ring.points);
-      d.ringOffsets.push_back(uint32_t(d.ringPoints.size() / 3));
-      d.ringFlags.push_back((ring.interpolated ? 1u : 0u) | (ring.pole ? 2u : 0u) | (ring.flat ? 4u : 0u));
-    }
-    appendPoints(d.medialPoints, rs.medialAxis);
-    d.medialOffsets.push_back(uint32_t(d.medialPoints.size() / 3));
-  }
+  for (const RingSet& rs : t.segmentRings.value) appendRingLayers(rs, d);
 }
 
 void Pipeline::Impl::rebuildStaticDebug() {
@@ -122,27 +125,12 @@ void Pipeline::Impl::rebuildDynamicDebug() {
       if (cleanVertexTube[t.tube.cleanVertex[v]] != t.tube.id) continue;
       d.field[t.tube.cleanVertex[v]] = float(t.oriented.values[Eigen::Index(v)]);
     }
-    const RingSet& rs = t.rings.value;
-    for (size_t i = 0; i < rs.tracedIsolines.size(); ++i) {
-      const Isoline& line = rs.tracedIsolines[i];
-      appendPoints(d.isolinePoints, line.points);
-      if (line.closed && !line.points.empty()) appendPoints(d.isolinePoints, {line.points.front()});
-      d.isolineOffsets.push_back(uint32_t(d.isolinePoints.size() / 3));
-      const bool kept = i < rs.tracedKept.size() && rs.tracedKept[i];
-      d.isolineFlags.push_back((line.closed ? 1u : 0u) | (kept ? 2u : 0u));
-    }
+    appendRingLayers(t.rings.value, d);
     if (params.geodesic && size_t(t.geodesic.size()) >= t.tube.cleanVertex.size()) {
       for (size_t v = 0; v < t.tube.cleanVertex.size(); ++v)
         if (cleanVertexTube[t.tube.cleanVertex[v]] == t.tube.id)
           d.geodesic[t.tube.cleanVertex[v]] = float(t.geodesic[Eigen::Index(v)]);
     }
-    for (const Ring& ring : t.rings.value.rings) {
-      appendPoints(d.ringPoints, ring.points);
-      d.ringOffsets.push_back(uint32_t(d.ringPoints.size() / 3));
-      d.ringFlags.push_back((ring.interpolated ? 1u : 0u) | (ring.pole ? 2u : 0u) | (ring.flat ? 4u : 0u));
-    }
-    appendPoints(d.medialPoints, t.rings.value.medialAxis);
-    d.medialOffsets.push_back(uint32_t(d.medialPoints.size() / 3));
     for (const std::vector<Vec3>& outline : t.cellOutlines) {
       if (outline.empty()) continue;
       appendPoints(d.cellPoints, outline);
