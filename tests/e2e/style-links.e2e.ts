@@ -244,6 +244,11 @@ describe('style, fracture, links, exports and education in Chromium', () => {
   });
 
   it('a branching sample grooms as one lock per spike; the segments step shows it; the CLI agrees', { timeout: 240000 }, async () => {
+    // On a groom with no branching tube the step says so.
+    await page.evaluate(() => window.hairtubes!.education.setStep('seg'));
+    await page.locator('.edu-panel[data-step="seg"]').waitFor({ state: 'visible', timeout: 60000 });
+    expect(await page.locator('.edu-panel .edu-note').innerText()).toMatch(/^No tube of this groom branches/);
+    await page.evaluate(() => window.hairtubes!.education.setStep('off'));
     const s = (await page.evaluate(() => window.hairtubes!.loadSample('spiky_hairdo')))!;
     expect(s.errors).toEqual([]);
     expect(s.tubes).toBe(1);

@@ -105,7 +105,7 @@ export function installEducation(host: EducationHost): { automation: EducationAu
     }
     const keys = '← / → change the step.';
     if (step === 'seg' && !(controller.last?.result.stats.tubes ?? []).some((t) => t.segments && (selected < 0 || t.id === selected))) {
-      return `${selected >= 0 ? `Tube ${selected} does` : 'No tube of this groom does'} not branch: every simple tube is one segment. ${keys}`;
+      return `${selected >= 0 ? `Tube ${selected} does not branch` : 'No tube of this groom branches'}: every simple tube is one segment. ${keys}`;
     }
     if (plotted) return selected >= 0 ? keys : `Plotting tube ${plotTube}: click a tube to plot another. ${keys}`;
     return selected >= 0 ? `Showing tube ${selected}; Escape shows every tube. ${keys}` : `Click a tube to focus on it. ${keys}`;
