@@ -47,9 +47,10 @@ struct SegmentTree {
   std::vector<std::string> warnings;
 };
 
-// Does a failed field read as a piece whose level sets split (so segmentTube applies)? True when the piece has
-// three or more boundary loops, or a tried field's level set had two or more closed loops (field.h's reasons).
-bool looksBranching(const Topology& topo, const Status& fieldFailure);
+// Does a failed field (or its rings) read as a piece whose level sets split (so segmentTube applies)? True when
+// the piece has three or more boundary loops, or a level set had two or more closed loops (field.h's and
+// rings.cpp's reasons).
+bool looksBranching(const Topology& topo, const Status& failure);
 
 // Segment one piece. `ops` must be buildOperators(tube.mesh, λ); `tieHint` breaks root ties (the groom's
 // bounding-box centre, as orientField). `flip` roots the piece at its other candidate: the widest other open

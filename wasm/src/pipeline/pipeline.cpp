@@ -16,7 +16,6 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
-#include <cctype>
 #include <chrono>
 #include <limits>
 
@@ -71,16 +70,6 @@ std::string fractureKey(const GroomParams& p, int tubeId) {
 template <class T>
 void append(std::vector<T>& dst, const std::vector<T>& src) {
   dst.insert(dst.end(), src.begin(), src.end());
-}
-
-// rings.cpp's reason for a level set of several closed loops ("… has 2 curve(s), 0 open …").
-bool ringsSplit(const Status& s) {
-  const std::string& m = s.message;
-  const size_t at = m.find(" curve(s), 0 open");
-  if (at == std::string::npos) return false;
-  size_t b = at;
-  while (b > 0 && std::isdigit(static_cast<unsigned char>(m[b - 1]))) --b;
-  return b < at && std::stoi(m.substr(b, at - b)) >= 2;
 }
 
 // Entries of the field lookaside cache (Impl::fieldCache), oldest use evicted first.
@@ -237,7 +226,7 @@ void Pipeline::Impl::groomTube(TubeState& t) {
     t.strandsKey.clear();
   }
   t.oriented = std::move(oriented);
-  if (!t.rings.ok() && ringsSplit(t.rings.status)) {
+  if (!t.rings.ok() && looksBranching(t.topo, t.rings.status)) {
     // The field passed its 15-level test, but a denser level found a second loop: an arm x1 missed.
     groomBranching(t);
     return;
@@ -304,8 +293,7 @@ void Pipeline::Impl::groomBranching(TubeState& t) {
     ensureOperators(t);
     const auto t0 = clock::now();
     t.tree = segmentTube(t.tube, t.topo, t.ops, params.field, groomCenter, flip);
-    t.segmentsMs = msSince(t0);
-    t.ms.segments = t.segmentsMs;
+    t.ms.segments = msSince(t0);
     t.treeKey = tk;
     t.segmentRingsKey.clear();
   }

@@ -44,7 +44,6 @@ struct Pipeline::Impl {
     bool branching = false;
     std::string treeKey;
     Result<SegmentTree> tree;
-    double segmentsMs = 0;
     std::string segmentRingsKey;
     Result<std::vector<RingSet>> segmentRings;
     std::string branchKey;
@@ -60,8 +59,8 @@ struct Pipeline::Impl {
     // Every strand set of the tube: the tube's own, or a branching tube's one per tip.
     std::vector<const StrandSet*> strandSets() const {
       std::vector<const StrandSet*> out;
-      if (!branching) out.push_back(&strands);
-      for (const StrandSet& s : branch.paths) if (branching) out.push_back(&s);
+      if (!branching) return {&strands};
+      for (const StrandSet& s : branch.paths) out.push_back(&s);
       return out;
     }
     size_t strandCount() const {

@@ -403,15 +403,17 @@ struct Corner {
 
 }  // namespace
 
-bool looksBranching(const Topology& topo, const Status& fieldFailure) {
+bool looksBranching(const Topology& topo, const Status& failure) {
   if (topo.boundaryLoops.size() >= 3) return true;
-  // field.h's reasons read "level 0.271 has 2 closed loops and 0 open arcs".
-  const std::string& m = fieldFailure.message;
-  for (size_t at = m.find(" closed loops"); at != std::string::npos; at = m.find(" closed loops", at + 1)) {
-    size_t b = at;
-    while (b > 0 && std::isdigit(static_cast<unsigned char>(m[b - 1]))) --b;
-    if (b < at && std::stoi(m.substr(b, at - b)) >= 2) return true;
-  }
+  // field.h's reasons read "level 0.271 has 2 closed loops and 0 open arcs"; rings.cpp's "level set 0.4 has
+  // 2 curve(s), 0 open" (every curve closed).
+  const std::string& m = failure.message;
+  for (const char* phrase : {" closed loops", " curve(s), 0 open"})
+    for (size_t at = m.find(phrase); at != std::string::npos; at = m.find(phrase, at + 1)) {
+      size_t b = at;
+      while (b > 0 && std::isdigit(static_cast<unsigned char>(m[b - 1]))) --b;
+      if (b < at && std::stoi(m.substr(b, at - b)) >= 2) return true;
+    }
   return false;
 }
 
