@@ -4,7 +4,9 @@
 #            (library + embind module build/wasm/hairtubes.{mjs,wasm})
 #   or with presets, from wasm/: cmake --preset native|native-sanitize|wasm, then cmake --build --preset <same>.
 # scripts/setup.sh runs both. Native and wasm must give bit-identical floating point results, so both builds
-# share the determinism flags below (no FMA contraction, no Eigen SIMD, no fast-math, no -msimd128).
+# share the determinism flags below (no FMA contraction, no Eigen SIMD, no fast-math). The wasm build has
+# -msimd128: the compiler's loop vectoriser keeps IEEE semantics (no reassociation, no contraction), so SIMD lanes
+# compute what the scalar code does, and the checksums say so (tests/unit: native = wasm).
 cmake_minimum_required(VERSION 3.20)
 project(hairtubes LANGUAGES CXX)
 
@@ -54,10 +56,12 @@ target_compile_definitions(ht_third_party INTERFACE EIGEN_DONT_VECTORIZE EIGEN_M
 
 # --- flags shared by everything we compile ---------------------------------------------------------------------
 add_library(ht_flags INTERFACE)
-target_compile_options(ht_flags INTERFACE -ffp-contract=off)
+# -fno-math-errno: sqrt need not set errno, so it compiles to the instruction (and vectorises); IEEE sqrt is
+# correctly rounded either way, so results do not change.
+target_compile_options(ht_flags INTERFACE -ffp-contract=off -fno-math-errno)
 if(EMSCRIPTEN)
   # Spectra throws; emcc disables C++ exceptions unless asked, at compile and at link time.
-  target_compile_options(ht_flags INTERFACE -fexceptions)
+  target_compile_options(ht_flags INTERFACE -fexceptions -msimd128)
   target_link_options(ht_flags INTERFACE -fexceptions)
 elseif(HAIRTUBES_SANITIZE)
   target_compile_options(ht_flags INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer)

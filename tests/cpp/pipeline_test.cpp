@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cmath>
+#include <functional>
 
 #include "hairtubes/pipeline.h"
 #include "tubegen.h"
@@ -317,4 +318,89 @@ TEST(Pipeline, RestyleReusingBuffersMatchesAFreshGroom) {
   EXPECT_EQ(a.rootUV, b.rootUV);
   EXPECT_EQ(a.color, b.color);
   EXPECT_EQ(a.offsets, b.offsets);
+}
+
+namespace {
+void expectSameBuffers(const StrandBuffers& a, const StrandBuffers& b, const std::string& step) {
+  SCOPED_TRACE(step);
+  EXPECT_EQ(a.positions, b.positions);
+  EXPECT_EQ(a.t, b.t);
+  EXPECT_EQ(a.width, b.width);
+  EXPECT_EQ(a.r, b.r);
+  EXPECT_EQ(a.theta, b.theta);
+  EXPECT_EQ(a.flags, b.flags);
+  EXPECT_EQ(a.clump, b.clump);
+  EXPECT_EQ(a.rootUV, b.rootUV);
+  EXPECT_EQ(a.color, b.color);
+  EXPECT_EQ(a.offsets, b.offsets);
+  EXPECT_EQ(a.tube, b.tube);
+}
+}  // namespace
+
+TEST(Pipeline, BuffersRewriteOnlyWhatChangedAndStillMatchAFreshGroom) {
+  // rebuildBuffers skips the arrays whose inputs did not change (BufferGroup): after any sequence of restyles
+  // every array must equal a fresh groom's, and the versions must say which arrays were rewritten.
+  tubegen::TubeSpec second = simpleSpec();
+  second.length = 3;
+  second.origin = Vec3(2, 0, 0);
+  const std::string two =
+      tubegen::toObj(tubegen::merge({tubegen::makeTube(simpleSpec()), tubegen::makeTube(second)}));
+  Pipeline reused;
+  ASSERT_TRUE(reused.loadMesh(two, "obj").ok());
+  GroomParams params = smallParams();
+  auto version = [&](const char* name) { return reused.bufferVersion(name); };
+  struct Step {
+    const char* name;
+    std::function<void(GroomParams&)> change;
+    std::vector<int> active;
+    bool positions, times, perStrand;  // which groups must be rewritten
+  };
+  const std::vector<Step> steps = {
+      {"first groom", [](GroomParams&) {}, {}, true, true, true},
+      {"frizz", [](GroomParams& p) { p.style.frizz.amplitude = 0.2; }, {}, true, false, false},
+      {"clump", [](GroomParams& p) { p.style.clump.count = 5; }, {}, true, false, false},
+      {"strays with length", [](GroomParams& p) { p.style.strays.percent = 10; p.style.strays.length = 0.5; }, {},
+       true, true, false},
+      {"stray amount", [](GroomParams& p) { p.style.strays.amount = 0.9; }, {}, true, true, false},
+      {"stray length back to 0", [](GroomParams& p) { p.style.strays.length = 0; }, {}, true, true, false},
+      {"same params", [](GroomParams&) {}, {}, false, false, false},
+      {"geodesic layer only", [](GroomParams& p) { p.geodesic = true; }, {}, false, false, false},
+      {"hairs", [](GroomParams& p) { p.strands.hairsPerTube = 220; }, {}, true, true, true},
+      {"one tube active", [](GroomParams&) {}, {1}, true, true, true},
+      {"style off", [](GroomParams& p) { p.style = StyleParams{}; }, {1}, true, false, false},
+      {"both again", [](GroomParams&) {}, {}, true, true, true},
+  };
+  for (const Step& step : steps) {
+    const uint32_t p0 = version("positions"), t0 = version("t"), s0 = version("r");
+    step.change(params);
+    ASSERT_TRUE(reused.setParams(params).ok()) << step.name;
+    reused.setActiveTubes(step.active);
+    ASSERT_TRUE(reused.run().ok());
+    EXPECT_EQ(version("positions") != p0, step.positions) << step.name;
+    EXPECT_EQ(version("flags"), version("positions")) << step.name;
+    EXPECT_EQ(version("t") != t0, step.times) << step.name;
+    EXPECT_EQ(version("width"), version("t")) << step.name;
+    EXPECT_EQ(version("r") != s0, step.perStrand) << step.name;
+    EXPECT_EQ(version("offsets"), version("r")) << step.name;
+    Pipeline fresh;
+    ASSERT_TRUE(fresh.loadMesh(two, "obj").ok());
+    fresh.setParams(params);
+    fresh.setActiveTubes(step.active);
+    ASSERT_TRUE(fresh.run().ok());
+    expectSameBuffers(reused.buffers(), fresh.buffers(), step.name);
+  }
+  EXPECT_EQ(reused.bufferVersion("no such array"), 0u);
+}
+
+TEST(Pipeline, AGroomWithNoHairStillHasOneOffset) {
+  // Nothing grooms (the only tube is refused): the buffers are empty but well formed, offsets = [0].
+  Pipeline p;
+  ASSERT_TRUE(p.loadMesh(tubegen::toObj(tubegen::makeTube(simpleSpec())), "obj").ok());
+  GroomParams params = smallParams();
+  p.setParams(params);
+  p.setActiveTubes({7});  // no such tube: nothing is groomed
+  ASSERT_TRUE(p.run().ok());
+  EXPECT_EQ(p.buffers().offsets, std::vector<uint32_t>{0});
+  EXPECT_TRUE(p.buffers().positions.empty());
+  EXPECT_GT(p.bufferVersion("offsets"), 0u);
 }

@@ -138,6 +138,46 @@ describe('CoreSession', () => {
     expect(first.buffers.offsets.length).toBe(401);
   });
 
+  it('run({ reuse }) copies out only the arrays the core rewrote, and the result equals a fresh groom', () => {
+    const bytes = fixture('tube_quads.obj');
+    const s = open();
+    s.loadMesh(bytes, 'obj');
+    s.setParams({ hairsPerTube: 400 });
+    const first = s.run({ debug: false });
+    // Frizz moves the points: positions and labels are new copies, t, width and the per-strand arrays are held.
+    s.setParams({ frizz: { amplitude: 0.2 } });
+    const frizzed = s.run({ debug: false, reuse: first.buffers });
+    expect(frizzed.buffers.positions).not.toBe(first.buffers.positions);
+    expect(frizzed.buffers.flags).not.toBe(first.buffers.flags);
+    for (const name of ['t', 'width', 'r', 'theta', 'rootUV', 'color', 'offsets', 'tube'] as const) {
+      expect(frizzed.buffers[name], name).toBe(first.buffers[name]);
+    }
+    // Strays that change length rewrite t and width; a new hair count rewrites everything.
+    s.setParams({ strays: { percent: 20, length: 0.5 } });
+    const strays = s.run({ debug: false, reuse: frizzed.buffers });
+    expect(strays.buffers.t).not.toBe(frizzed.buffers.t);
+    expect(strays.buffers.r).toBe(frizzed.buffers.r);
+    s.setParams({ hairsPerTube: 300 });
+    const fewer = s.run({ debug: false, reuse: strays.buffers });
+    expect(fewer.buffers.r).not.toBe(strays.buffers.r);
+    expect(fewer.buffers.r.length).toBe(300);
+    // Only the previous run's buffers can be reused, and a transferred (detached) array is copied again.
+    const stale = s.run({ debug: false, reuse: first.buffers });
+    expect(stale.buffers.t).not.toBe(first.buffers.t);
+    structuredClone(stale.buffers.t, { transfer: [stale.buffers.t.buffer] });
+    const afterTransfer = s.run({ debug: false, reuse: stale.buffers });
+    expect(afterTransfer.buffers.t.length).toBe(fewer.buffers.t.length);
+    expect(afterTransfer.buffers.t).toEqual(fewer.buffers.t);
+    expect(afterTransfer.buffers.r).toBe(stale.buffers.r);
+
+    const fresh = open();
+    fresh.loadMesh(bytes, 'obj');
+    fresh.setParams(s.params());
+    const expected = fresh.run({ debug: false });
+    for (const name of STRAND_BUFFER_NAMES) expect(afterTransfer.buffers[name], name).toEqual(expected.buffers[name]);
+    expect(afterTransfer.stats.checksum).toBe(expected.stats.checksum);
+  });
+
   it('transferList gives each copied ArrayBuffer once', () => {
     const s = open();
     s.loadMesh(fixture('tube_quads.obj'), 'obj');

@@ -7,7 +7,7 @@ import { spawnSync } from 'node:child_process';
 import { existsSync, mkdirSync, readFileSync, writeFileSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
 import { loadCoreNode } from '../../web/core/loadCoreNode';
-import { CoreSession, type GroomParamsPatch, type GroomStats, type HairtubesCore, type StageCounters } from '../../web/core/session';
+import { CoreSession, type GroomParamsPatch, type GroomStats, type HairtubesCore, type StageCounters, type StrandBuffers } from '../../web/core/session';
 
 const root = fileURLToPath(new URL('../../', import.meta.url));
 const groomPath = `${root}build/fixtures/benchmark_groom.obj`;
@@ -123,7 +123,12 @@ function activate(session: CoreSession, tubes: number): void {
   if (tubes < session.tubeCount()) session.setActiveTubes([...Array(tubes).keys()]);
 }
 
-function restyle(session: CoreSession, r: RestyleSpec, repeat: number) {
+/** The strand buffers the bench holds from its last run: a restyle copies out only the arrays that changed. */
+interface Held {
+  buffers?: StrandBuffers;
+}
+
+function restyle(session: CoreSession, r: RestyleSpec, repeat: number, held: Held) {
   const before = session.counters();
   const runs: number[] = [];
   const stats: GroomStats[] = [];
@@ -131,12 +136,13 @@ function restyle(session: CoreSession, r: RestyleSpec, repeat: number) {
   for (let k = 0; k < repeat; k++) {
     const start = performance.now();
     session.setParams(r.changed as GroomParamsPatch);
-    const result = session.run({ debug: false });
+    const result = session.run({ debug: false, reuse: held.buffers });
     runs.push(performance.now() - start);
+    held.buffers = result.buffers;
     stats.push(result.stats);
     if (k === 0) delta = counterDelta(before, session.counters());
     session.setParams(r.restored as GroomParamsPatch);
-    session.run({ debug: false });
+    held.buffers = session.run({ debug: false, reuse: held.buffers }).buffers;
   }
   const loopDelta = counterDelta(before, session.counters());
   return {
@@ -209,6 +215,7 @@ async function benchWasm(o: Options) {
   const coldRuns: number[] = [];
   const coldStats: GroomStats[] = [];
   let warm: CoreSession | undefined;
+  const held: Held = {};
   for (let k = 0; k < o.repeat; k++) {
     warm?.dispose();
     const session = new CoreSession(core);
@@ -216,18 +223,19 @@ async function benchWasm(o: Options) {
     session.loadMesh(bytes, 'obj');
     session.setParams(BASE);
     activate(session, o.tubes);
-    const { stats } = session.run({ debug: false });
+    const { stats, buffers } = session.run({ debug: false });
     coldRuns.push(performance.now() - start);
     coldStats.push(stats);
+    held.buffers = buffers;
     warm = session;
   }
   const session = warm!;
   const last = coldStats[coldStats.length - 1];
   const afterCold = session.counters();
-  const restyleA = restyle(session, RESTYLES.restyleA, o.repeat);
-  const restyleB = restyle(session, RESTYLES.restyleB, o.repeat);
+  const restyleA = restyle(session, RESTYLES.restyleA, o.repeat, held);
+  const restyleB = restyle(session, RESTYLES.restyleB, o.repeat, held);
   const styleRestyles = Object.fromEntries(
-    Object.entries(STYLE_RESTYLES).map(([name, r]) => [name, restyle(session, r, o.repeat)]),
+    Object.entries(STYLE_RESTYLES).map(([name, r]) => [name, restyle(session, r, o.repeat, held)]),
   ) as Record<keyof typeof STYLE_RESTYLES, ReturnType<typeof restyle>>;
   const heapAfterGroom = wasmHeapBytes(core);
   session.dispose();

@@ -135,6 +135,8 @@ class PipelineBinding {
     return guarded([&] { return pipeline_.fileVertexMapJson(); });
   }
 
+  uint32_t bufferVersion(const std::string& name) const { return pipeline_.bufferVersion(name); }
+
   val buffer(const std::string& name) const {
     const hairtubes::StrandBuffers& b = pipeline_.buffers();
     const hairtubes::DebugLayers& d = pipeline_.debug();
@@ -199,5 +201,6 @@ EMSCRIPTEN_BINDINGS(hairtubes) {
       .function("counters", &PipelineBinding::counters)
       .function("matrixMarket", &PipelineBinding::matrixMarket)
       .function("fileVertexMap", &PipelineBinding::fileVertexMap)
-      .function("buffer", &PipelineBinding::buffer);
+      .function("buffer", &PipelineBinding::buffer)
+      .function("bufferVersion", &PipelineBinding::bufferVersion);
 }

@@ -63,6 +63,11 @@ export interface Pipeline {
    */
   buffer(name: Float32BufferName): Float32Array;
   buffer(name: Uint32BufferName): Uint32Array;
+  /**
+   * A strand buffer's version: it grows whenever run() rewrites that array, so an unchanged version means an
+   * earlier copy is still exact. 0 for a name that is not a strand buffer.
+   */
+  bufferVersion(name: BufferName): number;
   /** Free the C++ object. */
   delete(): void;
 }

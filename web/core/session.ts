@@ -3,6 +3,7 @@
 // run() copies each strand buffer and debug layer out of the wasm heap exactly once (docs/method.md §11): heap views die
 // at the next call into the module and Chromium refuses to transfer them, the copies can be transferred as-is.
 import type {
+  BufferName,
   Float32BufferName,
   HairtubesCore,
   MeshFormat,
@@ -255,10 +256,18 @@ export function transferList(...groups: Array<StrandBuffers | DebugLayers | Reco
 export interface RunOptions {
   /** Copy the debug layers too (default true); the CLI and the bench's cold path can skip them. */
   debug?: boolean;
+  /**
+   * The strand buffers of this session's previous run(), still held (not transferred): each array the core did
+   * not rewrite since (Pipeline.bufferVersion) is returned as that same object instead of a new copy, so a frizz
+   * restyle copies the positions and labels out of the heap, not t, width or the per-strand arrays.
+   */
+  reuse?: StrandBuffers;
 }
 
 export class CoreSession {
   private pipeline: Pipeline | null;
+  /** The last run's strand buffers and the version of each array when it was copied (RunOptions.reuse). */
+  private lastCopy: { buffers: StrandBuffers; versions: Map<string, { version: number; length: number }> } | null = null;
 
   constructor(readonly core: HairtubesCore) {
     this.pipeline = new core.Pipeline();
@@ -316,9 +325,32 @@ export class CoreSession {
     const pipeline = this.live();
     checkStatus(pipeline.run(), 'run');
     const stats = parseReply<GroomStats>(pipeline.stats(), 'stats');
-    const buffers = copyBuffers<StrandBuffers>(pipeline, strandBufferKinds);
+    const buffers = this.copyStrandBuffers(pipeline, options.reuse);
     const debug = options.debug === false ? emptyDebugLayers() : copyBuffers(pipeline, debugLayerKinds);
     return { stats, buffers, debug };
+  }
+
+  private copyStrandBuffers(pipeline: Pipeline, reuse: StrandBuffers | undefined): StrandBuffers {
+    const last = reuse !== undefined && this.lastCopy?.buffers === reuse ? this.lastCopy : null;
+    const out: Record<string, Float32Array | Uint32Array> = {};
+    const versions = new Map<string, { version: number; length: number }>();
+    for (const [name, kind] of Object.entries(strandBufferKinds) as Array<[string, BufferKind]>) {
+      const version = pipeline.bufferVersion(name as BufferName);
+      const held = last?.buffers[name as keyof StrandBuffers];
+      const copied = last?.versions.get(name);
+      // A transferred array is detached (length 0 since): it cannot stand in for its old contents.
+      const array = held !== undefined && copied !== undefined && version !== 0 && copied.version === version &&
+        held.length === copied.length
+        ? held
+        : kind === 'f32'
+          ? pipeline.buffer(name as Float32BufferName).slice()
+          : pipeline.buffer(name as Uint32BufferName).slice();
+      out[name] = array;
+      versions.set(name, { version, length: array.length });
+    }
+    const buffers = out as unknown as StrandBuffers;
+    this.lastCopy = { buffers, versions };
+    return buffers;
   }
 
   tubeCount(): number {

@@ -109,6 +109,12 @@ class Pipeline {
   size_t tubeCount() const;
   std::vector<Status> tubeStatuses() const;   // one per tube (Ok for groomed tubes)
   const StrandBuffers& buffers() const;
+  // A counter per strand buffer that grows whenever run() rewrites that array (its content may have changed);
+  // an array whose version is unchanged holds what it held, so a caller that copied it can keep its copy.
+  // Names as in StrandBuffers; 0 for an unknown name. Positions, flags and clump change with the style; t and
+  // width only when strands are rebuilt or strays change length; the per-strand arrays (offsets, tube, r,
+  // theta, rootUV, color) only when strands are rebuilt or the set of groomed tubes changes.
+  uint32_t bufferVersion(std::string_view name) const;
   const DebugLayers& debug() const;
   StageCounters counters() const;
 

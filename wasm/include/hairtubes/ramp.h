@@ -1,5 +1,6 @@
 // Editable 1-D curves (density ramp, stray distribution, strength over t): control points on [0,1].
 #pragma once
+#include <cstddef>
 #include <utility>
 #include <vector>
 
@@ -12,6 +13,25 @@ struct Ramp {
 
   // Value at x (clamped to the end keys outside their range).
   double eval(double x) const;
+};
+
+// A ramp prepared for many evaluations (a per-point loop): keys sorted and every key's tangent computed once.
+// eval(x) is bit-identical to Ramp::eval(x) (the same operations in the same order), only without the sort
+// check and the tangent work per call.
+class RampEvaluator {
+ public:
+  explicit RampEvaluator(const Ramp& ramp);
+  double eval(double x) const;
+  // out[i] = float(scale · eval(t[i])) for n values: one ramp over a strand's points (the taper), with a
+  // branch-free loop for the common two-key linear ramp.
+  void evalScaled(const float* t, size_t n, double scale, float* out) const;
+  // Constant over [0, 1]: a linear ramp whose keys all have one value (eval is then that value exactly).
+  bool constant() const { return constant_; }
+
+ private:
+  std::vector<double> x_, y_, m_;  // per key: position, value, Fritsch–Carlson tangent
+  bool smooth_ = false;
+  bool constant_ = false;
 };
 
 // Inverse-CDF sampler for radii in the unit disc under a density ramp ρ(r) (docs/method.md §7): r = C⁻¹(u) with

@@ -67,6 +67,9 @@ struct StrandOutput {
   float* width = nullptr;
   uint32_t* flags = nullptr;
   uint32_t* clump = nullptr;
+  // false: t and width already hold the input's (the pipeline's buffers from an earlier restyle), so they are
+  // not copied again; only strays that change length write there, and then the caller passes true.
+  bool copyTimes = true;
 };
 
 // Style `in` into `out`. `seed` and `tubeId` select the random streams; `rootWidth` and `taper` recompute the

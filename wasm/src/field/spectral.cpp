@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <cmath>
 #include <exception>
+#include <memory>
 #include <stdexcept>
 #include <string>
 
@@ -24,6 +25,65 @@ namespace hairtubes {
 namespace {
 
 using SpMat = Eigen::SparseMatrix<double>;
+using Ldlt = Eigen::SimplicialLDLT<SpMat, Eigen::Lower>;
+
+// LDLᵀ solvers whose symbolic analysis (AMD ordering, elimination tree, column counts) is kept for the sparsity
+// pattern it was made for: the tubes of a groom are often one topology repeated (the benchmark, cards, a
+// stylised cap), and a new system of a known pattern then only needs its numeric factorization. factorize() after
+// a kept analyzePattern() is exactly what compute() does, so the result is the same to the bit. A few patterns,
+// most recent first; the exact pattern is compared, not only its hash.
+class PatternSolvers {
+ public:
+  Ldlt& factorized(const SpMat& A) {
+    const uint64_t h = patternHash(A);
+    auto it = std::find_if(entries_.begin(), entries_.end(), [&](const std::unique_ptr<Entry>& e) {
+      return e->hash == h && e->rows == A.rows() && samePattern(e->outer, e->inner, A);
+    });
+    if (it == entries_.end()) {
+      auto e = std::make_unique<Entry>();
+      e->hash = h;
+      e->rows = A.rows();
+      e->outer.assign(A.outerIndexPtr(), A.outerIndexPtr() + A.outerSize() + 1);
+      e->inner.assign(A.innerIndexPtr(), A.innerIndexPtr() + A.nonZeros());
+      e->ldlt.analyzePattern(A);
+      if (entries_.size() >= kEntries) entries_.pop_back();
+      entries_.insert(entries_.begin(), std::move(e));
+    } else {
+      std::rotate(entries_.begin(), it, it + 1);
+    }
+    Ldlt& ldlt = entries_.front()->ldlt;
+    ldlt.factorize(A);
+    return ldlt;
+  }
+
+ private:
+  static constexpr size_t kEntries = 4;
+  struct Entry {
+    uint64_t hash = 0;
+    Eigen::Index rows = 0;
+    std::vector<int> outer, inner;
+    Ldlt ldlt;
+  };
+  static uint64_t patternHash(const SpMat& A) {
+    uint64_t h = 0xcbf29ce484222325ull ^ uint64_t(A.rows());
+    auto mix = [&h](int v) { h = (h ^ uint64_t(uint32_t(v))) * 0x100000001b3ull; };
+    for (Eigen::Index j = 0; j <= A.outerSize(); ++j) mix(A.outerIndexPtr()[j]);
+    for (Eigen::Index k = 0; k < A.nonZeros(); ++k) mix(A.innerIndexPtr()[k]);
+    return h;
+  }
+  static bool samePattern(const std::vector<int>& outer, const std::vector<int>& inner, const SpMat& A) {
+    return outer.size() == size_t(A.outerSize()) + 1 && inner.size() == size_t(A.nonZeros()) &&
+           std::equal(outer.begin(), outer.end(), A.outerIndexPtr()) &&
+           std::equal(inner.begin(), inner.end(), A.innerIndexPtr());
+  }
+  std::vector<std::unique_ptr<Entry>> entries_;
+};
+
+// One per thread (a worker's core is single-threaded; native tests may run pipelines on several threads).
+PatternSolvers& harmonicSolvers() {
+  thread_local PatternSolvers solvers;
+  return solvers;
+}
 
 // y = (L − σM)⁻¹ x through a sparse LDLᵀ factor: the interface SymGEigsShiftSolver's ShiftInvert mode needs
 // (rows, cols, set_shift, perform_op). docs/method.md §13 measured it ~3× faster than Spectra's SparseLU default.
@@ -298,7 +358,8 @@ Result<Eigen::VectorXd> harmonicField(const Operators& ops, const std::vector<ui
     }
     SpMat A(nfree, nfree);
     A.setFromTriplets(trip.begin(), trip.end());
-    Eigen::SimplicialLDLT<SpMat, Eigen::Lower> ldlt(A);
+    A.makeCompressed();
+    const Ldlt& ldlt = harmonicSolvers().factorized(A);
     if (ldlt.info() != Eigen::Success)
       return R::failure(Status::error(StatusCode::SolverFailed, "harmonic field: factorization failed"));
     // A free region that touches neither loop makes L_II singular (a zero pivot): report, do not return NaN.

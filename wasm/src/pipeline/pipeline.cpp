@@ -72,6 +72,14 @@ void append(std::vector<T>& dst, const std::vector<T>& src) {
   dst.insert(dst.end(), src.begin(), src.end());
 }
 
+// n elements of src into dst from index `at`, zeros for any src lacks (dst holds at + n).
+template <class T>
+void copyInto(std::vector<T>& dst, size_t at, const std::vector<T>& src, size_t n) {
+  const size_t k = std::min(n, src.size());
+  std::copy(src.begin(), src.begin() + ptrdiff_t(k), dst.begin() + ptrdiff_t(at));
+  std::fill(dst.begin() + ptrdiff_t(at + k), dst.begin() + ptrdiff_t(at + n), T(0));
+}
+
 // Entries of the field lookaside cache (Impl::fieldCache), oldest use evicted first.
 constexpr size_t kFieldCacheCapacity = 512;
 
@@ -252,6 +260,7 @@ void Pipeline::Impl::groomTube(TubeState& t) {
     }
     t.ms.strands = msSince(t0);
     counters.strands++;
+    t.strandsGeneration++;
     buffersStale = true;
     if (t.strands.strands == 0) {  // buildStrands returns no strands only when it could not allocate them
       t.strandsKey.clear();
@@ -318,6 +327,7 @@ void Pipeline::Impl::groomBranching(TubeState& t) {
     Status built = buildBranchStrands(t.tree.value, t.segmentRings.value, params.strands, id, t.branch);
     t.ms.strands = msSince(t0);
     counters.strands++;
+    t.strandsGeneration++;
     buffersStale = true;
     if (!built.ok()) {
       t.branchKey.clear();
@@ -373,6 +383,7 @@ Status Pipeline::run() {
       m.rebuildBuffers();
     } catch (const std::bad_alloc&) {
       m.buffers = StrandBuffers{};
+      for (auto* g : {&m.positionsGroup, &m.timesGroup, &m.perStrandGroup}) g->invalidate();
       m.buffersStale = true;
       return Status::error(StatusCode::Internal,
                            "out of memory assembling the strand buffers; lower hairs per tube or points per ring");
@@ -388,59 +399,84 @@ Status Pipeline::run() {
 }
 
 void Pipeline::Impl::rebuildBuffers() {
-  // clear() + resize, not a fresh object: the vectors keep their capacity, so a restyle does not page-fault
-  // ~200 MB anew.
+  // Every array is resized, never cleared, and written by index: the vectors keep their capacity, so a restyle
+  // of the same size neither zero-fills nor page-faults ~200 MB anew. A group of arrays is rewritten only when
+  // what it is made of changed (BufferGroup): a frizz restyle writes the positions and the labels, not t, width
+  // or the per-strand arrays.
   StrandBuffers& b = buffers;
-  for (auto* v : {&b.positions, &b.r, &b.theta, &b.rootUV, &b.color, &b.t, &b.width}) v->clear();
-  for (auto* v : {&b.offsets, &b.tube, &b.flags, &b.clump}) v->clear();
   size_t strands = 0, points = 0;
+  std::string layout;  // the groomed tubes and the strands each one has
   for (const TubeState& t : tubes) {
     if (!t.groomed) continue;
     strands += t.strandCount();
     points += t.pointCount();
+    layout += std::to_string(t.tube.id) + ":" + std::to_string(t.strandsGeneration) + ",";
   }
-  // The styled arrays are written in place by the style stage; the rest are appended as built.
-  b.positions.resize(points * 3);
-  b.t.resize(points);
-  b.width.resize(points);
-  b.flags.resize(strands);
-  b.clump.resize(strands);
-  b.offsets.reserve(strands + 1);
-  b.offsets.push_back(0);
-  size_t strandAt = 0, pointAt = 0;
   const std::string stk = keys.style;
+  // t and width differ from the strands' own only on strays that change length (style.h).
+  const bool lengthChange = params.style.strays.percent > 0 && params.style.strays.length != 0;
+  const bool writePositions = positionsGroup.refresh(layout + "|" + stk);
+  const bool writeTimes = timesGroup.refresh(layout + "|" + (lengthChange ? stk : "plain"));
+  const bool writePerStrand = perStrandGroup.refresh(layout);
+  if (writePositions) {  // flags and clump (stray and clump labels) come with the styled positions
+    b.positions.resize(points * 3);
+    b.flags.resize(strands);
+    b.clump.resize(strands);
+  }
+  if (writeTimes) {
+    b.t.resize(points);
+    b.width.resize(points);
+  }
+  if (writePerStrand) {
+    b.r.resize(strands);
+    b.theta.resize(strands);
+    b.rootUV.resize(strands * 2);
+    b.color.resize(strands * 3);
+    b.tube.resize(strands);
+    b.offsets.resize(strands + 1);
+    b.offsets[0] = 0;
+  }
+  size_t strandAt = 0, pointAt = 0;
   for (TubeState& t : tubes) {
     if (!t.groomed) continue;
     const auto t0 = std::chrono::steady_clock::now();
     t.styleKey = stk;
-    t.strays = 0;
     const std::vector<const StrandSet*> sets = t.strandSets();
+    if (writePositions) t.strays = 0;
     for (size_t k = 0; k < sets.size(); ++k) {
       const StrandSet& s = *sets[k];
-      StrandOutput out;
-      out.positions = b.positions.data() + pointAt * 3;
-      out.t = b.t.data() + pointAt;
-      out.width = b.width.data() + pointAt;
-      out.flags = b.flags.data() + strandAt;
-      out.clump = b.clump.data() + strandAt;
-      // Each tip path of a branching tube draws its own random streams (path 0 is the tube's own).
-      const int stream = k == 0 ? t.tube.id : int((uint32_t(t.tube.id) * 2654435761u ^ uint32_t(k)) & 0x7fffffffu);
-      styleStrandsInto(s, params.style, params.strands.seed, stream, params.strands.rootWidth, params.strands.taper,
-                       out);
-      for (int i = 0; i < s.strands; ++i) t.strays += (out.flags[i] & kStrandStray) ? 1 : 0;
-      append(b.r, s.r);
-      append(b.theta, s.theta);
-      append(b.rootUV, s.rootUV);
-      append(b.color, s.color);
-      for (int i = 0; i < s.strands; ++i) {
-        b.offsets.push_back(b.offsets.back() + uint32_t(s.pointsPerStrand));
-        b.tube.push_back(uint32_t(t.tube.id));
+      const size_t S = size_t(s.strands), P = size_t(s.pointsPerStrand);
+      if (writePositions) {
+        StrandOutput out;
+        out.positions = b.positions.data() + pointAt * 3;
+        out.t = b.t.data() + pointAt;
+        out.width = b.width.data() + pointAt;
+        out.flags = b.flags.data() + strandAt;
+        out.clump = b.clump.data() + strandAt;
+        out.copyTimes = writeTimes;
+        // Each tip path of a branching tube draws its own random streams (path 0 is the tube's own).
+        const int stream =
+            k == 0 ? t.tube.id : int((uint32_t(t.tube.id) * 2654435761u ^ uint32_t(k)) & 0x7fffffffu);
+        styleStrandsInto(s, params.style, params.strands.seed, stream, params.strands.rootWidth,
+                         params.strands.taper, out);
+        for (size_t i = 0; i < S; ++i) t.strays += (out.flags[i] & kStrandStray) ? 1 : 0;
       }
-      strandAt += size_t(s.strands);
-      pointAt += size_t(s.strands) * size_t(s.pointsPerStrand);
+      if (writePerStrand) {
+        copyInto(b.r, strandAt, s.r, S);
+        copyInto(b.theta, strandAt, s.theta, S);
+        copyInto(b.rootUV, 2 * strandAt, s.rootUV, 2 * S);
+        copyInto(b.color, 3 * strandAt, s.color, 3 * S);
+        std::fill(b.tube.begin() + ptrdiff_t(strandAt), b.tube.begin() + ptrdiff_t(strandAt + S),
+                  uint32_t(t.tube.id));
+        for (size_t i = 0; i < S; ++i) b.offsets[strandAt + i + 1] = uint32_t(pointAt + (i + 1) * P);
+      }
+      strandAt += S;
+      pointAt += S * P;
     }
-    t.ms.style = msSince(t0);
-    counters.styles++;
+    if (writePositions) {
+      t.ms.style = msSince(t0);
+      counters.styles++;
+    }
   }
 
   rebuildDynamicDebug();  // debug_layers.cpp: field values, isolines, rings, fracture outlines, ...
@@ -455,6 +491,15 @@ std::vector<Status> Pipeline::tubeStatuses() const {
 }
 
 const StrandBuffers& Pipeline::buffers() const { return impl_->buffers; }
+
+uint32_t Pipeline::bufferVersion(std::string_view name) const {
+  const Impl& m = *impl_;
+  if (name == "positions" || name == "flags" || name == "clump") return m.positionsGroup.version;
+  if (name == "t" || name == "width") return m.timesGroup.version;
+  for (const char* perStrand : {"offsets", "tube", "r", "theta", "rootUV", "color"})
+    if (name == perStrand) return m.perStrandGroup.version;
+  return 0;
+}
 const DebugLayers& Pipeline::debug() const { return impl_->debug; }
 StageCounters Pipeline::counters() const { return impl_->counters; }
 

@@ -31,6 +31,7 @@ struct Pipeline::Impl {
     Result<RingSet> rings;
     std::string strandsKey;
     StrandSet strands;                       // unstyled: the style stage writes into the buffers
+    uint64_t strandsGeneration = 0;          // bumped whenever `strands` (or a branching tube's paths) change
     std::vector<SubTube> subTubes;           // fracture (empty when off)
     std::vector<std::vector<Vec3>> cellOutlines;  // cells drawn on the pattern's cross-section
     std::string styleKey;
@@ -100,6 +101,25 @@ struct Pipeline::Impl {
   double loadMs = 0, buffersMs = 0, runMs = 0;
 
   StrandBuffers buffers;
+  // What each group of strand buffer arrays was last written from (rebuildBuffers rewrites a group only when its
+  // key changes), and its version (Pipeline::bufferVersion).
+  struct BufferGroup {
+    std::string key;
+    bool written = false;  // the arrays hold what `key` describes (an empty groom's key is "" too)
+    uint32_t version = 0;
+    bool refresh(const std::string& now) {
+      if (written && now == key) return false;
+      key = now;
+      written = true;
+      ++version;
+      return true;
+    }
+    void invalidate() {
+      written = false;
+      ++version;
+    }
+  };
+  BufferGroup positionsGroup, timesGroup, perStrandGroup;  // + flags, clump | t, width | per strand
   DebugLayers debug;
   bool buffersStale = true;
   bool debugHasGeodesic = false;  // params.geodesic when the debug layers were last built

@@ -84,6 +84,62 @@ double Ramp::eval(double x) const {
   return evalSorted(sorted, interp, x);
 }
 
+RampEvaluator::RampEvaluator(const Ramp& ramp) : smooth_(ramp.interp == Ramp::Interp::Smooth) {
+  std::vector<Key> keys = ramp.keys;
+  if (!sortedByX(keys)) std::stable_sort(keys.begin(), keys.end(), byX);  // as Ramp::eval sorts its copy
+  x_.resize(keys.size());
+  y_.resize(keys.size());
+  m_.assign(keys.size(), 0.0);
+  for (size_t k = 0; k < keys.size(); ++k) {
+    x_[k] = keys[k].first;
+    y_[k] = keys[k].second;
+    if (smooth_ && keys.size() >= 2) m_[k] = tangentAt(keys, k);
+  }
+  // y0 + (y1 − y0)·s is y0 exactly when y1 = y0 (s is finite inside a segment); a smooth ramp's Hermite sum
+  // need not round back to y0, so only a linear one is constant.
+  constant_ = !smooth_ && !keys.empty() && std::isfinite(y_[0]);
+  for (double y : y_) constant_ = constant_ && y == y_[0];
+}
+
+// evalSorted with the tangents looked up: keep the two in step.
+double RampEvaluator::eval(double x) const {
+  const size_t n = x_.size();
+  if (n == 0) return 1.0;
+  if (!(x > x_[0])) return y_[0];
+  if (x >= x_[n - 1]) return y_[n - 1];
+  size_t i = 0;
+  if (n <= 8) {
+    while (x_[i + 1] <= x) ++i;
+  } else {
+    i = size_t(std::upper_bound(x_.begin(), x_.end(), x) - x_.begin()) - 1;
+  }
+  const double x0 = x_[i], x1 = x_[i + 1];
+  const double y0 = y_[i], y1 = y_[i + 1];
+  const double h = x1 - x0;
+  const double s = (x - x0) / h;
+  if (!smooth_) return y0 + (y1 - y0) * s;
+  const double m0 = m_[i], m1 = m_[i + 1];
+  const double s2 = s * s, s3 = s2 * s;
+  const double h00 = 2 * s3 - 3 * s2 + 1, h10 = s3 - 2 * s2 + s;
+  const double h01 = -2 * s3 + 3 * s2, h11 = s3 - s2;
+  return h00 * y0 + h10 * h * m0 + h01 * y1 + h11 * h * m1;
+}
+
+void RampEvaluator::evalScaled(const float* t, size_t n, double scale, float* out) const {
+  if (smooth_ || x_.size() != 2 || !(x_[1] > x_[0])) {
+    for (size_t i = 0; i < n; ++i) out[i] = float(scale * eval(double(t[i])));
+    return;
+  }
+  // eval's three cases as selects (NaN fails x > x0, as in eval), so the loop vectorises.
+  const double x0 = x_[0], x1 = x_[1], y0 = y_[0], y1 = y_[1], h = x1 - x0, dy = y1 - y0;
+  for (size_t i = 0; i < n; ++i) {
+    const double x = t[i];
+    const double inside = y0 + dy * ((x - x0) / h);
+    const double y = !(x > x0) ? y0 : (x >= x1 ? y1 : inside);
+    out[i] = float(scale * y);
+  }
+}
+
 // C(r) tabulated at r_i = i / samples by integrating ρ(s)·2s (negative ρ treated as 0).
 // Between nodes C is interpolated linearly in r² (the disc's area coordinate), which is exact for a
 // constant ramp everywhere, including the first interval where C ∝ r² and linear-in-r inversion errs by

@@ -210,14 +210,17 @@ void clearKeepingCapacity(StrandSet& out) {
 
 void buildStrandsImpl(StrandSet& out, const PolyMesh& mesh, const RingSet& ringSet, const StrandParams& params,
                       int tubeId) {
-  clearKeepingCapacity(out);
+  // The arrays are resized, not cleared, below: a restyle of the same size then neither zero-fills nor
+  // page-faults them again.
   const std::vector<Ring>& rings = ringSet.rings;
   const int N = int(rings.size());
-  if (N == 0 || params.hairsPerTube <= 0) return;
-  const int n = int(rings[0].points.size());
-  if (n == 0) return;
-  for (const Ring& ring : rings)
-    if (int(ring.points.size()) != n) return;  // rings.cpp guarantees equal sizes; refuse otherwise
+  const int n = N > 0 ? int(rings[0].points.size()) : 0;
+  bool valid = N > 0 && n > 0 && params.hairsPerTube > 0;
+  for (const Ring& ring : rings) valid = valid && int(ring.points.size()) == n;  // rings.cpp guarantees it
+  if (!valid) {
+    clearKeepingCapacity(out);
+    return;
+  }
 
   const int S = params.hairsPerTube;
   const int outerCount = std::min(S, n);  // fewer hairs than ring points: evenly spaced outer strands only
@@ -317,14 +320,43 @@ void buildStrandsImpl(StrandSet& out, const PolyMesh& mesh, const RingSet& ringS
   upsampleMedialAxis(centroid, ringRadius, U, out.axis, out.axisRadius, periodic);
   const uint32_t periodicFlag = periodic ? uint32_t(kStrandPeriodic) : 0u;
 
-  std::vector<Vec3> ringPts(static_cast<size_t>(N)), pts(static_cast<size_t>(P));
-  std::vector<double> cum(static_cast<size_t>(P));
+  // Outer strands and centroids as coordinate lanes (x of every point, then y, then z), so the per-point loops
+  // below run over plain double arrays and vectorise. Every expression keeps the operation order of the Vec3
+  // code it replaced (norm() is √(x² + (y² + z²)) under EIGEN_DONT_VECTORIZE), so the floats are unchanged.
+  std::vector<double> outerLanes(size_t(n) * size_t(N) * 3), centroidLanes(size_t(N) * 3);
+  for (int j = 0; j < n; ++j)
+    for (int k = 0; k < N; ++k)
+      for (int c = 0; c < 3; ++c) outerLanes[(size_t(j) * 3 + size_t(c)) * N + k] = outer[size_t(j) * N + k][c];
+  for (int k = 0; k < N; ++k)
+    for (int c = 0; c < 3; ++c) centroidLanes[size_t(c) * N + k] = centroid[size_t(k)][c];
+  const RampEvaluator taper(params.taper);
+  // A loop has no tip (its width is the root's all along), and a constant taper is its root value everywhere.
+  const float rootWidth = float(params.rootWidth * taper.eval(0.0));
+
+  std::vector<Vec3> ringPts(static_cast<size_t>(N));
+  std::vector<double> ringLanes(size_t(N) * 3), pointLanes(size_t(P) * 3), cum(static_cast<size_t>(P));
+  double* const rx = ringLanes.data();
+  double* const ry = rx + N;
+  double* const rz = ry + N;
+  // Without upsampling the ring points are the strand's points.
+  double* const px = U == 1 ? rx : pointLanes.data();
+  double* const py = U == 1 ? ry : px + P;
+  double* const pz = U == 1 ? rz : py + P;
+  const double* const cx = centroidLanes.data();  // then the y and z lanes
+  auto lanesFromVec3 = [&](const Vec3* v) {
+    for (int k = 0; k < N; ++k) {
+      rx[k] = v[k].x();
+      ry[k] = v[k].y();
+      rz[k] = v[k].z();
+    }
+  };
   for (int s = 0; s < S; ++s) {
     const bool isOuter = s < outerCount;
     int j = 0;
     if (isOuter) {
       j = int((int64_t(s) * n) / outerCount);
-      std::copy(&outer[size_t(j) * N], &outer[size_t(j) * N] + N, ringPts.begin());
+      const double* o = &outerLanes[size_t(j) * 3 * N];
+      std::copy(o, o + 3 * size_t(N), rx);
       out.r[size_t(s)] = 1.0f;
       out.theta[size_t(s)] = thetaToFloat(kTwoPi * j / n);
       out.flags[size_t(s)] = kStrandOuter | periodicFlag;
@@ -343,13 +375,13 @@ void buildStrandsImpl(StrandSet& out, const PolyMesh& mesh, const RingSet& ringS
         const double sArc = 0.5 + r * (a - 0.5);
         for (int k = 0; k < N; ++k) ringPts[size_t(k)] = arcPoint(arcs[size_t(k)], sArc, innerFace[size_t(k)]);
         if (smooth) smoothStrand(ringPts.data(), innerFace.data());
+        lanesFromVec3(ringPts.data());
       } else {
-        const Vec3* o0 = &outer[size_t(j0) * N];
-        const Vec3* o1 = &outer[size_t(j1) * N];
-        for (int k = 0; k < N; ++k) {
-          const Vec3& c = centroid[size_t(k)];
-          ringPts[size_t(k)] = c + r * (((1 - f) * o0[k] + f * o1[k]) - c);
-        }
+        // c_k + r·(((1 − f)·o0 + f·o1) − c_k), per coordinate lane.
+        const double g = 1 - f;
+        const double* o0 = &outerLanes[size_t(j0) * 3 * N];
+        const double* o1 = &outerLanes[size_t(j1) * 3 * N];
+        for (int k = 0; k < 3 * N; ++k) rx[k] = cx[k] + r * ((g * o0[k] + f * o1[k]) - cx[k]);
       }
       out.r[size_t(s)] = float(r);
       out.theta[size_t(s)] = thetaToFloat(theta);
@@ -364,51 +396,75 @@ void buildStrandsImpl(StrandSet& out, const PolyMesh& mesh, const RingSet& ringS
     }
 
     // Upsample: ring points kept exactly, U−1 uniform Catmull–Rom points between (ends mirrored).
-    if (U == 1) {
-      std::copy(ringPts.begin(), ringPts.end(), pts.begin());
-    } else {
+    if (U > 1) {
+      const bool projectHere = (isOuter || cardArcs) && projectInserted;
       for (int k = 0; k < (periodic ? N : N - 1); ++k) {
-        const Vec3& p1 = ringPts[size_t(k)];
-        const Vec3& p2 = ringPts[size_t((k + 1) % N)];
-        const Vec3 p0 = periodic ? ringPts[size_t((k + N - 1) % N)] : (k > 0 ? ringPts[size_t(k) - 1] : Vec3(2 * p1 - p2));
-        const Vec3 p3 = periodic ? ringPts[size_t((k + 2) % N)] : (k + 2 < N ? ringPts[size_t(k) + 2] : Vec3(2 * p2 - p1));
-        pts[size_t(k) * U] = p1;
+        const int k0m = periodic ? (k + N - 1) % N : k - 1, k2 = (k + 1) % N, k3 = periodic ? (k + 2) % N : k + 2;
+        double p0[3], p1[3], p2[3], p3[3];
+        for (int c = 0; c < 3; ++c) {
+          const double* lane = rx + size_t(c) * N;
+          p1[c] = lane[k];
+          p2[c] = lane[k2];
+          p0[c] = (periodic || k > 0) ? lane[k0m] : 2 * p1[c] - p2[c];
+          p3[c] = (periodic || k + 2 < N) ? lane[k3] : 2 * p2[c] - p1[c];
+          pointLanes[size_t(c) * P + size_t(k) * U] = p1[c];
+        }
         for (int q = 1; q < U; ++q) {
           const double* w = &cw[size_t(q - 1) * 4];
-          Vec3 x = w[0] * p0 + w[1] * p1 + w[2] * p2 + w[3] * p3;
-          if ((isOuter || cardArcs) && projectInserted) {
+          Vec3 x;
+          for (int c = 0; c < 3; ++c) x[c] = w[0] * p0[c] + w[1] * p1[c] + w[2] * p2[c] + w[3] * p3[c];
+          if (projectHere) {
             const int64_t fc = isOuter ? face[size_t(j) * N + k] : innerFace[size_t(k)];
             if (fc >= 0) {
               const SurfaceHit h = closestSurfacePointNear(mesh, adjacency, x, uint32_t(fc));
               if (h.found) x = h.position;
             }
           }
-          pts[size_t(k) * U + q] = x;
+          for (int c = 0; c < 3; ++c) pointLanes[size_t(c) * P + size_t(k) * U + q] = x[c];
         }
       }
-      if (!periodic) pts[size_t(P) - 1] = ringPts[size_t(N) - 1];
+      if (!periodic)
+        for (int c = 0; c < 3; ++c) pointLanes[size_t(c) * P + size_t(P) - 1] = rx[size_t(c) * N + size_t(N) - 1];
     }
 
-    // Per point: t by arc length (§8), width = rootWidth × taper(t).
+    // t by arc length (§8): segment lengths (vectorised), then their running sum.
     cum[0] = 0;
-    for (int i = 1; i < P; ++i) cum[size_t(i)] = cum[size_t(i) - 1] + (pts[size_t(i)] - pts[size_t(i) - 1]).norm();
+    for (int i = 1; i < P; ++i) {
+      const double dx = px[i] - px[i - 1], dy = py[i] - py[i - 1], dz = pz[i] - pz[i - 1];
+      cum[size_t(i)] = std::sqrt(dx * dx + (dy * dy + dz * dz));
+    }
+    for (int i = 1; i < P; ++i) cum[size_t(i)] += cum[size_t(i) - 1];
     // A closed strand's length includes the closing segment, so t stays below 1 (the seam is t = 0).
-    const double total = cum[size_t(P) - 1] + (periodic ? (pts[0] - pts[size_t(P) - 1]).norm() : 0.0);
+    double closing = 0;
+    if (periodic) {
+      const double dx = px[0] - px[P - 1], dy = py[0] - py[P - 1], dz = pz[0] - pz[P - 1];
+      closing = std::sqrt(dx * dx + (dy * dy + dz * dz));
+    }
+    const double total = cum[size_t(P) - 1] + closing;
     const double invTotal = total > 0 ? 1.0 / total : 0.0;
     float* pos = &out.positions[size_t(s) * P * 3];
     float* tt = &out.t[size_t(s) * P];
     float* wd = &out.width[size_t(s) * P];
     for (int i = 0; i < P; ++i) {
-      const Vec3& x = pts[size_t(i)];
-      pos[3 * i] = float(x.x());
-      pos[3 * i + 1] = float(x.y());
-      pos[3 * i + 2] = float(x.z());
-      double ti = P == 1 ? 0.0 : (total > 0 ? std::min(1.0, cum[size_t(i)] * invTotal) : double(i) / (P - 1));
-      if (i == P - 1 && P > 1 && !periodic) ti = 1.0;
-      float tf = float(ti);
-      if (periodic && !(tf < 1.0f)) tf = std::nextafter(1.0f, 0.0f);
-      tt[i] = tf;
-      wd[i] = float(params.rootWidth * params.taper.eval(periodic ? 0.0 : double(tt[i])));
+      pos[3 * i] = float(px[i]);
+      pos[3 * i + 1] = float(py[i]);
+      pos[3 * i + 2] = float(pz[i]);
+    }
+    if (P == 1) {
+      tt[0] = 0.0f;
+    } else if (total > 0) {
+      for (int i = 0; i < P; ++i) tt[i] = float(std::min(1.0, cum[size_t(i)] * invTotal));
+    } else {
+      for (int i = 0; i < P; ++i) tt[i] = float(double(i) / (P - 1));
+    }
+    if (P > 1 && !periodic) tt[P - 1] = 1.0f;
+    if (periodic) {
+      for (int i = 0; i < P; ++i) tt[i] = tt[i] < 1.0f ? tt[i] : std::nextafter(1.0f, 0.0f);
+      std::fill(wd, wd + P, rootWidth);
+    } else if (taper.constant()) {
+      std::fill(wd, wd + P, rootWidth);
+    } else {
+      taper.evalScaled(tt, size_t(P), params.rootWidth, wd);
     }
   }
 }

@@ -67,8 +67,10 @@ void plainCopy(const StrandSet& in, const StrandOutput& out) {
   const size_t S = in.strands > 0 ? size_t(in.strands) : 0;
   const size_t SP = S * size_t(std::max(0, in.pointsPerStrand));
   copyArray(out.positions, SP * 3, in.positions);
-  copyArray(out.t, SP, in.t);
-  copyArray(out.width, SP, in.width);
+  if (out.copyTimes) {
+    copyArray(out.t, SP, in.t);
+    copyArray(out.width, SP, in.width);
+  }
   copyArray(out.flags, S, in.flags);
   copyArray(out.clump, S, in.clump);
 }
@@ -811,8 +813,10 @@ void styleImpl(const StrandSet& in, const StyleParams& style, uint64_t seed, int
   const bool moves = tw.pull || tw.frizz;  // every strand's points change
 
   // Whatever the effects leave alone is a copy; t and width change only on strays that change length.
-  std::memcpy(out.t, in.t.data(), SP * sizeof(float));
-  std::memcpy(out.width, in.width.data(), SP * sizeof(float));
+  if (out.copyTimes || tw.lengthChange) {
+    std::memcpy(out.t, in.t.data(), SP * sizeof(float));
+    std::memcpy(out.width, in.width.data(), SP * sizeof(float));
+  }
   if (!moves) std::memcpy(out.positions, in.positions.data(), SP * 3 * sizeof(float));
 
   std::vector<char> isStray(size_t(S), 0);
