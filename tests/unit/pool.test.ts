@@ -1,17 +1,20 @@
 // The worker pool (web/core/pool.ts) with in-process fake Workers: each fake runs the real handler (handler.ts)
 // over a session — a scripted one, and the wasm core — and delivers messages as macrotasks,
-// structured-cloned with their transfer lists, as postMessage does. Covers the fixed round-robin tube shares,
-// latest wins, crash → fresh worker, bad input, and (on the wasm core) the CLI's checksum and warm restyles.
+// structured-cloned with their transfer lists, as postMessage does. Covers the fixed tube shares split by cost,
+// latest wins, crash → fresh worker (an error event, a fatal reply, a thread that ends silently, the watchdog, a
+// real wasm abort), Cancel replacing a stuck worker, bad input, and (on the wasm core) the CLI's checksum, the same
+// checksum for 1 and 3 workers on an uneven groom, and warm restyles.
 import { readFileSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
 import { afterEach, describe, expect, it, vi } from 'vitest';
 import { HairtubesError } from '../../web/core/errors';
 import type { GroomService, MeshSource } from '../../web/core/groomService';
 import { Handler, type SessionLike } from '../../web/core/handler';
-import { createGroomService, defaultWorkerCount } from '../../web/core/pool';
+import { createGroomService, defaultWorkerCount, splitByCost, tubeCost, type PoolOptions } from '../../web/core/pool';
 import type { GroomRequest, MainToWorker, WorkerLike } from '../../web/core/protocol';
 import { CoreSession, type HairtubesCore } from '../../web/core/session';
 import { ScriptedSession, scriptedMeshBytes } from './support/scriptedSession';
+import { cylindersObj } from './support/tubeObj';
 
 const here = (p: string) => fileURLToPath(new URL(p, import.meta.url));
 const fixtures = process.env.HAIRTUBES_FIXTURES_DIR ?? here('../../build/fixtures/');
@@ -19,7 +22,7 @@ const fixture = (name: string) => new Uint8Array(readFileSync(fixtures + name));
 const fileSource = (name: string, bytes: Uint8Array): MeshSource => ({ kind: 'file', name, format: 'obj', bytes });
 
 // A scripted mesh for ScriptedSession (tests/unit/support/scriptedSession.ts): N tubes.
-const scripted = (tubes: number) => fileSource('scripted.obj', scriptedMeshBytes(tubes));
+const scripted = (tubes: number, vertices?: number[]) => fileSource('scripted.obj', scriptedMeshBytes(tubes, vertices));
 
 // --- an in-process Worker ------------------------------------------------------------------------------------------
 
@@ -85,15 +88,16 @@ afterEach(() => {
   vi.unstubAllGlobals();
 });
 
-function pool(n: number, makeWorker: (index: number) => FakeWorker) {
+function pool(n: number, makeWorker: (index: number, name: string) => FakeWorker, options: PoolOptions = {}) {
   const workers: FakeWorker[] = [];
   const service = createGroomService({
     workers: n,
-    workerFactory: () => {
-      const w = makeWorker(workers.length);
+    workerFactory: (name) => {
+      const w = makeWorker(workers.length, name);
       workers.push(w);
       return w;
     },
+    ...options,
   });
   services.push(service);
   return { service, workers };
@@ -284,6 +288,185 @@ describe('GroomService over scripted workers', () => {
   });
 });
 
+describe('tube shares by cost', () => {
+  it('splitByCost: biggest first onto the least-loaded worker; equal costs are t mod n', () => {
+    // 10 → w0; 8 → w1; 1 → w1 (9); 1 → w1 (10); 1 → w0 (tie 10/10, lower index; 11); 1 → w1 (11)
+    expect(splitByCost([10, 1, 1, 1, 1, 8], 2)).toEqual([[0, 3], [1, 2, 4, 5]]);
+    expect(splitByCost([5, 5, 5, 5, 5, 5, 5], 3)).toEqual([[0, 3, 6], [1, 4], [2, 5]]);
+    expect(splitByCost([3, 2], 4)).toEqual([[0], [1], [], []]);
+    expect(splitByCost([], 2)).toEqual([[], []]);
+  });
+
+  it('tubeCost is vertices + hairs × points per strand', () => {
+    // (isolines − 1) × upsample + 1 = 31 × 2 + 1 = 63 points, 100 hairs
+    expect(tubeCost({ vertices: 500 }, { hairsPerTube: 100, isolines: 32, upsample: 2 })).toBe(500 + 6300);
+    // "auto" isolines count as 32
+    expect(tubeCost({ vertices: 10 }, { hairsPerTube: 2, isolines: 'auto', upsample: 1 })).toBe(10 + 64);
+    expect(tubeCost(undefined, {})).toBe(0);
+  });
+
+  it('the pool splits an uneven mesh by cost and keeps the split across restyles until the next load', async () => {
+    const { service, workers } = pool(2, () => new FakeWorker(new ScriptedSession()));
+    // Costs: vertices + 1 hair × 32 points ("auto" isolines): tube 0 about as big as the other five together.
+    await service.load(scripted(6, [10000, 2000, 2000, 2000, 2000, 2000]));
+    const result = await service.groom({ hairsPerTube: 1 }).done;
+    expect(result.tubes.map((t) => t.stats.status)).toEqual(Array(6).fill('ok'));
+    expect(workers.map((w) => w.grooms()[0].tubes)).toEqual([[0], [1, 2, 3, 4, 5]]);
+    expect(service.workers!().map((w) => w.tubes)).toEqual([[0], [1, 2, 3, 4, 5]]);
+    // A restyle keeps the same shares (warm caches), even one that would change the costs.
+    await service.groom({ hairsPerTube: 500 }).done;
+    expect(workers.map((w) => w.grooms()[1].tubes)).toEqual([[0], [1, 2, 3, 4, 5]]);
+    // A new mesh gets a new split.
+    await service.load(scripted(4, [10, 10, 10, 90]));
+    await service.groom({ hairsPerTube: 1 }).done;
+    expect(workers.map((w) => w.grooms()[2].tubes)).toEqual([[3], [0, 1, 2]]);
+  });
+});
+
+describe('worker faults', () => {
+  /** A fake Web Locks: the pool's watchLock, and a way to end a worker's "thread". */
+  function fakeLocks() {
+    const waiting = new Map<string, () => void>();
+    return {
+      watchLock: (name: string, onGone: () => void) => { waiting.set(name, onGone); },
+      end(name: string) { const gone = waiting.get(name); waiting.delete(name); gone?.(); },
+      watched: () => [...waiting.keys()],
+    };
+  }
+
+  it('a worker whose thread ends silently mid-groom (its life lock freed) is replaced, and the tube it was on is named', async () => {
+    const locks = fakeLocks();
+    let ended = false;
+    const names: string[] = [];
+    const { service, workers } = pool(2, (_, name) => {
+      names.push(name);
+      const session: ScriptedSession = new ScriptedSession({
+        onRun: (tube) => {
+          if (tube === 3 && !ended) {
+            ended = true;
+            worker.hung = true; // the thread is gone: nothing more is posted, and no error event fires
+            setImmediate(() => locks.end(name));
+          }
+        },
+      });
+      const worker: FakeWorker = new FakeWorker(session);
+      setImmediate(() => worker.emit('message', { data: { type: 'alive', lock: name } }));
+      return worker;
+    }, { watchLock: locks.watchLock, watchdog: { baseMs: 60000 } });
+    await service.load(scripted(6));
+    const result = await service.groom({ hairsPerTube: 2 }).done;
+    expect(workers.length).toBe(3);
+    expect(workers[1].terminated).toBe(true);
+    expect(result.crashes).toEqual([{ tube: 3, message: 'the worker stopped without a word (its thread ended)' }]);
+    expect(result.tubes.map((t) => t.stats.status)).toEqual(['ok', 'ok', 'ok', 'internal', 'ok', 'ok']);
+    expect(service.workers!().map((w) => w.replacements)).toEqual([0, 1]);
+    // Each worker's lock has its own name; the replacement's is watched too.
+    expect(new Set(names).size).toBe(3);
+    expect(locks.watched()).toEqual([names[0], names[2]]);
+    expect((await service.groom({ hairsPerTube: 3 }).done).stats.totals).toMatchObject({ groomed: 6, failed: 0 });
+  });
+
+  it('the watchdog replaces a worker that never answers, names the tube, and the rest of its share is groomed', async () => {
+    let hung = false;
+    const { service, workers } = pool(2, () => {
+      const session: ScriptedSession = new ScriptedSession({
+        onRun: (tube) => {
+          if (tube === 2 && !hung) {
+            hung = true;
+            worker.hung = true; // stuck: no reply, no error, no exit
+          }
+        },
+      });
+      const worker: FakeWorker = new FakeWorker(session);
+      return worker;
+    }, { watchLock: null, watchdog: { baseMs: 40, msPerVertex: 0, msPerPoint: 0, msPerByte: 0 } });
+    await service.load(scripted(6));
+    const result = await service.groom({ hairsPerTube: 2 }).done;
+    expect(workers.length).toBe(3);
+    expect(workers[0].terminated).toBe(true);
+    expect(result.crashes).toHaveLength(1);
+    expect(result.crashes[0].tube).toBe(2);
+    expect(result.crashes[0].message).toBe('no answer for 0.0 s while grooming tube 2 (watchdog); the worker was replaced');
+    expect(result.tubes.map((t) => t.stats.status)).toEqual(['ok', 'ok', 'internal', 'ok', 'ok', 'ok']);
+    expect(result.tubes[2].stats.message).toContain('tube 2');
+    // A healthy pool idles without the watchdog firing.
+    await new Promise((r) => setTimeout(r, 120));
+    expect(workers.length).toBe(3);
+    expect((await service.groom({ hairsPerTube: 3 }).done).crashes).toEqual([]);
+    expect(workers.length).toBe(3);
+  });
+
+  it('the watchdog allowance grows with the tube: vertices and hairs × points', async () => {
+    // The same hang as above, with 1 ms per vertex on a 300-vertex tube: the allowance is 40 + 300 (+ the next tube).
+    let hungAt = 0;
+    let hung = false;
+    const { service } = pool(1, () => {
+      const session: ScriptedSession = new ScriptedSession({
+        onRun: (tube) => {
+          if (tube === 0 && !hung) {
+            hung = true;
+            hungAt = performance.now();
+            worker.hung = true;
+          }
+        },
+      });
+      const worker: FakeWorker = new FakeWorker(session);
+      return worker;
+    }, { watchLock: null, watchdog: { baseMs: 40, msPerVertex: 1, msPerPoint: 0, msPerByte: 0 } });
+    await service.load(scripted(2, [300, 5]));
+    const result = await service.groom({ hairsPerTube: 2 }).done;
+    expect(result.crashes[0]).toMatchObject({ tube: 0 });
+    expect(result.crashes[0].message).toBe('no answer for 0.3 s while grooming tube 0 (watchdog); the worker was replaced');
+    expect(performance.now() - hungAt).toBeGreaterThanOrEqual(330);
+  });
+
+  it('debugAbortOnTube: a fatal abort on that tube, once; bad tubes are refused', async () => {
+    const { service, workers } = pool(2, () => new FakeWorker(new ScriptedSession()));
+    await service.load(scripted(5));
+    expect(() => service.debugAbortOnTube!(5)).toThrow('debug.abortOnTube: tube must be an integer in [0, 5) (the loaded mesh\'s tubes) or null, got 5');
+    expect(() => service.debugAbortOnTube!(1.5)).toThrow(HairtubesError);
+    expect(() => service.debugAbortOnTube!(-1)).toThrow(HairtubesError);
+    service.debugAbortOnTube!(3);
+    const result = await service.groom({}).done;
+    expect(result.crashes).toEqual([{ tube: 3, message: 'Error: RuntimeError: unreachable' }]);
+    expect(workers.length).toBe(3);
+    // Only the worker whose share holds tube 3 was told.
+    expect(workers.map((w) => w.grooms()[0]?.abortOnTube)).toEqual([undefined, 3, undefined]);
+    // Disarmed after it fired.
+    expect((await service.groom({ hairsPerTube: 4 }).done).crashes).toEqual([]);
+    service.debugAbortOnTube!(1);
+    service.debugAbortOnTube!(null);
+    expect((await service.groom({ hairsPerTube: 5 }).done).crashes).toEqual([]);
+  });
+
+  it('Cancel replaces a worker stuck inside one tube, so the next groom is not held back', async () => {
+    let stuck = false;
+    const { service, workers } = pool(2, () => {
+      const session: ScriptedSession = new ScriptedSession({
+        onRun: (tube) => {
+          if (tube === 1 && !stuck) {
+            stuck = true;
+            worker.hung = true; // inside a long tube: it would answer only much later
+          }
+        },
+      });
+      const worker: FakeWorker = new FakeWorker(session);
+      return worker;
+    }, { watchLock: null, cancelReplaceMs: 0 });
+    await service.load(scripted(4));
+    const job = service.groom({ hairsPerTube: 2 });
+    await vi.waitFor(() => expect(service.workers!()[1].busyTube).toBe(1));
+    service.cancel();
+    expect((await job.done).cancelled).toBe(true);
+    expect(workers.length).toBe(3);
+    expect(workers[1].terminated).toBe(true);
+    expect(service.workers!().map((w) => w.replacements)).toEqual([0, 1]);
+    const next = await service.groom({ hairsPerTube: 3 }).done;
+    expect(next.crashes).toEqual([]);
+    expect(next.stats.totals).toMatchObject({ groomed: 4, strands: 12 });
+  });
+});
+
 // --- the real core -------------------------------------------------------------------------------------------------
 
 describe('GroomService over the wasm core', () => {
@@ -313,6 +496,44 @@ describe('GroomService over the wasm core', () => {
     expect([...result.buffers.tube]).toEqual([...reference.buffers.tube]);
     whole.dispose();
   });
+
+  it('an uneven groom has the same checksum on 1 and on 3 workers (and a real abort on a named tube is a crash)', async () => {
+    // One big tube, a middle one, six small: the cost split is far from round robin.
+    const obj = cylindersObj([
+      { around: 48, along: 120, radius: 0.3, length: 3 },
+      { around: 8, along: 10, origin: [1, 0, 0] }, { around: 10, along: 12, origin: [1.5, 0, 0] },
+      { around: 24, along: 40, radius: 0.2, length: 2, origin: [2, 0, 0] },
+      { around: 8, along: 14, origin: [2.5, 0, 0] }, { around: 12, along: 10, origin: [3, 0, 0] },
+      { around: 8, along: 10, origin: [3.5, 0, 0] }, { around: 9, along: 16, origin: [4, 0, 0] },
+    ]);
+    const source = fileSource('uneven.obj', new TextEncoder().encode(obj));
+    const params = { hairsPerTube: 40, seed: 11, isolines: 12 };
+    const one = await realPool(1);
+    await one.service.load(source);
+    const single = await one.service.groom(params).done;
+    const three = await realPool(3);
+    await three.service.load(source);
+    const split = await three.service.groom(params).done;
+    expect(single.stats.totals).toMatchObject({ tubes: 8, groomed: 8, failed: 0 });
+    // Costs (vertices + 40 hairs × 12 points): 6288, 568, 610, 1464, 600, 612, 568, 633. Biggest first onto the
+    // least loaded: 0 → w0; 3 → w1; 7, 5, 2 → w2; 4 → w1; 1 → w2; 6 → w1.
+    expect(three.service.workers!().map((w) => w.tubes)).toEqual([[0], [3, 4, 6], [1, 2, 5, 7]]);
+    expect(split.stats.checksum).toBe(single.stats.checksum);
+    expect([...split.buffers.offsets]).toEqual([...single.buffers.offsets]);
+
+    // The core aborts for real on tube 3 (worker 1): replaced, tube 3 named, the other tubes' hair unchanged.
+    three.service.debugAbortOnTube!(3);
+    const aborted = await three.service.groom({ ...params, seed: 12 }).done;
+    expect(aborted.crashes).toHaveLength(1);
+    expect(aborted.crashes[0].tube).toBe(3);
+    expect(aborted.crashes[0].message).toMatch(/^RuntimeError: Aborted\(/);
+    expect(aborted.tubes.map((t) => t.stats.status)).toEqual(['ok', 'ok', 'ok', 'internal', 'ok', 'ok', 'ok', 'ok']);
+    expect(three.workers.length).toBe(4);
+    const again = await three.service.groom({ ...params, seed: 12 }).done;
+    expect(again.crashes).toEqual([]);
+    const reference = await one.service.groom({ ...params, seed: 12 }).done;
+    expect(again.stats.checksum).toBe(reference.stats.checksum);
+  }, 60000);
 
   it('restyles never re-solve eigenvectors; transfer lists hold only copies', async () => {
     const { service, workers, cores } = await realPool(2);

@@ -6,6 +6,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
+#include <cstdlib>
 #include <string>
 #include <vector>
 
@@ -108,14 +110,21 @@ class PipelineBinding {
         }
         out.push_back(id.get<int>());
       }
+      active_ = out;
       pipeline_.setActiveTubes(std::move(out));
       return statusJson(Status::success());
     });
   }
 
   std::string run() {
+    if (abortOnTube_ >= 0 && grooms(abortOnTube_)) std::abort();
     return guarded([&] { return statusJson(pipeline_.run()); });
   }
+
+  // A test facility, never set by the app itself (README: window.hairtubes.debug): the next run() that grooms
+  // this tube aborts the runtime (as an out-of-memory abort does), so the page's crash path can be exercised on a
+  // real abort. -1 turns it off; the app's worker arms it for one request at most.
+  void debugAbortOnTube(int tube) { abortOnTube_ = tube < 0 ? -1 : tube; }
 
   int tubeCount() const { return int(pipeline_.tubeCount()); }
   std::string report() const {
@@ -174,7 +183,14 @@ class PipelineBinding {
   }
 
  private:
+  bool grooms(int tube) const {
+    if (size_t(tube) >= pipeline_.tubeCount()) return false;
+    return active_.empty() || std::find(active_.begin(), active_.end(), tube) != active_.end();
+  }
+
   hairtubes::Pipeline pipeline_;
+  std::vector<int> active_;
+  int abortOnTube_ = -1;
 };
 
 std::string version() { return hairtubes::version(); }
@@ -199,5 +215,6 @@ EMSCRIPTEN_BINDINGS(hairtubes) {
       .function("counters", &PipelineBinding::counters)
       .function("matrixMarket", &PipelineBinding::matrixMarket)
       .function("fileVertexMap", &PipelineBinding::fileVertexMap)
-      .function("buffer", &PipelineBinding::buffer);
+      .function("buffer", &PipelineBinding::buffer)
+      .function("debugAbortOnTube", &PipelineBinding::debugAbortOnTube);
 }

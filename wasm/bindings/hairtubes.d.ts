@@ -63,6 +63,11 @@ export interface Pipeline {
    */
   buffer(name: Float32BufferName): Float32Array;
   buffer(name: Uint32BufferName): Uint32Array;
+  /**
+   * Test facility (README: window.hairtubes.debug): the next run() that grooms this tube aborts the runtime, as
+   * an out-of-memory abort does (a RuntimeError "Aborted()"; the module is unusable after it). -1 = off.
+   */
+  debugAbortOnTube(tube: number): void;
   /** Free the C++ object. */
   delete(): void;
 }

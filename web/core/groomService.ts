@@ -91,4 +91,24 @@ export interface GroomService {
   params(): GroomParams;
   readonly workerCount: number;
   dispose(): void;
+  /**
+   * Test facility (window.hairtubes.debug.abortOnTube, README): the next groom of this tube aborts its worker's
+   * core for real; null disarms. Throws invalid-argument for a tube the loaded mesh does not have.
+   */
+  debugAbortOnTube?(tube: number | null): void;
+  /** The workers as they are now (window.hairtubes.debug.workers()). */
+  workers?(): WorkerInfo[];
+}
+
+/** One worker of the pool. */
+export interface WorkerInfo {
+  slot: number;
+  /** Workers of this slot replaced so far (crashes, the watchdog, a cancel of a stuck worker). */
+  replacements: number;
+  /** Set when the slot gave up after repeated crashes. */
+  dead: boolean;
+  /** The tube it is grooming, or -1. */
+  busyTube: number;
+  /** Its tubes (the cost split of the loaded mesh; empty before the first groom). */
+  tubes: number[];
 }

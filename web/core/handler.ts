@@ -6,7 +6,7 @@
 // so a restyle re-runs only the stages whose inputs changed — and sends only the strands: a tube's debug layers go
 // out again only when its rings were rebuilt or the app does not hold their current version.
 import type { LoadResult, TubeResult } from './groomService';
-import { isHairtubesError } from './errors';
+import { HairtubesError, isHairtubesError } from './errors';
 import type { CoreSession, DebugLayers, RunResult } from './session';
 import { transferList } from './session';
 import { failedTubeStats } from './merge';
@@ -16,7 +16,7 @@ import type { GroomRequest, LoadRequest, MainToWorker, Post, WireError } from '.
 export type SessionLike = Pick<
   CoreSession,
   'loadMesh' | 'loadIndexed' | 'setParams' | 'params' | 'setActiveTubes' | 'run' | 'tubeCount' | 'report' | 'counters'
->;
+> & Partial<Pick<CoreSession, 'debugAbortOnTube'>>;
 
 export interface HandlerOptions {
   /** Resolves after the event loop had a chance to deliver pending messages (default: a macrotask tick). */
@@ -135,6 +135,11 @@ export class Handler {
       try {
         const ringsBefore = s.counters().rings;
         s.setActiveTubes([tube]);
+        if (message.abortOnTube === tube) {
+          // Test facility (protocol.ts): the run below aborts the core for real.
+          if (!s.debugAbortOnTube) throw new HairtubesError('invalid-argument', 'this core cannot abort on request (no debugAbortOnTube)');
+          s.debugAbortOnTube(tube);
+        }
         result = tubeResult(tube, s.run({ debug: false }));
         if (s.counters().rings !== ringsBefore || !this.debugVersions.has(tube)) {
           this.debugVersions.set(tube, `${this.nonce}:${++this.versionSeq}`);

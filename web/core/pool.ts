@@ -1,16 +1,20 @@
 // The worker pool behind GroomService (groomService.ts). Each worker holds one long-lived CoreSession with the
-// full mesh (the bytes are copied into every worker; the app keeps its own), and grooms a fixed share of the tubes:
-// tube t goes to worker t mod n, always, so each worker's caches stay warm for its own tubes across restyles and a
-// restyle never re-solves an eigenvector. Results stream per tube (onTube); the final result merges the tubes in
-// tube order (merge.ts), so its checksum equals the CLI's. A tube's debug layers (field, isolines, rings) come
+// full mesh (the bytes are copied into every worker; the app keeps its own), and grooms a fixed share of the tubes.
+// Shares balance cost (tubeCost: vertices + hairs × points per strand), greedily, biggest tube first; they are
+// fixed at the first groom of a loaded mesh and kept until the next load, so each worker's caches stay warm for its
+// own tubes across restyles and a restyle never re-solves an eigenvector. Results stream per tube (onTube); the
+// final result merges the tubes in tube order (merge.ts), so its checksum equals the CLI's whatever the split. A tube's debug layers (field, isolines, rings) come
 // with its result only when they changed since the version the app last received (a restyle sends strands only;
 // the app keeps the layers it has).
 //
 // Latest wins: a new groom() supersedes the running job at once (its promise resolves with cancelled = true and
 // none of its later tube results reach the app); the workers drop it at their next tube boundary.
-// A worker that crashes (an error event, a messageerror, a wasm abort reported as fatal) is terminated and
-// replaced by a fresh one that reloads the mesh (STYLE.md: manifold's discipline); the job names the tube it was on
-// in `crashes`, and the fresh worker grooms the rest of its share.
+// A worker that crashes is terminated and replaced by a fresh one that reloads the mesh (STYLE.md: manifold's
+// discipline); the job names the tube it was on in `crashes`, and the fresh worker grooms the rest of its share.
+// A crash is any of: an error event, a messageerror, a wasm abort reported as fatal, the worker's thread ending
+// (its life lock is released: protocol.ts, AliveMessage), or the watchdog: no word from a worker the pool waits on
+// for longer than the work in front of it allows (WatchdogLimits). A user's Cancel also replaces a worker that has
+// been inside one tube for cancelReplaceMs, so a huge tube cannot hold the next groom back.
 import type {
   GroomHandlers,
   GroomResult,
@@ -18,10 +22,11 @@ import type {
   LoadResult,
   MeshSource,
   TubeResult,
+  WorkerInfo,
 } from './groomService';
 import { HairtubesError } from './errors';
 import type { StatusCode } from './errors';
-import type { GroomParams, GroomParamsPatch, StageCounters } from './session';
+import type { GroomParams, GroomParamsPatch, StageCounters, TubeReport } from './session';
 import { failedTubeStats, mergeTubeResults, sumCounters, zeroCounters } from './merge';
 import type { MainToWorker, WireError, WorkerLike, WorkerToMain } from './protocol';
 
@@ -30,12 +35,71 @@ export type { WorkerLike };
 export interface PoolOptions {
   /** Number of workers; default min(hardwareConcurrency − 1, 4), at least 1. */
   workers?: number;
-  /** Makes a worker (tests pass an in-process fake); default the module worker worker.ts. */
-  workerFactory?: () => WorkerLike;
+  /**
+   * Makes a worker (tests pass an in-process fake); default the module worker worker.ts. `name` is the worker's
+   * name, which the module worker uses as the name of its life lock.
+   */
+  workerFactory?: (name: string) => WorkerLike;
   /** Copy the per-tube debug layers (field, isolines, rings, medial axis) into each TubeResult; default true. */
   debug?: boolean;
   /** A worker slot that crashes this many times in a row without one successful reply is given up; default 3. */
   maxConsecutiveCrashes?: number;
+  /** How long a worker may stay silent; defaults DEFAULT_WATCHDOG. */
+  watchdog?: Partial<WatchdogLimits>;
+  /**
+   * Calls onGone once the lock `name` is free, i.e. once the worker holding it is gone; default the page's Web
+   * Locks (navigator.locks), none where they are missing (then a silent exit is the watchdog's to catch).
+   */
+  watchLock?: ((name: string, onGone: () => void) => void) | null;
+  /** A user's cancel() replaces a worker that has been grooming one tube for this long; default 2000 ms. */
+  cancelReplaceMs?: number;
+}
+
+/**
+ * The watchdog: while the pool waits on a worker, each message from it re-arms a timer for the work now in front
+ * of it — baseMs, plus per tube msPerVertex × its vertices + msPerPoint × its hairs × points per strand (the tube
+ * it reported starting, or the next of its share, plus one it may still be finishing), plus msPerByte × the mesh
+ * bytes of a load it was sent. The defaults are several times the slowest groom measured (a 1 M-face tube: about
+ * 200 µs per vertex in wasm), so only a worker that hangs meets them.
+ */
+export interface WatchdogLimits {
+  baseMs: number;
+  msPerVertex: number;
+  msPerPoint: number;
+  msPerByte: number;
+}
+
+export const DEFAULT_WATCHDOG: WatchdogLimits = { baseMs: 10000, msPerVertex: 1, msPerPoint: 0.001, msPerByte: 0.001 };
+
+/** A tube's share of the work (shares and the watchdog): its vertices + hairs × points per strand. */
+export function tubeCost(report: Pick<TubeReport, 'vertices'> | undefined, params: GroomParamsPatch): number {
+  return (report?.vertices ?? 0) + tubePoints(params);
+}
+
+/** Hairs × points per strand: (isolines − 1) × upsample + 1 points ("auto" isolines counted as 32). */
+function tubePoints(params: GroomParamsPatch): number {
+  const hairs = typeof params.hairsPerTube === 'number' ? params.hairsPerTube : 0;
+  const isolines = typeof params.isolines === 'number' ? params.isolines : 32;
+  const upsample = typeof params.upsample === 'number' ? params.upsample : 1;
+  return hairs * ((isolines - 1) * upsample + 1);
+}
+
+/**
+ * Split tubes over `workers` by cost: biggest first (ties: lower id), each to the worker with the least cost so
+ * far (ties: lower index); each share in tube order. Equal costs give t mod n.
+ */
+export function splitByCost(costs: readonly number[], workers: number): number[][] {
+  const order = costs.map((c, t) => [c, t] as const).sort((a, b) => b[0] - a[0] || a[1] - b[1]);
+  const load = new Array<number>(workers).fill(0);
+  const shares: number[][] = Array.from({ length: workers }, () => []);
+  for (const [cost, tube] of order) {
+    let best = 0;
+    for (let w = 1; w < workers; w++) if (load[w] < load[best]) best = w;
+    load[best] += cost;
+    shares[best].push(tube);
+  }
+  for (const share of shares) share.sort((a, b) => a - b);
+  return shares;
 }
 
 export function defaultWorkerCount(): number {
@@ -43,9 +107,17 @@ export function defaultWorkerCount(): number {
   return Math.max(1, Math.min(cores - 1, 4));
 }
 
-function moduleWorker(): WorkerLike {
+function moduleWorker(name: string): WorkerLike {
   // Written out literally so Vite sees and bundles the worker.
-  return new Worker(new URL('./worker.ts', import.meta.url), { type: 'module' }) as unknown as WorkerLike;
+  return new Worker(new URL('./worker.ts', import.meta.url), { type: 'module', name }) as unknown as WorkerLike;
+}
+
+function webLocks(): ((name: string, onGone: () => void) => void) | null {
+  const locks = typeof navigator !== 'undefined' ? (navigator as { locks?: LockManager }).locks : undefined;
+  if (!locks) return null;
+  return (name, onGone) => {
+    locks.request(name, () => onGone()).catch(() => {});
+  };
 }
 
 export function createGroomService(options: PoolOptions = {}): GroomService {
@@ -64,6 +136,8 @@ interface Slot {
   worker: WorkerLike;
   /** Bumped when the worker is replaced: events of a terminated worker are ignored. */
   generation: number;
+  /** The live worker's name, which is its life lock's. */
+  name: string;
   ready: boolean;
   /** Crashes since the slot's last successful reply (a load, a tube, a done). */
   crashes: number;
@@ -71,7 +145,16 @@ interface Slot {
   loads: Map<number, PendingLoad>;
   /** The live worker's cumulative counters (from its last done). */
   counters: StageCounters;
+  /** The tube the worker said it started (a progress message) and has not answered yet. */
+  busy: { tube: number; since: number } | null;
+  /** Bytes of the loads sent and not answered (the watchdog's allowance). */
+  loadBytes: number;
+  watchdog: ReturnType<typeof setTimeout> | null;
+  /** Workers this slot has had replaced (crashes and cancels). */
+  replaced: number;
 }
+
+
 
 interface Job {
   jobId: number;
@@ -92,10 +175,20 @@ interface Job {
 
 class Pool implements GroomService {
   readonly workerCount: number;
-  private readonly factory: () => WorkerLike;
+  private readonly factory: (name: string) => WorkerLike;
   private readonly debug: boolean;
   private readonly maxCrashes: number;
+  private readonly limits: WatchdogLimits;
+  private readonly watchLock: ((name: string, onGone: () => void) => void) | null;
+  private readonly cancelReplaceMs: number;
+  private readonly nonce = Math.random().toString(36).slice(2, 10);
   private readonly slots: Slot[] = [];
+  /** Slot → its tubes, fixed at the first groom after a load (splitByCost), null until then. */
+  private assignment: number[][] | null = null;
+  /** Tube → tubeCost with the params of that first groom. */
+  private costs: number[] = [];
+  /** Test facility: the tube whose next groom aborts the core (debugAbortOnTube), or null. */
+  private abortArmed: number | null = null;
   private nextId = 1;
   private nextJobId = 1;
   private job: Job | null = null;
@@ -122,10 +215,16 @@ class Pool implements GroomService {
     this.factory = options.workerFactory ?? moduleWorker;
     this.debug = options.debug !== false;
     this.maxCrashes = options.maxConsecutiveCrashes ?? 3;
+    this.limits = { ...DEFAULT_WATCHDOG, ...options.watchdog };
+    for (const [key, value] of Object.entries(this.limits)) {
+      if (typeof value !== 'number' || !(value >= 0)) throw new HairtubesError('invalid-argument', `createGroomService: watchdog.${key} must be a number ≥ 0, got ${String(value)}`);
+    }
+    this.watchLock = options.watchLock === undefined ? webLocks() : options.watchLock;
+    this.cancelReplaceMs = options.cancelReplaceMs ?? 2000;
     for (let i = 0; i < n; i++) {
       const slot: Slot = {
-        index: i, worker: null as unknown as WorkerLike, generation: 0, ready: false, crashes: 0, dead: false,
-        loads: new Map(), counters: zeroCounters(),
+        index: i, worker: null as unknown as WorkerLike, generation: 0, name: '', ready: false, crashes: 0,
+        dead: false, loads: new Map(), counters: zeroCounters(), busy: null, loadBytes: 0, watchdog: null, replaced: 0,
       };
       this.slots.push(slot);
       this.spawn(slot);
@@ -165,6 +264,8 @@ class Pool implements GroomService {
       const result = (outcomes[0] as PromiseFulfilledResult<LoadResult>).value;
       this.source = copy;
       this.loaded = result;
+      this.assignment = null;
+      this.abortArmed = null;
       this.debugHeld.clear();
       this.loadMs = now() - started;
       return result;
@@ -211,6 +312,35 @@ class Pool implements GroomService {
     if (!job) return;
     for (const slot of this.slots) if (!slot.dead) this.send(slot, { type: 'cancel', jobId: job.jobId });
     this.finish(job, true);
+    // A worker deep inside one tube would see the cancel only when that tube ends (a 1 M-face tube: minutes) and
+    // hold the next groom back that long: replace it (it loses its caches; the others keep theirs).
+    const t = now();
+    for (const slot of this.slots) {
+      if (!slot.dead && slot.busy && t - slot.busy.since >= this.cancelReplaceMs) this.replace(slot);
+    }
+  }
+
+  /**
+   * Test facility (window.hairtubes.debug.abortOnTube): the next groom of `tube` aborts its worker's core for
+   * real; null disarms. One abort per arming; loading a mesh disarms.
+   */
+  debugAbortOnTube(tube: number | null): void {
+    if (tube === null) {
+      this.abortArmed = null;
+      return;
+    }
+    const count = this.loaded?.tubeCount ?? 0;
+    if (!Number.isInteger(tube) || tube < 0 || tube >= count) {
+      throw new HairtubesError('invalid-argument', `debug.abortOnTube: tube must be an integer in [0, ${count}) (the loaded mesh's tubes) or null, got ${String(tube)}`);
+    }
+    this.abortArmed = tube;
+  }
+
+  /** The workers as they are now (window.hairtubes.debug.workers()). */
+  workers(): WorkerInfo[] {
+    return this.slots.map((s) => ({
+      slot: s.index, replacements: s.replaced, dead: s.dead, busyTube: s.busy?.tube ?? -1, tubes: [...(this.assignment?.[s.index] ?? [])],
+    }));
   }
 
   params(): GroomParams {
@@ -223,6 +353,7 @@ class Pool implements GroomService {
     this.disposed = true;
     for (const slot of this.slots) {
       slot.generation++;
+      this.disarm(slot);
       slot.worker.terminate();
       for (const pending of slot.loads.values()) pending.reject(new HairtubesError('internal', 'GroomService disposed'));
       slot.loads.clear();
@@ -235,9 +366,13 @@ class Pool implements GroomService {
     const generation = ++slot.generation;
     slot.ready = false;
     slot.counters = zeroCounters();
+    slot.busy = null;
+    slot.loadBytes = 0;
+    this.disarm(slot);
+    slot.name = `hairtubes-worker:${this.nonce}:${slot.index}:${generation}`;
     let worker: WorkerLike;
     try {
-      worker = this.factory();
+      worker = this.factory(slot.name);
     } catch (error) {
       slot.dead = true;
       slot.worker = { postMessage() {}, addEventListener() {}, terminate() {} };
@@ -246,7 +381,19 @@ class Pool implements GroomService {
     }
     slot.worker = worker;
     worker.addEventListener('message', (event) => {
-      if (slot.generation === generation) this.onMessage(slot, event.data);
+      if (slot.generation !== generation) return;
+      const message = event.data;
+      if (message.type === 'alive') {
+        // The worker holds its life lock: ours is granted when its thread ends, however it ends.
+        if (message.lock === slot.name && this.watchLock) {
+          this.watchLock(message.lock, () => {
+            if (slot.generation === generation) this.crash(slot, 'the worker stopped without a word (its thread ended)');
+          });
+        }
+        return;
+      }
+      this.onMessage(slot, message);
+      this.rearm(slot);
     });
     worker.addEventListener('error', (event) => {
       if (slot.generation === generation) this.crash(slot, describeEvent(event, 'worker error'));
@@ -257,8 +404,10 @@ class Pool implements GroomService {
   }
 
   private send(slot: Slot, message: MainToWorker): void {
+    if (message.type === 'load') slot.loadBytes += sourceBytes(message.source);
     try {
       slot.worker.postMessage(message);
+      if (message.type !== 'cancel') this.rearm(slot);
     } catch (error) {
       // A DataCloneError would be our bug; a terminated worker cannot throw here. Report it as a crash.
       queueMicrotask(() => this.crash(slot, `postMessage failed: ${String(error)}`));
@@ -285,12 +434,14 @@ class Pool implements GroomService {
         return;
       case 'loaded': {
         slot.crashes = 0;
+        slot.loadBytes = 0;
         const pending = slot.loads.get(message.id);
         slot.loads.delete(message.id);
         pending?.resolve(message.result);
         return;
       }
       case 'progress':
+        slot.busy = { tube: message.tube, since: now() };
         if (job && job.jobId === message.jobId && job.requests.has(slot.index)) {
           job.handlers.onProgress?.({
             jobId: job.jobId, done: job.results.size, total: job.total, tube: message.tube, stage: message.stage,
@@ -299,6 +450,7 @@ class Pool implements GroomService {
         return;
       case 'tube':
         slot.crashes = 0;
+        slot.busy = null;
         if (job && job.jobId === message.jobId && job.requests.has(slot.index) && !job.results.has(message.result.tube)) {
           this.validated(job);
           if (message.result.debug && message.debugVersion) this.debugHeld.set(message.result.tube, message.debugVersion);
@@ -307,6 +459,7 @@ class Pool implements GroomService {
         return;
       case 'done':
         slot.crashes = 0;
+        slot.busy = null;
         slot.counters = message.counters;
         if (job && job.jobId === message.jobId && job.requests.get(slot.index) === message.id) {
           this.defaults ??= message.params;
@@ -316,6 +469,8 @@ class Pool implements GroomService {
         }
         return;
       case 'error':
+        slot.busy = null;
+        if (slot.loads.has(message.id)) slot.loadBytes = 0;
         this.onError(slot, message.id, message.jobId, message.error, message.fatal === true);
         return;
     }
@@ -352,16 +507,22 @@ class Pool implements GroomService {
   /** Terminate a broken worker, start a fresh one with the mesh, and let it finish the share (minus the bad tube). */
   private crash(slot: Slot, message: string): void {
     if (this.disposed || slot.dead) return;
+    const busy = slot.busy?.tube;
+    this.disarm(slot);
     slot.worker.terminate();
     this.retiredCounters = sumCounters([this.retiredCounters, slot.counters]);
     slot.crashes++;
+    slot.replaced++;
     for (const pending of slot.loads.values()) pending.reject(new WorkerCrash(message));
     slot.loads.clear();
     const job = this.job;
     const inJob = job !== null && job.requests.has(slot.index);
     if (job && inJob) {
-      const tube = this.remaining(job, slot.index)[0];
+      const rest = this.remaining(job, slot.index);
+      // The tube it said it was on, else the next of its share.
+      const tube = busy !== undefined && rest.includes(busy) ? busy : rest[0];
       if (tube !== undefined) {
+        if (this.abortArmed === tube) this.abortArmed = null;
         job.crashes.push({ tube, message });
         this.deliver(job, {
           tube,
@@ -388,34 +549,93 @@ class Pool implements GroomService {
         job.requests.delete(slot.index);
         this.maybeFinish(job);
       } else {
-        const id = this.nextId++;
-        job.requests.set(slot.index, id);
-        this.send(slot, { type: 'groom', id, jobId: job.jobId, params: job.params, tubes: rest, debug: this.debug, debugVersions: this.held(rest) });
+        this.sendGroom(job, slot, rest);
       }
     }
+  }
+
+  /** Replace a healthy but busy worker (a user's cancel): not a crash, nothing is reported. */
+  private replace(slot: Slot): void {
+    this.disarm(slot);
+    slot.worker.terminate();
+    this.retiredCounters = sumCounters([this.retiredCounters, slot.counters]);
+    slot.replaced++;
+    for (const pending of slot.loads.values()) pending.reject(new WorkerCrash('the worker was replaced'));
+    slot.loads.clear();
+    this.spawn(slot);
+    if (this.source) this.loadOnSlot(slot, this.source, false, 0).catch(() => {});
+  }
+
+  // --- the watchdog ------------------------------------------------------------------------------------------------
+
+  /** Whether the pool waits on this worker: a load or a groom request it has not finished. */
+  private awaited(slot: Slot): boolean {
+    return slot.loads.size > 0 || (this.job !== null && this.job.requests.has(slot.index));
+  }
+
+  /** Restart the slot's timer for the work in front of it (WatchdogLimits), or stop it when nothing is awaited. */
+  private rearm(slot: Slot): void {
+    this.disarm(slot);
+    if (this.disposed || slot.dead || !this.awaited(slot)) return;
+    const L = this.limits;
+    const tubeMs = (tube: number | undefined) => (tube === undefined ? 0
+      : L.msPerVertex * (this.loaded?.report.tubes[tube]?.vertices ?? 0) + L.msPerPoint * tubePoints(this.job?.params ?? this.accum));
+    let allowed = L.baseMs + L.msPerByte * slot.loadBytes + tubeMs(slot.busy?.tube);
+    const job = this.job;
+    if (job && job.requests.has(slot.index)) {
+      const next = this.remaining(job, slot.index).find((t) => t !== slot.busy?.tube);
+      allowed += tubeMs(next);
+    }
+    const generation = slot.generation;
+    const tube = slot.busy?.tube;
+    slot.watchdog = setTimeout(() => {
+      slot.watchdog = null;
+      if (slot.generation !== generation || this.disposed) return;
+      const on = tube !== undefined ? `grooming tube ${tube}` : slot.loadBytes > 0 ? 'loading the mesh' : 'starting the next tube';
+      this.crash(slot, `no answer for ${(allowed / 1000).toFixed(1)} s while ${on} (watchdog); the worker was replaced`);
+    }, allowed);
+  }
+
+  private disarm(slot: Slot): void {
+    if (slot.watchdog !== null) clearTimeout(slot.watchdog);
+    slot.watchdog = null;
   }
 
   // --- jobs --------------------------------------------------------------------------------------------------------
 
   private dispatch(job: Job): void {
     if (this.job !== job || job.settled) return;
-    const n = this.slots.length;
     const tubeCount = this.source && this.loaded ? this.loaded.tubeCount : 0;
     job.total = tubeCount;
     job.started = now();
+    if (!this.assignment) {
+      // Fixed for this mesh from here on (warm caches), by the params of its first groom.
+      const report = this.loaded?.report.tubes ?? [];
+      const params = { ...(this.defaults ?? {}), ...job.params };
+      this.costs = Array.from({ length: tubeCount }, (_, t) => tubeCost(report[t], params));
+      const live = this.slots.filter((s) => !s.dead);
+      const split = splitByCost(this.costs, Math.max(1, live.length));
+      this.assignment = this.slots.map(() => []);
+      live.forEach((slot, i) => { this.assignment![slot.index] = split[i]; });
+      if (live.length === 0) this.assignment[0] = split[0];
+    }
     for (const slot of this.slots) {
-      const share: number[] = [];
-      for (let t = slot.index; t < tubeCount; t += n) share.push(t);
+      const share = [...this.assignment[slot.index]];
       job.shares.set(slot.index, share);
       if (slot.dead) continue;
-      const id = this.nextId++;
-      job.requests.set(slot.index, id);
-      this.send(slot, { type: 'groom', id, jobId: job.jobId, params: job.params, tubes: share, debug: this.debug, debugVersions: this.held(share) });
+      this.sendGroom(job, slot, share);
     }
     for (const slot of this.slots) {
       if (slot.dead) this.failRest(job, slot.index, 'internal', `worker ${slot.index} could not be started`);
     }
     this.maybeFinish(job);
+  }
+
+  private sendGroom(job: Job, slot: Slot, tubes: number[]): void {
+    const id = this.nextId++;
+    job.requests.set(slot.index, id);
+    const abort = this.abortArmed !== null && tubes.includes(this.abortArmed) ? { abortOnTube: this.abortArmed } : {};
+    this.send(slot, { type: 'groom', id, jobId: job.jobId, params: job.params, tubes, debug: this.debug, debugVersions: this.held(tubes), ...abort });
   }
 
   private held(tubes: number[]): Record<number, string> {
@@ -463,6 +683,7 @@ class Pool implements GroomService {
     if (job.settled) return;
     job.settled = true;
     if (this.job === job) this.job = null;
+    for (const slot of this.slots) if (!this.awaited(slot)) this.disarm(slot);
     const counters = sumCounters([this.retiredCounters, ...this.slots.map((s) => s.counters)]);
     const merged = mergeTubeResults([...job.results.values()], { counters, loadMs: this.loadMs, runMs: now() - job.started });
     job.resolve({
@@ -488,6 +709,11 @@ function copySource(source: MeshSource): MeshSource {
     ...(source.uvs ? { uvs: source.uvs.slice() } : {}),
     ...(source.colors ? { colors: source.colors.slice() } : {}),
   };
+}
+
+function sourceBytes(source: MeshSource): number {
+  if (source.kind === 'file') return source.bytes.byteLength;
+  return source.positions.byteLength + source.indices.byteLength + (source.uvs?.byteLength ?? 0) + (source.colors?.byteLength ?? 0);
 }
 
 function describeEvent(event: { message?: string; error?: unknown }, fallback: string): string {

@@ -34,6 +34,11 @@ export interface GroomRequest {
    * recomputed, so a restyle (hairs, ramps, seed) sends strands alone.
    */
   debugVersions?: Record<number, string>;
+  /**
+   * Test facility (window.hairtubes.debug.abortOnTube, README): the core aborts for real when it grooms this tube
+   * (CoreSession.debugAbortOnTube). Sent in one request at most per arming.
+   */
+  abortOnTube?: number;
 }
 
 export interface CancelRequest {
@@ -50,6 +55,16 @@ export interface ReadyMessage {
   type: 'ready';
   version: string;
   params: GroomParams;
+}
+
+/**
+ * Posted by a fresh worker once it holds its life lock (a Web Lock named after the worker, held until the
+ * worker's thread ends): the pool then waits on the same lock, which it is granted the moment the worker is
+ * gone, however it went (terminated, closed, killed out of memory), with or without an error event.
+ */
+export interface AliveMessage {
+  type: 'alive';
+  lock: string;
 }
 
 export interface LoadedMessage {
@@ -109,7 +124,7 @@ export interface ErrorMessage {
   fatal?: boolean;
 }
 
-export type WorkerToMain = ReadyMessage | LoadedMessage | TubeMessage | ProgressMessage | DoneMessage | ErrorMessage;
+export type WorkerToMain = AliveMessage | ReadyMessage | LoadedMessage | TubeMessage | ProgressMessage | DoneMessage | ErrorMessage;
 
 /** What a worker (or a fake in a test) must offer the pool: the subset of the DOM Worker the pool uses. */
 export interface WorkerLike {

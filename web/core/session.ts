@@ -358,6 +358,15 @@ export class CoreSession {
     return parseReply<FileVertexMap>(this.live().fileVertexMap(), 'fileVertexMap');
   }
 
+  /**
+   * Test facility (README: window.hairtubes.debug): the next run() that grooms `tube` aborts the core for real
+   * (a RuntimeError "Aborted()"; the module is unusable afterwards, as after an out-of-memory abort). -1 = off.
+   */
+  debugAbortOnTube(tube: number): void {
+    if (!Number.isInteger(tube) || tube < -1) throw new HairtubesError('invalid-argument', `debugAbortOnTube: tube must be an integer ≥ -1, got ${String(tube)}`);
+    this.live().debugAbortOnTube(tube);
+  }
+
   /** Free the C++ pipeline; the session is unusable afterwards. */
   dispose(): void {
     this.pipeline?.delete();

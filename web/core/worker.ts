@@ -1,18 +1,31 @@
 // The module worker of the pool (pool.ts): one core, one long-lived CoreSession, all logic in handler.ts.
 // Messages that arrive while the core is still loading wait for it, in order. A failed start or a wasm abort is
-// reported as a fatal error; the pool then terminates this worker and starts a fresh one.
+// reported as a fatal error; the pool then terminates this worker and starts a fresh one. The worker holds a Web
+// Lock named after itself for its whole life (protocol.ts, AliveMessage), so the pool learns at once when its thread
+// ends without a word.
 import { CoreSession } from './session';
 import { Handler, toWireError } from './handler';
 import { loadCoreBrowser } from './loadCoreBrowser';
 import type { MainToWorker, Post, WorkerToMain } from './protocol';
 
 interface WorkerScope {
+  readonly name?: string;
   postMessage(message: WorkerToMain, transfer?: Transferable[]): void;
   addEventListener(type: 'message', listener: (event: MessageEvent<MainToWorker>) => void): void;
   addEventListener(type: 'unhandledrejection', listener: (event: PromiseRejectionEvent) => void): void;
 }
 const scope = self as unknown as WorkerScope;
 const post: Post = (message, transfer = []) => scope.postMessage(message, transfer);
+
+const lockName = typeof scope.name === 'string' ? scope.name : '';
+const locks = (navigator as { locks?: LockManager }).locks;
+if (lockName && locks) {
+  // Never released: the lock goes when the thread does.
+  locks.request(lockName, () => {
+    post({ type: 'alive', lock: lockName });
+    return new Promise<never>(() => {});
+  }).catch(() => {});
+}
 
 const handler: Promise<Handler | null> = loadCoreBrowser().then(
   (core) => {

@@ -5,7 +5,9 @@ import { HairtubesError } from '../../../web/core/errors';
 import type { SessionLike } from '../../../web/core/handler';
 import type { GroomParamsPatch, RunResult } from '../../../web/core/session';
 
-export const scriptedMeshBytes = (tubes: number) => new TextEncoder().encode(`tubes ${tubes}`);
+/** A scripted mesh of N tubes; `vertices` (one per tube) go into its report, for the pool's cost split. */
+export const scriptedMeshBytes = (tubes: number, vertices?: readonly number[]) =>
+  new TextEncoder().encode(`tubes ${tubes}${vertices ? ` vertices ${vertices.join(',')}` : ''}`);
 
 export class ScriptedSession implements SessionLike {
   params_: Record<string, unknown> = { hairsPerTube: 3, seed: 1 };
@@ -17,10 +19,16 @@ export class ScriptedSession implements SessionLike {
 
   constructor(private readonly hooks: { onRun?: (tube: number) => void } = {}) {}
 
+  vertices: number[] = [];
+
   loadMesh(bytes: Uint8Array): void {
-    const m = /^tubes (\d+)$/.exec(new TextDecoder().decode(bytes).trim());
+    const m = /^tubes (\d+)(?: vertices ([\d,]+))?$/.exec(new TextDecoder().decode(bytes).trim());
     if (!m) throw new HairtubesError('parse-error', 'not a scripted mesh');
     this.tubes = Number(m[1]);
+    this.vertices = m[2] ? m[2].split(',').map(Number) : [];
+  }
+  debugAbortOnTube(tube: number): void {
+    this.abortOn = tube;
   }
   loadIndexed(): void {
     throw new HairtubesError('invalid-argument', 'unsupported');
@@ -40,7 +48,7 @@ export class ScriptedSession implements SessionLike {
     return this.tubes;
   }
   report() {
-    return { clean: {} as never, tubes: [] };
+    return { clean: {} as never, tubes: this.vertices.map((vertices, id) => ({ id, vertices }) as never) };
   }
   counters() {
     return { loads: 1, operators: 0, eigenSolves: 0, fields: 0, rings: 0, strands: this.runs, styles: 0, buffers: 0 };
