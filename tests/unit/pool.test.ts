@@ -386,7 +386,7 @@ describe('worker faults', () => {
     expect(workers[0].terminated).toBe(true);
     expect(result.crashes).toHaveLength(1);
     expect(result.crashes[0].tube).toBe(2);
-    expect(result.crashes[0].message).toBe('no answer for 0.0 s while grooming tube 2 (watchdog); the worker was replaced');
+    expect(result.crashes[0].message).toBe('no answer for 0.0 s on tube 2 (watchdog); the worker was replaced');
     expect(result.tubes.map((t) => t.stats.status)).toEqual(['ok', 'ok', 'internal', 'ok', 'ok', 'ok']);
     expect(result.tubes[2].stats.message).toContain('tube 2');
     // A healthy pool idles without the watchdog firing.
@@ -416,7 +416,7 @@ describe('worker faults', () => {
     await service.load(scripted(2, [300, 5]));
     const result = await service.groom({ hairsPerTube: 2 }).done;
     expect(result.crashes[0]).toMatchObject({ tube: 0 });
-    expect(result.crashes[0].message).toBe('no answer for 0.3 s while grooming tube 0 (watchdog); the worker was replaced');
+    expect(result.crashes[0].message).toBe('no answer for 0.3 s on tube 0 (watchdog); the worker was replaced');
     expect(performance.now() - hungAt).toBeGreaterThanOrEqual(330);
   });
 

@@ -587,12 +587,13 @@ class Pool implements GroomService {
       allowed += tubeMs(next);
     }
     const generation = slot.generation;
-    const tube = slot.busy?.tube;
     slot.watchdog = setTimeout(() => {
       slot.watchdog = null;
       if (slot.generation !== generation || this.disposed) return;
-      const on = tube !== undefined ? `grooming tube ${tube}` : slot.loadBytes > 0 ? 'loading the mesh' : 'starting the next tube';
-      this.crash(slot, `no answer for ${(allowed / 1000).toFixed(1)} s while ${on} (watchdog); the worker was replaced`);
+      const current = this.job;
+      const tube = slot.busy?.tube ?? (current?.requests.has(slot.index) ? this.remaining(current, slot.index)[0] : undefined);
+      const on = tube !== undefined ? `on tube ${tube}` : 'loading the mesh';
+      this.crash(slot, `no answer for ${(allowed / 1000).toFixed(1)} s ${on} (watchdog); the worker was replaced`);
     }, allowed);
   }
 

@@ -36,10 +36,20 @@
 //                                                  // 'off' restores the user's values); rejects for an unknown step
 //       steps: string[],                           // every step, 'off' first, in teaching order
 //     },
+//     debug: {                                     // test facilities (the e2e's worker faults); the app never calls them
+//       abortOnTube(tube | null): void,            // the next groom of this tube aborts its worker's core for real
+//                                                  // (a wasm abort); one abort per call; null disarms; throws for a
+//                                                  // tube the loaded mesh does not have
+//       workers(): Array<{ slot, replacements, dead, busyTube, tubes }>,  // the pool's workers now (tubes: its share)
+//       hair(): { strands, points, checksum } | null,  // the hair on screen (after a crash: with the crashed tube's
+//                                                  // previous hair), checksum as in stats
+//     },
 //   }
 //
 // All promises resolve with the same stats object as `stats` (null if no mesh is loaded). A rejected setParams
 // (invalid parameters) or loadFile (bad file) leaves the previous mesh, settings and hair in place.
+import { positionsChecksum } from '../../core/checksum';
+import type { GroomService, WorkerInfo } from '../../core/groomService';
 import type { GroomParams, GroomParamsPatch, ValidationReport } from '../../core/session';
 import type { AutomationStats } from '../state/buffers';
 import type { GroomController } from '../state/controller';
@@ -52,6 +62,13 @@ export interface EducationAutomation {
   readonly step: EducationStep;
   setStep(step: EducationStep): Promise<void>;
   readonly steps: readonly EducationStep[];
+}
+
+/** window.hairtubes.debug: test facilities (README), never used by the app itself. */
+export interface DebugAutomation {
+  abortOnTube(tube: number | null): void;
+  workers(): WorkerInfo[];
+  hair(): { strands: number; points: number; checksum: string } | null;
 }
 
 export interface HairtubesAutomation {
@@ -71,6 +88,7 @@ export interface HairtubesAutomation {
   readonly report: ValidationReport | null;
   readonly version: string;
   readonly education: EducationAutomation;
+  readonly debug: DebugAutomation;
 }
 
 declare global {
@@ -84,12 +102,27 @@ export interface AutomationExtras {
   controller: Pick<GroomController, 'last' | 'loaded'>;
   education: EducationAutomation;
   version: string;
+  /** The pool behind the controller (debug facilities). */
+  service?: Pick<GroomService, 'debugAbortOnTube' | 'workers'>;
 }
 
 /** window.hairtubes from the app's actions (the ones the panel uses) plus read-only views of the state. */
-export function createAutomation(actions: AppActions, { state, controller, education, version }: AutomationExtras): HairtubesAutomation {
+export function createAutomation(actions: AppActions, { state, controller, education, version, service }: AutomationExtras): HairtubesAutomation {
+  const debug: DebugAutomation = {
+    abortOnTube(tube) {
+      if (!service?.debugAbortOnTube) throw new Error('debug.abortOnTube: this groom service cannot abort on request');
+      service.debugAbortOnTube(tube);
+    },
+    workers: () => service?.workers?.() ?? [],
+    hair() {
+      const buffers = controller.last?.buffers;
+      if (!buffers) return null;
+      return { strands: Math.max(0, buffers.offsets.length - 1), points: buffers.positions.length / 3, checksum: positionsChecksum(buffers.positions) };
+    },
+  };
   return {
     education,
+    debug,
     state: { params: state.params, display: state.display },
     get stats() { return controller.last?.stats ?? null; },
     ready: () => actions.ready(),
