@@ -69,6 +69,7 @@ function sampleArgs(method: string): unknown[] {
     case 'setActiveTubes': return ['[]'];
     case 'matrixMarket': return [false];
     case 'buffer': return ['positions'];
+    case 'debugAbortOnTube': return [-1]; // off: arming it would abort this module (pool.test.ts does, on its own)
     default: return [];
   }
 }
@@ -130,7 +131,7 @@ describe('Pipeline binding matches hairtubes.d.ts', () => {
   it('every method returns the declared type (calls in a valid order)', () => {
     // loadMesh first so the later calls have a mesh; run before the records and buffers.
     const order = ['loadMesh', 'loadIndexed', 'loadMesh', 'setParams', 'params', 'schema', 'setActiveTubes', 'run', 'tubeCount',
-      'report', 'stats', 'field', 'counters', 'matrixMarket', 'fileVertexMap', 'buffer'];
+      'report', 'stats', 'field', 'counters', 'matrixMarket', 'fileVertexMap', 'buffer', 'debugAbortOnTube'];
     const declaredNames = new Set(methods.map((m) => m.name));
     for (const name of declaredNames) if (name !== 'delete') expect(order, `add ${name} to this test`).toContain(name);
     for (const name of order) {

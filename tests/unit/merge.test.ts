@@ -4,9 +4,9 @@
 import { readFileSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
 import { beforeAll, describe, expect, it } from 'vitest';
-import { positionsChecksum } from '../../web/core/checksum';
+import { FNV1A32_START, fnv1a32, fnv1a32Update, positionsChecksum } from '../../web/core/checksum';
 import type { TubeResult } from '../../web/core/groomService';
-import { failedTubeStats, mergeTubeResults, sumCounters } from '../../web/core/merge';
+import { failedTubeStats, mergeTubeResults, mergeTubeResultsInSlices, sumCounters } from '../../web/core/merge';
 import { concatBuffers } from '../../web/core/strandBuffers';
 import { CoreSession, type GroomParamsPatch, type HairtubesCore, STRAND_BUFFER_NAMES, type StrandBuffers } from '../../web/core/session';
 
@@ -65,6 +65,29 @@ describe('concatBuffers / mergeTubeResults', () => {
     expect(buffers.positions[0]).toBe(0);
     expect(buffers.positions[2 * 4 * 3]).toBe(2000);
     expect(stats.checksum).toBe(positionsChecksum(buffers.positions));
+  });
+
+  it('in slices: the same buffers and checksum, with the event loop given a turn between slices', async () => {
+    // 40 tubes of 1 MB of positions each: more than one hash step and one copy step per tube.
+    const results = Array.from({ length: 40 }, (_, t) => okResult(39 - t, 200, 450));
+    const whole = mergeTubeResults(results, { runMs: 1 });
+    let turns = 0;
+    const sliced = await mergeTubeResultsInSlices(results, { runMs: 1 }, { sliceMs: 0, yieldToEventLoop: async () => { turns++; } });
+    expect(sliced.stats.checksum).toBe(whole.stats.checksum);
+    expect(sliced.stats.totals).toEqual({ ...whole.stats.totals, ms: { ...whole.stats.totals.ms, buffers: sliced.stats.totals.ms.buffers } });
+    for (const key of STRAND_BUFFER_NAMES) expect(sameBytes(sliced.buffers[key], whole.buffers[key]), key).toBe(true);
+    // One turn after each tube's copy and each 1 MB of hashing (40 × 200 × 450 × 12 bytes = 41.2 MiB → 42 steps).
+    expect(turns).toBe(40 + Math.ceil((40 * 200 * 450 * 12) / (1 << 20)));
+  });
+
+  it('an FNV-1a over slices is the FNV-1a of the whole', () => {
+    const data = new Float32Array(1000).map((_, i) => Math.sin(i) * 100);
+    const bytes = new Uint8Array(data.buffer);
+    let h = FNV1A32_START;
+    for (let i = 0; i < bytes.length; i += 333) h = fnv1a32Update(h, bytes.subarray(i, i + 333));
+    expect(h).toBe(fnv1a32(data));
+    expect(fnv1a32(new Uint8Array(0))).toBe(0x811c9dc5);
+    expect(fnv1a32(new TextEncoder().encode('a'))).toBe(0xe40c292c); // the FNV-1a 32 test vector for "a"
   });
 
   it('sums counters', () => {

@@ -7,13 +7,21 @@ const PRIME = 0x01000193;
 
 /** FNV-1a 32 over the bytes of any typed array view (only its own byte range, not the whole buffer). */
 export function fnv1a32(view: ArrayBufferView): number {
+  return fnv1a32Update(OFFSET_BASIS, view);
+}
+
+/** The FNV-1a 32 state before any byte (fnv1a32Update's first `hash`). */
+export const FNV1A32_START = OFFSET_BASIS;
+
+/** Continue an FNV-1a 32 over more bytes (so a long buffer can be hashed in slices, between frames). */
+export function fnv1a32Update(hash: number, view: ArrayBufferView): number {
   const bytes = new Uint8Array(view.buffer, view.byteOffset, view.byteLength);
-  let hash = OFFSET_BASIS;
+  let h = hash | 0;
   for (let i = 0; i < bytes.length; i++) {
-    hash ^= bytes[i];
-    hash = Math.imul(hash, PRIME);
+    h ^= bytes[i];
+    h = Math.imul(h, PRIME);
   }
-  return hash >>> 0;
+  return h >>> 0;
 }
 
 /** 'fnv1a32:' + 8 lowercase hex digits, the format of the stats record's `checksum`. */

@@ -11,6 +11,7 @@ import type { CoreSession, DebugLayers, RunResult } from './session';
 import { transferList } from './session';
 import { failedTubeStats } from './merge';
 import type { GroomRequest, LoadRequest, MainToWorker, Post, WireError } from './protocol';
+import { macrotask } from './macrotask';
 
 /** What the handler needs of a CoreSession (a fake in tests may implement just this). */
 export type SessionLike = Pick<
@@ -210,19 +211,4 @@ function pick<K extends keyof DebugLayers>(layers: DebugLayers, names: readonly 
   return out;
 }
 
-// A macrotask tick: setImmediate in Node, a MessageChannel round trip in browsers and workers (setTimeout(0) is
-// clamped to ≥ 4 ms after a few nestings; a channel message is not).
-let channel: MessageChannel | null = null;
-const waiting: Array<() => void> = [];
-export function macrotask(): Promise<void> {
-  if (typeof setImmediate === 'function') return new Promise((resolve) => setImmediate(resolve));
-  if (!channel) {
-    channel = new MessageChannel();
-    channel.port1.onmessage = () => waiting.shift()?.();
-  }
-  const port = channel.port2;
-  return new Promise((resolve) => {
-    waiting.push(resolve);
-    port.postMessage(0);
-  });
-}
+export { macrotask } from './macrotask';

@@ -1,10 +1,13 @@
 // Merging per-tube results (streamed by the workers of the pool) into the one groom the CLI would produce: strand
 // buffers concatenated in tube order, the stats record summed, and the checksum over the concatenated positions —
 // so the app's checksum equals `hairtubes --stats` for the same mesh and parameters.
+// The merge of a big groom (1,000 tubes, millions of points) is several passes over all points, so it is written
+// as steps: mergeTubeResults runs them at once, mergeTubeResultsInSlices gives the event loop a turn whenever a
+// slice of work took sliceMs, so the page never freezes on it (issue 12: no main-thread task over 200 ms).
 import type { TubeResult } from './groomService';
-import { positionsChecksum } from './checksum';
+import { FNV1A32_START, fnv1a32Update, formatChecksum } from './checksum';
 import type { GroomStats, StageCounters, StrandBuffers, TubeReport, TubeStats } from './session';
-import { concatBuffers } from './strandBuffers';
+import { allocateBuffer, expectedLength, STRAND_BUFFER_NAMES } from './strandBuffers';
 
 export interface MergeInfo {
   /** Stage counters to report (the pool sums its workers'); zeros when absent. */
@@ -51,15 +54,89 @@ export function failedTubeStats(id: number, code: string, message: string, repor
   };
 }
 
+export interface Merged {
+  tubes: TubeResult[];
+  stats: GroomStats;
+  buffers: StrandBuffers;
+}
+
 /** Merge per-tube results (any order, one per tube) into one stats record and one set of buffers, in tube order. */
-export function mergeTubeResults(
-  results: readonly TubeResult[],
-  info: MergeInfo = {},
-): { tubes: TubeResult[]; stats: GroomStats; buffers: StrandBuffers } {
+export function mergeTubeResults(results: readonly TubeResult[], info: MergeInfo = {}): Merged {
+  const steps = mergeSteps(results, info);
+  for (;;) {
+    const step = steps.next();
+    if (step.done) return step.value;
+  }
+}
+
+export interface SliceOptions {
+  /** Work this long before giving the event loop a turn; default 25 ms. */
+  sliceMs?: number;
+  /** Resolves after other tasks had their turn (default: a macrotask, handler.ts). */
+  yieldToEventLoop: () => Promise<void>;
+}
+
+/** mergeTubeResults in slices of about sliceMs each, with the event loop's turn between them. Same result. */
+export async function mergeTubeResultsInSlices(results: readonly TubeResult[], info: MergeInfo, options: SliceOptions): Promise<Merged> {
+  const sliceMs = options.sliceMs ?? 25;
+  const steps = mergeSteps(results, info);
+  let sliceStart = now();
+  let paused = 0;
+  for (;;) {
+    const step = steps.next();
+    if (step.done) {
+      // The merge's own time, not the time other tasks took between the slices.
+      step.value.stats.totals.ms.buffers -= paused;
+      return step.value;
+    }
+    if (now() - sliceStart >= sliceMs) {
+      const before = now();
+      await options.yieldToEventLoop();
+      paused += now() - before;
+      sliceStart = now();
+    }
+  }
+}
+
+/** Bytes hashed per step (about a millisecond of FNV-1a). */
+const HASH_STEP = 1 << 20;
+
+/** The merge as a generator: it yields after each unit of work (a tube's copy, a slice of the checksum). */
+function* mergeSteps(results: readonly TubeResult[], info: MergeInfo): Generator<void, Merged, void> {
   const t0 = now();
   const tubes = [...results].sort((a, b) => a.tube - b.tube);
   const groomed = tubes.filter((r) => r.stats.status === 'ok' && r.buffers !== undefined);
-  const buffers = concatBuffers(groomed.map((r) => r.buffers as StrandBuffers));
+  const parts = groomed.map((r) => r.buffers as StrandBuffers);
+  const counts = parts.map((p) => ({ strands: Math.max(0, p.offsets.length - 1), points: p.positions.length / 3 }));
+  const S = counts.reduce((n, c) => n + c.strands, 0);
+  const P = counts.reduce((n, c) => n + c.points, 0);
+  // Concatenated in tube order, offsets rebased: strandBuffers.concatBuffers, one tube per step.
+  const out = {} as Record<keyof StrandBuffers, Float32Array | Uint32Array>;
+  for (const name of STRAND_BUFFER_NAMES) out[name] = allocateBuffer(name, expectedLength(name, S, P));
+  const at = Object.fromEntries(STRAND_BUFFER_NAMES.map((n) => [n, 0])) as Record<keyof StrandBuffers, number>;
+  let strandAt = 0;
+  let pointBase = 0;
+  for (let i = 0; i < parts.length; i++) {
+    const p = parts[i];
+    for (const name of STRAND_BUFFER_NAMES) {
+      if (name === 'offsets') continue;
+      const n = expectedLength(name, counts[i].strands, counts[i].points);
+      out[name].set(p[name].subarray(0, n), at[name]);
+      at[name] += n;
+    }
+    const first = p.offsets.length > 0 ? p.offsets[0] : 0;
+    const offsets = out.offsets;
+    for (let k = 1; k < p.offsets.length; k++) offsets[++strandAt] = pointBase + p.offsets[k] - first;
+    pointBase += counts[i].points;
+    yield;
+  }
+  const buffers = out as unknown as StrandBuffers;
+  let hash = FNV1A32_START;
+  const bytes = new Uint8Array(buffers.positions.buffer, buffers.positions.byteOffset, buffers.positions.byteLength);
+  for (let from = 0; from < bytes.length; from += HASH_STEP) {
+    hash = fnv1a32Update(hash, bytes.subarray(from, Math.min(bytes.length, from + HASH_STEP)));
+    yield;
+  }
   const ms = { operators: 0, field: 0, rings: 0, strands: 0, style: 0, segments: 0 };
   let strands = 0;
   let points = 0;
@@ -91,7 +168,7 @@ export function mergeTubeResults(
         run: info.runMs ?? ms.operators + ms.field + ms.rings + ms.strands + ms.style + ms.segments + buffersMs,
       },
     },
-    checksum: positionsChecksum(buffers.positions),
+    checksum: formatChecksum(hash),
     counters: info.counters ?? zeroCounters(),
   };
   return { tubes, stats, buffers };

@@ -27,7 +27,8 @@ import type {
 import { HairtubesError } from './errors';
 import type { StatusCode } from './errors';
 import type { GroomParams, GroomParamsPatch, StageCounters, TubeReport } from './session';
-import { failedTubeStats, mergeTubeResults, sumCounters, zeroCounters } from './merge';
+import { macrotask } from './macrotask';
+import { failedTubeStats, mergeTubeResultsInSlices, sumCounters, zeroCounters } from './merge';
 import type { MainToWorker, WireError, WorkerLike, WorkerToMain } from './protocol';
 
 export type { WorkerLike };
@@ -165,6 +166,8 @@ interface Job {
   /** Slot → id of its outstanding groom request; a slot leaves the map when its share is finished. */
   requests: Map<number, number>;
   results: Map<number, TubeResult>;
+  /** Slot → index into its share before which every tube has a result (nextPending's cursor). */
+  cursors: Map<number, number>;
   crashes: Array<{ tube: number; message: string }>;
   started: number;
   validated: boolean;
@@ -294,7 +297,7 @@ class Pool implements GroomService {
       reject = rej;
     });
     const job: Job = {
-      jobId, params, handlers, total: 0, shares: new Map(), requests: new Map(), results: new Map(), crashes: [],
+      jobId, params, handlers, total: 0, shares: new Map(), requests: new Map(), results: new Map(), cursors: new Map(), crashes: [],
       started: now(), validated: false, settled: false, resolve, reject,
     };
     this.job = job;
@@ -582,16 +585,13 @@ class Pool implements GroomService {
       : L.msPerVertex * (this.loaded?.report.tubes[tube]?.vertices ?? 0) + L.msPerPoint * tubePoints(this.job?.params ?? this.accum));
     let allowed = L.baseMs + L.msPerByte * slot.loadBytes + tubeMs(slot.busy?.tube);
     const job = this.job;
-    if (job && job.requests.has(slot.index)) {
-      const next = this.remaining(job, slot.index).find((t) => t !== slot.busy?.tube);
-      allowed += tubeMs(next);
-    }
+    if (job && job.requests.has(slot.index)) allowed += tubeMs(this.nextPending(job, slot.index, slot.busy?.tube));
     const generation = slot.generation;
     slot.watchdog = setTimeout(() => {
       slot.watchdog = null;
       if (slot.generation !== generation || this.disposed) return;
       const current = this.job;
-      const tube = slot.busy?.tube ?? (current?.requests.has(slot.index) ? this.remaining(current, slot.index)[0] : undefined);
+      const tube = slot.busy?.tube ?? (current?.requests.has(slot.index) ? this.nextPending(current, slot.index) : undefined);
       const on = tube !== undefined ? `on tube ${tube}` : 'loading the mesh';
       this.crash(slot, `no answer for ${(allowed / 1000).toFixed(1)} s ${on} (watchdog); the worker was replaced`);
     }, allowed);
@@ -648,6 +648,18 @@ class Pool implements GroomService {
     return out;
   }
 
+  /** The first tube of the slot's share without a result (other than `skip`); amortised O(1) per call. */
+  private nextPending(job: Job, slotIndex: number, skip?: number): number | undefined {
+    const share = job.shares.get(slotIndex) ?? [];
+    let c = job.cursors.get(slotIndex) ?? 0;
+    while (c < share.length && job.results.has(share[c])) c++;
+    job.cursors.set(slotIndex, c);
+    for (let i = c; i < share.length; i++) {
+      if (share[i] !== skip && !job.results.has(share[i])) return share[i];
+    }
+    return undefined;
+  }
+
   private remaining(job: Job, slotIndex: number): number[] {
     return (job.shares.get(slotIndex) ?? []).filter((t) => !job.results.has(t));
   }
@@ -686,15 +698,16 @@ class Pool implements GroomService {
     if (this.job === job) this.job = null;
     for (const slot of this.slots) if (!this.awaited(slot)) this.disarm(slot);
     const counters = sumCounters([this.retiredCounters, ...this.slots.map((s) => s.counters)]);
-    const merged = mergeTubeResults([...job.results.values()], { counters, loadMs: this.loadMs, runMs: now() - job.started });
-    job.resolve({
-      jobId: job.jobId,
-      cancelled,
-      tubes: merged.tubes,
-      stats: merged.stats,
-      buffers: merged.buffers,
-      crashes: job.crashes,
-    });
+    // In slices: a big groom's merge is seconds of work, and the page must keep drawing meanwhile.
+    mergeTubeResultsInSlices([...job.results.values()], { counters, loadMs: this.loadMs, runMs: now() - job.started }, { yieldToEventLoop: macrotask })
+      .then((merged) => job.resolve({
+        jobId: job.jobId,
+        cancelled,
+        tubes: merged.tubes,
+        stats: merged.stats,
+        buffers: merged.buffers,
+        crashes: job.crashes,
+      }), (error: unknown) => job.reject(error instanceof Error ? error : new Error(String(error))));
   }
 }
 

@@ -1,6 +1,7 @@
 // Debug layers: the traced isolines, the final rings, the medial axes (polylines as line segments) and root/tip
 // markers (Points over the strand positions themselves, indexed by the strand offsets: no copy).
 import * as THREE from 'three';
+import { setBoundingSphere } from './bounds';
 import type { StrandBuffers, DebugLayers as CoreDebugLayers } from '../core/session';
 import type { TubeResult } from '../core/groomService';
 
@@ -102,7 +103,7 @@ export class DebugLayerSet {
       const g = new THREE.BufferGeometry();
       g.setAttribute('position', position);
       g.setIndex(new THREE.BufferAttribute(index, 1));
-      g.computeBoundingSphere();
+      setBoundingSphere(g, buffers.positions);
       const p = new THREE.Points(g, material);
       p.renderOrder = 10;
       return p;

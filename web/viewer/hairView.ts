@@ -6,6 +6,7 @@
 import * as THREE from 'three';
 import type { StrandBuffers } from '../core/session';
 import type { ColorSource, DisplaySettings } from './displayTypes';
+import { pointsBoundingSphere } from './bounds';
 import { strandHashes } from './displaySubset';
 import { colorShading, pointColorBytes, resolveStrandColors, type StrandTexture } from './strandColors';
 import { createFastStrands, type FastStrands } from './strandsFast';
@@ -63,11 +64,7 @@ export class HairView {
 
   boundingSphere(): THREE.Sphere | null {
     if (!this.buffers || this.buffers.positions.length === 0) return null;
-    const box = new THREE.Box3();
-    const p = this.buffers.positions;
-    const v = new THREE.Vector3();
-    for (let i = 0; i < p.length; i += 3) box.expandByPoint(v.set(p[i], p[i + 1], p[i + 2]));
-    return box.getBoundingSphere(new THREE.Sphere());
+    return pointsBoundingSphere(this.buffers.positions);
   }
 
   setViewportHeight(px: number): void {

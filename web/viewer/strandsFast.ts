@@ -8,6 +8,7 @@
 import * as THREE from 'three';
 import type { StrandBuffers } from '../core/session';
 import { isPeriodicStrand } from '../io/strandData';
+import { setBoundingSphere } from './bounds';
 import { prefixCount, rankByHash, strandHashes } from './displaySubset';
 import {
   applyShading, colorShading, STRAND_COLOR_FRAGMENT, STRAND_COLOR_VERTEX, strandColorUniforms, type ColorShading,
@@ -84,7 +85,7 @@ export function createFastStrands(buffers: StrandBuffers, hashes = strandHashes(
   const order = rankByHash(hashes);
   const { index, ends } = buildRankedSegmentIndex(buffers.offsets, order, buffers.flags);
   geometry.setIndex(new THREE.BufferAttribute(index, 1));
-  geometry.computeBoundingSphere();
+  setBoundingSphere(geometry, buffers.positions);
 
   const material = new THREE.ShaderMaterial({
     uniforms: {

@@ -75,7 +75,8 @@ export function installGroomView({ state, controller, document, notices, screen,
   controller.groomStarted.add(() => screen.progress.start());
   controller.progress.add((p) => screen.progress.update(p));
   controller.idle.add(() => screen.progress.stop());
-  controller.partial.add((buffers) => { if (!softwareRendering) viewer.setHair(buffers); });
+  // Not even listened to on a software rasterizer, so the controller does not build it.
+  if (!softwareRendering) controller.partial.add((buffers) => viewer.setHair(buffers));
   controller.groomCancelled.add(() => notices.show('Groom cancelled; showing the last finished hair.', 'info', { scope: MESH_SCOPE }));
   controller.error.add(({ message }) => notices.error(message, { scope: MESH_SCOPE }));
   controller.groomDone.add((done) => {

@@ -1,12 +1,68 @@
-// Pure helpers over groom results used by the app shell: the hair of the tubes streamed so far (progressive
-// display) and the automation stats record. Concatenation itself is the core's (core/strandBuffers.ts).
-import type { GroomResult, TubeResult } from '../../core/groomService';
+// Helpers over groom results used by the app shell: the hair of the tubes streamed so far (progressive display)
+// and the automation stats record. Concatenation itself is the core's (core/strandBuffers.ts).
+import type { GroomResult } from '../../core/groomService';
 import type { StrandBuffers } from '../../core/session';
-import { concatBuffers } from '../../core/strandBuffers';
+import { allocateBuffer, expectedLength, STRAND_BUFFER_NAMES } from '../../core/strandBuffers';
 
-/** The buffers of these tube results, in tube order, skipping failed tubes. */
-export function buffersOfTubes(tubes: TubeResult[]): StrandBuffers {
-  return concatBuffers([...tubes].sort((a, b) => a.tube - b.tube).flatMap((t) => (t.buffers ? [t.buffers] : [])));
+/**
+ * The hair of the tubes streamed so far, appended as they arrive into buffers that grow by doubling, so showing
+ * it again after each tube costs nothing but views (concatenating every tube again per partial frame was
+ * quadratic: 34 s of main thread over a 1,000-tube groom). In arrival order: the complete result replaces it.
+ */
+export class StreamedHair {
+  private arrays = {} as Record<keyof StrandBuffers, Float32Array | Uint32Array>;
+  private strands = 0;
+  private pointCount = 0;
+  private strandCapacity = 0;
+  private pointCapacity = 0;
+
+  constructor() {
+    this.clear();
+  }
+
+  clear(): void {
+    this.strands = this.pointCount = 0;
+    this.grow(0, 0);
+  }
+
+  get points(): number {
+    return this.pointCount;
+  }
+
+  append(b: StrandBuffers): void {
+    const S = Math.max(0, b.offsets.length - 1);
+    const P = b.positions.length / 3;
+    if (this.strands + S > this.strandCapacity || this.pointCount + P > this.pointCapacity) {
+      this.grow(Math.max(2 * this.strandCapacity, this.strands + S), Math.max(2 * this.pointCapacity, this.pointCount + P));
+    }
+    for (const name of STRAND_BUFFER_NAMES) {
+      if (name === 'offsets') continue;
+      this.arrays[name].set(b[name].subarray(0, expectedLength(name, S, P)), expectedLength(name, this.strands, this.pointCount));
+    }
+    const offsets = this.arrays.offsets;
+    const first = b.offsets.length > 0 ? b.offsets[0] : 0;
+    for (let k = 1; k < b.offsets.length; k++) offsets[this.strands + k] = this.pointCount + b.offsets[k] - first;
+    this.strands += S;
+    this.pointCount += P;
+  }
+
+  /** The hair so far, as views (valid until the next append or clear). */
+  view(): StrandBuffers {
+    const out = {} as Record<keyof StrandBuffers, Float32Array | Uint32Array>;
+    for (const name of STRAND_BUFFER_NAMES) out[name] = this.arrays[name].subarray(0, expectedLength(name, this.strands, this.pointCount));
+    return out as unknown as StrandBuffers;
+  }
+
+  private grow(strands: number, points: number): void {
+    const old = this.arrays;
+    for (const name of STRAND_BUFFER_NAMES) {
+      const next = allocateBuffer(name, expectedLength(name, strands, points));
+      if (old[name]) next.set(old[name].subarray(0, expectedLength(name, this.strands, this.pointCount)));
+      this.arrays[name] = next;
+    }
+    this.strandCapacity = strands;
+    this.pointCapacity = points;
+  }
 }
 
 /** window.hairtubes.stats (see automation.ts). */

@@ -8,7 +8,7 @@
 import type { GroomProgress, GroomResult, GroomService, LoadResult, MeshSource, TubeResult } from '../../core/groomService';
 import type { StrandBuffers } from '../../core/session';
 import { concatBuffers } from '../../core/strandBuffers';
-import { automationStats, buffersOfTubes, type AutomationStats } from './buffers';
+import { automationStats, StreamedHair, type AutomationStats } from './buffers';
 import { Signal } from './signals';
 import type { AppState } from './state';
 
@@ -42,8 +42,9 @@ export class GroomController {
 
   private scheduled = false;
   private waiters: Array<(stats: AutomationStats | null) => void> = [];
-  private streamed: TubeResult[] = [];
-  private lastPartial = 0;
+  private readonly streamed = new StreamedHair();
+  /** When the next partial display may be sent: each waits 4× as long as the last one took (at least 200 ms). */
+  private nextPartial = 0;
   /** Whether the hair on screen belongs to the loaded mesh (else stream tubes in as they come). */
   private hairOnScreen = false;
   /** The job the user cancelled (cancel()); any other cancelled job was superseded. */
@@ -98,7 +99,8 @@ export class GroomController {
   private start(): void {
     const started = performance.now();
     let job: { jobId: number; done: Promise<GroomResult> };
-    this.streamed = [];
+    this.streamed.clear();
+    this.nextPartial = 0;
     try {
       job = this.service.groom(structuredClone(this.state.params), {
         onTube: (tube, jobId) => this.onTube(tube, jobId),
@@ -118,16 +120,19 @@ export class GroomController {
 
   private onTube(tube: TubeResult, jobId: number): void {
     if (this.running?.jobId !== jobId) return;
-    this.streamed.push(tube);
     if (tube.debug) this.debug.set(tube.tube, tube.debug);
     else if (tube.stats.status !== 'ok') this.debug.delete(tube.tube);
     this.tubeArrived.dispatch(tube);
     // Nothing of this mesh on screen yet: show tubes as they arrive (throttled; the final result replaces it).
-    if (this.hairOnScreen) return;
-    const now = performance.now();
-    if (now - this.lastPartial < 200) return;
-    this.lastPartial = now;
-    this.partial.dispatch(buffersOfTubes(this.streamed));
+    if (this.hairOnScreen || !this.partial.listened) return;
+    if (tube.buffers) this.streamed.append(tube.buffers);
+    const start = performance.now();
+    if (start < this.nextPartial) return;
+    this.partial.dispatch(this.streamed.view());
+    const end = performance.now();
+    // Throttled by its own cost, so partial frames take at most a fifth of the main thread; one that took over
+    // 100 ms (a big groom on a slow machine) is the last of this groom: the progress bar carries on alone.
+    this.nextPartial = end - start > 100 ? Infinity : end + Math.max(200, 4 * (end - start));
   }
 
   private finish(result: GroomResult, started: number): void {

@@ -13,6 +13,11 @@ export class Signal<T = void> {
     this.listeners.delete(listener);
   }
 
+  /** Whether anyone listens (a value costly to build need not be built for nobody). */
+  get listened(): boolean {
+    return this.listeners.size > 0;
+  }
+
   dispatch(value: T): void {
     for (const listener of [...this.listeners]) {
       try {
