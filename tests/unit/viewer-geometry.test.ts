@@ -7,7 +7,7 @@ import { buildRankedSegmentIndex, createFastStrands } from '../../web/viewer/str
 import { STRAND_PERIODIC } from '../../web/io/strandData';
 import { closingSegments, createShadedStrands, segmentHashes } from '../../web/viewer/strandsShaded';
 import { rankByHash, strandHashes } from '../../web/viewer/displaySubset';
-import { DebugLayerSet, mergeFields, mergePolylines, polylineSegments } from '../../web/viewer/debugLayers';
+import { DebugLayerSet, mergeFields, mergePolylines, mergeTubeFields, polylineSegments } from '../../web/viewer/debugLayers';
 import { concatBuffers } from '../../web/core/strandBuffers';
 
 /** Two strands: 3 points (tube 0) and 4 points (tube 1). */
@@ -177,6 +177,12 @@ describe('debug layers and buffer helpers', () => {
     expect(f[0]).toBe(0);
     expect(f[1]).toBe(0.5);
     expect(Number.isNaN(f[2])).toBe(true);
+    // Through vertexTube: vertex v reads its own tube's field (tube 9 has none: NaN), whatever the others hold.
+    const byTube = mergeTubeFields([
+      { tube: 4, values: new Float32Array([0.25, 7, NaN, 0.75]) },
+      { tube: 2, values: new Float32Array([7, 0.5, 7, 7]) },
+    ], new Uint32Array([4, 2, 9, 4]));
+    expect([...byTube]).toEqual([0.25, 0.5, NaN, 0.75]);
   });
 
   it('root/tip markers share the strand positions', () => {
@@ -197,5 +203,25 @@ describe('debug layers and buffer helpers', () => {
     expect(c.positions.length).toBe(42);
     expect([...c.tube]).toEqual([0, 1, 0, 1]);
     expect(c.t[7]).toBe(0);
+  });
+});
+
+describe('bounds (web/viewer/bounds.ts)', () => {
+  it('geometrySphere is computeBoundingSphere, boxSphere the box\'s sphere, from typed-array passes', async () => {
+    const THREE = await import('three');
+    const { boxSphere, geometrySphere, setBoundingSphere } = await import('../../web/viewer/bounds');
+    const p = new Float32Array(3000).map((_, i) => Math.sin(i * 12.9898) * 43.7 + (i % 3) * 5);
+    const g = new THREE.BufferGeometry();
+    g.setAttribute('position', new THREE.BufferAttribute(p, 3));
+    g.computeBoundingSphere();
+    const ours = geometrySphere(p)!;
+    expect(ours.center.toArray()).toEqual(g.boundingSphere!.center.toArray());
+    expect(ours.radius).toBeCloseTo(g.boundingSphere!.radius, 12);
+    const box = new THREE.Box3().setFromBufferAttribute(g.getAttribute('position') as InstanceType<typeof THREE.BufferAttribute>);
+    expect(boxSphere(p)!.radius).toBe(box.getBoundingSphere(new THREE.Sphere()).radius);
+    const h = new THREE.BufferGeometry();
+    setBoundingSphere(h, p);
+    expect(h.boundingSphere!.radius).toBe(ours.radius);
+    expect(geometrySphere(new Float32Array(0))).toBeNull();
   });
 });

@@ -1,18 +1,22 @@
-// One bounding sphere per positions buffer, from one pass over the floats: the sphere around their box, which
-// holds every point. three.js's computeBoundingSphere makes two passes through Vector3 objects, and the hair,
-// its roots and its tips each asked for one: over a second of main thread for 6.4 M points (issue 12).
+// Bounding spheres of big position buffers from typed-array loops, once per buffer (cached). three.js's
+// computeBoundingSphere goes through a Vector3 per point, and the hair, its roots and its tips each asked for one:
+// over a second of main thread for 6.4 M points (issue 12). Same spheres as before: geometrySphere is three's
+// (the box's centre, the farthest point's distance), boxSphere the box's own (what the hair was framed with).
 import * as THREE from 'three';
 
-const cache = new WeakMap<Float32Array, THREE.Sphere>();
+interface Bounds {
+  box: THREE.Box3 | null;
+  geometry?: THREE.Sphere | null;
+}
 
-/** The sphere around the box of these xyz points (non-finite ones skipped); null when there is none. */
-export function pointsBoundingSphere(positions: Float32Array): THREE.Sphere | null {
-  const cached = cache.get(positions);
-  if (cached) return cached.clone();
+const cache = new WeakMap<Float32Array, Bounds>();
+
+function bounds(positions: Float32Array): Bounds {
+  let b = cache.get(positions);
+  if (b) return b;
   let minX = Infinity, minY = Infinity, minZ = Infinity, maxX = -Infinity, maxY = -Infinity, maxZ = -Infinity;
   for (let i = 0; i + 2 < positions.length; i += 3) {
     const x = positions[i], y = positions[i + 1], z = positions[i + 2];
-    if (!(x - x === 0 && y - y === 0 && z - z === 0)) continue; // NaN or ±Infinity
     if (x < minX) minX = x;
     if (x > maxX) maxX = x;
     if (y < minY) minY = y;
@@ -20,14 +24,38 @@ export function pointsBoundingSphere(positions: Float32Array): THREE.Sphere | nu
     if (z < minZ) minZ = z;
     if (z > maxZ) maxZ = z;
   }
-  if (minX > maxX) return null;
-  const box = new THREE.Box3(new THREE.Vector3(minX, minY, minZ), new THREE.Vector3(maxX, maxY, maxZ));
-  const sphere = box.getBoundingSphere(new THREE.Sphere());
-  cache.set(positions, sphere);
-  return sphere.clone();
+  b = { box: minX > maxX ? null : new THREE.Box3(new THREE.Vector3(minX, minY, minZ), new THREE.Vector3(maxX, maxY, maxZ)) };
+  cache.set(positions, b);
+  return b;
 }
 
-/** Give a geometry over these positions its bounding sphere without three.js's two passes. */
+/** The sphere around the points' box (null for none). */
+export function boxSphere(positions: Float32Array): THREE.Sphere | null {
+  const { box } = bounds(positions);
+  return box ? box.getBoundingSphere(new THREE.Sphere()) : null;
+}
+
+/** three.js's BufferGeometry.computeBoundingSphere over these positions: the box's centre, the farthest point. */
+export function geometrySphere(positions: Float32Array): THREE.Sphere | null {
+  const b = bounds(positions);
+  if (b.geometry === undefined) {
+    if (!b.box) {
+      b.geometry = null;
+    } else {
+      const c = b.box.getCenter(new THREE.Vector3());
+      let max = 0;
+      for (let i = 0; i + 2 < positions.length; i += 3) {
+        const dx = positions[i] - c.x, dy = positions[i + 1] - c.y, dz = positions[i + 2] - c.z;
+        const d = dx * dx + dy * dy + dz * dz;
+        if (d > max) max = d;
+      }
+      b.geometry = new THREE.Sphere(c, Math.sqrt(max));
+    }
+  }
+  return b.geometry ? b.geometry.clone() : null;
+}
+
+/** Give a geometry over these positions its bounding sphere (computeBoundingSphere's, without its passes). */
 export function setBoundingSphere(geometry: THREE.BufferGeometry, positions: Float32Array): void {
-  geometry.boundingSphere = pointsBoundingSphere(positions) ?? new THREE.Sphere();
+  geometry.boundingSphere = geometrySphere(positions) ?? new THREE.Sphere(new THREE.Vector3(), 0);
 }

@@ -44,6 +44,22 @@ export function mergePolylines(parts: Polylines[]): Polylines {
 }
 
 /** Merge per-tube field arrays (each: the tube's clean vertices, NaN elsewhere) into one per-vertex field. */
+/**
+ * Per-tube fields (each over the whole clean mesh, NaN off its tube) merged through vertexTube: each vertex reads
+ * its own tube's field only, so T tubes cost O(V), where mergeFields' general form costs O(T·V) (104 M steps
+ * for a 1,000-tube groom of 104 k vertices).
+ */
+export function mergeTubeFields(tubes: ReadonlyArray<{ tube: number; values: Float32Array }>, vertexTube: Uint32Array): Float32Array {
+  const byTube = new Map<number, Float32Array>();
+  for (const { tube, values } of tubes) byTube.set(tube, values);
+  const out = new Float32Array(vertexTube.length).fill(NaN);
+  for (let v = 0; v < vertexTube.length; v++) {
+    const f = byTube.get(vertexTube[v]);
+    if (f && v < f.length) out[v] = f[v];
+  }
+  return out;
+}
+
 export function mergeFields(fields: Float32Array[], vertexCount: number): Float32Array {
   const out = new Float32Array(vertexCount).fill(NaN);
   for (const f of fields) {

@@ -6,7 +6,7 @@
 import * as THREE from 'three';
 import type { StrandBuffers } from '../core/session';
 import type { ColorSource, DisplaySettings } from './displayTypes';
-import { pointsBoundingSphere } from './bounds';
+import { boxSphere } from './bounds';
 import { strandHashes } from './displaySubset';
 import { colorShading, pointColorBytes, resolveStrandColors, type StrandTexture } from './strandColors';
 import { createFastStrands, type FastStrands } from './strandsFast';
@@ -64,7 +64,7 @@ export class HairView {
 
   boundingSphere(): THREE.Sphere | null {
     if (!this.buffers || this.buffers.positions.length === 0) return null;
-    return pointsBoundingSphere(this.buffers.positions);
+    return boxSphere(this.buffers.positions);
   }
 
   setViewportHeight(px: number): void {

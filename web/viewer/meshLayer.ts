@@ -2,6 +2,7 @@
 // display fan), or translucent; optionally coloured by the field (debug.field, root = 0 → tip = 1); the selected
 // tube highlighted. The triangle mesh also serves picking (picking.ts), visible or not.
 import * as THREE from 'three';
+import { setBoundingSphere } from './bounds';
 import type { LoadResult } from '../core/groomService';
 import type { MeshDisplay } from './displayTypes';
 
@@ -53,7 +54,7 @@ export class MeshLayer {
     geometry.setAttribute('position', new THREE.BufferAttribute(data.meshPositions, 3));
     geometry.setIndex(new THREE.BufferAttribute(data.meshTriangles, 1));
     geometry.computeVertexNormals();
-    geometry.computeBoundingSphere();
+    setBoundingSphere(geometry, data.meshPositions);
     this.mesh = new THREE.Mesh(geometry, this.surface);
     this.mesh.name = 'tube-mesh';
     this.mesh.renderOrder = 2;

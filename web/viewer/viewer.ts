@@ -3,7 +3,7 @@ import * as THREE from 'three';
 import type { LoadResult, TubeResult } from '../core/groomService';
 import type { StrandBuffers } from '../core/session';
 import type { DisplaySettings } from './displayTypes';
-import { DebugLayerSet, mergeFields } from './debugLayers';
+import { DebugLayerSet, mergeFields, mergeTubeFields } from './debugLayers';
 import { EducationLayers } from './educationLayers';
 import { FractureLayer } from './fractureLayer';
 import { HairView } from './hairView';
@@ -63,7 +63,10 @@ export class Viewer {
   setTubeDebug(tubes: TubeResult[], vertexCount: number): void {
     this.debug.setTubes(tubes);
     this.fracture.setTubes(tubes);
-    this.mesh.setField(mergeFields(tubes.flatMap((t) => (t.debug?.field ? [t.debug.field] : [])), vertexCount));
+    const fields = tubes.flatMap((t) => (t.debug?.field ? [{ tube: t.tube, values: t.debug.field }] : []));
+    this.mesh.setField(this.vertexTube && this.vertexTube.length === vertexCount
+      ? mergeTubeFields(fields, this.vertexTube)
+      : mergeFields(fields.map((f) => f.values), vertexCount));
     this.applyDisplay();
   }
 

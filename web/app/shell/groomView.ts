@@ -10,6 +10,7 @@ import type { AutomationStats } from '../state/buffers';
 import type { GroomController } from '../state/controller';
 import type { Signal } from '../state/signals';
 import type { AppState } from '../state/state';
+import { macrotask } from '../../core/macrotask';
 import { MESH_SCOPE, type Notices } from './messages';
 
 /** The parts of the screen the groom drives (the real Viewer, ReportPanel, … implement them). */
@@ -51,6 +52,8 @@ export function installGroomView({ state, controller, document, notices, screen,
   const { viewer, report, tubeCard } = screen;
   /** The mesh and failure count last announced, so a regroom with the same failures does not say it again. */
   let announced = '';
+  /** Bumped by each groom shown and each mesh opened: a deferred part of an older one is dropped. */
+  let shown = 0;
 
   const showTubeCard = (): void => {
     const tube = state.selectedTube;
@@ -63,10 +66,12 @@ export function installGroomView({ state, controller, document, notices, screen,
 
   document.opened.add(({ name, sample, loaded }) => {
     announced = '';
+    const mine = ++shown;
     screen.sampleMenu.setCurrent(sample);
     viewer.setMesh(loaded.mesh);
-    report.show(name, loaded.report);
     screen.setTitle(`${name} — hairtubes`);
+    // The report (a row per tube) in a task of its own, after the mesh.
+    void macrotask().then(() => { if (mine === shown) report.show(name, loaded.report); });
   });
   document.textureChanged.add((texture) => viewer.setTexture(texture));
   state.displayChanged.add(() => viewer.applyDisplay());
@@ -80,13 +85,22 @@ export function installGroomView({ state, controller, document, notices, screen,
   controller.groomCancelled.add(() => notices.show('Groom cancelled; showing the last finished hair.', 'info', { scope: MESH_SCOPE }));
   controller.error.add(({ message }) => notices.error(message, { scope: MESH_SCOPE }));
   controller.groomDone.add((done) => {
+    const mine = ++shown;
     viewer.setHair(done.buffers);
-    if (done.tubes.some((t) => t.debug) && controller.loaded) {
-      viewer.setTubeDebug(done.tubes, controller.loaded.mesh.meshPositions.length / 3);
-    }
-    report.show(document.name, controller.loaded?.report ?? null, done.result.stats.tubes);
-    screen.perf.update(done.stats);
-    showTubeCard();
+    // The overlays and the report in later tasks: on a 1,000-tube groom each is a few hundred ms of main thread,
+    // and the hair first. A newer groom or mesh drops what is left of this one.
+    void (async () => {
+      await macrotask();
+      if (mine !== shown) return;
+      if (done.tubes.some((t) => t.debug) && controller.loaded) {
+        viewer.setTubeDebug(done.tubes, controller.loaded.mesh.meshPositions.length / 3);
+      }
+      await macrotask();
+      if (mine !== shown) return;
+      report.show(document.name, controller.loaded?.report ?? null, done.result.stats.tubes);
+      screen.perf.update(done.stats);
+      showTubeCard();
+    })();
     const failed = done.stats.errors.length;
     const key = `${document.name}#${failed}`;
     if (failed > 0 && announced !== key) {
@@ -95,4 +109,5 @@ export function installGroomView({ state, controller, document, notices, screen,
       notices.show(`${failed} of ${done.stats.tubes} tube(s) could not be groomed and were skipped: see the validation report.`, 'warning', { scope: MESH_SCOPE });
     }
   });
+
 }
