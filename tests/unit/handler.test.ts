@@ -5,7 +5,8 @@
 import { readFileSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
 import { beforeAll, describe, expect, it } from 'vitest';
-import { Handler, type SessionLike } from '../../web/core/handler';
+import { Handler, type SessionLike, windowVertexLayers } from '../../web/core/handler';
+import { mergeTubeFields } from '../../web/viewer/debugLayers';
 import type { MainToWorker, WorkerToMain } from '../../web/core/protocol';
 import { CoreSession, type GroomParamsPatch, type HairtubesCore } from '../../web/core/session';
 import { ScriptedSession, scriptedMeshBytes } from './support/scriptedSession';
@@ -38,6 +39,26 @@ const scriptedMesh = (tubes: number): MainToWorker => ({
 });
 const groom = (jobId: number, tubes: number[], params: GroomParamsPatch = {}): MainToWorker => ({
   type: 'groom', id: 100 + jobId, jobId, params, tubes,
+});
+
+describe('windowVertexLayers', () => {
+  const N = NaN;
+  it('cuts field, segment and geodesic to the window any of them has values in, and says where it starts', () => {
+    const w = windowVertexLayers({
+      field: new Float32Array([N, N, 0, 0.5, 1, N, N, N]),
+      segment: new Float32Array([N, N, N, 2, 2, 2, N, N]),
+      geodesic: new Float32Array(0), // not computed: stays empty
+    });
+    expect(w.vertexStart).toBe(2);
+    expect([...w.field]).toEqual([0, 0.5, 1, N]);
+    expect([...w.segment]).toEqual([N, 2, 2, 2]);
+    expect(w.geodesic.length).toBe(0);
+    // Placed back through vertexTube, the window gives the full-length field again.
+    const vertexTube = new Uint32Array([0, 0, 3, 3, 3, 3, 1, 1]);
+    expect([...mergeTubeFields([{ tube: 3, values: w.field, start: w.vertexStart }], vertexTube)]).toEqual([N, N, 0, 0.5, 1, N, N, N]);
+    const none = windowVertexLayers({ field: new Float32Array([N, N]), segment: new Float32Array([N, N]), geodesic: new Float32Array([N, N]) });
+    expect([none.vertexStart, none.field.length, none.segment.length, none.geodesic.length]).toEqual([0, 0, 0, 0]);
+  });
 });
 
 describe('Handler (scripted session)', () => {
@@ -174,7 +195,11 @@ describe('Handler on the wasm core', () => {
       expect(b.offsets.length).toBe(51);
       expect(b.positions.length / 3).toBe(b.offsets[50]);
       expect([...new Set(b.tube)]).toEqual([result.tube]);
-      expect(result.debug!.field.length).toBe(loaded.mesh.meshPositions.length / 3);
+      // The per-vertex layers are cut to the tube's window of clean vertices: its first to its last.
+      const own = [...loaded.mesh.vertexTube.keys()].filter((v) => loaded.mesh.vertexTube[v] === result.tube);
+      expect(result.debug!.vertexStart).toBe(own[0]);
+      expect(result.debug!.field.length).toBe(own[own.length - 1] - own[0] + 1);
+      for (const v of own) expect(Number.isNaN(result.debug!.field[v - own[0]])).toBe(false);
     }
     expect(of('done')[0].cancelled).toBe(false);
     session.dispose();

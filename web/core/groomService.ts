@@ -37,13 +37,18 @@ export interface TubeResult {
   stats: TubeStats;
   /** Absent when the tube failed (stats.status !== 'ok'). */
   buffers?: StrandBuffers;
-  /** Field values of this tube's clean vertices (NaN elsewhere), its isolines, rings and medial axis. */
+  /**
+   * Field values of this tube's clean vertices (NaN elsewhere), its isolines, rings and medial axis. The
+   * per-vertex layers (field, segment, geodesic) hold the window of clean vertices from the tube's first to its
+   * last (the pool's worker cuts them: a thousand full-length copies of mostly NaN were 832 MB); value i is
+   * vertex vertexStart + i. Absent vertexStart: 0 (the layers span the whole mesh, as CoreSession.run gives them).
+   */
   debug?: Pick<
     DebugLayers,
     | 'field' | 'isolinePoints' | 'isolineOffsets' | 'ringPoints' | 'ringOffsets' | 'medialPoints' | 'medialOffsets'
     | 'cellPoints' | 'cellOffsets' | 'cellTube' | 'subTubeRingPoints' | 'subTubeRingOffsets' | 'subTubeInfo'
     | 'isolineFlags' | 'ringFlags' | 'geodesic' | 'segment'
-  >;
+  > & { vertexStart?: number };
 }
 
 export type Stage = 'load' | 'operators' | 'field' | 'rings' | 'strands' | 'buffers';

@@ -148,7 +148,7 @@ export class Handler {
         const version = this.debugVersions.get(tube);
         if (debug && result.buffers && held[tube] !== version) {
           // Everything is cached now: this second run only copies the layers out.
-          result.debug = pick(s.run({ debug: true }).debug, TUBE_DEBUG_NAMES);
+          result.debug = windowVertexLayers(pick(s.run({ debug: true }).debug, TUBE_DEBUG_NAMES));
           debugVersion = version;
         }
       } catch (error) {
@@ -203,6 +203,27 @@ function tubeResult(tube: number, run: RunResult): TubeResult {
   }
   if (stats.status !== 'ok') return { tube, stats };
   return { tube, stats, buffers: run.buffers };
+}
+
+/**
+ * Cut a tube's per-vertex layers (field, segment, geodesic: the whole clean mesh, NaN off the tube) to the window
+ * from the first to the last vertex any of them has a value for (TubeResult.debug.vertexStart).
+ */
+export function windowVertexLayers<T extends Pick<DebugLayers, 'field' | 'segment' | 'geodesic'>>(layers: T): T & { vertexStart: number } {
+  let lo = Infinity;
+  let hi = -1;
+  for (const a of [layers.field, layers.segment, layers.geodesic]) {
+    let i = 0;
+    while (i < a.length && Number.isNaN(a[i])) i++;
+    if (i === a.length) continue;
+    let j = a.length - 1;
+    while (Number.isNaN(a[j])) j--;
+    lo = Math.min(lo, i);
+    hi = Math.max(hi, j);
+  }
+  const start = hi < 0 ? 0 : lo;
+  const cut = (a: Float32Array) => (a.length === 0 ? a : a.slice(start, hi + 1));
+  return { ...layers, field: cut(layers.field), segment: cut(layers.segment), geodesic: cut(layers.geodesic), vertexStart: start };
 }
 
 function pick<K extends keyof DebugLayers>(layers: DebugLayers, names: readonly K[]): Pick<DebugLayers, K> {

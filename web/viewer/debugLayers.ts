@@ -49,23 +49,34 @@ export function mergePolylines(parts: Polylines[]): Polylines {
  * its own tube's field only, so T tubes cost O(V), where mergeFields' general form costs O(T·V) (104 M steps
  * for a 1,000-tube groom of 104 k vertices).
  */
-export function mergeTubeFields(tubes: ReadonlyArray<{ tube: number; values: Float32Array }>, vertexTube: Uint32Array): Float32Array {
-  const byTube = new Map<number, Float32Array>();
-  for (const { tube, values } of tubes) byTube.set(tube, values);
+export function mergeTubeFields(tubes: ReadonlyArray<TubeValues>, vertexTube: Uint32Array): Float32Array {
+  const byTube = new Map<number, TubeValues>();
+  for (const t of tubes) byTube.set(t.tube, t);
   const out = new Float32Array(vertexTube.length).fill(NaN);
   for (let v = 0; v < vertexTube.length; v++) {
     const f = byTube.get(vertexTube[v]);
-    if (f && v < f.length) out[v] = f[v];
+    if (!f) continue;
+    const i = v - (f.start ?? 0);
+    if (i >= 0 && i < f.values.length) out[v] = f.values[i];
   }
   return out;
 }
 
-export function mergeFields(fields: Float32Array[], vertexCount: number): Float32Array {
+/** One tube's per-vertex values; value i is clean vertex start + i (TubeResult.debug.vertexStart). */
+export interface TubeValues {
+  tube: number;
+  values: Float32Array;
+  start?: number;
+}
+
+/** Fields merged value by value (every non-NaN wins), each placed at its start (default 0). */
+export function mergeFields(fields: Float32Array[], vertexCount: number, starts: readonly number[] = []): Float32Array {
   const out = new Float32Array(vertexCount).fill(NaN);
-  for (const f of fields) {
-    const n = Math.min(f.length, vertexCount);
-    for (let v = 0; v < n; v++) if (!Number.isNaN(f[v])) out[v] = f[v];
-  }
+  fields.forEach((f, k) => {
+    const start = starts[k] ?? 0;
+    const n = Math.min(f.length, vertexCount - start);
+    for (let i = 0; i < n; i++) if (!Number.isNaN(f[i])) out[start + i] = f[i];
+  });
   return out;
 }
 

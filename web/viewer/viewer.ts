@@ -63,10 +63,10 @@ export class Viewer {
   setTubeDebug(tubes: TubeResult[], vertexCount: number): void {
     this.debug.setTubes(tubes);
     this.fracture.setTubes(tubes);
-    const fields = tubes.flatMap((t) => (t.debug?.field ? [{ tube: t.tube, values: t.debug.field }] : []));
+    const fields = tubes.flatMap((t) => (t.debug?.field ? [{ tube: t.tube, values: t.debug.field, start: t.debug.vertexStart ?? 0 }] : []));
     this.mesh.setField(this.vertexTube && this.vertexTube.length === vertexCount
       ? mergeTubeFields(fields, this.vertexTube)
-      : mergeFields(fields.map((f) => f.values), vertexCount));
+      : mergeFields(fields.map((f) => f.values), vertexCount, fields.map((f) => f.start)));
     this.applyDisplay();
   }
 

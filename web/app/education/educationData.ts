@@ -80,12 +80,15 @@ export class EducationData implements EducationSource {
    * Each tube's array holds every clean vertex (NaN outside the tube): copy only the tube's own vertices, so a
    * groom of T tubes costs O(V), not O(T·V) (mergeFields' general form).
    */
-  private merge(parts: Array<{ tube: number; values: Float32Array }>, count: number): Float32Array {
+  private merge(parts: Array<{ tube: number; values: Float32Array; start?: number }>, count: number): Float32Array {
     const byTube = this.vertexLists();
-    if (!byTube) return mergeFields(parts.map((p) => p.values), count);
+    if (!byTube) return mergeFields(parts.map((p) => p.values), count, parts.map((p) => p.start ?? 0));
     const out = new Float32Array(count).fill(NaN);
-    for (const { tube, values } of parts) {
-      for (const v of byTube.get(tube) ?? []) if (v < values.length && !Number.isNaN(values[v])) out[v] = values[v];
+    for (const { tube, values, start = 0 } of parts) {
+      for (const v of byTube.get(tube) ?? []) {
+        const i = v - start;
+        if (i >= 0 && i < values.length && !Number.isNaN(values[i])) out[v] = values[i];
+      }
     }
     return out;
   }
@@ -115,11 +118,11 @@ export class EducationData implements EducationSource {
     if (this.mesh) {
       const count = this.mesh.vertexTube.length;
       const tubes = this.tubes();
-      field = this.merge(tubes.map((t) => ({ tube: t.tube, values: t.debug.field })), count);
-      segment = this.merge(tubes.map((t) => ({ tube: t.tube, values: t.debug.segment })), count);
+      field = this.merge(tubes.map((t) => ({ tube: t.tube, values: t.debug.field, start: t.debug.vertexStart })), count);
+      segment = this.merge(tubes.map((t) => ({ tube: t.tube, values: t.debug.segment, start: t.debug.vertexStart })), count);
       const withGeodesic = tubes.filter((t) => t.debug.geodesic.length > 0);
       if (withGeodesic.length) {
-        geodesic = normalizePerTube(this.merge(withGeodesic.map((t) => ({ tube: t.tube, values: t.debug.geodesic })), count), this.mesh.vertexTube);
+        geodesic = normalizePerTube(this.merge(withGeodesic.map((t) => ({ tube: t.tube, values: t.debug.geodesic, start: t.debug.vertexStart })), count), this.mesh.vertexTube);
       }
     }
     this.merged = { version: this.version, field, geodesic, segment };
