@@ -14,6 +14,7 @@ export class Viewport {
   private needsRender = true;
   private frameTimes: number[] = [];
   private resizeListeners: Array<(w: number, h: number) => void> = [];
+  private sized = false;
   private beforeRender: Array<() => void> = [];
   private running = true;
 
@@ -65,6 +66,10 @@ export class Viewport {
   resize(): void {
     const w = Math.max(1, this.container.clientWidth);
     const h = Math.max(1, this.container.clientHeight);
+    // The observer also fires for layout changes that keep the size: reallocating the drawing buffer is not free.
+    const now = this.renderer.getSize(new THREE.Vector2());
+    if (now.x === w && now.y === h && this.sized) return;
+    this.sized = true;
     this.renderer.setSize(w, h, false);
     this.camera.aspect = w / h;
     this.camera.updateProjectionMatrix();
