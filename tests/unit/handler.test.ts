@@ -183,6 +183,10 @@ describe('Handler on the wasm core', () => {
     expect(loaded.report.tubes.length).toBe(8);
     expect(loaded.mesh.meshPositions.length).toBeGreaterThan(0);
     expect(loaded.mesh.meshTriangles.length % 3).toBe(0);
+    // The display normals come made (three.js's computeVertexNormals, byte for byte: viewer-geometry.test.ts).
+    expect(loaded.mesh.meshNormals!.length).toBe(loaded.mesh.meshPositions.length);
+    const [nx, ny, nz] = loaded.mesh.meshNormals!.subarray(0, 3);
+    expect(Math.hypot(nx, ny, nz)).toBeCloseTo(1, 6);
 
     await handler.handle(groom(1, [1, 3, 5, 7], { hairsPerTube: 50 }));
     const tubes = of('tube');

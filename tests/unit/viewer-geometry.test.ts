@@ -225,3 +225,19 @@ describe('bounds (web/viewer/bounds.ts)', () => {
     expect(geometrySphere(new Float32Array(0))).toBeNull();
   });
 });
+
+describe('vertexNormals (web/core/normals.ts, made in the worker)', () => {
+  it('are byte for byte three.js computeVertexNormals, a repeated corner and an unused vertex included', async () => {
+    const { vertexNormals } = await import('../../web/core/normals');
+    const positions = new Float32Array(60).map((_, i) => Math.cos(i * 1.7) * 3 + (i % 3));
+    const triangles = new Uint32Array([0, 1, 2, 2, 1, 3, 4, 5, 6, 6, 6, 7, 8, 9, 10, 10, 11, 8, 12, 13, 14, 3, 15, 16, 16, 17, 18]);
+    const g = new THREE.BufferGeometry();
+    g.setAttribute('position', new THREE.BufferAttribute(positions, 3));
+    g.setIndex(new THREE.BufferAttribute(triangles, 1));
+    g.computeVertexNormals();
+    const theirs = g.getAttribute('normal').array as Float32Array;
+    const ours = vertexNormals(positions, triangles);
+    expect(Buffer.from(ours.buffer).equals(Buffer.from(theirs.buffer))).toBe(true);
+    expect([...ours.subarray(57, 60)]).toEqual([0, 0, 0]); // vertex 19 is in no triangle
+  });
+});

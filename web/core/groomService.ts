@@ -27,8 +27,11 @@ export interface LoadResult {
   name: string;
   tubeCount: number;
   report: ValidationReport;
-  /** The cleaned mesh for display (positions, fan triangles, polygon edges, vertex → tube). */
-  mesh: Pick<DebugLayers, 'meshPositions' | 'meshTriangles' | 'meshEdges' | 'vertexTube'>;
+  /**
+   * The cleaned mesh for display (positions, fan triangles, polygon edges, vertex → tube), and its vertex normals
+   * when the worker made them (normals.ts; three.js's computeVertexNormals, byte for byte).
+   */
+  mesh: Pick<DebugLayers, 'meshPositions' | 'meshTriangles' | 'meshEdges' | 'vertexTube'> & { meshNormals?: Float32Array };
 }
 
 /** One tube's hair, streamed as soon as its worker has it. */

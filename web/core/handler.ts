@@ -12,6 +12,7 @@ import { transferList } from './session';
 import { failedTubeStats } from './merge';
 import type { GroomRequest, LoadRequest, MainToWorker, Post, WireError } from './protocol';
 import { macrotask } from './macrotask';
+import { vertexNormals } from './normals';
 
 /** What the handler needs of a CoreSession (a fake in tests may implement just this). */
 export type SessionLike = Pick<
@@ -99,6 +100,8 @@ export class Handler {
         // copies them out (cheap: no tube is touched, every cache survives).
         s.setActiveTubes([tubeCount]);
         mesh = pick(s.run({ debug: true }).debug, MESH_NAMES);
+        // Here, not on the main thread: half a second for a 1 M-face mesh.
+        mesh.meshNormals = vertexNormals(mesh.meshPositions, mesh.meshTriangles);
       }
       const result: LoadResult = { name: source.name, tubeCount, report, mesh };
       this.post({ type: 'loaded', id: message.id, result }, transferList(mesh));

@@ -53,7 +53,11 @@ export class MeshLayer {
     const geometry = new THREE.BufferGeometry();
     geometry.setAttribute('position', new THREE.BufferAttribute(data.meshPositions, 3));
     geometry.setIndex(new THREE.BufferAttribute(data.meshTriangles, 1));
-    geometry.computeVertexNormals();
+    if (data.meshNormals && data.meshNormals.length === data.meshPositions.length) {
+      geometry.setAttribute('normal', new THREE.BufferAttribute(data.meshNormals, 3));
+    } else {
+      geometry.computeVertexNormals();
+    }
     setBoundingSphere(geometry, data.meshPositions);
     this.mesh = new THREE.Mesh(geometry, this.surface);
     this.mesh.name = 'tube-mesh';
