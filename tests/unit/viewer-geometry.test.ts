@@ -241,3 +241,40 @@ describe('vertexNormals (web/core/normals.ts, made in the worker)', () => {
     expect([...ours.subarray(57, 60)]).toEqual([0, 0, 0]); // vertex 19 is in no triangle
   });
 });
+
+describe('big hair built between frames (HairView.setBuffersInSlices)', () => {
+  it('gives the same lines as the one-task build, in several slices, and a newer setBuffers wins', async () => {
+    const { HairView } = await import('../../web/viewer/hairView');
+    const { defaultDisplay } = await import('../../web/app/state/state');
+    const { makeStrands } = await import('./support/syntheticStrands');
+    const specs = Array.from({ length: 40000 }, (_, s) => ({ tube: s % 37, points: 3 + (s % 5) }));
+    const buffers = { clump: new Uint32Array(specs.length), ...makeStrands(specs) } as StrandBuffers;
+    const display = { ...defaultDisplay(), mode: 'fast' as const, percent: 100 };
+
+    const whole = new HairView(display);
+    whole.setBuffers(buffers);
+    const wholeIndex = (whole.group.children[0] as THREE.LineSegments).geometry.getIndex()!.array;
+
+    const sliced = new HairView(display);
+    await sliced.setBuffersInSlices(buffers, 0, 0);
+    const slicedIndex = (sliced.group.children[0] as THREE.LineSegments).geometry.getIndex()!.array;
+    expect(Buffer.from(slicedIndex.buffer).equals(Buffer.from(wholeIndex.buffer))).toBe(true);
+    expect(sliced.current).toBe(buffers);
+    // The steps: one after the rank order, one per 16,384 strands of the index (40,000 strands: 2).
+    const { fastStrandsIndexSteps } = await import('../../web/viewer/strandsFast');
+    const steps = fastStrandsIndexSteps(buffers, strandHashes(buffers.tube));
+    let yields = 0;
+    while (!steps.next().done) yields++;
+    expect(yields).toBe(3);
+
+    // With sliceMs 0 each step is a turn of the event loop, in which a newer setBuffers supersedes the build.
+    const { macrotask } = await import('../../web/core/macrotask');
+    const later = new HairView(display);
+    const first = later.setBuffersInSlices(buffers, 0, 0);
+    await macrotask();
+    later.setBuffers(null);
+    await first;
+    expect(later.current).toBeNull();
+    expect(later.group.children.length).toBe(0);
+  });
+});

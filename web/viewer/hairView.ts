@@ -9,8 +9,12 @@ import type { ColorSource, DisplaySettings } from './displayTypes';
 import { boxSphere } from './bounds';
 import { strandHashes } from './displaySubset';
 import { colorShading, pointColorBytes, resolveStrandColors, type StrandTexture } from './strandColors';
-import { createFastStrands, type FastStrands } from './strandsFast';
+import { macrotask } from '../core/macrotask';
+import { createFastStrands, fastStrandsIndexSteps, type FastIndex, type FastStrands } from './strandsFast';
 import { createShadedStrands, type ShadedStrands } from './strandsShaded';
+
+/** Points from which setBuffersInSlices builds between frames (the sample groom at 1000 hairs is 1.9 M). */
+export const SLICED_POINTS = 4_000_000;
 
 export class HairView {
   readonly group = new THREE.Group();
@@ -28,6 +32,10 @@ export class HairView {
   private shown: { source: ColorSource; note: string | null } = { source: 'gradient', note: null };
   /** Told when the reason for a colour fallback changes (null: none). */
   onColorNote: ((note: string | null) => void) | null = null;
+  /** Bumped by every setBuffers: a slower build of older buffers is dropped. */
+  private building = 0;
+  /** The index a sliced build made, for the renderer apply() creates next. */
+  private prebuilt: FastIndex | undefined = undefined;
 
   constructor(private display: DisplaySettings) {
     this.group.name = 'hair';
@@ -54,12 +62,47 @@ export class HairView {
   }
 
   setBuffers(buffers: StrandBuffers | null): void {
+    this.building++;
+    this.swap(buffers, buffers && buffers.offsets.length > 1 ? strandHashes(buffers.tube) : null, undefined);
+  }
+
+  /**
+   * setBuffers for a big groom (over SLICED_POINTS, lines mode): the rank order and segment index, a pass over
+   * every point, are built in slices between frames while the previous hair stays on screen, then swapped in.
+   * Resolves when the new hair is up (or a later setBuffers superseded it).
+   */
+  async setBuffersInSlices(buffers: StrandBuffers, minPoints = SLICED_POINTS, sliceMs = 25): Promise<void> {
+    if (this.display.mode !== 'fast' || buffers.positions.length / 3 < minPoints || buffers.offsets.length < 2) {
+      this.setBuffers(buffers);
+      return;
+    }
+    const mine = ++this.building;
+    const hashes = strandHashes(buffers.tube);
+    const steps = fastStrandsIndexSteps(buffers, hashes);
+    let sliceStart = performance.now();
+    let built: FastIndex | undefined;
+    for (;;) {
+      const step = steps.next();
+      if (step.done) { built = step.value; break; }
+      if (performance.now() - sliceStart >= sliceMs) {
+        await macrotask();
+        if (mine !== this.building) return;
+        sliceStart = performance.now();
+      }
+    }
+    if (mine !== this.building) return;
+    this.swap(buffers, hashes, built);
+  }
+
+  private swap(buffers: StrandBuffers | null, hashes: Float32Array | null, built: FastIndex | undefined): void {
     this.disposeRenderers();
     this.buffers = buffers && buffers.offsets.length > 1 ? buffers : null;
-    this.hashes = this.buffers ? strandHashes(this.buffers.tube) : null;
+    this.hashes = this.buffers ? hashes : null;
     this.pointColors = null;
     this.colorsFor = null;
+    this.prebuilt = built;
     this.apply();
+    this.prebuilt = undefined;
   }
 
   boundingSphere(): THREE.Sphere | null {
@@ -80,7 +123,7 @@ export class HairView {
     if (d.mode === 'fast' && this.shaded) { this.group.remove(this.shaded.object); this.shaded.dispose(); this.shaded = null; }
     if (d.mode === 'shaded' && this.fast) { this.group.remove(this.fast.object); this.fast.dispose(); this.fast = null; }
     if (d.mode === 'fast' && !this.fast) {
-      this.fast = createFastStrands(this.buffers, this.hashes);
+      this.fast = createFastStrands(this.buffers, this.hashes, this.prebuilt);
       this.group.add(this.fast.object);
     }
     if (d.mode === 'shaded' && !this.shaded) {

@@ -36,7 +36,28 @@ export function buildRankedSegmentIndex(
   offsets: Uint32Array,
   order: Uint32Array,
   flags?: Uint32Array,
-): { index: Uint32Array; ends: Uint32Array } {
+): RankedIndex {
+  const steps = rankedSegmentIndexSteps(offsets, order, flags);
+  for (;;) {
+    const step = steps.next();
+    if (step.done) return step.value;
+  }
+}
+
+export interface RankedIndex {
+  index: Uint32Array;
+  ends: Uint32Array;
+}
+
+/** Strands per step of rankedSegmentIndexSteps (a few ms of work). */
+const INDEX_STEP = 16384;
+
+/** buildRankedSegmentIndex as steps (a yield every INDEX_STEP strands), for building it between frames. */
+export function* rankedSegmentIndexSteps(
+  offsets: Uint32Array,
+  order: Uint32Array,
+  flags?: Uint32Array,
+): Generator<void, RankedIndex, void> {
   const strands = offsets.length - 1;
   const closes = (s: number) => offsets[s + 1] - offsets[s] > 2 && isPeriodicStrand(flags, s);
   let total = 0;
@@ -55,6 +76,7 @@ export function buildRankedSegmentIndex(
       index[k++] = offsets[s];
     }
     ends[rank + 1] = k;
+    if ((rank + 1) % INDEX_STEP === 0) yield;
   }
   return { index, ends };
 }
@@ -78,12 +100,25 @@ void main() {
   #include <colorspace_fragment>
 }`;
 
-export function createFastStrands(buffers: StrandBuffers, hashes = strandHashes(buffers.tube)): FastStrands {
+/** The rank order and segment index of fast strands, built ahead (fastStrandsIndexSteps) or by createFastStrands. */
+export interface FastIndex extends RankedIndex {
+  order: Uint32Array;
+}
+
+/** What createFastStrands builds before any GL object, as steps (HairView builds a big groom's between frames). */
+export function* fastStrandsIndexSteps(buffers: StrandBuffers, hashes: Float32Array): Generator<void, FastIndex, void> {
+  const order = rankByHash(hashes);
+  yield;
+  const { index, ends } = yield* rankedSegmentIndexSteps(buffers.offsets, order, buffers.flags);
+  return { order, index, ends };
+}
+
+export function createFastStrands(buffers: StrandBuffers, hashes = strandHashes(buffers.tube), built?: FastIndex): FastStrands {
   const geometry = new THREE.BufferGeometry();
   geometry.setAttribute('position', new THREE.BufferAttribute(buffers.positions, 3));
   geometry.setAttribute('t', new THREE.BufferAttribute(buffers.t, 1));
-  const order = rankByHash(hashes);
-  const { index, ends } = buildRankedSegmentIndex(buffers.offsets, order, buffers.flags);
+  const order = built?.order ?? rankByHash(hashes);
+  const { index, ends } = built ?? buildRankedSegmentIndex(buffers.offsets, order, buffers.flags);
   geometry.setIndex(new THREE.BufferAttribute(index, 1));
   setBoundingSphere(geometry, buffers.positions);
 

@@ -23,6 +23,8 @@ export class Viewer {
   private educationView: { hair: boolean } | null = null;
   private vertexTube: Uint32Array | null = null;
   private framed = false;
+  /** Bumped by each setHair and setMesh (a sliced hair build finishing late must not touch the newer state). */
+  private hairToken = 0;
 
   constructor(container: HTMLElement, private display: DisplaySettings, onPick: (tube: number) => void) {
     this.viewport = new Viewport(container);
@@ -37,6 +39,7 @@ export class Viewer {
   /** A new mesh: show it, drop the old hair and debug layers, frame on the next hair (or the mesh). */
   setMesh(mesh: LoadResult['mesh']): void {
     this.vertexTube = mesh.vertexTube;
+    this.hairToken++;
     this.mesh.setMesh(mesh);
     this.hair.setBuffers(null);
     this.debug.clear();
@@ -47,17 +50,23 @@ export class Viewer {
     this.applyDisplay();
   }
 
-  /** Hair (complete or partial). The first hair of a mesh frames the view. */
+  /**
+   * Hair (complete or partial). The first hair of a mesh frames the view. A big groom's lines are built between
+   * frames (HairView.setBuffersInSlices): the previous hair stays until they are up.
+   */
   setHair(buffers: StrandBuffers): void {
-    this.hair.setBuffers(buffers);
-    this.debug.setStrands(buffers);
-    if (!this.framed) {
-      const sphere = this.hair.boundingSphere();
-      const meshSphere = this.mesh.boundingSphere();
-      if (sphere && meshSphere) sphere.union(meshSphere);
-      if (sphere) { this.viewport.frame(sphere); this.framed = true; }
-    }
-    this.applyDisplay();
+    const token = ++this.hairToken;
+    void this.hair.setBuffersInSlices(buffers).then(() => {
+      if (token !== this.hairToken) return; // newer hair or a new mesh came meanwhile
+      this.debug.setStrands(buffers);
+      if (!this.framed) {
+        const sphere = this.hair.boundingSphere();
+        const meshSphere = this.mesh.boundingSphere();
+        if (sphere && meshSphere) sphere.union(meshSphere);
+        if (sphere) { this.viewport.frame(sphere); this.framed = true; }
+      }
+      this.applyDisplay();
+    });
   }
 
   setTubeDebug(tubes: TubeResult[], vertexCount: number): void {
