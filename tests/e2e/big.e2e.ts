@@ -2,7 +2,8 @@
 // file input in headless Chromium. Asserted: the known answers (tube, strand and point counts; progress moves
 // through the tubes; Cancel stops the 1 M-face groom and the next mesh grooms). Reported, not asserted (timings
 // depend on the machine): the longest main-thread task (PerformanceObserver 'longtask') and the longest gap
-// between animation frames while each big mesh opens and grooms.
+// between animation frames while each big mesh opens and grooms (until 5 s after the groom, so the new hair's
+// first frames count). On this machine WebGL runs on SwiftShader, whose frames are part of these tasks.
 // The meshes are written by tests/unit/support/tubeObj.ts into build/e2e/big/ (about 15 MB and 60 MB).
 // Run by scripts/e2e.sh, which serves the built app and sets HAIRTUBES_E2E_URL.
 import { existsSync, mkdirSync, writeFileSync } from 'node:fs';
@@ -116,6 +117,8 @@ describe('big grooms keep the tab responsive', () => {
     const s = (await stats())!;
     const wallMs = Date.now() - started;
     expect(s).toMatchObject({ tubes: 1000, groomedTubes: 1000, strands: 1000 * HAIRS, errors: [] });
+    // The hair goes up after the groom (built between frames, then drawn): measure past that too.
+    await page.waitForTimeout(5000);
     // Progress moved through the tubes while the groom ran ("k / 1000 tubes"), more than once.
     const counts = seen.map((l) => /^(\d+) \/ 1000 tubes/.exec(l)?.[1]).filter((c): c is string => c !== undefined).map(Number);
     expect(new Set(counts).size).toBeGreaterThanOrEqual(3);
