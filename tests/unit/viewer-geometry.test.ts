@@ -7,7 +7,7 @@ import { buildRankedSegmentIndex, createFastStrands } from '../../web/viewer/str
 import { STRAND_PERIODIC } from '../../web/io/strandData';
 import { closingSegments, createShadedStrands, segmentHashes } from '../../web/viewer/strandsShaded';
 import { rankByHash, strandHashes } from '../../web/viewer/displaySubset';
-import { DebugLayerSet, mergeFields, mergePolylines, polylineSegments } from '../../web/viewer/debugLayers';
+import { DebugLayerSet, mergeFields, mergePolylines, mergeTubeFields, polylineSegments } from '../../web/viewer/debugLayers';
 import { concatBuffers } from '../../web/core/strandBuffers';
 
 /** Two strands: 3 points (tube 0) and 4 points (tube 1). */
@@ -177,6 +177,12 @@ describe('debug layers and buffer helpers', () => {
     expect(f[0]).toBe(0);
     expect(f[1]).toBe(0.5);
     expect(Number.isNaN(f[2])).toBe(true);
+    // Through vertexTube: vertex v reads its own tube's field (tube 9 has none: NaN), whatever the others hold.
+    const byTube = mergeTubeFields([
+      { tube: 4, values: new Float32Array([0.25, 7, NaN, 0.75]) },
+      { tube: 2, values: new Float32Array([7, 0.5, 7, 7]) },
+    ], new Uint32Array([4, 2, 9, 4]));
+    expect([...byTube]).toEqual([0.25, 0.5, NaN, 0.75]);
   });
 
   it('root/tip markers share the strand positions', () => {
@@ -197,5 +203,78 @@ describe('debug layers and buffer helpers', () => {
     expect(c.positions.length).toBe(42);
     expect([...c.tube]).toEqual([0, 1, 0, 1]);
     expect(c.t[7]).toBe(0);
+  });
+});
+
+describe('bounds (web/viewer/bounds.ts)', () => {
+  it('geometrySphere is computeBoundingSphere, boxSphere the box\'s sphere, from typed-array passes', async () => {
+    const THREE = await import('three');
+    const { boxSphere, geometrySphere, setBoundingSphere } = await import('../../web/viewer/bounds');
+    const p = new Float32Array(3000).map((_, i) => Math.sin(i * 12.9898) * 43.7 + (i % 3) * 5);
+    const g = new THREE.BufferGeometry();
+    g.setAttribute('position', new THREE.BufferAttribute(p, 3));
+    g.computeBoundingSphere();
+    const ours = geometrySphere(p)!;
+    expect(ours.center.toArray()).toEqual(g.boundingSphere!.center.toArray());
+    expect(ours.radius).toBeCloseTo(g.boundingSphere!.radius, 12);
+    const box = new THREE.Box3().setFromBufferAttribute(g.getAttribute('position') as InstanceType<typeof THREE.BufferAttribute>);
+    expect(boxSphere(p)!.radius).toBe(box.getBoundingSphere(new THREE.Sphere()).radius);
+    const h = new THREE.BufferGeometry();
+    setBoundingSphere(h, p);
+    expect(h.boundingSphere!.radius).toBe(ours.radius);
+    expect(geometrySphere(new Float32Array(0))).toBeNull();
+  });
+});
+
+describe('vertexNormals (web/core/normals.ts, made in the worker)', () => {
+  it('are byte for byte three.js computeVertexNormals, a repeated corner and an unused vertex included', async () => {
+    const { vertexNormals } = await import('../../web/core/normals');
+    const positions = new Float32Array(60).map((_, i) => Math.cos(i * 1.7) * 3 + (i % 3));
+    const triangles = new Uint32Array([0, 1, 2, 2, 1, 3, 4, 5, 6, 6, 6, 7, 8, 9, 10, 10, 11, 8, 12, 13, 14, 3, 15, 16, 16, 17, 18]);
+    const g = new THREE.BufferGeometry();
+    g.setAttribute('position', new THREE.BufferAttribute(positions, 3));
+    g.setIndex(new THREE.BufferAttribute(triangles, 1));
+    g.computeVertexNormals();
+    const theirs = g.getAttribute('normal').array as Float32Array;
+    const ours = vertexNormals(positions, triangles);
+    expect(Buffer.from(ours.buffer).equals(Buffer.from(theirs.buffer))).toBe(true);
+    expect([...ours.subarray(57, 60)]).toEqual([0, 0, 0]); // vertex 19 is in no triangle
+  });
+});
+
+describe('big hair built between frames (HairView.setBuffersInSlices)', () => {
+  it('gives the same lines as the one-task build, in several slices, and a newer setBuffers wins', async () => {
+    const { HairView } = await import('../../web/viewer/hairView');
+    const { defaultDisplay } = await import('../../web/app/state/state');
+    const { makeStrands } = await import('./support/syntheticStrands');
+    const specs = Array.from({ length: 40000 }, (_, s) => ({ tube: s % 37, points: 3 + (s % 5) }));
+    const buffers = { clump: new Uint32Array(specs.length), ...makeStrands(specs) } as StrandBuffers;
+    const display = { ...defaultDisplay(), mode: 'fast' as const, percent: 100 };
+
+    const whole = new HairView(display);
+    whole.setBuffers(buffers);
+    const wholeIndex = (whole.group.children[0] as THREE.LineSegments).geometry.getIndex()!.array;
+
+    const sliced = new HairView(display);
+    await sliced.setBuffersInSlices(buffers, 0, 0);
+    const slicedIndex = (sliced.group.children[0] as THREE.LineSegments).geometry.getIndex()!.array;
+    expect(Buffer.from(slicedIndex.buffer).equals(Buffer.from(wholeIndex.buffer))).toBe(true);
+    expect(sliced.current).toBe(buffers);
+    // The steps: one after the rank order, one per 16,384 strands of the index (40,000 strands: 2).
+    const { fastStrandsIndexSteps } = await import('../../web/viewer/strandsFast');
+    const steps = fastStrandsIndexSteps(buffers, strandHashes(buffers.tube));
+    let yields = 0;
+    while (!steps.next().done) yields++;
+    expect(yields).toBe(3);
+
+    // With sliceMs 0 each step is a turn of the event loop, in which a newer setBuffers supersedes the build.
+    const { macrotask } = await import('../../web/core/macrotask');
+    const later = new HairView(display);
+    const first = later.setBuffersInSlices(buffers, 0, 0);
+    await macrotask();
+    later.setBuffers(null);
+    await first;
+    expect(later.current).toBeNull();
+    expect(later.group.children.length).toBe(0);
   });
 });

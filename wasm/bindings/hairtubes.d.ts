@@ -68,6 +68,11 @@ export interface Pipeline {
    * earlier copy is still exact. 0 for a name that is not a strand buffer.
    */
   bufferVersion(name: BufferName): number;
+  /**
+   * Test facility (README: window.hairtubes.debug): the next run() that grooms this tube aborts the runtime, as
+   * an out-of-memory abort does (a RuntimeError "Aborted()"; the module is unusable after it). -1 = off.
+   */
+  debugAbortOnTube(tube: number): void;
   /** Free the C++ object. */
   delete(): void;
 }

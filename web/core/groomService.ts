@@ -27,8 +27,11 @@ export interface LoadResult {
   name: string;
   tubeCount: number;
   report: ValidationReport;
-  /** The cleaned mesh for display (positions, fan triangles, polygon edges, vertex → tube). */
-  mesh: Pick<DebugLayers, 'meshPositions' | 'meshTriangles' | 'meshEdges' | 'vertexTube'>;
+  /**
+   * The cleaned mesh for display (positions, fan triangles, polygon edges, vertex → tube), and its vertex normals
+   * when the worker made them (normals.ts; three.js's computeVertexNormals, byte for byte).
+   */
+  mesh: Pick<DebugLayers, 'meshPositions' | 'meshTriangles' | 'meshEdges' | 'vertexTube'> & { meshNormals?: Float32Array };
 }
 
 /** One tube's hair, streamed as soon as its worker has it. */
@@ -37,13 +40,18 @@ export interface TubeResult {
   stats: TubeStats;
   /** Absent when the tube failed (stats.status !== 'ok'). */
   buffers?: StrandBuffers;
-  /** Field values of this tube's clean vertices (NaN elsewhere), its isolines, rings and medial axis. */
+  /**
+   * Field values of this tube's clean vertices (NaN elsewhere), its isolines, rings and medial axis. The
+   * per-vertex layers (field, segment, geodesic) hold the window of clean vertices from the tube's first to its
+   * last (the pool's worker cuts them: a thousand full-length copies of mostly NaN were 832 MB); value i is
+   * vertex vertexStart + i. Absent vertexStart: 0 (the layers span the whole mesh, as CoreSession.run gives them).
+   */
   debug?: Pick<
     DebugLayers,
     | 'field' | 'isolinePoints' | 'isolineOffsets' | 'ringPoints' | 'ringOffsets' | 'medialPoints' | 'medialOffsets'
     | 'cellPoints' | 'cellOffsets' | 'cellTube' | 'subTubeRingPoints' | 'subTubeRingOffsets' | 'subTubeInfo'
     | 'isolineFlags' | 'ringFlags' | 'geodesic' | 'segment'
-  >;
+  > & { vertexStart?: number };
 }
 
 export type Stage = 'load' | 'operators' | 'field' | 'rings' | 'strands' | 'buffers';
@@ -91,4 +99,24 @@ export interface GroomService {
   params(): GroomParams;
   readonly workerCount: number;
   dispose(): void;
+  /**
+   * Test facility (window.hairtubes.debug.abortOnTube, README): the next groom of this tube aborts its worker's
+   * core for real; null disarms. Throws invalid-argument for a tube the loaded mesh does not have.
+   */
+  debugAbortOnTube?(tube: number | null): void;
+  /** The workers as they are now (window.hairtubes.debug.workers()). */
+  workers?(): WorkerInfo[];
+}
+
+/** One worker of the pool. */
+export interface WorkerInfo {
+  slot: number;
+  /** Workers of this slot replaced so far (crashes, the watchdog, a cancel of a stuck worker). */
+  replacements: number;
+  /** Set when the slot gave up after repeated crashes. */
+  dead: boolean;
+  /** The tube it is grooming, or -1. */
+  busyTube: number;
+  /** Its tubes (the cost split of the loaded mesh; empty before the first groom). */
+  tubes: number[];
 }

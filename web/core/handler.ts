@@ -6,17 +6,19 @@
 // so a restyle re-runs only the stages whose inputs changed — and sends only the strands: a tube's debug layers go
 // out again only when its rings were rebuilt or the app does not hold their current version.
 import type { LoadResult, TubeResult } from './groomService';
-import { isHairtubesError } from './errors';
+import { HairtubesError, isHairtubesError } from './errors';
 import type { CoreSession, DebugLayers, RunResult } from './session';
 import { transferList } from './session';
 import { failedTubeStats } from './merge';
 import type { GroomRequest, LoadRequest, MainToWorker, Post, WireError } from './protocol';
+import { macrotask } from './macrotask';
+import { vertexNormals } from './normals';
 
 /** What the handler needs of a CoreSession (a fake in tests may implement just this). */
 export type SessionLike = Pick<
   CoreSession,
   'loadMesh' | 'loadIndexed' | 'setParams' | 'params' | 'setActiveTubes' | 'run' | 'tubeCount' | 'report' | 'counters'
->;
+> & Partial<Pick<CoreSession, 'debugAbortOnTube'>>;
 
 export interface HandlerOptions {
   /** Resolves after the event loop had a chance to deliver pending messages (default: a macrotask tick). */
@@ -98,6 +100,8 @@ export class Handler {
         // copies them out (cheap: no tube is touched, every cache survives).
         s.setActiveTubes([tubeCount]);
         mesh = pick(s.run({ debug: true }).debug, MESH_NAMES);
+        // Here, not on the main thread: half a second for a 1 M-face mesh.
+        mesh.meshNormals = vertexNormals(mesh.meshPositions, mesh.meshTriangles);
       }
       const result: LoadResult = { name: source.name, tubeCount, report, mesh };
       this.post({ type: 'loaded', id: message.id, result }, transferList(mesh));
@@ -135,6 +139,11 @@ export class Handler {
       try {
         const ringsBefore = s.counters().rings;
         s.setActiveTubes([tube]);
+        if (message.abortOnTube === tube) {
+          // Test facility (protocol.ts): the run below aborts the core for real.
+          if (!s.debugAbortOnTube) throw new HairtubesError('invalid-argument', 'this core cannot abort on request (no debugAbortOnTube)');
+          s.debugAbortOnTube(tube);
+        }
         result = tubeResult(tube, s.run({ debug: false }));
         if (s.counters().rings !== ringsBefore || !this.debugVersions.has(tube)) {
           this.debugVersions.set(tube, `${this.nonce}:${++this.versionSeq}`);
@@ -142,7 +151,7 @@ export class Handler {
         const version = this.debugVersions.get(tube);
         if (debug && result.buffers && held[tube] !== version) {
           // Everything is cached now: this second run only copies the layers out.
-          result.debug = pick(s.run({ debug: true }).debug, TUBE_DEBUG_NAMES);
+          result.debug = windowVertexLayers(pick(s.run({ debug: true }).debug, TUBE_DEBUG_NAMES));
           debugVersion = version;
         }
       } catch (error) {
@@ -199,25 +208,31 @@ function tubeResult(tube: number, run: RunResult): TubeResult {
   return { tube, stats, buffers: run.buffers };
 }
 
+/**
+ * Cut a tube's per-vertex layers (field, segment, geodesic: the whole clean mesh, NaN off the tube) to the window
+ * from the first to the last vertex any of them has a value for (TubeResult.debug.vertexStart).
+ */
+export function windowVertexLayers<T extends Pick<DebugLayers, 'field' | 'segment' | 'geodesic'>>(layers: T): T & { vertexStart: number } {
+  let lo = Infinity;
+  let hi = -1;
+  for (const a of [layers.field, layers.segment, layers.geodesic]) {
+    let i = 0;
+    while (i < a.length && Number.isNaN(a[i])) i++;
+    if (i === a.length) continue;
+    let j = a.length - 1;
+    while (Number.isNaN(a[j])) j--;
+    lo = Math.min(lo, i);
+    hi = Math.max(hi, j);
+  }
+  const start = hi < 0 ? 0 : lo;
+  const cut = (a: Float32Array) => (a.length === 0 ? a : a.slice(start, hi + 1));
+  return { ...layers, field: cut(layers.field), segment: cut(layers.segment), geodesic: cut(layers.geodesic), vertexStart: start };
+}
+
 function pick<K extends keyof DebugLayers>(layers: DebugLayers, names: readonly K[]): Pick<DebugLayers, K> {
   const out = {} as Pick<DebugLayers, K>;
   for (const name of names) out[name] = layers[name];
   return out;
 }
 
-// A macrotask tick: setImmediate in Node, a MessageChannel round trip in browsers and workers (setTimeout(0) is
-// clamped to ≥ 4 ms after a few nestings; a channel message is not).
-let channel: MessageChannel | null = null;
-const waiting: Array<() => void> = [];
-export function macrotask(): Promise<void> {
-  if (typeof setImmediate === 'function') return new Promise((resolve) => setImmediate(resolve));
-  if (!channel) {
-    channel = new MessageChannel();
-    channel.port1.onmessage = () => waiting.shift()?.();
-  }
-  const port = channel.port2;
-  return new Promise((resolve) => {
-    waiting.push(resolve);
-    port.postMessage(0);
-  });
-}
+export { macrotask } from './macrotask';

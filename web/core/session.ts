@@ -242,10 +242,11 @@ export const DEBUG_LAYER_NAMES = Object.keys(debugLayerKinds) as Array<keyof Deb
  * The ArrayBuffers to transfer with postMessage. Pass only copies made by run(): a heap view's buffer is the whole
  * wasm memory (Chromium refuses it, Node would silently detach the heap).
  */
-export function transferList(...groups: Array<StrandBuffers | DebugLayers | Record<string, ArrayBufferView>>): ArrayBuffer[] {
+export function transferList(...groups: Array<StrandBuffers | DebugLayers | Record<string, ArrayBufferView | number>>): ArrayBuffer[] {
   const seen = new Set<ArrayBuffer>();
   for (const group of groups) {
-    for (const view of Object.values(group) as ArrayBufferView[]) {
+    for (const view of Object.values(group) as Array<ArrayBufferView | number>) {
+      if (!ArrayBuffer.isView(view)) continue; // a plain number (TubeResult.debug.vertexStart)
       const buffer = view.buffer;
       if (buffer instanceof ArrayBuffer && !seen.has(buffer)) seen.add(buffer);
     }
@@ -388,6 +389,15 @@ export class CoreSession {
   /** File vertex → row of L/M. */
   fileVertexMap(): FileVertexMap {
     return parseReply<FileVertexMap>(this.live().fileVertexMap(), 'fileVertexMap');
+  }
+
+  /**
+   * Test facility (README: window.hairtubes.debug): the next run() that grooms `tube` aborts the core for real
+   * (a RuntimeError "Aborted()"; the module is unusable afterwards, as after an out-of-memory abort). -1 = off.
+   */
+  debugAbortOnTube(tube: number): void {
+    if (!Number.isInteger(tube) || tube < -1) throw new HairtubesError('invalid-argument', `debugAbortOnTube: tube must be an integer ≥ -1, got ${String(tube)}`);
+    this.live().debugAbortOnTube(tube);
   }
 
   /** Free the C++ pipeline; the session is unusable afterwards. */

@@ -1,6 +1,7 @@
 // Debug layers: the traced isolines, the final rings, the medial axes (polylines as line segments) and root/tip
 // markers (Points over the strand positions themselves, indexed by the strand offsets: no copy).
 import * as THREE from 'three';
+import { setBoundingSphere } from './bounds';
 import type { StrandBuffers, DebugLayers as CoreDebugLayers } from '../core/session';
 import type { TubeResult } from '../core/groomService';
 
@@ -43,12 +44,39 @@ export function mergePolylines(parts: Polylines[]): Polylines {
 }
 
 /** Merge per-tube field arrays (each: the tube's clean vertices, NaN elsewhere) into one per-vertex field. */
-export function mergeFields(fields: Float32Array[], vertexCount: number): Float32Array {
-  const out = new Float32Array(vertexCount).fill(NaN);
-  for (const f of fields) {
-    const n = Math.min(f.length, vertexCount);
-    for (let v = 0; v < n; v++) if (!Number.isNaN(f[v])) out[v] = f[v];
+/**
+ * Per-tube fields (each over the whole clean mesh, NaN off its tube) merged through vertexTube: each vertex reads
+ * its own tube's field only, so T tubes cost O(V), where mergeFields' general form costs O(T·V) (104 M steps
+ * for a 1,000-tube groom of 104 k vertices).
+ */
+export function mergeTubeFields(tubes: ReadonlyArray<TubeValues>, vertexTube: Uint32Array): Float32Array {
+  const byTube = new Map<number, TubeValues>();
+  for (const t of tubes) byTube.set(t.tube, t);
+  const out = new Float32Array(vertexTube.length).fill(NaN);
+  for (let v = 0; v < vertexTube.length; v++) {
+    const f = byTube.get(vertexTube[v]);
+    if (!f) continue;
+    const i = v - (f.start ?? 0);
+    if (i >= 0 && i < f.values.length) out[v] = f.values[i];
   }
+  return out;
+}
+
+/** One tube's per-vertex values; value i is clean vertex start + i (TubeResult.debug.vertexStart). */
+export interface TubeValues {
+  tube: number;
+  values: Float32Array;
+  start?: number;
+}
+
+/** Fields merged value by value (every non-NaN wins), each placed at its start (default 0). */
+export function mergeFields(fields: Float32Array[], vertexCount: number, starts: readonly number[] = []): Float32Array {
+  const out = new Float32Array(vertexCount).fill(NaN);
+  fields.forEach((f, k) => {
+    const start = starts[k] ?? 0;
+    const n = Math.min(f.length, vertexCount - start);
+    for (let i = 0; i < n; i++) if (!Number.isNaN(f[i])) out[start + i] = f[i];
+  });
   return out;
 }
 
@@ -102,7 +130,7 @@ export class DebugLayerSet {
       const g = new THREE.BufferGeometry();
       g.setAttribute('position', position);
       g.setIndex(new THREE.BufferAttribute(index, 1));
-      g.computeBoundingSphere();
+      setBoundingSphere(g, buffers.positions);
       const p = new THREE.Points(g, material);
       p.renderOrder = 10;
       return p;
