@@ -404,3 +404,16 @@ TEST(Pipeline, AGroomWithNoHairStillHasOneOffset) {
   EXPECT_TRUE(p.buffers().positions.empty());
   EXPECT_GT(p.bufferVersion("offsets"), 0u);
 }
+
+TEST(Pipeline, StatsWithoutChecksumIsTheSameRecordUnhashed) {
+  Pipeline p;
+  ASSERT_TRUE(p.loadMesh(tubegen::toObj(tubegen::makeTube(simpleSpec())), "obj").ok());
+  p.setParams(smallParams());
+  ASSERT_TRUE(p.run().ok());
+  json full = stats(p);
+  const json quick = json::parse(p.statsJsonWithoutChecksum());
+  EXPECT_EQ(quick["checksum"], "");
+  EXPECT_EQ(full["checksum"].get<std::string>().rfind("fnv1a32:", 0), 0u);
+  full["checksum"] = "";
+  EXPECT_EQ(quick, full);
+}

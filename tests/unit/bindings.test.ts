@@ -132,7 +132,7 @@ describe('Pipeline binding matches hairtubes.d.ts', () => {
   it('every method returns the declared type (calls in a valid order)', () => {
     // loadMesh first so the later calls have a mesh; run before the records and buffers.
     const order = ['loadMesh', 'loadIndexed', 'loadMesh', 'setParams', 'params', 'schema', 'setActiveTubes', 'run', 'tubeCount',
-      'report', 'stats', 'field', 'counters', 'matrixMarket', 'fileVertexMap', 'buffer', 'bufferVersion', 'debugAbortOnTube'];
+      'report', 'stats', 'statsWithoutChecksum', 'field', 'counters', 'matrixMarket', 'fileVertexMap', 'buffer', 'bufferVersion', 'debugAbortOnTube'];
     const declaredNames = new Set(methods.map((m) => m.name));
     for (const name of declaredNames) if (name !== 'delete') expect(order, `add ${name} to this test`).toContain(name);
     for (const name of order) {

@@ -176,6 +176,12 @@ describe('CoreSession', () => {
     const expected = fresh.run({ debug: false });
     for (const name of STRAND_BUFFER_NAMES) expect(afterTransfer.buffers[name], name).toEqual(expected.buffers[name]);
     expect(afterTransfer.stats.checksum).toBe(expected.stats.checksum);
+    // checksum: false leaves the hash out and nothing else.
+    const unhashed = s.run({ debug: false, checksum: false });
+    expect(unhashed.stats.checksum).toBe('');
+    expect({ ...unhashed.stats, checksum: expected.stats.checksum, totals: { ...unhashed.stats.totals, ms: 0 }, tubes: [] })
+      .toEqual({ ...expected.stats, totals: { ...expected.stats.totals, ms: 0 }, tubes: [], counters: unhashed.stats.counters });
+    expect(unhashed.stats.totals.points).toBe(expected.stats.totals.points);
   });
 
   it('transferList gives each copied ArrayBuffer once', () => {

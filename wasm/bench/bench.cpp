@@ -260,7 +260,7 @@ json benchRestyle(hairtubes::Pipeline& pipeline, const Restyle& r, int repeat) {
     volatile size_t touched = pipeline.buffers().positions.size();
     (void)touched;
     runs.push_back(msSince(start));
-    stats.push_back(json::parse(pipeline.statsJson()));
+    stats.push_back(json::parse(pipeline.statsJsonWithoutChecksum()));
     if (k == 0) delta = counterDelta(before, pipeline.counters());
     checkOrDie(pipeline.setParams(paramsOrDie(r.restored, pipeline.params())), "setParams");
     checkOrDie(pipeline.run(), "run");

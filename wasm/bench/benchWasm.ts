@@ -136,13 +136,13 @@ function restyle(session: CoreSession, r: RestyleSpec, repeat: number, held: Hel
   for (let k = 0; k < repeat; k++) {
     const start = performance.now();
     session.setParams(r.changed as GroomParamsPatch);
-    const result = session.run({ debug: false, reuse: held.buffers });
+    const result = session.run({ debug: false, reuse: held.buffers, checksum: false });
     runs.push(performance.now() - start);
     held.buffers = result.buffers;
     stats.push(result.stats);
     if (k === 0) delta = counterDelta(before, session.counters());
     session.setParams(r.restored as GroomParamsPatch);
-    held.buffers = session.run({ debug: false, reuse: held.buffers }).buffers;
+    held.buffers = session.run({ debug: false, reuse: held.buffers, checksum: false }).buffers;
   }
   const loopDelta = counterDelta(before, session.counters());
   return {

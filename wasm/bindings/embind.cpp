@@ -133,6 +133,9 @@ class PipelineBinding {
   std::string stats() const {
     return guarded([&] { return pipeline_.statsJson(); });
   }
+  std::string statsWithoutChecksum() const {
+    return guarded([&] { return pipeline_.statsJsonWithoutChecksum(); });
+  }
   std::string field() const {
     return guarded([&] { return pipeline_.fieldJson(); });
   }
@@ -219,5 +222,6 @@ EMSCRIPTEN_BINDINGS(hairtubes) {
       .function("fileVertexMap", &PipelineBinding::fileVertexMap)
       .function("buffer", &PipelineBinding::buffer)
       .function("bufferVersion", &PipelineBinding::bufferVersion)
+      .function("statsWithoutChecksum", &PipelineBinding::statsWithoutChecksum)
       .function("debugAbortOnTube", &PipelineBinding::debugAbortOnTube);
 }

@@ -49,6 +49,8 @@ export interface Pipeline {
   report(): string;
   /** JSON: the `--stats` record (per tube, totals, checksum, counters). */
   stats(): string;
+  /** The same record with `"checksum": ""`: hashing the positions is serial (~200 ms for 12.8 M points). */
+  statsWithoutChecksum(): string;
   /** JSON: per tube file vertex indices and field values, eigenvalues. */
   field(): string;
   /** JSON: stage recomputation counters. */

@@ -144,7 +144,7 @@ export class Handler {
           if (!s.debugAbortOnTube) throw new HairtubesError('invalid-argument', 'this core cannot abort on request (no debugAbortOnTube)');
           s.debugAbortOnTube(tube);
         }
-        result = tubeResult(tube, s.run({ debug: false }));
+        result = tubeResult(tube, s.run({ debug: false, checksum: false }));  // merge.ts hashes the merged positions
         if (s.counters().rings !== ringsBefore || !this.debugVersions.has(tube)) {
           this.debugVersions.set(tube, `${this.nonce}:${++this.versionSeq}`);
         }

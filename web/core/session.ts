@@ -111,7 +111,7 @@ export interface GroomStats {
     /** segments: the branching tubes' segmentation (docs/method.md §3b). */
     ms: { load: number; operators: number; field: number; rings: number; strands: number; style: number; segments: number; buffers: number; run: number };
   };
-  /** 'fnv1a32:' + 8 hex digits over the bytes of `positions` (see checksum.ts). */
+  /** 'fnv1a32:' + 8 hex digits over the bytes of `positions` (see checksum.ts); "" from run({ checksum: false }). */
   checksum: string;
   counters: StageCounters;
 }
@@ -263,6 +263,11 @@ export interface RunOptions {
    * restyle copies the positions and labels out of the heap, not t, width or the per-strand arrays.
    */
   reuse?: StrandBuffers;
+  /**
+   * Hash the positions into stats.checksum (default true). false leaves it "": the hash is serial, ~4 cycles a
+   * byte, so callers that hash the merged buffers themselves (the app's workers) or not at all skip it.
+   */
+  checksum?: boolean;
 }
 
 export class CoreSession {
@@ -325,7 +330,8 @@ export class CoreSession {
   run(options: RunOptions = {}): RunResult {
     const pipeline = this.live();
     checkStatus(pipeline.run(), 'run');
-    const stats = parseReply<GroomStats>(pipeline.stats(), 'stats');
+    const stats = parseReply<GroomStats>(
+      options.checksum === false ? pipeline.statsWithoutChecksum() : pipeline.stats(), 'stats');
     const buffers = this.copyStrandBuffers(pipeline, options.reuse);
     const debug = options.debug === false ? emptyDebugLayers() : copyBuffers(pipeline, debugLayerKinds);
     return { stats, buffers, debug };

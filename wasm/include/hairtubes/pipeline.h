@@ -121,6 +121,9 @@ class Pipeline {
   // JSON records (schemas in the README).
   std::string reportJson() const;   // validation report: cleaning + per tube TubeReport + class
   std::string statsJson() const;    // per tube stats, totals, checksum (the CLI's --stats)
+  // The same without hashing the positions ("checksum": ""): the hash is serial, ~4 cycles a byte (~200 ms for
+  // 12.8 M points), so callers that hash elsewhere or not at all (the app's workers, the bench's restyles) skip it.
+  std::string statsJsonWithoutChecksum() const;
   std::string fieldJson() const;    // per tube: file vertex indices and field values, eigenvalues
 
   // L (or M) of the whole clean mesh in Matrix Market format, plus the map file vertex -> row as JSON.
@@ -128,6 +131,7 @@ class Pipeline {
   std::string fileVertexMapJson() const;
 
  private:
+  std::string statsRecord(bool withChecksum) const;
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

@@ -106,7 +106,10 @@ std::string Pipeline::reportJson() const {
   return out.dump();
 }
 
-std::string Pipeline::statsJson() const {
+std::string Pipeline::statsJson() const { return statsRecord(true); }
+std::string Pipeline::statsJsonWithoutChecksum() const { return statsRecord(false); }
+
+std::string Pipeline::statsRecord(bool withChecksum) const {
   const Impl& m = *impl_;
   json tubes = json::array();
   size_t groomed = 0, failed = 0, strands = 0, points = 0;
@@ -195,7 +198,7 @@ std::string Pipeline::statsJson() const {
                      {"segments", total.segments},
                      {"buffers", m.buffersMs},
                      {"run", m.runMs}}}};
-  out["checksum"] = checksumString(m.buffers.positions);
+  out["checksum"] = withChecksum ? checksumString(m.buffers.positions) : std::string();
   out["counters"] = json::parse(countersToJson(m.counters));
   return out.dump();
 }
