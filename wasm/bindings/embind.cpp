@@ -22,7 +22,10 @@ using nlohmann::json;
 
 std::string statusJson(const Status& s) {
   if (s.ok()) return R"({"ok":true})";
-  return json{{"ok", false}, {"code", hairtubes::toString(s.code)}, {"message", s.message}, {"tube", s.tube}}.dump();
+  // The readers quote input escaped (quote.h); `replace` keeps any other stray byte from turning a specific
+  // error into a type_error.
+  return json{{"ok", false}, {"code", hairtubes::toString(s.code)}, {"message", s.message}, {"tube", s.tube}}
+      .dump(-1, ' ', false, json::error_handler_t::replace);
 }
 
 template <class F>

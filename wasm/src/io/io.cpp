@@ -9,6 +9,7 @@
 #include <string>
 
 #include "hairtubes/io.h"
+#include "hairtubes/quote.h"
 
 namespace hairtubes {
 
@@ -135,11 +136,12 @@ Result<PolyMesh> readMesh(std::string_view bytes, std::string_view format) {
   if (format == "obj") return readObj(bytes);
   if (format == "ply") return readPly(bytes);
   if (format == "auto") {
-    const bool plyMagic = bytes.substr(0, 4) == "ply\n" || bytes.substr(0, 5) == "ply\r\n";
+    const std::string_view body = bytes.substr(0, 3) == "\xEF\xBB\xBF" ? bytes.substr(3) : bytes;  // a BOM
+    const bool plyMagic = body.substr(0, 4) == "ply\n" || body.substr(0, 5) == "ply\r\n";
     return plyMagic ? readPly(bytes) : readObj(bytes);
   }
   return Result<PolyMesh>::failure(Status::error(
-      StatusCode::InvalidArgument, "unknown mesh format '" + std::string(format) + "' (obj, ply or auto)"));
+      StatusCode::InvalidArgument, "unknown mesh format '" + quoteInput(format) + "' (obj, ply or auto)"));
 }
 
 Result<PolyMesh> meshFromIndexed(const float* positions, size_t nverts, const uint32_t* indices, size_t nidx,

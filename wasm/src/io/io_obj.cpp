@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "hairtubes/io.h"
+#include "hairtubes/quote.h"
 
 namespace hairtubes {
 
@@ -116,6 +117,7 @@ class ObjReader {
     // does goes through an invoke_* trampoline in JS, which was a third of the parse.
     std::string& joined = joined_;  // only used for `\` continuations
     size_t pos = 0, physicalLine = 0;
+    if (bytes_.substr(0, 3) == "\xEF\xBB\xBF") pos = 3;  // a UTF-8 byte-order mark (Windows tools write one)
     while (pos < bytes_.size()) {
       const size_t startLine = physicalLine + 1;
       std::string_view line = nextPhysical(pos, physicalLine);
@@ -173,7 +175,7 @@ class ObjReader {
     if (!isIdentifier(keyword)) return error(lineNo, "not an OBJ statement");
     if (unknownLines_++ == 0) {
       firstUnknownLine_ = lineNo;
-      firstUnknown_ = std::string(keyword.substr(0, 32));
+      firstUnknown_ = quoteInput(keyword);  // an identifier: ASCII, only cut
     }
     return Status::success();
   }
@@ -182,7 +184,7 @@ class ObjReader {
     count = 0;
     for (std::string_view t = tokens.next(); !t.empty(); t = tokens.next()) {
       const std::optional<double> x = parseNumber(t);
-      if (!x) return error(lineNo, "bad number '" + std::string(t.substr(0, 32)) + "'");
+      if (!x) return error(lineNo, "bad number '" + quoteInput(t) + "'");
       if (count < maxCount) out[count] = *x;
       ++count;
     }
@@ -219,7 +221,7 @@ class ObjReader {
   // range-checked at the end (files may reference vertices defined later).
   Status resolve(std::string_view text, size_t count, const char* what, size_t lineNo, uint32_t& out) {
     int64_t i = 0;
-    if (!parseInt(text, i)) return error(lineNo, std::string("bad ") + what + " index '" + std::string(text.substr(0, 32)) + "'");
+    if (!parseInt(text, i)) return error(lineNo, std::string("bad ") + what + " index '" + quoteInput(text) + "'");
     if (i == 0) return error(lineNo, std::string(what) + " index 0 (OBJ indices start at 1)");
     int64_t zeroBased = i > 0 ? i - 1 : int64_t(count) + i;
     if (zeroBased < 0 || zeroBased > int64_t(std::numeric_limits<uint32_t>::max()) - 1)
@@ -241,7 +243,7 @@ class ObjReader {
         const size_t s2 = t.find('/', s1 + 1);
         vtPart = t.substr(s1 + 1, s2 == std::string_view::npos ? std::string_view::npos : s2 - s1 - 1);
         if (s2 != std::string_view::npos && t.find('/', s2 + 1) != std::string_view::npos)
-          return error(lineNo, "bad face corner '" + std::string(t.substr(0, 32)) + "'");
+          return error(lineNo, "bad face corner '" + quoteInput(t) + "'");
       }
       uint32_t v = 0, vt = 0;
       if (Status s = resolve(vPart, mesh_.positions.size(), "face", lineNo, v); !s.ok()) return s;

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "hairtubes/io.h"
+#include "hairtubes/quote.h"
 
 namespace hairtubes {
 
@@ -140,7 +141,7 @@ Status headerError(size_t line, const std::string& what) {
   return Status::error(StatusCode::ParseError, "PLY header line " + std::to_string(line) + ": " + what);
 }
 Status elementError(const std::string& element, uint64_t index, const std::string& what) {
-  return Status::error(StatusCode::ParseError, "PLY " + element + " " + std::to_string(index) + ": " + what);
+  return Status::error(StatusCode::ParseError, "PLY " + quoteInput(element, 64) + " " + std::to_string(index) + ": " + what);
 }
 
 double colorScale(Scalar t) {
@@ -166,7 +167,7 @@ class PlyReader {
 
  private:
   Status header() {
-    size_t pos = 0, line = 0;
+    size_t pos = bytes_.substr(0, 3) == "\xEF\xBB\xBF" ? 3 : 0, line = 0;  // a UTF-8 byte-order mark
     bool sawFormat = false;
     while (true) {
       if (pos >= bytes_.size()) return headerError(line, "no end_header");
@@ -189,11 +190,11 @@ class PlyReader {
         if (f == "ascii") format_ = Format::Ascii;
         else if (f == "binary_little_endian") format_ = Format::LittleEndian;
         else if (f == "binary_big_endian") format_ = Format::BigEndian;
-        else return headerError(line, "unknown format '" + std::string(f.substr(0, 32)) + "'");
+        else return headerError(line, "unknown format '" + quoteInput(f) + "'");
         sawFormat = true;
       } else if (word == "element") {
         Element e;
-        e.name = std::string(nextWord(rest).substr(0, 64));
+        e.name = std::string(nextWord(rest));  // kept whole; messages quote it (escaped, cut)
         const std::string_view c = nextWord(rest);
         const auto [ptr, ec] = std::from_chars(c.data(), c.data() + c.size(), e.count);
         if (e.name.empty() || c.empty() || ec != std::errc() || ptr != c.data() + c.size())
@@ -208,15 +209,15 @@ class PlyReader {
           p.list = true;
           const std::string_view ct = nextWord(rest);
           if (!scalarFromName(ct, p.countType) || isFloat(p.countType))
-            return headerError(line, "bad list count type '" + std::string(ct.substr(0, 32)) + "'");
+            return headerError(line, "bad list count type '" + quoteInput(ct) + "'");
           t = nextWord(rest);
         }
-        if (!scalarFromName(t, p.type)) return headerError(line, "unknown property type '" + std::string(t.substr(0, 32)) + "'");
-        p.name = std::string(nextWord(rest).substr(0, 64));
+        if (!scalarFromName(t, p.type)) return headerError(line, "unknown property type '" + quoteInput(t) + "'");
+        p.name = std::string(nextWord(rest));
         if (p.name.empty()) return headerError(line, "property without a name");
         elements_.back().props.push_back(std::move(p));
       } else {
-        return headerError(line, "unknown keyword '" + std::string(word.substr(0, 32)) + "'");
+        return headerError(line, "unknown keyword '" + quoteInput(word) + "'");
       }
     }
     if (!sawFormat) return headerError(line, "no format line");
@@ -235,7 +236,7 @@ class PlyReader {
         perElement += format_ == Format::Ascii ? 2 : scalarSize(p.list ? p.countType : p.type);
       if (perElement == 0) continue;
       if (e.count > (limit - needed) / perElement)
-        return headerError(e.headerLine, "element '" + e.name + "' count " + std::to_string(e.count) +
+        return headerError(e.headerLine, "element '" + quoteInput(e.name, 64) + "' count " + std::to_string(e.count) +
                                              " does not fit in the " + std::to_string(bytes_.size() - bodyStart_) +
                                              " bytes of data");
       needed += e.count * perElement;
