@@ -6,7 +6,7 @@ import { extname } from 'node:path';
 import { HairtubesError } from '../web/core/errors';
 import { loadCoreNode } from '../web/core/loadCoreNode';
 import type { HairtubesCore } from '../web/core/loadCoreNode';
-import type { ParamSchema } from '../web/core/params';
+import { nestsDeeperThan, PARAMS_TOO_DEEP, type ParamSchema } from '../web/core/params';
 import { paramsMarkdownTable, paramsText } from '../web/core/paramsDoc';
 import { CoreSession, type GroomParamsPatch, type GroomStats, type MeshFormat } from '../web/core/session';
 import { type ExportParts, exportParts, strandsKindOfPath, type StrandsKind, tubeSourcesOfRun } from '../web/io/exports';
@@ -288,6 +288,8 @@ function readStyle(path: string): Record<string, unknown> {
     const reason = error instanceof SyntaxError ? `not valid JSON: ${error.message}` : `cannot read the file (${describe(error)})`;
     throw new CliError(`--style ${path}: ${reason}`, EXIT_INPUT);
   }
+  // Before anything walks it recursively (a 10,000-deep document overflowed JSON.stringify's stack).
+  if (nestsDeeperThan(value)) throw new CliError(`--style ${path}: ${PARAMS_TOO_DEEP}`, EXIT_INPUT);
   if (typeof value !== 'object' || value === null || Array.isArray(value)) {
     throw new CliError(`--style ${path}: expected a params object`, EXIT_INPUT);
   }

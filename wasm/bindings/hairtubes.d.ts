@@ -14,6 +14,7 @@ export type StatusCode =
   | 'unsupported-topology'
   | 'no-valid-field'
   | 'solver-failed'
+  | 'resource-limit'
   | 'internal';
 
 export type MeshFormat = 'obj' | 'ply' | 'auto';

@@ -5,6 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <type_traits>
@@ -224,6 +225,15 @@ const std::vector<Entry>& table() {
          p.flipTubes.clear();
          for (const json& id : v) p.flipTubes.insert(int(id.get<double>()));
        }},
+      // --- limits, checked before anything big is allocated ---
+      {ranged("limits.strandMemory", T::Number, 0.001, 1024, S::Limits,
+              "The most memory one groom's strands may take, in GB (10⁹ bytes): a groom needing more is refused "
+              "before it is built, with the numbers (wasm's heap ends at 2 GB)."),
+       HT_NUMBER(limits.strandMemoryGB)},
+      {ranged("limits.tubeVertices", T::Integer, 3, 2147483647, S::Limits,
+              "The most vertices one tube (piece) may have: a bigger one gets a resource-limit error instead of "
+              "a field solve of minutes."),
+       HT_NUMBER(limits.tubeVertices)},
   };
   return entries;
 }
@@ -405,7 +415,33 @@ const ParamSpec* findParam(std::string_view key) {
   return e ? &e->spec : nullptr;
 }
 
+// The deepest nesting of arrays and objects in JSON text (strings skipped), counted up to `stop`.
+static int jsonNesting(std::string_view text, int stop) {
+  int depth = 0, deepest = 0;
+  bool inString = false;
+  for (size_t i = 0; i < text.size() && deepest <= stop; ++i) {
+    const char c = text[i];
+    if (inString) {
+      if (c == '\\') ++i;
+      else if (c == '"') inString = false;
+    } else if (c == '"') {
+      inString = true;
+    } else if (c == '[' || c == '{') {
+      deepest = std::max(deepest, ++depth);
+    } else if (c == ']' || c == '}') {
+      --depth;
+    }
+  }
+  return deepest;
+}
+
 Result<GroomParams> parseParams(std::string_view text, const GroomParams& base) {
+  // Checked before parsing: every later walk of the document may then recurse (a params document is 4 deep).
+  if (jsonNesting(text, kMaxParamsDepth) > kMaxParamsDepth) {
+    return Result<GroomParams>::failure(Status::error(
+        StatusCode::InvalidArgument,
+        "parameters nest deeper than " + std::to_string(kMaxParamsDepth) + " levels of arrays and objects"));
+  }
   json doc = json::parse(text.begin(), text.end(), nullptr, /*allow_exceptions=*/false);
   if (doc.is_discarded()) {
     return Result<GroomParams>::failure(Status::error(StatusCode::InvalidArgument, "parameters are not valid JSON"));
@@ -502,6 +538,7 @@ const char* toString(ParamStage stage) {
     case ParamStage::Fracture: return "fracture";
     case ParamStage::Style: return "style";
     case ParamStage::Debug: return "debug";
+    case ParamStage::Limits: return "limits";
   }
   return "unknown";
 }

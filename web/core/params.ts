@@ -55,6 +55,8 @@ export interface GroomParams {
   geodesic: boolean;
   flipAll: boolean;
   flip: number[];
+  /** Checked before anything big is allocated: strand memory in GB, vertices per tube. */
+  limits: { strandMemory: number; tubeVertices: number };
 }
 
 /** Deep-partial: what setParams accepts (nested objects merge key by key, like the core). */
@@ -65,7 +67,7 @@ export type GroomParamsPatch = { [K in keyof GroomParams]?: GroomParams[K] exten
 
 export type ParamType = 'number' | 'integer' | 'integerOrAuto' | 'boolean' | 'enum' | 'ramp' | 'tubeIds' | 'tubeCells' | 'sites';
 /** The stage whose cache a change invalidates (and everything downstream). */
-export type ParamStage = 'operators' | 'field' | 'rings' | 'orientation' | 'strands' | 'fracture' | 'style' | 'debug';
+export type ParamStage = 'operators' | 'field' | 'rings' | 'orientation' | 'strands' | 'fracture' | 'style' | 'debug' | 'limits';
 
 export interface ParamSpec {
   /** Key path: "lambda", "frizz.amplitude". */
@@ -87,7 +89,7 @@ export interface ParamSchema {
 }
 
 const TYPES: readonly ParamType[] = ['number', 'integer', 'integerOrAuto', 'boolean', 'enum', 'ramp', 'tubeIds', 'tubeCells', 'sites'];
-const STAGES: readonly ParamStage[] = ['operators', 'field', 'rings', 'orientation', 'strands', 'fracture', 'style', 'debug'];
+const STAGES: readonly ParamStage[] = ['operators', 'field', 'rings', 'orientation', 'strands', 'fracture', 'style', 'debug', 'limits'];
 export const MAX_TUBE_ID = 2 ** 30;
 
 /** Parse Pipeline.schema()'s record (a string or its JSON value); throws on anything malformed. */
@@ -203,6 +205,26 @@ export function checkParamValue(spec: ParamSpec, value: unknown): { key: string;
   }
 }
 
+/** The deepest nesting of arrays and objects a params document may have: the core's kMaxParamsDepth (params.h). */
+export const MAX_PARAMS_DEPTH = 64;
+/** The core's message for a deeper document. */
+export const PARAMS_TOO_DEEP = `parameters nest deeper than ${MAX_PARAMS_DEPTH} levels of arrays and objects`;
+
+/**
+ * Whether `value` nests arrays and objects more than `limit` deep. Iterative, so a 10,000-deep document is
+ * measured without overflowing the stack (everything recursive runs after this check).
+ */
+export function nestsDeeperThan(value: unknown, limit: number = MAX_PARAMS_DEPTH): boolean {
+  const stack: Array<[unknown, number]> = [[value, 0]];
+  while (stack.length > 0) {
+    const [v, depth] = stack.pop()!;
+    if (typeof v !== 'object' || v === null) continue;
+    if (depth + 1 > limit) return true;
+    for (const child of Array.isArray(v) ? v : Object.values(v)) stack.push([child, depth + 1]);
+  }
+  return false;
+}
+
 export type PatchResult =
   | { ok: true; params: GroomParams; keys: string[] }
   | { ok: false; message: string };
@@ -215,6 +237,7 @@ export type PatchResult =
 export function applyParamsPatch(schema: ParamSchema, current: GroomParams, patch: unknown): PatchResult {
   const bad = (key: string, why: string): PatchResult => ({ ok: false, message: `parameter "${key}": ${why}` });
   if (!isPlainObject(patch)) return { ok: false, message: 'parameters must be an object' };
+  if (nestsDeeperThan(patch)) return { ok: false, message: PARAMS_TOO_DEEP };
   const next = clone(current) as unknown as Record<string, unknown>;
   const keys: string[] = [];
   const applyLeaf = (spec: ParamSpec, value: unknown): PatchResult | null => {

@@ -10,7 +10,7 @@ import type {
   Uint32BufferName,
 } from '../../wasm/bindings/hairtubes';
 import { checkStatus, HairtubesError, parseReply } from './errors';
-import { parseSchema, type GroomParams, type GroomParamsPatch, type ParamSchema } from './params';
+import { nestsDeeperThan, PARAMS_TOO_DEEP, parseSchema, type GroomParams, type GroomParamsPatch, type ParamSchema } from './params';
 import { type BufferKind, STRAND_BUFFER_NAMES, STRAND_BUFFERS } from './strandBuffers';
 
 export type { HairtubesCore, MeshFormat };
@@ -290,6 +290,8 @@ export class CoreSession {
 
   /** Apply the keys present in `patch` on top of the current parameters (invalid-argument names the key). */
   setParams(patch: GroomParamsPatch | Record<string, unknown>): void {
+    // Before JSON.stringify, which recurses: the core's own limit, with its message.
+    if (nestsDeeperThan(patch)) throw new HairtubesError('invalid-argument', PARAMS_TOO_DEEP);
     checkStatus(this.live().setParams(JSON.stringify(patch)), 'setParams');
   }
 

@@ -7,6 +7,8 @@
 // has no `format` key) — readStyleJson does exactly that. Object keys are written sorted (arrays keep their order)
 // so the same params always give the same bytes, whatever order a patch set them in, and two saves diff cleanly.
 
+import { nestsDeeperThan, PARAMS_TOO_DEEP } from '../core/params';
+
 export const STYLE_FORMAT = 'hairtubes-style';
 export const STYLE_VERSION = 1;
 
@@ -60,6 +62,7 @@ export function exportStyleJson(params: object, meta: object = {}): string {
  */
 export function readStyleJson(text: string): Record<string, unknown> {
   const value: unknown = JSON.parse(text);
+  if (nestsDeeperThan(value)) throw new TypeError(`style: ${PARAMS_TOO_DEEP}`);
   if (!isPlainObject(value)) throw new TypeError('style: expected a params object or a hairtubes-style document');
   if (!('format' in value)) return value;
   if (value.format !== STYLE_FORMAT) throw new TypeError(`style: unknown format ${JSON.stringify(value.format)}`);

@@ -76,6 +76,14 @@ struct Tube {
 
 std::vector<Tube> splitTubes(const CleanMesh& clean);
 
+// Faces of more than maxCorners corners become triangles (a zig-zag strip: no new vertices, no slivers from one
+// corner) before any operator is built: the polygon operator of an n-gon is a dense n × n block (laplacian.cpp),
+// so one 5,000-gon took minutes. Returns the number of faces split; a warning in the tube's warnings names the
+// first (its file face, 0-based, and its corner count).
+constexpr size_t kMaxPolygonCorners = 64;
+size_t triangulateLargeFaces(Tube& tube, const std::vector<uint32_t>& cleanFaceToFile,
+                             size_t maxCorners = kMaxPolygonCorners);
+
 // Half-edge derived facts about a mesh.
 struct Topology {
   size_t edges = 0;

@@ -24,6 +24,14 @@
 
 namespace hairtubes {
 
+// Limits checked before anything big is allocated (pipeline.cpp): a groom over them is refused with
+// ResourceLimit naming the numbers, instead of running out of memory or solving for minutes.
+struct LimitParams {
+  double strandMemoryGB = 1.5;      // strand buffers of one groom (the core's strand sets + the assembled
+                                    // buffers), in GB = 1e9 bytes; wasm32's heap ends at 2 GB
+  int tubeVertices = 250000;        // vertices per piece; the field solve of a bigger one takes tens of seconds
+};
+
 struct GroomParams {
   FieldParams field;
   RingParams rings;
@@ -34,6 +42,7 @@ struct GroomParams {
                                  // the education mode's Figure 3); never changes strands
   bool flipAll = false;          // global override: reverse every tube's automatic root choice
   std::set<int> flipTubes;       // per-tube override
+  LimitParams limits;            // checked before building; in no stage's key
 };
 
 enum class ParamType {
@@ -50,7 +59,8 @@ enum class ParamType {
 
 // The stage a change invalidates (and everything downstream of it). Orientation, fracture and style are
 // per tube: a flip of one tube or one tube's cell count leaves the other tubes' caches alone.
-enum class ParamStage { Operators, Field, Rings, Orientation, Strands, Fracture, Style, Debug };
+// Limits invalidates nothing: a limit is checked on every run.
+enum class ParamStage { Operators, Field, Rings, Orientation, Strands, Fracture, Style, Debug, Limits };
 
 struct ParamSpec {
   std::string key;                    // "lambda", "frizz.amplitude"
@@ -68,6 +78,10 @@ const ParamSpec* findParam(std::string_view key);
 
 // {"params": [{"key", "type", "default", "min"?, "max"?, "options"?, "maxItems"?, "stage", "description"}, …]}
 std::string paramSchemaJson();
+
+// The deepest nesting of arrays and objects parseParams accepts (the params document itself is 4 deep); the
+// app's validator and the CLI apply the same limit (web/core/params.ts).
+constexpr int kMaxParamsDepth = 64;
 
 // JSON <-> params. parseParams applies the keys present in `json` on top of `base` (nested objects key by key,
 // a ramp's "keys" and "interp" separately) and validates each; InvalidArgument names the key path.

@@ -14,6 +14,7 @@ enum class StatusCode {
   UnsupportedTopology,  // branching, several loops at one end, non-manifold, genus-1 ring...
   NoValidField,      // no field passed the isoline validity test (docs/method.md §3)
   SolverFailed,      // the eigen or linear solve did not converge
+  ResourceLimit,     // over a limit of params.limits (strand memory, vertices per tube), or out of memory
   Internal,          // a bug: an exception that should not happen
 };
 

@@ -16,6 +16,7 @@ const char* toString(StatusCode code) {
     case StatusCode::UnsupportedTopology: return "unsupported-topology";
     case StatusCode::NoValidField: return "no-valid-field";
     case StatusCode::SolverFailed: return "solver-failed";
+    case StatusCode::ResourceLimit: return "resource-limit";
     case StatusCode::Internal: return "internal";
   }
   return "unknown";

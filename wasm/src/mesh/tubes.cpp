@@ -67,6 +67,55 @@ std::vector<Tube> splitTubes(const CleanMesh& clean) {
   return tubes;
 }
 
+size_t triangulateLargeFaces(Tube& tube, const std::vector<uint32_t>& cleanFaceToFile, size_t maxCorners) {
+  const PolyMesh& m = tube.mesh;
+  size_t split = 0, first = 0;
+  for (size_t f = 0; f < m.faceCount(); ++f) {
+    if (m.faceSize(f) <= maxCorners) continue;
+    if (split++ == 0) first = f;
+  }
+  if (split == 0) return 0;
+  const bool hasUV = !m.cornerUV.empty();
+  PolyMesh out;
+  out.positions = m.positions;
+  out.vertexColor = m.vertexColor;
+  out.warnings = m.warnings;
+  std::vector<uint32_t> cleanFace;
+  auto corner = [&](uint32_t c) {
+    out.faceVerts.push_back(m.faceVerts[c]);
+    if (hasUV) out.cornerUV.push_back(m.cornerUV[c]);
+  };
+  for (size_t f = 0; f < m.faceCount(); ++f) {
+    const uint32_t b = m.faceStart[f], n = uint32_t(m.faceSize(f));
+    if (n <= maxCorners) {
+      for (uint32_t c = b; c < b + n; ++c) corner(c);
+      out.faceStart.push_back(uint32_t(out.faceVerts.size()));
+      cleanFace.push_back(tube.cleanFace[f]);
+      continue;
+    }
+    // Alternately from both ends: (l, l+1, r), (l, r-1, r), … keeps each triangle in the polygon's order.
+    uint32_t l = 0, r = n - 1;
+    for (bool left = true; r - l >= 2; left = !left) {
+      if (left) corner(b + l), corner(b + l + 1), corner(b + r), ++l;
+      else corner(b + l), corner(b + r - 1), corner(b + r), --r;
+      out.faceStart.push_back(uint32_t(out.faceVerts.size()));
+      cleanFace.push_back(tube.cleanFace[f]);
+    }
+  }
+  const uint32_t fileFace = tube.cleanFace[first] < cleanFaceToFile.size() ? cleanFaceToFile[tube.cleanFace[first]] : 0;
+  const std::string corners = std::to_string(m.faceSize(first)) + " corners";
+  tube.warnings.push_back(
+      split == 1 ? "file face " + std::to_string(fileFace) + " (" + corners + ") split into " +
+                       std::to_string(m.faceSize(first) - 2) + " triangles: faces of more than " +
+                       std::to_string(maxCorners) + " corners are triangulated first"
+                 : std::to_string(split) + " faces of more than " + std::to_string(maxCorners) +
+                       " corners split into triangles (first: file face " + std::to_string(fileFace) + ", " +
+                       corners + ")");
+  tube.mesh = std::move(out);
+  tube.cleanFace = std::move(cleanFace);
+  return split;
+}
+
 TubeReport validateTube(const Tube& tube, const Topology& topo) {
   TubeReport r;
   r.id = tube.id;

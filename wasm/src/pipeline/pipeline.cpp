@@ -17,7 +17,9 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <limits>
+#include <new>
 
 #include "hairtubes/geodesic.h"
 #include "hairtubes/io.h"
@@ -57,15 +59,72 @@ std::string operatorsKey(uint64_t geometry, const std::string& operatorsParams) 
 }
 
 // Only what changes this tube's sub-tubes: its own cell count stands in for `cells` and `tubeCells`, so
-// another tube's cell override leaves it alone.
-std::string fractureKey(const GroomParams& p, int tubeId) {
-  if (!p.fracture.enabled || cellCountFor(p.fracture, tubeId) <= 1) return "off";
-  GroomParams mine;
-  mine.fracture = p.fracture;
-  mine.fracture.cells = cellCountFor(p.fracture, tubeId);
-  mine.fracture.tubeCells.clear();
-  return stageKey(mine, ParamStage::Fracture);
+// another tube's cell override leaves it alone. The rest is keys.fracture, built once per setParams: no JSON
+// is built per tube (a json's destructor allocates, which is std::terminate when the heap is exhausted).
+std::string fractureKey(const GroomParams& p, const std::string& fractureParams, int tubeId) {
+  const int cells = cellCountFor(p.fracture, tubeId);
+  if (!p.fracture.enabled || cells <= 1) return "off";
+  return fractureParams + "#" + std::to_string(cells);
 }
+
+// Bytes of strand memory per point and per strand: a tube's strand set (strands.h) plus its share of the
+// assembled buffers (pipeline.h), the two copies a groom holds.
+constexpr double kStrandBytesPerPoint = (3 + 1 + 1) * sizeof(float) * 2;
+constexpr double kStrandBytesPerStrand = (2 + 2 + 3) * sizeof(float) * 2 + (1 + 1) * sizeof(uint32_t) * 2 +
+                                         (1 + 1) * sizeof(uint32_t);  // r θ uv rgb, flags clump, offsets tube
+
+// "9.4 GB", "120 MB", "3.2 kB" (decimal units, as the limit is given).
+std::string bytesText(double bytes) {
+  static const char* kUnits[] = {"bytes", "kB", "MB", "GB", "TB", "PB"};
+  int u = 0;
+  while (bytes >= 1000 && u < 5) bytes /= 1000, ++u;
+  char text[32];
+  std::snprintf(text, sizeof text, u == 0 ? "%.0f %s" : bytes < 10 ? "%.1f %s" : "%.0f %s", bytes, kUnits[u]);
+  return text;
+}
+
+// 200000 → "200,000".
+std::string countText(uint64_t n) {
+  std::string digits = std::to_string(n), out;
+  for (size_t i = 0; i < digits.size(); ++i) {
+    if (i > 0 && (digits.size() - i) % 3 == 0) out += ',';
+    out += digits[i];
+  }
+  return out;
+}
+
+// While run() works: a failed allocation first releases this reserve (the new handler), then fails as it would
+// have. The unwinding, the error and the stats after it then have room: nlohmann's json destructor allocates
+// (its destroy() builds a stack), and an allocation failing in a destructor is std::terminate — the wasm abort
+// of issue 12. One groom at a time (the handler is process-wide); spent() tells run() to stop at the next tube.
+class MemoryReserve {
+ public:
+  MemoryReserve() : previous_(std::set_new_handler(nullptr)) {
+    block_ = new (std::nothrow) char[kBytes];
+    spent_ = false;
+    std::set_new_handler(&release);
+  }
+  ~MemoryReserve() {
+    std::set_new_handler(previous_);
+    delete[] block_;
+    block_ = nullptr;
+  }
+  MemoryReserve(const MemoryReserve&) = delete;
+  MemoryReserve& operator=(const MemoryReserve&) = delete;
+  static bool spent() { return spent_ || block_ == nullptr; }
+
+ private:
+  static constexpr size_t kBytes = size_t(16) << 20;
+  static void release() {
+    delete[] block_;
+    block_ = nullptr;
+    spent_ = true;
+    throw std::bad_alloc();
+  }
+  static inline char* block_ = nullptr;
+  static inline bool spent_ = false;
+  std::new_handler previous_;
+};
 
 template <class T>
 void append(std::vector<T>& dst, const std::vector<T>& src) {
@@ -95,6 +154,7 @@ Status Pipeline::Impl::load(PolyMesh mesh, double parseMs) {
   if (!cleaned.ok()) return cleaned.status;
   clean = std::move(cleaned.value);
   std::vector<Tube> split = splitTubes(clean);
+  for (Tube& t : split) triangulateLargeFaces(t, clean.cleanFaceToFile);  // before topology and operators
   std::vector<Topology> topology;
   topology.reserve(split.size());
   for (const Tube& t : split) topology.push_back(analyzeTopology(t.mesh));
@@ -146,6 +206,11 @@ void Pipeline::Impl::updateKeys() {
   keys.field = stageKey(params, ParamStage::Field);
   keys.rings = stageKey(params, ParamStage::Rings);
   keys.strands = stageKey(params, ParamStage::Strands);
+  GroomParams fracture;  // fractureKey adds each tube's own cell count
+  fracture.fracture = params.fracture;
+  fracture.fracture.cells = 0;
+  fracture.fracture.tubeCells.clear();
+  keys.fracture = stageKey(fracture, ParamStage::Fracture);
   // Style reads strands-stage inputs too (seed, width, taper), but a change of those rebuilds the strands,
   // which clears the style key.
   keys.style = params.style.active() ? stageKey(params, ParamStage::Style) : "off";
@@ -160,14 +225,23 @@ void Pipeline::setActiveTubes(std::vector<int> ids) {
   impl_->active = std::move(ids);
 }
 
-void Pipeline::Impl::groomTube(TubeState& t) {
+bool Pipeline::Impl::shapeTube(TubeState& t) {
   using clock = std::chrono::steady_clock;
   const int id = t.tube.id;
   t.groomed = false;
   if (t.tube.hasNonFinite) {
     t.status = Status::error(StatusCode::NonFinite,
                              "tube " + std::to_string(id) + ": non-finite (NaN or infinite) vertex coordinates", id);
-    return;
+    return false;
+  }
+  const size_t vertices = t.tube.mesh.vertexCount();
+  if (vertices > size_t(params.limits.tubeVertices)) {
+    t.status = Status::error(StatusCode::ResourceLimit,
+                             "tube " + std::to_string(id) + ": " + countText(vertices) + " vertices; the limit is " +
+                                 countText(uint64_t(params.limits.tubeVertices)) +
+                                 " per tube (limits.tubeVertices) — decimate it or split it into tubes",
+                             id);
+    return false;
   }
   t.ms = StageTimes{};
 
@@ -204,13 +278,10 @@ void Pipeline::Impl::groomTube(TubeState& t) {
     t.ringsKey.clear();
   }
   if (!t.rawField.ok()) {
-    if (looksBranching(t.topo, t.rawField.status)) {
-      groomBranching(t);
-    } else {
-      t.branching = false;
-      t.status = t.rawField.status;
-    }
-    return;
+    if (looksBranching(t.topo, t.rawField.status)) return shapeBranching(t);
+    t.branching = false;
+    t.status = t.rawField.status;
+    return false;
   }
   t.branching = false;
 
@@ -228,16 +299,24 @@ void Pipeline::Impl::groomTube(TubeState& t) {
   t.oriented = std::move(oriented);
   if (!t.rings.ok() && looksBranching(t.topo, t.rings.status)) {
     // The field passed its 15-level test, but a denser level found a second loop: an arm x1 missed.
-    groomBranching(t);
-    return;
+    return shapeBranching(t);
   }
   if (!t.rings.ok()) {
     t.status = t.rings.status;
     if (t.status.tube < 0) t.status.tube = id;
+    return false;
+  }
+  return true;
+}
+
+void Pipeline::Impl::strandTube(TubeState& t) {
+  if (t.branching) {
+    strandBranching(t);
     return;
   }
-
-  const std::string fracture = fractureKey(params, id);
+  using clock = std::chrono::steady_clock;
+  const int id = t.tube.id;
+  const std::string fracture = fractureKey(params, keys.fracture, id);
   const std::string sk = keys.strands + fracture;
   if (sk != t.strandsKey) {
     const auto t0 = clock::now();
@@ -255,7 +334,7 @@ void Pipeline::Impl::groomTube(TubeState& t) {
     buffersStale = true;
     if (t.strands.strands == 0) {  // buildStrands returns no strands only when it could not allocate them
       t.strandsKey.clear();
-      t.status = Status::error(StatusCode::Internal,
+      t.status = Status::error(StatusCode::ResourceLimit,
                                "tube " + std::to_string(id) + ": out of memory building " +
                                    std::to_string(params.strands.hairsPerTube) + " strands; lower hairs per tube",
                                id);
@@ -271,6 +350,88 @@ void Pipeline::Impl::groomTube(TubeState& t) {
   t.groomed = true;
 }
 
+Pipeline::Impl::StrandPlan Pipeline::Impl::plannedStrands(const TubeState& t) const {
+  const int U = std::max(1, params.strands.upsample);
+  const size_t S = size_t(std::max(0, params.strands.hairsPerTube));
+  StrandPlan plan;
+  if (!t.branching) {
+    if (t.strandsKey == keys.strands + fractureKey(params, keys.fracture, t.tube.id))
+      return {size_t(t.strands.strands), size_t(t.strands.pointsPerStrand)};  // built already
+    const size_t N = t.rings.value.rings.size();
+    if (N == 0) return plan;
+    plan.strands = S;
+    plan.pointsPerStrand = t.rings.value.periodic ? N * U : (N - 1) * U + 1;
+    return plan;
+  }
+  if (t.branchKey == keys.strands) {
+    for (const StrandSet& s : t.branch.paths) {
+      plan.strands += size_t(s.strands);
+      plan.pointsPerStrand = std::max(plan.pointsPerStrand, size_t(s.pointsPerStrand));
+    }
+    return plan;
+  }
+  // Not built yet: every root's hairs, each as long as the longest root-to-tip chain of segments (a bound).
+  const std::vector<TubeSegment>& segments = t.tree.value.segments;
+  const std::vector<RingSet>& rings = t.segmentRings.value;
+  for (const TubeSegment& s : segments) {
+    if (s.parent < 0) plan.strands += S;
+    if (!s.children.empty()) continue;
+    size_t chain = 0;
+    for (int k = s.id; k >= 0 && size_t(k) < segments.size() && size_t(k) < rings.size(); k = segments[size_t(k)].parent)
+      chain += rings[size_t(k)].rings.size();
+    if (chain > 0) plan.pointsPerStrand = std::max(plan.pointsPerStrand, (chain - 1) * U + 1);
+  }
+  return plan;
+}
+
+Status Pipeline::Impl::checkStrandMemory(const std::vector<TubeState*>& ready) const {
+  double bytes = 0;
+  size_t strands = 0, minPoints = std::numeric_limits<size_t>::max(), maxPoints = 0;
+  for (const TubeState* t : ready) {
+    const StrandPlan plan = plannedStrands(*t);
+    bytes += double(plan.strands) * (double(plan.pointsPerStrand) * kStrandBytesPerPoint + kStrandBytesPerStrand);
+    strands += plan.strands;
+    minPoints = std::min(minPoints, plan.pointsPerStrand);
+    maxPoints = std::max(maxPoints, plan.pointsPerStrand);
+  }
+  const double limit = params.limits.strandMemoryGB * 1e9;
+  if (bytes <= limit) return Status::success();
+  const std::string points = (minPoints == maxPoints ? "" : "up to ") + countText(maxPoints) + " points";
+  const std::string hairs = strands == ready.size() * size_t(params.strands.hairsPerTube)
+                                ? countText(uint64_t(params.strands.hairsPerTube)) + " hairs"
+                                : countText(strands / std::max<size_t>(1, ready.size())) + " hairs on average";
+  return Status::error(StatusCode::ResourceLimit,
+                       "groom needs " + bytesText(bytes) + " of strand buffers (" + countText(ready.size()) +
+                           (ready.size() == 1 ? " tube × " : " tubes × ") + hairs + " × " + points +
+                           "); the limit is " + bytesText(limit) +
+                           " (limits.strandMemory) — lower hairs per tube or isolines");
+}
+
+Status Pipeline::Impl::releaseAfterOutOfMemory(size_t groomed, size_t total) {
+  // The strands are what filled the heap: all of them go (fields and rings stay cached), so the message, the
+  // stats and the next run have room. Moving an empty set in frees without allocating.
+  for (TubeState& t : tubes) {
+    t.strands = StrandSet{};
+    t.branch = BranchStrands{};
+    t.subTubes = {};
+    t.cellOutlines = {};
+    t.strandsKey.clear();
+    t.branchKey.clear();
+    t.styleKey.clear();
+    if (isActive(t.tube.id) && (t.groomed || t.status.ok())) {
+      t.groomed = false;
+      t.status = Status::error(StatusCode::ResourceLimit,
+                               "tube " + std::to_string(t.tube.id) + ": not groomed: the groom ran out of memory",
+                               t.tube.id);
+    }
+  }
+  buffers = StrandBuffers{};
+  buffersStale = true;
+  return Status::error(StatusCode::ResourceLimit,
+                       "out of memory after " + countText(groomed) + " of " + countText(total) +
+                           " tubes; lower hairs per tube or isolines (or limits.strandMemory)");
+}
+
 void Pipeline::Impl::ensureOperators(TubeState& t) {
   const std::string ok = operatorsKey(t.geometry, keys.operators);
   if (ok == t.operatorsKey) return;  // a field from the lookaside cache skipped the operators
@@ -283,7 +444,7 @@ void Pipeline::Impl::ensureOperators(TubeState& t) {
 
 // A piece whose level sets split (segments.h): segmented once per field key and root choice, each segment's
 // rings per rings key, the strands of every root-to-tip path per strands key.
-void Pipeline::Impl::groomBranching(TubeState& t) {
+bool Pipeline::Impl::shapeBranching(TubeState& t) {
   using clock = std::chrono::steady_clock;
   const int id = t.tube.id;
   t.branching = true;
@@ -299,7 +460,7 @@ void Pipeline::Impl::groomBranching(TubeState& t) {
   }
   if (!t.tree.ok()) {
     t.status = t.tree.status;
-    return;
+    return false;
   }
   if (keys.rings != t.segmentRingsKey) {
     const auto t0 = clock::now();
@@ -311,10 +472,15 @@ void Pipeline::Impl::groomBranching(TubeState& t) {
   }
   if (!t.segmentRings.ok()) {
     t.status = t.segmentRings.status;
-    return;
+    return false;
   }
+  return true;
+}
+
+void Pipeline::Impl::strandBranching(TubeState& t) {
+  const int id = t.tube.id;
   if (keys.strands != t.branchKey) {
-    const auto t0 = clock::now();
+    const auto t0 = std::chrono::steady_clock::now();
     Status built = buildBranchStrands(t.tree.value, t.segmentRings.value, params.strands, id, t.branch);
     t.ms.strands = msSince(t0);
     counters.strands++;
@@ -348,35 +514,61 @@ Status Pipeline::run() {
   Impl& m = *impl_;
   if (!m.hasMesh) return Status::error(StatusCode::EmptyMesh, "no mesh loaded");
   const auto t0 = std::chrono::steady_clock::now();
-  for (Impl::TubeState& t : m.tubes) {
+  const MemoryReserve reserve;
+  // A tube's failure is its status; an exception here is a bug, except std::bad_alloc (then the whole groom).
+  auto guard = [&](Impl::TubeState& t, auto&& step) -> bool {
+    try {
+      step();
+      return !MemoryReserve::spent();
+    } catch (const std::bad_alloc&) {
+      return false;
+    } catch (const std::exception& e) {
+      t.status = Status::error(StatusCode::Internal, "tube " + std::to_string(t.tube.id) + ": " + e.what(), t.tube.id);
+      t.groomed = false;
+      return true;
+    }
+  };
+  // 1. Field and rings of every active tube, 2. the strand memory they will need, checked against the limit
+  // before any strand is allocated, 3. the strands.
+  std::vector<Impl::TubeState*> ready;
+  std::vector<char> was(m.tubes.size(), 0);
+  size_t active = 0, groomed = 0;
+  for (const Impl::TubeState& t : m.tubes) active += m.isActive(t.tube.id);
+  for (size_t i = 0; i < m.tubes.size(); ++i) {
+    Impl::TubeState& t = m.tubes[i];
     if (!m.isActive(t.tube.id)) {
       if (t.groomed) m.buffersStale = true;
       t.groomed = false;
       continue;
     }
-    const bool was = t.groomed;
-    try {
-      m.groomTube(t);
-    } catch (const std::bad_alloc&) {
-      t.status = Status::error(StatusCode::Internal, "tube " + std::to_string(t.tube.id) + ": out of memory", t.tube.id);
-      t.groomed = false;
-    } catch (const std::exception& e) {
-      t.status = Status::error(StatusCode::Internal, "tube " + std::to_string(t.tube.id) + ": " + e.what(), t.tube.id);
-      t.groomed = false;
-    }
-    if (was != t.groomed) m.buffersStale = true;
+    was[i] = t.groomed;
+    bool shaped = false;
+    if (!guard(t, [&] { shaped = m.shapeTube(t); })) return m.releaseAfterOutOfMemory(0, active);
+    if (shaped) ready.push_back(&t);
   }
+  if (Status limit = m.checkStrandMemory(ready); !limit.ok()) {
+    for (Impl::TubeState* t : ready) {
+      t->status = limit;
+      t->status.tube = t->tube.id;
+    }
+    m.buffersStale = true;
+    return limit;
+  }
+  for (Impl::TubeState* t : ready) {
+    if (!guard(*t, [&] { m.strandTube(*t); })) return m.releaseAfterOutOfMemory(groomed, ready.size());
+    groomed += t->groomed;
+  }
+  for (size_t i = 0; i < m.tubes.size(); ++i)
+    if (m.isActive(m.tubes[i].tube.id) && bool(was[i]) != m.tubes[i].groomed) m.buffersStale = true;
   if (m.params.geodesic != m.debugHasGeodesic) m.buffersStale = true;
   if (m.buffersStale) {
     const auto tb = std::chrono::steady_clock::now();
     try {
       m.rebuildBuffers();
     } catch (const std::bad_alloc&) {
-      m.buffers = StrandBuffers{};
-      m.buffersStale = true;
-      return Status::error(StatusCode::Internal,
-                           "out of memory assembling the strand buffers; lower hairs per tube or points per ring");
+      return m.releaseAfterOutOfMemory(groomed, ready.size());
     }
+    if (MemoryReserve::spent()) return m.releaseAfterOutOfMemory(groomed, ready.size());
     m.buffersMs = msSince(tb);
     m.counters.buffers++;
     m.buffersStale = false;

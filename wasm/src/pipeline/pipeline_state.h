@@ -87,7 +87,8 @@ struct Pipeline::Impl {
 
   GroomParams params;
   // The params' part of each stage's cache key: the same for every tube, so computed once per setParams.
-  struct ParamKeys { std::string operators, field, rings, strands, style; } keys;
+  // fracture: the fracture params without the cell counts (fractureKey adds each tube's own).
+  struct ParamKeys { std::string operators, field, rings, strands, fracture, style; } keys;
   void updateKeys();
   bool hasMesh = false;
   CleanMesh clean;
@@ -113,9 +114,18 @@ struct Pipeline::Impl {
   }
 
   Status load(PolyMesh mesh, double parseMs);        // pipeline.cpp
-  void groomTube(TubeState& t);                      // pipeline.cpp
+  // pipeline.cpp. A tube is groomed in two steps, so the strand memory of the whole groom is known before any
+  // strand is built: shapeTube (field and rings; a branching piece's segments and their rings, shapeBranching)
+  // returns false when the tube's status is final, else strandTube builds its strands.
+  bool shapeTube(TubeState& t);
+  bool shapeBranching(TubeState& t);
+  void strandTube(TubeState& t);
+  void strandBranching(TubeState& t);
+  struct StrandPlan { size_t strands = 0, pointsPerStrand = 0; };
+  StrandPlan plannedStrands(const TubeState& t) const;  // a shaped tube's strands (a bound when branching)
+  Status checkStrandMemory(const std::vector<TubeState*>& ready) const;  // params.limits.strandMemoryGB
+  Status releaseAfterOutOfMemory(size_t groomed, size_t total);  // drops every strand: the groom's error
   void updateGeodesic(TubeState& t);                 // pipeline.cpp
-  void groomBranching(TubeState& t);                 // pipeline.cpp: segments.h's path
   void ensureOperators(TubeState& t);                // pipeline.cpp
   void rebuildBuffers();                             // pipeline.cpp: strands + style, then rebuildDynamicDebug
   void rebuildStaticDebug();                         // debug_layers.cpp: the mesh layers (on load)

@@ -1,0 +1,243 @@
+// Limits before allocation and out of memory (issue 12): a groom over its strand memory is refused before any
+// strand is built, naming the numbers; a tube over its vertex limit gets its own error without a solve; n-gons of
+// more than 64 corners are triangulated first; a params document nested too deep is refused; and when the heap
+// runs out mid-groom the error is clean and the next stats and run still work.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <string>
+
+#include "hairtubes/params.h"
+#include "hairtubes/pipeline.h"
+#include "tubegen.h"
+
+using namespace hairtubes;
+using nlohmann::json;
+
+namespace {
+
+// `count` short open tubes side by side (8 around, 6 along: a solve of milliseconds each).
+PolyMesh smallGroom(int count) {
+  std::vector<PolyMesh> parts;
+  for (int i = 0; i < count; ++i) {
+    tubegen::TubeSpec spec;
+    spec.around = 8;
+    spec.along = 6;
+    spec.length = 2;
+    spec.radius = 0.2;
+    spec.origin = Vec3(1.0 * (i % 40), 1.0 * (i / 40), 0);
+    parts.push_back(tubegen::makeTube(spec));
+  }
+  return tubegen::merge(parts);
+}
+
+GroomParams fixedRings(int hairs, int isolines) {
+  GroomParams g;
+  g.strands.hairsPerTube = hairs;
+  g.rings.autoIsolines = false;
+  g.rings.isolines = isolines;
+  g.strands.upsample = 1;
+  return g;
+}
+
+// A planar convex n-gon (a disc) as one face.
+PolyMesh ngon(int n) {
+  PolyMesh m;
+  std::vector<uint32_t> face;
+  for (int i = 0; i < n; ++i) {
+    const double a = 2 * M_PI * i / n;
+    m.positions.emplace_back(std::cos(a), std::sin(a), 0);
+    face.push_back(uint32_t(i));
+  }
+  m.addFace(face);
+  return m;
+}
+
+}  // namespace
+
+TEST(StrandMemory, RefusedBeforeAnyStrandIsBuiltNamingTheNumbers) {
+  Pipeline p;
+  ASSERT_TRUE(p.loadPolyMesh(smallGroom(4)).ok());
+  GroomParams g = fixedRings(200000, 32);
+  g.limits.strandMemoryGB = 0.5;
+  ASSERT_TRUE(p.setParams(g).ok());
+  const Status s = p.run();
+  EXPECT_EQ(s.code, StatusCode::ResourceLimit);
+  // 4 × 200,000 × (32 points × 40 bytes + 80 bytes per strand) = 1.088e9 bytes.
+  EXPECT_EQ(s.message,
+            "groom needs 1.1 GB of strand buffers (4 tubes × 200,000 hairs × 32 points); the limit is 500 MB "
+            "(limits.strandMemory) — lower hairs per tube or isolines");
+  EXPECT_EQ(p.counters().strands, 0u);
+  EXPECT_TRUE(p.buffers().positions.empty());
+  for (const Status& t : p.tubeStatuses()) EXPECT_EQ(t.code, StatusCode::ResourceLimit);
+  // Within the limit it grooms, and the refused run's fields and rings were kept.
+  const uint64_t fields = p.counters().fields;
+  g.limits.strandMemoryGB = 1.1;
+  ASSERT_TRUE(p.setParams(g).ok());
+  ASSERT_TRUE(p.run().ok());
+  EXPECT_EQ(p.counters().fields, fields);
+  EXPECT_EQ(p.buffers().offsets.size(), 4u * 200000u + 1u);
+  EXPECT_EQ(p.buffers().positions.size(), 4u * 200000u * 32u * 3u);
+}
+
+TEST(StrandMemory, TheDefaultLimitIsOneAndAHalfGigabytes) {
+  EXPECT_EQ(GroomParams{}.limits.strandMemoryGB, 1.5);
+  Pipeline p;
+  ASSERT_TRUE(p.loadPolyMesh(smallGroom(400)).ok());
+  ASSERT_TRUE(p.setParams(fixedRings(200000, 32)).ok());
+  const auto t0 = std::chrono::steady_clock::now();
+  const Status s = p.run();
+  EXPECT_EQ(s.code, StatusCode::ResourceLimit);
+  EXPECT_EQ(s.message,
+            "groom needs 109 GB of strand buffers (400 tubes × 200,000 hairs × 32 points); the limit is 1.5 GB "
+            "(limits.strandMemory) — lower hairs per tube or isolines");
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 10.0);
+}
+
+TEST(TubeVertices, ABiggerTubeGetsItsOwnErrorWithoutASolve) {
+  tubegen::TubeSpec spec;  // 24 × 96 = 2,304 vertices
+  Pipeline p;
+  ASSERT_TRUE(p.loadPolyMesh(tubegen::merge({tubegen::makeTube(spec), smallGroom(1)})).ok());
+  GroomParams g;
+  g.limits.tubeVertices = 1000;
+  ASSERT_TRUE(p.setParams(g).ok());
+  ASSERT_TRUE(p.run().ok());  // a per-tube error: the other tube grooms
+  const std::vector<Status> statuses = p.tubeStatuses();
+  ASSERT_EQ(statuses.size(), 2u);
+  EXPECT_EQ(statuses[0].code, StatusCode::ResourceLimit);
+  EXPECT_EQ(statuses[0].message,
+            "tube 0: 2,304 vertices; the limit is 1,000 per tube (limits.tubeVertices) — decimate it or split it "
+            "into tubes");
+  EXPECT_EQ(statuses[0].tube, 0);
+  EXPECT_TRUE(statuses[1].ok()) << statuses[1].message;
+  EXPECT_EQ(p.counters().operators, 1u);  // tube 1's only
+  EXPECT_EQ(GroomParams{}.limits.tubeVertices, 250000);
+}
+
+TEST(LargeFaces, MoreThan64CornersAreTriangulatedKeepingAreaAndUVs) {
+  PolyMesh m = ngon(70);
+  for (size_t c = 0; c < 70; ++c) m.cornerUV.emplace_back(double(c), 0.5);
+  Result<CleanMesh> clean = cleanMesh(m);
+  ASSERT_TRUE(clean.ok());
+  std::vector<Tube> tubes = splitTubes(clean.value);
+  ASSERT_EQ(tubes.size(), 1u);
+  const Vec3 area = faceVectorArea(tubes[0].mesh, 0);
+  EXPECT_EQ(triangulateLargeFaces(tubes[0], clean.value.cleanFaceToFile), 1u);
+  const PolyMesh& t = tubes[0].mesh;
+  ASSERT_EQ(t.faceCount(), 68u);
+  Vec3 sum = Vec3::Zero();
+  for (size_t f = 0; f < t.faceCount(); ++f) {
+    ASSERT_EQ(t.faceSize(f), 3u);
+    sum += faceVectorArea(t, f);
+    EXPECT_GT(faceVectorArea(t, f).dot(area), 0) << "triangle " << f << " keeps the polygon's orientation";
+    EXPECT_EQ(tubes[0].cleanFace[f], 0u);
+    for (uint32_t c = t.faceStart[f]; c < t.faceStart[f + 1]; ++c) EXPECT_EQ(t.cornerUV[c].x(), double(t.faceVerts[c]));
+  }
+  EXPECT_NEAR((sum - area).norm(), 0, 1e-12);
+  ASSERT_EQ(tubes[0].warnings.size(), 1u);
+  EXPECT_EQ(tubes[0].warnings[0],
+            "file face 0 (70 corners) split into 68 triangles: faces of more than 64 corners are triangulated first");
+  // 64 corners stay one face.
+  Result<CleanMesh> clean64 = cleanMesh(ngon(64));
+  std::vector<Tube> t64 = splitTubes(clean64.value);
+  EXPECT_EQ(triangulateLargeFaces(t64[0], clean64.value.cleanFaceToFile), 0u);
+  EXPECT_EQ(t64[0].mesh.faceCount(), 1u);
+}
+
+// ../shared/repro/hang_ngon_5000.obj: no answer in 60 s before (a dense 5000 × 5000 operator block).
+TEST(LargeFaces, AFiveThousandGonAnswersWithinSeconds) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Pipeline p;
+  ASSERT_TRUE(p.loadMesh(tubegen::toObj(ngon(5000), false), "obj").ok());
+  ASSERT_TRUE(p.run().ok());
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 5.0);
+  const json report = json::parse(p.reportJson());
+  EXPECT_EQ(report["tubes"][0]["warnings"][0],
+            "file face 0 (5000 corners) split into 4998 triangles: faces of more than 64 corners are triangulated first");
+}
+
+TEST(ParamsDepth, ADocumentNestedDeeperThan64IsRefusedByName) {
+  auto nested = [](int depth) {
+    return "{\"density\": {\"keys\": " + std::string(size_t(depth - 2), '[') + std::string(size_t(depth - 2), ']') +
+           "}}";
+  };
+  const Result<GroomParams> deep = parseParams(nested(10000));
+  EXPECT_EQ(deep.status.code, StatusCode::InvalidArgument);
+  EXPECT_EQ(deep.status.message, "parameters nest deeper than 64 levels of arrays and objects");
+  EXPECT_EQ(parseParams(nested(65)).status.message, deep.status.message);
+  // 64 levels are read, and refused for what they are; brackets inside strings do not count.
+  EXPECT_EQ(parseParams(nested(64)).status.message, "parameter \"density.keys\": each key is [x, y] with numbers");
+  EXPECT_EQ(parseParams("{\"x\": \"" + std::string(100, '[') + "\"}").status.message,
+            "parameter \"x\": unknown parameter");
+  EXPECT_EQ(parseParams("{\"x\": \"\\\"" + std::string(100, '{') + "\"}").status.message,
+            "parameter \"x\": unknown parameter");
+}
+
+namespace {
+
+// `f` in a child process whose address space may grow by `extra` bytes: what it returned, or how it died.
+std::string withAddressSpaceLimit(size_t extra, const std::function<std::string()>& f) {
+  long pages = 0;
+  if (FILE* statm = std::fopen("/proc/self/statm", "r")) {
+    if (std::fscanf(statm, "%ld", &pages) != 1) pages = 0;
+    std::fclose(statm);
+  }
+  int fds[2];
+  if (pages == 0 || pipe(fds) != 0) return "setup failed";
+  const pid_t pid = fork();
+  if (pid == 0) {
+    close(fds[0]);
+    const rlim_t cap = rlim_t(pages) * rlim_t(sysconf(_SC_PAGESIZE)) + extra;
+    const rlimit limit{cap, cap};
+    std::string out = setrlimit(RLIMIT_AS, &limit) == 0 ? f() : "setrlimit failed";
+    if (write(fds[1], out.data(), out.size()) < 0) _exit(2);
+    _exit(0);
+  }
+  close(fds[1]);
+  std::string out;
+  char buf[4096];
+  for (ssize_t n; (n = read(fds[0], buf, sizeof buf)) > 0;) out.append(buf, size_t(n));
+  close(fds[0]);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  if (WIFSIGNALED(status)) return "killed by signal " + std::to_string(WTERMSIG(status));
+  return out;
+}
+
+}  // namespace
+
+// ../shared/repro/crash_wasm_abort_3000_tiny_triangles.obj: the heap filled mid-groom and std::terminate came
+// from a json destructor (or a raw exception escaped run()); the next stats() aborted too.
+TEST(OutOfMemory, MidGroomIsACleanErrorAndTheNextStatsAndRunWork) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "ASan reserves the address space RLIMIT_AS would cap";
+#endif
+  const std::string out = withAddressSpaceLimit(size_t(400) << 20, [] {
+    Pipeline p;
+    if (!p.loadPolyMesh(smallGroom(300)).ok()) return std::string("load failed");
+    GroomParams g = fixedRings(20000, 32);  // 300 × 20,000 × 32 points: 8 GB, far past the 400 MB allowed
+    g.limits.strandMemoryGB = 1000;
+    if (!p.setParams(g).ok()) return std::string("setParams failed");
+    const Status first = p.run();
+    std::string result = std::string(toString(first.code)) + "|" + first.message.substr(0, 20) + "|";
+    const json stats = json::parse(p.statsJson());
+    size_t notGroomed = 0;
+    for (const json& t : stats["tubes"]) notGroomed += t["status"] == "resource-limit";
+    result += std::to_string(notGroomed) + "|";
+    g.strands.hairsPerTube = 10;
+    p.setParams(g);
+    const Status second = p.run();
+    result += std::string(toString(second.code)) + "|" + std::to_string(json::parse(p.statsJson())["totals"]["groomed"].get<int>());
+    return result;
+  });
+  EXPECT_EQ(out, "resource-limit|out of memory after |300|ok|300");
+}
