@@ -7,22 +7,26 @@
 #      build/fixtures and the app's samples -> public/samples
 #   4. wasm build    -> build/wasm/hairtubes.{mjs,wasm}
 #   5. the parameter schema -> build/generated/params.schema.json (from the wasm core, for the app and tests)
-# Usage: scripts/setup.sh [--native-only | --wasm-only] [--no-browser] [--quiet] [--verbose]
+#   6. with --fuzz or --fuzz-only: the libFuzzer targets -> build/fuzz (clang-14 and libclang-rt-14-dev, the
+#      Debian packages only this step needs; scripts/fuzz.sh runs them)
+# Usage: scripts/setup.sh [--native-only | --wasm-only | --fuzz-only] [--fuzz] [--no-browser] [--quiet] [--verbose]
 # Tool output goes to build/logs/<step>.log and is shown when a step fails (--verbose streams it instead).
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
 
-DO_NATIVE=1 DO_WASM=1 BROWSER=1 QUIET=0 VERBOSE=0
+DO_NATIVE=1 DO_WASM=1 DO_FUZZ=0 DO_BASE=1 BROWSER=1 QUIET=0 VERBOSE=0
 for arg in "$@"; do
   case "$arg" in
     --native-only) DO_WASM=0 ;;
     --wasm-only) DO_NATIVE=0 ;;
+    --fuzz) DO_FUZZ=1 ;;
+    --fuzz-only) DO_NATIVE=0; DO_WASM=0; DO_FUZZ=1; DO_BASE=0 ;;
     --no-browser) BROWSER=0 ;;
     --quiet) QUIET=1 ;;
     --verbose) VERBOSE=1 ;;
-    -h|--help) sed -n '2,10p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,12p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "setup: unknown option '$arg' (try --help)" >&2; exit 2 ;;
   esac
 done
@@ -33,6 +37,9 @@ export NODE_PATH="/usr/share/nodejs${NODE_PATH:+:$NODE_PATH}"
 # The one list of system packages the project needs.
 DEB_PACKAGES=(emscripten libeigen3-dev libspectra-dev nlohmann-json3-dev googletest libgtest-dev cmake ninja-build g++)
 BROWSER_PACKAGES=(chromium)
+FUZZ_PACKAGES=(clang-14 libclang-rt-14-dev cmake ninja-build libeigen3-dev libspectra-dev nlohmann-json3-dev)
+FUZZ_DIR="$ROOT/build/fuzz"
+NATIVE_DIR="$ROOT/build/native"
 
 LOG_DIR="$ROOT/build/logs"
 NATIVE_DIR="$ROOT/build/native"
@@ -61,8 +68,10 @@ run() {
 }
 
 # --- 1. Debian packages --------------------------------------------------------------------------------------
-wanted=("${DEB_PACKAGES[@]}")
-if [ "$BROWSER" = 1 ]; then wanted+=("${BROWSER_PACKAGES[@]}"); fi
+wanted=()
+if [ "$DO_BASE" = 1 ]; then wanted+=("${DEB_PACKAGES[@]}"); fi
+if [ "$DO_BASE" = 1 ] && [ "$BROWSER" = 1 ]; then wanted+=("${BROWSER_PACKAGES[@]}"); fi
+if [ "$DO_FUZZ" = 1 ]; then wanted+=("${FUZZ_PACKAGES[@]}"); fi
 missing=()
 if command -v dpkg-query >/dev/null 2>&1; then
   for pkg in "${wanted[@]}"; do
@@ -87,7 +96,9 @@ else
 fi
 
 # --- 2. npm dependencies -------------------------------------------------------------------------------------
-if [ -L node_modules ]; then
+if [ "$DO_BASE" = 0 ]; then
+  :  # --fuzz-only needs no npm packages
+elif [ -L node_modules ]; then
   # A worktree borrowing another checkout's node_modules: npm ci would empty that checkout's copy.
   say "npm dependencies: node_modules links to $(readlink node_modules); left alone"
 elif [ ! -f node_modules/.package-lock.json ] || [ node_modules/.package-lock.json -ot package-lock.json ]; then
@@ -149,4 +160,25 @@ if [ "$DO_WASM" = 1 ] && { [ ! -f "$SCHEMA_FILE" ] || [ "$SCHEMA_FILE" -ot "$WAS
   say "schema: build/generated/params.schema.json"
   mkdir -p "$(dirname "$SCHEMA_FILE")"
   run params-schema sh -c 'node cli/bin.mjs params --json > "$1.tmp" && mv "$1.tmp" "$1"' _ "$SCHEMA_FILE"
+fi
+
+# --- 6. libFuzzer targets -> build/fuzz ------------------------------------------------------------------------
+# FUZZ_QUICK=1 (scripts/fuzz.sh --quick, npm test): build/fuzz-quick, whose params and pipeline targets link the
+# uninstrumented rest of the core from the native build (which then must exist).
+if [ "$DO_FUZZ" = 1 ]; then
+  if [ "${FUZZ_QUICK:-0}" = 1 ]; then
+    if [ ! -f "$NATIVE_DIR/libhairtubes_core.a" ]; then
+      echo "setup: FAILED: the quick fuzz build links build/native/libhairtubes_core.a: run scripts/setup.sh first" >&2
+      exit 1
+    fi
+    FUZZ_DIR="$ROOT/build/fuzz-quick"
+    fuzz_native=(-DHT_FUZZ_NATIVE_CORE="$NATIVE_DIR/libhairtubes_core.a")
+  else
+    fuzz_native=()
+  fi
+  configure_if_needed fuzz "$FUZZ_DIR" \
+    cmake -S wasm -B "$FUZZ_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER=clang++-14 \
+    -DHAIRTUBES_FUZZ=ON "${fuzz_native[@]+"${fuzz_native[@]}"}"
+  say "fuzz: build (${FUZZ_DIR#"$ROOT"/})"
+  run fuzz-build cmake --build "$FUZZ_DIR" -j2
 fi

@@ -69,6 +69,53 @@ set(HT_WARNINGS -Wall -Wextra)
 
 # --- core library ---------------------------------------------------------------------------------------------
 file(GLOB_RECURSE HT_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+
+# --- libFuzzer targets (tests/fuzz; scripts/fuzz.sh configures build/fuzz with clang++-14) -----------------------
+# Only the fuzz targets are built, at -O1 with ASan + UBSan, coverage and asserts on: the readers' four sources
+# for the OBJ and PLY targets, every core source for the params and pipeline targets. With HT_FUZZ_NATIVE_CORE
+# (the quick build npm test runs: the native build's libhairtubes_core.a) only the readers, params and mesh
+# sources are instrumented, and the rest (solvers, rings, strands, style, records) comes from that library: a
+# clean build in well under a minute instead of ten, at the price of no sanitizer or coverage inside the rest.
+option(HAIRTUBES_FUZZ "Native clang only: the libFuzzer targets of tests/fuzz, and nothing else" OFF)
+set(HT_FUZZ_NATIVE_CORE "" CACHE FILEPATH "Fuzz build: link the uninstrumented rest of the core from this library")
+if(HAIRTUBES_FUZZ)
+  if(EMSCRIPTEN OR NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "HAIRTUBES_FUZZ needs clang (scripts/fuzz.sh configures build/fuzz with clang++-14)")
+  endif()
+  set(HT_FUZZ_SANITIZE -fsanitize=address,undefined -fno-sanitize-recover=undefined)
+  add_library(ht_fuzz_flags INTERFACE)
+  target_compile_options(ht_fuzz_flags INTERFACE -O1 -gline-tables-only -UNDEBUG -fno-omit-frame-pointer ${HT_FUZZ_SANITIZE})
+  target_link_options(ht_fuzz_flags INTERFACE ${HT_FUZZ_SANITIZE})
+  set(HT_FUZZ_IO_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/io/io.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/io/io_obj.cpp
+                         ${CMAKE_CURRENT_SOURCE_DIR}/src/io/io_ply.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/quote.cpp)
+  if(HT_FUZZ_NATIVE_CORE)
+    file(GLOB HT_FUZZ_REST_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/params.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/mesh/*.cpp)
+  else()
+    set(HT_FUZZ_REST_SOURCES ${HT_CORE_SOURCES})
+    list(REMOVE_ITEM HT_FUZZ_REST_SOURCES ${HT_FUZZ_IO_SOURCES})
+    set_property(SOURCE ${CMAKE_CURRENT_SOURCE_DIR}/src/version.cpp APPEND PROPERTY COMPILE_DEFINITIONS HT_VERSION="${HT_VERSION}")
+  endif()
+  foreach(lib io rest)
+    string(TOUPPER ${lib} LIB)
+    add_library(ht_fuzz_${lib} OBJECT ${HT_FUZZ_${LIB}_SOURCES})  # objects: always linked, never the native copy
+    target_include_directories(ht_fuzz_${lib} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+    # Coverage for the fuzzer's feedback, without libFuzzer's main.
+    target_compile_options(ht_fuzz_${lib} PRIVATE -fsanitize=fuzzer-no-link)
+    target_link_libraries(ht_fuzz_${lib} PUBLIC ht_third_party ht_flags ht_fuzz_flags)
+  endforeach()
+  foreach(target obj ply params pipeline)
+    add_executable(fuzz_${target} ${HT_ROOT}/tests/fuzz/fuzz_${target}.cpp)
+    target_compile_options(fuzz_${target} PRIVATE -fsanitize=fuzzer ${HT_WARNINGS})
+    target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)
+  endforeach()
+  target_link_libraries(fuzz_obj PRIVATE ht_fuzz_io)
+  target_link_libraries(fuzz_ply PRIVATE ht_fuzz_io)
+  # The native library only fills in what the instrumented objects do not define (whole files: no duplicates).
+  foreach(target params pipeline)
+    target_link_libraries(fuzz_${target} PRIVATE ht_fuzz_rest ht_fuzz_io ${HT_FUZZ_NATIVE_CORE})
+  endforeach()
+  return()
+endif()
 add_library(hairtubes_core STATIC ${HT_CORE_SOURCES})
 target_compile_options(hairtubes_core PRIVATE ${HT_WARNINGS})
 target_include_directories(hairtubes_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
