@@ -1,5 +1,9 @@
 // The schema-2 style link: round trips, the v1 migration, versions, limits, and untrusted input (fuzzed) that
-// must never throw, never pollute a prototype, and always yield a valid state or a message.
+// must never throw, never pollute a prototype, never reach the page as markup, and always yield a valid state or a
+// message.
+import { readdirSync, readFileSync } from 'node:fs';
+import { join } from 'node:path';
+import { fileURLToPath } from 'node:url';
 import { deflateSync } from 'fflate';
 import * as v from 'valibot';
 import { describe, expect, it } from 'vitest';
@@ -367,9 +371,12 @@ describe('link validation', () => {
 
 // --- fuzz ---------------------------------------------------------------------------------------------------
 
+/** Markup a page would run if it ever wrote link text as HTML. */
+const MARKUP = ['<img src=x onerror="globalThis.injected=1">', '"><script>globalThis.injected=1</script>'];
+
 const KEYS = ['v', 'source', 'params', 'display', 'camera', 'education', 'kind', 'id', 'url', 'name', 'bytes', 'sha256',
   'lambda', 'flip', 'keys', 'interp', 'clump', 'fracture', 'tubeCells', 'sites', 'position', 'fov', 'step',
-  '__proto__', 'constructor', 'prototype', 'toString', 'hasOwnProperty', '', 'x'.repeat(300)];
+  '__proto__', 'constructor', 'prototype', 'toString', 'hasOwnProperty', '', 'x'.repeat(300), MARKUP[0], MARKUP[1]];
 
 /** Random JSON text, deliberately nasty (wrong types, huge numbers, "NaN", long strings, deep nesting). */
 function randomJson(random: () => number, depth = 0): string {
@@ -380,7 +387,7 @@ function randomJson(random: () => number, depth = 0): string {
       () => String(Math.floor(random() * 2000) - 1000), () => String(random()), () => '1e308', () => '-1e308', () => '1e999',
       () => '9007199254740993', () => '-0', () => '"NaN"', () => '"Infinity"', () => 'null', () => 'true', () => 'false',
       () => JSON.stringify('s'.repeat(Math.floor(random() * 10))), () => JSON.stringify('long'.repeat(20000)),
-      () => JSON.stringify(pick(['auto', 'smooth', 'linear', 'sample', 'url', 'file', 'https://example.com/x', 'fig3', '#ffffff', '\u0000\u202e'])),
+      () => JSON.stringify(pick(['auto', 'smooth', 'linear', 'sample', 'url', 'file', 'https://example.com/x', 'fig3', '#ffffff', '\u0000\u202e', ...MARKUP])),
       () => `${'['.repeat(2000)}${']'.repeat(2000)}`,
     ])();
   }
@@ -445,12 +452,12 @@ describe('link codec: fuzzed input never throws', () => {
     expect(({} as Record<string, unknown>).polluted).toBeUndefined();
   });
 
-  it('1,000 mutated links (bit flips, truncations, character swaps in the payload; mutated state values)', () => {
+  it('10,000 mutated links (bit flips, truncations, character swaps in the payload; mutated state values)', () => {
     const random = rng(2);
     const before = prototypeSnapshot();
     const b64 = 'ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789-_';
     let opened = 0, refused = 0, warned = 0;
-    for (let i = 0; i < 1000; i++) {
+    for (let i = 0; i < 10000; i++) {
       let hash: string;
       const kind = i % 4;
       if (kind === 0) {
@@ -475,9 +482,25 @@ describe('link codec: fuzzed input never throws', () => {
       if (kind === 3 && !result!.ok) expect(result!.message, `case ${i}`).toMatch(/too long|says schema|newer hairtubes/);
     }
     expect(prototypeSnapshot()).toEqual(before);
+    expect((globalThis as { injected?: unknown }).injected).toBeUndefined();
     // Both outcomes occur: the fuzz reaches the validator, not only the envelope checks.
-    expect(opened).toBeGreaterThan(250);
-    expect(refused).toBeGreaterThan(100);
-    expect(warned).toBeGreaterThan(200);
+    expect(opened).toBeGreaterThan(2000);
+    expect(refused).toBeGreaterThan(1000);
+    expect(warned).toBeGreaterThan(1500);
+  });
+
+  // Link text (warnings quote keys and values) reaches the page only as text: no module writes HTML at all.
+  it('no web module writes markup (innerHTML, outerHTML, insertAdjacentHTML, document.write)', () => {
+    const sinks = /\.(innerHTML|outerHTML)\s*=|insertAdjacentHTML|document\.write|createContextualFragment/;
+    const offenders: string[] = [];
+    const walk = (dir: string): void => {
+      for (const entry of readdirSync(dir, { withFileTypes: true })) {
+        const path = join(dir, entry.name);
+        if (entry.isDirectory()) walk(path);
+        else if (/\.(ts|js|mjs)$/.test(entry.name) && sinks.test(readFileSync(path, 'utf8'))) offenders.push(path);
+      }
+    };
+    walk(fileURLToPath(new URL('../../web/', import.meta.url)));
+    expect(offenders).toEqual([]);
   });
 });
