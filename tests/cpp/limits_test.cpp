@@ -10,6 +10,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -240,4 +241,22 @@ TEST(OutOfMemory, MidGroomIsACleanErrorAndTheNextStatsAndRunWork) {
     return result;
   });
   EXPECT_EQ(out, "resource-limit|out of memory after |300|ok|300");
+}
+
+// Found by fuzz_pipeline (tests/fuzz/regressions/pipeline/): fieldJson read a branching tube's oriented field,
+// which is empty, past its end. Its values are now the normalised distance from the root, as the viewer shows.
+TEST(FieldJson, ABranchingTubeListsItsRootDistance) {
+  Pipeline p;
+  ASSERT_TRUE(p.loadPolyMesh(tubegen::makeBranching(12, 8)).ok());
+  ASSERT_TRUE(p.run().ok());
+  ASSERT_TRUE(p.tubeStatuses()[0].ok()) << p.tubeStatuses()[0].message;
+  const json field = json::parse(p.fieldJson());
+  const json& t = field["tubes"][0];
+  EXPECT_EQ(t["source"], "root distance");
+  ASSERT_GT(t["values"].size(), 0u);
+  EXPECT_EQ(t["values"].size(), t["vertices"].size());
+  double lo = 1, hi = 0;
+  for (const json& v : t["values"]) lo = std::min(lo, v.get<double>()), hi = std::max(hi, v.get<double>());
+  EXPECT_EQ(lo, 0.0);
+  EXPECT_EQ(hi, 1.0);
 }

@@ -136,3 +136,15 @@ TEST(Bom, ObjAndPlyStartingWithAByteOrderMarkRead) {
   // A mark elsewhere is not one: line 2 is no OBJ statement.
   EXPECT_EQ(readObj("v 0 0 0\n" + bom + "v 1 0 0\n").status.message, "line 2: not an OBJ statement");
 }
+
+// Found by fuzz_ply (tests/fuzz/regressions/ply/): an element without properties and a count of 2^64 − 1 was
+// "skipped" one empty element at a time.
+TEST(Ply, AnElementWithoutPropertiesIsSkippedAtOnce) {
+  const std::string ply =
+      "ply\nformat ascii 1.0\nelement junk 18446744073709551615\nelement vertex 3\nproperty float x\n"
+      "property float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
+      "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+  const Result<PolyMesh> r = readPly(ply);
+  ASSERT_TRUE(r.ok()) << r.status.message;
+  EXPECT_EQ(r.value.faceCount(), 1u);
+}

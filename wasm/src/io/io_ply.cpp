@@ -245,6 +245,9 @@ class PlyReader {
   }
 
   Status skip(const Element& e, ValueStream& in) {
+    // No properties: nothing to read, however large the count (checkSizes cannot bound it; found by fuzz_ply as
+    // a 5e16-iteration loop).
+    if (e.props.empty()) return Status::success();
     double x = 0;
     for (uint64_t i = 0; i < e.count; ++i) {
       for (const Property& p : e.props) {

@@ -24,6 +24,7 @@ struct HalfEdge {
 // Sorting a small run of elements by `less` (insertion sort: runs here are a vertex's few edges).
 template <class T, class Less>
 void sortRun(T* b, T* e, Less less) {
+  if (e - b < 2) return;  // an empty run may be a null pointer: null + 1 is undefined (found by fuzz_pipeline)
   for (T* i = b + 1; i < e; ++i) {
     T x = *i;
     T* j = i;

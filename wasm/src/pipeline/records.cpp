@@ -215,6 +215,13 @@ std::string Pipeline::fieldJson() const {
   for (size_t i = 0; i < m.tubes.size(); ++i)
     for (size_t v = 0; v < m.tubes[i].tube.cleanVertex.size(); ++v)
       owners[fill[m.tubes[i].tube.cleanVertex[v]]++] = {uint32_t(i), uint32_t(v)};
+  // A branching tube has no oriented field: its value is the distance from its root, normalised (the viewer's
+  // field layer, debug_layers.cpp). Reading `oriented` there read past an empty vector (found by fuzz_pipeline).
+  std::vector<double> rootDistanceScale(m.tubes.size(), 0.0);
+  for (size_t i = 0; i < m.tubes.size(); ++i) {
+    const Eigen::VectorXd& d = m.tubes[i].tree.value.distance;
+    if (m.tubes[i].branching && d.size() > 0 && d.maxCoeff() > 0) rootDistanceScale[i] = 1.0 / d.maxCoeff();
+  }
   std::vector<json> vertices(m.tubes.size(), json::array()), values(m.tubes.size(), json::array());
   for (size_t fv = 0; fv < m.clean.fileToClean.size(); ++fv) {
     const int32_t c = m.clean.fileToClean[fv];
@@ -223,8 +230,11 @@ std::string Pipeline::fieldJson() const {
       const auto [tube, local] = owners[k];
       const auto& t = m.tubes[tube];
       if (!t.groomed) continue;
+      const Eigen::VectorXd& field = t.branching ? t.tree.value.distance : t.oriented.values;
+      if (Eigen::Index(local) >= field.size()) continue;
       vertices[tube].push_back(fv);
-      values[tube].push_back(t.oriented.values[Eigen::Index(local)]);
+      values[tube].push_back(t.branching ? field[Eigen::Index(local)] * rootDistanceScale[tube]
+                                         : field[Eigen::Index(local)]);
     }
   }
   for (size_t i = 0; i < m.tubes.size(); ++i) {
@@ -233,7 +243,11 @@ std::string Pipeline::fieldJson() const {
     json j;
     j["id"] = t.tube.id;
     j["status"] = t.status.ok() ? "ok" : toString(t.status.code);
-    if (t.groomed) {
+    if (t.groomed && t.branching) {
+      j["source"] = "root distance";
+      j["eigenvalues"] = json::array();
+      j["flipped"] = m.params.flipAll != (m.params.flipTubes.count(t.tube.id) > 0);
+    } else if (t.groomed) {
       j["source"] = t.oriented.source;
       j["eigenvalues"] = t.oriented.eigenvalues;
       j["flipped"] = t.oriented.flipped;
