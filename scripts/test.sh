@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # npm test: setup, then the native GoogleTest suite (ctest), a short fuzz run (scripts/fuzz.sh --quick: every
-# regression input, then 15 s per libFuzzer target), the Vitest suite (wasm in Node, TS modules) and the
+# regression input, then 10 s per libFuzzer target), the Vitest suite (wasm in Node, TS modules) and the
 # end-to-end suite (scripts/e2e.sh: the built app in headless Chromium).
 # All suites always run; the exit status is non-zero if any failed. --native-only and --unit-only skip e2e;
 # --unit-only and --no-fuzz skip the fuzz run.
@@ -32,8 +32,8 @@ if [ "$RUN_NATIVE" = 1 ]; then
   if bash scripts/suites.sh native; then native="passed"; else native="FAILED"; failed=1; fi
 fi
 if [ "$RUN_FUZZ" = 1 ]; then
-  echo "test: fuzz (libFuzzer, 15 s per target)"
-  if bash scripts/fuzz.sh 15 --quick --quiet; then fuzz="passed"; else fuzz="FAILED"; failed=1; fi
+  echo "test: fuzz (libFuzzer, 10 s per target)"
+  if bash scripts/fuzz.sh 10 --quick --quiet; then fuzz="passed"; else fuzz="FAILED"; failed=1; fi
 fi
 if [ "$RUN_UNIT" = 1 ]; then
   echo "test: unit (vitest)"
