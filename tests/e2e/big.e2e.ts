@@ -131,6 +131,9 @@ describe('big grooms keep the tab responsive', () => {
   it('opens a 1 M-face tube with live progress, and Cancel stops its groom', { timeout: 400000 }, async () => {
     const t0 = await now();
     const before = await page.evaluate(() => window.hairtubes!.debug.workers().reduce((n, w) => n + w.replacements, 0));
+    // limits.tubeVertices (250,000 by default) would refuse this tube at once with a resource-limit error; raise it
+    // so the long groom this test is about (live progress, Cancel) really runs.
+    await page.evaluate(() => window.hairtubes!.setParams({ limits: { tubeVertices: 4000000, strandMemory: 1.5 } }));
     await open(MILLION);
     // Loaded (the report names one tube of 1 M faces) and grooming: a worker is inside tube 0.
     await page.waitForFunction(() => window.hairtubes!.debug.workers().some((w) => w.busyTube === 0), undefined, { timeout: 300000, polling: 50 });
