@@ -292,34 +292,6 @@ TEST(Pipeline, MatrixMarketRowsSumToZero) {
   EXPECT_EQ(map["fileToRow"].size(), 20u);
 }
 
-TEST(Pipeline, RestyleReusingBuffersMatchesAFreshGroom) {
-  // Strand sets are rebuilt in place (buildStrandsInto): shrinking and growing must leave no stale values.
-  const std::string obj = tubegen::toObj(tubegen::makeTube(simpleSpec()));
-  Pipeline reused, fresh;
-  reused.loadMesh(obj, "obj");
-  fresh.loadMesh(obj, "obj");
-  GroomParams params = smallParams();
-  for (int hairs : {500, 120, 700, 300}) {
-    params.strands.hairsPerTube = hairs;
-    reused.setParams(params);
-    reused.run();
-  }
-  fresh.setParams(params);
-  fresh.run();
-  const StrandBuffers& a = reused.buffers();
-  const StrandBuffers& b = fresh.buffers();
-  ASSERT_EQ(a.positions.size(), b.positions.size());
-  EXPECT_EQ(a.positions, b.positions);
-  EXPECT_EQ(a.t, b.t);
-  EXPECT_EQ(a.width, b.width);
-  EXPECT_EQ(a.r, b.r);
-  EXPECT_EQ(a.theta, b.theta);
-  EXPECT_EQ(a.flags, b.flags);
-  EXPECT_EQ(a.rootUV, b.rootUV);
-  EXPECT_EQ(a.color, b.color);
-  EXPECT_EQ(a.offsets, b.offsets);
-}
-
 namespace {
 void expectSameBuffers(const StrandBuffers& a, const StrandBuffers& b, const std::string& step) {
   SCOPED_TRACE(step);
@@ -336,6 +308,25 @@ void expectSameBuffers(const StrandBuffers& a, const StrandBuffers& b, const std
   EXPECT_EQ(a.tube, b.tube);
 }
 }  // namespace
+
+TEST(Pipeline, RestyleReusingBuffersMatchesAFreshGroom) {
+  // Strand sets are rebuilt in place (buildStrandsInto): shrinking and growing must leave no stale values.
+  const std::string obj = tubegen::toObj(tubegen::makeTube(simpleSpec()));
+  Pipeline reused, fresh;
+  reused.loadMesh(obj, "obj");
+  fresh.loadMesh(obj, "obj");
+  GroomParams params = smallParams();
+  for (int hairs : {500, 120, 700, 300}) {
+    params.strands.hairsPerTube = hairs;
+    reused.setParams(params);
+    reused.run();
+  }
+  fresh.setParams(params);
+  fresh.run();
+  ASSERT_EQ(reused.buffers().positions.size(), fresh.buffers().positions.size());
+  expectSameBuffers(reused.buffers(), fresh.buffers(), "after 500, 120, 700, 300 hairs");
+}
+
 
 TEST(Pipeline, BuffersRewriteOnlyWhatChangedAndStillMatchAFreshGroom) {
   // rebuildBuffers skips the arrays whose inputs did not change (BufferGroup): after any sequence of restyles

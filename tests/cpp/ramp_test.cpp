@@ -179,3 +179,36 @@ TEST(RadialSampler, SampledRadiiMatchTargetCdf) {
   for (int i = 0; i < 20000; ++i) radii.push_back(s.radius(rng.uniform()));
   EXPECT_LT(ksDistance(radii, target), 0.01);
 }
+
+TEST(RampEvaluator, AgreesWithRampEvalBitForBit) {
+  // Random ramps, linear and smooth, 0–12 keys, unsorted with duplicate x (steps); x inside, at the keys, outside
+  // and NaN. eval and evalScaled must give exactly what Ramp::eval does (the strands' taper depends on it).
+  Rng rng(77);
+  for (int trial = 0; trial < 400; ++trial) {
+    Ramp ramp;
+    ramp.interp = trial % 2 ? Ramp::Interp::Smooth : Ramp::Interp::Linear;
+    ramp.keys.clear();
+    const int n = trial % 13;
+    for (int k = 0; k < n; ++k) {
+      const double x = trial % 5 == 0 ? std::floor(rng.uniform() * 4) / 4 : rng.uniform();
+      ramp.keys.emplace_back(x, trial % 7 == 0 ? 0.5 : rng.uniform() * 2);
+    }
+    const RampEvaluator ev(ramp);
+    std::vector<float> t;
+    for (int i = 0; i < 64; ++i) t.push_back(float(rng.uniform() * 1.4 - 0.2));
+    for (const auto& k : ramp.keys) t.push_back(float(k.first));
+    t.push_back(std::nanf(""));
+    std::vector<float> scaled(t.size());
+    ev.evalScaled(t.data(), t.size(), 0.03, scaled.data());
+    for (size_t i = 0; i < t.size(); ++i) {
+      const double want = ramp.eval(double(t[i]));
+      const double got = ev.eval(double(t[i]));
+      ASSERT_TRUE(got == want || (std::isnan(got) && std::isnan(want))) << "trial " << trial << " x " << t[i];
+      const float wantScaled = float(0.03 * want);
+      ASSERT_TRUE(scaled[i] == wantScaled || (std::isnan(scaled[i]) && std::isnan(wantScaled)))
+          << "trial " << trial << " x " << t[i];
+    }
+    if (ev.constant())
+      for (float x : t) ASSERT_EQ(ev.eval(double(x)), ramp.eval(0.0)) << "trial " << trial;
+  }
+}

@@ -52,6 +52,18 @@ double tangentAt(const std::vector<Key>& keys, size_t k) {
   return 0;
 }
 
+// The value at x in the segment [x0, x1] (x0 < x1): linear, or the Hermite cubic with tangents m0, m1. Shared by
+// evalSorted and RampEvaluator, which must agree to the bit.
+double segmentValue(double x, double x0, double x1, double y0, double y1, double m0, double m1, bool smooth) {
+  const double h = x1 - x0;
+  const double s = (x - x0) / h;
+  if (!smooth) return y0 + (y1 - y0) * s;
+  const double s2 = s * s, s3 = s2 * s;
+  const double h00 = 2 * s3 - 3 * s2 + 1, h10 = s3 - 2 * s2 + s;
+  const double h01 = -2 * s3 + 3 * s2, h11 = s3 - s2;
+  return h00 * y0 + h10 * h * m0 + h01 * y1 + h11 * h * m1;
+}
+
 double evalSorted(const std::vector<Key>& keys, Ramp::Interp interp, double x) {
   if (keys.empty()) return 1.0;  // no curve: neutral multiplier
   if (!(x > keys.front().first)) return keys.front().second;  // also catches NaN x
@@ -63,16 +75,9 @@ double evalSorted(const std::vector<Key>& keys, Ramp::Interp interp, double x) {
   } else {
     i = size_t(std::upper_bound(keys.begin(), keys.end(), Key{x, 0.0}, byX) - keys.begin()) - 1;
   }
-  const double x0 = keys[i].first, x1 = keys[i + 1].first;
-  const double y0 = keys[i].second, y1 = keys[i + 1].second;
-  const double h = x1 - x0;
-  const double s = (x - x0) / h;
-  if (interp == Ramp::Interp::Linear) return y0 + (y1 - y0) * s;
-  const double m0 = tangentAt(keys, i), m1 = tangentAt(keys, i + 1);
-  const double s2 = s * s, s3 = s2 * s;
-  const double h00 = 2 * s3 - 3 * s2 + 1, h10 = s3 - 2 * s2 + s;
-  const double h01 = -2 * s3 + 3 * s2, h11 = s3 - s2;
-  return h00 * y0 + h10 * h * m0 + h01 * y1 + h11 * h * m1;
+  const bool smooth = interp == Ramp::Interp::Smooth;
+  return segmentValue(x, keys[i].first, keys[i + 1].first, keys[i].second, keys[i + 1].second,
+                      smooth ? tangentAt(keys, i) : 0.0, smooth ? tangentAt(keys, i + 1) : 0.0, smooth);
 }
 
 }  // namespace
@@ -101,7 +106,7 @@ RampEvaluator::RampEvaluator(const Ramp& ramp) : smooth_(ramp.interp == Ramp::In
   for (double y : y_) constant_ = constant_ && y == y_[0];
 }
 
-// evalSorted with the tangents looked up: keep the two in step.
+// evalSorted with the tangents looked up (the same segment search and segmentValue).
 double RampEvaluator::eval(double x) const {
   const size_t n = x_.size();
   if (n == 0) return 1.0;
@@ -113,16 +118,7 @@ double RampEvaluator::eval(double x) const {
   } else {
     i = size_t(std::upper_bound(x_.begin(), x_.end(), x) - x_.begin()) - 1;
   }
-  const double x0 = x_[i], x1 = x_[i + 1];
-  const double y0 = y_[i], y1 = y_[i + 1];
-  const double h = x1 - x0;
-  const double s = (x - x0) / h;
-  if (!smooth_) return y0 + (y1 - y0) * s;
-  const double m0 = m_[i], m1 = m_[i + 1];
-  const double s2 = s * s, s3 = s2 * s;
-  const double h00 = 2 * s3 - 3 * s2 + 1, h10 = s3 - 2 * s2 + s;
-  const double h01 = -2 * s3 + 3 * s2, h11 = s3 - s2;
-  return h00 * y0 + h10 * h * m0 + h01 * y1 + h11 * h * m1;
+  return segmentValue(x, x_[i], x_[i + 1], y_[i], y_[i + 1], m_[i], m_[i + 1], smooth_);
 }
 
 void RampEvaluator::evalScaled(const float* t, size_t n, double scale, float* out) const {
