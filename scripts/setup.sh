@@ -34,10 +34,17 @@ done
 # Debian's emcc needs Debian's acorn (node-acorn), which lives outside Node's default search path.
 export NODE_PATH="/usr/share/nodejs${NODE_PATH:+:$NODE_PATH}"
 
+# Every compiler call goes through ccache (g++, em++ and clang++ alike). Its cache lives outside the checkout
+# (~/.cache/ccache unless CCACHE_DIR says otherwise), and paths under the checkout are hashed relative to it, so a
+# fresh clone of the same sources compiles nothing that this machine has compiled before. The cache never changes
+# what is built: a miss compiles exactly as without it.
+export CCACHE_BASEDIR="$ROOT"
+LAUNCHER=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DCMAKE_C_COMPILER_LAUNCHER=ccache)
+
 # The one list of system packages the project needs.
-DEB_PACKAGES=(emscripten libeigen3-dev libspectra-dev nlohmann-json3-dev googletest libgtest-dev cmake ninja-build g++)
+DEB_PACKAGES=(emscripten libeigen3-dev libspectra-dev nlohmann-json3-dev googletest libgtest-dev cmake ninja-build g++ ccache)
 BROWSER_PACKAGES=(chromium)
-FUZZ_PACKAGES=(clang-14 libclang-rt-14-dev cmake ninja-build libeigen3-dev libspectra-dev nlohmann-json3-dev)
+FUZZ_PACKAGES=(clang-14 libclang-rt-14-dev cmake ninja-build libeigen3-dev libspectra-dev nlohmann-json3-dev ccache)
 FUZZ_DIR="$ROOT/build/fuzz"
 NATIVE_DIR="$ROOT/build/native"
 
@@ -137,7 +144,7 @@ generate() {
 # --- 3. native build -----------------------------------------------------------------------------------------
 if [ "$DO_NATIVE" = 1 ]; then
   configure_if_needed native "$NATIVE_DIR" \
-    cmake -S wasm -B "$NATIVE_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release
+    cmake -S wasm -B "$NATIVE_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release "${LAUNCHER[@]}"
   say "native: build"
   run native-build cmake --build "$NATIVE_DIR" -j2
   generate make_fixtures "$FIXTURES_DIR" "fixtures -> build/fixtures"
@@ -147,7 +154,7 @@ fi
 # --- 4. wasm build -------------------------------------------------------------------------------------------
 if [ "$DO_WASM" = 1 ]; then
   configure_if_needed wasm "$WASM_DIR" \
-    emcmake cmake -S wasm -B "$WASM_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release
+    emcmake cmake -S wasm -B "$WASM_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release "${LAUNCHER[@]}"
   say "wasm: build"
   run wasm-build cmake --build "$WASM_DIR" -j2
 fi
@@ -177,7 +184,7 @@ if [ "$DO_FUZZ" = 1 ]; then
     fuzz_native=()
   fi
   configure_if_needed fuzz "$FUZZ_DIR" \
-    cmake -S wasm -B "$FUZZ_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER=clang++-14 \
+    cmake -S wasm -B "$FUZZ_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER=clang++-14 "${LAUNCHER[@]}" \
     -DHAIRTUBES_FUZZ=ON "${fuzz_native[@]+"${fuzz_native[@]}"}"
   say "fuzz: build (${FUZZ_DIR#"$ROOT"/})"
   run fuzz-build cmake --build "$FUZZ_DIR" -j2

@@ -163,7 +163,9 @@ if(NOT EMSCRIPTEN)
   include(GoogleTest)
   add_executable(hairtubes_tests ${HT_TEST_SOURCES})
   target_link_libraries(hairtubes_tests PRIVATE hairtubes_core tubegen GTest::gtest_main)
-  target_compile_options(hairtubes_tests PRIVATE ${HT_WARNINGS})
+  # -O1: the tests' own code only sets up cases and checks answers, the work is in the -O3 core; their compile is
+  # the largest part of a clean build, and -O1 compiles it in about half the time.
+  target_compile_options(hairtubes_tests PRIVATE ${HT_WARNINGS} -O1)
   # Tests read generated fixtures and checked-in goldens from these directories.
   target_compile_definitions(hairtubes_tests PRIVATE
     HT_FIXTURES_DIR="${HT_FIXTURES_DIR}"
