@@ -322,14 +322,14 @@ async function groom(args: ParsedArgs, schema: ParamSchema): Promise<number> {
     const needDebug = guidesPath !== undefined || subTubesPath !== undefined;
     const { stats, buffers, debug } = runGroom(session, mesh, needDebug);
     const failed = reportFailedTubes(stats);
-    if (output !== undefined && outputKind) writeParts(output, exportParts(outputKind, { buffers }));
+    if (output !== undefined && outputKind) writeParts(output, exportParts(outputKind, { buffers, frame: stats.frame }));
     const tubes = needDebug ? tubeSourcesOfRun(stats, debug) : [];
-    if (guidesPath !== undefined) writeParts(guidesPath, exportParts('guides', { tubes }));
+    if (guidesPath !== undefined) writeParts(guidesPath, exportParts('guides', { tubes, frame: stats.frame }));
     if (subTubesPath !== undefined) {
       if (debug.subTubeInfo.length === 0) {
         process.stderr.write('hairtubes: --subtubes: no sub-tubes (fracture is off: set {"fracture": {"enabled": true}} with --style)\n');
       }
-      writeParts(subTubesPath, exportParts('subtubes', { tubes }));
+      writeParts(subTubesPath, exportParts('subtubes', { tubes, frame: stats.frame }));
     }
     const t = stats.totals;
     process.stderr.write(

@@ -174,7 +174,8 @@ describe('hairtubes CLI on fixtures', () => {
     const r = cli('groom', fx('tube_bent_tapered.obj'), '--hairs-per-tube', '700', '--isolines', '16', '--stats');
     expect(r.code).toBe(0);
     const stats = JSON.parse(r.stdout) as GroomStats;
-    expect(Object.keys(stats).sort()).toEqual(['checksum', 'counters', 'totals', 'tubes']);
+    expect(Object.keys(stats).sort()).toEqual(['checksum', 'counters', 'frame', 'totals', 'tubes']);
+    expect(stats.frame).toEqual({ origin: [0, 0, 0], scale: 1 });  // an ordinary mesh: the identity
     expect(stats.tubes).toHaveLength(1);
     for (const k of TUBE_KEYS) expect(stats.tubes[0], k).toHaveProperty(k);
     expect(Object.keys(stats.tubes[0].ms).sort()).toEqual(['field', 'operators', 'rings', 'strands', 'style']);

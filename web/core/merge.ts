@@ -7,6 +7,7 @@
 import type { TubeResult } from './groomService';
 import { FNV1A32_START, fnv1a32Update, formatChecksum } from './checksum';
 import type { GroomStats, StageCounters, StrandBuffers, TubeReport, TubeStats } from './session';
+import type { GroomFrame } from './frame';
 import { allocateBuffer, expectedLength, STRAND_BUFFER_NAMES } from './strandBuffers';
 
 export interface MergeInfo {
@@ -16,6 +17,8 @@ export interface MergeInfo {
   loadMs?: number;
   /** Wall-clock milliseconds of the whole groom (totals.ms.run); the sum of the tube stages when absent. */
   runMs?: number;
+  /** The groom frame of the loaded mesh (every worker loads the whole mesh, so all agree); identity when absent. */
+  frame?: GroomFrame;
 }
 
 export function zeroCounters(): StageCounters {
@@ -170,6 +173,7 @@ function* mergeSteps(results: readonly TubeResult[], info: MergeInfo): Generator
     },
     checksum: formatChecksum(hash),
     counters: info.counters ?? zeroCounters(),
+    frame: info.frame ?? { origin: [0, 0, 0], scale: 1 },
   };
   return { tubes, stats, buffers };
 }

@@ -29,6 +29,7 @@ import type { StatusCode } from './errors';
 import type { GroomParams, GroomParamsPatch, StageCounters, TubeReport } from './session';
 import { macrotask } from './macrotask';
 import { failedTubeStats, mergeTubeResultsInSlices, sumCounters, zeroCounters } from './merge';
+import { frameOf } from './frame';
 import type { MainToWorker, WireError, WorkerLike, WorkerToMain } from './protocol';
 
 export type { WorkerLike };
@@ -699,7 +700,7 @@ class Pool implements GroomService {
     for (const slot of this.slots) if (!this.awaited(slot)) this.disarm(slot);
     const counters = sumCounters([this.retiredCounters, ...this.slots.map((s) => s.counters)]);
     // In slices: a big groom's merge is seconds of work, and the page must keep drawing meanwhile.
-    mergeTubeResultsInSlices([...job.results.values()], { counters, loadMs: this.loadMs, runMs: now() - job.started }, { yieldToEventLoop: macrotask })
+    mergeTubeResultsInSlices([...job.results.values()], { counters, loadMs: this.loadMs, runMs: now() - job.started, frame: frameOf(this.loaded?.report) }, { yieldToEventLoop: macrotask })
       .then((merged) => job.resolve({
         jobId: job.jobId,
         cancelled,

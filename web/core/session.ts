@@ -2,6 +2,7 @@
 // plain records cross the boundary). Every JSON reply is parsed here; a failed status becomes a HairtubesError.
 // run() copies each strand buffer and debug layer out of the wasm heap exactly once (docs/method.md §11): heap views die
 // at the next call into the module and Chromium refuses to transfer them, the copies can be transferred as-is.
+import type { GroomFrame } from './frame';
 import type {
   BufferName,
   Float32BufferName,
@@ -114,6 +115,8 @@ export interface GroomStats {
   /** 'fnv1a32:' + 8 hex digits over the bytes of `positions` (see checksum.ts); "" from run({ checksum: false }). */
   checksum: string;
   counters: StageCounters;
+  /** world = origin + scale · (positions and widths): the identity for every ordinary mesh (core/frame.ts). */
+  frame?: GroomFrame;
 }
 
 // --- the validation report -------------------------------------------------------------------------------------------
@@ -148,6 +151,8 @@ export interface TubeReport {
 export interface ValidationReport {
   clean: CleanReport;
   tubes: TubeReport[];
+  /** The frame the mesh was moved into at load (core/frame.ts); absent before a mesh is loaded. */
+  frame?: GroomFrame;
 }
 
 // --- the field record ----------------------------------------------------------------------------------------------

@@ -18,6 +18,7 @@
 // options.transparency). A hair has at most 65535 segments (uint16) whether or not the array is written.
 // Strands with fewer than two points are not curves and are left out. The arrays after `segments` can start at an
 // odd offset, so everything is written through a DataView.
+import { type GroomFrame, isIdentityFrame, worldCoordinate } from '../core/frame';
 import type { StrandBuffers } from '../core/session';
 import { checkStrandBuffers, type ColorGradient, type ExportStrands, MIN_CURVE_POINTS, pointColor } from './strandData';
 
@@ -42,6 +43,8 @@ export interface HairExportOptions {
   transparency?: number;
   /** Leave out arrays whose values are all equal (default true); false writes segments, thickness and colour. */
   compact?: boolean;
+  /** The groom's frame: points and thickness are written in world units (float32, as the format holds them). */
+  frame?: GroomFrame;
 }
 
 /** What a call will write, known before any byte is: the CLI can size a file, the tests check the length. */
@@ -205,8 +208,19 @@ function writeLayout(
 
 /** The .hair file as bytes. */
 export function exportHair(buffers: ExportStrands, options: HairExportOptions = {}): Uint8Array {
-  const layout = hairLayout(buffers, options);
+  const strands = inWorld(buffers, options.frame);
+  const layout = hairLayout(strands, options);
   const bytes = new Uint8Array(layout.byteLength);
-  writeLayout(bytes, 0, buffers, options, layout);
+  writeLayout(bytes, 0, strands, options, layout);
   return bytes;
+}
+
+/** The buffers in world units (a copy of positions and widths), or the buffers themselves in the identity frame. */
+function inWorld(buffers: ExportStrands, frame: GroomFrame | undefined): ExportStrands {
+  if (!frame || isIdentityFrame(frame)) return buffers;
+  const positions = new Float32Array(buffers.positions.length);
+  for (let i = 0; i < positions.length; i++) positions[i] = worldCoordinate(frame, i % 3, buffers.positions[i]);
+  const width = new Float32Array(buffers.width.length);
+  for (let i = 0; i < width.length; i++) width[i] = buffers.width[i] * frame.scale;
+  return { ...buffers, positions, width };
 }

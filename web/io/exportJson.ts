@@ -1,6 +1,9 @@
 // Strands as a JSON document ("hairtubes-strands" v1): the §11 buffers as flat arrays, for tools and tests.
 // Floats are written as the shortest decimal that reads back as the same float32, so a round trip through
-// Float32Array.from(doc.positions) reproduces the buffers bit for bit.
+// Float32Array.from(doc.positions) reproduces the buffers bit for bit. A groom moved into a frame (core/frame.ts:
+// a mesh far from the origin or of an extreme size) adds "frame": positions and widths stay the buffers' float32
+// values, and world = frame.origin + frame.scale · value.
+import { type GroomFrame, isIdentityFrame } from '../core/frame';
 import type { StrandBuffers } from '../core/session';
 import { formatFloat32 } from './exportObj';
 
@@ -23,6 +26,8 @@ export interface StrandsDocument {
   color: number[];
   t: number[];
   width: number[];
+  /** Only when the groom's frame is not the identity. */
+  frame?: GroomFrame;
 }
 
 // The v1 document's keys, in order (offsets first: a reader can size everything before positions arrive). A file
@@ -47,10 +52,11 @@ function* arrayChunks(values: Float32Array | Uint32Array): Generator<string> {
 }
 
 /** The JSON document as a generator of chunks (a page drains it in slices, yielding between: no freeze). */
-export function* generateJsonChunks(buffers: StrandBuffers): Generator<string> {
+export function* generateJsonChunks(buffers: StrandBuffers, frame?: GroomFrame): Generator<string> {
   const strands = Math.max(0, buffers.offsets.length - 1);
   const points = buffers.positions.length / 3;
   yield `{"format":"${STRANDS_FORMAT}","version":${STRANDS_VERSION},"strands":${strands},"points":${points}`;
+  if (frame && !isIdentityFrame(frame)) yield `,\n"frame":${JSON.stringify({ origin: frame.origin, scale: frame.scale })}`;
   for (const key of ARRAY_KEYS) {
     yield `,\n"${key}":`;
     yield* arrayChunks(buffers[key]);
@@ -59,11 +65,11 @@ export function* generateJsonChunks(buffers: StrandBuffers): Generator<string> {
 }
 
 /** The JSON document as chunks (concatenate them in order). */
-export function exportJsonChunks(buffers: StrandBuffers): string[] {
-  return [...generateJsonChunks(buffers)];
+export function exportJsonChunks(buffers: StrandBuffers, frame?: GroomFrame): string[] {
+  return [...generateJsonChunks(buffers, frame)];
 }
 
 /** The whole JSON document as one string. */
-export function exportJson(buffers: StrandBuffers): string {
-  return exportJsonChunks(buffers).join('');
+export function exportJson(buffers: StrandBuffers, frame?: GroomFrame): string {
+  return exportJsonChunks(buffers, frame).join('');
 }

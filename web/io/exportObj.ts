@@ -4,6 +4,7 @@
 //
 // Output is built as an array of chunks joined once (string concatenation in a loop is quadratic in the worst
 // case); exportObjChunks lets the CLI stream a groom too large for one JS string (V8 caps strings at ~512 MB).
+import { type GroomFrame, isIdentityFrame, worldCoordinate } from '../core/frame';
 import type { StrandBuffers } from '../core/session';
 import { isPeriodicStrand } from './strandData';
 
@@ -27,6 +28,18 @@ function trimZeros(text: string): string {
   return mantissa.replace(/\.?0+$/, '') + exponent;
 }
 
+/**
+ * `v x y z` of point p: the float32 values as they are in the identity frame; otherwise the world coordinates,
+ * origin + scale · value in double, written shortest round-trip (a float32 cannot hold a point far from the origin).
+ */
+export function vertexLine(points: Float32Array, p: number, frame?: GroomFrame): string {
+  if (isIdentityFrame(frame)) {
+    return `v ${formatFloat32(points[3 * p])} ${formatFloat32(points[3 * p + 1])} ${formatFloat32(points[3 * p + 2])}\n`;
+  }
+  const f = frame as GroomFrame;
+  return `v ${worldCoordinate(f, 0, points[3 * p])} ${worldCoordinate(f, 1, points[3 * p + 1])} ${worldCoordinate(f, 2, points[3 * p + 2])}\n`;
+}
+
 /** Number of distinct tube ids among the strands. */
 export function countTubes(buffers: StrandBuffers): number {
   return new Set(buffers.tube).size;
@@ -35,7 +48,7 @@ export function countTubes(buffers: StrandBuffers): number {
 const LINES_PER_CHUNK = 8192;
 
 /** The OBJ text as a generator of chunks (a page drains it in slices, yielding between: no freeze). */
-export function* generateObjChunks(buffers: StrandBuffers): Generator<string> {
+export function* generateObjChunks(buffers: StrandBuffers, frame?: GroomFrame): Generator<string> {
   const { positions, offsets } = buffers;
   const strands = Math.max(0, offsets.length - 1);
   const points = positions.length / 3;
@@ -43,7 +56,7 @@ export function* generateObjChunks(buffers: StrandBuffers): Generator<string> {
     '# one `l` polyline per strand, root first\n';
   let lines: string[] = [];
   for (let p = 0; p < points; p++) {
-    lines.push(`v ${formatFloat32(positions[3 * p])} ${formatFloat32(positions[3 * p + 1])} ${formatFloat32(positions[3 * p + 2])}\n`);
+    lines.push(vertexLine(positions, p, frame));
     if (lines.length >= LINES_PER_CHUNK) {
       yield lines.join('');
       lines = [];
@@ -64,11 +77,11 @@ export function* generateObjChunks(buffers: StrandBuffers): Generator<string> {
 }
 
 /** The OBJ text as chunks (concatenate them in order). */
-export function exportObjChunks(buffers: StrandBuffers): string[] {
-  return [...generateObjChunks(buffers)];
+export function exportObjChunks(buffers: StrandBuffers, frame?: GroomFrame): string[] {
+  return [...generateObjChunks(buffers, frame)];
 }
 
 /** The whole OBJ document as one string. */
-export function exportObj(buffers: StrandBuffers): string {
-  return exportObjChunks(buffers).join('');
+export function exportObj(buffers: StrandBuffers, frame?: GroomFrame): string {
+  return exportObjChunks(buffers, frame).join('');
 }

@@ -2,7 +2,8 @@
 // and the fracture sub-tubes as closed surfaces built from their rings. 1-based indices that count across objects,
 // float32 values written shortest round-trip (as exportObj does), chunked output (see chunks.ts).
 import { ChunkBuilder } from './chunks';
-import { formatFloat32 } from './exportObj';
+import type { GroomFrame } from '../core/frame';
+import { vertexLine } from './exportObj';
 import { groupCurvesById } from './strandData';
 
 /** The rings of the fracture sub-tubes, as the core hands them out. */
@@ -13,10 +14,6 @@ export interface SubTubeRings {
   ringOffsets: Uint32Array;
   /** 4 per sub-tube: tube id, cell, first ring, ring count (the rings run root → tip). */
   info: Uint32Array;
-}
-
-function vertexLine(points: Float32Array, p: number): string {
-  return `v ${formatFloat32(points[3 * p])} ${formatFloat32(points[3 * p + 1])} ${formatFloat32(points[3 * p + 2])}\n`;
 }
 
 function checkPolylines(what: string, points: Float32Array, offsets: Uint32Array): void {
@@ -33,13 +30,15 @@ function checkPolylines(what: string, points: Float32Array, offsets: Uint32Array
  * Polylines as OBJ: one `o guides_<id>` per id (ids[k] of polyline k, default k), its vertices, one `l` per
  * polyline. Polylines under two points are left out (an `l` needs two).
  */
-export function generateGuidesObjChunks(points: Float32Array, offsets: Uint32Array, ids?: ArrayLike<number>): Generator<string> {
+export function generateGuidesObjChunks(
+  points: Float32Array, offsets: Uint32Array, ids?: ArrayLike<number>, frame?: GroomFrame,
+): Generator<string> {
   checkPolylines('guides', points, offsets);
   if (ids && ids.length !== offsets.length - 1) throw new RangeError(`guides: ${ids.length} ids for ${offsets.length - 1} polylines`);
-  return guidesChunks(points, offsets, ids);
+  return guidesChunks(points, offsets, ids, frame);
 }
 
-function* guidesChunks(points: Float32Array, offsets: Uint32Array, ids?: ArrayLike<number>): Generator<string> {
+function* guidesChunks(points: Float32Array, offsets: Uint32Array, ids?: ArrayLike<number>, frame?: GroomFrame): Generator<string> {
   const groups = groupCurvesById(offsets, ids);
   const b = new ChunkBuilder();
   b.push(`# hairtubes guides: ${groups.length} objects, ${points.length / 3} points\n# one \`l\` polyline per guide, root first\n`);
@@ -47,7 +46,7 @@ function* guidesChunks(points: Float32Array, offsets: Uint32Array, ids?: ArrayLi
   for (const group of groups) {
     b.push(`o guides_${group.id}\n`);
     for (const k of group.curves) {
-      for (let p = offsets[k]; p < offsets[k + 1]; p++) if (b.push(vertexLine(points, p))) yield b.take();
+      for (let p = offsets[k]; p < offsets[k + 1]; p++) if (b.push(vertexLine(points, p, frame))) yield b.take();
     }
     for (const k of group.curves) {
       b.push('l');
@@ -122,12 +121,12 @@ function cleanFace(points: Float32Array, corners: number[], pointOf: (v: number)
  * point (a sub-tube tapered to its tip) becomes a single vertex that the side quads fan into as triangles, and
  * gets no cap. Faces left with under three distinct corners or zero area are dropped, never written.
  */
-export function generateSubTubesObjChunks(subTubes: SubTubeRings): Generator<string> {
+export function generateSubTubesObjChunks(subTubes: SubTubeRings, frame?: GroomFrame): Generator<string> {
   checkSubTubes(subTubes);
-  return subTubesChunks(subTubes);
+  return subTubesChunks(subTubes, frame);
 }
 
-function* subTubesChunks({ ringPoints, ringOffsets, info }: SubTubeRings): Generator<string> {
+function* subTubesChunks({ ringPoints, ringOffsets, info }: SubTubeRings, frame?: GroomFrame): Generator<string> {
   const b = new ChunkBuilder();
   b.push(`# hairtubes fracture sub-tubes: ${info.length / 4} sub-tubes\n# one object per sub-tube: quads between rings, capped ends\n`);
   let base = 1; // OBJ index of the sub-tube's first vertex
@@ -154,7 +153,7 @@ function* subTubesChunks({ ringPoints, ringOffsets, info }: SubTubeRings): Gener
           v = pointOf.length;
           seen.set(key, v);
           pointOf.push(p);
-          if (b.push(vertexLine(ringPoints, p))) yield b.take();
+          if (b.push(vertexLine(ringPoints, p, frame))) yield b.take();
         }
         ring.push(v);
       }

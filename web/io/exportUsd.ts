@@ -27,6 +27,7 @@
 //
 // Points are written as they are: upAxis and metersPerUnit only declare the mesh's convention (default "Y" and
 // 0.01, centimetres). Strands with fewer than two points are not curves and are left out.
+import { type GroomFrame, isIdentityFrame } from '../core/frame';
 import type { StrandBuffers } from '../core/session';
 import {
   type AsyncChunkOptions,
@@ -64,6 +65,11 @@ export interface UsdExportOptions {
   guides?: UsdGuides;
   /** GroomAPI on the root and the groom_* primvars (default true). */
   unrealGroom?: boolean;
+  /**
+   * The groom's frame: points and widths stay the buffers' float32 values, and the root prim gets the frame as
+   * double-precision translate and scale ops (world = origin + scale · point), as a DCC stores a far-off asset.
+   */
+  frame?: GroomFrame;
   onProgress?: ProgressCallback;
 }
 
@@ -246,7 +252,14 @@ function guidePrims(guides: UsdGuides, width: number, groom: boolean): PrimSpec[
   });
 }
 
-function layerHeader(options: { upAxis: string; metersPerUnit: number; doc: string; groom: boolean }): string {
+function layerHeader(options: { upAxis: string; metersPerUnit: number; doc: string; groom: boolean; frame?: GroomFrame }): string {
+  const f = options.frame;
+  const frameOps = !f || isIdentityFrame(f) ? [] : [
+    `    double3 xformOp:translate = (${f.origin.join(', ')})`,
+    `    double3 xformOp:scale = (${f.scale}, ${f.scale}, ${f.scale})`,
+    '    uniform token[] xformOpOrder = ["xformOp:translate", "xformOp:scale"]',
+    '',
+  ];
   return [
     '#usda 1.0',
     '(',
@@ -258,6 +271,7 @@ function layerHeader(options: { upAxis: string; metersPerUnit: number; doc: stri
     '',
     `def Xform "${USD_ROOT_PRIM}"${options.groom ? ' (\n    prepend apiSchemas = ["GroomAPI"]\n)' : ''}`,
     '{',
+    ...frameOps,
     '',
   ].join('\n');
 }
@@ -312,7 +326,8 @@ export function generateUsdChunks(buffers: ExportStrands, options: UsdExportOpti
 
   const groups = groupCurvesById(strands.offsets, strands.tube);
   const colors = options.colors ?? strands.color;
-  const scale = metersPerUnit / UNREAL_METERS_PER_UNIT;
+  // groom_width is a primvar: the root prim's scale does not reach it.
+  const scale = (metersPerUnit / UNREAL_METERS_PER_UNIT) * (options.frame?.scale ?? 1);
   const prims = groups.map((group) => strandPrim(strands, group, colors, groom, scale));
   let widest = 0;
   for (const w of strands.width) if (w > widest) widest = w;
@@ -323,7 +338,7 @@ export function generateUsdChunks(buffers: ExportStrands, options: UsdExportOpti
   const doc =
     `hairtubes strands: ${groups.length} tubes, ${curveCount} strands, ${pointCount} points` +
     `; widths are diameters in stage units (strands under ${MIN_CURVE_POINTS} points omitted)`;
-  return layerChunks(layerHeader({ upAxis, metersPerUnit, doc, groom }), prims, options.onProgress);
+  return layerChunks(layerHeader({ upAxis, metersPerUnit, doc, groom, frame: options.frame }), prims, options.onProgress);
 }
 
 /** The .usda text as chunks (concatenate them in order). */

@@ -1,6 +1,7 @@
 // The export kinds shared by the app (File → Export) and the CLI (-o, --guides, --subtubes): each kind's file
 // suffix and MIME type, the guide curves and sub-tube rings gathered from per-tube debug layers, and the parts of
 // each file. Both front ends call exportParts, so the same groom gives the same bytes in either.
+import type { GroomFrame } from '../core/frame';
 import type { DebugLayers, GroomStats, StrandBuffers } from '../core/session';
 import { exportHair } from './exportHair';
 import { generateJsonChunks } from './exportJson';
@@ -149,6 +150,8 @@ export interface ExportInput {
   /** The style document's params and its `app` stamp. */
   params?: object;
   app?: string;
+  /** The groom's frame (stats.frame): exports are in world coordinates; absent = the identity. */
+  frame?: GroomFrame;
 }
 
 /** A text file as chunks to concatenate in order (drain it in slices in a page), or a binary file's bytes. */
@@ -165,20 +168,21 @@ export function exportParts(kind: ExportKind, input: ExportInput, options: Expor
     return value;
   };
   switch (kind) {
-    case 'obj': return { text: generateObjChunks(need(input.buffers, 'strand buffers')) };
-    case 'json': return { text: generateJsonChunks(need(input.buffers, 'strand buffers')) };
-    case 'hair': return { bytes: exportHair(need(input.buffers, 'strand buffers')) };
+    case 'obj': return { text: generateObjChunks(need(input.buffers, 'strand buffers'), input.frame) };
+    case 'json': return { text: generateJsonChunks(need(input.buffers, 'strand buffers'), input.frame) };
+    case 'hair': return { bytes: exportHair(need(input.buffers, 'strand buffers'), { frame: input.frame }) };
     case 'usda': return {
       text: generateUsdChunks(need(input.buffers, 'strand buffers'), {
         onProgress: options.onProgress,
+        frame: input.frame,
         ...(input.tubes ? { guides: guidesOf(input.tubes) } : {}),
       }),
     };
     case 'guides': {
       const g = guidesOf(need(input.tubes, 'per-tube layers'));
-      return { text: generateGuidesObjChunks(g.points, g.offsets, g.tube) };
+      return { text: generateGuidesObjChunks(g.points, g.offsets, g.tube, input.frame) };
     }
-    case 'subtubes': return { text: generateSubTubesObjChunks(subTubesOf(need(input.tubes, 'per-tube layers'))) };
+    case 'subtubes': return { text: generateSubTubesObjChunks(subTubesOf(need(input.tubes, 'per-tube layers')), input.frame) };
     case 'style': return { text: [exportStyleJson(need(input.params, 'params'), input.app === undefined ? {} : { app: input.app })] };
   }
 }

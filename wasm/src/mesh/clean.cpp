@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <limits>
 #include <new>
@@ -65,6 +66,13 @@ class CellTable {
   std::vector<Cell> keys_;
   std::vector<uint32_t> heads_;
 };
+
+// x with 3 significant digits ("1e+06", "0.00173").
+std::string shortNumber(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", x);
+  return buf;
+}
 
 int64_t bitsOf(double x) {
   if (x == 0) x = 0;  // -0 and +0 weld
@@ -178,7 +186,8 @@ Result<CleanMesh> clean(const PolyMesh& in, double weldTolerance) {
   const bool hasUV = !in.cornerUV.empty();
 
   // 1. Weld.
-  const std::vector<uint32_t> toRep = weld(in.positions, weldTolerance * boundingBoxDiagonal(in));
+  const double weldDistance = weldTolerance * boundingBoxDiagonal(in);
+  const std::vector<uint32_t> toRep = weld(in.positions, weldDistance);
   for (size_t v = 0; v < toRep.size(); ++v) rep.weldedVertices += toRep[v] != v;
 
   // 2–3. Remove repeated consecutive corners cyclically; drop collapsed faces. Faces hold file indices of
@@ -271,7 +280,13 @@ Result<CleanMesh> clean(const PolyMesh& in, double weldTolerance) {
     return R::failure(Status::error(
         StatusCode::EmptyMesh, "no faces left after cleaning (" + std::to_string(rep.inputFaces) + " input faces, " +
                                    std::to_string(rep.collapsedFacesDropped) + " collapsed, " +
-                                   std::to_string(rep.degenerateFacesDropped) + " degenerate)"));
+                                   std::to_string(rep.degenerateFacesDropped) + " degenerate)" +
+                                   // A tube thinner than the weld distance welds into a line: say so.
+                                   (rep.collapsedFacesDropped > 0 && rep.weldedVertices > 0
+                                        ? "; the weld merged " + std::to_string(rep.weldedVertices) +
+                                              " vertices within " + shortNumber(weldDistance) +
+                                              " (1e-6 of the bounding-box diagonal) of another"
+                                        : std::string())));
   return R::success(std::move(out));
 }
 

@@ -158,9 +158,12 @@ Status Pipeline::loadPolyMesh(PolyMesh mesh) { return impl_->load(std::move(mesh
 
 Status Pipeline::Impl::load(PolyMesh mesh, double parseMs) {
   const auto t0 = std::chrono::steady_clock::now();
+  const GroomFrame movedTo = chooseGroomFrame(mesh.positions);
+  moveIntoFrame(movedTo, mesh.positions);
   Result<CleanMesh> cleaned = cleanMesh(mesh);
   if (!cleaned.ok()) return cleaned.status;
   clean = std::move(cleaned.value);
+  frame = movedTo;
   std::vector<Tube> split = splitTubes(clean);
   for (Tube& t : split) triangulateLargeFaces(t, clean.cleanFaceToFile);  // before topology and operators
   std::vector<Topology> topology;
@@ -331,9 +334,9 @@ void Pipeline::Impl::strandTube(TubeState& t) {
     t.subTubes.clear();
     t.cellOutlines.clear();
     if (fracture == "off") {
-      buildStrandsInto(t.strands, t.tube.mesh, t.rings.value, params.strands, id);
+      buildStrandsInto(t.strands, t.tube.mesh, t.rings.value, strandParams(), id);
     } else {
-      buildFracturedStrandsInto(t.strands, t.tube.mesh, t.rings.value, params.strands, params.fracture, id,
+      buildFracturedStrandsInto(t.strands, t.tube.mesh, t.rings.value, strandParams(), params.fracture, id,
                                 &t.subTubes);
       t.cellOutlines = cellOutlinesOnSection(t.rings.value, params.fracture, id);
     }
@@ -491,7 +494,7 @@ void Pipeline::Impl::strandBranching(TubeState& t) {
   const int id = t.tube.id;
   if (keys.strands != t.branchKey) {
     const auto t0 = std::chrono::steady_clock::now();
-    Status built = buildBranchStrands(t.tree.value, t.segmentRings.value, params.strands, id, t.branch);
+    Status built = buildBranchStrands(t.tree.value, t.segmentRings.value, strandParams(), id, t.branch);
     t.ms.strands = msSince(t0);
     counters.strands++;
     t.strandsGeneration++;
@@ -649,7 +652,7 @@ void Pipeline::Impl::rebuildBuffers() {
         // Each tip path of a branching tube draws its own random streams (path 0 is the tube's own).
         const int stream =
             k == 0 ? t.tube.id : int((uint32_t(t.tube.id) * 2654435761u ^ uint32_t(k)) & 0x7fffffffu);
-        styleStrandsInto(s, params.style, params.strands.seed, stream, params.strands.rootWidth,
+        styleStrandsInto(s, params.style, params.strands.seed, stream, frameRootWidth(),
                          params.strands.taper, out);
         for (size_t i = 0; i < S; ++i) t.strays += (out.flags[i] & kStrandStray) ? 1 : 0;
       }

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "hairtubes/frame.h"
 #include "hairtubes/pipeline.h"
 #include "hairtubes/segments.h"
 
@@ -98,6 +99,19 @@ struct Pipeline::Impl {
   // here (the viewer's vertexTube, field and geodesic layers); fieldJson lists every piece's copy.
   std::vector<int32_t> cleanVertexTube;
   Vec3 groomCenter = Vec3::Zero();
+  // The coordinates everything is in (frame.h): the loaded mesh was moved into it.
+  GroomFrame frame;
+  // The root width in the frame (it is given in mesh units), at most the largest width the schema allows: a mesh
+  // scaled into a frame from 1e-200 would otherwise get widths beyond float32.
+  double frameRootWidth() const {
+    return std::min(params.strands.rootWidth / frame.scale, findParam("rootWidth")->max);
+  }
+  // The strands params in the frame.
+  StrandParams strandParams() const {
+    StrandParams s = params.strands;
+    s.rootWidth = frameRootWidth();
+    return s;
+  }
   std::vector<int> active;  // empty = all
   double loadMs = 0, buffersMs = 0, runMs = 0;
 

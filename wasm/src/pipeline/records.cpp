@@ -83,6 +83,11 @@ json segmentGraphJson(const SegmentTree& tree, const std::vector<RingSet>& rings
 
 }  // namespace
 
+// world = origin + scale · (positions and widths the core gives), in double (frame.h).
+static json frameJson(const GroomFrame& f) {
+  return {{"origin", {f.origin.x(), f.origin.y(), f.origin.z()}}, {"scale", f.scale}};
+}
+
 std::string Pipeline::reportJson() const {
   const Impl& m = *impl_;
   if (!m.hasMesh) return json{{"clean", nullptr}, {"tubes", json::array()}}.dump();
@@ -103,6 +108,7 @@ std::string Pipeline::reportJson() const {
     tubes.push_back(r);
   }
   out["tubes"] = tubes;
+  out["frame"] = frameJson(m.frame);
   return out.dump();
 }
 
@@ -199,6 +205,7 @@ std::string Pipeline::statsRecord(bool withChecksum) const {
                      {"buffers", m.buffersMs},
                      {"run", m.runMs}}}};
   out["checksum"] = withChecksum ? checksumString(m.buffers.positions) : std::string();
+  out["frame"] = frameJson(m.frame);
   out["counters"] = json::parse(countersToJson(m.counters));
   return out.dump();
 }

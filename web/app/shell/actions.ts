@@ -146,7 +146,7 @@ export function createActions({ state, document, controller, link, notices, educ
       const onProgress = (fraction: number): void => {
         if (performance.now() - started > 300) ui.exportNote(`exporting ${Math.round(fraction * 100)} %`);
       };
-      const parts = exportParts(kind, { buffers: last?.buffers, tubes: last?.tubes, params: state.params, app: appVersion }, { onProgress });
+      const parts = exportParts(kind, { buffers: last?.buffers, tubes: last?.tubes, params: state.params, app: appVersion, frame: last?.stats.frame }, { onProgress });
       const blobParts: BlobPart[] = 'bytes' in parts ? [parts.bytes as Uint8Array<ArrayBuffer>] : await collectChunksAsync(parts.text);
       ui.exportNote('');
       const name = exportFileName(document.name, kind);

@@ -1,5 +1,6 @@
 // Helpers over groom results used by the app shell: the hair of the tubes streamed so far (progressive display)
 // and the automation stats record. Concatenation itself is the core's (core/strandBuffers.ts).
+import { frameOf, type GroomFrame } from '../../core/frame';
 import type { GroomResult } from '../../core/groomService';
 import type { StrandBuffers } from '../../core/session';
 import { allocateBuffer, expectedLength, STRAND_BUFFER_NAMES } from '../../core/strandBuffers';
@@ -74,6 +75,8 @@ export interface AutomationStats {
   errors: Array<{ tube: number; code: string; message: string }>;
   ms: { operators: number; field: number; rings: number; strands: number; buffers: number; wall: number };
   checksum: string;
+  /** world = origin + scale · (positions, widths); the identity for every ordinary mesh (core/frame.ts). */
+  frame: GroomFrame;
 }
 
 export function automationStats(result: GroomResult, wallMs: number): AutomationStats {
@@ -99,5 +102,6 @@ export function automationStats(result: GroomResult, wallMs: number): Automation
     errors,
     ms: { ...sum, buffers: stats.totals.ms.buffers ?? 0, wall: wallMs },
     checksum: stats.checksum,
+    frame: frameOf(stats),
   };
 }
