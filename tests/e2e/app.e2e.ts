@@ -173,6 +173,20 @@ describe('hairtubes in Chromium', () => {
     expect(s.strands).toBeGreaterThan(0);
   });
 
+  it('(d2) hairs per tube beyond the strand memory limit is refused before it regrooms; the hair stays', async () => {
+    const before = (await stats())!;
+    const hairs = await page.evaluate(() => window.hairtubes!.state.params.hairsPerTube);
+    const refusal = await page.evaluate(() => window.hairtubes!.setParams({ hairsPerTube: 200000 }).then(() => 'applied', (e: Error) => e.message));
+    console.log(`e2e: hairs per tube 200000 -> "${refusal}"`);
+    expect(refusal).toMatch(/^groom needs [\d.]+ GB of strand buffers \(\d+ tubes × 200,000 hairs × .* points\); the limit is 1\.5 GB \(limits\.strandMemory\)/);
+    expect(await page.evaluate(() => window.hairtubes!.state.params.hairsPerTube)).toBe(hairs);
+    const after = (await stats())!;
+    expect(after.checksum).toBe(before.checksum);
+    expect(after.strands).toBe(before.strands);
+    await expect.poll(() => page.locator('.message-warning, [role="status"]').allInnerTexts().then((t) => t.join(' ')))
+      .toContain('Not applied: groom needs');
+  });
+
   it('(f) the screenshot shows hair', async () => {
     await page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
     const canvas = page.locator('canvas').first();

@@ -6,6 +6,8 @@
 // The pool resends a tube's debug layers only when they changed, so the last ones are kept per tube here until the
 // mesh changes (clearing them per groom lost every tube not resent: the overlays showed only a flipped tube).
 import type { GroomProgress, GroomResult, GroomService, LoadResult, MeshSource, TubeResult } from '../../core/groomService';
+import { strandBudgetRefusal } from '../../core/budget';
+import type { GroomParams } from '../../core/params';
 import type { StrandBuffers } from '../../core/session';
 import { concatBuffers } from '../../core/strandBuffers';
 import { automationStats, StreamedHair, type AutomationStats } from './buffers';
@@ -20,6 +22,8 @@ export interface GroomDone {
   buffers: StrandBuffers;
   stats: AutomationStats;
   wallMs: number;
+  /** The params this groom ran with. */
+  params: GroomParams;
 }
 
 export class GroomController {
@@ -51,7 +55,13 @@ export class GroomController {
   private userCancelled: number | null = null;
   private readonly debug = new Map<number, NonNullable<TubeResult['debug']>>();
 
-  constructor(private service: GroomService, private state: AppState) {}
+  constructor(private service: GroomService, private state: AppState) {
+    // A params change whose strands would not fit is refused before it regrooms: the hair on screen stays.
+    state.budgetCheck = (params) => {
+      const last = this.last;
+      return last ? strandBudgetRefusal(params, last.params, last.result.stats.tubes) : null;
+    };
+  }
 
   /** Load a mesh; on failure the previous mesh, params and hair are untouched and the error is rethrown. */
   async load(source: MeshSource): Promise<LoadResult> {
@@ -99,10 +109,13 @@ export class GroomController {
   private start(): void {
     const started = performance.now();
     let job: { jobId: number; done: Promise<GroomResult> };
+    let groomedWith: GroomParams;
     this.streamed.clear();
     this.nextPartial = 0;
     try {
-      job = this.service.groom(structuredClone(this.state.params), {
+      const params = structuredClone(this.state.params);
+      groomedWith = params;
+      job = this.service.groom(params, {
         onTube: (tube, jobId) => this.onTube(tube, jobId),
         onProgress: (p) => { if (this.running?.jobId === p.jobId) this.progress.dispatch(p); },
       });
@@ -113,7 +126,7 @@ export class GroomController {
     this.running = { jobId: job.jobId, started };
     this.groomStarted.dispatch(job.jobId);
     job.done.then(
-      (result) => this.finish(result, started),
+      (result) => this.finish(result, started, groomedWith),
       (error: unknown) => { if (this.running?.jobId === job.jobId) this.fail(error); },
     );
   }
@@ -135,7 +148,7 @@ export class GroomController {
     this.nextPartial = end - start > 100 ? Infinity : end + Math.max(200, 4 * (end - start));
   }
 
-  private finish(result: GroomResult, started: number): void {
+  private finish(result: GroomResult, started: number, params: GroomParams): void {
     if (this.running?.jobId !== result.jobId) return; // superseded: a newer job owns the screen
     this.running = null;
     if (result.cancelled) {
@@ -149,7 +162,7 @@ export class GroomController {
       buffers = this.spliceCrashed(result, this.last.result);
     }
     const tubes = result.tubes.map((t) => (t.debug || t.stats.status !== 'ok' || !this.debug.has(t.tube) ? t : { ...t, debug: this.debug.get(t.tube) }));
-    const done: GroomDone = { result, tubes, buffers, stats: automationStats(result, wallMs), wallMs };
+    const done: GroomDone = { result, tubes, buffers, stats: automationStats(result, wallMs), wallMs, params };
     this.last = done;
     this.hairOnScreen = true;
     this.groomDone.dispatch(done);

@@ -65,6 +65,12 @@ export class AppState {
   /** The selected tube id, or -1. */
   selectedTube = -1;
   private restoringNow = false;
+  /**
+   * Asked about every accepted patch before it applies: a reason refuses it like an out-of-range value (the
+   * groom controller's strand memory check, core/budget.ts). Not asked by restore(): a link or the autosave names
+   * its mesh, which the controller has not loaded yet, and the core still checks that groom.
+   */
+  budgetCheck: ((params: GroomParams) => string | null) | null = null;
 
   readonly paramsChanged = new Signal<ParamsChange>();
   readonly displayChanged = new Signal<keyof DisplaySettings | null>();
@@ -78,6 +84,8 @@ export class AppState {
   setParams(patch: GroomParamsPatch, live = false): ParamsUpdate {
     const result = applyParamsPatch(CORE_SCHEMA, this.params, patch);
     if (!result.ok) return { ok: false, message: result.message };
+    const refusal = this.restoringNow ? null : this.budgetCheck?.(result.params) ?? null;
+    if (refusal !== null) return { ok: false, message: refusal };
     const keys = [...new Set(result.keys.map((k) => k.split('.')[0]))] as Array<keyof GroomParams>;
     for (const key of keys) (this.params as unknown as Record<string, unknown>)[key] = result.params[key];
     this.paramsChanged.dispatch({ keys, live });
