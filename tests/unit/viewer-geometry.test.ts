@@ -82,6 +82,90 @@ describe('fast strands (LineSegments)', () => {
   });
 });
 
+/** `strands` strands of 2 to 6 points over 5 tubes, every point distinct; strand 7 is a closed loop. */
+function manyStrands(strands: number): StrandBuffers {
+  const offsets = new Uint32Array(strands + 1);
+  for (let s = 0; s < strands; s++) offsets[s + 1] = offsets[s] + 2 + (s % 5);
+  const points = offsets[strands];
+  const positions = new Float32Array(points * 3);
+  for (let p = 0; p < points; p++) positions.set([p, p * 0.5, -p], p * 3);
+  const flags = new Uint32Array(strands).fill(1);
+  flags[7] = STRAND_PERIODIC;
+  return {
+    positions, offsets, flags,
+    tube: Uint32Array.from({ length: strands }, (_, s) => Math.floor((s * 5) / strands)),
+    r: new Float32Array(strands), theta: new Float32Array(strands), rootUV: new Float32Array(strands * 2),
+    color: new Float32Array(strands * 3), clump: new Uint32Array(strands),
+    t: Float32Array.from({ length: points }, (_, p) => p / points), width: new Float32Array(points).fill(0.01),
+  };
+}
+
+/** The drawn segments as world-coordinate pairs, in draw order. */
+function drawnSegments(g: THREE.BufferGeometry): string[] {
+  const pos = g.getAttribute('position'), index = g.getIndex()!;
+  const out: string[] = [];
+  for (let i = g.drawRange.start; i < Math.min(index.count, g.drawRange.start + g.drawRange.count); i += 2) {
+    const a = index.getX(i), b = index.getX(i + 1);
+    out.push(`${pos.getX(a)},${pos.getY(a)},${pos.getZ(a)}-${pos.getX(b)},${pos.getY(b)},${pos.getZ(b)}`);
+  }
+  return out;
+}
+
+describe('fast strands at a low display %: only the shown strands are uploaded', () => {
+  const buffers = manyStrands(400);
+  const full = createFastStrands(buffers);
+
+  it('draws the same segments, in the same order, as the whole buffers would', () => {
+    for (const percent of [0, 3, 10, 20, 45, 80]) {
+      const low = createFastStrands(buffers, full.hashes, undefined, percent);
+      low.setPercent(percent);
+      full.setPercent(percent);
+      expect(drawnSegments(low.geometry), `${percent} %`).toEqual(drawnSegments(full.geometry));
+      // Up to a third of the strands shown (half with the room to grow), the shown ones are gathered; beyond,
+      // the buffers themselves are drawn.
+      const gathered = low.geometry.getAttribute('position').array !== buffers.positions;
+      expect(gathered, `${percent} %`).toBe(percent <= 20);
+      if (gathered) expect(low.geometry.getAttribute('position').count).toBeLessThan((buffers.positions.length / 3) * 0.6);
+    }
+  });
+
+  it('keeps the gathered strands while they cover what is shown, regathers when outgrown or four times too many', () => {
+    const fast = createFastStrands(buffers, full.hashes, undefined, 10);
+    const gathered = fast.geometry;
+    fast.setPercent(12);
+    expect(fast.geometry).toBe(gathered);
+    fast.setPercent(4);
+    expect(fast.geometry).toBe(gathered);
+    fast.setPercent(40);
+    expect(fast.geometry).not.toBe(gathered);
+    full.setPercent(40);
+    expect(drawnSegments(fast.geometry)).toEqual(drawnSegments(full.geometry));
+    fast.setPercent(100);
+    expect(fast.geometry.getAttribute('position').array).toBe(buffers.positions);
+    full.setPercent(100);
+    expect(drawnSegments(fast.geometry)).toEqual(drawnSegments(full.geometry));
+  });
+
+  it('a closed strand keeps its closing segment, and per-point colours follow their points', () => {
+    const colors = new Uint8Array((buffers.positions.length / 3) * 4);
+    for (let p = 0; p < colors.length / 4; p++) colors.set([p & 255, (p >> 8) & 255, 7, 255], 4 * p);
+    const fast = createFastStrands(buffers, full.hashes, undefined, 20);
+    fast.setStrandColors(colors);
+    fast.setPercent(20);
+    const pos = fast.geometry.getAttribute('position'), col = fast.geometry.getAttribute('strandColor') as THREE.BufferAttribute;
+    for (let v = 0; v < pos.count; v++) {
+      const p = pos.getX(v);  // the buffers' point index (x = p)
+      expect([...(col.array as Uint8Array).subarray(4 * v, 4 * v + 4)]).toEqual([p & 255, (p >> 8) & 255, 7, 255]);
+    }
+    // Strand 7 (points offsets[7] … offsets[8] − 1) is a loop: last point to first, when shown.
+    const shown = drawnSegments(fast.geometry);
+    const first = buffers.offsets[7], last = buffers.offsets[8] - 1;
+    const closing = `${last},${last * 0.5},${-last}-${first},${first * 0.5},${-first}`;
+    full.setPercent(20);
+    expect(shown.includes(closing)).toBe(drawnSegments(full.geometry).includes(closing));
+  });
+});
+
 describe('shaded strands (instanced ribbons)', () => {
   it('a closed strand (STRAND_PERIODIC) gets a closing ribbon, last point to first, in a child mesh', () => {
     const buffers = { ...twoStrands(), flags: new Uint32Array([1, STRAND_PERIODIC]) };

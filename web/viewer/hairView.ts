@@ -78,7 +78,7 @@ export class HairView {
     }
     const mine = ++this.building;
     const hashes = strandHashes(buffers.tube);
-    const steps = fastStrandsIndexSteps(buffers, hashes);
+    const steps = fastStrandsIndexSteps(buffers, hashes, this.display.percent);
     let sliceStart = performance.now();
     let built: FastIndex | undefined;
     for (;;) {
@@ -123,7 +123,7 @@ export class HairView {
     if (d.mode === 'fast' && this.shaded) { this.group.remove(this.shaded.object); this.shaded.dispose(); this.shaded = null; }
     if (d.mode === 'shaded' && this.fast) { this.group.remove(this.fast.object); this.fast.dispose(); this.fast = null; }
     if (d.mode === 'fast' && !this.fast) {
-      this.fast = createFastStrands(this.buffers, this.hashes, this.prebuilt);
+      this.fast = createFastStrands(this.buffers, this.hashes, this.prebuilt, d.percent);
       this.group.add(this.fast.object);
     }
     if (d.mode === 'shaded' && !this.shaded) {

@@ -1,10 +1,11 @@
-// Fast strand display: every strand in ONE draw call, a LineSegments over the core's own buffers. The position
+// Fast strand display: every strand in ONE draw call, a LineSegments. With most strands on screen, the position
 // and t attributes ARE buffers.positions and buffers.t (no copy, docs/method.md §11: copied once out of the heap,
-// transferred once, used as-is); only the segment index is built here. Colour is a root → tip gradient from t,
-// optionally multiplied by a per-point colour attribute (strandColors.ts: the formulas, shared GLSL).
+// transferred once, used as-is) and only the segment index is built here; with few (display % below half), only
+// the shown strands are gathered and uploaded. Colour is a root → tip gradient from t, optionally multiplied by a
+// per-point colour attribute (strandColors.ts: the formulas, shared GLSL).
 //
 // Index order is by display-subset rank (displaySubset.ts): strands sorted by hash, so "display %" is a draw
-// range over a prefix of the index, not a rebuild.
+// range over a prefix of the index (and of the gathered strands), not a rebuild.
 import * as THREE from 'three';
 import type { StrandBuffers } from '../core/session';
 import { isPeriodicStrand } from '../io/strandData';
@@ -16,7 +17,8 @@ import {
 
 export interface FastStrands {
   object: THREE.LineSegments;
-  geometry: THREE.BufferGeometry;
+  /** The geometry on screen (replaced when display % needs other strands uploaded). */
+  readonly geometry: THREE.BufferGeometry;
   material: THREE.ShaderMaterial;
   /** Per strand hash (shared with the shaded renderer). */
   hashes: Float32Array;
@@ -101,27 +103,81 @@ void main() {
 }`;
 
 /** The rank order and segment index of fast strands, built ahead (fastStrandsIndexSteps) or by createFastStrands. */
-export interface FastIndex extends RankedIndex {
+export interface FastIndex extends Partial<RankedIndex> {
   order: Uint32Array;
 }
 
-/** What createFastStrands builds before any GL object, as steps (HairView builds a big groom's between frames). */
-export function* fastStrandsIndexSteps(buffers: StrandBuffers, hashes: Float32Array): Generator<void, FastIndex, void> {
+/**
+ * What createFastStrands builds before any GL object, as steps (HairView builds a big groom's between frames): the
+ * rank order, and the segment index over every point when `percent` shows enough strands to draw the buffers
+ * themselves (below that, createFastStrands gathers the shown strands, a pass over them only).
+ */
+export function* fastStrandsIndexSteps(buffers: StrandBuffers, hashes: Float32Array, percent = 100): Generator<void, FastIndex, void> {
   const order = rankByHash(hashes);
   yield;
+  const count = percent >= 100 ? order.length : prefixCount(hashes, order, percent);
+  if (Math.ceil(count * 1.5) < PREFIX_SHARE * order.length) return { order };
   const { index, ends } = yield* rankedSegmentIndexSteps(buffers.offsets, order, buffers.flags);
   return { order, index, ends };
 }
 
-export function createFastStrands(buffers: StrandBuffers, hashes = strandHashes(buffers.tube), built?: FastIndex): FastStrands {
-  const geometry = new THREE.BufferGeometry();
-  geometry.setAttribute('position', new THREE.BufferAttribute(buffers.positions, 3));
-  geometry.setAttribute('t', new THREE.BufferAttribute(buffers.t, 1));
-  const order = built?.order ?? rankByHash(hashes);
-  const { index, ends } = built ?? buildRankedSegmentIndex(buffers.offsets, order, buffers.flags);
-  geometry.setIndex(new THREE.BufferAttribute(index, 1));
-  setBoundingSphere(geometry, buffers.positions);
+/**
+ * Below this share of the strands on screen, the geometry holds only the shown strands (gathered in rank order);
+ * at or above it, the buffers themselves with the ranked index (no copy).
+ */
+export const PREFIX_SHARE = 0.5;
 
+/** The shown strands' points gathered in rank order: a prefix of the ranks is a prefix of the vertices. */
+export interface RankedPrefix {
+  positions: Float32Array;
+  t: Float32Array;
+  /** Per-point colour bytes (× 4) gathered the same way, when the buffers have them. */
+  colors: Uint8Array | null;
+  index: Uint32Array;
+  /** Per rank k ≤ strands: the index count covering the first k ranked strands. */
+  ends: Uint32Array;
+  strands: number;
+}
+
+/** The first `strands` ranked strands as their own vertex arrays and segment index (closing segments included). */
+export function gatherRankedPrefix(
+  buffers: Pick<StrandBuffers, 'positions' | 't' | 'offsets' | 'flags'>, order: Uint32Array, strands: number, colors: Uint8Array | null,
+): RankedPrefix {
+  const { offsets, flags } = buffers;
+  const closes = (s: number) => offsets[s + 1] - offsets[s] > 2 && isPeriodicStrand(flags, s);
+  let points = 0, segments = 0;
+  for (let rank = 0; rank < strands; rank++) {
+    const s = order[rank], n = offsets[s + 1] - offsets[s];
+    points += n;
+    segments += Math.max(0, n - 1) + (closes(s) ? 1 : 0);
+  }
+  const positions = new Float32Array(points * 3), t = new Float32Array(points);
+  const gathered = colors ? new Uint8Array(points * 4) : null;
+  const index = new Uint32Array(segments * 2), ends = new Uint32Array(strands + 1);
+  let at = 0, k = 0;
+  for (let rank = 0; rank < strands; rank++) {
+    const s = order[rank], from = offsets[s], n = offsets[s + 1] - from;
+    positions.set(buffers.positions.subarray(3 * from, 3 * (from + n)), 3 * at);
+    t.set(buffers.t.subarray(from, from + n), at);
+    if (gathered && colors) gathered.set(colors.subarray(4 * from, 4 * (from + n)), 4 * at);
+    for (let p = at; p + 1 < at + n; p++) { index[k++] = p; index[k++] = p + 1; }
+    if (closes(s)) { index[k++] = at + n - 1; index[k++] = at; }
+    at += n;
+    ends[rank + 1] = k;
+  }
+  return { positions, t, colors: gathered, index, ends, strands };
+}
+
+/**
+ * Fast strands over `buffers`. What the GPU gets depends on display %: at `percent` ≥ PREFIX_SHARE of the strands,
+ * the buffers themselves and the ranked index (display % is then a draw range); below it, only the shown strands,
+ * gathered in rank order with some room to grow. A restyle at 5 % display so uploads 5 % of the points, not all
+ * (on a software renderer the uploads of a 7.7 M-point groom took 4 s of main thread). setPercent regathers only
+ * when the shown strands outgrow the gathered ones or fall below a quarter of them.
+ */
+export function createFastStrands(buffers: StrandBuffers, hashes = strandHashes(buffers.tube), built?: FastIndex, percent = 100): FastStrands {
+  const order = built?.order ?? rankByHash(hashes);
+  const total = order.length;
   const material = new THREE.ShaderMaterial({
     uniforms: {
       ...strandColorUniforms(),
@@ -130,20 +186,67 @@ export function createFastStrands(buffers: StrandBuffers, hashes = strandHashes(
     vertexShader,
     fragmentShader,
   });
+  let fullIndex: RankedIndex | null = built?.index && built.ends ? { index: built.index, ends: built.ends } : null;
+  let colors: Uint8Array | null = null;
+  /** What the geometry holds: every strand (the buffers themselves) or the first `capacity` ranked ones. */
+  let capacity = 0;
+  let ends: Uint32Array = new Uint32Array(1);
+  let geometry = new THREE.BufferGeometry();
   const object = new THREE.LineSegments(geometry, material);
   object.name = 'strands-fast';
 
+  const build = (strands: number): void => {
+    const next = new THREE.BufferGeometry();
+    if (strands >= total) {
+      fullIndex ??= buildRankedSegmentIndex(buffers.offsets, order, buffers.flags);
+      next.setAttribute('position', new THREE.BufferAttribute(buffers.positions, 3));
+      next.setAttribute('t', new THREE.BufferAttribute(buffers.t, 1));
+      next.setIndex(new THREE.BufferAttribute(fullIndex.index, 1));
+      if (colors) next.setAttribute('strandColor', new THREE.BufferAttribute(colors, 4, true));
+      ends = fullIndex.ends;
+      capacity = total;
+    } else {
+      const prefix = gatherRankedPrefix(buffers, order, strands, colors);
+      next.setAttribute('position', new THREE.BufferAttribute(prefix.positions, 3));
+      next.setAttribute('t', new THREE.BufferAttribute(prefix.t, 1));
+      next.setIndex(new THREE.BufferAttribute(prefix.index, 1));
+      if (prefix.colors) next.setAttribute('strandColor', new THREE.BufferAttribute(prefix.colors, 4, true));
+      ends = prefix.ends;
+      capacity = strands;
+    }
+    // Culling and framing see the whole groom, whatever part of it is uploaded.
+    setBoundingSphere(next, buffers.positions);
+    geometry.dispose();
+    geometry = next;
+    object.geometry = next;
+  };
+  const countAt = (p: number) => (p >= 100 ? total : prefixCount(hashes, order, p));
+  const fit = (count: number): void => {
+    if (count <= capacity && (capacity === total || count * 4 >= capacity) && geometry.getIndex()) return;
+    const room = Math.ceil(count * 1.5);
+    build(room >= PREFIX_SHARE * total ? total : room);
+  };
+  fit(countAt(percent));
+
   return {
-    object, geometry, material, hashes,
-    setPercent(percent: number) {
-      const count = percent >= 100 ? order.length : prefixCount(hashes, order, percent);
-      geometry.setDrawRange(0, ends[count]);
+    object, material, hashes,
+    get geometry() { return geometry; },
+    setPercent(p: number) {
+      const count = countAt(p);
+      fit(count);
+      geometry.setDrawRange(0, ends[Math.min(count, capacity)]);
     },
     setColors(root, tip, shading = colorShading('gradient', root, tip)) {
       applyShading(material.uniforms, root, tip, shading);
     },
     setStrandColors(bytes) {
-      setPointColors(geometry, bytes, (array) => new THREE.BufferAttribute(array, 4, true));
+      colors = bytes;
+      if (capacity === total) {
+        setPointColors(geometry, bytes, (array) => new THREE.BufferAttribute(array, 4, true));
+      } else {
+        const gathered = gatherRankedPrefix(buffers, order, capacity, bytes).colors!;
+        setPointColors(geometry, gathered, (array) => new THREE.BufferAttribute(array, 4, true));
+      }
     },
     dispose() {
       geometry.dispose();
