@@ -27,6 +27,7 @@ import { GroomController } from './app/state/controller';
 import { AppState } from './app/state/state';
 import { decodeTextureImage } from './viewer/textureColors';
 import { Viewer } from './viewer/viewer';
+import { SOFTWARE_STRAND_CAP } from './viewer/hairView';
 import pkg from '../package.json';
 
 const APP_VERSION = `hairtubes ${(pkg as { version?: string }).version ?? '0.0.0'}`;
@@ -85,10 +86,11 @@ function main(): void {
     // Measured in headless Chromium (SwiftShader), sample groom at 1000 hairs/tube: the first shaded frame took
     // 40 s, all strands as lines ~4 s a frame; a fifth of them as lines keeps the tab responsive.
     state.setDisplay({ mode: 'fast', percent: 20 });
-    messages.show('Software rendering detected: showing 20 % of the strands as lines (Display → mode, display %).', 'info');
+    messages.show(`Software rendering detected: showing 20 % of the strands as lines, at most ${SOFTWARE_STRAND_CAP.toLocaleString('en-US')} (Display → mode, display %).`, 'info');
   }
   // A colour source with nothing to show (no texture, no UVs, no vertex colours) falls back to the gradient: say why.
   viewer.hair.onColorNote = (note) => { if (note) messages.show(note, 'warning', { timeoutMs: 10000, scope: MESH_SCOPE }); };
+  viewer.hair.onCapNote = (note) => { if (note) messages.show(note, 'info', { timeoutMs: 10000 }); };
 
   const samples: Promise<SampleEntry[]> = fetchManifest().catch((error: unknown) => {
     messages.show(`No samples: ${error instanceof Error ? error.message : String(error)}. Drop a mesh to start.`, 'warning');

@@ -362,3 +362,49 @@ describe('big hair built between frames (HairView.setBuffersInSlices)', () => {
     expect(later.group.children.length).toBe(0);
   });
 });
+
+describe('the strand cap (a software renderer)', () => {
+  it('holds display % to the cap, says so, and lets go below it', async () => {
+    const { HairView } = await import('../../web/viewer/hairView');
+    const { defaultDisplay } = await import('../../web/app/state/state');
+    const display = { ...defaultDisplay(), mode: 'fast' as const, percent: 50 };
+    const view = new HairView(display);
+    const notes: Array<string | null> = [];
+    view.strandCap = 40;
+    view.onCapNote = (n) => notes.push(n);
+    const buffers = manyStrands(400);
+    view.setBuffers(buffers);
+    const drawnStrands = () => {
+      const lines = view.group.children[0] as THREE.LineSegments;
+      return new Set(drawnSegments(lines.geometry).map((s) => {
+        const p = Number(s.split(',')[0]);  // x = the buffers' point index
+        let k = 0;
+        while (buffers.offsets[k + 1] <= p) k++;
+        return k;
+      })).size;
+    };
+    // The cap sets the display % (10 % here): the hash picks about that share, 38 of 400 for these strands.
+    expect(drawnStrands()).toBe(shownUncapped(buffers, 10));
+    expect(drawnStrands()).toBeGreaterThan(30);
+    expect(drawnStrands()).toBeLessThanOrEqual(50);
+    expect(notes.at(-1)).toBe('Software rendering: drawing about 40 of 400 strands (10 % instead of 50 %); more would take seconds a frame. ' +
+      'Exports and the checksum hold every strand.');
+    display.percent = 5;
+    view.apply();
+    expect(notes.at(-1)).toBeNull();
+    expect(drawnStrands()).toBe(shownUncapped(buffers, 5));
+  });
+});
+
+/** Strands shown at `percent` by the uncapped renderer. */
+function shownUncapped(buffers: StrandBuffers, percent: number): number {
+  const fast = createFastStrands(buffers);
+  fast.setPercent(percent);
+  const ends = new Set<number>();
+  for (const s of drawnSegments(fast.geometry)) ends.add(Number(s.split(',')[0]));
+  let strands = 0;
+  for (let k = 0; k + 1 < buffers.offsets.length; k++) {
+    for (let p = buffers.offsets[k]; p < buffers.offsets[k + 1]; p++) if (ends.has(p)) { strands++; break; }
+  }
+  return strands;
+}

@@ -16,6 +16,13 @@ import { createShadedStrands, type ShadedStrands } from './strandsShaded';
 /** Points from which setBuffersInSlices builds between frames (the sample groom at 1000 hairs is 1.9 M). */
 export const SLICED_POINTS = 4_000_000;
 
+/**
+ * The most strands a software rasterizer (SwiftShader, llvmpipe) is given to draw: what its 20 % default shows of
+ * the sample at 1000 hairs per tube. In headless Chromium on SwiftShader, 20 % of the sample at 4000 hairs
+ * (48,000 lines) took 8–14 s a frame, a frozen tab; display % above the cap shows the cap, and says so.
+ */
+export const SOFTWARE_STRAND_CAP = 12_000;
+
 export class HairView {
   readonly group = new THREE.Group();
   private buffers: StrandBuffers | null = null;
@@ -32,6 +39,11 @@ export class HairView {
   private shown: { source: ColorSource; note: string | null } = { source: 'gradient', note: null };
   /** Told when the reason for a colour fallback changes (null: none). */
   onColorNote: ((note: string | null) => void) | null = null;
+  /** The most strands drawn whatever display % says (SOFTWARE_STRAND_CAP on a software renderer). */
+  strandCap = Infinity;
+  /** Told when the cap starts or stops holding display % back, or its numbers change (null: it does not). */
+  onCapNote: ((note: string | null) => void) | null = null;
+  private capNote: string | null = null;
   /** Bumped by every setBuffers: a slower build of older buffers is dropped. */
   private building = 0;
   /** The index a sliced build made, for the renderer apply() creates next. */
@@ -78,7 +90,7 @@ export class HairView {
     }
     const mine = ++this.building;
     const hashes = strandHashes(buffers.tube);
-    const steps = fastStrandsIndexSteps(buffers, hashes, this.display.percent);
+    const steps = fastStrandsIndexSteps(buffers, hashes, this.shownPercent(buffers));
     let sliceStart = performance.now();
     let built: FastIndex | undefined;
     for (;;) {
@@ -115,15 +127,38 @@ export class HairView {
     this.shaded?.setViewport(px);
   }
 
+  /** Display % as drawn: the setting, held to strandCap strands. */
+  private shownPercent(buffers: StrandBuffers): number {
+    const strands = buffers.offsets.length - 1;
+    const percent = this.display.percent;
+    if (!(strands * (percent / 100) > this.strandCap)) return percent;
+    return (100 * this.strandCap) / strands;
+  }
+
+  private updateCapNote(buffers: StrandBuffers, shown: number): void {
+    const strands = buffers.offsets.length - 1;
+    const note = shown < this.display.percent
+      ? `Software rendering: drawing about ${this.strandCap.toLocaleString('en-US')} of ${strands.toLocaleString('en-US')} strands ` +
+        `(${shown < 1 ? shown.toFixed(1) : Math.round(shown)} % instead of ${this.display.percent} %); more would take seconds a frame. ` +
+        'Exports and the checksum hold every strand.'
+      : null;
+    if (note !== this.capNote) {
+      this.capNote = note;
+      this.onCapNote?.(note);
+    }
+  }
+
   /** Re-apply display settings (mode, %, colours, width): uniforms and draw ranges only. */
   apply(): void {
     const d = this.display;
     if (!this.buffers || !this.hashes) return;
+    const percent = this.shownPercent(this.buffers);
+    this.updateCapNote(this.buffers, percent);
     // Only the active renderer is kept: on a big groom each one holds tens of MB of index/attribute data.
     if (d.mode === 'fast' && this.shaded) { this.group.remove(this.shaded.object); this.shaded.dispose(); this.shaded = null; }
     if (d.mode === 'shaded' && this.fast) { this.group.remove(this.fast.object); this.fast.dispose(); this.fast = null; }
     if (d.mode === 'fast' && !this.fast) {
-      this.fast = createFastStrands(this.buffers, this.hashes, this.prebuilt, d.percent);
+      this.fast = createFastStrands(this.buffers, this.hashes, this.prebuilt, percent);
       this.group.add(this.fast.object);
     }
     if (d.mode === 'shaded' && !this.shaded) {
@@ -140,12 +175,12 @@ export class HairView {
     const shading = colorShading(this.shown.source, d.rootColor, d.tipColor);
     if (this.fast) {
       this.fast.object.visible = d.mode === 'fast';
-      this.fast.setPercent(d.percent);
+      this.fast.setPercent(percent);
       this.fast.setColors(d.rootColor, d.tipColor, shading);
     }
     if (this.shaded) {
       this.shaded.object.visible = d.mode === 'shaded';
-      this.shaded.setPercent(d.percent);
+      this.shaded.setPercent(percent);
       this.shaded.setColors(d.rootColor, d.tipColor, shading);
       this.shaded.setWidth(d.width, d.minPixels);
     }

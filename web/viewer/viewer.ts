@@ -6,7 +6,7 @@ import type { DisplaySettings } from './displayTypes';
 import { DebugLayerSet, mergeFields, mergeTubeFields } from './debugLayers';
 import { EducationLayers } from './educationLayers';
 import { FractureLayer } from './fractureLayer';
-import { HairView } from './hairView';
+import { HairView, SOFTWARE_STRAND_CAP } from './hairView';
 import { MeshLayer } from './meshLayer';
 import { attachPicking } from './picking';
 import { Viewport } from './scene';
@@ -29,6 +29,7 @@ export class Viewer {
   constructor(container: HTMLElement, private display: DisplaySettings, onPick: (tube: number) => void) {
     this.viewport = new Viewport(container);
     this.hair = new HairView(display);
+    if (this.viewport.isSoftwareRenderer()) this.hair.strandCap = SOFTWARE_STRAND_CAP;
     this.viewport.content.add(this.mesh.group, this.hair.group, this.debug.group, this.fracture.group, this.education.group);
     this.viewport.onResize((_w, h) => this.hair.setViewportHeight(h));
     attachPicking(this.viewport.renderer.domElement, this.viewport.camera,
