@@ -141,6 +141,7 @@ if [ "$DO_NATIVE" = 1 ]; then
   say "native: build"
   run native-build cmake --build "$NATIVE_DIR" -j2
   generate make_fixtures "$FIXTURES_DIR" "fixtures -> build/fixtures"
+  generate make_adversarial "$FIXTURES_DIR/adversarial" "adversarial corpus -> build/fixtures/adversarial"
   generate make_samples "$SAMPLES_DIR" "samples -> public/samples"  # the app's sample grooms (git-ignored)
 fi
 

@@ -139,6 +139,11 @@ if(NOT EMSCRIPTEN)
   target_link_libraries(make_fixtures PRIVATE hairtubes_core tubegen)
   target_compile_options(make_fixtures PRIVATE ${HT_WARNINGS})
 
+  # --- the adversarial corpus (build/fixtures/adversarial, run by scripts/setup.sh) ------------------------------
+  add_executable(make_adversarial ${HT_FIXTURES_DIR}/make_adversarial.cpp)
+  target_link_libraries(make_adversarial PRIVATE hairtubes_core tubegen)
+  target_compile_options(make_adversarial PRIVATE ${HT_WARNINGS})
+
   # --- the app's sample grooms (public/samples, run by scripts/setup.sh) -----------------------------------------
   add_executable(make_samples ${HT_FIXTURES_DIR}/make_samples.cpp ${HT_FIXTURES_DIR}/samples.cpp)
   target_link_libraries(make_samples PRIVATE hairtubes_core tubegen)
@@ -147,6 +152,7 @@ if(NOT EMSCRIPTEN)
   # --- GoogleTest suite -------------------------------------------------------------------------------------------
   enable_testing()
   file(GLOB HT_TEST_SOURCES CONFIGURE_DEPENDS ${HT_ROOT}/tests/cpp/*.cpp)
+  list(REMOVE_ITEM HT_TEST_SOURCES ${HT_ROOT}/tests/cpp/adversarial_test.cpp)  # its own executable, below
   find_package(GTest QUIET)
   if(NOT TARGET GTest::gtest_main)
     if(EXISTS /usr/src/googletest/CMakeLists.txt)
@@ -169,6 +175,14 @@ if(NOT EMSCRIPTEN)
     HT_FIXTURES_DIR="${HT_FIXTURES_DIR}"
     HT_BUILD_FIXTURES_DIR="${HT_ROOT}/build/fixtures")
   gtest_discover_tests(hairtubes_tests WORKING_DIRECTORY ${HT_ROOT} DISCOVERY_TIMEOUT 60)
+
+  # The adversarial corpus: one test per case of build/fixtures/adversarial/manifest.json, which make_adversarial
+  # writes after the build (scripts/setup.sh), so its cases are listed when ctest runs, not when it is built.
+  add_executable(hairtubes_adversarial ${HT_ROOT}/tests/cpp/adversarial_test.cpp)
+  target_link_libraries(hairtubes_adversarial PRIVATE hairtubes_core GTest::gtest_main)
+  target_compile_options(hairtubes_adversarial PRIVATE ${HT_WARNINGS})
+  target_compile_definitions(hairtubes_adversarial PRIVATE HT_BUILD_FIXTURES_DIR="${HT_ROOT}/build/fixtures")
+  gtest_discover_tests(hairtubes_adversarial WORKING_DIRECTORY ${HT_ROOT} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60)
 
   # --- native bench -----------------------------------------------------------------------------------------------
   file(GLOB HT_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cpp)

@@ -1,0 +1,239 @@
+// The adversarial corpus (issue 12; tests/fixtures/make_adversarial.cpp writes it to build/fixtures/adversarial),
+// natively: every manifest case goes through the entry points the CLI uses (Pipeline loadMesh, parseParams +
+// setParams for --style, run, statsJson), in a forked child, so a crash or an abort fails that case by name and
+// the child's peak resident memory is measured by itself. The wasm CLI runs the same cases in
+// tests/unit/adversarial.test.ts.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "hairtubes/params.h"
+#include "hairtubes/pipeline.h"
+
+using namespace hairtubes;
+using nlohmann::json;
+
+namespace {
+
+const std::string kDir = std::string(HT_BUILD_FIXTURES_DIR) + "/adversarial";
+
+// The machine is shared (2 cores, a lead and up to two helpers building): a case may take up to twice its stated
+// seconds before it fails here. Memory does not depend on the load: the bound holds with a quarter to spare for
+// the allocator's slack.
+constexpr double kTimeMargin = 2.0;
+constexpr double kMemoryMargin = 1.25;
+
+bool readFile(const std::string& path, std::string& out) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return false;
+  std::ostringstream s;
+  s << in.rdbuf();
+  out = s.str();
+  return true;
+}
+
+std::vector<json> loadCases() {
+  std::string text;
+  if (!readFile(kDir + "/manifest.json", text)) return {};
+  json m = json::parse(text, nullptr, false);
+  if (m.is_discarded() || !m.contains("cases")) return {};
+  return std::vector<json>(m["cases"].begin(), m["cases"].end());
+}
+
+// The CLI's format choice (cli/main.ts meshFormat): by extension, else sniffed.
+std::string formatOf(const std::string& file) {
+  const std::string ext = file.substr(file.rfind('.') == std::string::npos ? file.size() : file.rfind('.'));
+  if (ext == ".obj") return "obj";
+  if (ext == ".ply") return "ply";
+  return "auto";
+}
+
+json statusJson(const std::string& stage, const Status& s) {
+  return {{"stage", stage}, {"code", toString(s.code)}, {"message", s.message}, {"tube", s.tube}};
+}
+
+// One case as the CLI's groom runs it; the outcome as JSON (what the parent asserts on).
+json runCase(const json& c) {
+  std::string bytes;
+  if (!readFile(kDir + "/" + c["file"].get<std::string>(), bytes)) return {{"stage", "io"}, {"message", "cannot read"}};
+  Pipeline p;
+  if (Status s = p.loadMesh(bytes, formatOf(c["file"])); !s.ok()) return statusJson("load", s);
+  if (c.contains("style")) {
+    std::string style;
+    if (!readFile(kDir + "/" + c["style"].get<std::string>(), style)) return {{"stage", "io"}, {"message", "no style"}};
+    Result<GroomParams> params = parseParams(style, p.params());
+    if (!params.ok()) return statusJson("params", params.status);
+    if (Status s = p.setParams(params.value); !s.ok()) return statusJson("params", s);
+  }
+  if (Status s = p.run(); !s.ok()) return statusJson("groom", s);
+  json out = {{"stage", "done"}, {"stats", json::parse(p.statsJson())}};
+  // Strand roots (each strand's first point): their bounding-box diagonal.
+  const StrandBuffers& b = p.buffers();
+  double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+  for (size_t s = 0; s + 1 < b.offsets.size(); ++s)
+    for (int k = 0; k < 3; ++k) {
+      const double x = b.positions[3 * size_t(b.offsets[s]) + k];
+      lo[k] = std::min(lo[k], x);
+      hi[k] = std::max(hi[k], x);
+    }
+  out["rootSpread"] = b.offsets.size() > 1 ? std::hypot(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]) : 0.0;
+  return out;
+}
+
+struct Child {
+  json outcome;
+  std::string failure;  // non-empty: the child did not answer (a signal, an exit without a result)
+  double seconds = 0, peakMB = 0;
+};
+
+Child runForked(const json& c) {
+  Child r;
+  int fds[2];
+  if (pipe(fds) != 0) {
+    r.failure = "pipe failed";
+    return r;
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  const pid_t pid = fork();
+  if (pid == 0) {
+    close(fds[0]);
+    std::string text;
+    try {
+      text = runCase(c).dump(-1, ' ', false, json::error_handler_t::replace);
+    } catch (const std::exception& e) {
+      text = json{{"stage", "exception"}, {"message", e.what()}}.dump(-1, ' ', false, json::error_handler_t::replace);
+    }
+    for (size_t at = 0; at < text.size();) {
+      const ssize_t n = write(fds[1], text.data() + at, text.size() - at);
+      if (n <= 0) _exit(3);
+      at += size_t(n);
+    }
+    _exit(0);
+  }
+  close(fds[1]);
+  std::string text;
+  char buf[1 << 16];
+  for (ssize_t n; (n = read(fds[0], buf, sizeof buf)) > 0;) text.append(buf, size_t(n));
+  close(fds[0]);
+  int status = 0;
+  rusage usage{};
+  wait4(pid, &status, 0, &usage);
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  r.peakMB = double(usage.ru_maxrss) / 1024.0;  // kilobytes on Linux
+  if (WIFSIGNALED(status)) {
+    r.failure = std::string("the case crashed: signal ") + strsignal(WTERMSIG(status));
+  } else if (WEXITSTATUS(status) != 0 || text.empty()) {
+    r.failure = "the case exited " + std::to_string(WEXITSTATUS(status)) + " without an answer";
+  } else {
+    r.outcome = json::parse(text, nullptr, false);
+    if (r.outcome.is_discarded()) r.failure = "unreadable answer: " + text.substr(0, 200);
+  }
+  return r;
+}
+
+bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+
+class Adversarial : public ::testing::TestWithParam<json> {};
+
+TEST_P(Adversarial, AnswersAsExpectedWithinItsBounds) {
+  const json& c = GetParam();
+  if (c.contains("pendingFix")) GTEST_SKIP() << "pending: " << c["pendingFix"].get<std::string>();
+  const Child r = runForked(c);
+  ASSERT_TRUE(r.failure.empty()) << c["name"] << ": " << r.failure;
+  const json& o = r.outcome;
+  const json& expect = c["expect"];
+  ASSERT_NE(o["stage"], "exception") << o["message"];
+  ASSERT_NE(o["stage"], "io") << o["message"];
+  // No case may end in an internal error, whatever it expects.
+  if (o.contains("code")) EXPECT_NE(o["code"], "internal") << o["message"];
+  if (expect.contains("error") && expect["stage"] != "tube") {
+    ASSERT_EQ(o["stage"], expect["stage"]) << o.dump();
+    EXPECT_EQ(o["code"], expect["error"]) << o["message"];
+    EXPECT_TRUE(contains(o["message"], expect["message"])) << o["message"] << "\n  expected to contain "
+                                                            << expect["message"];
+  } else {
+    ASSERT_EQ(o["stage"], "done") << o.dump();
+    const json& stats = o["stats"];
+    const json& tubes = stats["tubes"];
+    for (const json& t : tubes)
+      if (t.contains("status")) EXPECT_NE(t["status"], "internal") << t.value("message", "");
+    if (expect.contains("error")) {  // every tube fails; the named one with this code and message
+      EXPECT_EQ(stats["totals"]["groomed"], 0) << stats["totals"];
+      const int id = expect["tube"];
+      ASSERT_LT(size_t(id), tubes.size());
+      EXPECT_EQ(tubes[size_t(id)]["status"], expect["error"]) << tubes[size_t(id)].value("message", "");
+      EXPECT_TRUE(contains(tubes[size_t(id)].value("message", ""), expect["message"]))
+          << tubes[size_t(id)].value("message", "") << "\n  expected to contain " << expect["message"];
+    } else {
+      const json& h = expect["hair"];
+      EXPECT_GE(stats["totals"]["strands"].get<int64_t>(), h["minStrands"].get<int64_t>());
+      EXPECT_EQ(stats["totals"]["tubes"], h["tubes"]);
+      EXPECT_EQ(stats["totals"]["groomed"], h["groomed"]);
+      for (const json& f : h.value("failedTubes", json::array())) {
+        const size_t id = f["tube"];
+        ASSERT_LT(id, tubes.size());
+        EXPECT_EQ(tubes[id]["status"], f["code"]);
+        EXPECT_TRUE(contains(tubes[id].value("message", ""), f["message"])) << tubes[id].value("message", "");
+      }
+      if (h.contains("warning")) {
+        bool found = false;
+        for (const json& t : tubes)
+          for (const json& w : t["warnings"]) found = found || contains(w, h["warning"]);
+        EXPECT_TRUE(found) << "no tube warns " << h["warning"];
+      }
+      if (h.contains("rootSpread")) {
+        const json& s = h["rootSpread"];
+        const double fraction = o["rootSpread"].get<double>() / s["diameter"].get<double>();
+        EXPECT_GE(fraction, s["minFraction"].get<double>()) << "strand roots collapsed";
+        EXPECT_LE(fraction, s["maxFraction"].get<double>()) << "strand roots scattered";
+      }
+    }
+  }
+  EXPECT_LT(r.seconds, kTimeMargin * c["seconds"].get<double>()) << "stated " << c["seconds"] << " s";
+  EXPECT_LT(r.peakMB, kMemoryMargin * c["memoryMB"].get<double>()) << "stated " << c["memoryMB"] << " MB";
+  RecordProperty("seconds", std::to_string(r.seconds));
+  RecordProperty("peakMB", std::to_string(r.peakMB));
+  std::printf("[ corpus   ] %s: %.2f s, %.0f MB\n", c["name"].get<std::string>().c_str(), r.seconds, r.peakMB);
+}
+
+std::string caseName(const ::testing::TestParamInfo<json>& info) {
+  std::string name = info.param["name"];
+  for (char& ch : name)
+    if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+  return name;
+}
+
+INSTANTIATE_TEST_SUITE_P(Corpus, Adversarial, ::testing::ValuesIn(loadCases()), caseName);
+GTEST_ALLOW_UNINSTANTIATED_PARAMETERIZED_TEST(Adversarial);
+
+// The corpus exists, is large enough, and names every case uniquely with a reason and bounds.
+TEST(AdversarialCorpus, ManifestHasAtLeastFiftyDescribedCases) {
+  const std::vector<json> cases = loadCases();
+  ASSERT_GE(cases.size(), 50u) << "run build/native/make_adversarial build/fixtures/adversarial (scripts/setup.sh)";
+  std::vector<std::string> names;
+  for (const json& c : cases) {
+    names.push_back(c["name"]);
+    EXPECT_FALSE(c["why"].get<std::string>().empty()) << c["name"];
+    EXPECT_LE(c["seconds"].get<double>(), 5.0) << c["name"];
+    EXPECT_GT(c["memoryMB"].get<double>(), 0.0) << c["name"];
+    EXPECT_TRUE(c["expect"].contains("hair") || c["expect"].contains("error")) << c["name"];
+  }
+  std::sort(names.begin(), names.end());
+  EXPECT_EQ(std::adjacent_find(names.begin(), names.end()), names.end()) << "duplicate case names";
+}
+
+}  // namespace

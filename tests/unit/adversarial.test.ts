@@ -1,0 +1,234 @@
+// The adversarial corpus (issue 12) through the real CLI and the wasm core: every case of
+// build/fixtures/adversarial/manifest.json (tests/fixtures/make_adversarial.cpp) runs as
+// `node cli/bin.mjs groom FILE --stats [--style DOC]` in a child process, and answers as its record expects —
+// the exit status, the message on stderr, the strand counts and tube statuses of the stats JSON — within its
+// stated seconds and peak resident memory. The same cases run natively in tests/cpp/adversarial_test.cpp.
+import { spawn } from 'node:child_process';
+import { existsSync, mkdtempSync, readFileSync, rmSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { afterAll, describe, expect, it } from 'vitest';
+import { loadCoreNode } from '../../web/core/loadCoreNode';
+
+interface FailedTube {
+  tube: number;
+  code: string;
+  message: string;
+}
+interface HairExpect {
+  minStrands: number;
+  tubes: number;
+  groomed: number;
+  failedTubes?: FailedTube[];
+  warning?: string;
+  rootSpread?: { diameter: number; minFraction: number; maxFraction: number };
+}
+interface ErrorExpect {
+  error: string;
+  stage: 'load' | 'params' | 'groom' | 'tube';
+  message: string;
+  tube?: number;
+}
+interface CorpusCase {
+  name: string;
+  file: string;
+  style?: string;
+  why: string;
+  expect: { hair: HairExpect } | ErrorExpect;
+  seconds: number;
+  memoryMB: number;
+  pendingFix?: string;
+}
+interface TubeStats {
+  id: number;
+  status: string;
+  message?: string;
+  warnings: string[];
+}
+interface Stats {
+  tubes: TubeStats[];
+  totals: { tubes: number; groomed: number; failed: number; strands: number };
+}
+
+const root = fileURLToPath(new URL('../../', import.meta.url));
+const dir = join(root, 'build/fixtures/adversarial');
+const manifestPath = join(dir, 'manifest.json');
+const cases: CorpusCase[] = existsSync(manifestPath)
+  ? (JSON.parse(readFileSync(manifestPath, 'utf8')) as { cases: CorpusCase[] }).cases
+  : [];
+const tmp = mkdtempSync(join(tmpdir(), 'hairtubes-adversarial-'));
+afterAll(() => rmSync(tmp, { recursive: true, force: true }));
+
+// The machine is shared (2 cores, a lead and two helpers building), and each case also pays the CLI's start
+// (Node, tsx, compiling the wasm: about 1 s): a case may take twice its stated seconds before it fails here.
+// Memory does not depend on the load; the bound holds with a quarter to spare for V8's and the allocator's slack.
+const TIME_MARGIN = 2;
+const MEMORY_MARGIN = 1.25;
+// Two children at a time: one per core (more only queue for the CPU and inflate every case's wall time).
+const CONCURRENCY = 2;
+// A case that runs this long has hung: killed, and failed by name.
+const KILL_AFTER_MS = 120_000;
+
+let running = 0;
+const waiting: Array<() => void> = [];
+async function slot<T>(work: () => Promise<T>): Promise<T> {
+  if (running >= CONCURRENCY) await new Promise<void>((resolve) => waiting.push(resolve));
+  running++;
+  try {
+    return await work();
+  } finally {
+    running--;
+    waiting.shift()?.();
+  }
+}
+
+interface CliRun {
+  code: number | null;
+  signal: string | null;
+  stdout: string;
+  stderr: string;
+  seconds: number;
+  peakMB: number;
+}
+
+function cli(c: CorpusCase, extra: string[]): Promise<CliRun> {
+  const rssFile = join(tmp, `${c.name}.rss`);
+  const args = [join(root, 'tests/unit/support/maxrss.cjs')];
+  const argv = ['--require', ...args, join(root, 'cli/bin.mjs'), 'groom', join(dir, c.file), '--stats', ...extra];
+  if (c.style) argv.push('--style', join(dir, c.style));
+  return new Promise((resolve, reject) => {
+    const started = performance.now();
+    const child = spawn(process.execPath, argv, { cwd: root, env: { ...process.env, HT_MAXRSS_FILE: rssFile } });
+    const out: Buffer[] = [];
+    const err: Buffer[] = [];
+    child.stdout.on('data', (b: Buffer) => out.push(b));
+    child.stderr.on('data', (b: Buffer) => err.push(b));
+    const timer = setTimeout(() => child.kill('SIGKILL'), KILL_AFTER_MS);
+    child.on('error', reject);
+    child.on('close', (code, signal) => {
+      clearTimeout(timer);
+      const seconds = (performance.now() - started) / 1000;
+      const peakMB = existsSync(rssFile) ? Number(readFileSync(rssFile, 'utf8')) / 1024 : NaN;
+      resolve({ code, signal, stdout: Buffer.concat(out).toString('utf8'), stderr: Buffer.concat(err).toString('utf8'), seconds, peakMB });
+    });
+  });
+}
+
+/** Bounding-box diagonal of the strand roots (each strand's first point) in a hairtubes-strands document. */
+function rootSpread(path: string): number {
+  const doc = JSON.parse(readFileSync(path, 'utf8')) as { positions: number[]; offsets: number[] };
+  const lo = [Infinity, Infinity, Infinity];
+  const hi = [-Infinity, -Infinity, -Infinity];
+  for (let s = 0; s + 1 < doc.offsets.length; s++) {
+    for (let k = 0; k < 3; k++) {
+      const x = doc.positions[3 * doc.offsets[s] + k];
+      lo[k] = Math.min(lo[k], x);
+      hi[k] = Math.max(hi[k], x);
+    }
+  }
+  return doc.offsets.length > 1 ? Math.hypot(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]) : 0;
+}
+
+/** The wasm core's own status for a case refused at load or by its params (the CLI prints only the message). */
+let corePromise: ReturnType<typeof loadCoreNode> | undefined;
+async function coreStatus(c: CorpusCase, stage: 'load' | 'params'): Promise<{ ok: boolean; code?: string; message?: string }> {
+  corePromise ??= loadCoreNode();
+  const core = await corePromise;
+  const p = new core.Pipeline();
+  try {
+    const ext = c.file.slice(c.file.lastIndexOf('.'));
+    const format = ext === '.obj' ? 'obj' : ext === '.ply' ? 'ply' : 'auto';
+    const load = JSON.parse(p.loadMesh(new Uint8Array(readFileSync(join(dir, c.file))), format)) as { ok: boolean };
+    if (stage === 'load' || !load.ok) return load;
+    return JSON.parse(p.setParams(readFileSync(join(dir, c.style ?? ''), 'utf8'))) as { ok: boolean };
+  } finally {
+    p.delete();
+  }
+}
+
+const timings: Array<[string, number, number]> = [];
+afterAll(() => {
+  // The slowest cases, for the record (npx vitest run tests/unit/adversarial.test.ts prints them).
+  timings.sort((a, b) => b[1] - a[1]);
+  const top = timings.slice(0, 8).map(([n, s, mb]) => `${n} ${s.toFixed(2)} s ${mb.toFixed(0)} MB`);
+  if (top.length) console.log(`adversarial corpus, slowest: ${top.join('; ')}`);
+});
+
+describe('the adversarial corpus', () => {
+  it('exists (build/native/make_adversarial, run by scripts/setup.sh) and has at least 50 cases', () => {
+    expect(cases.length).toBeGreaterThanOrEqual(50);
+    expect(new Set(cases.map((c) => c.name)).size).toBe(cases.length);
+    for (const c of cases) {
+      expect(c.why, c.name).not.toBe('');
+      expect(c.seconds, c.name).toBeLessThanOrEqual(5);
+    }
+  });
+});
+
+describe.concurrent('adversarial case, through the CLI', () => {
+  for (const c of cases) {
+    if (c.pendingFix) {
+      it.todo(`${c.name} (pending: ${c.pendingFix})`);
+      continue;
+    }
+    it(c.name, async () => {
+      const spreadFile = join(tmp, `${c.name}.strands.json`);
+      const wantsSpread = 'hair' in c.expect && c.expect.hair.rootSpread !== undefined;
+      const r = await slot(() => cli(c, wantsSpread ? ['-o', spreadFile] : []));
+      const why = `${c.name} (${c.why}): exit ${r.code} ${r.signal ?? ''}\n${r.stderr.slice(0, 2000)}`;
+      expect(r.signal, why).toBeNull();
+      expect(r.stderr, why).not.toContain('internal error');
+      expect(r.stderr, why).not.toMatch(/^\s+at .+[:(]/m); // no stack trace
+      const e = c.expect;
+      const path = join(dir, c.file);
+      if ('error' in e && e.stage !== 'tube') {
+        expect(r.code, why).toBe(2);
+        const prefix = e.stage === 'params' ? `hairtubes: --style ${join(dir, c.style ?? '')}: ` : `hairtubes: ${path}: `;
+        expect(r.stderr, why).toContain(prefix);
+        expect(r.stderr.slice(r.stderr.indexOf(prefix) + prefix.length), why).toContain(e.message);
+        if (e.stage !== 'groom') {
+          // The code itself, from the same wasm core (cheap: these cases fail before any groom).
+          const status = await coreStatus(c, e.stage);
+          expect(status.ok, why).toBe(false);
+          expect(status.code, status.message).toBe(e.error);
+        }
+      } else {
+        const stats = JSON.parse(r.stdout) as Stats;
+        for (const t of stats.tubes) expect(t.status, t.message).not.toBe('internal');
+        if ('error' in e) {
+          // Every tube fails; the CLI names each on stderr with its code and exits 3.
+          expect(r.code, why).toBe(3);
+          expect(stats.totals.groomed, why).toBe(0);
+          const t = stats.tubes[e.tube ?? 0];
+          expect(t.status, t.message).toBe(e.error);
+          expect(t.message ?? '', why).toContain(e.message);
+          expect(r.stderr, why).toContain(`[${e.error}]`);
+        } else {
+          const h = e.hair;
+          const failed = h.failedTubes ?? [];
+          expect(r.code, why).toBe(failed.length > 0 ? 3 : 0);
+          expect(stats.totals.strands, why).toBeGreaterThanOrEqual(h.minStrands);
+          expect(stats.totals.tubes, why).toBe(h.tubes);
+          expect(stats.totals.groomed, why).toBe(h.groomed);
+          for (const f of failed) {
+            expect(stats.tubes[f.tube].status, why).toBe(f.code);
+            expect(stats.tubes[f.tube].message ?? '', why).toContain(f.message);
+            expect(r.stderr, why).toContain(`[${f.code}]`);
+          }
+          if (h.warning !== undefined) {
+            expect(stats.tubes.some((t) => t.warnings.some((w) => w.includes(h.warning ?? ''))), why).toBe(true);
+          }
+          if (h.rootSpread) {
+            const fraction = rootSpread(spreadFile) / h.rootSpread.diameter;
+            expect(fraction, `${c.name}: strand roots collapsed`).toBeGreaterThanOrEqual(h.rootSpread.minFraction);
+            expect(fraction, `${c.name}: strand roots scattered`).toBeLessThanOrEqual(h.rootSpread.maxFraction);
+          }
+        }
+      }
+      timings.push([c.name, r.seconds, r.peakMB]);
+      expect(r.seconds, `${c.name}: ${r.seconds.toFixed(2)} s, stated ${c.seconds} s`).toBeLessThan(TIME_MARGIN * c.seconds);
+      expect(r.peakMB, `${c.name}: peak ${r.peakMB.toFixed(0)} MB, stated ${c.memoryMB} MB`).toBeLessThan(MEMORY_MARGIN * c.memoryMB);
+    }, KILL_AFTER_MS + 60_000);
+  }
+});
