@@ -12,11 +12,15 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <ostream>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -62,6 +66,18 @@ std::string formatOf(const std::string& file) {
   return "auto";
 }
 
+// The params text of a --style document as the CLI reads it (cli/main.ts readStyle): the app's exported style
+// wraps them as {"format": "hairtubes-style", "params": {…}}; anything else goes to the core as it is.
+Result<std::string> styleParams(const std::string& text) {
+  const json doc = json::parse(text, nullptr, false);
+  if (doc.is_discarded() || !doc.is_object() || doc.value("format", json()) != "hairtubes-style")
+    return Result<std::string>::success(text);
+  if (!doc.contains("params") || !doc["params"].is_object())
+    return Result<std::string>::failure(
+        Status::error(StatusCode::InvalidArgument, "a hairtubes-style document needs a \"params\" object"));
+  return Result<std::string>::success(doc["params"].dump());
+}
+
 json statusJson(const std::string& stage, const Status& s) {
   return {{"stage", stage}, {"code", toString(s.code)}, {"message", s.message}, {"tube", s.tube}};
 }
@@ -75,7 +91,9 @@ json runCase(const json& c) {
   if (c.contains("style")) {
     std::string style;
     if (!readFile(kDir + "/" + c["style"].get<std::string>(), style)) return {{"stage", "io"}, {"message", "no style"}};
-    Result<GroomParams> params = parseParams(style, p.params());
+    const Result<std::string> text = styleParams(style);
+    if (!text.ok()) return statusJson("params", text.status);
+    Result<GroomParams> params = parseParams(text.value, p.params());
     if (!params.ok()) return statusJson("params", params.status);
     if (Status s = p.setParams(params.value); !s.ok()) return statusJson("params", s);
   }
@@ -91,6 +109,12 @@ json runCase(const json& c) {
       hi[k] = std::max(hi[k], x);
     }
   out["rootSpread"] = b.offsets.size() > 1 ? std::hypot(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]) : 0.0;
+  std::set<std::array<float, 3>> distinct;
+  for (size_t s = 0; s + 1 < b.offsets.size(); ++s) {
+    const float* p = &b.positions[3 * size_t(b.offsets[s])];
+    distinct.insert({p[0], p[1], p[2]});
+  }
+  out["distinctRoots"] = distinct.size();
   return out;
 }
 
@@ -147,11 +171,26 @@ Child runForked(const json& c) {
 
 bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
 
-class Adversarial : public ::testing::TestWithParam<json> {};
+// A manifest record; printed by its name (gtest and ctest show it beside the test's name).
+struct CorpusCase {
+  json record;
+};
+void PrintTo(const CorpusCase& c, std::ostream* os) { *os << c.record.value("name", "?"); }
+
+std::vector<CorpusCase> corpusCases() {
+  std::vector<CorpusCase> out;
+  for (json& c : loadCases()) out.push_back({std::move(c)});
+  return out;
+}
+
+class Adversarial : public ::testing::TestWithParam<CorpusCase> {};
 
 TEST_P(Adversarial, AnswersAsExpectedWithinItsBounds) {
-  const json& c = GetParam();
-  if (c.contains("pendingFix")) GTEST_SKIP() << "pending: " << c["pendingFix"].get<std::string>();
+  const json& c = GetParam().record;
+  // HT_ADVERSARIAL_PENDING=1 runs the pending cases too (each should fail until its fix lands).
+  const char* runPending = std::getenv("HT_ADVERSARIAL_PENDING");
+  if (c.contains("pendingFix") && !(runPending && std::string(runPending) == "1"))
+    GTEST_SKIP() << "pending: " << c["pendingFix"].get<std::string>();
   const Child r = runForked(c);
   ASSERT_TRUE(r.failure.empty()) << c["name"] << ": " << r.failure;
   const json& o = r.outcome;
@@ -159,7 +198,7 @@ TEST_P(Adversarial, AnswersAsExpectedWithinItsBounds) {
   ASSERT_NE(o["stage"], "exception") << o["message"];
   ASSERT_NE(o["stage"], "io") << o["message"];
   // No case may end in an internal error, whatever it expects.
-  if (o.contains("code")) EXPECT_NE(o["code"], "internal") << o["message"];
+  EXPECT_NE(o.value("code", ""), "internal") << o["message"];
   if (expect.contains("error") && expect["stage"] != "tube") {
     ASSERT_EQ(o["stage"], expect["stage"]) << o.dump();
     EXPECT_EQ(o["code"], expect["error"]) << o["message"];
@@ -169,8 +208,7 @@ TEST_P(Adversarial, AnswersAsExpectedWithinItsBounds) {
     ASSERT_EQ(o["stage"], "done") << o.dump();
     const json& stats = o["stats"];
     const json& tubes = stats["tubes"];
-    for (const json& t : tubes)
-      if (t.contains("status")) EXPECT_NE(t["status"], "internal") << t.value("message", "");
+    for (const json& t : tubes) EXPECT_NE(t.value("status", ""), "internal") << t.value("message", "");
     if (expect.contains("error")) {  // every tube fails; the named one with this code and message
       EXPECT_EQ(stats["totals"]["groomed"], 0) << stats["totals"];
       const int id = expect["tube"];
@@ -200,6 +238,8 @@ TEST_P(Adversarial, AnswersAsExpectedWithinItsBounds) {
         const double fraction = o["rootSpread"].get<double>() / s["diameter"].get<double>();
         EXPECT_GE(fraction, s["minFraction"].get<double>()) << "strand roots collapsed";
         EXPECT_LE(fraction, s["maxFraction"].get<double>()) << "strand roots scattered";
+        EXPECT_GE(o["distinctRoots"].get<double>(), s["minDistinctFraction"].get<double>() * stats["totals"]["strands"].get<double>())
+            << "hairs share roots (float32 rounding)";
       }
     }
   }
@@ -210,14 +250,14 @@ TEST_P(Adversarial, AnswersAsExpectedWithinItsBounds) {
   std::printf("[ corpus   ] %s: %.2f s, %.0f MB\n", c["name"].get<std::string>().c_str(), r.seconds, r.peakMB);
 }
 
-std::string caseName(const ::testing::TestParamInfo<json>& info) {
-  std::string name = info.param["name"];
+std::string caseName(const ::testing::TestParamInfo<CorpusCase>& info) {
+  std::string name = info.param.record["name"];
   for (char& ch : name)
     if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
   return name;
 }
 
-INSTANTIATE_TEST_SUITE_P(Corpus, Adversarial, ::testing::ValuesIn(loadCases()), caseName);
+INSTANTIATE_TEST_SUITE_P(Corpus, Adversarial, ::testing::ValuesIn(corpusCases()), caseName);
 GTEST_ALLOW_UNINSTANTIATED_PARAMETERIZED_TEST(Adversarial);
 
 // The corpus exists, is large enough, and names every case uniquely with a reason and bounds.

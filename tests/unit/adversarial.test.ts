@@ -22,7 +22,7 @@ interface HairExpect {
   groomed: number;
   failedTubes?: FailedTube[];
   warning?: string;
-  rootSpread?: { diameter: number; minFraction: number; maxFraction: number };
+  rootSpread?: { diameter: number; minFraction: number; maxFraction: number; minDistinctFraction: number };
 }
 interface ErrorExpect {
   error: string;
@@ -115,19 +115,22 @@ function cli(c: CorpusCase, extra: string[]): Promise<CliRun> {
   });
 }
 
-/** Bounding-box diagonal of the strand roots (each strand's first point) in a hairtubes-strands document. */
-function rootSpread(path: string): number {
+/** The strand roots (each strand's first point) of a hairtubes-strands document: bounding-box diagonal, distinct. */
+function roots(path: string): { spread: number; distinct: number } {
   const doc = JSON.parse(readFileSync(path, 'utf8')) as { positions: number[]; offsets: number[] };
   const lo = [Infinity, Infinity, Infinity];
   const hi = [-Infinity, -Infinity, -Infinity];
+  const distinct = new Set<string>();
   for (let s = 0; s + 1 < doc.offsets.length; s++) {
+    const p = doc.positions.slice(3 * doc.offsets[s], 3 * doc.offsets[s] + 3);
+    distinct.add(p.join(' '));
     for (let k = 0; k < 3; k++) {
-      const x = doc.positions[3 * doc.offsets[s] + k];
-      lo[k] = Math.min(lo[k], x);
-      hi[k] = Math.max(hi[k], x);
+      lo[k] = Math.min(lo[k], p[k]);
+      hi[k] = Math.max(hi[k], p[k]);
     }
   }
-  return doc.offsets.length > 1 ? Math.hypot(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]) : 0;
+  const spread = doc.offsets.length > 1 ? Math.hypot(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]) : 0;
+  return { spread, distinct: distinct.size };
 }
 
 /** The wasm core's own status for a case refused at load or by its params (the CLI prints only the message). */
@@ -168,7 +171,8 @@ describe('the adversarial corpus', () => {
 
 describe.concurrent('adversarial case, through the CLI', () => {
   for (const c of cases) {
-    if (c.pendingFix) {
+    // HT_ADVERSARIAL_PENDING=1 runs the pending cases too (each should fail until its fix lands).
+    if (c.pendingFix && process.env.HT_ADVERSARIAL_PENDING !== '1') {
       it.todo(`${c.name} (pending: ${c.pendingFix})`);
       continue;
     }
@@ -220,9 +224,12 @@ describe.concurrent('adversarial case, through the CLI', () => {
             expect(stats.tubes.some((t) => t.warnings.some((w) => w.includes(h.warning ?? ''))), why).toBe(true);
           }
           if (h.rootSpread) {
-            const fraction = rootSpread(spreadFile) / h.rootSpread.diameter;
+            const got = roots(spreadFile);
+            const fraction = got.spread / h.rootSpread.diameter;
             expect(fraction, `${c.name}: strand roots collapsed`).toBeGreaterThanOrEqual(h.rootSpread.minFraction);
             expect(fraction, `${c.name}: strand roots scattered`).toBeLessThanOrEqual(h.rootSpread.maxFraction);
+            expect(got.distinct, `${c.name}: hairs share roots (float32 rounding)`)
+              .toBeGreaterThanOrEqual(h.rootSpread.minDistinctFraction * stats.totals.strands);
           }
         }
       }
