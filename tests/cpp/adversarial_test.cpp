@@ -35,10 +35,12 @@ namespace {
 
 const std::string kDir = std::string(HT_BUILD_FIXTURES_DIR) + "/adversarial";
 
-// The machine is shared (2 cores, a lead and up to two helpers building): a case may take up to twice its stated
-// seconds before it fails here. Memory does not depend on the load: the bound holds with a quarter to spare for
-// the allocator's slack.
-constexpr double kTimeMargin = 2.0;
+// The stated seconds bound the child's CPU time (user + system: what the case takes on an idle core), with a
+// fifth to spare. Its wall time depends on what else the shared machine (2 cores, a lead and two helpers building
+// and testing) runs: it may reach three times the stated seconds. Memory does not depend on the load: the bound
+// holds with a quarter to spare for the allocator's slack.
+constexpr double kCpuMargin = 1.2;
+constexpr double kWallMargin = 3.0;
 constexpr double kMemoryMargin = 1.25;
 
 bool readFile(const std::string& path, std::string& out) {
@@ -121,7 +123,7 @@ json runCase(const json& c) {
 struct Child {
   json outcome;
   std::string failure;  // non-empty: the child did not answer (a signal, an exit without a result)
-  double seconds = 0, peakMB = 0;
+  double seconds = 0, cpuSeconds = 0, peakMB = 0;
 };
 
 Child runForked(const json& c) {
@@ -158,6 +160,8 @@ Child runForked(const json& c) {
   wait4(pid, &status, 0, &usage);
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   r.peakMB = double(usage.ru_maxrss) / 1024.0;  // kilobytes on Linux
+  r.cpuSeconds = double(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
+                 double(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec) / 1e6;
   if (WIFSIGNALED(status)) {
     r.failure = std::string("the case crashed: signal ") + strsignal(WTERMSIG(status));
   } else if (WEXITSTATUS(status) != 0 || text.empty()) {
@@ -243,11 +247,14 @@ TEST_P(Adversarial, AnswersAsExpectedWithinItsBounds) {
       }
     }
   }
-  EXPECT_LT(r.seconds, kTimeMargin * c["seconds"].get<double>()) << "stated " << c["seconds"] << " s";
+  EXPECT_LT(r.cpuSeconds, kCpuMargin * c["seconds"].get<double>()) << "CPU; stated " << c["seconds"] << " s";
+  EXPECT_LT(r.seconds, kWallMargin * c["seconds"].get<double>()) << "wall; stated " << c["seconds"] << " s";
   EXPECT_LT(r.peakMB, kMemoryMargin * c["memoryMB"].get<double>()) << "stated " << c["memoryMB"] << " MB";
   RecordProperty("seconds", std::to_string(r.seconds));
+  RecordProperty("cpuSeconds", std::to_string(r.cpuSeconds));
   RecordProperty("peakMB", std::to_string(r.peakMB));
-  std::printf("[ corpus   ] %s: %.2f s, %.0f MB\n", c["name"].get<std::string>().c_str(), r.seconds, r.peakMB);
+  std::printf("[ corpus   ] %s: %.2f s CPU, %.2f s wall, %.0f MB\n", c["name"].get<std::string>().c_str(), r.cpuSeconds,
+              r.seconds, r.peakMB);
 }
 
 std::string caseName(const ::testing::TestParamInfo<CorpusCase>& info) {

@@ -60,10 +60,12 @@ const cases: CorpusCase[] = existsSync(manifestPath)
 const tmp = mkdtempSync(join(tmpdir(), 'hairtubes-adversarial-'));
 afterAll(() => rmSync(tmp, { recursive: true, force: true }));
 
-// The machine is shared (2 cores, a lead and two helpers building), and each case also pays the CLI's start
-// (Node, tsx, compiling the wasm: about 1 s): a case may take twice its stated seconds before it fails here.
+// The stated seconds bound the child's CPU time (user + system: what the case takes on an idle core, the CLI's
+// start of about 0.7 s included), with a fifth to spare. Its wall time depends on what else the shared machine
+// (2 cores, a lead and two helpers building and testing) runs: it may reach three times the stated seconds.
 // Memory does not depend on the load; the bound holds with a quarter to spare for V8's and the allocator's slack.
-const TIME_MARGIN = 2;
+const CPU_MARGIN = 1.2;
+const WALL_MARGIN = 3;
 const MEMORY_MARGIN = 1.25;
 // Two children at a time: one per core (more only queue for the CPU and inflate every case's wall time).
 const CONCURRENCY = 2;
@@ -89,17 +91,18 @@ interface CliRun {
   stdout: string;
   stderr: string;
   seconds: number;
+  cpuSeconds: number;
   peakMB: number;
 }
 
 function cli(c: CorpusCase, extra: string[]): Promise<CliRun> {
-  const rssFile = join(tmp, `${c.name}.rss`);
-  const args = [join(root, 'tests/unit/support/maxrss.cjs')];
-  const argv = ['--require', ...args, join(root, 'cli/bin.mjs'), 'groom', join(dir, c.file), '--stats', ...extra];
+  const usageFile = join(tmp, `${c.name}.rusage.json`);
+  const preload = join(root, 'tests/unit/support/rusage.cjs');
+  const argv = ['--require', preload, join(root, 'cli/bin.mjs'), 'groom', join(dir, c.file), '--stats', ...extra];
   if (c.style) argv.push('--style', join(dir, c.style));
   return new Promise((resolve, reject) => {
     const started = performance.now();
-    const child = spawn(process.execPath, argv, { cwd: root, env: { ...process.env, HT_MAXRSS_FILE: rssFile } });
+    const child = spawn(process.execPath, argv, { cwd: root, env: { ...process.env, HT_RUSAGE_FILE: usageFile } });
     const out: Buffer[] = [];
     const err: Buffer[] = [];
     child.stdout.on('data', (b: Buffer) => out.push(b));
@@ -109,8 +112,12 @@ function cli(c: CorpusCase, extra: string[]): Promise<CliRun> {
     child.on('close', (code, signal) => {
       clearTimeout(timer);
       const seconds = (performance.now() - started) / 1000;
-      const peakMB = existsSync(rssFile) ? Number(readFileSync(rssFile, 'utf8')) / 1024 : NaN;
-      resolve({ code, signal, stdout: Buffer.concat(out).toString('utf8'), stderr: Buffer.concat(err).toString('utf8'), seconds, peakMB });
+      const usage = existsSync(usageFile)
+        ? (JSON.parse(readFileSync(usageFile, 'utf8')) as { maxRSS: number; cpuSeconds: number })
+        : { maxRSS: NaN, cpuSeconds: NaN };
+      const stdout = Buffer.concat(out).toString('utf8');
+      const stderr = Buffer.concat(err).toString('utf8');
+      resolve({ code, signal, stdout, stderr, seconds, cpuSeconds: usage.cpuSeconds, peakMB: usage.maxRSS / 1024 });
     });
   });
 }
@@ -133,9 +140,10 @@ function roots(path: string): { spread: number; distinct: number } {
   return { spread, distinct: distinct.size };
 }
 
-/** The wasm core's own status for a case refused at load or by its params (the CLI prints only the message). */
+/** The wasm core's own status for a case refused at load, by its params or by the groom as a whole (the CLI
+ *  prints only the message), from the Pipeline the CLI's session wraps. */
 let corePromise: ReturnType<typeof loadCoreNode> | undefined;
-async function coreStatus(c: CorpusCase, stage: 'load' | 'params'): Promise<{ ok: boolean; code?: string; message?: string }> {
+async function coreStatus(c: CorpusCase, stage: 'load' | 'params' | 'groom'): Promise<{ ok: boolean; code?: string; message?: string }> {
   corePromise ??= loadCoreNode();
   const core = await corePromise;
   const p = new core.Pipeline();
@@ -144,17 +152,21 @@ async function coreStatus(c: CorpusCase, stage: 'load' | 'params'): Promise<{ ok
     const format = ext === '.obj' ? 'obj' : ext === '.ply' ? 'ply' : 'auto';
     const load = JSON.parse(p.loadMesh(new Uint8Array(readFileSync(join(dir, c.file))), format)) as { ok: boolean };
     if (stage === 'load' || !load.ok) return load;
-    return JSON.parse(p.setParams(readFileSync(join(dir, c.style ?? ''), 'utf8'))) as { ok: boolean };
+    if (c.style) {
+      const params = JSON.parse(p.setParams(readFileSync(join(dir, c.style), 'utf8'))) as { ok: boolean };
+      if (stage === 'params' || !params.ok) return params;
+    }
+    return JSON.parse(p.run()) as { ok: boolean };
   } finally {
     p.delete();
   }
 }
 
-const timings: Array<[string, number, number]> = [];
+const timings: Array<[string, number, number, number]> = [];
 afterAll(() => {
   // The slowest cases, for the record (npx vitest run tests/unit/adversarial.test.ts prints them).
   timings.sort((a, b) => b[1] - a[1]);
-  const top = timings.slice(0, 8).map(([n, s, mb]) => `${n} ${s.toFixed(2)} s ${mb.toFixed(0)} MB`);
+  const top = timings.slice(0, 8).map(([n, cpu, s, mb]) => `${n} ${cpu.toFixed(2)} s CPU (${s.toFixed(2)} s wall) ${mb.toFixed(0)} MB`);
   if (top.length) console.log(`adversarial corpus, slowest: ${top.join('; ')}`);
 });
 
@@ -191,12 +203,10 @@ describe.concurrent('adversarial case, through the CLI', () => {
         const prefix = e.stage === 'params' ? `hairtubes: --style ${join(dir, c.style ?? '')}: ` : `hairtubes: ${path}: `;
         expect(r.stderr, why).toContain(prefix);
         expect(r.stderr.slice(r.stderr.indexOf(prefix) + prefix.length), why).toContain(e.message);
-        if (e.stage !== 'groom') {
-          // The code itself, from the same wasm core (cheap: these cases fail before any groom).
-          const status = await coreStatus(c, e.stage);
-          expect(status.ok, why).toBe(false);
-          expect(status.code, status.message).toBe(e.error);
-        }
+        // The code itself, from the same wasm core in this process (these cases fail before any strand is built).
+        const status = await coreStatus(c, e.stage);
+        expect(status.ok, why).toBe(false);
+        expect(status.code, status.message).toBe(e.error);
       } else {
         const stats = JSON.parse(r.stdout) as Stats;
         for (const t of stats.tubes) expect(t.status, t.message).not.toBe('internal');
@@ -233,8 +243,9 @@ describe.concurrent('adversarial case, through the CLI', () => {
           }
         }
       }
-      timings.push([c.name, r.seconds, r.peakMB]);
-      expect(r.seconds, `${c.name}: ${r.seconds.toFixed(2)} s, stated ${c.seconds} s`).toBeLessThan(TIME_MARGIN * c.seconds);
+      timings.push([c.name, r.cpuSeconds, r.seconds, r.peakMB]);
+      expect(r.cpuSeconds, `${c.name}: ${r.cpuSeconds.toFixed(2)} s CPU, stated ${c.seconds} s`).toBeLessThan(CPU_MARGIN * c.seconds);
+      expect(r.seconds, `${c.name}: ${r.seconds.toFixed(2)} s wall, stated ${c.seconds} s`).toBeLessThan(WALL_MARGIN * c.seconds);
       expect(r.peakMB, `${c.name}: peak ${r.peakMB.toFixed(0)} MB, stated ${c.memoryMB} MB`).toBeLessThan(MEMORY_MARGIN * c.memoryMB);
     }, KILL_AFTER_MS + 60_000);
   }
