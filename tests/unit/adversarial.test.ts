@@ -62,10 +62,12 @@ afterAll(() => rmSync(tmp, { recursive: true, force: true }));
 
 // The stated seconds bound the child's CPU time (user + system: what the case takes on an idle core, the CLI's
 // start of about 0.7 s included), with a fifth to spare. Its wall time depends on what else the shared machine
-// (2 cores, a lead and two helpers building and testing) runs: it may reach three times the stated seconds.
+// (2 cores; a lead and two helpers building and running e2e beside this file's two children) runs: measured up to
+// 4.3 × the CPU time at a load of 7, so it may reach six times the stated seconds (a case that blocks without
+// computing fails there; one that never ends is killed after KILL_AFTER_MS).
 // Memory does not depend on the load; the bound holds with a quarter to spare for V8's and the allocator's slack.
 const CPU_MARGIN = 1.2;
-const WALL_MARGIN = 3;
+const WALL_MARGIN = 6;
 const MEMORY_MARGIN = 1.25;
 // Two children at a time: one per core (more only queue for the CPU and inflate every case's wall time).
 const CONCURRENCY = 2;
@@ -162,6 +164,11 @@ async function coreStatus(c: CorpusCase, stage: 'load' | 'params' | 'groom'): Pr
   }
 }
 
+/** The CLI names a failed tube on a line of its own: "hairtubes: tube ID: MESSAGE [CODE]". */
+function namedOnStderr(stderr: string, tube: number, code: string): boolean {
+  return stderr.split('\n').some((line) => line.startsWith(`hairtubes: tube ${tube}: `) && line.endsWith(` [${code}]`));
+}
+
 const timings: Array<[string, number, number, number]> = [];
 afterAll(() => {
   // The slowest cases, for the record (npx vitest run tests/unit/adversarial.test.ts prints them).
@@ -217,7 +224,7 @@ describe.concurrent('adversarial case, through the CLI', () => {
           const t = stats.tubes[e.tube ?? 0];
           expect(t.status, t.message).toBe(e.error);
           expect(t.message ?? '', why).toContain(e.message);
-          expect(r.stderr, why).toContain(`[${e.error}]`);
+          expect(namedOnStderr(r.stderr, e.tube ?? 0, e.error), why).toBe(true);
         } else {
           const h = e.hair;
           const failed = h.failedTubes ?? [];
@@ -228,7 +235,7 @@ describe.concurrent('adversarial case, through the CLI', () => {
           for (const f of failed) {
             expect(stats.tubes[f.tube].status, why).toBe(f.code);
             expect(stats.tubes[f.tube].message ?? '', why).toContain(f.message);
-            expect(r.stderr, why).toContain(`[${f.code}]`);
+            expect(namedOnStderr(r.stderr, f.tube, f.code), why).toBe(true);
           }
           if (h.warning !== undefined) {
             expect(stats.tubes.some((t) => t.warnings.some((w) => w.includes(h.warning ?? ''))), why).toBe(true);
