@@ -209,7 +209,7 @@ TEST_P(Adversarial, AnswersAsExpectedWithinItsBounds) {
     EXPECT_TRUE(contains(o["message"], expect["message"])) << o["message"] << "\n  expected to contain "
                                                             << expect["message"];
   } else {
-    ASSERT_EQ(o["stage"], "done") << o.dump();
+    ASSERT_EQ(o["stage"], std::string("done")) << o.dump();
     const json& stats = o["stats"];
     const json& tubes = stats["tubes"];
     for (const json& t : tubes) EXPECT_NE(t.value("status", ""), "internal") << t.value("message", "");
@@ -239,7 +239,10 @@ TEST_P(Adversarial, AnswersAsExpectedWithinItsBounds) {
       }
       if (h.contains("rootSpread")) {
         const json& s = h["rootSpread"];
-        const double fraction = o["rootSpread"].get<double>() / s["diameter"].get<double>();
+        // Buffers are in the groom frame where the stats name one (world = origin + scale · frame, issue 12 item 3).
+        const json frame = stats.value("frame", json::object());
+        const double scale = frame.is_object() ? frame.value("scale", 1.0) : 1.0;
+        const double fraction = o["rootSpread"].get<double>() * scale / s["diameter"].get<double>();
         EXPECT_GE(fraction, s["minFraction"].get<double>()) << "strand roots collapsed";
         EXPECT_LE(fraction, s["maxFraction"].get<double>()) << "strand roots scattered";
         EXPECT_GE(o["distinctRoots"].get<double>(), s["minDistinctFraction"].get<double>() * stats["totals"]["strands"].get<double>())

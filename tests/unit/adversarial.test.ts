@@ -126,7 +126,9 @@ function cli(c: CorpusCase, extra: string[]): Promise<CliRun> {
 
 /** The strand roots (each strand's first point) of a hairtubes-strands document: bounding-box diagonal, distinct. */
 function roots(path: string): { spread: number; distinct: number } {
-  const doc = JSON.parse(readFileSync(path, 'utf8')) as { positions: number[]; offsets: number[] };
+  // Positions are in the groom frame where the document names one (world = origin + scale · point, issue 12 item 3).
+  const doc = JSON.parse(readFileSync(path, 'utf8')) as { positions: number[]; offsets: number[]; frame?: { scale: number } };
+  const scale = doc.frame?.scale ?? 1;
   const lo = [Infinity, Infinity, Infinity];
   const hi = [-Infinity, -Infinity, -Infinity];
   const distinct = new Set<string>();
@@ -138,7 +140,7 @@ function roots(path: string): { spread: number; distinct: number } {
       hi[k] = Math.max(hi[k], p[k]);
     }
   }
-  const spread = doc.offsets.length > 1 ? Math.hypot(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]) : 0;
+  const spread = doc.offsets.length > 1 ? scale * Math.hypot(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]) : 0;
   return { spread, distinct: distinct.size };
 }
 
