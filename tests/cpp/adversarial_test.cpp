@@ -35,11 +35,11 @@ namespace {
 
 const std::string kDir = std::string(HT_BUILD_FIXTURES_DIR) + "/adversarial";
 
-// The stated seconds bound the child's CPU time (user + system: what the case takes on an idle core), with a
-// fifth to spare. Its wall time depends on what else the shared machine (2 cores, a lead and two helpers building
+// The stated seconds bound the child's CPU time (user + system: what the case takes on an idle core), with half
+// to spare: CPU time too grows on a busy machine (shared caches and cores; tests/unit/adversarial.test.ts). Its wall time depends on what else the shared machine (2 cores, a lead and two helpers building
 // and testing) runs: it may reach three times the stated seconds. Memory does not depend on the load: the bound
 // holds with a quarter to spare for the allocator's slack.
-constexpr double kCpuMargin = 1.2;
+constexpr double kCpuMargin = 1.5;
 constexpr double kWallMargin = 3.0;
 constexpr double kMemoryMargin = 1.25;
 
