@@ -182,7 +182,7 @@ if(NOT EMSCRIPTEN)
   # writes after the build (scripts/setup.sh), so its cases are listed when ctest runs, not when it is built.
   add_executable(hairtubes_adversarial ${HT_ROOT}/tests/cpp/adversarial_test.cpp)
   target_link_libraries(hairtubes_adversarial PRIVATE hairtubes_core GTest::gtest_main)
-  target_compile_options(hairtubes_adversarial PRIVATE ${HT_WARNINGS})
+  target_compile_options(hairtubes_adversarial PRIVATE ${HT_WARNINGS} -O1)  # as the other test sources
   target_compile_definitions(hairtubes_adversarial PRIVATE HT_BUILD_FIXTURES_DIR="${HT_ROOT}/build/fixtures")
   gtest_discover_tests(hairtubes_adversarial WORKING_DIRECTORY ${HT_ROOT} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60)
 
