@@ -137,7 +137,10 @@ describe('style, fracture, links, exports and education in Chromium', () => {
   });
 
   it('exports download and parse: USD, .hair, OBJ, guides, sub-tubes', { timeout: 240000 }, async () => {
-    const s = (await ready(page))!;
+    // 200 hairs per tube: every file is still checked against the groom's counts, and parsing the USD text of the
+    // default 1000 (1.9 M points) took most of a minute of the suite.
+    const s = (await page.evaluate(() => window.hairtubes!.setParams({ hairsPerTube: 200 })))!;
+    expect(s.strands).toBe(200 * s.groomedTubes);
     const usda = (await download(page, 'usda')).toString('utf8');
     const layer = parseUsda(usda);
     expect(layer.metadata.upAxis?.value).toBe('Y');
