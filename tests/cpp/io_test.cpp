@@ -375,3 +375,14 @@ TEST(ParseDecimal, FastPathMatchesStrtod) {
     ASSERT_EQ(std::memcmp(&*ours, &theirs, sizeof theirs), 0) << s;
   }
 }
+
+// A PLY file named .obj: read as OBJ it would fail on some later line as "not an OBJ statement"; it says PLY.
+TEST(Obj, APlyFileReadAsObjSaysItIsPly) {
+  const std::string ply = tubegen::toPly(tubegen::makeCylinder(0.5, 2, 8, 4), /*binary=*/true);
+  const Result<PolyMesh> r = readMesh(ply, "obj");
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status.code, StatusCode::ParseError);
+  EXPECT_EQ(r.status.message, "line 1: this is a PLY file (it starts with 'ply'), not an OBJ: open it as .ply");
+  EXPECT_TRUE(readMesh(ply, "auto").ok());
+  EXPECT_TRUE(readMesh("\xEF\xBB\xBF" + tubegen::toPly(tubegen::makeCylinder(0.5, 2, 8, 4), false), "auto").ok());
+}

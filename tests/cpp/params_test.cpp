@@ -173,3 +173,35 @@ TEST(StageKey, AKeyChangesOnlyItsStage) {
 
 }  // namespace
 }  // namespace hairtubes
+
+namespace hairtubes {
+
+// The adversarial corpus: a density of zeros places no hair, and 1e999 is valid JSON no double holds.
+TEST(ParseParams, ADensityOfZerosIsRefusedByName) {
+  const Result<GroomParams> r = parseParams(R"({"density": {"interp": "linear", "keys": [[0, 0], [1, 0]]}})");
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status.code, StatusCode::InvalidArgument);
+  EXPECT_NE(r.status.message.find("density.keys"), std::string::npos) << r.status.message;
+  EXPECT_NE(r.status.message.find("zero everywhere"), std::string::npos) << r.status.message;
+  EXPECT_TRUE(parseParams(R"({"density": {"keys": [[0, 0], [1, 0.001]]}})").ok());
+  // The taper may be zero everywhere (zero-width strands are strands).
+  EXPECT_TRUE(parseParams(R"({"taper": {"keys": [[0, 0], [1, 0]]}})").ok());
+  GroomParams p;
+  p.strands.density.keys = {{0, 0}, {1, 0}};
+  EXPECT_FALSE(validateParams(p).ok());
+}
+
+TEST(ParseParams, ANumberNoDoubleHoldsNamesItsKey) {
+  const Result<GroomParams> r = parseParams(R"({"hairsPerTube": 1e999})");
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status.code, StatusCode::InvalidArgument);
+  EXPECT_EQ(r.status.message.rfind("parameter \"hairsPerTube\": the number is out of range (at byte", 0), 0u) << r.status.message;
+  const Result<GroomParams> nested = parseParams(R"({"frizz": {"amplitude": -1e400}})");
+  ASSERT_FALSE(nested.ok());
+  EXPECT_EQ(nested.status.message.rfind("parameter \"amplitude\": the number is out of range", 0), 0u) << nested.status.message;
+  const Result<GroomParams> broken = parseParams(R"({"hairsPerTube": 12,,})");
+  ASSERT_FALSE(broken.ok());
+  EXPECT_NE(broken.status.message.find("not valid JSON"), std::string::npos) << broken.status.message;
+}
+
+}  // namespace hairtubes

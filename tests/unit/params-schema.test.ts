@@ -80,6 +80,14 @@ describe('applyParamsPatch', () => {
     expect(r.keys.sort()).toEqual(['density', 'fracture.cells', 'fracture.enabled']);
   });
 
+  it('refuses a density of zeros, as the core does, and lets a taper of zeros through', () => {
+    expect(CORE_SCHEMA.byKey.get('density')?.nonZero).toBe(true);
+    const r = applyParamsPatch(CORE_SCHEMA, base(), { density: { keys: [[0, 0], [1, 0]] } });
+    expect(r).toEqual({ ok: false, message: 'parameter "density.keys": are zero everywhere: some y must be above 0' });
+    expect(applyParamsPatch(CORE_SCHEMA, base(), { taper: { keys: [[0, 0], [1, 0]] } }).ok).toBe(true);
+    expect(applyParamsPatch(CORE_SCHEMA, base(), { density: { keys: [[0, 0], [1, 0.5]] } }).ok).toBe(true);
+  });
+
   it('never modifies its input and refuses prototype keys', () => {
     const current = base();
     const before = JSON.stringify(current);

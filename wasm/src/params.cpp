@@ -3,10 +3,13 @@
 // and nowhere else; its default is the struct member's initializer, read through the entry's getter.
 #include "hairtubes/params.h"
 
+#include "hairtubes/quote.h"
+
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <map>
 #include <type_traits>
 
@@ -54,6 +57,11 @@ ParamSpec spec(std::string key, ParamType type, ParamStage stage, std::string de
   s.description = std::move(description);
   return s;
 }
+ParamSpec nonZero(ParamSpec s) {
+  s.nonZero = true;
+  return s;
+}
+
 ParamSpec ranged(std::string key, ParamType type, double lo, double hi, ParamStage stage, std::string description) {
   ParamSpec s = spec(std::move(key), type, stage, std::move(description));
   s.min = lo;
@@ -134,8 +142,8 @@ const std::vector<Entry>& table() {
        HT_NUMBER(strands.smoothingStrength)},
       {spec("project", T::Boolean, S::Strands, "Project smoothed outer strands back onto the tube's surface."),
        HT_BOOL(strands.project)},
-      {spec("density", T::Ramp, S::Strands,
-            "Inner strand density over the radius r (0 = medial axis, 1 = surface)."),
+      {nonZero(spec("density", T::Ramp, S::Strands,
+                    "Inner strand density over the radius r (0 = medial axis, 1 = surface).")),
        HT_RAMP(strands.density)},
       {ranged("jitter", T::Number, 0, 1, S::Strands,
               "Random offset of inner roots: 0 = the pure low-discrepancy pattern, 1 = a whole cell."),
@@ -283,11 +291,12 @@ Status checkInteger(const json& v, const std::string& key, double lo, double hi)
   return Status::success();
 }
 
-Status checkRamp(const json& v, const std::string& key) {
+Status checkRamp(const json& v, const std::string& key, bool nonZero) {
   if (!v.is_object()) return bad(key, R"(expected {"keys": [[x, y], ...], "interp": "linear"|"smooth"})");
   for (auto it = v.begin(); it != v.end(); ++it) {
     if (it.key() == "keys") {
       if (!it->is_array() || it->empty() || it->size() > 64) return bad(key + ".keys", "expected 1 to 64 [x, y] pairs");
+      bool above = false;
       for (const json& k : *it) {
         if (!k.is_array() || k.size() != 2 || !k[0].is_number() || !k[1].is_number()) {
           return bad(key + ".keys", "each key is [x, y] with numbers");
@@ -296,7 +305,9 @@ Status checkRamp(const json& v, const std::string& key) {
         if (!std::isfinite(x) || !std::isfinite(y) || x < 0 || x > 1 || y < 0 || y > 1e6) {
           return bad(key + ".keys", "x must be in [0, 1] and y in [0, 1e6]");
         }
+        above = above || y > 0;
       }
+      if (nonZero && !above) return bad(key + ".keys", "are zero everywhere: some y must be above 0");
     } else if (it.key() == "interp") {
       if (*it != "linear" && *it != "smooth") return bad(key + ".interp", R"(expected "linear" or "smooth")");
     } else {
@@ -334,7 +345,7 @@ Status checkValue(const ParamSpec& s, const json& v) {
         }
         return bad(s.key, "expected " + list);
       }
-    case ParamType::Ramp: return checkRamp(v, s.key);
+    case ParamType::Ramp: return checkRamp(v, s.key, s.nonZero);
     case ParamType::TubeIds: {
       Status st = checkList(v, s, "tube ids");
       for (size_t i = 0; st.ok() && i < v.size(); ++i) st = checkInteger(v[i], s.key + "[" + std::to_string(i) + "]", 0, kMaxTubeId);
@@ -435,6 +446,52 @@ static int jsonNesting(std::string_view text, int stop) {
   return deepest;
 }
 
+// The first number token in `text` (after ':', '[' or ',') that no double holds, or text.size().
+static size_t firstOverflowingNumber(std::string_view text) {
+  for (size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (!(c == '-' || (c >= '0' && c <= '9'))) continue;
+    const size_t before = text.find_last_not_of(" \t\r\n", i == 0 ? 0 : i - 1);
+    if (i == 0 || before == std::string_view::npos || std::string_view(":[,").find(text[before]) == std::string_view::npos)
+      continue;
+    const size_t end = std::min(text.size(), text.find_first_not_of("0123456789+-.eE", i));
+    const std::string token(text.substr(i, end - i));
+    if (!std::isfinite(std::strtod(token.c_str(), nullptr))) return i;
+    i = end;
+  }
+  return text.size();
+}
+
+// Where the parser stopped, and the key whose value it was reading (1e999 is JSON no double holds).
+static std::string invalidJsonMessage(std::string_view text) {
+  size_t at = text.size();
+  bool overflow = false;
+  try {
+    (void)json::parse(text.begin(), text.end());
+  } catch (const json::parse_error& e) {
+    at = std::min(text.size(), e.byte > 0 ? size_t(e.byte - 1) : size_t(0));
+  } catch (const json::out_of_range&) {  // "number overflow", without a position
+    overflow = true;
+    at = firstOverflowingNumber(text);
+  } catch (...) {
+  }
+  // Back from the error to the nearest `"key" :`: the value being read belongs to it.
+  const size_t colon = text.rfind(':', at);
+  std::string key;
+  if (colon != std::string_view::npos && colon > 0) {
+    const size_t close = text.find_last_not_of(" \t\r\n", colon - 1);
+    if (close != std::string_view::npos && close > 0 && text[close] == '"') {
+      const size_t open = text.rfind('"', close - 1);
+      if (open != std::string_view::npos) key = std::string(text.substr(open + 1, close - open - 1));
+    }
+  }
+  const std::string where = " (at byte " + std::to_string(at) + ")";
+  const std::string what = overflow ? "the number is out of range" : "not valid JSON";
+  if (key.empty()) return overflow ? "parameters are not valid JSON: a number is out of range" + where
+                                   : "parameters are not valid JSON" + where;
+  return "parameter \"" + quoteInput(key) + "\": " + what + where;
+}
+
 Result<GroomParams> parseParams(std::string_view text, const GroomParams& base) {
   // Checked before parsing: every later walk of the document may then recurse (a params document is 4 deep).
   if (jsonNesting(text, kMaxParamsDepth) > kMaxParamsDepth) {
@@ -443,9 +500,7 @@ Result<GroomParams> parseParams(std::string_view text, const GroomParams& base) 
         "parameters nest deeper than " + std::to_string(kMaxParamsDepth) + " levels of arrays and objects"));
   }
   json doc = json::parse(text.begin(), text.end(), nullptr, /*allow_exceptions=*/false);
-  if (doc.is_discarded()) {
-    return Result<GroomParams>::failure(Status::error(StatusCode::InvalidArgument, "parameters are not valid JSON"));
-  }
+  if (doc.is_discarded()) return Result<GroomParams>::failure(Status::error(StatusCode::InvalidArgument, invalidJsonMessage(text)));
   if (!doc.is_object()) {
     return Result<GroomParams>::failure(Status::error(StatusCode::InvalidArgument, "parameters must be a JSON object"));
   }
@@ -508,6 +563,7 @@ std::string paramSchemaJson() {
     }
     if (s.type == ParamType::Enum) j["options"] = s.options;
     if (s.maxItems) j["maxItems"] = s.maxItems;
+    if (s.nonZero) j["nonZero"] = true;
     params.push_back(std::move(j));
   }
   return json{{"params", params}}.dump();

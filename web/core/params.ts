@@ -79,6 +79,8 @@ export interface ParamSpec {
   max?: number;
   options?: string[];
   maxItems?: number;
+  /** ramp: some key's y must be above 0 (a density of zeros places no hair). */
+  nonZero?: boolean;
   stage: ParamStage;
   description: string;
 }
@@ -102,7 +104,7 @@ export function parseSchema(input: unknown): ParamSchema {
     if (typeof s.key !== 'string' || !/^[A-Za-z]+(\.[A-Za-z]+)?$/.test(s.key)) throw new Error(`parameter schema: entry ${i} has no valid key`);
     if (!TYPES.includes(s.type as ParamType)) throw new Error(`parameter schema: ${s.key} has an unknown type`);
     if (!STAGES.includes(s.stage as ParamStage)) throw new Error(`parameter schema: ${s.key} has an unknown stage`);
-    return { key: s.key, type: s.type as ParamType, default: s.default, min: s.min, max: s.max, options: s.options, maxItems: s.maxItems, stage: s.stage as ParamStage, description: String(s.description ?? '') };
+    return { key: s.key, type: s.type as ParamType, default: s.default, min: s.min, max: s.max, options: s.options, maxItems: s.maxItems, ...(s.nonZero === true ? { nonZero: true } : {}), stage: s.stage as ParamStage, description: String(s.description ?? '') };
   });
   return { params, byKey: new Map(params.map((p) => [p.key, p])) };
 }
@@ -136,7 +138,7 @@ function checkInteger(v: unknown, lo: number, hi: number): string | null {
   return null;
 }
 
-function checkRamp(v: unknown, key: string): { key: string; why: string } | null {
+function checkRamp(v: unknown, key: string, nonZero = false): { key: string; why: string } | null {
   if (!isPlainObject(v)) return { key, why: 'expected {"keys": [[x, y], ...], "interp": "linear"|"smooth"}' };
   for (const [k, value] of Object.entries(v)) {
     if (k === 'keys') {
@@ -146,6 +148,7 @@ function checkRamp(v: unknown, key: string): { key: string; why: string } | null
         const [x, y] = pair as [number, number];
         if (!isNumber(x) || !isNumber(y) || x < 0 || x > 1 || y < 0 || y > 1e6) return { key: `${key}.keys`, why: 'x must be in [0, 1] and y in [0, 1e6]' };
       }
+      if (nonZero && !value.some((pair) => (pair as [number, number])[1] > 0)) return { key: `${key}.keys`, why: 'are zero everywhere: some y must be above 0' };
     } else if (k === 'interp') {
       if (value !== 'linear' && value !== 'smooth') return { key: `${key}.interp`, why: 'expected "linear" or "smooth"' };
     } else {
@@ -175,7 +178,7 @@ export function checkParamValue(spec: ParamSpec, value: unknown): { key: string;
       const quoted = options.map((o) => `"${o}"`);
       return fail(`expected ${quoted.length > 1 ? `${quoted.slice(0, -1).join(', ')} or ${quoted[quoted.length - 1]}` : quoted[0]}`);
     }
-    case 'ramp': return checkRamp(value, spec.key);
+    case 'ramp': return checkRamp(value, spec.key, spec.nonZero === true);
     case 'tubeIds':
     case 'tubeCells':
     case 'sites': {

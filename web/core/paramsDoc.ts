@@ -26,7 +26,7 @@ export function formatRange(spec: ParamSpec): string {
     case 'integerOrAuto': return `"auto" or integer ${span}`;
     case 'boolean': return 'true, false';
     case 'enum': return (spec.options ?? []).map((o) => `"${o}"`).join(', ');
-    case 'ramp': return '1–64 keys [x, y], x in 0..1, y in 0..1e6; linear or smooth';
+    case 'ramp': return `1–64 keys [x, y], x in 0..1, y in 0..1e6${spec.nonZero ? ', some y > 0' : ''}; linear or smooth`;
     case 'tubeIds': return `up to ${spec.maxItems} tube ids`;
     case 'tubeCells': return `up to ${spec.maxItems} [tube id, cells ${span}]`;
     case 'sites': return `up to ${spec.maxItems} [x, y] in the unit disc`;

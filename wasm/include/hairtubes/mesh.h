@@ -93,6 +93,9 @@ struct Topology {
   std::vector<std::vector<uint32_t>> boundaryLoops;  // each an ordered cycle of vertex indices
   int euler = 0;                   // V − E + F
   int genus = 0;                   // (2 − χ − b) / 2 when manifold, else -1
+  // The faces can be wound consistently (flipping some): false for a Möbius strip or a Klein bottle, whose
+  // windings conflict around a loop whatever is flipped. Non-manifold edges are not counted either way.
+  bool orientable = true;
   bool manifold() const { return nonManifoldEdges == 0 && nonManifoldVertices == 0; }
 };
 

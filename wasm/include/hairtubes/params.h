@@ -68,6 +68,7 @@ struct ParamSpec {
   double min = 0, max = 0;            // Number, Integer, IntegerOrAuto; TubeCells: the cells per entry
   std::vector<std::string> options;   // Enum
   size_t maxItems = 0;                // TubeIds, TubeCells, Sites
+  bool nonZero = false;               // Ramp: some key's y must be above 0 (a density of zeros places no hair)
   ParamStage stage = ParamStage::Strands;
   std::string description;
 };

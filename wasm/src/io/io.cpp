@@ -133,13 +133,17 @@ std::optional<double> parseDecimal(std::string_view token) {
 }
 
 Result<PolyMesh> readMesh(std::string_view bytes, std::string_view format) {
-  if (format == "obj") return readObj(bytes);
-  if (format == "ply") return readPly(bytes);
-  if (format == "auto") {
-    const std::string_view body = bytes.substr(0, 3) == "\xEF\xBB\xBF" ? bytes.substr(3) : bytes;  // a BOM
-    const bool plyMagic = body.substr(0, 4) == "ply\n" || body.substr(0, 5) == "ply\r\n";
-    return plyMagic ? readPly(bytes) : readObj(bytes);
+  const std::string_view body = bytes.substr(0, 3) == "\xEF\xBB\xBF" ? bytes.substr(3) : bytes;  // a BOM
+  const bool plyMagic = body.substr(0, 4) == "ply\n" || body.substr(0, 5) == "ply\r\n";
+  if (format == "obj") {
+    // Read as OBJ, a PLY fails on its first binary or `element` line, and the message would never say PLY.
+    if (plyMagic)
+      return Result<PolyMesh>::failure(Status::error(
+          StatusCode::ParseError, "line 1: this is a PLY file (it starts with 'ply'), not an OBJ: open it as .ply"));
+    return readObj(bytes);
   }
+  if (format == "ply") return readPly(bytes);
+  if (format == "auto") return plyMagic ? readPly(bytes) : readObj(bytes);
   return Result<PolyMesh>::failure(Status::error(
       StatusCode::InvalidArgument, "unknown mesh format '" + quoteInput(format) + "' (obj, ply or auto)"));
 }

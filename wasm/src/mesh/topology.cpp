@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <numeric>
 #include <tuple>
+#include <utility>
 #include <vector>
 
 #include "hairtubes/mesh.h"
@@ -186,13 +187,57 @@ std::vector<std::vector<uint32_t>> boundaryLoops(const std::vector<HalfEdge>& h,
 
 }  // namespace
 
+// Whether every face can get a flip bit such that across each two-face edge the two faces, flipped, run the
+// edge in opposite directions: union-find carrying each face's flip relative to its root (parity), a
+// contradiction on any edge is a loop of faces whose windings cannot agree (a Möbius strip's band).
+class FlipParity {
+ public:
+  explicit FlipParity(size_t faces) : parent_(faces), parity_(faces, 0) {
+    for (size_t f = 0; f < faces; ++f) parent_[f] = uint32_t(f);
+  }
+  // Records "a and b differ in flip by `differ`"; false when that contradicts what is known.
+  bool join(uint32_t a, uint32_t b, uint8_t differ) {
+    const auto [ra, pa] = find(a);
+    const auto [rb, pb] = find(b);
+    if (ra == rb) return (pa ^ pb) == differ;
+    parent_[ra] = rb;
+    parity_[ra] = uint8_t(pa ^ pb ^ differ);
+    return true;
+  }
+
+ private:
+  std::pair<uint32_t, uint8_t> find(uint32_t x) {
+    uint8_t p = 0;
+    uint32_t r = x;
+    while (parent_[r] != r) p ^= parity_[r], r = parent_[r];
+    // Path compression, keeping each node's parity relative to the root.
+    uint8_t q = p;
+    while (parent_[x] != r) {
+      const uint32_t next = parent_[x];
+      const uint8_t own = parity_[x];
+      parent_[x] = r;
+      parity_[x] = q;
+      q ^= own;
+      x = next;
+    }
+    return {r, p};
+  }
+  std::vector<uint32_t> parent_;
+  std::vector<uint8_t> parity_;
+};
+
 Topology analyzeTopology(const PolyMesh& mesh) {
   Topology t;
   const std::vector<HalfEdge> h = sortedHalfEdges(mesh);
+  FlipParity flips(mesh.faceCount());
   forEachEdge(h, [&](size_t i, size_t j) {
     ++t.edges;
     if (j - i > 2) ++t.nonManifoldEdges;
     if (j - i == 2 && h[i].from == h[i + 1].from) ++t.inconsistentOrientation;
+    // Same direction: exactly one of the two faces must flip; opposite: both or neither.
+    if (j - i == 2 && h[i].face != h[i + 1].face &&
+        !flips.join(h[i].face, h[i + 1].face, h[i].from == h[i + 1].from ? 1 : 0))
+      t.orientable = false;
   });
   t.nonManifoldVertices = countNonManifoldVertices(mesh);
   t.boundaryLoops = boundaryLoops(h, mesh.vertexCount());

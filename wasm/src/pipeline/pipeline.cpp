@@ -139,6 +139,26 @@ void copyInto(std::vector<T>& dst, size_t at, const std::vector<T>& src, size_t 
   std::fill(dst.begin() + ptrdiff_t(at + k), dst.begin() + ptrdiff_t(at + n), T(0));
 }
 
+// A tube's UVs or vertex colours with a NaN or an infinity in them would reach the strands' rootUV and colour (and
+// be exported as null): such an attribute is dropped for the whole tube, and the warning says so.
+std::vector<std::string> dropNonFiniteAttributes(PolyMesh& mesh) {
+  std::vector<std::string> warnings;
+  size_t badUV = 0, badColor = 0;
+  for (const Vec2& uv : mesh.cornerUV) badUV += uv.allFinite() ? 0 : 1;
+  for (const Vec3& c : mesh.vertexColor) badColor += c.allFinite() ? 0 : 1;
+  if (badUV > 0) {
+    mesh.cornerUV.clear();
+    warnings.push_back("UVs dropped: " + countText(badUV) + (badUV == 1 ? " corner has" : " corners have") +
+                       " a non-finite UV");
+  }
+  if (badColor > 0) {
+    mesh.vertexColor.clear();
+    warnings.push_back("vertex colours dropped: " + countText(badColor) + (badColor == 1 ? " vertex has" : " vertices have") +
+                       " a non-finite colour");
+  }
+  return warnings;
+}
+
 // Entries of the field lookaside cache (Impl::fieldCache), oldest use evicted first.
 constexpr size_t kFieldCacheCapacity = 512;
 
@@ -181,6 +201,7 @@ Status Pipeline::Impl::load(PolyMesh mesh, double parseMs) {
     std::vector<std::string> repairs = fillSmallHoles(t.tube, t.topo);  // before the field: it sees a simple tube
     t.report = validateTube(t.tube, t.topo);
     append(t.report.warnings, repairs);
+    append(t.report.warnings, dropNonFiniteAttributes(t.tube.mesh));
     t.geometry = geometryHash(t.tube.mesh);
     // A clean vertex where a non-manifold tube was split belongs to several pieces: the lowest id owns it.
     for (uint32_t c : t.tube.cleanVertex)
@@ -243,6 +264,14 @@ bool Pipeline::Impl::shapeTube(TubeState& t) {
   if (t.tube.hasNonFinite) {
     t.status = Status::error(StatusCode::NonFinite,
                              "tube " + std::to_string(id) + ": non-finite (NaN or infinite) vertex coordinates", id);
+    return false;
+  }
+  if (!t.topo.orientable) {
+    t.status = Status::error(StatusCode::UnsupportedTopology,
+                             "tube " + std::to_string(id) +
+                                 ": not an orientable surface (a Möbius strip or a Klein bottle): its windings cannot "
+                                 "agree, so it has no inside and outside to grow hair between",
+                             id);
     return false;
   }
   const size_t vertices = t.tube.mesh.vertexCount();
