@@ -172,10 +172,12 @@ if(NOT EMSCRIPTEN)
   # -O1: the tests' own code only sets up cases and checks answers, the work is in the -O3 core; their compile is
   # the largest part of a clean build, and -O1 compiles it in about half the time.
   target_compile_options(hairtubes_tests PRIVATE ${HT_WARNINGS} -O1)
-  # Tests read generated fixtures and checked-in goldens from these directories.
+  # Tests read generated fixtures and checked-in goldens from these directories, relative to the checkout, which
+  # is their working directory (ctest's, below; run them from there by hand). Not absolute: an absolute path in a
+  # -D would make every test source's compile line differ per checkout, and ccache would miss them all.
   target_compile_definitions(hairtubes_tests PRIVATE
-    HT_FIXTURES_DIR="${HT_FIXTURES_DIR}"
-    HT_BUILD_FIXTURES_DIR="${HT_ROOT}/build/fixtures")
+    HT_FIXTURES_DIR="tests/fixtures"
+    HT_BUILD_FIXTURES_DIR="build/fixtures")
   gtest_discover_tests(hairtubes_tests WORKING_DIRECTORY ${HT_ROOT} DISCOVERY_TIMEOUT 60)
 
   # The adversarial corpus: one test per case of build/fixtures/adversarial/manifest.json, which make_adversarial
@@ -183,7 +185,7 @@ if(NOT EMSCRIPTEN)
   add_executable(hairtubes_adversarial ${HT_ROOT}/tests/cpp/adversarial_test.cpp)
   target_link_libraries(hairtubes_adversarial PRIVATE hairtubes_core GTest::gtest_main)
   target_compile_options(hairtubes_adversarial PRIVATE ${HT_WARNINGS} -O1)  # as the other test sources
-  target_compile_definitions(hairtubes_adversarial PRIVATE HT_BUILD_FIXTURES_DIR="${HT_ROOT}/build/fixtures")
+  target_compile_definitions(hairtubes_adversarial PRIVATE HT_BUILD_FIXTURES_DIR="build/fixtures")  # as above
   gtest_discover_tests(hairtubes_adversarial WORKING_DIRECTORY ${HT_ROOT} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60)
 
   # --- native bench -----------------------------------------------------------------------------------------------
