@@ -80,12 +80,12 @@ TEST(StrandMemory, RefusedBeforeAnyStrandIsBuiltNamingTheNumbers) {
   EXPECT_EQ(p.counters().strands, 0u);
   EXPECT_TRUE(p.buffers().positions.empty());
   for (const Status& t : p.tubeStatuses()) EXPECT_EQ(t.code, StatusCode::ResourceLimit);
-  // Within the limit it grooms, and the refused run's fields and rings were kept.
-  const uint64_t fields = p.counters().fields;
+  // N is a number: refused before any field was solved (checkStrandMemoryBeforeFields); within the limit it grooms.
+  EXPECT_EQ(p.counters().fields, 0u);
   g.limits.strandMemoryGB = 1.1;
   ASSERT_TRUE(p.setParams(g).ok());
   ASSERT_TRUE(p.run().ok());
-  EXPECT_EQ(p.counters().fields, fields);
+  EXPECT_EQ(p.counters().fields, 4u);
   EXPECT_EQ(p.buffers().offsets.size(), 4u * 200000u + 1u);
   EXPECT_EQ(p.buffers().positions.size(), 4u * 200000u * 32u * 3u);
 }
@@ -259,4 +259,21 @@ TEST(FieldJson, ABranchingTubeListsItsRootDistance) {
   for (const json& v : t["values"]) lo = std::min(lo, v.get<double>()), hi = std::max(hi, v.get<double>());
   EXPECT_EQ(lo, 0.0);
   EXPECT_EQ(hi, 1.0);
+}
+
+// The adversarial corpus's 100,000 pieces: refused in the time of a load, not after 100,000 field solves (56 s), and
+// with isolines "auto" (N from each field) the check still waits for the rings.
+TEST(StrandMemory, ManyPiecesAreRefusedBeforeTheirFields) {
+  Pipeline p;
+  ASSERT_TRUE(p.loadPolyMesh(smallGroom(600)).ok());
+  ASSERT_TRUE(p.setParams(fixedRings(4000, 32)).ok());
+  const Status s = p.run();
+  EXPECT_EQ(s.code, StatusCode::ResourceLimit);
+  EXPECT_EQ(s.message.rfind("groom needs 3.3 GB of strand buffers (600 tubes × 4,000 hairs × 32 points)", 0), 0u) << s.message;
+  EXPECT_EQ(p.counters().fields, 0u);
+  GroomParams automatic = fixedRings(4000, 32);
+  automatic.rings.autoIsolines = true;
+  ASSERT_TRUE(p.setParams(automatic).ok());
+  EXPECT_EQ(p.run().code, StatusCode::ResourceLimit);
+  EXPECT_EQ(p.counters().fields, 600u);
 }

@@ -425,11 +425,28 @@ Pipeline::Impl::StrandPlan Pipeline::Impl::plannedStrands(const TubeState& t) co
   return plan;
 }
 
-Status Pipeline::Impl::checkStrandMemory(const std::vector<TubeState*>& ready) const {
+Status Pipeline::Impl::checkStrandMemoryBeforeFields() const {
+  if (params.rings.autoIsolines) return Status::success();  // N comes from each tube's field
+  const size_t U = size_t(std::max(1, params.strands.upsample)), N = size_t(std::max(0, params.rings.isolines));
+  const size_t S = size_t(std::max(0, params.strands.hairsPerTube));
+  std::vector<const TubeState*> tubesThatCanGroom;
+  for (const TubeState& t : tubes) {
+    // Refused before their field anyway (shapeTube): not counted.
+    if (!isActive(t.tube.id) || t.tube.hasNonFinite || !t.topo.orientable ||
+        t.tube.mesh.vertexCount() > size_t(params.limits.tubeVertices))
+      continue;
+    tubesThatCanGroom.push_back(&t);
+  }
+  const double perTube = double(S) * (double(N > 0 ? (N - 1) * U + 1 : 0) * kStrandBytesPerPoint + kStrandBytesPerStrand);
+  if (double(tubesThatCanGroom.size()) * perTube <= params.limits.strandMemoryGB * 1e9) return Status::success();
+  return checkStrandMemory(tubesThatCanGroom, StrandPlan{S, N > 0 ? (N - 1) * U + 1 : 0});
+}
+
+Status Pipeline::Impl::checkStrandMemory(const std::vector<const TubeState*>& ready, std::optional<StrandPlan> each) const {
   double bytes = 0;
   size_t strands = 0, minPoints = std::numeric_limits<size_t>::max(), maxPoints = 0;
   for (const TubeState* t : ready) {
-    const StrandPlan plan = plannedStrands(*t);
+    const StrandPlan plan = each ? *each : plannedStrands(*t);
     bytes += double(plan.strands) * (double(plan.pointsPerStrand) * kStrandBytesPerPoint + kStrandBytesPerStrand);
     strands += plan.strands;
     minPoints = std::min(minPoints, plan.pointsPerStrand);
@@ -573,6 +590,16 @@ Status Pipeline::run() {
   };
   // 1. Field and rings of every active tube, 2. the strand memory they will need, checked against the limit
   // before any strand is allocated, 3. the strands.
+  if (Status limit = m.checkStrandMemoryBeforeFields(); !limit.ok()) {
+    for (Impl::TubeState& t : m.tubes) {
+      if (!m.isActive(t.tube.id)) continue;
+      t.status = limit;
+      t.status.tube = t.tube.id;
+      t.groomed = false;
+    }
+    m.buffersStale = true;
+    return limit;
+  }
   std::vector<Impl::TubeState*> ready;
   std::vector<char> was(m.tubes.size(), 0);
   size_t active = 0, groomed = 0;
@@ -589,7 +616,7 @@ Status Pipeline::run() {
     if (!guard(t, [&] { shaped = m.shapeTube(t); })) return m.releaseAfterOutOfMemory(0, active);
     if (shaped) ready.push_back(&t);
   }
-  if (Status limit = m.checkStrandMemory(ready); !limit.ok()) {
+  if (Status limit = m.checkStrandMemory({ready.begin(), ready.end()}); !limit.ok()) {
     for (Impl::TubeState* t : ready) {
       t->status = limit;
       t->status.tube = t->tube.id;

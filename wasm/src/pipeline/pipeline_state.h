@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -157,7 +158,13 @@ struct Pipeline::Impl {
   void strandBranching(TubeState& t);
   struct StrandPlan { size_t strands = 0, pointsPerStrand = 0; };
   StrandPlan plannedStrands(const TubeState& t) const;  // a shaped tube's strands (a bound when branching)
-  Status checkStrandMemory(const std::vector<TubeState*>& ready) const;  // params.limits.strandMemoryGB
+  // params.limits.strandMemoryGB over the ready tubes, each with its planned strands or, given, `each`.
+  Status checkStrandMemory(const std::vector<const TubeState*>& ready,
+                           std::optional<StrandPlan> each = std::nullopt) const;
+  // The same check before any field is solved, when N is a number: every active tube that can groom is taken to
+  // groom N rings (what checkStrandMemory would find for non-branching tubes), so a groom of 100,000 pieces at
+  // 4,000 hairs is refused in a load's time, not after 100,000 field solves.
+  Status checkStrandMemoryBeforeFields() const;
   Status releaseAfterOutOfMemory(size_t groomed, size_t total);  // drops every strand: the groom's error
   void updateGeodesic(TubeState& t);                 // pipeline.cpp
   void ensureOperators(TubeState& t);                // pipeline.cpp
