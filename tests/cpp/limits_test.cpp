@@ -50,18 +50,6 @@ GroomParams fixedRings(int hairs, int isolines) {
   return g;
 }
 
-// A planar convex n-gon (a disc) as one face.
-PolyMesh ngon(int n) {
-  PolyMesh m;
-  std::vector<uint32_t> face;
-  for (int i = 0; i < n; ++i) {
-    const double a = 2 * M_PI * i / n;
-    m.positions.emplace_back(std::cos(a), std::sin(a), 0);
-    face.push_back(uint32_t(i));
-  }
-  m.addFace(face);
-  return m;
-}
 
 }  // namespace
 
@@ -125,7 +113,7 @@ TEST(TubeVertices, ABiggerTubeGetsItsOwnErrorWithoutASolve) {
 }
 
 TEST(LargeFaces, MoreThan64CornersAreTriangulatedKeepingAreaAndUVs) {
-  PolyMesh m = ngon(70);
+  PolyMesh m = tubegen::makeNgon(70);
   for (size_t c = 0; c < 70; ++c) m.cornerUV.emplace_back(double(c), 0.5);
   Result<CleanMesh> clean = cleanMesh(m);
   ASSERT_TRUE(clean.ok());
@@ -148,7 +136,7 @@ TEST(LargeFaces, MoreThan64CornersAreTriangulatedKeepingAreaAndUVs) {
   EXPECT_EQ(tubes[0].warnings[0],
             "file face 0 (70 corners) split into 68 triangles: faces of more than 64 corners are triangulated first");
   // 64 corners stay one face.
-  Result<CleanMesh> clean64 = cleanMesh(ngon(64));
+  Result<CleanMesh> clean64 = cleanMesh(tubegen::makeNgon(64));
   std::vector<Tube> t64 = splitTubes(clean64.value);
   EXPECT_EQ(triangulateLargeFaces(t64[0], clean64.value.cleanFaceToFile), 0u);
   EXPECT_EQ(t64[0].mesh.faceCount(), 1u);
@@ -158,7 +146,7 @@ TEST(LargeFaces, MoreThan64CornersAreTriangulatedKeepingAreaAndUVs) {
 TEST(LargeFaces, AFiveThousandGonAnswersWithinSeconds) {
   const auto t0 = std::chrono::steady_clock::now();
   Pipeline p;
-  ASSERT_TRUE(p.loadMesh(tubegen::toObj(ngon(5000), false), "obj").ok());
+  ASSERT_TRUE(p.loadMesh(tubegen::toObj(tubegen::makeNgon(5000), false), "obj").ok());
   ASSERT_TRUE(p.run().ok());
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 5.0);
   const json report = json::parse(p.reportJson());

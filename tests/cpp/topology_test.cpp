@@ -200,54 +200,19 @@ TEST(ValidateTube, ReportOfACleanTube) {
 
 // --- orientability (the adversarial corpus's Möbius strip and Klein bottle) -----------------------------------------
 
-namespace {
-
-// A band of `along` × `across` quads around a circle whose last column joins the first: turned over (a Möbius
-// strip) or not (an annulus).
-PolyMesh band(int along, int across, bool twisted) {
-  PolyMesh m;
-  for (int i = 0; i < along; ++i)
-    for (int j = 0; j <= across; ++j) {
-      const double u = 6.283185307179586 * i / along, v = -0.3 + 0.6 * j / across;
-      const double r = 1.5 + v * std::cos(u / 2);
-      m.positions.emplace_back(r * std::cos(u), r * std::sin(u), v * std::sin(u / 2));
-    }
-  auto id = [&](int i, int j) { return uint32_t(i * (across + 1) + j); };
-  for (int i = 0; i < along; ++i)
-    for (int j = 0; j < across; ++j) {
-      const int k = (i + 1) % along;
-      const bool seam = i + 1 == along && twisted;
-      m.addFace({id(i, j), seam ? id(k, across - j) : id(k, j), seam ? id(k, across - j - 1) : id(k, j + 1), id(i, j + 1)});
-    }
-  return m;
-}
-
-}  // namespace
-
 TEST(Topology, AMoebiusStripAndAKleinBottleAreNotOrientable) {
-  const Topology moebius = analyzeTopology(band(48, 4, true));
+  const Topology moebius = analyzeTopology(tubegen::makeBand(48, 4, true));
   EXPECT_FALSE(moebius.orientable);
   EXPECT_TRUE(moebius.manifold());
   EXPECT_EQ(moebius.boundaryLoops.size(), 1u);  // one boundary, twice as long as the band
-  // A Klein bottle: a tube whose last ring joins the first turned over (vertex i to −i). Euler characteristic 0,
-  // genus 1 by the formula, like a torus: only the windings tell them apart.
-  PolyMesh klein;
-  const int around = 12, along = 16;
-  for (int k = 0; k < along; ++k)
-    for (int i = 0; i < around; ++i)
-      klein.positions.emplace_back(std::cos(6.283185307179586 * i / around), std::sin(6.283185307179586 * i / around), k);
-  auto id = [&](int k, int i) { return uint32_t(k * around + ((i % around) + around) % around); };
-  for (int k = 0; k < along; ++k)
-    for (int i = 0; i < around; ++i)
-      klein.addFace(k + 1 < along ? std::vector<uint32_t>{id(k, i), id(k, i + 1), id(k + 1, i + 1), id(k + 1, i)}
-                                  : std::vector<uint32_t>{id(k, i), id(k, i + 1), id(0, -(i + 1)), id(0, -i)});
-  const Topology kleinTopo = analyzeTopology(klein);
-  EXPECT_EQ(kleinTopo.euler, 0);
-  EXPECT_FALSE(kleinTopo.orientable);
+  // Euler characteristic 0 and genus 1 by the formula, like a torus: only the windings tell them apart.
+  const Topology klein = analyzeTopology(tubegen::makeKleinBottle());
+  EXPECT_EQ(klein.euler, 0);
+  EXPECT_FALSE(klein.orientable);
 }
 
 TEST(Topology, OrientableSurfacesStaySoWhateverTheirWinding) {
-  EXPECT_TRUE(analyzeTopology(band(48, 4, false)).orientable);
+  EXPECT_TRUE(analyzeTopology(tubegen::makeBand(48, 4, false)).orientable);
   EXPECT_TRUE(analyzeTopology(tubegen::makeTorus(1.0, 0.3, 24, 12)).orientable);
   // Every other face of a cylinder wound backwards: inconsistent, but a flip of those faces mends it.
   PolyMesh cylinder = tubegen::makeCylinder(0.5, 3.0, 16, 20);
@@ -265,7 +230,7 @@ TEST(Topology, OrientableSurfacesStaySoWhateverTheirWinding) {
 
 TEST(Topology, ANonOrientableTubeIsRefusedAsSuchAndTheOthersGroom) {
   Pipeline p;
-  ASSERT_TRUE(p.loadPolyMesh(tubegen::merge({band(48, 4, true), tubegen::makeCylinder(0.3, 3.0, 12, 24)})).ok());
+  ASSERT_TRUE(p.loadPolyMesh(tubegen::merge({tubegen::makeBand(48, 4, true), tubegen::makeCylinder(0.3, 3.0, 12, 24)})).ok());
   GroomParams params;
   params.strands.hairsPerTube = 50;
   ASSERT_TRUE(p.setParams(params).ok());

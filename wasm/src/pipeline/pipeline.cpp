@@ -261,26 +261,8 @@ bool Pipeline::Impl::shapeTube(TubeState& t) {
   using clock = std::chrono::steady_clock;
   const int id = t.tube.id;
   t.groomed = false;
-  if (t.tube.hasNonFinite) {
-    t.status = Status::error(StatusCode::NonFinite,
-                             "tube " + std::to_string(id) + ": non-finite (NaN or infinite) vertex coordinates", id);
-    return false;
-  }
-  if (!t.topo.orientable) {
-    t.status = Status::error(StatusCode::UnsupportedTopology,
-                             "tube " + std::to_string(id) +
-                                 ": not an orientable surface (a Möbius strip or a Klein bottle): its windings cannot "
-                                 "agree, so it has no inside and outside to grow hair between",
-                             id);
-    return false;
-  }
-  const size_t vertices = t.tube.mesh.vertexCount();
-  if (vertices > size_t(params.limits.tubeVertices)) {
-    t.status = Status::error(StatusCode::ResourceLimit,
-                             "tube " + std::to_string(id) + ": " + countText(vertices) + " vertices; the limit is " +
-                                 countText(uint64_t(params.limits.tubeVertices)) +
-                                 " per tube (limits.tubeVertices) — decimate it or split it into tubes",
-                             id);
+  if (Status refused = refusedBeforeField(t); !refused.ok()) {
+    t.status = refused;
     return false;
   }
   t.ms = StageTimes{};
@@ -425,21 +407,25 @@ Pipeline::Impl::StrandPlan Pipeline::Impl::plannedStrands(const TubeState& t) co
   return plan;
 }
 
-Status Pipeline::Impl::checkStrandMemoryBeforeFields() const {
-  if (params.rings.autoIsolines) return Status::success();  // N comes from each tube's field
-  const size_t U = size_t(std::max(1, params.strands.upsample)), N = size_t(std::max(0, params.rings.isolines));
-  const size_t S = size_t(std::max(0, params.strands.hairsPerTube));
-  std::vector<const TubeState*> tubesThatCanGroom;
-  for (const TubeState& t : tubes) {
-    // Refused before their field anyway (shapeTube): not counted.
-    if (!isActive(t.tube.id) || t.tube.hasNonFinite || !t.topo.orientable ||
-        t.tube.mesh.vertexCount() > size_t(params.limits.tubeVertices))
-      continue;
-    tubesThatCanGroom.push_back(&t);
-  }
-  const double perTube = double(S) * (double(N > 0 ? (N - 1) * U + 1 : 0) * kStrandBytesPerPoint + kStrandBytesPerStrand);
-  if (double(tubesThatCanGroom.size()) * perTube <= params.limits.strandMemoryGB * 1e9) return Status::success();
-  return checkStrandMemory(tubesThatCanGroom, StrandPlan{S, N > 0 ? (N - 1) * U + 1 : 0});
+Status Pipeline::Impl::refusedBeforeField(const TubeState& t) const {
+  const int id = t.tube.id;
+  if (t.tube.hasNonFinite)
+    return Status::error(StatusCode::NonFinite,
+                         "tube " + std::to_string(id) + ": non-finite (NaN or infinite) vertex coordinates", id);
+  if (!t.topo.orientable)
+    return Status::error(StatusCode::UnsupportedTopology,
+                         "tube " + std::to_string(id) +
+                             ": not an orientable surface (a Möbius strip or a Klein bottle): its windings cannot "
+                             "agree, so it has no inside and outside to grow hair between",
+                         id);
+  const size_t vertices = t.tube.mesh.vertexCount();
+  if (vertices > size_t(params.limits.tubeVertices))
+    return Status::error(StatusCode::ResourceLimit,
+                         "tube " + std::to_string(id) + ": " + countText(vertices) + " vertices; the limit is " +
+                             countText(uint64_t(params.limits.tubeVertices)) +
+                             " per tube (limits.tubeVertices) — decimate it or split it into tubes",
+                         id);
+  return Status::success();
 }
 
 Status Pipeline::Impl::checkStrandMemory(const std::vector<const TubeState*>& ready, std::optional<StrandPlan> each) const {
@@ -590,15 +576,27 @@ Status Pipeline::run() {
   };
   // 1. Field and rings of every active tube, 2. the strand memory they will need, checked against the limit
   // before any strand is allocated, 3. the strands.
-  if (Status limit = m.checkStrandMemoryBeforeFields(); !limit.ok()) {
-    for (Impl::TubeState& t : m.tubes) {
-      if (!m.isActive(t.tube.id)) continue;
-      t.status = limit;
-      t.status.tube = t.tube.id;
-      t.groomed = false;
+  // The strand memory limit is every counted tube's status when the groom is over it.
+  auto refuse = [&](const Status& limit, const std::vector<Impl::TubeState*>& counted) {
+    for (Impl::TubeState* t : counted) {
+      t->status = limit;
+      t->status.tube = t->tube.id;
+      t->groomed = false;
     }
     m.buffersStale = true;
     return limit;
+  };
+  // With N a number, checked before any field: each tube that can groom is taken to groom N rings, what the check
+  // after the rings finds for a non-branching tube. 100,000 pieces at 4,000 hairs are then refused in a load's
+  // time, not after 100,000 field solves. With N "auto" it comes from each field: only the check after the rings.
+  if (!m.params.rings.autoIsolines) {
+    const size_t U = size_t(std::max(1, m.params.strands.upsample)), N = size_t(std::max(1, m.params.rings.isolines));
+    std::vector<Impl::TubeState*> canGroom;
+    for (Impl::TubeState& t : m.tubes)
+      if (m.isActive(t.tube.id) && m.refusedBeforeField(t).ok()) canGroom.push_back(&t);
+    const Impl::StrandPlan each{size_t(std::max(0, m.params.strands.hairsPerTube)), (N - 1) * U + 1};
+    if (Status limit = m.checkStrandMemory({canGroom.begin(), canGroom.end()}, each); !limit.ok())
+      return refuse(limit, canGroom);
   }
   std::vector<Impl::TubeState*> ready;
   std::vector<char> was(m.tubes.size(), 0);
@@ -616,14 +614,7 @@ Status Pipeline::run() {
     if (!guard(t, [&] { shaped = m.shapeTube(t); })) return m.releaseAfterOutOfMemory(0, active);
     if (shaped) ready.push_back(&t);
   }
-  if (Status limit = m.checkStrandMemory({ready.begin(), ready.end()}); !limit.ok()) {
-    for (Impl::TubeState* t : ready) {
-      t->status = limit;
-      t->status.tube = t->tube.id;
-    }
-    m.buffersStale = true;
-    return limit;
-  }
+  if (Status limit = m.checkStrandMemory({ready.begin(), ready.end()}); !limit.ok()) return refuse(limit, ready);
   for (Impl::TubeState* t : ready) {
     if (!guard(*t, [&] { m.strandTube(*t); })) return m.releaseAfterOutOfMemory(groomed, ready.size());
     groomed += t->groomed;

@@ -161,10 +161,9 @@ struct Pipeline::Impl {
   // params.limits.strandMemoryGB over the ready tubes, each with its planned strands or, given, `each`.
   Status checkStrandMemory(const std::vector<const TubeState*>& ready,
                            std::optional<StrandPlan> each = std::nullopt) const;
-  // The same check before any field is solved, when N is a number: every active tube that can groom is taken to
-  // groom N rings (what checkStrandMemory would find for non-branching tubes), so a groom of 100,000 pieces at
-  // 4,000 hairs is refused in a load's time, not after 100,000 field solves.
-  Status checkStrandMemoryBeforeFields() const;
+  // Why a tube is refused before its field is solved (non-finite, not orientable, over limits.tubeVertices), or
+  // success: shapeTube's first test, and what the strand memory check before the fields leaves out.
+  Status refusedBeforeField(const TubeState& t) const;
   Status releaseAfterOutOfMemory(size_t groomed, size_t total);  // drops every strand: the groom's error
   void updateGeodesic(TubeState& t);                 // pipeline.cpp
   void ensureOperators(TubeState& t);                // pipeline.cpp
