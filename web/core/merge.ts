@@ -7,7 +7,7 @@
 import type { TubeResult } from './groomService';
 import { FNV1A32_START, fnv1a32Update, formatChecksum } from './checksum';
 import type { GroomStats, StageCounters, StrandBuffers, TubeReport, TubeStats } from './session';
-import type { GroomFrame } from './frame';
+import { frameOf, type GroomFrame } from './frame';
 import { allocateBuffer, expectedLength, STRAND_BUFFER_NAMES } from './strandBuffers';
 
 export interface MergeInfo {
@@ -173,7 +173,7 @@ function* mergeSteps(results: readonly TubeResult[], info: MergeInfo): Generator
     },
     checksum: formatChecksum(hash),
     counters: info.counters ?? zeroCounters(),
-    frame: info.frame ?? { origin: [0, 0, 0], scale: 1 },
+    frame: frameOf(info),
   };
   return { tubes, stats, buffers };
 }

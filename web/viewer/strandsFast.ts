@@ -139,6 +139,20 @@ export interface RankedPrefix {
   strands: number;
 }
 
+/** The per-point colour bytes (× 4) of the first `strands` ranked strands, in the order gatherRankedPrefix writes points. */
+export function gatherRankedColors(offsets: Uint32Array, order: Uint32Array, strands: number, colors: Uint8Array): Uint8Array {
+  let points = 0;
+  for (let rank = 0; rank < strands; rank++) points += offsets[order[rank] + 1] - offsets[order[rank]];
+  const out = new Uint8Array(points * 4);
+  let at = 0;
+  for (let rank = 0; rank < strands; rank++) {
+    const s = order[rank], from = offsets[s], n = offsets[s + 1] - from;
+    out.set(colors.subarray(4 * from, 4 * (from + n)), 4 * at);
+    at += n;
+  }
+  return out;
+}
+
 /** The first `strands` ranked strands as their own vertex arrays and segment index (closing segments included). */
 export function gatherRankedPrefix(
   buffers: Pick<StrandBuffers, 'positions' | 't' | 'offsets' | 'flags'>, order: Uint32Array, strands: number, colors: Uint8Array | null,
@@ -152,20 +166,18 @@ export function gatherRankedPrefix(
     segments += Math.max(0, n - 1) + (closes(s) ? 1 : 0);
   }
   const positions = new Float32Array(points * 3), t = new Float32Array(points);
-  const gathered = colors ? new Uint8Array(points * 4) : null;
   const index = new Uint32Array(segments * 2), ends = new Uint32Array(strands + 1);
   let at = 0, k = 0;
   for (let rank = 0; rank < strands; rank++) {
     const s = order[rank], from = offsets[s], n = offsets[s + 1] - from;
     positions.set(buffers.positions.subarray(3 * from, 3 * (from + n)), 3 * at);
     t.set(buffers.t.subarray(from, from + n), at);
-    if (gathered && colors) gathered.set(colors.subarray(4 * from, 4 * (from + n)), 4 * at);
     for (let p = at; p + 1 < at + n; p++) { index[k++] = p; index[k++] = p + 1; }
     if (closes(s)) { index[k++] = at + n - 1; index[k++] = at; }
     at += n;
     ends[rank + 1] = k;
   }
-  return { positions, t, colors: gathered, index, ends, strands };
+  return { positions, t, colors: colors ? gatherRankedColors(offsets, order, strands, colors) : null, index, ends, strands };
 }
 
 /**
@@ -188,8 +200,8 @@ export function createFastStrands(buffers: StrandBuffers, hashes = strandHashes(
   });
   let fullIndex: RankedIndex | null = built?.index && built.ends ? { index: built.index, ends: built.ends } : null;
   let colors: Uint8Array | null = null;
-  /** What the geometry holds: every strand (the buffers themselves) or the first `capacity` ranked ones. */
-  let capacity = 0;
+  /** What the geometry holds: every strand (the buffers themselves) or the first `capacity` ranked ones; −1: nothing yet. */
+  let capacity = -1;
   let ends: Uint32Array = new Uint32Array(1);
   let geometry = new THREE.BufferGeometry();
   const object = new THREE.LineSegments(geometry, material);
@@ -222,7 +234,7 @@ export function createFastStrands(buffers: StrandBuffers, hashes = strandHashes(
   };
   const countAt = (p: number) => (p >= 100 ? total : prefixCount(hashes, order, p));
   const fit = (count: number): void => {
-    if (count <= capacity && (capacity === total || count * 4 >= capacity) && geometry.getIndex()) return;
+    if (count <= capacity && (capacity === total || count * 4 >= capacity)) return;
     const room = Math.ceil(count * 1.5);
     build(room >= PREFIX_SHARE * total ? total : room);
   };
@@ -244,7 +256,7 @@ export function createFastStrands(buffers: StrandBuffers, hashes = strandHashes(
       if (capacity === total) {
         setPointColors(geometry, bytes, (array) => new THREE.BufferAttribute(array, 4, true));
       } else {
-        const gathered = gatherRankedPrefix(buffers, order, capacity, bytes).colors!;
+        const gathered = gatherRankedColors(buffers.offsets, order, capacity, bytes);
         setPointColors(geometry, gathered, (array) => new THREE.BufferAttribute(array, 4, true));
       }
     },
