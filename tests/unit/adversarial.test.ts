@@ -61,13 +61,14 @@ const tmp = mkdtempSync(join(tmpdir(), 'hairtubes-adversarial-'));
 afterAll(() => rmSync(tmp, { recursive: true, force: true }));
 
 // The stated seconds bound the child's CPU time (user + system: what the case takes on an idle core, the CLI's
-// start of about 0.7 s included), with half to spare: CPU time too grows on a busy machine (shared caches and
-// cores: the 3,000 pieces at 20 hairs measured 4.6 s at a load of 3, 5.8 s at a load of 5). Its wall time depends on what else the shared machine
+// start of about 0.7 s included), with as much again to spare: CPU time too grows on a busy machine (shared caches
+// and cores: the 3,000 pieces at 20 hairs measured 4.6 s at a load of 3, 5.8 s at a load of 5, and 7.7 s in a
+// clean-clone npm test, over the 1.5 × first allowed). Its wall time depends on what else the shared machine
 // (2 cores; a lead and two helpers building and running e2e beside this file's two children) runs: measured up to
 // 4.3 × the CPU time at a load of 7, so it may reach six times the stated seconds (a case that blocks without
 // computing fails there; one that never ends is killed after KILL_AFTER_MS).
 // Memory does not depend on the load; the bound holds with a quarter to spare for V8's and the allocator's slack.
-const CPU_MARGIN = 1.5;
+const CPU_MARGIN = 2;
 const WALL_MARGIN = 6;
 const MEMORY_MARGIN = 1.25;
 // Two children at a time: one per core (more only queue for the CPU and inflate every case's wall time).
