@@ -63,14 +63,22 @@ async function exportGlb(scene: THREE.Object3D, binary: boolean): Promise<Uint8A
 }
 
 describe('loaders: OBJ and PLY pass through', () => {
-  it('hands OBJ bytes to the core unchanged', async () => {
+  it('hands a dropped OBJ to the workers as the file itself, unread (the page never copies its bytes)', async () => {
     const text = 'v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n';
-    const source = await readDroppedFile(fileOf('lock.OBJ', text));
-    expect(source.kind).toBe('file');
-    if (source.kind !== 'file') return;
-    expect(source.format).toBe('obj');
-    expect(source.name).toBe('lock.OBJ');
-    expect(new TextDecoder().decode(source.bytes)).toBe(text);
+    const file = fileOf('lock.OBJ', text);
+    const source = await readDroppedFile(file);
+    expect(source).toMatchObject({ kind: 'blob', format: 'obj', name: 'lock.OBJ' });
+    if (source.kind !== 'blob') return;
+    expect(source.blob).toBe(file);
+    expect(await source.blob.text()).toBe(text);
+    expect(await readDroppedFile(fileOf('a.ply', 'ply\n'))).toMatchObject({ kind: 'blob', format: 'ply' });
+  });
+
+  it('hands OBJ bytes (automation, samples, links) to the core unchanged', async () => {
+    const bytes = enc.encode('v 0 0 0\n');
+    const source = await meshSourceFromBytes('lock.obj', bytes);
+    expect(source).toMatchObject({ kind: 'file', format: 'obj' });
+    if (source.kind === 'file') expect(source.bytes).toBe(bytes);
   });
 
   it('hands PLY bytes to the core with format ply', async () => {

@@ -1,7 +1,7 @@
 // The local mesh store (in-memory backend: Node has no IndexedDB): fingerprints, LRU eviction by size, and the
 // "is this the file the link expects" check.
 import { describe, expect, it } from 'vitest';
-import { checkDroppedFile, checkMeshMatch, createMeshStore, hashBytes, memoryBackend } from '../../web/app/link/meshStore';
+import { checkDroppedFile, checkMeshMatch, createMeshStore, hashBlob, hashBytes, memoryBackend } from '../../web/app/link/meshStore';
 
 const bytes = (n: number, fill = 1): Uint8Array => new Uint8Array(n).fill(fill);
 const ABC_SHA256 = 'ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad';
@@ -55,6 +55,18 @@ describe('mesh store: save and load', () => {
     new Uint8Array(loaded!.data)[0] = 0;  // nor is a loaded one
     expect(new TextDecoder().decode((await store.loadMesh(ABC_SHA256))!.data)).toBe('abc');
     expect(await store.loadMesh('0'.repeat(64))).toBeNull();
+  });
+
+  it('stores a Blob (a dropped file) as it is: hashed unless the hash is given, loaded back as bytes', async () => {
+    const store = createMeshStore({ indexedDB: null, now: clock() });
+    expect(await hashBlob(new Blob(['abc']))).toBe(ABC_SHA256);
+    const saved = await store.saveMesh('drop.obj', new File(['abc'], 'drop.obj'));
+    expect(saved).toEqual({ name: 'drop.obj', bytes: 3, sha256: ABC_SHA256, stored: true, evicted: [] });
+    expect(new TextDecoder().decode((await store.loadMesh(ABC_SHA256))!.data)).toBe('abc');
+    // The caller's hash (already computed for the link) is the key; no second digest.
+    const given = 'f'.repeat(64);
+    expect(await store.saveMesh('other.obj', new Blob(['xyz']), given.toUpperCase())).toMatchObject({ sha256: given, bytes: 3 });
+    expect(new TextDecoder().decode((await store.loadMesh(given))!.data)).toBe('xyz');
   });
 
   it('keeps one record per contents (the latest name, the first savedAt)', async () => {

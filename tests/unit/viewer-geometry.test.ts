@@ -6,7 +6,7 @@ import type { StrandBuffers } from '../../web/core/session';
 import { buildRankedSegmentIndex, createFastStrands } from '../../web/viewer/strandsFast';
 import { STRAND_PERIODIC } from '../../web/io/strandData';
 import { closingSegments, createShadedStrands, segmentHashes } from '../../web/viewer/strandsShaded';
-import { rankByHash, strandHashes } from '../../web/viewer/displaySubset';
+import { rankByHash, strandHash, strandHashes } from '../../web/viewer/displaySubset';
 import { DebugLayerSet, mergeFields, mergePolylines, mergeTubeFields, polylineSegments } from '../../web/viewer/debugLayers';
 import { concatBuffers } from '../../web/core/strandBuffers';
 
@@ -230,6 +230,14 @@ describe('display subset', () => {
     expect(first20).toEqual(at20);
   });
 
+  it('ranks by ascending hash, ties by strand index, as a comparator sort does (0 and values just below 1 too)', () => {
+    const h = new Float32Array(5000);
+    for (let s = 0; s < h.length; s++) h[s] = s % 7 === 0 ? 0.5 : s % 11 === 0 ? 0 : s % 13 === 0 ? 0.99999994 : Math.fround(strandHash(9, s));
+    const expected = Array.from(h.keys()).sort((a, b) => h[a] - h[b] || a - b);
+    expect([...rankByHash(h)]).toEqual(expected);
+    expect([...rankByHash(h.subarray(1000, 1010))]).toEqual(Array.from({ length: 10 }, (_, i) => i).sort((a, b) => h[1000 + a] - h[1000 + b] || a - b));
+  });
+
   it('depends on (tube, index in tube), not on other tubes', () => {
     const alone = strandHashes(new Uint32Array(4000).fill(3));
     expect([...alone.subarray(0, 50)]).toEqual([...hashes.subarray(3 * 4000, 3 * 4000 + 50)]);
@@ -269,15 +277,40 @@ describe('debug layers and buffer helpers', () => {
     expect([...byTube]).toEqual([0.25, 0.5, NaN, 0.75]);
   });
 
-  it('root/tip markers share the strand positions', () => {
+  it('root/tip markers share the strand positions, built when first shown', () => {
     const buffers = twoStrands();
     const layers = new DebugLayerSet();
     layers.setStrands(buffers);
+    expect(layers.group.children).toHaveLength(0); // off by default: nothing built
+    layers.setVisibility({ isolines: false, rings: false, medialAxes: false, rootTipMarkers: true });
     const points = layers.group.children.filter((c): c is THREE.Points => c instanceof THREE.Points);
     expect(points).toHaveLength(2);
     expect(points[0].geometry.getAttribute('position').array).toBe(buffers.positions);
     expect([...points[0].geometry.getIndex()!.array]).toEqual([0, 3]);
     expect([...points[1].geometry.getIndex()!.array]).toEqual([2, 6]);
+  });
+
+  it('isolines and rings of every tube merge into one layer each, built only when shown, dropped by a new groom', () => {
+    const layers = new DebugLayerSet();
+    const tube = (id: number, x: number) => ({
+      tube: id,
+      debug: {
+        isolinePoints: new Float32Array([x, 0, 0, x, 1, 0, x, 2, 0]), isolineOffsets: new Uint32Array([0, 3]),
+        ringPoints: new Float32Array([x, 0, 0, x + 1, 0, 0, x, 0, 1]), ringOffsets: new Uint32Array([0, 3]),
+        medialPoints: new Float32Array(0), medialOffsets: new Uint32Array([0]),
+      },
+    }) as unknown as Parameters<DebugLayerSet['setTubes']>[0][number];
+    layers.setTubes([tube(0, 0), tube(3, 10)]);
+    expect(layers.group.children).toHaveLength(0);
+    layers.setVisibility({ isolines: true, rings: true, medialAxes: true, rootTipMarkers: false });
+    const lines = layers.group.children as THREE.LineSegments[];
+    expect(lines).toHaveLength(2); // no medial axes: no layer
+    const [iso, rings] = lines;
+    expect([...(iso.geometry.getAttribute('position').array as Float32Array)].filter((_, i) => i % 3 === 0)).toEqual([0, 0, 0, 10, 10, 10]);
+    expect([...iso.geometry.getIndex()!.array]).toEqual([0, 1, 1, 2, 3, 4, 4, 5]); // open polylines
+    expect(rings.geometry.getIndex()!.count).toBe(12); // closed: 3 segments per ring
+    layers.setTubes([tube(0, 5)]);
+    expect((layers.group.children[0] as THREE.LineSegments).geometry.getAttribute('position').array[0]).toBe(5);
   });
 
   it('concatenates strand buffers with rebased offsets', () => {
@@ -307,6 +340,21 @@ describe('bounds (web/viewer/bounds.ts)', () => {
     setBoundingSphere(h, p);
     expect(h.boundingSphere!.radius).toBe(ours.radius);
     expect(geometrySphere(new Float32Array(0))).toBeNull();
+  });
+
+  it('sphereSteps computes the same spheres in several steps, then both answer from its cache', async () => {
+    const { boxSphere, geometrySphere, sphereSteps } = await import('../../web/viewer/bounds');
+    const make = () => new Float32Array(3000).map((_, i) => Math.cos(i * 7.31) * 11 + (i % 3));
+    const once = geometrySphere(make())!;
+    const p = make();
+    const steps = sphereSteps(p, 64);
+    let yields = 0;
+    while (!steps.next().done) yields++;
+    expect(yields).toBe(2 * (Math.ceil(1000 / 64) - 1)); // box pass, then farthest-point pass
+    p.fill(0); // from the cache now, not the values
+    expect(geometrySphere(p)!.center.toArray()).toEqual(once.center.toArray());
+    expect(geometrySphere(p)!.radius).toBe(once.radius);
+    expect(boxSphere(p)!.radius).toBeGreaterThan(0);
   });
 });
 

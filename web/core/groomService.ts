@@ -14,6 +14,8 @@ import type {
 /** A mesh as the app hands it over: file bytes the core parses (OBJ, PLY) or indexed triangles (glTF via three.js). */
 export type MeshSource =
   | { kind: 'file'; name: string; format: 'obj' | 'ply'; bytes: Uint8Array }
+  /** A dropped file, not read on the main thread: each worker reads it (a Blob crosses to a worker by reference). */
+  | { kind: 'blob'; name: string; format: 'obj' | 'ply'; blob: Blob }
   | {
       kind: 'indexed';
       name: string;

@@ -83,6 +83,8 @@ export class Handler {
       const source = message.source;
       if (source.kind === 'file') {
         s.loadMesh(source.bytes, source.format);
+      } else if (source.kind === 'blob') {
+        throw new HairtubesError('invalid-argument', 'load: a blob source must be read first (worker.ts does)');
       } else {
         s.loadIndexed(source.positions, source.indices, undefined, source.uvs, source.colors);
       }

@@ -713,6 +713,10 @@ class Pool implements GroomService {
 }
 
 function copySource(source: MeshSource): MeshSource {
+  if (source.kind === 'blob') {
+    if (!(source.blob instanceof Blob)) throw new HairtubesError('invalid-argument', 'load: blob must be a Blob');
+    return source; // immutable: shared, never copied (a 60 MB drop cost 220 ms of main thread in copies)
+  }
   if (source.kind === 'file') {
     if (!(source.bytes instanceof Uint8Array)) throw new HairtubesError('invalid-argument', 'load: bytes must be a Uint8Array');
     return { ...source, bytes: source.bytes.slice() };
@@ -728,6 +732,7 @@ function copySource(source: MeshSource): MeshSource {
 
 function sourceBytes(source: MeshSource): number {
   if (source.kind === 'file') return source.bytes.byteLength;
+  if (source.kind === 'blob') return source.blob.size;
   return source.positions.byteLength + source.indices.byteLength + (source.uvs?.byteLength ?? 0) + (source.colors?.byteLength ?? 0);
 }
 

@@ -39,10 +39,31 @@ const handler: Promise<Handler | null> = loadCoreBrowser().then(
   },
 );
 
-// Chained so messages are handled in arrival order even while the core loads; a groom's loop yields between
-// tubes, so the next message's handling starts while the stale job is parked (and stops it).
+/** A load of a Blob (a dropped file) with the blob read into bytes here, off the main thread. */
+async function readBlob(message: MainToWorker): Promise<MainToWorker> {
+  if (message.type !== 'load' || message.source.kind !== 'blob') return message;
+  const { name, format, blob } = message.source;
+  return { ...message, source: { kind: 'file', name, format, bytes: new Uint8Array(await blob.arrayBuffer()) } };
+}
+
+// Chained so messages are handled in arrival order even while the core loads or a dropped file is read; a groom's
+// loop yields between tubes (its promise is not awaited), so the next message's handling starts while the stale
+// job is parked (and stops it).
+let chain: Promise<Handler | null> = handler;
 scope.addEventListener('message', (event) => {
-  void handler.then((h) => h?.handle(event.data));
+  chain = chain.then(async (h) => {
+    if (!h) return h;
+    let message: MainToWorker;
+    try {
+      message = await readBlob(event.data);
+    } catch (error) {
+      const id = event.data.type === 'load' ? event.data.id : -1;
+      post({ type: 'error', id, error: { code: 'invalid-argument', message: `could not read the file: ${error instanceof Error ? error.message : String(error)}`, tube: -1 } });
+      return h;
+    }
+    void h.handle(message);
+    return h;
+  });
 });
 
 scope.addEventListener('unhandledrejection', (event) => {

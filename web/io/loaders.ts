@@ -47,8 +47,10 @@ export async function readDroppedFile(file: File): Promise<MeshSource> {
   checkSize(file.name, file.size);
   const ext = extensionOf(file.name);
   if (!(SUPPORTED_EXTENSIONS as readonly string[]).includes(ext)) throw unsupported(file.name);
-  const bytes = new Uint8Array(await file.arrayBuffer());
-  return meshSourceFromBytes(file.name, bytes);
+  // An OBJ or PLY is not read here: the workers read it (a Blob crosses to a worker by reference), so a big file
+  // costs the page's main thread nothing. Other formats are converted here.
+  if (ext === 'obj' || ext === 'ply') return { kind: 'blob', name: file.name, format: ext, blob: file };
+  return meshSourceFromBytes(file.name, new Uint8Array(await file.arrayBuffer()));
 }
 
 /** The same from a name and bytes (automation, samples). */

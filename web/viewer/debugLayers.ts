@@ -1,5 +1,7 @@
 // Debug layers: the traced isolines, the final rings, the medial axes (polylines as line segments) and root/tip
 // markers (Points over the strand positions themselves, indexed by the strand offsets: no copy).
+// Each layer is built when it is first shown, not per groom: merging a 1,000-tube groom's isolines, rings and axes
+// took 280 ms of main thread after every groom, for layers that are off by default.
 import * as THREE from 'three';
 import { setBoundingSphere } from './bounds';
 import type { StrandBuffers, DebugLayers as CoreDebugLayers } from '../core/session';
@@ -90,6 +92,10 @@ export class DebugLayerSet {
   private roots: THREE.Points | null = null;
   private tips: THREE.Points | null = null;
   private visibility: DebugVisibility = { isolines: false, rings: false, medialAxes: false, rootTipMarkers: false };
+  /** What the layers are built from; a layer not built yet (null above) is built from these when shown. */
+  private tubes: TubeDebug[] = [];
+  private strands: StrandBuffers | null = null;
+  private built = { isolines: false, rings: false, medial: false, markers: false };
   private readonly materials = {
     isolines: new THREE.LineBasicMaterial({ color: 0x9ad0ff, transparent: true, opacity: 0.7, depthTest: true }),
     rings: new THREE.LineBasicMaterial({ color: 0xffc86b, transparent: true, opacity: 0.85 }),
@@ -104,10 +110,8 @@ export class DebugLayerSet {
 
   /** Layers from the tubes of one groom (tubes without debug are skipped). */
   setTubes(tubes: TubeResult[]): void {
-    const debugs = tubes.map((t) => t.debug).filter((d): d is TubeDebug => !!d);
-    this.replace('isolines', this.lines(debugs.map((d) => ({ points: d.isolinePoints, offsets: d.isolineOffsets })), false, this.materials.isolines));
-    this.replace('rings', this.lines(debugs.map((d) => ({ points: d.ringPoints, offsets: d.ringOffsets })), true, this.materials.rings));
-    this.replace('medial', this.lines(debugs.map((d) => ({ points: d.medialPoints, offsets: d.medialOffsets })), false, this.materials.medial));
+    this.tubes = tubes.map((t) => t.debug).filter((d): d is TubeDebug => !!d);
+    for (const key of ['isolines', 'rings', 'medial'] as const) { this.replace(key, null); this.built[key] = false; }
     this.apply();
   }
 
@@ -117,7 +121,15 @@ export class DebugLayerSet {
       const object = this[key];
       if (object) { this.group.remove(object); object.geometry.dispose(); this[key] = null; }
     }
-    if (!buffers || buffers.offsets.length < 2) { this.apply(); return; }
+    this.strands = buffers;
+    this.built.markers = false;
+    this.apply();
+  }
+
+  private buildMarkers(): void {
+    this.built.markers = true;
+    const buffers = this.strands;
+    if (!buffers || buffers.offsets.length < 2) return;
     const strands = buffers.offsets.length - 1;
     const position = new THREE.BufferAttribute(buffers.positions, 3);
     const rootIndex = new Uint32Array(strands);
@@ -138,7 +150,14 @@ export class DebugLayerSet {
     this.roots = make(rootIndex, this.materials.roots);
     this.tips = make(tipIndex, this.materials.tips);
     this.group.add(this.roots, this.tips);
-    this.apply();
+  }
+
+  private buildLines(key: 'isolines' | 'rings' | 'medial'): void {
+    this.built[key] = true;
+    const d = this.tubes;
+    if (key === 'isolines') this.replace(key, this.lines(d.map((t) => ({ points: t.isolinePoints, offsets: t.isolineOffsets })), false, this.materials.isolines));
+    if (key === 'rings') this.replace(key, this.lines(d.map((t) => ({ points: t.ringPoints, offsets: t.ringOffsets })), true, this.materials.rings));
+    if (key === 'medial') this.replace(key, this.lines(d.map((t) => ({ points: t.medialPoints, offsets: t.medialOffsets })), false, this.materials.medial));
   }
 
   setVisibility(visibility: DebugVisibility): void {
@@ -171,6 +190,11 @@ export class DebugLayerSet {
   }
 
   private apply(): void {
+    const v = this.visibility;
+    if (v.isolines && !this.built.isolines) this.buildLines('isolines');
+    if (v.rings && !this.built.rings) this.buildLines('rings');
+    if (v.medialAxes && !this.built.medial) this.buildLines('medial');
+    if (v.rootTipMarkers && !this.built.markers) this.buildMarkers();
     if (this.isolines) this.isolines.visible = this.visibility.isolines;
     if (this.rings) this.rings.visible = this.visibility.rings;
     if (this.medial) this.medial.visible = this.visibility.medialAxes;

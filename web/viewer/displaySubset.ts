@@ -55,10 +55,26 @@ export function subsetAt(hashes: Float32Array, percent: number): Uint32Array {
   return out;
 }
 
-/** Strand order by ascending hash: the subset at any percentage is a prefix of it. */
+/** Strands up to which rankByHash sorts packed keys: 2²² strand indices beside the 30 bits of a hash below 1. */
+const PACKED_STRANDS = 1 << 22;
+
+/**
+ * Strand order by ascending hash, ties by strand: the subset at any percentage is a prefix of it. A non-negative
+ * float32's bits order as its value, so (bits · 2²² + strand) is an exact double key that a native numeric sort
+ * orders; a comparator sort took 210 ms of main thread for 200,000 strands.
+ */
 export function rankByHash(hashes: Float32Array): Uint32Array {
-  const order = new Uint32Array(hashes.length);
-  for (let s = 0; s < order.length; s++) order[s] = s;
+  const n = hashes.length;
+  const order = new Uint32Array(n);
+  if (n < PACKED_STRANDS) {
+    const bits = new Uint32Array(hashes.buffer, hashes.byteOffset, n);
+    const keys = new Float64Array(n);
+    for (let s = 0; s < n; s++) keys[s] = bits[s] * PACKED_STRANDS + s;
+    keys.sort();
+    for (let k = 0; k < n; k++) order[k] = keys[k] % PACKED_STRANDS;
+    return order;
+  }
+  for (let s = 0; s < n; s++) order[s] = s;
   order.sort((a, b) => hashes[a] - hashes[b] || a - b);
   return order;
 }

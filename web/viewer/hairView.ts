@@ -6,7 +6,7 @@
 import * as THREE from 'three';
 import type { StrandBuffers } from '../core/session';
 import type { ColorSource, DisplaySettings } from './displayTypes';
-import { boxSphere } from './bounds';
+import { boxSphere, sphereSteps } from './bounds';
 import { strandHashes } from './displaySubset';
 import { colorShading, pointColorBytes, resolveStrandColors, type StrandTexture } from './strandColors';
 import { macrotask } from '../core/macrotask';
@@ -73,6 +73,11 @@ export class HairView {
     return this.buffers;
   }
 
+  /** The fast renderer's lines when they are on screen (the viewport draws them progressively on software). */
+  get lines(): THREE.LineSegments | null {
+    return this.fast && this.fast.object.visible ? this.fast.object : null;
+  }
+
   setBuffers(buffers: StrandBuffers | null): void {
     this.building++;
     this.swap(buffers, buffers && buffers.offsets.length > 1 ? strandHashes(buffers.tube) : null, undefined);
@@ -90,7 +95,12 @@ export class HairView {
     }
     const mine = ++this.building;
     const hashes = strandHashes(buffers.tube);
-    const steps = fastStrandsIndexSteps(buffers, hashes, this.shownPercent(buffers));
+    const percent = this.shownPercent(buffers);
+    // The bounding sphere (cached per buffer) and the rank order and index, all in slices.
+    const steps = (function* () {
+      yield* sphereSteps(buffers.positions);
+      return yield* fastStrandsIndexSteps(buffers, hashes, percent);
+    })();
     let sliceStart = performance.now();
     let built: FastIndex | undefined;
     for (;;) {

@@ -1,8 +1,51 @@
 // The viewport: renderer, camera, orbit controls, a three-point light for the mesh, resize, framing on the groom's
 // bounding sphere, and a render-on-demand loop (a still view costs nothing; the frame rate readout counts frames
 // actually drawn while something moves).
+// On a software rasterizer (SwiftShader, llvmpipe) a frame of many lines takes seconds, and the page's main thread
+// waits for it (the compositor reads the canvas back). There the hair lines are drawn progressively: the first
+// frame draws the scene with the first SOFTWARE_SEGMENTS_PER_FRAME segments, each next frame adds as many on top
+// of the kept drawing buffer, until all are drawn. Strands are in display-subset rank order (a stable random
+// subset), so the picture fills in evenly rather than tube by tube.
 import * as THREE from 'three';
 import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
+
+/**
+ * Line segments a software rasterizer draws in the first progressive frame. Measured in headless Chromium on
+ * SwiftShader (2 cores, antialiasing off): 25,000 segments in 57 ms, 50,000 in 132 ms; with antialiasing about
+ * 2.5× that. Later frames scale it to PROGRESSIVE_FRAME_MS from the time the last one took (a busy machine
+ * draws fewer per frame).
+ */
+export const SOFTWARE_SEGMENTS_PER_FRAME = 20_000;
+/** What one progressive frame should cost on the main thread (the compositor waits for the rasterizer). */
+export const PROGRESSIVE_FRAME_MS = 50;
+const MIN_SEGMENTS_PER_FRAME = 1_000;
+const MAX_SEGMENTS_PER_FRAME = 200_000;
+
+/** Whether a WebGL renderer name is a software rasterizer's. */
+export function isSoftwareRendererName(name: string): boolean {
+  return /swiftshader|llvmpipe|software|softpipe/i.test(name);
+}
+
+/** The renderer name a fresh WebGL2 context reports (asked before the real one exists: antialiasing depends on it). */
+function probeRendererName(): string {
+  const canvas = document.createElement('canvas');
+  const gl = canvas.getContext('webgl2') ?? canvas.getContext('webgl');
+  if (!gl) return '';
+  const info = gl.getExtension('WEBGL_debug_renderer_info');
+  const name = String(info ? gl.getParameter(info.UNMASKED_RENDERER_WEBGL) : gl.getParameter(gl.RENDERER));
+  gl.getExtension('WEBGL_lose_context')?.loseContext();
+  return name;
+}
+
+/** What the progressive frames still have to draw of the lines on screen (index elements). */
+interface Refinement {
+  lines: THREE.LineSegments;
+  /** The draw range the owner set (restored after every frame). */
+  start: number;
+  count: number;
+  next: number;
+  end: number;
+}
 
 export class Viewport {
   readonly renderer: THREE.WebGLRenderer;
@@ -17,10 +60,23 @@ export class Viewport {
   private sized = false;
   private beforeRender: Array<() => void> = [];
   private running = true;
+  /** A software rasterizer: no antialiasing, pixel ratio 1, lines drawn progressively. */
+  readonly software: boolean;
+  /** The lines to draw progressively on a software rasterizer (the fast strands), or null. */
+  progressiveLines: (() => THREE.LineSegments | null) | null = null;
+  /** Segments per progressive frame (SOFTWARE_SEGMENTS_PER_FRAME at first, then fitted to PROGRESSIVE_FRAME_MS). */
+  segmentsPerFrame = SOFTWARE_SEGMENTS_PER_FRAME;
+  private refinement: Refinement | null = null;
+  /** When the last progressive frame was issued (its cost shows as the gap to the next animation frame). */
+  private progressiveAt = 0;
 
   constructor(readonly container: HTMLElement) {
-    this.renderer = new THREE.WebGLRenderer({ antialias: true, powerPreference: 'high-performance' });
-    this.renderer.setPixelRatio(Math.min(window.devicePixelRatio || 1, 2));
+    this.software = isSoftwareRendererName(probeRendererName());
+    // Software: 4× multisampling costs 2.5× per line, and the kept drawing buffer is what the next frame adds to.
+    this.renderer = new THREE.WebGLRenderer({
+      antialias: !this.software, preserveDrawingBuffer: this.software, powerPreference: 'high-performance',
+    });
+    this.renderer.setPixelRatio(this.software ? 1 : Math.min(window.devicePixelRatio || 1, 2));
     this.renderer.setClearColor(0x1b1d21, 1);
     this.renderer.domElement.className = 'viewport-canvas';
     container.append(this.renderer.domElement);
@@ -134,10 +190,12 @@ export class Viewport {
    * full groom take tens of seconds per frame, so the app starts in the line mode instead.
    */
   isSoftwareRenderer(): boolean {
-    const gl = this.renderer.getContext();
-    const info = gl.getExtension('WEBGL_debug_renderer_info');
-    const name = String(info ? gl.getParameter(info.UNMASKED_RENDERER_WEBGL) : gl.getParameter(gl.RENDERER));
-    return /swiftshader|llvmpipe|software|softpipe/i.test(name);
+    return this.software;
+  }
+
+  /** Whether progressive frames are still adding lines (the picture is not complete yet). */
+  get refining(): boolean {
+    return this.refinement !== null;
   }
 
   dispose(): void {
@@ -150,10 +208,100 @@ export class Viewport {
     if (!this.running) return;
     requestAnimationFrame(this.loop);
     if (this.controls.update()) this.needsRender = true;
-    if (!this.needsRender) return;
-    this.needsRender = false;
-    for (const listener of this.beforeRender) listener();
-    this.renderer.render(this.scene, this.camera);
+    if (this.needsRender) {
+      this.needsRender = false;
+      for (const listener of this.beforeRender) listener();
+      this.renderFirst();
+    } else if (this.refinement) {
+      this.fitBudget(performance.now() - this.progressiveAt);
+      this.renderNext(this.refinement);
+    } else {
+      return;
+    }
     this.frameTimes.push(performance.now());
+    if (this.refinement) this.progressiveAt = performance.now();
   };
+
+  /** Scale the segments per frame so a frame costs about PROGRESSIVE_FRAME_MS (at most ×2 or ÷2 per frame). */
+  private fitBudget(lastFrameMs: number): void {
+    if (!(lastFrameMs > 0)) return;
+    const factor = Math.min(2, Math.max(0.5, PROGRESSIVE_FRAME_MS / lastFrameMs));
+    this.segmentsPerFrame = Math.round(Math.min(MAX_SEGMENTS_PER_FRAME, Math.max(MIN_SEGMENTS_PER_FRAME, this.segmentsPerFrame * factor)));
+  }
+
+  /** A whole frame; with too many lines for one software frame, the scene with their first part only. */
+  private renderFirst(): void {
+    this.refinement = null;
+    const lines = this.software ? this.progressiveLines?.() ?? null : null;
+    const range = lines && lines.visible ? drawnRange(lines) : null;
+    const budget = 2 * Math.max(1, Math.floor(this.segmentsPerFrame));
+    if (!lines || !range || range.count <= budget) {
+      this.renderer.render(this.scene, this.camera);
+      return;
+    }
+    // Translucent layers blend over the hair: they are drawn with its last part.
+    const hidden = this.hide((o) => isTranslucent(o));
+    lines.geometry.setDrawRange(range.start, budget);
+    this.renderer.render(this.scene, this.camera);
+    lines.geometry.setDrawRange(range.start, range.owner);
+    this.show(hidden);
+    this.refinement = { lines, start: range.start, count: range.owner, next: range.start + budget, end: range.start + range.count };
+  }
+
+  /** The next part of the lines, on top of the kept picture (nothing else redrawn but translucent layers, last). */
+  private renderNext(r: Refinement): void {
+    const g = r.lines.geometry;
+    // The owner changed the lines (display %, new hair) without asking for a frame: start over.
+    if (!r.lines.parent || !r.lines.visible || g.drawRange.start !== r.start || g.drawRange.count !== r.count) {
+      this.renderFirst();
+      return;
+    }
+    const count = Math.min(2 * Math.max(1, Math.floor(this.segmentsPerFrame)), r.end - r.next);
+    const last = r.next + count >= r.end;
+    const hidden = this.hide((o) => o !== r.lines && !(last && isTranslucent(o)));
+    g.setDrawRange(r.next, count);
+    this.renderer.autoClear = false;
+    try {
+      this.renderer.render(this.scene, this.camera);
+    } finally {
+      this.renderer.autoClear = true;
+      g.setDrawRange(r.start, r.count);
+      this.show(hidden);
+    }
+    r.next += count;
+    if (last) this.refinement = null;
+  }
+
+  /** Hide the visible drawables of the content that `pick` selects; returns them for show(). */
+  private hide(pick: (o: THREE.Object3D) => boolean): THREE.Object3D[] {
+    const hidden: THREE.Object3D[] = [];
+    this.content.traverseVisible((o) => {
+      if (isDrawable(o) && pick(o)) hidden.push(o);
+    });
+    for (const o of hidden) o.visible = false;
+    return hidden;
+  }
+
+  private show(hidden: THREE.Object3D[]): void {
+    for (const o of hidden) o.visible = true;
+  }
+}
+
+function isDrawable(o: THREE.Object3D): o is THREE.Mesh | THREE.Line | THREE.Points {
+  return (o as THREE.Mesh).isMesh === true || (o as THREE.Line).isLine === true || (o as THREE.Points).isPoints === true;
+}
+
+function isTranslucent(o: THREE.Object3D): boolean {
+  if (!isDrawable(o)) return false;
+  const m = o.material;
+  return Array.isArray(m) ? m.some((x) => x.transparent) : m.transparent;
+}
+
+/** The index elements a line object draws: its draw range clipped to its index (owner: the range's own count). */
+function drawnRange(lines: THREE.LineSegments): { start: number; count: number; owner: number } | null {
+  const g = lines.geometry;
+  const total = g.index ? g.index.count : g.getAttribute('position')?.count ?? 0;
+  const start = Math.max(0, g.drawRange.start);
+  const count = Math.max(0, Math.min(total, start + g.drawRange.count) - start);
+  return count > 0 ? { start, count: count - (count % 2), owner: g.drawRange.count } : null;
 }

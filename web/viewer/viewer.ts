@@ -30,6 +30,7 @@ export class Viewer {
     this.viewport = new Viewport(container);
     this.hair = new HairView(display);
     if (this.viewport.isSoftwareRenderer()) this.hair.strandCap = SOFTWARE_STRAND_CAP;
+    this.viewport.progressiveLines = () => this.hair.lines;
     this.viewport.content.add(this.mesh.group, this.hair.group, this.debug.group, this.fracture.group, this.education.group);
     this.viewport.onResize((_w, h) => this.hair.setViewportHeight(h));
     attachPicking(this.viewport.renderer.domElement, this.viewport.camera,

@@ -36,7 +36,9 @@ export class FakeService implements GroomService {
   constructor(public tubes = 2) {}
 
   async load(source: MeshSource): Promise<LoadResult> {
-    if (source.kind === 'file' && new TextDecoder().decode(source.bytes) === 'bad') throw new Error('parse-error: line 1');
+    // A dropped OBJ/PLY comes as a Blob (the page never reads it; the real workers do).
+    const text = source.kind === 'file' ? new TextDecoder().decode(source.bytes) : source.kind === 'blob' ? await source.blob.text() : '';
+    if (text === 'bad') throw new Error('parse-error: line 1');
     this.loads++;
     // One boundary loop each: the load-time report cannot tell a card from a closed tip ('unknown').
     const tubes = Array.from({ length: this.tubes }, (_, id) => ({

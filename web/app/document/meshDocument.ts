@@ -4,11 +4,11 @@
 // A link that names a local file this machine does not have waits for the user to drop it (awaited file): then its
 // per-tube settings (flip, per-tube fracture cells) are put back, if it is the same file.
 import type { LoadResult, MeshSource } from '../../core/groomService';
-import { checkSize, LoadError, meshSourceFromBytes } from '../../io/loaders';
+import { checkSize, LoadError, meshSourceFromBytes, readDroppedFile } from '../../io/loaders';
 import { normalizeColorSource, type StrandTexture } from '../../viewer/strandColors';
 import { isTextureName, type TextureImage } from '../../viewer/textureColors';
 import type { LinkSource, LinkState } from '../link/linkSchema';
-import { checkMeshMatch, hashBytes, type MeshMeta, type MeshStore } from '../link/meshStore';
+import { checkMeshMatch, hashBlob, type MeshMeta, type MeshStore } from '../link/meshStore';
 import { meshNameFromUrl } from '../link/meshUrl';
 import { partitionDrop } from '../shell/dropZone';
 import { MESH_SCOPE, type Notices } from '../shell/messages';
@@ -39,6 +39,8 @@ export interface MeshDocumentDeps {
   fetchUrl(url: string): Promise<Uint8Array>;
   meshStore: Pick<MeshStore, 'saveMesh' | 'loadMesh'>;
   decodeTexture(blob: Blob): Promise<TextureImage>;
+  /** SHA-256 of a dropped file; default meshStore.hashBlob (in a worker, in the page). */
+  hashFile?(file: Blob): Promise<string>;
 }
 
 /** The params that name tubes by id: they belong to one mesh. */
@@ -195,20 +197,20 @@ export class MeshDocument {
    */
   private async openDroppedMesh(file: File, keepTexture: boolean): Promise<Stats> {
     const { notices } = this.deps;
-    let bytes: Uint8Array;
     try {
       checkSize(file.name, file.size);
-      bytes = new Uint8Array(await file.arrayBuffer());
     } catch (error) {
       const text = error instanceof LoadError ? error.message : `Could not read "${file.name}": ${errorText(error)}`;
       notices.error(`${text} The current groom is unchanged.`);
       throw error;
     }
+    // The file's bytes never come to this thread for an OBJ or PLY: it is hashed in a worker, read by the groom
+    // workers and stored as a Blob (a 60 MB drop took over a second of main thread in copies and digests).
     let meta: MeshMeta;
     try {
-      meta = { name: file.name, bytes: bytes.byteLength, sha256: await hashBytes(bytes) };
+      meta = { name: file.name, bytes: file.size, sha256: await (this.deps.hashFile ?? hashBlob)(file) };
     } catch {
-      meta = { name: file.name, bytes: bytes.byteLength, sha256: '0'.repeat(64) }; // no crypto.subtle (not https)
+      meta = { name: file.name, bytes: file.size, sha256: '0'.repeat(64) }; // no crypto.subtle (not https)
     }
     const awaited = this.awaited;
     let tubes: OpenOptions['tubes'] = 'clear';
@@ -217,9 +219,10 @@ export class MeshDocument {
       if (match.ok) tubes = awaited;
       else notices.show(`This is not the mesh the link was made with (${match.message}); its per-tube settings are not applied.`, 'warning', 12000);
     }
-    const stats = await this.openMesh(file.name, () => meshSourceFromBytes(file.name, bytes), { kind: 'file', ...meta }, { tubes, keepTexture });
+    const stats = await this.openMesh(file.name, () => readDroppedFile(file), { kind: 'file', ...meta }, { tubes, keepTexture });
     this.awaited = null;
-    void this.deps.meshStore.saveMesh(file.name, bytes).catch(() => {});
+    const known = /^0+$/.test(meta.sha256) ? undefined : meta.sha256;
+    void this.deps.meshStore.saveMesh(file.name, file, known).catch(() => {});
     return stats;
   }
 

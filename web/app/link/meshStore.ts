@@ -42,6 +42,26 @@ export async function hashBytes(data: ArrayBuffer | Uint8Array, subtle: Subtle |
   return toHex(await subtle.digest('SHA-256', bytes as Uint8Array<ArrayBuffer>));
 }
 
+/**
+ * SHA-256 of a Blob (a dropped File), like hashBytes. In a page it is read and digested in a short-lived worker
+ * (hashWorker.ts): the main thread never touches the bytes. Elsewhere (Node, or a `subtle` given) on this thread.
+ */
+export async function hashBlob(blob: Blob, subtle?: Subtle): Promise<string> {
+  if (subtle || typeof Worker === 'undefined' || typeof window === 'undefined') return hashBytes(await blob.arrayBuffer(), subtle);
+  const worker = new Worker(new URL('./hashWorker.ts', import.meta.url), { type: 'module' });
+  try {
+    const reply = await new Promise<{ hex?: string; error?: string }>((resolve, reject) => {
+      worker.onmessage = (event: MessageEvent<{ hex?: string; error?: string }>) => resolve(event.data);
+      worker.onerror = (event) => reject(new Error(event.message || 'the hashing worker failed'));
+      worker.postMessage(blob);
+    });
+    if (reply.hex === undefined) throw new Error(`cannot fingerprint the mesh: ${reply.error ?? 'no answer'}`);
+    return reply.hex;
+  } finally {
+    worker.terminate();
+  }
+}
+
 const count = (n: number): string => n.toLocaleString('en-US');
 const describe = (m: MeshMeta): string => `${m.name} (${count(m.bytes)} bytes${m.sha256 ? `, sha256 ${m.sha256.slice(0, 8)}…` : ''})`;
 
@@ -82,18 +102,22 @@ export interface MeshBackend {
   allMeta(): Promise<MetaRecord[]>;
   getMeta(sha256: string): Promise<MetaRecord | null>;
   getData(sha256: string): Promise<ArrayBuffer | null>;
-  put(meta: MetaRecord, data: ArrayBuffer): Promise<void>;
+  /** A Blob is kept as one (IndexedDB stores it by reference, off the main thread); bytes as given. */
+  put(meta: MetaRecord, data: ArrayBuffer | Blob): Promise<void>;
   putMeta(meta: MetaRecord): Promise<void>;
   delete(sha256: string): Promise<void>;
 }
 
 export function memoryBackend(): MeshBackend {
   const metas = new Map<string, MetaRecord>();
-  const datas = new Map<string, ArrayBuffer>();
+  const datas = new Map<string, ArrayBuffer | Blob>();
   return {
     allMeta: async () => [...metas.values()].map((m) => ({ ...m })),
     getMeta: async (sha) => { const m = metas.get(sha); return m ? { ...m } : null; },
-    getData: async (sha) => datas.get(sha)?.slice(0) ?? null,  // a copy, like IndexedDB: the caller may transfer it
+    getData: async (sha) => {  // a copy, like IndexedDB: the caller may transfer it
+      const data = datas.get(sha);
+      return data === undefined ? null : data instanceof ArrayBuffer ? data.slice(0) : data.arrayBuffer();
+    },
     put: async (meta, data) => { metas.set(meta.sha256, { ...meta }); datas.set(meta.sha256, data); },
     putMeta: async (meta) => { if (metas.has(meta.sha256)) metas.set(meta.sha256, { ...meta }); },
     delete: async (sha) => { metas.delete(sha); datas.delete(sha); },
@@ -149,6 +173,7 @@ export function indexedDbBackend(factory: IDBFactory, dbName = 'hairtubes-meshes
     async getData(sha) {
       const tx = (await db()).transaction(DATA, 'readonly');
       const value = (await request(tx.objectStore(DATA).get(sha))) as unknown;
+      if (value instanceof Blob) return value.arrayBuffer();
       return value instanceof ArrayBuffer ? value : null;
     },
     async put(meta, data) {
@@ -221,7 +246,11 @@ export interface SaveResult extends MeshMeta {
 export interface MeshStore {
   /** 'indexeddb' or 'memory' (the latter forgets on reload; also after IndexedDB failed at run time). */
   readonly kind: 'indexeddb' | 'memory';
-  saveMesh(name: string, data: ArrayBuffer | Uint8Array): Promise<SaveResult>;
+  /**
+   * Keep a mesh's bytes under their SHA-256 (given, when the caller has it already). A Blob (a dropped File) is
+   * stored as it is: no copy, no hash, no serialization on the main thread.
+   */
+  saveMesh(name: string, data: ArrayBuffer | Uint8Array | Blob, sha256?: string): Promise<SaveResult>;
   loadMesh(sha256: string): Promise<StoredMesh | null>;
   listMeshes(): Promise<Array<MeshMeta & { savedAt: number; usedAt: number }>>;
   deleteMesh(sha256: string): Promise<void>;
@@ -253,17 +282,19 @@ export function createMeshStore(options: MeshStoreOptions = {}): MeshStore {
 
   return {
     get kind() { return kind; },
-    saveMesh: (name, data) => serial(async () => {
-      const buffer = ownBuffer(data);
-      const sha256 = await hashBytes(buffer, options.subtle);
-      const meta: MeshMeta = { name, bytes: buffer.byteLength, sha256 };
-      if (buffer.byteLength > cap) return { ...meta, stored: false, evicted: [] };
+    saveMesh: (name, data, known) => serial(async () => {
+      const buffer = data instanceof Blob ? data : ownBuffer(data);
+      const size = buffer instanceof Blob ? buffer.size : buffer.byteLength;
+      const sha256 = known?.toLowerCase()
+        ?? (buffer instanceof Blob ? await hashBlob(buffer, options.subtle) : await hashBytes(buffer, options.subtle));
+      const meta: MeshMeta = { name, bytes: size, sha256 };
+      if (size > cap) return { ...meta, stored: false, evicted: [] };
       const t = now();
       const existing = await backend.getMeta(sha256);
       const record: MetaRecord = { ...meta, savedAt: existing?.savedAt ?? t, usedAt: t };
       // Make room first: least recently used out, never the file being saved.
       const others = (await backend.allMeta()).filter((m) => m.sha256 !== sha256).sort((a, b) => a.usedAt - b.usedAt);
-      let total = others.reduce((sum, m) => sum + m.bytes, 0) + buffer.byteLength;
+      let total = others.reduce((sum, m) => sum + m.bytes, 0) + size;
       const evicted: string[] = [];
       for (const m of others) {
         if (total <= cap) break;
