@@ -6,7 +6,7 @@ import type { StrandBuffers } from '../../web/core/session';
 import { buildRankedSegmentIndex, createFastStrands } from '../../web/viewer/strandsFast';
 import { STRAND_PERIODIC } from '../../web/io/strandData';
 import { closingSegments, createShadedStrands, segmentHashes } from '../../web/viewer/strandsShaded';
-import { rankByHash, strandHash, strandHashes } from '../../web/viewer/displaySubset';
+import { prefixCount, rankByHash, strandHash, strandHashes } from '../../web/viewer/displaySubset';
 import { DebugLayerSet, mergeFields, mergePolylines, mergeTubeFields, polylineSegments } from '../../web/viewer/debugLayers';
 import { concatBuffers } from '../../web/core/strandBuffers';
 
@@ -408,6 +408,40 @@ describe('big hair built between frames (HairView.setBuffersInSlices)', () => {
     await first;
     expect(later.current).toBeNull();
     expect(later.group.children.length).toBe(0);
+  });
+
+  it('at a low display % gathers the shown strands between frames too: the same vertices and index as in one task', async () => {
+    const { HairView } = await import('../../web/viewer/hairView');
+    const { defaultDisplay } = await import('../../web/app/state/state');
+    const { makeStrands } = await import('./support/syntheticStrands');
+    const { fastStrandsIndexSteps, gatherRankedPrefix } = await import('../../web/viewer/strandsFast');
+    const specs = Array.from({ length: 30000 }, (_, s) => ({ tube: Math.floor(s / 3000), points: 2 + (s % 4) }));
+    const buffers = { clump: new Uint32Array(specs.length), ...makeStrands(specs) } as StrandBuffers;
+    const display = { ...defaultDisplay(), mode: 'fast' as const, percent: 20 };
+    const whole = new HairView(display);
+    whole.setBuffers(buffers);
+    const sliced = new HairView(display);
+    await sliced.setBuffersInSlices(buffers, 0, 0);
+    const geometry = (v: InstanceType<typeof HairView>) => (v.group.children[0] as THREE.LineSegments).geometry;
+    for (const name of ['position', 't']) {
+      expect([...(geometry(sliced).getAttribute(name).array as Float32Array)]).toEqual([...(geometry(whole).getAttribute(name).array as Float32Array)]);
+    }
+    expect([...geometry(sliced).getIndex()!.array]).toEqual([...geometry(whole).getIndex()!.array]);
+    expect(geometry(sliced).drawRange.count).toBe(geometry(whole).drawRange.count);
+    // The steps: after the rank order, then one per 4,096 strands gathered (1.5 × the ~6,000 shown: 2 more).
+    const hashes = strandHashes(buffers.tube);
+    const shown = prefixCount(hashes, rankByHash(hashes), 20);
+    expect(shown).toBeGreaterThan(5500);
+    expect(shown).toBeLessThan(6500);
+    const steps = fastStrandsIndexSteps(buffers, hashes, 20);
+    let yields = 0;
+    let step = steps.next();
+    for (; !step.done; step = steps.next()) yields++;
+    const built = step.value;
+    expect(built.index).toBeUndefined();
+    expect(built.prefix!.strands).toBe(Math.ceil(shown * 1.5));
+    expect(yields).toBe(1 + Math.floor((built.prefix!.strands - 1) / 4096));
+    expect([...built.prefix!.positions]).toEqual([...gatherRankedPrefix(buffers, built.order, built.prefix!.strands, null).positions]);
   });
 });
 

@@ -105,20 +105,27 @@ void main() {
 /** The rank order and segment index of fast strands, built ahead (fastStrandsIndexSteps) or by createFastStrands. */
 export interface FastIndex extends Partial<RankedIndex> {
   order: Uint32Array;
+  /** The first ranked strands gathered, without colours. */
+  prefix?: RankedPrefix;
 }
 
 /**
  * What createFastStrands builds before any GL object, as steps (HairView builds a big groom's between frames): the
- * rank order, and the segment index over every point when `percent` shows enough strands to draw the buffers
- * themselves (below that, createFastStrands gathers the shown strands, a pass over them only).
+ * rank order, and either the segment index over every point, when `percent` shows enough strands to draw the
+ * buffers themselves, or the shown strands gathered with their room to grow (no colours: setStrandColors).
  */
 export function* fastStrandsIndexSteps(buffers: StrandBuffers, hashes: Float32Array, percent = 100): Generator<void, FastIndex, void> {
   const order = rankByHash(hashes);
   yield;
-  const count = percent >= 100 ? order.length : prefixCount(hashes, order, percent);
-  if (Math.ceil(count * 1.5) < PREFIX_SHARE * order.length) return { order };
+  const room = roomFor(percent >= 100 ? order.length : prefixCount(hashes, order, percent));
+  if (room < PREFIX_SHARE * order.length) return { order, prefix: yield* gatherRankedPrefixSteps(buffers, order, room, null) };
   const { index, ends } = yield* rankedSegmentIndexSteps(buffers.offsets, order, buffers.flags);
   return { order, index, ends };
+}
+
+/** Strands gathered for `count` shown: room to grow by half before the next gather. */
+function roomFor(count: number): number {
+  return Math.ceil(count * 1.5);
 }
 
 /**
@@ -157,6 +164,21 @@ export function gatherRankedColors(offsets: Uint32Array, order: Uint32Array, str
 export function gatherRankedPrefix(
   buffers: Pick<StrandBuffers, 'positions' | 't' | 'offsets' | 'flags'>, order: Uint32Array, strands: number, colors: Uint8Array | null,
 ): RankedPrefix {
+  const steps = gatherRankedPrefixSteps(buffers, order, strands, colors, Infinity);
+  for (;;) {
+    const step = steps.next();
+    if (step.done) return step.value;
+  }
+}
+
+/** Strands per step of gatherRankedPrefixSteps (a few ms). */
+const GATHER_STEP = 4096;
+
+/** gatherRankedPrefix as steps (a yield every `step` strands gathered), for building it between frames. */
+export function* gatherRankedPrefixSteps(
+  buffers: Pick<StrandBuffers, 'positions' | 't' | 'offsets' | 'flags'>, order: Uint32Array, strands: number, colors: Uint8Array | null,
+  step = GATHER_STEP,
+): Generator<void, RankedPrefix, void> {
   const { offsets, flags } = buffers;
   const closes = (s: number) => offsets[s + 1] - offsets[s] > 2 && isPeriodicStrand(flags, s);
   let points = 0, segments = 0;
@@ -176,6 +198,7 @@ export function gatherRankedPrefix(
     if (closes(s)) { index[k++] = at + n - 1; index[k++] = at; }
     at += n;
     ends[rank + 1] = k;
+    if ((rank + 1) % step === 0 && rank + 1 < strands) yield;
   }
   return { positions, t, colors: colors ? gatherRankedColors(offsets, order, strands, colors) : null, index, ends, strands };
 }
@@ -218,7 +241,9 @@ export function createFastStrands(buffers: StrandBuffers, hashes = strandHashes(
       ends = fullIndex.ends;
       capacity = total;
     } else {
-      const prefix = gatherRankedPrefix(buffers, order, strands, colors);
+      // A prefix gathered ahead (between frames) serves when it holds these strands and no colours are wanted.
+      const ahead = built?.prefix;
+      const prefix = ahead && ahead.strands === strands && !colors ? ahead : gatherRankedPrefix(buffers, order, strands, colors);
       next.setAttribute('position', new THREE.BufferAttribute(prefix.positions, 3));
       next.setAttribute('t', new THREE.BufferAttribute(prefix.t, 1));
       next.setIndex(new THREE.BufferAttribute(prefix.index, 1));
@@ -235,7 +260,7 @@ export function createFastStrands(buffers: StrandBuffers, hashes = strandHashes(
   const countAt = (p: number) => (p >= 100 ? total : prefixCount(hashes, order, p));
   const fit = (count: number): void => {
     if (count <= capacity && (capacity === total || count * 4 >= capacity)) return;
-    const room = Math.ceil(count * 1.5);
+    const room = roomFor(count);
     build(room >= PREFIX_SHARE * total ? total : room);
   };
   fit(countAt(percent));
