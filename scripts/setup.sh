@@ -54,7 +54,8 @@ WASM_DIR="$ROOT/build/wasm"
 FIXTURES_DIR="$ROOT/build/fixtures"
 SAMPLES_DIR="$ROOT/public/samples"
 
-say() { if [ "$QUIET" = 0 ]; then echo "setup: $*"; fi; }
+# Each line says how long setup has run (bash's SECONDS), so a slow step shows in any log.
+say() { if [ "$QUIET" = 0 ]; then echo "setup: [${SECONDS} s] $*"; fi; }
 
 # run <step-name> <command...>: run a tool, logging its output; on failure show the log tail and stop.
 run() {

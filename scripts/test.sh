@@ -28,22 +28,22 @@ bash scripts/setup.sh "${SETUP_ARGS[@]+"${SETUP_ARGS[@]}"}"
 
 native="skipped" fuzz="skipped" unit="skipped" e2e="skipped" failed=0
 if [ "$RUN_NATIVE" = 1 ]; then
-  echo "test: native (ctest)"
+  echo "test: [${SECONDS} s] native (ctest)"
   if bash scripts/suites.sh native; then native="passed"; else native="FAILED"; failed=1; fi
 fi
 if [ "$RUN_FUZZ" = 1 ]; then
-  echo "test: fuzz (libFuzzer, 10 s per target)"
+  echo "test: [${SECONDS} s] fuzz (libFuzzer, 10 s per target)"
   if bash scripts/fuzz.sh 10 --quick --quiet; then fuzz="passed"; else fuzz="FAILED"; failed=1; fi
 fi
 if [ "$RUN_UNIT" = 1 ]; then
-  echo "test: unit (vitest)"
+  echo "test: [${SECONDS} s] unit (vitest)"
   if bash scripts/suites.sh unit "$@"; then unit="passed"; else unit="FAILED"; failed=1; fi
 fi
 
 if [ "$RUN_E2E" = 1 ]; then
-  echo "test: e2e (chromium)"
+  echo "test: [${SECONDS} s] e2e (chromium)"
   if bash scripts/e2e.sh; then e2e="passed"; else e2e="FAILED"; failed=1; fi
 fi
 
-echo "test: native $native, fuzz $fuzz, unit $unit, e2e $e2e"
+echo "test: native $native, fuzz $fuzz, unit $unit, e2e $e2e (${SECONDS} s in all)"
 exit "$failed"

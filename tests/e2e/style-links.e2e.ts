@@ -137,10 +137,10 @@ describe('style, fracture, links, exports and education in Chromium', () => {
   });
 
   it('exports download and parse: USD, .hair, OBJ, guides, sub-tubes', { timeout: 240000 }, async () => {
-    // 200 hairs per tube: every file is still checked against the groom's counts, and parsing the USD text of the
-    // default 1000 (1.9 M points) took most of a minute of the suite.
-    const s = (await page.evaluate(() => window.hairtubes!.setParams({ hairsPerTube: 200 })))!;
-    expect(s.strands).toBe(200 * s.groomedTubes);
+    // 50 hairs per tube: every file is still checked against the groom's counts; parsing the USD text took 6.5 s
+    // at 200 (26 MB) and most of a minute at the default 1000 (1.9 M points).
+    const s = (await page.evaluate(() => window.hairtubes!.setParams({ hairsPerTube: 50 })))!;
+    expect(s.strands).toBe(50 * s.groomedTubes);
     const usda = (await download(page, 'usda')).toString('utf8');
     const layer = parseUsda(usda);
     expect(layer.metadata.upAxis?.value).toBe('Y');
@@ -174,9 +174,9 @@ describe('style, fracture, links, exports and education in Chromium', () => {
     const objects = (sub.match(/^o tube_\d+_cell_\d+$/gm) ?? []).length;
     expect(objects).toBeGreaterThanOrEqual(s.groomedTubes * 2);  // fracture is on from the test above
     const vertices = (sub.match(/^v /gm) ?? []).length;
-    for (const face of sub.match(/^f .*$/gm) ?? []) {
-      for (const index of face.slice(2).split(' ')) expect(Number(index)).toBeLessThanOrEqual(vertices);
-    }
+    const indices = (sub.match(/^f .*$/gm) ?? []).flatMap((face) => face.slice(2).split(' ').map(Number));
+    expect(indices.length).toBeGreaterThan(0);
+    expect(indices.every((i) => Number.isInteger(i) && i >= 1 && i <= vertices)).toBe(true);
     console.log(`e2e: exports parsed: USD ${curves.length} prims, .hair ${hair.hairCount} strands, OBJ, guides, ${objects} sub-tubes`);
   });
 
