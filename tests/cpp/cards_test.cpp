@@ -319,7 +319,9 @@ TEST(Cards, FingeredCardIsRefusedNamingItsFingers) {
     EXPECT_EQ(st["tubes"][0]["status"], "no-valid-field");
     const std::string msg = st["tubes"][0]["message"];
     EXPECT_NE(msg.find("the card forks into "), std::string::npos) << msg;
-    if (uv) EXPECT_NE(msg.find("harmonic card (uv): the card forks into 6 fingers"), std::string::npos) << msg;
+    if (uv) {
+      EXPECT_NE(msg.find("harmonic card (uv): the card forks into 6 fingers"), std::string::npos) << msg;
+    }
     EXPECT_NE(msg.find("split it into one card per finger"), std::string::npos) << msg;
   }
   // Equal fingers whose walls belong to the max-V edge: held at 1, refused too.
