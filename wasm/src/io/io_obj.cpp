@@ -1,5 +1,6 @@
 // Wavefront OBJ reader (docs/method.md §1): polygons kept as polygons, UVs per corner, all-or-nothing attributes.
 // Works on the bytes in place: tokens are string_views, numbers parsed without per-token allocation.
+#include <algorithm>
 #include <charconv>
 #include <limits>
 #include <new>
@@ -54,9 +55,15 @@ bool parseInt(std::string_view s, int64_t& out) {
 // parseDecimal's result for the common plain decimal, in one pass: [sign] digits [. digits], at most 15
 // significant digits and 22 fraction digits (Clinger's exact case, as in parseDecimal). Anything else (an
 // exponent, inf/nan, more digits, a bad character) goes to parseDecimal itself, so every result is its result.
-std::optional<double> parseNumber(std::string_view t) {
+double plainValue(bool negative, uint64_t digits, int fraction) {
   static constexpr double kPow10[] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,  1e8,  1e9,  1e10, 1e11,
                                       1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+  const double sign = negative ? -1.0 : 1.0;
+  if (digits == 0) return sign * 0.0;
+  return sign * (fraction > 0 ? double(digits) / kPow10[fraction] : double(digits) * kPow10[0]);
+}
+
+std::optional<double> parseNumber(std::string_view t) {
   size_t i = 0;
   const bool negative = !t.empty() && t[0] == '-';
   if (!t.empty() && (t[0] == '-' || t[0] == '+')) ++i;
@@ -80,9 +87,7 @@ std::optional<double> parseNumber(std::string_view t) {
     fraction += inFraction;
   }
   if (mantissaDigits == 0 || fraction > 22) return parseDecimal(t);
-  const double sign = negative ? -1.0 : 1.0;
-  if (digits == 0) return sign * 0.0;
-  return sign * (fraction > 0 ? double(digits) / kPow10[fraction] : double(digits) * kPow10[0]);
+  return plainValue(negative, digits, fraction);
 }
 
 bool isIdentifier(std::string_view s) {
@@ -113,12 +118,22 @@ class ObjReader {
   explicit ObjReader(std::string_view bytes) : bytes_(bytes) {}
 
   R run() {
-    // No destructible local lives across the loop: in wasm (JS exceptions) every call that may throw while one
-    // does goes through an invoke_* trampoline in JS, which was a third of the parse.
-    std::string& joined = joined_;  // only used for `\` continuations
     size_t pos = 0, physicalLine = 0;
     if (bytes_.substr(0, 3) == "\xEF\xBB\xBF") pos = 3;  // a UTF-8 byte-order mark (Windows tools write one)
-    while (pos < bytes_.size()) {
+    while (pos < bytes_.size())
+      if (!lines(pos, physicalLine, 4096)) return R::failure(failure_);
+    return finish();
+  }
+
+ private:
+  // Up to `count` logical lines from pos; false (failure_ set) on an error. One call per few thousand lines, so
+  // wasm runs the loop in optimized code (chunked.h). No destructible local lives across the loop: in wasm (JS
+  // exceptions) every call that may throw while one does goes through an invoke_* trampoline in JS, which was a
+  // third of the parse.
+  [[gnu::noinline]] bool lines(size_t& pos, size_t& physicalLine, size_t count) {
+    std::string& joined = joined_;  // only used for `\` continuations
+    for (size_t k = 0; k < count && pos < bytes_.size(); ++k) {
+      if (plainLine(pos, physicalLine)) continue;
       const size_t startLine = physicalLine + 1;
       std::string_view line = nextPhysical(pos, physicalLine);
       if (endsWithBackslash(line)) {  // rare: join the continued lines into one buffer
@@ -131,12 +146,135 @@ class ObjReader {
         joined.append(line);
         line = joined;
       }
-      if (Status s = statement(line, startLine); !s.ok()) return R::failure(s);
+      if (Status s = statement(line, startLine); !s.ok()) {
+        failure_ = s;
+        return false;
+      }
     }
-    return finish();
+    return true;
   }
 
- private:
+  // The common lines in one pass over their bytes: `v` with 3 to 7 numbers, `f` with 3 or more corners of plain
+  // indices (v, v/vt, v//vn, v/vt/vn), each token ended by whitespace, the line by '\n' or the input's end. Anything
+  // else (a comment, a continuation, an error) returns false having changed nothing, and the line is read by
+  // statement(): the same values either way, as the numbers go through parseNumber's own rule.
+  static bool isSeparator(char c) { return isSpace(c) || c == '\n'; }
+
+  bool plainLine(size_t& pos, size_t& physicalLine) {
+    const char* q = bytes_.data() + pos;
+    const char* end = bytes_.data() + bytes_.size();
+    if (end - q < 2 || q[1] != ' ' || (q[0] != 'v' && q[0] != 'f')) return false;
+    q += 2;
+    const bool ok = q[-2] == 'v' ? plainVertex(q, end) : plainFace(q, end, physicalLine + 1);
+    if (!ok) return false;
+    pos = size_t(q - bytes_.data()) + 1;  // q is at the '\n' or the end
+    ++physicalLine;
+    return true;
+  }
+
+  // One number token at q (not a separator); q moves to its end.
+  static bool plainNumber(const char*& q, const char* end, double& out) {
+    const char* start = q;
+    const bool negative = *q == '-';
+    if (*q == '-' || *q == '+') ++q;
+    uint64_t digits = 0;
+    int count = 0, fraction = 0, mantissaDigits = 0;
+    bool inFraction = false, plain = true;
+    for (; q < end && !isSeparator(*q); ++q) {  // parseNumber's fast case, fused with finding the token's end
+      const char c = *q;
+      if (c == '.' && !inFraction) {
+        inFraction = true;
+        continue;
+      }
+      if (c < '0' || c > '9') {
+        plain = false;
+        break;
+      }
+      ++mantissaDigits;
+      if (digits == 0 && c == '0') {
+        fraction += inFraction;
+        continue;
+      }
+      if (++count > 15) {
+        plain = false;
+        break;
+      }
+      digits = digits * 10 + uint64_t(c - '0');
+      fraction += inFraction;
+    }
+    if (plain && mantissaDigits > 0 && fraction <= 22) {
+      out = plainValue(negative, digits, fraction);
+      return true;
+    }
+    for (; q < end && !isSeparator(*q); ++q)
+      if (*q == '#' || *q == '\\') return false;  // a comment or a continuation: statement() cuts the line there
+    const std::optional<double> x = parseNumber(std::string_view(start, size_t(q - start)));
+    if (!x) return false;
+    out = *x;
+    return true;
+  }
+
+  bool plainVertex(const char*& q, const char* end) {
+    double x[7];
+    int n = 0;
+    while (true) {
+      while (q < end && isSpace(*q)) ++q;
+      if (q == end || *q == '\n') break;
+      if (n == 7 || !plainNumber(q, end, x[n])) return false;
+      ++n;
+    }
+    if (n < 3) return false;
+    addVertex(x, n);
+    return true;
+  }
+
+  // A [-]index of at most 9 digits at q, resolved as resolve() does; false for anything else.
+  static bool plainIndex(const char*& q, const char* end, size_t count, uint32_t& out) {
+    const bool negative = q < end && *q == '-';
+    if (negative) ++q;
+    const char* digitsStart = q;
+    int64_t i = 0;
+    for (; q < end && *q >= '0' && *q <= '9'; ++q) i = i * 10 + (*q - '0');
+    if (q == digitsStart || q - digitsStart > 9 || i == 0) return false;
+    const int64_t zeroBased = negative ? int64_t(count) - i : i - 1;
+    if (zeroBased < 0) return false;
+    out = uint32_t(zeroBased);
+    return true;
+  }
+
+  bool plainFace(const char*& q, const char* end, size_t lineNo) {
+    const size_t first = mesh_.faceVerts.size();
+    bool allUV = true, ok = true;
+    while (ok) {
+      while (q < end && isSpace(*q)) ++q;
+      if (q == end || *q == '\n') break;
+      uint32_t v = 0, vt = 0;
+      bool hasVT = false;
+      ok = plainIndex(q, end, mesh_.positions.size(), v);
+      if (ok && q < end && *q == '/') {
+        ++q;
+        if (q < end && *q != '/' && !isSeparator(*q)) {
+          ok = plainIndex(q, end, texcoords_.size(), vt);
+          hasVT = true;
+        }
+        if (ok && q < end && *q == '/')  // the normal's index: read by no one, but no third '/'
+          for (++q; q < end && !isSeparator(*q); ++q)
+            if (*q == '/' || *q == '#' || *q == '\\') ok = false;
+      }
+      ok = ok && (q == end || isSeparator(*q));
+      allUV = allUV && hasVT;
+      mesh_.faceVerts.push_back(v);
+      uvIndex_.push_back(vt);
+    }
+    if (!ok || mesh_.faceVerts.size() - first < 3) {
+      mesh_.faceVerts.resize(first);
+      uvIndex_.resize(first);
+      return false;
+    }
+    endFace(allUV, lineNo);
+    return true;
+  }
+
   static std::string_view trimRight(std::string_view s) {
     while (!s.empty() && isSpace(s.back())) s.remove_suffix(1);
     return s;
@@ -197,15 +335,19 @@ class ObjReader {
     if (Status s = numbers(tokens, lineNo, x, 7, n); !s.ok()) return s;
     if (n < 3) return error(lineNo, "vertex with " + std::to_string(n) + " coordinates (needs 3)");
     if (n > 7) return error(lineNo, "vertex with " + std::to_string(n) + " values (at most x y z w r g b)");
+    addVertex(x, n);
+    return Status::success();
+  }
+
+  void addVertex(const double* x, int n) {
     mesh_.positions.emplace_back(x[0], x[1], x[2]);
-    // `v x y z r g b` (and `v x y z w r g b`): the trailing three are a colour.
+    // `v x y z r g b` (and `v x y z w r g b`): the trailing three are a colour. Kept only while every vertex has
+    // one (all or nothing, finish()).
     if (n >= 6) {
-      colors_.emplace_back(x[n - 3], x[n - 2], x[n - 1]);
+      if (verticesWithoutColor_ == 0) colors_.emplace_back(x[n - 3], x[n - 2], x[n - 1]);
     } else {
-      colors_.emplace_back(0, 0, 0);
       ++verticesWithoutColor_;
     }
-    return Status::success();
   }
 
   Status texcoord(Tokens& tokens, size_t lineNo) {
@@ -257,11 +399,15 @@ class ObjReader {
     }
     const size_t corners = mesh_.faceVerts.size() - first;
     if (corners < 3) return error(lineNo, "face with " + std::to_string(corners) + " corners (needs at least 3)");
+    endFace(allUV, lineNo);
+    return Status::success();
+  }
+
+  void endFace(bool allUV, size_t lineNo) {
     mesh_.faceStart.push_back(uint32_t(mesh_.faceVerts.size()));
     faceLine_.push_back(uint32_t(lineNo));
     faceHasUV_.push_back(allUV);
     if (!allUV) ++facesWithoutUV_;
-    return Status::success();
   }
 
   R finish() {
@@ -272,7 +418,10 @@ class ObjReader {
       return R::failure(Status::error(StatusCode::EmptyMesh,
                                       "OBJ has no faces (" + std::to_string(nv) + " vertices)"));
     }
-    for (size_t f = 0; f < nf; ++f) {
+    // Per face only when some index may be out of range (the largest ones say).
+    const bool mayFail = *std::max_element(mesh_.faceVerts.begin(), mesh_.faceVerts.end()) >= nv ||
+                         (facesWithoutUV_ < nf && *std::max_element(uvIndex_.begin(), uvIndex_.end()) >= nt);
+    for (size_t f = 0; f < nf && mayFail; ++f) {
       for (uint32_t c = mesh_.faceStart[f]; c < mesh_.faceStart[f + 1]; ++c) {
         if (mesh_.faceVerts[c] >= nv)
           return R::failure(error(faceLine_[f], "face index " + std::to_string(uint64_t(mesh_.faceVerts[c]) + 1) +
@@ -304,6 +453,7 @@ class ObjReader {
 
   std::string_view bytes_;
   std::string joined_;
+  Status failure_;
   PolyMesh mesh_;
   std::vector<Vec2> texcoords_;
   std::vector<Vec3> colors_;

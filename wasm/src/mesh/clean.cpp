@@ -13,6 +13,7 @@
 #include <utility>
 #include <vector>
 
+#include "hairtubes/chunked.h"
 #include "hairtubes/mesh.h"
 
 namespace hairtubes {
@@ -22,38 +23,18 @@ namespace {
 using Cell = std::array<int64_t, 3>;
 
 // Open-addressing map from a grid cell to the first representative in it (the rest chained through
-// `next`). Only looked up, never iterated, so results cannot depend on its layout.
+// `next`). Only looked up, never iterated, so results cannot depend on its layout. A slot holds the cell's 64-bit
+// hash, not the cell: two cells with one hash share a chain, which only adds candidates (each is tested by
+// distance), and a lookup touches one 16-byte slot (the weld's cost was these cache misses).
 class CellTable {
  public:
   explicit CellTable(size_t expected) {
     size_t size = 16;
     while (size < 2 * expected) size *= 2;
-    keys_.resize(size);
-    heads_.assign(size, kNone);
+    slots_.assign(size, Slot{0, kNone});
   }
   static constexpr uint32_t kNone = std::numeric_limits<uint32_t>::max();
-  uint32_t find(const Cell& c) const {
-    for (size_t i = slot(c);; i = (i + 1) & (keys_.size() - 1)) {
-      if (heads_[i] == kNone) return kNone;
-      if (same(keys_[i], c)) return heads_[i];
-    }
-  }
-  // Makes v the head of its cell's chain; returns the previous head (kNone if the cell was empty).
-  uint32_t push(const Cell& c, uint32_t v) {
-    for (size_t i = slot(c);; i = (i + 1) & (keys_.size() - 1)) {
-      if (heads_[i] == kNone) {
-        keys_[i] = c;
-        heads_[i] = v;
-        return kNone;
-      }
-      if (same(keys_[i], c)) return std::exchange(heads_[i], v);
-    }
-  }
-
- private:
-  // Spelled out: std::array's operator== compiles to a memcmp call, the hottest line of the weld.
-  static bool same(const Cell& a, const Cell& b) { return a[0] == b[0] && a[1] == b[1] && a[2] == b[2]; }
-  size_t slot(const Cell& c) const {
+  static uint64_t hash(const Cell& c) {
     uint64_t h = 0;
     for (int64_t x : c) {  // splitmix64 finalizer per coordinate: neighbouring cells land far apart
       h += uint64_t(x) + 0x9E3779B97F4A7C15ull;
@@ -61,10 +42,31 @@ class CellTable {
       h = (h ^ (h >> 27)) * 0x94D049BB133111EBull;
       h ^= h >> 31;
     }
-    return size_t(h) & (keys_.size() - 1);
+    return h;
   }
-  std::vector<Cell> keys_;
-  std::vector<uint32_t> heads_;
+  uint32_t find(uint64_t h) const {
+    for (size_t i = size_t(h) & (slots_.size() - 1);; i = (i + 1) & (slots_.size() - 1)) {
+      if (slots_[i].head == kNone) return kNone;
+      if (slots_[i].hash == h) return slots_[i].head;
+    }
+  }
+  // Makes v the head of its cell's chain; returns the previous head (kNone if the cell was empty).
+  uint32_t push(uint64_t h, uint32_t v) {
+    for (size_t i = size_t(h) & (slots_.size() - 1);; i = (i + 1) & (slots_.size() - 1)) {
+      if (slots_[i].head == kNone) {
+        slots_[i] = Slot{h, v};
+        return kNone;
+      }
+      if (slots_[i].hash == h) return std::exchange(slots_[i].head, v);
+    }
+  }
+
+ private:
+  struct Slot {
+    uint64_t hash;
+    uint32_t head;
+  };
+  std::vector<Slot> slots_;
 };
 
 // x with 3 significant digits ("1e+06", "0.00173").
@@ -117,15 +119,16 @@ std::vector<uint32_t> weld(const std::vector<Vec3>& p, double tol) {
   const double h = 2.02 * tol * k, edge = 0.5 / k;  // edge: 1.01·tol in cell units
   CellTable table(n);
   std::vector<uint32_t> next(n, CellTable::kNone);
-  for (size_t i = 0; i < n; ++i) {
-    if (!p[i].allFinite()) continue;  // never welded (§1: their tube is reported)
-    Cell cell;
+  forChunks(n, [&](size_t i) {
+    if (!p[i].allFinite()) return;  // never welded (§1: their tube is reported)
+    uint64_t key;
     uint32_t best = CellTable::kNone;
     if (exactOnly) {
-      cell = {bitsOf(p[i].x()), bitsOf(p[i].y()), bitsOf(p[i].z())};
-      for (uint32_t r = table.find(cell); r != CellTable::kNone; r = next[r])
+      key = CellTable::hash({bitsOf(p[i].x()), bitsOf(p[i].y()), bitsOf(p[i].z())});
+      for (uint32_t r = table.find(key); r != CellTable::kNone; r = next[r])
         if (p[r] == p[i]) best = std::min(best, r);
     } else {
+      Cell cell;
       int side[3];
       for (int a = 0; a < 3; ++a) {
         const double u = (p[i][a] - lo[a]) / h;
@@ -133,10 +136,12 @@ std::vector<uint32_t> weld(const std::vector<Vec3>& p, double tol) {
         const double f = u - double(cell[a]);
         side[a] = f < edge ? -1 : f >= 1 - edge ? 1 : 0;
       }
+      key = CellTable::hash(cell);
       for (int m = 0; m < 8; ++m) {
         if (((m & 1) && !side[0]) || ((m & 2) && !side[1]) || ((m & 4) && !side[2])) continue;
-        const Cell c{cell[0] + ((m & 1) ? side[0] : 0), cell[1] + ((m & 2) ? side[1] : 0),
-                     cell[2] + ((m & 4) ? side[2] : 0)};
+        const uint64_t c = m == 0 ? key
+                                  : CellTable::hash({cell[0] + ((m & 1) ? side[0] : 0), cell[1] + ((m & 2) ? side[1] : 0),
+                                                     cell[2] + ((m & 4) ? side[2] : 0)});
         for (uint32_t r = table.find(c); r != CellTable::kNone; r = next[r])
           if (r < best && (p[r] - p[i]).norm() <= tol) best = r;
       }
@@ -144,9 +149,9 @@ std::vector<uint32_t> weld(const std::vector<Vec3>& p, double tol) {
     if (best != CellTable::kNone) {
       rep[i] = best;
     } else {
-      next[i] = table.push(cell, uint32_t(i));
+      next[i] = table.push(key, uint32_t(i));
     }
-  }
+  });
   return rep;
 }
 
@@ -191,36 +196,50 @@ Result<CleanMesh> clean(const PolyMesh& in, double weldTolerance) {
   for (size_t v = 0; v < toRep.size(); ++v) rep.weldedVertices += toRep[v] != v;
 
   // 2–3. Remove repeated consecutive corners cyclically; drop collapsed faces. Faces hold file indices of
-  // representatives for now.
+  // representatives for now, written straight into `verts` and cut back when dropped.
   std::vector<uint32_t> start{0}, verts, fileFace;
   std::vector<Vec2> uv;
-  std::vector<uint32_t> corner, sorted;
-  for (size_t f = 0; f < in.faceCount(); ++f) {
-    corner.clear();
+  std::vector<uint32_t> sorted;
+  start.reserve(in.faceCount() + 1);
+  fileFace.reserve(in.faceCount());
+  verts.reserve(in.faceVerts.size());
+  if (hasUV) uv.reserve(in.faceVerts.size());
+  forChunks(in.faceCount(), [&](size_t f) {
     const size_t first = verts.size();
     for (uint32_t c = in.faceStart[f]; c < in.faceStart[f + 1]; ++c) {
       const uint32_t v = toRep[in.faceVerts[c]];
-      if (!corner.empty() && corner.back() == v) continue;
-      corner.push_back(v);
+      if (verts.size() > first && verts.back() == v) continue;
+      verts.push_back(v);
       if (hasUV) uv.push_back(in.cornerUV[c]);
     }
-    while (corner.size() > 1 && corner.back() == corner.front()) {
-      corner.pop_back();
+    while (verts.size() - first > 1 && verts.back() == verts[first]) {
+      verts.pop_back();
       if (hasUV) uv.pop_back();
     }
-    rep.repeatedCornersRemoved += in.faceSize(f) - corner.size();
-    sorted = corner;
-    std::sort(sorted.begin(), sorted.end());
-    const bool repeat = std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end();
-    if (corner.size() < 3 || repeat) {
-      ++rep.collapsedFacesDropped;
-      if (hasUV) uv.resize(first);
-      continue;
+    const size_t n = verts.size() - first;
+    rep.repeatedCornersRemoved += in.faceSize(f) - n;
+    bool repeat = false;
+    if (n <= 16) {  // a small face by pairs, without the sort
+      for (size_t i = first; i < verts.size() && !repeat; ++i)
+        for (size_t j = i + 1; j < verts.size(); ++j)
+          if (verts[i] == verts[j]) {
+            repeat = true;
+            break;
+          }
+    } else {
+      sorted.assign(verts.begin() + long(first), verts.end());
+      std::sort(sorted.begin(), sorted.end());
+      repeat = std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end();
     }
-    verts.insert(verts.end(), corner.begin(), corner.end());
+    if (n < 3 || repeat) {
+      ++rep.collapsedFacesDropped;
+      verts.resize(first);
+      if (hasUV) uv.resize(first);
+      return;
+    }
     start.push_back(uint32_t(verts.size()));
     fileFace.push_back(uint32_t(f));
-  }
+  });
 
   // 3b. Degenerate faces: area < 1e-12 × mean area of the finite faces. Faces touching a non-finite vertex
   // are kept so splitTubes can flag their tube.
@@ -229,23 +248,27 @@ Result<CleanMesh> clean(const PolyMesh& in, double weldTolerance) {
   std::vector<uint8_t> finiteFace(nf, 1);
   double sum = 0;
   size_t finiteCount = 0;
-  for (size_t f = 0; f < nf; ++f) {
+  forChunks(nf, [&](size_t f) {
     for (uint32_t c = start[f]; c < start[f + 1]; ++c)
       if (!in.positions[verts[c]].allFinite()) finiteFace[f] = 0;
-    if (!finiteFace[f]) continue;
+    if (!finiteFace[f]) return;
     area[f] = polygonArea(in.positions, verts.data() + start[f], start[f + 1] - start[f]);
     sum += area[f];
     ++finiteCount;
-  }
+  });
   const double threshold = finiteCount > 0 ? 1e-12 * (sum / double(finiteCount)) : 0.0;
 
   PolyMesh& m = out.mesh;
   m.warnings = in.warnings;
   std::vector<uint8_t> used(in.vertexCount(), 0);
-  for (size_t f = 0; f < nf; ++f) {
+  m.faceVerts.reserve(verts.size());
+  if (hasUV) m.cornerUV.reserve(verts.size());
+  m.faceStart.reserve(nf + 1);
+  out.cleanFaceToFile.reserve(nf);
+  forChunks(nf, [&](size_t f) {
     if (finiteFace[f] && (area[f] < threshold || area[f] == 0)) {
       ++rep.degenerateFacesDropped;
-      continue;
+      return;
     }
     for (uint32_t c = start[f]; c < start[f + 1]; ++c) {
       m.faceVerts.push_back(verts[c]);
@@ -254,16 +277,21 @@ Result<CleanMesh> clean(const PolyMesh& in, double weldTolerance) {
     }
     m.faceStart.push_back(uint32_t(m.faceVerts.size()));
     out.cleanFaceToFile.push_back(fileFace[f]);
-  }
+  });
 
   // 4. Drop unreferenced vertices; clean vertices keep file order (each is its lowest file index).
   out.fileToClean.assign(in.vertexCount(), -1);
   std::vector<int32_t> repToClean(in.vertexCount(), -1);
-  size_t representatives = 0;
-  for (size_t v = 0; v < in.vertexCount(); ++v) {
-    if (toRep[v] != v) continue;
+  size_t representatives = 0, kept = 0;
+  for (size_t v = 0; v < in.vertexCount(); ++v) kept += toRep[v] == v && used[v];
+  out.cleanToFile.reserve(kept);
+  m.positions.reserve(kept);
+  out.nonFinite.reserve(kept);
+  if (!in.vertexColor.empty()) m.vertexColor.reserve(kept);
+  forChunks(in.vertexCount(), [&](size_t v) {
+    if (toRep[v] != v) return;
     ++representatives;
-    if (!used[v]) continue;
+    if (!used[v]) return;
     repToClean[v] = int32_t(m.positions.size());
     out.cleanToFile.push_back(uint32_t(v));
     m.positions.push_back(in.positions[v]);
@@ -271,10 +299,10 @@ Result<CleanMesh> clean(const PolyMesh& in, double weldTolerance) {
     const bool finite = in.positions[v].allFinite();
     out.nonFinite.push_back(finite ? 0 : 1);
     if (!finite) ++rep.nonFiniteVertices;
-  }
+  });
   rep.unreferencedVerticesDropped = representatives - m.positions.size();
-  for (size_t v = 0; v < in.vertexCount(); ++v) out.fileToClean[v] = repToClean[toRep[v]];
-  for (uint32_t& v : m.faceVerts) v = uint32_t(repToClean[v]);
+  forChunks(in.vertexCount(), [&](size_t v) { out.fileToClean[v] = repToClean[toRep[v]]; });
+  forChunks(m.faceVerts.size(), [&](size_t c) { m.faceVerts[c] = uint32_t(repToClean[m.faceVerts[c]]); });
 
   if (m.faceCount() == 0)
     return R::failure(Status::error(

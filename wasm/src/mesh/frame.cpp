@@ -5,6 +5,8 @@
 #include <cmath>
 #include <limits>
 
+#include "hairtubes/chunked.h"
+
 namespace hairtubes {
 namespace {
 
@@ -18,8 +20,9 @@ constexpr double kCentreFreeSizes = 16;
 
 GroomFrame chooseGroomFrame(const std::vector<Vec3>& positions) {
   Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
-  for (const Vec3& p : positions)
-    if (p.allFinite()) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  forChunks(positions.size(), [&](size_t i) {
+    if (positions[i].allFinite()) lo = lo.cwiseMin(positions[i]), hi = hi.cwiseMax(positions[i]);
+  });
   GroomFrame frame;
   if (!lo.allFinite()) return frame;
   // Halves first: hi − lo and lo + hi overflow for coordinates near the largest double.

@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <limits>
 
+#include "hairtubes/chunked.h"
 #include "hairtubes/mesh.h"
 
 namespace hairtubes {
@@ -47,11 +48,12 @@ double boundingBoxDiagonal(const PolyMesh& mesh) {
   if (mesh.positions.empty()) return 0;
   Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity());
   Vec3 hi = -lo;
-  for (const Vec3& p : mesh.positions) {
-    if (!p.allFinite()) continue;
+  forChunks(mesh.positions.size(), [&](size_t i) {
+    const Vec3& p = mesh.positions[i];
+    if (!p.allFinite()) return;
     lo = lo.cwiseMin(p);
     hi = hi.cwiseMax(p);
-  }
+  });
   return (hi - lo).allFinite() ? (hi - lo).norm() : 0;
 }
 

@@ -3,6 +3,7 @@
 #include <string>
 #include <vector>
 
+#include "hairtubes/chunked.h"
 #include "hairtubes/mesh.h"
 
 namespace hairtubes {
@@ -28,27 +29,51 @@ std::vector<Tube> splitTubes(const CleanMesh& clean) {
   const size_t nv = m.vertexCount(), nf = m.faceCount();
   std::vector<uint32_t> parent(nv);
   std::iota(parent.begin(), parent.end(), 0u);
-  for (size_t f = 0; f < nf; ++f) {
+  forChunks(nf, [&](size_t f) {
     const uint32_t* v = m.face(f);
     const uint32_t a = findRoot(parent, v[0]);
     for (size_t i = 1; i < m.faceSize(f); ++i) {
       const uint32_t b = findRoot(parent, v[i]);
       if (a != b) parent[b] = a;
     }
-  }
+  });
   // Tube ids in order of each component's first clean face; local vertices in order of first appearance.
   std::vector<int> rootTube(nv, -1);
   std::vector<int32_t> local(nv, -1);
   std::vector<Tube> tubes;
   const bool hasUV = !m.cornerUV.empty(), hasColor = !m.vertexColor.empty();
-  for (size_t f = 0; f < nf; ++f) {
+  // Each face's tube first, and each tube's sizes, so its arrays are allocated once.
+  std::vector<uint32_t> faceTube(nf);
+  struct Size { size_t faces = 0, corners = 0, vertices = 0; };
+  std::vector<Size> sizes;
+  forChunks(nf, [&](size_t f) {
     const uint32_t root = findRoot(parent, m.face(f)[0]);
     if (rootTube[root] < 0) {
-      rootTube[root] = int(tubes.size());
-      tubes.emplace_back();
-      tubes.back().id = rootTube[root];
+      rootTube[root] = int(sizes.size());
+      sizes.emplace_back();
     }
-    Tube& t = tubes[size_t(rootTube[root])];
+    faceTube[f] = uint32_t(rootTube[root]);
+    sizes[faceTube[f]].faces++;
+    sizes[faceTube[f]].corners += m.faceSize(f);
+  });
+  forChunks(nv, [&](size_t v) {
+    const int tube = rootTube[findRoot(parent, uint32_t(v))];
+    if (tube >= 0) sizes[size_t(tube)].vertices++;
+  });
+  tubes.resize(sizes.size());
+  for (size_t i = 0; i < tubes.size(); ++i) {
+    Tube& t = tubes[i];
+    t.id = int(i);
+    t.mesh.faceStart.reserve(sizes[i].faces + 1);
+    t.cleanFace.reserve(sizes[i].faces);
+    t.mesh.faceVerts.reserve(sizes[i].corners);
+    if (hasUV) t.mesh.cornerUV.reserve(sizes[i].corners);
+    t.cleanVertex.reserve(sizes[i].vertices);
+    t.mesh.positions.reserve(sizes[i].vertices);
+    if (hasColor) t.mesh.vertexColor.reserve(sizes[i].vertices);
+  }
+  forChunks(nf, [&](size_t f) {
+    Tube& t = tubes[faceTube[f]];
     for (uint32_t c = m.faceStart[f]; c < m.faceStart[f + 1]; ++c) {
       const uint32_t v = m.faceVerts[c];
       if (local[v] < 0) {
@@ -63,7 +88,7 @@ std::vector<Tube> splitTubes(const CleanMesh& clean) {
     }
     t.mesh.faceStart.push_back(uint32_t(t.mesh.faceVerts.size()));
     t.cleanFace.push_back(uint32_t(f));
-  }
+  });
   return tubes;
 }
 

@@ -5,6 +5,7 @@
 #include <limits>
 #include <utility>
 
+#include "hairtubes/chunked.h"
 #include "pipeline_state.h"
 
 namespace hairtubes {
@@ -59,8 +60,8 @@ void Pipeline::Impl::rebuildStaticDebug() {
   d.meshPositions.reserve(mesh.vertexCount() * 3);
   appendPoints(d.meshPositions, mesh.positions);
   // Display triangulation: a fan from corner 0 (the viewer's shading only; the core uses polygons).
-  std::vector<std::pair<uint32_t, uint32_t>> edges;
-  for (size_t f = 0; f < mesh.faceCount(); ++f) {
+  d.meshTriangles.reserve(3 * (mesh.faceVerts.size() - std::min(mesh.faceVerts.size(), 2 * mesh.faceCount())));
+  forChunks(mesh.faceCount(), [&](size_t f) {
     const uint32_t* v = mesh.face(f);
     const size_t n = mesh.faceSize(f);
     for (size_t i = 1; i + 1 < n; ++i) {
@@ -68,20 +69,26 @@ void Pipeline::Impl::rebuildStaticDebug() {
       d.meshTriangles.push_back(v[i]);
       d.meshTriangles.push_back(v[i + 1]);
     }
-    for (size_t i = 0; i < n; ++i) {
-      uint32_t a = v[i], b = v[(i + 1) % n];
-      edges.emplace_back(std::min(a, b), std::max(a, b));
-    }
-  }
+  });
   // Sorted and unique, bucketed by the lower vertex (a counting sort; each vertex has few edges): the order of
-  // one std::sort, in linear time.
-  std::vector<uint32_t> start(mesh.vertexCount() + 1, 0), others(edges.size());
-  for (const auto& e : edges) ++start[e.first + 1];
+  // one std::sort, in linear time. The faces are read twice (count, then place) rather than stored as pairs.
+  std::vector<uint32_t> start(mesh.vertexCount() + 1, 0), others(mesh.faceVerts.size());
+  auto forEachEdge = [&](auto fn) {
+    forChunks(mesh.faceCount(), [&](size_t f) {
+      const uint32_t* v = mesh.face(f);
+      const size_t n = mesh.faceSize(f);
+      for (size_t i = 0; i < n; ++i) {
+        const uint32_t a = v[i], b = v[i + 1 < n ? i + 1 : 0];
+        fn(std::min(a, b), std::max(a, b));
+      }
+    });
+  };
+  forEachEdge([&](uint32_t lo, uint32_t) { ++start[lo + 1]; });
   for (size_t v = 0; v < mesh.vertexCount(); ++v) start[v + 1] += start[v];
   std::vector<uint32_t> at(start.begin(), start.end() - 1);
-  for (const auto& e : edges) others[at[e.first]++] = e.second;
-  d.meshEdges.reserve(edges.size());
-  for (size_t v = 0; v < mesh.vertexCount(); ++v) {
+  forEachEdge([&](uint32_t lo, uint32_t hi) { others[at[lo]++] = hi; });
+  d.meshEdges.reserve(others.size());
+  forChunks(mesh.vertexCount(), [&](size_t v) {
     uint32_t* b = others.data() + start[v];
     uint32_t* e = others.data() + start[v + 1];
     std::sort(b, e);
@@ -90,7 +97,7 @@ void Pipeline::Impl::rebuildStaticDebug() {
       d.meshEdges.push_back(uint32_t(v));
       d.meshEdges.push_back(*w);
     }
-  }
+  });
   d.vertexTube.assign(cleanVertexTube.begin(), cleanVertexTube.end());
 }
 

@@ -21,6 +21,7 @@
 #include <limits>
 #include <new>
 
+#include "hairtubes/chunked.h"
 #include "hairtubes/geodesic.h"
 #include "hairtubes/io.h"
 #include "hairtubes/manifold_split.h"
@@ -46,7 +47,8 @@ uint64_t fnv1a64(const void* data, size_t bytes, uint64_t h = 0xcbf29ce484222325
   return h;
 }
 
-uint64_t geometryHash(const PolyMesh& m) {
+// Not inlined: called per tube, it is optimized after the first few in wasm (chunked.h).
+[[gnu::noinline]] uint64_t geometryHash(const PolyMesh& m) {
   uint64_t h = fnv1a64(m.positions.data(), m.positions.size() * sizeof(Vec3));
   h = fnv1a64(m.faceStart.data(), m.faceStart.size() * sizeof(uint32_t), h);
   return fnv1a64(m.faceVerts.data(), m.faceVerts.size() * sizeof(uint32_t), h);
@@ -210,11 +212,11 @@ Status Pipeline::Impl::load(PolyMesh mesh, double parseMs) {
   // Root ties are broken toward the groom's bounding-box centre (field.h): independent of tube order and of
   // how tubes are shared among workers, so every worker of a pool and the CLI choose the same roots.
   Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
-  for (size_t v = 0; v < clean.mesh.vertexCount(); ++v) {
-    if (clean.nonFinite[v]) continue;
+  forChunks(clean.mesh.vertexCount(), [&](size_t v) {
+    if (clean.nonFinite[v]) return;
     lo = lo.cwiseMin(clean.mesh.positions[v]);
     hi = hi.cwiseMax(clean.mesh.positions[v]);
-  }
+  });
   groomCenter = (lo + hi).allFinite() ? Vec3(0.5 * (lo + hi)) : Vec3::Zero();
   hasMesh = true;
   active.clear();
