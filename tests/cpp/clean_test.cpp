@@ -275,3 +275,156 @@ TEST(Clean, ZeroToleranceWeldsExactDuplicatesOnly) {
   EXPECT_EQ(c.fileToClean[3], 0);
   EXPECT_NE(c.fileToClean[4], c.fileToClean[2]);
 }
+
+namespace {
+
+// 16 around × 12 rings of quads along z, radius r, length L (the adversarial corpus's scaled tube).
+PolyMesh thinTube(double r, double length, uint32_t firstVertex = 0, const Vec3& at = Vec3::Zero()) {
+  PolyMesh m;
+  const int around = 16, along = 12;
+  for (int k = 0; k < along; ++k)
+    for (int i = 0; i < around; ++i) {
+      const double a = 2 * M_PI * i / around;
+      m.positions.push_back(at + Vec3(r * std::cos(a), r * std::sin(a), length * k / (along - 1)));
+    }
+  for (uint32_t k = 0; k + 1 < uint32_t(along); ++k)
+    for (uint32_t i = 0; i < uint32_t(around); ++i) {
+      const uint32_t a = firstVertex + k * around + i, b = firstVertex + k * around + (i + 1) % around;
+      m.addFace({a, b, b + around, a + around});
+    }
+  return m;
+}
+
+void append(PolyMesh& into, const PolyMesh& part) {
+  const uint32_t base = uint32_t(into.positions.size());
+  into.positions.insert(into.positions.end(), part.positions.begin(), part.positions.end());
+  for (size_t f = 0; f < part.faceCount(); ++f) {
+    std::vector<uint32_t> corners = faceOf(part, f);
+    for (uint32_t& c : corners) c += base;
+    into.addFace(corners);
+  }
+}
+
+}  // namespace
+
+// docs/method.md §1: a piece's weld distance is capped at 1e-3 of its thickness (area / box diagonal), so a tube
+// of radius 1e-9 and length 1e6 (global distance 1e-6 × 1e6 = 1, 4e-10 between its vertices) stays a tube.
+TEST(Clean, ThinPieceWeldCappedByItsThickness) {
+  const PolyMesh thin = thinTube(1e-9, 1e6);
+  const CleanMesh c = mustClean(thin);
+  EXPECT_EQ(c.report.weldedVertices, 0u);
+  EXPECT_EQ(c.mesh.vertexCount(), thin.vertexCount());
+  EXPECT_EQ(c.mesh.faceCount(), thin.faceCount());
+  ASSERT_EQ(splitTubes(c).size(), 1u);
+
+  // Beside it, an ordinary tube still welds at the global distance (its exact and near duplicates), and the thin
+  // tube's exactly duplicated seam still welds: a pair welds within the smaller of its two distances.
+  PolyMesh m = thinTube(1e-9, 1e6);
+  PolyMesh fat = thinTube(500, 4000, 0, Vec3(2000, 0, 0));  // thickness ≈ 3,000: its cap (3) is above global (1)
+  const size_t fatFirst = m.positions.size();
+  append(m, fat);
+  const double global = 1e-6 * boundingBoxDiagonal(m);
+  m.positions.push_back(m.positions[fatFirst + 3] + Vec3(0.4 * global, 0, 0));  // near the fat tube's vertex 3
+  m.positions.push_back(m.positions[5] + Vec3(0, 0, 1e-3));                     // 1e-3 from the thin tube's vertex 5
+  m.positions.push_back(m.positions[7]);                                       // exactly the thin tube's vertex 7
+  const uint32_t nearFat = uint32_t(m.positions.size() - 3), nearThin = nearFat + 1, sameThin = nearFat + 2;
+  m.addFace({uint32_t(fatFirst + 3), uint32_t(fatFirst + 4), nearFat});  // each joins its tube's piece
+  m.addFace({5, 6, nearThin});
+  m.addFace({7, 8, sameThin});
+  const CleanMesh mixed = mustClean(m);
+  EXPECT_EQ(mixed.fileToClean[nearFat], mixed.fileToClean[fatFirst + 3]);
+  EXPECT_NE(mixed.fileToClean[nearThin], mixed.fileToClean[5]);
+  EXPECT_EQ(mixed.fileToClean[sameThin], mixed.fileToClean[7]);
+  EXPECT_EQ(mixed.report.weldedVertices, 2u);
+}
+
+// The rule against brute force, with pieces of many thicknesses (so many grid levels) and a crowd of tiny
+// triangles in one cell of the global grid: vertex i joins the lowest earlier representative r with
+// |p_i − p_r| ≤ min(d_i, d_r), d of a vertex = min(global, 1e-3 × thickness of its piece).
+TEST(Clean, CappedWeldMatchesBruteForce) {
+  PolyMesh m;
+  m.positions = {Vec3(0, 0, 0), Vec3(100, 100, 100), Vec3(100, 0, 0)};
+  m.addFace({0, 1, 2});  // the big triangle fixes the global distance
+  uint64_t state = 777;
+  auto uniform = [&] {  // deterministic, in [0, 1)
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return double(state >> 11) / 9007199254740992.0;
+  };
+  for (int piece = 0; piece < 60; ++piece) {
+    // A thin triangle of width w: thickness about w / 2; then jittered copies of its corners, each joined to the
+    // piece by a sliver, at distances around the piece's cap (1e-3 × w / 2).
+    const double w = std::ldexp(1.0, -8 - piece % 22), len = 1;  // caps of 1e-5 to 1e-12: all on grids
+    const Vec3 o(1 + 1e-4 * uniform(), 2 + 1e-4 * uniform(), 3 + 1e-4 * uniform());  // all in one small region
+    const uint32_t a = uint32_t(m.positions.size());
+    m.positions.push_back(o);
+    m.positions.push_back(o + Vec3(len, 0, 0));
+    m.positions.push_back(o + Vec3(0, w, 0));
+    m.addFace({a, a + 1, a + 2});
+    for (int j = 0; j < 6; ++j) {
+      const double scale = 1e-3 * w * 0.5 * (0.25 + 2 * uniform());
+      const uint32_t near = uint32_t(m.positions.size());
+      m.positions.push_back(m.positions[a + uint32_t(j % 3)] + scale * Vec3(uniform() - 0.5, uniform() - 0.5, uniform()));
+      m.addFace({a + uint32_t(j % 3), a + uint32_t((j + 1) % 3), near});  // a sliver: adds next to no area
+    }
+  }
+  // 2,000 tiny separate triangles crowded into a box of 1e-5: each its own piece, all in one global cell.
+  for (int k = 0; k < 2000; ++k) {
+    const uint32_t a = uint32_t(m.positions.size());
+    const Vec3 o(50 + 1e-5 * uniform(), 50 + 1e-5 * uniform(), 50 + 1e-5 * uniform());
+    m.positions.push_back(o);
+    m.positions.push_back(o + Vec3(1e-7, 0, 0));
+    m.positions.push_back(o + Vec3(0, 1e-7, 0));
+    m.addFace({a, a + 1, a + 2});
+  }
+
+  // The reference: pieces, thickness and distances as §1 states them, then the quadratic rule.
+  const size_t n = m.positions.size();
+  std::vector<uint32_t> parent(n);
+  for (uint32_t v = 0; v < n; ++v) parent[v] = v;
+  auto root = [&](uint32_t x) {
+    while (parent[x] != x) x = parent[x];
+    return x;
+  };
+  for (size_t f = 0; f < m.faceCount(); ++f)
+    for (size_t c = 1; c < m.faceSize(f); ++c) {
+      const uint32_t x = root(m.face(f)[0]), y = root(m.face(f)[c]);
+      parent[std::max(x, y)] = std::min(x, y);
+    }
+  std::vector<double> area(n, 0);
+  std::vector<Vec3> lo(n, Vec3::Constant(1e300)), hi(n, Vec3::Constant(-1e300));
+  for (size_t f = 0; f < m.faceCount(); ++f) {
+    const uint32_t* v = m.face(f);
+    const Vec3 e = (m.positions[v[1]] - m.positions[v[0]]).cross(m.positions[v[2]] - m.positions[v[0]]);
+    area[root(v[0])] += 0.5 * e.norm();
+  }
+  for (uint32_t v = 0; v < n; ++v) lo[root(v)] = lo[root(v)].cwiseMin(m.positions[v]), hi[root(v)] = hi[root(v)].cwiseMax(m.positions[v]);
+  const double global = 1e-6 * boundingBoxDiagonal(m);
+  std::vector<double> d(n);
+  size_t capped = 0;
+  for (uint32_t v = 0; v < n; ++v) {
+    const uint32_t r = root(v);
+    d[v] = std::min(global, 1e-3 * area[r] / (hi[r] - lo[r]).norm());
+    capped += d[v] < global;
+  }
+  ASSERT_GT(capped, n / 2);
+  std::vector<uint32_t> ref(n);
+  size_t welded = 0;
+  for (size_t i = 0; i < n; ++i) {
+    ref[i] = uint32_t(i);
+    for (size_t r = 0; r < i; ++r)
+      if (ref[r] == r && (m.positions[r] - m.positions[i]).norm() <= std::min(d[i], d[r])) {
+        ref[i] = uint32_t(r);
+        break;
+      }
+    welded += ref[i] != i;
+  }
+  ASSERT_GT(welded, 60u);    // some copies weld ...
+  ASSERT_LT(welded, 300u);   // ... and some do not
+  const CleanMesh c = mustClean(m);
+  EXPECT_EQ(c.report.weldedVertices, welded);
+  for (size_t i = 0; i < n; ++i) {
+    if (c.fileToClean[i] < 0) continue;  // a sliver whose corner welded away
+    EXPECT_EQ(c.fileToClean[i], c.fileToClean[ref[i]]) << i;
+    EXPECT_EQ(c.cleanToFile[size_t(c.fileToClean[i])], ref[i]) << i;
+  }
+}

@@ -34,8 +34,8 @@ class CellTable {
     slots_.assign(size, Slot{0, kNone});
   }
   static constexpr uint32_t kNone = std::numeric_limits<uint32_t>::max();
-  static uint64_t hash(const Cell& c) {
-    uint64_t h = 0;
+  static uint64_t hash(const Cell& c, uint64_t seed = 0) {
+    uint64_t h = seed;
     for (int64_t x : c) {  // splitmix64 finalizer per coordinate: neighbouring cells land far apart
       h += uint64_t(x) + 0x9E3779B97F4A7C15ull;
       h = (h ^ (h >> 30)) * 0xBF58476D1CE4E5B9ull;
@@ -100,12 +100,16 @@ double cellScale(const std::vector<Vec3>& p, double tol, double extent) {
   return std::max(1.0, std::floor(spacing / (2.02 * tol)));
 }
 
-// file vertex -> representative file vertex. A vertex joins the lowest-index earlier representative within
-// `tol` (Euclidean). Cells are h = 2.02·tol·k wide (k ≥ 1, cellScale), so along each axis a partner lies in
-// this cell or, when the point is within h/2k = 1.01·tol of a side, the cell on that side (k = 1: the side
-// of the cell half it is in): at most 8 cells hold every candidate, with 0.01·tol to spare for rounding near
-// cell boundaries. The result is the same for every k: the candidates are complete, the lowest index wins.
-std::vector<uint32_t> weld(const std::vector<Vec3>& p, double tol) {
+// file vertex -> representative file vertex. A vertex joins the lowest-index earlier representative within the
+// smaller of the two vertices' weld distances (`tol`, or `own[v]` when given: each ≤ tol; 0 welds only exact
+// duplicates). Each representative sits in one grid by its distance: the global one, cells h = 2.02·tol·k wide
+// (k ≥ 1, cellScale), or, for a distance d below tol, the grid of its binary level 2^l ≤ d < 2^(l+1), cells
+// 2.02·2^(l+1) wide, or, for 0, a table of exact positions. A query of radius ρ (≤ the grid's distances, so
+// ≤ h/2.02) finds every partner in its cell or, when within 1.01·ρ of a side, the cell on that side: at most 8
+// cells per grid, with 0.01·ρ to spare for rounding near cell boundaries. The result is the same for every k and
+// layout: the candidates are complete, the lowest index wins. Representatives of one grid are farther apart
+// than its smallest distance, so a cell holds a bounded number (no quadratic pile-up of small pieces in a cell).
+std::vector<uint32_t> weld(const std::vector<Vec3>& p, double tol, const std::vector<double>& own = {}) {
   const size_t n = p.size();
   std::vector<uint32_t> rep(n);
   std::iota(rep.begin(), rep.end(), 0u);
@@ -113,44 +117,74 @@ std::vector<uint32_t> weld(const std::vector<Vec3>& p, double tol) {
   for (const Vec3& x : p)
     if (x.allFinite()) lo = lo.cwiseMin(x), hi = hi.cwiseMax(x);
   if (!lo.allFinite()) return rep;  // nothing finite
-  // Cell indices must fit comfortably in int64; a tolerance this small only welds exact duplicates.
-  const bool exactOnly = !(tol > 0) || (hi - lo).maxCoeff() / (2.02 * tol) > 1e15;
-  const double k = exactOnly ? 1 : cellScale(p, tol, (hi - lo).maxCoeff());
-  const double h = 2.02 * tol * k, edge = 0.5 / k;  // edge: 1.01·tol in cell units
+  // Cell indices must fit comfortably in int64; a distance this small only welds exact duplicates.
+  const double extent = (hi - lo).maxCoeff();
+  auto gridable = [&](double d) { return d > 0 && !(extent / (2.02 * d) > 1e15); };
+  const bool exactOnly = !gridable(tol);
+  const double k = exactOnly ? 1 : cellScale(p, tol, extent);
+  const double h = 2.02 * tol * k;
+  // Levels: kGlobal, kExact, or the binary exponent of a smaller distance.
+  constexpr int kGlobal = 4096, kExact = 4097;
+  auto levelOf = [&](double d) { return d == tol && !exactOnly ? kGlobal : gridable(d) ? std::ilogb(d) : kExact; };
+  auto distanceOf = [&](size_t v) { return own.empty() ? tol : own[v]; };
+  std::vector<int> levels;  // those holding a representative, in order of first use
   CellTable table(n);
   std::vector<uint32_t> next(n, CellTable::kNone);
   forChunks(n, [&](size_t i) {
     if (!p[i].allFinite()) return;  // never welded (§1: their tube is reported)
-    uint64_t key;
+    const double di = distanceOf(i);
+    const int li = levelOf(di);
+    const bool exact = li == kExact;
     uint32_t best = CellTable::kNone;
-    if (exactOnly) {
-      key = CellTable::hash({bitsOf(p[i].x()), bitsOf(p[i].y()), bitsOf(p[i].z())});
-      for (uint32_t r = table.find(key); r != CellTable::kNone; r = next[r])
-        if (p[r] == p[i]) best = std::min(best, r);
-    } else {
+    uint64_t key = 0;
+    auto lookup = [&](int level, double cellWidth, double radius, bool keep) {
+      if (level == kExact) {
+        const uint64_t c = CellTable::hash({bitsOf(p[i].x()), bitsOf(p[i].y()), bitsOf(p[i].z())}, uint64_t(level));
+        if (keep) key = c;
+        for (uint32_t r = table.find(c); r != CellTable::kNone; r = next[r])
+          if (r < best && p[r] == p[i]) best = r;
+        return;
+      }
       Cell cell;
       int side[3];
+      const double edge = exact ? 0 : 1.01 * radius / cellWidth;
       for (int a = 0; a < 3; ++a) {
-        const double u = (p[i][a] - lo[a]) / h;
+        const double u = (p[i][a] - lo[a]) / cellWidth;
         cell[a] = int64_t(std::floor(u));
         const double f = u - double(cell[a]);
         side[a] = f < edge ? -1 : f >= 1 - edge ? 1 : 0;
       }
-      key = CellTable::hash(cell);
+      const uint64_t own0 = CellTable::hash(cell, uint64_t(level));
+      if (keep) key = own0;
       for (int m = 0; m < 8; ++m) {
         if (((m & 1) && !side[0]) || ((m & 2) && !side[1]) || ((m & 4) && !side[2])) continue;
-        const uint64_t c = m == 0 ? key
+        const uint64_t c = m == 0 ? own0
                                   : CellTable::hash({cell[0] + ((m & 1) ? side[0] : 0), cell[1] + ((m & 2) ? side[1] : 0),
-                                                     cell[2] + ((m & 4) ? side[2] : 0)});
-        for (uint32_t r = table.find(c); r != CellTable::kNone; r = next[r])
-          if (r < best && (p[r] - p[i]).norm() <= tol) best = r;
+                                                     cell[2] + ((m & 4) ? side[2] : 0)},
+                                                    uint64_t(level));
+        for (uint32_t r = table.find(c); r != CellTable::kNone; r = next[r]) {
+          if (r >= best) continue;
+          const double d = std::min(di, distanceOf(r));
+          if (levelOf(d) == kExact ? p[r] == p[i] : (p[r] - p[i]).norm() <= d) best = r;
+        }
       }
+    };
+    auto cellWidthOf = [&](int level) { return level == kGlobal ? h : 2.02 * std::ldexp(1.0, level + 1); };
+    bool keyed = false;
+    for (int level : levels) {
+      const double radius = level == kGlobal ? di : std::min(di, std::ldexp(1.0, level + 1));
+      lookup(level, level == kExact ? 0 : cellWidthOf(level), radius, level == li);
+      keyed = keyed || level == li;
     }
     if (best != CellTable::kNone) {
       rep[i] = best;
-    } else {
-      next[i] = table.push(key, uint32_t(i));
+      return;
     }
+    if (!keyed) {  // the first representative of its level: its cell's key (the chain holds no partner)
+      levels.push_back(li);
+      lookup(li, li == kExact ? 0 : cellWidthOf(li), 0, true);
+    }
+    next[i] = table.push(key, uint32_t(i));
   });
   return rep;
 }
@@ -161,6 +195,65 @@ double polygonArea(const std::vector<Vec3>& p, const uint32_t* v, size_t n) {
   Vec3 a = Vec3::Zero();
   for (size_t i = 1; i + 1 < n; ++i) a += (p[v[i]] - p[v[0]]).cross(p[v[i + 1]] - p[v[0]]);
   return 0.5 * a.norm();
+}
+
+// A piece's weld distance is at most this fraction of its thickness (area / bounding-box diagonal: 2πr for a
+// tube, the width for a card), so a piece thinner than the global distance does not weld into a line (§1). Small
+// enough that no ordinary piece comes near it: its vertices are farther apart than 1/1000 of its thickness.
+constexpr double kThicknessFraction = 1e-3;
+
+// Per file vertex, the weld distance of its piece (faces connected by shared vertex indices, before the weld):
+// min(global, kThicknessFraction × thickness); the global distance for a vertex in no face. Empty when no piece is
+// that thin, the common case.
+std::vector<double> pieceWeldDistances(const PolyMesh& in, double global) {
+  const size_t nv = in.vertexCount(), nf = in.faceCount();
+  std::vector<uint32_t> parent(nv);
+  std::iota(parent.begin(), parent.end(), 0u);
+  auto root = [&](uint32_t x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  forChunks(nf, [&](size_t f) {
+    const uint32_t a = root(in.faceVerts[in.faceStart[f]]);
+    for (uint32_t c = in.faceStart[f] + 1; c < in.faceStart[f + 1]; ++c) {
+      const uint32_t b = root(in.faceVerts[c]);
+      if (a != b) parent[std::max(a, b)] = std::min(a, b);
+    }
+  });
+  // Pieces numbered in order of first face; the area of their finite faces and the box of their finite vertices.
+  constexpr uint32_t kNoPiece = std::numeric_limits<uint32_t>::max();
+  std::vector<uint32_t> piece(nv, kNoPiece);
+  std::vector<double> area;
+  forChunks(nf, [&](size_t f) {
+    const uint32_t r = root(in.faceVerts[in.faceStart[f]]);
+    if (piece[r] == kNoPiece) piece[r] = uint32_t(area.size()), area.push_back(0);
+    const uint32_t* v = in.faceVerts.data() + in.faceStart[f];
+    const size_t n = in.faceSize(f);
+    bool finite = true;
+    for (size_t i = 0; i < n; ++i) finite = finite && in.positions[v[i]].allFinite();
+    if (finite) area[piece[r]] += polygonArea(in.positions, v, n);
+  });
+  const Vec3 infinite = Vec3::Constant(std::numeric_limits<double>::infinity());
+  std::vector<Vec3> lo(area.size(), infinite), hi(area.size(), -infinite);
+  forChunks(nv, [&](size_t v) {
+    const uint32_t k = piece[root(uint32_t(v))];
+    piece[v] = k;  // from here on: the vertex's piece
+    if (k == kNoPiece || !in.positions[v].allFinite()) return;
+    lo[k] = lo[k].cwiseMin(in.positions[v]);
+    hi[k] = hi[k].cwiseMax(in.positions[v]);
+  });
+  std::vector<double> cap(area.size(), global);
+  bool capped = false;
+  for (size_t k = 0; k < area.size(); ++k) {
+    const double diagonal = (hi[k] - lo[k]).allFinite() ? (hi[k] - lo[k]).norm() : 0;
+    const double thin = diagonal > 0 ? kThicknessFraction * area[k] / diagonal : 0;
+    if (thin < global) cap[k] = thin, capped = true;
+  }
+  if (!capped) return {};
+  std::vector<double> out(nv, global);
+  for (size_t v = 0; v < nv; ++v)
+    if (piece[v] != kNoPiece) out[v] = cap[piece[v]];
+  return out;
 }
 
 Status validateInput(const PolyMesh& m) {
@@ -192,7 +285,7 @@ Result<CleanMesh> clean(const PolyMesh& in, double weldTolerance) {
 
   // 1. Weld.
   const double weldDistance = weldTolerance * boundingBoxDiagonal(in);
-  const std::vector<uint32_t> toRep = weld(in.positions, weldDistance);
+  const std::vector<uint32_t> toRep = weld(in.positions, weldDistance, pieceWeldDistances(in, weldDistance));
   for (size_t v = 0; v < toRep.size(); ++v) rep.weldedVertices += toRep[v] != v;
 
   // 2–3. Remove repeated consecutive corners cyclically; drop collapsed faces. Faces hold file indices of
