@@ -161,6 +161,14 @@ if [ "$DO_WASM" = 1 ]; then
   run wasm-build cmake --build "$WASM_DIR" -j2
 fi
 
+# --- 4b. the CLI bundle -> build/cli/main.mjs ------------------------------------------------------------------
+# cli/bin.mjs runs it while it is newer than its sources (else the TypeScript through tsx, half a second slower to
+# start: the suites start the CLI a few hundred times). Rebuilt every time: it takes well under a second.
+if [ "$DO_WASM" = 1 ]; then
+  say "cli: bundle -> build/cli/main.mjs"
+  run cli-bundle node scripts/build-cli.mjs
+fi
+
 # --- 5. the core's parameter schema -> build/generated/params.schema.json --------------------------------------
 # Pipeline.schema() as `hairtubes params --json` prints it: the app and the tests import it (web/core/coreSchema.ts),
 # so the page knows every parameter's range and default before a worker has started.

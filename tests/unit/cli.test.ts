@@ -114,6 +114,18 @@ describe('exporters', () => {
 });
 
 describe('hairtubes CLI: usage', () => {
+  it('runs its bundle (build/cli, scripts/build-cli.mjs), which answers as the TypeScript does through tsx', () => {
+    const inputs = JSON.parse(readFileSync(join(root, 'build/cli/inputs.json'), 'utf8')) as string[];
+    expect(inputs).toEqual(expect.arrayContaining(['cli/main.ts', 'cli/args.ts', 'web/core/session.ts']));
+    const run = (args: string[]) => spawnSync(process.execPath, args, { cwd: root, encoding: 'utf8', maxBuffer: 64 * 1024 * 1024 });
+    const bundled = run([join(root, 'build/cli/main.mjs'), 'groom', fx('tube_quads.obj'), '--hairs-per-tube', '20', '--stats']);
+    const typescript = run(['--import', 'tsx', join(root, 'cli/main.ts'), 'groom', fx('tube_quads.obj'), '--hairs-per-tube', '20', '--stats']);
+    expect(bundled.status).toBe(0);
+    const strip = (text: string) => { const j = JSON.parse(text) as { totals: { ms?: unknown }; tubes: Array<{ ms?: unknown }> }; delete j.totals.ms; for (const t of j.tubes) delete t.ms; return j; };
+    expect(strip(bundled.stdout)).toEqual(strip(typescript.stdout));
+    expect(cli('--version').stdout).toBe(run(['--import', 'tsx', join(root, 'cli/main.ts'), '--version']).stdout);
+  });
+
   it('--help documents every command', () => {
     const r = cli('--help');
     expect(r.code).toBe(0);
