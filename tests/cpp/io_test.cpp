@@ -269,6 +269,77 @@ TEST(Ply, ErrorsNameTheElement) {
   }
 }
 
+// Which x would a reader use? Refused by name in the elements read; a skipped element's names matter to nobody.
+TEST(Ply, APropertyDeclaredTwiceIsRefusedByName) {
+  const std::string head = "ply\nformat ascii 1.0\n";
+  const std::string faces = "element face 1\nproperty list uchar int vertex_indices\n";
+  Result<PolyMesh> r = readPly(head + "element vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+                               "property float x\n" + faces + "end_header\n0 0 0 5\n1 0 0 5\n0 1 0 5\n3 0 1 2\n");
+  EXPECT_EQ(r.status.code, StatusCode::ParseError);
+  EXPECT_EQ(r.status.message, "PLY header line 7: element vertex declares property \"x\" twice");
+  const std::string xyz = "element vertex 3\nproperty float x\nproperty float y\nproperty float z\n";
+  r = readPly(head + xyz + "element face 1\nproperty list uchar int vertex_indices\nproperty list uchar int vertex_indices\n"
+              "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2 3 0 1 2\n");
+  EXPECT_EQ(r.status.message, "PLY header line 9: element face declares property \"vertex_indices\" twice");
+  r = readPly(head + xyz + faces + "element edge 1\nproperty int a\nproperty int a\nend_header\n0 0 0\n1 0 0\n0 1 0\n"
+              "3 0 1 2\n0 1\n");
+  ASSERT_TRUE(r.ok()) << r.status.message;
+  EXPECT_TRUE(r.value.warnings.empty());
+}
+
+// The counts in the header say what is read; what follows is named (lines and the first in ASCII, bytes in binary)
+// so a header that undercounts does not lose faces without a word.
+TEST(Ply, DataPastTheHeaderCountsIsNamedInAWarning) {
+  const std::string head = "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\n"
+                           "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
+                           "0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2\n";
+  Result<PolyMesh> r = readPly(head + "3 0 2 3\n\n3 0 2 3\n");
+  ASSERT_TRUE(r.ok()) << r.status.message;
+  EXPECT_EQ(r.value.faceCount(), 1u);
+  EXPECT_EQ(r.value.warnings, std::vector<std::string>{"ignored 2 lines of data past the header's counts (element "
+                                                       "face 1, header line 7; first: line 15)"});
+  // Extra values on the last line count as a line; trailing blanks are no data.
+  r = readPly(head.substr(0, head.size() - 1) + " 9 9");
+  ASSERT_TRUE(r.ok()) << r.status.message;
+  EXPECT_EQ(r.value.warnings, std::vector<std::string>{"ignored 1 line of data past the header's counts (element "
+                                                       "face 1, header line 7; first: line 14)"});
+  r = readPly(head + "\n \t\r\n\n");
+  ASSERT_TRUE(r.ok()) << r.status.message;
+  EXPECT_TRUE(r.value.warnings.empty());
+  r = readPly(binaryPly(false) + "abc");
+  ASSERT_TRUE(r.ok()) << r.status.message;
+  expectThreeFaces(r.value);
+  EXPECT_EQ(r.value.warnings, std::vector<std::string>{"ignored 3 bytes of data past the header's counts (element "
+                                                       "edge 1, header line 11)"});
+  EXPECT_TRUE(readPly(binaryPly(true)).value.warnings.empty());
+}
+
+TEST(Ply, FaceTexcoordsOfTheWrongLengthAreCountedInTheWarning) {
+  const std::string ply = "ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
+                          "element face 2\nproperty list uchar int vertex_indices\nproperty list uchar float texcoord\n"
+                          "end_header\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2 6 0 0 1 0 1 1\n3 0 2 3 4 0 0 1 1\n";
+  Result<PolyMesh> r = readPly(ply);
+  ASSERT_TRUE(r.ok()) << r.status.message;
+  EXPECT_TRUE(r.value.cornerUV.empty());
+  EXPECT_EQ(r.value.warnings, std::vector<std::string>{"UVs dropped: 1 of 2 face texcoord lists do not hold 2 values "
+                                                       "per corner (first: face 1)"});
+}
+
+TEST(Obj, WarningsCountAndNameTheFirstLine) {
+  Result<PolyMesh> r = readObj("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nf 1/1 2/2 3/3\nf 1 3 4\n"
+                               "f 1 2 4\n");
+  ASSERT_TRUE(r.ok()) << r.status.message;
+  EXPECT_EQ(r.value.warnings, std::vector<std::string>{"UVs dropped: 2 of 3 faces have no vt indices (first: line 9)"});
+  r = readObj("v 0 0 0 1 0 0\nv 1 0 0 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n");
+  ASSERT_TRUE(r.ok()) << r.status.message;
+  EXPECT_EQ(r.value.warnings,
+            std::vector<std::string>{"vertex colours dropped: 2 of 4 vertices have none (first: line 3)"});
+  r = readObj("frobnicate 1 2 3\nv 0 0 0\nv 1 0 0\nv 1 1 0\nf 1 2 3\n");
+  ASSERT_TRUE(r.ok()) << r.status.message;
+  EXPECT_EQ(r.value.warnings,
+            std::vector<std::string>{"ignored 1 line with unknown statements (first: line 1 'frobnicate')"});
+}
+
 TEST(ReadMesh, SniffsFormat) {
   Result<PolyMesh> ply = readMesh(binaryPly(true), "auto");
   ASSERT_TRUE(ply.ok()) << ply.status.message;

@@ -203,7 +203,7 @@ class ObjReader {
       colors_.emplace_back(x[n - 3], x[n - 2], x[n - 1]);
     } else {
       colors_.emplace_back(0, 0, 0);
-      ++verticesWithoutColor_;
+      if (verticesWithoutColor_++ == 0) firstVertexWithoutColorLine_ = lineNo;
     }
     return Status::success();
   }
@@ -260,7 +260,7 @@ class ObjReader {
     mesh_.faceStart.push_back(uint32_t(mesh_.faceVerts.size()));
     faceLine_.push_back(uint32_t(lineNo));
     faceHasUV_.push_back(allUV);
-    if (!allUV) ++facesWithoutUV_;
+    if (!allUV && facesWithoutUV_++ == 0) firstFaceWithoutUVLine_ = lineNo;
     return Status::success();
   }
 
@@ -288,16 +288,18 @@ class ObjReader {
       for (size_t c = 0; c < uvIndex_.size(); ++c) mesh_.cornerUV[c] = texcoords_[uvIndex_[c]];
     } else if (facesWithoutUV_ < nf) {
       mesh_.warnings.push_back("UVs dropped: " + std::to_string(facesWithoutUV_) + " of " + std::to_string(nf) +
-                               " faces have no vt indices");
+                               " faces have no vt indices (first: line " + std::to_string(firstFaceWithoutUVLine_) + ")");
     }
     if (verticesWithoutColor_ == 0 && nv > 0) {
       mesh_.vertexColor = std::move(colors_);
     } else if (verticesWithoutColor_ < nv) {
       mesh_.warnings.push_back("vertex colours dropped: " + std::to_string(verticesWithoutColor_) + " of " +
-                               std::to_string(nv) + " vertices have none");
+                               std::to_string(nv) + " vertices have none (first: line " +
+                               std::to_string(firstVertexWithoutColorLine_) + ")");
     }
     if (unknownLines_ > 0)
-      mesh_.warnings.push_back("ignored " + std::to_string(unknownLines_) + " lines with unknown statements (first: line " +
+      mesh_.warnings.push_back("ignored " + std::to_string(unknownLines_) +
+                               (unknownLines_ == 1 ? " line" : " lines") + " with unknown statements (first: line " +
                                std::to_string(firstUnknownLine_) + " '" + firstUnknown_ + "')");
     return R::success(std::move(mesh_));
   }
@@ -311,6 +313,7 @@ class ObjReader {
   std::vector<uint32_t> faceLine_;  // per face, for deferred range errors
   std::vector<bool> faceHasUV_;
   size_t facesWithoutUV_ = 0, verticesWithoutColor_ = 0;
+  size_t firstFaceWithoutUVLine_ = 0, firstVertexWithoutColorLine_ = 0;  // named in the warnings
   size_t unknownLines_ = 0, firstUnknownLine_ = 0;
   std::string firstUnknown_;
 };

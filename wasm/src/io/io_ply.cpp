@@ -89,6 +89,7 @@ class ValueStream {
   ValueStream(std::string_view body, Format format) : body_(body), format_(format) {}
 
   size_t remaining() const { return body_.size() - pos_; }
+  size_t position() const { return pos_; }
 
   // Reads one value of type t as a double (integers are exact in a double up to 2^53; ours are ≤ 32 bits).
   bool read(Scalar t, double& out) {
@@ -162,6 +163,7 @@ class PlyReader {
       Status s = e.name == "vertex" ? vertices(e, in) : e.name == "face" ? faces(e, in) : skip(e, in);
       if (!s.ok()) return R::failure(s);
     }
+    trailingData(in);
     return finish();
   }
 
@@ -215,6 +217,11 @@ class PlyReader {
         if (!scalarFromName(t, p.type)) return headerError(line, "unknown property type '" + quoteInput(t) + "'");
         p.name = std::string(nextWord(rest));
         if (p.name.empty()) return headerError(line, "property without a name");
+        // Which of the two would we read? Only in the elements we read: a skipped one's names matter to nobody.
+        const Element& e = elements_.back();
+        if ((e.name == "vertex" || e.name == "face") && e.find(p.name) >= 0)
+          return headerError(line, "element " + quoteInput(e.name, 64) + " declares property \"" +
+                                       quoteInput(p.name, 64) + "\" twice");
         elements_.back().props.push_back(std::move(p));
       } else {
         return headerError(line, "unknown keyword '" + quoteInput(word) + "'");
@@ -242,6 +249,42 @@ class PlyReader {
       needed += e.count * perElement;
     }
     return Status::success();
+  }
+
+  // Data past what the header states is not read: a header that undercounts would lose faces without a word.
+  void trailingData(const ValueStream& in) {
+    if (elements_.empty()) return;
+    const Element& last = elements_.back();
+    const std::string stated = "element " + quoteInput(last.name, 64) + " " + std::to_string(last.count) +
+                               ", header line " + std::to_string(last.headerLine);
+    const size_t at = bodyStart_ + in.position();
+    if (format_ != Format::Ascii) {
+      if (at < bytes_.size())
+        mesh_.warnings.push_back("ignored " + std::to_string(bytes_.size() - at) +
+                                 " bytes of data past the header's counts (" + stated + ")");
+      return;
+    }
+    size_t lines = 0, firstLine = 0;
+    bool content = false;  // the current line has a token
+    for (size_t i = at; i <= bytes_.size(); ++i) {
+      if (i == bytes_.size() || bytes_[i] == '\n') {
+        if (content && lines++ == 0) firstLine = lineAt(i);
+        content = false;
+      } else if (!isSpace(bytes_[i])) {
+        content = true;
+      }
+    }
+    if (lines > 0)
+      mesh_.warnings.push_back("ignored " + std::to_string(lines) + (lines == 1 ? " line" : " lines") +
+                               " of data past the header's counts (" + stated + "; first: line " +
+                               std::to_string(firstLine) + ")");
+  }
+
+  // The 1-based line of byte `at` (a line's newline belongs to it).
+  size_t lineAt(size_t at) const {
+    size_t line = 1;
+    for (size_t i = 0; i < at && i < bytes_.size(); ++i) line += bytes_[i] == '\n';
+    return line;
   }
 
   Status skip(const Element& e, ValueStream& in) {
@@ -312,6 +355,7 @@ class PlyReader {
     if (iv < 0 || !e.props[size_t(iv)].list) return headerError(e.headerLine, "face element without a vertex_indices list");
     const int itc = e.find("texcoord");  // per-corner UVs as 2n floats (MeshLab)
     bool allTexcoords = itc >= 0 && e.props[size_t(itc)].list;
+    uint64_t badTexcoords = 0, firstBadTexcoords = 0;  // for the warning
     mesh_.faceStart.reserve(e.count + 1);
     std::vector<double> tc;
     for (uint64_t i = 0; i < e.count; ++i) {
@@ -339,18 +383,24 @@ class PlyReader {
         }
         if (int(k) == iv) mesh_.faceStart.push_back(uint32_t(mesh_.faceVerts.size()));
       }
-      if (allTexcoords) {
+      if (itc >= 0 && e.props[size_t(itc)].list) {
         const size_t corners = mesh_.faceStart.back() - mesh_.faceStart[mesh_.faceStart.size() - 2];
         if (tc.size() != 2 * corners) {
+          if (badTexcoords++ == 0) firstBadTexcoords = i;
           allTexcoords = false;
-        } else {
+        } else if (allTexcoords) {
           for (size_t c = 0; c < corners; ++c) faceUV_.emplace_back(tc[2 * c], tc[2 * c + 1]);
         }
       }
     }
     if (itc >= 0 && !allTexcoords) {
       faceUV_.clear();
-      mesh_.warnings.push_back("UVs dropped: face texcoord lists do not match the face sizes");
+      mesh_.warnings.push_back(
+          badTexcoords > 0
+              ? "UVs dropped: " + std::to_string(badTexcoords) + " of " + std::to_string(e.count) +
+                    " face texcoord lists do not hold 2 values per corner (first: face " +
+                    std::to_string(firstBadTexcoords) + ")"
+              : std::string("UVs dropped: the face texcoord property is not a list"));
     }
     return Status::success();
   }
