@@ -408,3 +408,27 @@ TEST(Pipeline, StatsWithoutChecksumIsTheSameRecordUnhashed) {
   full["checksum"] = "";
   EXPECT_EQ(quick, full);
 }
+
+// The reader's warnings are the file's, not a tube's: they reach the validation report and the stats as the mesh's
+// own warnings (issue 12: before, neither showed them), and go with the mesh they came from.
+TEST(Pipeline, ReaderWarningsReachTheReportAndTheStats) {
+  Pipeline p;
+  const std::string tube = tubegen::toObj(tubegen::makeTube(simpleSpec()), false);
+  ASSERT_TRUE(p.loadMesh("frobnicate 1 2 3\nxyz\n" + tube, "obj").ok());
+  const json expected = {"ignored 2 lines with unknown statements (first: line 1 'frobnicate')"};
+  const json report = json::parse(p.reportJson());
+  EXPECT_EQ(report["warnings"], expected);
+  for (const json& t : report["tubes"]) EXPECT_EQ(t["warnings"], json::array());
+  p.setParams(smallParams());
+  ASSERT_TRUE(p.run().ok());
+  EXPECT_EQ(stats(p)["warnings"], expected);
+  EXPECT_EQ(json::parse(p.statsJsonWithoutChecksum())["warnings"], expected);
+  // A file that fails to parse keeps the previous mesh, and its warnings; a clean one has none.
+  EXPECT_FALSE(p.loadMesh("v 0 0 x\n", "obj").ok());
+  EXPECT_EQ(json::parse(p.reportJson())["warnings"], expected);
+  ASSERT_TRUE(p.loadMesh(tube, "obj").ok());
+  EXPECT_EQ(json::parse(p.reportJson())["warnings"], json::array());
+  ASSERT_TRUE(p.run().ok());
+  EXPECT_EQ(stats(p)["warnings"], json::array());
+  EXPECT_EQ(json::parse(Pipeline().reportJson())["warnings"], json::array());
+}

@@ -90,7 +90,7 @@ static json frameJson(const GroomFrame& f) {
 
 std::string Pipeline::reportJson() const {
   const Impl& m = *impl_;
-  if (!m.hasMesh) return json{{"clean", nullptr}, {"tubes", json::array()}}.dump();
+  if (!m.hasMesh) return json{{"clean", nullptr}, {"tubes", json::array()}, {"warnings", json::array()}}.dump();
   const CleanReport& c = m.clean.report;
   json out;
   out["clean"] = {{"inputVertices", c.inputVertices},
@@ -108,6 +108,7 @@ std::string Pipeline::reportJson() const {
     tubes.push_back(r);
   }
   out["tubes"] = tubes;
+  out["warnings"] = m.clean.mesh.warnings;  // the mesh's own (the reader's): no tube to put them on
   out["frame"] = frameJson(m.frame);
   return out.dump();
 }
@@ -204,6 +205,7 @@ std::string Pipeline::statsRecord(bool withChecksum) const {
                      {"segments", total.segments},
                      {"buffers", m.buffersMs},
                      {"run", m.runMs}}}};
+  out["warnings"] = m.hasMesh ? m.clean.mesh.warnings : std::vector<std::string>();  // as in the report
   out["checksum"] = withChecksum ? checksumString(m.buffers.positions) : std::string();
   out["frame"] = frameJson(m.frame);
   out["counters"] = json::parse(countersToJson(m.counters));
