@@ -17,6 +17,7 @@
 #include <functional>
 #include <string>
 
+#include "hairtubes/isolines.h"
 #include "hairtubes/params.h"
 #include "hairtubes/pipeline.h"
 #include "tubegen.h"
@@ -152,6 +153,32 @@ TEST(LargeFaces, AFiveThousandGonAnswersWithinSeconds) {
   const json report = json::parse(p.reportJson());
   EXPECT_EQ(report["tubes"][0]["warnings"][0],
             "file face 0 (5000 corners) split into 4998 triangles: faces of more than 64 corners are triangulated first");
+}
+
+// The balanced triangulation: a straight level set across an n-gon crosses at most 4 log2 n of its triangles (the
+// zig-zag strip before it was crossed by nearly every one, ~n points per level, 100 levels per groom) and is one curve.
+TEST(LargeFaces, ALevelSetCrossesLogarithmicallyManyTriangles) {
+  for (int n : {65, 5000, 100000}) {
+    Result<CleanMesh> clean = cleanMesh(tubegen::makeNgon(n));
+    ASSERT_TRUE(clean.ok());
+    std::vector<Tube> tubes = splitTubes(clean.value);
+    ASSERT_EQ(triangulateLargeFaces(tubes[0], clean.value.cleanFaceToFile), 1u);
+    const PolyMesh& t = tubes[0].mesh;
+    ASSERT_EQ(t.faceCount(), size_t(n - 2));
+    ASSERT_EQ(t.vertexCount(), size_t(n));
+    const size_t bound = 4 * size_t(std::ceil(std::log2(double(n)))) + 4;
+    for (double angle : {0.0, 0.3, 1.1, 2.0}) {
+      Eigen::VectorXd x(Eigen::Index(t.vertexCount()));
+      for (size_t v = 0; v < t.vertexCount(); ++v)
+        x[Eigen::Index(v)] = std::cos(angle) * t.positions[v].x() + std::sin(angle) * t.positions[v].y();
+      for (double level = -0.98; level < 0.99; level += 0.07) {
+        const std::vector<Isoline> iso = traceIsolines(t, x, level);
+        ASSERT_EQ(iso.size(), 1u) << n << "-gon, level " << level;
+        EXPECT_FALSE(iso[0].closed);
+        EXPECT_LE(iso[0].points.size(), bound) << n << "-gon, level " << level << ", angle " << angle;
+      }
+    }
+  }
 }
 
 TEST(ParamsDepth, ADocumentNestedDeeperThan64IsRefusedByName) {

@@ -76,10 +76,12 @@ struct Tube {
 
 std::vector<Tube> splitTubes(const CleanMesh& clean);
 
-// Faces of more than maxCorners corners become triangles (a zig-zag strip: no new vertices, no slivers from one
-// corner) before any operator is built: the polygon operator of an n-gon is a dense n × n block (laplacian.cpp),
-// so one 5,000-gon took minutes. Returns the number of faces split; a warning in the tube's warnings names the
-// first (its file face, 0-based, and its corner count).
+// Faces of more than maxCorners corners become n − 2 triangles before any operator is built: the polygon operator
+// of an n-gon is a dense n × n block (laplacian.cpp), so one 5,000-gon took minutes. The triangulation is balanced
+// (no new vertices; its dual tree is log n deep), so a level set crosses O(log n) of its triangles: a strip or a
+// fan is crossed O(n) times by every level traced, which made a 100,000-gon take 10 s and 1 GB. Returns the
+// number of faces split; a warning in the tube's warnings names the first (its file face, 0-based, and its
+// corner count).
 constexpr size_t kMaxPolygonCorners = 64;
 size_t triangulateLargeFaces(Tube& tube, const std::vector<uint32_t>& cleanFaceToFile,
                              size_t maxCorners = kMaxPolygonCorners);

@@ -1,6 +1,7 @@
 // Tubes are the connected components of the clean mesh (docs/method.md, Terms and §1), and their validation reports.
 #include <numeric>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "hairtubes/mesh.h"
@@ -93,13 +94,25 @@ size_t triangulateLargeFaces(Tube& tube, const std::vector<uint32_t>& cleanFaceT
       cleanFace.push_back(tube.cleanFace[f]);
       continue;
     }
-    // Alternately from both ends: (l, l+1, r), (l, r-1, r), … keeps each triangle in the polygon's order.
-    uint32_t l = 0, r = n - 1;
-    for (bool left = true; r - l >= 2; left = !left) {
-      if (left) corner(b + l), corner(b + l + 1), corner(b + r), ++l;
-      else corner(b + l), corner(b + r - 1), corner(b + r), --r;
+    // Balanced: the triangle (0, n/3, 2n/3), then each chain of corners i..j closed by (i, (i+j)/2, j). The dual
+    // tree is log n deep, so a level set crosses O(log n) triangles (a fan or a strip: O(n) each, and 100 levels
+    // of a 100,000-gon took 10 s). Corners in the polygon's order keep its orientation.
+    auto triangle = [&](uint32_t i, uint32_t j, uint32_t k) {
+      corner(b + i), corner(b + j), corner(b + k % n);
       out.faceStart.push_back(uint32_t(out.faceVerts.size()));
       cleanFace.push_back(tube.cleanFace[f]);
+    };
+    const uint32_t third = n / 3, twoThirds = n - (n - third) / 2;
+    triangle(0, third, twoThirds);
+    std::vector<std::pair<uint32_t, uint32_t>> chains = {{twoThirds, n}, {third, twoThirds}, {0, third}};
+    while (!chains.empty()) {
+      const auto [i, j] = chains.back();
+      chains.pop_back();
+      if (j - i < 2) continue;
+      const uint32_t mid = i + (j - i) / 2;
+      triangle(i, mid, j);
+      chains.push_back({mid, j});
+      chains.push_back({i, mid});
     }
   }
   const uint32_t fileFace = tube.cleanFace[first] < cleanFaceToFile.size() ? cleanFaceToFile[tube.cleanFace[first]] : 0;
