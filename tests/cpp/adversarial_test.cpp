@@ -237,6 +237,11 @@ TEST_P(Adversarial, AnswersAsExpectedWithinItsBounds) {
           for (const json& w : t["warnings"]) found = found || contains(w, h["warning"]);
         EXPECT_TRUE(found) << "no tube warns " << h["warning"];
       }
+      if (h.contains("meshWarning")) {
+        bool found = false;
+        for (const json& w : stats["warnings"]) found = found || contains(w, h["meshWarning"]);
+        EXPECT_TRUE(found) << "the mesh does not warn " << h["meshWarning"] << "; its warnings: " << stats["warnings"];
+      }
       if (h.contains("rootSpread")) {
         const json& s = h["rootSpread"];
         // Buffers are in the groom frame where the stats name one (world = origin + scale · frame, issue 12 item 3).

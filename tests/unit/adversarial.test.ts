@@ -22,6 +22,8 @@ interface HairExpect {
   groomed: number;
   failedTubes?: FailedTube[];
   warning?: string;
+  /** Text in the mesh's own warnings (the reader's: the stats' top-level warnings). */
+  meshWarning?: string;
   rootSpread?: { diameter: number; minFraction: number; maxFraction: number; minDistinctFraction: number };
 }
 interface ErrorExpect {
@@ -48,6 +50,7 @@ interface TubeStats {
 }
 interface Stats {
   tubes: TubeStats[];
+  warnings: string[];
   totals: { tubes: number; groomed: number; failed: number; strands: number };
 }
 
@@ -243,6 +246,10 @@ describe.concurrent('adversarial case, through the CLI', () => {
           }
           if (h.warning !== undefined) {
             expect(stats.tubes.some((t) => t.warnings.some((w) => w.includes(h.warning ?? ''))), why).toBe(true);
+          }
+          if (h.meshWarning !== undefined) {
+            expect(stats.warnings.some((w) => w.includes(h.meshWarning ?? '')), `${why}\nmesh warnings: ${stats.warnings.join('; ')}`).toBe(true);
+            expect(r.stderr, why).toContain(`hairtubes: ${path}: warning: `);
           }
           if (h.rootSpread) {
             const got = roots(spreadFile);
