@@ -50,7 +50,7 @@ const help: Record<string, (schema: ParamSchema) => string> = {
 
 Prints the validation report of MESH as JSON: what cleaning did (welded vertices, dropped faces, non-finite
 vertices) and per tube its counts, face sizes, boundary loops, non-manifold edges/vertices, Euler characteristic,
-genus, warnings and class.
+genus, warnings and class; and the mesh's own warnings (lines the reader ignored, UVs or colours dropped).
 ${meshNote}
 Exit: 0 the file parsed; 1 it did not (the reason on stderr); 2 usage error.`,
 
@@ -69,7 +69,7 @@ Other options:
   --guides GUIDES.obj      write the medial axes (one 'l' per tube) as guide curves
   --subtubes SUB.obj       write the voronoi-fracture sub-tubes as meshes (one object per sub-tube)
   --stats                  print the stats JSON (per tube, totals, checksum, stage counters) on stdout
-A summary line goes to stderr.
+A summary line goes to stderr, after the mesh's own warnings (lines the reader ignored, UVs or colours dropped).
 ${meshNote}
 Exit: 0 all tubes groomed; 2 the file could not be read or parsed, or the params are invalid; 3 some tubes
 failed (each named on stderr; the other tubes are still written and counted in the stats).`,
@@ -182,6 +182,11 @@ function runGroom(session: CoreSession, path: string, debug = false) {
     if (error instanceof HairtubesError) throw new CliError(`${path}: ${error.message}`, EXIT_INPUT);
     throw error;
   }
+}
+
+/** The mesh's own warnings (the reader's: ignored lines, dropped UVs) on stderr, one a line. */
+function reportMeshWarnings(path: string, stats: GroomStats): void {
+  for (const w of stats.warnings ?? []) process.stderr.write(`hairtubes: ${path}: warning: ${w}\n`);
 }
 
 /** Name every failed tube on stderr; returns how many failed. */
@@ -321,6 +326,7 @@ async function groom(args: ParsedArgs, schema: ParamSchema): Promise<number> {
     applyParams(session, patch, 'params');
     const needDebug = guidesPath !== undefined || subTubesPath !== undefined;
     const { stats, buffers, debug } = runGroom(session, mesh, needDebug);
+    reportMeshWarnings(mesh, stats);
     const failed = reportFailedTubes(stats);
     if (output !== undefined && outputKind) writeParts(output, exportParts(outputKind, { buffers, frame: stats.frame }));
     const tubes = needDebug ? tubeSourcesOfRun(stats, debug) : [];
@@ -351,6 +357,7 @@ async function field(args: ParsedArgs): Promise<number> {
   const session = await openMesh(mesh, EXIT_INPUT);
   try {
     const { stats } = runGroom(session, mesh);
+    reportMeshWarnings(mesh, stats);
     const failed = reportFailedTubes(stats);
     const text = `${JSON.stringify(session.field())}\n`;
     if (output === undefined) process.stdout.write(text);

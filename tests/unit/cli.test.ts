@@ -174,7 +174,9 @@ describe('hairtubes CLI on fixtures', () => {
     const r = cli('groom', fx('tube_bent_tapered.obj'), '--hairs-per-tube', '700', '--isolines', '16', '--stats');
     expect(r.code).toBe(0);
     const stats = JSON.parse(r.stdout) as GroomStats;
-    expect(Object.keys(stats).sort()).toEqual(['checksum', 'counters', 'frame', 'totals', 'tubes']);
+    expect(Object.keys(stats).sort()).toEqual(['checksum', 'counters', 'frame', 'totals', 'tubes', 'warnings']);
+    expect(stats.warnings).toEqual([]);
+    expect(r.stderr).not.toContain('warning:');
     expect(stats.frame).toEqual({ origin: [0, 0, 0], scale: 1 });  // an ordinary mesh: the identity
     expect(stats.tubes).toHaveLength(1);
     for (const k of TUBE_KEYS) expect(stats.tubes[0], k).toHaveProperty(k);
@@ -188,6 +190,19 @@ describe('hairtubes CLI on fixtures', () => {
     expect(stats.tubes[0]).toMatchObject({ status: 'ok', strands: 700, rings: 16, points: 700 * 16 });
     expect(stats.totals).toMatchObject({ tubes: 1, groomed: 1, failed: 0, strands: 700, points: 700 * 16 });
     expect(r.stderr).toContain('groomed 1/1 tubes');
+  });
+
+  it("info and groom: the reader's warnings in the report, the stats and on stderr", () => {
+    const file = out('unknown_statements.obj');
+    writeFileSync(file, `frobnicate 1 2 3\nxyz\n${readFileSync(fx('tube_quads.obj'), 'utf8')}`);
+    const warning = "ignored 2 lines with unknown statements (first: line 1 'frobnicate')";
+    const info = cli('info', file);
+    expect(info.code).toBe(0);
+    expect(JSON.parse(info.stdout).warnings).toEqual([warning]);
+    const r = cli('groom', file, '--hairs-per-tube', '50', '--isolines', '8', '--stats');
+    expect(r.code).toBe(0);
+    expect((JSON.parse(r.stdout) as GroomStats).warnings).toEqual([warning]);
+    expect(r.stderr).toContain(`hairtubes: ${file}: warning: ${warning}\n`);
   });
 
   it('groom -o .obj: one l line per strand, one v per point', () => {

@@ -65,6 +65,7 @@ describe('concatBuffers / mergeTubeResults', () => {
     expect(buffers.positions[0]).toBe(0);
     expect(buffers.positions[2 * 4 * 3]).toBe(2000);
     expect(stats.checksum).toBe(positionsChecksum(buffers.positions));
+    expect(stats.warnings).toEqual([]);
   });
 
   it('in slices: the same buffers and checksum, with the event loop given a turn between slices', async () => {
@@ -151,5 +152,17 @@ describe('merged per-tube runs equal one run over all tubes', () => {
     // Byte-wise (toEqual on million-element typed arrays is far too slow).
     for (const key of STRAND_BUFFER_NAMES) expect(sameBytes(merged.buffers[key], reference.buffers[key]), key).toBe(true);
     expect(merged.stats.tubes.map((t) => t.status)).toEqual(reference.stats.tubes.map((t) => t.status));
+  });
+
+  it("carries the mesh's own warnings (the loaded report's) as one run over all tubes has them", () => {
+    const bytes = new Uint8Array([...new TextEncoder().encode('frobnicate 1 2\n'), ...fixture('many_tubes.obj')]);
+    const session = new CoreSession(core);
+    session.loadMesh(bytes, 'obj');
+    const { warnings } = session.report();
+    session.dispose();
+    const reference = whole(bytes, { hairsPerTube: 20 });
+    const merged = mergeTubeResults(perTube(bytes, { hairsPerTube: 20 }, (n) => [...Array(n).keys()]), { warnings });
+    expect(reference.stats.warnings).toEqual(["ignored 1 line with unknown statements (first: line 1 'frobnicate')"]);
+    expect(merged.stats.warnings).toEqual(reference.stats.warnings);
   });
 });

@@ -76,3 +76,42 @@ describe.skipIf(!ready)('validation report: the core\'s tube classes', () => {
     expect(classesRow(panel)).toBe('closed-tip 2, card 1');
   });
 });
+
+describe.skipIf(!ready)("validation report: the file's own warnings", () => {
+  let removeDom: () => void;
+  beforeAll(() => { removeDom = installFakeDom(); });
+  afterAll(() => removeDom?.());
+
+  // An ASCII PLY whose last element is named `<b>` + an invalid UTF-8 byte, with two lines past its stated count.
+  const head = 'ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n' +
+    'element face 1\nproperty list uchar int vertex_indices\nelement <b>';
+  const tail = ' 1\nproperty uchar k\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n7\nextra 1\nextra 2\n';
+  const bytes = new Uint8Array([...new TextEncoder().encode(head), 0xff, ...new TextEncoder().encode(tail)]);
+  const expected = "ignored 2 lines of data past the header's counts (element <b>\\xFF 1, header line 9; first: line 17)";
+
+  it('reach the report (the byte escaped) and are listed first, as text', async () => {
+    const { loadCoreNode } = await import('../../web/core/loadCoreNode');
+    const session = new CoreSession(await loadCoreNode());
+    session.loadMesh(bytes, 'ply');
+    const report = session.report();
+    session.dispose();
+    expect(report.warnings).toEqual([expected]);
+    const panel = new ReportPanel();
+    panel.show('odd.ply', report);
+    const box = (panel.dom as unknown as FakeElement).all().find((e) => e.className === 'report-warnings');
+    if (!box) throw new Error('no warnings box');
+    const tubeWarnings = report.tubes.reduce((a, t) => a + t.warnings.length, 0);
+    expect(box.children[0].textContent).toBe(`Warnings (${1 + tubeWarnings})`);
+    const first = box.children[1].children[0];
+    expect(first.className).toBe('mesh-warning');
+    expect(first.textContent).toBe(`file: ${expected}`);
+    expect(first.children).toEqual([]); // the name is text, never markup
+    expect(box.open).toBe(true);
+  });
+
+  it('none: no warnings box for a clean file', () => {
+    const panel = new ReportPanel();
+    panel.show('clean.obj', { clean: {} as ValidationReport['clean'], tubes: [], warnings: [] });
+    expect((panel.dom as unknown as FakeElement).all().some((e) => e.className === 'report-warnings')).toBe(false);
+  });
+});

@@ -19,6 +19,8 @@ export interface MergeInfo {
   runMs?: number;
   /** The groom frame of the loaded mesh (every worker loads the whole mesh, so all agree); identity when absent. */
   frame?: GroomFrame;
+  /** The loaded mesh's own warnings (its validation report's), carried into the stats as the CLI's are; none when absent. */
+  warnings?: readonly string[];
 }
 
 export function zeroCounters(): StageCounters {
@@ -174,6 +176,7 @@ function* mergeSteps(results: readonly TubeResult[], info: MergeInfo): Generator
     checksum: formatChecksum(hash),
     counters: info.counters ?? zeroCounters(),
     frame: frameOf(info),
+    warnings: [...(info.warnings ?? [])],
   };
   return { tubes, stats, buffers };
 }

@@ -700,7 +700,7 @@ class Pool implements GroomService {
     for (const slot of this.slots) if (!this.awaited(slot)) this.disarm(slot);
     const counters = sumCounters([this.retiredCounters, ...this.slots.map((s) => s.counters)]);
     // In slices: a big groom's merge is seconds of work, and the page must keep drawing meanwhile.
-    mergeTubeResultsInSlices([...job.results.values()], { counters, loadMs: this.loadMs, runMs: now() - job.started, frame: frameOf(this.loaded?.report) }, { yieldToEventLoop: macrotask })
+    mergeTubeResultsInSlices([...job.results.values()], { counters, loadMs: this.loadMs, runMs: now() - job.started, frame: frameOf(this.loaded?.report), warnings: this.loaded?.report.warnings }, { yieldToEventLoop: macrotask })
       .then((merged) => job.resolve({
         jobId: job.jobId,
         cancelled,

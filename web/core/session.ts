@@ -117,6 +117,8 @@ export interface GroomStats {
   counters: StageCounters;
   /** world = origin + scale · (positions and widths): the identity for every ordinary mesh (core/frame.ts). */
   frame?: GroomFrame;
+  /** The mesh's own warnings, as in ValidationReport.warnings (absent from older cores). */
+  warnings?: string[];
 }
 
 // --- the validation report -------------------------------------------------------------------------------------------
@@ -153,6 +155,9 @@ export interface ValidationReport {
   tubes: TubeReport[];
   /** The frame the mesh was moved into at load (core/frame.ts); absent before a mesh is loaded. */
   frame?: GroomFrame;
+  /** What the reader warned of for the whole file, counted and naming the first line: "ignored 2 lines with
+   *  unknown statements (first: line 1 'frobnicate')", "UVs dropped: …". Absent from older cores. */
+  warnings?: string[];
 }
 
 // --- the field record ----------------------------------------------------------------------------------------------

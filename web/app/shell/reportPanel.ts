@@ -1,6 +1,6 @@
 // The validation report of the loaded mesh (ValidationReport from the core) plus the per-tube errors of the last
-// groom: what was cleaned, the face kinds, boundary loops, warnings, every tube that was skipped and why, and the
-// tube classes (the groom's, once there is one).
+// groom: what was cleaned, the face kinds, boundary loops, warnings (the file's own, then each tube's), every tube
+// that was skipped and why, and the tube classes (the groom's, once there is one).
 import type { ValidationReport, TubeStats } from '../../core/session';
 import { clear, el, fmtCount, row } from './dom';
 
@@ -60,6 +60,8 @@ export class ReportPanel {
     const loops = report.tubes.reduce((a, t) => a + t.boundaryLoops.length, 0);
     const failed = tubeStats.filter((t) => t.status !== 'ok');
     const warned = report.tubes.filter((t) => t.warnings.length > 0);
+    // The reader's, for the whole file (ignored lines, dropped UVs): no tube to list them under.
+    const meshWarnings = report.warnings ?? [];
     this.title.textContent = `Validation report — ${name}` + (failed.length ? ` (${failed.length} skipped)` : '');
     this.dom.classList.toggle('has-errors', failed.length > 0);
 
@@ -95,13 +97,15 @@ export class ReportPanel {
       box.append(list);
       this.body.append(box);
     }
-    if (warned.length > 0) {
+    if (warned.length > 0 || meshWarnings.length > 0) {
       const box = el('details', 'report-warnings');
-      box.append(el('summary', undefined, `Warnings (${warned.reduce((a, t) => a + t.warnings.length, 0)})`));
+      const count = meshWarnings.length + warned.reduce((a, t) => a + t.warnings.length, 0);
+      box.append(el('summary', undefined, `Warnings (${count})`));
       const list = el('ul');
+      for (const w of meshWarnings) list.append(el('li', 'mesh-warning', `file: ${w}`));
       for (const t of warned) for (const w of t.warnings) list.append(el('li', undefined, `tube ${t.id}: ${w}`));
       box.append(list);
-      if (warned.length <= 3) box.open = true;
+      if (warned.length + (meshWarnings.length > 0 ? 1 : 0) <= 3) box.open = true;
       this.body.append(box);
     }
     const classes = new Map<string, number>();
