@@ -113,60 +113,96 @@ TEST(TubeVertices, ABiggerTubeGetsItsOwnErrorWithoutASolve) {
   EXPECT_EQ(GroomParams{}.limits.tubeVertices, 250000);
 }
 
-TEST(LargeFaces, MoreThan64CornersAreTriangulatedKeepingAreaAndUVs) {
+// The rings of a 70-gon: 18 added vertices (every 4th corner, moved in) and the centre; 70 + 18 triangles in the
+// band, 18 in the fan. Area, orientation and the file face kept; UVs and colours follow the positions.
+TEST(LargeFaces, MoreThan64CornersAreTriangulatedKeepingAreaUVsAndColours) {
   PolyMesh m = tubegen::makeNgon(70);
-  for (size_t c = 0; c < 70; ++c) m.cornerUV.emplace_back(double(c), 0.5);
+  for (size_t c = 0; c < 70; ++c) m.cornerUV.emplace_back(m.positions[c].x(), m.positions[c].y());
+  for (const Vec3& p : m.positions) m.vertexColor.push_back(0.5 * (p + Vec3::Ones()));
   Result<CleanMesh> clean = cleanMesh(m);
   ASSERT_TRUE(clean.ok());
-  std::vector<Tube> tubes = splitTubes(clean.value);
-  ASSERT_EQ(tubes.size(), 1u);
-  const Vec3 area = faceVectorArea(tubes[0].mesh, 0);
-  EXPECT_EQ(triangulateLargeFaces(tubes[0], clean.value.cleanFaceToFile), 1u);
-  const PolyMesh& t = tubes[0].mesh;
-  ASSERT_EQ(t.faceCount(), 68u);
+  CleanMesh& c = clean.value;
+  const Vec3 area = faceVectorArea(c.mesh, 0);
+  const std::vector<LargeFace> large = triangulateLargeFaces(c);
+  ASSERT_EQ(large.size(), 1u);
+  EXPECT_EQ(large[0].cleanFace, 0u);
+  EXPECT_EQ(large[0].fileFace, 0u);
+  EXPECT_EQ(large[0].corners, 70u);
+  EXPECT_EQ(large[0].addedVertices, 19u);
+  EXPECT_EQ(large[0].triangles, 106u);
+  const PolyMesh& t = c.mesh;
+  ASSERT_EQ(t.vertexCount(), 89u);
+  ASSERT_EQ(t.faceCount(), 106u);
+  ASSERT_EQ(c.cleanFaceToFile, std::vector<uint32_t>(106, 0));
+  ASSERT_EQ(c.cleanToFile.size(), 89u);
+  ASSERT_EQ(c.nonFinite, std::vector<uint8_t>(89, 0));
+  ASSERT_EQ(t.vertexColor.size(), 89u);
+  for (size_t v = 70; v < 89; ++v) {
+    EXPECT_EQ(c.cleanToFile[v], kNoFileVertex);
+    EXPECT_NEAR((t.vertexColor[v] - 0.5 * (t.positions[v] + Vec3::Ones())).norm(), 0, 1e-12);
+  }
+  EXPECT_NEAR(t.positions[88].norm(), 0, 1e-12);  // the centre
   Vec3 sum = Vec3::Zero();
+  double smallest = INFINITY, largest = 0;
   for (size_t f = 0; f < t.faceCount(); ++f) {
     ASSERT_EQ(t.faceSize(f), 3u);
-    sum += faceVectorArea(t, f);
-    EXPECT_GT(faceVectorArea(t, f).dot(area), 0) << "triangle " << f << " keeps the polygon's orientation";
-    EXPECT_EQ(tubes[0].cleanFace[f], 0u);
-    for (uint32_t c = t.faceStart[f]; c < t.faceStart[f + 1]; ++c) EXPECT_EQ(t.cornerUV[c].x(), double(t.faceVerts[c]));
+    const Vec3 a = faceVectorArea(t, f);
+    sum += a;
+    EXPECT_GT(a.dot(area), 0) << "triangle " << f << " keeps the polygon's orientation";
+    smallest = std::min(smallest, a.norm());
+    largest = std::max(largest, a.norm());
+    for (uint32_t k = t.faceStart[f]; k < t.faceStart[f + 1]; ++k) {
+      const Vec3& p = t.positions[t.faceVerts[k]];
+      EXPECT_NEAR((t.cornerUV[k] - Vec2(p.x(), p.y())).norm(), 0, 1e-12);
+    }
   }
   EXPECT_NEAR((sum - area).norm(), 0, 1e-12);
-  ASSERT_EQ(tubes[0].warnings.size(), 1u);
-  EXPECT_EQ(tubes[0].warnings[0],
-            "file face 0 (70 corners) split into 68 triangles: faces of more than 64 corners are triangulated first");
+  EXPECT_GT(smallest, largest / 20) << "no sliver";
+  std::vector<Tube> tubes = splitTubes(c);
+  ASSERT_EQ(tubes.size(), 1u);
+  warnLargeFaces(tubes, large);
+  EXPECT_EQ(tubes[0].warnings, std::vector<std::string>{"file face 0 (70 corners) split into 106 triangles round 19 "
+                                                        "added vertices: faces of more than 64 corners are "
+                                                        "triangulated first"});
   // 64 corners stay one face.
   Result<CleanMesh> clean64 = cleanMesh(tubegen::makeNgon(64));
-  std::vector<Tube> t64 = splitTubes(clean64.value);
-  EXPECT_EQ(triangulateLargeFaces(t64[0], clean64.value.cleanFaceToFile), 0u);
-  EXPECT_EQ(t64[0].mesh.faceCount(), 1u);
+  EXPECT_TRUE(triangulateLargeFaces(clean64.value).empty());
+  EXPECT_EQ(clean64.value.mesh.faceCount(), 1u);
 }
 
-// ../shared/repro/hang_ngon_5000.obj: no answer in 60 s before (a dense 5000 × 5000 operator block).
-TEST(LargeFaces, AFiveThousandGonAnswersWithinSeconds) {
-  const auto t0 = std::chrono::steady_clock::now();
-  Pipeline p;
-  ASSERT_TRUE(p.loadMesh(tubegen::toObj(tubegen::makeNgon(5000), false), "obj").ok());
-  ASSERT_TRUE(p.run().ok());
-  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 5.0);
-  const json report = json::parse(p.reportJson());
-  EXPECT_EQ(report["tubes"][0]["warnings"][0],
-            "file face 0 (5000 corners) split into 4998 triangles: faces of more than 64 corners are triangulated first");
+// ../shared/repro/hang_ngon_5000.obj: no answer in 60 s before (a dense 5000 × 5000 operator block). Its corners
+// written to 6 decimals put runs of three on one line: a triangulation of the corners alone has ears there (zero
+// area, a vertex of no mass: "mass must be positive" from the solver); the rings have none.
+TEST(LargeFaces, AFiveThousandGonAnswersWithinSecondsAtFullAndSixDecimals) {
+  for (bool rounded : {false, true}) {
+    PolyMesh m = tubegen::makeNgon(5000);
+    if (rounded)
+      for (Vec3& p : m.positions) p = (p * 1e6).array().round() / 1e6;
+    const auto t0 = std::chrono::steady_clock::now();
+    Pipeline p;
+    ASSERT_TRUE(p.loadPolyMesh(m).ok());
+    ASSERT_TRUE(p.run().ok());
+    EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 5.0);
+    const json stats = json::parse(p.statsJson());
+    EXPECT_EQ(stats["tubes"][0]["status"], "ok") << stats["tubes"][0].value("message", "");
+    EXPECT_EQ(stats["totals"]["strands"], 4000);
+    const json report = json::parse(p.reportJson());
+    EXPECT_EQ(report["tubes"][0]["vertices"], 5000 + 1663);
+    EXPECT_EQ(report["tubes"][0]["warnings"][0],
+              "file face 0 (5000 corners) split into 8324 triangles round 1663 added vertices: faces of more than 64 "
+              "corners are triangulated first");
+  }
 }
 
-// The balanced triangulation: a straight level set across an n-gon crosses at most 4 log2 n of its triangles (the
-// zig-zag strip before it was crossed by nearly every one, ~n points per level, 100 levels per groom) and is one curve.
-TEST(LargeFaces, ALevelSetCrossesLogarithmicallyManyTriangles) {
+// A straight level set across the rings of an n-gon crosses few triangles: a fan or a strip of the corners alone
+// is crossed by ~n of them (~2n points a level; a groom traces ~100 levels). One open curve per level.
+TEST(LargeFaces, ALevelSetCrossesFewTriangles) {
   for (int n : {65, 5000, 100000}) {
     Result<CleanMesh> clean = cleanMesh(tubegen::makeNgon(n));
     ASSERT_TRUE(clean.ok());
-    std::vector<Tube> tubes = splitTubes(clean.value);
-    ASSERT_EQ(triangulateLargeFaces(tubes[0], clean.value.cleanFaceToFile), 1u);
-    const PolyMesh& t = tubes[0].mesh;
-    ASSERT_EQ(t.faceCount(), size_t(n - 2));
-    ASSERT_EQ(t.vertexCount(), size_t(n));
-    const size_t bound = 4 * size_t(std::ceil(std::log2(double(n)))) + 4;
+    ASSERT_EQ(triangulateLargeFaces(clean.value).size(), 1u);
+    const PolyMesh& t = clean.value.mesh;
+    size_t most = 0;
     for (double angle : {0.0, 0.3, 1.1, 2.0}) {
       Eigen::VectorXd x(Eigen::Index(t.vertexCount()));
       for (size_t v = 0; v < t.vertexCount(); ++v)
@@ -175,10 +211,34 @@ TEST(LargeFaces, ALevelSetCrossesLogarithmicallyManyTriangles) {
         const std::vector<Isoline> iso = traceIsolines(t, x, level);
         ASSERT_EQ(iso.size(), 1u) << n << "-gon, level " << level;
         EXPECT_FALSE(iso[0].closed);
-        EXPECT_LE(iso[0].points.size(), bound) << n << "-gon, level " << level << ", angle " << angle;
+        most = std::max(most, iso[0].points.size());
       }
     }
+    EXPECT_LE(most, 400u) << n << "-gon";
   }
+}
+
+// Straight sides (a square of 400 corners, 100 on each side, in one line): every triangle has area.
+TEST(LargeFaces, StraightSidesGetNoDegenerateTriangle) {
+  PolyMesh m;
+  std::vector<uint32_t> face;
+  for (int side = 0; side < 4; ++side)
+    for (int i = 0; i < 100; ++i) {
+      const double s = i / 100.0;
+      const Vec3 corners[4] = {{-1, -1, 0}, {1, -1, 0}, {1, 1, 0}, {-1, 1, 0}};
+      m.positions.push_back((1 - s) * corners[side] + s * corners[(side + 1) % 4]);
+      face.push_back(uint32_t(face.size()));
+    }
+  m.addFace(face);
+  Result<CleanMesh> clean = cleanMesh(m);
+  ASSERT_TRUE(clean.ok());
+  triangulateLargeFaces(clean.value);
+  const PolyMesh& t = clean.value.mesh;
+  for (size_t f = 0; f < t.faceCount(); ++f) EXPECT_GT(faceVectorArea(t, f).z(), 1e-5) << "triangle " << f;
+  Pipeline p;
+  ASSERT_TRUE(p.loadPolyMesh(m).ok());
+  ASSERT_TRUE(p.run().ok());
+  EXPECT_EQ(json::parse(p.statsJson())["tubes"][0]["status"], "ok");
 }
 
 TEST(ParamsDepth, ADocumentNestedDeeperThan64IsRefusedByName) {

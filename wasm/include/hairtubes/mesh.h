@@ -76,15 +76,24 @@ struct Tube {
 
 std::vector<Tube> splitTubes(const CleanMesh& clean);
 
-// Faces of more than maxCorners corners become n − 2 triangles before any operator is built: the polygon operator
-// of an n-gon is a dense n × n block (laplacian.cpp), so one 5,000-gon took minutes. The triangulation is balanced
-// (no new vertices; its dual tree is log n deep), so a level set crosses O(log n) of its triangles: a strip or a
-// fan is crossed O(n) times by every level traced, which made a 100,000-gon take 10 s and 1 GB. Returns the
-// number of faces split; a warning in the tube's warnings names the first (its file face, 0-based, and its
-// corner count).
+// Faces of more than maxCorners corners of the clean mesh become triangles before the tubes are split: the polygon
+// operator of an n-gon is a dense n × n block (laplacian.cpp), so one 5,000-gon took minutes. Each is filled with
+// rings of added vertices (a scaled copy of every 4th corner of the ring outside, ~n/3 in all) and a fan round its
+// centre, so the triangles are well shaped and a level set crosses few of them: a fan or a strip of the corners
+// alone is crossed O(n) times by each of a groom's ~100 levels (a 100,000-gon took 10 s and 1 GB), and any
+// triangulation without new vertices has ears of three consecutive corners, degenerate on a straight or rounded
+// side. Added vertices are clean vertices of no file vertex (cleanToFile: kNoFileVertex), after the others; the
+// triangles keep the face's file face and orientation. One record per face split.
+struct LargeFace {
+  uint32_t cleanFace = 0;   // its first triangle in the new clean mesh
+  uint32_t fileFace = 0;
+  size_t corners = 0, triangles = 0, addedVertices = 0;
+};
 constexpr size_t kMaxPolygonCorners = 64;
-size_t triangulateLargeFaces(Tube& tube, const std::vector<uint32_t>& cleanFaceToFile,
-                             size_t maxCorners = kMaxPolygonCorners);
+constexpr uint32_t kNoFileVertex = 0xFFFFFFFFu;
+std::vector<LargeFace> triangulateLargeFaces(CleanMesh& clean, size_t maxCorners = kMaxPolygonCorners);
+// The warning each tube gets for the large faces it holds (its file face, 0-based, and its corner count).
+void warnLargeFaces(std::vector<Tube>& tubes, const std::vector<LargeFace>& large);
 
 // Half-edge derived facts about a mesh.
 struct Topology {

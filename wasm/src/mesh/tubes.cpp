@@ -1,4 +1,5 @@
 // Tubes are the connected components of the clean mesh (docs/method.md, Terms and §1), and their validation reports.
+#include <algorithm>
 #include <numeric>
 #include <string>
 #include <utility>
@@ -68,65 +69,140 @@ std::vector<Tube> splitTubes(const CleanMesh& clean) {
   return tubes;
 }
 
-size_t triangulateLargeFaces(Tube& tube, const std::vector<uint32_t>& cleanFaceToFile, size_t maxCorners) {
-  const PolyMesh& m = tube.mesh;
-  size_t split = 0, first = 0;
-  for (size_t f = 0; f < m.faceCount(); ++f) {
-    if (m.faceSize(f) <= maxCorners) continue;
-    if (split++ == 0) first = f;
+namespace {
+
+// One large face as rings of added vertices and a fan (mesh.h): appends its vertices to `clean`, its triangles'
+// corners to faceVerts/cornerUV/faceStart, and returns how many vertices it added.
+size_t fillLargeFace(CleanMesh& clean, const std::vector<uint32_t>& corners, const std::vector<Vec2>& uvs,
+                     std::vector<uint32_t>& faceVerts, std::vector<Vec2>& cornerUV, std::vector<uint32_t>& faceStart) {
+  PolyMesh& m = clean.mesh;
+  const size_t n = corners.size();
+  const bool hasUV = !uvs.empty(), hasColor = !m.vertexColor.empty();
+  Vec3 centre = Vec3::Zero(), colour = Vec3::Zero();
+  Vec2 uvCentre = Vec2::Zero();
+  for (size_t i = 0; i < n; ++i) {
+    centre += m.positions[corners[i]] / double(n);
+    if (hasColor) colour += m.vertexColor[corners[i]] / double(n);
+    if (hasUV) uvCentre += uvs[i] / double(n);
   }
-  if (split == 0) return 0;
-  const bool hasUV = !m.cornerUV.empty();
-  PolyMesh out;
-  out.positions = m.positions;
-  out.vertexColor = m.vertexColor;
-  out.warnings = m.warnings;
-  std::vector<uint32_t> cleanFace;
-  auto corner = [&](uint32_t c) {
-    out.faceVerts.push_back(m.faceVerts[c]);
-    if (hasUV) out.cornerUV.push_back(m.cornerUV[c]);
+  double radius = 0, perimeter = 0;
+  for (size_t i = 0; i < n; ++i) {
+    radius += (m.positions[corners[i]] - centre).norm() / double(n);
+    perimeter += (m.positions[corners[(i + 1) % n]] - m.positions[corners[i]]).norm();
+  }
+  const size_t before = m.positions.size();
+  // A vertex at `scale` from the centre towards corner `src`: position, UV and colour alike.
+  struct RingVertex { uint32_t v; Vec2 uv; size_t src; };
+  auto added = [&](size_t src, double scale) {
+    const Vec3 p = centre + scale * (m.positions[corners[src]] - centre);
+    m.positions.push_back(p);
+    if (hasColor) m.vertexColor.push_back(colour + scale * (m.vertexColor[corners[src]] - colour));
+    clean.nonFinite.push_back(p.allFinite() ? 0 : 1);
+    clean.cleanToFile.push_back(kNoFileVertex);
+    return RingVertex{uint32_t(m.positions.size() - 1), uvCentre + scale * ((hasUV ? uvs[src] : uvCentre) - uvCentre), src};
   };
-  for (size_t f = 0; f < m.faceCount(); ++f) {
-    const uint32_t b = m.faceStart[f], n = uint32_t(m.faceSize(f));
-    if (n <= maxCorners) {
-      for (uint32_t c = b; c < b + n; ++c) corner(c);
-      out.faceStart.push_back(uint32_t(out.faceVerts.size()));
-      cleanFace.push_back(tube.cleanFace[f]);
+  auto triangle = [&](const RingVertex& a, const RingVertex& b, const RingVertex& c) {
+    for (const RingVertex* r : {&a, &b, &c}) {
+      faceVerts.push_back(r->v);
+      if (hasUV) cornerUV.push_back(r->uv);
+    }
+    faceStart.push_back(uint32_t(faceVerts.size()));
+  };
+  std::vector<RingVertex> ring(n), inner;
+  for (size_t i = 0; i < n; ++i) ring[i] = {corners[i], hasUV ? uvs[i] : Vec2::Zero(), i};
+  // Each ring inward holds every 4th vertex of the one outside it, a band of about two of its edges further in
+  // (triangles about twice as high as their outer edge); from 32 vertices, a fan round the centre.
+  constexpr size_t kFanAt = 32;
+  constexpr double kBand = 2.0;
+  const double step = radius > 0 ? perimeter / radius : 0;  // 2π for a circle
+  double scale = 1;
+  while (ring.size() > kFanAt) {
+    const size_t outer = ring.size(), count = (outer + 3) / 4;
+    scale *= std::max(0.5, 1 - kBand * step / double(outer));
+    inner.clear();
+    for (size_t j = 0; j < count; ++j) inner.push_back(added(ring[4 * j].src, scale));
+    // Group j: the outer edges from vertex 4j (at most 4), the first half fanned to inner j, the rest to inner j+1.
+    for (size_t j = 0; j < count; ++j) {
+      const size_t edges = std::min<size_t>(4, outer - 4 * j), half = edges / 2;
+      const RingVertex &a = inner[j], &b = inner[(j + 1) % count];
+      auto o = [&](size_t t) -> const RingVertex& { return ring[(4 * j + t) % outer]; };
+      for (size_t t = 0; t < half; ++t) triangle(o(t), o(t + 1), a);
+      triangle(o(half), b, a);
+      for (size_t t = half; t < edges; ++t) triangle(o(t), o(t + 1), b);
+    }
+    ring.swap(inner);
+  }
+  const RingVertex c = added(0, 0);
+  for (size_t t = 0; t < ring.size(); ++t) triangle(ring[t], ring[(t + 1) % ring.size()], c);
+  return m.positions.size() - before;
+}
+
+}  // namespace
+
+std::vector<LargeFace> triangulateLargeFaces(CleanMesh& clean, size_t maxCorners) {
+  std::vector<LargeFace> out;
+  PolyMesh& m = clean.mesh;
+  const size_t nf = m.faceCount();
+  bool any = false;
+  for (size_t f = 0; f < nf && !any; ++f) any = m.faceSize(f) > maxCorners;
+  if (!any) return out;
+  const bool hasUV = !m.cornerUV.empty();
+  std::vector<uint32_t> faceVerts, faceStart{0}, faceToFile;
+  std::vector<Vec2> cornerUV;
+  std::vector<uint32_t> corners;
+  std::vector<Vec2> uvs;
+  for (size_t f = 0; f < nf; ++f) {
+    const uint32_t b = m.faceStart[f], e = m.faceStart[f + 1];
+    const uint32_t fileFace = f < clean.cleanFaceToFile.size() ? clean.cleanFaceToFile[f] : uint32_t(f);
+    if (e - b <= maxCorners) {
+      faceVerts.insert(faceVerts.end(), m.faceVerts.begin() + b, m.faceVerts.begin() + e);
+      if (hasUV) cornerUV.insert(cornerUV.end(), m.cornerUV.begin() + b, m.cornerUV.begin() + e);
+      faceStart.push_back(uint32_t(faceVerts.size()));
+      faceToFile.push_back(fileFace);
       continue;
     }
-    // Balanced: the triangle (0, n/3, 2n/3), then each chain of corners i..j closed by (i, (i+j)/2, j). The dual
-    // tree is log n deep, so a level set crosses O(log n) triangles (a fan or a strip: O(n) each, and 100 levels
-    // of a 100,000-gon took 10 s). Corners in the polygon's order keep its orientation.
-    auto triangle = [&](uint32_t i, uint32_t j, uint32_t k) {
-      corner(b + i), corner(b + j), corner(b + k % n);
-      out.faceStart.push_back(uint32_t(out.faceVerts.size()));
-      cleanFace.push_back(tube.cleanFace[f]);
-    };
-    const uint32_t third = n / 3, twoThirds = n - (n - third) / 2;
-    triangle(0, third, twoThirds);
-    std::vector<std::pair<uint32_t, uint32_t>> chains = {{twoThirds, n}, {third, twoThirds}, {0, third}};
-    while (!chains.empty()) {
-      const auto [i, j] = chains.back();
-      chains.pop_back();
-      if (j - i < 2) continue;
-      const uint32_t mid = i + (j - i) / 2;
-      triangle(i, mid, j);
-      chains.push_back({mid, j});
-      chains.push_back({i, mid});
-    }
+    corners.assign(m.faceVerts.begin() + b, m.faceVerts.begin() + e);
+    uvs.clear();
+    if (hasUV) uvs.assign(m.cornerUV.begin() + b, m.cornerUV.begin() + e);
+    LargeFace record;
+    record.cleanFace = uint32_t(faceStart.size() - 1);
+    record.fileFace = fileFace;
+    record.corners = corners.size();
+    record.addedVertices = fillLargeFace(clean, corners, uvs, faceVerts, cornerUV, faceStart);
+    record.triangles = faceStart.size() - 1 - record.cleanFace;
+    faceToFile.resize(faceStart.size() - 1, fileFace);
+    out.push_back(record);
   }
-  const uint32_t fileFace = tube.cleanFace[first] < cleanFaceToFile.size() ? cleanFaceToFile[tube.cleanFace[first]] : 0;
-  const std::string corners = std::to_string(m.faceSize(first)) + " corners";
-  tube.warnings.push_back(
-      split == 1 ? "file face " + std::to_string(fileFace) + " (" + corners + ") split into " +
-                       std::to_string(m.faceSize(first) - 2) + " triangles: faces of more than " +
-                       std::to_string(maxCorners) + " corners are triangulated first"
-                 : std::to_string(split) + " faces of more than " + std::to_string(maxCorners) +
-                       " corners split into triangles (first: file face " + std::to_string(fileFace) + ", " +
-                       corners + ")");
-  tube.mesh = std::move(out);
-  tube.cleanFace = std::move(cleanFace);
-  return split;
+  m.faceVerts = std::move(faceVerts);
+  m.faceStart = std::move(faceStart);
+  if (hasUV) m.cornerUV = std::move(cornerUV);
+  clean.cleanFaceToFile = std::move(faceToFile);
+  return out;
+}
+
+void warnLargeFaces(std::vector<Tube>& tubes, const std::vector<LargeFace>& large) {
+  if (large.empty()) return;
+  for (Tube& tube : tubes) {
+    // Both in clean face order: a face's first triangle is in the tube holding it.
+    size_t split = 0, k = 0;
+    const LargeFace* first = nullptr;
+    for (uint32_t f : tube.cleanFace) {
+      while (k < large.size() && large[k].cleanFace < f) ++k;
+      if (k == large.size()) break;
+      if (large[k].cleanFace != f) continue;
+      if (split++ == 0) first = &large[k];
+    }
+    if (split == 0) continue;
+    const std::string corners = std::to_string(first->corners) + " corners";
+    tube.warnings.push_back(
+        split == 1 ? "file face " + std::to_string(first->fileFace) + " (" + corners + ") split into " +
+                         std::to_string(first->triangles) + " triangles round " +
+                         std::to_string(first->addedVertices) + " added vertices: faces of more than " +
+                         std::to_string(kMaxPolygonCorners) + " corners are triangulated first"
+                   : std::to_string(split) + " faces of more than " + std::to_string(kMaxPolygonCorners) +
+                         " corners split into triangles (first: file face " + std::to_string(first->fileFace) +
+                         ", " + corners + ")");
+  }
 }
 
 TubeReport validateTube(const Tube& tube, const Topology& topo) {

@@ -184,8 +184,9 @@ Status Pipeline::Impl::load(PolyMesh mesh, double parseMs) {
   if (!cleaned.ok()) return cleaned.status;
   clean = std::move(cleaned.value);
   frame = movedTo;
+  const std::vector<LargeFace> large = triangulateLargeFaces(clean);  // before topology and operators
   std::vector<Tube> split = splitTubes(clean);
-  for (Tube& t : split) triangulateLargeFaces(t, clean.cleanFaceToFile);  // before topology and operators
+  warnLargeFaces(split, large);
   std::vector<Topology> topology;
   topology.reserve(split.size());
   for (const Tube& t : split) topology.push_back(analyzeTopology(t.mesh));
