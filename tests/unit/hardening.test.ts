@@ -140,7 +140,9 @@ describe('limits before allocation', () => {
     expect(groom.code).toBe(0);
     expect(groom.seconds).toBeLessThan(30);
     const info = JSON.parse(cli('info', path).stdout) as { tubes: Array<{ warnings: string[] }> };
-    expect(info.tubes[0].warnings).toContain('file face 0 (5000 corners) split into 4998 triangles: faces of more than 64 corners are triangulated first');
+    expect(info.tubes[0].warnings).toContain('file face 0 (5000 corners) split into 8324 triangles round 1663 added vertices: faces of more than 64 corners are triangulated first');
+    // Six decimals put runs of three corners on one line: a triangulation of the corners alone had ears of no area there.
+    expect(groom.stderr).toContain('groomed 1/1 tubes');
   });
 });
 
