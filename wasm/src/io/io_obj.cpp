@@ -165,7 +165,7 @@ class ObjReader {
     const char* end = bytes_.data() + bytes_.size();
     if (end - q < 2 || q[1] != ' ' || (q[0] != 'v' && q[0] != 'f')) return false;
     q += 2;
-    const bool ok = q[-2] == 'v' ? plainVertex(q, end) : plainFace(q, end, physicalLine + 1);
+    const bool ok = q[-2] == 'v' ? plainVertex(q, end, physicalLine + 1) : plainFace(q, end, physicalLine + 1);
     if (!ok) return false;
     pos = size_t(q - bytes_.data()) + 1;  // q is at the '\n' or the end
     ++physicalLine;
@@ -214,7 +214,7 @@ class ObjReader {
     return true;
   }
 
-  bool plainVertex(const char*& q, const char* end) {
+  bool plainVertex(const char*& q, const char* end, size_t lineNo) {
     double x[7];
     int n = 0;
     while (true) {
@@ -224,7 +224,7 @@ class ObjReader {
       ++n;
     }
     if (n < 3) return false;
-    addVertex(x, n);
+    addVertex(x, n, lineNo);
     return true;
   }
 
@@ -335,18 +335,18 @@ class ObjReader {
     if (Status s = numbers(tokens, lineNo, x, 7, n); !s.ok()) return s;
     if (n < 3) return error(lineNo, "vertex with " + std::to_string(n) + " coordinates (needs 3)");
     if (n > 7) return error(lineNo, "vertex with " + std::to_string(n) + " values (at most x y z w r g b)");
-    addVertex(x, n);
+    addVertex(x, n, lineNo);
     return Status::success();
   }
 
-  void addVertex(const double* x, int n) {
+  void addVertex(const double* x, int n, size_t lineNo) {
     mesh_.positions.emplace_back(x[0], x[1], x[2]);
     // `v x y z r g b` (and `v x y z w r g b`): the trailing three are a colour. Kept only while every vertex has
     // one (all or nothing, finish()).
     if (n >= 6) {
       if (verticesWithoutColor_ == 0) colors_.emplace_back(x[n - 3], x[n - 2], x[n - 1]);
     } else {
-      ++verticesWithoutColor_;
+      if (verticesWithoutColor_++ == 0) firstVertexWithoutColorLine_ = lineNo;
     }
   }
 
@@ -407,7 +407,7 @@ class ObjReader {
     mesh_.faceStart.push_back(uint32_t(mesh_.faceVerts.size()));
     faceLine_.push_back(uint32_t(lineNo));
     faceHasUV_.push_back(allUV);
-    if (!allUV) ++facesWithoutUV_;
+    if (!allUV && facesWithoutUV_++ == 0) firstFaceWithoutUVLine_ = lineNo;
   }
 
   R finish() {
@@ -437,16 +437,18 @@ class ObjReader {
       for (size_t c = 0; c < uvIndex_.size(); ++c) mesh_.cornerUV[c] = texcoords_[uvIndex_[c]];
     } else if (facesWithoutUV_ < nf) {
       mesh_.warnings.push_back("UVs dropped: " + std::to_string(facesWithoutUV_) + " of " + std::to_string(nf) +
-                               " faces have no vt indices");
+                               " faces have no vt indices (first: line " + std::to_string(firstFaceWithoutUVLine_) + ")");
     }
     if (verticesWithoutColor_ == 0 && nv > 0) {
       mesh_.vertexColor = std::move(colors_);
     } else if (verticesWithoutColor_ < nv) {
       mesh_.warnings.push_back("vertex colours dropped: " + std::to_string(verticesWithoutColor_) + " of " +
-                               std::to_string(nv) + " vertices have none");
+                               std::to_string(nv) + " vertices have none (first: line " +
+                               std::to_string(firstVertexWithoutColorLine_) + ")");
     }
     if (unknownLines_ > 0)
-      mesh_.warnings.push_back("ignored " + std::to_string(unknownLines_) + " lines with unknown statements (first: line " +
+      mesh_.warnings.push_back("ignored " + std::to_string(unknownLines_) +
+                               (unknownLines_ == 1 ? " line" : " lines") + " with unknown statements (first: line " +
                                std::to_string(firstUnknownLine_) + " '" + firstUnknown_ + "')");
     return R::success(std::move(mesh_));
   }
@@ -461,6 +463,7 @@ class ObjReader {
   std::vector<uint32_t> faceLine_;  // per face, for deferred range errors
   std::vector<bool> faceHasUV_;
   size_t facesWithoutUV_ = 0, verticesWithoutColor_ = 0;
+  size_t firstFaceWithoutUVLine_ = 0, firstVertexWithoutColorLine_ = 0;  // named in the warnings
   size_t unknownLines_ = 0, firstUnknownLine_ = 0;
   std::string firstUnknown_;
 };
