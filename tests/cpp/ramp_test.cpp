@@ -208,7 +208,8 @@ TEST(RampEvaluator, AgreesWithRampEvalBitForBit) {
       ASSERT_TRUE(scaled[i] == wantScaled || (std::isnan(scaled[i]) && std::isnan(wantScaled)))
           << "trial " << trial << " x " << t[i];
     }
-    if (ev.constant())
+    if (ev.constant()) {
       for (float x : t) ASSERT_EQ(ev.eval(double(x)), ramp.eval(0.0)) << "trial " << trial;
+    }
   }
 }

@@ -899,7 +899,7 @@ Result<SegmentTree> segmentTube(const Tube& tube, const Topology& topo, const Op
           return v.empty() ? 0.0 : v[v.size() / 2];
         };
         const size_t n = comps.size();
-        if (third(2 * n / 3, n) > third(0, n / 3) != flip) {
+        if ((third(2 * n / 3, n) > third(0, n / 3)) != flip) {
           Eigen::Index far = 0;
           a.d.maxCoeff(&far);
           tip = uint32_t(far);
