@@ -96,6 +96,19 @@ TEST(Obj, NegativeIndicesAreRelative) {
   EXPECT_EQ(faceOf(r.value, 1), (std::vector<uint32_t>{0, 5, 4}));
 }
 
+// Found by the fuzzer (tests/fuzz/regressions/obj/obj_face_index_of_many_digits.obj): the one-pass reader summed
+// every digit of an index into an int64 before checking its length (signed overflow). A long index is now the
+// general reader's, which names it as out of range.
+TEST(Obj, FaceIndicesOfManyDigitsAreOutOfRange) {
+  const std::string verts = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
+  for (const std::string index : {"1234567890", "63333333333333333333", "-20555555555555555555"}) {
+    Result<PolyMesh> r = readObj(verts + "f 1 2 " + index + "\n");
+    ASSERT_FALSE(r.ok()) << index;
+    EXPECT_NE(r.status.message.find("line 4"), std::string::npos) << r.status.message;
+  }
+  ASSERT_TRUE(readObj(verts + "f 1 2 000000003\n").ok());  // nine digits: the fast path
+}
+
 TEST(Obj, GroupsCommentsCrlfContinuations) {
   const std::string obj =
       "# exported\r\nmtllib hair.mtl\r\no Lock_1\r\ng hair\r\nusemtl mat\r\ns 1\r\n"

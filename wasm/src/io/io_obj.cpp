@@ -234,8 +234,11 @@ class ObjReader {
     if (negative) ++q;
     const char* digitsStart = q;
     int64_t i = 0;
-    for (; q < end && *q >= '0' && *q <= '9'; ++q) i = i * 10 + (*q - '0');
-    if (q == digitsStart || q - digitsStart > 9 || i == 0) return false;
+    for (; q < end && *q >= '0' && *q <= '9'; ++q) {
+      if (q - digitsStart == 9) return false;  // a tenth digit: resolve() reads it (and i cannot overflow)
+      i = i * 10 + (*q - '0');
+    }
+    if (q == digitsStart || i == 0) return false;
     const int64_t zeroBased = negative ? int64_t(count) - i : i - 1;
     if (zeroBased < 0) return false;
     out = uint32_t(zeroBased);
