@@ -42,6 +42,7 @@ struct TubeField {
   // > 0: buildRings drops closed loops shorter than this fraction of their level's longest (1 for the segments of
   // a branching tube, segments.h: there any other loop is a bump's, or the noise of a distance field).
   double smallLoops = 0;
+  std::vector<std::string> warnings;  // into the tube's stats (a needle's shortened operator, §2)
 };
 
 // A ring's validity test: at 15 values i/15 the periodic level set (tracePeriodicIsolines) is exactly one

@@ -18,9 +18,13 @@ struct Operators {
   Eigen::SparseMatrix<double> L;   // #V×#V, symmetric (symmetrized ½(L+Lᵀ) after assembly), PSD
   Eigen::VectorXd mass;            // #V lumped mass (diagonal of M)
   double lambda = 1.5;
+  // A needle (docs/method.md §2): its median face aspect (longest edge² / area) when above 1e5, else 0. Its faces
+  // were shortened along their longest edge to the aspect needleFaceAspect before L and M were built.
+  double needleAspect = 0, needleFaceAspect = 0;
 };
 
-// Assemble over every face of the mesh. Faces are assumed non-degenerate (cleanMesh drops the rest).
+// Assemble over every face of the mesh. Faces are assumed non-degenerate (cleanMesh drops the rest). A needle's
+// faces are shortened first (above).
 Operators buildOperators(const PolyMesh& mesh, double lambda = 1.5);
 
 }  // namespace hairtubes

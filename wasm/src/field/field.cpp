@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 #include <tuple>
 
@@ -354,8 +355,9 @@ Result<TubeField> ringField(const Tube& tube, const Topology&, const Operators& 
 
 }  // namespace
 
-Result<TubeField> computeField(const Tube& tube, const Topology& topo, const Operators& ops,
-                               const FieldParams& params) {
+namespace {
+
+Result<TubeField> fieldOf(const Tube& tube, const Topology& topo, const Operators& ops, const FieldParams& params) {
   const PolyMesh& mesh = tube.mesh;
   auto fail = [&](StatusCode code, const std::string& msg) {
     return Result<TubeField>::failure(Status::error(code, "tube " + std::to_string(tube.id) + ": " + msg, tube.id));
@@ -535,6 +537,42 @@ Result<TubeField> computeField(const Tube& tube, const Topology& topo, const Ope
   levelSetExtent(mesh, field.values, 0.1, field.endWidth[0], field.endCenter[0]);
   levelSetExtent(mesh, field.values, 0.9, field.endWidth[1], field.endCenter[1]);
   return Result<TubeField>::success(std::move(field));
+}
+
+// x to two significant digits with a plain exponent: 2.3e14, 1e5, 12.
+std::string roughly(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.2g", x);
+  std::string s = buf;
+  const size_t e = s.find('e');
+  if (e == std::string::npos) return s;
+  size_t d = e + 1;
+  const std::string sign = s[d] == '-' ? "-" : "";
+  if (s[d] == '+' || s[d] == '-') ++d;
+  while (d + 1 < s.size() && s[d] == '0') ++d;
+  return s.substr(0, e) + "e" + sign + s.substr(d);
+}
+
+}  // namespace
+
+Result<TubeField> computeField(const Tube& tube, const Topology& topo, const Operators& ops,
+                               const FieldParams& params) {
+  Result<TubeField> r = fieldOf(tube, topo, ops, params);
+  if (!(ops.needleAspect > 0)) return r;
+  // A needle (docs/method.md §2): its operator is that of the tube shortened along itself. Say so, and when even
+  // that field fails, say why the tube is hard.
+  char faceAspect[16];
+  std::snprintf(faceAspect, sizeof faceAspect, "%g", ops.needleFaceAspect);
+  const std::string note = "a needle: its faces are " + roughly(ops.needleAspect) +
+                           " times longer than wide (area-weighted median); past 1e5 the operator loses the weights "
+                           "along them in double rounding, so the field was solved on the tube shortened along "
+                           "itself, each face to at most " + faceAspect + " times its width (docs/method.md §2)";
+  if (r.ok()) {
+    r.value.warnings.push_back("tube " + std::to_string(tube.id) + ": " + note);
+  } else if (r.status.code == StatusCode::NoValidField || r.status.code == StatusCode::SolverFailed) {
+    r.status.message += " (" + note + ")";
+  }
+  return r;
 }
 
 bool rootIsTie(const TubeField& f) {

@@ -221,6 +221,10 @@ Result<Eigen::VectorXd> heatGeodesic(const PolyMesh& mesh, const Operators& ops,
   if (size_t(ops.L.rows()) != n || size_t(ops.L.cols()) != n || size_t(ops.mass.size()) != n)
     return fail(StatusCode::InvalidArgument, "operators do not match the mesh (" + std::to_string(ops.L.rows()) +
                                                  " rows, " + std::to_string(n) + " vertices)");
+  // A needle's operator is that of the tube shortened along itself (docs/method.md §2), while the heat method
+  // measures the mesh as it is: the two would not agree, and the unshortened operator is singular.
+  if (ops.needleAspect > 0)
+    return fail(StatusCode::SolverFailed, "not computed on a needle (faces more than 1e5 times longer than wide)");
   std::vector<uint8_t> isSource(n, 0);
   for (uint32_t s : sources) {
     if (s >= n)

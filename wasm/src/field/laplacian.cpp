@@ -6,6 +6,8 @@
 // bounded-dynamic size for small n-gons; only faces with more than kMaxStack corners allocate.
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
+#include <algorithm>
+#include <cmath>
 #include <vector>
 
 #include "hairtubes/laplacian.h"
@@ -17,8 +19,11 @@ constexpr int kMaxStack = 16;
 
 // L_f for a face with n corners given by `x(i)` (a callable returning the i-th position). N is the fixed
 // size (3, 4) or Eigen::Dynamic; MaxN bounds the storage of the dynamic case.
+// `maxAspect` > 0 (a needle, below): a face whose aspect (longest edge² / area) exceeds it is first shortened
+// along its longest edge until its aspect is maxAspect; `shortenedArea` (if given) gets its area then.
 template <int N, int MaxN, class Corner>
-Eigen::Matrix<double, N, N, 0, MaxN, MaxN> local(int n, const Corner& x, double lambda) {
+Eigen::Matrix<double, N, N, 0, MaxN, MaxN> local(int n, const Corner& x, double lambda, double maxAspect = 0,
+                                                 double* shortenedArea = nullptr) {
   using MatN = Eigen::Matrix<double, N, N, 0, MaxN, MaxN>;
   using Mat3N = Eigen::Matrix<double, 3, N, 0, 3, MaxN>;
   using MatN3 = Eigen::Matrix<double, N, 3, 0, MaxN, 3>;
@@ -34,12 +39,30 @@ Eigen::Matrix<double, N, N, 0, MaxN, MaxN> local(int n, const Corner& x, double 
   // E = D X: rows e_i = x_{i+1} − x_i; vector area a = ½ Σ x_i × x_{i+1}.
   MatN3 E(n, 3);
   Vec3 a = Vec3::Zero();
-  for (int i = 0; i < n; ++i) {
-    const int j = (i + 1) % n;
-    E.row(i) = X.row(j) - X.row(i);
-    a += Vec3(X.row(i)).cross(Vec3(X.row(j)));
+  auto edgesAndArea = [&]() {
+    a = Vec3::Zero();
+    for (int i = 0; i < n; ++i) {
+      const int j = (i + 1) % n;
+      E.row(i) = X.row(j) - X.row(i);
+      a += Vec3(X.row(i)).cross(Vec3(X.row(j)));
+    }
+    a *= 0.5;
+  };
+  edgesAndArea();
+  if (maxAspect > 0) {
+    int longest = 0;
+    for (int i = 1; i < n; ++i)
+      if (E.row(i).squaredNorm() > E.row(longest).squaredNorm()) longest = i;
+    const double l2 = E.row(longest).squaredNorm(), area0 = a.norm();
+    if (l2 > maxAspect * area0) {
+      const Vec3 d = E.row(longest).transpose() / std::sqrt(l2);
+      const double shrink = maxAspect * area0 / l2;  // the aspect scales with the length along d
+      const Eigen::Matrix<double, N, 1, 0, MaxN, 1> along = X * d;
+      X -= (1 - shrink) * along * d.transpose();
+      edgesAndArea();
+    }
+    if (shortenedArea) *shortenedArea = a.norm();
   }
-  a *= 0.5;
   const double area = a.norm();
   const Vec3 nrm = a / area;
 
@@ -88,12 +111,59 @@ Eigen::MatrixXd localLaplacian(const Eigen::MatrixX3d& corners, double lambda) {
   return localAny(n, x, lambda);
 }
 
+namespace {
+
+// Needles (docs/method.md §2): the weights along a face of aspect κ (longest edge² / area; a rectangle's length over
+// its width) are about 1/κ² of those across it, and the field's error grows as 1e-16·κ² (measured on a straight
+// 16 × 12 tube: 1e-7 at κ = 2.3e4, 1e-5 at 2.3e5, 0.09 at 2.3e7, singular from 2.3e8). A mesh whose median face is
+// longer than kNeedleAspect gets every face shortened along its longest edge to at most kNeedleFaceAspect first:
+// the operator of the tube shortened along itself, whose level sets are still its cross-sections.
+constexpr double kNeedleAspect = 1e5, kNeedleFaceAspect = 100;
+
+// The area-weighted median face aspect (the aspect of the faces that cover half the surface: a closed tip's many
+// small cap faces do not outvote the tube), 0 without faces of positive area. Only computed past a first pass that
+// finds a face above `threshold`.
+double medianFaceAspect(const PolyMesh& mesh, double threshold) {
+  std::vector<std::pair<double, double>> aspect;  // (aspect, area)
+  aspect.reserve(mesh.faceCount());
+  bool any = false;
+  for (size_t f = 0; f < mesh.faceCount(); ++f) {
+    const uint32_t* v = mesh.face(f);
+    const size_t n = mesh.faceSize(f);
+    double l2 = 0;
+    Vec3 twice = Vec3::Zero();
+    for (size_t i = 0; i < n; ++i) {
+      const Vec3& p = mesh.positions[v[i]];
+      const Vec3& q = mesh.positions[v[(i + 1) % n]];
+      l2 = std::max(l2, (q - p).squaredNorm());
+      if (i > 0 && i + 1 < n) twice += (p - mesh.positions[v[0]]).cross(q - mesh.positions[v[0]]);
+    }
+    const double area = 0.5 * twice.norm();
+    if (!(area > 0) || !std::isfinite(l2)) continue;
+    aspect.emplace_back(l2 / area, area);
+    any = any || l2 > threshold * area;
+  }
+  if (!any) return 0;
+  std::sort(aspect.begin(), aspect.end());
+  double total = 0, sum = 0;
+  for (const auto& a : aspect) total += a.second;
+  for (const auto& a : aspect)
+    if ((sum += a.second) >= 0.5 * total) return a.first;
+  return aspect.back().first;
+}
+
+}  // namespace
+
 Operators buildOperators(const PolyMesh& mesh, double lambda) {
   Operators ops;
   ops.lambda = lambda;
   const int nv = int(mesh.vertexCount());
   const size_t nf = mesh.faceCount();
   ops.mass = Eigen::VectorXd::Zero(nv);
+  const double median = medianFaceAspect(mesh, kNeedleAspect);
+  if (median > kNeedleAspect) ops.needleAspect = median;
+  const double maxAspect = ops.needleAspect > 0 ? kNeedleFaceAspect : 0;
+  ops.needleFaceAspect = maxAspect;
 
   size_t ntrip = 0;
   for (size_t f = 0; f < nf; ++f) ntrip += mesh.faceSize(f) * mesh.faceSize(f);
@@ -105,19 +175,24 @@ Operators buildOperators(const PolyMesh& mesh, double lambda) {
     const int n = int(mesh.faceSize(f));
     if (n < 3) continue;
     auto x = [&](int i) -> const Vec3& { return mesh.positions[v[i]]; };
+    double shortened = 0;  // a needle's face area after shortening
     if (n == 3) {
-      scatter(local<3, 3>(n, x, lambda), v, n, trip);
+      scatter(local<3, 3>(n, x, lambda, maxAspect, &shortened), v, n, trip);
     } else if (n == 4) {
-      scatter(local<4, 4>(n, x, lambda), v, n, trip);
+      scatter(local<4, 4>(n, x, lambda, maxAspect, &shortened), v, n, trip);
     } else if (n <= kMaxStack) {
-      scatter(local<Eigen::Dynamic, kMaxStack>(n, x, lambda), v, n, trip);
+      scatter(local<Eigen::Dynamic, kMaxStack>(n, x, lambda, maxAspect, &shortened), v, n, trip);
     } else {
-      scatter(local<Eigen::Dynamic, Eigen::Dynamic>(n, x, lambda), v, n, trip);
+      scatter(local<Eigen::Dynamic, Eigen::Dynamic>(n, x, lambda, maxAspect, &shortened), v, n, trip);
     }
-    // Lumped mass: each corner gets an equal share of the face area (docs/method.md §2).
-    const double share = faceVectorArea(mesh, f).norm() / double(n);
+    // Lumped mass: each corner gets an equal share of the face area (docs/method.md §2), of the shortened face
+    // for a needle (M and L of one surface).
+    const double share = (maxAspect > 0 ? shortened : faceVectorArea(mesh, f).norm()) / double(n);
     for (int i = 0; i < n; ++i) ops.mass[v[i]] += share;
   }
+  // A shortened needle is tiny (its length now some hundred widths): its mass goes to a total of 1, which scales
+  // every eigenvalue alike (L is scale-free) and keeps the eigen solve away from absolute round-off floors.
+  if (maxAspect > 0 && ops.mass.sum() > 0) ops.mass /= ops.mass.sum();
 
   Eigen::SparseMatrix<double> L(nv, nv);
   L.setFromTriplets(trip.begin(), trip.end());

@@ -152,6 +152,7 @@ std::string Pipeline::statsRecord(bool withChecksum) const {
         for (const std::string& w : rs.warnings) warnings.push_back(w);
       j["segments"] = segmentGraphJson(t.tree.value, t.segmentRings.value, t.branch);
     } else if (t.groomed) {
+      for (const std::string& w : t.rawField.value.warnings) warnings.push_back(w);
       for (const std::string& w : t.rings.value.warnings) warnings.push_back(w);
     }
     j["warnings"] = warnings;
