@@ -367,13 +367,16 @@ TEST(Clean, CappedWeldMatchesBruteForce) {
       m.addFace({a + uint32_t(j % 3), a + uint32_t((j + 1) % 3), near});  // a sliver: adds next to no area
     }
   }
-  // 2,000 tiny separate triangles crowded into a box of 1e-5: each its own piece, all in one global cell.
+  // 2,000 tiny separate triangles crowded into a box of 1e-5: each its own piece, all in one global cell. Every
+  // tenth starts at an exact copy of the previous one's first corner and turns the other way: the two are one
+  // piece through that copy (its weld takes its first copy's representative).
   for (int k = 0; k < 2000; ++k) {
     const uint32_t a = uint32_t(m.positions.size());
-    const Vec3 o(50 + 1e-5 * uniform(), 50 + 1e-5 * uniform(), 50 + 1e-5 * uniform());
+    const bool copy = k % 10 == 9;
+    const Vec3 o = copy ? m.positions[a - 3] : Vec3(50 + 1e-5 * uniform(), 50 + 1e-5 * uniform(), 50 + 1e-5 * uniform());
     m.positions.push_back(o);
-    m.positions.push_back(o + Vec3(1e-7, 0, 0));
-    m.positions.push_back(o + Vec3(0, 1e-7, 0));
+    m.positions.push_back(o + Vec3(copy ? -1e-7 : 1e-7, 0, 0));
+    m.positions.push_back(o + Vec3(0, copy ? -1e-7 : 1e-7, 0));
     m.addFace({a, a + 1, a + 2});
   }
 
@@ -390,6 +393,13 @@ TEST(Clean, CappedWeldMatchesBruteForce) {
       const uint32_t x = root(m.face(f)[0]), y = root(m.face(f)[c]);
       parent[std::max(x, y)] = std::min(x, y);
     }
+  for (uint32_t v = 0; v < n; ++v)  // and through identical positions (every vertex here is in a face)
+    for (uint32_t w = 0; w < v; ++w)
+      if (m.positions[w] == m.positions[v]) {
+        const uint32_t x = root(v), y = root(w);
+        parent[std::max(x, y)] = std::min(x, y);
+        break;
+      }
   std::vector<double> area(n, 0);
   std::vector<Vec3> lo(n, Vec3::Constant(1e300)), hi(n, Vec3::Constant(-1e300));
   for (size_t f = 0; f < m.faceCount(); ++f) {
@@ -418,8 +428,8 @@ TEST(Clean, CappedWeldMatchesBruteForce) {
       }
     welded += ref[i] != i;
   }
-  ASSERT_GT(welded, 60u);    // some copies weld ...
-  ASSERT_LT(welded, 300u);   // ... and some do not
+  ASSERT_GT(welded, 260u);   // the 200 exact copies and some jittered ones weld ...
+  ASSERT_LT(welded, 500u);   // ... and other jittered ones do not
   const CleanMesh c = mustClean(m);
   EXPECT_EQ(c.report.weldedVertices, welded);
   for (size_t i = 0; i < n; ++i) {
@@ -427,4 +437,73 @@ TEST(Clean, CappedWeldMatchesBruteForce) {
     EXPECT_EQ(c.fileToClean[i], c.fileToClean[ref[i]]) << i;
     EXPECT_EQ(c.cleanToFile[size_t(c.fileToClean[i])], ref[i]) << i;
   }
+}
+
+// A triangle soup (STL: every face its own corners) is one piece through its copies' identical positions, not a
+// crowd of one-face pieces: so when some copies differ by float noise (here every other vertex around each ring, a
+// relative 1e-7 in each face that uses it) and the faces are small (one face's cap, 1e-3 of its thickness, is below
+// that noise), the soup still welds exactly as its indexed twin (docs/method.md §1).
+TEST(Clean, NoisySoupWeldsLikeItsIndexedTwin) {
+  tubegen::TubeSpec s;
+  s.radius = 0.01;
+  s.length = 10;
+  s.around = 64;
+  s.along = 201;
+  s.faces = tubegen::Faces::Triangles;
+  const PolyMesh indexed = tubegen::makeTube(s);
+  uint64_t state = 99;
+  auto noise = [&] {  // deterministic, a relative ±1e-7
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return 1 + 1e-7 * (2 * double(state >> 11) / 9007199254740992.0 - 1);
+  };
+  PolyMesh soup;
+  double largestNoise = 0;
+  for (size_t f = 0; f < indexed.faceCount(); ++f) {
+    std::vector<uint32_t> corners;
+    for (size_t c = 0; c < indexed.faceSize(f); ++c) {
+      const uint32_t v = indexed.face(f)[c];
+      Vec3 p = indexed.positions[v];
+      if (v % uint32_t(s.around) % 2 == 1) {
+        const Vec3 q(p.x() * noise(), p.y() * noise(), p.z() * noise());
+        largestNoise = std::max(largestNoise, (q - p).norm());
+        p = q;
+      }
+      corners.push_back(uint32_t(soup.positions.size()));
+      soup.positions.push_back(p);
+    }
+    soup.addFace(corners);
+  }
+  // One face alone would be too thin to weld its noisy copies; the soup's global distance holds them.
+  const uint32_t* f0 = indexed.face(0);
+  const Vec3 a = indexed.positions[f0[0]], b = indexed.positions[f0[1]], c = indexed.positions[f0[2]];
+  Vec3 lo = a.cwiseMin(b).cwiseMin(c), hi = a.cwiseMax(b).cwiseMax(c);
+  const double faceCap = 1e-3 * 0.5 * (b - a).cross(c - a).norm() / (hi - lo).norm();
+  const double global = 1e-6 * boundingBoxDiagonal(soup);
+  ASSERT_LT(faceCap, 0.5 * largestNoise);
+  ASSERT_LT(largestNoise, 0.5 * global);
+
+  const CleanMesh twin = mustClean(indexed), c2 = mustClean(soup);
+  EXPECT_EQ(c2.mesh.vertexCount(), twin.mesh.vertexCount());
+  EXPECT_EQ(c2.mesh.faceCount(), twin.mesh.faceCount());
+  EXPECT_EQ(c2.report.weldedVertices, soup.vertexCount() - twin.mesh.vertexCount());
+  ASSERT_EQ(splitTubes(c2).size(), 1u);
+  // Corner by corner, the soup's clean vertices are the twin's, one to one (the same mesh; clean vertices keep file
+  // order, so their numbers differ), and within the noise of them.
+  std::vector<int32_t> toTwin(c2.mesh.vertexCount(), -1), fromTwin(twin.mesh.vertexCount(), -1);
+  uint32_t corner = 0;
+  for (size_t f = 0; f < indexed.faceCount(); ++f)
+    for (size_t k = 0; k < indexed.faceSize(f); ++k, ++corner) {
+      const int32_t mine = c2.fileToClean[corner], theirs = twin.fileToClean[indexed.face(f)[k]];
+      ASSERT_GE(mine, 0);
+      if (toTwin[size_t(mine)] < 0) toTwin[size_t(mine)] = theirs;
+      if (fromTwin[size_t(theirs)] < 0) fromTwin[size_t(theirs)] = mine;
+      ASSERT_EQ(toTwin[size_t(mine)], theirs) << "corner " << corner;
+      ASSERT_EQ(fromTwin[size_t(theirs)], mine) << "corner " << corner;
+      ASSERT_LT((c2.mesh.positions[size_t(mine)] - twin.mesh.positions[size_t(theirs)]).norm(), 2 * largestNoise);
+    }
+
+  // Identical positions join only vertices in faces: one in no face keeps the global distance (and is dropped).
+  PolyMesh withLoose = soup;
+  withLoose.positions.push_back(soup.positions[1]);
+  EXPECT_EQ(mustClean(withLoose).mesh.vertexCount(), twin.mesh.vertexCount());
 }

@@ -109,7 +109,13 @@ double cellScale(const std::vector<Vec3>& p, double tol, double extent) {
 // cells per grid, with 0.01·ρ to spare for rounding near cell boundaries. The result is the same for every k and
 // layout: the candidates are complete, the lowest index wins. Representatives of one grid are farther apart
 // than its smallest distance, so a cell holds a bounded number (no quadratic pile-up of small pieces in a cell).
-std::vector<uint32_t> weld(const std::vector<Vec3>& p, double tol, const std::vector<double>& own = {}) {
+//
+// `firstCopy` (optional) maps a vertex to the first vertex at its bitwise-identical position (pieceWeldDistances'
+// position pass). Such a copy is in its first copy's piece, so it has the same distance and the same candidates
+// (its first copy or that one's representative is the lowest of them): it takes their representative without a
+// lookup, the same answer for a fraction of the work on triangle soup.
+std::vector<uint32_t> weld(const std::vector<Vec3>& p, double tol, const std::vector<double>& own = {},
+                           const std::vector<uint32_t>& firstCopy = {}) {
   const size_t n = p.size();
   std::vector<uint32_t> rep(n);
   std::iota(rep.begin(), rep.end(), 0u);
@@ -132,6 +138,10 @@ std::vector<uint32_t> weld(const std::vector<Vec3>& p, double tol, const std::ve
   std::vector<uint32_t> next(n, CellTable::kNone);
   forChunks(n, [&](size_t i) {
     if (!p[i].allFinite()) return;  // never welded (§1: their tube is reported)
+    if (!firstCopy.empty() && firstCopy[i] != i) {
+      rep[i] = rep[firstCopy[i]];
+      return;
+    }
     const double di = distanceOf(i);
     const int li = levelOf(di);
     const bool exact = li == kExact;
@@ -202,10 +212,15 @@ double polygonArea(const std::vector<Vec3>& p, const uint32_t* v, size_t n) {
 // enough that no ordinary piece comes near it: its vertices are farther apart than 1/1000 of its thickness.
 constexpr double kThicknessFraction = 1e-3;
 
-// Per file vertex, the weld distance of its piece (faces connected by shared vertex indices, before the weld):
-// min(global, kThicknessFraction × thickness); the global distance for a vertex in no face. Empty when no piece is
-// that thin, the common case.
-std::vector<double> pieceWeldDistances(const PolyMesh& in, double global) {
+// Per file vertex, the weld distance of its piece: min(global, kThicknessFraction × thickness); the global distance for
+// a vertex in no face. Pieces are the faces connected by shared vertex indices before the weld and, when one of
+// those is thin, also through bitwise-identical positions (a triangle soup, STL, has every face its own piece: by
+// indices alone its faces are thin, and float noise between its copies of a vertex would not weld). Empty when no
+// piece is that thin, the common case: joining pieces never makes one thinner than the thinnest it joins (the
+// areas add, the box diagonals at most add), so the position pass is only needed then.
+// `firstCopy` gets the position pass's map (a vertex in a face to the first such vertex at its exact position)
+// when it ran, for weld().
+std::vector<double> pieceWeldDistances(const PolyMesh& in, double global, std::vector<uint32_t>& firstCopy) {
   const size_t nv = in.vertexCount(), nf = in.faceCount();
   std::vector<uint32_t> parent(nv);
   std::iota(parent.begin(), parent.end(), 0u);
@@ -213,43 +228,79 @@ std::vector<double> pieceWeldDistances(const PolyMesh& in, double global) {
     while (parent[x] != x) x = parent[x] = parent[parent[x]];
     return x;
   };
+  auto join = [&](uint32_t a, uint32_t b) {
+    a = root(a), b = root(b);
+    if (a != b) parent[std::max(a, b)] = std::min(a, b);
+  };
   forChunks(nf, [&](size_t f) {
-    const uint32_t a = root(in.faceVerts[in.faceStart[f]]);
-    for (uint32_t c = in.faceStart[f] + 1; c < in.faceStart[f + 1]; ++c) {
-      const uint32_t b = root(in.faceVerts[c]);
-      if (a != b) parent[std::max(a, b)] = std::min(a, b);
-    }
+    for (uint32_t c = in.faceStart[f] + 1; c < in.faceStart[f + 1]; ++c) join(in.faceVerts[in.faceStart[f]], in.faceVerts[c]);
   });
-  // Pieces numbered in order of first face; the area of their finite faces and the box of their finite vertices.
+  // Pieces numbered in order of first face; the area of their finite faces and the box of their finite vertices;
+  // a piece's cap, and whether any is below the global distance.
   constexpr uint32_t kNoPiece = std::numeric_limits<uint32_t>::max();
-  std::vector<uint32_t> piece(nv, kNoPiece);
-  std::vector<double> area;
-  forChunks(nf, [&](size_t f) {
-    const uint32_t r = root(in.faceVerts[in.faceStart[f]]);
-    if (piece[r] == kNoPiece) piece[r] = uint32_t(area.size()), area.push_back(0);
-    const uint32_t* v = in.faceVerts.data() + in.faceStart[f];
-    const size_t n = in.faceSize(f);
-    bool finite = true;
-    for (size_t i = 0; i < n; ++i) finite = finite && in.positions[v[i]].allFinite();
-    if (finite) area[piece[r]] += polygonArea(in.positions, v, n);
-  });
-  const Vec3 infinite = Vec3::Constant(std::numeric_limits<double>::infinity());
-  std::vector<Vec3> lo(area.size(), infinite), hi(area.size(), -infinite);
-  forChunks(nv, [&](size_t v) {
-    const uint32_t k = piece[root(uint32_t(v))];
-    piece[v] = k;  // from here on: the vertex's piece
-    if (k == kNoPiece || !in.positions[v].allFinite()) return;
-    lo[k] = lo[k].cwiseMin(in.positions[v]);
-    hi[k] = hi[k].cwiseMax(in.positions[v]);
-  });
-  std::vector<double> cap(area.size(), global);
-  bool capped = false;
-  for (size_t k = 0; k < area.size(); ++k) {
-    const double diagonal = (hi[k] - lo[k]).allFinite() ? (hi[k] - lo[k]).norm() : 0;
-    const double thin = diagonal > 0 ? kThicknessFraction * area[k] / diagonal : 0;
-    if (thin < global) cap[k] = thin, capped = true;
+  std::vector<uint32_t> piece;
+  std::vector<double> cap;
+  auto measure = [&]() {
+    piece.assign(nv, kNoPiece);
+    std::vector<double> area;
+    forChunks(nf, [&](size_t f) {
+      const uint32_t r = root(in.faceVerts[in.faceStart[f]]);
+      if (piece[r] == kNoPiece) piece[r] = uint32_t(area.size()), area.push_back(0);
+      const uint32_t* v = in.faceVerts.data() + in.faceStart[f];
+      const size_t n = in.faceSize(f);
+      bool finite = true;
+      for (size_t i = 0; i < n; ++i) finite = finite && in.positions[v[i]].allFinite();
+      if (finite) area[piece[r]] += polygonArea(in.positions, v, n);
+    });
+    const Vec3 infinite = Vec3::Constant(std::numeric_limits<double>::infinity());
+    std::vector<Vec3> lo(area.size(), infinite), hi(area.size(), -infinite);
+    forChunks(nv, [&](size_t v) {
+      const uint32_t k = piece[root(uint32_t(v))];
+      piece[v] = k;  // from here on: the vertex's piece
+      if (k == kNoPiece || !in.positions[v].allFinite()) return;
+      lo[k] = lo[k].cwiseMin(in.positions[v]);
+      hi[k] = hi[k].cwiseMax(in.positions[v]);
+    });
+    cap.assign(area.size(), global);
+    bool capped = false;
+    for (size_t k = 0; k < area.size(); ++k) {
+      const double diagonal = (hi[k] - lo[k]).allFinite() ? (hi[k] - lo[k]).norm() : 0;
+      const double thin = diagonal > 0 ? kThicknessFraction * area[k] / diagonal : 0;
+      if (thin < global) cap[k] = thin, capped = true;
+    }
+    return capped;
+  };
+  if (!measure()) return {};
+  // Join the pieces through bitwise-identical positions (−0 = +0; non-finite ones join nothing), then measure again.
+  {
+    // Open addressing on the first vertex at each position (4 bytes a slot, at most half full: this pass is all
+    // cache misses, so its bytes are its cost).
+    size_t size = 16;
+    while (size < 2 * nv) size *= 2;
+    std::vector<uint32_t> slots(size, CellTable::kNone);
+    bool joined = false;
+    firstCopy.resize(nv);
+    std::iota(firstCopy.begin(), firstCopy.end(), 0u);
+    forChunks(nv, [&](size_t v) {
+      const Vec3& p = in.positions[v];
+      if (piece[v] == kNoPiece || !p.allFinite()) return;  // a vertex in no face keeps the global distance
+      const uint64_t h = CellTable::hash({bitsOf(p.x()), bitsOf(p.y()), bitsOf(p.z())});
+      for (size_t i = size_t(h) & (size - 1);; i = (i + 1) & (size - 1)) {
+        const uint32_t r = slots[i];
+        if (r == CellTable::kNone) {
+          slots[i] = uint32_t(v);
+          return;
+        }
+        if (in.positions[r] == p) {
+          joined = joined || root(r) != root(uint32_t(v));
+          join(r, uint32_t(v));
+          firstCopy[v] = r;
+          return;
+        }
+      }
+    });
+    if (joined && !measure()) return {};
   }
-  if (!capped) return {};
   std::vector<double> out(nv, global);
   for (size_t v = 0; v < nv; ++v)
     if (piece[v] != kNoPiece) out[v] = cap[piece[v]];
@@ -285,7 +336,9 @@ Result<CleanMesh> clean(const PolyMesh& in, double weldTolerance) {
 
   // 1. Weld.
   const double weldDistance = weldTolerance * boundingBoxDiagonal(in);
-  const std::vector<uint32_t> toRep = weld(in.positions, weldDistance, pieceWeldDistances(in, weldDistance));
+  std::vector<uint32_t> firstCopy;
+  const std::vector<double> own = pieceWeldDistances(in, weldDistance, firstCopy);
+  const std::vector<uint32_t> toRep = weld(in.positions, weldDistance, own, firstCopy);
   for (size_t v = 0; v < toRep.size(); ++v) rep.weldedVertices += toRep[v] != v;
 
   // 2–3. Remove repeated consecutive corners cyclically; drop collapsed faces. Faces hold file indices of
