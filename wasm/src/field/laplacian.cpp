@@ -17,13 +17,19 @@ namespace {
 
 constexpr int kMaxStack = 16;
 
+// Needles (below, docs/method.md §2): a mesh whose area-weighted median face aspect exceeds kNeedleAspect has its
+// faces shortened to kNeedleFaceAspect.
+constexpr double kNeedleAspect = 1e5, kNeedleFaceAspect = 100;
+
 // L_f for a face with n corners given by `x(i)` (a callable returning the i-th position). N is the fixed
 // size (3, 4) or Eigen::Dynamic; MaxN bounds the storage of the dynamic case.
 // `maxAspect` > 0 (a needle, below): a face whose aspect (longest edge² / area) exceeds it is first shortened
 // along its longest edge until its aspect is maxAspect; `shortenedArea` (if given) gets its area then.
+// `detectAbove` > 0: `*above` is set when the face's aspect (before any shortening) exceeds it.
 template <int N, int MaxN, class Corner>
 Eigen::Matrix<double, N, N, 0, MaxN, MaxN> local(int n, const Corner& x, double lambda, double maxAspect = 0,
-                                                 double* shortenedArea = nullptr) {
+                                                 double* shortenedArea = nullptr, double detectAbove = 0,
+                                                 bool* above = nullptr) {
   using MatN = Eigen::Matrix<double, N, N, 0, MaxN, MaxN>;
   using Mat3N = Eigen::Matrix<double, 3, N, 0, 3, MaxN>;
   using MatN3 = Eigen::Matrix<double, N, 3, 0, MaxN, 3>;
@@ -36,34 +42,38 @@ Eigen::Matrix<double, N, N, 0, MaxN, MaxN> local(int n, const Corner& x, double 
   MatN3 X(n, 3);
   for (int i = 0; i < n; ++i) X.row(i) = (x(i) - c).transpose();
 
-  // E = D X: rows e_i = x_{i+1} − x_i; vector area a = ½ Σ x_i × x_{i+1}.
+  // E = D X: rows e_i = x_{i+1} − x_i; vector area a = ½ Σ x_i × x_{i+1}; l2 the longest edge².
   MatN3 E(n, 3);
   Vec3 a = Vec3::Zero();
+  double l2 = 0;
   auto edgesAndArea = [&]() {
     a = Vec3::Zero();
+    l2 = 0;
     for (int i = 0; i < n; ++i) {
       const int j = (i + 1) % n;
       E.row(i) = X.row(j) - X.row(i);
       a += Vec3(X.row(i)).cross(Vec3(X.row(j)));
+      if (detectAbove > 0 || maxAspect > 0) l2 = std::max(l2, E.row(i).squaredNorm());
     }
     a *= 0.5;
   };
   edgesAndArea();
+  double area = a.norm();
+  if (detectAbove > 0 && l2 > detectAbove * area) *above = true;
   if (maxAspect > 0) {
     int longest = 0;
     for (int i = 1; i < n; ++i)
       if (E.row(i).squaredNorm() > E.row(longest).squaredNorm()) longest = i;
-    const double l2 = E.row(longest).squaredNorm(), area0 = a.norm();
-    if (l2 > maxAspect * area0) {
+    if (l2 > maxAspect * area) {
       const Vec3 d = E.row(longest).transpose() / std::sqrt(l2);
-      const double shrink = maxAspect * area0 / l2;  // the aspect scales with the length along d
+      const double shrink = maxAspect * area / l2;  // the aspect scales with the length along d
       const Eigen::Matrix<double, N, 1, 0, MaxN, 1> along = X * d;
       X -= (1 - shrink) * along * d.transpose();
       edgesAndArea();
+      area = a.norm();
     }
-    if (shortenedArea) *shortenedArea = a.norm();
+    if (shortenedArea) *shortenedArea = area;
   }
-  const double area = a.norm();
   const Vec3 nrm = a / area;
 
   // G = −(1/A_f)[n]ₓ Eᵀ A; column i is n × (x_{i−1} − x_{i+1}) / (2 A_f) (de Goes et al. 2020, eq. 5).
@@ -115,22 +125,18 @@ namespace {
 
 // Needles (docs/method.md §2): the weights along a face of aspect κ (longest edge² / area; a rectangle's length over
 // its width) are about 1/κ² of those across it, and the field's error grows as 1e-16·κ² (measured on a straight
-// 16 × 12 tube: 1e-7 at κ = 2.3e4, 1e-5 at 2.3e5, 0.09 at 2.3e7, singular from 2.3e8). A mesh whose median face is
-// longer than kNeedleAspect gets every face shortened along its longest edge to at most kNeedleFaceAspect first:
-// the operator of the tube shortened along itself, whose level sets are still its cross-sections.
-constexpr double kNeedleAspect = 1e5, kNeedleFaceAspect = 100;
+// 16 × 12 tube: 1e-7 at κ = 2.3e4, 1e-5 at 2.3e5, 0.09 at 2.3e7, singular from 2.3e8). A mesh whose area-weighted
+// median face is longer than kNeedleAspect gets every face shortened along its longest edge to at most
+// kNeedleFaceAspect first: the operator of the tube shortened along itself, whose level sets are still its
+// cross-sections (tracing them depends on the values and the connectivity only).
 
 // The area-weighted median face aspect (the aspect of the faces that cover half the surface: a closed tip's many
-// small cap faces do not outvote the tube), 0 without faces of positive area. Only computed past a first pass that
-// finds a face above `threshold`.
-double medianFaceAspect(const PolyMesh& mesh, double threshold) {
-  std::vector<std::pair<double, double>> aspect;  // (aspect, area)
-  aspect.reserve(mesh.faceCount());
-  bool any = false;
-  for (size_t f = 0; f < mesh.faceCount(); ++f) {
+// small cap faces do not outvote the tube); 0 when no face has positive area.
+double medianFaceAspect(const PolyMesh& mesh) {
+  auto measure = [&](size_t f, double& l2, double& area) {
     const uint32_t* v = mesh.face(f);
     const size_t n = mesh.faceSize(f);
-    double l2 = 0;
+    l2 = 0;
     Vec3 twice = Vec3::Zero();
     for (size_t i = 0; i < n; ++i) {
       const Vec3& p = mesh.positions[v[i]];
@@ -138,15 +144,22 @@ double medianFaceAspect(const PolyMesh& mesh, double threshold) {
       l2 = std::max(l2, (q - p).squaredNorm());
       if (i > 0 && i + 1 < n) twice += (p - mesh.positions[v[0]]).cross(q - mesh.positions[v[0]]);
     }
-    const double area = 0.5 * twice.norm();
-    if (!(area > 0) || !std::isfinite(l2)) continue;
-    aspect.emplace_back(l2 / area, area);
-    any = any || l2 > threshold * area;
-  }
-  if (!any) return 0;
+    area = 0.5 * twice.norm();
+    return area > 0 && std::isfinite(l2);
+  };
+  const size_t F = mesh.faceCount();
+  double l2 = 0, area = 0;
+  std::vector<std::pair<double, double>> aspect;  // (aspect, area)
+  aspect.reserve(F);
+  double total = 0;
+  for (size_t f = 0; f < F; ++f)
+    if (measure(f, l2, area)) {
+      aspect.emplace_back(l2 / area, area);
+      total += area;
+    }
+  if (aspect.empty()) return 0;
   std::sort(aspect.begin(), aspect.end());
-  double total = 0, sum = 0;
-  for (const auto& a : aspect) total += a.second;
+  double sum = 0;
   for (const auto& a : aspect)
     if ((sum += a.second) >= 0.5 * total) return a.first;
   return aspect.back().first;
@@ -159,40 +172,53 @@ Operators buildOperators(const PolyMesh& mesh, double lambda) {
   ops.lambda = lambda;
   const int nv = int(mesh.vertexCount());
   const size_t nf = mesh.faceCount();
-  ops.mass = Eigen::VectorXd::Zero(nv);
-  const double median = medianFaceAspect(mesh, kNeedleAspect);
-  if (median > kNeedleAspect) ops.needleAspect = median;
-  const double maxAspect = ops.needleAspect > 0 ? kNeedleFaceAspect : 0;
-  ops.needleFaceAspect = maxAspect;
 
   size_t ntrip = 0;
   for (size_t f = 0; f < nf; ++f) ntrip += mesh.faceSize(f) * mesh.faceSize(f);
   std::vector<Eigen::Triplet<double, int>> trip;
-  trip.reserve(ntrip);
-
-  for (size_t f = 0; f < nf; ++f) {
-    const uint32_t* v = mesh.face(f);
-    const int n = int(mesh.faceSize(f));
-    if (n < 3) continue;
-    auto x = [&](int i) -> const Vec3& { return mesh.positions[v[i]]; };
-    double shortened = 0;  // a needle's face area after shortening
-    if (n == 3) {
-      scatter(local<3, 3>(n, x, lambda, maxAspect, &shortened), v, n, trip);
-    } else if (n == 4) {
-      scatter(local<4, 4>(n, x, lambda, maxAspect, &shortened), v, n, trip);
-    } else if (n <= kMaxStack) {
-      scatter(local<Eigen::Dynamic, kMaxStack>(n, x, lambda, maxAspect, &shortened), v, n, trip);
-    } else {
-      scatter(local<Eigen::Dynamic, Eigen::Dynamic>(n, x, lambda, maxAspect, &shortened), v, n, trip);
+  // One assembly; `above` (when given) learns whether any face's aspect exceeds kNeedleAspect, which costs the
+  // ordinary mesh one comparison per face.
+  auto assemble = [&](double maxAspect, bool* above) {
+    ops.mass = Eigen::VectorXd::Zero(nv);
+    trip.clear();
+    trip.reserve(ntrip);
+    for (size_t f = 0; f < nf; ++f) {
+      const uint32_t* v = mesh.face(f);
+      const int n = int(mesh.faceSize(f));
+      if (n < 3) continue;
+      auto x = [&](int i) -> const Vec3& { return mesh.positions[v[i]]; };
+      double shortened = 0;  // a needle's face area after shortening
+      const double detect = above ? kNeedleAspect : 0;
+      if (n == 3) {
+        scatter(local<3, 3>(n, x, lambda, maxAspect, &shortened, detect, above), v, n, trip);
+      } else if (n == 4) {
+        scatter(local<4, 4>(n, x, lambda, maxAspect, &shortened, detect, above), v, n, trip);
+      } else if (n <= kMaxStack) {
+        scatter(local<Eigen::Dynamic, kMaxStack>(n, x, lambda, maxAspect, &shortened, detect, above), v, n, trip);
+      } else {
+        scatter(local<Eigen::Dynamic, Eigen::Dynamic>(n, x, lambda, maxAspect, &shortened, detect, above), v, n,
+                trip);
+      }
+      // Lumped mass: each corner gets an equal share of the face area (docs/method.md §2), of the shortened face
+      // for a needle (M and L of one surface).
+      const double share = (maxAspect > 0 ? shortened : faceVectorArea(mesh, f).norm()) / double(n);
+      for (int i = 0; i < n; ++i) ops.mass[v[i]] += share;
     }
-    // Lumped mass: each corner gets an equal share of the face area (docs/method.md §2), of the shortened face
-    // for a needle (M and L of one surface).
-    const double share = (maxAspect > 0 ? shortened : faceVectorArea(mesh, f).norm()) / double(n);
-    for (int i = 0; i < n; ++i) ops.mass[v[i]] += share;
+  };
+  bool above = false;
+  assemble(0, &above);
+  if (above) {
+    const double median = medianFaceAspect(mesh);
+    if (median > kNeedleAspect) {  // a needle: again, shortened
+      ops.needleAspect = median;
+      ops.needleFaceAspect = kNeedleFaceAspect;
+      assemble(kNeedleFaceAspect, nullptr);
+      // A shortened needle is tiny (its length now some hundred widths): its mass goes to a total of 1, which
+      // scales every eigenvalue alike (L is scale-free) and keeps the eigen solve away from absolute round-off
+      // floors.
+      if (ops.mass.sum() > 0) ops.mass /= ops.mass.sum();
+    }
   }
-  // A shortened needle is tiny (its length now some hundred widths): its mass goes to a total of 1, which scales
-  // every eigenvalue alike (L is scale-free) and keeps the eigen solve away from absolute round-off floors.
-  if (maxAspect > 0 && ops.mass.sum() > 0) ops.mass /= ops.mass.sum();
 
   Eigen::SparseMatrix<double> L(nv, nv);
   L.setFromTriplets(trip.begin(), trip.end());
