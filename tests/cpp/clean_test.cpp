@@ -338,6 +338,33 @@ TEST(Clean, ThinPieceWeldCappedByItsThickness) {
   EXPECT_EQ(mixed.report.weldedVertices, 2u);
 }
 
+// Pieces are whole: a face whose first corner's set is joined to two others in turn joins all three. (The union
+// once kept the first corner's root from before the first join, re-parented it at the second, and lost the first:
+// here the sliver T0 stayed a piece of its own, its cap 5e-7, and its vertex's near copy did not weld.)
+TEST(Clean, PieceJoinsEverySetOfAFace) {
+  PolyMesh m;
+  const double w = 1e-3;  // three slivers of width w and length 1; alone each is 5e-4 thick, its cap 5e-7
+  m.positions = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(1, w, 0),      // T0
+                 Vec3(1, 1, 0), Vec3(2, 1, 0), Vec3(2, 1 + w, 0),  // T1
+                 Vec3(0, 1, 0), Vec3(0, 2, 0), Vec3(w, 2, 0)};     // T2
+  m.addFace({0, 1, 2});
+  m.addFace({3, 4, 5});
+  m.addFace({6, 7, 8});
+  m.addFace({6, 0, 3});  // J: a fat triangle joining the three (its first corner's set has the largest root)
+  const uint32_t near = uint32_t(m.positions.size());
+  m.positions.push_back(m.positions[1] + Vec3(0, 0, 1e-5));  // 1e-5 from T0's vertex 1
+  m.addFace({1, 2, near});                                   // a sliver: in T0's piece
+  const uint32_t anchor = uint32_t(m.positions.size());      // far away: the global distance 1.7e-4
+  m.positions.push_back(Vec3(100, 100, 100));
+  m.positions.push_back(Vec3(101, 100, 100));
+  m.positions.push_back(Vec3(100, 101, 100));
+  m.addFace({anchor, anchor + 1, anchor + 2});
+  // The joined piece is 0.2 thick (cap 2e-4, above the global distance): the near copy welds.
+  const CleanMesh c = mustClean(m);
+  EXPECT_EQ(c.fileToClean[near], c.fileToClean[1]);
+  EXPECT_EQ(c.report.weldedVertices, 1u);
+}
+
 // The rule against brute force, with pieces of many thicknesses (so many grid levels) and a crowd of tiny
 // triangles in one cell of the global grid: vertex i joins the lowest earlier representative r with
 // |p_i − p_r| ≤ min(d_i, d_r), d of a vertex = min(global, 1e-3 × thickness of its piece).

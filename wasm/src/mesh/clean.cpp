@@ -233,7 +233,12 @@ std::vector<double> pieceWeldDistances(const PolyMesh& in, double global, std::v
     if (a != b) parent[std::max(a, b)] = std::min(a, b);
   };
   forChunks(nf, [&](size_t f) {
-    for (uint32_t c = in.faceStart[f] + 1; c < in.faceStart[f + 1]; ++c) join(in.faceVerts[in.faceStart[f]], in.faceVerts[c]);
+    // `a` stays the root of the face's set as it grows (a stale root would be re-parented and lose a union).
+    uint32_t a = root(in.faceVerts[in.faceStart[f]]);
+    for (uint32_t c = in.faceStart[f] + 1; c < in.faceStart[f + 1]; ++c) {
+      const uint32_t b = root(in.faceVerts[c]);
+      if (a != b) parent[std::max(a, b)] = std::min(a, b), a = std::min(a, b);
+    }
   });
   // Pieces numbered in order of first face; the area of their finite faces and the box of their finite vertices;
   // a piece's cap, and whether any is below the global distance.
