@@ -467,7 +467,8 @@ static std::string invalidJsonMessage(std::string_view text) {
   size_t at = text.size();
   bool overflow = false;
   try {
-    (void)json::parse(text.begin(), text.end());
+    const json parsed = json::parse(text.begin(), text.end());  // only its exception is wanted (GCC ignores a (void))
+    (void)parsed;
   } catch (const json::parse_error& e) {
     at = std::min(text.size(), e.byte > 0 ? size_t(e.byte - 1) : size_t(0));
   } catch (const json::out_of_range&) {  // "number overflow", without a position

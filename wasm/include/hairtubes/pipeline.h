@@ -12,6 +12,7 @@
 #include <string_view>
 #include <vector>
 
+#include "hairtubes/expansion.h"
 #include "hairtubes/field.h"
 #include "hairtubes/fracture.h"
 #include "hairtubes/laplacian.h"
@@ -117,6 +118,11 @@ class Pipeline {
   uint32_t bufferVersion(std::string_view name) const;
   const DebugLayers& debug() const;
   StageCounters counters() const;
+
+  // The compact description of one groomed tube's strands after the last run (expansion.h): per strand set
+  // (a branching tube has one per tip path, in buffer order), from which its strands expand to what buffers()
+  // holds for them. Empty when the tube is not groomed in the last run.
+  std::vector<TubeExpansion> describeExpansion(int tubeId) const;
 
   // JSON records (schemas in the README).
   std::string reportJson() const;   // validation report: cleaning + per tube TubeReport + class

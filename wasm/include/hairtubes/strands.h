@@ -33,6 +33,20 @@ enum StrandFlag : uint32_t {
                               // colour are its root segment's
 };
 
+// How a set's strands were made, for whoever rebuilds them elsewhere (a GPU, expansion.h; docs/method.md §12):
+// every strand is either the ring strand through one ring sample, or the blend c_i + r·(R_i(θ) − c_i) of two
+// of them, or (projected points) only its own points. Linear algebra carries the blend through Catmull–Rom, so
+// upsampled ring strands blend point by point like the ring points. Empty (ringSamples 0) when the strands are
+// not blends: cards (arcs), fractured tubes.
+struct StrandBlend {
+  int ringSamples = 0;             // n; 0 = not blends
+  std::vector<float> ringStrands;  // n × P × 3: ring strand j at every point index, upsampled, never projected
+  std::vector<float> r, theta;     // per strand: the (r, θ) it was built at (a junction later re-maps the set's)
+  std::vector<int32_t> source;     // per strand: j ≥ 0 = ring strand j exactly, kBlended, or kOwnPoints
+  static constexpr int32_t kBlended = -1;
+  static constexpr int32_t kOwnPoints = -2;  // an outer strand whose inserted points were projected
+};
+
 // Strands of one tube; every strand of a tube has the same number of points.
 struct StrandSet {
   int strands = 0;
@@ -49,6 +63,7 @@ struct StrandSet {
   // mean distance of the outer strands from it, P. The style stage's frame ("away from the axis", radius scale).
   std::vector<float> axis;
   std::vector<float> axisRadius;
+  StrandBlend blend;               // how the strands were made (cleared by resizeStrandSet)
 };
 
 // A parametric angle θ on a ring of n samples (§7): position θ·n/2π along the ring, between samples j0 and
@@ -59,7 +74,8 @@ struct RingPosition {
 };
 RingPosition ringPosition(double theta, int n);
 
-// Size every per-strand and per-point array of `out` for S strands of P points (capacity kept; clump ids 0).
+// Size every per-strand and per-point array of `out` for S strands of P points (capacity kept; clump ids 0;
+// no blend).
 void resizeStrandSet(StrandSet& out, int S, int P);
 
 // Root UV and colour (docs/method.md §8).

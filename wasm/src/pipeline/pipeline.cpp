@@ -727,6 +727,31 @@ void Pipeline::Impl::rebuildBuffers() {
   rebuildDynamicDebug();  // debug_layers.cpp: field values, isolines, rings, fracture outlines, ...
 }
 
+std::vector<TubeExpansion> Pipeline::describeExpansion(int tubeId) const {
+  const Impl& m = *impl_;
+  std::vector<TubeExpansion> out;
+  size_t pointAt = 0;  // the tube's first point in the buffers: the groomed tubes before it
+  for (const Impl::TubeState& t : m.tubes) {
+    if (!t.groomed) continue;
+    if (t.tube.id != tubeId) {
+      pointAt += t.pointCount();
+      continue;
+    }
+    const std::vector<const StrandSet*> sets = t.strandSets();
+    for (size_t k = 0; k < sets.size(); ++k) {
+      const StrandSet& s = *sets[k];
+      const int stream = k == 0 ? t.tube.id : int((uint32_t(t.tube.id) * 2654435761u ^ uint32_t(k)) & 0x7fffffffu);
+      out.emplace_back();
+      hairtubes::describeExpansion(s, m.params.style, m.params.strands.seed, stream, m.frameRootWidth(), m.params.strands.taper,
+                        m.buffers.positions.data() + pointAt * 3, m.buffers.t.data() + pointAt,
+                        m.buffers.width.data() + pointAt, out.back());
+      pointAt += size_t(s.strands) * size_t(s.pointsPerStrand);
+    }
+    break;
+  }
+  return out;
+}
+
 size_t Pipeline::tubeCount() const { return impl_->tubes.size(); }
 
 std::vector<Status> Pipeline::tubeStatuses() const {

@@ -138,6 +138,11 @@ void resizeStrandSet(StrandSet& out, int S, int P) {
   out.rootUV.resize(size_t(S) * 2);
   out.color.resize(size_t(S) * 3);
   out.clump.assign(size_t(S), 0u);
+  out.blend.ringSamples = 0;
+  out.blend.ringStrands.clear();
+  out.blend.r.clear();
+  out.blend.theta.clear();
+  out.blend.source.clear();
 }
 
 std::vector<RootAttribute> outerRootAttributes(const PolyMesh& mesh, const Ring& ring0) {
@@ -206,6 +211,7 @@ void clearKeepingCapacity(StrandSet& out) {
     v->clear();
   out.flags.clear();
   out.clump.clear();
+  out.blend = StrandBlend{};
 }
 
 void buildStrandsImpl(StrandSet& out, const PolyMesh& mesh, const RingSet& ringSet, const StrandParams& params,
@@ -350,6 +356,39 @@ void buildStrandsImpl(StrandSet& out, const PolyMesh& mesh, const RingSet& ringS
       rz[k] = v[k].z();
     }
   };
+  // The blend (StrandBlend): ring strands upsampled like the strands below, without projection.
+  StrandBlend& blend = out.blend;
+  const bool describe = !cardArcs;
+  if (describe) {
+    blend.ringSamples = n;
+    blend.ringStrands.resize(size_t(n) * size_t(P) * 3);
+    blend.r.resize(size_t(S));
+    blend.theta.resize(size_t(S));
+    blend.source.resize(size_t(S));
+    for (int j = 0; j < n; ++j) {
+      const double* o = &outerLanes[size_t(j) * 3 * N];
+      float* dst = &blend.ringStrands[size_t(j) * size_t(P) * 3];
+      for (int k = 0; k < N; ++k) {
+        const bool last = k + 1 == N && !periodic;
+        for (int q = 0; q < (last ? 1 : U); ++q) {
+          const size_t i = size_t(k) * U + size_t(q);
+          for (int c = 0; c < 3; ++c) {
+            const double* lane = o + size_t(c) * N;
+            double x = lane[k];
+            if (q > 0) {
+              const int k0m = periodic ? (k + N - 1) % N : k - 1, k2 = (k + 1) % N, k3 = periodic ? (k + 2) % N : k + 2;
+              const double p1 = lane[k], p2 = lane[k2];
+              const double p0 = (periodic || k > 0) ? lane[k0m] : 2 * p1 - p2;
+              const double p3 = (periodic || k + 2 < N) ? lane[k3] : 2 * p2 - p1;
+              const double* w = &cw[size_t(q - 1) * 4];
+              x = w[0] * p0 + w[1] * p1 + w[2] * p2 + w[3] * p3;
+            }
+            dst[i * 3 + size_t(c)] = float(x);
+          }
+        }
+      }
+    }
+  }
   for (int s = 0; s < S; ++s) {
     const bool isOuter = s < outerCount;
     int j = 0;
@@ -360,6 +399,11 @@ void buildStrandsImpl(StrandSet& out, const PolyMesh& mesh, const RingSet& ringS
       out.r[size_t(s)] = 1.0f;
       out.theta[size_t(s)] = thetaToFloat(kTwoPi * j / n);
       out.flags[size_t(s)] = kStrandOuter | periodicFlag;
+      if (describe) {
+        blend.r[size_t(s)] = 1.0f;
+        blend.theta[size_t(s)] = out.theta[size_t(s)];
+        blend.source[size_t(s)] = projectInserted ? StrandBlend::kOwnPoints : int32_t(j);
+      }
       const RootAttribute& ra = rootAttr[size_t(j)];
       out.rootUV[size_t(s) * 2] = float(ra.uv.x());
       out.rootUV[size_t(s) * 2 + 1] = float(ra.uv.y());
@@ -386,6 +430,11 @@ void buildStrandsImpl(StrandSet& out, const PolyMesh& mesh, const RingSet& ringS
       out.r[size_t(s)] = float(r);
       out.theta[size_t(s)] = thetaToFloat(theta);
       out.flags[size_t(s)] = periodicFlag;
+      if (describe) {
+        blend.r[size_t(s)] = out.r[size_t(s)];
+        blend.theta[size_t(s)] = out.theta[size_t(s)];
+        blend.source[size_t(s)] = StrandBlend::kBlended;
+      }
       // Attributes as positions: interpolate at θ, then toward the ring-0 mean by r.
       const RootAttribute &a0 = rootAttr[size_t(j0)], &a1 = rootAttr[size_t(j1)];
       const Vec2 uv = meanAttr.uv + r * (((1 - f) * a0.uv + f * a1.uv) - meanAttr.uv);

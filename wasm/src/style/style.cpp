@@ -16,6 +16,7 @@
 #include <limits>
 
 #include "hairtubes/detmath.h"
+#include "hairtubes/expansion.h"
 #include "hairtubes/rng.h"
 
 namespace hairtubes {
@@ -100,6 +101,8 @@ class RampTable {
     const double* e = &e_[size_t(j) * 2 * N];
     for (int r = 0; r < N; ++r) out[r] = e[2 * r] + f * e[2 * r + 1];
   }
+  // Ramp r's value at node j (j ≤ kRampSteps).
+  double node(int j, int r) const { return e_.empty() ? 0.0 : e_[(size_t(j) * N + r) * 2]; }
 
  private:
   std::vector<double> e_;
@@ -847,6 +850,60 @@ void styleImpl(const StrandSet& in, const StyleParams& style, uint64_t seed, int
 }
 
 }  // namespace
+
+std::vector<int> describeStyle(const StrandSet& in, const StyleParams& style, uint64_t seed, int tubeId,
+                               TubeExpansion& out) {
+  const int S = in.strands, P = in.pointsPerStrand;
+  if (!style.active() || !consistent(in) || S == 0 || out.records.size() != size_t(S)) return {};
+  TubeWork tw;
+  tw.set = sanitize(style);
+  tw.pull = tw.set.clumps > 0 && tw.set.strength > 0;
+  tw.frizz = tw.set.frizz > 0;
+  tw.frizzStream = tubeStream(seed, kFrizzPurpose, tubeId);
+  std::vector<int> strays = chooseStrays(in, style.strays, seed, tubeId);
+  out.pull = tw.pull;
+  out.frizz = tw.frizz;
+  out.strength = float(tw.set.strength);
+  if (!tw.pull && !tw.frizz) return strays;
+  if (tw.pull) assignClumps(in, tw.set.clumps, seed, tubeId, tw.clumps);
+  const Ramp unusedTaper;  // only a stray's length change reads the taper table
+  prepareTube(in, style, unusedTaper, false, tw);
+  out.profiles.resize(size_t(kRampSteps + 1) * 2);
+  for (int j = 0; j <= kRampSteps; ++j)
+    for (int r = 0; r < 2; ++r) out.profiles[size_t(j) * 2 + size_t(r)] = float(tw.profiles.node(j, r));
+  out.frame.resize(size_t(P) * 6);
+  out.frizzScale.resize(size_t(P));
+  for (int i = 0; i < P; ++i) {
+    const int lanes[6] = {kNx, kNy, kNz, kBx, kBy, kBz};
+    for (int c = 0; c < 6; ++c) out.frame[size_t(i) * 6 + size_t(c)] = float(tw.frame[lanes[c]][i]);
+    out.frizzScale[size_t(i)] = float(tw.frizzScale[size_t(i)]);
+  }
+  if (tw.frizz) {
+    out.waves.resize(tw.frizzWaves.sc.size());
+    for (size_t k = 0; k < out.waves.size(); ++k) out.waves[k] = float(tw.frizzWaves.sc[k]);
+    for (int k = 0; k < kHarmonics; ++k) out.fade[k] = float(tw.frizzWaves.fade[k]);
+  }
+  if (tw.pull) {
+    const size_t G = tw.clumps.centre.size() / (size_t(P) * 3);
+    out.centres.resize(G * size_t(P) * 3);
+    for (size_t g = 0; g < G; ++g)
+      for (int i = 0; i < P; ++i)
+        for (int d = 0; d < 3; ++d)
+          out.centres[(g * P + size_t(i)) * 3 + size_t(d)] = float(tw.clumps.centre[g * P * 3 + size_t(d) * P + i]);
+  }
+  for (int s = 0; s < S; ++s) {
+    ExpansionRecord& rec = out.records[size_t(s)];
+    rec.group = tw.pull ? uint32_t(tw.clumps.group[size_t(s)]) : 0u;
+    if (!tw.frizz) continue;
+    Rng rng(mixSeed(tw.frizzStream, uint64_t(s)));  // frizzNoise's two draws
+    const uint64_t a = rng.next(), b = rng.next();
+    rec.frizzBits[0] = uint32_t(a);
+    rec.frizzBits[1] = uint32_t(a >> 32);
+    rec.frizzBits[2] = uint32_t(b);
+    rec.frizzBits[3] = uint32_t(b >> 32);
+  }
+  return strays;
+}
 
 std::vector<std::pair<double, double>> clumpCentres(int count, uint64_t seed, int tubeId) {
   try {

@@ -1,0 +1,219 @@
+// The compact description of a tube's strands (expansion.h, docs/method.md §12): expanding it gives the groom's
+// own strands, within float rounding, for every kind of tube and style; explicit strands are exactly the core's.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "hairtubes/expansion.h"
+#include "hairtubes/pipeline.h"
+#include "tubegen.h"
+
+using namespace hairtubes;
+
+namespace {
+
+GroomParams baseParams() {
+  GroomParams p;
+  p.strands.hairsPerTube = 600;
+  p.rings.isolines = 16;
+  p.rings.pointsPerRing = 16;
+  return p;
+}
+
+GroomParams styled(GroomParams p) {
+  p.style.clump.count = 7;
+  p.style.clump.strength = 0.6;
+  p.style.frizz.amplitude = 0.15;
+  p.style.strays.percent = 5;
+  p.style.strays.length = 0.3;
+  return p;
+}
+
+double diagonal(const PolyMesh& mesh) {
+  Vec3 lo = mesh.positions[0], hi = lo;
+  for (const Vec3& v : mesh.positions) {
+    lo = lo.cwiseMin(v);
+    hi = hi.cwiseMax(v);
+  }
+  return (hi - lo).norm();
+}
+
+struct Comparison {
+  size_t strands = 0, explicitStrands = 0, expandable = 0, sets = 0;
+  double maxError = 0, maxTError = 0, maxWidthError = 0;
+  bool explicitExact = true;
+  size_t bytes = 0, pointBytes = 0;
+};
+
+// Groom `mesh` with `params`, expand every strand of every tube from its description, compare with the buffers.
+Comparison compare(const PolyMesh& mesh, const GroomParams& params) {
+  Pipeline p;
+  EXPECT_TRUE(p.loadPolyMesh(mesh).ok());
+  EXPECT_TRUE(p.setParams(params).ok());
+  EXPECT_TRUE(p.run().ok());
+  const StrandBuffers& b = p.buffers();
+  Comparison c;
+  size_t strandAt = 0;
+  std::vector<float> pos, t, w;
+  for (size_t id = 0; id < p.tubeCount(); ++id) {
+    for (const TubeExpansion& e : p.describeExpansion(int(id))) {
+      ++c.sets;
+      c.expandable += e.ringSamples > 0 ? 1 : 0;
+      const int P = e.points;
+      pos.resize(size_t(P) * 3);
+      t.resize(size_t(P));
+      w.resize(size_t(P));
+      for (int s = 0; s < e.strands; ++s, ++strandAt) {
+        const size_t at = b.offsets[strandAt];
+        EXPECT_EQ(b.offsets[strandAt + 1] - at, uint32_t(P));
+        expandStrand(e, s, pos.data(), t.data(), w.data());
+        const bool isExplicit = e.records[size_t(s)].source == ExpansionRecord::kExplicit;
+        c.explicitStrands += isExplicit ? 1 : 0;
+        for (int i = 0; i < P; ++i) {
+          for (int d = 0; d < 3; ++d)
+            c.maxError = std::max(c.maxError, double(std::fabs(pos[size_t(i) * 3 + d] - b.positions[(at + i) * 3 + d])));
+          c.maxTError = std::max(c.maxTError, double(std::fabs(t[size_t(i)] - b.t[at + i])));
+          c.maxWidthError = std::max(c.maxWidthError, double(std::fabs(w[size_t(i)] - b.width[at + i])));
+        }
+        if (isExplicit)
+          c.explicitExact = c.explicitExact &&
+                            std::memcmp(pos.data(), &b.positions[at * 3], size_t(P) * 3 * sizeof(float)) == 0 &&
+                            std::memcmp(t.data(), &b.t[at], size_t(P) * sizeof(float)) == 0;
+      }
+      c.bytes += e.bytes();
+      c.pointBytes += size_t(e.strands) * P * 5 * sizeof(float);  // positions, t and width
+    }
+  }
+  c.strands = strandAt;
+  EXPECT_EQ(c.strands, b.offsets.size() - 1) << "every strand described once";
+  return c;
+}
+
+void expectClose(const Comparison& c, double diag, double rootWidth) {
+  EXPECT_LE(c.maxError, 1e-5 * diag);
+  EXPECT_LE(c.maxTError, 2e-5);
+  EXPECT_LE(c.maxWidthError, 1e-4 * rootWidth);
+  EXPECT_TRUE(c.explicitExact);
+}
+
+PolyMesh bentTubes() {
+  tubegen::TubeSpec a;
+  a.around = 16;
+  a.along = 40;
+  a.length = 4;
+  a.radius = 0.3;
+  a.tipRadius = 0.15;
+  a.bend = 1.1;
+  a.twist = 0.7;
+  tubegen::TubeSpec b = a;
+  b.origin = Vec3(2, 0, 0);
+  b.bend = -0.6;
+  b.flatten = 0.5;
+  b.uneven = true;
+  return tubegen::merge({tubegen::makeTube(a), tubegen::makeTube(b)});
+}
+
+TEST(Expansion, PlainStrandsExpandToTheCoresWithNothingExplicit) {
+  const PolyMesh mesh = bentTubes();
+  const GroomParams params = baseParams();
+  const Comparison c = compare(mesh, params);
+  EXPECT_EQ(c.sets, 2u);
+  EXPECT_EQ(c.expandable, 2u);
+  EXPECT_EQ(c.strands, 1200u);
+  EXPECT_EQ(c.explicitStrands, 0u);
+  expectClose(c, diagonal(mesh), params.strands.rootWidth);
+  // A record per strand and a few per-tube arrays, against 20 bytes per point.
+  EXPECT_LT(c.bytes * 5, c.pointBytes);
+}
+
+TEST(Expansion, ClumpFrizzAndStraysExpandToTheCoresStrandsAreExplicit) {
+  const PolyMesh mesh = bentTubes();
+  const GroomParams params = styled(baseParams());
+  const Comparison c = compare(mesh, params);
+  EXPECT_EQ(c.expandable, 2u);
+  EXPECT_EQ(c.explicitStrands, 2u * 30u) << "5 % strays of 600 per tube, and nothing else";
+  expectClose(c, diagonal(mesh), params.strands.rootWidth);
+  // Frizz at 0.15 of the radius moves points by up to ~0.05 here: the comparison sees the style.
+  GroomParams plain = params;
+  plain.style = StyleParams{};
+  Pipeline a, b;
+  ASSERT_TRUE(a.loadPolyMesh(mesh).ok() && a.setParams(params).ok() && a.run().ok());
+  ASSERT_TRUE(b.loadPolyMesh(mesh).ok() && b.setParams(plain).ok() && b.run().ok());
+  double moved = 0;
+  for (size_t k = 0; k < a.buffers().positions.size(); ++k)
+    moved = std::max(moved, double(std::fabs(a.buffers().positions[k] - b.buffers().positions[k])));
+  EXPECT_GT(moved, 1e3 * c.maxError);
+}
+
+TEST(Expansion, UpsampledSmoothedAndProjectedOuterStrandsAreTheirOwn) {
+  const PolyMesh mesh = bentTubes();
+  GroomParams params = styled(baseParams());
+  params.strands.upsample = 3;
+  params.strands.smoothingIterations = 3;
+  params.strands.project = true;
+  const Comparison c = compare(mesh, params);
+  EXPECT_EQ(c.expandable, 2u);
+  // 16 projected outer strands per tube, and the strays (some strays may be outer strands).
+  EXPECT_GE(c.explicitStrands, 2u * 30u);
+  EXPECT_LE(c.explicitStrands, 2u * (30u + 16u));
+  expectClose(c, diagonal(mesh), params.strands.rootWidth);
+
+  params.strands.project = false;  // unprojected: outer strands are ring strands exactly
+  const Comparison u = compare(mesh, params);
+  EXPECT_EQ(u.explicitStrands, 2u * 30u);
+  expectClose(u, diagonal(mesh), params.strands.rootWidth);
+}
+
+TEST(Expansion, ClosedRingTubeStrandsExpand) {
+  const PolyMesh mesh = tubegen::makeTorus(2.0, 0.4, 16, 48);
+  const GroomParams params = styled(baseParams());
+  const Comparison c = compare(mesh, params);
+  ASSERT_EQ(c.sets, 1u);
+  EXPECT_EQ(c.expandable, 1u);
+  EXPECT_EQ(c.explicitStrands, 30u);
+  expectClose(c, diagonal(mesh), params.strands.rootWidth);
+}
+
+TEST(Expansion, BranchingTubeExpandsPerTipPath) {
+  const PolyMesh mesh = tubegen::makeSkinTree(tubegen::skinFork(true));
+  const GroomParams params = styled(baseParams());
+  const Comparison c = compare(mesh, params);
+  EXPECT_GE(c.sets, 2u) << "one description per tip path";
+  EXPECT_EQ(c.expandable, c.sets);
+  expectClose(c, diagonal(mesh), params.strands.rootWidth);
+}
+
+TEST(Expansion, CardsAndFracturedTubesAreExplicitAndExact) {
+  const PolyMesh card = tubegen::makeCard(0.8, 3, 6, 30, 0.6);
+  const GroomParams params = styled(baseParams());
+  const Comparison c = compare(card, params);
+  EXPECT_EQ(c.expandable, 0u);
+  EXPECT_EQ(c.explicitStrands, c.strands);
+  expectClose(c, diagonal(card), params.strands.rootWidth);
+
+  GroomParams fractured = params;
+  fractured.fracture.enabled = true;
+  fractured.fracture.cells = 5;
+  const PolyMesh tubes = bentTubes();
+  const Comparison f = compare(tubes, fractured);
+  EXPECT_EQ(f.expandable, 0u);
+  EXPECT_EQ(f.explicitStrands, f.strands);
+  expectClose(f, diagonal(tubes), params.strands.rootWidth);
+}
+
+TEST(Expansion, FrizzPhaseTableIsTheUnitCircle) {
+  const std::vector<float>& t = expansionPhaseTable();
+  ASSERT_EQ(t.size(), size_t(kExpansionPhaseSteps) * 2);
+  EXPECT_EQ(t[0], 1.0f);
+  EXPECT_EQ(t[1], 0.0f);
+  for (int j = 0; j < kExpansionPhaseSteps; ++j) {
+    EXPECT_NEAR(t[size_t(j) * 2], std::cos(2 * M_PI * j / kExpansionPhaseSteps), 1e-7);
+    EXPECT_NEAR(t[size_t(j) * 2 + 1], std::sin(2 * M_PI * j / kExpansionPhaseSteps), 1e-7);
+  }
+}
+
+}  // namespace

@@ -1,0 +1,79 @@
+// A tube's strands as a few per-tube arrays and a record per strand (docs/method.md §12; issue 13): the data a
+// GPU vertex shader expands into the same points the core writes, so a restyle need not move points at all.
+//
+// Point i of strand s, in the order the core computes it:
+//   base   b_i = c_i + r·((1 − f)·O_{j0,i} + f·O_{j1,i} − c_i)   (O: ring strands, c: the axis; j0, j1, f from θ)
+//          or O_{j,i} for a strand that is ring strand j;
+//   t      arc length of b up to i over its whole length (closed strands: the closing segment counts);
+//   width  rootWidth·taper(t), tabulated;
+//   clump  p = b + w·(centre_{g,i} − b),  w = min(1, strength·pullProfile(t));
+//   frizz  p += g·(n1(i)·N_i + n2(i)·B_i), g = frizzScale_i·frizzProfile(t), n1, n2 three harmonics each whose
+//          weights and phases are bit fields of the strand's two 64-bit draws (style.cpp drawNoise).
+// Strays (pushed and resampled) and outer strands whose inserted points were projected onto the mesh are not
+// expanded: their points, t and width come as they are (explicit strands, a small share).
+// expandStrand below is the reference: float arithmetic throughout, as a shader does it; tests hold it to the
+// core's strands within 1e-5 of the groom's size.
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "hairtubes/ramp.h"
+#include "hairtubes/strands.h"
+#include "hairtubes/style.h"
+
+namespace hairtubes {
+
+// Ramps over t are tables of kExpansionTableSteps + 1 values, linear between them (style.cpp's tables).
+constexpr int kExpansionTableSteps = 1024;
+constexpr int kExpansionHarmonics = 3;
+constexpr int kExpansionPhaseSteps = 1024;  // frizz phases are multiples of 2π/1024
+
+struct ExpansionRecord {  // 32 bytes per strand
+  float r = 0, theta = 0;  // the blend's (r, θ)
+  int32_t source = StrandBlend::kBlended;  // ring strand j ≥ 0, kBlended, or kExplicit
+  uint32_t group = 0;                      // clump group (index into centres)
+  uint32_t frizzBits[4] = {0, 0, 0, 0};    // the strand's two frizz draws, low word first
+  static constexpr int32_t kExplicit = -3;  // points in TubeExpansion::explicitPositions
+};
+static_assert(sizeof(ExpansionRecord) == 32, "a record is 32 bytes");
+
+struct TubeExpansion {
+  int strands = 0, points = 0;  // S, P
+  int ringSamples = 0;          // n
+  bool periodic = false;
+  // Base
+  std::vector<float> ringStrands;  // n × P × 3
+  std::vector<float> axis;         // P × 3: c_i
+  std::vector<float> width;        // (steps + 1): rootWidth·taper(t) (closed strands: rootWidth·taper(0) all)
+  // Style
+  bool pull = false, frizz = false;
+  float strength = 0;
+  std::vector<float> profiles;     // (steps + 1) × 2: pull profile, frizz profile over t
+  std::vector<float> centres;      // groups × P × 3: clump centre curves
+  std::vector<float> frame;        // P × 6: N_i, B_i
+  std::vector<float> frizzScale;   // P: amplitude × local radius
+  std::vector<float> waves;        // P × 6: sin, cos of 2π(k+1)x_i, k = 0..2
+  float fade[kExpansionHarmonics] = {0, 0, 0};
+  // Per strand
+  std::vector<ExpansionRecord> records;  // S
+  std::vector<uint32_t> explicitStrands;  // strand indices, ascending
+  std::vector<float> explicitPositions;   // per explicit strand P × 3, then
+  std::vector<float> explicitT, explicitWidth;  // P each
+
+  size_t bytes() const;  // what the description holds (the transfer size of one tube)
+};
+
+// (cos, sin) of 2π·j/1024, j < 1024: the frizz phase table (the shader's uniform).
+const std::vector<float>& expansionPhaseTable();
+
+// Describe a strand set and its styled output (what styleStrandsInto wrote for it with the same arguments).
+// false when the set is not made of blends (StrandBlend empty: cards, fracture): then every strand is explicit,
+// which `out` still describes correctly.
+bool describeExpansion(const StrandSet& in, const StyleParams& style, uint64_t seed, int tubeId, double rootWidth,
+                       const Ramp& taper, const float* styledPositions, const float* styledT,
+                       const float* styledWidth, TubeExpansion& out);
+
+// Point positions (P × 3), t and width (P) of strand s, from the description alone.
+void expandStrand(const TubeExpansion& e, int s, float* positions, float* t, float* width);
+
+}  // namespace hairtubes

@@ -1,0 +1,186 @@
+// A tube's strands as per-tube arrays and per-strand records, and the reference expander (expansion.h,
+// docs/method.md §12). The expander is written as the vertex shader is: float arithmetic, one strand at a time,
+// nothing but the description read.
+#include "hairtubes/expansion.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "hairtubes/detmath.h"
+
+namespace hairtubes {
+namespace {
+
+// The value of a table of kExpansionTableSteps + 1 nodes (stride values apart, from `first`) at t ∈ [0, 1].
+float tableAt(const float* first, int stride, float t) {
+  float x = t * float(kExpansionTableSteps);
+  x = x > 0 ? x : 0.0f;  // NaN -> 0
+  x = x < float(kExpansionTableSteps) ? x : float(kExpansionTableSteps);
+  const int j = std::min(int(x), kExpansionTableSteps - 1);
+  const float f = x - float(j);
+  const float a = first[size_t(j) * stride], b = first[size_t(j + 1) * stride];
+  return a + f * (b - a);
+}
+
+// One frizz noise (style.cpp drawNoise) from its 64 draw bits as two words: per harmonic k a weight
+// fade_k·(0.5 + byte_k/256)/(k+1) and a 10-bit phase, normalised so the sum of weights is 1/√2.
+void frizzNoise(const TubeExpansion& e, uint32_t lo, uint32_t hi, float a[kExpansionHarmonics],
+                float b[kExpansionHarmonics]) {
+  const std::vector<float>& phases = expansionPhaseTable();
+  float w[kExpansionHarmonics], sum = 0;
+  for (int k = 0; k < kExpansionHarmonics; ++k) {
+    w[k] = e.fade[k] * (0.5f + float((lo >> (8 * k)) & 255u) * (1.0f / 256)) / float(k + 1);
+    sum += w[k];
+  }
+  const float norm = 0.70710678f / sum;
+  for (int k = 0; k < kExpansionHarmonics; ++k) {
+    const uint32_t ph = (hi >> (22 - 10 * k)) & 1023u;  // bits 54–63, 44–53, 34–43 of the draw
+    a[k] = norm * w[k] * phases[size_t(ph) * 2];
+    b[k] = norm * w[k] * phases[size_t(ph) * 2 + 1];
+  }
+}
+
+}  // namespace
+
+size_t TubeExpansion::bytes() const {
+  const size_t floats = ringStrands.size() + axis.size() + width.size() + profiles.size() + centres.size() +
+                        frame.size() + frizzScale.size() + waves.size() + explicitPositions.size() +
+                        explicitT.size() + explicitWidth.size();
+  return floats * sizeof(float) + records.size() * sizeof(ExpansionRecord) + explicitStrands.size() * 4;
+}
+
+const std::vector<float>& expansionPhaseTable() {
+  static const std::vector<float> table = [] {
+    std::vector<float> t(size_t(kExpansionPhaseSteps) * 2);
+    for (int j = 0; j < kExpansionPhaseSteps; ++j) {
+      double s, c;
+      det::sincos(det::kTwoPi * j / double(kExpansionPhaseSteps), s, c);
+      t[size_t(j) * 2] = float(c);
+      t[size_t(j) * 2 + 1] = float(s);
+    }
+    return t;
+  }();
+  return table;
+}
+
+bool describeExpansion(const StrandSet& in, const StyleParams& style, uint64_t seed, int tubeId, double rootWidth,
+                       const Ramp& taper, const float* styledPositions, const float* styledT,
+                       const float* styledWidth, TubeExpansion& out) {
+  out = TubeExpansion{};
+  const int S = std::max(0, in.strands), P = std::max(0, in.pointsPerStrand);
+  out.strands = S;
+  out.points = P;
+  out.periodic = S > 0 && in.flags.size() == size_t(S) && (in.flags[0] & kStrandPeriodic) != 0;
+  const StrandBlend& b = in.blend;
+  const int n = b.ringSamples;
+  const bool blends = n > 0 && b.ringStrands.size() == size_t(n) * P * 3 && b.source.size() == size_t(S) &&
+                      b.r.size() == size_t(S) && b.theta.size() == size_t(S) && in.axis.size() == size_t(P) * 3;
+  out.records.resize(size_t(S));
+  std::vector<char> isExplicit(size_t(S), blends ? 0 : 1);
+  if (blends) {
+    out.ringSamples = n;
+    out.ringStrands = b.ringStrands;
+    out.axis = in.axis;
+    out.width.resize(kExpansionTableSteps + 1);
+    const float constantWidth = float(rootWidth * taper.eval(0.0));
+    for (int j = 0; j <= kExpansionTableSteps; ++j)
+      out.width[size_t(j)] = out.periodic ? constantWidth : float(rootWidth * taper.eval(double(j) / kExpansionTableSteps));
+    for (int s = 0; s < S; ++s) {
+      ExpansionRecord& rec = out.records[size_t(s)];
+      rec.r = b.r[size_t(s)];
+      rec.theta = b.theta[size_t(s)];
+      rec.source = b.source[size_t(s)];
+      if (rec.source == StrandBlend::kOwnPoints) isExplicit[size_t(s)] = 1;
+    }
+    for (int s : describeStyle(in, style, seed, tubeId, out)) isExplicit[size_t(s)] = 1;
+  }
+  for (int s = 0; s < S; ++s) {
+    if (!isExplicit[size_t(s)]) continue;
+    out.records[size_t(s)].source = ExpansionRecord::kExplicit;
+    out.explicitStrands.push_back(uint32_t(s));
+    const size_t at = size_t(s) * P;
+    out.explicitPositions.insert(out.explicitPositions.end(), styledPositions + at * 3, styledPositions + (at + P) * 3);
+    out.explicitT.insert(out.explicitT.end(), styledT + at, styledT + at + P);
+    out.explicitWidth.insert(out.explicitWidth.end(), styledWidth + at, styledWidth + at + P);
+  }
+  return blends;
+}
+
+void expandStrand(const TubeExpansion& e, int s, float* positions, float* t, float* width) {
+  const int P = e.points, n = e.ringSamples;
+  const ExpansionRecord& rec = e.records[size_t(s)];
+  if (rec.source == ExpansionRecord::kExplicit) {
+    const size_t k = size_t(std::lower_bound(e.explicitStrands.begin(), e.explicitStrands.end(), uint32_t(s)) -
+                            e.explicitStrands.begin());
+    std::memcpy(positions, &e.explicitPositions[k * P * 3], size_t(P) * 3 * sizeof(float));
+    std::memcpy(t, &e.explicitT[k * P], size_t(P) * sizeof(float));
+    std::memcpy(width, &e.explicitWidth[k * P], size_t(P) * sizeof(float));
+    return;
+  }
+  // Base points.
+  if (rec.source >= 0) {
+    std::memcpy(positions, &e.ringStrands[size_t(rec.source) * P * 3], size_t(P) * 3 * sizeof(float));
+  } else {
+    const float a = rec.theta * (float(n) / 6.2831853f);
+    const float fl = std::floor(a);
+    const float f = a - fl, g = 1.0f - f;
+    const int j0 = ((int(fl) % n) + n) % n, j1 = (j0 + 1) % n;
+    const float* o0 = &e.ringStrands[size_t(j0) * P * 3];
+    const float* o1 = &e.ringStrands[size_t(j1) * P * 3];
+    for (int k = 0; k < 3 * P; ++k) {
+      const float c = e.axis[size_t(k)];
+      positions[k] = c + rec.r * ((g * o0[k] + f * o1[k]) - c);
+    }
+  }
+  // t by arc length of the base points, width from t.
+  float total = 0;
+  t[0] = 0;
+  for (int i = 1; i < P; ++i) {
+    const float dx = positions[3 * i] - positions[3 * i - 3], dy = positions[3 * i + 1] - positions[3 * i - 2],
+                dz = positions[3 * i + 2] - positions[3 * i - 1];
+    total += std::sqrt(dx * dx + dy * dy + dz * dz);
+    t[i] = total;
+  }
+  if (e.periodic && P > 1) {
+    const float dx = positions[0] - positions[3 * P - 3], dy = positions[1] - positions[3 * P - 2],
+                dz = positions[2] - positions[3 * P - 1];
+    total += std::sqrt(dx * dx + dy * dy + dz * dz);
+  }
+  for (int i = 0; i < P; ++i) {
+    float ti = P == 1 ? 0.0f : (total > 0 ? std::min(1.0f, t[i] / total) : float(i) / float(P - 1));
+    if (e.periodic) ti = std::min(ti, 0.99999994f);
+    else if (i == P - 1 && P > 1) ti = 1.0f;
+    t[i] = ti;
+    width[i] = tableAt(e.width.data(), 1, ti);
+  }
+  if (!e.pull && !e.frizz) return;
+  // Style: the clump pull, then the frizz offset in the axis frame.
+  float na[kExpansionHarmonics] = {0, 0, 0}, nb[kExpansionHarmonics] = {0, 0, 0};
+  float ma[kExpansionHarmonics] = {0, 0, 0}, mb[kExpansionHarmonics] = {0, 0, 0};
+  if (e.frizz) {
+    frizzNoise(e, rec.frizzBits[0], rec.frizzBits[1], na, nb);
+    frizzNoise(e, rec.frizzBits[2], rec.frizzBits[3], ma, mb);
+  }
+  const float* centre = e.pull ? &e.centres[size_t(rec.group) * P * 3] : nullptr;
+  for (int i = 0; i < P; ++i) {
+    float* p = positions + 3 * i;
+    if (e.pull) {
+      const float w = std::min(1.0f, e.strength * tableAt(e.profiles.data(), 2, t[i]));
+      for (int c = 0; c < 3; ++c) p[c] += w * (centre[3 * i + c] - p[c]);
+    }
+    if (e.frizz) {
+      const float g = e.frizzScale[size_t(i)] * tableAt(e.profiles.data() + 1, 2, t[i]);
+      const float* row = &e.waves[size_t(i) * 2 * kExpansionHarmonics];
+      float n1 = 0, n2 = 0;
+      for (int k = 0; k < kExpansionHarmonics; ++k) {
+        n1 += na[k] * row[2 * k] + nb[k] * row[2 * k + 1];
+        n2 += ma[k] * row[2 * k] + mb[k] * row[2 * k + 1];
+      }
+      const float* fr = &e.frame[size_t(i) * 6];
+      for (int c = 0; c < 3; ++c) p[c] += g * n1 * fr[c] + g * n2 * fr[3 + c];
+    }
+  }
+}
+
+}  // namespace hairtubes
