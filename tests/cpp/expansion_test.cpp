@@ -205,6 +205,38 @@ TEST(Expansion, CardsAndFracturedTubesAreExplicitAndExact) {
   expectClose(f, diagonal(tubes), params.strands.rootWidth);
 }
 
+TEST(Expansion, PackedWordsRoundTripAndRefuseDamage) {
+  Pipeline p;
+  ASSERT_TRUE(p.loadPolyMesh(bentTubes()).ok());
+  ASSERT_TRUE(p.setParams(styled(baseParams())).ok());
+  ASSERT_TRUE(p.run().ok());
+  const std::vector<TubeExpansion> sets = p.describeExpansion(1);
+  ASSERT_EQ(sets.size(), 1u);
+  const TubeExpansion& e = sets[0];
+  std::vector<uint32_t> words;
+  packExpansion(e, words);
+  EXPECT_EQ(words.size() * 4, size_t(kExpansionHeaderWords) * 4 + e.bytes());
+  TubeExpansion back;
+  ASSERT_TRUE(unpackExpansion(words.data(), words.size(), back));
+  std::vector<uint32_t> again;
+  packExpansion(back, again);
+  EXPECT_EQ(words, again);
+  std::vector<float> a(size_t(e.points) * 3), b(a.size()), t(size_t(e.points)), w(t.size());
+  for (int s = 0; s < e.strands; s += 37) {
+    expandStrand(e, s, a.data(), t.data(), w.data());
+    expandStrand(back, s, b.data(), t.data(), w.data());
+    EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * 4), 0);
+  }
+  EXPECT_FALSE(unpackExpansion(words.data(), words.size() - 1, back)) << "cut short";
+  std::vector<uint32_t> bad = words;
+  bad[0] ^= 1u;
+  EXPECT_FALSE(unpackExpansion(bad.data(), bad.size(), back)) << "not a description";
+  bad = words;
+  bad[11] += 3;  // a section longer than the words hold
+  EXPECT_FALSE(unpackExpansion(bad.data(), bad.size(), back));
+  EXPECT_TRUE(p.describeExpansion(7).empty()) << "no such tube";
+}
+
 TEST(Expansion, FrizzPhaseTableIsTheUnitCircle) {
   const std::vector<float>& t = expansionPhaseTable();
   ASSERT_EQ(t.size(), size_t(kExpansionPhaseSteps) * 2);

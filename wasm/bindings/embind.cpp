@@ -152,6 +152,28 @@ class PipelineBinding {
 
   uint32_t bufferVersion(const std::string& name) const { return pipeline_.bufferVersion(name); }
 
+  // The tube's expansion descriptions after the last run (docs/method.md §12c) as 32-bit words: the number of
+  // strand sets, then per set its length in words and its packed words (expansion.h). A view into the heap,
+  // valid until the next call: the caller copies it. Empty when the tube was not groomed.
+  val expansion(int tube) {
+    expansionWords_.clear();
+    try {
+      const std::vector<hairtubes::TubeExpansion> sets = pipeline_.describeExpansion(tube);
+      if (!sets.empty()) {
+        expansionWords_.push_back(uint32_t(sets.size()));
+        for (const hairtubes::TubeExpansion& e : sets) {
+          const size_t at = expansionWords_.size();
+          expansionWords_.push_back(0u);
+          hairtubes::packExpansion(e, expansionWords_);
+          expansionWords_[at] = uint32_t(expansionWords_.size() - at - 1);
+        }
+      }
+    } catch (...) {  // std::bad_alloc: no description rather than a throw across the boundary
+      expansionWords_.clear();
+    }
+    return view(expansionWords_);
+  }
+
   val buffer(const std::string& name) const {
     const hairtubes::StrandBuffers& b = pipeline_.buffers();
     const hairtubes::DebugLayers& d = pipeline_.debug();
@@ -197,6 +219,7 @@ class PipelineBinding {
   }
 
   hairtubes::Pipeline pipeline_;
+  std::vector<uint32_t> expansionWords_;
   std::vector<int> active_;
   int abortOnTube_ = -1;
 };
@@ -225,6 +248,7 @@ EMSCRIPTEN_BINDINGS(hairtubes) {
       .function("fileVertexMap", &PipelineBinding::fileVertexMap)
       .function("buffer", &PipelineBinding::buffer)
       .function("bufferVersion", &PipelineBinding::bufferVersion)
+      .function("expansion", &PipelineBinding::expansion)
       .function("statsWithoutChecksum", &PipelineBinding::statsWithoutChecksum)
       .function("debugAbortOnTube", &PipelineBinding::debugAbortOnTube);
 }

@@ -72,6 +72,12 @@ export interface Pipeline {
    */
   bufferVersion(name: BufferName): number;
   /**
+   * The tube's expansion descriptions after the last run (docs/method.md §12c, README "Expansion format"): the
+   * number of strand sets, then per set its length in words and its words. A view into the heap, valid until the
+   * next call (copy it); empty when the tube was not groomed.
+   */
+  expansion(tube: number): Uint32Array;
+  /**
    * Test facility (README: window.hairtubes.debug): the next run() that grooms this tube aborts the runtime, as
    * an out-of-memory abort does (a RuntimeError "Aborted()"; the module is unusable after it). -1 = off.
    */

@@ -43,6 +43,11 @@ export interface TubeResult {
   /** Absent when the tube failed (stats.status !== 'ok'). */
   buffers?: StrandBuffers;
   /**
+   * The tube's strands as data (docs/method.md §12c; expansion.ts reads it), when the groom asked for it
+   * (GroomOptions.expansion) and the tube was groomed.
+   */
+  expansion?: Uint32Array;
+  /**
    * Field values of this tube's clean vertices (NaN elsewhere), its isolines, rings and medial axis. The
    * per-vertex layers (field, segment, geodesic) hold the window of clean vertices from the tube's first to its
    * last (the pool's worker cuts them: a thousand full-length copies of mostly NaN were 832 MB); value i is
@@ -87,6 +92,11 @@ export interface GroomHandlers {
   onProgress?: (progress: GroomProgress) => void;
 }
 
+export interface GroomOptions {
+  /** Also send each groomed tube's expansion description (TubeResult.expansion); default false. */
+  expansion?: boolean;
+}
+
 export interface GroomService {
   /** Load a mesh into every worker. Rejects with a HairtubesError for a bad file; the previous mesh stays loaded. */
   load(source: MeshSource): Promise<LoadResult>;
@@ -94,7 +104,7 @@ export interface GroomService {
    * Groom with these parameters (a patch over the current ones). Latest wins: starting a job supersedes the
    * previous one, whose promise resolves with cancelled = true. Rejects only for invalid parameters.
    */
-  groom(params: GroomParamsPatch, handlers?: GroomHandlers): { jobId: number; done: Promise<GroomResult> };
+  groom(params: GroomParamsPatch, handlers?: GroomHandlers, options?: GroomOptions): { jobId: number; done: Promise<GroomResult> };
   /** Supersede the running job (its promise resolves with cancelled = true); caches stay warm. */
   cancel(): void;
   /** The full current parameters. */

@@ -18,7 +18,7 @@ import { vertexNormals } from './normals';
 export type SessionLike = Pick<
   CoreSession,
   'loadMesh' | 'loadIndexed' | 'setParams' | 'params' | 'setActiveTubes' | 'run' | 'tubeCount' | 'report' | 'counters'
-> & Partial<Pick<CoreSession, 'debugAbortOnTube'>>;
+> & Partial<Pick<CoreSession, 'debugAbortOnTube' | 'expansionWords'>>;
 
 export interface HandlerOptions {
   /** Resolves after the event loop had a chance to deliver pending messages (default: a macrotask tick). */
@@ -147,6 +147,10 @@ export class Handler {
           s.debugAbortOnTube(tube);
         }
         result = tubeResult(tube, s.run({ debug: false, checksum: false }));  // merge.ts hashes the merged positions
+        if (message.expansion && result.buffers) {
+          if (!s.expansionWords) throw new HairtubesError('invalid-argument', 'this core cannot describe its strands (no expansionWords)');
+          result.expansion = s.expansionWords(tube);  // before the debug run below, which leaves the same buffers
+        }
         if (s.counters().rings !== ringsBefore || !this.debugVersions.has(tube)) {
           this.debugVersions.set(tube, `${this.nonce}:${++this.versionSeq}`);
         }
@@ -162,6 +166,7 @@ export class Handler {
         return;
       }
       const transfer = transferList(...[result.buffers, result.debug].filter((g) => g !== undefined));
+      if (result.expansion) transfer.push(result.expansion.buffer as ArrayBuffer);  // a slice() of the heap: never shared
       this.post({ type: 'tube', jobId: message.jobId, result, ...(debugVersion ? { debugVersion } : {}) }, transfer);
       // Let a newer groom / cancel / load in before the next tube.
       if (index + 1 < count) await this.yieldToEventLoop();

@@ -17,6 +17,7 @@
 // been inside one tube for cancelReplaceMs, so a huge tube cannot hold the next groom back.
 import type {
   GroomHandlers,
+  GroomOptions,
   GroomResult,
   GroomService,
   LoadResult,
@@ -161,6 +162,7 @@ interface Slot {
 interface Job {
   jobId: number;
   params: GroomParamsPatch;
+  expansion: boolean;
   handlers: GroomHandlers;
   total: number;
   shares: Map<number, number[]>;
@@ -282,7 +284,7 @@ class Pool implements GroomService {
     return run;
   }
 
-  groom(patch: GroomParamsPatch, handlers: GroomHandlers = {}): { jobId: number; done: Promise<GroomResult> } {
+  groom(patch: GroomParamsPatch, handlers: GroomHandlers = {}, options: GroomOptions = {}): { jobId: number; done: Promise<GroomResult> } {
     const jobId = this.nextJobId++;
     if (this.disposed) return { jobId, done: Promise.reject(new HairtubesError('internal', 'GroomService: used after dispose()')) };
     if (typeof patch !== 'object' || patch === null || Array.isArray(patch)) {
@@ -298,7 +300,7 @@ class Pool implements GroomService {
       reject = rej;
     });
     const job: Job = {
-      jobId, params, handlers, total: 0, shares: new Map(), requests: new Map(), results: new Map(), cursors: new Map(), crashes: [],
+      jobId, params, expansion: options.expansion === true, handlers, total: 0, shares: new Map(), requests: new Map(), results: new Map(), cursors: new Map(), crashes: [],
       started: now(), validated: false, settled: false, resolve, reject,
     };
     this.job = job;
@@ -637,7 +639,7 @@ class Pool implements GroomService {
     const id = this.nextId++;
     job.requests.set(slot.index, id);
     const abort = this.abortArmed !== null && tubes.includes(this.abortArmed) ? { abortOnTube: this.abortArmed } : {};
-    this.send(slot, { type: 'groom', id, jobId: job.jobId, params: job.params, tubes, debug: this.debug, debugVersions: this.held(tubes), ...abort });
+    this.send(slot, { type: 'groom', id, jobId: job.jobId, params: job.params, tubes, debug: this.debug, debugVersions: this.held(tubes), ...(job.expansion ? { expansion: true } : {}), ...abort });
   }
 
   private held(tubes: number[]): Record<number, string> {

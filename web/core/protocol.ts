@@ -34,6 +34,8 @@ export interface GroomRequest {
    * recomputed, so a restyle (hairs, ramps, seed) sends strands alone.
    */
   debugVersions?: Record<number, string>;
+  /** Also send each groomed tube's expansion description (TubeResult.expansion). */
+  expansion?: boolean;
   /**
    * Test facility (window.hairtubes.debug.abortOnTube, README): the core aborts for real when it grooms this tube
    * (CoreSession.debugAbortOnTube). Sent in one request at most per arming.

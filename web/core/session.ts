@@ -376,6 +376,16 @@ export class CoreSession {
     return this.live().tubeCount();
   }
 
+  /**
+   * The tube's strands as data after the last run (docs/method.md §12c): its packed expansion descriptions,
+   * copied out of the heap (the binding's words: a set count, then each set length-prefixed; expansion.ts reads
+   * them). Empty when the tube was not groomed in the last run.
+   */
+  expansionWords(tube: number): Uint32Array {
+    if (!Number.isInteger(tube) || tube < 0) throw new HairtubesError('invalid-argument', `expansion: bad tube id ${String(tube)}`);
+    return this.live().expansion(tube).slice();
+  }
+
   /** The stats record of the last run. */
   stats(): GroomStats {
     return parseReply<GroomStats>(this.live().stats(), 'stats');

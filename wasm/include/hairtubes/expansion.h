@@ -73,6 +73,16 @@ bool describeExpansion(const StrandSet& in, const StyleParams& style, uint64_t s
                        const Ramp& taper, const float* styledPositions, const float* styledT,
                        const float* styledWidth, TubeExpansion& out);
 
+// The description as little-endian 32-bit words, the form it crosses to JavaScript in (README "Expansion
+// format"): a header of kExpansionHeaderWords — magic 'HTX1', S, P, n, flags (1 periodic, 2 pull, 4 frizz), E
+// explicit strands, G clump groups, strength and fade[3] as float bits, then the length in words of each of the
+// 13 sections — and the sections in the order of TubeExpansion's fields (records as 8 words each).
+constexpr uint32_t kExpansionMagic = 0x31585448u;  // "HTX1"
+constexpr int kExpansionHeaderWords = 24;
+void packExpansion(const TubeExpansion& e, std::vector<uint32_t>& words);  // appends
+// The inverse; false (and `e` unspecified) when the words are not a consistent description.
+bool unpackExpansion(const uint32_t* words, size_t count, TubeExpansion& e);
+
 // Point positions (P × 3), t and width (P) of strand s, from the description alone.
 void expandStrand(const TubeExpansion& e, int s, float* positions, float* t, float* width);
 

@@ -107,6 +107,93 @@ bool describeExpansion(const StrandSet& in, const StyleParams& style, uint64_t s
   return blends;
 }
 
+namespace {
+template <class T>
+void appendWords(std::vector<uint32_t>& w, const std::vector<T>& v) {
+  static_assert(sizeof(T) % 4 == 0, "32-bit words");
+  const size_t at = w.size(), n = v.size() * (sizeof(T) / 4);
+  w.resize(at + n);
+  if (n) std::memcpy(&w[at], v.data(), n * 4);
+}
+template <class T>
+bool readWords(const uint32_t*& p, const uint32_t* end, uint32_t length, std::vector<T>& v) {
+  if (length % (sizeof(T) / 4) != 0 || uint64_t(end - p) < length) return false;
+  v.resize(length / (sizeof(T) / 4));
+  if (length) std::memcpy(v.data(), p, size_t(length) * 4);
+  p += length;
+  return true;
+}
+uint32_t floatBits(float f) {
+  uint32_t u;
+  std::memcpy(&u, &f, 4);
+  return u;
+}
+float bitsFloat(uint32_t u) {
+  float f;
+  std::memcpy(&f, &u, 4);
+  return f;
+}
+}  // namespace
+
+void packExpansion(const TubeExpansion& e, std::vector<uint32_t>& w) {
+  const size_t start = w.size();
+  w.resize(start + kExpansionHeaderWords, 0u);
+  uint32_t* h = &w[start];
+  h[0] = kExpansionMagic;
+  h[1] = uint32_t(e.strands);
+  h[2] = uint32_t(e.points);
+  h[3] = uint32_t(e.ringSamples);
+  h[4] = (e.periodic ? 1u : 0u) | (e.pull ? 2u : 0u) | (e.frizz ? 4u : 0u);
+  h[5] = uint32_t(e.explicitStrands.size());
+  h[6] = e.points > 0 ? uint32_t(e.centres.size() / (size_t(e.points) * 3)) : 0u;
+  h[7] = floatBits(e.strength);
+  for (int k = 0; k < kExpansionHarmonics; ++k) h[8 + k] = floatBits(e.fade[k]);
+  const size_t lengths[13] = {e.ringStrands.size(), e.axis.size(), e.width.size(), e.profiles.size(),
+                              e.centres.size(), e.frame.size(), e.frizzScale.size(), e.waves.size(),
+                              e.records.size() * 8, e.explicitStrands.size(), e.explicitPositions.size(),
+                              e.explicitT.size(), e.explicitWidth.size()};
+  for (int k = 0; k < 13; ++k) h[11 + k] = uint32_t(lengths[k]);
+  appendWords(w, e.ringStrands);
+  appendWords(w, e.axis);
+  appendWords(w, e.width);
+  appendWords(w, e.profiles);
+  appendWords(w, e.centres);
+  appendWords(w, e.frame);
+  appendWords(w, e.frizzScale);
+  appendWords(w, e.waves);
+  appendWords(w, e.records);
+  appendWords(w, e.explicitStrands);
+  appendWords(w, e.explicitPositions);
+  appendWords(w, e.explicitT);
+  appendWords(w, e.explicitWidth);
+}
+
+bool unpackExpansion(const uint32_t* words, size_t count, TubeExpansion& e) {
+  if (count < size_t(kExpansionHeaderWords) || words[0] != kExpansionMagic) return false;
+  const uint32_t* h = words;
+  e = TubeExpansion{};
+  e.strands = int(h[1]);
+  e.points = int(h[2]);
+  e.ringSamples = int(h[3]);
+  e.periodic = (h[4] & 1u) != 0;
+  e.pull = (h[4] & 2u) != 0;
+  e.frizz = (h[4] & 4u) != 0;
+  e.strength = bitsFloat(h[7]);
+  for (int k = 0; k < kExpansionHarmonics; ++k) e.fade[k] = bitsFloat(h[8 + k]);
+  const uint32_t* p = words + kExpansionHeaderWords;
+  const uint32_t* end = words + count;
+  const bool ok = readWords(p, end, h[11], e.ringStrands) && readWords(p, end, h[12], e.axis) &&
+                  readWords(p, end, h[13], e.width) && readWords(p, end, h[14], e.profiles) &&
+                  readWords(p, end, h[15], e.centres) && readWords(p, end, h[16], e.frame) &&
+                  readWords(p, end, h[17], e.frizzScale) && readWords(p, end, h[18], e.waves) &&
+                  readWords(p, end, h[19], e.records) && readWords(p, end, h[20], e.explicitStrands) &&
+                  readWords(p, end, h[21], e.explicitPositions) && readWords(p, end, h[22], e.explicitT) &&
+                  readWords(p, end, h[23], e.explicitWidth);
+  const size_t S = size_t(e.strands), P = size_t(e.points), E = e.explicitStrands.size();
+  return ok && p == end && e.records.size() == S && h[5] == E && e.explicitPositions.size() == E * P * 3 &&
+         e.explicitT.size() == E * P && e.explicitWidth.size() == E * P;
+}
+
 void expandStrand(const TubeExpansion& e, int s, float* positions, float* t, float* width) {
   const int P = e.points, n = e.ringSamples;
   const ExpansionRecord& rec = e.records[size_t(s)];

@@ -36,6 +36,11 @@
 //                                                  // 'off' restores the user's values); rejects for an unknown step
 //       steps: string[],                           // every step, 'off' first, in teaching order
 //     },
+//     gpuCheck(): Promise<GpuCheck>,               // regrooms the current state with each tube's expansion description
+//                                                  // (docs/method.md §12c), expands every point on the GPU (WebGL2
+//                                                  // transform feedback) and compares with the core's strands:
+//                                                  // { points, strands, explicitStrands, maxError, maxTError,
+//                                                  //   diagonal, descriptionBytes, strandBytes, ms }; rejects without WebGL2
 //     debug: {                                     // test facilities (the e2e's worker faults); the app never calls them
 //       abortOnTube(tube | null): void,            // the next groom of this tube aborts its worker's core for real
 //                                                  // (a wasm abort); one abort per call; null disarms; throws for a
@@ -57,6 +62,8 @@ import type { EducationStep, LinkCamera } from '../link/linkSchema';
 import type { AppState, DisplaySettings } from '../state/state';
 import type { AppActions } from './actions';
 import { withGroomClasses } from './reportPanel';
+import { readTubeExpansions } from '../../core/expansion';
+import { createGpuExpander } from '../../viewer/gpuExpand';
 
 export interface EducationAutomation {
   readonly step: EducationStep;
@@ -69,6 +76,26 @@ export interface DebugAutomation {
   abortOnTube(tube: number | null): void;
   workers(): WorkerInfo[];
   hair(): { strands: number; points: number; checksum: string } | null;
+}
+
+/** window.hairtubes.gpuCheck(): the GPU expansion of the current groom against the core's strands. */
+export interface GpuCheck {
+  /** Points expanded and compared. */
+  points: number;
+  strands: number;
+  /** Strands that came as points (strays, projected outer strands, cards, fractured tubes). */
+  explicitStrands: number;
+  /** Largest coordinate difference, GPU against the core (mesh units). */
+  maxError: number;
+  /** Largest difference in t. */
+  maxTError: number;
+  /** The groom's bounding-box diagonal (of the core's points). */
+  diagonal: number;
+  /** Bytes of the descriptions, against strandBytes of positions, t and width. */
+  descriptionBytes: number;
+  strandBytes: number;
+  /** Milliseconds of the GPU expansion (upload, transform feedback, read back). */
+  ms: number;
 }
 
 export interface HairtubesAutomation {
@@ -89,6 +116,7 @@ export interface HairtubesAutomation {
   readonly version: string;
   readonly education: EducationAutomation;
   readonly debug: DebugAutomation;
+  gpuCheck(): Promise<GpuCheck>;
 }
 
 declare global {
@@ -103,7 +131,7 @@ export interface AutomationExtras {
   education: EducationAutomation;
   version: string;
   /** The pool behind the controller (debug facilities). */
-  service?: Pick<GroomService, 'debugAbortOnTube' | 'workers'>;
+  service?: Pick<GroomService, 'debugAbortOnTube' | 'workers' | 'groom'>;
 }
 
 /** window.hairtubes from the app's actions (the ones the panel uses) plus read-only views of the state. */
@@ -120,9 +148,52 @@ export function createAutomation(actions: AppActions, { state, controller, educa
       return { strands: Math.max(0, buffers.offsets.length - 1), points: buffers.positions.length / 3, checksum: positionsChecksum(buffers.positions) };
     },
   };
+  async function gpuCheck(): Promise<GpuCheck> {
+    await actions.ready();
+    if (!service?.groom) throw new Error('gpuCheck: no groom service');
+    // The current parameters again (every stage cached: a restyle), with the descriptions.
+    const result = await service.groom({}, {}, { expansion: true }).done;
+    if (result.cancelled) throw new Error('gpuCheck: a newer groom superseded the check');
+    const expander = createGpuExpander();
+    if (!expander) throw new Error('gpuCheck: this page has no WebGL2');
+    const check: GpuCheck = { points: 0, strands: 0, explicitStrands: 0, maxError: 0, maxTError: 0, diagonal: 0, descriptionBytes: 0, strandBytes: 0, ms: 0 };
+    const lo = [Infinity, Infinity, Infinity];
+    const hi = [-Infinity, -Infinity, -Infinity];
+    try {
+      for (const tube of result.tubes) {
+        const cpu = tube.buffers;
+        if (!cpu || !tube.expansion) continue;
+        check.descriptionBytes += tube.expansion.byteLength;
+        check.strandBytes += cpu.positions.byteLength + cpu.t.byteLength + cpu.width.byteLength;
+        let at = 0;
+        for (const e of readTubeExpansions(tube.expansion)) {
+          const t0 = performance.now();
+          const gpu = expander.expand(e);
+          check.ms += performance.now() - t0;
+          for (let k = 0; k < gpu.positions.length; k++) {
+            const want = cpu.positions[at * 3 + k];
+            check.maxError = Math.max(check.maxError, Math.abs(gpu.positions[k] - want));
+            lo[k % 3] = Math.min(lo[k % 3], want);
+            hi[k % 3] = Math.max(hi[k % 3], want);
+          }
+          for (let k = 0; k < gpu.t.length; k++) check.maxTError = Math.max(check.maxTError, Math.abs(gpu.t[k] - cpu.t[at + k]));
+          for (let s = 0; s < e.strands; s++) if (e.recordInts[s * 8 + 2] === -3) check.explicitStrands++;
+          check.points += e.strands * e.points;
+          check.strands += e.strands;
+          at += e.strands * e.points;
+        }
+        if (at * 3 !== cpu.positions.length) throw new Error(`gpuCheck: tube ${tube.tube}: its descriptions cover ${at} of ${cpu.positions.length / 3} points`);
+      }
+    } finally {
+      expander.dispose();
+    }
+    check.diagonal = check.points > 0 ? Math.hypot(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]) : 0;
+    return check;
+  }
   return {
     education,
     debug,
+    gpuCheck,
     state: { params: state.params, display: state.display },
     get stats() { return controller.last?.stats ?? null; },
     ready: () => actions.ready(),

@@ -1,0 +1,68 @@
+// The GPU expansion (docs/method.md §12c) in headless Chromium (SwiftShader): window.hairtubes.gpuCheck() expands
+// over a million points of the sample groom in a WebGL2 vertex shader, captures them with transform feedback, and
+// they match the core's strands within 1e-5 of the groom's size, with clumping, frizz, strays and fracture on.
+// Run by scripts/e2e.sh, which serves the built app and sets HAIRTUBES_E2E_URL.
+import type { Browser, Page } from 'playwright-core';
+import { afterAll, beforeAll, describe, expect, it } from 'vitest';
+import { appUrl, launchChromium } from './browser';
+
+interface GpuCheck {
+  points: number;
+  strands: number;
+  explicitStrands: number;
+  maxError: number;
+  maxTError: number;
+  diagonal: number;
+  descriptionBytes: number;
+  strandBytes: number;
+  ms: number;
+}
+
+describe('GPU strand expansion', () => {
+  let browser: Browser;
+  let page: Page;
+  const errors: string[] = [];
+
+  beforeAll(async () => {
+    browser = await launchChromium();
+    page = await browser.newPage({ viewport: { width: 800, height: 600 } });
+    page.on('console', (m) => { if (m.type() === 'error') errors.push(m.text()); });
+    page.on('pageerror', (e) => errors.push(e.message));
+    await page.goto(appUrl());
+    await page.waitForFunction(() => window.hairtubes !== undefined, null, { timeout: 60_000 });
+    await page.evaluate(() => window.hairtubes?.ready());
+    await page.evaluate(() => window.hairtubes?.setDisplay({ mode: 'fast', percent: 5 }));
+  }, 120_000);
+
+  afterAll(async () => {
+    await browser?.close();
+  });
+
+  const check = () => page.evaluate(() => (window.hairtubes as unknown as { gpuCheck(): Promise<GpuCheck> }).gpuCheck());
+
+  it('a million points with clump, frizz and strays: the shader gives the core\'s strands', async () => {
+    const stats = await page.evaluate(() => window.hairtubes?.setParams({
+      hairsPerTube: 600, clump: { count: 9, strength: 0.6 }, frizz: { amplitude: 0.15 }, strays: { percent: 3 },
+    } as never));
+    expect(stats?.strands).toBe(60 * 600);
+    const c = await check();
+    console.log(`gpuCheck: ${c.points} points, max error ${c.maxError.toExponential(2)} (${(c.maxError / c.diagonal).toExponential(2)} of the diagonal), ` +
+      `t ${c.maxTError.toExponential(2)}, ${c.explicitStrands} explicit strands, ${(c.descriptionBytes / 1e6).toFixed(1)} MB of descriptions ` +
+      `for ${(c.strandBytes / 1e6).toFixed(1)} MB of points, expanded in ${c.ms.toFixed(0)} ms`);
+    expect(c.points).toBeGreaterThanOrEqual(1_000_000);
+    expect(c.strands).toBe(60 * 600);
+    expect(c.maxError).toBeLessThanOrEqual(1e-5 * c.diagonal);
+    expect(c.maxTError).toBeLessThanOrEqual(1e-5);
+    expect(c.explicitStrands).toBe(60 * 18);  // the strays, 3 % of 600 per tube
+    expect(c.descriptionBytes * 5).toBeLessThan(c.strandBytes);
+  }, 240_000);
+
+  it('fracture on: still the core\'s strands', async () => {
+    await page.evaluate(() => window.hairtubes?.setParams({ fracture: { enabled: true, cells: 4 } } as never));
+    const c = await check();
+    console.log(`gpuCheck with fracture: ${c.points} points, max error ${c.maxError.toExponential(2)}, ${c.explicitStrands} explicit strands`);
+    expect(c.points).toBeGreaterThanOrEqual(1_000_000);
+    expect(c.maxError).toBeLessThanOrEqual(1e-5 * c.diagonal);
+    expect(errors).toEqual([]);
+  }, 240_000);
+});

@@ -1,0 +1,147 @@
+// Strands as data through the wasm core (docs/method.md §12c): each tube's packed description, read by
+// web/core/expansion.ts and expanded by its reference expander, gives the core's own strands; the worker handler
+// sends the descriptions when a groom asks for them; damaged words are refused.
+import { readFileSync } from 'node:fs';
+import { fileURLToPath } from 'node:url';
+import { afterEach, beforeAll, describe, expect, it } from 'vitest';
+import { loadCoreNode } from '../../web/core/loadCoreNode';
+import { CoreSession, type HairtubesCore } from '../../web/core/session';
+import { Handler } from '../../web/core/handler';
+import type { TubeResult } from '../../web/core/groomService';
+import {
+  EXPANSION_MAGIC, SOURCE_EXPLICIT, expandStrand, phaseTable, readExpansion, readTubeExpansions, type TubeExpansion,
+} from '../../web/core/expansion';
+
+const fixture = (name: string) => new Uint8Array(readFileSync(fileURLToPath(new URL(`../../build/fixtures/${name}`, import.meta.url))));
+
+interface Compared { points: number; strands: number; explicit: number; maxError: number; maxTError: number; diagonal: number }
+
+/** Groom every tube of the session one at a time (as a worker does), expand its descriptions, compare. */
+function compareTubes(s: CoreSession): Compared {
+  const out: Compared = { points: 0, strands: 0, explicit: 0, maxError: 0, maxTError: 0, diagonal: 0 };
+  const lo = [Infinity, Infinity, Infinity];
+  const hi = [-Infinity, -Infinity, -Infinity];
+  const phases = phaseTable();
+  for (let tube = 0; tube < s.tubeCount(); tube++) {
+    s.setActiveTubes([tube]);
+    const { buffers, stats } = s.run({ debug: false, checksum: false });
+    const sets = readTubeExpansions(s.expansionWords(tube));
+    if (stats.tubes.find((t) => t.id === tube)?.status !== 'ok') {
+      expect(sets).toEqual([]);
+      continue;
+    }
+    let at = 0;
+    for (const e of sets) {
+      const P = e.points;
+      const pos = new Float32Array(P * 3);
+      const t = new Float32Array(P);
+      const w = new Float32Array(P);
+      for (let strand = 0; strand < e.strands; strand++, at += P) {
+        expandStrand(e, strand, phases, pos, t, w);
+        if (e.recordInts[strand * 8 + 2] === SOURCE_EXPLICIT) out.explicit++;
+        for (let k = 0; k < 3 * P; k++) {
+          const want = buffers.positions[at * 3 + k];
+          out.maxError = Math.max(out.maxError, Math.abs(pos[k] - want));
+          lo[k % 3] = Math.min(lo[k % 3], want);
+          hi[k % 3] = Math.max(hi[k % 3], want);
+        }
+        for (let i = 0; i < P; i++) out.maxTError = Math.max(out.maxTError, Math.abs(t[i] - buffers.t[at + i]));
+      }
+      out.strands += e.strands;
+    }
+    expect(at * 3).toBe(buffers.positions.length);  // the descriptions cover the tube's strands exactly
+    out.points += at;
+  }
+  out.diagonal = Math.hypot(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]);
+  return out;
+}
+
+describe('expansion descriptions from the wasm core', () => {
+  let core: HairtubesCore;
+  const sessions: CoreSession[] = [];
+  const open = (file: string) => {
+    const s = new CoreSession(core);
+    sessions.push(s);
+    s.loadMesh(fixture(file), 'auto');
+    return s;
+  };
+  beforeAll(async () => {
+    core = await loadCoreNode();
+  });
+  afterEach(() => {
+    for (const s of sessions.splice(0)) s.dispose();
+  });
+
+  it('the sample groom with clump, frizz and strays expands to the core strands within 1e-5 of its size', () => {
+    const s = open('sample_groom.obj');
+    s.setParams({ hairsPerTube: 300, clump: { count: 9, strength: 0.7 } as never, frizz: { amplitude: 0.12 } as never, strays: { percent: 4 } as never });
+    const c = compareTubes(s);
+    expect(c.strands).toBe(60 * 300);
+    expect(c.explicit).toBe(60 * 12);  // the strays (4 % of 300), nothing else
+    expect(c.maxError).toBeLessThanOrEqual(1e-5 * c.diagonal);
+    expect(c.maxTError).toBeLessThanOrEqual(2e-5);
+  });
+
+  it('rings, forks, cards and fracture expand too (cards and fractured tubes as explicit strands)', () => {
+    for (const file of ['torus_irregular.obj', 'fork_irregular.obj', 'card_irregular.obj', 'spikes.obj']) {
+      const s = open(file);
+      s.setParams({ hairsPerTube: 200, clump: { count: 5, strength: 0.5 } as never, frizz: { amplitude: 0.2 } as never, strays: { percent: 5, length: 0.4 } as never });
+      const c = compareTubes(s);
+      expect(c.strands, file).toBeGreaterThan(0);
+      expect(c.maxError, file).toBeLessThanOrEqual(1e-5 * c.diagonal);
+      if (file.startsWith('card')) expect(c.explicit, file).toBe(c.strands);
+    }
+    const f = open('tube_bent_tapered.obj');
+    f.setParams({ hairsPerTube: 400, fracture: { enabled: true, cells: 5 } as never, frizz: { amplitude: 0.1 } as never });
+    const c = compareTubes(f);
+    expect(c.explicit).toBe(c.strands);
+    expect(c.maxError).toBeLessThanOrEqual(1e-5 * c.diagonal);
+  });
+
+  it('a description is a small share of the points it stands for', () => {
+    const s = open('tube_bent_tapered.obj');
+    s.setParams({ hairsPerTube: 4000, frizz: { amplitude: 0.1 } as never });
+    const { buffers } = s.run({ debug: false });
+    const words = s.expansionWords(0);
+    const points = buffers.positions.byteLength + buffers.t.byteLength + buffers.width.byteLength;
+    expect(words.byteLength * 10).toBeLessThan(points);
+  });
+
+  it('the handler sends each tube\'s description when the groom asks, and only then', async () => {
+    const s = open('sample_groom.obj');
+    const results: TubeResult[] = [];
+    const handler = new Handler(s, (message) => {
+      if (message.type === 'tube') results.push(message.result);
+    }, { yieldToEventLoop: async () => {} });
+    const params = { ...s.params(), hairsPerTube: 50 };
+    await handler.handle({ type: 'groom', id: 1, jobId: 1, params, tubes: [3, 4], debug: false, expansion: true });
+    expect(results.map((r) => r.tube)).toEqual([3, 4]);
+    for (const r of results) {
+      const sets = readTubeExpansions(r.expansion as Uint32Array);
+      expect(sets.reduce((n, e) => n + e.strands * e.points, 0) * 3).toBe(r.buffers?.positions.length);
+    }
+    results.length = 0;
+    await handler.handle({ type: 'groom', id: 2, jobId: 2, params, tubes: [3], debug: false });
+    expect(results[0].expansion).toBeUndefined();
+  });
+
+  it('damaged words are refused with a reason', () => {
+    const s = open('tube_bent_tapered.obj');
+    s.setParams({ hairsPerTube: 100 });
+    s.run({ debug: false });
+    const words = s.expansionWords(0);
+    const sets = readTubeExpansions(words);
+    expect(sets).toHaveLength(1);
+    const one = words.subarray(2, 2 + words[1]);
+    expect(one[0]).toBe(EXPANSION_MAGIC);
+    expect(() => readExpansion(one.subarray(0, one.length - 1))).toThrow(/expansion:/);
+    const bad = one.slice();
+    bad[0] = 0;
+    expect(() => readExpansion(bad)).toThrow(/not a packed description/);
+    expect(() => readTubeExpansions(words.subarray(0, words.length - 3))).toThrow(/runs past the end/);
+    const e: TubeExpansion = sets[0];
+    expect(e.records.length).toBe(100 * 8);
+    expect(() => s.expansionWords(-1)).toThrow(/bad tube id/);
+    expect(s.expansionWords(99)).toHaveLength(0);
+  });
+});
