@@ -43,7 +43,7 @@ double diagonal(const PolyMesh& mesh) {
 }
 
 struct Comparison {
-  size_t strands = 0, explicitStrands = 0, expandable = 0, sets = 0;
+  size_t strands = 0, explicitStrands = 0, expandable = 0, sets = 0, pieces = 0;
   double maxError = 0, maxTError = 0, maxWidthError = 0;
   bool explicitExact = true;
   size_t bytes = 0, pointBytes = 0;
@@ -62,7 +62,8 @@ Comparison compare(const PolyMesh& mesh, const GroomParams& params) {
   for (size_t id = 0; id < p.tubeCount(); ++id) {
     for (const TubeExpansion& e : p.describeExpansion(int(id))) {
       ++c.sets;
-      c.expandable += e.ringSamples > 0 ? 1 : 0;
+      c.expandable += e.pieceCount() > 0 ? 1 : 0;
+      c.pieces += size_t(e.pieceCount());
       const int P = e.points;
       pos.resize(size_t(P) * 3);
       t.resize(size_t(P));
@@ -187,7 +188,7 @@ TEST(Expansion, BranchingTubeExpandsPerTipPath) {
   expectClose(c, diagonal(mesh), params.strands.rootWidth);
 }
 
-TEST(Expansion, CardsAndFracturedTubesAreExplicitAndExact) {
+TEST(Expansion, CardsAreExplicitAndExactFracturedTubesExpandPerCell) {
   const PolyMesh card = tubegen::makeCard(0.8, 3, 6, 30, 0.6);
   const GroomParams params = styled(baseParams());
   const Comparison c = compare(card, params);
@@ -200,8 +201,9 @@ TEST(Expansion, CardsAndFracturedTubesAreExplicitAndExact) {
   fractured.fracture.cells = 5;
   const PolyMesh tubes = bentTubes();
   const Comparison f = compare(tubes, fractured);
-  EXPECT_EQ(f.expandable, 0u);
-  EXPECT_EQ(f.explicitStrands, f.strands);
+  EXPECT_EQ(f.expandable, 2u);
+  EXPECT_EQ(f.pieces, 2u * 5u) << "a piece per cell: the sub-tube's ring strands and axis";
+  EXPECT_EQ(f.explicitStrands, 2u * 30u) << "the strays only";
   expectClose(f, diagonal(tubes), params.strands.rootWidth);
 }
 

@@ -63,6 +63,7 @@ describe('GPU strand expansion', () => {
     console.log(`gpuCheck with fracture: ${c.points} points, max error ${c.maxError.toExponential(2)}, ${c.explicitStrands} explicit strands`);
     expect(c.points).toBeGreaterThanOrEqual(1_000_000);
     expect(c.maxError).toBeLessThanOrEqual(1e-5 * c.diagonal);
+    expect(c.explicitStrands).toBe(60 * 18);  // the strays: each cell's strands are blends in its sub-tube
     expect(errors).toEqual([]);
   }, 240_000);
 });

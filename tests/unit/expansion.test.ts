@@ -82,7 +82,7 @@ describe('expansion descriptions from the wasm core', () => {
     expect(c.maxTError).toBeLessThanOrEqual(2e-5);
   });
 
-  it('rings, forks, cards and fracture expand too (cards and fractured tubes as explicit strands)', () => {
+  it('rings, forks, cards and fracture expand too (a fractured tube per cell, a card as explicit strands)', () => {
     for (const file of ['torus_irregular.obj', 'fork_irregular.obj', 'card_irregular.obj', 'spikes.obj']) {
       const s = open(file);
       s.setParams({ hairsPerTube: 200, clump: { count: 5, strength: 0.5 } as never, frizz: { amplitude: 0.2 } as never, strays: { percent: 5, length: 0.4 } as never });
@@ -94,8 +94,15 @@ describe('expansion descriptions from the wasm core', () => {
     const f = open('tube_bent_tapered.obj');
     f.setParams({ hairsPerTube: 400, fracture: { enabled: true, cells: 5 } as never, frizz: { amplitude: 0.1 } as never });
     const c = compareTubes(f);
-    expect(c.explicit).toBe(c.strands);
+    expect(c.strands).toBe(400);
+    expect(c.explicit).toBe(0);
     expect(c.maxError).toBeLessThanOrEqual(1e-5 * c.diagonal);
+    {
+      f.setActiveTubes([0]);
+      f.run({ debug: false });
+      const [e] = readTubeExpansions(f.expansionWords(0));
+      expect(e.pieceCount).toBe(5);  // one blend per cell
+    }
   });
 
   it('a description is a small share of the points it stands for', () => {

@@ -4,11 +4,14 @@
 import { HairtubesError } from './errors';
 
 export const EXPANSION_MAGIC = 0x31585448; // "HTX1"
-export const EXPANSION_HEADER_WORDS = 24;
+export const EXPANSION_HEADER_WORDS = 25;
 /** Ramps over t are tables of TABLE_STEPS + 1 nodes, linear between them. */
 export const EXPANSION_TABLE_STEPS = 1024;
 export const EXPANSION_HARMONICS = 3;
-/** Words per strand record: r, θ (float bits), source (int32: ring strand j ≥ 0, −1 blended, −3 explicit), group, four frizz words. */
+/**
+ * Words per strand record: r, θ (float bits), source (int32: ring strand j ≥ 0, −1 blended, −3 explicit), clump
+ * group (low 24 bits) and piece (top 8 bits), four frizz words.
+ */
 export const EXPANSION_RECORD_WORDS = 8;
 export const SOURCE_BLENDED = -1;
 export const SOURCE_EXPLICIT = -3;
@@ -16,15 +19,18 @@ export const SOURCE_EXPLICIT = -3;
 export interface TubeExpansion {
   strands: number;
   points: number;
-  ringSamples: number;
+  /** Blend pieces (a fractured tube: one per cell); 0 when every strand is explicit. */
+  pieceCount: number;
   periodic: boolean;
   pull: boolean;
   frizz: boolean;
   strength: number;
   fade: [number, number, number];
   groups: number;
-  ringStrands: Float32Array; // n × P × 3
-  axis: Float32Array; // P × 3
+  /** Per piece: its n, the offset of its ring strands in ringStrands and of its axis in axis (exact integers). */
+  pieces: Float32Array;
+  ringStrands: Float32Array; // per piece n × P × 3
+  axis: Float32Array; // per piece P × 3
   width: Float32Array; // TABLE_STEPS + 1
   profiles: Float32Array; // (TABLE_STEPS + 1) × 2
   centres: Float32Array; // groups × P × 3
@@ -42,7 +48,7 @@ export interface TubeExpansion {
 }
 
 const SECTIONS = [
-  'ringStrands', 'axis', 'width', 'profiles', 'centres', 'frame', 'frizzScale', 'waves', 'records',
+  'pieces', 'ringStrands', 'axis', 'width', 'profiles', 'centres', 'frame', 'frizzScale', 'waves', 'records',
   'explicitStrands', 'explicitPositions', 'explicitT', 'explicitWidth',
 ] as const;
 
@@ -67,19 +73,20 @@ export function readExpansion(words: Uint32Array): TubeExpansion {
   if (at !== words.length) bad('words past the last section');
   const records = views.records as Uint32Array;
   const E = words[5];
-  if (records.length !== S * EXPANSION_RECORD_WORDS || views.explicitStrands.length !== E || views.explicitPositions.length !== E * P * 3) {
+  if (records.length !== S * EXPANSION_RECORD_WORDS || views.pieces.length !== words[3] * 3 || views.explicitStrands.length !== E || views.explicitPositions.length !== E * P * 3) {
     bad('section sizes disagree with the header');
   }
   return {
     strands: S,
     points: P,
-    ringSamples: words[3],
+    pieceCount: words[3],
     periodic: (words[4] & 1) !== 0,
     pull: (words[4] & 2) !== 0,
     frizz: (words[4] & 4) !== 0,
     groups: words[6],
     strength: floats[7],
     fade: [floats[8], floats[9], floats[10]],
+    pieces: views.pieces as Float32Array,
     ringStrands: views.ringStrands as Float32Array,
     axis: views.axis as Float32Array,
     width: views.width as Float32Array,
@@ -139,7 +146,6 @@ function tableAt(table: Float32Array, first: number, stride: number, t: number):
  */
 export function expandStrand(e: TubeExpansion, s: number, phases: Float32Array, positions: Float32Array, t: Float32Array, width: Float32Array): void {
   const P = e.points;
-  const n = e.ringSamples;
   const base = s * EXPANSION_RECORD_WORDS;
   const source = e.recordInts[base + 2];
   if (source === SOURCE_EXPLICIT) {
@@ -155,18 +161,22 @@ export function expandStrand(e: TubeExpansion, s: number, phases: Float32Array, 
     width.set(e.explicitWidth.subarray(lo * P, (lo + 1) * P));
     return;
   }
+  const piece = (e.records[base + 3] >>> 24) * 3;
+  const n = e.pieces[piece];
+  const ring = e.pieces[piece + 1];
+  const axis = e.pieces[piece + 2];
   if (source >= 0) {
-    positions.set(e.ringStrands.subarray(source * P * 3, (source + 1) * P * 3));
+    positions.set(e.ringStrands.subarray(ring + source * P * 3, ring + (source + 1) * P * 3));
   } else {
     const r = e.recordFloats[base];
     const a = (e.recordFloats[base + 1] * n) / (2 * Math.PI);
     const fl = Math.floor(a);
     const f = a - fl;
     const j0 = ((fl % n) + n) % n;
-    const o0 = j0 * P * 3;
-    const o1 = ((j0 + 1) % n) * P * 3;
+    const o0 = ring + j0 * P * 3;
+    const o1 = ring + ((j0 + 1) % n) * P * 3;
     for (let k = 0; k < 3 * P; k++) {
-      const c = e.axis[k];
+      const c = e.axis[axis + k];
       positions[k] = c + r * ((1 - f) * e.ringStrands[o0 + k] + f * e.ringStrands[o1 + k] - c);
     }
   }
@@ -211,7 +221,7 @@ export function expandStrand(e: TubeExpansion, s: number, phases: Float32Array, 
   };
   const n1 = e.frizz ? noise(e.records[base + 4], e.records[base + 5]) : null;
   const n2 = e.frizz ? noise(e.records[base + 6], e.records[base + 7]) : null;
-  const centre = e.records[base + 3] * P * 3;
+  const centre = (e.records[base + 3] & 0xffffff) * P * 3;
   for (let i = 0; i < P; i++) {
     let x = positions[3 * i];
     let y = positions[3 * i + 1];

@@ -20,8 +20,8 @@ precision highp usampler2D;
 
 uniform sampler2D data;
 uniform usampler2D records;
-uniform int P, n, periodic, pull, frizz;
-uniform int oRing, oAxis, oWidth, oProfiles, oCentres, oFrame, oScale, oWaves, oExplicit, oExplicitT, oExplicitW;
+uniform int P, periodic, pull, frizz;
+uniform int oPieces, oRing, oAxis, oWidth, oProfiles, oCentres, oFrame, oScale, oWaves, oExplicit, oExplicitT, oExplicitW;
 uniform float strength;
 uniform vec3 fade;
 
@@ -72,6 +72,10 @@ void main() {
     return;
   }
   float r = uintBitsToFloat(r0.x);
+  // The strand's piece (a fractured tube's cell): its n and where its ring strands and axis start.
+  int piece = oPieces + 3 * int(r0.w >> 24u);
+  int n = int(at(piece));
+  int ring = oRing + int(at(piece + 1)), axis = oAxis + int(at(piece + 2));
   int j0 = source, j1 = source;
   float f = 0.0;
   if (source < 0) {
@@ -87,10 +91,10 @@ void main() {
   for (int k = 0; k < P; ++k) {
     vec3 p;
     if (source >= 0) {
-      p = at3(oRing + (j0 * P + k) * 3);
+      p = at3(ring + (j0 * P + k) * 3);
     } else {
-      vec3 c = at3(oAxis + k * 3);
-      p = c + r * (((1.0 - f) * at3(oRing + (j0 * P + k) * 3) + f * at3(oRing + (j1 * P + k) * 3)) - c);
+      vec3 c = at3(axis + k * 3);
+      p = c + r * (((1.0 - f) * at3(ring + (j0 * P + k) * 3) + f * at3(ring + (j1 * P + k) * 3)) - c);
     }
     if (k == 0) first = p; else len += length(p - prev);
     if (k == i) { here = p; lenHere = len; }
@@ -104,7 +108,7 @@ void main() {
   vec3 p = here;
   if (pull != 0) {
     float w = min(1.0, strength * table(oProfiles, 2, t));
-    p += w * (at3(oCentres + (int(r0.w) * P + i) * 3) - p);
+    p += w * (at3(oCentres + (int(r0.w & 0xFFFFFFu) * P + i) * 3) - p);
   }
   if (frizz != 0) {
     vec3 a1, b1, a2, b2;
@@ -127,7 +131,7 @@ precision highp float;
 out vec4 color;
 void main() { color = vec4(0.0); }`;
 
-const OFFSET_NAMES = ['oRing', 'oAxis', 'oWidth', 'oProfiles', 'oCentres', 'oFrame', 'oScale', 'oWaves', 'oExplicit', 'oExplicitT', 'oExplicitW'] as const;
+const OFFSET_NAMES = ['oPieces', 'oRing', 'oAxis', 'oWidth', 'oProfiles', 'oCentres', 'oFrame', 'oScale', 'oWaves', 'oExplicit', 'oExplicitT', 'oExplicitW'] as const;
 
 export interface ExpandedSet {
   positions: Float32Array;
@@ -168,7 +172,7 @@ export class GpuExpander {
     this.feedback = feedback;
     this.dataTexture = dataTexture;
     this.recordTexture = recordTexture;
-    for (const name of ['data', 'records', 'P', 'n', 'periodic', 'pull', 'frizz', 'strength', 'fade', ...OFFSET_NAMES]) {
+    for (const name of ['data', 'records', 'P', 'periodic', 'pull', 'frizz', 'strength', 'fade', ...OFFSET_NAMES]) {
       this.uniforms.set(name, gl.getUniformLocation(program, name));
     }
   }
@@ -181,7 +185,7 @@ export class GpuExpander {
     const out: ExpandedSet = { positions: new Float32Array(count * 3), t: new Float32Array(count), width: new Float32Array(count) };
     if (count === 0) return out;
     // The float sections after the phase table, each at its offset.
-    const sections = [e.ringStrands, e.axis, e.width, e.profiles, e.centres, e.frame, e.frizzScale, e.waves, e.explicitPositions, e.explicitT, e.explicitWidth];
+    const sections = [e.pieces, e.ringStrands, e.axis, e.width, e.profiles, e.centres, e.frame, e.frizzScale, e.waves, e.explicitPositions, e.explicitT, e.explicitWidth];
     const offsets: number[] = [];
     let total = PHASES_AT + this.phases.length;
     for (const s of sections) {
@@ -213,7 +217,6 @@ export class GpuExpander {
     gl.uniform1i(u('data'), 0);
     gl.uniform1i(u('records'), 1);
     gl.uniform1i(u('P'), P);
-    gl.uniform1i(u('n'), Math.max(1, e.ringSamples));
     gl.uniform1i(u('periodic'), e.periodic ? 1 : 0);
     gl.uniform1i(u('pull'), e.pull ? 1 : 0);
     gl.uniform1i(u('frizz'), e.frizz ? 1 : 0);

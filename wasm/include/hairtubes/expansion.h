@@ -2,8 +2,9 @@
 // GPU vertex shader expands into the same points the core writes, so a restyle need not move points at all.
 //
 // Point i of strand s, in the order the core computes it:
-//   base   b_i = c_i + r·((1 − f)·O_{j0,i} + f·O_{j1,i} − c_i)   (O: ring strands, c: the axis; j0, j1, f from θ)
-//          or O_{j,i} for a strand that is ring strand j;
+//   base   b_i = c_i + r·((1 − f)·O_{j0,i} + f·O_{j1,i} − c_i)   (O: ring strands, c: their axis; j0, j1, f from θ)
+//          or O_{j,i} for a strand that is ring strand j; O and c are the strand's piece's (a fractured tube has a
+//          piece per cell: its sub-tube's ring strands and axis);
 //   t      arc length of b up to i over its whole length (closed strands: the closing segment counts);
 //   width  rootWidth·taper(t), tabulated;
 //   clump  p = b + w·(centre_{g,i} − b),  w = min(1, strength·pullProfile(t));
@@ -31,7 +32,7 @@ constexpr int kExpansionPhaseSteps = 1024;  // frizz phases are multiples of 2π
 struct ExpansionRecord {  // 32 bytes per strand
   float r = 0, theta = 0;  // the blend's (r, θ)
   int32_t source = StrandBlend::kBlended;  // ring strand j ≥ 0, kBlended, or kExplicit
-  uint32_t group = 0;                      // clump group (index into centres)
+  uint32_t group = 0;                      // clump group (index into centres), low 24 bits; piece, top 8 bits
   uint32_t frizzBits[4] = {0, 0, 0, 0};    // the strand's two frizz draws, low word first
   static constexpr int32_t kExplicit = -3;  // points in TubeExpansion::explicitPositions
 };
@@ -39,11 +40,12 @@ static_assert(sizeof(ExpansionRecord) == 32, "a record is 32 bytes");
 
 struct TubeExpansion {
   int strands = 0, points = 0;  // S, P
-  int ringSamples = 0;          // n
   bool periodic = false;
-  // Base
-  std::vector<float> ringStrands;  // n × P × 3
-  std::vector<float> axis;         // P × 3: c_i
+  // Base: per piece 3 floats (exact integers): its n, the offset of its ring strands in ringStrands and of its
+  // axis in axis; no pieces when the strands are not blends (cards: every strand explicit).
+  std::vector<float> pieces;
+  std::vector<float> ringStrands;  // per piece n × P × 3
+  std::vector<float> axis;         // per piece P × 3: c_i
   std::vector<float> width;        // (steps + 1): rootWidth·taper(t) (closed strands: rootWidth·taper(0) all)
   // Style
   bool pull = false, frizz = false;
@@ -60,6 +62,7 @@ struct TubeExpansion {
   std::vector<float> explicitPositions;   // per explicit strand P × 3, then
   std::vector<float> explicitT, explicitWidth;  // P each
 
+  int pieceCount() const { return int(pieces.size() / 3); }
   size_t bytes() const;  // what the description holds (the transfer size of one tube)
 };
 
@@ -74,11 +77,12 @@ bool describeExpansion(const StrandSet& in, const StyleParams& style, uint64_t s
                        const float* styledWidth, TubeExpansion& out);
 
 // The description as little-endian 32-bit words, the form it crosses to JavaScript in (README "Expansion
-// format"): a header of kExpansionHeaderWords — magic 'HTX1', S, P, n, flags (1 periodic, 2 pull, 4 frizz), E
-// explicit strands, G clump groups, strength and fade[3] as float bits, then the length in words of each of the
-// 13 sections — and the sections in the order of TubeExpansion's fields (records as 8 words each).
+// format"): a header of kExpansionHeaderWords — magic 'HTX1', S, P, pieces, flags (1 periodic, 2 pull, 4 frizz),
+// E explicit strands, G clump groups, strength and fade[3] as float bits, then the length in words of each of the
+// 14 sections — and the sections in the order of TubeExpansion's fields (records as 8 words each).
 constexpr uint32_t kExpansionMagic = 0x31585448u;  // "HTX1"
-constexpr int kExpansionHeaderWords = 24;
+constexpr int kExpansionSections = 14;
+constexpr int kExpansionHeaderWords = 11 + kExpansionSections;
 void packExpansion(const TubeExpansion& e, std::vector<uint32_t>& words);  // appends
 // The inverse; false (and `e` unspecified) when the words are not a consistent description.
 bool unpackExpansion(const uint32_t* words, size_t count, TubeExpansion& e);

@@ -36,13 +36,18 @@ enum StrandFlag : uint32_t {
 // How a set's strands were made, for whoever rebuilds them elsewhere (a GPU, expansion.h; docs/method.md §12):
 // every strand is either the ring strand through one ring sample, or the blend c_i + r·(R_i(θ) − c_i) of two
 // of them, or (projected points) only its own points. Linear algebra carries the blend through Catmull–Rom, so
-// upsampled ring strands blend point by point like the ring points. Empty (ringSamples 0) when the strands are
-// not blends: cards (arcs), fractured tubes.
+// upsampled ring strands blend point by point like the ring points. A fractured tube's strands are blends in
+// their own sub-tubes: one piece per cell. No pieces when the strands are not blends: cards (arcs).
 struct StrandBlend {
-  int ringSamples = 0;             // n; 0 = not blends
-  std::vector<float> ringStrands;  // n × P × 3: ring strand j at every point index, upsampled, never projected
+  struct Piece {
+    int ringSamples = 0;             // n
+    std::vector<float> ringStrands;  // n × P × 3: ring strand j at every point index, upsampled, never projected
+    std::vector<float> axis;         // P × 3: c, the mean of the ring strands (the piece's medial axis)
+  };
+  std::vector<Piece> pieces;       // empty = not blends
   std::vector<float> r, theta;     // per strand: the (r, θ) it was built at (a junction later re-maps the set's)
   std::vector<int32_t> source;     // per strand: j ≥ 0 = ring strand j exactly, kBlended, or kOwnPoints
+  std::vector<uint32_t> piece;     // per strand: its piece
   static constexpr int32_t kBlended = -1;
   static constexpr int32_t kOwnPoints = -2;  // an outer strand whose inserted points were projected
 };

@@ -44,7 +44,7 @@ void frizzNoise(const TubeExpansion& e, uint32_t lo, uint32_t hi, float a[kExpan
 }  // namespace
 
 size_t TubeExpansion::bytes() const {
-  const size_t floats = ringStrands.size() + axis.size() + width.size() + profiles.size() + centres.size() +
+  const size_t floats = pieces.size() + ringStrands.size() + axis.size() + width.size() + profiles.size() + centres.size() +
                         frame.size() + frizzScale.size() + waves.size() + explicitPositions.size() +
                         explicitT.size() + explicitWidth.size();
   return floats * sizeof(float) + records.size() * sizeof(ExpansionRecord) + explicitStrands.size() * 4;
@@ -73,15 +73,28 @@ bool describeExpansion(const StrandSet& in, const StyleParams& style, uint64_t s
   out.points = P;
   out.periodic = S > 0 && in.flags.size() == size_t(S) && (in.flags[0] & kStrandPeriodic) != 0;
   const StrandBlend& b = in.blend;
-  const int n = b.ringSamples;
-  const bool blends = n > 0 && b.ringStrands.size() == size_t(n) * P * 3 && b.source.size() == size_t(S) &&
-                      b.r.size() == size_t(S) && b.theta.size() == size_t(S) && in.axis.size() == size_t(P) * 3;
+  bool blends = !b.pieces.empty() && b.pieces.size() <= 256 && b.source.size() == size_t(S) &&
+                b.r.size() == size_t(S) && b.theta.size() == size_t(S) && b.piece.size() == size_t(S);
+  size_t ringFloats = 0;
+  for (const StrandBlend::Piece& piece : b.pieces) {
+    blends = blends && piece.ringSamples > 0 && piece.ringStrands.size() == size_t(piece.ringSamples) * P * 3 &&
+             piece.axis.size() == size_t(P) * 3;
+    ringFloats += piece.ringStrands.size();
+  }
+  blends = blends && ringFloats < (size_t(1) << 24);  // offsets are exact in a float
+  for (size_t s = 0; blends && s < size_t(S); ++s) blends = b.piece[s] < b.pieces.size();
   out.records.resize(size_t(S));
   std::vector<char> isExplicit(size_t(S), blends ? 0 : 1);
   if (blends) {
-    out.ringSamples = n;
-    out.ringStrands = b.ringStrands;
-    out.axis = in.axis;
+    out.ringStrands.reserve(ringFloats);
+    out.axis.reserve(b.pieces.size() * size_t(P) * 3);
+    for (const StrandBlend::Piece& piece : b.pieces) {
+      out.pieces.push_back(float(piece.ringSamples));
+      out.pieces.push_back(float(out.ringStrands.size()));
+      out.pieces.push_back(float(out.axis.size()));
+      out.ringStrands.insert(out.ringStrands.end(), piece.ringStrands.begin(), piece.ringStrands.end());
+      out.axis.insert(out.axis.end(), piece.axis.begin(), piece.axis.end());
+    }
     out.width.resize(kExpansionTableSteps + 1);
     const float constantWidth = float(rootWidth * taper.eval(0.0));
     for (int j = 0; j <= kExpansionTableSteps; ++j)
@@ -94,6 +107,11 @@ bool describeExpansion(const StrandSet& in, const StyleParams& style, uint64_t s
       if (rec.source == StrandBlend::kOwnPoints) isExplicit[size_t(s)] = 1;
     }
     for (int s : describeStyle(in, style, seed, tubeId, out)) isExplicit[size_t(s)] = 1;
+    for (int s = 0; s < S; ++s) {
+      ExpansionRecord& rec = out.records[size_t(s)];
+      if (rec.group >= (1u << 24)) isExplicit[size_t(s)] = 1;  // more clump groups than the word holds
+      rec.group = (rec.group & 0xFFFFFFu) | (b.piece[size_t(s)] << 24);
+    }
   }
   for (int s = 0; s < S; ++s) {
     if (!isExplicit[size_t(s)]) continue;
@@ -142,17 +160,18 @@ void packExpansion(const TubeExpansion& e, std::vector<uint32_t>& w) {
   h[0] = kExpansionMagic;
   h[1] = uint32_t(e.strands);
   h[2] = uint32_t(e.points);
-  h[3] = uint32_t(e.ringSamples);
+  h[3] = uint32_t(e.pieceCount());
   h[4] = (e.periodic ? 1u : 0u) | (e.pull ? 2u : 0u) | (e.frizz ? 4u : 0u);
   h[5] = uint32_t(e.explicitStrands.size());
   h[6] = e.points > 0 ? uint32_t(e.centres.size() / (size_t(e.points) * 3)) : 0u;
   h[7] = floatBits(e.strength);
   for (int k = 0; k < kExpansionHarmonics; ++k) h[8 + k] = floatBits(e.fade[k]);
-  const size_t lengths[13] = {e.ringStrands.size(), e.axis.size(), e.width.size(), e.profiles.size(),
+  const size_t lengths[kExpansionSections] = {e.pieces.size(), e.ringStrands.size(), e.axis.size(), e.width.size(), e.profiles.size(),
                               e.centres.size(), e.frame.size(), e.frizzScale.size(), e.waves.size(),
                               e.records.size() * 8, e.explicitStrands.size(), e.explicitPositions.size(),
                               e.explicitT.size(), e.explicitWidth.size()};
-  for (int k = 0; k < 13; ++k) h[11 + k] = uint32_t(lengths[k]);
+  for (int k = 0; k < kExpansionSections; ++k) h[11 + k] = uint32_t(lengths[k]);
+  appendWords(w, e.pieces);
   appendWords(w, e.ringStrands);
   appendWords(w, e.axis);
   appendWords(w, e.width);
@@ -174,7 +193,6 @@ bool unpackExpansion(const uint32_t* words, size_t count, TubeExpansion& e) {
   e = TubeExpansion{};
   e.strands = int(h[1]);
   e.points = int(h[2]);
-  e.ringSamples = int(h[3]);
   e.periodic = (h[4] & 1u) != 0;
   e.pull = (h[4] & 2u) != 0;
   e.frizz = (h[4] & 4u) != 0;
@@ -182,20 +200,20 @@ bool unpackExpansion(const uint32_t* words, size_t count, TubeExpansion& e) {
   for (int k = 0; k < kExpansionHarmonics; ++k) e.fade[k] = bitsFloat(h[8 + k]);
   const uint32_t* p = words + kExpansionHeaderWords;
   const uint32_t* end = words + count;
-  const bool ok = readWords(p, end, h[11], e.ringStrands) && readWords(p, end, h[12], e.axis) &&
-                  readWords(p, end, h[13], e.width) && readWords(p, end, h[14], e.profiles) &&
-                  readWords(p, end, h[15], e.centres) && readWords(p, end, h[16], e.frame) &&
-                  readWords(p, end, h[17], e.frizzScale) && readWords(p, end, h[18], e.waves) &&
-                  readWords(p, end, h[19], e.records) && readWords(p, end, h[20], e.explicitStrands) &&
-                  readWords(p, end, h[21], e.explicitPositions) && readWords(p, end, h[22], e.explicitT) &&
-                  readWords(p, end, h[23], e.explicitWidth);
+  const bool ok = readWords(p, end, h[11], e.pieces) && readWords(p, end, h[12], e.ringStrands) &&
+                  readWords(p, end, h[13], e.axis) && readWords(p, end, h[14], e.width) &&
+                  readWords(p, end, h[15], e.profiles) && readWords(p, end, h[16], e.centres) &&
+                  readWords(p, end, h[17], e.frame) && readWords(p, end, h[18], e.frizzScale) &&
+                  readWords(p, end, h[19], e.waves) && readWords(p, end, h[20], e.records) &&
+                  readWords(p, end, h[21], e.explicitStrands) && readWords(p, end, h[22], e.explicitPositions) &&
+                  readWords(p, end, h[23], e.explicitT) && readWords(p, end, h[24], e.explicitWidth);
   const size_t S = size_t(e.strands), P = size_t(e.points), E = e.explicitStrands.size();
-  return ok && p == end && e.records.size() == S && h[5] == E && e.explicitPositions.size() == E * P * 3 &&
+  return ok && p == end && e.records.size() == S && h[5] == E && e.pieces.size() == size_t(h[3]) * 3 && e.explicitPositions.size() == E * P * 3 &&
          e.explicitT.size() == E * P && e.explicitWidth.size() == E * P;
 }
 
 void expandStrand(const TubeExpansion& e, int s, float* positions, float* t, float* width) {
-  const int P = e.points, n = e.ringSamples;
+  const int P = e.points;
   const ExpansionRecord& rec = e.records[size_t(s)];
   if (rec.source == ExpansionRecord::kExplicit) {
     const size_t k = size_t(std::lower_bound(e.explicitStrands.begin(), e.explicitStrands.end(), uint32_t(s)) -
@@ -205,18 +223,22 @@ void expandStrand(const TubeExpansion& e, int s, float* positions, float* t, flo
     std::memcpy(width, &e.explicitWidth[k * P], size_t(P) * sizeof(float));
     return;
   }
-  // Base points.
+  // Base points, from the strand's piece.
+  const size_t piece = size_t(rec.group >> 24) * 3;
+  const int n = int(e.pieces[piece]);
+  const float* ring = &e.ringStrands[size_t(e.pieces[piece + 1])];
+  const float* axis = &e.axis[size_t(e.pieces[piece + 2])];
   if (rec.source >= 0) {
-    std::memcpy(positions, &e.ringStrands[size_t(rec.source) * P * 3], size_t(P) * 3 * sizeof(float));
+    std::memcpy(positions, ring + size_t(rec.source) * P * 3, size_t(P) * 3 * sizeof(float));
   } else {
     const float a = rec.theta * (float(n) / 6.2831853f);
     const float fl = std::floor(a);
     const float f = a - fl, g = 1.0f - f;
     const int j0 = ((int(fl) % n) + n) % n, j1 = (j0 + 1) % n;
-    const float* o0 = &e.ringStrands[size_t(j0) * P * 3];
-    const float* o1 = &e.ringStrands[size_t(j1) * P * 3];
+    const float* o0 = ring + size_t(j0) * P * 3;
+    const float* o1 = ring + size_t(j1) * P * 3;
     for (int k = 0; k < 3 * P; ++k) {
-      const float c = e.axis[size_t(k)];
+      const float c = axis[k];
       positions[k] = c + rec.r * ((g * o0[k] + f * o1[k]) - c);
     }
   }
@@ -249,7 +271,7 @@ void expandStrand(const TubeExpansion& e, int s, float* positions, float* t, flo
     frizzNoise(e, rec.frizzBits[0], rec.frizzBits[1], na, nb);
     frizzNoise(e, rec.frizzBits[2], rec.frizzBits[3], ma, mb);
   }
-  const float* centre = e.pull ? &e.centres[size_t(rec.group) * P * 3] : nullptr;
+  const float* centre = e.pull ? &e.centres[size_t(rec.group & 0xFFFFFFu) * P * 3] : nullptr;
   for (int i = 0; i < P; ++i) {
     float* p = positions + 3 * i;
     if (e.pull) {

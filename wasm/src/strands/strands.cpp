@@ -138,11 +138,11 @@ void resizeStrandSet(StrandSet& out, int S, int P) {
   out.rootUV.resize(size_t(S) * 2);
   out.color.resize(size_t(S) * 3);
   out.clump.assign(size_t(S), 0u);
-  out.blend.ringSamples = 0;
-  out.blend.ringStrands.clear();
+  out.blend.pieces.clear();
   out.blend.r.clear();
   out.blend.theta.clear();
   out.blend.source.clear();
+  out.blend.piece.clear();
 }
 
 std::vector<RootAttribute> outerRootAttributes(const PolyMesh& mesh, const Ring& ring0) {
@@ -360,14 +360,18 @@ void buildStrandsImpl(StrandSet& out, const PolyMesh& mesh, const RingSet& ringS
   StrandBlend& blend = out.blend;
   const bool describe = !cardArcs;
   if (describe) {
-    blend.ringSamples = n;
-    blend.ringStrands.resize(size_t(n) * size_t(P) * 3);
+    blend.pieces.resize(1);
+    StrandBlend::Piece& piece = blend.pieces[0];
+    piece.ringSamples = n;
+    piece.ringStrands.resize(size_t(n) * size_t(P) * 3);
+    piece.axis = out.axis;
     blend.r.resize(size_t(S));
     blend.theta.resize(size_t(S));
     blend.source.resize(size_t(S));
+    blend.piece.assign(size_t(S), 0u);
     for (int j = 0; j < n; ++j) {
       const double* o = &outerLanes[size_t(j) * 3 * N];
-      float* dst = &blend.ringStrands[size_t(j) * size_t(P) * 3];
+      float* dst = &piece.ringStrands[size_t(j) * size_t(P) * 3];
       for (int k = 0; k < N; ++k) {
         const bool last = k + 1 == N && !periodic;
         for (int q = 0; q < (last ? 1 : U); ++q) {

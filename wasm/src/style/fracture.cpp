@@ -552,6 +552,7 @@ void buildFracturedImpl(StrandSet& out, const PolyMesh& mesh, const RingSet& rin
   parentAxis(rings, sp.upsample, out.axis, out.axisRadius);
   StrandSet sub;
   size_t base = 0;  // first strand of the current sub-tube in `out`
+  bool blendable = true;
   for (size_t c = 0; c < subs.size(); ++c) {
     if (share[c] <= 0) continue;
     StrandParams csp = sp;
@@ -564,6 +565,27 @@ void buildFracturedImpl(StrandSet& out, const PolyMesh& mesh, const RingSet& rin
       return;
     }
     const size_t S = size_t(sub.strands);
+    // The strands are blends in their sub-tube: its blend is a piece of the tube's (expansion.h).
+    StrandBlend& blend = out.blend;
+    if (blendable) {
+      if (sub.blend.pieces.size() == 1 && sub.blend.source.size() == S) {
+        if (blend.pieces.empty()) {
+          blend.r.assign(size_t(sp.hairsPerTube), 0.0f);
+          blend.theta.assign(size_t(sp.hairsPerTube), 0.0f);
+          blend.source.assign(size_t(sp.hairsPerTube), StrandBlend::kOwnPoints);
+          blend.piece.assign(size_t(sp.hairsPerTube), 0u);
+        }
+        const uint32_t piece = uint32_t(blend.pieces.size());
+        blend.pieces.push_back(std::move(sub.blend.pieces[0]));
+        std::copy(sub.blend.r.begin(), sub.blend.r.end(), blend.r.begin() + ptrdiff_t(base));
+        std::copy(sub.blend.theta.begin(), sub.blend.theta.end(), blend.theta.begin() + ptrdiff_t(base));
+        std::copy(sub.blend.source.begin(), sub.blend.source.end(), blend.source.begin() + ptrdiff_t(base));
+        std::fill(blend.piece.begin() + ptrdiff_t(base), blend.piece.begin() + ptrdiff_t(base + S), piece);
+      } else {
+        blend = StrandBlend{};  // a cell whose strands are not blends: the tube is described by its points
+        blendable = false;
+      }
+    }
     std::copy(sub.positions.begin(), sub.positions.end(), out.positions.begin() + base * P * 3);
     std::copy(sub.t.begin(), sub.t.end(), out.t.begin() + base * P);
     std::copy(sub.width.begin(), sub.width.end(), out.width.begin() + base * P);
