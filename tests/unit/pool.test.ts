@@ -535,6 +535,47 @@ describe('GroomService over the wasm core', () => {
     expect(again.stats.checksum).toBe(reference.stats.checksum);
   }, 60000);
 
+  it('a style restyle sends positions and labels only: the held t, width and per-strand arrays come back, equal to a full groom', async () => {
+    const { service, cores } = await realPool(2);
+    const bytes = fixture('many_tubes.obj');
+    await service.load(fileSource('many_tubes.obj', bytes));
+    const first = await service.groom({ hairsPerTube: 60, seed: 5 }).done;
+    const frizzed = await service.groom({ frizz: { amplitude: 0.2 } as never }).done;
+    // Each tube's t and per-strand arrays are the pool's views of the first merge, not arrays from a worker.
+    for (const r of frizzed.tubes) {
+      expect(r.buffers?.t.buffer).toBe(first.buffers.t.buffer);
+      expect(r.buffers?.r.buffer).toBe(first.buffers.r.buffer);
+      expect(r.buffers?.positions.buffer).not.toBe(first.buffers.positions.buffer);
+    }
+    // The same objects as the first merge (no copy), and the same values as a fresh one-session groom.
+    expect(frizzed.buffers.offsets).toBe(first.buffers.offsets);
+    expect(frizzed.buffers.tube).toBe(first.buffers.tube);
+    expect(frizzed.buffers.t).toBe(first.buffers.t);
+    const whole = new CoreSession(cores[2]);
+    whole.loadMesh(bytes, 'obj');
+    whole.setParams({ hairsPerTube: 60, seed: 5, frizz: { ...whole.params().frizz, amplitude: 0.2 } });
+    const reference = whole.run({ debug: false });
+    expect(frizzed.stats.checksum).toBe(reference.stats.checksum);
+    for (const name of ['offsets', 'tube', 'r', 'theta', 'rootUV', 'color', 't', 'width', 'flags'] as const) {
+      expect([...frizzed.buffers[name]], name).toEqual([...reference.buffers[name]]);
+    }
+    // Strays that change length resend t and width (and only those of the held groups).
+    const strays = await service.groom({ strays: { percent: 10, length: 0.5 } as never }).done;
+    expect(strays.buffers.t).not.toBe(first.buffers.t);
+    expect(strays.buffers.offsets).toBe(first.buffers.offsets);
+    whole.setParams({ strays: { ...whole.params().strays, percent: 10, length: 0.5 } });
+    const withStrays = whole.run({ debug: false });
+    expect([...strays.buffers.t]).toEqual([...withStrays.buffers.t]);
+    expect(strays.stats.checksum).toBe(withStrays.stats.checksum);
+    // New strands (hairs per tube) resend everything.
+    const more = await service.groom({ hairsPerTube: 70 }).done;
+    expect(more.buffers.offsets).not.toBe(first.buffers.offsets);
+    expect(more.stats.totals.strands).toBe(8 * 70);
+    whole.setParams({ hairsPerTube: 70 });
+    expect(more.stats.checksum).toBe(whole.run({ debug: false }).stats.checksum);
+    whole.dispose();
+  }, 60000);
+
   it('restyles never re-solve eigenvectors; transfer lists hold only copies', async () => {
     const { service, workers, cores } = await realPool(2);
     await service.load(fileSource('many_tubes.obj', fixture('many_tubes.obj')));

@@ -410,6 +410,35 @@ describe('big hair built between frames (HairView.setBuffersInSlices)', () => {
     expect(later.group.children.length).toBe(0);
   });
 
+  it('a restyle that keeps the tube array keeps the rank order: the same lines as a fresh build of the new buffers', async () => {
+    const { HairView } = await import('../../web/viewer/hairView');
+    const { defaultDisplay } = await import('../../web/app/state/state');
+    const { makeStrands } = await import('./support/syntheticStrands');
+    const specs = Array.from({ length: 20000 }, (_, s) => ({ tube: s % 23, points: 3 + (s % 4) }));
+    const before = { clump: new Uint32Array(specs.length), ...makeStrands(specs) } as StrandBuffers;
+    // The pool's restyle: new positions, the same offsets and tube arrays (the same objects).
+    const after = { ...before, positions: before.positions.map((v) => v * 1.5) } as StrandBuffers;
+    for (const percent of [100, 10]) {
+      const display = { ...defaultDisplay(), mode: 'fast' as const, percent };
+      const kept = new HairView(display);
+      await kept.setBuffersInSlices(before, 0, 0);
+      await kept.setBuffersInSlices(after, 0, 0);
+      const fresh = new HairView(display);
+      await fresh.setBuffersInSlices(after, 0, 0);
+      const a = (kept.group.children[0] as THREE.LineSegments).geometry;
+      const b = (fresh.group.children[0] as THREE.LineSegments).geometry;
+      expect(Buffer.from(a.getIndex()!.array.buffer).equals(Buffer.from(b.getIndex()!.array.buffer))).toBe(true);
+      const pa = a.getAttribute('position').array as Float32Array;
+      const pb = b.getAttribute('position').array as Float32Array;
+      expect(Buffer.from(pa.buffer, pa.byteOffset, pa.byteLength).equals(Buffer.from(pb.buffer, pb.byteOffset, pb.byteLength))).toBe(true);
+      // and not the old points
+      const old = new HairView(display);
+      await old.setBuffersInSlices(before, 0, 0);
+      const po = (old.group.children[0] as THREE.LineSegments).geometry.getAttribute('position').array as Float32Array;
+      expect(Buffer.from(pa.buffer, pa.byteOffset, pa.byteLength).equals(Buffer.from(po.buffer, po.byteOffset, po.byteLength))).toBe(false);
+    }
+  });
+
   it('at a low display % gathers the shown strands between frames too: the same vertices and index as in one task', async () => {
     const { HairView } = await import('../../web/viewer/hairView');
     const { defaultDisplay } = await import('../../web/app/state/state');

@@ -7,12 +7,13 @@
 // out again only when its rings were rebuilt or the app does not hold their current version.
 import type { LoadResult, TubeResult } from './groomService';
 import { HairtubesError, isHairtubesError } from './errors';
-import type { CoreSession, DebugLayers, RunResult } from './session';
+import type { CoreSession, DebugLayers, RunResult, StrandBuffers } from './session';
 import { transferList } from './session';
 import { failedTubeStats } from './merge';
 import type { GroomRequest, LoadRequest, MainToWorker, Post, WireError } from './protocol';
 import { macrotask } from './macrotask';
 import { vertexNormals } from './normals';
+import { allocateBuffer, HELD_BUFFER_GROUPS, HELD_GROUP_NAMES, type HeldBufferGroup, type StrandVersions } from './strandBuffers';
 
 /** What the handler needs of a CoreSession (a fake in tests may implement just this). */
 export type SessionLike = Pick<
@@ -40,6 +41,8 @@ export class Handler {
   private readonly debugVersions = new Map<number, string>();
   /** The fracture params the current debug versions were made with (sub-tubes and cells are debug layers too). */
   private debugFracture = '';
+  /** Tube → versions of its held strand buffer groups as this worker's core has them (strandBuffers.ts). */
+  private readonly strandVersions = new Map<number, StrandVersions>();
   private readonly nonce = Math.random().toString(36).slice(2, 10);
   private versionSeq = 0;
 
@@ -89,6 +92,7 @@ export class Handler {
         s.loadIndexed(source.positions, source.indices, undefined, source.uvs, source.colors);
       }
       this.debugVersions.clear();
+      this.strandVersions.clear();
       const tubeCount = s.tubeCount();
       const report = s.report();
       let mesh: LoadResult['mesh'] = {
@@ -138,8 +142,11 @@ export class Handler {
       this.post({ type: 'progress', jobId: message.jobId, tube, stage: 'operators', index, count });
       let result: TubeResult;
       let debugVersion: string | undefined;
+      let strandVersions: StrandVersions | undefined;
+      let omitted: HeldBufferGroup[] = [];
       try {
-        const ringsBefore = s.counters().rings;
+        const before = s.counters();
+        const ringsBefore = before.rings;
         s.setActiveTubes([tube]);
         if (message.abortOnTube === tube) {
           // Test facility (protocol.ts): the run below aborts the core for real.
@@ -150,6 +157,12 @@ export class Handler {
         if (message.expansion && result.buffers) {
           if (!s.expansionWords) throw new HairtubesError('invalid-argument', 'this core cannot describe its strands (no expansionWords)');
           result.expansion = s.expansionWords(tube);  // before the debug run below, which leaves the same buffers
+        }
+        if (result.buffers) {
+          strandVersions = this.nextStrandVersions(tube, s.counters().strands !== before.strands, current);
+          omitted = leaveOutHeld(result.buffers, strandVersions, message.strandVersions?.[tube]);
+        } else {
+          this.strandVersions.delete(tube);
         }
         if (s.counters().rings !== ringsBefore || !this.debugVersions.has(tube)) {
           this.debugVersions.set(tube, `${this.nonce}:${++this.versionSeq}`);
@@ -167,13 +180,32 @@ export class Handler {
       }
       const transfer = transferList(...[result.buffers, result.debug].filter((g) => g !== undefined));
       if (result.expansion) transfer.push(result.expansion.buffer as ArrayBuffer);  // a slice() of the heap: never shared
-      this.post({ type: 'tube', jobId: message.jobId, result, ...(debugVersion ? { debugVersion } : {}) }, transfer);
+      this.post({
+        type: 'tube', jobId: message.jobId, result, ...(debugVersion ? { debugVersion } : {}),
+        ...(strandVersions ? { strandVersions } : {}), ...(omitted.length > 0 ? { omitted } : {}),
+      }, transfer);
       // Let a newer groom / cancel / load in before the next tube.
       if (index + 1 < count) await this.yieldToEventLoop();
     }
     const cancelled = this.current !== job;
     if (!cancelled) this.current = null;
     this.done(message, cancelled);
+  }
+
+  /**
+   * The tube's held-group versions after a run: new ones when its strands were rebuilt (or it has none yet);
+   * t and width also whenever strays change length (conservative: any such restyle resends them).
+   */
+  private nextStrandVersions(tube: number, rebuilt: boolean, params: ReturnType<SessionLike['params']>): StrandVersions {
+    const fresh = () => `${this.nonce}:${++this.versionSeq}`;
+    const had = this.strandVersions.get(tube);
+    const strays = params.strays;
+    const lengthChange = (strays?.percent ?? 0) > 0 && (strays?.length ?? 0) !== 0;
+    const next: StrandVersions = !had || rebuilt
+      ? { times: fresh(), perStrand: fresh() }
+      : { times: lengthChange ? fresh() : had.times, perStrand: had.perStrand };
+    this.strandVersions.set(tube, next);
+    return next;
   }
 
   private done(message: GroomRequest, cancelled: boolean): void {
@@ -203,6 +235,19 @@ export function toWireError(error: unknown, tube = -1): WireError {
   if (isHairtubesError(error)) return { code: error.code, message: error.message, tube: error.tube >= 0 ? error.tube : tube };
   const message = error instanceof Error ? `${error.name}: ${error.message}` : String(error);
   return { code: 'internal', message, tube };
+}
+
+/**
+ * Empty the arrays of every held group whose version the app already holds; returns those groups. The pool puts
+ * its own copies back before anything reads the result (pool.ts, fillHeld).
+ */
+export function leaveOutHeld(buffers: StrandBuffers, versions: StrandVersions, held: StrandVersions | undefined): HeldBufferGroup[] {
+  if (!held) return [];
+  const omitted = HELD_GROUP_NAMES.filter((g) => held[g] === versions[g]);
+  for (const group of omitted) {
+    for (const name of HELD_BUFFER_GROUPS[group]) (buffers as unknown as Record<string, Float32Array | Uint32Array>)[name] = allocateBuffer(name, 0);
+  }
+  return omitted;
 }
 
 /** One tube's result out of a run restricted to that tube (its buffers hold exactly that tube's strands). */

@@ -21,6 +21,11 @@ export interface MergeInfo {
   frame?: GroomFrame;
   /** The loaded mesh's own warnings (its validation report's), carried into the stats as the CLI's are; none when absent. */
   warnings?: readonly string[];
+  /**
+   * Arrays to use as they are instead of concatenating the tubes' (the pool's: a previous merge's, which no tube
+   * changed since); each must have the merged length, else it is concatenated as usual.
+   */
+  reuse?: Partial<StrandBuffers>;
 }
 
 export function zeroCounters(): StageCounters {
@@ -117,21 +122,31 @@ function* mergeSteps(results: readonly TubeResult[], info: MergeInfo): Generator
   const P = counts.reduce((n, c) => n + c.points, 0);
   // Concatenated in tube order, offsets rebased: strandBuffers.concatBuffers, one tube per step.
   const out = {} as Record<keyof StrandBuffers, Float32Array | Uint32Array>;
-  for (const name of STRAND_BUFFER_NAMES) out[name] = allocateBuffer(name, expectedLength(name, S, P));
+  const reused = new Set<keyof StrandBuffers>();
+  for (const name of STRAND_BUFFER_NAMES) {
+    const given = info.reuse?.[name];
+    if (given && given.length === expectedLength(name, S, P)) {
+      out[name] = given;
+      reused.add(name);
+    } else {
+      out[name] = allocateBuffer(name, expectedLength(name, S, P));
+    }
+  }
   const at = Object.fromEntries(STRAND_BUFFER_NAMES.map((n) => [n, 0])) as Record<keyof StrandBuffers, number>;
   let strandAt = 0;
   let pointBase = 0;
   for (let i = 0; i < parts.length; i++) {
     const p = parts[i];
     for (const name of STRAND_BUFFER_NAMES) {
-      if (name === 'offsets') continue;
+      if (name === 'offsets' || reused.has(name)) continue;
       const n = expectedLength(name, counts[i].strands, counts[i].points);
       out[name].set(p[name].subarray(0, n), at[name]);
       at[name] += n;
     }
     const first = p.offsets.length > 0 ? p.offsets[0] : 0;
     const offsets = out.offsets;
-    for (let k = 1; k < p.offsets.length; k++) offsets[++strandAt] = pointBase + p.offsets[k] - first;
+    if (reused.has('offsets')) strandAt += Math.max(0, p.offsets.length - 1);
+    else for (let k = 1; k < p.offsets.length; k++) offsets[++strandAt] = pointBase + p.offsets[k] - first;
     pointBase += counts[i].points;
     yield;
   }

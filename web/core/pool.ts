@@ -31,6 +31,8 @@ import type { GroomParams, GroomParamsPatch, StageCounters, TubeReport } from '.
 import { macrotask } from './macrotask';
 import { failedTubeStats, mergeTubeResultsInSlices, sumCounters, zeroCounters } from './merge';
 import { frameOf } from './frame';
+import { HELD_BUFFER_GROUPS, HELD_GROUP_NAMES, type StrandBufferName, type StrandVersions } from './strandBuffers';
+import type { StrandBuffers } from './session';
 import type { MainToWorker, WireError, WorkerLike, WorkerToMain } from './protocol';
 
 export type { WorkerLike };
@@ -169,6 +171,8 @@ interface Job {
   /** Slot → id of its outstanding groom request; a slot leaves the map when its share is finished. */
   requests: Map<number, number>;
   results: Map<number, TubeResult>;
+  /** Tube → the versions of its result's held groups (TubeMessage.strandVersions). */
+  strandVersions: Map<number, StrandVersions>;
   /** Slot → index into its share before which every tube has a result (nextPending's cursor). */
   cursors: Map<number, number>;
   crashes: Array<{ tube: number; message: string }>;
@@ -213,6 +217,14 @@ class Pool implements GroomService {
   private retiredCounters: StageCounters = zeroCounters();
   /** Tube → version of the debug layers the app was handed (protocol.ts, GroomRequest.debugVersions). */
   private debugHeld = new Map<number, string>();
+  /**
+   * Tube → per held strand buffer group (strandBuffers.ts HELD_BUFFER_GROUPS) its last two versions with their
+   * arrays (views into a merged buffer, offsets from 0), newest first, put back into a result whose worker left
+   * them out. Two: a groom may be asked while the previous one's merge is still running.
+   */
+  private strandHeld = new Map<number, Partial<Record<string, Array<{ version: string; arrays: Partial<Record<StrandBufferName, Float32Array | Uint32Array>> }>>>>();
+  /** The last merge's buffers and layout (groomed tubes and their sizes): unchanged held arrays are reused whole. */
+  private lastMerge: { layout: string; buffers: StrandBuffers; versions: Map<number, StrandVersions> } | null = null;
 
   constructor(options: PoolOptions) {
     const n = options.workers ?? defaultWorkerCount();
@@ -273,6 +285,8 @@ class Pool implements GroomService {
       this.assignment = null;
       this.abortArmed = null;
       this.debugHeld.clear();
+      this.strandHeld.clear();
+      this.lastMerge = null;
       this.loadMs = now() - started;
       return result;
     })();
@@ -300,7 +314,7 @@ class Pool implements GroomService {
       reject = rej;
     });
     const job: Job = {
-      jobId, params, expansion: options.expansion === true, handlers, total: 0, shares: new Map(), requests: new Map(), results: new Map(), cursors: new Map(), crashes: [],
+      jobId, params, expansion: options.expansion === true, handlers, total: 0, shares: new Map(), requests: new Map(), results: new Map(), strandVersions: new Map(), cursors: new Map(), crashes: [],
       started: now(), validated: false, settled: false, resolve, reject,
     };
     this.job = job;
@@ -460,6 +474,12 @@ class Pool implements GroomService {
         if (job && job.jobId === message.jobId && job.requests.has(slot.index) && !job.results.has(message.result.tube)) {
           this.validated(job);
           if (message.result.debug && message.debugVersion) this.debugHeld.set(message.result.tube, message.debugVersion);
+          const tube = message.result.tube;
+          if (!this.fillHeld(message.result, message.omitted ?? [], message.strandVersions)) {
+            this.deliver(job, { tube, stats: failedTubeStats(tube, 'internal', `tube ${tube}: its worker left out strand arrays the app does not hold; groom again`, this.loaded?.report.tubes[tube]) });
+            return;
+          }
+          if (message.strandVersions) job.strandVersions.set(tube, message.strandVersions);
           this.deliver(job, message.result);
         }
         return;
@@ -639,7 +659,90 @@ class Pool implements GroomService {
     const id = this.nextId++;
     job.requests.set(slot.index, id);
     const abort = this.abortArmed !== null && tubes.includes(this.abortArmed) ? { abortOnTube: this.abortArmed } : {};
-    this.send(slot, { type: 'groom', id, jobId: job.jobId, params: job.params, tubes, debug: this.debug, debugVersions: this.held(tubes), ...(job.expansion ? { expansion: true } : {}), ...abort });
+    this.send(slot, { type: 'groom', id, jobId: job.jobId, params: job.params, tubes, debug: this.debug, debugVersions: this.held(tubes), strandVersions: this.heldStrands(tubes), ...(job.expansion ? { expansion: true } : {}), ...abort });
+  }
+
+  private heldStrands(tubes: number[]): Record<number, StrandVersions> {
+    const out: Record<number, StrandVersions> = {};
+    for (const t of tubes) {
+      const h = this.strandHeld.get(t);
+      const times = h?.times?.[0];
+      const perStrand = h?.perStrand?.[0];
+      if (times && perStrand) out[t] = { times: times.version, perStrand: perStrand.version };
+    }
+    return out;
+  }
+
+  /** Put the held arrays back into a result whose worker left groups out; false when the pool does not hold them. */
+  private fillHeld(result: TubeResult, omitted: readonly string[], versions: StrandVersions | undefined): boolean {
+    const buffers = result.buffers as unknown as Record<string, Float32Array | Uint32Array> | undefined;
+    if (!buffers || !versions) return omitted.length === 0;
+    const held = this.strandHeld.get(result.tube);
+    for (const group of omitted) {
+      if (!(HELD_GROUP_NAMES as string[]).includes(group) || !held) return false;
+      const g = group as keyof typeof HELD_BUFFER_GROUPS;
+      const entry = held[g]?.find((e) => e.version === versions[g]);
+      if (!entry) return false;
+      for (const name of HELD_BUFFER_GROUPS[g]) {
+        const array = entry.arrays[name];
+        if (!array) return false;
+        buffers[name] = array;
+      }
+    }
+    return true;
+  }
+
+  /** After a merge: hold each groomed tube's groups as views into the merged buffers. */
+  private holdMerged(job: Job, merged: { tubes: TubeResult[]; buffers: StrandBuffers }): void {
+    let strandAt = 0;
+    let pointAt = 0;
+    const b = merged.buffers;
+    for (const r of merged.tubes) {
+      if (r.stats.status !== 'ok' || !r.buffers) continue;
+      const S = Math.max(0, r.buffers.offsets.length - 1);
+      const P = r.buffers.positions.length / 3;
+      const versions = job.strandVersions.get(r.tube);
+      if (versions) {
+        const held = this.strandHeld.get(r.tube) ?? {};
+        const remember = (group: keyof typeof HELD_BUFFER_GROUPS, arrays: Partial<Record<StrandBufferName, Float32Array | Uint32Array>>) => {
+          const list = (held[group] ?? []).filter((e) => e.version !== versions[group]);
+          held[group] = [{ version: versions[group], arrays }, ...list].slice(0, 2);
+        };
+        remember('times', { t: b.t.subarray(pointAt, pointAt + P), width: b.width.subarray(pointAt, pointAt + P) });
+        const offsets = new Uint32Array(S + 1);
+        for (let k = 0; k <= S; k++) offsets[k] = b.offsets[strandAt + k] - pointAt;
+        remember('perStrand', {
+          offsets, tube: b.tube.subarray(strandAt, strandAt + S), r: b.r.subarray(strandAt, strandAt + S),
+          theta: b.theta.subarray(strandAt, strandAt + S), rootUV: b.rootUV.subarray(2 * strandAt, 2 * (strandAt + S)),
+          color: b.color.subarray(3 * strandAt, 3 * (strandAt + S)),
+        });
+        this.strandHeld.set(r.tube, held);
+      }
+      strandAt += S;
+      pointAt += P;
+    }
+  }
+
+  /**
+   * The last merge's arrays of every held group whose version is the same in this job for every groomed tube, when
+   * the layout is the same: the merge keeps those arrays as they are (no copy), and the viewer sees the same
+   * offsets and tube arrays.
+   */
+  private reusable(job: Job, results: readonly TubeResult[]): { layout: string; arrays: Partial<StrandBuffers> } {
+    const layout = mergeLayout(results);
+    const arrays: Partial<Record<StrandBufferName, Float32Array | Uint32Array>> = {};
+    const last = this.lastMerge;
+    const groomed = results.filter((r) => r.stats.status === 'ok' && r.buffers);
+    if (!last || last.layout !== layout || groomed.length === 0) return { layout, arrays: {} };
+    for (const group of HELD_GROUP_NAMES) {
+      const same = (tube: number) => {
+        const now = job.strandVersions.get(tube)?.[group];
+        return now !== undefined && now === last.versions.get(tube)?.[group];
+      };
+      if (!groomed.every((r) => same(r.tube))) continue;
+      for (const name of HELD_BUFFER_GROUPS[group]) arrays[name] = last.buffers[name];
+    }
+    return { layout, arrays: arrays as Partial<StrandBuffers> };
   }
 
   private held(tubes: number[]): Record<number, string> {
@@ -702,7 +805,14 @@ class Pool implements GroomService {
     for (const slot of this.slots) if (!this.awaited(slot)) this.disarm(slot);
     const counters = sumCounters([this.retiredCounters, ...this.slots.map((s) => s.counters)]);
     // In slices: a big groom's merge is seconds of work, and the page must keep drawing meanwhile.
-    mergeTubeResultsInSlices([...job.results.values()], { counters, loadMs: this.loadMs, runMs: now() - job.started, frame: frameOf(this.loaded?.report), warnings: this.loaded?.report.warnings }, { yieldToEventLoop: macrotask })
+    const results = [...job.results.values()];
+    const reuse = this.reusable(job, results);
+    mergeTubeResultsInSlices(results, { counters, loadMs: this.loadMs, runMs: now() - job.started, frame: frameOf(this.loaded?.report), warnings: this.loaded?.report.warnings, reuse: reuse.arrays }, { yieldToEventLoop: macrotask })
+      .then((merged) => {
+        this.holdMerged(job, merged);
+        this.lastMerge = { layout: reuse.layout, buffers: merged.buffers, versions: job.strandVersions };
+        return merged;
+      })
       .then((merged) => job.resolve({
         jobId: job.jobId,
         cancelled,
@@ -712,6 +822,13 @@ class Pool implements GroomService {
         crashes: job.crashes,
       }), (error: unknown) => job.reject(error instanceof Error ? error : new Error(String(error))));
   }
+}
+
+/** The groomed tubes in tube order with their strand and point counts: equal layouts concatenate alike. */
+function mergeLayout(results: readonly TubeResult[]): string {
+  return [...results].sort((a, b) => a.tube - b.tube)
+    .filter((r) => r.stats.status === 'ok' && r.buffers)
+    .map((r) => `${r.tube}:${(r.buffers as StrandBuffers).offsets.length}:${(r.buffers as StrandBuffers).positions.length}`).join(',');
 }
 
 function copySource(source: MeshSource): MeshSource {

@@ -3,6 +3,7 @@
 // a jobId, shared by every worker of the pool, so a reply of a superseded job is recognised and dropped.
 // Latest wins: a worker grooms one tube at a time and yields between tubes, so a newer groom/cancel/load is seen
 // and the stale job stops. Typed arrays in replies are copies out of the wasm heap and travel in transfer lists.
+import type { HeldBufferGroup, StrandVersions } from './strandBuffers';
 import type { GroomProgress, LoadResult, MeshSource, Stage, TubeResult } from './groomService';
 import type { GroomParams, GroomParamsPatch, StageCounters } from './session';
 import type { StatusCode } from './errors';
@@ -36,6 +37,13 @@ export interface GroomRequest {
   debugVersions?: Record<number, string>;
   /** Also send each groomed tube's expansion description (TubeResult.expansion). */
   expansion?: boolean;
+  /**
+   * Tube → versions of the strand buffer groups the app holds (strandBuffers.ts HELD_BUFFER_GROUPS, from an
+   * earlier TubeMessage.strandVersions): a group whose version is unchanged is left out of the tube's result (its
+   * arrays empty, listed in TubeMessage.omitted), so a frizz restyle sends positions and labels, not t, width or
+   * the per-strand arrays.
+   */
+  strandVersions?: Record<number, StrandVersions>;
   /**
    * Test facility (window.hairtubes.debug.abortOnTube, README): the core aborts for real when it grooms this tube
    * (CoreSession.debugAbortOnTube). Sent in one request at most per arming.
@@ -82,6 +90,10 @@ export interface TubeMessage {
   result: TubeResult;
   /** Present with result.debug: the version of those layers (unique across workers and restarts). */
   debugVersion?: string;
+  /** Present with result.buffers: the versions of its held groups. */
+  strandVersions?: StrandVersions;
+  /** Groups left out of result.buffers (empty arrays) because the app holds these versions. */
+  omitted?: HeldBufferGroup[];
 }
 
 /** A tube is about to be groomed (its worker's share position `index` of `count`). */

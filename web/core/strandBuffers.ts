@@ -39,6 +39,21 @@ export const STRAND_BUFFERS: {
 
 export const STRAND_BUFFER_NAMES = Object.keys(STRAND_BUFFERS) as StrandBufferName[];
 
+/**
+ * Buffers that change together, as the core rewrites them (Pipeline.bufferVersion): the styled ones with any
+ * style or strands change; `times` only when the strands are rebuilt or strays change length; `perStrand` only
+ * when the strands are rebuilt. A worker leaves out a tube's `times` or `perStrand` arrays when the app already
+ * holds them (GroomRequest.strandVersions), and the pool puts the held ones back.
+ */
+export const HELD_BUFFER_GROUPS = {
+  times: ['t', 'width'],
+  perStrand: ['offsets', 'tube', 'r', 'theta', 'rootUV', 'color'],
+} as const satisfies Record<string, readonly StrandBufferName[]>;
+export type HeldBufferGroup = keyof typeof HELD_BUFFER_GROUPS;
+export const HELD_GROUP_NAMES = Object.keys(HELD_BUFFER_GROUPS) as HeldBufferGroup[];
+/** A version per held group (unique across workers and restarts). */
+export type StrandVersions = Record<HeldBufferGroup, string>;
+
 /** A typed array of the buffer's element type. */
 export function allocateBuffer(name: StrandBufferName, length: number): Float32Array | Uint32Array {
   return STRAND_BUFFERS[name].kind === 'f32' ? new Float32Array(length) : new Uint32Array(length);

@@ -48,6 +48,8 @@ export class HairView {
   private building = 0;
   /** The index a sliced build made, for the renderer apply() creates next. */
   private prebuilt: FastIndex | undefined = undefined;
+  /** The strand hashes and rank order of a tube array (a restyle's buffers share it: both are reused). */
+  private ranked: { tube: Uint32Array; hashes: Float32Array; order?: Uint32Array } | null = null;
 
   constructor(private display: DisplaySettings) {
     this.group.name = 'hair';
@@ -80,7 +82,15 @@ export class HairView {
 
   setBuffers(buffers: StrandBuffers | null): void {
     this.building++;
-    this.swap(buffers, buffers && buffers.offsets.length > 1 ? strandHashes(buffers.tube) : null, undefined);
+    this.swap(buffers, buffers && buffers.offsets.length > 1 ? this.hashesOf(buffers) : null, undefined);
+  }
+
+  /** Strand hashes of the buffers' tube array: the ones already made when it is the same array. */
+  private hashesOf(buffers: StrandBuffers): Float32Array {
+    if (this.ranked?.tube === buffers.tube) return this.ranked.hashes;
+    const hashes = strandHashes(buffers.tube);
+    this.ranked = { tube: buffers.tube, hashes };
+    return hashes;
   }
 
   /**
@@ -94,12 +104,13 @@ export class HairView {
       return;
     }
     const mine = ++this.building;
-    const hashes = strandHashes(buffers.tube);
+    const hashes = this.hashesOf(buffers);
+    const rankOrder = this.ranked?.tube === buffers.tube ? this.ranked.order : undefined;
     const percent = this.shownPercent(buffers);
     // The bounding sphere (cached per buffer) and the rank order and index, all in slices.
     const steps = (function* () {
       yield* sphereSteps(buffers.positions);
-      return yield* fastStrandsIndexSteps(buffers, hashes, percent);
+      return yield* fastStrandsIndexSteps(buffers, hashes, percent, rankOrder);
     })();
     let sliceStart = performance.now();
     let built: FastIndex | undefined;
@@ -113,6 +124,7 @@ export class HairView {
       }
     }
     if (mine !== this.building) return;
+    if (this.ranked?.tube === buffers.tube) this.ranked.order = built.order;
     this.swap(buffers, hashes, built);
   }
 

@@ -114,8 +114,9 @@ export interface FastIndex extends Partial<RankedIndex> {
  * rank order, and either the segment index over every point, when `percent` shows enough strands to draw the
  * buffers themselves, or the shown strands gathered with their room to grow (no colours: setStrandColors).
  */
-export function* fastStrandsIndexSteps(buffers: StrandBuffers, hashes: Float32Array, percent = 100): Generator<void, FastIndex, void> {
-  const order = rankByHash(hashes);
+export function* fastStrandsIndexSteps(buffers: StrandBuffers, hashes: Float32Array, percent = 100, rankOrder?: Uint32Array): Generator<void, FastIndex, void> {
+  // A restyle keeps the strands (the pool hands back the same tube array): their rank order is the same.
+  const order = rankOrder && rankOrder.length === hashes.length ? rankOrder : rankByHash(hashes);
   yield;
   const room = roomFor(percent >= 100 ? order.length : prefixCount(hashes, order, percent));
   if (room < PREFIX_SHARE * order.length) return { order, prefix: yield* gatherRankedPrefixSteps(buffers, order, room, null) };
