@@ -45,6 +45,9 @@ describe('GPU strand expansion', () => {
       hairsPerTube: 600, clump: { count: 9, strength: 0.6 }, frizz: { amplitude: 0.15 }, strays: { percent: 3 },
     } as never));
     expect(stats?.strands).toBe(60 * 600);
+    const display = (stats as unknown as { display: { path: string; transferBytes: number } }).display;
+    expect(display.path).toBe('cpu');  // the shader does not draw yet
+    expect(display.transferBytes).toBeGreaterThan(0);
     const c = await check();
     console.log(`gpuCheck: ${c.points} points, max error ${c.maxError.toExponential(2)} (${(c.maxError / c.diagonal).toExponential(2)} of the diagonal), ` +
       `t ${c.maxTError.toExponential(2)}, ${c.explicitStrands} explicit strands, ${(c.descriptionBytes / 1e6).toFixed(1)} MB of descriptions ` +

@@ -541,6 +541,10 @@ describe('GroomService over the wasm core', () => {
     await service.load(fileSource('many_tubes.obj', bytes));
     const first = await service.groom({ hairsPerTube: 60, seed: 5 }).done;
     const frizzed = await service.groom({ frizz: { amplitude: 0.2 } as never }).done;
+    // What the workers posted: the styled arrays alone (no debug layers, no t, width or per-strand arrays).
+    const b = frizzed.buffers;
+    expect(frizzed.transferBytes).toBe(b.positions.byteLength + b.flags.byteLength + b.clump.byteLength);
+    expect(first.transferBytes).toBeGreaterThan(2 * (frizzed.transferBytes ?? 0));
     // Each tube's t and per-strand arrays are the pool's views of the first merge, not arrays from a worker.
     for (const r of frizzed.tubes) {
       expect(r.buffers?.t.buffer).toBe(first.buffers.t.buffer);

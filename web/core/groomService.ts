@@ -85,6 +85,8 @@ export interface GroomResult {
   buffers: StrandBuffers;
   /** Worker crashes during this job, each naming the tube it was grooming. */
   crashes: Array<{ tube: number; message: string }>;
+  /** Bytes of typed arrays the workers posted for this job (strands, debug layers, descriptions). */
+  transferBytes?: number;
 }
 
 export interface GroomHandlers {

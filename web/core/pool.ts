@@ -171,6 +171,8 @@ interface Job {
   /** Slot → id of its outstanding groom request; a slot leaves the map when its share is finished. */
   requests: Map<number, number>;
   results: Map<number, TubeResult>;
+  /** Bytes of typed arrays posted by the workers for this job, as they arrived. */
+  transferBytes: number;
   /** Tube → the versions of its result's held groups (TubeMessage.strandVersions). */
   strandVersions: Map<number, StrandVersions>;
   /** Slot → index into its share before which every tube has a result (nextPending's cursor). */
@@ -314,7 +316,7 @@ class Pool implements GroomService {
       reject = rej;
     });
     const job: Job = {
-      jobId, params, expansion: options.expansion === true, handlers, total: 0, shares: new Map(), requests: new Map(), results: new Map(), strandVersions: new Map(), cursors: new Map(), crashes: [],
+      jobId, params, expansion: options.expansion === true, handlers, total: 0, shares: new Map(), requests: new Map(), results: new Map(), transferBytes: 0, strandVersions: new Map(), cursors: new Map(), crashes: [],
       started: now(), validated: false, settled: false, resolve, reject,
     };
     this.job = job;
@@ -475,6 +477,7 @@ class Pool implements GroomService {
           this.validated(job);
           if (message.result.debug && message.debugVersion) this.debugHeld.set(message.result.tube, message.debugVersion);
           const tube = message.result.tube;
+          job.transferBytes += postedBytes(message.result);
           if (!this.fillHeld(message.result, message.omitted ?? [], message.strandVersions)) {
             this.deliver(job, { tube, stats: failedTubeStats(tube, 'internal', `tube ${tube}: its worker left out strand arrays the app does not hold; groom again`, this.loaded?.report.tubes[tube]) });
             return;
@@ -820,8 +823,18 @@ class Pool implements GroomService {
         stats: merged.stats,
         buffers: merged.buffers,
         crashes: job.crashes,
+        transferBytes: job.transferBytes,
       }), (error: unknown) => job.reject(error instanceof Error ? error : new Error(String(error))));
   }
+}
+
+/** The bytes of the typed arrays a worker posted in a tube result. */
+function postedBytes(result: TubeResult): number {
+  let n = result.expansion?.byteLength ?? 0;
+  for (const group of [result.buffers, result.debug]) {
+    for (const v of Object.values(group ?? {})) if (ArrayBuffer.isView(v)) n += v.byteLength;
+  }
+  return n;
 }
 
 /** The groomed tubes in tube order with their strand and point counts: equal layouts concatenate alike. */

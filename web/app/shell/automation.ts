@@ -10,6 +10,8 @@
 //       errors: Array<{ tube: number, code: string, message: string }>,  // skipped/failed/crashed tubes
 //       ms: { operators, field, rings, strands, buffers, wall },   // stage ms summed over tubes; wall = request→hair
 //       checksum: string,         // 'fnv1a32:xxxxxxxx', the merged GroomResult.stats.checksum (= CLI --stats)
+//       display: { path: 'gpu'|'cpu', transferBytes },  // how hair is drawn ('cpu': the core's points) and the
+//                                 // bytes the workers posted for this groom
 //     } | null,
 //     ready(): Promise<stats>,    // resolves when the current groom completes (including one a param change or a
 //                                 // mesh being opened started; at startup: the first mesh's groom)

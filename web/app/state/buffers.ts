@@ -77,6 +77,12 @@ export interface AutomationStats {
   checksum: string;
   /** world = origin + scale · (positions, widths); the identity for every ordinary mesh (core/frame.ts). */
   frame: GroomFrame;
+  /**
+   * How the hair reaches the screen: 'cpu' (the core's points, uploaded as they are; the GPU expansion of
+   * docs/method.md §12c is checked by window.hairtubes.gpuCheck but does not draw yet), and the bytes the workers
+   * posted for this groom.
+   */
+  display: { path: 'gpu' | 'cpu'; transferBytes: number };
 }
 
 export function automationStats(result: GroomResult, wallMs: number): AutomationStats {
@@ -103,5 +109,6 @@ export function automationStats(result: GroomResult, wallMs: number): Automation
     ms: { ...sum, buffers: stats.totals.ms.buffers ?? 0, wall: wallMs },
     checksum: stats.checksum,
     frame: frameOf(stats),
+    display: { path: 'cpu', transferBytes: result.transferBytes ?? 0 },
   };
 }
