@@ -138,6 +138,26 @@ describe('CoreSession', () => {
     expect(first.buffers.offsets.length).toBe(401);
   });
 
+  it('run({ leaveOut }) asks after the core ran and leaves those arrays empty; a later reuse copies them again', () => {
+    const s = open();
+    s.loadMesh(fixture('tube_quads.obj'), 'obj');
+    s.setParams({ hairsPerTube: 200 });
+    const full = s.run({ debug: false });
+    let strandsWhenAsked = -1;
+    s.setParams({ frizz: { amplitude: 0.2 } });
+    const left = s.run({ debug: false, leaveOut: () => { strandsWhenAsked = s.counters().strands; return ['t', 'width', 'r']; } });
+    expect(strandsWhenAsked).toBe(s.counters().strands);  // asked after the core's run
+    expect(left.buffers.t).toHaveLength(0);
+    expect(left.buffers.width).toHaveLength(0);
+    expect(left.buffers.r).toHaveLength(0);
+    expect(left.buffers.theta).toEqual(full.buffers.theta);
+    expect(left.buffers.positions).not.toEqual(full.buffers.positions);
+    const again = s.run({ debug: false, reuse: left.buffers });
+    expect(again.buffers.t).toEqual(full.buffers.t);
+    expect(again.buffers.r).toEqual(full.buffers.r);
+    expect(again.buffers.theta).toBe(left.buffers.theta);
+  });
+
   it('run({ reuse }) copies out only the arrays the core rewrote, and the result equals a fresh groom', () => {
     const bytes = fixture('tube_quads.obj');
     const s = open();

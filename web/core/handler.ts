@@ -7,13 +7,13 @@
 // out again only when its rings were rebuilt or the app does not hold their current version.
 import type { LoadResult, TubeResult } from './groomService';
 import { HairtubesError, isHairtubesError } from './errors';
-import type { CoreSession, DebugLayers, RunResult, StrandBuffers } from './session';
+import type { CoreSession, DebugLayers, RunResult } from './session';
 import { transferList } from './session';
 import { failedTubeStats } from './merge';
 import type { GroomRequest, LoadRequest, MainToWorker, Post, WireError } from './protocol';
 import { macrotask } from './macrotask';
 import { vertexNormals } from './normals';
-import { allocateBuffer, HELD_BUFFER_GROUPS, HELD_GROUP_NAMES, type HeldBufferGroup, type StrandVersions } from './strandBuffers';
+import { HELD_BUFFER_GROUPS, HELD_GROUP_NAMES, type HeldBufferGroup, type StrandVersions } from './strandBuffers';
 
 /** What the handler needs of a CoreSession (a fake in tests may implement just this). */
 export type SessionLike = Pick<
@@ -153,16 +153,22 @@ export class Handler {
           if (!s.debugAbortOnTube) throw new HairtubesError('invalid-argument', 'this core cannot abort on request (no debugAbortOnTube)');
           s.debugAbortOnTube(tube);
         }
-        result = tubeResult(tube, s.run({ debug: false, checksum: false }));  // merge.ts hashes the merged positions
+        // After the core ran, before the copy: the held groups the page has in this tube's current version stay in
+        // the heap (merge.ts hashes the merged positions, so no checksum here either).
+        const leaveOut = () => {
+          strandVersions = this.nextStrandVersions(tube, s.counters().strands !== before.strands, current);
+          omitted = heldGroups(strandVersions, message.strandVersions?.[tube]);
+          return omitted.flatMap((g) => HELD_BUFFER_GROUPS[g]);
+        };
+        result = tubeResult(tube, s.run({ debug: false, checksum: false, leaveOut }));
+        if (!result.buffers) {
+          strandVersions = undefined;
+          omitted = [];
+          this.strandVersions.delete(tube);
+        }
         if (message.expansion && result.buffers) {
           if (!s.expansionWords) throw new HairtubesError('invalid-argument', 'this core cannot describe its strands (no expansionWords)');
           result.expansion = s.expansionWords(tube);  // before the debug run below, which leaves the same buffers
-        }
-        if (result.buffers) {
-          strandVersions = this.nextStrandVersions(tube, s.counters().strands !== before.strands, current);
-          omitted = leaveOutHeld(result.buffers, strandVersions, message.strandVersions?.[tube]);
-        } else {
-          this.strandVersions.delete(tube);
         }
         if (s.counters().rings !== ringsBefore || !this.debugVersions.has(tube)) {
           this.debugVersions.set(tube, `${this.nonce}:${++this.versionSeq}`);
@@ -238,16 +244,11 @@ export function toWireError(error: unknown, tube = -1): WireError {
 }
 
 /**
- * Empty the arrays of every held group whose version the app already holds; returns those groups. The pool puts
- * its own copies back before anything reads the result (pool.ts, fillHeld).
+ * The held groups whose version the app already holds: the worker leaves them out, and the pool puts its own
+ * copies back before anything reads the result (pool.ts, fillHeld).
  */
-export function leaveOutHeld(buffers: StrandBuffers, versions: StrandVersions, held: StrandVersions | undefined): HeldBufferGroup[] {
-  if (!held) return [];
-  const omitted = HELD_GROUP_NAMES.filter((g) => held[g] === versions[g]);
-  for (const group of omitted) {
-    for (const name of HELD_BUFFER_GROUPS[group]) (buffers as unknown as Record<string, Float32Array | Uint32Array>)[name] = allocateBuffer(name, 0);
-  }
-  return omitted;
+export function heldGroups(versions: StrandVersions, held: StrandVersions | undefined): HeldBufferGroup[] {
+  return held ? HELD_GROUP_NAMES.filter((g) => held[g] === versions[g]) : [];
 }
 
 /** One tube's result out of a run restricted to that tube (its buffers hold exactly that tube's strands). */

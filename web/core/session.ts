@@ -278,6 +278,11 @@ export interface RunOptions {
    * byte, so callers that hash the merged buffers themselves (the app's workers) or not at all skip it.
    */
   checksum?: boolean;
+  /**
+   * Asked after the core ran and before anything is copied: strand buffers to leave out (returned empty, not
+   * copied out of the heap). The app's worker leaves out the groups the page already holds (handler.ts).
+   */
+  leaveOut?: () => readonly string[];
 }
 
 export class CoreSession {
@@ -344,16 +349,20 @@ export class CoreSession {
     checkStatus(pipeline.run(), 'run');
     const stats = parseReply<GroomStats>(
       options.checksum === false ? pipeline.statsWithoutChecksum() : pipeline.stats(), 'stats');
-    const buffers = this.copyStrandBuffers(pipeline, options.reuse);
+    const buffers = this.copyStrandBuffers(pipeline, options.reuse, new Set(options.leaveOut?.() ?? []));
     const debug = options.debug === false ? emptyDebugLayers() : copyBuffers(pipeline, debugLayerKinds);
     return { stats, buffers, debug };
   }
 
-  private copyStrandBuffers(pipeline: Pipeline, reuse: StrandBuffers | undefined): StrandBuffers {
+  private copyStrandBuffers(pipeline: Pipeline, reuse: StrandBuffers | undefined, leaveOut: ReadonlySet<string>): StrandBuffers {
     const last = reuse !== undefined && this.lastCopy?.buffers === reuse ? this.lastCopy : null;
     const out: Record<string, Float32Array | Uint32Array> = {};
     const versions = new Map<string, { version: number; length: number }>();
     for (const [name, kind] of Object.entries(strandBufferKinds) as Array<[string, BufferKind]>) {
+      if (leaveOut.has(name)) {
+        out[name] = kind === 'f32' ? new Float32Array(0) : new Uint32Array(0);
+        continue;  // not in versions: a later reuse copies it again
+      }
       const version = pipeline.bufferVersion(name as BufferName);
       const held = last?.buffers[name as keyof StrandBuffers];
       const copied = last?.versions.get(name);
