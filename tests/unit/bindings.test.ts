@@ -70,6 +70,7 @@ function sampleArgs(method: string): unknown[] {
     case 'matrixMarket': return [false];
     case 'buffer': return ['positions'];
     case 'bufferVersion': return ['positions'];
+    case 'expansion': return [0];
     case 'debugAbortOnTube': return [-1]; // off: arming it would abort this module (pool.test.ts does, on its own)
     default: return [];
   }
@@ -132,7 +133,7 @@ describe('Pipeline binding matches hairtubes.d.ts', () => {
   it('every method returns the declared type (calls in a valid order)', () => {
     // loadMesh first so the later calls have a mesh; run before the records and buffers.
     const order = ['loadMesh', 'loadIndexed', 'loadMesh', 'setParams', 'params', 'schema', 'setActiveTubes', 'run', 'tubeCount',
-      'report', 'stats', 'statsWithoutChecksum', 'field', 'counters', 'matrixMarket', 'fileVertexMap', 'buffer', 'bufferVersion', 'debugAbortOnTube'];
+      'report', 'stats', 'statsWithoutChecksum', 'field', 'counters', 'matrixMarket', 'fileVertexMap', 'buffer', 'bufferVersion', 'expansion', 'debugAbortOnTube'];
     const declaredNames = new Set(methods.map((m) => m.name));
     for (const name of declaredNames) if (name !== 'delete') expect(order, `add ${name} to this test`).toContain(name);
     for (const name of order) {
@@ -141,6 +142,7 @@ describe('Pipeline binding matches hairtubes.d.ts', () => {
       if (name === 'buffer') expect(value).toBeInstanceOf(Float32Array);
       else checkReturn(m.returns, value);
       if (name === 'bufferVersion') expect(value, 'positions were written by run').toBeGreaterThan(0);
+      if (name === 'expansion') expect((value as Uint32Array)[0], 'one strand set: the groomed tube').toBe(1);
       // Every string reply except Matrix Market text is JSON; the status replies say ok.
       if (typeof value === 'string' && name !== 'matrixMarket') {
         const parsed = JSON.parse(value);
