@@ -665,6 +665,94 @@ void styleDirect(const TubeWork& tw, int s, int P, const float* __restrict p, co
 }
 using DirectFn = void (*)(const TubeWork&, int, int, const float*, const float*, const double*, float*);
 
+// Two doubles, one per strand of a pair, and the IEEE operations of styleDirect lane by lane (no FMA, the same
+// order), so a pair's floats are bit for bit those of its strands styled one at a time. Plain scalars: the
+// compilers pair them well enough (wasm: frizz restyle of the sample at 4000 hairs 213–247 → 173–179 ms), and
+// hand-written f64x2 intrinsics gave other floats than the scalar code in wasm with three frizz harmonics (not
+// understood; the scalar pair gives the same speed and the same floats).
+struct D2 {
+  double a, b;
+};
+inline D2 d2(double a, double b) { return {a, b}; }
+inline D2 d2(double a) { return {a, a}; }
+inline D2 operator+(D2 x, D2 y) { return {x.a + y.a, x.b + y.b}; }
+inline D2 operator-(D2 x, D2 y) { return {x.a - y.a, x.b - y.b}; }
+inline D2 operator*(D2 x, D2 y) { return {x.a * y.a, x.b * y.b}; }
+inline D2 minOf(D2 x, D2 y) { return {std::min(x.a, y.a), std::min(x.b, y.b)}; }
+inline double lane0(D2 x) { return x.a; }
+inline double lane1(D2 x) { return x.b; }
+
+// A noise of a pair: harmonic k's weights of both strands.
+template <int H>
+inline D2 pairNoise(const D2 (&a)[kHarmonics], const D2 (&b)[kHarmonics], const double* row) {
+  D2 v = a[0] * d2(row[0]) + b[0] * d2(row[1]);
+  if (H > 1) v = v + (a[1] * d2(row[2]) + b[1] * d2(row[3]));
+  if (H > 2) v = v + (a[2] * d2(row[4]) + b[2] * d2(row[5]));
+  return v;
+}
+
+// styleDirect for strands s and s + 1 at once (neither a stray): the same arithmetic in the same order per lane.
+template <bool kPull, int kFrizz>
+void styleDirectPair(const TubeWork& tw, int s, int P, const float* __restrict pa, const float* __restrict pb,
+                     const float* __restrict ta, const float* __restrict tb, const double* __restrict ca,
+                     const double* __restrict cb, float* __restrict oa, float* __restrict ob) {
+  D2 a1[kHarmonics], b1[kHarmonics], a2[kHarmonics], b2[kHarmonics];
+  if (kFrizz > 0) {
+    Noise n1a, n2a, n1b, n2b;
+    frizzNoise(tw, s, n1a, n2a);
+    frizzNoise(tw, s + 1, n1b, n2b);
+    for (int k = 0; k < kHarmonics; ++k) {
+      a1[k] = d2(n1a.a[k], n1b.a[k]);
+      b1[k] = d2(n1a.b[k], n1b.b[k]);
+      a2[k] = d2(n2a.a[k], n2b.a[k]);
+      b2[k] = d2(n2a.b[k], n2b.b[k]);
+    }
+  }
+  const Lanes& f = tw.frame;
+  const double *__restrict nx = f[kNx], *__restrict ny = f[kNy], *__restrict nz = f[kNz];
+  const double *__restrict bx = f[kBx], *__restrict by = f[kBy], *__restrict bz = f[kBz];
+  const double *__restrict scale = tw.frizzScale.data(), *__restrict waves = tw.frizzWaves.sc.data();
+  const D2 one = d2(1.0), strength = d2(tw.set.strength);
+  for (int i = 0; i < P; ++i) {
+    double va[2], vb[2];
+    tw.profiles.eval(ta[i], va);
+    tw.profiles.eval(tb[i], vb);
+    D2 x = d2(pa[3 * i], pb[3 * i]), y = d2(pa[3 * i + 1], pb[3 * i + 1]), z = d2(pa[3 * i + 2], pb[3 * i + 2]);
+    if (kPull) {
+      const D2 w = minOf(one, strength * d2(va[0], vb[0]));  // pullWeight
+      x = x + w * (d2(ca[i], cb[i]) - x);
+      y = y + w * (d2(ca[P + i], cb[P + i]) - y);
+      z = z + w * (d2(ca[2 * P + i], cb[2 * P + i]) - z);
+    }
+    if (kFrizz > 0) {
+      const D2 g = d2(scale[i]) * d2(va[1], vb[1]);
+      const double* row = waves + size_t(i) * 2 * kHarmonics;
+      const D2 a = g * pairNoise<kFrizz>(a1, b1, row), b = g * pairNoise<kFrizz>(a2, b2, row);
+      x = x + (a * d2(nx[i]) + b * d2(bx[i]));
+      y = y + (a * d2(ny[i]) + b * d2(by[i]));
+      z = z + (a * d2(nz[i]) + b * d2(bz[i]));
+    }
+    oa[3 * i] = float(lane0(x));
+    oa[3 * i + 1] = float(lane0(y));
+    oa[3 * i + 2] = float(lane0(z));
+    ob[3 * i] = float(lane1(x));
+    ob[3 * i + 1] = float(lane1(y));
+    ob[3 * i + 2] = float(lane1(z));
+  }
+}
+using PairFn = void (*)(const TubeWork&, int, int, const float*, const float*, const float*, const float*,
+                        const double*, const double*, float*, float*);
+
+template <bool kPull>
+PairFn pairFor(int frizzHarmonics) {
+  switch (frizzHarmonics) {
+    case 0: return styleDirectPair<kPull, 0>;
+    case 1: return styleDirectPair<kPull, 1>;
+    case 2: return styleDirectPair<kPull, 2>;
+    default: return styleDirectPair<kPull, 3>;
+  }
+}
+
 template <bool kPull>
 DirectFn directFor(int frizzHarmonics) {
   switch (frizzHarmonics) {
@@ -833,19 +921,28 @@ void styleImpl(const StrandSet& in, const StyleParams& style, uint64_t seed, int
   if (!moves && !anyStray) return;
 
   prepareTube(in, style, taper, anyStray, tw);
-  const DirectFn direct = tw.pull ? directFor<true>(tw.frizz ? tw.frizzWaves.active : 0)
-                                  : directFor<false>(tw.frizz ? tw.frizzWaves.active : 0);
+  const int harmonics = tw.frizz ? tw.frizzWaves.active : 0;
+  const DirectFn direct = tw.pull ? directFor<true>(harmonics) : directFor<false>(harmonics);
+  const PairFn pair = tw.pull ? pairFor<true>(harmonics) : pairFor<false>(harmonics);
   Lanes l;
   l.resize(P, kStrayLanes);
+  auto centreOf = [&](int s) {
+    return tw.pull ? &tw.clumps.centre[size_t(tw.clumps.group[size_t(s)]) * P * 3] : nullptr;
+  };
   for (int s = 0; s < S; ++s) {
     const bool stray = isStray[size_t(s)] != 0;
     if (!moves && !stray) continue;
-    const double* centre = tw.pull ? &tw.clumps.centre[size_t(tw.clumps.group[size_t(s)]) * P * 3] : nullptr;
-    if (stray)
-      styleStray(tw, in, s, centre, l, out);
-    else
-      direct(tw, s, P, &in.positions[size_t(s) * P * 3], &in.t[size_t(s) * P], centre,
+    if (stray) {
+      styleStray(tw, in, s, centreOf(s), l, out);
+    } else if (moves && s + 1 < S && !isStray[size_t(s) + 1]) {  // two strands at once (bit-identical)
+      const size_t a = size_t(s) * P, b = a + size_t(P);
+      pair(tw, s, P, &in.positions[a * 3], &in.positions[b * 3], &in.t[a], &in.t[b], centreOf(s), centreOf(s + 1),
+           out.positions + a * 3, out.positions + b * 3);
+      ++s;
+    } else {
+      direct(tw, s, P, &in.positions[size_t(s) * P * 3], &in.t[size_t(s) * P], centreOf(s),
              out.positions + size_t(s) * P * 3);
+    }
   }
 }
 
