@@ -81,6 +81,23 @@ describe('concatBuffers / mergeTubeResults', () => {
     expect(turns).toBe(40 + Math.ceil((40 * 200 * 450 * 12) / (1 << 20)));
   });
 
+  it('reused arrays stand in for the concatenation, and a given positions hash for hashing them', () => {
+    const results = Array.from({ length: 6 }, (_, t) => okResult(t, 30, 12));
+    const whole = mergeTubeResults(results);
+    const positions = whole.buffers.positions.slice();
+    const t = whole.buffers.t.slice();
+    const hash = fnv1a32(positions);
+    const again = mergeTubeResults(results, { reuse: { positions, t }, positionsHash: hash });
+    expect(again.buffers.positions).toBe(positions);
+    expect(again.buffers.t).toBe(t);
+    expect(again.stats.checksum).toBe(whole.stats.checksum);
+    for (const key of STRAND_BUFFER_NAMES) expect(sameBytes(again.buffers[key], whole.buffers[key]), key).toBe(true);
+    // An array of the wrong length is not used; a hash without reused positions is not trusted.
+    const short = mergeTubeResults(results, { reuse: { t: t.subarray(1) }, positionsHash: 123 });
+    expect(short.buffers.t).not.toBe(t);
+    expect(short.stats.checksum).toBe(whole.stats.checksum);
+  });
+
   it('an FNV-1a over slices is the FNV-1a of the whole', () => {
     const data = new Float32Array(1000).map((_, i) => Math.sin(i) * 100);
     const bytes = new Uint8Array(data.buffer);

@@ -560,8 +560,10 @@ describe('GroomService over the wasm core', () => {
     whole.setParams({ hairsPerTube: 60, seed: 5, frizz: { ...whole.params().frizz, amplitude: 0.2 } });
     const reference = whole.run({ debug: false });
     expect(frizzed.stats.checksum).toBe(reference.stats.checksum);
-    for (const name of ['offsets', 'tube', 'r', 'theta', 'rootUV', 'color', 't', 'width', 'flags'] as const) {
-      expect([...frizzed.buffers[name]], name).toEqual([...reference.buffers[name]]);
+    // positions: merged and hashed as the tubes arrived (the layout is the first merge's)
+    for (const name of ['positions', 'offsets', 'tube', 'r', 'theta', 'rootUV', 'color', 't', 'width', 'flags'] as const) {
+      expect(Buffer.from(frizzed.buffers[name].buffer, frizzed.buffers[name].byteOffset, frizzed.buffers[name].byteLength)
+        .equals(Buffer.from(reference.buffers[name].buffer, reference.buffers[name].byteOffset, reference.buffers[name].byteLength)), name).toBe(true);
     }
     // Strays that change length resend t and width (and only those of the held groups).
     const strays = await service.groom({ strays: { percent: 10, length: 0.5 } as never }).done;

@@ -26,6 +26,11 @@ export interface MergeInfo {
    * changed since); each must have the merged length, else it is concatenated as usual.
    */
   reuse?: Partial<StrandBuffers>;
+  /**
+   * The FNV-1a state after hashing reuse.positions (the pool hashed them as the tubes arrived); only with
+   * reuse.positions, which it must describe.
+   */
+  positionsHash?: number;
 }
 
 export function zeroCounters(): StageCounters {
@@ -152,10 +157,14 @@ function* mergeSteps(results: readonly TubeResult[], info: MergeInfo): Generator
   }
   const buffers = out as unknown as StrandBuffers;
   let hash = FNV1A32_START;
-  const bytes = new Uint8Array(buffers.positions.buffer, buffers.positions.byteOffset, buffers.positions.byteLength);
-  for (let from = 0; from < bytes.length; from += HASH_STEP) {
-    hash = fnv1a32Update(hash, bytes.subarray(from, Math.min(bytes.length, from + HASH_STEP)));
-    yield;
+  if (reused.has('positions') && info.positionsHash !== undefined) {
+    hash = info.positionsHash;
+  } else {
+    const bytes = new Uint8Array(buffers.positions.buffer, buffers.positions.byteOffset, buffers.positions.byteLength);
+    for (let from = 0; from < bytes.length; from += HASH_STEP) {
+      hash = fnv1a32Update(hash, bytes.subarray(from, Math.min(bytes.length, from + HASH_STEP)));
+      yield;
+    }
   }
   const ms = { operators: 0, field: 0, rings: 0, strands: 0, style: 0, segments: 0 };
   let strands = 0;

@@ -31,6 +31,7 @@ import type { GroomParams, GroomParamsPatch, StageCounters, TubeReport } from '.
 import { macrotask } from './macrotask';
 import { failedTubeStats, mergeTubeResultsInSlices, sumCounters, zeroCounters } from './merge';
 import { frameOf } from './frame';
+import { FNV1A32_START, fnv1a32Update } from './checksum';
 import { HELD_BUFFER_GROUPS, HELD_GROUP_NAMES, type StrandBufferName, type StrandVersions } from './strandBuffers';
 import type { StrandBuffers } from './session';
 import type { MainToWorker, WireError, WorkerLike, WorkerToMain } from './protocol';
@@ -173,6 +174,8 @@ interface Job {
   results: Map<number, TubeResult>;
   /** Bytes of typed arrays posted by the workers for this job, as they arrived. */
   transferBytes: number;
+  /** The positions merged and hashed as the tubes arrive, while the layout is the last merge's (null: not). */
+  early: EarlyMerge | null;
   /** Tube → the versions of its result's held groups (TubeMessage.strandVersions). */
   strandVersions: Map<number, StrandVersions>;
   /** Slot → index into its share before which every tube has a result (nextPending's cursor). */
@@ -226,7 +229,7 @@ class Pool implements GroomService {
    */
   private strandHeld = new Map<number, Partial<Record<string, Array<{ version: string; arrays: Partial<Record<StrandBufferName, Float32Array | Uint32Array>> }>>>>();
   /** The last merge's buffers and layout (groomed tubes and their sizes): unchanged held arrays are reused whole. */
-  private lastMerge: { layout: string; buffers: StrandBuffers; versions: Map<number, StrandVersions> } | null = null;
+  private lastMerge: { layout: string; buffers: StrandBuffers; versions: Map<number, StrandVersions>; parts: LayoutPart[] } | null = null;
 
   constructor(options: PoolOptions) {
     const n = options.workers ?? defaultWorkerCount();
@@ -316,7 +319,7 @@ class Pool implements GroomService {
       reject = rej;
     });
     const job: Job = {
-      jobId, params, expansion: options.expansion === true, handlers, total: 0, shares: new Map(), requests: new Map(), results: new Map(), transferBytes: 0, strandVersions: new Map(), cursors: new Map(), crashes: [],
+      jobId, params, expansion: options.expansion === true, handlers, total: 0, shares: new Map(), requests: new Map(), results: new Map(), transferBytes: 0, early: null, strandVersions: new Map(), cursors: new Map(), crashes: [],
       started: now(), validated: false, settled: false, resolve, reject,
     };
     this.job = job;
@@ -483,6 +486,7 @@ class Pool implements GroomService {
             return;
           }
           if (message.strandVersions) job.strandVersions.set(tube, message.strandVersions);
+          if (job.early && !addEarly(job.early, message.result)) job.early = null;
           this.deliver(job, message.result);
         }
         return;
@@ -635,6 +639,7 @@ class Pool implements GroomService {
     const tubeCount = this.source && this.loaded ? this.loaded.tubeCount : 0;
     job.total = tubeCount;
     job.started = now();
+    job.early = this.lastMerge ? startEarlyMerge(this.lastMerge.parts) : null;
     if (!this.assignment) {
       // Fixed for this mesh from here on (warm caches), by the params of its first groom.
       const report = this.loaded?.report.tubes ?? [];
@@ -774,6 +779,7 @@ class Pool implements GroomService {
   }
 
   private failRest(job: Job, slotIndex: number, code: StatusCode | string, message: string): void {
+    job.early = null;  // a tube the layout expected has no strands
     for (const tube of this.remaining(job, slotIndex)) {
       this.deliver(job, { tube, stats: failedTubeStats(tube, code, message, this.loaded?.report.tubes[tube]) });
     }
@@ -810,10 +816,14 @@ class Pool implements GroomService {
     // In slices: a big groom's merge is seconds of work, and the page must keep drawing meanwhile.
     const results = [...job.results.values()];
     const reuse = this.reusable(job, results);
-    mergeTubeResultsInSlices(results, { counters, loadMs: this.loadMs, runMs: now() - job.started, frame: frameOf(this.loaded?.report), warnings: this.loaded?.report.warnings, reuse: reuse.arrays }, { yieldToEventLoop: macrotask })
+    const early = job.early && earlyComplete(job.early, results) ? job.early : null;
+    if (early) {
+      reuse.arrays = { ...reuse.arrays, positions: early.positions };
+    }
+    mergeTubeResultsInSlices(results, { counters, loadMs: this.loadMs, runMs: now() - job.started, frame: frameOf(this.loaded?.report), warnings: this.loaded?.report.warnings, reuse: reuse.arrays, ...(early ? { positionsHash: early.hash } : {}) }, { yieldToEventLoop: macrotask })
       .then((merged) => {
         this.holdMerged(job, merged);
-        this.lastMerge = { layout: reuse.layout, buffers: merged.buffers, versions: job.strandVersions };
+        this.lastMerge = { layout: reuse.layout, buffers: merged.buffers, versions: job.strandVersions, parts: layoutParts(results) };
         return merged;
       })
       .then((merged) => job.resolve({
@@ -826,6 +836,69 @@ class Pool implements GroomService {
         transferBytes: job.transferBytes,
       }), (error: unknown) => job.reject(error instanceof Error ? error : new Error(String(error))));
   }
+}
+
+/** One groomed tube of a merge's layout: its strands and points, in tube order. */
+interface LayoutPart {
+  tube: number;
+  strands: number;
+  points: number;
+}
+
+function layoutParts(results: readonly TubeResult[]): LayoutPart[] {
+  return [...results].sort((a, b) => a.tube - b.tube)
+    .filter((r) => r.stats.status === 'ok' && r.buffers)
+    .map((r) => ({ tube: r.tube, strands: (r.buffers as StrandBuffers).offsets.length - 1, points: (r.buffers as StrandBuffers).positions.length / 3 }));
+}
+
+/**
+ * The merged positions of a restyle that keeps the last merge's layout, copied in as each tube arrives and hashed
+ * over the longest run of arrived tubes from the first, so the merge at the end has neither left to do: the main
+ * thread's share of a restyle then overlaps the workers' (a 92 MB copy and hash for the sample at 4000 hairs).
+ */
+interface EarlyMerge {
+  parts: LayoutPart[];
+  index: Map<number, number>;  // tube → its part
+  pointAt: number[];           // each part's first point
+  arrived: boolean[];
+  positions: Float32Array;
+  hashed: number;              // parts hashed so far (a prefix)
+  hash: number;
+}
+
+function startEarlyMerge(parts: LayoutPart[]): EarlyMerge {
+  const pointAt: number[] = [];
+  let points = 0;
+  for (const p of parts) {
+    pointAt.push(points);
+    points += p.points;
+  }
+  return {
+    parts, index: new Map(parts.map((p, k) => [p.tube, k])), pointAt, arrived: parts.map(() => false),
+    positions: new Float32Array(points * 3), hashed: 0, hash: FNV1A32_START,
+  };
+}
+
+/** Copy an arrived tube in and hash what can be; false when it does not fit the layout (the merge then does it all). */
+function addEarly(e: EarlyMerge, result: TubeResult): boolean {
+  const k = e.index.get(result.tube);
+  const b = result.buffers;
+  if (result.stats.status !== 'ok' || !b) return k === undefined;
+  if (k === undefined || e.arrived[k] || b.positions.length !== e.parts[k].points * 3 || b.offsets.length - 1 !== e.parts[k].strands) return false;
+  e.positions.set(b.positions, e.pointAt[k] * 3);
+  e.arrived[k] = true;
+  while (e.hashed < e.parts.length && e.arrived[e.hashed]) {
+    const from = e.pointAt[e.hashed] * 3;
+    const part = e.positions.subarray(from, from + e.parts[e.hashed].points * 3);
+    e.hash = fnv1a32Update(e.hash, new Uint8Array(part.buffer, part.byteOffset, part.byteLength));
+    e.hashed++;
+  }
+  return true;
+}
+
+/** Every part arrived and hashed, and the job groomed exactly the layout's tubes. */
+function earlyComplete(e: EarlyMerge, results: readonly TubeResult[]): boolean {
+  return e.hashed === e.parts.length && layoutParts(results).length === e.parts.length;
 }
 
 /** The bytes of the typed arrays a worker posted in a tube result. */
