@@ -573,6 +573,10 @@ describe('GroomService over the wasm core', () => {
     const withStrays = whole.run({ debug: false });
     expect([...strays.buffers.t]).toEqual([...withStrays.buffers.t]);
     expect(strays.stats.checksum).toBe(withStrays.stats.checksum);
+    // Strays off again: t goes back to the strands' own (a random drag found it held the strays' t).
+    const plainAgain = await service.groom({ strays: { percent: 0, length: 0.5 } as never }).done;
+    whole.setParams({ strays: { ...whole.params().strays, percent: 0 } });
+    expect([...plainAgain.buffers.t]).toEqual([...whole.run({ debug: false }).buffers.t]);
     // New strands (hairs per tube) resend everything.
     const more = await service.groom({ hairsPerTube: 70 }).done;
     expect(more.buffers.offsets).not.toBe(first.buffers.offsets);
@@ -581,6 +585,65 @@ describe('GroomService over the wasm core', () => {
     expect(more.stats.checksum).toBe(whole.run({ debug: false }).stats.checksum);
     whole.dispose();
   }, 60000);
+
+  it('held groups and the early merge under a random drag: every finished groom equals a one-session groom of its params', async () => {
+    const { service, cores } = await realPool(2);
+    const bytes = fixture('many_tubes.obj');
+    await service.load(fileSource('many_tubes.obj', bytes));
+    const reference = new CoreSession(cores[2]);
+    reference.loadMesh(bytes, 'obj');
+    let params: Record<string, unknown> = {};
+    let compared = 0;
+    for (const start of [12345, 777, 4242]) await drag(start);
+    reference.dispose();
+
+    async function drag(start: number) {
+      let seed = start;
+      const random = () => ((seed = (seed * 1103515245 + 12345) & 0x7fffffff) / 0x7fffffff);
+      // Slider values a drag passes through: style changes (held groups kept), stray length (t resent), hairs (all).
+      const patches = [
+        () => ({ frizz: { amplitude: Math.round(random() * 20) / 100 } }),
+        () => ({ clump: { count: 1 + Math.floor(random() * 6), strength: 0.5 } }),
+        () => ({ strays: { percent: Math.floor(random() * 8), length: random() < 0.5 ? 0 : 0.4 } }),
+        () => ({ hairsPerTube: 40 + 10 * Math.floor(random() * 3) }),
+      ];
+      params = { ...params, hairsPerTube: 50, seed: 3 };
+      const first = await service.groom(params).done;
+      expect(first.cancelled).toBe(false);
+      for (let step = 0; step < 14; step++) {
+        const patch = patches[Math.floor(random() * patches.length)]();
+        params = { ...params, ...patch };
+        const job = service.groom(patch as never);
+        // Now and then the next value arrives before this one finished (the drag supersedes it).
+        if (random() < 0.3) {
+          const next = patches[0]();
+          params = { ...params, ...next };
+          const later = service.groom(next as never);
+          expect((await job.done).cancelled).toBe(true);
+          await compare(await later.done);
+        } else {
+          await compare(await job.done);
+        }
+      }
+      expect(compared).toBeGreaterThanOrEqual(14);
+      compared = 0;
+    }
+
+    async function compare(result: Awaited<ReturnType<typeof service.groom>['done']>) {
+      expect(result.cancelled).toBe(false);
+      const full = { ...reference.params(), ...params } as Record<string, unknown>;
+      for (const key of ['frizz', 'clump', 'strays'] as const) full[key] = { ...(reference.params()[key] as object), ...(params[key] as object ?? {}) };
+      reference.setParams(full);
+      const want = reference.run({ debug: false });
+      expect(result.stats.checksum).toBe(want.stats.checksum);
+      for (const name of ['positions', 'offsets', 'tube', 'r', 'theta', 'rootUV', 'color', 't', 'width', 'flags', 'clump'] as const) {
+        const a = result.buffers[name];
+        const b = want.buffers[name];
+        expect(Buffer.from(a.buffer, a.byteOffset, a.byteLength).equals(Buffer.from(b.buffer, b.byteOffset, b.byteLength)), name).toBe(true);
+      }
+      compared++;
+    }
+  }, 120000);
 
   it('restyles never re-solve eigenvectors; transfer lists hold only copies', async () => {
     const { service, workers, cores } = await realPool(2);

@@ -41,8 +41,11 @@ export class Handler {
   private readonly debugVersions = new Map<number, string>();
   /** The fracture params the current debug versions were made with (sub-tubes and cells are debug layers too). */
   private debugFracture = '';
-  /** Tube → versions of its held strand buffer groups as this worker's core has them (strandBuffers.ts). */
-  private readonly strandVersions = new Map<number, StrandVersions>();
+  /**
+   * Tube → versions of its held strand buffer groups as this worker's core has them (strandBuffers.ts), and
+   * whether its t and width are a stray restyle's (then the next restyle changes them, whatever it is).
+   */
+  private readonly strandVersions = new Map<number, { versions: StrandVersions; restyledTimes: boolean }>();
   private readonly nonce = Math.random().toString(36).slice(2, 10);
   private versionSeq = 0;
 
@@ -200,7 +203,7 @@ export class Handler {
 
   /**
    * The tube's held-group versions after a run: new ones when its strands were rebuilt (or it has none yet);
-   * t and width also whenever strays change length (conservative: any such restyle resends them).
+   * t and width also whenever strays change length or changed them in the run before (back to the plain t).
    */
   private nextStrandVersions(tube: number, rebuilt: boolean, params: ReturnType<SessionLike['params']>): StrandVersions {
     const fresh = () => `${this.nonce}:${++this.versionSeq}`;
@@ -209,8 +212,8 @@ export class Handler {
     const lengthChange = (strays?.percent ?? 0) > 0 && (strays?.length ?? 0) !== 0;
     const next: StrandVersions = !had || rebuilt
       ? { times: fresh(), perStrand: fresh() }
-      : { times: lengthChange ? fresh() : had.times, perStrand: had.perStrand };
-    this.strandVersions.set(tube, next);
+      : { times: lengthChange || had.restyledTimes ? fresh() : had.versions.times, perStrand: had.versions.perStrand };
+    this.strandVersions.set(tube, { versions: next, restyledTimes: lengthChange });
     return next;
   }
 
