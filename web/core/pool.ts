@@ -817,7 +817,7 @@ class Pool implements GroomService {
     const results = [...job.results.values()];
     const reuse = this.reusable(job, results);
     const early = job.early && earlyComplete(job.early, results) ? job.early : null;
-    if (early) {
+    if (early?.positions) {
       reuse.arrays = { ...reuse.arrays, positions: early.positions };
     }
     mergeTubeResultsInSlices(results, { counters, loadMs: this.loadMs, runMs: now() - job.started, frame: frameOf(this.loaded?.report), warnings: this.loaded?.report.warnings, reuse: reuse.arrays, ...(early ? { positionsHash: early.hash } : {}) }, { yieldToEventLoop: macrotask })
@@ -861,7 +861,9 @@ interface EarlyMerge {
   index: Map<number, number>;  // tube → its part
   pointAt: number[];           // each part's first point
   arrived: boolean[];
-  positions: Float32Array;
+  /** Allocated when the first tube fits the layout (a hairs change is off it from the first tube: no 92 MB then). */
+  positions: Float32Array | null;
+  points: number;
   hashed: number;              // parts hashed so far (a prefix)
   hash: number;
 }
@@ -875,7 +877,7 @@ function startEarlyMerge(parts: LayoutPart[]): EarlyMerge {
   }
   return {
     parts, index: new Map(parts.map((p, k) => [p.tube, k])), pointAt, arrived: parts.map(() => false),
-    positions: new Float32Array(points * 3), hashed: 0, hash: FNV1A32_START,
+    positions: null, points, hashed: 0, hash: FNV1A32_START,
   };
 }
 
@@ -885,11 +887,13 @@ function addEarly(e: EarlyMerge, result: TubeResult): boolean {
   const b = result.buffers;
   if (result.stats.status !== 'ok' || !b) return k === undefined;
   if (k === undefined || e.arrived[k] || b.positions.length !== e.parts[k].points * 3 || b.offsets.length - 1 !== e.parts[k].strands) return false;
-  e.positions.set(b.positions, e.pointAt[k] * 3);
+  e.positions ??= new Float32Array(e.points * 3);
+  const positions = e.positions;
+  positions.set(b.positions, e.pointAt[k] * 3);
   e.arrived[k] = true;
   while (e.hashed < e.parts.length && e.arrived[e.hashed]) {
     const from = e.pointAt[e.hashed] * 3;
-    const part = e.positions.subarray(from, from + e.parts[e.hashed].points * 3);
+    const part = positions.subarray(from, from + e.parts[e.hashed].points * 3);
     e.hash = fnv1a32Update(e.hash, new Uint8Array(part.buffer, part.byteOffset, part.byteLength));
     e.hashed++;
   }
@@ -898,7 +902,7 @@ function addEarly(e: EarlyMerge, result: TubeResult): boolean {
 
 /** Every part arrived and hashed, and the job groomed exactly the layout's tubes. */
 function earlyComplete(e: EarlyMerge, results: readonly TubeResult[]): boolean {
-  return e.hashed === e.parts.length && layoutParts(results).length === e.parts.length;
+  return e.positions !== null && e.hashed === e.parts.length && layoutParts(results).length === e.parts.length;
 }
 
 /** The bytes of the typed arrays a worker posted in a tube result. */
