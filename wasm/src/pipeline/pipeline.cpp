@@ -38,6 +38,12 @@ double msSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
+// The style stage's random stream of a tube's strand set k: each tip path of a branching tube draws its own (path 0
+// is the tube's own).
+int styleStream(int tubeId, size_t k) {
+  return k == 0 ? tubeId : int((uint32_t(tubeId) * 2654435761u ^ uint32_t(k)) & 0x7fffffffu);
+}
+
 uint64_t fnv1a64(const void* data, size_t bytes, uint64_t h = 0xcbf29ce484222325ull) {
   const auto* p = static_cast<const unsigned char*>(data);
   for (size_t i = 0; i < bytes; ++i) {
@@ -699,10 +705,7 @@ void Pipeline::Impl::rebuildBuffers() {
         out.flags = b.flags.data() + strandAt;
         out.clump = b.clump.data() + strandAt;
         out.copyTimes = writeTimes;
-        // Each tip path of a branching tube draws its own random streams (path 0 is the tube's own).
-        const int stream =
-            k == 0 ? t.tube.id : int((uint32_t(t.tube.id) * 2654435761u ^ uint32_t(k)) & 0x7fffffffu);
-        styleStrandsInto(s, params.style, params.strands.seed, stream, frameRootWidth(),
+        styleStrandsInto(s, params.style, params.strands.seed, styleStream(t.tube.id, k), frameRootWidth(),
                          params.strands.taper, out);
         for (size_t i = 0; i < S; ++i) t.strays += (out.flags[i] & kStrandStray) ? 1 : 0;
       }
@@ -740,11 +743,10 @@ std::vector<TubeExpansion> Pipeline::describeExpansion(int tubeId) const {
     const std::vector<const StrandSet*> sets = t.strandSets();
     for (size_t k = 0; k < sets.size(); ++k) {
       const StrandSet& s = *sets[k];
-      const int stream = k == 0 ? t.tube.id : int((uint32_t(t.tube.id) * 2654435761u ^ uint32_t(k)) & 0x7fffffffu);
       out.emplace_back();
-      hairtubes::describeExpansion(s, m.params.style, m.params.strands.seed, stream, m.frameRootWidth(), m.params.strands.taper,
-                        m.buffers.positions.data() + pointAt * 3, m.buffers.t.data() + pointAt,
-                        m.buffers.width.data() + pointAt, out.back());
+      hairtubes::describeExpansion(s, m.params.style, m.params.strands.seed, styleStream(t.tube.id, k),
+                                   m.frameRootWidth(), m.params.strands.taper, m.buffers.positions.data() + pointAt * 3,
+                                   m.buffers.t.data() + pointAt, m.buffers.width.data() + pointAt, out.back());
       pointAt += size_t(s.strands) * size_t(s.pointsPerStrand);
     }
     break;

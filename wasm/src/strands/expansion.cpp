@@ -7,7 +7,6 @@
 #include <cmath>
 #include <cstring>
 
-#include "hairtubes/detmath.h"
 
 namespace hairtubes {
 namespace {
@@ -52,14 +51,8 @@ size_t TubeExpansion::bytes() const {
 
 const std::vector<float>& expansionPhaseTable() {
   static const std::vector<float> table = [] {
-    std::vector<float> t(size_t(kExpansionPhaseSteps) * 2);
-    for (int j = 0; j < kExpansionPhaseSteps; ++j) {
-      double s, c;
-      det::sincos(det::kTwoPi * j / double(kExpansionPhaseSteps), s, c);
-      t[size_t(j) * 2] = float(c);
-      t[size_t(j) * 2 + 1] = float(s);
-    }
-    return t;
+    const double* phases = frizzPhaseTable();  // the style stage's own, as floats
+    return std::vector<float>(phases, phases + size_t(kExpansionPhaseSteps) * 2);
   }();
   return table;
 }

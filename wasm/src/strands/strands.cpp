@@ -56,6 +56,35 @@ void catmullRomWeights(double s, double w[4]) {
   w[3] = 0.5 * (-s2 + s3);
 }
 
+// One strand's ring-resolution lanes (x, y, z of N samples each, `src`) upsampled into P-point lanes (`dst`): ring
+// points kept exactly, U−1 uniform Catmull–Rom points between (ends mirrored, or wrapped); inserted(k, x) may move
+// the point inserted after ring sample k (projection onto the surface). cw: the weights per insert.
+template <class Inserted>
+void upsampleLanes(const double* src, int N, int U, int P, bool periodic, const double* cw, double* dst,
+                   Inserted inserted) {
+  for (int k = 0; k < (periodic ? N : N - 1); ++k) {
+    const int k0m = periodic ? (k + N - 1) % N : k - 1, k2 = (k + 1) % N, k3 = periodic ? (k + 2) % N : k + 2;
+    double p0[3], p1[3], p2[3], p3[3];
+    for (int c = 0; c < 3; ++c) {
+      const double* lane = src + size_t(c) * N;
+      p1[c] = lane[k];
+      p2[c] = lane[k2];
+      p0[c] = (periodic || k > 0) ? lane[k0m] : 2 * p1[c] - p2[c];
+      p3[c] = (periodic || k + 2 < N) ? lane[k3] : 2 * p2[c] - p1[c];
+      dst[size_t(c) * P + size_t(k) * U] = p1[c];
+    }
+    for (int q = 1; q < U; ++q) {
+      const double* w = &cw[size_t(q - 1) * 4];
+      Vec3 x;
+      for (int c = 0; c < 3; ++c) x[c] = w[0] * p0[c] + w[1] * p1[c] + w[2] * p2[c] + w[3] * p3[c];
+      inserted(k, x);
+      for (int c = 0; c < 3; ++c) dst[size_t(c) * P + size_t(k) * U + q] = x[c];
+    }
+  }
+  if (!periodic)
+    for (int c = 0; c < 3; ++c) dst[size_t(c) * P + size_t(P) - 1] = src[size_t(c) * N + size_t(N) - 1];
+}
+
 // A card ring's arc by cumulative length, for inner card strands (§7).
 struct ArcTable {
   const Ring* ring = nullptr;
@@ -371,26 +400,14 @@ void buildStrandsImpl(StrandSet& out, const PolyMesh& mesh, const RingSet& ringS
     blend.piece.assign(size_t(S), 0u);
     for (int j = 0; j < n; ++j) {
       const double* o = &outerLanes[size_t(j) * 3 * N];
-      float* dst = &piece.ringStrands[size_t(j) * size_t(P) * 3];
-      for (int k = 0; k < N; ++k) {
-        const bool last = k + 1 == N && !periodic;
-        for (int q = 0; q < (last ? 1 : U); ++q) {
-          const size_t i = size_t(k) * U + size_t(q);
-          for (int c = 0; c < 3; ++c) {
-            const double* lane = o + size_t(c) * N;
-            double x = lane[k];
-            if (q > 0) {
-              const int k0m = periodic ? (k + N - 1) % N : k - 1, k2 = (k + 1) % N, k3 = periodic ? (k + 2) % N : k + 2;
-              const double p1 = lane[k], p2 = lane[k2];
-              const double p0 = (periodic || k > 0) ? lane[k0m] : 2 * p1 - p2;
-              const double p3 = (periodic || k + 2 < N) ? lane[k3] : 2 * p2 - p1;
-              const double* w = &cw[size_t(q - 1) * 4];
-              x = w[0] * p0 + w[1] * p1 + w[2] * p2 + w[3] * p3;
-            }
-            dst[i * 3 + size_t(c)] = float(x);
-          }
-        }
+      const double* lanes = o;  // U = 1: the ring points are the strand's points
+      if (U > 1) {
+        upsampleLanes(o, N, U, P, periodic, cw.data(), pointLanes.data(), [](int, Vec3&) {});
+        lanes = pointLanes.data();
       }
+      float* dst = &piece.ringStrands[size_t(j) * size_t(P) * 3];
+      for (int i = 0; i < P; ++i)
+        for (int c = 0; c < 3; ++c) dst[size_t(i) * 3 + size_t(c)] = float(lanes[size_t(c) * P + size_t(i)]);
     }
   }
   for (int s = 0; s < S; ++s) {
@@ -451,33 +468,13 @@ void buildStrandsImpl(StrandSet& out, const PolyMesh& mesh, const RingSet& ringS
     // Upsample: ring points kept exactly, U−1 uniform Catmull–Rom points between (ends mirrored).
     if (U > 1) {
       const bool projectHere = (isOuter || cardArcs) && projectInserted;
-      for (int k = 0; k < (periodic ? N : N - 1); ++k) {
-        const int k0m = periodic ? (k + N - 1) % N : k - 1, k2 = (k + 1) % N, k3 = periodic ? (k + 2) % N : k + 2;
-        double p0[3], p1[3], p2[3], p3[3];
-        for (int c = 0; c < 3; ++c) {
-          const double* lane = rx + size_t(c) * N;
-          p1[c] = lane[k];
-          p2[c] = lane[k2];
-          p0[c] = (periodic || k > 0) ? lane[k0m] : 2 * p1[c] - p2[c];
-          p3[c] = (periodic || k + 2 < N) ? lane[k3] : 2 * p2[c] - p1[c];
-          pointLanes[size_t(c) * P + size_t(k) * U] = p1[c];
-        }
-        for (int q = 1; q < U; ++q) {
-          const double* w = &cw[size_t(q - 1) * 4];
-          Vec3 x;
-          for (int c = 0; c < 3; ++c) x[c] = w[0] * p0[c] + w[1] * p1[c] + w[2] * p2[c] + w[3] * p3[c];
-          if (projectHere) {
-            const int64_t fc = isOuter ? face[size_t(j) * N + k] : innerFace[size_t(k)];
-            if (fc >= 0) {
-              const SurfaceHit h = closestSurfacePointNear(mesh, adjacency, x, uint32_t(fc));
-              if (h.found) x = h.position;
-            }
-          }
-          for (int c = 0; c < 3; ++c) pointLanes[size_t(c) * P + size_t(k) * U + q] = x[c];
-        }
-      }
-      if (!periodic)
-        for (int c = 0; c < 3; ++c) pointLanes[size_t(c) * P + size_t(P) - 1] = rx[size_t(c) * N + size_t(N) - 1];
+      upsampleLanes(rx, N, U, P, periodic, cw.data(), pointLanes.data(), [&](int k, Vec3& x) {
+        if (!projectHere) return;
+        const int64_t fc = isOuter ? face[size_t(j) * N + k] : innerFace[size_t(k)];
+        if (fc < 0) return;
+        const SurfaceHit h = closestSurfacePointNear(mesh, adjacency, x, uint32_t(fc));
+        if (h.found) x = h.position;
+      });
     }
 
     // t by arc length (§8): segment lengths (vectorised), then their running sum.

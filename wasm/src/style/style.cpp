@@ -252,8 +252,10 @@ void buildHarmonics(int P, double periods, Harmonics& h) {
   while (h.active < kHarmonics && h.fade[h.active] > 0) ++h.active;
 }
 
+}  // namespace
+
 // (cos, sin) of 2π·j/2^kPhaseBits: built once, by det::sincos, so both builds share it.
-const double* phaseTable() {
+const double* frizzPhaseTable() {
   static const std::vector<double> table = [] {
     std::vector<double> t(size_t(2) << kPhaseBits);
     for (int j = 0; j < (1 << kPhaseBits); ++j)
@@ -262,6 +264,8 @@ const double* phaseTable() {
   }();
   return table.data();
 }
+
+namespace {
 
 struct Noise {
   double a[kHarmonics] = {0, 0, 0}, b[kHarmonics] = {0, 0, 0};
@@ -281,7 +285,7 @@ struct Noise {
 
 // One draw: per harmonic a phase (10 bits) and a weight (0.5 + u)/k (u on 8 bits), normalised so |n| ≤ scale.
 Noise drawNoise(Rng& rng, const Harmonics& h, double scale) {
-  const double* phases = phaseTable();
+  const double* phases = frizzPhaseTable();
   const uint64_t bits = rng.next();
   double w[kHarmonics], sum = 0;
   for (int k = 0; k < kHarmonics; ++k) {
