@@ -4,19 +4,8 @@
 // Run by scripts/e2e.sh, which serves the built app and sets HAIRTUBES_E2E_URL.
 import type { Browser, Page } from 'playwright-core';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
+import type { GpuCheck } from '../../web/app/shell/automation';
 import { appUrl, launchChromium } from './browser';
-
-interface GpuCheck {
-  points: number;
-  strands: number;
-  explicitStrands: number;
-  maxError: number;
-  maxTError: number;
-  diagonal: number;
-  descriptionBytes: number;
-  strandBytes: number;
-  ms: number;
-}
 
 describe('GPU strand expansion', () => {
   let browser: Browser;
@@ -38,16 +27,15 @@ describe('GPU strand expansion', () => {
     await browser?.close();
   });
 
-  const check = () => page.evaluate(() => (window.hairtubes as unknown as { gpuCheck(): Promise<GpuCheck> }).gpuCheck());
+  const check = (): Promise<GpuCheck> => page.evaluate(() => window.hairtubes!.gpuCheck());
 
   it('a million points with clump, frizz and strays: the shader gives the core\'s strands', async () => {
     const stats = await page.evaluate(() => window.hairtubes?.setParams({
       hairsPerTube: 600, clump: { count: 9, strength: 0.6 }, frizz: { amplitude: 0.15 }, strays: { percent: 3 },
     } as never));
     expect(stats?.strands).toBe(60 * 600);
-    const display = (stats as unknown as { display: { path: string; transferBytes: number } }).display;
-    expect(display.path).toBe('cpu');  // the shader does not draw yet
-    expect(display.transferBytes).toBeGreaterThan(0);
+    expect(stats?.display.path).toBe('cpu');  // the shader does not draw yet
+    expect(stats?.display.transferBytes).toBeGreaterThan(0);
     const c = await check();
     console.log(`gpuCheck: ${c.points} points, max error ${c.maxError.toExponential(2)} (${(c.maxError / c.diagonal).toExponential(2)} of the diagonal), ` +
       `t ${c.maxTError.toExponential(2)}, ${c.explicitStrands} explicit strands, ${(c.descriptionBytes / 1e6).toFixed(1)} MB of descriptions ` +

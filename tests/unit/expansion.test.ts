@@ -1,6 +1,6 @@
 // Strands as data through the wasm core (docs/method.md §12c): each tube's packed description, read by
-// web/core/expansion.ts and expanded by its reference expander, gives the core's own strands; the worker handler
-// sends the descriptions when a groom asks for them; damaged words are refused.
+// web/core/expansion.ts and expanded by the reference expander (support/expandStrand.ts), gives the core's own
+// strands; the worker handler sends the descriptions when a groom asks for them; damaged words are refused.
 import { readFileSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
 import { afterEach, beforeAll, describe, expect, it } from 'vitest';
@@ -9,8 +9,9 @@ import { CoreSession, type HairtubesCore } from '../../web/core/session';
 import { Handler } from '../../web/core/handler';
 import type { TubeResult } from '../../web/core/groomService';
 import {
-  EXPANSION_MAGIC, SOURCE_EXPLICIT, expandStrand, phaseTable, readExpansion, readTubeExpansions, type TubeExpansion,
+  EXPANSION_MAGIC, SOURCE_EXPLICIT, phaseTable, readExpansion, readTubeExpansions, type TubeExpansion,
 } from '../../web/core/expansion';
+import { expandStrand } from './support/expandStrand';
 
 const fixture = (name: string) => new Uint8Array(readFileSync(fileURLToPath(new URL(`../../build/fixtures/${name}`, import.meta.url))));
 

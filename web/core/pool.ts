@@ -229,7 +229,7 @@ class Pool implements GroomService {
    */
   private strandHeld = new Map<number, Partial<Record<string, Array<{ version: string; arrays: Partial<Record<StrandBufferName, Float32Array | Uint32Array>> }>>>>();
   /** The last merge's buffers and layout (groomed tubes and their sizes): unchanged held arrays are reused whole. */
-  private lastMerge: { layout: string; buffers: StrandBuffers; versions: Map<number, StrandVersions>; parts: LayoutPart[] } | null = null;
+  private lastMerge: { parts: LayoutPart[]; buffers: StrandBuffers; versions: Map<number, StrandVersions> } | null = null;
 
   constructor(options: PoolOptions) {
     const n = options.workers ?? defaultWorkerCount();
@@ -736,21 +736,19 @@ class Pool implements GroomService {
    * the layout is the same: the merge keeps those arrays as they are (no copy), and the viewer sees the same
    * offsets and tube arrays.
    */
-  private reusable(job: Job, results: readonly TubeResult[]): { layout: string; arrays: Partial<StrandBuffers> } {
-    const layout = mergeLayout(results);
+  private reusable(job: Job, parts: readonly LayoutPart[]): Partial<StrandBuffers> {
     const arrays: Partial<Record<StrandBufferName, Float32Array | Uint32Array>> = {};
     const last = this.lastMerge;
-    const groomed = results.filter((r) => r.stats.status === 'ok' && r.buffers);
-    if (!last || last.layout !== layout || groomed.length === 0) return { layout, arrays: {} };
+    if (!last || parts.length === 0 || !sameLayout(last.parts, parts)) return {};
     for (const group of HELD_GROUP_NAMES) {
       const same = (tube: number) => {
         const now = job.strandVersions.get(tube)?.[group];
         return now !== undefined && now === last.versions.get(tube)?.[group];
       };
-      if (!groomed.every((r) => same(r.tube))) continue;
+      if (!parts.every((p) => same(p.tube))) continue;
       for (const name of HELD_BUFFER_GROUPS[group]) arrays[name] = last.buffers[name];
     }
-    return { layout, arrays: arrays as Partial<StrandBuffers> };
+    return arrays as Partial<StrandBuffers>;
   }
 
   private held(tubes: number[]): Record<number, string> {
@@ -815,15 +813,14 @@ class Pool implements GroomService {
     const counters = sumCounters([this.retiredCounters, ...this.slots.map((s) => s.counters)]);
     // In slices: a big groom's merge is seconds of work, and the page must keep drawing meanwhile.
     const results = [...job.results.values()];
-    const reuse = this.reusable(job, results);
-    const early = job.early && earlyComplete(job.early, results) ? job.early : null;
-    if (early?.positions) {
-      reuse.arrays = { ...reuse.arrays, positions: early.positions };
-    }
-    mergeTubeResultsInSlices(results, { counters, loadMs: this.loadMs, runMs: now() - job.started, frame: frameOf(this.loaded?.report), warnings: this.loaded?.report.warnings, reuse: reuse.arrays, ...(early ? { positionsHash: early.hash } : {}) }, { yieldToEventLoop: macrotask })
+    const parts = layoutParts(results);
+    const reuse = this.reusable(job, parts);
+    const early = job.early?.positions && earlyComplete(job.early, parts) ? job.early : null;
+    if (early?.positions) reuse.positions = early.positions;
+    mergeTubeResultsInSlices(results, { counters, loadMs: this.loadMs, runMs: now() - job.started, frame: frameOf(this.loaded?.report), warnings: this.loaded?.report.warnings, reuse, ...(early ? { positionsHash: early.hash } : {}) }, { yieldToEventLoop: macrotask })
       .then((merged) => {
         this.holdMerged(job, merged);
-        this.lastMerge = { layout: reuse.layout, buffers: merged.buffers, versions: job.strandVersions, parts: layoutParts(results) };
+        this.lastMerge = { parts, buffers: merged.buffers, versions: job.strandVersions };
         return merged;
       })
       .then((merged) => job.resolve({
@@ -901,8 +898,13 @@ function addEarly(e: EarlyMerge, result: TubeResult): boolean {
 }
 
 /** Every part arrived and hashed, and the job groomed exactly the layout's tubes. */
-function earlyComplete(e: EarlyMerge, results: readonly TubeResult[]): boolean {
-  return e.positions !== null && e.hashed === e.parts.length && layoutParts(results).length === e.parts.length;
+function earlyComplete(e: EarlyMerge, parts: readonly LayoutPart[]): boolean {
+  return e.hashed === e.parts.length && sameLayout(e.parts, parts);
+}
+
+/** The same groomed tubes with the same sizes, in order: equal layouts concatenate alike. */
+function sameLayout(a: readonly LayoutPart[], b: readonly LayoutPart[]): boolean {
+  return a.length === b.length && a.every((p, k) => p.tube === b[k].tube && p.strands === b[k].strands && p.points === b[k].points);
 }
 
 /** The bytes of the typed arrays a worker posted in a tube result. */
@@ -912,13 +914,6 @@ function postedBytes(result: TubeResult): number {
     for (const v of Object.values(group ?? {})) if (ArrayBuffer.isView(v)) n += v.byteLength;
   }
   return n;
-}
-
-/** The groomed tubes in tube order with their strand and point counts: equal layouts concatenate alike. */
-function mergeLayout(results: readonly TubeResult[]): string {
-  return [...results].sort((a, b) => a.tube - b.tube)
-    .filter((r) => r.stats.status === 'ok' && r.buffers)
-    .map((r) => `${r.tube}:${(r.buffers as StrandBuffers).offsets.length}:${(r.buffers as StrandBuffers).positions.length}`).join(',');
 }
 
 function copySource(source: MeshSource): MeshSource {

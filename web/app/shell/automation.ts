@@ -179,7 +179,7 @@ export function createAutomation(actions: AppActions, { state, controller, educa
             hi[k % 3] = Math.max(hi[k % 3], want);
           }
           for (let k = 0; k < gpu.t.length; k++) check.maxTError = Math.max(check.maxTError, Math.abs(gpu.t[k] - cpu.t[at + k]));
-          for (let s = 0; s < e.strands; s++) if (e.recordInts[s * 8 + 2] === -3) check.explicitStrands++;
+          check.explicitStrands += e.explicitStrands.length;
           check.points += e.strands * e.points;
           check.strands += e.strands;
           at += e.strands * e.points;
