@@ -1,6 +1,7 @@
 // The compact description of a tube's strands (expansion.h, docs/method.md §12): expanding it gives the groom's
 // own strands, within float rounding, for every kind of tube and style; explicit strands are exactly the core's.
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -247,6 +248,186 @@ TEST(Expansion, FrizzPhaseTableIsTheUnitCircle) {
   for (int j = 0; j < kExpansionPhaseSteps; ++j) {
     EXPECT_NEAR(t[size_t(j) * 2], std::cos(2 * M_PI * j / kExpansionPhaseSteps), 1e-7);
     EXPECT_NEAR(t[size_t(j) * 2 + 1], std::sin(2 * M_PI * j / kExpansionPhaseSteps), 1e-7);
+  }
+}
+
+// --- The deferred style (Pipeline::setStyleDeferred, docs/method.md §12c) -------------------------------------------
+
+// Two bent tubes, a card, a ring tube and a fork, apart.
+PolyMesh mixedGroom() {
+  auto moved = [](PolyMesh m, const Vec3& by) {
+    for (Vec3& v : m.positions) v += by;
+    return m;
+  };
+  return tubegen::merge({bentTubes(), moved(tubegen::makeCard(0.8, 3, 6, 30, 0.6), Vec3(6, 0, 0)),
+                         moved(tubegen::makeTorus(2.0, 0.4, 16, 48), Vec3(0, 9, 0)),
+                         moved(tubegen::makeSkinTree(tubegen::skinFork(true)), Vec3(-6, 0, 0))});
+}
+
+// Every tube's descriptions, packed, one after another.
+std::vector<uint32_t> allWords(const Pipeline& p) {
+  std::vector<uint32_t> words;
+  for (size_t id = 0; id < p.tubeCount(); ++id)
+    for (const TubeExpansion& e : p.describeExpansion(int(id))) packExpansion(e, words);
+  return words;
+}
+
+std::string checksumOf(const Pipeline& p) {
+  return nlohmann::json::parse(p.statsJson())["checksum"].get<std::string>();
+}
+
+template <class T>
+bool sameBits(const std::vector<T>& a, const std::vector<T>& b) {
+  return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
+}
+
+// Every strand buffer, bit for bit.
+void expectSameBuffers(const StrandBuffers& a, const StrandBuffers& b, const std::string& what) {
+  EXPECT_TRUE(sameBits(a.positions, b.positions)) << what << ": positions";
+  EXPECT_TRUE(sameBits(a.t, b.t)) << what << ": t";
+  EXPECT_TRUE(sameBits(a.width, b.width)) << what << ": width";
+  EXPECT_TRUE(sameBits(a.flags, b.flags)) << what << ": flags";
+  EXPECT_TRUE(sameBits(a.clump, b.clump)) << what << ": clump";
+  EXPECT_TRUE(sameBits(a.offsets, b.offsets)) << what << ": offsets";
+  EXPECT_TRUE(sameBits(a.tube, b.tube)) << what << ": tube";
+  EXPECT_TRUE(sameBits(a.r, b.r) && sameBits(a.theta, b.theta)) << what << ": r, theta";
+}
+
+struct DeferralCase {
+  std::string name;
+  GroomParams params;
+};
+
+std::vector<DeferralCase> deferralCases() {
+  std::vector<DeferralCase> cases;
+  GroomParams all = styled(baseParams());
+  all.fracture.enabled = true;
+  all.fracture.cells = 4;
+  cases.push_back({"clump, frizz, strays with a length change, fracture", all});
+  GroomParams sameLength = all;
+  sameLength.style.strays.length = 0;
+  cases.push_back({"strays of the same length", sameLength});
+  GroomParams projected = styled(baseParams());
+  projected.strands.upsample = 3;
+  projected.strands.project = true;  // projected outer strands: their own points
+  cases.push_back({"projected outer strands", projected});
+  GroomParams straysOnly = baseParams();
+  straysOnly.style.strays.percent = 8;
+  straysOnly.strands.upsample = 2;
+  straysOnly.strands.project = true;
+  cases.push_back({"strays only (nothing else moves)", straysOnly});
+  GroomParams frizzOnly = baseParams();
+  frizzOnly.style.frizz.amplitude = 0.2;
+  cases.push_back({"frizz only", frizzOnly});
+  GroomParams off = baseParams();
+  off.strands.upsample = 2;
+  off.strands.project = true;
+  cases.push_back({"style off", off});
+  return cases;
+}
+
+TEST(Expansion, DeferredStyleDescribesTheSameWordsAndAFullRunAfterItIsExact) {
+  const PolyMesh mesh = mixedGroom();
+  for (const DeferralCase& c : deferralCases()) {
+    SCOPED_TRACE(c.name);
+    Pipeline full;
+    ASSERT_TRUE(full.loadPolyMesh(mesh).ok() && full.setParams(c.params).ok() && full.run().ok());
+    ASSERT_EQ(full.tubeCount(), 5u);
+    for (const Status& st : full.tubeStatuses()) EXPECT_TRUE(st.ok()) << st.message;
+    const std::vector<uint32_t> words = allWords(full);
+    const std::string checksum = checksumOf(full);
+    ASSERT_EQ(checksum.rfind("fnv1a32:", 0), 0u);
+
+    Pipeline p;
+    ASSERT_TRUE(p.loadPolyMesh(mesh).ok() && p.setParams(c.params).ok());
+    p.setStyleDeferred(true);
+    ASSERT_TRUE(p.run().ok());
+    const StrandBuffers& d = p.buffers();
+    const StrandBuffers& f = full.buffers();
+    EXPECT_EQ(allWords(p), words) << "the same description, byte for byte";
+    EXPECT_EQ(checksumOf(p), "") << "deferred positions are not hashed";
+    EXPECT_EQ(nlohmann::json::parse(p.statsJsonWithoutChecksum())["checksum"], "");
+    EXPECT_TRUE(sameBits(d.flags, f.flags) && sameBits(d.clump, f.clump)) << "flags and clump as a full run's";
+    EXPECT_TRUE(sameBits(d.t, f.t) && sameBits(d.width, f.width)) << "t and width as a full run's";
+    ASSERT_EQ(d.positions.size(), f.positions.size());
+    // The positions of the explicit strands are the full run's; the others were not even copied (a fresh
+    // pipeline's buffer holds the zeros it was sized with).
+    size_t strandAt = 0, explicitStrands = 0, skipped = 0;
+    for (size_t id = 0; id < p.tubeCount(); ++id)
+      for (const TubeExpansion& e : p.describeExpansion(int(id)))
+        for (int s = 0; s < e.strands; ++s, ++strandAt) {
+          const size_t at = size_t(d.offsets[strandAt]) * 3, n = size_t(e.points) * 3;
+          const bool isExplicit = e.records[size_t(s)].source == ExpansionRecord::kExplicit;
+          const bool zero = std::all_of(d.positions.begin() + ptrdiff_t(at), d.positions.begin() + ptrdiff_t(at + n),
+                                        [](float v) { return v == 0.0f; });
+          if (isExplicit) {
+            ++explicitStrands;
+            EXPECT_EQ(std::memcmp(&d.positions[at], &f.positions[at], n * sizeof(float)), 0) << "strand " << strandAt;
+          } else {
+            skipped += zero ? 1 : 0;
+          }
+        }
+    EXPECT_EQ(strandAt, d.offsets.size() - 1);
+    EXPECT_GT(explicitStrands, 0u) << "the card at least";
+    EXPECT_LT(explicitStrands, strandAt / 2);
+    EXPECT_EQ(skipped, strandAt - explicitStrands) << "no position of an expanded strand is written";
+
+    // A full run after it rewrites every position (t and width stay: the same), and equals a fresh groom.
+    const uint32_t timesVersion = p.bufferVersion("t"), positionsVersion = p.bufferVersion("positions");
+    p.setStyleDeferred(false);
+    ASSERT_TRUE(p.run().ok());
+    EXPECT_GT(p.bufferVersion("positions"), positionsVersion);
+    EXPECT_EQ(p.bufferVersion("t"), timesVersion);
+    expectSameBuffers(p.buffers(), f, "full after deferred");
+    EXPECT_EQ(checksumOf(p), checksum);
+    EXPECT_EQ(allWords(p), words);
+    // Deferred again after the full run: still the same words and labels; the checksum is withheld again.
+    p.setStyleDeferred(true);
+    ASSERT_TRUE(p.run().ok());
+    EXPECT_EQ(allWords(p), words);
+    EXPECT_EQ(checksumOf(p), "");
+    EXPECT_TRUE(sameBits(p.buffers().t, f.t) && sameBits(p.buffers().flags, f.flags));
+  }
+}
+
+TEST(Expansion, DeferredRestylesDescribeTheNewStyleAndAFullRunCatchesUp) {
+  // As the page will: a full groom, then deferred restyles (frizz, clump, strays), then a full run.
+  const PolyMesh mesh = mixedGroom();
+  GroomParams params = styled(baseParams());
+  params.fracture.enabled = true;
+  params.fracture.cells = 3;
+  Pipeline p;
+  ASSERT_TRUE(p.loadPolyMesh(mesh).ok() && p.setParams(params).ok() && p.run().ok());
+  std::vector<GroomParams> steps;
+  GroomParams q = params;
+  q.style.frizz.amplitude = 0.3;
+  steps.push_back(q);
+  q.style.clump.count = 12;
+  q.style.clump.strength = 0.8;
+  steps.push_back(q);
+  q.style.strays.percent = 9;
+  steps.push_back(q);
+  q.style.strays.length = -0.4;
+  steps.push_back(q);
+  p.setStyleDeferred(true);
+  for (size_t k = 0; k < steps.size(); ++k) {
+    SCOPED_TRACE("restyle " + std::to_string(k));
+    Pipeline fresh;
+    ASSERT_TRUE(fresh.loadPolyMesh(mesh).ok() && fresh.setParams(steps[k]).ok() && fresh.run().ok());
+    ASSERT_TRUE(p.setParams(steps[k]).ok());
+    ASSERT_TRUE(p.run().ok());
+    EXPECT_EQ(allWords(p), allWords(fresh));
+    EXPECT_TRUE(sameBits(p.buffers().flags, fresh.buffers().flags));
+    EXPECT_TRUE(sameBits(p.buffers().clump, fresh.buffers().clump));
+    EXPECT_TRUE(sameBits(p.buffers().t, fresh.buffers().t));
+    EXPECT_TRUE(sameBits(p.buffers().width, fresh.buffers().width));
+    EXPECT_EQ(checksumOf(p), "");
+    if (k + 1 == steps.size()) {
+      p.setStyleDeferred(false);
+      ASSERT_TRUE(p.run().ok());
+      expectSameBuffers(p.buffers(), fresh.buffers(), "the full run after the restyles");
+      EXPECT_EQ(checksumOf(p), checksumOf(fresh));
+    }
   }
 }
 

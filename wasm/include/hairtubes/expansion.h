@@ -69,6 +69,18 @@ struct TubeExpansion {
 // (cos, sin) of 2π·j/1024, j < 1024: the frizz phase table (the shader's uniform).
 const std::vector<float>& expansionPhaseTable();
 
+// Whether a strand set is described as blends: its StrandBlend is complete (a source, r, θ and piece for every
+// strand; 1 to 256 pieces, each with its ring strands and axis, their offsets exact in a float). When it is not
+// (cards, a fracture the blend does not cover), every strand of the set is explicit.
+bool describableAsBlends(const StrandSet& in);
+
+// The strands a description carries as explicit points, mask[s] = 1: the one rule shared by describeExpansion and
+// the deferred style (StrandOutput::explicitOnly, which styles the positions of these strands only). Every strand
+// of a set that is not describableAsBlends; otherwise the strands whose blend source is StrandBlend::kOwnPoints,
+// the strays (`strays`, ascending, as chooseStrays gives them) and the strands whose clump group does not fit the
+// record's 24 bits (`group`: per strand, or null when the style records no clump groups — no clump pull).
+std::vector<char> explicitStrandMask(const StrandSet& in, const std::vector<int>& strays, const int* group);
+
 // Describe a strand set and its styled output (what styleStrandsInto wrote for it with the same arguments).
 // false when the set is not made of blends (StrandBlend empty: cards, fracture): then every strand is explicit,
 // which `out` still describes correctly.

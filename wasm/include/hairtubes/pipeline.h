@@ -103,6 +103,16 @@ class Pipeline {
   // Restrict grooming to these tube ids (a worker of a pool grooms its share); empty = all tubes.
   void setActiveTubes(std::vector<int> ids);
 
+  // Deferred style (default off; stateful, like setActiveTubes): for a restyle that the page draws from the
+  // expansion descriptions on the GPU, where running the whole CPU style pass would be the cost (~250 ms at
+  // 240,000 strands). With it on, run() writes flags, clump, t and width as always, but styled positions only for
+  // the strands describeExpansion carries as explicit points (explicitStrandMask, expansion.h: strays, own-point
+  // strands, every strand of a set not made of blends); every other position in buffers() is unspecified.
+  // describeExpansion gives the same words as after a full run. While the positions are deferred, statsJson()
+  // does not hash them: its "checksum" is "" (as statsJsonWithoutChecksum). The next run with it off rewrites
+  // every position (the style's buffer key holds the deferral).
+  void setStyleDeferred(bool deferred);
+
   // Bring every active tube up to date. Returns Ok when the groom ran, even if some tubes failed (their
   // statuses are in tubeStatuses() and stats); an error only when there is no mesh.
   Status run();

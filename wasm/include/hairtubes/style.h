@@ -70,6 +70,12 @@ struct StrandOutput {
   // false: t and width already hold the input's (the pipeline's buffers from an earlier restyle), so they are
   // not copied again; only strays that change length write there, and then the caller passes true.
   bool copyTimes = true;
+  // true: positions are written only for the strands a description carries as explicit points
+  // (explicitStrandMask, expansion.h: strays, own-point strands, every strand of a set not made of blends); every
+  // other strand's positions are left as they were, neither styled nor copied. flags, clump, t and width are
+  // written as always. For a preview that expands the rest from the description on the GPU (the pipeline's
+  // setStyleDeferred).
+  bool explicitOnly = false;
 };
 
 // Style `in` into `out`. `seed` and `tubeId` select the random streams; `rootWidth` and `taper` recompute the

@@ -266,6 +266,8 @@ void Pipeline::setActiveTubes(std::vector<int> ids) {
   impl_->active = std::move(ids);
 }
 
+void Pipeline::setStyleDeferred(bool deferred) { impl_->styleDeferred = deferred; }
+
 bool Pipeline::Impl::shapeTube(TubeState& t) {
   using clock = std::chrono::steady_clock;
   const int id = t.tube.id;
@@ -375,8 +377,7 @@ void Pipeline::Impl::strandTube(TubeState& t) {
     t.strandsKey = sk;
     t.styleKey.clear();
   }
-  const std::string stk = keys.style;
-  if (stk != t.styleKey) buffersStale = true;  // styled while the buffers are assembled
+  if (styleBufferKey() != t.styleKey) buffersStale = true;  // styled while the buffers are assembled
   if (params.geodesic) updateGeodesic(t);
   t.status = Status::success();
   t.groomed = true;
@@ -479,6 +480,7 @@ Status Pipeline::Impl::releaseAfterOutOfMemory(size_t groomed, size_t total) {
     }
   }
   buffers = StrandBuffers{};
+  positionsDeferred = false;
   for (auto* g : {&positionsGroup, &timesGroup, &perStrandGroup}) g->invalidate();
   buffersStale = true;
   return Status::error(StatusCode::ResourceLimit,
@@ -548,7 +550,7 @@ void Pipeline::Impl::strandBranching(TubeState& t) {
     t.branchKey = keys.strands;
     t.styleKey.clear();
   }
-  if (keys.style != t.styleKey) buffersStale = true;
+  if (styleBufferKey() != t.styleKey) buffersStale = true;
   t.status = Status::success();
   t.groomed = true;
 }
@@ -663,13 +665,14 @@ void Pipeline::Impl::rebuildBuffers() {
     points += t.pointCount();
     layout += std::to_string(t.tube.id) + ":" + std::to_string(t.strandsGeneration) + ",";
   }
-  const std::string stk = keys.style;
+  const std::string stk = styleBufferKey();
   // t and width differ from the strands' own only on strays that change length (style.h).
   const bool lengthChange = params.style.strays.percent > 0 && params.style.strays.length != 0;
   const bool writePositions = positionsGroup.refresh(layout + "|" + stk);
-  const bool writeTimes = timesGroup.refresh(layout + "|" + (lengthChange ? stk : "plain"));
+  const bool writeTimes = timesGroup.refresh(layout + "|" + (lengthChange ? keys.style : "plain"));
   const bool writePerStrand = perStrandGroup.refresh(layout);
   if (writePositions) {  // flags and clump (stray and clump labels) come with the styled positions
+    positionsDeferred = styleDeferred;
     b.positions.resize(points * 3);
     b.flags.resize(strands);
     b.clump.resize(strands);
@@ -705,6 +708,7 @@ void Pipeline::Impl::rebuildBuffers() {
         out.flags = b.flags.data() + strandAt;
         out.clump = b.clump.data() + strandAt;
         out.copyTimes = writeTimes;
+        out.explicitOnly = styleDeferred;
         styleStrandsInto(s, params.style, params.strands.seed, styleStream(t.tube.id, k), frameRootWidth(),
                          params.strands.taper, out);
         for (size_t i = 0; i < S; ++i) t.strays += (out.flags[i] & kStrandStray) ? 1 : 0;

@@ -114,6 +114,11 @@ struct Pipeline::Impl {
     return s;
   }
   std::vector<int> active;  // empty = all
+  // Pipeline::setStyleDeferred; positionsDeferred: the buffers' positions were last written deferred (only the
+  // explicit strands' are exact, so the stats do not hash them).
+  bool styleDeferred = false, positionsDeferred = false;
+  // The style's part of the styled group's key (t.styleKey): the style params, and the deferral.
+  std::string styleBufferKey() const { return styleDeferred ? keys.style + "|deferred" : keys.style; }
   double loadMs = 0, buffersMs = 0, runMs = 0;
 
   StrandBuffers buffers;

@@ -207,7 +207,8 @@ std::string Pipeline::statsRecord(bool withChecksum) const {
                      {"buffers", m.buffersMs},
                      {"run", m.runMs}}}};
   out["warnings"] = m.hasMesh ? m.clean.mesh.warnings : std::vector<std::string>();  // as in the report
-  out["checksum"] = withChecksum ? checksumString(m.buffers.positions) : std::string();
+  // Deferred positions (setStyleDeferred) are partly unspecified: no hash of them.
+  out["checksum"] = withChecksum && !m.positionsDeferred ? checksumString(m.buffers.positions) : std::string();
   out["frame"] = frameJson(m.frame);
   out["counters"] = json::parse(countersToJson(m.counters));
   return out.dump();

@@ -57,14 +57,8 @@ const std::vector<float>& expansionPhaseTable() {
   return table;
 }
 
-bool describeExpansion(const StrandSet& in, const StyleParams& style, uint64_t seed, int tubeId, double rootWidth,
-                       const Ramp& taper, const float* styledPositions, const float* styledT,
-                       const float* styledWidth, TubeExpansion& out) {
-  out = TubeExpansion{};
+bool describableAsBlends(const StrandSet& in) {
   const int S = std::max(0, in.strands), P = std::max(0, in.pointsPerStrand);
-  out.strands = S;
-  out.points = P;
-  out.periodic = S > 0 && in.flags.size() == size_t(S) && (in.flags[0] & kStrandPeriodic) != 0;
   const StrandBlend& b = in.blend;
   bool blends = !b.pieces.empty() && b.pieces.size() <= 256 && b.source.size() == size_t(S) &&
                 b.r.size() == size_t(S) && b.theta.size() == size_t(S) && b.piece.size() == size_t(S);
@@ -76,9 +70,37 @@ bool describeExpansion(const StrandSet& in, const StyleParams& style, uint64_t s
   }
   blends = blends && ringFloats < (size_t(1) << 24);  // offsets are exact in a float
   for (size_t s = 0; blends && s < size_t(S); ++s) blends = b.piece[s] < b.pieces.size();
+  return blends;
+}
+
+std::vector<char> explicitStrandMask(const StrandSet& in, const std::vector<int>& strays, const int* group) {
+  const int S = std::max(0, in.strands);
+  if (!describableAsBlends(in)) return std::vector<char>(size_t(S), 1);
+  std::vector<char> mask(size_t(S), 0);
+  for (int s = 0; s < S; ++s) {
+    if (in.blend.source[size_t(s)] == StrandBlend::kOwnPoints) mask[size_t(s)] = 1;
+    if (group && uint32_t(group[s]) >= (1u << 24)) mask[size_t(s)] = 1;  // more clump groups than the word holds
+  }
+  for (int s : strays)
+    if (s >= 0 && s < S) mask[size_t(s)] = 1;
+  return mask;
+}
+
+bool describeExpansion(const StrandSet& in, const StyleParams& style, uint64_t seed, int tubeId, double rootWidth,
+                       const Ramp& taper, const float* styledPositions, const float* styledT,
+                       const float* styledWidth, TubeExpansion& out) {
+  out = TubeExpansion{};
+  const int S = std::max(0, in.strands), P = std::max(0, in.pointsPerStrand);
+  out.strands = S;
+  out.points = P;
+  out.periodic = S > 0 && in.flags.size() == size_t(S) && (in.flags[0] & kStrandPeriodic) != 0;
+  const StrandBlend& b = in.blend;
+  const bool blends = describableAsBlends(in);
   out.records.resize(size_t(S));
-  std::vector<char> isExplicit(size_t(S), blends ? 0 : 1);
+  std::vector<char> isExplicit;
   if (blends) {
+    size_t ringFloats = 0;
+    for (const StrandBlend::Piece& piece : b.pieces) ringFloats += piece.ringStrands.size();
     out.ringStrands.reserve(ringFloats);
     out.axis.reserve(b.pieces.size() * size_t(P) * 3);
     for (const StrandBlend::Piece& piece : b.pieces) {
@@ -97,14 +119,20 @@ bool describeExpansion(const StrandSet& in, const StyleParams& style, uint64_t s
       rec.r = b.r[size_t(s)];
       rec.theta = b.theta[size_t(s)];
       rec.source = b.source[size_t(s)];
-      if (rec.source == StrandBlend::kOwnPoints) isExplicit[size_t(s)] = 1;
     }
-    for (int s : describeStyle(in, style, seed, tubeId, out)) isExplicit[size_t(s)] = 1;
+    const std::vector<int> strays = describeStyle(in, style, seed, tubeId, out);  // fills groups (pull) and draws
+    std::vector<int> group;
+    if (out.pull) {
+      group.resize(size_t(S));
+      for (int s = 0; s < S; ++s) group[size_t(s)] = int(out.records[size_t(s)].group);
+    }
+    isExplicit = explicitStrandMask(in, strays, out.pull ? group.data() : nullptr);
     for (int s = 0; s < S; ++s) {
       ExpansionRecord& rec = out.records[size_t(s)];
-      if (rec.group >= (1u << 24)) isExplicit[size_t(s)] = 1;  // more clump groups than the word holds
       rec.group = (rec.group & 0xFFFFFFu) | (b.piece[size_t(s)] << 24);
     }
+  } else {
+    isExplicit = explicitStrandMask(in, {}, nullptr);  // every strand
   }
   for (int s = 0; s < S; ++s) {
     if (!isExplicit[size_t(s)]) continue;

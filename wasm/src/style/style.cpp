@@ -64,10 +64,20 @@ void copyArray(T* dst, size_t n, const std::vector<T>& src) {
   if (k < n) std::memset(dst + k, 0, (n - k) * sizeof(T));
 }
 
+// The positions of the strands mask[s] != 0 only (explicitOnly).
+void copyMaskedPositions(const StrandSet& in, const std::vector<char>& mask, float* out) {
+  const size_t P = size_t(in.pointsPerStrand);
+  for (size_t s = 0; s < mask.size(); ++s)
+    if (mask[s]) std::memcpy(out + s * P * 3, &in.positions[s * P * 3], P * 3 * sizeof(float));
+}
+
 void plainCopy(const StrandSet& in, const StrandOutput& out) {
   const size_t S = in.strands > 0 ? size_t(in.strands) : 0;
   const size_t SP = S * size_t(std::max(0, in.pointsPerStrand));
-  copyArray(out.positions, SP * 3, in.positions);
+  if (out.explicitOnly && out.positions && consistent(in))
+    copyMaskedPositions(in, explicitStrandMask(in, {}, nullptr), out.positions);  // style off: no strays, groups
+  else
+    copyArray(out.positions, SP * 3, in.positions);
   if (out.copyTimes) {
     copyArray(out.t, SP, in.t);
     copyArray(out.width, SP, in.width);
@@ -912,11 +922,16 @@ void styleImpl(const StrandSet& in, const StyleParams& style, uint64_t seed, int
     std::memcpy(out.t, in.t.data(), SP * sizeof(float));
     std::memcpy(out.width, in.width.data(), SP * sizeof(float));
   }
-  if (!moves) std::memcpy(out.positions, in.positions.data(), SP * 3 * sizeof(float));
 
   std::vector<char> isStray(size_t(S), 0);
   for (int s : strays) isStray[size_t(s)] = 1;
   if (tw.set.clumps > 0) assignClumps(in, tw.set.clumps, seed, tubeId, tw.clumps);
+  // explicitOnly: the strands the description carries as points, by its own rule (strays among them).
+  std::vector<char> only;
+  if (out.explicitOnly) only = explicitStrandMask(in, strays, tw.pull ? tw.clumps.group.data() : nullptr);
+  auto wanted = [&](int s) { return only.empty() || only[size_t(s)] != 0; };
+  if (!moves && only.empty()) std::memcpy(out.positions, in.positions.data(), SP * 3 * sizeof(float));
+  if (!moves && !only.empty()) copyMaskedPositions(in, only, out.positions);  // strays are restyled below
   for (int s = 0; s < S; ++s) {
     out.flags[s] = (in.flags[size_t(s)] & ~uint32_t(kStrandStray)) | (isStray[size_t(s)] ? kStrandStray : 0u);
     out.clump[s] = tw.set.clumps > 0 ? in.clump[size_t(s)] * uint32_t(tw.set.clumps) + tw.clumps.index[size_t(s)]
@@ -935,10 +950,10 @@ void styleImpl(const StrandSet& in, const StyleParams& style, uint64_t seed, int
   };
   for (int s = 0; s < S; ++s) {
     const bool stray = isStray[size_t(s)] != 0;
-    if (!moves && !stray) continue;
+    if ((!moves && !stray) || !wanted(s)) continue;
     if (stray) {
       styleStray(tw, in, s, centreOf(s), l, out);
-    } else if (moves && s + 1 < S && !isStray[size_t(s) + 1]) {  // two strands at once (bit-identical)
+    } else if (moves && s + 1 < S && !isStray[size_t(s) + 1] && wanted(s + 1)) {  // two at once (bit-identical)
       const size_t a = size_t(s) * P, b = a + size_t(P);
       pair(tw, s, P, &in.positions[a * 3], &in.positions[b * 3], &in.t[a], &in.t[b], centreOf(s), centreOf(s + 1),
            out.positions + a * 3, out.positions + b * 3);
