@@ -71,6 +71,7 @@ function sampleArgs(method: string): unknown[] {
     case 'buffer': return ['positions'];
     case 'bufferVersion': return ['positions'];
     case 'expansion': return [0];
+    case 'setStyleDeferred': return [false]; // off: the calls after it read the full buffers
     case 'debugAbortOnTube': return [-1]; // off: arming it would abort this module (pool.test.ts does, on its own)
     default: return [];
   }
@@ -132,7 +133,7 @@ describe('Pipeline binding matches hairtubes.d.ts', () => {
 
   it('every method returns the declared type (calls in a valid order)', () => {
     // loadMesh first so the later calls have a mesh; run before the records and buffers.
-    const order = ['loadMesh', 'loadIndexed', 'loadMesh', 'setParams', 'params', 'schema', 'setActiveTubes', 'run', 'tubeCount',
+    const order = ['loadMesh', 'loadIndexed', 'loadMesh', 'setParams', 'params', 'schema', 'setActiveTubes', 'setStyleDeferred', 'run', 'tubeCount',
       'report', 'stats', 'statsWithoutChecksum', 'field', 'counters', 'matrixMarket', 'fileVertexMap', 'buffer', 'bufferVersion', 'expansion', 'debugAbortOnTube'];
     const declaredNames = new Set(methods.map((m) => m.name));
     for (const name of declaredNames) if (name !== 'delete') expect(order, `add ${name} to this test`).toContain(name);

@@ -133,6 +133,65 @@ describe('expansion descriptions from the wasm core', () => {
     expect(results[0].expansion).toBeUndefined();
   });
 
+  it('run({ deferStyle: true }) gives the same words, leaves positions out, and a full run after it is exact', () => {
+    const sameBytes = (a: ArrayBufferView, b: ArrayBufferView) =>
+      a.byteLength === b.byteLength &&
+      Buffer.from(a.buffer, a.byteOffset, a.byteLength).equals(Buffer.from(b.buffer, b.byteOffset, b.byteLength));
+    for (const [file, hairs] of [['sample_groom.obj', 300], ['fork_irregular.obj', 200], ['card_irregular.obj', 200]] as const) {
+      const params = {
+        hairsPerTube: hairs, clump: { count: 9, strength: 0.7 } as never, frizz: { amplitude: 0.12 } as never,
+        strays: { percent: 4, length: 0.3 } as never, fracture: { enabled: file === 'sample_groom.obj', cells: 3 } as never,
+      };
+      const full = open(file);
+      full.setParams(params);
+      const fullRun = full.run({ debug: false });
+      const tubes = [...Array(full.tubeCount()).keys()];
+      const words = tubes.map((t) => full.expansionWords(t));
+      expect(words.some((w) => w.length > 0), file).toBe(true);
+
+      const s = open(file);
+      s.setParams(params);
+      const deferred = s.run({ debug: false, deferStyle: true });
+      expect(deferred.buffers.positions, file).toHaveLength(0);
+      expect(deferred.stats.checksum, file).toBe('');
+      for (const name of ['t', 'width', 'flags', 'clump', 'offsets'] as const)
+        expect(sameBytes(deferred.buffers[name], fullRun.buffers[name]), `${file}: ${name}`).toBe(true);
+      for (const t of tubes) expect(sameBytes(s.expansionWords(t), words[t]), `${file}: tube ${t}`).toBe(true);
+
+      // The next full run copies positions again (they were not held), keeps what did not move, and is exact.
+      const after = s.run({ debug: false, reuse: deferred.buffers });
+      expect(sameBytes(after.buffers.positions, fullRun.buffers.positions), file).toBe(true);
+      expect(after.stats.checksum, file).toBe(fullRun.stats.checksum);
+      expect(after.stats.checksum, file).toMatch(/^fnv1a32:/);
+      expect(after.buffers.t, `${file}: t reused`).toBe(deferred.buffers.t);
+      for (const t of tubes) expect(sameBytes(s.expansionWords(t), words[t]), `${file}: tube ${t} after`).toBe(true);
+    }
+  });
+
+  it('deferred restyles one tube at a time, as a worker runs them, describe what a fresh session does', () => {
+    const s = open('sample_groom.obj');
+    s.setParams({ hairsPerTube: 200, clump: { count: 6, strength: 0.5 } as never, strays: { percent: 3 } as never });
+    for (const tube of [0, 1, 2]) {
+      s.setActiveTubes([tube]);
+      s.run({ debug: false, checksum: false });
+    }
+    for (const patch of [{ frizz: { amplitude: 0.2 } }, { clump: { count: 11, strength: 0.8 } }, { strays: { percent: 7, length: -0.3 } }]) {
+      s.setParams(patch as never);
+      const fresh = open('sample_groom.obj');
+      fresh.setParams(s.params());
+      for (const tube of [0, 1, 2]) {
+        s.setActiveTubes([tube]);
+        fresh.setActiveTubes([tube]);
+        const got = s.run({ debug: false, deferStyle: true });
+        const want = fresh.run({ debug: false });
+        expect(got.buffers.positions).toHaveLength(0);
+        expect(got.buffers.flags).toEqual(want.buffers.flags);
+        expect(got.buffers.t).toEqual(want.buffers.t);
+        expect(s.expansionWords(tube)).toEqual(fresh.expansionWords(tube));
+      }
+    }
+  });
+
   it('damaged words are refused with a reason', () => {
     const s = open('tube_bent_tapered.obj');
     s.setParams({ hairsPerTube: 100 });

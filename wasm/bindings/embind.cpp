@@ -119,6 +119,10 @@ class PipelineBinding {
     });
   }
 
+  // Pipeline::setStyleDeferred: the next runs write styled positions only for the description's explicit
+  // strands (the rest is expanded on the GPU); stats() then has "checksum": "".
+  void setStyleDeferred(bool deferred) { pipeline_.setStyleDeferred(deferred); }
+
   std::string run() {
     if (abortOnTube_ >= 0 && grooms(abortOnTube_)) std::abort();
     return guarded([&] { return statusJson(pipeline_.run()); });
@@ -238,6 +242,7 @@ EMSCRIPTEN_BINDINGS(hairtubes) {
       .function("params", &PipelineBinding::params)
       .function("schema", &PipelineBinding::schema)
       .function("setActiveTubes", &PipelineBinding::setActiveTubes)
+      .function("setStyleDeferred", &PipelineBinding::setStyleDeferred)
       .function("run", &PipelineBinding::run)
       .function("tubeCount", &PipelineBinding::tubeCount)
       .function("report", &PipelineBinding::report)

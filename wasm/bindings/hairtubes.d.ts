@@ -43,6 +43,13 @@ export interface Pipeline {
   schema(): string;
   /** JSON array of tube ids this pipeline grooms ([] = all). */
   setActiveTubes(idsJson: string): string;
+  /**
+   * Deferred style (default false; kept across runs): run() writes flags, clump, t and width as always, but styled
+   * positions only for the strands the expansion descriptions carry as explicit points; every other position is
+   * unspecified (a GPU preview expands it from expansion()). stats() then has "checksum": "". Turning it off makes
+   * the next run rewrite every position.
+   */
+  setStyleDeferred(deferred: boolean): void;
   /** Bring the groom up to date; per-tube failures are in stats(), not in this status. */
   run(): string;
   tubeCount(): number;

@@ -283,12 +283,23 @@ export interface RunOptions {
    * copied out of the heap). The app's worker leaves out the groups the page already holds (handler.ts).
    */
   leaveOut?: () => readonly string[];
+  /**
+   * Deferred style (default false), for a restyle the page draws from the expansion descriptions on the GPU
+   * (expansionWords): the core styles only the strands the descriptions carry as explicit points, not the whole
+   * CPU style pass (docs/method.md §12c). flags, clump, t and width are exact as always; `positions` comes back as
+   * an empty Float32Array (the core's are partly stale, never copied) and is not held for `reuse`, so the next run
+   * copies it again; stats.checksum is "". Kept in the core between runs: the session tells it only on a change.
+   * A later run without it rewrites every position.
+   */
+  deferStyle?: boolean;
 }
 
 export class CoreSession {
   private pipeline: Pipeline | null;
   /** The last run's strand buffers and the version of each array when it was copied (RunOptions.reuse). */
   private lastCopy: { buffers: StrandBuffers; versions: Map<string, { version: number; length: number }> } | null = null;
+  /** What this session last told the core's setStyleDeferred (the core starts with false). */
+  private styleDeferred = false;
 
   constructor(readonly core: HairtubesCore) {
     this.pipeline = new core.Pipeline();
@@ -346,10 +357,17 @@ export class CoreSession {
   /** Bring the groom up to date and copy its results out. Per-tube failures are in stats, not thrown. */
   run(options: RunOptions = {}): RunResult {
     const pipeline = this.live();
+    const deferStyle = options.deferStyle === true;
+    if (deferStyle !== this.styleDeferred) {
+      pipeline.setStyleDeferred(deferStyle);
+      this.styleDeferred = deferStyle;
+    }
     checkStatus(pipeline.run(), 'run');
     const stats = parseReply<GroomStats>(
       options.checksum === false ? pipeline.statsWithoutChecksum() : pipeline.stats(), 'stats');
-    const buffers = this.copyStrandBuffers(pipeline, options.reuse, new Set(options.leaveOut?.() ?? []));
+    const leaveOut = new Set(options.leaveOut?.() ?? []);
+    if (deferStyle) leaveOut.add('positions');  // partly stale in the core: neither copied nor held
+    const buffers = this.copyStrandBuffers(pipeline, options.reuse, leaveOut);
     const debug = options.debug === false ? emptyDebugLayers() : copyBuffers(pipeline, debugLayerKinds);
     return { stats, buffers, debug };
   }
