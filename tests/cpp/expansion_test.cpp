@@ -431,4 +431,63 @@ TEST(Expansion, DeferredRestylesDescribeTheNewStyleAndAFullRunCatchesUp) {
   }
 }
 
+// The style pass's memo (StrandOutput::keep) stands in for computing the strays and clump groups again: the
+// description is the same word for word, with and without it, deferred or not.
+TEST(Expansion, TheStylePassMemoGivesTheSameWordsAsDescribingFromScratch) {
+  RingSet rings;
+  const int N = 12, n = 16;
+  for (int k = 0; k < N; ++k) {
+    const double a = 0.5 * M_PI * k / (N - 1);
+    const Vec3 c(3 * std::cos(a) - 3, 0, 3 * std::sin(a)), tangent(-std::sin(a), 0, std::cos(a));
+    const Vec3 u = Vec3::UnitY(), v = tangent.cross(u);
+    Ring ring;
+    for (int j = 0; j < n; ++j) {
+      const double b = 2 * M_PI * j / n;
+      ring.points.push_back(c + (0.6 - 0.3 * k / (N - 1)) * (std::cos(b) * u + std::sin(b) * v));
+      ring.centroid += ring.points.back() / double(n);
+    }
+    rings.rings.push_back(ring);
+    rings.medialAxis.push_back(ring.centroid);
+  }
+  StrandParams sp;
+  sp.hairsPerTube = 500;
+  sp.upsample = 2;
+  sp.project = false;  // outer strands are ring strands: only strays are explicit
+  const StrandSet in = buildStrands(PolyMesh{}, rings, sp, 7);
+  ASSERT_TRUE(describableAsBlends(in));
+  std::vector<StyleParams> styles(5);
+  styles[0] = styled(baseParams()).style;
+  styles[1].strays.percent = 6;                  // strays only
+  styles[2].clump.count = 5;                     // clump ids, no pull
+  styles[2].clump.strength = 0;
+  styles[2].frizz.amplitude = 0.2;
+  styles[3].clump.count = 4;                     // pull only
+  // styles[4]: off
+  const size_t S = size_t(in.strands), SP = S * size_t(in.pointsPerStrand);
+  for (size_t k = 0; k < styles.size(); ++k) {
+    for (const bool deferred : {false, true}) {
+      SCOPED_TRACE("style " + std::to_string(k) + (deferred ? " deferred" : ""));
+      std::vector<float> pos(SP * 3), t(SP), w(SP);
+      std::vector<uint32_t> flags(S), clump(S);
+      StyleMemo memo;
+      memo.strays = {1, 2, 3};  // stale: cleared by the pass
+      StrandOutput out{pos.data(), t.data(), w.data(), flags.data(), clump.data()};
+      out.explicitOnly = deferred;
+      out.keep = &memo;
+      styleStrandsInto(in, styles[k], 11, 3, sp.rootWidth, sp.taper, out);
+      EXPECT_EQ(memo.styled, styles[k].active());
+      EXPECT_EQ(memo.strays, chooseStrays(in, styles[k].strays, 11, 3));
+      EXPECT_EQ(memo.group.size(), styles[k].clump.count > 0 ? S : 0u);
+      TubeExpansion a, b;
+      describeExpansion(in, styles[k], 11, 3, sp.rootWidth, sp.taper, pos.data(), t.data(), w.data(), a, &memo);
+      describeExpansion(in, styles[k], 11, 3, sp.rootWidth, sp.taper, pos.data(), t.data(), w.data(), b);
+      std::vector<uint32_t> wa, wb;
+      packExpansion(a, wa);
+      packExpansion(b, wb);
+      EXPECT_EQ(wa, wb);
+      EXPECT_EQ(a.explicitStrands.size(), memo.strays.size());
+    }
+  }
+}
+
 }  // namespace

@@ -83,10 +83,11 @@ std::vector<char> explicitStrandMask(const StrandSet& in, const std::vector<int>
 
 // Describe a strand set and its styled output (what styleStrandsInto wrote for it with the same arguments).
 // false when the set is not made of blends (StrandBlend empty: cards, fracture): then every strand is explicit,
-// which `out` still describes correctly.
+// which `out` still describes correctly. `memo`: what that styleStrandsInto kept (StrandOutput::keep), so the
+// strays and clump groups are not computed again; null computes them (the words are the same either way).
 bool describeExpansion(const StrandSet& in, const StyleParams& style, uint64_t seed, int tubeId, double rootWidth,
                        const Ramp& taper, const float* styledPositions, const float* styledT,
-                       const float* styledWidth, TubeExpansion& out);
+                       const float* styledWidth, TubeExpansion& out, const StyleMemo* memo = nullptr);
 
 // The description as little-endian 32-bit words, the form it crosses to JavaScript in (README "Expansion
 // format"): a header of kExpansionHeaderWords — magic 'HTX1', S, P, pieces, flags (1 periodic, 2 pull, 4 frizz),

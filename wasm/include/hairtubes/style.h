@@ -59,6 +59,20 @@ struct StyleParams {
   bool active() const { return clump.count > 0 || frizz.amplitude > 0 || strays.percent > 0; }
 };
 
+// What styling a strand set computed that describing it needs again (describeStyle): its strays and its clump
+// groups with their centre curves, the two costs of a description (assignClumps and chooseStrays were ~40 % of a
+// deferred restyle of the sample and its descriptions, computed once by each). styleStrandsInto fills the one
+// StrandOutput::keep points to; describeExpansion reads it instead of computing them again. It holds for the same
+// set, style, seed and tube only: the pipeline keeps one per strand set with the style it was made under.
+struct StyleMemo {
+  bool styled = false;         // filled by a style pass (not a plain copy)
+  std::vector<int> strays;     // chooseStrays
+  int clumps = 0;              // the clump count the groups were assigned with; 0: no groups
+  std::vector<int> group;      // per strand: its clump group (cell, clump) in order of first appearance
+  std::vector<double> centre;  // per group: the x, y and z lanes (P each) of its members' mean input points
+  void clear() { *this = StyleMemo{}; }
+};
+
 // Where the styled strand goes: arrays sized like the input set (positions S·P·3, t and width S·P, flags and
 // clump S). The pipeline points these into the concatenated strand buffers, so styling costs no extra copy.
 struct StrandOutput {
@@ -76,6 +90,8 @@ struct StrandOutput {
   // written as always. For a preview that expands the rest from the description on the GPU (the pipeline's
   // setStyleDeferred).
   bool explicitOnly = false;
+  // Non-null: receives what describing this set needs again (StyleMemo); cleared when the set is not styled.
+  StyleMemo* keep = nullptr;
 };
 
 // Style `in` into `out`. `seed` and `tubeId` select the random streams; `rootWidth` and `taper` recompute the
@@ -109,8 +125,10 @@ const double* frizzPhaseTable();
 // The style half of a tube's expansion description (expansion.h): the frame, frizz tables, profile tables and
 // clump centre curves, and per strand (out.records, sized S) the clump group and the two frizz draws. Returns
 // the strays styleStrandsInto would choose with the same arguments (those strands are expanded elsewhere).
+// `memo`: what styleStrandsInto kept for this set with the same arguments (its strays and clump groups are
+// taken from it, not computed again), or null.
 struct TubeExpansion;
 std::vector<int> describeStyle(const StrandSet& in, const StyleParams& style, uint64_t seed, int tubeId,
-                               TubeExpansion& out);
+                               TubeExpansion& out, const StyleMemo* memo = nullptr);
 
 }  // namespace hairtubes

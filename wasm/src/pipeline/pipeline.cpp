@@ -472,6 +472,7 @@ Status Pipeline::Impl::releaseAfterOutOfMemory(size_t groomed, size_t total) {
     t.strandsKey.clear();
     t.branchKey.clear();
     t.styleKey.clear();
+    t.styleMemos = {};
     if (isActive(t.tube.id) && (t.groomed || t.status.ok())) {
       t.groomed = false;
       t.status = Status::error(StatusCode::ResourceLimit,
@@ -692,11 +693,17 @@ void Pipeline::Impl::rebuildBuffers() {
   }
   size_t strandAt = 0, pointAt = 0;
   for (TubeState& t : tubes) {
-    if (!t.groomed) continue;
+    if (!t.groomed) {
+      t.styleMemos.clear();  // restyled when it is groomed again
+      continue;
+    }
     const auto t0 = std::chrono::steady_clock::now();
     t.styleKey = stk;
     const std::vector<const StrandSet*> sets = t.strandSets();
-    if (writePositions) t.strays = 0;
+    if (writePositions) {
+      t.strays = 0;
+      t.styleMemos.resize(sets.size());
+    }
     for (size_t k = 0; k < sets.size(); ++k) {
       const StrandSet& s = *sets[k];
       const size_t S = size_t(s.strands), P = size_t(s.pointsPerStrand);
@@ -709,6 +716,7 @@ void Pipeline::Impl::rebuildBuffers() {
         out.clump = b.clump.data() + strandAt;
         out.copyTimes = writeTimes;
         out.explicitOnly = styleDeferred;
+        out.keep = &t.styleMemos[k];  // describeExpansion reads its strays and clump groups
         styleStrandsInto(s, params.style, params.strands.seed, styleStream(t.tube.id, k), frameRootWidth(),
                          params.strands.taper, out);
         for (size_t i = 0; i < S; ++i) t.strays += (out.flags[i] & kStrandStray) ? 1 : 0;
@@ -745,12 +753,15 @@ std::vector<TubeExpansion> Pipeline::describeExpansion(int tubeId) const {
       continue;
     }
     const std::vector<const StrandSet*> sets = t.strandSets();
+    // The style pass's strays and clump groups, when it ran with the params described.
+    const bool memos = t.styleKey == m.styleBufferKey() && t.styleMemos.size() == sets.size();
     for (size_t k = 0; k < sets.size(); ++k) {
       const StrandSet& s = *sets[k];
       out.emplace_back();
       hairtubes::describeExpansion(s, m.params.style, m.params.strands.seed, styleStream(t.tube.id, k),
                                    m.frameRootWidth(), m.params.strands.taper, m.buffers.positions.data() + pointAt * 3,
-                                   m.buffers.t.data() + pointAt, m.buffers.width.data() + pointAt, out.back());
+                                   m.buffers.t.data() + pointAt, m.buffers.width.data() + pointAt, out.back(),
+                                   memos ? &t.styleMemos[k] : nullptr);
       pointAt += size_t(s.strands) * size_t(s.pointsPerStrand);
     }
     break;

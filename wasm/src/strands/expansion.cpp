@@ -88,7 +88,7 @@ std::vector<char> explicitStrandMask(const StrandSet& in, const std::vector<int>
 
 bool describeExpansion(const StrandSet& in, const StyleParams& style, uint64_t seed, int tubeId, double rootWidth,
                        const Ramp& taper, const float* styledPositions, const float* styledT,
-                       const float* styledWidth, TubeExpansion& out) {
+                       const float* styledWidth, TubeExpansion& out, const StyleMemo* memo) {
   out = TubeExpansion{};
   const int S = std::max(0, in.strands), P = std::max(0, in.pointsPerStrand);
   out.strands = S;
@@ -120,7 +120,7 @@ bool describeExpansion(const StrandSet& in, const StyleParams& style, uint64_t s
       rec.theta = b.theta[size_t(s)];
       rec.source = b.source[size_t(s)];
     }
-    const std::vector<int> strays = describeStyle(in, style, seed, tubeId, out);  // fills groups (pull) and draws
+    const std::vector<int> strays = describeStyle(in, style, seed, tubeId, out, memo);  // groups (pull), draws
     std::vector<int> group;
     if (out.pull) {
       group.resize(size_t(S));

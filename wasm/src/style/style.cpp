@@ -909,7 +909,7 @@ void styleImpl(const StrandSet& in, const StyleParams& style, uint64_t seed, int
   tw.set = sanitize(style);
   tw.pull = tw.set.clumps > 0 && tw.set.strength > 0;
   tw.frizz = tw.set.frizz > 0;
-  const std::vector<int> strays = chooseStrays(in, style.strays, seed, tubeId);
+  std::vector<int> strays = chooseStrays(in, style.strays, seed, tubeId);
   const bool anyStray = !strays.empty();
   tw.lengthChange = anyStray && tw.set.strayLength != 0;
   tw.rootWidth = rootWidth;
@@ -937,7 +937,16 @@ void styleImpl(const StrandSet& in, const StyleParams& style, uint64_t seed, int
     out.clump[s] = tw.set.clumps > 0 ? in.clump[size_t(s)] * uint32_t(tw.set.clumps) + tw.clumps.index[size_t(s)]
                                      : in.clump[size_t(s)];
   }
-  if (!moves && !anyStray) return;
+  // What describing the set needs again, moved out once the pass no longer reads it.
+  auto keep = [&] {
+    if (!out.keep) return;
+    out.keep->styled = true;
+    out.keep->strays = std::move(strays);
+    out.keep->clumps = tw.set.clumps;
+    out.keep->group = std::move(tw.clumps.group);
+    out.keep->centre = std::move(tw.clumps.centre);
+  };
+  if (!moves && !anyStray) return keep();
 
   prepareTube(in, style, taper, anyStray, tw);
   const int harmonics = tw.frizz ? tw.frizzWaves.active : 0;
@@ -963,12 +972,13 @@ void styleImpl(const StrandSet& in, const StyleParams& style, uint64_t seed, int
              out.positions + size_t(s) * P * 3);
     }
   }
+  keep();
 }
 
 }  // namespace
 
 std::vector<int> describeStyle(const StrandSet& in, const StyleParams& style, uint64_t seed, int tubeId,
-                               TubeExpansion& out) {
+                               TubeExpansion& out, const StyleMemo* memo) {
   const int S = in.strands, P = in.pointsPerStrand;
   if (!style.active() || !consistent(in) || S == 0 || out.records.size() != size_t(S)) return {};
   TubeWork tw;
@@ -976,12 +986,18 @@ std::vector<int> describeStyle(const StrandSet& in, const StyleParams& style, ui
   tw.pull = tw.set.clumps > 0 && tw.set.strength > 0;
   tw.frizz = tw.set.frizz > 0;
   tw.frizzStream = tubeStream(seed, kFrizzPurpose, tubeId);
-  std::vector<int> strays = chooseStrays(in, style.strays, seed, tubeId);
+  // The style pass's strays and clump groups when it kept them for these arguments (the same functions' results).
+  const bool kept = memo && memo->styled && memo->clumps == tw.set.clumps &&
+                    (tw.set.clumps == 0 || (memo->group.size() == size_t(S) && P > 0 &&
+                                            memo->centre.size() % (size_t(P) * 3) == 0));
+  std::vector<int> strays = kept ? memo->strays : chooseStrays(in, style.strays, seed, tubeId);
   out.pull = tw.pull;
   out.frizz = tw.frizz;
   out.strength = float(tw.set.strength);
   if (!tw.pull && !tw.frizz) return strays;
-  if (tw.pull) assignClumps(in, tw.set.clumps, seed, tubeId, tw.clumps);
+  if (tw.pull && !kept) assignClumps(in, tw.set.clumps, seed, tubeId, tw.clumps);
+  const std::vector<int>& group = kept ? memo->group : tw.clumps.group;
+  const std::vector<double>& centre = kept ? memo->centre : tw.clumps.centre;
   const Ramp unusedTaper;  // only a stray's length change reads the taper table
   prepareTube(in, style, unusedTaper, false, tw);
   out.profiles.resize(size_t(kRampSteps + 1) * 2);
@@ -1000,16 +1016,16 @@ std::vector<int> describeStyle(const StrandSet& in, const StyleParams& style, ui
     for (int k = 0; k < kHarmonics; ++k) out.fade[k] = float(tw.frizzWaves.fade[k]);
   }
   if (tw.pull) {
-    const size_t G = tw.clumps.centre.size() / (size_t(P) * 3);
+    const size_t G = centre.size() / (size_t(P) * 3);
     out.centres.resize(G * size_t(P) * 3);
     for (size_t g = 0; g < G; ++g)
       for (int i = 0; i < P; ++i)
         for (int d = 0; d < 3; ++d)
-          out.centres[(g * P + size_t(i)) * 3 + size_t(d)] = float(tw.clumps.centre[g * P * 3 + size_t(d) * P + i]);
+          out.centres[(g * P + size_t(i)) * 3 + size_t(d)] = float(centre[g * P * 3 + size_t(d) * P + i]);
   }
   for (int s = 0; s < S; ++s) {
     ExpansionRecord& rec = out.records[size_t(s)];
-    rec.group = tw.pull ? uint32_t(tw.clumps.group[size_t(s)]) : 0u;
+    rec.group = tw.pull ? uint32_t(group[size_t(s)]) : 0u;
     if (!tw.frizz) continue;
     Rng rng(mixSeed(tw.frizzStream, uint64_t(s)));  // frizzNoise's two draws
     const uint64_t a = rng.next(), b = rng.next();
@@ -1039,6 +1055,7 @@ std::vector<int> chooseStrays(const StrandSet& in, const StrayParams& strays, ui
 
 void styleStrandsInto(const StrandSet& in, const StyleParams& style, uint64_t seed, int tubeId, double rootWidth,
                       const Ramp& taper, const StrandOutput& out) {
+  if (out.keep) out.keep->clear();
   if (!style.active() || !consistent(in) || !complete(out) || in.strands == 0) {
     plainCopy(in, out);
     return;
@@ -1046,6 +1063,7 @@ void styleStrandsInto(const StrandSet& in, const StyleParams& style, uint64_t se
   try {
     styleImpl(in, style, seed, tubeId, rootWidth, taper, out);
   } catch (...) {  // std::bad_alloc on the scratch: unstyled rather than a throw
+    if (out.keep) out.keep->clear();
     plainCopy(in, out);
   }
 }
