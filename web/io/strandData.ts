@@ -24,6 +24,9 @@ export interface ColorGradient {
  */
 export const STRAND_PERIODIC = 1 << 3;
 
+/** Strand flag bit (strands.h kStrandStray): the style stage made the strand a stray. */
+export const STRAND_STRAY = 1 << 1;
+
 /** Is strand s a closed loop? (false when there are no flags) */
 export function isPeriodicStrand(flags: ArrayLike<number> | undefined, s: number): boolean {
   return flags !== undefined && s < flags.length && (flags[s] & STRAND_PERIODIC) !== 0;

@@ -1,0 +1,141 @@
+// The display path's expansion on the CPU (docs/method.md §12d): the shown strands' points computed in
+// JavaScript from the same descriptions and the same gathered vertices (gpuStrands.ts) the shader takes, by the
+// same formula. For a software rasterizer: there the "GPU" is this CPU too, and SwiftShader ran the shader at
+// about 2 µs a vertex (0.9–1.3 s for the 580,000 vertices of the sample at 4000 hairs, 20 % shown), where this
+// loop takes a few tens of ns a point.
+import { EXPANSION_RECORD_WORDS, EXPANSION_TABLE_STEPS, SOURCE_EXPLICIT, phaseTable, type TubeExpansion } from '../core/expansion';
+import { REF_SUM_T, type DisplayVertices } from './gpuStrands';
+
+let phases: Float32Array | null = null;
+
+/** One frizz noise's (a_k, b_k), k < 3, from its draw words, into `out` at `at`. */
+function noise(e: TubeExpansion, lo: number, hi: number, out: Float64Array, at: number): void {
+  const table = phases ??= phaseTable();
+  const w0 = (e.fade[0] * (0.5 + (lo & 255) / 256)) / 1;
+  const w1 = (e.fade[1] * (0.5 + ((lo >>> 8) & 255) / 256)) / 2;
+  const w2 = (e.fade[2] * (0.5 + ((lo >>> 16) & 255) / 256)) / 3;
+  const norm = Math.SQRT1_2 / (w0 + w1 + w2);
+  const w = [w0, w1, w2];
+  for (let k = 0; k < 3; k++) {
+    const ph = (hi >>> (22 - 10 * k)) & 1023;
+    out[at + 2 * k] = norm * w[k] * table[2 * ph];
+    out[at + 2 * k + 1] = norm * w[k] * table[2 * ph + 1];
+  }
+}
+
+/**
+ * The points (xyz) and t of every gathered vertex (gatherDisplayVertices: its refs name the set of `sets`, in the
+ * buffers' strand order, and the point), strand by strand, from the descriptions alone.
+ */
+export function expandVerticesOnCpu(
+  sets: readonly TubeExpansion[], vertices: DisplayVertices, positions: Float32Array, tOut: Float32Array,
+): void {
+  const ab = new Float64Array(12);
+  let cum = new Float64Array(64);
+  const count = vertices.t.length;
+  for (let v = 0; v < count;) {
+    const setWord = vertices.refs[2 * v];
+    const e = sets[setWord & 0x7fffffff];
+    const P = e.points;
+    const s = Math.floor(vertices.refs[2 * v + 1] / P);
+    const rec = s * EXPANSION_RECORD_WORDS;
+    const source = e.recordInts[rec + 2];
+    if (source === SOURCE_EXPLICIT) {
+      let lo = 0, hi = e.explicitStrands.length;  // its index among the explicit strands
+      while (lo < hi) {
+        const mid = (lo + hi) >> 1;
+        if (e.explicitStrands[mid] < s) lo = mid + 1;
+        else hi = mid;
+      }
+      positions.set(e.explicitPositions.subarray(lo * P * 3, (lo + 1) * P * 3), 3 * v);
+      tOut.set(e.explicitT.subarray(lo * P, (lo + 1) * P), v);
+      v += P;
+      continue;
+    }
+    const piece = (e.records[rec + 3] >>> 24) * 3;
+    // The piece's n and section offsets are exact integers stored as floats: ints here (typed-array indices).
+    const n = e.pieces[piece] | 0, ring = e.pieces[piece + 1] | 0, axis = e.pieces[piece + 2] | 0;
+    const r = e.recordFloats[rec];
+    let o0 = ring + source * P * 3, o1 = o0, f = 0;
+    if (source < 0) {
+      const a = (e.recordFloats[rec + 1] * n) / (2 * Math.PI);
+      const fl = Math.floor(a);
+      f = a - fl;
+      const j0 = (((fl % n) + n) % n) | 0;
+      o0 = ring + j0 * P * 3;
+      o1 = ring + ((j0 + 1) % n) * P * 3;
+    }
+    const R = e.ringStrands, C = e.axis, g0 = 1 - f;
+    // Base points straight into the output.
+    const out0 = 3 * v;
+    if (source >= 0) {
+      positions.set(R.subarray(o0, o0 + 3 * P), out0);
+    } else {
+      for (let k = 0; k < 3 * P; k++) {
+        const c = C[axis + k];
+        positions[out0 + k] = c + r * (g0 * R[o0 + k] + f * R[o1 + k] - c);
+      }
+    }
+    tOut.set(vertices.t.subarray(v, v + P), v);
+    if ((setWord & REF_SUM_T) !== 0) {
+      // The buffers hold a stray's t for this strand: the arc length of its base points instead.
+      if (cum.length < P) cum = new Float64Array(P);
+      let len = 0;
+      cum[0] = 0;
+      for (let i = 1; i < P; i++) {
+        const a = 3 * (v + i), b = a - 3;
+        len += Math.hypot(positions[a] - positions[b], positions[a + 1] - positions[b + 1], positions[a + 2] - positions[b + 2]);
+        cum[i] = len;
+      }
+      if (e.periodic && P > 1) {
+        const a = 3 * v, b = 3 * (v + P - 1);
+        len += Math.hypot(positions[a] - positions[b], positions[a + 1] - positions[b + 1], positions[a + 2] - positions[b + 2]);
+      }
+      for (let i = 0; i < P; i++) {
+        let t = P === 1 ? 0 : len > 0 ? Math.min(1, cum[i] / len) : i / (P - 1);
+        if (e.periodic) t = Math.min(t, 0.99999994); else if (i === P - 1 && P > 1) t = 1;
+        tOut[v + i] = t;
+      }
+    }
+    if (e.pull || e.frizz) {
+      const centre = (e.records[rec + 3] & 0xffffff) * P * 3;
+      if (e.frizz) {
+        noise(e, e.records[rec + 4], e.records[rec + 5], ab, 0);
+        noise(e, e.records[rec + 6], e.records[rec + 7], ab, 6);
+      }
+      const pull = e.pull, frizz = e.frizz, strength = e.strength, profiles = e.profiles, centres = e.centres;
+      const W = e.waves, F = e.frame, scale = e.frizzScale;
+      for (let i = 0; i < P; i++) {
+        const out = 3 * (v + i), t = tOut[v + i];
+        let x = positions[out], y = positions[out + 1], z = positions[out + 2];
+        // The two profile tables at t (interleaved: pull, frizz), linear between nodes.
+        let tx = t * EXPANSION_TABLE_STEPS;
+        tx = tx > 0 ? tx : 0;
+        tx = tx < EXPANSION_TABLE_STEPS ? tx : EXPANSION_TABLE_STEPS;
+        const j = Math.min(tx | 0, EXPANSION_TABLE_STEPS - 1), u = tx - j;
+        if (pull) {
+          const p0 = profiles[2 * j];
+          const w = Math.min(1, strength * (p0 + u * (profiles[2 * j + 2] - p0)));
+          const c = centre + 3 * i;
+          x += w * (centres[c] - x);
+          y += w * (centres[c + 1] - y);
+          z += w * (centres[c + 2] - z);
+        }
+        if (frizz) {
+          const q0 = profiles[2 * j + 1];
+          const g = scale[i] * (q0 + u * (profiles[2 * j + 3] - q0));
+          const row = 6 * i;
+          const a = ab[0] * W[row] + ab[1] * W[row + 1] + ab[2] * W[row + 2] + ab[3] * W[row + 3] + ab[4] * W[row + 4] + ab[5] * W[row + 5];
+          const b = ab[6] * W[row] + ab[7] * W[row + 1] + ab[8] * W[row + 2] + ab[9] * W[row + 3] + ab[10] * W[row + 4] + ab[11] * W[row + 5];
+          x += g * a * F[row] + g * b * F[row + 3];
+          y += g * a * F[row + 1] + g * b * F[row + 4];
+          z += g * a * F[row + 2] + g * b * F[row + 5];
+        }
+        positions[out] = x;
+        positions[out + 1] = y;
+        positions[out + 2] = z;
+      }
+    }
+    v += P;
+  }
+}
