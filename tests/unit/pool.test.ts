@@ -586,7 +586,49 @@ describe('GroomService over the wasm core', () => {
     whole.dispose();
   }, 60000);
 
-  it('held groups and the early merge under a random drag: every finished groom equals a one-session groom of its params', async () => {
+  it('a preview sends every tube\'s descriptions first (the words of a full groom), then the exact groom, held groups intact', async () => {
+    const { service, cores } = await realPool(2);
+    const bytes = fixture('many_tubes.obj');
+    await service.load(fileSource('many_tubes.obj', bytes));
+    const params = { hairsPerTube: 60, seed: 5, clump: { count: 4, strength: 0.5 }, strays: { percent: 10, length: 0.4 } };
+    const first = await service.groom(params as never).done;
+    const previews: Array<{ tubes: Uint32Array[]; transferBytes: number }> = [];
+    const tubesBeforePreview: number[] = [];
+    const restyle = { frizz: { amplitude: 0.2, frequency: 6 }, strays: { percent: 5, length: 0.4 } };
+    const styled = await service.groom(restyle as never, {
+      onPreview: (p) => previews.push(p),
+      onTube: (r) => { if (previews.length === 0) tubesBeforePreview.push(r.tube); },
+    }, { preview: true }).done;
+    expect(previews).toHaveLength(1);
+    expect(styled.preview?.transferBytes).toBe(previews[0].transferBytes);
+    // One worker's exact tubes may come before the other finished describing; never all of them.
+    expect(tubesBeforePreview.length).toBeLessThan(8);
+    // Every tube's words are those of a full groom of the same params in one session.
+    const whole = new CoreSession(cores[2]);
+    whole.loadMesh(bytes, 'obj');
+    whole.setParams({ ...params, ...restyle } as never);
+    const reference = whole.run({ debug: false });
+    expect(previews[0].tubes).toHaveLength(8);
+    for (let tube = 0; tube < 8; tube++) {
+      const want = whole.expansionWords(tube);
+      expect(want.length).toBeGreaterThan(0);
+      expect(Buffer.from(previews[0].tubes[tube].buffer).equals(Buffer.from(want.buffer, want.byteOffset, want.byteLength)), `tube ${tube}`).toBe(true);
+    }
+    // The exact groom after it: the full groom's strands, and the held per-strand arrays still the first merge's.
+    expect(styled.stats.checksum).toBe(reference.stats.checksum);
+    expect([...styled.buffers.t]).toEqual([...reference.buffers.t]);
+    expect(styled.buffers.offsets).toBe(first.buffers.offsets);
+    // Without the option: no preview, nothing sent for one.
+    let called = false;
+    const plain = await service.groom({ frizz: { amplitude: 0.1, frequency: 6 } } as never, { onPreview: () => { called = true; } }).done;
+    expect(called).toBe(false);
+    expect(plain.preview).toBeUndefined();
+    whole.setParams({ frizz: { amplitude: 0.1, frequency: 6 } } as never);
+    expect(plain.stats.checksum).toBe(whole.run({ debug: false }).stats.checksum);
+    whole.dispose();
+  }, 60000);
+
+  it('held groups and the early merge under a random drag, previews or not: every finished groom equals a one-session groom of its params', async () => {
     const { service, cores } = await realPool(2);
     const bytes = fixture('many_tubes.obj');
     await service.load(fileSource('many_tubes.obj', bytes));
@@ -613,12 +655,13 @@ describe('GroomService over the wasm core', () => {
       for (let step = 0; step < 14; step++) {
         const patch = patches[Math.floor(random() * patches.length)]();
         params = { ...params, ...patch };
-        const job = service.groom(patch as never);
+        // Half the steps are previewed first (the page's restyles): descriptions, then the exact groom.
+        const job = service.groom(patch as never, {}, { preview: random() < 0.5 });
         // Now and then the next value arrives before this one finished (the drag supersedes it).
         if (random() < 0.3) {
           const next = patches[0]();
           params = { ...params, ...next };
-          const later = service.groom(next as never);
+          const later = service.groom(next as never, {}, { preview: random() < 0.5 });
           expect((await job.done).cancelled).toBe(true);
           await compare(await later.done);
         } else {

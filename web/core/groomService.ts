@@ -87,16 +87,37 @@ export interface GroomResult {
   crashes: Array<{ tube: number; message: string }>;
   /** Bytes of typed arrays the workers posted for this job (strands, debug layers, descriptions). */
   transferBytes?: number;
+  /** The preview handed to onPreview (GroomOptions.preview), without its words; absent: none was made. */
+  preview?: Omit<GroomPreview, 'tubes'>;
 }
 
 export interface GroomHandlers {
   onTube?: (result: TubeResult, jobId: number) => void;
   onProgress?: (progress: GroomProgress) => void;
+  /** A groom asked with GroomOptions.preview: every tube's descriptions, before any exact strands. */
+  onPreview?: (preview: GroomPreview) => void;
+}
+
+/** The descriptions of every tube of a groom (GroomOptions.preview), sent ahead of its exact strands. */
+export interface GroomPreview {
+  jobId: number;
+  /** Per tube of the mesh, in tube order: its expansion words (empty: no strands; expansion.ts reads them). */
+  tubes: Uint32Array[];
+  /** Bytes the workers posted for them. */
+  transferBytes: number;
+  /** From the groom's start to the last tube's descriptions. */
+  ms: number;
 }
 
 export interface GroomOptions {
   /** Also send each groomed tube's expansion description (TubeResult.expansion); default false. */
   expansion?: boolean;
+  /**
+   * First describe every tube with the style deferred and hand the descriptions to onPreview, then groom as usual
+   * (docs/method.md §12d); default false. For restyles (styleOnlyChange): the page shows the descriptions on the
+   * GPU while the exact strands are made.
+   */
+  preview?: boolean;
 }
 
 export interface GroomService {

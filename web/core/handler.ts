@@ -13,7 +13,7 @@ import { failedTubeStats } from './merge';
 import type { GroomRequest, LoadRequest, MainToWorker, Post, WireError } from './protocol';
 import { macrotask } from './macrotask';
 import { vertexNormals } from './normals';
-import { HELD_BUFFER_GROUPS, HELD_GROUP_NAMES, type HeldBufferGroup, type StrandVersions } from './strandBuffers';
+import { HELD_BUFFER_GROUPS, HELD_GROUP_NAMES, STRAND_BUFFER_NAMES, type HeldBufferGroup, type StrandVersions } from './strandBuffers';
 
 /** What the handler needs of a CoreSession (a fake in tests may implement just this). */
 export type SessionLike = Pick<
@@ -139,6 +139,11 @@ export class Handler {
       this.debugVersions.clear();
       this.debugFracture = fracture;
     }
+    // The counters before each tube's first run of this job: a preview's run may be the one that rebuilt it.
+    const countersBefore = new Map<number, ReturnType<SessionLike['counters']>>();
+    if (message.preview) {
+      if (!(await this.preview(message, job, countersBefore))) return this.done(message, true);
+    }
     for (let index = 0; index < count; index++) {
       if (this.current !== job) return this.done(message, true);
       const tube = message.tubes[index];
@@ -148,7 +153,7 @@ export class Handler {
       let strandVersions: StrandVersions | undefined;
       let omitted: HeldBufferGroup[] = [];
       try {
-        const before = s.counters();
+        const before = countersBefore.get(tube) ?? s.counters();
         const ringsBefore = before.rings;
         s.setActiveTubes([tube]);
         if (message.abortOnTube === tube) {
@@ -199,6 +204,33 @@ export class Handler {
     const cancelled = this.current !== job;
     if (!cancelled) this.current = null;
     this.done(message, cancelled);
+  }
+
+  /**
+   * The preview phase of a groom (GroomRequest.preview): each tube of the share described with its style deferred
+   * — only strays and the other strands a description carries as points are styled, nothing is copied out but
+   * the words — and posted. A tube that cannot be described posts empty words: its exact groom below says why.
+   * False when a newer job superseded this one meanwhile.
+   */
+  private async preview(message: GroomRequest, job: { jobId: number }, countersBefore: Map<number, ReturnType<SessionLike['counters']>>): Promise<boolean> {
+    const s = this.session;
+    const leaveEverything = () => STRAND_BUFFER_NAMES;
+    for (let index = 0; index < message.tubes.length; index++) {
+      if (this.current !== job) return false;
+      const tube = message.tubes[index];
+      let words: Uint32Array = new Uint32Array(0);
+      try {
+        countersBefore.set(tube, s.counters());
+        s.setActiveTubes([tube]);
+        s.run({ debug: false, checksum: false, deferStyle: true, leaveOut: leaveEverything });
+        if (s.expansionWords) words = s.expansionWords(tube);
+      } catch {
+        words = new Uint32Array(0);  // the exact groom of this tube reports the failure
+      }
+      this.post({ type: 'expansion', jobId: message.jobId, tube, words }, [words.buffer as ArrayBuffer]);
+      if (index + 1 < message.tubes.length) await this.yieldToEventLoop();
+    }
+    return this.current === job;
   }
 
   /**

@@ -122,6 +122,20 @@ export function schemaDefaults(schema: ParamSchema): GroomParams {
   return out as unknown as GroomParams;
 }
 
+/**
+ * Whether `to` differs from `from` only in style-stage keys (clump, frizz, strays): the same strands, restyled.
+ * Such a groom can be shown from descriptions first (docs/method.md §12d).
+ */
+export function styleOnlyChange(schema: ParamSchema, from: GroomParams, to: GroomParams): boolean {
+  for (const spec of schema.params) {
+    if (spec.stage === 'style') continue;
+    const a = getPath(from as unknown as Record<string, unknown>, spec.key);
+    const b = getPath(to as unknown as Record<string, unknown>, spec.key);
+    if (a !== b && JSON.stringify(a) !== JSON.stringify(b)) return false;
+  }
+  return true;
+}
+
 /** Stages whose change re-runs the parameterization (an eigen solve or ring tracing): regroom on release. */
 export function isSlowStage(stage: ParamStage): boolean {
   return stage === 'operators' || stage === 'field' || stage === 'rings';

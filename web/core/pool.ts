@@ -18,6 +18,7 @@
 import type {
   GroomHandlers,
   GroomOptions,
+  GroomPreview,
   GroomResult,
   GroomService,
   LoadResult,
@@ -166,6 +167,8 @@ interface Job {
   jobId: number;
   params: GroomParamsPatch;
   expansion: boolean;
+  /** GroomOptions.preview: tube → its descriptions as they arrive, until every tube's are handed to onPreview. */
+  preview: { tubes: Map<number, Uint32Array>; transferBytes: number; sent: Omit<GroomPreview, 'tubes'> | null } | null;
   handlers: GroomHandlers;
   total: number;
   shares: Map<number, number[]>;
@@ -319,7 +322,7 @@ class Pool implements GroomService {
       reject = rej;
     });
     const job: Job = {
-      jobId, params, expansion: options.expansion === true, handlers, total: 0, shares: new Map(), requests: new Map(), results: new Map(), transferBytes: 0, early: null, strandVersions: new Map(), cursors: new Map(), crashes: [],
+      jobId, params, expansion: options.expansion === true, preview: options.preview === true ? { tubes: new Map(), transferBytes: 0, sent: null } : null, handlers, total: 0, shares: new Map(), requests: new Map(), results: new Map(), transferBytes: 0, early: null, strandVersions: new Map(), cursors: new Map(), crashes: [],
       started: now(), validated: false, settled: false, resolve, reject,
     };
     this.job = job;
@@ -490,6 +493,20 @@ class Pool implements GroomService {
           this.deliver(job, message.result);
         }
         return;
+      case 'expansion': {
+        const preview = job && job.jobId === message.jobId && job.requests.has(slot.index) ? job.preview : null;
+        if (!job || !preview || preview.sent) return;
+        preview.tubes.set(message.tube, message.words);
+        preview.transferBytes += message.words.byteLength;
+        job.transferBytes += message.words.byteLength;
+        if (preview.tubes.size === job.total) {
+          preview.sent = { jobId: job.jobId, transferBytes: preview.transferBytes, ms: now() - job.started };
+          const tubes = Array.from({ length: job.total }, (_, t) => preview.tubes.get(t) ?? new Uint32Array(0));
+          preview.tubes.clear();
+          job.handlers.onPreview?.({ ...preview.sent, tubes });
+        }
+        return;
+      }
       case 'done':
         slot.crashes = 0;
         slot.busy = null;
@@ -667,7 +684,7 @@ class Pool implements GroomService {
     const id = this.nextId++;
     job.requests.set(slot.index, id);
     const abort = this.abortArmed !== null && tubes.includes(this.abortArmed) ? { abortOnTube: this.abortArmed } : {};
-    this.send(slot, { type: 'groom', id, jobId: job.jobId, params: job.params, tubes, debug: this.debug, debugVersions: this.held(tubes), strandVersions: this.heldStrands(tubes), ...(job.expansion ? { expansion: true } : {}), ...abort });
+    this.send(slot, { type: 'groom', id, jobId: job.jobId, params: job.params, tubes, debug: this.debug, debugVersions: this.held(tubes), strandVersions: this.heldStrands(tubes), ...(job.expansion ? { expansion: true } : {}), ...(job.preview && !job.preview.sent ? { preview: true } : {}), ...abort });
   }
 
   private heldStrands(tubes: number[]): Record<number, StrandVersions> {
@@ -831,6 +848,7 @@ class Pool implements GroomService {
         buffers: merged.buffers,
         crashes: job.crashes,
         transferBytes: job.transferBytes,
+        ...(job.preview?.sent ? { preview: job.preview.sent } : {}),
       }), (error: unknown) => job.reject(error instanceof Error ? error : new Error(String(error))));
   }
 }

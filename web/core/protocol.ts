@@ -38,6 +38,12 @@ export interface GroomRequest {
   /** Also send each groomed tube's expansion description (TubeResult.expansion). */
   expansion?: boolean;
   /**
+   * Before grooming the share, describe each of its tubes with the style deferred (CoreSession.run deferStyle:
+   * only the strands a description carries as points are styled) and post an ExpansionMessage per tube; then
+   * groom the share as usual. The page draws the descriptions on the GPU while the exact strands are made.
+   */
+  preview?: boolean;
+  /**
    * Tube → versions of the strand buffer groups the app holds (strandBuffers.ts HELD_BUFFER_GROUPS, from an
    * earlier TubeMessage.strandVersions): a group whose version is unchanged is left out of the tube's result (its
    * arrays empty, listed in TubeMessage.omitted), so a frizz restyle sends positions and labels, not t, width or
@@ -96,6 +102,15 @@ export interface TubeMessage {
   omitted?: HeldBufferGroup[];
 }
 
+/** A tube's strands as descriptions, from a GroomRequest with `preview` (before its exact strands). */
+export interface ExpansionMessage {
+  type: 'expansion';
+  jobId: number;
+  tube: number;
+  /** CoreSession.expansionWords (empty: the tube has no strands); transferred. */
+  words: Uint32Array;
+}
+
 /** A tube is about to be groomed (its worker's share position `index` of `count`). */
 export interface ProgressMessage {
   type: 'progress';
@@ -138,7 +153,7 @@ export interface ErrorMessage {
   fatal?: boolean;
 }
 
-export type WorkerToMain = AliveMessage | ReadyMessage | LoadedMessage | TubeMessage | ProgressMessage | DoneMessage | ErrorMessage;
+export type WorkerToMain = AliveMessage | ReadyMessage | LoadedMessage | TubeMessage | ExpansionMessage | ProgressMessage | DoneMessage | ErrorMessage;
 
 /** What a worker (or a fake in a test) must offer the pool: the subset of the DOM Worker the pool uses. */
 export interface WorkerLike {
