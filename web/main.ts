@@ -158,7 +158,7 @@ function main(): void {
 
   // --- start: the link's (or the autosave's) groom, else the default sample, so hair is on screen ---
   const started = saved ? actions.openLink(saved) : meshDocument.openDefault();
-  installAutomation(createAutomation(actions, { state, controller, education: learn.automation, version: APP_VERSION, service }));
+  installAutomation(createAutomation(actions, { state, controller, education: learn.automation, version: APP_VERSION, service, hair: viewer.hair }));
   void started.catch(() => null).then(() => { link.autosave(); root.dataset.ready = 'true'; });
 }
 

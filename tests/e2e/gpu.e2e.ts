@@ -1,6 +1,7 @@
 // The GPU expansion (docs/method.md §12c) in headless Chromium (SwiftShader): window.hairtubes.gpuCheck() expands
 // over a million points of the sample groom in a WebGL2 vertex shader, captures them with transform feedback, and
-// they match the core's strands within 1e-5 of the groom's size, with clumping, frizz, strays and fracture on.
+// they match the core's strands within 1e-5 of the groom's size, with clumping, frizz, strays and fracture on; a
+// restyle is first drawn from its descriptions (docs/method.md §12d), and those lines are the exact restyle's.
 // Run by scripts/e2e.sh, which serves the built app and sets HAIRTUBES_E2E_URL.
 import type { Browser, Page } from 'playwright-core';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
@@ -57,4 +58,40 @@ describe('GPU strand expansion', () => {
     expect(c.explicitStrands).toBe(60 * 18);  // the strays: each cell's strands are blends in its sub-tube
     expect(errors).toEqual([]);
   }, 240_000);
+
+  it('a restyle is first drawn from its descriptions on the GPU, and those lines are the exact restyle', async () => {
+    // Fracture stays on from the test before: each cell's strands are blends in its sub-tube.
+    await page.evaluate(() => window.hairtubes?.debug.keepPreviews(true));
+    // The shader (this software rasterizer would expand on the CPU by itself), then the CPU expansion.
+    const patches = [
+      { on: 'gpu', patch: { frizz: { amplitude: 0.22, frequency: 8 } } },
+      { on: 'gpu', patch: { clump: { count: 14, strength: 0.8 } } },
+      { on: 'gpu', patch: { strays: { percent: 2, amount: 1.4, length: -0.3 } } },  // fewer strays: old strays that changed length are plain again
+      { on: 'cpu', patch: { frizz: { amplitude: 0.1, frequency: 4 }, strays: { percent: 5, amount: 1, length: 0.4 } } },
+      { on: 'cpu', patch: { clump: { count: 5, strength: 0.5 }, strays: { percent: 1, amount: 1, length: 0 } } },
+    ] as const;
+    for (const { on, patch } of patches) {
+      await page.evaluate((where) => window.hairtubes?.debug.expandOn(where), on);
+      const stats = await page.evaluate((p) => window.hairtubes?.setParams(p as never), patch);
+      const preview = stats?.display.preview;
+      expect(stats?.display.path).toBe(on);
+      expect(preview?.on).toBe(on);
+      const c = await page.evaluate(() => window.hairtubes!.debug.previewCheck());
+      console.log(`preview (${on}) of ${JSON.stringify(patch)}: ${preview!.points} points of ${preview!.strands} strands on screen ` +
+        `${preview!.ms.toFixed(0)} ms after the groom started (GPU call ${preview!.gpuMs.toFixed(0)} ms, ${(preview!.uploadBytes / 1e6).toFixed(1)} MB uploaded, ` +
+        `${(preview!.transferBytes / 1e6).toFixed(1)} MB posted); max error ${c!.maxError.toExponential(2)} of diagonal ${c!.diagonal.toFixed(2)}, t ${c!.maxTError.toExponential(2)}`);
+      expect(c!.points).toBe(preview!.points);
+      expect(c!.points).toBeGreaterThan(0);
+      expect(c!.maxError).toBeLessThanOrEqual(1e-5 * c!.diagonal);
+      expect(c!.maxTError).toBeLessThanOrEqual(1e-5);
+      expect(preview!.transferBytes).toBeLessThan(stats!.display.transferBytes);
+    }
+    // Not a restyle (other strands): the core's points only.
+    const more = await page.evaluate(() => window.hairtubes?.setParams({ hairsPerTube: 500 }));
+    expect(more?.display.path).toBe('cpu');
+    expect(more?.display.preview).toBeNull();
+    await page.evaluate(() => { window.hairtubes?.debug.keepPreviews(false); window.hairtubes?.debug.expandOn('auto'); });
+    expect(errors).toEqual([]);
+  }, 240_000);
+
 });

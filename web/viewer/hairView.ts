@@ -7,11 +7,17 @@ import * as THREE from 'three';
 import type { StrandBuffers } from '../core/session';
 import type { ColorSource, DisplaySettings } from './displayTypes';
 import { boxSphere, sphereSteps } from './bounds';
-import { strandHashes } from './displaySubset';
-import { colorShading, pointColorBytes, resolveStrandColors, type StrandTexture } from './strandColors';
+import { prefixCount, rankByHash, strandHashes } from './displaySubset';
+import { applyShading, colorShading, pointColorBytes, resolveStrandColors, type StrandTexture } from './strandColors';
 import { macrotask } from '../core/macrotask';
-import { createFastStrands, fastStrandsIndexSteps, type FastIndex, type FastStrands } from './strandsFast';
+import { createFastStrands, fastStrandMaterial, fastStrandsIndexSteps, roomFor, type FastIndex, type FastStrands } from './strandsFast';
 import { createShadedStrands, type ShadedStrands } from './strandsShaded';
+import { isPeriodicStrand, STRAND_STRAY } from '../io/strandData';
+import type { TubeExpansion } from '../core/expansion';
+import {
+  gatherDisplayVertices, GpuDisplayExpander, packDisplaySets, setStrandStarts, type DisplayPack, type DisplayTargets, type DisplayVertices,
+} from './gpuStrands';
+import { expandVerticesOnCpu } from './cpuExpand';
 
 /** Points from which setBuffersInSlices builds between frames (the sample groom at 1000 hairs is 1.9 M). */
 export const SLICED_POINTS = 4_000_000;
@@ -22,6 +28,54 @@ export const SLICED_POINTS = 4_000_000;
  * (48,000 lines) took 8–14 s a frame, a frozen tab; display % above the cap shows the cap, and says so.
  */
 export const SOFTWARE_STRAND_CAP = 12_000;
+
+/** The context the lines are drawn with, for the GPU display path (gpuStrands.ts). */
+export interface GpuContext {
+  gl: WebGL2RenderingContext;
+  /** Tell the renderer its GL state was changed behind its back (three.js: renderer.resetState()). */
+  resetState(): void;
+}
+
+/** What showExpanded put on screen. */
+export interface ExpandedInfo {
+  /** Strands and points expanded (the shown strands with their room to grow). */
+  strands: number;
+  points: number;
+  /** Bytes uploaded (the packed descriptions). */
+  bytes: number;
+  /** Main-thread milliseconds: packing, upload and the transform feedback call (the CPU expansion: all of it). */
+  ms: number;
+  /** Where the points were computed: the GPU (a vertex shader and transform feedback) or the CPU (expandOnCpu). */
+  on: 'gpu' | 'cpu';
+}
+
+/** A restyle's descriptions as showExpanded keeps them (to expand again when display % shows other strands). */
+interface ExpansionSource {
+  sets: readonly TubeExpansion[];
+  /** Per set its first strand (setStrandStarts). */
+  strandStart: Uint32Array;
+  /** The sets packed for the shader (null: expanded on the CPU). */
+  pack: DisplayPack | null;
+}
+
+/**
+ * The shown strands of a restyle expanded from its descriptions (showExpanded): lines drawing from the GPU
+ * expander's output buffers, or from the points the CPU expansion wrote (a software rasterizer).
+ */
+interface ExpandedLines {
+  /** The buffers the vertices were gathered from (their layout, t and flags). */
+  buffers: StrandBuffers;
+  strayTimes: boolean;
+  vertices: DisplayVertices;
+  /** GPU: the output buffers; CPU: null (the points are `cpuPoints`). */
+  targets: DisplayTargets | null;
+  cpuPoints: { positions: THREE.BufferAttribute; t: THREE.BufferAttribute } | null;
+  object: THREE.LineSegments;
+  material: THREE.ShaderMaterial;
+  source: ExpansionSource;
+  /** The per-point colour bytes gathered into the geometry (null: none). */
+  colors: Uint8Array | null;
+}
 
 export class HairView {
   readonly group = new THREE.Group();
@@ -50,6 +104,16 @@ export class HairView {
   private prebuilt: FastIndex | undefined = undefined;
   /** The strand hashes and rank order of a tube array (a restyle's buffers share it: both are reused). */
   private ranked: { tube: Uint32Array; hashes: Float32Array; order?: Uint32Array } | null = null;
+  /** The GPU display path's context (null: the CPU path only) and its expander, made on first use. */
+  private gpu: GpuContext | null = null;
+  private expander: GpuDisplayExpander | null = null;
+  /** The restyle on screen when it came as descriptions (showExpanded), until the next buffers replace it. */
+  private expanded: ExpandedLines | null = null;
+  /**
+   * Expand descriptions on the CPU, not in a shader: on a software rasterizer (SwiftShader ran the shader at about
+   * 2 µs a vertex, a second for the shown strands of the sample at 4000 hairs; cpuExpand.ts takes tens of ns a point).
+   */
+  expandOnCpu = false;
 
   constructor(private display: DisplaySettings) {
     this.group.name = 'hair';
@@ -77,8 +141,159 @@ export class HairView {
 
   /** The fast renderer's lines when they are on screen (the viewport draws them progressively on software). */
   get lines(): THREE.LineSegments | null {
+    if (this.expanded?.object.visible) return this.expanded.object;
     return this.fast && this.fast.object.visible ? this.fast.object : null;
   }
+
+  /** Give the view the renderer's context: restyles that come as descriptions are then expanded on the GPU. */
+  setGpu(context: GpuContext | null): void {
+    this.dropExpanded();
+    this.expander?.dispose();
+    this.expander = null;
+    this.gpu = context;
+  }
+
+  /** Whether the hair on screen was expanded on the GPU (showExpanded) rather than drawn from the core's points. */
+  get showingExpanded(): boolean {
+    return this.expanded !== null;
+  }
+
+  /**
+   * Show a restyle of the hair on screen from its descriptions (one per strand set, in the buffers' strand order):
+   * the shown strands are expanded on the GPU into the buffer the lines draw from. `strayTimes`: the buffers on
+   * screen were styled with strays that change length (their t is a stray's, and the shader sums it again).
+   * Null, and nothing changes, when this cannot be done: no GPU path, the shaded mode, other strands than the
+   * ones on screen (a hairs change), a groom too big for the context's textures. The next setBuffers replaces it.
+   */
+  showExpanded(sets: readonly TubeExpansion[], strayTimes: boolean): ExpandedInfo | null {
+    const b = this.buffers;
+    if (!b || !this.hashes || this.display.mode !== 'fast') return null;
+    const onCpu = this.expandOnCpu || !this.gpu;
+    let at = 0;
+    for (const e of sets) {
+      if (at + e.strands > b.offsets.length - 1) return null;
+      for (let s = at; s < at + e.strands; s++) if (b.offsets[s + 1] - b.offsets[s] !== e.points) return null;
+      at += e.strands;
+    }
+    if (at !== b.offsets.length - 1) return null;
+    const started = performance.now();
+    const pack = onCpu ? null : packDisplaySets(sets);
+    const source: ExpansionSource = { sets, strandStart: pack?.strandStart ?? setStrandStarts(sets), pack };
+    try {
+      if (pack && this.gpu) {
+        this.expander ??= new GpuDisplayExpander(this.gpu.gl);
+        if (!this.expander.fits(pack)) return null;
+      }
+      // A sliced build of older buffers still running must not replace this newer hair when it ends.
+      this.building++;
+      const e = this.expanded;
+      if (e && (e.buffers !== b || e.strayTimes !== strayTimes || (e.targets === null) !== onCpu)) this.dropExpanded();
+      if (this.expanded) this.expanded.source = source;
+      this.fitExpanded(source, strayTimes, true);
+    } catch (error) {
+      // A context that cannot run the shader: the exact buffers are on their way, and later restyles expand on the CPU.
+      console.warn('hairtubes: GPU display path unavailable', error);
+      this.dropExpanded();
+      this.gpu?.resetState();
+      this.gpu = null;
+      return null;
+    }
+    this.apply();
+    const e = this.expanded as ExpandedLines | null;
+    if (!e) return null;
+    return { strands: e.vertices.strands, points: e.vertices.t.length, bytes: pack?.bytes ?? 0, ms: performance.now() - started, on: onCpu ? 'cpu' : 'gpu' };
+  }
+
+  /**
+   * The expanded lines hold the shown strands (with room to grow; regathered when they outgrow it or fall below a
+   * quarter of it, as the fast renderer does) and, when `expand`, their points are recomputed from `pack`.
+   */
+  private fitExpanded(source: ExpansionSource, strayTimes: boolean, expand: boolean): void {
+    const b = this.buffers;
+    const gpu = source.pack ? this.gpu : null;
+    const expander = gpu ? this.expander : null;
+    if (!b || !this.hashes || (source.pack && !expander)) return;
+    const order = this.rankOrder(b, this.hashes);
+    const total = order.length;
+    const percent = this.shownPercent(b);
+    const count = percent >= 100 ? total : prefixCount(this.hashes, order, percent);
+    let e = this.expanded;
+    if (!e || count > e.vertices.strands || (e.vertices.strands < total && count * 4 < e.vertices.strands)) {
+      const room = Math.min(total, roomFor(count));
+      const vertices = gatherDisplayVertices(b.offsets, order, room, source.strandStart, b.t,
+        (s) => isPeriodicStrand(b.flags, s), (s) => strayTimes && (b.flags[s] & STRAND_STRAY) !== 0);
+      const geometry = new THREE.BufferGeometry();
+      let targets: DisplayTargets | null = null;
+      let cpuPoints: ExpandedLines['cpuPoints'] = null;
+      if (gpu && expander) {
+        expander.setVertices(vertices);
+        targets = expander.createTargets();
+        const gl = gpu.gl;
+        geometry.setAttribute('position', new THREE.GLBufferAttribute(targets.positions, gl.FLOAT, 3, 4, targets.vertices) as unknown as THREE.BufferAttribute);
+        geometry.setAttribute('t', new THREE.GLBufferAttribute(targets.t, gl.FLOAT, 1, 4, targets.vertices) as unknown as THREE.BufferAttribute);
+      } else {
+        const points = vertices.t.length;
+        cpuPoints = { positions: new THREE.BufferAttribute(new Float32Array(points * 3), 3), t: new THREE.BufferAttribute(new Float32Array(points), 1) };
+        geometry.setAttribute('position', cpuPoints.positions);
+        geometry.setAttribute('t', cpuPoints.t);
+      }
+      geometry.setIndex(new THREE.BufferAttribute(vertices.index, 1));
+      // Bounds from the hair on screen: a style change moves strands by a fraction of the groom.
+      geometry.boundingSphere = this.boundingSphere() ?? new THREE.Sphere();
+      const material = e?.material ?? fastStrandMaterial();
+      const object = new THREE.LineSegments(geometry, material);
+      object.name = 'strands-gpu';
+      object.frustumCulled = false;
+      if (e) {
+        this.group.remove(e.object);
+        e.object.geometry.dispose();
+        if (e.targets) this.expander?.deleteTargets(e.targets);
+      }
+      e = { buffers: b, strayTimes, vertices, targets, cpuPoints, object, material, source, colors: null };
+      this.expanded = e;
+      this.group.add(object);
+      expand = true;
+    }
+    if (expand) {
+      if (e.targets && expander && gpu && source.pack) {
+        expander.expand(source.pack, e.targets);
+        if (this.keepExpanded) this.kept = { ...expander.readBack(e.targets), point: e.vertices.point, strands: e.vertices.strands };
+        gpu.resetState();
+      } else if (e.cpuPoints) {
+        const positions = e.cpuPoints.positions.array as Float32Array, t = e.cpuPoints.t.array as Float32Array;
+        expandVerticesOnCpu(source.sets, e.vertices, positions, t);
+        e.cpuPoints.positions.needsUpdate = true;
+        e.cpuPoints.t.needsUpdate = true;
+        if (this.keepExpanded) this.kept = { positions: positions.slice(), t: t.slice(), point: e.vertices.point, strands: e.vertices.strands };
+      }
+    }
+    e.object.geometry.setDrawRange(0, e.vertices.ends[Math.min(count, e.vertices.strands)]);
+  }
+
+  /** The rank order of the buffers' strands (kept with their hashes: a restyle shares it). */
+  private rankOrder(b: StrandBuffers, hashes: Float32Array): Uint32Array {
+    if (this.ranked?.tube === b.tube && this.ranked.order && this.ranked.order.length === hashes.length) return this.ranked.order;
+    const order = rankByHash(hashes);
+    if (this.ranked?.tube === b.tube) this.ranked.order = order;
+    return order;
+  }
+
+  private dropExpanded(): void {
+    const e = this.expanded;
+    if (!e) return;
+    this.group.remove(e.object);
+    e.object.geometry.dispose();
+    e.material.dispose();
+    if (e.targets) this.expander?.deleteTargets(e.targets);
+    this.expanded = null;
+  }
+
+  /**
+   * Test facility (window.hairtubes.debug.previewCheck): read every expansion back (a stall the display never
+   * makes) and keep the last one, with the buffers' point of each vertex.
+   */
+  keepExpanded = false;
+  kept: { positions: Float32Array; t: Float32Array; point: Uint32Array; strands: number } | null = null;
 
   setBuffers(buffers: StrandBuffers | null): void {
     this.building++;
@@ -130,6 +345,7 @@ export class HairView {
 
   private swap(buffers: StrandBuffers | null, hashes: Float32Array | null, built: FastIndex | undefined): void {
     this.disposeRenderers();
+    this.dropExpanded();
     this.buffers = buffers && buffers.offsets.length > 1 ? buffers : null;
     this.hashes = this.buffers ? hashes : null;
     this.pointColors = null;
@@ -188,6 +404,7 @@ export class HairView {
       this.shaded.setViewport(this.viewportHeight);
       this.group.add(this.shaded.object);
     }
+    if (this.expanded && d.mode !== 'fast') this.dropExpanded();  // the exact buffers are on their way
     const renderer = this.fast ?? this.shaded;
     const fresh = this.updateColors();
     // A renderer built since the bytes were filled has no attribute yet: hand them over too.
@@ -196,9 +413,25 @@ export class HairView {
     }
     const shading = colorShading(this.shown.source, d.rootColor, d.tipColor);
     if (this.fast) {
-      this.fast.object.visible = d.mode === 'fast';
+      this.fast.object.visible = d.mode === 'fast' && !this.expanded;
       this.fast.setPercent(percent);
       this.fast.setColors(d.rootColor, d.tipColor, shading);
+    }
+    const e = this.expanded;
+    if (e) {
+      this.fitExpanded(e.source, e.strayTimes, false);
+      const now = this.expanded as ExpandedLines | null;
+      if (now) {
+        applyShading(now.material.uniforms, d.rootColor, d.tipColor, shading);
+        const bytes = this.shown.source !== 'gradient' ? this.pointColors : null;
+        if (bytes && (now.colors !== bytes || !now.object.geometry.getAttribute('strandColor'))) {
+          const gathered = new Uint8Array(now.vertices.point.length * 4);
+          now.vertices.point.forEach((p, v) => gathered.set(bytes.subarray(4 * p, 4 * p + 4), 4 * v));
+          now.object.geometry.setAttribute('strandColor', new THREE.BufferAttribute(gathered, 4, true));
+          now.colors = bytes;
+        }
+        now.object.visible = true;
+      }
     }
     if (this.shaded) {
       this.shaded.object.visible = d.mode === 'shaded';
@@ -225,6 +458,9 @@ export class HairView {
 
   dispose(): void {
     this.disposeRenderers();
+    this.dropExpanded();
+    this.expander?.dispose();
+    this.expander = null;
     this.buffers = null;
     this.pointColors = null;
     this.colorsFor = null;

@@ -125,7 +125,7 @@ export function* fastStrandsIndexSteps(buffers: StrandBuffers, hashes: Float32Ar
 }
 
 /** Strands gathered for `count` shown: room to grow by half before the next gather. */
-function roomFor(count: number): number {
+export function roomFor(count: number): number {
   return Math.ceil(count * 1.5);
 }
 
@@ -204,6 +204,18 @@ export function* gatherRankedPrefixSteps(
   return { positions, t, colors: colors ? gatherRankedColors(offsets, order, strands, colors) : null, index, ends, strands };
 }
 
+/** The fast renderer's material: a root → tip gradient from t, times the optional per-point colour (the GPU display path's lines use it too). */
+export function fastStrandMaterial(): THREE.ShaderMaterial {
+  return new THREE.ShaderMaterial({
+    uniforms: {
+      ...strandColorUniforms(),
+      opacity: { value: 1 },
+    },
+    vertexShader,
+    fragmentShader,
+  });
+}
+
 /**
  * Fast strands over `buffers`. What the GPU gets depends on display %: at `percent` ≥ PREFIX_SHARE of the strands,
  * the buffers themselves and the ranked index (display % is then a draw range); below it, only the shown strands,
@@ -214,14 +226,7 @@ export function* gatherRankedPrefixSteps(
 export function createFastStrands(buffers: StrandBuffers, hashes = strandHashes(buffers.tube), built?: FastIndex, percent = 100): FastStrands {
   const order = built?.order ?? rankByHash(hashes);
   const total = order.length;
-  const material = new THREE.ShaderMaterial({
-    uniforms: {
-      ...strandColorUniforms(),
-      opacity: { value: 1 },
-    },
-    vertexShader,
-    fragmentShader,
-  });
+  const material = fastStrandMaterial();
   let fullIndex: RankedIndex | null = built?.index && built.ends ? { index: built.index, ends: built.ends } : null;
   let colors: Uint8Array | null = null;
   /** What the geometry holds: every strand (the buffers themselves) or the first `capacity` ranked ones; −1: nothing yet. */

@@ -6,7 +6,8 @@ import type { DisplaySettings } from './displayTypes';
 import { DebugLayerSet, mergeFields, mergeTubeFields } from './debugLayers';
 import { EducationLayers } from './educationLayers';
 import { FractureLayer } from './fractureLayer';
-import { HairView, SOFTWARE_STRAND_CAP } from './hairView';
+import { HairView, SOFTWARE_STRAND_CAP, type ExpandedInfo } from './hairView';
+import { readTubeExpansions, type TubeExpansion } from '../core/expansion';
 import { MeshLayer } from './meshLayer';
 import { attachPicking } from './picking';
 import { Viewport } from './scene';
@@ -29,8 +30,15 @@ export class Viewer {
   constructor(container: HTMLElement, private display: DisplaySettings, onPick: (tube: number) => void) {
     this.viewport = new Viewport(container);
     this.hair = new HairView(display);
-    if (this.viewport.isSoftwareRenderer()) this.hair.strandCap = SOFTWARE_STRAND_CAP;
+    if (this.viewport.isSoftwareRenderer()) {
+      this.hair.strandCap = SOFTWARE_STRAND_CAP;
+      this.hair.expandOnCpu = true;  // its "GPU" is this CPU, slower at the shader than at the loop (cpuExpand.ts)
+    }
     this.viewport.progressiveLines = () => this.hair.lines;
+    const gl = this.viewport.renderer.getContext();
+    if (typeof WebGL2RenderingContext !== 'undefined' && gl instanceof WebGL2RenderingContext) {
+      this.hair.setGpu({ gl, resetState: () => this.viewport.renderer.resetState() });
+    }
     this.viewport.content.add(this.mesh.group, this.hair.group, this.debug.group, this.fracture.group, this.education.group);
     this.viewport.onResize((_w, h) => this.hair.setViewportHeight(h));
     attachPicking(this.viewport.renderer.domElement, this.viewport.camera,
@@ -69,6 +77,28 @@ export class Viewer {
       }
       this.applyDisplay();
     });
+  }
+
+  /**
+   * A restyle of the hair on screen from its descriptions (per tube, in tube order; docs/method.md §12d),
+   * expanded on the GPU. Null when it cannot be (HairView.showExpanded); the exact hair follows either way.
+   */
+  previewHair(tubes: readonly Uint32Array[], strayTimes: boolean): ExpandedInfo | null {
+    let sets: TubeExpansion[];
+    try {
+      sets = tubes.flatMap((words) => readTubeExpansions(words));
+    } catch {
+      return null;  // damaged words: the exact strands are on their way
+    }
+    const info = this.hair.showExpanded(sets, strayTimes);
+    if (!info) return null;
+    this.hairToken++;  // a sliced build of older hair must not replace it when it ends
+    this.viewport.requestRender();
+    return info;
+  }
+
+  get showingPreview(): boolean {
+    return this.hair.showingExpanded;
   }
 
   setTubeDebug(tubes: TubeResult[], vertexCount: number): void {

@@ -10,8 +10,10 @@
 //       errors: Array<{ tube: number, code: string, message: string }>,  // skipped/failed/crashed tubes
 //       ms: { operators, field, rings, strands, buffers, wall },   // stage ms summed over tubes; wall = request→hair
 //       checksum: string,         // 'fnv1a32:xxxxxxxx', the merged GroomResult.stats.checksum (= CLI --stats)
-//       display: { path: 'gpu'|'cpu', transferBytes },  // how hair is drawn ('cpu': the core's points) and the
-//                                 // bytes the workers posted for this groom
+//       display: { path: 'gpu'|'cpu', transferBytes, preview },  // 'gpu': this restyle was first drawn from its
+//                                 // descriptions on the GPU (docs/method.md §12d), preview = { ms (groom start →
+//                                 // on screen), transferBytes, strands, points, uploadBytes, gpuMs }, else null;
+//                                 // transferBytes: what the workers posted for the groom, descriptions included
 //     } | null,
 //     ready(): Promise<stats>,    // resolves when the current groom completes (including one a param change or a
 //                                 // mesh being opened started; at startup: the first mesh's groom)
@@ -50,6 +52,12 @@
 //       workers(): Array<{ slot, replacements, dead, busyTube, tubes }>,  // the pool's workers now (tubes: its share)
 //       hair(): { strands, points, checksum } | null,  // the hair on screen (after a crash: with the crashed tube's
 //                                                  // previous hair), checksum as in stats
+//       expandOn('gpu'|'cpu'|'auto'): void,        // where previews are expanded (auto: the CPU on a software
+//                                                  // rasterizer, else the shader)
+//       keepPreviews(on: boolean): void,           // read each preview's points back and keep the last one
+//       previewCheck(): PreviewCheck | null,       // the kept preview against the exact hair now on screen
+//                                                  // (the same strands): { points, strands, maxError, maxTError,
+//                                                  // diagonal }; null when no preview was kept
 //     },
 //   }
 //
@@ -66,6 +74,7 @@ import type { AppActions } from './actions';
 import { withGroomClasses } from './reportPanel';
 import { readTubeExpansions } from '../../core/expansion';
 import { createGpuExpander } from '../../viewer/gpuExpand';
+import type { HairView } from '../../viewer/hairView';
 
 export interface EducationAutomation {
   readonly step: EducationStep;
@@ -78,6 +87,20 @@ export interface DebugAutomation {
   abortOnTube(tube: number | null): void;
   workers(): WorkerInfo[];
   hair(): { strands: number; points: number; checksum: string } | null;
+  expandOn(where: 'gpu' | 'cpu' | 'auto'): void;
+  keepPreviews(on: boolean): void;
+  previewCheck(): PreviewCheck | null;
+}
+
+/** window.hairtubes.debug.previewCheck(): the last GPU preview read back, against the exact hair of its groom. */
+export interface PreviewCheck {
+  points: number;
+  strands: number;
+  /** Largest coordinate difference, preview against the core (mesh units), and in t. */
+  maxError: number;
+  maxTError: number;
+  /** Bounding-box diagonal of the compared core points. */
+  diagonal: number;
 }
 
 /** window.hairtubes.gpuCheck(): the GPU expansion of the current groom against the core's strands. */
@@ -134,10 +157,13 @@ export interface AutomationExtras {
   version: string;
   /** The pool behind the controller (debug facilities). */
   service?: Pick<GroomService, 'debugAbortOnTube' | 'workers' | 'groom'>;
+  /** The hair view (debug.expandOn, debug.keepPreviews, debug.previewCheck). */
+  hair?: Pick<HairView, 'keepExpanded' | 'kept' | 'expandOnCpu'>;
 }
 
 /** window.hairtubes from the app's actions (the ones the panel uses) plus read-only views of the state. */
-export function createAutomation(actions: AppActions, { state, controller, education, version, service }: AutomationExtras): HairtubesAutomation {
+export function createAutomation(actions: AppActions, { state, controller, education, version, service, hair }: AutomationExtras): HairtubesAutomation {
+  const software = hair?.expandOnCpu ?? false;  // the viewer's choice for this renderer
   const debug: DebugAutomation = {
     abortOnTube(tube) {
       if (!service?.debugAbortOnTube) throw new Error('debug.abortOnTube: this groom service cannot abort on request');
@@ -148,6 +174,35 @@ export function createAutomation(actions: AppActions, { state, controller, educa
       const buffers = controller.last?.buffers;
       if (!buffers) return null;
       return { strands: Math.max(0, buffers.offsets.length - 1), points: buffers.positions.length / 3, checksum: positionsChecksum(buffers.positions) };
+    },
+    expandOn(where) {
+      if (!hair) throw new Error('debug.expandOn: no hair view');
+      if (where !== 'gpu' && where !== 'cpu' && where !== 'auto') throw new Error(`debug.expandOn: 'gpu', 'cpu' or 'auto', got ${String(where)}`);
+      hair.expandOnCpu = where === 'auto' ? software : where === 'cpu';
+    },
+    keepPreviews(on) {
+      if (!hair) throw new Error('debug.keepPreviews: no hair view');
+      hair.keepExpanded = on === true;
+      if (!hair.keepExpanded) hair.kept = null;
+    },
+    previewCheck() {
+      const kept = hair?.kept;
+      const exact = controller.last?.buffers;
+      if (!kept || !exact) return null;
+      const check: PreviewCheck = { points: kept.point.length, strands: kept.strands, maxError: 0, maxTError: 0, diagonal: 0 };
+      const lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
+      kept.point.forEach((p, v) => {
+        if (p >= exact.t.length) throw new Error('debug.previewCheck: the hair on screen is not the preview\'s groom');
+        for (let d = 0; d < 3; d++) {
+          const want = exact.positions[3 * p + d];
+          check.maxError = Math.max(check.maxError, Math.abs(kept.positions[3 * v + d] - want));
+          lo[d] = Math.min(lo[d], want);
+          hi[d] = Math.max(hi[d], want);
+        }
+        check.maxTError = Math.max(check.maxTError, Math.abs(kept.t[v] - exact.t[p]));
+      });
+      check.diagonal = check.points > 0 ? Math.hypot(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]) : 0;
+      return check;
     },
   };
   async function gpuCheck(): Promise<GpuCheck> {

@@ -4,6 +4,7 @@
 import type { GroomProgress, LoadResult, TubeResult } from '../../core/groomService';
 import type { StrandBuffers, TubeReport, TubeStats, ValidationReport } from '../../core/session';
 import type { StrandTexture } from '../../viewer/strandColors';
+import type { ExpandedInfo } from '../../viewer/hairView';
 import type { OpenedMesh } from '../document/meshDocument';
 import { tubeCellsFor } from '../panel/styleBindings';
 import type { AutomationStats } from '../state/buffers';
@@ -18,6 +19,13 @@ export interface GroomScreen {
   viewer: {
     setMesh(mesh: LoadResult['mesh']): void;
     setHair(buffers: StrandBuffers): void;
+    /**
+     * Show a restyle of the hair on screen from its descriptions (per tube, in tube order), expanded on the GPU;
+     * null when it cannot (then the exact strands show when they come). Absent: no GPU display path.
+     */
+    previewHair?(tubes: readonly Uint32Array[], strayTimes: boolean): ExpandedInfo | null;
+    /** Whether the hair on screen is such a preview. */
+    readonly showingPreview?: boolean;
     setTubeDebug(tubes: TubeResult[], vertexCount: number): void;
     setTexture(texture: StrandTexture | null): void;
     setSelected(tube: number): void;
@@ -84,7 +92,26 @@ export function installGroomView({ state, controller, document, notices, screen,
   if (!softwareRendering) controller.partial.add((buffers) => viewer.setHair(buffers));
   controller.groomCancelled.add(() => notices.show('Groom cancelled; showing the last finished hair.', 'info', { scope: MESH_SCOPE }));
   controller.error.add(({ message }) => notices.error(message, { scope: MESH_SCOPE }));
+  // Restyles drawn from their descriptions first, where the viewer can expand them on the GPU.
+  let previewShown = false;
+  if (viewer.previewHair) {
+    controller.previewReady.add(({ preview, strayTimes }) => {
+      const info = viewer.previewHair?.(preview.tubes, strayTimes) ?? null;
+      if (!info) return;
+      previewShown = true;
+      controller.previewShown(preview.jobId, {
+        ms: performance.now() - (controller.running?.started ?? performance.now()), transferBytes: preview.transferBytes,
+        strands: info.strands, points: info.points, uploadBytes: info.bytes, gpuMs: info.ms, on: info.on,
+      });
+    });
+    // A preview whose groom never finished (cancelled, failed): the last exact hair goes back on screen.
+    controller.idle.add(() => {
+      if (previewShown && viewer.showingPreview && controller.last) viewer.setHair(controller.last.buffers);
+      previewShown = false;
+    });
+  }
   controller.groomDone.add((done) => {
+    previewShown = false;
     const mine = ++shown;
     viewer.setHair(done.buffers);
     // The overlays and the report in later tasks: on a 1,000-tube groom each is a few hundred ms of main thread,

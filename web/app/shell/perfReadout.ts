@@ -1,5 +1,6 @@
 // The performance readout: ms per stage of the last groom (summed over tubes, so with several workers the sum
-// exceeds the wall time), the groom's wall time, strands, points and the viewport's frame rate.
+// exceeds the wall time), the groom's wall time, strands, points, the display path (a GPU preview's time, or the
+// core's points) and the bytes the workers posted, and the viewport's frame rate.
 import type { AutomationStats } from '../state/buffers';
 import { el, fmtCount, fmtMs } from './dom';
 
@@ -22,7 +23,10 @@ export class PerfReadout {
       this.stages.textContent = '';
       return;
     }
-    this.totals.textContent = `${fmtCount(stats.strands)} strands · ${fmtCount(stats.points)} points · wall ${fmtMs(stats.ms.wall)}`;
+    // Which path drew the groom first (docs/method.md §12d): its descriptions on the GPU, or the core's points.
+    const preview = stats.display.preview;
+    const path = preview ? `gpu preview ${fmtMs(preview.ms)}` : 'cpu';
+    this.totals.textContent = `${fmtCount(stats.strands)} strands · ${fmtCount(stats.points)} points · wall ${fmtMs(stats.ms.wall)} · ${path} · ${(stats.display.transferBytes / 1e6).toFixed(1)} MB posted`;
     const m = stats.ms;
     this.stages.textContent = `operators ${fmtMs(m.operators)} · field ${fmtMs(m.field)} · rings ${fmtMs(m.rings)} · strands ${fmtMs(m.strands)} · buffers ${fmtMs(m.buffers)}`;
   }

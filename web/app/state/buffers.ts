@@ -78,14 +78,33 @@ export interface AutomationStats {
   /** world = origin + scale · (positions, widths); the identity for every ordinary mesh (core/frame.ts). */
   frame: GroomFrame;
   /**
-   * How the hair reaches the screen: 'cpu' (the core's points, uploaded as they are; the GPU expansion of
-   * docs/method.md §12c is checked by window.hairtubes.gpuCheck but does not draw yet), and the bytes the workers
-   * posted for this groom.
+   * How this groom's hair reached the screen: 'gpu' when it was first drawn from its descriptions expanded by the
+   * shader while the exact strands were made (a restyle: docs/method.md §12d), 'cpu' otherwise; `preview` says
+   * how a preview went, wherever it was expanded (on a software rasterizer: the CPU, preview.on 'cpu').
+   * transferBytes: what the workers posted for the groom, descriptions included. The exact strands replace the
+   * preview on screen when they arrive; `checksum` is always theirs.
    */
-  display: { path: 'gpu' | 'cpu'; transferBytes: number };
+  display: { path: 'gpu' | 'cpu'; transferBytes: number; preview: DisplayPreview | null };
 }
 
-export function automationStats(result: GroomResult, wallMs: number): AutomationStats {
+/** A groom's GPU preview as it was shown (AutomationStats.display.preview). */
+export interface DisplayPreview {
+  /** From the groom's start to the preview on screen. */
+  ms: number;
+  /** Bytes the workers posted for the descriptions. */
+  transferBytes: number;
+  /** Strands and points expanded (the shown strands, with room to grow). */
+  strands: number;
+  points: number;
+  /** Bytes uploaded to the GPU (the packed descriptions). */
+  uploadBytes: number;
+  /** Main-thread milliseconds of packing, upload and the expansion call (on the CPU: the whole expansion). */
+  gpuMs: number;
+  /** Where the points were computed: a vertex shader, or the CPU (a software rasterizer: HairView.expandOnCpu). */
+  on: 'gpu' | 'cpu';
+}
+
+export function automationStats(result: GroomResult, wallMs: number, preview: DisplayPreview | null = null): AutomationStats {
   const { stats } = result;
   const sum = { operators: 0, field: 0, rings: 0, strands: 0 };
   const errors: AutomationStats['errors'] = [];
@@ -109,6 +128,6 @@ export function automationStats(result: GroomResult, wallMs: number): Automation
     ms: { ...sum, buffers: stats.totals.ms.buffers ?? 0, wall: wallMs },
     checksum: stats.checksum,
     frame: frameOf(stats),
-    display: { path: 'cpu', transferBytes: result.transferBytes ?? 0 },
+    display: { path: preview?.on === 'gpu' ? 'gpu' : 'cpu', transferBytes: result.transferBytes ?? 0, preview },
   };
 }

@@ -5,12 +5,13 @@
 // Cancel is reported as a cancel: a job a new mesh superseded just ends.
 // The pool resends a tube's debug layers only when they changed, so the last ones are kept per tube here until the
 // mesh changes (clearing them per groom lost every tube not resent: the overlays showed only a flipped tube).
-import type { GroomProgress, GroomResult, GroomService, LoadResult, MeshSource, TubeResult } from '../../core/groomService';
+import type { GroomPreview, GroomProgress, GroomResult, GroomService, LoadResult, MeshSource, TubeResult } from '../../core/groomService';
 import { strandBudgetRefusal } from '../../core/budget';
-import type { GroomParams } from '../../core/params';
+import { CORE_SCHEMA } from '../../core/coreSchema';
+import { styleOnlyChange, type GroomParams } from '../../core/params';
 import type { StrandBuffers } from '../../core/session';
 import { concatBuffers } from '../../core/strandBuffers';
-import { automationStats, StreamedHair, type AutomationStats } from './buffers';
+import { automationStats, StreamedHair, type AutomationStats, type DisplayPreview } from './buffers';
 import { Signal } from './signals';
 import type { AppState } from './state';
 
@@ -43,6 +44,12 @@ export class GroomController {
   readonly error = new Signal<{ message: string; error: unknown }>();
   /** Fired whenever the controller becomes idle (no scheduled or running groom). */
   readonly idle = new Signal<AutomationStats | null>();
+  /**
+   * A restyle's descriptions, ahead of its exact strands (docs/method.md §12d): listened to by a screen that can
+   * draw them on the GPU, which then says what it showed (previewShown). No listener, no preview asked.
+   * strayTimes: the hair on screen was styled with strays that change length.
+   */
+  readonly previewReady = new Signal<{ preview: GroomPreview; strayTimes: boolean }>();
 
   private scheduled = false;
   private waiters: Array<(stats: AutomationStats | null) => void> = [];
@@ -54,6 +61,8 @@ export class GroomController {
   /** The job the user cancelled (cancel()); any other cancelled job was superseded. */
   private userCancelled: number | null = null;
   private readonly debug = new Map<number, NonNullable<TubeResult['debug']>>();
+  /** The running job's preview as the screen showed it (previewShown), for its stats. */
+  private shownPreview: { jobId: number; preview: DisplayPreview } | null = null;
 
   constructor(private service: GroomService, private state: AppState) {
     // A params change whose strands would not fit is refused before it regrooms: the hair on screen stays.
@@ -115,10 +124,15 @@ export class GroomController {
     try {
       const params = structuredClone(this.state.params);
       groomedWith = params;
+      // A restyle of the hair on screen can be shown from descriptions while its exact strands are made.
+      const shownWith = this.hairOnScreen ? this.last?.params : undefined;
+      const preview = this.previewReady.listened && shownWith !== undefined && styleOnlyChange(CORE_SCHEMA, shownWith, params);
+      const strayTimes = shownWith !== undefined && shownWith.strays.percent > 0 && shownWith.strays.length !== 0;
       job = this.service.groom(params, {
         onTube: (tube, jobId) => this.onTube(tube, jobId),
         onProgress: (p) => { if (this.running?.jobId === p.jobId) this.progress.dispatch(p); },
-      });
+        onPreview: (p) => { if (this.running?.jobId === p.jobId) this.previewReady.dispatch({ preview: p, strayTimes }); },
+      }, { preview });
     } catch (error) {
       this.fail(error);
       return;
@@ -129,6 +143,11 @@ export class GroomController {
       (result) => this.finish(result, started, groomedWith),
       (error: unknown) => { if (this.running?.jobId === job.jobId) this.fail(error); },
     );
+  }
+
+  /** The screen showed the running job's preview: its figures go into that groom's stats (display). */
+  previewShown(jobId: number, preview: DisplayPreview): void {
+    if (this.running?.jobId === jobId) this.shownPreview = { jobId, preview };
   }
 
   private onTube(tube: TubeResult, jobId: number): void {
@@ -162,7 +181,9 @@ export class GroomController {
       buffers = this.spliceCrashed(result, this.last.result);
     }
     const tubes = result.tubes.map((t) => (t.debug || t.stats.status !== 'ok' || !this.debug.has(t.tube) ? t : { ...t, debug: this.debug.get(t.tube) }));
-    const done: GroomDone = { result, tubes, buffers, stats: automationStats(result, wallMs), wallMs, params };
+    const preview = this.shownPreview?.jobId === result.jobId ? this.shownPreview.preview : null;
+    this.shownPreview = null;
+    const done: GroomDone = { result, tubes, buffers, stats: automationStats(result, wallMs, preview), wallMs, params };
     this.last = done;
     this.hairOnScreen = true;
     this.groomDone.dispatch(done);
