@@ -78,7 +78,7 @@ describe('GPU strand expansion', () => {
       expect(preview?.on).toBe(on);
       const c = await page.evaluate(() => window.hairtubes!.debug.previewCheck());
       console.log(`preview (${on}) of ${JSON.stringify(patch)}: ${preview!.points} points of ${preview!.strands} strands on screen ` +
-        `${preview!.ms.toFixed(0)} ms after the groom started (GPU call ${preview!.gpuMs.toFixed(0)} ms, ${(preview!.uploadBytes / 1e6).toFixed(1)} MB uploaded, ` +
+        `${preview!.ms.toFixed(0)} ms after the groom started (main thread ${preview!.gpuMs.toFixed(0)} ms, ${(preview!.uploadBytes / 1e6).toFixed(1)} MB uploaded, ` +
         `${(preview!.transferBytes / 1e6).toFixed(1)} MB posted); max error ${c!.maxError.toExponential(2)} of diagonal ${c!.diagonal.toFixed(2)}, t ${c!.maxTError.toExponential(2)}`);
       expect(c!.points).toBe(preview!.points);
       expect(c!.points).toBeGreaterThan(0);

@@ -4,7 +4,7 @@
 // about 2 µs a vertex (0.9–1.3 s for the 580,000 vertices of the sample at 4000 hairs, 20 % shown), where this
 // loop takes a few tens of ns a point.
 import { EXPANSION_RECORD_WORDS, EXPANSION_TABLE_STEPS, SOURCE_EXPLICIT, phaseTable, type TubeExpansion } from '../core/expansion';
-import { REF_SUM_T, type DisplayVertices } from './gpuStrands';
+import { REF_SUM_T, runSteps, type DisplayVertices } from './gpuStrands';
 
 let phases: Float32Array | null = null;
 
@@ -30,6 +30,17 @@ function noise(e: TubeExpansion, lo: number, hi: number, out: Float64Array, at: 
 export function expandVerticesOnCpu(
   sets: readonly TubeExpansion[], vertices: DisplayVertices, positions: Float32Array, tOut: Float32Array,
 ): void {
+  runSteps(expandVerticesOnCpuSteps(sets, vertices, positions, tOut));
+}
+
+/** Strands per step of expandVerticesOnCpuSteps (a few ms). */
+const EXPAND_STEP = 1024;
+
+/** expandVerticesOnCpu as steps (a yield every EXPAND_STEP strands), for expanding between frames. */
+export function* expandVerticesOnCpuSteps(
+  sets: readonly TubeExpansion[], vertices: DisplayVertices, positions: Float32Array, tOut: Float32Array,
+): Generator<void, void, void> {
+  let strands = 0;
   const ab = new Float64Array(12);
   let cum = new Float64Array(64);
   const count = vertices.t.length;
@@ -50,6 +61,7 @@ export function expandVerticesOnCpu(
       positions.set(e.explicitPositions.subarray(lo * P * 3, (lo + 1) * P * 3), 3 * v);
       tOut.set(e.explicitT.subarray(lo * P, (lo + 1) * P), v);
       v += P;
+      if (++strands % EXPAND_STEP === 0) yield;
       continue;
     }
     const piece = (e.records[rec + 3] >>> 24) * 3;
@@ -137,5 +149,6 @@ export function expandVerticesOnCpu(
       }
     }
     v += P;
+    if (++strands % EXPAND_STEP === 0) yield;
   }
 }

@@ -60,6 +60,19 @@ export function setStrandStarts(sets: readonly TubeExpansion[]): Uint32Array {
 
 /** Pack the groom's descriptions, in the buffers' strand order, into the three textures' contents. */
 export function packDisplaySets(sets: readonly TubeExpansion[]): DisplayPack {
+  return runSteps(packDisplaySetsSteps(sets));
+}
+
+/** Run a steps generator to its end in one go. */
+export function runSteps<T>(steps: Generator<void, T, void>): T {
+  for (;;) {
+    const step = steps.next();
+    if (step.done) return step.value;
+  }
+}
+
+/** packDisplaySets as steps (a yield after each set), for packing between frames. */
+export function* packDisplaySetsSteps(sets: readonly TubeExpansion[]): Generator<void, DisplayPack, void> {
   let texels = PHASES;
   let strands = 0;
   for (const e of sets) {
@@ -94,7 +107,7 @@ export function packDisplaySets(sets: readonly TubeExpansion[]): DisplayPack {
     }
     return first;
   };
-  sets.forEach((e, setIndex) => {
+  const packSet = (e: TubeExpansion, setIndex: number): boolean => {
     const P = e.points;
     strandStart[setIndex] = strandAt;
     points[setIndex] = P;
@@ -151,7 +164,12 @@ export function packDisplaySets(sets: readonly TubeExpansion[]): DisplayPack {
       oExplicit, 0, 0, 0,
     ]);
     strandAt += e.strands;
-  });
+    return true;
+  };
+  for (let setIndex = 0; setIndex < sets.length; setIndex++) {
+    packSet(sets[setIndex], setIndex);
+    yield;
+  }
   strandStart[sets.length] = strandAt;
   return { data, dataRows, records, recordRows, headers, headerRows, strandStart, points, bytes: data.byteLength + records.byteLength + headers.byteLength };
 }
@@ -178,6 +196,17 @@ export function gatherDisplayVertices(
   offsets: Uint32Array, order: Uint32Array, strands: number, strandStart: Uint32Array, t: Float32Array,
   closes: (s: number) => boolean, sumT: (s: number) => boolean,
 ): DisplayVertices {
+  return runSteps(gatherDisplayVerticesSteps(offsets, order, strands, strandStart, t, closes, sumT));
+}
+
+/** Strands per step of gatherDisplayVerticesSteps (a few ms). */
+const GATHER_STEP = 4096;
+
+/** gatherDisplayVertices as steps (a yield every GATHER_STEP strands), for gathering between frames. */
+export function* gatherDisplayVerticesSteps(
+  offsets: Uint32Array, order: Uint32Array, strands: number, strandStart: Uint32Array, t: Float32Array,
+  closes: (s: number) => boolean, sumT: (s: number) => boolean,
+): Generator<void, DisplayVertices, void> {
   let points = 0, segments = 0;
   for (let rank = 0; rank < strands; rank++) {
     const s = order[rank], n = offsets[s + 1] - offsets[s];
@@ -209,6 +238,7 @@ export function gatherDisplayVertices(
     if (n > 2 && closes(s)) { index[k++] = at + n - 1; index[k++] = at; }
     at += n;
     ends[rank + 1] = k;
+    if ((rank + 1) % GATHER_STEP === 0) yield;
   }
   return { refs, t: tOut, index, ends, point, strands };
 }

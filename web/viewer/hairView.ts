@@ -15,9 +15,9 @@ import { createShadedStrands, type ShadedStrands } from './strandsShaded';
 import { isPeriodicStrand, STRAND_STRAY } from '../io/strandData';
 import type { TubeExpansion } from '../core/expansion';
 import {
-  gatherDisplayVertices, GpuDisplayExpander, packDisplaySets, setStrandStarts, type DisplayPack, type DisplayTargets, type DisplayVertices,
+  gatherDisplayVerticesSteps, GpuDisplayExpander, packDisplaySetsSteps, setStrandStarts, type DisplayPack, type DisplayTargets, type DisplayVertices,
 } from './gpuStrands';
-import { expandVerticesOnCpu } from './cpuExpand';
+import { expandVerticesOnCpuSteps } from './cpuExpand';
 
 /** Points from which setBuffersInSlices builds between frames (the sample groom at 1000 hairs is 1.9 M). */
 export const SLICED_POINTS = 4_000_000;
@@ -43,7 +43,7 @@ export interface ExpandedInfo {
   points: number;
   /** Bytes uploaded (the packed descriptions). */
   bytes: number;
-  /** Main-thread milliseconds: packing, upload and the transform feedback call (the CPU expansion: all of it). */
+  /** Main-thread milliseconds over its slices: packing, gathering, the upload and expansion call (on the CPU: the expansion). */
   ms: number;
   /** Where the points were computed: the GPU (a vertex shader and transform feedback) or the CPU (expandOnCpu). */
   on: 'gpu' | 'cpu';
@@ -160,15 +160,17 @@ export class HairView {
 
   /**
    * Show a restyle of the hair on screen from its descriptions (one per strand set, in the buffers' strand order):
-   * the shown strands are expanded on the GPU into the buffer the lines draw from. `strayTimes`: the buffers on
-   * screen were styled with strays that change length (their t is a stray's, and the shader sums it again).
-   * Null, and nothing changes, when this cannot be done: no GPU path, the shaded mode, other strands than the
-   * ones on screen (a hairs change), a groom too big for the context's textures. The next setBuffers replaces it.
+   * the shown strands (display %, with room to grow) are gathered and expanded — on the GPU into the buffers the
+   * lines draw from, or on the CPU (expandOnCpu) — in slices between frames, the hair on screen staying until the
+   * new lines are up. `strayTimes`: the buffers on screen were styled with strays that change length (their t is
+   * a stray's, and the expansion sums it again). Resolves with what was shown, or null, with nothing changed,
+   * when it cannot be: the shaded mode, other strands than the ones on screen (a hairs change), a groom too big
+   * for the context's textures, or newer hair or a newer restyle came meanwhile. The next setBuffers replaces it.
    */
-  showExpanded(sets: readonly TubeExpansion[], strayTimes: boolean): ExpandedInfo | null {
+  async showExpanded(sets: readonly TubeExpansion[], strayTimes: boolean, sliceMs = 20): Promise<ExpandedInfo | null> {
     const b = this.buffers;
-    if (!b || !this.hashes || this.display.mode !== 'fast') return null;
-    const onCpu = this.expandOnCpu || !this.gpu;
+    const hashes = this.hashes;
+    if (!b || !hashes || this.display.mode !== 'fast') return null;
     let at = 0;
     for (const e of sets) {
       if (at + e.strands > b.offsets.length - 1) return null;
@@ -176,98 +178,140 @@ export class HairView {
       at += e.strands;
     }
     if (at !== b.offsets.length - 1) return null;
-    const started = performance.now();
-    const pack = onCpu ? null : packDisplaySets(sets);
-    const source: ExpansionSource = { sets, strandStart: pack?.strandStart ?? setStrandStarts(sets), pack };
-    try {
-      if (pack && this.gpu) {
-        this.expander ??= new GpuDisplayExpander(this.gpu.gl);
-        if (!this.expander.fits(pack)) return null;
+    // Newer than any sliced build or restyle still running: those are dropped.
+    const mine = ++this.building;
+    const onCpu = this.expandOnCpu || !this.gpu;
+    const order = this.rankOrder(b, hashes);
+    const total = order.length;
+    const percent = this.shownPercent(b);
+    const count = percent >= 100 ? total : prefixCount(hashes, order, percent);
+    const old = this.expanded;
+    const keep = old !== null && old.buffers === b && old.strayTimes === strayTimes && (old.targets === null) === onCpu &&
+      count <= old.vertices.strands && (old.vertices.strands >= total || count * 4 >= old.vertices.strands);
+    const room = Math.min(total, roomFor(count));
+    const work = (function* () {
+      const pack = onCpu ? null : yield* packDisplaySetsSteps(sets);
+      const strandStart = pack?.strandStart ?? setStrandStarts(sets);
+      const vertices = keep && old ? old.vertices : yield* gatherDisplayVerticesSteps(b.offsets, order, room, strandStart, b.t,
+        (s) => isPeriodicStrand(b.flags, s), (s) => strayTimes && (b.flags[s] & STRAND_STRAY) !== 0);
+      let points: { positions: Float32Array; t: Float32Array } | null = null;
+      if (onCpu) {
+        points = { positions: new Float32Array(vertices.t.length * 3), t: new Float32Array(vertices.t.length) };
+        yield* expandVerticesOnCpuSteps(sets, vertices, points.positions, points.t);
       }
-      // A sliced build of older buffers still running must not replace this newer hair when it ends.
-      this.building++;
-      const e = this.expanded;
-      if (e && (e.buffers !== b || e.strayTimes !== strayTimes || (e.targets === null) !== onCpu)) this.dropExpanded();
-      if (this.expanded) this.expanded.source = source;
-      this.fitExpanded(source, strayTimes, true);
+      return { source: { sets, strandStart, pack } as ExpansionSource, vertices, points };
+    })();
+    const started = performance.now();
+    let busy = 0;
+    let sliceStart = started;
+    let done: { source: ExpansionSource; vertices: DisplayVertices; points: { positions: Float32Array; t: Float32Array } | null };
+    for (;;) {
+      const step = work.next();
+      if (step.done) { done = step.value; break; }
+      if (performance.now() - sliceStart >= sliceMs) {
+        busy += performance.now() - sliceStart;
+        await macrotask();
+        if (mine !== this.building || this.buffers !== b) return null;
+        sliceStart = performance.now();
+      }
+    }
+    const installStart = performance.now();
+    busy += installStart - sliceStart;
+    try {
+      this.install(done.source, done.vertices, done.points, strayTimes, keep);
     } catch (error) {
       // A context that cannot run the shader: the exact buffers are on their way, and later restyles expand on the CPU.
-      console.warn('hairtubes: GPU display path unavailable', error);
+      console.warn('hairtubes: GPU display path unavailable; expanding on the CPU', error);
       this.dropExpanded();
       this.gpu?.resetState();
       this.gpu = null;
       return null;
     }
-    this.apply();
     const e = this.expanded as ExpandedLines | null;
     if (!e) return null;
-    return { strands: e.vertices.strands, points: e.vertices.t.length, bytes: pack?.bytes ?? 0, ms: performance.now() - started, on: onCpu ? 'cpu' : 'gpu' };
+    e.object.geometry.setDrawRange(0, e.vertices.ends[Math.min(count, e.vertices.strands)]);
+    this.apply();
+    busy += performance.now() - installStart;
+    return {
+      strands: e.vertices.strands, points: e.vertices.t.length, bytes: done.source.pack?.bytes ?? 0,
+      ms: busy, on: onCpu ? 'cpu' : 'gpu',
+    };
   }
 
-  /**
-   * The expanded lines hold the shown strands (with room to grow; regathered when they outgrow it or fall below a
-   * quarter of it, as the fast renderer does) and, when `expand`, their points are recomputed from `pack`.
-   */
-  private fitExpanded(source: ExpansionSource, strayTimes: boolean, expand: boolean): void {
+  /** Put expanded strands on screen: new lines for new vertices, else the same lines with new points. */
+  private install(source: ExpansionSource, vertices: DisplayVertices, points: { positions: Float32Array; t: Float32Array } | null,
+    strayTimes: boolean, keep: boolean): void {
     const b = this.buffers;
+    if (!b) return;
     const gpu = source.pack ? this.gpu : null;
+    if (source.pack && !gpu) return;
+    if (gpu && source.pack) {
+      this.expander ??= new GpuDisplayExpander(gpu.gl);
+      if (!this.expander.fits(source.pack)) { gpu.resetState(); return; }
+    }
     const expander = gpu ? this.expander : null;
-    if (!b || !this.hashes || (source.pack && !expander)) return;
-    const order = this.rankOrder(b, this.hashes);
-    const total = order.length;
-    const percent = this.shownPercent(b);
-    const count = percent >= 100 ? total : prefixCount(this.hashes, order, percent);
-    let e = this.expanded;
-    if (!e || count > e.vertices.strands || (e.vertices.strands < total && count * 4 < e.vertices.strands)) {
-      const room = Math.min(total, roomFor(count));
-      const vertices = gatherDisplayVertices(b.offsets, order, room, source.strandStart, b.t,
-        (s) => isPeriodicStrand(b.flags, s), (s) => strayTimes && (b.flags[s] & STRAND_STRAY) !== 0);
+    let e = keep ? this.expanded : null;
+    if (!e) {
       const geometry = new THREE.BufferGeometry();
       let targets: DisplayTargets | null = null;
       let cpuPoints: ExpandedLines['cpuPoints'] = null;
       if (gpu && expander) {
         expander.setVertices(vertices);
         targets = expander.createTargets();
-        const gl = gpu.gl;
-        geometry.setAttribute('position', new THREE.GLBufferAttribute(targets.positions, gl.FLOAT, 3, 4, targets.vertices) as unknown as THREE.BufferAttribute);
-        geometry.setAttribute('t', new THREE.GLBufferAttribute(targets.t, gl.FLOAT, 1, 4, targets.vertices) as unknown as THREE.BufferAttribute);
-      } else {
-        const points = vertices.t.length;
-        cpuPoints = { positions: new THREE.BufferAttribute(new Float32Array(points * 3), 3), t: new THREE.BufferAttribute(new Float32Array(points), 1) };
+        geometry.setAttribute('position', new THREE.GLBufferAttribute(targets.positions, gpu.gl.FLOAT, 3, 4, targets.vertices) as unknown as THREE.BufferAttribute);
+        geometry.setAttribute('t', new THREE.GLBufferAttribute(targets.t, gpu.gl.FLOAT, 1, 4, targets.vertices) as unknown as THREE.BufferAttribute);
+      } else if (points) {
+        cpuPoints = { positions: new THREE.BufferAttribute(points.positions, 3), t: new THREE.BufferAttribute(points.t, 1) };
         geometry.setAttribute('position', cpuPoints.positions);
         geometry.setAttribute('t', cpuPoints.t);
       }
       geometry.setIndex(new THREE.BufferAttribute(vertices.index, 1));
       // Bounds from the hair on screen: a style change moves strands by a fraction of the groom.
       geometry.boundingSphere = this.boundingSphere() ?? new THREE.Sphere();
-      const material = e?.material ?? fastStrandMaterial();
+      const material = this.expanded?.material ?? fastStrandMaterial();
       const object = new THREE.LineSegments(geometry, material);
-      object.name = 'strands-gpu';
+      object.name = 'strands-expanded';
       object.frustumCulled = false;
-      if (e) {
-        this.group.remove(e.object);
-        e.object.geometry.dispose();
-        if (e.targets) this.expander?.deleteTargets(e.targets);
+      const previous = this.expanded;
+      if (previous) {
+        this.group.remove(previous.object);
+        previous.object.geometry.dispose();
+        if (previous.targets) this.expander?.deleteTargets(previous.targets);
+        if (previous.material !== material) previous.material.dispose();
       }
       e = { buffers: b, strayTimes, vertices, targets, cpuPoints, object, material, source, colors: null };
       this.expanded = e;
       this.group.add(object);
-      expand = true;
+    } else if (e.cpuPoints && points) {
+      (e.cpuPoints.positions.array as Float32Array).set(points.positions);
+      (e.cpuPoints.t.array as Float32Array).set(points.t);
+      e.cpuPoints.positions.needsUpdate = true;
+      e.cpuPoints.t.needsUpdate = true;
     }
-    if (expand) {
-      if (e.targets && expander && gpu && source.pack) {
-        expander.expand(source.pack, e.targets);
-        if (this.keepExpanded) this.kept = { ...expander.readBack(e.targets), point: e.vertices.point, strands: e.vertices.strands };
-        gpu.resetState();
-      } else if (e.cpuPoints) {
-        const positions = e.cpuPoints.positions.array as Float32Array, t = e.cpuPoints.t.array as Float32Array;
-        expandVerticesOnCpu(source.sets, e.vertices, positions, t);
-        e.cpuPoints.positions.needsUpdate = true;
-        e.cpuPoints.t.needsUpdate = true;
-        if (this.keepExpanded) this.kept = { positions: positions.slice(), t: t.slice(), point: e.vertices.point, strands: e.vertices.strands };
-      }
+    e.source = source;
+    if (e.targets && expander && gpu && source.pack) {
+      expander.expand(source.pack, e.targets);
+      if (this.keepExpanded) this.kept = { ...expander.readBack(e.targets), point: e.vertices.point, strands: e.vertices.strands };
+      gpu.resetState();
+    } else if (e.cpuPoints && this.keepExpanded) {
+      this.kept = { positions: (e.cpuPoints.positions.array as Float32Array).slice(), t: (e.cpuPoints.t.array as Float32Array).slice(), point: e.vertices.point, strands: e.vertices.strands };
     }
-    e.object.geometry.setDrawRange(0, e.vertices.ends[Math.min(count, e.vertices.strands)]);
+  }
+
+  /** The expanded lines at the display % now: a draw range, or gone when other strands are wanted (the exact hair shows). */
+  private fitExpanded(): void {
+    const e = this.expanded;
+    const b = this.buffers;
+    if (!e || !b || !this.hashes) return;
+    const order = this.rankOrder(b, this.hashes);
+    const total = order.length;
+    const percent = this.shownPercent(b);
+    const count = percent >= 100 ? total : prefixCount(this.hashes, order, percent);
+    if (count > e.vertices.strands || (e.vertices.strands < total && count * 4 < e.vertices.strands)) {
+      this.dropExpanded();  // the restyle's exact hair follows; until then the hair it restyles shows at this %
+      return;
+    }
+    e.object.geometry.setDrawRange(0, e.vertices.ends[count]);
   }
 
   /** The rank order of the buffers' strands (kept with their hashes: a restyle shares it). */
@@ -405,6 +449,7 @@ export class HairView {
       this.group.add(this.shaded.object);
     }
     if (this.expanded && d.mode !== 'fast') this.dropExpanded();  // the exact buffers are on their way
+    this.fitExpanded();
     const renderer = this.fast ?? this.shaded;
     const fresh = this.updateColors();
     // A renderer built since the bytes were filled has no attribute yet: hand them over too.
@@ -417,9 +462,7 @@ export class HairView {
       this.fast.setPercent(percent);
       this.fast.setColors(d.rootColor, d.tipColor, shading);
     }
-    const e = this.expanded;
-    if (e) {
-      this.fitExpanded(e.source, e.strayTimes, false);
+    if (this.expanded) {
       const now = this.expanded as ExpandedLines | null;
       if (now) {
         applyShading(now.material.uniforms, d.rootColor, d.tipColor, shading);

@@ -83,16 +83,16 @@ export class Viewer {
    * A restyle of the hair on screen from its descriptions (per tube, in tube order; docs/method.md §12d),
    * expanded on the GPU. Null when it cannot be (HairView.showExpanded); the exact hair follows either way.
    */
-  previewHair(tubes: readonly Uint32Array[], strayTimes: boolean): ExpandedInfo | null {
+  async previewHair(tubes: readonly Uint32Array[], strayTimes: boolean): Promise<ExpandedInfo | null> {
     let sets: TubeExpansion[];
     try {
       sets = tubes.flatMap((words) => readTubeExpansions(words));
     } catch {
       return null;  // damaged words: the exact strands are on their way
     }
-    const info = this.hair.showExpanded(sets, strayTimes);
-    if (!info) return null;
-    this.hairToken++;  // a sliced build of older hair must not replace it when it ends
+    const token = ++this.hairToken;  // the follow-up of an older hair's sliced build is dropped
+    const info = await this.hair.showExpanded(sets, strayTimes);
+    if (!info || token !== this.hairToken) return null;
     this.viewport.requestRender();
     return info;
   }

@@ -23,7 +23,7 @@ export interface GroomScreen {
      * Show a restyle of the hair on screen from its descriptions (per tube, in tube order), expanded on the GPU;
      * null when it cannot (then the exact strands show when they come). Absent: no GPU display path.
      */
-    previewHair?(tubes: readonly Uint32Array[], strayTimes: boolean): ExpandedInfo | null;
+    previewHair?(tubes: readonly Uint32Array[], strayTimes: boolean): Promise<ExpandedInfo | null>;
     /** Whether the hair on screen is such a preview. */
     readonly showingPreview?: boolean;
     setTubeDebug(tubes: TubeResult[], vertexCount: number): void;
@@ -96,12 +96,13 @@ export function installGroomView({ state, controller, document, notices, screen,
   let previewShown = false;
   if (viewer.previewHair) {
     controller.previewReady.add(({ preview, strayTimes }) => {
-      const info = viewer.previewHair?.(preview.tubes, strayTimes) ?? null;
-      if (!info) return;
-      previewShown = true;
-      controller.previewShown(preview.jobId, {
-        ms: performance.now() - (controller.running?.started ?? performance.now()), transferBytes: preview.transferBytes,
-        strands: info.strands, points: info.points, uploadBytes: info.bytes, gpuMs: info.ms, on: info.on,
+      void viewer.previewHair?.(preview.tubes, strayTimes).then((info) => {
+        if (!info || controller.running?.jobId !== preview.jobId) return;
+        previewShown = true;
+        controller.previewShown(preview.jobId, {
+          ms: performance.now() - controller.running.started, transferBytes: preview.transferBytes,
+          strands: info.strands, points: info.points, uploadBytes: info.bytes, gpuMs: info.ms, on: info.on,
+        });
       });
     });
     // A preview whose groom never finished (cancelled, failed): the last exact hair goes back on screen.
