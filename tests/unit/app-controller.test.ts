@@ -42,6 +42,45 @@ describe('GroomController', () => {
     expect(c.last!.result.jobId).toBe(2);
   });
 
+  it('asks a preview for a style-only change of the hair on screen, and a groom asked meanwhile waits until it is up', async () => {
+    const service = new FakeService();
+    const state = new AppState();
+    const c = new GroomController(service, state);
+    const settled: number[] = [];
+    // A screen that takes 200 ms to show a preview.
+    c.previewReady.add(({ preview }) => {
+      setTimeout(() => {
+        settled.push(preview.jobId);
+        c.previewSettled(preview.jobId, { ms: 30, transferBytes: 0, strands: 1, points: 3, uploadBytes: 0, gpuMs: 5, on: 'cpu' });
+      }, 200);
+    });
+    await c.load(objSource());
+    await c.requestGroom();  // nothing on screen yet: no preview
+    expect(service.previews).toEqual([false]);
+    service.exactMs = 400;  // the exact half of a groom outlasts its preview
+    state.params.frizz = { ...state.params.frizz, amplitude: 0.3 };
+    const restyled = c.requestGroom();
+    await new Promise((r) => setTimeout(r, 115));  // the restyle started at ~100 ms; its preview is up at ~310
+    expect(service.previews).toEqual([false, true]);
+    state.params.frizz = { ...state.params.frizz, amplitude: 0.4 };
+    void c.requestGroom();
+    await new Promise((r) => setTimeout(r, 120));  // its timeout fired at ~215: it waits for the preview
+    expect(service.grooms).toHaveLength(2);
+    expect(c.running?.jobId).toBe(2);
+    await new Promise((r) => setTimeout(r, 120));  // the preview is up: the waiting groom started, superseding job 2
+    expect(settled[0]).toBe(2);
+    expect(service.grooms).toHaveLength(3);
+    const stats = await restyled;
+    expect(c.last!.result.jobId).toBe(3);
+    expect(stats!.display.preview).toMatchObject({ on: 'cpu', points: 3 });
+    expect(stats!.display.path).toBe('cpu');
+    // Other strands (hairs per tube): no preview.
+    state.params.hairsPerTube = 77;
+    await c.requestGroom();
+    expect(service.previews.at(-1)).toBe(false);
+    expect(c.last!.stats.display.preview).toBeNull();
+  });
+
   it('a failed load keeps the previous mesh and hair', async () => {
     const service = new FakeService();
     const c = new GroomController(service, new AppState());

@@ -1,7 +1,7 @@
 // An in-test GroomService (web/core/groomService.ts): `tubes` tubes per mesh, tube ids in `crash` crash, in `bad`
 // fail; each groom resolves 50 ms later (streaming its tubes first), and a newer groom, a cancel or a load
 // supersedes the running one, as the pool does. A mesh whose bytes read 'bad' does not parse.
-import type { GroomHandlers, GroomResult, GroomService, LoadResult, MeshSource, TubeResult } from '../../../web/core/groomService';
+import type { GroomHandlers, GroomOptions, GroomResult, GroomService, LoadResult, MeshSource, TubeResult } from '../../../web/core/groomService';
 import type { GroomParams, GroomParamsPatch, GroomStats, StrandBuffers, TubeStats, ValidationReport } from '../../../web/core/session';
 import { AppState } from '../../../web/app/state/state';
 import { concatBuffers } from '../../../web/core/strandBuffers';
@@ -52,8 +52,14 @@ export class FakeService implements GroomService {
     };
   }
 
-  groom(params: GroomParamsPatch, handlers?: GroomHandlers): { jobId: number; done: Promise<GroomResult> } {
+  /** How long a groom's exact result takes. */
+  exactMs = 50;
+  /** Per groom, whether it asked for a preview (GroomOptions.preview). */
+  previews: boolean[] = [];
+
+  groom(params: GroomParamsPatch, handlers?: GroomHandlers, options: GroomOptions = {}): { jobId: number; done: Promise<GroomResult> } {
     this.grooms.push(params);
+    this.previews.push(options.preview === true);
     const jobId = ++this.job;
     if (this.current) this.current.resolve({ ...this.current.partial, cancelled: true });
     const tubes: TubeResult[] = [];
@@ -73,13 +79,19 @@ export class FakeService implements GroomService {
       counters: { loads: 1, operators: 0, eigenSolves: 0, fields: 0, rings: 0, strands: 0, styles: 0, buffers: 0 },
     };
     const result: GroomResult = { jobId, cancelled: false, tubes, stats, buffers, crashes };
+    // A preview: every tube's (empty) words 10 ms in, before the exact result.
+    if (options.preview) {
+      setTimeout(() => {
+        if (this.current?.jobId === jobId) handlers?.onPreview?.({ jobId, tubes: tubes.map(() => new Uint32Array(0)), transferBytes: 0, ms: 10 });
+      }, 10);
+    }
     const done = new Promise<GroomResult>((resolve) => {
       this.current = { jobId, resolve, partial: result };
       setTimeout(() => {
         for (const t of tubes) handlers?.onTube?.(t, jobId);
         if (this.current?.jobId === jobId) this.current = null;
         resolve(result);
-      }, 50);
+      }, this.exactMs);
     });
     return { jobId, done };
   }

@@ -97,10 +97,11 @@ export function installGroomView({ state, controller, document, notices, screen,
   if (viewer.previewHair) {
     controller.previewReady.add(({ preview, strayTimes }) => {
       void viewer.previewHair?.(preview.tubes, strayTimes).then((info) => {
-        if (!info || controller.running?.jobId !== preview.jobId) return;
-        previewShown = true;
-        controller.previewShown(preview.jobId, {
-          ms: performance.now() - controller.running.started, transferBytes: preview.transferBytes,
+        const running = controller.running;
+        if (running?.jobId !== preview.jobId) return;
+        if (info) previewShown = true;
+        controller.previewSettled(preview.jobId, info && {
+          ms: performance.now() - running.started, transferBytes: preview.transferBytes,
           strands: info.strands, points: info.points, uploadBytes: info.bytes, gpuMs: info.ms, on: info.on,
         });
       });

@@ -46,7 +46,7 @@ export class GroomController {
   readonly idle = new Signal<AutomationStats | null>();
   /**
    * A restyle's descriptions, ahead of its exact strands (docs/method.md §12d): listened to by a screen that can
-   * draw them on the GPU, which then says what it showed (previewShown). No listener, no preview asked.
+   * draw them, which then says what it showed (previewSettled). No listener, no preview asked.
    * strayTimes: the hair on screen was styled with strays that change length.
    */
   readonly previewReady = new Signal<{ preview: GroomPreview; strayTimes: boolean }>();
@@ -63,6 +63,14 @@ export class GroomController {
   private readonly debug = new Map<number, NonNullable<TubeResult['debug']>>();
   /** The running job's preview as the screen showed it (previewShown), for its stats. */
   private shownPreview: { jobId: number; preview: DisplayPreview } | null = null;
+  /**
+   * The running job whose preview the screen has not shown yet, and whether a newer groom waits for it. A slider
+   * drag asks a groom every frame; superseding each before its preview is up would show nothing until the drag
+   * stops, so the next one starts when the preview is on screen (or the job ends): the hair follows the drag at
+   * the previews' pace, and only the exact half of each step is dropped.
+   */
+  private previewPending: number | null = null;
+  private startAfterPreview = false;
 
   constructor(private service: GroomService, private state: AppState) {
     // A params change whose strands would not fit is refused before it regrooms: the hair on screen stays.
@@ -94,6 +102,10 @@ export class GroomController {
         if (fired) return;
         fired = true;
         this.scheduled = false;
+        if (this.running && this.previewPending === this.running.jobId) {
+          this.startAfterPreview = true;  // started when the running job's preview is up (previewSettled)
+          return;
+        }
         this.start();
       };
       // One request per frame while dragging; the timeout covers hidden tabs, where rAF stops.
@@ -116,6 +128,8 @@ export class GroomController {
   }
 
   private start(): void {
+    this.startAfterPreview = false;
+    this.previewPending = null;
     const started = performance.now();
     let job: { jobId: number; done: Promise<GroomResult> };
     let groomedWith: GroomParams;
@@ -133,6 +147,7 @@ export class GroomController {
         onProgress: (p) => { if (this.running?.jobId === p.jobId) this.progress.dispatch(p); },
         onPreview: (p) => { if (this.running?.jobId === p.jobId) this.previewReady.dispatch({ preview: p, strayTimes }); },
       }, { preview });
+      if (preview) this.previewPending = job.jobId;
     } catch (error) {
       this.fail(error);
       return;
@@ -145,9 +160,15 @@ export class GroomController {
     );
   }
 
-  /** The screen showed the running job's preview: its figures go into that groom's stats (display). */
-  previewShown(jobId: number, preview: DisplayPreview): void {
-    if (this.running?.jobId === jobId) this.shownPreview = { jobId, preview };
+  /**
+   * The screen is done with the running job's preview: shown (its figures go into that groom's stats, display)
+   * or not (null). A groom asked meanwhile starts now.
+   */
+  previewSettled(jobId: number, preview: DisplayPreview | null): void {
+    if (this.running?.jobId !== jobId) return;
+    if (preview) this.shownPreview = { jobId, preview };
+    if (this.previewPending === jobId) this.previewPending = null;
+    if (this.startAfterPreview) this.start();
   }
 
   private onTube(tube: TubeResult, jobId: number): void {
@@ -170,6 +191,13 @@ export class GroomController {
   private finish(result: GroomResult, started: number, params: GroomParams): void {
     if (this.running?.jobId !== result.jobId) return; // superseded: a newer job owns the screen
     this.running = null;
+    this.previewPending = null;
+    if (this.startAfterPreview) {
+      // A newer groom waited on this one's preview, which never came: it starts now, and this result still shows.
+      this.startAfterPreview = false;
+      this.scheduled = true;
+      queueMicrotask(() => { this.scheduled = false; this.start(); });
+    }
     if (result.cancelled) {
       if (this.userCancelled === result.jobId) this.groomCancelled.dispatch();
       this.settle();
@@ -213,6 +241,12 @@ export class GroomController {
 
   private fail(error: unknown): void {
     this.running = null;
+    this.previewPending = null;
+    if (this.startAfterPreview) {
+      this.startAfterPreview = false;
+      this.scheduled = true;
+      queueMicrotask(() => { this.scheduled = false; this.start(); });
+    }
     this.error.dispatch({ message: `Groom failed: ${error instanceof Error ? error.message : String(error)}`, error });
     this.settle();
   }
