@@ -54,6 +54,8 @@
 //                                                  // previous hair), checksum as in stats
 //       expandOn('gpu'|'cpu'|'auto'): void,        // where previews are expanded (auto: the CPU on a software
 //                                                  // rasterizer, else the shader)
+//       previews(): Array<preview & { jobId, at }>,  // the last 100 previews shown (stats.display.preview's
+//                                                  // fields; at: performance.now() when it was up)
 //       keepPreviews(on: boolean): void,           // read each preview's points back and keep the last one
 //       previewCheck(): PreviewCheck | null,       // the kept preview against the exact hair now on screen
 //                                                  // (the same strands): { points, strands, maxError, maxTError,
@@ -66,7 +68,7 @@
 import { positionsChecksum } from '../../core/checksum';
 import type { GroomService, WorkerInfo } from '../../core/groomService';
 import type { GroomParams, GroomParamsPatch, ValidationReport } from '../../core/session';
-import type { AutomationStats } from '../state/buffers';
+import type { AutomationStats, DisplayPreview } from '../state/buffers';
 import type { GroomController } from '../state/controller';
 import type { EducationStep, LinkCamera } from '../link/linkSchema';
 import type { AppState, DisplaySettings } from '../state/state';
@@ -88,6 +90,7 @@ export interface DebugAutomation {
   workers(): WorkerInfo[];
   hair(): { strands: number; points: number; checksum: string } | null;
   expandOn(where: 'gpu' | 'cpu' | 'auto'): void;
+  previews(): Array<DisplayPreview & { jobId: number; at: number }>;
   keepPreviews(on: boolean): void;
   previewCheck(): PreviewCheck | null;
 }
@@ -152,7 +155,7 @@ declare global {
 
 export interface AutomationExtras {
   state: AppState;
-  controller: Pick<GroomController, 'last' | 'loaded'>;
+  controller: Pick<GroomController, 'last' | 'loaded'> & Partial<Pick<GroomController, 'previewLog'>>;
   education: EducationAutomation;
   version: string;
   /** The pool behind the controller (debug facilities). */
@@ -180,6 +183,7 @@ export function createAutomation(actions: AppActions, { state, controller, educa
       if (where !== 'gpu' && where !== 'cpu' && where !== 'auto') throw new Error(`debug.expandOn: 'gpu', 'cpu' or 'auto', got ${String(where)}`);
       hair.expandOnCpu = where === 'auto' ? software : where === 'cpu';
     },
+    previews: () => (controller.previewLog ?? []).map((p) => ({ ...p })),
     keepPreviews(on) {
       if (!hair) throw new Error('debug.keepPreviews: no hair view');
       hair.keepExpanded = on === true;

@@ -71,6 +71,8 @@ export class GroomController {
    */
   private previewPending: number | null = null;
   private startAfterPreview = false;
+  /** The last 100 previews shown (window.hairtubes.debug.previews: what a drag showed, and when). */
+  readonly previewLog: Array<DisplayPreview & { jobId: number; at: number }> = [];
 
   constructor(private service: GroomService, private state: AppState) {
     // A params change whose strands would not fit is refused before it regrooms: the hair on screen stays.
@@ -166,7 +168,11 @@ export class GroomController {
    */
   previewSettled(jobId: number, preview: DisplayPreview | null): void {
     if (this.running?.jobId !== jobId) return;
-    if (preview) this.shownPreview = { jobId, preview };
+    if (preview) {
+      this.shownPreview = { jobId, preview };
+      this.previewLog.push({ jobId, at: performance.now(), ...preview });
+      if (this.previewLog.length > 100) this.previewLog.shift();
+    }
     if (this.previewPending === jobId) this.previewPending = null;
     if (this.startAfterPreview) this.start();
   }
