@@ -128,11 +128,14 @@ export function createActions({ state, document, controller, link, notices, educ
     },
 
     /**
-     * Build an export and download it (text formats in chunks that yield to the page: no freeze). Resolves with
-     * the file name; rejects, after saying why, when there is nothing to export.
+     * Build an export of the current settings' exact hair (after the groom in progress) and download it (text
+     * formats in chunks that yield to the page: no freeze). Resolves with the file name; rejects, after saying
+     * why, when there is nothing to export.
      */
     async exportFile(kind: string): Promise<string> {
       if (!isExportKind(kind)) throw new Error(`no export "${kind}" (have: ${EXPORT_KIND_NAMES.join(', ')})`);
+      // The groom of the current settings first: what is exported is their exact hair, never a preview on screen.
+      await actions.ready();
       const last = controller.last;
       if (kind !== 'style' && (!last || last.buffers.offsets.length < 2)) {
         notices.show('No finished hair to export yet.', 'warning');
