@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -291,6 +292,7 @@ void expectSameBuffers(const StrandBuffers& a, const StrandBuffers& b, const std
   EXPECT_TRUE(sameBits(a.offsets, b.offsets)) << what << ": offsets";
   EXPECT_TRUE(sameBits(a.tube, b.tube)) << what << ": tube";
   EXPECT_TRUE(sameBits(a.r, b.r) && sameBits(a.theta, b.theta)) << what << ": r, theta";
+  EXPECT_TRUE(sameBits(a.rootUV, b.rootUV) && sameBits(a.color, b.color)) << what << ": rootUV, color";
 }
 
 struct DeferralCase {
@@ -470,14 +472,18 @@ TEST(Expansion, TheStylePassMemoGivesTheSameWordsAsDescribingFromScratch) {
       std::vector<float> pos(SP * 3), t(SP), w(SP);
       std::vector<uint32_t> flags(S), clump(S);
       StyleMemo memo;
-      memo.strays = {1, 2, 3};  // stale: cleared by the pass
+      memo.set = 99;  // another set's memo: cleared by the pass
+      memo.strays.chosen = {1, 2, 3};
+      memo.strays.chosenValid = true;
       StrandOutput out{pos.data(), t.data(), w.data(), flags.data(), clump.data()};
       out.explicitOnly = deferred;
       out.keep = &memo;
+      out.set = 1;
       styleStrandsInto(in, styles[k], 11, 3, sp.rootWidth, sp.taper, out);
-      EXPECT_EQ(memo.styled, styles[k].active());
-      EXPECT_EQ(memo.strays, chooseStrays(in, styles[k].strays, 11, 3));
-      EXPECT_EQ(memo.group.size(), styles[k].clump.count > 0 ? S : 0u);
+      EXPECT_EQ(memo.set, 1u);
+      EXPECT_EQ(memo.strays.chosenValid, styles[k].active());
+      EXPECT_EQ(memo.strays.chosen, chooseStrays(in, styles[k].strays, 11, 3));
+      EXPECT_EQ(memo.clumps.group.size(), styles[k].clump.count > 0 ? S : 0u);
       TubeExpansion a, b;
       describeExpansion(in, styles[k], 11, 3, sp.rootWidth, sp.taper, pos.data(), t.data(), w.data(), a, &memo);
       describeExpansion(in, styles[k], 11, 3, sp.rootWidth, sp.taper, pos.data(), t.data(), w.data(), b);
@@ -485,7 +491,80 @@ TEST(Expansion, TheStylePassMemoGivesTheSameWordsAsDescribingFromScratch) {
       packExpansion(a, wa);
       packExpansion(b, wb);
       EXPECT_EQ(wa, wb);
-      EXPECT_EQ(a.explicitStrands.size(), memo.strays.size());
+      EXPECT_EQ(a.explicitStrands.size(), memo.strays.chosen.size());
+    }
+  }
+}
+
+// The memo is kept across restyles and read wherever its keys match (the strays: seed, tube, distribution and
+// count; the clump groups: seed, tube and count): every restyle, deferred or full, all tubes at once or one at a
+// time as a worker runs them, equals a fresh pipeline's groom of its params bit for bit, and a deferred run's words
+// are a full run's.
+TEST(Expansion, RestylesReadTheKeptMemoAndEqualAFreshGroom) {
+  const PolyMesh mesh = mixedGroom();
+  GroomParams params = styled(baseParams());
+  params.fracture.enabled = true;
+  params.fracture.cells = 3;
+  struct Step {
+    const char* name;
+    std::function<void(GroomParams&)> change;
+  };
+  const std::vector<Step> steps = {
+      {"clump count", [](GroomParams& p) { p.style.clump.count = 9; }},
+      {"frizz after the clump restyle", [](GroomParams& p) { p.style.frizz.amplitude = 0.25; }},
+      {"clump count back", [](GroomParams& p) { p.style.clump.count = 7; }},
+      {"clump count forth", [](GroomParams& p) { p.style.clump.count = 9; }},
+      {"clump strength", [](GroomParams& p) { p.style.clump.strength = 0.9; }},
+      {"frizz", [](GroomParams& p) { p.style.frizz.amplitude = 0.1; }},
+      {"strays percent", [](GroomParams& p) { p.style.strays.percent = 8; }},
+      {"strays percent back", [](GroomParams& p) { p.style.strays.percent = 5; }},
+      {"stray distribution", [](GroomParams& p) { p.style.strays.distribution.keys = {{0, 1}, {1, 0.1}}; }},
+      {"stray length off", [](GroomParams& p) { p.style.strays.length = 0; }},
+      {"seed", [](GroomParams& p) { p.strands.seed = 5; }},
+      {"hairs (strands rebuilt)", [](GroomParams& p) { p.strands.hairsPerTube = 450; }},
+      // Rebuilt strands of the same count and length: only the set's tag (the strands generation) tells.
+      {"ring points (strands rebuilt, the same S and P)", [](GroomParams& p) { p.rings.pointsPerRing = 20; }},
+      {"frizz after the rebuild", [](GroomParams& p) { p.style.frizz.amplitude = 0.3; }},
+      {"style off", [](GroomParams& p) { p.style = StyleParams{}; }},
+      {"style on again", [&](GroomParams& p) { p.style = styled(baseParams()).style; }},
+  };
+  for (const bool oneAtATime : {false, true}) {
+    SCOPED_TRACE(oneAtATime ? "one tube at a time" : "every tube at once");
+    Pipeline p;
+    ASSERT_TRUE(p.loadPolyMesh(mesh).ok() && p.setParams(params).ok() && p.run().ok());
+    const size_t T = p.tubeCount();
+    const std::vector<std::vector<int>> actives =
+        oneAtATime ? std::vector<std::vector<int>>{{0}, {1}, {2}, {3}, {4}} : std::vector<std::vector<int>>{{}};
+    GroomParams q = params;
+    for (const Step& step : steps) {
+      SCOPED_TRACE(step.name);
+      step.change(q);
+      ASSERT_TRUE(p.setParams(q).ok());
+      Pipeline fresh;
+      ASSERT_TRUE(fresh.loadPolyMesh(mesh).ok() && fresh.setParams(q).ok());
+      // As the page restyles: deferred runs first (every active set), then the full ones.
+      for (const bool deferred : {true, false}) {
+        p.setStyleDeferred(deferred);
+        for (const std::vector<int>& active : actives) {
+          SCOPED_TRACE(std::string(deferred ? "deferred" : "full") + (active.empty() ? "" : ", tube " + std::to_string(active[0])));
+          p.setActiveTubes(active);
+          fresh.setActiveTubes(active);
+          ASSERT_TRUE(p.run().ok());
+          ASSERT_TRUE(fresh.run().ok());
+          for (size_t id = 0; id < T; ++id) {
+            std::vector<uint32_t> a, b;
+            for (const TubeExpansion& e : p.describeExpansion(int(id))) packExpansion(e, a);
+            for (const TubeExpansion& e : fresh.describeExpansion(int(id))) packExpansion(e, b);
+            EXPECT_EQ(a, b) << "tube " << id;
+          }
+          EXPECT_TRUE(sameBits(p.buffers().flags, fresh.buffers().flags));
+          EXPECT_TRUE(sameBits(p.buffers().clump, fresh.buffers().clump));
+          if (!deferred) {
+            expectSameBuffers(p.buffers(), fresh.buffers(), step.name);
+            EXPECT_EQ(checksumOf(p), checksumOf(fresh));
+          }
+        }
+      }
     }
   }
 }

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <functional>
 #include <limits>
 #include <map>
 #include <set>
@@ -774,4 +775,138 @@ TEST(StyleTiming, PrintsTheTimeForABenchmarkTube) {
   clump.clump.count = 20;
   std::printf("[ style 4000x32 ] copy %.3f ms, clump %.3f ms, frizz %.3f ms, strays %.3f ms, all %.3f ms\n",
               time(StyleParams{}), time(clump), time(frizzOnly(0.3)), time(straysOnly(10, 0.6, 0.3, 0.2)), time(all));
+}
+
+// --- the memo (StyleMemo): strays and clump groups reused across restyles, keyed by exactly their inputs ---------
+
+namespace {
+
+// Style `in` with a memo tagged `set`, into a copy of `in`.
+StrandSet styleWithMemo(const StrandSet& in, const StyleParams& p, StyleMemo& memo, uint64_t set = 1,
+                        uint64_t seed = 11, int tube = 2) {
+  StrandSet out = in;
+  StrandOutput o{out.positions.data(), out.t.data(), out.width.data(), out.flags.data(), out.clump.data()};
+  o.keep = &memo;
+  o.set = set;
+  styleStrandsInto(in, p, seed, tube, kRootWidth, kTaper, o);
+  return out;
+}
+
+StyleParams memoStyle() {
+  StyleParams p;
+  p.clump.count = 6;
+  p.clump.strength = 0.5;
+  p.frizz.amplitude = 0.2;
+  p.strays.percent = 5;  // 20 of 400
+  p.strays.length = 0.3;
+  return p;
+}
+
+// A memo whose strays and clumps are wrong on purpose (valid lists, other strands, other groups): a pass that reads
+// it gives another output than one that computes them, so the tests see which one happened.
+void poison(StyleMemo& memo, bool strays, bool candidates, bool clumps) {
+  if (strays)
+    for (int& s : memo.strays.chosen) s = (s + 1) % 400;
+  if (strays) std::sort(memo.strays.chosen.begin(), memo.strays.chosen.end());
+  if (candidates)
+    for (StrayCandidate& c : memo.strays.candidates) c.key = -double(c.index);  // the lowest indices win
+  if (clumps) {
+    for (uint32_t& i : memo.clumps.index) i = (i + 1) % uint32_t(memo.clumps.count);
+    for (double& c : memo.clumps.centre) c += 0.01;
+  }
+}
+
+}  // namespace
+
+TEST(StyleMemo, AMatchingMemoIsReadAndItsResultsAreTheComputedOnes) {
+  const StrandSet in = builtBentSet(400);
+  StyleMemo memo;
+  const StyleParams base = memoStyle();
+  EXPECT_TRUE(sameOutput(styleWithMemo(in, base, memo), style(in, base))) << "filling the memo changes nothing";
+  EXPECT_EQ(memo.set, 1u);
+  EXPECT_EQ(memo.strays.chosen, chooseStrays(in, base.strays, 11, 2));
+  EXPECT_EQ(memo.clumps.count, 6);
+  EXPECT_EQ(memo.clumps.group.size(), 400u);
+  // A restyle that reads neither key (frizz, clump strength and profile, stray shape) gives a fresh pass's bytes...
+  StyleParams p = base;
+  p.frizz.amplitude = 0.35;
+  p.frizz.frequency = 3;
+  p.clump.strength = 0.9;
+  p.strays.amount = 1.1;
+  p.strays.length = -0.2;
+  EXPECT_TRUE(sameOutput(styleWithMemo(in, p, memo), style(in, p)));
+  // ...because it reads the memo: poisoned, the output is the poison's.
+  poison(memo, true, false, true);
+  const StrandSet poisoned = styleWithMemo(in, p, memo);
+  EXPECT_FALSE(sameBytes(poisoned.flags, style(in, p).flags)) << "the poisoned strays were read";
+  EXPECT_FALSE(sameBytes(poisoned.clump, style(in, p).clump)) << "the poisoned clump ids were read";
+  // A percent that rounds to the same count keeps the choice (5 % and 5.1 % of 400 are 20).
+  p.strays.percent = 5.1;
+  EXPECT_TRUE(sameBytes(styleWithMemo(in, p, memo).flags, poisoned.flags));
+}
+
+TEST(StyleMemo, EveryKeyOfAPartRecomputesItOnAChange) {
+  const StrandSet in = builtBentSet(400);
+  const StyleParams base = memoStyle();
+  struct Case {
+    const char* name;
+    std::function<void(StyleParams&)> change;
+    uint64_t set, seed;
+    int tube;
+    bool strays, candidates, clumps;  // which parts the change must recompute
+  };
+  const std::vector<Case> cases = {
+      {"stray count", [](StyleParams& p) { p.strays.percent = 8; }, 1, 11, 2, true, false, false},
+      {"stray distribution", [](StyleParams& p) { p.strays.distribution.keys = {{0, 1}, {1, 0.2}}; }, 1, 11, 2,
+       true, true, false},
+      {"distribution interpolation", [](StyleParams& p) { p.strays.distribution.interp = Ramp::Interp::Smooth; },
+       1, 11, 2, true, true, false},
+      {"clump count", [](StyleParams& p) { p.clump.count = 7; }, 1, 11, 2, false, false, true},
+      {"seed", [](StyleParams&) {}, 1, 12, 2, true, true, true},
+      {"tube stream", [](StyleParams&) {}, 1, 11, 3, true, true, true},
+      {"another set", [](StyleParams&) {}, 2, 11, 2, true, true, true},
+      {"an unnamed set", [](StyleParams&) {}, 0, 11, 2, true, true, true},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    StyleParams p = base;
+    c.change(p);
+    const StrandSet want = styleStrands(in, p, c.seed, c.tube, kRootWidth, kTaper);
+    // Poison only the part the change must recompute: the output is exact only if it was recomputed.
+    StyleMemo memo;
+    styleWithMemo(in, base, memo);
+    poison(memo, c.strays, c.candidates, c.clumps);
+    EXPECT_TRUE(sameOutput(styleWithMemo(in, p, memo, c.set, c.seed, c.tube), want));
+    EXPECT_EQ(memo.strays.chosen, chooseStrays(in, p.strays, c.seed, c.tube)) << "the memo now holds the new choice";
+    // The part the change does not read is still read from the memo (poisoned, the output differs).
+    if (!c.strays || !c.clumps) {
+      StyleMemo kept;
+      styleWithMemo(in, base, kept);
+      poison(kept, !c.strays, false, !c.clumps);
+      EXPECT_FALSE(sameOutput(styleWithMemo(in, p, kept, c.set, c.seed, c.tube), want));
+    }
+  }
+  // A new stray count picks again among the kept candidates (poisoned: the lowest indices win).
+  StyleMemo memo;
+  styleWithMemo(in, base, memo);
+  poison(memo, false, true, false);
+  StyleParams more = base;
+  more.strays.percent = 2.5;
+  styleWithMemo(in, more, memo);
+  std::vector<int> lowest(10);
+  for (int k = 0; k < 10; ++k) lowest[size_t(k)] = k;
+  EXPECT_EQ(memo.strays.chosen, lowest);
+}
+
+TEST(StyleMemo, StyleOffAndBackKeepsItAndAnInconsistentSetClearsIt) {
+  const StrandSet in = builtBentSet(400);
+  StyleMemo memo;
+  styleWithMemo(in, memoStyle(), memo);
+  EXPECT_TRUE(sameOutput(styleWithMemo(in, StyleParams{}, memo), in)) << "style off: a plain copy";
+  EXPECT_TRUE(sameOutput(styleWithMemo(in, memoStyle(), memo), style(in, memoStyle())));
+  StrandSet broken = in;
+  broken.r.pop_back();
+  styleWithMemo(broken, memoStyle(), memo);
+  EXPECT_EQ(memo.set, 0u);
+  EXPECT_FALSE(memo.strays.chosenValid || memo.strays.candidatesValid || memo.clumps.valid);
 }

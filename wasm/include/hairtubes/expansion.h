@@ -83,8 +83,9 @@ std::vector<char> explicitStrandMask(const StrandSet& in, const std::vector<int>
 
 // Describe a strand set and its styled output (what styleStrandsInto wrote for it with the same arguments).
 // false when the set is not made of blends (StrandBlend empty: cards, fracture): then every strand is explicit,
-// which `out` still describes correctly. `memo`: what that styleStrandsInto kept (StrandOutput::keep), so the
-// strays and clump groups are not computed again; null computes them (the words are the same either way).
+// which `out` still describes correctly. `memo`: the set's memo (StrandOutput::keep), so the strays and clump
+// groups are not computed again where its keys match (describeStyle); null computes them (the words are the
+// same either way).
 bool describeExpansion(const StrandSet& in, const StyleParams& style, uint64_t seed, int tubeId, double rootWidth,
                        const Ramp& taper, const float* styledPositions, const float* styledT,
                        const float* styledWidth, TubeExpansion& out, const StyleMemo* memo = nullptr);

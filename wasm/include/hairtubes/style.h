@@ -59,17 +59,46 @@ struct StyleParams {
   bool active() const { return clump.count > 0 || frizz.amplitude > 0 || strays.percent > 0; }
 };
 
-// What styling a strand set computed that describing it needs again (describeStyle): its strays and its clump
-// groups with their centre curves, the two costs of a description (assignClumps and chooseStrays were ~40 % of a
-// deferred restyle of the sample and its descriptions, computed once by each). styleStrandsInto fills the one
-// StrandOutput::keep points to; describeExpansion reads it instead of computing them again. It holds for the same
-// set, style, seed and tube only: the pipeline keeps one per strand set with the style it was made under.
+// One strand's Efraimidis–Spirakis candidate of the stray choice (chooseStrays): its key log(u)/w (u itself when
+// its weight w is 0 or not finite, ranked after every weighted one).
+struct StrayCandidate {
+  double key = 0;
+  int index = 0;
+  bool weighted = false;
+};
+
+// What styling a strand set computed that depends on few of the style's inputs: its strays and its clump groups
+// with their centre curves, the two costs of a restyle and of describing it (assignClumps and chooseStrays were
+// ~50 % of a deferred restyle of the sample and its descriptions). Each part is keyed by exactly what it was
+// computed from besides the set itself (the set is named by `set`, the caller's tag, StrandOutput::set):
+//   strays: seed, tube stream, strays.distribution and the stray count round(percent/100 · S) — not the other
+//           effects (a frizz or clump change keeps them); the candidates need no count (a percent change only
+//           picks again among them);
+//   clumps: seed, tube stream and clump.count — not the strength or profile (a strength change keeps them).
+// styleStrandsInto reads a part whose key matches instead of computing it, and fills the memo StrandOutput::keep
+// points to; describeExpansion reads it (describeStyle checks the keys itself). Reusing it gives exactly the
+// results computing them again would (they are the same functions of the same inputs).
 struct StyleMemo {
-  bool styled = false;         // filled by a style pass (not a plain copy)
-  std::vector<int> strays;     // chooseStrays
-  int clumps = 0;              // the clump count the groups were assigned with; 0: no groups
-  std::vector<int> group;      // per strand: its clump group (cell, clump) in order of first appearance
-  std::vector<double> centre;  // per group: the x, y and z lanes (P each) of its members' mean input points
+  uint64_t set = 0;  // the strand set's tag (StrandOutput::set) it was made from; 0: none (never reused)
+  struct Strays {
+    bool candidatesValid = false;  // `candidates` are those of (seed, stream, distribution)
+    uint64_t seed = 0;
+    int stream = 0;
+    Ramp distribution;
+    std::vector<StrayCandidate> candidates;  // every strand's, in the order the last choice left them
+    bool chosenValid = false;  // `chosen` is the choice of `count` strands among the candidates
+    long long count = 0;
+    std::vector<int> chosen;  // ascending, as chooseStrays gives them
+  } strays;
+  struct Clumps {
+    bool valid = false;  // of (seed, stream, count)
+    uint64_t seed = 0;
+    int stream = 0;
+    int count = 0;                // the clump count (> 0) the groups were assigned with
+    std::vector<uint32_t> index;  // per strand: its clump within its cell (0..count−1)
+    std::vector<int> group;       // per strand: its clump group (cell, clump) in order of first appearance
+    std::vector<double> centre;   // per group: the x, y and z lanes (P each) of its members' mean input points
+  } clumps;
   void clear() { *this = StyleMemo{}; }
 };
 
@@ -90,8 +119,12 @@ struct StrandOutput {
   // written as always. For a preview that expands the rest from the description on the GPU (the pipeline's
   // setStyleDeferred).
   bool explicitOnly = false;
-  // Non-null: receives what describing this set needs again (StyleMemo); cleared when the set is not styled.
+  // Non-null: the set's memo (StyleMemo). Its parts whose keys match are used instead of computed; it is filled
+  // with what this pass computed. Cleared first when its `set` is not `set` below (or `set` is 0).
   StyleMemo* keep = nullptr;
+  // The caller's tag of the input set: the same non-zero tag promises the same set (the pipeline passes the
+  // tube's strands generation, which moves whenever the strands are rebuilt). 0: the memo is never reused.
+  uint64_t set = 0;
 };
 
 // Style `in` into `out`. `seed` and `tubeId` select the random streams; `rootWidth` and `taper` recompute the
@@ -125,8 +158,8 @@ const double* frizzPhaseTable();
 // The style half of a tube's expansion description (expansion.h): the frame, frizz tables, profile tables and
 // clump centre curves, and per strand (out.records, sized S) the clump group and the two frizz draws. Returns
 // the strays styleStrandsInto would choose with the same arguments (those strands are expanded elsewhere).
-// `memo`: what styleStrandsInto kept for this set with the same arguments (its strays and clump groups are
-// taken from it, not computed again), or null.
+// `memo`: a memo styleStrandsInto filled for this very set (StyleMemo), or null. Its strays and clump groups are
+// taken from it where their keys match `style`, `seed` and `tubeId` (checked here), else computed.
 struct TubeExpansion;
 std::vector<int> describeStyle(const StrandSet& in, const StyleParams& style, uint64_t seed, int tubeId,
                                TubeExpansion& out, const StyleMemo* memo = nullptr);

@@ -693,10 +693,7 @@ void Pipeline::Impl::rebuildBuffers() {
   }
   size_t strandAt = 0, pointAt = 0;
   for (TubeState& t : tubes) {
-    if (!t.groomed) {
-      t.styleMemos.clear();  // restyled when it is groomed again
-      continue;
-    }
+    if (!t.groomed) continue;  // its memos stay: they name the strands they were made from
     const auto t0 = std::chrono::steady_clock::now();
     t.styleKey = stk;
     const std::vector<const StrandSet*> sets = t.strandSets();
@@ -716,7 +713,8 @@ void Pipeline::Impl::rebuildBuffers() {
         out.clump = b.clump.data() + strandAt;
         out.copyTimes = writeTimes;
         out.explicitOnly = styleDeferred;
-        out.keep = &t.styleMemos[k];  // describeExpansion reads its strays and clump groups
+        out.keep = &t.styleMemos[k];  // kept across restyles; describeExpansion reads its strays and clump groups
+        out.set = t.strandsGeneration;
         styleStrandsInto(s, params.style, params.strands.seed, styleStream(t.tube.id, k), frameRootWidth(),
                          params.strands.taper, out);
         for (size_t i = 0; i < S; ++i) t.strays += (out.flags[i] & kStrandStray) ? 1 : 0;
@@ -753,15 +751,16 @@ std::vector<TubeExpansion> Pipeline::describeExpansion(int tubeId) const {
       continue;
     }
     const std::vector<const StrandSet*> sets = t.strandSets();
-    // The style pass's strays and clump groups, when it ran with the params described.
-    const bool memos = t.styleKey == m.styleBufferKey() && t.styleMemos.size() == sets.size();
+    // The style pass's strays and clump groups, when made from these strands (describeStyle checks the rest of
+    // their keys against the params described).
+    const bool memos = t.styleMemos.size() == sets.size();
     for (size_t k = 0; k < sets.size(); ++k) {
       const StrandSet& s = *sets[k];
       out.emplace_back();
       hairtubes::describeExpansion(s, m.params.style, m.params.strands.seed, styleStream(t.tube.id, k),
                                    m.frameRootWidth(), m.params.strands.taper, m.buffers.positions.data() + pointAt * 3,
                                    m.buffers.t.data() + pointAt, m.buffers.width.data() + pointAt, out.back(),
-                                   memos ? &t.styleMemos[k] : nullptr);
+                                   memos && t.styleMemos[k].set == t.strandsGeneration ? &t.styleMemos[k] : nullptr);
       pointAt += size_t(s.strands) * size_t(s.pointsPerStrand);
     }
     break;

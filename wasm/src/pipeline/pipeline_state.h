@@ -37,7 +37,7 @@ struct Pipeline::Impl {
     std::vector<SubTube> subTubes;           // fracture (empty when off)
     std::vector<std::vector<Vec3>> cellOutlines;  // cells drawn on the pattern's cross-section
     std::string styleKey;
-    std::vector<StyleMemo> styleMemos;       // per strand set, from its last style pass (under styleKey)
+    std::vector<StyleMemo> styleMemos;       // per strand set, kept across restyles (tagged strandsGeneration)
     int strays = 0;                          // strays in the last styled buffers
     std::string geodesicKey;                 // field key + orientation of `geodesic`
     Eigen::VectorXd geodesic;                // per tube vertex (params.geodesic), empty when off or failed

@@ -96,7 +96,8 @@ class RampTable {
   void build(const Ramp* const (&ramps)[N]) {
     e_.assign(size_t(kRampSteps + 1) * 2 * N, 0.0);
     for (int r = 0; r < N; ++r) {
-      for (int j = 0; j <= kRampSteps; ++j) e_[(size_t(j) * N + r) * 2] = ramps[r]->eval(double(j) / kRampSteps);
+      const RampEvaluator ramp(*ramps[r]);  // bit for bit Ramp::eval, its tangents computed once
+      for (int j = 0; j <= kRampSteps; ++j) e_[(size_t(j) * N + r) * 2] = ramp.eval(double(j) / kRampSteps);
       for (int j = 0; j < kRampSteps; ++j)
         e_[(size_t(j) * N + r) * 2 + 1] = e_[(size_t(j + 1) * N + r) * 2] - e_[(size_t(j) * N + r) * 2];
     }
@@ -446,11 +447,10 @@ std::vector<std::pair<double, double>> sunflowerCentres(int count, uint64_t seed
   return c;
 }
 
-struct Clumps {
-  std::vector<uint32_t> index;  // per strand: its clump within its cell (0..C−1)
-  std::vector<int> group;       // per strand: compact id of (cell, clump)
-  std::vector<double> centre;   // per group: x lane, y lane, z lane (P each), the mean of its members' inputs
-};
+// index: per strand its clump within its cell (0..C−1); group: per strand the compact id of (cell, clump);
+// centre: per group the x lane, y lane, z lane (P each), the mean of its members' inputs. The memo's keys are
+// set by the caller.
+using Clumps = StyleMemo::Clumps;
 
 // Compact ids for the keys cell·C + clump, in order of first appearance.
 void groupKeys(const std::vector<uint64_t>& key, uint64_t keyRange, std::vector<int>& group, int& groups) {
@@ -512,38 +512,96 @@ void assignClumps(const StrandSet& in, int C, uint64_t seed, int tubeId, Clumps&
 // ---------------------------------------------------------------------------------------------------------------
 // Strays
 
-std::vector<int> chooseStraysImpl(const StrandSet& in, const StrayParams& strays, uint64_t seed, int tubeId) {
-  std::vector<int> chosen;
+// The number of strays chooseStrays picks: round(percent/100 · S), 0 when off or the set has no radii.
+long long strayCount(const StrandSet& in, const StrayParams& strays) {
   const int S = in.strands;
-  if (S <= 0 || in.r.size() != size_t(S) || !(strays.percent > 0)) return chosen;
+  if (S <= 0 || in.r.size() != size_t(S) || !(strays.percent > 0)) return 0;
   const double pct = std::min(100.0, strays.percent);
-  const long long m = std::min<long long>(S, std::max(0LL, std::llround(pct / 100.0 * S)));
-  if (m == 0) return chosen;
-  // Efraimidis–Spirakis: key = log(u)/w, the m largest win. Zero weights rank after every weighted strand, by u.
-  struct Cand {
-    bool weighted;
-    double key;
-    int index;
-  };
-  std::vector<Cand> c(static_cast<size_t>(S));
+  return std::min<long long>(S, std::max(0LL, std::llround(pct / 100.0 * S)));
+}
+
+// Efraimidis–Spirakis: key = log(u)/w, the m largest win. Zero weights rank after every weighted strand, by u.
+void strayCandidates(const StrandSet& in, const StrayParams& strays, uint64_t seed, int tubeId,
+                     std::vector<StrayCandidate>& c) {
+  const int S = in.strands;
+  c.resize(static_cast<size_t>(S));
+  const RampEvaluator distribution(strays.distribution);  // bit for bit Ramp::eval, without its per-call work
   Rng rng(tubeStream(seed, kStrayPickPurpose, tubeId));
   for (int s = 0; s < S; ++s) {
     const double u = rng.uniform();  // always drawn: the stream does not depend on the weights
-    const double w = strays.distribution.eval(in.r[size_t(s)]);
+    const double w = distribution.eval(in.r[size_t(s)]);
     const bool weighted = w > 0 && std::isfinite(w);
-    c[size_t(s)] = Cand{weighted, weighted ? det::log(u) / w : u, s};
+    c[size_t(s)] = StrayCandidate{weighted ? det::log(u) / w : u, s, weighted};
   }
-  // A strict total order (ties by index), so the chosen set is unique whatever the sort's algorithm.
-  auto better = [](const Cand& a, const Cand& b) {
+}
+
+// The m best candidates' strands, ascending. A strict total order (ties by index), so the chosen set is unique
+// whatever the order the candidates are in and whatever the selection's algorithm (c is reordered).
+std::vector<int> pickStrays(std::vector<StrayCandidate>& c, long long m) {
+  auto better = [](const StrayCandidate& a, const StrayCandidate& b) {
     if (a.weighted != b.weighted) return a.weighted;
     if (a.key != b.key) return a.key > b.key;
     return a.index < b.index;
   };
+  const long long S = (long long)c.size();
+  m = std::min(m, S);
+  std::vector<int> chosen;
+  if (m <= 0) return chosen;
   if (m < S) std::nth_element(c.begin(), c.begin() + (m - 1), c.end(), better);
   chosen.resize(size_t(m));
   for (long long k = 0; k < m; ++k) chosen[size_t(k)] = c[size_t(k)].index;
   std::sort(chosen.begin(), chosen.end());
   return chosen;
+}
+
+std::vector<int> chooseStraysImpl(const StrandSet& in, const StrayParams& strays, uint64_t seed, int tubeId) {
+  const long long m = strayCount(in, strays);
+  if (m == 0) return {};
+  std::vector<StrayCandidate> c;
+  strayCandidates(in, strays, seed, tubeId, c);
+  return pickStrays(c, m);
+}
+
+bool sameRamp(const Ramp& a, const Ramp& b) { return a.interp == b.interp && a.keys == b.keys; }
+
+// The memo's strays for these inputs when it holds them (or only its candidates: then picked again), else
+// computed and kept there.
+const std::vector<int>& memoStrays(const StrandSet& in, const StrayParams& strays, uint64_t seed, int tubeId,
+                                   StyleMemo::Strays& memo) {
+  const long long m = strayCount(in, strays);
+  const bool candidates = memo.candidatesValid && memo.seed == seed && memo.stream == tubeId &&
+                          sameRamp(memo.distribution, strays.distribution) &&
+                          memo.candidates.size() == size_t(std::max(0, in.strands));
+  if (candidates && memo.chosenValid && memo.count == m) return memo.chosen;
+  memo.chosenValid = false;
+  memo.chosen.clear();
+  if (m > 0 && !candidates) {
+    memo.candidatesValid = false;
+    strayCandidates(in, strays, seed, tubeId, memo.candidates);
+    memo.seed = seed;
+    memo.stream = tubeId;
+    memo.distribution = strays.distribution;
+    memo.candidatesValid = true;
+  }
+  if (m > 0) memo.chosen = pickStrays(memo.candidates, m);
+  memo.count = m;
+  memo.chosenValid = true;
+  return memo.chosen;
+}
+
+// The memo's clump groups for these inputs when it holds them, else assigned and kept there.
+const Clumps& memoClumps(const StrandSet& in, int C, uint64_t seed, int tubeId, Clumps& memo) {
+  const size_t S = size_t(std::max(0, in.strands));
+  if (memo.valid && memo.seed == seed && memo.stream == tubeId && memo.count == C && memo.index.size() == S &&
+      memo.group.size() == S)
+    return memo;
+  memo.valid = false;
+  assignClumps(in, C, seed, tubeId, memo);
+  memo.seed = seed;
+  memo.stream = tubeId;
+  memo.count = C;
+  memo.valid = true;
+  return memo;
 }
 
 // Cumulative arc length of the polyline (x, y, z lanes of P points) into cum.
@@ -626,7 +684,7 @@ struct TubeWork {
   RampTable<1> taper;
   Harmonics frizzWaves, strayWaves;
   std::vector<double> frizzScale;  // amplitude × local radius
-  Clumps clumps;
+  const Clumps* clumps = nullptr;  // when count > 0
   uint64_t frizzStream = 0, shapeStream = 0;
   double rootWidth = 0;
 };
@@ -909,7 +967,19 @@ void styleImpl(const StrandSet& in, const StyleParams& style, uint64_t seed, int
   tw.set = sanitize(style);
   tw.pull = tw.set.clumps > 0 && tw.set.strength > 0;
   tw.frizz = tw.set.frizz > 0;
-  std::vector<int> strays = chooseStrays(in, style.strays, seed, tubeId);
+  // The strays and clump groups: the memo's when its keys match, else computed (and kept there).
+  std::vector<int> ownStrays;
+  Clumps ownClumps;
+  const std::vector<int>& strays = out.keep ? memoStrays(in, style.strays, seed, tubeId, out.keep->strays)
+                                            : (ownStrays = chooseStrays(in, style.strays, seed, tubeId));
+  if (tw.set.clumps > 0) {
+    if (out.keep) {
+      tw.clumps = &memoClumps(in, tw.set.clumps, seed, tubeId, out.keep->clumps);
+    } else {
+      assignClumps(in, tw.set.clumps, seed, tubeId, ownClumps);
+      tw.clumps = &ownClumps;
+    }
+  }
   const bool anyStray = !strays.empty();
   tw.lengthChange = anyStray && tw.set.strayLength != 0;
   tw.rootWidth = rootWidth;
@@ -925,28 +995,18 @@ void styleImpl(const StrandSet& in, const StyleParams& style, uint64_t seed, int
 
   std::vector<char> isStray(size_t(S), 0);
   for (int s : strays) isStray[size_t(s)] = 1;
-  if (tw.set.clumps > 0) assignClumps(in, tw.set.clumps, seed, tubeId, tw.clumps);
   // explicitOnly: the strands the description carries as points, by its own rule (strays among them).
   std::vector<char> only;
-  if (out.explicitOnly) only = explicitStrandMask(in, strays, tw.pull ? tw.clumps.group.data() : nullptr);
+  if (out.explicitOnly) only = explicitStrandMask(in, strays, tw.pull ? tw.clumps->group.data() : nullptr);
   auto wanted = [&](int s) { return only.empty() || only[size_t(s)] != 0; };
   if (!moves && only.empty()) std::memcpy(out.positions, in.positions.data(), SP * 3 * sizeof(float));
   if (!moves && !only.empty()) copyMaskedPositions(in, only, out.positions);  // strays are restyled below
   for (int s = 0; s < S; ++s) {
     out.flags[s] = (in.flags[size_t(s)] & ~uint32_t(kStrandStray)) | (isStray[size_t(s)] ? kStrandStray : 0u);
-    out.clump[s] = tw.set.clumps > 0 ? in.clump[size_t(s)] * uint32_t(tw.set.clumps) + tw.clumps.index[size_t(s)]
+    out.clump[s] = tw.set.clumps > 0 ? in.clump[size_t(s)] * uint32_t(tw.set.clumps) + tw.clumps->index[size_t(s)]
                                      : in.clump[size_t(s)];
   }
-  // What describing the set needs again, moved out once the pass no longer reads it.
-  auto keep = [&] {
-    if (!out.keep) return;
-    out.keep->styled = true;
-    out.keep->strays = std::move(strays);
-    out.keep->clumps = tw.set.clumps;
-    out.keep->group = std::move(tw.clumps.group);
-    out.keep->centre = std::move(tw.clumps.centre);
-  };
-  if (!moves && !anyStray) return keep();
+  if (!moves && !anyStray) return;
 
   prepareTube(in, style, taper, anyStray, tw);
   const int harmonics = tw.frizz ? tw.frizzWaves.active : 0;
@@ -955,7 +1015,7 @@ void styleImpl(const StrandSet& in, const StyleParams& style, uint64_t seed, int
   Lanes l;
   l.resize(P, kStrayLanes);
   auto centreOf = [&](int s) {
-    return tw.pull ? &tw.clumps.centre[size_t(tw.clumps.group[size_t(s)]) * P * 3] : nullptr;
+    return tw.pull ? &tw.clumps->centre[size_t(tw.clumps->group[size_t(s)]) * P * 3] : nullptr;
   };
   for (int s = 0; s < S; ++s) {
     const bool stray = isStray[size_t(s)] != 0;
@@ -972,7 +1032,6 @@ void styleImpl(const StrandSet& in, const StyleParams& style, uint64_t seed, int
              out.positions + size_t(s) * P * 3);
     }
   }
-  keep();
 }
 
 }  // namespace
@@ -986,18 +1045,25 @@ std::vector<int> describeStyle(const StrandSet& in, const StyleParams& style, ui
   tw.pull = tw.set.clumps > 0 && tw.set.strength > 0;
   tw.frizz = tw.set.frizz > 0;
   tw.frizzStream = tubeStream(seed, kFrizzPurpose, tubeId);
-  // The style pass's strays and clump groups when it kept them for these arguments (the same functions' results).
-  const bool kept = memo && memo->styled && memo->clumps == tw.set.clumps &&
-                    (tw.set.clumps == 0 || (memo->group.size() == size_t(S) && P > 0 &&
-                                            memo->centre.size() % (size_t(P) * 3) == 0));
-  std::vector<int> strays = kept ? memo->strays : chooseStrays(in, style.strays, seed, tubeId);
+  // The style pass's strays and clump groups when its memo holds them for these arguments (the same functions'
+  // results), else computed.
+  const StyleMemo::Strays* ms = memo ? &memo->strays : nullptr;
+  const bool keptStrays = ms && ms->chosenValid && ms->count == strayCount(in, style.strays) &&
+                          (ms->count == 0 || (ms->candidatesValid && ms->seed == seed && ms->stream == tubeId &&
+                                              sameRamp(ms->distribution, style.strays.distribution)));
+  std::vector<int> strays = keptStrays ? ms->chosen : chooseStrays(in, style.strays, seed, tubeId);
   out.pull = tw.pull;
   out.frizz = tw.frizz;
   out.strength = float(tw.set.strength);
   if (!tw.pull && !tw.frizz) return strays;
-  if (tw.pull && !kept) assignClumps(in, tw.set.clumps, seed, tubeId, tw.clumps);
-  const std::vector<int>& group = kept ? memo->group : tw.clumps.group;
-  const std::vector<double>& centre = kept ? memo->centre : tw.clumps.centre;
+  const StyleMemo::Clumps* mc = memo ? &memo->clumps : nullptr;
+  const bool keptClumps = mc && mc->valid && mc->seed == seed && mc->stream == tubeId &&
+                          mc->count == tw.set.clumps && mc->group.size() == size_t(S) && P > 0 &&
+                          mc->centre.size() % (size_t(P) * 3) == 0;
+  Clumps own;
+  if (tw.pull && !keptClumps) assignClumps(in, tw.set.clumps, seed, tubeId, own);
+  const std::vector<int>& group = keptClumps ? mc->group : own.group;
+  const std::vector<double>& centre = keptClumps ? mc->centre : own.centre;
   const Ramp unusedTaper;  // only a stray's length change reads the taper table
   prepareTube(in, style, unusedTaper, false, tw);
   out.profiles.resize(size_t(kRampSteps + 1) * 2);
@@ -1055,7 +1121,10 @@ std::vector<int> chooseStrays(const StrandSet& in, const StrayParams& strays, ui
 
 void styleStrandsInto(const StrandSet& in, const StyleParams& style, uint64_t seed, int tubeId, double rootWidth,
                       const Ramp& taper, const StrandOutput& out) {
-  if (out.keep) out.keep->clear();
+  if (out.keep && (out.set == 0 || out.keep->set != out.set || !consistent(in))) {
+    out.keep->clear();  // made from another set (or an unnamed one): nothing in it holds
+    out.keep->set = consistent(in) ? out.set : 0;
+  }
   if (!style.active() || !consistent(in) || !complete(out) || in.strands == 0) {
     plainCopy(in, out);
     return;
