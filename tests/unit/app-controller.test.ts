@@ -51,7 +51,7 @@ describe('GroomController', () => {
     c.previewReady.add(({ preview }) => {
       setTimeout(() => {
         settled.push(preview.jobId);
-        c.previewSettled(preview.jobId, { ms: 30, transferBytes: 0, strands: 1, points: 3, uploadBytes: 0, gpuMs: 5, on: 'cpu' });
+        c.previewSettled(preview.jobId, { ms: 30, describedMs: 10, transferBytes: 0, strands: 1, points: 3, uploadBytes: 0, gpuMs: 5, on: 'cpu' });
       }, 200);
     });
     await c.load(objSource());

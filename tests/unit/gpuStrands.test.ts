@@ -10,7 +10,7 @@ import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { loadCoreNode } from '../../web/core/loadCoreNode';
 import { CoreSession, type HairtubesCore, type StrandBuffers } from '../../web/core/session';
 import { EXPANSION_TABLE_STEPS, SOURCE_EXPLICIT, readTubeExpansions, type TubeExpansion } from '../../web/core/expansion';
-import { gatherDisplayVertices, GPU_TEXTURE_WIDTH, packDisplaySets, REF_SUM_T, type DisplayPack, type DisplayVertices } from '../../web/viewer/gpuStrands';
+import { gatherDisplayVertices, GPU_TEXTURE_WIDTH, packDisplaySets, REF_SUM_T, retimeDisplayVertices, type DisplayPack, type DisplayVertices } from '../../web/viewer/gpuStrands';
 import { rankByHash, strandHashes } from '../../web/viewer/displaySubset';
 import { isPeriodicStrand, STRAND_STRAY } from '../../web/io/strandData';
 import { expandVerticesOnCpu } from '../../web/viewer/cpuExpand';
@@ -170,6 +170,15 @@ describe('the GPU display path: packed descriptions and gathered vertices', () =
     });
     expect(cpuError).toBeLessThan(1e-5 * c.diagonal);
     expect(cpuTError).toBeLessThan(1e-5);
+    // Retimed for other buffers of the same layout (the exact restyle's t and stray flags), the vertices are what a
+    // fresh gather gives: a later restyle keeps its index and refs.
+    const exactSumT = (s: number) => (exact.flags[s] & STRAND_STRAY) !== 0;
+    const fresh = gatherDisplayVertices(exact.offsets, order, shown, pack.strandStart, exact.t, (s) => isPeriodicStrand(exact.flags, s), exactSumT);
+    const retimed = gatherDisplayVertices(onScreen.offsets, order, shown, pack.strandStart, onScreen.t, (s) => isPeriodicStrand(onScreen.flags, s), wasStray);
+    retimeDisplayVertices(retimed, exact.offsets, order, exact.t, exactSumT);
+    expect([...retimed.t]).toEqual([...fresh.t]);
+    expect([...retimed.refs]).toEqual([...fresh.refs]);
+    expect([...retimed.index]).toEqual([...fresh.index]);
     // Without summing those strands' t again, they would be wrong: the flag matters.
     const naive = gatherDisplayVertices(onScreen.offsets, order, shown, pack.strandStart, onScreen.t, (s) => isPeriodicStrand(onScreen.flags, s), () => false);
     expect(compare(pack, naive, exact).maxTError).toBeGreaterThan(1e-3);

@@ -243,6 +243,25 @@ export function* gatherDisplayVerticesSteps(
   return { refs, t: tOut, index, ends, point, strands };
 }
 
+/**
+ * Give gathered vertices the t and sum-t flags of other buffers of the same layout (a restyle's: the same strands,
+ * rank order and sets): the index and refs stay, so a restyle after the first does not gather again.
+ */
+export function retimeDisplayVertices(
+  vertices: DisplayVertices, offsets: Uint32Array, order: Uint32Array, t: Float32Array, sumT: (s: number) => boolean,
+): void {
+  let at = 0;
+  for (let rank = 0; rank < vertices.strands; rank++) {
+    const s = order[rank], from = offsets[s], n = offsets[s + 1] - from;
+    vertices.t.set(t.subarray(from, from + n), at);
+    const flag = sumT(s);
+    if (((vertices.refs[2 * at] & REF_SUM_T) !== 0) !== flag) {
+      for (let i = 0; i < n; i++) vertices.refs[2 * (at + i)] = (vertices.refs[2 * (at + i)] ^ REF_SUM_T) >>> 0;
+    }
+    at += n;
+  }
+}
+
 const VERTEX = `#version 300 es
 precision highp float;
 precision highp int;

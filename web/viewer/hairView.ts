@@ -15,7 +15,7 @@ import { createShadedStrands, type ShadedStrands } from './strandsShaded';
 import { isPeriodicStrand, STRAND_STRAY } from '../io/strandData';
 import type { TubeExpansion } from '../core/expansion';
 import {
-  gatherDisplayVerticesSteps, GpuDisplayExpander, packDisplaySetsSteps, setStrandStarts, type DisplayPack, type DisplayTargets, type DisplayVertices,
+  gatherDisplayVerticesSteps, GpuDisplayExpander, packDisplaySetsSteps, retimeDisplayVertices, setStrandStarts, type DisplayPack, type DisplayTargets, type DisplayVertices,
 } from './gpuStrands';
 import { expandVerticesOnCpuSteps } from './cpuExpand';
 
@@ -109,6 +109,8 @@ export class HairView {
   private expander: GpuDisplayExpander | null = null;
   /** The restyle on screen when it came as descriptions (showExpanded), until the next buffers replace it. */
   private expanded: ExpandedLines | null = null;
+  /** The last gathered vertices and what they were gathered for: a restyle of the same layout only retimes them. */
+  private gathered: { offsets: Uint32Array; order: Uint32Array; room: number; sets: number; vertices: DisplayVertices } | null = null;
   /**
    * Expand descriptions on the CPU, not in a shader: on a software rasterizer (SwiftShader ran the shader at about
    * 2 µs a vertex, a second for the shown strands of the sample at 4000 hairs; cpuExpand.ts takes tens of ns a point).
@@ -167,7 +169,7 @@ export class HairView {
    * when it cannot be: the shaded mode, other strands than the ones on screen (a hairs change), a groom too big
    * for the context's textures, or newer hair or a newer restyle came meanwhile. The next setBuffers replaces it.
    */
-  async showExpanded(sets: readonly TubeExpansion[], strayTimes: boolean, sliceMs = 20): Promise<ExpandedInfo | null> {
+  async showExpanded(sets: readonly TubeExpansion[], strayTimes: boolean, sliceMs = 40): Promise<ExpandedInfo | null> {
     const b = this.buffers;
     const hashes = this.hashes;
     if (!b || !hashes || this.display.mode !== 'fast') return null;
@@ -188,12 +190,20 @@ export class HairView {
     const old = this.expanded;
     const keep = old !== null && old.buffers === b && old.strayTimes === strayTimes && (old.targets === null) === onCpu &&
       count <= old.vertices.strands && (old.vertices.strands >= total || count * 4 >= old.vertices.strands);
-    const room = Math.min(total, roomFor(count));
+    const room = keep && old ? old.vertices.strands : Math.min(total, roomFor(count));
+    const sumT = (s: number) => strayTimes && (b.flags[s] & STRAND_STRAY) !== 0;
+    const g = this.gathered;
+    const reuse = g !== null && g.offsets === b.offsets && g.order === order && g.room === room && g.sets === sets.length ? g.vertices : null;
     const work = (function* () {
       const pack = onCpu ? null : yield* packDisplaySetsSteps(sets);
       const strandStart = pack?.strandStart ?? setStrandStarts(sets);
-      const vertices = keep && old ? old.vertices : yield* gatherDisplayVerticesSteps(b.offsets, order, room, strandStart, b.t,
-        (s) => isPeriodicStrand(b.flags, s), (s) => strayTimes && (b.flags[s] & STRAND_STRAY) !== 0);
+      let vertices: DisplayVertices;
+      if (reuse) {
+        retimeDisplayVertices(reuse, b.offsets, order, b.t, sumT);  // the same strands: their t and flags only
+        vertices = reuse;
+      } else {
+        vertices = yield* gatherDisplayVerticesSteps(b.offsets, order, room, strandStart, b.t, (s) => isPeriodicStrand(b.flags, s), sumT);
+      }
       let points: { positions: Float32Array; t: Float32Array } | null = null;
       if (onCpu) {
         points = { positions: new Float32Array(vertices.t.length * 3), t: new Float32Array(vertices.t.length) };
@@ -217,6 +227,7 @@ export class HairView {
     }
     const installStart = performance.now();
     busy += installStart - sliceStart;
+    this.gathered = { offsets: b.offsets, order, room, sets: sets.length, vertices: done.vertices };
     try {
       this.install(done.source, done.vertices, done.points, strayTimes, keep);
     } catch (error) {
@@ -250,7 +261,7 @@ export class HairView {
       if (!this.expander.fits(source.pack)) { gpu.resetState(); return; }
     }
     const expander = gpu ? this.expander : null;
-    let e = keep ? this.expanded : null;
+    let e = keep && this.expanded?.vertices === vertices ? this.expanded : null;
     if (!e) {
       const geometry = new THREE.BufferGeometry();
       let targets: DisplayTargets | null = null;
@@ -282,6 +293,8 @@ export class HairView {
       e = { buffers: b, strayTimes, vertices, targets, cpuPoints, object, material, source, colors: null };
       this.expanded = e;
       this.group.add(object);
+    } else if (e.targets && expander) {
+      expander.setVertices(vertices);  // the same vertices, maybe retimed
     } else if (e.cpuPoints && points) {
       (e.cpuPoints.positions.array as Float32Array).set(points.positions);
       (e.cpuPoints.t.array as Float32Array).set(points.t);

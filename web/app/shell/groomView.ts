@@ -101,7 +101,7 @@ export function installGroomView({ state, controller, document, notices, screen,
         if (running?.jobId !== preview.jobId) return;
         if (info) previewShown = true;
         controller.previewSettled(preview.jobId, info && {
-          ms: performance.now() - running.started, transferBytes: preview.transferBytes,
+          ms: performance.now() - running.started, describedMs: preview.ms, transferBytes: preview.transferBytes,
           strands: info.strands, points: info.points, uploadBytes: info.bytes, gpuMs: info.ms, on: info.on,
         });
       });

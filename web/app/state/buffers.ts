@@ -91,6 +91,8 @@ export interface AutomationStats {
 export interface DisplayPreview {
   /** From the groom's start to the preview on screen. */
   ms: number;
+  /** From the groom's start to every tube's descriptions at the page (the workers' part of `ms`). */
+  describedMs: number;
   /** Bytes the workers posted for the descriptions. */
   transferBytes: number;
   /** Strands and points expanded (the shown strands, with room to grow). */
