@@ -350,45 +350,60 @@ TEST(Expansion, DeferredStyleDescribesTheSameWordsAndAFullRunAfterItIsExact) {
     EXPECT_EQ(checksumOf(p), "") << "deferred positions are not hashed";
     EXPECT_EQ(nlohmann::json::parse(p.statsJsonWithoutChecksum())["checksum"], "");
     EXPECT_TRUE(sameBits(d.flags, f.flags) && sameBits(d.clump, f.clump)) << "flags and clump as a full run's";
-    EXPECT_TRUE(sameBits(d.t, f.t) && sameBits(d.width, f.width)) << "t and width as a full run's";
+    EXPECT_TRUE(d.offsets.empty() && d.r.empty() && d.tube.empty() && d.rootUV.empty() && d.color.empty())
+        << "the per-strand arrays are not written (a fresh pipeline's are empty)";
     ASSERT_EQ(d.positions.size(), f.positions.size());
-    // The positions of the explicit strands are the full run's; the others were not even copied (a fresh
-    // pipeline's buffer holds the zeros it was sized with).
+    ASSERT_EQ(d.t.size(), f.t.size());
+    // The positions, t and width of the explicit strands are the full run's; the others were not even copied (a
+    // fresh pipeline's buffers hold the zeros they were sized with).
     size_t strandAt = 0, explicitStrands = 0, skipped = 0;
     for (size_t id = 0; id < p.tubeCount(); ++id)
       for (const TubeExpansion& e : p.describeExpansion(int(id)))
         for (int s = 0; s < e.strands; ++s, ++strandAt) {
-          const size_t at = size_t(d.offsets[strandAt]) * 3, n = size_t(e.points) * 3;
+          const size_t at = size_t(f.offsets[strandAt]), n = size_t(e.points);
           const bool isExplicit = e.records[size_t(s)].source == ExpansionRecord::kExplicit;
-          const bool zero = std::all_of(d.positions.begin() + ptrdiff_t(at), d.positions.begin() + ptrdiff_t(at + n),
-                                        [](float v) { return v == 0.0f; });
+          auto zeros = [&](const std::vector<float>& v, size_t from, size_t count) {
+            return std::all_of(v.begin() + ptrdiff_t(from), v.begin() + ptrdiff_t(from + count),
+                               [](float x) { return x == 0.0f; });
+          };
           if (isExplicit) {
             ++explicitStrands;
-            EXPECT_EQ(std::memcmp(&d.positions[at], &f.positions[at], n * sizeof(float)), 0) << "strand " << strandAt;
+            EXPECT_EQ(std::memcmp(&d.positions[3 * at], &f.positions[3 * at], 3 * n * sizeof(float)), 0) << strandAt;
+            EXPECT_EQ(std::memcmp(&d.t[at], &f.t[at], n * sizeof(float)), 0) << "strand " << strandAt;
+            EXPECT_EQ(std::memcmp(&d.width[at], &f.width[at], n * sizeof(float)), 0) << "strand " << strandAt;
           } else {
-            skipped += zero ? 1 : 0;
+            skipped += zeros(d.positions, 3 * at, 3 * n) && zeros(d.t, at, n) && zeros(d.width, at, n) ? 1 : 0;
           }
         }
-    EXPECT_EQ(strandAt, d.offsets.size() - 1);
+    EXPECT_EQ(strandAt, f.offsets.size() - 1);
     EXPECT_GT(explicitStrands, 0u) << "the card at least";
     EXPECT_LT(explicitStrands, strandAt / 2);
-    EXPECT_EQ(skipped, strandAt - explicitStrands) << "no position of an expanded strand is written";
+    EXPECT_EQ(skipped, strandAt - explicitStrands) << "no position, t or width of an expanded strand is written";
 
-    // A full run after it rewrites every position (t and width stay: the same), and equals a fresh groom.
-    const uint32_t timesVersion = p.bufferVersion("t"), positionsVersion = p.bufferVersion("positions");
+    // A full run after it rewrites every array (and moves every version), and equals a fresh groom.
+    const uint32_t timesVersion = p.bufferVersion("t"), positionsVersion = p.bufferVersion("positions"),
+                   perStrandVersion = p.bufferVersion("offsets");
     p.setStyleDeferred(false);
     ASSERT_TRUE(p.run().ok());
     EXPECT_GT(p.bufferVersion("positions"), positionsVersion);
-    EXPECT_EQ(p.bufferVersion("t"), timesVersion);
+    EXPECT_GT(p.bufferVersion("t"), timesVersion);
+    EXPECT_GT(p.bufferVersion("offsets"), perStrandVersion);
     expectSameBuffers(p.buffers(), f, "full after deferred");
     EXPECT_EQ(checksumOf(p), checksum);
     EXPECT_EQ(allWords(p), words);
-    // Deferred again after the full run: still the same words and labels; the checksum is withheld again.
+    // Deferred again after the full run: still the same words and labels; the checksum is withheld again; t,
+    // width and the per-strand arrays are exact already, so they are neither written nor moved.
+    const uint32_t exactTimes = p.bufferVersion("t"), exactPerStrand = p.bufferVersion("r");
     p.setStyleDeferred(true);
     ASSERT_TRUE(p.run().ok());
     EXPECT_EQ(allWords(p), words);
     EXPECT_EQ(checksumOf(p), "");
-    EXPECT_TRUE(sameBits(p.buffers().t, f.t) && sameBits(p.buffers().flags, f.flags));
+    EXPECT_EQ(p.bufferVersion("t"), exactTimes);
+    EXPECT_EQ(p.bufferVersion("r"), exactPerStrand);
+    expectSameBuffers(StrandBuffers{f.positions, p.buffers().offsets, p.buffers().tube, p.buffers().r,
+                                    p.buffers().theta, p.buffers().flags, p.buffers().rootUV, p.buffers().color,
+                                    p.buffers().clump, p.buffers().t, p.buffers().width},
+                      f, "all but the positions after deferring again");
   }
 }
 
@@ -418,11 +433,10 @@ TEST(Expansion, DeferredRestylesDescribeTheNewStyleAndAFullRunCatchesUp) {
     ASSERT_TRUE(fresh.loadPolyMesh(mesh).ok() && fresh.setParams(steps[k]).ok() && fresh.run().ok());
     ASSERT_TRUE(p.setParams(steps[k]).ok());
     ASSERT_TRUE(p.run().ok());
+    // The words hold the explicit strands' positions, t and width, read from the buffers: exact there.
     EXPECT_EQ(allWords(p), allWords(fresh));
     EXPECT_TRUE(sameBits(p.buffers().flags, fresh.buffers().flags));
     EXPECT_TRUE(sameBits(p.buffers().clump, fresh.buffers().clump));
-    EXPECT_TRUE(sameBits(p.buffers().t, fresh.buffers().t));
-    EXPECT_TRUE(sameBits(p.buffers().width, fresh.buffers().width));
     EXPECT_EQ(checksumOf(p), "");
     if (k + 1 == steps.size()) {
       p.setStyleDeferred(false);

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <functional>
 
+#include "hairtubes/expansion.h"
 #include "hairtubes/pipeline.h"
 #include "tubegen.h"
 
@@ -381,6 +382,92 @@ TEST(Pipeline, BuffersRewriteOnlyWhatChangedAndStillMatchAFreshGroom) {
     expectSameBuffers(reused.buffers(), fresh.buffers(), step.name);
   }
   EXPECT_EQ(reused.bufferVersion("no such array"), 0u);
+}
+
+// The same with deferred runs between the full ones (setStyleDeferred): a deferred run writes the positions, t
+// and width of the explicit strands only and no per-strand array, and every version says so: a group moves
+// exactly when its arrays were written, and the next full run writes exactly what the deferral left stale, so it
+// equals a fresh groom (and a deferred run's words and labels equal a fresh full run's).
+TEST(Pipeline, DeferredRunsKeepTheGroupVersionsTruthfulAndTheFullRunAfterThemExact) {
+  tubegen::TubeSpec second = simpleSpec();
+  second.length = 3;
+  second.origin = Vec3(2, 0, 0);
+  const std::string two =
+      tubegen::toObj(tubegen::merge({tubegen::makeTube(simpleSpec()), tubegen::makeTube(second)}));
+  Pipeline p;
+  ASSERT_TRUE(p.loadMesh(two, "obj").ok());
+  GroomParams params = smallParams();
+  params.style.clump.count = 4;
+  params.style.frizz.amplitude = 0.1;
+  params.style.strays.percent = 5;
+  auto version = [&](const char* name) { return p.bufferVersion(name); };
+  auto words = [](const Pipeline& q) {
+    std::vector<uint32_t> w;
+    for (size_t id = 0; id < q.tubeCount(); ++id)
+      for (const TubeExpansion& e : q.describeExpansion(int(id))) packExpansion(e, w);
+    return w;
+  };
+  struct Step {
+    const char* name;
+    bool deferred;
+    std::function<void(GroomParams&)> change;
+    std::vector<int> active;
+    bool positions, times, perStrand;  // which groups must be written
+  };
+  const std::vector<Step> steps = {
+      {"first groom", false, [](GroomParams&) {}, {}, true, true, true},
+      {"deferred frizz (t exact: not written)", true, [](GroomParams& q) { q.style.frizz.amplitude = 0.2; }, {},
+       true, false, false},
+      {"full", false, [](GroomParams&) {}, {}, true, false, false},
+      {"deferred strays with length", true, [](GroomParams& q) { q.style.strays.length = 0.4; }, {}, true, true,
+       false},
+      {"deferred, the same params", true, [](GroomParams&) {}, {}, false, false, false},
+      {"deferred stray percent (other explicit strands)", true, [](GroomParams& q) { q.style.strays.percent = 9; },
+       {}, true, true, false},
+      {"full", false, [](GroomParams&) {}, {}, true, true, false},
+      {"deferred, one tube", true, [](GroomParams&) {}, {1}, true, true, false},
+      {"deferred, the other tube", true, [](GroomParams& q) { q.style.clump.count = 6; }, {0}, true, true, false},
+      {"full, that tube", false, [](GroomParams&) {}, {0}, true, true, true},
+      {"deferred, both", true, [](GroomParams& q) { q.style.clump.strength = 0.9; }, {}, true, true, false},
+      {"full, both", false, [](GroomParams&) {}, {}, true, true, true},
+      {"deferred hairs (strands rebuilt)", true, [](GroomParams& q) { q.strands.hairsPerTube = 260; }, {}, true,
+       true, false},
+      {"deferred style off", true, [](GroomParams& q) { q.style = StyleParams{}; }, {}, true, true, false},
+      {"full style off", false, [](GroomParams&) {}, {}, true, true, true},
+      // Strays of the same length again: t is the strands' own, as the last full run left it.
+      {"deferred style on", true, [&](GroomParams& q) { q.style = params.style; }, {}, true, false, false},
+      {"full", false, [](GroomParams&) {}, {}, true, false, false},
+  };
+  GroomParams q = params;
+  for (const Step& step : steps) {
+    SCOPED_TRACE(step.name);
+    const uint32_t p0 = version("positions"), t0 = version("t"), s0 = version("r");
+    step.change(q);
+    ASSERT_TRUE(p.setParams(q).ok());
+    p.setActiveTubes(step.active);
+    p.setStyleDeferred(step.deferred);
+    ASSERT_TRUE(p.run().ok());
+    EXPECT_EQ(version("positions") != p0, step.positions);
+    EXPECT_EQ(version("clump"), version("positions"));
+    EXPECT_EQ(version("t") != t0, step.times);
+    EXPECT_EQ(version("width"), version("t"));
+    EXPECT_EQ(version("r") != s0, step.perStrand);
+    EXPECT_EQ(version("color"), version("r"));
+    Pipeline fresh;
+    ASSERT_TRUE(fresh.loadMesh(two, "obj").ok());
+    fresh.setParams(q);
+    fresh.setActiveTubes(step.active);
+    ASSERT_TRUE(fresh.run().ok());
+    EXPECT_EQ(words(p), words(fresh));
+    EXPECT_EQ(p.buffers().flags, fresh.buffers().flags);
+    EXPECT_EQ(p.buffers().clump, fresh.buffers().clump);
+    if (!step.deferred) {
+      expectSameBuffers(p.buffers(), fresh.buffers(), step.name);
+      EXPECT_EQ(stats(p)["checksum"], stats(fresh)["checksum"]);
+    } else {
+      EXPECT_EQ(stats(p)["checksum"], "");
+    }
+  }
 }
 
 TEST(Pipeline, AGroomWithNoHairStillHasOneOffset) {

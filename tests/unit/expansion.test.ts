@@ -5,7 +5,7 @@ import { readFileSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
 import { afterEach, beforeAll, describe, expect, it } from 'vitest';
 import { loadCoreNode } from '../../web/core/loadCoreNode';
-import { CoreSession, type HairtubesCore } from '../../web/core/session';
+import { CoreSession, DEFERRED_STALE, STRAND_BUFFER_NAMES, type HairtubesCore } from '../../web/core/session';
 import { Handler } from '../../web/core/handler';
 import type { TubeResult } from '../../web/core/groomService';
 import {
@@ -133,7 +133,7 @@ describe('expansion descriptions from the wasm core', () => {
     expect(results[0].expansion).toBeUndefined();
   });
 
-  it('run({ deferStyle: true }) gives the same words, leaves positions out, and a full run after it is exact', () => {
+  it('run({ deferStyle: true }) gives the same words, leaves the stale arrays out, and a full run after it is exact', () => {
     const sameBytes = (a: ArrayBufferView, b: ArrayBufferView) =>
       a.byteLength === b.byteLength &&
       Buffer.from(a.buffer, a.byteOffset, a.byteLength).equals(Buffer.from(b.buffer, b.byteOffset, b.byteLength));
@@ -152,42 +152,62 @@ describe('expansion descriptions from the wasm core', () => {
       const s = open(file);
       s.setParams(params);
       const deferred = s.run({ debug: false, deferStyle: true });
-      expect(deferred.buffers.positions, file).toHaveLength(0);
       expect(deferred.stats.checksum, file).toBe('');
-      for (const name of ['t', 'width', 'flags', 'clump', 'offsets'] as const)
+      for (const name of DEFERRED_STALE) expect(deferred.buffers[name], `${file}: ${name} left out`).toHaveLength(0);
+      for (const name of ['flags', 'clump'] as const)
         expect(sameBytes(deferred.buffers[name], fullRun.buffers[name]), `${file}: ${name}`).toBe(true);
       for (const t of tubes) expect(sameBytes(s.expansionWords(t), words[t]), `${file}: tube ${t}`).toBe(true);
 
-      // The next full run copies positions again (they were not held), keeps what did not move, and is exact.
+      // The next full run copies every stale array again (none was held) and is exact, array by array.
       const after = s.run({ debug: false, reuse: deferred.buffers });
-      expect(sameBytes(after.buffers.positions, fullRun.buffers.positions), file).toBe(true);
+      for (const name of STRAND_BUFFER_NAMES)
+        expect(sameBytes(after.buffers[name], fullRun.buffers[name]), `${file}: ${name} after`).toBe(true);
       expect(after.stats.checksum, file).toBe(fullRun.stats.checksum);
       expect(after.stats.checksum, file).toMatch(/^fnv1a32:/);
-      expect(after.buffers.t, `${file}: t reused`).toBe(deferred.buffers.t);
       for (const t of tubes) expect(sameBytes(s.expansionWords(t), words[t]), `${file}: tube ${t} after`).toBe(true);
+      // A full run of the same params keeps what did not move (every array: the same objects).
+      const again = s.run({ debug: false, reuse: after.buffers });
+      for (const name of STRAND_BUFFER_NAMES) expect(again.buffers[name], `${file}: ${name} reused`).toBe(after.buffers[name]);
     }
   });
 
-  it('deferred restyles one tube at a time, as a worker runs them, describe what a fresh session does', () => {
+  it('deferred restyles one tube at a time, as a worker runs them, describe what a fresh session does, and the full runs after them are exact', () => {
     const s = open('sample_groom.obj');
     s.setParams({ hairsPerTube: 200, clump: { count: 6, strength: 0.5 } as never, strays: { percent: 3 } as never });
     for (const tube of [0, 1, 2]) {
       s.setActiveTubes([tube]);
       s.run({ debug: false, checksum: false });
     }
-    for (const patch of [{ frizz: { amplitude: 0.2 } }, { clump: { count: 11, strength: 0.8 } }, { strays: { percent: 7, length: -0.3 } }]) {
+    const patches = [
+      { frizz: { amplitude: 0.2 } }, { clump: { count: 11, strength: 0.8 } }, { clump: { count: 6 } },
+      { clump: { strength: 0.3 } }, { frizz: { amplitude: 0.05 } }, { strays: { percent: 7, length: -0.3 } },
+      { strays: { percent: 4 } }, { seed: 9 }, { hairsPerTube: 150 }, { frizz: { amplitude: 0.3 } },
+    ];
+    for (const patch of patches) {
       s.setParams(patch as never);
       const fresh = open('sample_groom.obj');
       fresh.setParams(s.params());
+      const want = [0, 1, 2].map((tube) => {
+        fresh.setActiveTubes([tube]);
+        return { run: fresh.run({ debug: false }), words: fresh.expansionWords(tube) };
+      });
+      // The preview: every tube deferred, its words and labels only.
       for (const tube of [0, 1, 2]) {
         s.setActiveTubes([tube]);
-        fresh.setActiveTubes([tube]);
         const got = s.run({ debug: false, deferStyle: true });
-        const want = fresh.run({ debug: false });
-        expect(got.buffers.positions).toHaveLength(0);
-        expect(got.buffers.flags).toEqual(want.buffers.flags);
-        expect(got.buffers.t).toEqual(want.buffers.t);
-        expect(s.expansionWords(tube)).toEqual(fresh.expansionWords(tube));
+        for (const name of DEFERRED_STALE) expect(got.buffers[name], `${JSON.stringify(patch)}: ${name}`).toHaveLength(0);
+        expect(got.buffers.flags).toEqual(want[tube].run.buffers.flags);
+        expect(got.buffers.clump).toEqual(want[tube].run.buffers.clump);
+        expect(s.expansionWords(tube)).toEqual(want[tube].words);
+      }
+      // Then the exact groom of every tube: every array as the fresh session's.
+      for (const tube of [0, 1, 2]) {
+        s.setActiveTubes([tube]);
+        const got = s.run({ debug: false });
+        for (const name of STRAND_BUFFER_NAMES)
+          expect(got.buffers[name], `${JSON.stringify(patch)}: tube ${tube} ${name}`).toEqual(want[tube].run.buffers[name]);
+        expect(got.stats.checksum).toBe(want[tube].run.stats.checksum);
+        expect(s.expansionWords(tube)).toEqual(want[tube].words);
       }
     }
   });

@@ -44,10 +44,11 @@ export interface Pipeline {
   /** JSON array of tube ids this pipeline grooms ([] = all). */
   setActiveTubes(idsJson: string): string;
   /**
-   * Deferred style (default false; kept across runs): run() writes flags, clump, t and width as always, but styled
-   * positions only for the strands the expansion descriptions carry as explicit points; every other position is
-   * unspecified (a GPU preview expands it from expansion()). stats() then has "checksum": "". Turning it off makes
-   * the next run rewrite every position.
+   * Deferred style (default false; kept across runs): run() writes flags and clump as always, but styled
+   * positions, t and width only for the strands the expansion descriptions carry as explicit points, and no
+   * per-strand array (offsets, tube, r, theta, rootUV, color); every other value of those is unspecified (a GPU
+   * preview expands the strands from expansion()). stats() then has "checksum": "". Turning it off makes the next
+   * run rewrite every array it left stale; bufferVersion moves for every array a run writes.
    */
   setStyleDeferred(deferred: boolean): void;
   /** Bring the groom up to date; per-tube failures are in stats(), not in this status. */

@@ -246,6 +246,15 @@ const debugLayerKinds: Record<keyof DebugLayers, BufferKind> = {
 };
 
 export { STRAND_BUFFER_NAMES };
+
+/**
+ * The strand buffers a deferred run (RunOptions.deferStyle) leaves partly stale in the core: exact only for the
+ * descriptions' explicit strands (positions, t, width), or not written at all (the per-strand arrays). Only
+ * flags and clump are exact.
+ */
+export const DEFERRED_STALE: readonly (keyof StrandBuffers)[] = [
+  'positions', 't', 'width', 'offsets', 'tube', 'r', 'theta', 'rootUV', 'color',
+];
 export const DEBUG_LAYER_NAMES = Object.keys(debugLayerKinds) as Array<keyof DebugLayers>;
 
 /**
@@ -285,11 +294,13 @@ export interface RunOptions {
   leaveOut?: () => readonly string[];
   /**
    * Deferred style (default false), for a restyle the page draws from the expansion descriptions on the GPU
-   * (expansionWords): the core styles only the strands the descriptions carry as explicit points, not the whole
-   * CPU style pass (docs/method.md §12c). flags, clump, t and width are exact as always; `positions` comes back as
-   * an empty Float32Array (the core's are partly stale, never copied) and is not held for `reuse`, so the next run
-   * copies it again; stats.checksum is "". Kept in the core between runs: the session tells it only on a change.
-   * A later run without it rewrites every position.
+   * (expansionWords): the core writes only what the descriptions read, the positions, t and width of the strands
+   * they carry as explicit points, not the whole CPU style pass nor the copies of t, width and the per-strand
+   * arrays (docs/method.md §12c). flags and clump are exact as always; every other strand buffer (DEFERRED_STALE:
+   * positions, t, width and the per-strand arrays) comes back empty (the core's are partly stale, never copied)
+   * and is not held for `reuse`, so the next run copies it again; stats.checksum is "". Kept in the core between
+   * runs: the session tells it only on a change. A later run without it rewrites every array the deferral left
+   * stale.
    */
   deferStyle?: boolean;
 }
@@ -366,7 +377,7 @@ export class CoreSession {
     const stats = parseReply<GroomStats>(
       options.checksum === false ? pipeline.statsWithoutChecksum() : pipeline.stats(), 'stats');
     const leaveOut = new Set(options.leaveOut?.() ?? []);
-    if (deferStyle) leaveOut.add('positions');  // partly stale in the core: neither copied nor held
+    if (deferStyle) for (const name of DEFERRED_STALE) leaveOut.add(name);  // partly stale: neither copied nor held
     const buffers = this.copyStrandBuffers(pipeline, options.reuse, leaveOut);
     const debug = options.debug === false ? emptyDebugLayers() : copyBuffers(pipeline, debugLayerKinds);
     return { stats, buffers, debug };

@@ -105,12 +105,15 @@ class Pipeline {
 
   // Deferred style (default off; stateful, like setActiveTubes): for a restyle that the page draws from the
   // expansion descriptions on the GPU, where running the whole CPU style pass would be the cost (~250 ms at
-  // 240,000 strands). With it on, run() writes flags, clump, t and width as always, but styled positions only for
-  // the strands describeExpansion carries as explicit points (explicitStrandMask, expansion.h: strays, own-point
-  // strands, every strand of a set not made of blends); every other position in buffers() is unspecified.
-  // describeExpansion gives the same words as after a full run. While the positions are deferred, statsJson()
-  // does not hash them: its "checksum" is "" (as statsJsonWithoutChecksum). The next run with it off rewrites
-  // every position (the style's buffer key holds the deferral).
+  // 240,000 strands). With it on, run() writes only what describeExpansion reads of the buffers: styled positions,
+  // t and width of the strands it carries as explicit points (explicitStrandMask, expansion.h: strays, own-point
+  // strands, every strand of a set not made of blends); flags and clump as always. Every other position, t and
+  // width in buffers() is unspecified, and the per-strand arrays (offsets, tube, r, theta, rootUV, color) are left
+  // as they were (they may be another groom's). describeExpansion gives the same words as after a full run. While
+  // the positions are deferred, statsJson() does not hash them: its "checksum" is "" (as
+  // statsJsonWithoutChecksum). The next run with it off rewrites every array the deferral left stale (the
+  // groups' buffer keys hold the deferral), and bufferVersion moves for every array a run rewrites, deferred or
+  // not.
   void setStyleDeferred(bool deferred);
 
   // Bring every active tube up to date. Returns Ok when the groom ran, even if some tubes failed (their
@@ -123,8 +126,9 @@ class Pipeline {
   // A counter per strand buffer that grows whenever run() rewrites that array (its content may have changed);
   // an array whose version is unchanged holds what it held, so a caller that copied it can keep its copy.
   // Names as in StrandBuffers; 0 for an unknown name. Positions, flags and clump change with the style; t and
-  // width only when strands are rebuilt or strays change length; the per-strand arrays (offsets, tube, r,
-  // theta, rootUV, color) only when strands are rebuilt or the set of groomed tubes changes.
+  // width only when strands are rebuilt or strays change length (or a deferred run writes its explicit strands',
+  // or the full run after it all again); the per-strand arrays (offsets, tube, r, theta, rootUV, color) only when
+  // strands are rebuilt or the set of groomed tubes changes (never in a deferred run).
   uint32_t bufferVersion(std::string_view name) const;
   const DebugLayers& debug() const;
   StageCounters counters() const;

@@ -113,11 +113,10 @@ struct StrandOutput {
   // false: t and width already hold the input's (the pipeline's buffers from an earlier restyle), so they are
   // not copied again; only strays that change length write there, and then the caller passes true.
   bool copyTimes = true;
-  // true: positions are written only for the strands a description carries as explicit points
+  // true: positions, t and width are written only for the strands a description carries as explicit points
   // (explicitStrandMask, expansion.h: strays, own-point strands, every strand of a set not made of blends); every
-  // other strand's positions are left as they were, neither styled nor copied. flags, clump, t and width are
-  // written as always. For a preview that expands the rest from the description on the GPU (the pipeline's
-  // setStyleDeferred).
+  // other strand's are left as they were, neither styled nor copied. flags and clump are written as always. For a
+  // preview that expands the rest from the description on the GPU (the pipeline's setStyleDeferred).
   bool explicitOnly = false;
   // Non-null: the set's memo (StyleMemo). Its parts whose keys match are used instead of computed; it is filled
   // with what this pass computed. Cleared first when its `set` is not `set` below (or `set` is 0).

@@ -669,9 +669,16 @@ void Pipeline::Impl::rebuildBuffers() {
   const std::string stk = styleBufferKey();
   // t and width differ from the strands' own only on strays that change length (style.h).
   const bool lengthChange = params.style.strays.percent > 0 && params.style.strays.length != 0;
+  const std::string timesKey = layout + "|" + (lengthChange ? keys.style : "plain");
   const bool writePositions = positionsGroup.refresh(layout + "|" + stk);
-  const bool writeTimes = timesGroup.refresh(layout + "|" + (lengthChange ? keys.style : "plain"));
-  const bool writePerStrand = perStrandGroup.refresh(layout);
+  // A deferred run writes t and width only for the explicit strands (the description's), unless they are exact
+  // already: its key then names the style and the deferral (it holds what it holds for those strands only), so
+  // a full run, or a deferred one of another style, writes them again. It leaves the per-strand arrays as they
+  // are (their key still names what they hold).
+  const bool writeTimes = !styleDeferred             ? timesGroup.refresh(timesKey)
+                          : timesGroup.holds(timesKey) ? false
+                                                       : timesGroup.refresh(layout + "|" + stk + "|explicit");
+  const bool writePerStrand = !styleDeferred && perStrandGroup.refresh(layout);
   if (writePositions) {  // flags and clump (stray and clump labels) come with the styled positions
     positionsDeferred = styleDeferred;
     b.positions.resize(points * 3);
@@ -712,7 +719,7 @@ void Pipeline::Impl::rebuildBuffers() {
         out.flags = b.flags.data() + strandAt;
         out.clump = b.clump.data() + strandAt;
         out.copyTimes = writeTimes;
-        out.explicitOnly = styleDeferred;
+        out.explicitOnly = styleDeferred;  // positions, t and width of the explicit strands only
         out.keep = &t.styleMemos[k];  // kept across restyles; describeExpansion reads its strays and clump groups
         out.set = t.strandsGeneration;
         styleStrandsInto(s, params.style, params.strands.seed, styleStream(t.tube.id, k), frameRootWidth(),

@@ -129,6 +129,7 @@ struct Pipeline::Impl {
     std::string key;
     bool written = false;  // the arrays hold what `key` describes (an empty groom's key is "" too)
     uint32_t version = 0;
+    bool holds(const std::string& now) const { return written && now == key; }
     bool refresh(const std::string& now) {
       if (written && now == key) return false;
       key = now;

@@ -71,14 +71,29 @@ void copyMaskedPositions(const StrandSet& in, const std::vector<char>& mask, flo
     if (mask[s]) std::memcpy(out + s * P * 3, &in.positions[s * P * 3], P * 3 * sizeof(float));
 }
 
+// t and width of the strands mask[s] != 0 only (explicitOnly).
+void copyMaskedTimes(const StrandSet& in, const std::vector<char>& mask, float* t, float* width) {
+  const size_t P = size_t(in.pointsPerStrand);
+  for (size_t s = 0; s < mask.size(); ++s)
+    if (mask[s]) {
+      std::memcpy(t + s * P, &in.t[s * P], P * sizeof(float));
+      std::memcpy(width + s * P, &in.width[s * P], P * sizeof(float));
+    }
+}
+
 void plainCopy(const StrandSet& in, const StrandOutput& out) {
   const size_t S = in.strands > 0 ? size_t(in.strands) : 0;
   const size_t SP = S * size_t(std::max(0, in.pointsPerStrand));
-  if (out.explicitOnly && out.positions && consistent(in))
-    copyMaskedPositions(in, explicitStrandMask(in, {}, nullptr), out.positions);  // style off: no strays, groups
+  // Style off: no strays and no groups, so only the set's own rule makes strands explicit.
+  const bool masked = out.explicitOnly && consistent(in);
+  const std::vector<char> only = masked ? explicitStrandMask(in, {}, nullptr) : std::vector<char>();
+  if (masked && out.positions)
+    copyMaskedPositions(in, only, out.positions);
   else
     copyArray(out.positions, SP * 3, in.positions);
-  if (out.copyTimes) {
+  if (out.copyTimes && masked && out.t && out.width) {
+    copyMaskedTimes(in, only, out.t, out.width);
+  } else if (out.copyTimes) {
     copyArray(out.t, SP, in.t);
     copyArray(out.width, SP, in.width);
   }
@@ -987,18 +1002,21 @@ void styleImpl(const StrandSet& in, const StyleParams& style, uint64_t seed, int
   tw.shapeStream = tubeStream(seed, kStrayShapePurpose, tubeId);
   const bool moves = tw.pull || tw.frizz;  // every strand's points change
 
-  // Whatever the effects leave alone is a copy; t and width change only on strays that change length.
-  if (out.copyTimes || tw.lengthChange) {
-    std::memcpy(out.t, in.t.data(), SP * sizeof(float));
-    std::memcpy(out.width, in.width.data(), SP * sizeof(float));
-  }
-
   std::vector<char> isStray(size_t(S), 0);
   for (int s : strays) isStray[size_t(s)] = 1;
   // explicitOnly: the strands the description carries as points, by its own rule (strays among them).
   std::vector<char> only;
   if (out.explicitOnly) only = explicitStrandMask(in, strays, tw.pull ? tw.clumps->group.data() : nullptr);
   auto wanted = [&](int s) { return only.empty() || only[size_t(s)] != 0; };
+
+  // Whatever the effects leave alone is a copy; t and width change only on strays that change length (those
+  // are written again below).
+  if ((out.copyTimes || tw.lengthChange) && only.empty()) {
+    std::memcpy(out.t, in.t.data(), SP * sizeof(float));
+    std::memcpy(out.width, in.width.data(), SP * sizeof(float));
+  } else if (out.copyTimes || tw.lengthChange) {
+    copyMaskedTimes(in, only, out.t, out.width);
+  }
   if (!moves && only.empty()) std::memcpy(out.positions, in.positions.data(), SP * 3 * sizeof(float));
   if (!moves && !only.empty()) copyMaskedPositions(in, only, out.positions);  // strays are restyled below
   for (int s = 0; s < S; ++s) {
