@@ -470,6 +470,44 @@ TEST(Pipeline, DeferredRunsKeepTheGroupVersionsTruthfulAndTheFullRunAfterThemExa
   }
 }
 
+// The debug layers are built when read, from the last run (Pipeline::debug): read late, after runs nobody read
+// them after, they are the last run's; after a load, before a run, only the mesh's own (as before).
+TEST(Pipeline, DebugLayersReadLateAreTheLastRuns) {
+  tubegen::TubeSpec second = simpleSpec();
+  second.origin = Vec3(2, 0, 0);
+  const std::string two =
+      tubegen::toObj(tubegen::merge({tubegen::makeTube(simpleSpec()), tubegen::makeTube(second)}));
+  Pipeline p, fresh;
+  ASSERT_TRUE(p.loadMesh(two, "obj").ok() && fresh.loadMesh(two, "obj").ok());
+  p.setParams(smallParams());
+  fresh.setParams(smallParams());
+  ASSERT_TRUE(p.run().ok());
+  const std::vector<float> bothRings = p.debug().ringPoints;
+  for (int tube : {0, 1, 0, 1}) {
+    p.setActiveTubes({tube});
+    ASSERT_TRUE(p.run().ok());  // nobody reads the layers in between
+  }
+  fresh.setActiveTubes({1});
+  ASSERT_TRUE(fresh.run().ok());
+  const DebugLayers& d = p.debug();
+  const DebugLayers& f = fresh.debug();
+  EXPECT_EQ(d.ringPoints, f.ringPoints);
+  EXPECT_EQ(d.ringOffsets, f.ringOffsets);
+  EXPECT_EQ(d.isolinePoints, f.isolinePoints);
+  EXPECT_EQ(d.medialPoints, f.medialPoints);
+  EXPECT_EQ(d.field.size(), f.field.size());
+  EXPECT_NE(d.ringPoints, bothRings);
+  // Unread when the next mesh comes: a load starts the layers anew (the mesh's only), whatever was pending.
+  p.setActiveTubes({});
+  ASSERT_TRUE(p.run().ok());
+  ASSERT_TRUE(p.loadMesh(tubegen::toObj(tubegen::makeTube(simpleSpec())), "obj").ok());
+  EXPECT_TRUE(p.debug().ringPoints.empty());
+  EXPECT_TRUE(p.debug().field.empty());
+  EXPECT_GT(p.debug().meshPositions.size(), 0u);
+  ASSERT_TRUE(p.run().ok());
+  EXPECT_EQ(p.debug().ringPoints.size() * 2, bothRings.size()) << "one tube of the two";
+}
+
 TEST(Pipeline, AGroomWithNoHairStillHasOneOffset) {
   // Nothing grooms (the only tube is refused): the buffers are empty but well formed, offsets = [0].
   Pipeline p;

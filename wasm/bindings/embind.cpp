@@ -180,7 +180,6 @@ class PipelineBinding {
 
   val buffer(const std::string& name) const {
     const hairtubes::StrandBuffers& b = pipeline_.buffers();
-    const hairtubes::DebugLayers& d = pipeline_.debug();
     if (name == "positions") return view(b.positions);
     if (name == "offsets") return view(b.offsets);
     if (name == "tube") return view(b.tube);
@@ -192,6 +191,8 @@ class PipelineBinding {
     if (name == "clump") return view(b.clump);
     if (name == "t") return view(b.t);
     if (name == "width") return view(b.width);
+    // Only a debug layer's name reads the layers (built on first read after a run: Pipeline::debug).
+    const hairtubes::DebugLayers& d = pipeline_.debug();
     if (name == "meshPositions") return view(d.meshPositions);
     if (name == "meshTriangles") return view(d.meshTriangles);
     if (name == "meshEdges") return view(d.meshEdges);

@@ -130,6 +130,8 @@ class Pipeline {
   // or the full run after it all again); the per-strand arrays (offsets, tube, r, theta, rootUV, color) only when
   // strands are rebuilt or the set of groomed tubes changes (never in a deferred run).
   uint32_t bufferVersion(std::string_view name) const;
+  // The last run's debug layers, built on the first read after it (a run that nobody reads them after does not
+  // pay for them); the layers a reference shows change when it is read again after the next run.
   const DebugLayers& debug() const;
   StageCounters counters() const;
 

@@ -103,6 +103,7 @@ void Pipeline::Impl::rebuildStaticDebug() {
 
 void Pipeline::Impl::rebuildDynamicDebug() {
   DebugLayers& d = debug;
+  debugStale = false;
   d.field.assign(clean.mesh.vertexCount(), std::numeric_limits<float>::quiet_NaN());
   d.isolinePoints.clear();
   d.isolineOffsets.assign(1, 0);
@@ -110,8 +111,7 @@ void Pipeline::Impl::rebuildDynamicDebug() {
   d.ringPoints.clear();
   d.ringOffsets.assign(1, 0);
   d.ringFlags.clear();
-  debugHasGeodesic = params.geodesic;
-  d.geodesic.assign(params.geodesic ? clean.mesh.vertexCount() : 0, std::numeric_limits<float>::quiet_NaN());
+  d.geodesic.assign(debugHasGeodesic ? clean.mesh.vertexCount() : 0, std::numeric_limits<float>::quiet_NaN());
   d.medialPoints.clear();
   d.medialOffsets.assign(1, 0);
   d.cellPoints.clear();
@@ -133,7 +133,7 @@ void Pipeline::Impl::rebuildDynamicDebug() {
       d.field[t.tube.cleanVertex[v]] = float(t.oriented.values[Eigen::Index(v)]);
     }
     appendRingLayers(t.rings.value, d);
-    if (params.geodesic && size_t(t.geodesic.size()) >= t.tube.cleanVertex.size()) {
+    if (debugHasGeodesic && size_t(t.geodesic.size()) >= t.tube.cleanVertex.size()) {
       for (size_t v = 0; v < t.tube.cleanVertex.size(); ++v)
         if (cleanVertexTube[t.tube.cleanVertex[v]] == t.tube.id)
           d.geodesic[t.tube.cleanVertex[v]] = float(t.geodesic[Eigen::Index(v)]);

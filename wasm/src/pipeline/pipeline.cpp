@@ -230,7 +230,8 @@ Status Pipeline::Impl::load(PolyMesh mesh, double parseMs) {
   buffersStale = true;
   counters.loads++;
   loadMs = parseMs + msSince(t0);
-  rebuildStaticDebug();
+  rebuildStaticDebug();  // every layer anew: the per-groom ones are empty until the next run
+  debugStale = false;
   return Status::success();
 }
 
@@ -744,7 +745,26 @@ void Pipeline::Impl::rebuildBuffers() {
     }
   }
 
-  rebuildDynamicDebug();  // debug_layers.cpp: field values, isolines, rings, fracture outlines, ...
+  // The debug layers (field values, isolines, rings, fracture outlines, ...) of this state: built when read.
+  debugStale = true;
+  debugHasGeodesic = params.geodesic;
+}
+
+void Pipeline::Impl::buildStaleDebug() {
+  if (!debugStale) return;
+  try {
+    rebuildDynamicDebug();
+  } catch (const std::bad_alloc&) {  // read from a const accessor: empty layers rather than a throw
+    DebugLayers& d = debug;
+    for (std::vector<float>* v : {&d.field, &d.isolinePoints, &d.ringPoints, &d.geodesic, &d.medialPoints,
+                                  &d.cellPoints, &d.subTubeRingPoints, &d.segment})
+      std::vector<float>().swap(*v);
+    for (std::vector<uint32_t>* v : {&d.isolineOffsets, &d.isolineFlags, &d.ringOffsets, &d.ringFlags,
+                                     &d.medialOffsets, &d.cellOffsets, &d.cellTube, &d.subTubeRingOffsets,
+                                     &d.subTubeInfo})
+      std::vector<uint32_t>().swap(*v);
+    debugStale = false;
+  }
 }
 
 std::vector<TubeExpansion> Pipeline::describeExpansion(int tubeId) const {
@@ -793,7 +813,10 @@ uint32_t Pipeline::bufferVersion(std::string_view name) const {
     if (name == perStrand) return m.perStrandGroup.version;
   return 0;
 }
-const DebugLayers& Pipeline::debug() const { return impl_->debug; }
+const DebugLayers& Pipeline::debug() const {
+  impl_->buildStaleDebug();  // the last run's layers, built on first read
+  return impl_->debug;
+}
 StageCounters Pipeline::counters() const { return impl_->counters; }
 
 }  // namespace hairtubes

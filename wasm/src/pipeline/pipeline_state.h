@@ -145,7 +145,11 @@ struct Pipeline::Impl {
   BufferGroup positionsGroup, timesGroup, perStrandGroup;  // + flags, clump | t, width | per strand
   DebugLayers debug;
   bool buffersStale = true;
-  bool debugHasGeodesic = false;  // params.geodesic when the debug layers were last built
+  // The per-groom debug layers are built when first read (Pipeline::debug), not with the buffers: a restyle or a
+  // worker's one-tube run that nobody reads them after does not pay for them. debugStale: the state of the last
+  // buffer assembly is not built into `debug` yet; debugHasGeodesic: params.geodesic at that assembly.
+  bool debugStale = false;
+  bool debugHasGeodesic = false;
   StageCounters counters;
 
   std::map<std::string, FieldCacheEntry> fieldCache;
@@ -174,9 +178,10 @@ struct Pipeline::Impl {
   Status releaseAfterOutOfMemory(size_t groomed, size_t total);  // drops every strand: the groom's error
   void updateGeodesic(TubeState& t);                 // pipeline.cpp
   void ensureOperators(TubeState& t);                // pipeline.cpp
-  void rebuildBuffers();                             // pipeline.cpp: strands + style, then rebuildDynamicDebug
+  void rebuildBuffers();                             // pipeline.cpp: strands + style; the debug layers go stale
   void rebuildStaticDebug();                         // debug_layers.cpp: the mesh layers (on load)
-  void rebuildDynamicDebug();                        // debug_layers.cpp: the per-groom layers (with the buffers)
+  void rebuildDynamicDebug();                        // debug_layers.cpp: the per-groom layers (debugStale)
+  void buildStaleDebug();                            // pipeline.cpp: rebuildDynamicDebug when debugStale
   void appendBranching(const TubeState& t, DebugLayers& d) const;  // debug_layers.cpp
 };
 
