@@ -230,7 +230,8 @@ Status Pipeline::Impl::load(PolyMesh mesh, double parseMs) {
   buffersStale = true;
   counters.loads++;
   loadMs = parseMs + msSince(t0);
-  rebuildStaticDebug();
+  rebuildStaticDebug();  // every layer anew: the per-groom ones are empty until the next run
+  debugStale = false;
   return Status::success();
 }
 
@@ -669,9 +670,16 @@ void Pipeline::Impl::rebuildBuffers() {
   const std::string stk = styleBufferKey();
   // t and width differ from the strands' own only on strays that change length (style.h).
   const bool lengthChange = params.style.strays.percent > 0 && params.style.strays.length != 0;
+  const std::string timesKey = layout + "|" + (lengthChange ? keys.style : "plain");
   const bool writePositions = positionsGroup.refresh(layout + "|" + stk);
-  const bool writeTimes = timesGroup.refresh(layout + "|" + (lengthChange ? keys.style : "plain"));
-  const bool writePerStrand = perStrandGroup.refresh(layout);
+  // A deferred run writes t and width only for the explicit strands (the description's), unless they are exact
+  // already: its key then names the style and the deferral (it holds what it holds for those strands only), so
+  // a full run, or a deferred one of another style, writes them again. It leaves the per-strand arrays as they
+  // are (their key still names what they hold).
+  const bool writeTimes = !styleDeferred             ? timesGroup.refresh(timesKey)
+                          : timesGroup.holds(timesKey) ? false
+                                                       : timesGroup.refresh(layout + "|" + stk + "|explicit");
+  const bool writePerStrand = !styleDeferred && perStrandGroup.refresh(layout);
   if (writePositions) {  // flags and clump (stray and clump labels) come with the styled positions
     positionsDeferred = styleDeferred;
     b.positions.resize(points * 3);
@@ -712,7 +720,7 @@ void Pipeline::Impl::rebuildBuffers() {
         out.flags = b.flags.data() + strandAt;
         out.clump = b.clump.data() + strandAt;
         out.copyTimes = writeTimes;
-        out.explicitOnly = styleDeferred;
+        out.explicitOnly = styleDeferred;  // positions, t and width of the explicit strands only
         out.keep = &t.styleMemos[k];  // kept across restyles; describeExpansion reads its strays and clump groups
         out.set = t.strandsGeneration;
         styleStrandsInto(s, params.style, params.strands.seed, styleStream(t.tube.id, k), frameRootWidth(),
@@ -737,7 +745,26 @@ void Pipeline::Impl::rebuildBuffers() {
     }
   }
 
-  rebuildDynamicDebug();  // debug_layers.cpp: field values, isolines, rings, fracture outlines, ...
+  // The debug layers (field values, isolines, rings, fracture outlines, ...) of this state: built when read.
+  debugStale = true;
+  debugHasGeodesic = params.geodesic;
+}
+
+void Pipeline::Impl::buildStaleDebug() {
+  if (!debugStale) return;
+  try {
+    rebuildDynamicDebug();
+  } catch (const std::bad_alloc&) {  // read from a const accessor: empty layers rather than a throw
+    DebugLayers& d = debug;
+    for (std::vector<float>* v : {&d.field, &d.isolinePoints, &d.ringPoints, &d.geodesic, &d.medialPoints,
+                                  &d.cellPoints, &d.subTubeRingPoints, &d.segment})
+      std::vector<float>().swap(*v);
+    for (std::vector<uint32_t>* v : {&d.isolineOffsets, &d.isolineFlags, &d.ringOffsets, &d.ringFlags,
+                                     &d.medialOffsets, &d.cellOffsets, &d.cellTube, &d.subTubeRingOffsets,
+                                     &d.subTubeInfo})
+      std::vector<uint32_t>().swap(*v);
+    debugStale = false;
+  }
 }
 
 std::vector<TubeExpansion> Pipeline::describeExpansion(int tubeId) const {
@@ -786,7 +813,10 @@ uint32_t Pipeline::bufferVersion(std::string_view name) const {
     if (name == perStrand) return m.perStrandGroup.version;
   return 0;
 }
-const DebugLayers& Pipeline::debug() const { return impl_->debug; }
+const DebugLayers& Pipeline::debug() const {
+  impl_->buildStaleDebug();  // the last run's layers, built on first read
+  return impl_->debug;
+}
 StageCounters Pipeline::counters() const { return impl_->counters; }
 
 }  // namespace hairtubes
