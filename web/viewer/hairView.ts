@@ -10,7 +10,7 @@ import { boxSphere, sphereSteps } from './bounds';
 import { prefixCount, rankByHash, strandHashes } from './displaySubset';
 import { applyShading, colorShading, pointColorBytes, resolveStrandColors, type StrandTexture } from './strandColors';
 import { macrotask } from '../core/macrotask';
-import { createFastStrands, fastStrandMaterial, fastStrandsIndexSteps, roomFor, type FastIndex, type FastStrands } from './strandsFast';
+import { createFastStrands, fastStrandMaterial, fastStrandsIndexSteps, type FastIndex, type FastStrands } from './strandsFast';
 import { createShadedStrands, type ShadedStrands } from './strandsShaded';
 import { isPeriodicStrand, STRAND_STRAY } from '../io/strandData';
 import type { TubeExpansion } from '../core/expansion';
@@ -38,7 +38,7 @@ export interface GpuContext {
 
 /** What showExpanded put on screen. */
 export interface ExpandedInfo {
-  /** Strands and points expanded (the shown strands with their room to grow). */
+  /** Strands and points expanded (the shown strands). */
   strands: number;
   points: number;
   /** Bytes uploaded (the packed descriptions). */
@@ -162,7 +162,7 @@ export class HairView {
 
   /**
    * Show a restyle of the hair on screen from its descriptions (one per strand set, in the buffers' strand order):
-   * the shown strands (display %, with room to grow) are gathered and expanded — on the GPU into the buffers the
+   * the shown strands (display %) are gathered and expanded — on the GPU into the buffers the
    * lines draw from, or on the CPU (expandOnCpu) — in slices between frames, the hair on screen staying until the
    * new lines are up. `strayTimes`: the buffers on screen were styled with strays that change length (their t is
    * a stray's, and the expansion sums it again). Resolves with what was shown, or null, with nothing changed,
@@ -190,7 +190,8 @@ export class HairView {
     const old = this.expanded;
     const keep = old !== null && old.buffers === b && old.strayTimes === strayTimes && (old.targets === null) === onCpu &&
       count <= old.vertices.strands && (old.vertices.strands >= total || count * 4 >= old.vertices.strands);
-    const room = keep && old ? old.vertices.strands : Math.min(total, roomFor(count));
+    // The shown strands only (no room to grow: a preview lasts until its exact hair; a display % beyond it drops it).
+    const room = keep && old ? old.vertices.strands : count;
     const sumT = (s: number) => strayTimes && (b.flags[s] & STRAND_STRAY) !== 0;
     const g = this.gathered;
     const reuse = g !== null && g.offsets === b.offsets && g.order === order && g.room === room && g.sets === sets.length ? g.vertices : null;

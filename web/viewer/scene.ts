@@ -67,6 +67,11 @@ export class Viewport {
   /** Segments per progressive frame (SOFTWARE_SEGMENTS_PER_FRAME at first, then fitted to PROGRESSIVE_FRAME_MS). */
   segmentsPerFrame = SOFTWARE_SEGMENTS_PER_FRAME;
   private refinement: Refinement | null = null;
+  /**
+   * While set, progressive frames wait (a frame asked for still draws): the page's main thread is computing new
+   * lines in slices (a restyle's preview), and each software frame between them cost it 50–200 ms.
+   */
+  refinementPaused = false;
   /** When the last progressive frame was issued (its cost shows as the gap to the next animation frame). */
   private progressiveAt = 0;
 
@@ -212,7 +217,7 @@ export class Viewport {
       this.needsRender = false;
       for (const listener of this.beforeRender) listener();
       this.renderFirst();
-    } else if (this.refinement) {
+    } else if (this.refinement && !this.refinementPaused) {
       this.fitBudget(performance.now() - this.progressiveAt);
       this.renderNext(this.refinement);
     } else {

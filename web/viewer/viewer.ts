@@ -50,6 +50,7 @@ export class Viewer {
   setMesh(mesh: LoadResult['mesh']): void {
     this.vertexTube = mesh.vertexTube;
     this.hairToken++;
+    this.viewport.refinementPaused = false;
     this.mesh.setMesh(mesh);
     this.hair.setBuffers(null);
     this.debug.clear();
@@ -66,6 +67,7 @@ export class Viewer {
    */
   setHair(buffers: StrandBuffers): void {
     const token = ++this.hairToken;
+    this.viewport.refinementPaused = false;  // a preview still in its slices is dropped
     void this.hair.setBuffersInSlices(buffers).then(() => {
       if (token !== this.hairToken) return; // newer hair or a new mesh came meanwhile
       this.debug.setStrands(buffers);
@@ -91,7 +93,13 @@ export class Viewer {
       return null;  // damaged words: the exact strands are on their way
     }
     const token = ++this.hairToken;  // the follow-up of an older hair's sliced build is dropped
-    const info = await this.hair.showExpanded(sets, strayTimes);
+    this.viewport.refinementPaused = true;  // the old hair's progressive frames would take the slices' time
+    let info: ExpandedInfo | null;
+    try {
+      info = await this.hair.showExpanded(sets, strayTimes);
+    } finally {
+      if (token === this.hairToken) this.viewport.refinementPaused = false;
+    }
     if (!info || token !== this.hairToken) return null;
     this.viewport.requestRender();
     return info;

@@ -52,8 +52,8 @@
 //       workers(): Array<{ slot, replacements, dead, busyTube, tubes }>,  // the pool's workers now (tubes: its share)
 //       hair(): { strands, points, checksum } | null,  // the hair on screen (after a crash: with the crashed tube's
 //                                                  // previous hair), checksum as in stats
-//       expandOn('gpu'|'cpu'|'auto'): void,        // where previews are expanded (auto: the CPU on a software
-//                                                  // rasterizer, else the shader)
+//       expandOn('gpu'|'cpu'|'auto'|'off'): void,  // where previews are expanded (auto: the CPU on a software
+//                                                  // rasterizer, else the shader); off: no previews
 //       previews(): Array<preview & { jobId, at }>,  // the last 100 previews shown (stats.display.preview's
 //                                                  // fields; at: performance.now() when it was up)
 //       keepPreviews(on: boolean): void,           // read each preview's points back and keep the last one
@@ -89,7 +89,7 @@ export interface DebugAutomation {
   abortOnTube(tube: number | null): void;
   workers(): WorkerInfo[];
   hair(): { strands: number; points: number; checksum: string } | null;
-  expandOn(where: 'gpu' | 'cpu' | 'auto'): void;
+  expandOn(where: 'gpu' | 'cpu' | 'auto' | 'off'): void;
   previews(): Array<DisplayPreview & { jobId: number; at: number }>;
   keepPreviews(on: boolean): void;
   previewCheck(): PreviewCheck | null;
@@ -155,7 +155,7 @@ declare global {
 
 export interface AutomationExtras {
   state: AppState;
-  controller: Pick<GroomController, 'last' | 'loaded'> & Partial<Pick<GroomController, 'previewLog'>>;
+  controller: Pick<GroomController, 'last' | 'loaded'> & Partial<Pick<GroomController, 'previewLog' | 'previewsOn'>>;
   education: EducationAutomation;
   version: string;
   /** The pool behind the controller (debug facilities). */
@@ -180,8 +180,9 @@ export function createAutomation(actions: AppActions, { state, controller, educa
     },
     expandOn(where) {
       if (!hair) throw new Error('debug.expandOn: no hair view');
-      if (where !== 'gpu' && where !== 'cpu' && where !== 'auto') throw new Error(`debug.expandOn: 'gpu', 'cpu' or 'auto', got ${String(where)}`);
-      hair.expandOnCpu = where === 'auto' ? software : where === 'cpu';
+      if (where !== 'gpu' && where !== 'cpu' && where !== 'auto' && where !== 'off') throw new Error(`debug.expandOn: 'gpu', 'cpu', 'auto' or 'off', got ${String(where)}`);
+      if (controller.previewsOn !== undefined) controller.previewsOn = where !== 'off';
+      if (where !== 'off') hair.expandOnCpu = where === 'auto' ? software : where === 'cpu';
     },
     previews: () => (controller.previewLog ?? []).map((p) => ({ ...p })),
     keepPreviews(on) {

@@ -95,7 +95,7 @@ export interface DisplayPreview {
   describedMs: number;
   /** Bytes the workers posted for the descriptions. */
   transferBytes: number;
-  /** Strands and points expanded (the shown strands, with room to grow). */
+  /** Strands and points expanded (the shown strands). */
   strands: number;
   points: number;
   /** Bytes uploaded to the GPU (the packed descriptions). */

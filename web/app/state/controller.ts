@@ -71,6 +71,8 @@ export class GroomController {
    */
   private previewPending: number | null = null;
   private startAfterPreview = false;
+  /** Whether restyles are previewed at all (window.hairtubes.debug.expandOn('off') turns them off: the exact hair only). */
+  previewsOn = true;
   /** The last 100 previews shown (window.hairtubes.debug.previews: what a drag showed, and when). */
   readonly previewLog: Array<DisplayPreview & { jobId: number; at: number }> = [];
 
@@ -142,7 +144,7 @@ export class GroomController {
       groomedWith = params;
       // A restyle of the hair on screen can be shown from descriptions while its exact strands are made.
       const shownWith = this.hairOnScreen ? this.last?.params : undefined;
-      const preview = this.previewReady.listened && shownWith !== undefined && styleOnlyChange(CORE_SCHEMA, shownWith, params);
+      const preview = this.previewsOn && this.previewReady.listened && shownWith !== undefined && styleOnlyChange(CORE_SCHEMA, shownWith, params);
       const strayTimes = shownWith !== undefined && shownWith.strays.percent > 0 && shownWith.strays.length !== 0;
       job = this.service.groom(params, {
         onTube: (tube, jobId) => this.onTube(tube, jobId),
