@@ -293,6 +293,13 @@ vec3 tables(int first, float t) {
   return a + f * (tx(first + j + 1).xyz - a);
 }
 
+// Base point k of a strand: ring strand j0 itself, or the blend c + r·((1 − f)·O_j0 + f·O_j1 − c).
+vec3 basePoint(int source, int ring, int axis, int j0, int j1, float f, float r, int P, int k) {
+  if (source >= 0) return tx(ring + j0 * P + k).xyz;
+  vec3 c = tx(axis + k).xyz;
+  return c + r * (((1.0 - f) * tx(ring + j0 * P + k).xyz + f * tx(ring + j1 * P + k).xyz) - c);
+}
+
 // One frizz noise from its 64 draw bits (lo, hi): per harmonic (a_k, b_k).
 void noise(uint lo, uint hi, vec3 fade, out vec3 a, out vec3 b) {
   vec3 w;
@@ -332,13 +339,7 @@ void main() {
     j0 = ((int(fl) % n) + n) % n;
     j1 = (j0 + 1) % n;
   }
-  vec3 p;
-  if (source >= 0) {
-    p = tx(ring + j0 * P + i).xyz;
-  } else {
-    vec3 c = tx(axis + i).xyz;
-    p = c + r * (((1.0 - f) * tx(ring + j0 * P + i).xyz + f * tx(ring + j1 * P + i).xyz) - c);
-  }
+  vec3 p = basePoint(source, ring, axis, j0, j1, f, r, P, i);
   bool periodic = (h0.y & 1u) != 0u;
   float t = tIn;
   if ((ref.x & 0x80000000u) != 0u) {
@@ -346,13 +347,7 @@ void main() {
     float len = 0.0, lenHere = 0.0;
     vec3 first = vec3(0.0), prev = vec3(0.0);
     for (int k = 0; k < P; ++k) {
-      vec3 q;
-      if (source >= 0) {
-        q = tx(ring + j0 * P + k).xyz;
-      } else {
-        vec3 c = tx(axis + k).xyz;
-        q = c + r * (((1.0 - f) * tx(ring + j0 * P + k).xyz + f * tx(ring + j1 * P + k).xyz) - c);
-      }
+      vec3 q = basePoint(source, ring, axis, j0, j1, f, r, P, k);
       if (k == 0) first = q; else len += length(q - prev);
       if (k == i) lenHere = len;
       prev = q;
