@@ -910,3 +910,96 @@ TEST(StyleMemo, StyleOffAndBackKeepsItAndAnInconsistentSetClearsIt) {
   EXPECT_EQ(memo.set, 0u);
   EXPECT_FALSE(memo.strays.chosenValid || memo.strays.candidatesValid || memo.clumps.valid);
 }
+
+// The strays' push is kept for a frizz restyle (StyleMemo::StrayPush): read while the strays, their shape draws,
+// amount, noise and the pull are the same, computed again when any of them changes.
+TEST(StyleMemo, TheStraysPushIsReadForAFrizzRestyleAndRecomputedWhenItsInputsChange) {
+  const StrandSet in = builtBentSet(400);
+  const StyleParams base = memoStyle();  // 20 strays of 400: kept (at most one strand in 20)
+  auto poisoned = [&](const StyleParams& first) {
+    StyleMemo memo;
+    styleWithMemo(in, first, memo);
+    EXPECT_TRUE(memo.strayPush.valid);
+    EXPECT_EQ(memo.strayPush.strays.size(), 20u);
+    for (double& v : memo.strayPush.push) v += 0.01;
+    return memo;
+  };
+  struct Case {
+    const char* name;
+    std::function<void(StyleParams&)> change;
+    uint64_t seed;
+    int tube;
+    bool recomputed;
+  };
+  const std::vector<Case> cases = {
+      {"frizz amplitude", [](StyleParams& p) { p.frizz.amplitude = 0.4; }, 11, 2, false},
+      {"frizz frequency and profile", [](StyleParams& p) { p.frizz.frequency = 2; p.frizz.profile.keys = {{0, 1}, {1, 1}}; },
+       11, 2, false},
+      {"stray length", [](StyleParams& p) { p.strays.length = -0.3; }, 11, 2, false},
+      {"stray amount", [](StyleParams& p) { p.strays.amount = 0.9; }, 11, 2, true},
+      {"stray noise", [](StyleParams& p) { p.strays.noise = 0.6; }, 11, 2, true},
+      {"clump strength", [](StyleParams& p) { p.clump.strength = 0.8; }, 11, 2, true},
+      {"clump profile", [](StyleParams& p) { p.clump.profile.keys = {{0, 0.2}, {1, 1}}; }, 11, 2, true},
+      {"clump count", [](StyleParams& p) { p.clump.count = 5; }, 11, 2, true},
+      {"no pull", [](StyleParams& p) { p.clump.strength = 0; }, 11, 2, true},
+      {"other strays", [](StyleParams& p) { p.strays.distribution.keys = {{0, 1}, {1, 0.5}}; }, 11, 2, true},
+      {"seed", [](StyleParams&) {}, 12, 2, true},
+      {"tube", [](StyleParams&) {}, 11, 4, true},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    StyleParams p = base;
+    c.change(p);
+    StyleMemo memo = poisoned(base);
+    const StrandSet got = styleWithMemo(in, p, memo, 1, c.seed, c.tube);
+    const StrandSet want = styleStrands(in, p, c.seed, c.tube, kRootWidth, kTaper);
+    EXPECT_EQ(sameOutput(got, want), c.recomputed) << "recomputed (exact) or read (the poison shows)";
+    EXPECT_TRUE(sameBytes(got.flags, want.flags));
+    if (c.recomputed) {  // and kept anew: a frizz restyle after it reads the new push, exactly
+      StyleParams q = p;
+      q.frizz.amplitude = 0.05;
+      EXPECT_TRUE(sameOutput(styleWithMemo(in, q, memo, 1, c.seed, c.tube),
+                             styleStrands(in, q, c.seed, c.tube, kRootWidth, kTaper)));
+    }
+  }
+  // A push of nothing adds nothing (not even +0, which would turn −0 into +0): amount 0, poisoned, still exact.
+  StyleParams still = base;
+  still.strays.amount = 0;
+  StyleMemo memo;
+  styleWithMemo(in, still, memo);
+  EXPECT_TRUE(memo.strayPush.valid);
+  for (double& v : memo.strayPush.push) v += 0.01;
+  still.frizz.amplitude = 0.3;
+  EXPECT_TRUE(sameOutput(styleWithMemo(in, still, memo), style(in, still)));
+  // More strays than one strand in 20: not kept.
+  StyleParams many = base;
+  many.strays.percent = 10;
+  StyleMemo big;
+  styleWithMemo(in, many, big);
+  EXPECT_FALSE(big.strayPush.valid);
+  EXPECT_TRUE(sameOutput(styleWithMemo(in, many, big), style(in, many)));
+}
+
+// The frame and the explicit-strand list are kept per set too; deferred (explicitOnly) passes with the memo write
+// exactly what passes without it do.
+TEST(StyleMemo, DeferredPassesWithAndWithoutTheMemoWriteTheSame) {
+  const StrandSet in = builtBentSet(400);
+  StyleMemo memo;
+  for (const StyleParams& p : {memoStyle(), frizzOnly(0.3), straysOnly(4), StyleParams{}, memoStyle()}) {
+    StrandSet a = in, b = in;
+    for (StrandSet* o : {&a, &b}) {
+      std::fill(o->positions.begin(), o->positions.end(), 0.0f);
+      std::fill(o->t.begin(), o->t.end(), 0.0f);
+    }
+    StrandOutput oa{a.positions.data(), a.t.data(), a.width.data(), a.flags.data(), a.clump.data()};
+    StrandOutput ob = StrandOutput{b.positions.data(), b.t.data(), b.width.data(), b.flags.data(), b.clump.data()};
+    oa.explicitOnly = ob.explicitOnly = true;
+    oa.keep = &memo;
+    oa.set = 1;
+    styleStrandsInto(in, p, 11, 2, kRootWidth, kTaper, oa);
+    styleStrandsInto(in, p, 11, 2, kRootWidth, kTaper, ob);
+    EXPECT_TRUE(sameOutput(a, b));
+    EXPECT_TRUE(memo.ownValid);
+  }
+  EXPECT_TRUE(memo.frameValid);
+}

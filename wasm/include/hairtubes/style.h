@@ -99,7 +99,33 @@ struct StyleMemo {
     std::vector<int> group;       // per strand: its clump group (cell, clump) in order of first appearance
     std::vector<double> centre;   // per group: the x, y and z lanes (P each) of its members' mean input points
   } clumps;
-  void clear() { *this = StyleMemo{}; }
+  // The strays' push away from the axis (§9), kept for a few strays (at most one strand in 20): it depends on the
+  // strays, their shape draws (seed, stream), strays.amount and .noise and the clumped curve (the pull's clump
+  // groups, strength and clump.profile), not on the frizz, so a frizz restyle adds it instead of computing it.
+  struct StrayPush {
+    bool valid = false;
+    uint64_t seed = 0;
+    int stream = 0, points = 0;
+    std::vector<int> strays;
+    double amount = 0, noise = 0;
+    bool pull = false;  // the curve was clumped with:
+    int clumps = 0;
+    double strength = 0;
+    Ramp clumpProfile;
+    std::vector<double> push;  // per stray (in `strays` order): the x, y and z lanes (P each) it adds
+    std::vector<char> pushed;  // per stray: whether it adds anything (amount·factor ≠ 0)
+  } strayPush;
+  // The set's axis frame per point index (its own data only): the axis, T, N, B and radius lanes.
+  bool frameValid = false;
+  std::vector<double> frame;
+  // The strands explicit by the set's own rule (explicitStrandMask): every one when it is not made of blends
+  // (blends false), else those of their own points (`own`, ascending).
+  bool ownValid = false, blends = false;
+  std::vector<int> own;
+  void clear() {
+    StyleMemo fresh;
+    std::swap(*this, fresh);
+  }
 };
 
 // Where the styled strand goes: arrays sized like the input set (positions S·P·3, t and width S·P, flags and
@@ -160,7 +186,17 @@ const double* frizzPhaseTable();
 // `memo`: a memo styleStrandsInto filled for this very set (StyleMemo), or null. Its strays and clump groups are
 // taken from it where their keys match `style`, `seed` and `tubeId` (checked here), else computed.
 struct TubeExpansion;
+struct ExpansionRecord;
 std::vector<int> describeStyle(const StrandSet& in, const StyleParams& style, uint64_t seed, int tubeId,
                                TubeExpansion& out, const StyleMemo* memo = nullptr);
+
+// describeStyle in two halves, for a description written straight into words (describeExpansionWords): the
+// tables (everything but out.records, which it leaves alone; the strays returned), with `group` pointed at the
+// clump groups the records take (the memo's, or `ownGroup` filled here; null without a pull), and the frizz draws
+// of records[0..S) (when out.frizz).
+std::vector<int> describeStyleTables(const StrandSet& in, const StyleParams& style, uint64_t seed, int tubeId,
+                                     TubeExpansion& out, const StyleMemo* memo, std::vector<int>& ownGroup,
+                                     const std::vector<int>*& group);
+void describeFrizzDraws(uint64_t seed, int tubeId, int S, ExpansionRecord* records);
 
 }  // namespace hairtubes

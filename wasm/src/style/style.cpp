@@ -14,6 +14,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <memory>
 
 #include "hairtubes/detmath.h"
 #include "hairtubes/expansion.h"
@@ -39,6 +40,9 @@ uint64_t tubeStream(uint64_t seed, uint64_t purpose, int tubeId) {
 }
 
 double finiteOr0(double x) { return std::isfinite(x) ? x : 0.0; }
+
+// The same ramp: the same keys (bit for bit, NaN never the same) and interpolation.
+bool sameRamp(const Ramp& a, const Ramp& b) { return a.interp == b.interp && a.keys == b.keys; }
 
 // ---------------------------------------------------------------------------------------------------------------
 // Input checks and the plain copy
@@ -237,14 +241,25 @@ struct Lanes {
 
 enum FrameLane { kAx, kAy, kAz, kTx, kTy, kTz, kNx, kNy, kNz, kBx, kBy, kBz, kRadius, kFrameLanes };
 
-void frameLanes(const AxisFrame& f, Lanes& l) {
+// Lanes of arrays kept elsewhere (read only).
+struct LaneView {
+  const double* v = nullptr;
+  int P = 0;
+  const double* operator[](int a) const { return v + size_t(a) * P; }
+};
+
+void frameLanes(const AxisFrame& f, std::vector<double>& out) {
   const int P = int(f.point.size());
-  l.resize(P, kFrameLanes);
+  Lanes l;
+  l.P = P;
+  l.v.swap(out);
+  l.v.resize(size_t(P) * kFrameLanes);
   const std::vector<Vec3>* src[4] = {&f.point, &f.T, &f.N, &f.B};
   for (int v = 0; v < 4; ++v)
     for (int c = 0; c < 3; ++c)
       for (int i = 0; i < P; ++i) l[3 * v + c][i] = (*src[v])[size_t(i)][c];
   for (int i = 0; i < P; ++i) l[kRadius][i] = f.radius[size_t(i)];
+  out.swap(l.v);
 }
 
 // ---------------------------------------------------------------------------------------------------------------
@@ -577,8 +592,6 @@ std::vector<int> chooseStraysImpl(const StrandSet& in, const StrayParams& strays
   return pickStrays(c, m);
 }
 
-bool sameRamp(const Ramp& a, const Ramp& b) { return a.interp == b.interp && a.keys == b.keys; }
-
 // The memo's strays for these inputs when it holds them (or only its candidates: then picked again), else
 // computed and kept there.
 const std::vector<int>& memoStrays(const StrandSet& in, const StrayParams& strays, uint64_t seed, int tubeId,
@@ -670,6 +683,70 @@ void arcLengthT(const double* cum, int P, double rootWidth, const RampTable<1>& 
 // ---------------------------------------------------------------------------------------------------------------
 // The stage
 
+// Tables that depend on a few style numbers only, not on a set: the profiles over t, the taper and the noise
+// harmonics of a point count. A restyle would tabulate them again for every set (twice with its description:
+// ~10 % of a deferred frizz restyle of the sample); each is kept, per thread, for the last inputs it was built
+// for, and shared (a set holds its own reference, so a newer one never pulls it away). The same values either way.
+template <class T>
+std::shared_ptr<const T> emptyTable() {
+  thread_local const std::shared_ptr<const T> empty = std::make_shared<T>();
+  return empty;
+}
+
+std::shared_ptr<const RampTable<2>> profileTable(const Ramp& clump, const Ramp& frizz) {
+  thread_local struct {
+    Ramp clump, frizz;
+    std::shared_ptr<const RampTable<2>> table;
+  } last;
+  if (!last.table || !sameRamp(last.clump, clump) || !sameRamp(last.frizz, frizz)) {
+    auto table = std::make_shared<RampTable<2>>();
+    const Ramp* ramps[2] = {&clump, &frizz};
+    table->build(ramps);
+    last.table.reset();
+    last.clump = clump;
+    last.frizz = frizz;
+    last.table = std::move(table);
+  }
+  return last.table;
+}
+
+std::shared_ptr<const RampTable<1>> taperTable(const Ramp& taper) {
+  thread_local struct {
+    Ramp taper;
+    std::shared_ptr<const RampTable<1>> table;
+  } last;
+  if (!last.table || !sameRamp(last.taper, taper)) {
+    auto table = std::make_shared<RampTable<1>>();
+    const Ramp* ramps[1] = {&taper};
+    table->build(ramps);
+    last.table.reset();
+    last.taper = taper;
+    last.table = std::move(table);
+  }
+  return last.table;
+}
+
+// Two kept: a restyle asks for the frizz frequency's and the strays' wobble (kStrayNoisePeriods).
+std::shared_ptr<const Harmonics> harmonicsTable(int P, double periods) {
+  struct Kept {
+    int P = -1;
+    double periods = 0;
+    std::shared_ptr<const Harmonics> table;
+  };
+  thread_local Kept kept[2];
+  thread_local int next = 0;
+  for (const Kept& k : kept)
+    if (k.table && k.P == P && k.periods == periods) return k.table;
+  auto table = std::make_shared<Harmonics>();
+  buildHarmonics(P, periods, *table);
+  Kept& k = kept[next];
+  next = 1 - next;
+  k.table = std::move(table);
+  k.P = P;
+  k.periods = periods;
+  return k.table;
+}
+
 struct Settings {
   int clumps = 0;       // C (ids), 0 = off
   double strength = 0;  // clump pull; 0 = ids only
@@ -694,10 +771,12 @@ Settings sanitize(const StyleParams& style) {
 struct TubeWork {
   Settings set;
   bool pull = false, frizz = false, lengthChange = false;
-  Lanes frame;
-  RampTable<2> profiles;  // clump pull and frizz amplitude over t
-  RampTable<1> taper;
-  Harmonics frizzWaves, strayWaves;
+  LaneView frame;  // the set's axis frame (kFrameLanes): the memo's (StyleMemo::frame) or ownFrame
+  std::vector<double> ownFrame;
+  // Tables of a few style numbers only (sharedTable): the same objects for every set styled with them.
+  std::shared_ptr<const RampTable<2>> profiles = emptyTable<RampTable<2>>();  // clump pull, frizz amplitude over t
+  std::shared_ptr<const RampTable<1>> taper = emptyTable<RampTable<1>>();
+  std::shared_ptr<const Harmonics> frizzWaves = emptyTable<Harmonics>(), strayWaves = emptyTable<Harmonics>();
   std::vector<double> frizzScale;  // amplitude × local radius
   const Clumps* clumps = nullptr;  // when count > 0
   uint64_t frizzStream = 0, shapeStream = 0;
@@ -711,8 +790,8 @@ inline double pullWeight(const TubeWork& tw, double v) { return std::min(1.0, tw
 void frizzNoise(const TubeWork& tw, int s, Noise& n1, Noise& n2) {
   constexpr double kInvSqrt2 = 0.70710678118654752440;
   Rng rng(mixSeed(tw.frizzStream, uint64_t(s)));  // two draws, always
-  n1 = drawNoise(rng, tw.frizzWaves, kInvSqrt2);
-  n2 = drawNoise(rng, tw.frizzWaves, kInvSqrt2);
+  n1 = drawNoise(rng, *tw.frizzWaves, kInvSqrt2);
+  n2 = drawNoise(rng, *tw.frizzWaves, kInvSqrt2);
 }
 
 // A strand that is not a stray, in one pass from input to output: p += w·(centre − p), then
@@ -723,13 +802,13 @@ void styleDirect(const TubeWork& tw, int s, int P, const float* __restrict p, co
                  const double* __restrict centre, float* __restrict o) {
   Noise n1, n2;
   if (kFrizz > 0) frizzNoise(tw, s, n1, n2);
-  const Lanes& f = tw.frame;
+  const LaneView f = tw.frame;
   const double *__restrict nx = f[kNx], *__restrict ny = f[kNy], *__restrict nz = f[kNz];
   const double *__restrict bx = f[kBx], *__restrict by = f[kBy], *__restrict bz = f[kBz];
-  const double *__restrict scale = tw.frizzScale.data(), *__restrict waves = tw.frizzWaves.sc.data();
+  const double *__restrict scale = tw.frizzScale.data(), *__restrict waves = tw.frizzWaves->sc.data();
   for (int i = 0; i < P; ++i) {
     double v[2];
-    tw.profiles.eval(t[i], v);
+    tw.profiles->eval(t[i], v);
     double x = p[3 * i], y = p[3 * i + 1], z = p[3 * i + 2];
     if (kPull) {
       const double w = pullWeight(tw, v[0]);
@@ -795,15 +874,15 @@ void styleDirectPair(const TubeWork& tw, int s, int P, const float* __restrict p
       b2[k] = d2(n2a.b[k], n2b.b[k]);
     }
   }
-  const Lanes& f = tw.frame;
+  const LaneView f = tw.frame;
   const double *__restrict nx = f[kNx], *__restrict ny = f[kNy], *__restrict nz = f[kNz];
   const double *__restrict bx = f[kBx], *__restrict by = f[kBy], *__restrict bz = f[kBz];
-  const double *__restrict scale = tw.frizzScale.data(), *__restrict waves = tw.frizzWaves.sc.data();
+  const double *__restrict scale = tw.frizzScale.data(), *__restrict waves = tw.frizzWaves->sc.data();
   const D2 one = d2(1.0), strength = d2(tw.set.strength);
   for (int i = 0; i < P; ++i) {
     double va[2], vb[2];
-    tw.profiles.eval(ta[i], va);
-    tw.profiles.eval(tb[i], vb);
+    tw.profiles->eval(ta[i], va);
+    tw.profiles->eval(tb[i], vb);
     D2 x = d2(pa[3 * i], pb[3 * i]), y = d2(pa[3 * i + 1], pb[3 * i + 1]), z = d2(pa[3 * i + 2], pb[3 * i + 2]);
     if (kPull) {
       const D2 w = minOf(one, strength * d2(va[0], vb[0]));  // pullWeight
@@ -857,7 +936,7 @@ enum StrayLane { kX, kY, kZ, kG, kRx, kRy, kRz, kMx, kMy, kMz, kCum, kStrayLanes
 // The unit direction away from the axis (in the normal plane) of the current points; on the axis, the frame
 // normal rotated by the strand's θ.
 void awayFromAxis(const TubeWork& tw, double theta, Lanes& l) {
-  const Lanes& f = tw.frame;
+  const LaneView f = tw.frame;
   bool ready = false;
   double sn = 0, cs = 1;
   for (int i = 0; i < l.P; ++i) {
@@ -878,27 +957,95 @@ void awayFromAxis(const TubeWork& tw, double theta, Lanes& l) {
   }
 }
 
+// --- The strays' push kept across restyles (StyleMemo::StrayPush) ---------------------------------------------
+
+// One stray's kept push: its x, y and z lanes, and whether it pushes at all (amount·factor ≠ 0: else nothing is
+// added, not even a zero, which would turn a −0 into +0).
+struct StrayPushLanes {
+  double *x = nullptr, *y = nullptr, *z = nullptr;
+  bool pushed = false;
+};
+
+StrayPushLanes pushLanes(StyleMemo::StrayPush& push, size_t k, int P) {
+  double* at = push.push.data() + k * size_t(P) * 3;
+  return StrayPushLanes{at, at + P, at + 2 * P, push.pushed[k] != 0};
+}
+
+// Kept only for a few strays (at most one strand in 20): 24 bytes a point of each, against 20 of the set's own.
+bool keepPush(const std::vector<int>& strays, int S) { return !strays.empty() && strays.size() * 20 <= size_t(S); }
+
+// What the push was computed from besides the set: the strays, their shape draws (seed, tube), amount and noise,
+// and the curve the direction away from the axis is measured on (the clumped one: the pull's clump groups,
+// strength and profile).
+bool keptPushHolds(const StyleMemo::StrayPush& push, const std::vector<int>& strays, const StyleParams& style,
+                   const TubeWork& tw, uint64_t seed, int tubeId, int P) {
+  if (!push.valid || push.seed != seed || push.stream != tubeId || push.points != P || push.strays != strays ||
+      push.amount != tw.set.strayAmount || push.noise != tw.set.strayNoise || push.pull != tw.pull)
+    return false;
+  return !tw.pull || (push.clumps == tw.set.clumps && push.strength == tw.set.strength &&
+                      sameRamp(push.clumpProfile, style.clump.profile));
+}
+
+void startPush(StyleMemo::StrayPush& push, const std::vector<int>& strays, const StyleParams& style,
+               const TubeWork& tw, uint64_t seed, int tubeId, int P) {
+  push.valid = false;
+  push.seed = seed;
+  push.stream = tubeId;
+  push.points = P;
+  push.strays = strays;
+  push.amount = tw.set.strayAmount;
+  push.noise = tw.set.strayNoise;
+  push.pull = tw.pull;
+  push.clumps = tw.set.clumps;
+  push.strength = tw.set.strength;
+  push.clumpProfile = style.clump.profile;
+  push.push.resize(strays.size() * size_t(P) * 3);
+  push.pushed.assign(strays.size(), 0);
+}
+
 // A stray's push amount·factor·R·t²·(radial·(1 + noise·m1) + noise·m2·(T × radial)), then its length change.
-// Returns whether t and width were rewritten (the points are then in the M lanes).
-bool shapeStray(const TubeWork& tw, int s, const float* t, Lanes& l, float* tOut, float* widthOut) {
+// Returns whether t and width were rewritten (the points are then in the M lanes). `kept`: the push of this
+// stray as an earlier pass computed it (StyleMemo::StrayPush), added instead of computed; else, `keep` non-null,
+// the push computed here is recorded there.
+bool shapeStray(const TubeWork& tw, int s, const float* t, Lanes& l, float* tOut, float* widthOut,
+                const StrayPushLanes* kept, StrayPushLanes* keep) {
   const int P = l.P;
   Rng rng(mixSeed(tw.shapeStream, uint64_t(s)));  // four draws, always
   const double factor = rng.uniform(0.5, 1.5);
   const double lengthU = rng.uniform();
-  const Noise m1 = drawNoise(rng, tw.strayWaves, 1.0), m2 = drawNoise(rng, tw.strayWaves, 1.0);
-  const double amp = tw.set.strayAmount * factor, nu = tw.set.strayNoise;
-  if (amp != 0) {
-    const Lanes& f = tw.frame;
-    const double *rx = l[kRx], *ry = l[kRy], *rz = l[kRz];
-    const double *tx = f[kTx], *ty = f[kTy], *tz = f[kTz];
-    double *x = l[kX], *y = l[kY], *z = l[kZ];
-    for (int i = 0; i < P; ++i) {
-      const double ti = t[i];
-      const double g = amp * f[kRadius][i] * ti * ti;
-      const double along = g * (1.0 + nu * m1.at(tw.strayWaves, i)), side = g * nu * m2.at(tw.strayWaves, i);
-      x[i] += along * rx[i] + side * (ty[i] * rz[i] - tz[i] * ry[i]);
-      y[i] += along * ry[i] + side * (tz[i] * rx[i] - tx[i] * rz[i]);
-      z[i] += along * rz[i] + side * (tx[i] * ry[i] - ty[i] * rx[i]);
+  double *x = l[kX], *y = l[kY], *z = l[kZ];
+  if (kept) {
+    if (kept->pushed)
+      for (int i = 0; i < P; ++i) {
+        x[i] += kept->x[i];
+        y[i] += kept->y[i];
+        z[i] += kept->z[i];
+      }
+  } else {
+    const Noise m1 = drawNoise(rng, *tw.strayWaves, 1.0), m2 = drawNoise(rng, *tw.strayWaves, 1.0);
+    const double amp = tw.set.strayAmount * factor, nu = tw.set.strayNoise;
+    if (keep) keep->pushed = amp != 0;
+    if (amp != 0) {
+      const LaneView f = tw.frame;
+      const double *rx = l[kRx], *ry = l[kRy], *rz = l[kRz];
+      const double *tx = f[kTx], *ty = f[kTy], *tz = f[kTz];
+      for (int i = 0; i < P; ++i) {
+        const double ti = t[i];
+        const double g = amp * f[kRadius][i] * ti * ti;
+        const double along = g * (1.0 + nu * m1.at(*tw.strayWaves, i)), side = g * nu * m2.at(*tw.strayWaves, i);
+        // The whole right-hand side, then the sum (what x += … computes), so a kept push adds the same double.
+        const double px = along * rx[i] + side * (ty[i] * rz[i] - tz[i] * ry[i]);
+        const double py = along * ry[i] + side * (tz[i] * rx[i] - tx[i] * rz[i]);
+        const double pz = along * rz[i] + side * (tx[i] * ry[i] - ty[i] * rx[i]);
+        x[i] += px;
+        y[i] += py;
+        z[i] += pz;
+        if (keep) {
+          keep->x[i] = px;
+          keep->y[i] = py;
+          keep->z[i] = pz;
+        }
+      }
     }
   }
   if (!tw.lengthChange) return false;
@@ -908,21 +1055,22 @@ bool shapeStray(const TubeWork& tw, int s, const float* t, Lanes& l, float* tOut
   cumulativeLength(pts[0], pts[1], pts[2], P, l[kCum]);
   resampleByLength(pts, P, lambda, l[kCum], moved);
   cumulativeLength(moved[0], moved[1], moved[2], P, l[kCum]);
-  arcLengthT(l[kCum], P, tw.rootWidth, tw.taper, tOut, widthOut);
+  arcLengthT(l[kCum], P, tw.rootWidth, *tw.taper, tOut, widthOut);
   return true;
 }
 
 // A stray: clumped and frizzed like the others, its direction away from the axis taken between the two (so the
-// push arcs smoothly whatever the frizz), then pushed and maybe resampled.
+// push arcs smoothly whatever the frizz), then pushed and maybe resampled. The push does not depend on the frizz:
+// `kept` / `keep` as in shapeStray (with a kept push the direction away from the axis is not needed).
 void styleStray(const TubeWork& tw, const StrandSet& in, int s, const double* centre, Lanes& l,
-                const StrandOutput& out) {
+                const StrandOutput& out, const StrayPushLanes* kept, StrayPushLanes* keep) {
   const int P = l.P;
   const float* p = &in.positions[size_t(s) * P * 3];
   const float* t = &in.t[size_t(s) * P];
   double *x = l[kX], *y = l[kY], *z = l[kZ], *g = l[kG];
   for (int i = 0; i < P; ++i) {
     double v[2] = {0, 0};
-    if (tw.pull || tw.frizz) tw.profiles.eval(t[i], v);
+    if (tw.pull || tw.frizz) tw.profiles->eval(t[i], v);
     x[i] = p[3 * i];
     y[i] = p[3 * i + 1];
     z[i] = p[3 * i + 2];
@@ -934,19 +1082,19 @@ void styleStray(const TubeWork& tw, const StrandSet& in, int s, const double* ce
     }
     g[i] = tw.frizzScale[size_t(i)] * v[1];
   }
-  awayFromAxis(tw, in.theta[size_t(s)], l);
+  if (!kept) awayFromAxis(tw, in.theta[size_t(s)], l);
   if (tw.frizz) {
     Noise n1, n2;
     frizzNoise(tw, s, n1, n2);
-    const Lanes& f = tw.frame;
+    const LaneView f = tw.frame;
     for (int i = 0; i < P; ++i) {
-      const double a = g[i] * n1.at(tw.frizzWaves, i), b = g[i] * n2.at(tw.frizzWaves, i);
+      const double a = g[i] * n1.at(*tw.frizzWaves, i), b = g[i] * n2.at(*tw.frizzWaves, i);
       x[i] += a * f[kNx][i] + b * f[kBx][i];
       y[i] += a * f[kNy][i] + b * f[kBy][i];
       z[i] += a * f[kNz][i] + b * f[kBz][i];
     }
   }
-  const bool resampled = shapeStray(tw, s, t, l, out.t + size_t(s) * P, out.width + size_t(s) * P);
+  const bool resampled = shapeStray(tw, s, t, l, out.t + size_t(s) * P, out.width + size_t(s) * P, kept, keep);
   const double *rx = resampled ? l[kMx] : x, *ry = resampled ? l[kMy] : y, *rz = resampled ? l[kMz] : z;
   float* o = out.positions + size_t(s) * P * 3;
   for (int i = 0; i < P; ++i) {
@@ -956,22 +1104,72 @@ void styleStray(const TubeWork& tw, const StrandSet& in, int s, const double* ce
   }
 }
 
-void prepareTube(const StrandSet& in, const StyleParams& style, const Ramp& taper, bool anyStray, TubeWork& tw) {
+// `memo`: the set's (or null). Its frame when it holds one (it depends on the set alone), else built (and kept
+// there when `keep`).
+void prepareTube(const StrandSet& in, const StyleParams& style, const Ramp& taper, bool anyStray, TubeWork& tw,
+                 const StyleMemo* memo, StyleMemo* keep) {
   const int P = in.pointsPerStrand;
-  AxisFrame axis;
-  loadAxis(in, axis);
-  buildFrames(axis);
-  frameLanes(axis, tw.frame);
-  const Ramp* profiles[2] = {&style.clump.profile, &style.frizz.profile};
-  if (tw.pull || tw.frizz) tw.profiles.build(profiles);
+  if (memo && memo->frameValid && memo->frame.size() == size_t(P) * kFrameLanes) {
+    tw.frame = LaneView{memo->frame.data(), P};
+  } else {
+    AxisFrame axis;
+    loadAxis(in, axis);
+    buildFrames(axis);
+    std::vector<double>& lanes = keep ? keep->frame : tw.ownFrame;
+    if (keep) keep->frameValid = false;
+    frameLanes(axis, lanes);
+    if (keep) keep->frameValid = true;
+    tw.frame = LaneView{lanes.data(), P};
+  }
+  if (tw.pull || tw.frizz) tw.profiles = profileTable(style.clump.profile, style.frizz.profile);
   tw.frizzScale.assign(size_t(P), 0.0);
   if (tw.frizz) {
-    buildHarmonics(P, tw.set.frequency, tw.frizzWaves);
-    for (int i = 0; i < P; ++i) tw.frizzScale[size_t(i)] = tw.set.frizz * axis.radius[size_t(i)];
+    tw.frizzWaves = harmonicsTable(P, tw.set.frequency);
+    const double* radius = tw.frame[kRadius];  // the axis radius, as loadAxis gave it
+    for (int i = 0; i < P; ++i) tw.frizzScale[size_t(i)] = tw.set.frizz * radius[i];
   }
-  if (anyStray) buildHarmonics(P, kStrayNoisePeriods, tw.strayWaves);
-  const Ramp* taperRamp[1] = {&taper};
-  if (tw.lengthChange) tw.taper.build(taperRamp);
+  if (anyStray) tw.strayWaves = harmonicsTable(P, kStrayNoisePeriods);
+  if (tw.lengthChange) tw.taper = taperTable(taper);
+}
+
+// explicitStrandMask's strands as a list, ascending: the set's own explicit strands (kept in the memo, they
+// depend on the set alone) merged with the strays, unless the clump groups outnumber the record's 24 bits (then
+// the mask itself).
+std::vector<int> explicitStrandList(const StrandSet& in, const std::vector<int>& strays, const Clumps* clumps,
+                                    StyleMemo* memo) {
+  const int S = std::max(0, in.strands), P = in.pointsPerStrand;
+  const size_t groups = clumps && P > 0 ? clumps->centre.size() / (size_t(P) * 3) : 0;
+  std::vector<int> list;
+  if (groups > (size_t(1) << 24)) {
+    const std::vector<char> mask = explicitStrandMask(in, strays, clumps->group.data());
+    for (int s = 0; s < S; ++s)
+      if (mask[size_t(s)]) list.push_back(s);
+    return list;
+  }
+  StyleMemo fresh;
+  StyleMemo& m = memo ? *memo : fresh;
+  if (!m.ownValid) {
+    m.blends = describableAsBlends(in);
+    m.own.clear();
+    if (m.blends)
+      for (int s = 0; s < S; ++s)
+        if (in.blend.source[size_t(s)] == StrandBlend::kOwnPoints) m.own.push_back(s);
+    m.ownValid = true;
+  }
+  if (!m.blends) {  // every strand
+    list.resize(size_t(S));
+    for (int s = 0; s < S; ++s) list[size_t(s)] = s;
+    return list;
+  }
+  list.reserve(m.own.size() + strays.size());
+  size_t a = 0, c = 0;
+  while (a < m.own.size() || c < strays.size()) {
+    const bool own = c == strays.size() || (a < m.own.size() && m.own[a] <= strays[c]);
+    const int s = own ? m.own[a++] : strays[c++];
+    if (s < 0 || s >= S) continue;
+    if (list.empty() || list.back() != s) list.push_back(s);
+  }
+  return list;
 }
 
 void styleImpl(const StrandSet& in, const StyleParams& style, uint64_t seed, int tubeId, double rootWidth,
@@ -1002,32 +1200,39 @@ void styleImpl(const StrandSet& in, const StyleParams& style, uint64_t seed, int
   tw.shapeStream = tubeStream(seed, kStrayShapePurpose, tubeId);
   const bool moves = tw.pull || tw.frizz;  // every strand's points change
 
-  std::vector<char> isStray(size_t(S), 0);
-  for (int s : strays) isStray[size_t(s)] = 1;
-  // explicitOnly: the strands the description carries as points, by its own rule (strays among them).
-  std::vector<char> only;
-  if (out.explicitOnly) only = explicitStrandMask(in, strays, tw.pull ? tw.clumps->group.data() : nullptr);
-  auto wanted = [&](int s) { return only.empty() || only[size_t(s)] != 0; };
+  // explicitOnly: the strands the description carries as points, by its own rule (strays among them), ascending.
+  const bool restricted = out.explicitOnly;
+  const std::vector<int> only =
+      restricted ? explicitStrandList(in, strays, tw.pull ? tw.clumps : nullptr, out.keep) : std::vector<int>();
+  const size_t count = restricted ? only.size() : size_t(S);  // the strands written, in order: only, or all
+  auto strandAt = [&](size_t k) { return restricted ? only[k] : int(k); };
 
   // Whatever the effects leave alone is a copy; t and width change only on strays that change length (those
   // are written again below).
-  if ((out.copyTimes || tw.lengthChange) && only.empty()) {
+  if ((out.copyTimes || tw.lengthChange) && !restricted) {
     std::memcpy(out.t, in.t.data(), SP * sizeof(float));
     std::memcpy(out.width, in.width.data(), SP * sizeof(float));
   } else if (out.copyTimes || tw.lengthChange) {
-    copyMaskedTimes(in, only, out.t, out.width);
+    for (int s : only) {
+      std::memcpy(out.t + size_t(s) * P, &in.t[size_t(s) * P], size_t(P) * sizeof(float));
+      std::memcpy(out.width + size_t(s) * P, &in.width[size_t(s) * P], size_t(P) * sizeof(float));
+    }
   }
-  if (!moves && only.empty()) std::memcpy(out.positions, in.positions.data(), SP * 3 * sizeof(float));
-  if (!moves && !only.empty()) copyMaskedPositions(in, only, out.positions);  // strays are restyled below
-  for (int s = 0; s < S; ++s) {
-    out.flags[s] = (in.flags[size_t(s)] & ~uint32_t(kStrandStray)) | (isStray[size_t(s)] ? kStrandStray : 0u);
+  if (!moves && !restricted) std::memcpy(out.positions, in.positions.data(), SP * 3 * sizeof(float));
+  if (!moves && restricted)  // strays are restyled below
+    for (int s : only)
+      std::memcpy(out.positions + size_t(s) * P * 3, &in.positions[size_t(s) * P * 3], size_t(P) * 3 * sizeof(float));
+  for (int s = 0, c = 0; s < S; ++s) {  // strays ascending: c is the next one
+    const bool stray = size_t(c) < strays.size() && strays[size_t(c)] == s;
+    c += stray ? 1 : 0;
+    out.flags[s] = (in.flags[size_t(s)] & ~uint32_t(kStrandStray)) | (stray ? kStrandStray : 0u);
     out.clump[s] = tw.set.clumps > 0 ? in.clump[size_t(s)] * uint32_t(tw.set.clumps) + tw.clumps->index[size_t(s)]
                                      : in.clump[size_t(s)];
   }
   if (!moves && !anyStray) return;
 
-  prepareTube(in, style, taper, anyStray, tw);
-  const int harmonics = tw.frizz ? tw.frizzWaves.active : 0;
+  prepareTube(in, style, taper, anyStray, tw, out.keep, out.keep);
+  const int harmonics = tw.frizz ? tw.frizzWaves->active : 0;
   const DirectFn direct = tw.pull ? directFor<true>(harmonics) : directFor<false>(harmonics);
   const PairFn pair = tw.pull ? pairFor<true>(harmonics) : pairFor<false>(harmonics);
   Lanes l;
@@ -1035,34 +1240,49 @@ void styleImpl(const StrandSet& in, const StyleParams& style, uint64_t seed, int
   auto centreOf = [&](int s) {
     return tw.pull ? &tw.clumps->centre[size_t(tw.clumps->group[size_t(s)]) * P * 3] : nullptr;
   };
-  for (int s = 0; s < S; ++s) {
-    const bool stray = isStray[size_t(s)] != 0;
-    if ((!moves && !stray) || !wanted(s)) continue;
+  // The strays' push, kept from an earlier pass with the same inputs (a frizz restyle), or kept from this one.
+  StyleMemo::StrayPush* push = out.keep ? &out.keep->strayPush : nullptr;
+  const bool pushKept = push && keptPushHolds(*push, strays, style, tw, seed, tubeId, P);
+  const bool pushKeep = push && !pushKept && keepPush(strays, S);
+  if (pushKeep) startPush(*push, strays, style, tw, seed, tubeId, P);
+  size_t c = 0, styledStrays = 0;  // c: the first stray ≥ the strand at hand (both ascending)
+  for (size_t k = 0; k < count; ++k) {
+    const int s = strandAt(k);
+    while (c < strays.size() && strays[c] < s) ++c;
+    const bool stray = c < strays.size() && strays[c] == s;
+    if (!moves && !stray) continue;
     if (stray) {
-      styleStray(tw, in, s, centreOf(s), l, out);
-    } else if (moves && s + 1 < S && !isStray[size_t(s) + 1] && wanted(s + 1)) {  // two at once (bit-identical)
+      StrayPushLanes lanes;
+      if (pushKept || pushKeep) lanes = pushLanes(*push, c, P);
+      styleStray(tw, in, s, centreOf(s), l, out, pushKept ? &lanes : nullptr, pushKeep ? &lanes : nullptr);
+      if (pushKeep) push->pushed[c] = lanes.pushed;
+      ++styledStrays;
+    } else if (k + 1 < count && strandAt(k + 1) == s + 1 && !(c < strays.size() && strays[c] == s + 1)) {
+      // Two at once (bit-identical to one at a time).
       const size_t a = size_t(s) * P, b = a + size_t(P);
       pair(tw, s, P, &in.positions[a * 3], &in.positions[b * 3], &in.t[a], &in.t[b], centreOf(s), centreOf(s + 1),
            out.positions + a * 3, out.positions + b * 3);
-      ++s;
+      ++k;
     } else {
       direct(tw, s, P, &in.positions[size_t(s) * P * 3], &in.t[size_t(s) * P], centreOf(s),
              out.positions + size_t(s) * P * 3);
     }
   }
+  if (pushKeep) push->valid = styledStrays == strays.size();  // every stray's recorded
 }
 
 }  // namespace
 
-std::vector<int> describeStyle(const StrandSet& in, const StyleParams& style, uint64_t seed, int tubeId,
-                               TubeExpansion& out, const StyleMemo* memo) {
+std::vector<int> describeStyleTables(const StrandSet& in, const StyleParams& style, uint64_t seed, int tubeId,
+                                     TubeExpansion& out, const StyleMemo* memo, std::vector<int>& ownGroup,
+                                     const std::vector<int>*& group) {
   const int S = in.strands, P = in.pointsPerStrand;
-  if (!style.active() || !consistent(in) || S == 0 || out.records.size() != size_t(S)) return {};
+  group = nullptr;
+  if (!style.active() || !consistent(in) || S == 0) return {};
   TubeWork tw;
   tw.set = sanitize(style);
   tw.pull = tw.set.clumps > 0 && tw.set.strength > 0;
   tw.frizz = tw.set.frizz > 0;
-  tw.frizzStream = tubeStream(seed, kFrizzPurpose, tubeId);
   // The style pass's strays and clump groups when its memo holds them for these arguments (the same functions'
   // results), else computed.
   const StyleMemo::Strays* ms = memo ? &memo->strays : nullptr;
@@ -1080,13 +1300,20 @@ std::vector<int> describeStyle(const StrandSet& in, const StyleParams& style, ui
                           mc->centre.size() % (size_t(P) * 3) == 0;
   Clumps own;
   if (tw.pull && !keptClumps) assignClumps(in, tw.set.clumps, seed, tubeId, own);
-  const std::vector<int>& group = keptClumps ? mc->group : own.group;
   const std::vector<double>& centre = keptClumps ? mc->centre : own.centre;
+  if (tw.pull) {
+    if (keptClumps) {
+      group = &mc->group;
+    } else {
+      ownGroup = std::move(own.group);
+      group = &ownGroup;
+    }
+  }
   const Ramp unusedTaper;  // only a stray's length change reads the taper table
-  prepareTube(in, style, unusedTaper, false, tw);
+  prepareTube(in, style, unusedTaper, false, tw, memo, nullptr);
   out.profiles.resize(size_t(kRampSteps + 1) * 2);
   for (int j = 0; j <= kRampSteps; ++j)
-    for (int r = 0; r < 2; ++r) out.profiles[size_t(j) * 2 + size_t(r)] = float(tw.profiles.node(j, r));
+    for (int r = 0; r < 2; ++r) out.profiles[size_t(j) * 2 + size_t(r)] = float(tw.profiles->node(j, r));
   out.frame.resize(size_t(P) * 6);
   out.frizzScale.resize(size_t(P));
   for (int i = 0; i < P; ++i) {
@@ -1095,9 +1322,9 @@ std::vector<int> describeStyle(const StrandSet& in, const StyleParams& style, ui
     out.frizzScale[size_t(i)] = float(tw.frizzScale[size_t(i)]);
   }
   if (tw.frizz) {
-    out.waves.resize(tw.frizzWaves.sc.size());
-    for (size_t k = 0; k < out.waves.size(); ++k) out.waves[k] = float(tw.frizzWaves.sc[k]);
-    for (int k = 0; k < kHarmonics; ++k) out.fade[k] = float(tw.frizzWaves.fade[k]);
+    out.waves.resize(tw.frizzWaves->sc.size());
+    for (size_t k = 0; k < out.waves.size(); ++k) out.waves[k] = float(tw.frizzWaves->sc[k]);
+    for (int k = 0; k < kHarmonics; ++k) out.fade[k] = float(tw.frizzWaves->fade[k]);
   }
   if (tw.pull) {
     const size_t G = centre.size() / (size_t(P) * 3);
@@ -1107,17 +1334,31 @@ std::vector<int> describeStyle(const StrandSet& in, const StyleParams& style, ui
         for (int d = 0; d < 3; ++d)
           out.centres[(g * P + size_t(i)) * 3 + size_t(d)] = float(centre[g * P * 3 + size_t(d) * P + i]);
   }
+  return strays;
+}
+
+void describeFrizzDraws(uint64_t seed, int tubeId, int S, ExpansionRecord* records) {
+  const uint64_t stream = tubeStream(seed, kFrizzPurpose, tubeId);
   for (int s = 0; s < S; ++s) {
-    ExpansionRecord& rec = out.records[size_t(s)];
-    rec.group = tw.pull ? uint32_t(group[size_t(s)]) : 0u;
-    if (!tw.frizz) continue;
-    Rng rng(mixSeed(tw.frizzStream, uint64_t(s)));  // frizzNoise's two draws
+    ExpansionRecord& rec = records[size_t(s)];
+    Rng rng(mixSeed(stream, uint64_t(s)));  // frizzNoise's two draws
     const uint64_t a = rng.next(), b = rng.next();
     rec.frizzBits[0] = uint32_t(a);
     rec.frizzBits[1] = uint32_t(a >> 32);
     rec.frizzBits[2] = uint32_t(b);
     rec.frizzBits[3] = uint32_t(b >> 32);
   }
+}
+
+std::vector<int> describeStyle(const StrandSet& in, const StyleParams& style, uint64_t seed, int tubeId,
+                               TubeExpansion& out, const StyleMemo* memo) {
+  const int S = in.strands;
+  if (out.records.size() != size_t(std::max(0, S))) return {};
+  std::vector<int> ownGroup;
+  const std::vector<int>* group = nullptr;
+  std::vector<int> strays = describeStyleTables(in, style, seed, tubeId, out, memo, ownGroup, group);
+  for (int s = 0; s < S; ++s) out.records[size_t(s)].group = group ? uint32_t((*group)[size_t(s)]) : 0u;
+  if (out.frizz) describeFrizzDraws(seed, tubeId, S, out.records.data());
   return strays;
 }
 
