@@ -44,6 +44,35 @@ double diagonal(const PolyMesh& mesh) {
   return (hi - lo).norm();
 }
 
+// The binding's words of a tube (count, then each set's length and packed words) from describeExpansion, and
+// Pipeline::expansionWords must be exactly these.
+std::vector<uint32_t> bindingWords(const Pipeline& p, int tube) {
+  std::vector<uint32_t> words;
+  const std::vector<TubeExpansion> sets = p.describeExpansion(tube);
+  if (sets.empty()) return words;
+  words.push_back(uint32_t(sets.size()));
+  for (const TubeExpansion& e : sets) {
+    const size_t at = words.size();
+    words.push_back(0u);
+    packExpansion(e, words);
+    words[at] = uint32_t(words.size() - at - 1);
+  }
+  return words;
+}
+
+// Every tube's Pipeline::expansionWords equal the packed describeExpansion (twice: the second from what the
+// first kept).
+void expectSameExpansionWords(const Pipeline& p, const std::string& what) {
+  for (size_t id = 0; id < p.tubeCount() + 1; ++id) {
+    const std::vector<uint32_t> want = bindingWords(p, int(id));
+    for (int round = 0; round < 2; ++round) {
+      std::vector<uint32_t> got{7, 7};  // replaced
+      p.expansionWords(int(id), got);
+      EXPECT_EQ(got, want) << what << ": tube " << id << ", round " << round;
+    }
+  }
+}
+
 struct Comparison {
   size_t strands = 0, explicitStrands = 0, expandable = 0, sets = 0, pieces = 0;
   double maxError = 0, maxTError = 0, maxWidthError = 0;
@@ -93,6 +122,7 @@ Comparison compare(const PolyMesh& mesh, const GroomParams& params) {
   }
   c.strands = strandAt;
   EXPECT_EQ(c.strands, b.offsets.size() - 1) << "every strand described once";
+  expectSameExpansionWords(p, "compare");
   return c;
 }
 
@@ -347,6 +377,8 @@ TEST(Expansion, DeferredStyleDescribesTheSameWordsAndAFullRunAfterItIsExact) {
     const StrandBuffers& d = p.buffers();
     const StrandBuffers& f = full.buffers();
     EXPECT_EQ(allWords(p), words) << "the same description, byte for byte";
+    expectSameExpansionWords(p, "deferred");
+    expectSameExpansionWords(full, "full");
     EXPECT_EQ(checksumOf(p), "") << "deferred positions are not hashed";
     EXPECT_EQ(nlohmann::json::parse(p.statsJsonWithoutChecksum())["checksum"], "");
     EXPECT_TRUE(sameBits(d.flags, f.flags) && sameBits(d.clump, f.clump)) << "flags and clump as a full run's";
@@ -505,6 +537,15 @@ TEST(Expansion, TheStylePassMemoGivesTheSameWordsAsDescribingFromScratch) {
       packExpansion(a, wa);
       packExpansion(b, wb);
       EXPECT_EQ(wa, wb);
+      // Straight into words, with the style memo or without, kept sections or none, twice: the same words.
+      ExpansionMemo kept;
+      for (const StyleMemo* m : {static_cast<const StyleMemo*>(&memo), static_cast<const StyleMemo*>(nullptr)})
+        for (int round = 0; round < 2; ++round) {
+          std::vector<uint32_t> wc{1, 2, 3};
+          describeExpansionWords(in, styles[k], 11, 3, sp.rootWidth, sp.taper, pos.data(), t.data(), w.data(), wc, m,
+                                 &kept, 5);
+          EXPECT_EQ(std::vector<uint32_t>(wc.begin() + 3, wc.end()), wa) << "appended, round " << round;
+        }
       EXPECT_EQ(a.explicitStrands.size(), memo.strays.chosen.size());
     }
   }
@@ -570,6 +611,10 @@ TEST(Expansion, RestylesReadTheKeptMemoAndEqualAFreshGroom) {
             for (const TubeExpansion& e : p.describeExpansion(int(id))) packExpansion(e, a);
             for (const TubeExpansion& e : fresh.describeExpansion(int(id))) packExpansion(e, b);
             EXPECT_EQ(a, b) << "tube " << id;
+            // The binding's words, written from what the sets kept across these restyles, are a fresh packing.
+            std::vector<uint32_t> kept, want = bindingWords(fresh, int(id));
+            p.expansionWords(int(id), kept);
+            EXPECT_EQ(kept, want) << "tube " << id;
           }
           EXPECT_TRUE(sameBits(p.buffers().flags, fresh.buffers().flags));
           EXPECT_TRUE(sameBits(p.buffers().clump, fresh.buffers().clump));

@@ -162,16 +162,7 @@ class PipelineBinding {
   val expansion(int tube) {
     expansionWords_.clear();
     try {
-      const std::vector<hairtubes::TubeExpansion> sets = pipeline_.describeExpansion(tube);
-      if (!sets.empty()) {
-        expansionWords_.push_back(uint32_t(sets.size()));
-        for (const hairtubes::TubeExpansion& e : sets) {
-          const size_t at = expansionWords_.size();
-          expansionWords_.push_back(0u);
-          hairtubes::packExpansion(e, expansionWords_);
-          expansionWords_[at] = uint32_t(expansionWords_.size() - at - 1);
-        }
-      }
+      pipeline_.expansionWords(tube, expansionWords_);
     } catch (...) {  // std::bad_alloc: no description rather than a throw across the boundary
       expansionWords_.clear();
     }

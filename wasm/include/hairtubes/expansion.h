@@ -90,6 +90,38 @@ bool describeExpansion(const StrandSet& in, const StyleParams& style, uint64_t s
                        const Ramp& taper, const float* styledPositions, const float* styledT,
                        const float* styledWidth, TubeExpansion& out, const StyleMemo* memo = nullptr);
 
+// What describing a set keeps between its descriptions (describeExpansionWords): the parts that change only with
+// the set itself and a few params, each valid for the inputs it names. The set is named by the caller's tag (as
+// StyleMemo::set: the same non-zero tag promises the same set).
+struct ExpansionMemo {
+  uint64_t set = 0;
+  bool baseValid = false;              // of the set alone:
+  bool blends = false;                 //   describableAsBlends
+  std::vector<uint32_t> own;           //   the strands explicit by the set's own rule (kOwnPoints), ascending
+  std::vector<float> pieces, ringStrands, axis;  // the blend sections
+  bool widthValid = false;             // of rootWidth, taper (and the set's periodic flag):
+  double rootWidth = 0;
+  Ramp taper;
+  std::vector<float> width;
+  bool recordsValid = false;           // of the seed, the tube's stream and whether there is frizz:
+  uint64_t seed = 0;
+  int stream = 0;
+  bool frizzDraws = false;
+  int groupsOf = 0;  // the clump groups in the records are those of this clump count (0: none, no pull)
+  std::vector<ExpansionRecord> records;  // r, θ, source, group (clump group | piece << 24), the frizz draws
+  void clear() { *this = ExpansionMemo{}; }
+};
+
+// packExpansion of what describeExpansion gives with the same arguments, word for word, appended to `words`,
+// without building the description: the sections that only change with the set (and the width table, and the
+// records but for their clump groups and explicit marks) come from `kept` while its keys match (it is filled
+// where they do not; null: nothing kept), the rest is written straight into the words. `set`: the caller's tag of
+// `in` (0: kept is cleared, nothing reused).
+void describeExpansionWords(const StrandSet& in, const StyleParams& style, uint64_t seed, int tubeId,
+                            double rootWidth, const Ramp& taper, const float* styledPositions, const float* styledT,
+                            const float* styledWidth, std::vector<uint32_t>& words, const StyleMemo* memo = nullptr,
+                            ExpansionMemo* kept = nullptr, uint64_t set = 0);
+
 // The description as little-endian 32-bit words, the form it crosses to JavaScript in (README "Expansion
 // format"): a header of kExpansionHeaderWords — magic 'HTX1', S, P, pieces, flags (1 periodic, 2 pull, 4 frizz),
 // E explicit strands, G clump groups, strength and fade[3] as float bits, then the length in words of each of the

@@ -139,6 +139,10 @@ class Pipeline {
   // (a branching tube has one per tip path, in buffer order), from which its strands expand to what buffers()
   // holds for them. Empty when the tube is not groomed in the last run.
   std::vector<TubeExpansion> describeExpansion(int tubeId) const;
+  // The same packed as the binding hands it out, into `out` (replaced): the number of strand sets, then per set
+  // its length in words and its packExpansion words; empty when the tube is not groomed in the last run. Written
+  // straight into the words (describeExpansionWords), from what each set keeps between its descriptions.
+  void expansionWords(int tubeId, std::vector<uint32_t>& out) const;
 
   // JSON records (schemas in the README).
   std::string reportJson() const;   // validation report: cleaning + per tube TubeReport + class

@@ -474,6 +474,7 @@ Status Pipeline::Impl::releaseAfterOutOfMemory(size_t groomed, size_t total) {
     t.branchKey.clear();
     t.styleKey.clear();
     t.styleMemos = {};
+    t.expansionMemos = {};
     if (isActive(t.tube.id) && (t.groomed || t.status.ok())) {
       t.groomed = false;
       t.status = Status::error(StatusCode::ResourceLimit,
@@ -793,6 +794,37 @@ std::vector<TubeExpansion> Pipeline::describeExpansion(int tubeId) const {
     break;
   }
   return out;
+}
+
+void Pipeline::expansionWords(int tubeId, std::vector<uint32_t>& out) const {
+  Impl& m = *impl_;  // the sets' memos are kept here (they change no result)
+  out.clear();
+  size_t pointAt = 0;  // the tube's first point in the buffers: the groomed tubes before it
+  for (Impl::TubeState& t : m.tubes) {
+    if (!t.groomed) continue;
+    if (t.tube.id != tubeId) {
+      pointAt += t.pointCount();
+      continue;
+    }
+    const std::vector<const StrandSet*> sets = t.strandSets();
+    if (sets.empty()) break;  // no description, as describeExpansion gives none
+    const bool memos = t.styleMemos.size() == sets.size();
+    t.expansionMemos.resize(sets.size());
+    out.push_back(uint32_t(sets.size()));
+    for (size_t k = 0; k < sets.size(); ++k) {
+      const StrandSet& s = *sets[k];
+      const size_t at = out.size();
+      out.push_back(0u);
+      describeExpansionWords(s, m.params.style, m.params.strands.seed, styleStream(t.tube.id, k), m.frameRootWidth(),
+                             m.params.strands.taper, m.buffers.positions.data() + pointAt * 3,
+                             m.buffers.t.data() + pointAt, m.buffers.width.data() + pointAt, out,
+                             memos && t.styleMemos[k].set == t.strandsGeneration ? &t.styleMemos[k] : nullptr,
+                             &t.expansionMemos[k], t.strandsGeneration);
+      out[at] = uint32_t(out.size() - at - 1);
+      pointAt += size_t(s.strands) * size_t(s.pointsPerStrand);
+    }
+    break;
+  }
 }
 
 size_t Pipeline::tubeCount() const { return impl_->tubes.size(); }

@@ -38,6 +38,7 @@ struct Pipeline::Impl {
     std::vector<std::vector<Vec3>> cellOutlines;  // cells drawn on the pattern's cross-section
     std::string styleKey;
     std::vector<StyleMemo> styleMemos;       // per strand set, kept across restyles (tagged strandsGeneration)
+    std::vector<ExpansionMemo> expansionMemos;  // per strand set, kept across descriptions (the same tag)
     int strays = 0;                          // strays in the last styled buffers
     std::string geodesicKey;                 // field key + orientation of `geodesic`
     Eigen::VectorXd geodesic;                // per tube vertex (params.geodesic), empty when off or failed

@@ -2,9 +2,11 @@
 // docs/method.md §12). The expander is written as the vertex shader is: float arithmetic, one strand at a time,
 // nothing but the description read.
 #include "hairtubes/expansion.h"
+#include "hairtubes/style.h"
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <cstring>
 
 
@@ -144,6 +146,174 @@ bool describeExpansion(const StrandSet& in, const StyleParams& style, uint64_t s
     out.explicitWidth.insert(out.explicitWidth.end(), styledWidth + at, styledWidth + at + P);
   }
   return blends;
+}
+
+namespace {
+
+bool sameRamp(const Ramp& a, const Ramp& b) { return a.interp == b.interp && a.keys == b.keys; }
+
+// n 32-bit words of `from` at `to`; the next place.
+uint32_t* putWords(uint32_t* to, const void* from, size_t n) {
+  if (n) std::memcpy(to, from, n * 4);
+  return to + n;
+}
+
+// The set's own part of `kept` (ExpansionMemo::baseValid), as describeExpansion builds it.
+void keepBase(const StrandSet& in, ExpansionMemo& kept) {
+  kept.baseValid = false;
+  kept.blends = describableAsBlends(in);
+  kept.own.clear();
+  kept.pieces.clear();
+  kept.ringStrands.clear();
+  kept.axis.clear();
+  if (kept.blends) {
+    const StrandBlend& b = in.blend;
+    const int S = std::max(0, in.strands);
+    for (int s = 0; s < S; ++s)
+      if (b.source[size_t(s)] == StrandBlend::kOwnPoints) kept.own.push_back(uint32_t(s));
+    size_t ringFloats = 0;
+    for (const StrandBlend::Piece& piece : b.pieces) ringFloats += piece.ringStrands.size();
+    kept.ringStrands.reserve(ringFloats);
+    for (const StrandBlend::Piece& piece : b.pieces) {
+      kept.pieces.push_back(float(piece.ringSamples));
+      kept.pieces.push_back(float(kept.ringStrands.size()));
+      kept.pieces.push_back(float(kept.axis.size()));
+      kept.ringStrands.insert(kept.ringStrands.end(), piece.ringStrands.begin(), piece.ringStrands.end());
+      kept.axis.insert(kept.axis.end(), piece.axis.begin(), piece.axis.end());
+    }
+  }
+  kept.baseValid = true;
+}
+
+}  // namespace
+
+void describeExpansionWords(const StrandSet& in, const StyleParams& style, uint64_t seed, int tubeId,
+                            double rootWidth, const Ramp& taper, const float* styledPositions, const float* styledT,
+                            const float* styledWidth, std::vector<uint32_t>& words, const StyleMemo* memo,
+                            ExpansionMemo* kept, uint64_t set) {
+  ExpansionMemo local;
+  ExpansionMemo& k = kept ? *kept : local;
+  if (set == 0 || k.set != set) {
+    k.clear();
+    k.set = set;
+  }
+  if (!k.baseValid) keepBase(in, k);
+  if (!k.blends) {  // every strand explicit (cards, a fracture the blend does not cover): the plain way
+    TubeExpansion e;
+    describeExpansion(in, style, seed, tubeId, rootWidth, taper, styledPositions, styledT, styledWidth, e, memo);
+    packExpansion(e, words);
+    return;
+  }
+  const int S = std::max(0, in.strands), P = std::max(0, in.pointsPerStrand);
+  const bool periodic = S > 0 && in.flags.size() == size_t(S) && (in.flags[0] & kStrandPeriodic) != 0;
+  if (!k.widthValid || k.rootWidth != rootWidth || !sameRamp(k.taper, taper) ||
+      k.width.size() != size_t(kExpansionTableSteps + 1)) {
+    k.widthValid = false;
+    k.width.resize(kExpansionTableSteps + 1);
+    const float constantWidth = float(rootWidth * taper.eval(0.0));
+    for (int j = 0; j <= kExpansionTableSteps; ++j)
+      k.width[size_t(j)] = periodic ? constantWidth : float(rootWidth * taper.eval(double(j) / kExpansionTableSteps));
+    k.rootWidth = rootWidth;
+    k.taper = taper;
+    k.widthValid = true;
+  }
+  // The style's tables (the records are written below), its strays and clump groups.
+  TubeExpansion e;
+  std::vector<int> ownGroup;
+  const std::vector<int>* group = nullptr;
+  const std::vector<int> strays = describeStyleTables(in, style, seed, tubeId, e, memo, ownGroup, group);
+  if (!e.pull) group = nullptr;
+  const int groupsOf = group ? style.clump.count : 0;  // the clump groups are those of (set, count, seed, tube)
+  if (!k.recordsValid || k.seed != seed || k.stream != tubeId || k.frizzDraws != e.frizz ||
+      k.records.size() != size_t(S)) {
+    k.recordsValid = false;
+    const StrandBlend& b = in.blend;
+    k.records.assign(size_t(S), ExpansionRecord{});
+    for (int s = 0; s < S; ++s) {
+      ExpansionRecord& rec = k.records[size_t(s)];
+      rec.r = b.r[size_t(s)];
+      rec.theta = b.theta[size_t(s)];
+      rec.source = b.source[size_t(s)];
+      rec.group = b.piece[size_t(s)] << 24;
+    }
+    if (e.frizz) describeFrizzDraws(seed, tubeId, S, k.records.data());
+    k.seed = seed;
+    k.stream = tubeId;
+    k.frizzDraws = e.frizz;
+    k.groupsOf = 0;
+    k.recordsValid = true;
+  }
+  if (k.groupsOf != groupsOf) {  // each strand's clump group in the low 24 bits (the piece is in the top 8)
+    for (int s = 0; s < S; ++s) {
+      uint32_t& g = k.records[size_t(s)].group;
+      g = (g & 0xFF000000u) | (group ? uint32_t((*group)[size_t(s)]) & 0xFFFFFFu : 0u);
+    }
+    k.groupsOf = groupsOf;
+  }
+  // The explicit strands (explicitStrandMask): the set's own, the strays and (more groups than 24 bits hold)
+  // the strands of the groups past them.
+  const size_t G = e.pull && P > 0 ? e.centres.size() / (size_t(P) * 3) : 0;
+  std::vector<uint32_t> explicitStrands;
+  if (G > (size_t(1) << 24)) {
+    const std::vector<char> mask = explicitStrandMask(in, strays, group ? group->data() : nullptr);
+    for (int s = 0; s < S; ++s)
+      if (mask[size_t(s)]) explicitStrands.push_back(uint32_t(s));
+  } else {
+    explicitStrands.reserve(k.own.size() + strays.size());
+    size_t a = 0, c = 0;  // both ascending: merged, each strand once
+    while (a < k.own.size() || c < strays.size()) {
+      uint32_t next;
+      if (c == strays.size() || (a < k.own.size() && int64_t(k.own[a]) <= int64_t(strays[c]))) {
+        next = k.own[a++];
+      } else {
+        const int v = strays[c++];
+        if (v < 0 || v >= S) continue;
+        next = uint32_t(v);
+      }
+      if (explicitStrands.empty() || explicitStrands.back() != next) explicitStrands.push_back(next);
+    }
+  }
+  const size_t E = explicitStrands.size();
+  const size_t lengths[kExpansionSections] = {
+      k.pieces.size(), k.ringStrands.size(), k.axis.size(), k.width.size(), e.profiles.size(), e.centres.size(),
+      e.frame.size(), e.frizzScale.size(), e.waves.size(), size_t(S) * 8, E, E * size_t(P) * 3, E * size_t(P),
+      E * size_t(P)};
+  size_t total = kExpansionHeaderWords;
+  for (size_t n : lengths) total += n;
+  const size_t start = words.size();
+  words.resize(start + total);
+  uint32_t* h = &words[start];
+  std::fill(h, h + kExpansionHeaderWords, 0u);
+  h[0] = kExpansionMagic;
+  h[1] = uint32_t(S);
+  h[2] = uint32_t(P);
+  h[3] = uint32_t(k.pieces.size() / 3);
+  h[4] = (periodic ? 1u : 0u) | (e.pull ? 2u : 0u) | (e.frizz ? 4u : 0u);
+  h[5] = uint32_t(E);
+  h[6] = P > 0 ? uint32_t(e.centres.size() / (size_t(P) * 3)) : 0u;
+  std::memcpy(&h[7], &e.strength, 4);
+  for (int j = 0; j < kExpansionHarmonics; ++j) std::memcpy(&h[8 + j], &e.fade[j], 4);
+  for (int j = 0; j < kExpansionSections; ++j) h[11 + j] = uint32_t(lengths[j]);
+  uint32_t* w = h + kExpansionHeaderWords;
+  w = putWords(w, k.pieces.data(), k.pieces.size());
+  w = putWords(w, k.ringStrands.data(), k.ringStrands.size());
+  w = putWords(w, k.axis.data(), k.axis.size());
+  w = putWords(w, k.width.data(), k.width.size());
+  w = putWords(w, e.profiles.data(), e.profiles.size());
+  w = putWords(w, e.centres.data(), e.centres.size());
+  w = putWords(w, e.frame.data(), e.frame.size());
+  w = putWords(w, e.frizzScale.data(), e.frizzScale.size());
+  w = putWords(w, e.waves.data(), e.waves.size());
+  // The records: the kept ones, then the explicit mark in word 2 (source).
+  static_assert(offsetof(ExpansionRecord, source) == 8, "record words");
+  uint32_t* records = w;
+  w = putWords(w, k.records.data(), size_t(S) * 8);
+  const uint32_t explicitSource = uint32_t(ExpansionRecord::kExplicit);
+  for (uint32_t s : explicitStrands) records[size_t(s) * 8 + 2] = explicitSource;
+  w = putWords(w, explicitStrands.data(), E);
+  for (uint32_t s : explicitStrands) w = putWords(w, styledPositions + size_t(s) * P * 3, size_t(P) * 3);
+  for (uint32_t s : explicitStrands) w = putWords(w, styledT + size_t(s) * P, size_t(P));
+  for (uint32_t s : explicitStrands) w = putWords(w, styledWidth + size_t(s) * P, size_t(P));
 }
 
 namespace {
