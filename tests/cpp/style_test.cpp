@@ -808,8 +808,10 @@ void poison(StyleMemo& memo, bool strays, bool candidates, bool clumps) {
   if (strays)
     for (int& s : memo.strays.chosen) s = (s + 1) % 400;
   if (strays) std::sort(memo.strays.chosen.begin(), memo.strays.chosen.end());
-  if (candidates)
+  if (candidates) {
     for (StrayCandidate& c : memo.strays.candidates) c.key = -double(c.index);  // the lowest indices win
+    memo.strays.partitioned = 0;  // new keys: no earlier pick holds
+  }
   if (clumps) {
     for (uint32_t& i : memo.clumps.index) i = (i + 1) % uint32_t(memo.clumps.count);
     for (double& c : memo.clumps.centre) c += 0.01;
@@ -898,6 +900,21 @@ TEST(StyleMemo, EveryKeyOfAPartRecomputesItOnAChange) {
   EXPECT_EQ(memo.strays.chosen, lowest);
 }
 
+// A stray percent drag picks again among the kept candidates, searching only the prefix an earlier pick left
+// (fewer strays) or the rest (more): every pick is chooseStrays' own.
+TEST(StyleMemo, StrayPercentChangesPickWhatChooseStraysPicks) {
+  const StrandSet in = builtBentSet(400);
+  StyleMemo memo;
+  StyleParams p = memoStyle();
+  for (double percent : {5.0, 2.0, 7.5, 7.5, 12.0, 0.3, 0.0, 3.0, 100.0, 40.0, 4.9, 5.1}) {
+    SCOPED_TRACE(percent);
+    p.strays.percent = percent;
+    const StrandSet got = styleWithMemo(in, p, memo);
+    EXPECT_EQ(memo.strays.chosen, chooseStrays(in, p.strays, 11, 2));
+    EXPECT_TRUE(sameOutput(got, style(in, p)));
+  }
+}
+
 TEST(StyleMemo, StyleOffAndBackKeepsItAndAnInconsistentSetClearsIt) {
   const StrandSet in = builtBentSet(400);
   StyleMemo memo;
@@ -911,7 +928,7 @@ TEST(StyleMemo, StyleOffAndBackKeepsItAndAnInconsistentSetClearsIt) {
   EXPECT_FALSE(memo.strays.chosenValid || memo.strays.candidatesValid || memo.clumps.valid);
 }
 
-// The strays' push is kept for a frizz restyle (StyleMemo::StrayPush): read while the strays, their shape draws,
+// The strays' push is kept for a frizz restyle (StyleMemo::StrayPush): each stray's read while its shape draws,
 // amount, noise and the pull are the same, computed again when any of them changes.
 TEST(StyleMemo, TheStraysPushIsReadForAFrizzRestyleAndRecomputedWhenItsInputsChange) {
   const StrandSet in = builtBentSet(400);
@@ -942,7 +959,6 @@ TEST(StyleMemo, TheStraysPushIsReadForAFrizzRestyleAndRecomputedWhenItsInputsCha
       {"clump profile", [](StyleParams& p) { p.clump.profile.keys = {{0, 0.2}, {1, 1}}; }, 11, 2, true},
       {"clump count", [](StyleParams& p) { p.clump.count = 5; }, 11, 2, true},
       {"no pull", [](StyleParams& p) { p.clump.strength = 0; }, 11, 2, true},
-      {"other strays", [](StyleParams& p) { p.strays.distribution.keys = {{0, 1}, {1, 0.5}}; }, 11, 2, true},
       {"seed", [](StyleParams&) {}, 12, 2, true},
       {"tube", [](StyleParams&) {}, 11, 4, true},
   };
@@ -961,6 +977,27 @@ TEST(StyleMemo, TheStraysPushIsReadForAFrizzRestyleAndRecomputedWhenItsInputsCha
       EXPECT_TRUE(sameOutput(styleWithMemo(in, q, memo, 1, c.seed, c.tube),
                              styleStrands(in, q, c.seed, c.tube, kRootWidth, kTaper)));
     }
+  }
+  // Other strays (a distribution or percent change): a strand that stays a stray keeps its push (it reads nothing
+  // of the others), a new one computes its own.
+  {
+    StyleParams p = base;
+    p.strays.distribution.keys = {{0, 1}, {1, 0.5}};
+    const std::vector<int> before = chooseStrays(in, base.strays, 11, 2), after = chooseStrays(in, p.strays, 11, 2);
+    StyleMemo memo = poisoned(base);
+    const StrandSet got = styleWithMemo(in, p, memo), want = style(in, p);
+    const size_t P = size_t(in.pointsPerStrand);
+    size_t carried = 0, fresh = 0;
+    for (int s : after) {
+      const bool was = std::binary_search(before.begin(), before.end(), s);
+      const bool exact = std::memcmp(&got.positions[size_t(s) * P * 3], &want.positions[size_t(s) * P * 3],
+                                     P * 3 * sizeof(float)) == 0;
+      EXPECT_EQ(exact, !was) << "stray " << s;
+      (was ? carried : fresh) += 1;
+    }
+    EXPECT_GT(carried, 0u);
+    EXPECT_GT(fresh, 0u);
+    EXPECT_EQ(memo.strayPush.strays, after) << "kept for the new strays";
   }
   // A push of nothing adds nothing (not even +0, which would turn −0 into +0): amount 0, poisoned, still exact.
   StyleParams still = base;

@@ -85,7 +85,8 @@ struct StyleMemo {
     uint64_t seed = 0;
     int stream = 0;
     Ramp distribution;
-    std::vector<StrayCandidate> candidates;  // every strand's, in the order the last choice left them
+    std::vector<StrayCandidate> candidates;  // every strand's, in the order the last choice left them:
+    long long partitioned = 0;               // its first `partitioned` are the best ones (0: not known)
     bool chosenValid = false;  // `chosen` is the choice of `count` strands among the candidates
     long long count = 0;
     std::vector<int> chosen;  // ascending, as chooseStrays gives them
@@ -99,9 +100,10 @@ struct StyleMemo {
     std::vector<int> group;       // per strand: its clump group (cell, clump) in order of first appearance
     std::vector<double> centre;   // per group: the x, y and z lanes (P each) of its members' mean input points
   } clumps;
-  // The strays' push away from the axis (§9), kept for a few strays (at most one strand in 20): it depends on the
-  // strays, their shape draws (seed, stream), strays.amount and .noise and the clumped curve (the pull's clump
-  // groups, strength and clump.profile), not on the frizz, so a frizz restyle adds it instead of computing it.
+  // The strays' push away from the axis (§9), kept for a few strays (at most one strand in 20): a stray's depends
+  // on its shape draws (seed, stream), strays.amount and .noise and its clumped curve (the pull's clump groups,
+  // strength and clump.profile), not on the frizz nor on the other strays, so a frizz restyle adds it instead of
+  // computing it, and a stray percent change computes only the new strays'.
   struct StrayPush {
     bool valid = false;
     uint64_t seed = 0;

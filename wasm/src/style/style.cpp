@@ -566,8 +566,10 @@ void strayCandidates(const StrandSet& in, const StrayParams& strays, uint64_t se
 }
 
 // The m best candidates' strands, ascending. A strict total order (ties by index), so the chosen set is unique
-// whatever the order the candidates are in and whatever the selection's algorithm (c is reordered).
-std::vector<int> pickStrays(std::vector<StrayCandidate>& c, long long m) {
+// whatever the order the candidates are in and whatever the selection's algorithm (c is reordered, so that its
+// first m are the best m). `first` > 0: the first `first` of c are the best `first` already (an earlier pick), so
+// only the prefix (m ≤ first) or the rest (m > first) is searched.
+std::vector<int> pickStrays(std::vector<StrayCandidate>& c, long long m, long long first = 0) {
   auto better = [](const StrayCandidate& a, const StrayCandidate& b) {
     if (a.weighted != b.weighted) return a.weighted;
     if (a.key != b.key) return a.key > b.key;
@@ -577,7 +579,13 @@ std::vector<int> pickStrays(std::vector<StrayCandidate>& c, long long m) {
   m = std::min(m, S);
   std::vector<int> chosen;
   if (m <= 0) return chosen;
-  if (m < S) std::nth_element(c.begin(), c.begin() + (m - 1), c.end(), better);
+  first = std::min(first, S);
+  if (first > 0 && m < first)
+    std::nth_element(c.begin(), c.begin() + (m - 1), c.begin() + first, better);
+  else if (first > 0 && m > first && m < S)
+    std::nth_element(c.begin() + first, c.begin() + (m - 1), c.end(), better);
+  else if (first <= 0 && m < S)
+    std::nth_element(c.begin(), c.begin() + (m - 1), c.end(), better);
   chosen.resize(size_t(m));
   for (long long k = 0; k < m; ++k) chosen[size_t(k)] = c[size_t(k)].index;
   std::sort(chosen.begin(), chosen.end());
@@ -609,9 +617,13 @@ const std::vector<int>& memoStrays(const StrandSet& in, const StrayParams& stray
     memo.seed = seed;
     memo.stream = tubeId;
     memo.distribution = strays.distribution;
+    memo.partitioned = 0;
     memo.candidatesValid = true;
   }
-  if (m > 0) memo.chosen = pickStrays(memo.candidates, m);
+  if (m > 0) {
+    memo.chosen = pickStrays(memo.candidates, m, memo.partitioned);
+    memo.partitioned = m;
+  }
   memo.count = m;
   memo.chosenValid = true;
   return memo.chosen;
@@ -977,9 +989,9 @@ bool keepPush(const std::vector<int>& strays, int S) { return !strays.empty() &&
 // What the push was computed from besides the set: the strays, their shape draws (seed, tube), amount and noise,
 // and the curve the direction away from the axis is measured on (the clumped one: the pull's clump groups,
 // strength and profile).
-bool keptPushHolds(const StyleMemo::StrayPush& push, const std::vector<int>& strays, const StyleParams& style,
-                   const TubeWork& tw, uint64_t seed, int tubeId, int P) {
-  if (!push.valid || push.seed != seed || push.stream != tubeId || push.points != P || push.strays != strays ||
+bool keptPushHolds(const StyleMemo::StrayPush& push, const StyleParams& style, const TubeWork& tw, uint64_t seed,
+                   int tubeId, int P) {
+  if (!push.valid || push.seed != seed || push.stream != tubeId || push.points != P ||
       push.amount != tw.set.strayAmount || push.noise != tw.set.strayNoise || push.pull != tw.pull)
     return false;
   return !tw.pull || (push.clumps == tw.set.clumps && push.strength == tw.set.strength &&
@@ -1240,11 +1252,15 @@ void styleImpl(const StrandSet& in, const StyleParams& style, uint64_t seed, int
   auto centreOf = [&](int s) {
     return tw.pull ? &tw.clumps->centre[size_t(tw.clumps->group[size_t(s)]) * P * 3] : nullptr;
   };
-  // The strays' push, kept from an earlier pass with the same inputs (a frizz restyle), or kept from this one.
+  // The strays' push, kept from an earlier pass with the same inputs (a frizz restyle; of a stray percent change,
+  // the strays that were strays before), and kept from this one for the next.
   StyleMemo::StrayPush* push = out.keep ? &out.keep->strayPush : nullptr;
-  const bool pushKept = push && keptPushHolds(*push, strays, style, tw, seed, tubeId, P);
-  const bool pushKeep = push && !pushKept && keepPush(strays, S);
-  if (pushKeep) startPush(*push, strays, style, tw, seed, tubeId, P);
+  const bool pushKept = push && keptPushHolds(*push, style, tw, seed, tubeId, P);
+  const bool same = pushKept && push->strays == strays;  // all kept, in place (a frizz restyle)
+  const bool pushKeep = push && !same && keepPush(strays, S);
+  StyleMemo::StrayPush next;
+  if (pushKeep) startPush(next, strays, style, tw, seed, tubeId, P);
+  size_t old = 0;  // the first kept stray ≥ the strand at hand
   size_t c = 0, styledStrays = 0;  // c: the first stray ≥ the strand at hand (both ascending)
   for (size_t k = 0; k < count; ++k) {
     const int s = strandAt(k);
@@ -1252,10 +1268,17 @@ void styleImpl(const StrandSet& in, const StyleParams& style, uint64_t seed, int
     const bool stray = c < strays.size() && strays[c] == s;
     if (!moves && !stray) continue;
     if (stray) {
-      StrayPushLanes lanes;
-      if (pushKept || pushKeep) lanes = pushLanes(*push, c, P);
-      styleStray(tw, in, s, centreOf(s), l, out, pushKept ? &lanes : nullptr, pushKeep ? &lanes : nullptr);
-      if (pushKeep) push->pushed[c] = lanes.pushed;
+      if (pushKept)
+        while (old < push->strays.size() && push->strays[old] < s) ++old;
+      const bool kept = pushKept && old < push->strays.size() && push->strays[old] == s;
+      const StrayPushLanes was = kept ? pushLanes(*push, old, P) : StrayPushLanes{};
+      StrayPushLanes lanes = pushKeep ? pushLanes(next, c, P) : StrayPushLanes{};
+      styleStray(tw, in, s, centreOf(s), l, out, kept ? &was : nullptr, pushKeep && !kept ? &lanes : nullptr);
+      if (pushKeep && kept) {  // carried over
+        std::memcpy(lanes.x, was.x, size_t(P) * 3 * sizeof(double));
+        lanes.pushed = was.pushed;
+      }
+      if (pushKeep) next.pushed[c] = lanes.pushed;
       ++styledStrays;
     } else if (k + 1 < count && strandAt(k + 1) == s + 1 && !(c < strays.size() && strays[c] == s + 1)) {
       // Two at once (bit-identical to one at a time).
@@ -1268,7 +1291,10 @@ void styleImpl(const StrandSet& in, const StyleParams& style, uint64_t seed, int
              out.positions + size_t(s) * P * 3);
     }
   }
-  if (pushKeep) push->valid = styledStrays == strays.size();  // every stray's recorded
+  if (pushKeep && styledStrays == strays.size()) {  // every stray's recorded
+    next.valid = true;
+    *push = std::move(next);
+  }
 }
 
 }  // namespace
