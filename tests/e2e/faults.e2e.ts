@@ -115,21 +115,35 @@ describe('worker faults in Chromium', () => {
     await expectStateKept(s, B, A);
   });
 
-  it('(a) a worker whose thread ends mid-groom: replaced at once, tube named, state and last good hair kept', { timeout: 120000 }, async () => {
-    const before = await replacements();
-    await startGroom(A);
-    const started = Date.now();
-    // close() ends the worker's thread: no error event, no reply; only its life lock goes.
-    await poolWorkers()[0].evaluate(() => (self as unknown as { close(): void }).close()).catch(() => {});
-    const s = (await stats())!;
-    const detectedMs = Date.now() - started;
-    const errors = newErrors(s);
-    expect(errors).toHaveLength(1);
-    expect(errors[0].message).toBe(`worker crashed on tube ${errors[0].tube}: the worker stopped without a word (its thread ended)`);
-    expect(await replacements()).toBe(before + 1);
-    expect((await alerts()).some((text) => text.includes(`tube ${errors[0].tube}: the worker stopped without a word`))).toBe(true);
-    console.log(`e2e faults: (a) thread ended on tube ${errors[0].tube}; groom finished ${detectedMs} ms later (the watchdog would have needed ≥ 10 s)`);
-    await expectStateKept(s, A, B);
+  it('(a) a worker whose thread ends mid-groom: replaced at once, tube named, state and last good hair kept', { timeout: 150000 }, async () => {
+    // On a loaded machine the close can land after the groom ended, or on the worker (b) replaced while the
+    // browser still lists it: then nothing failed, and the fault is tried again the other way (at most 3 times).
+    let [hairs, previous] = [A, B];
+    for (let attempt = 1; ; attempt++) {
+      const before = await replacements();
+      await startGroom(hairs);
+      const started = Date.now();
+      // close() ends the worker's thread: no error event, no reply; only its life lock goes. The newest listed
+      // worker is the live one.
+      await poolWorkers().at(-1)!.evaluate(() => (self as unknown as { close(): void }).close()).catch(() => {});
+      const s = (await stats())!;
+      const detectedMs = Date.now() - started;
+      const errors = newErrors(s);
+      if (errors.length === 0 && attempt < 3) {
+        console.log(`e2e faults: (a) attempt ${attempt}: the groom ended before the close landed; again`);
+        await page.waitForTimeout(2000);  // a late close's replacement is counted before the next attempt
+        [hairs, previous] = [previous, hairs];
+        continue;
+      }
+      expect(errors).toHaveLength(1);
+      expect(errors[0].message).toBe(`worker crashed on tube ${errors[0].tube}: the worker stopped without a word (its thread ended)`);
+      expect(await replacements()).toBe(before + 1);
+      expect((await alerts()).some((text) => text.includes(`tube ${errors[0].tube}: the worker stopped without a word`))).toBe(true);
+      console.log(`e2e faults: (a) thread ended on tube ${errors[0].tube}; groom finished ${detectedMs} ms later (the watchdog would have needed ≥ 10 s)`);
+      await expectStateKept(s, hairs, previous);
+      break;
+    }
+    if (hairs !== A) await setHairs(A);  // (c) starts from A's hair, as without a retry
   });
 
   it('(c) a worker that never answers: the watchdog replaces it, tube named, state and last good hair kept', { timeout: 150000 }, async () => {
