@@ -209,6 +209,33 @@ describe('Handler on the wasm core', () => {
     session.dispose();
   });
 
+  it('run({ debug: names, debugWindow }) copies only the named layers, the vertex layers over their window (scanned within the active tubes\' own vertices): the same values as the whole copy cut', () => {
+    const session = new CoreSession(core);
+    session.loadMesh(fixture('many_tubes.obj'), 'obj');
+    session.setParams({ hairsPerTube: 20, geodesic: true });
+    // One tube as a worker runs it, two apart (the window spans both), and every tube (the whole mesh scanned).
+    for (const tubes of [[0], [4], [7], [2, 5], []]) {
+      session.setActiveTubes(tubes);
+      const whole = session.run({ debug: true });
+      const cut = windowVertexLayers(whole.debug);
+      const named = session.run({ debug: ['field', 'geodesic', 'segment', 'ringPoints'], debugWindow: true });
+      expect(named.debugVertexStart).toBe(cut.vertexStart);
+      expect(cut.field.length).toBeGreaterThan(0);
+      expect(cut.geodesic.length).toBe(cut.field.length);
+      // NaN-aware equality, element by element (the window keeps other tubes' NaN inside it).
+      for (const name of ['field', 'geodesic', 'segment'] as const) expect([...named.debug[name]]).toEqual([...cut[name]]);
+      expect([...named.debug.ringPoints]).toEqual([...whole.debug.ringPoints]);
+      // Unnamed layers are not copied at all.
+      expect(named.debug.meshPositions.length).toBe(0);
+      expect(named.debug.meshTriangles.length).toBe(0);
+      expect(named.debug.isolinePoints.length).toBe(0);
+      expect(whole.debug.meshPositions.length).toBeGreaterThan(0);
+      // Without the window the named vertex layers are whole.
+      expect(session.run({ debug: ['field'] }).debug.field.length).toBe(whole.debug.field.length);
+    }
+    session.dispose();
+  });
+
   it('re-sends debug layers only after their rings were rebuilt', async () => {
     const session = new CoreSession(core);
     const { handler, of } = harness(session);

@@ -8,7 +8,7 @@
 import type { LoadResult, TubeResult } from './groomService';
 import { HairtubesError, isHairtubesError } from './errors';
 import type { CoreSession, DebugLayers, RunResult } from './session';
-import { transferList } from './session';
+import { transferList, vertexLayerWindow } from './session';
 import { failedTubeStats } from './merge';
 import type { GroomRequest, LoadRequest, MainToWorker, Post, WireError } from './protocol';
 import { macrotask } from './macrotask';
@@ -108,7 +108,7 @@ export class Handler {
         // The cleaned mesh layers are built at load; a run over a tube id that does not exist grooms nothing and
         // copies them out (cheap: no tube is touched, every cache survives).
         s.setActiveTubes([tubeCount]);
-        mesh = pick(s.run({ debug: true }).debug, MESH_NAMES);
+        mesh = pick(s.run({ debug: MESH_NAMES }).debug, MESH_NAMES);
         // Here, not on the main thread: half a second for a 1 M-face mesh.
         mesh.meshNormals = vertexNormals(mesh.meshPositions, mesh.meshTriangles);
       }
@@ -184,7 +184,12 @@ export class Handler {
         const version = this.debugVersions.get(tube);
         if (debug && result.buffers && held[tube] !== version) {
           // Everything is cached now: this second run only copies the layers out.
-          result.debug = windowVertexLayers(pick(s.run({ debug: true }).debug, TUBE_DEBUG_NAMES));
+          // Only this tube's layers, its vertex layers over its own window (a 300-tube groom copied the whole
+          // mesh's layers for every tube: 22 s).
+          const run = s.run({ debug: TUBE_DEBUG_NAMES, debugWindow: true });
+          result.debug = run.debugVertexStart !== undefined
+            ? { ...pick(run.debug, TUBE_DEBUG_NAMES), vertexStart: run.debugVertexStart }
+            : windowVertexLayers(pick(run.debug, TUBE_DEBUG_NAMES));
           debugVersion = version;
         }
       } catch (error) {
@@ -301,19 +306,8 @@ function tubeResult(tube: number, run: RunResult): TubeResult {
  * from the first to the last vertex any of them has a value for (TubeResult.debug.vertexStart).
  */
 export function windowVertexLayers<T extends Pick<DebugLayers, 'field' | 'segment' | 'geodesic'>>(layers: T): T & { vertexStart: number } {
-  let lo = Infinity;
-  let hi = -1;
-  for (const a of [layers.field, layers.segment, layers.geodesic]) {
-    let i = 0;
-    while (i < a.length && Number.isNaN(a[i])) i++;
-    if (i === a.length) continue;
-    let j = a.length - 1;
-    while (Number.isNaN(a[j])) j--;
-    lo = Math.min(lo, i);
-    hi = Math.max(hi, j);
-  }
-  const start = hi < 0 ? 0 : lo;
-  const cut = (a: Float32Array) => (a.length === 0 ? a : a.slice(start, hi + 1));
+  const [start, end] = vertexLayerWindow([layers.field, layers.segment, layers.geodesic]);
+  const cut = (a: Float32Array) => (a.length === 0 ? a : a.slice(start, end));
   return { ...layers, field: cut(layers.field), segment: cut(layers.segment), geodesic: cut(layers.geodesic), vertexStart: start };
 }
 

@@ -232,6 +232,31 @@ export interface RunResult {
   stats: GroomStats;
   buffers: StrandBuffers;
   debug: DebugLayers;
+  /** With RunOptions.debugWindow: the first vertex of the windowed per-vertex layers (field, segment, geodesic). */
+  debugVertexStart?: number;
+}
+
+/** The debug layers with one value per clean vertex of the whole mesh (NaN off the groomed tubes). */
+export const VERTEX_LAYER_NAMES = ['field', 'segment', 'geodesic'] as const;
+
+/**
+ * The window of vertices from the first to the last that any of these layers has a value (not NaN) for, as
+ * [start, end); [0, 0) when none has one. Empty layers (not computed) are ignored.
+ */
+export function vertexLayerWindow(layers: readonly Float32Array[], from = 0, to = Infinity): [number, number] {
+  let lo = Infinity;
+  let hi = -1;
+  for (const a of layers) {
+    const end = Math.min(to, a.length);
+    let i = from;
+    while (i < end && Number.isNaN(a[i])) i++;
+    if (i >= end) continue;
+    let j = end - 1;
+    while (Number.isNaN(a[j])) j--;
+    lo = Math.min(lo, i);
+    hi = Math.max(hi, j);
+  }
+  return hi < 0 ? [0, 0] : [lo, hi + 1];
 }
 
 const strandBufferKinds = Object.fromEntries(STRAND_BUFFER_NAMES.map((n) => [n, STRAND_BUFFERS[n].kind])) as Record<keyof StrandBuffers, BufferKind>;
@@ -274,8 +299,17 @@ export function transferList(...groups: Array<StrandBuffers | DebugLayers | Reco
 }
 
 export interface RunOptions {
-  /** Copy the debug layers too (default true); the CLI and the bench's cold path can skip them. */
-  debug?: boolean;
+  /**
+   * Copy the debug layers too (default true); the CLI and the bench's cold path skip them (false); a list copies
+   * only the layers it names, the others come back empty (a worker's one-tube run: not the whole mesh's layers).
+   */
+  debug?: boolean | readonly (keyof DebugLayers)[];
+  /**
+   * Copy the per-vertex layers (VERTEX_LAYER_NAMES) only over their vertexLayerWindow, which starts at
+   * RunResult.debugVertexStart: a one-tube run then copies its tube's vertices, not the whole mesh's (a worker of
+   * a 300-tube, 690 k-vertex groom copied 50 MB of layers per tube, 22 s a groom, before lists and windows).
+   */
+  debugWindow?: boolean;
   /**
    * The strand buffers of this session's previous run(), still held (not transferred): each array the core did
    * not rewrite since (Pipeline.bufferVersion) is returned as that same object instead of a new copy, so a frizz
@@ -311,6 +345,10 @@ export class CoreSession {
   private lastCopy: { buffers: StrandBuffers; versions: Map<string, { version: number; length: number }> } | null = null;
   /** What this session last told the core's setStyleDeferred (the core starts with false). */
   private styleDeferred = false;
+  /** The tubes setActiveTubes restricted the core to ([] = all; a load makes every tube active again). */
+  private activeIds: readonly number[] = [];
+  /** Per tube id, the clean vertices it owns (vertexTube) span [first, last); read on first use after a load. */
+  private ownedRanges: { first: Int32Array; last: Int32Array } | null = null;
 
   constructor(readonly core: HairtubesCore) {
     this.pipeline = new core.Pipeline();
@@ -320,6 +358,13 @@ export class CoreSession {
   loadMesh(bytes: Uint8Array, format: MeshFormat = 'auto'): void {
     if (!(bytes instanceof Uint8Array)) throw new HairtubesError('invalid-argument', 'loadMesh: bytes must be a Uint8Array');
     checkStatus(this.live().loadMesh(bytes, format), 'loadMesh');
+    this.loaded();
+  }
+
+  /** After a successful load: the core grooms every tube again, of a new mesh. */
+  private loaded(): void {
+    this.activeIds = [];
+    this.ownedRanges = null;
   }
 
   /**
@@ -338,6 +383,7 @@ export class CoreSession {
     if (uvs.length !== 0 && uvs.length !== nverts * 2) throw new HairtubesError('invalid-argument', `loadIndexed: uvs must hold 2 floats per vertex (${nverts * 2}), got ${uvs.length}`);
     if (colors.length !== 0 && colors.length !== nverts * 3) throw new HairtubesError('invalid-argument', `loadIndexed: colors must hold 3 floats per vertex (${nverts * 3}), got ${colors.length}`);
     checkStatus(this.live().loadIndexed(positions, indices, faceSizes, uvs, colors), 'loadIndexed');
+    this.loaded();
   }
 
   /** Apply the keys present in `patch` on top of the current parameters (invalid-argument names the key). */
@@ -363,6 +409,7 @@ export class CoreSession {
       if (!Number.isInteger(id) || id < 0) throw new HairtubesError('invalid-argument', `setActiveTubes: bad tube id ${String(id)}`);
     }
     checkStatus(this.live().setActiveTubes(JSON.stringify(ids)), 'setActiveTubes');
+    this.activeIds = [...ids];
   }
 
   /** Bring the groom up to date and copy its results out. Per-tube failures are in stats, not thrown. */
@@ -379,8 +426,40 @@ export class CoreSession {
     const leaveOut = new Set(options.leaveOut?.() ?? []);
     if (deferStyle) for (const name of DEFERRED_STALE) leaveOut.add(name);  // partly stale: neither copied nor held
     const buffers = this.copyStrandBuffers(pipeline, options.reuse, leaveOut);
-    const debug = options.debug === false ? emptyDebugLayers() : copyBuffers(pipeline, debugLayerKinds);
-    return { stats, buffers, debug };
+    if (options.debug === false) return { stats, buffers, debug: emptyDebugLayers() };
+    const names = options.debug === undefined || options.debug === true ? DEBUG_LAYER_NAMES : options.debug;
+    return { stats, buffers, ...copyDebugLayers(pipeline, names, options.debugWindow === true ? this.ownedScan(pipeline) : null) };
+  }
+
+  /**
+   * Where the active tubes' per-vertex values can be: the core writes a tube's field, segment and geodesic only at
+   * the clean vertices it owns (vertexTube), so debugWindow scans from the first to the last of those, not the
+   * whole mesh (5 ms a tube of a 690 k-vertex mesh). All tubes active: the whole mesh.
+   */
+  private ownedScan(pipeline: Pipeline): [number, number] {
+    if (this.activeIds.length === 0) return [0, Infinity];
+    if (!this.ownedRanges) {
+      const owner = pipeline.buffer('vertexTube');
+      const tubes = this.tubeCount();
+      const first = new Int32Array(tubes).fill(-1);
+      const last = new Int32Array(tubes);
+      for (let v = 0; v < owner.length; v++) {
+        const id = owner[v];
+        if (id >= tubes) continue;  // owned by no tube (0xffffffff)
+        if (first[id] < 0) first[id] = v;
+        last[id] = v + 1;
+      }
+      this.ownedRanges = { first, last };
+    }
+    const { first, last } = this.ownedRanges;
+    let from = Infinity;
+    let to = 0;
+    for (const id of this.activeIds) {
+      if (id >= first.length || first[id] < 0) continue;
+      from = Math.min(from, first[id]);
+      to = Math.max(to, last[id]);
+    }
+    return from < to ? [from, to] : [0, 0];
   }
 
   private copyStrandBuffers(pipeline: Pipeline, reuse: StrandBuffers | undefined, leaveOut: ReadonlySet<string>): StrandBuffers {
@@ -487,6 +566,23 @@ function copyBuffers<T extends object>(pipeline: Pipeline, kinds: Record<keyof T
       : pipeline.buffer(name as Uint32BufferName).slice();
   }
   return out as T;
+}
+
+/** The named debug layers copied out of the heap (the rest empty), the per-vertex ones over their window if asked. */
+function copyDebugLayers(pipeline: Pipeline, names: readonly (keyof DebugLayers)[], scan: [number, number] | null): { debug: DebugLayers; debugVertexStart?: number } {
+  const debug = emptyDebugLayers() as unknown as Record<string, Float32Array | Uint32Array>;
+  const view = (name: keyof DebugLayers) => (debugLayerKinds[name] === 'f32'
+    ? pipeline.buffer(name as Float32BufferName) : pipeline.buffer(name as Uint32BufferName));
+  const wanted = new Set(names);
+  const vertexNames = VERTEX_LAYER_NAMES.filter((n) => wanted.has(n));
+  // Scanned on the heap views (no copy), within `scan`; then only the window is copied.
+  const window = scan ? vertexLayerWindow(vertexNames.map((n) => view(n) as Float32Array), scan[0], scan[1]) : null;
+  for (const name of wanted) {
+    const v = view(name);
+    const vertexLayer = window !== null && (VERTEX_LAYER_NAMES as readonly string[]).includes(name);
+    debug[name] = vertexLayer && v.length > 0 ? v.slice(window![0], window![1]) : v.slice();
+  }
+  return { debug: debug as unknown as DebugLayers, ...(window ? { debugVertexStart: window[0] } : {}) };
 }
 
 function emptyDebugLayers(): DebugLayers {
