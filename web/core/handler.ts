@@ -186,7 +186,7 @@ export class Handler {
           // Everything is cached now: this second run only copies the layers out.
           // Only this tube's layers, its vertex layers over its own window (a 300-tube groom copied the whole
           // mesh's layers for every tube: 22 s).
-          const run = s.run({ debug: TUBE_DEBUG_NAMES, debugWindow: true });
+          const run = s.run({ debug: TUBE_DEBUG_NAMES, debugWindow: true, checksum: false, leaveOut: () => STRAND_BUFFER_NAMES });
           result.debug = run.debugVertexStart !== undefined
             ? { ...pick(run.debug, TUBE_DEBUG_NAMES), vertexStart: run.debugVertexStart }
             : windowVertexLayers(pick(run.debug, TUBE_DEBUG_NAMES));
