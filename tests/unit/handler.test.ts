@@ -8,7 +8,7 @@ import { beforeAll, describe, expect, it } from 'vitest';
 import { Handler, type SessionLike, windowVertexLayers } from '../../web/core/handler';
 import { mergeTubeFields } from '../../web/viewer/debugLayers';
 import type { MainToWorker, WorkerToMain } from '../../web/core/protocol';
-import { CoreSession, type GroomParamsPatch, type HairtubesCore } from '../../web/core/session';
+import { CoreSession, type GroomParamsPatch, type HairtubesCore, type RunOptions } from '../../web/core/session';
 import { ScriptedSession, scriptedMeshBytes } from './support/scriptedSession';
 
 const here = (p: string) => fileURLToPath(new URL(p, import.meta.url));
@@ -188,7 +188,16 @@ describe('Handler on the wasm core', () => {
     const [nx, ny, nz] = loaded.mesh.meshNormals!.subarray(0, 3);
     expect(Math.hypot(nx, ny, nz)).toBeCloseTo(1, 6);
 
+    // Every run of a tube copies only that tube's layers: never the whole mesh's (O(tubes × mesh) a groom).
+    const asked: Array<RunOptions['debug']> = [];
+    const run = session.run.bind(session);
+    session.run = (options?: RunOptions) => {
+      asked.push(options?.debug);
+      return run(options);
+    };
     await handler.handle(groom(1, [1, 3, 5, 7], { hairsPerTube: 50 }));
+    expect(asked.length).toBeGreaterThanOrEqual(4);
+    for (const debug of asked) expect(debug === false || (Array.isArray(debug) && !debug.includes('meshPositions'))).toBe(true);
     const tubes = of('tube');
     expect(tubes.map((m) => m.result.tube)).toEqual([1, 3, 5, 7]);
     for (const { result } of tubes) {
