@@ -13,12 +13,16 @@ namespace hairtubes {
 
 namespace {
 
+// One face's use of an edge: `from` in the face at corner cFrom, the other end at corner cTo (faceVerts indices).
 struct HalfEdge {
   uint32_t lo, hi;      // the undirected edge
-  uint32_t from, to;    // direction in its face
+  uint32_t from;        // direction in its face: from → to(), where to() is the other end
   uint32_t face;
+  uint32_t cFrom, cTo;  // the corners at from and at to()
+  uint32_t to() const { return from == lo ? hi : lo; }
+  // cFrom breaks ties only where a face runs one edge the same way twice (identical otherwise).
   bool operator<(const HalfEdge& o) const {
-    return std::tie(lo, hi, face, from) < std::tie(o.lo, o.hi, o.face, o.from);
+    return std::tie(lo, hi, face, from, cFrom) < std::tie(o.lo, o.hi, o.face, o.from, o.cFrom);
   }
 };
 
@@ -57,9 +61,11 @@ std::vector<HalfEdge> sortedHalfEdges(const PolyMesh& m) {
   for (size_t f = 0; f < m.faceCount(); ++f) {
     const uint32_t* v = m.face(f);
     const size_t n = m.faceSize(f);
+    const uint32_t s = m.faceStart[f];
     for (size_t i = 0; i < n; ++i) {
-      const uint32_t a = v[i], b = v[(i + 1) % n];
-      h.push_back({std::min(a, b), std::max(a, b), a, b, uint32_t(f)});
+      const size_t j = i + 1 < n ? i + 1 : 0;
+      const uint32_t a = v[i], b = v[j];
+      h.push_back({std::min(a, b), std::max(a, b), a, uint32_t(f), uint32_t(s + i), uint32_t(s + j)});
     }
   }
   bucketSort(h, m.vertexCount(), [](const HalfEdge& e) { return e.lo; },
@@ -87,34 +93,30 @@ uint32_t findRoot(std::vector<uint32_t>& parent, uint32_t x) {
 }
 
 // Vertices whose incident faces split into more than one fan (faces joined across edges at the vertex):
-// a pinch, e.g. two boundary cycles through one vertex. Union-find over corners of the same vertex.
-size_t countNonManifoldVertices(const PolyMesh& m) {
-  struct Spoke { uint32_t v, w, corner; };
-  std::vector<Spoke> spokes;
-  spokes.reserve(2 * m.faceVerts.size());
-  for (size_t f = 0; f < m.faceCount(); ++f) {
-    const size_t n = m.faceSize(f), s = m.faceStart[f];
-    for (size_t i = 0; i < n; ++i) {
-      const uint32_t c = uint32_t(s + i);
-      spokes.push_back({m.faceVerts[c], m.faceVerts[s + (i + n - 1) % n], c});
-      spokes.push_back({m.faceVerts[c], m.faceVerts[s + (i + 1) % n], c});
-    }
-  }
-  bucketSort(spokes, m.vertexCount(), [](const Spoke& s) { return s.v; }, [](const Spoke& a, const Spoke& b) {
-    return std::tie(a.v, a.w, a.corner) < std::tie(b.v, b.w, b.corner);
-  });
+// a pinch, e.g. two boundary cycles through one vertex. Union-find over corners of the same vertex: the corners
+// at an edge's end, over the half-edges of that edge (the sorted runs of `h`: no second sort of spokes).
+size_t countNonManifoldVertices(const PolyMesh& m, const std::vector<HalfEdge>& h) {
   std::vector<uint32_t> parent(m.faceVerts.size());
   std::iota(parent.begin(), parent.end(), 0u);
-  for (size_t i = 1; i < spokes.size(); ++i) {
-    if (spokes[i].v == spokes[i - 1].v && spokes[i].w == spokes[i - 1].w) {
-      const uint32_t a = findRoot(parent, spokes[i - 1].corner), b = findRoot(parent, spokes[i].corner);
-      if (a != b) parent[std::max(a, b)] = std::min(a, b);
+  auto join = [&](uint32_t a, uint32_t b) {
+    a = findRoot(parent, a), b = findRoot(parent, b);
+    if (a != b) parent[std::max(a, b)] = std::min(a, b);
+  };
+  forEachEdge(h, [&](size_t i, size_t j) {
+    const HalfEdge& e = h[i];
+    const uint32_t atLo = e.from == e.lo ? e.cFrom : e.cTo, atHi = e.from == e.lo ? e.cTo : e.cFrom;
+    if (e.lo == e.hi) join(atLo, atHi);  // an edge from a vertex to itself: both corners are at it
+    for (size_t k = i + 1; k < j; ++k) {
+      const HalfEdge& g = h[k];
+      join(atLo, g.from == g.lo ? g.cFrom : g.cTo);
+      join(atHi, g.from == g.lo ? g.cTo : g.cFrom);
     }
-  }
+  });
   std::vector<uint32_t> fans(m.vertexCount(), 0);
+  size_t pinched = 0;
   for (uint32_t c = 0; c < parent.size(); ++c)
-    if (findRoot(parent, c) == c) ++fans[m.faceVerts[c]];
-  return size_t(std::count_if(fans.begin(), fans.end(), [](uint32_t k) { return k > 1; }));
+    if (findRoot(parent, c) == c && ++fans[m.faceVerts[c]] == 2) ++pinched;
+  return pinched;
 }
 
 // Boundary half-edges chained into cycles. Each walk starts at the lowest vertex with an unused boundary
@@ -124,29 +126,42 @@ std::vector<std::vector<uint32_t>> boundaryLoops(const std::vector<HalfEdge>& h,
   struct BEdge { uint32_t from, to; };
   std::vector<BEdge> edges;
   forEachEdge(h, [&](size_t i, size_t j) {
-    if (j - i == 1 && h[i].from != h[i].to) edges.push_back({h[i].from, h[i].to});
+    if (j - i == 1 && h[i].lo != h[i].hi) edges.push_back({h[i].from, h[i].to()});
   });
-  // Incidence lists per vertex (CSR), outgoing first, each sorted by the other endpoint.
-  std::vector<std::tuple<uint32_t, bool, uint32_t, uint32_t>> inc;  // (vertex, incoming?, other, edge)
-  for (uint32_t e = 0; e < edges.size(); ++e) {
-    inc.emplace_back(edges[e].from, false, edges[e].to, e);
-    inc.emplace_back(edges[e].to, true, edges[e].from, e);
-  }
-  using Inc = std::tuple<uint32_t, bool, uint32_t, uint32_t>;
-  bucketSort(inc, nv, [](const Inc& t) { return std::get<0>(t); }, [](const Inc& a, const Inc& b) { return a < b; });
+  std::vector<std::vector<uint32_t>> loops;
+  if (edges.empty()) return loops;
+  // Incidence lists per vertex (CSR by a counting pass), outgoing first, each by the other endpoint, then edge.
+  struct Inc { uint32_t incoming, other, edge; };
   std::vector<uint32_t> start(nv + 1, 0);
-  for (const auto& t : inc) ++start[std::get<0>(t) + 1];
+  for (const BEdge& e : edges) ++start[e.from + 1], ++start[e.to + 1];
   for (size_t v = 0; v < nv; ++v) start[v + 1] += start[v];
+  std::vector<Inc> inc(2 * edges.size());
+  {
+    std::vector<uint32_t> at(start.begin(), start.end() - 1);
+    for (uint32_t e = 0; e < edges.size(); ++e) {
+      inc[at[edges[e].from]++] = {0, edges[e].to, e};
+      inc[at[edges[e].to]++] = {1, edges[e].from, e};
+    }
+  }
+  auto less = [](const Inc& x, const Inc& y) {
+    return std::tie(x.incoming, x.other, x.edge) < std::tie(y.incoming, y.other, y.edge);
+  };
+  std::vector<uint32_t> boundaryVertices;  // ascending: the walks' starts
+  for (uint32_t v = 0; v < nv; ++v) {
+    if (start[v + 1] == start[v]) continue;
+    boundaryVertices.push_back(v);
+    if (start[v + 1] - start[v] > 32) std::sort(inc.data() + start[v], inc.data() + start[v + 1], less);
+    else sortRun(inc.data() + start[v], inc.data() + start[v + 1], less);
+  }
 
   std::vector<uint8_t> used(edges.size(), 0);
   std::vector<int32_t> onPath(nv, -1);
-  std::vector<std::vector<uint32_t>> loops;
   auto nextEdge = [&](uint32_t v, uint32_t& other) {
     for (uint32_t k = start[v]; k < start[v + 1]; ++k) {
-      const uint32_t e = std::get<3>(inc[k]);
+      const uint32_t e = inc[k].edge;
       if (!used[e]) {
         used[e] = 1;
-        other = std::get<2>(inc[k]);
+        other = inc[k].other;
         return true;
       }
     }
@@ -157,7 +172,7 @@ std::vector<std::vector<uint32_t>> boundaryLoops(const std::vector<HalfEdge>& h,
     loops.push_back(std::move(loop));
   };
   std::vector<uint32_t> path;
-  for (uint32_t v = 0; v < nv; ++v) {
+  for (uint32_t v : boundaryVertices) {
     uint32_t next = 0;
     while (nextEdge(v, next)) {
       path.assign(1, v);
@@ -239,7 +254,7 @@ Topology analyzeTopology(const PolyMesh& mesh) {
         !flips.join(h[i].face, h[i + 1].face, h[i].from == h[i + 1].from ? 1 : 0))
       t.orientable = false;
   });
-  t.nonManifoldVertices = countNonManifoldVertices(mesh);
+  t.nonManifoldVertices = countNonManifoldVertices(mesh, h);
   t.boundaryLoops = boundaryLoops(h, mesh.vertexCount());
   t.euler = int(mesh.vertexCount()) - int(t.edges) + int(mesh.faceCount());
   const int twiceGenus = 2 - t.euler - int(t.boundaryLoops.size());
