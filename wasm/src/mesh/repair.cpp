@@ -11,7 +11,6 @@
 #include <algorithm>
 #include <cstdio>
 #include <limits>
-#include <queue>
 #include <string>
 #include <utility>
 #include <vector>
@@ -52,23 +51,53 @@ Eigen::VectorXd graphDistance(const PolyMesh& m, const std::vector<uint32_t>& so
     }
   }
   Eigen::VectorXd d = Eigen::VectorXd::Constant(Eigen::Index(nv), std::numeric_limits<double>::infinity());
-  using Item = std::pair<double, uint32_t>;
-  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
-  for (uint32_t s : sources) {
-    d[s] = 0;
-    queue.push({0.0, s});
-  }
-  while (!queue.empty()) {
-    const auto [dist, v] = queue.top();
-    queue.pop();
-    if (dist > d[v]) continue;
+  // A binary heap of vertices with their place in it (decrease-key: each vertex in it once, no stale entries),
+  // ordered by (distance, vertex). Any order of equal distances gives the same d: a vertex's distance is the least
+  // over its neighbours of theirs plus the edge, and one popped no earlier cannot lower it.
+  std::vector<uint32_t> heap;
+  std::vector<int32_t> place(nv, -1);
+  auto before = [&](uint32_t a, uint32_t b) { return d[a] < d[b] || (d[a] == d[b] && a < b); };
+  auto up = [&](size_t i) {
+    const uint32_t x = heap[i];
+    for (; i > 0 && before(x, heap[(i - 1) / 2]); i = (i - 1) / 2) {
+      heap[i] = heap[(i - 1) / 2];
+      place[heap[i]] = int32_t(i);
+    }
+    heap[i] = x;
+    place[x] = int32_t(i);
+  };
+  auto down = [&](size_t i) {
+    const uint32_t x = heap[i];
+    for (size_t c; (c = 2 * i + 1) < heap.size(); i = c) {
+      if (c + 1 < heap.size() && before(heap[c + 1], heap[c])) ++c;
+      if (!before(heap[c], x)) break;
+      heap[i] = heap[c];
+      place[heap[i]] = int32_t(i);
+    }
+    heap[i] = x;
+    place[x] = int32_t(i);
+  };
+  auto lower = [&](uint32_t v, double dist) {
+    d[v] = dist;
+    if (place[v] < 0) {
+      place[v] = int32_t(heap.size());
+      heap.push_back(v);
+    }
+    up(size_t(place[v]));
+  };
+  for (uint32_t s : sources) lower(s, 0.0);
+  while (!heap.empty()) {
+    const uint32_t v = heap.front();
+    place[v] = -2;  // done
+    heap.front() = heap.back();
+    heap.pop_back();
+    if (!heap.empty()) down(0);
+    const double dist = d[v];
     for (uint32_t k = start[v]; k < start[v + 1]; ++k) {
       const uint32_t w = adj[k];
+      if (place[w] == -2) continue;
       const double nd = dist + (m.positions[w] - m.positions[v]).norm();
-      if (nd < d[w]) {
-        d[w] = nd;
-        queue.push({nd, w});
-      }
+      if (nd < d[w]) lower(w, nd);
     }
   }
   return d;
