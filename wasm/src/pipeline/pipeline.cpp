@@ -18,6 +18,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <limits>
 #include <new>
 
@@ -44,20 +45,34 @@ int styleStream(int tubeId, size_t k) {
   return k == 0 ? tubeId : int((uint32_t(tubeId) * 2654435761u ^ uint32_t(k)) & 0x7fffffffu);
 }
 
-uint64_t fnv1a64(const void* data, size_t bytes, uint64_t h = 0xcbf29ce484222325ull) {
+// 64-bit words mixed one at a time (multiply, rotate, multiply; a splitmix64 finish): a cache key, never stored, so
+// only its spread matters. A byte-at-a-time FNV-1a was 4 % of a load (9 MB on the benchmark groom).
+uint64_t hashWords(const void* data, size_t bytes, uint64_t h) {
   const auto* p = static_cast<const unsigned char*>(data);
-  for (size_t i = 0; i < bytes; ++i) {
-    h ^= p[i];
-    h *= 0x100000001b3ull;
+  auto mix = [&h](uint64_t w) {
+    w *= 0x87C37B91114253D5ull;
+    w = (w << 31) | (w >> 33);
+    h ^= w * 0x4CF5AD432745937Full;
+    h = ((h << 27) | (h >> 37)) * 5 + 0x52DCE729;
+  };
+  size_t i = 0;
+  for (; i + 8 <= bytes; i += 8) {
+    uint64_t w;
+    std::memcpy(&w, p + i, 8);
+    mix(w);
   }
+  uint64_t tail = 0;
+  if (bytes > i) std::memcpy(&tail, p + i, bytes - i);  // (p may be null when bytes is 0)
+  mix(tail ^ (uint64_t(bytes) << 56));
+  h ^= h >> 30, h *= 0xBF58476D1CE4E5B9ull, h ^= h >> 27, h *= 0x94D049BB133111EBull, h ^= h >> 31;
   return h;
 }
 
 // Not inlined: called per tube, it is optimized after the first few in wasm (chunked.h).
 [[gnu::noinline]] uint64_t geometryHash(const PolyMesh& m) {
-  uint64_t h = fnv1a64(m.positions.data(), m.positions.size() * sizeof(Vec3));
-  h = fnv1a64(m.faceStart.data(), m.faceStart.size() * sizeof(uint32_t), h);
-  return fnv1a64(m.faceVerts.data(), m.faceVerts.size() * sizeof(uint32_t), h);
+  uint64_t h = hashWords(m.positions.data(), m.positions.size() * sizeof(Vec3), 0xcbf29ce484222325ull);
+  h = hashWords(m.faceStart.data(), m.faceStart.size() * sizeof(uint32_t), h);
+  return hashWords(m.faceVerts.data(), m.faceVerts.size() * sizeof(uint32_t), h);
 }
 
 // Stage cache keys, from the parameter table (params.h): a stage's key holds the values of its parameters (their
