@@ -4,7 +4,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
+#include <numeric>
+#include <random>
 #include <set>
+#include <string>
+#include <tuple>
 
 #include "hairtubes/mesh.h"
 #include "hairtubes/pipeline.h"
@@ -239,4 +244,139 @@ TEST(Topology, ANonOrientableTubeIsRefusedAsSuchAndTheOthersGroom) {
   EXPECT_NE(stats.find("\"status\":\"unsupported-topology\""), std::string::npos) << stats;
   EXPECT_NE(stats.find("tube 0: not an orientable surface (a Möbius strip or a Klein bottle)"), std::string::npos) << stats;
   EXPECT_NE(stats.find("\"groomed\":1"), std::string::npos) << stats;
+}
+
+namespace {
+
+// analyzeTopology by brute force, for comparison: edges in a std::map, a vertex's fans by joining its corners
+// pairwise (two corners at v are in one fan when they share a neighbour w, directly or through others), and the
+// boundary walk of topology.cpp's rule with std::map incidence lists.
+Topology referenceTopology(const PolyMesh& m) {
+  Topology t;
+  std::map<std::pair<uint32_t, uint32_t>, std::vector<std::pair<uint32_t, uint32_t>>> edges;  // → (from, face)
+  for (uint32_t f = 0; f < m.faceCount(); ++f)
+    for (size_t i = 0; i < m.faceSize(f); ++i) {
+      const uint32_t a = m.face(f)[i], b = m.face(f)[(i + 1) % m.faceSize(f)];
+      edges[{std::min(a, b), std::max(a, b)}].push_back({a, f});
+    }
+  t.edges = edges.size();
+  for (auto& [key, uses] : edges) {
+    std::sort(uses.begin(), uses.end(), [](auto x, auto y) { return std::tie(x.second, x.first) < std::tie(y.second, y.first); });
+    if (uses.size() > 2) ++t.nonManifoldEdges;
+    if (uses.size() == 2 && uses[0].first == uses[1].first) ++t.inconsistentOrientation;
+  }
+  // Fans: corners of v, each with its two neighbours; join corners sharing a neighbour until nothing changes.
+  std::map<uint32_t, std::vector<std::pair<uint32_t, uint32_t>>> around;  // v → (prev, next) per corner
+  for (size_t f = 0; f < m.faceCount(); ++f) {
+    const size_t n = m.faceSize(f);
+    for (size_t i = 0; i < n; ++i)
+      around[m.face(f)[i]].push_back({m.face(f)[(i + n - 1) % n], m.face(f)[(i + 1) % n]});
+  }
+  for (const auto& [v, corners] : around) {
+    std::vector<size_t> fan(corners.size());
+    std::iota(fan.begin(), fan.end(), size_t(0));
+    for (bool changed = true; changed;) {
+      changed = false;
+      for (size_t a = 0; a < corners.size(); ++a)
+        for (size_t b = 0; b < corners.size(); ++b) {
+          const auto [pa, na] = corners[a];
+          const auto [pb, nb] = corners[b];
+          const bool share = pa == pb || pa == nb || na == pb || na == nb;
+          if (share && fan[a] != fan[b]) fan[a] = fan[b] = std::min(fan[a], fan[b]), changed = true;
+        }
+    }
+    if (std::set<size_t>(fan.begin(), fan.end()).size() > 1) ++t.nonManifoldVertices;
+  }
+  // Boundary: edges of one face (not from a vertex to itself), numbered in edge order; per vertex its outgoing
+  // then incoming edges, each by the other end, then number.
+  std::vector<std::pair<uint32_t, uint32_t>> boundary;
+  for (const auto& [key, uses] : edges)
+    if (uses.size() == 1 && key.first != key.second)
+      boundary.push_back({uses[0].first, uses[0].first == key.first ? key.second : key.first});
+  std::map<uint32_t, std::set<std::tuple<bool, uint32_t, uint32_t>>> inc;
+  for (uint32_t e = 0; e < boundary.size(); ++e) {
+    inc[boundary[e].first].insert({false, boundary[e].second, e});
+    inc[boundary[e].second].insert({true, boundary[e].first, e});
+  }
+  std::vector<bool> used(boundary.size(), false);
+  auto nextEdge = [&](uint32_t v, uint32_t& other) {
+    for (const auto& [incoming, w, e] : inc[v])
+      if (!used[e]) return used[e] = true, other = w, true;
+    return false;
+  };
+  for (const auto& entry : std::map<uint32_t, std::set<std::tuple<bool, uint32_t, uint32_t>>>(inc)) {
+    const uint32_t v = entry.first;
+    uint32_t next = 0;
+    while (nextEdge(v, next)) {
+      std::vector<uint32_t> path{v};
+      while (true) {
+        const auto at = std::find(path.begin(), path.end(), next);
+        if (at != path.end()) {
+          std::vector<uint32_t> loop(at, path.end());
+          std::rotate(loop.begin(), std::min_element(loop.begin(), loop.end()), loop.end());
+          t.boundaryLoops.push_back(loop);
+          path.erase(at + 1, path.end());
+          if (path.size() == 1) break;
+        } else {
+          path.push_back(next);
+        }
+        if (!nextEdge(path.back(), next)) {
+          t.boundaryLoops.push_back(path);
+          break;
+        }
+      }
+    }
+  }
+  std::sort(t.boundaryLoops.begin(), t.boundaryLoops.end());
+  return t;
+}
+
+void expectSameTopology(const PolyMesh& m, const std::string& what) {
+  const Topology got = analyzeTopology(m), want = referenceTopology(m);
+  EXPECT_EQ(got.edges, want.edges) << what;
+  EXPECT_EQ(got.nonManifoldEdges, want.nonManifoldEdges) << what;
+  EXPECT_EQ(got.nonManifoldVertices, want.nonManifoldVertices) << what;
+  EXPECT_EQ(got.inconsistentOrientation, want.inconsistentOrientation) << what;
+  EXPECT_EQ(got.boundaryLoops, want.boundaryLoops) << what;
+}
+
+}  // namespace
+
+// The flat half-edge pass (counting sort, runs per edge, one CSR for the boundary) against the brute force above,
+// on meshes that hit every case: random faces over few vertices (non-manifold edges, pinched and repeated
+// vertices, faces run both ways, edges from a vertex to itself), tubes with holes, a pinch, and a fork.
+TEST(Topology, MatchesABruteForceReferenceOnRandomAndIrregularMeshes) {
+  std::mt19937 rng(11);
+  int nonManifold = 0, pinched = 0, inconsistent = 0, multiLoop = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    PolyMesh m;
+    const uint32_t nv = 4 + rng() % 20;
+    for (uint32_t v = 0; v < nv; ++v) m.positions.emplace_back(double(v), double(v * v % 7), 0.0);
+    const int faces = 1 + int(rng() % 30);
+    for (int f = 0; f < faces; ++f) {
+      std::vector<uint32_t> face(3 + rng() % 3);
+      for (uint32_t& v : face) v = rng() % nv;
+      if (trial % 3 == 0) {  // mostly distinct corners, as cleaning leaves them
+        std::sort(face.begin(), face.end());
+        face.erase(std::unique(face.begin(), face.end()), face.end());
+        if (face.size() < 3) continue;
+        std::shuffle(face.begin(), face.end(), rng);
+      }
+      m.addFace(face);
+    }
+    if (m.faceCount() == 0) continue;
+    expectSameTopology(m, "random mesh " + std::to_string(trial));
+    const Topology t = referenceTopology(m);
+    nonManifold += t.nonManifoldEdges > 0, pinched += t.nonManifoldVertices > 0;
+    inconsistent += t.inconsistentOrientation > 0, multiLoop += t.boundaryLoops.size() > 1;
+  }
+  // The random meshes did reach each case.
+  EXPECT_GT(nonManifold, 50);
+  EXPECT_GT(pinched, 50);
+  EXPECT_GT(inconsistent, 50);
+  EXPECT_GT(multiLoop, 50);
+  expectSameTopology(tubegen::makeHoledTube(1, false), "holed tube");
+  expectSameTopology(tubegen::makeHoledTube(2, true), "holed tube, irregular");
+  expectSameTopology(tubegen::makeBranching(12, 30), "fork");
+  expectSameTopology(cube(), "cube");
 }
