@@ -112,6 +112,23 @@ StrandSet buildStrands(const PolyMesh& mesh, const RingSet& rings, const StrandP
 void buildStrandsInto(StrandSet& out, const PolyMesh& mesh, const RingSet& rings, const StrandParams& params,
                       int tubeId);
 
+// One sub-tube's strands of a fractured tube (fracture.h), written straight into strands [base, base +
+// hairsPerTube) of `out` — the values buildStrandsInto gives for these rings alone, without building them apart
+// and copying them. `out` is sized by the caller (resizeStrandSet, the same points per strand); `inner` must be
+// innerCoordinates(hairsPerTube − min(hairsPerTube, n), …) of these params. Its axis and axisRadius are left
+// alone (a fractured tube's are its parent's); the sub-tube's ring strands and axis go to `piece`, and the per-
+// strand blend (r, θ, source; not piece) into out.blend's arrays when they hold out.strands entries.
+// described: the strands are blends (false for cards: `piece` then holds nothing). False, with `out` partly
+// written, when the rings are inconsistent or the strands do not fit; std::bad_alloc propagates.
+struct StrandSlice {
+  size_t base = 0;
+  const std::vector<std::pair<double, double>>* inner = nullptr;
+  StrandBlend::Piece* piece = nullptr;
+  bool described = false;
+};
+bool buildStrandSlice(StrandSet& out, const PolyMesh& mesh, const RingSet& rings, const StrandParams& params,
+                      int tubeId, StrandSlice& slice);
+
 // The inner-strand cross-section coordinates alone (deterministic for seed and tube), for tests.
 std::vector<std::pair<double, double>> innerCoordinates(int count, const Ramp& density, double jitter,
                                                         uint64_t seed, int tubeId);

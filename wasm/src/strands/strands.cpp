@@ -243,8 +243,10 @@ void clearKeepingCapacity(StrandSet& out) {
   out.blend = StrandBlend{};
 }
 
-void buildStrandsImpl(StrandSet& out, const PolyMesh& mesh, const RingSet& ringSet, const StrandParams& params,
-                      int tubeId) {
+// slice null: the whole set, sized here. Else one sub-tube's strands into [slice->base, +S) of `out`
+// (buildStrandSlice); false when they do not fit.
+bool buildStrandsImpl(StrandSet& out, const PolyMesh& mesh, const RingSet& ringSet, const StrandParams& params,
+                      int tubeId, StrandSlice* slice) {
   // The arrays are resized, not cleared, below: a restyle of the same size then neither zero-fills nor
   // page-faults them again.
   const std::vector<Ring>& rings = ringSet.rings;
@@ -253,8 +255,9 @@ void buildStrandsImpl(StrandSet& out, const PolyMesh& mesh, const RingSet& ringS
   bool valid = N > 0 && n > 0 && params.hairsPerTube > 0;
   for (const Ring& ring : rings) valid = valid && int(ring.points.size()) == n;  // rings.cpp guarantees it
   if (!valid) {
+    if (slice) return false;
     clearKeepingCapacity(out);
-    return;
+    return true;
   }
 
   const int S = params.hairsPerTube;
@@ -336,10 +339,19 @@ void buildStrandsImpl(StrandSet& out, const PolyMesh& mesh, const RingSet& ringS
   meanAttr.uv /= double(n);
   meanAttr.color /= double(n);
 
-  const std::vector<std::pair<double, double>> inner =
-      innerCoordinates(innerCount, params.density, params.jitter, params.seed, tubeId);
+  std::vector<std::pair<double, double>> ownInner;
+  if (!slice) ownInner = innerCoordinates(innerCount, params.density, params.jitter, params.seed, tubeId);
+  const std::vector<std::pair<double, double>>& inner = slice ? *slice->inner : ownInner;
 
-  resizeStrandSet(out, S, P);
+  // Strand s of this build is strand o0 + s of `out`.
+  const size_t o0 = slice ? slice->base : 0;
+  if (slice) {
+    if (out.pointsPerStrand != P || o0 + size_t(S) > size_t(out.strands) || !slice->piece ||
+        int(inner.size()) != innerCount)
+      return false;
+  } else {
+    resizeStrandSet(out, S, P);
+  }
 
   std::vector<double> cw(size_t(std::max(0, U - 1)) * 4);
   for (int q = 1; q < U; ++q) catmullRomWeights(double(q) / U, &cw[size_t(q - 1) * 4]);
@@ -352,7 +364,9 @@ void buildStrandsImpl(StrandSet& out, const PolyMesh& mesh, const RingSet& ringS
     for (int j = 0; j < n; ++j) sum += (outer[size_t(j) * N + k] - centroid[size_t(k)]).norm();
     ringRadius[size_t(k)] = sum / n;
   }
-  upsampleMedialAxis(centroid, ringRadius, U, out.axis, out.axisRadius, periodic);
+  std::vector<float> sliceAxisRadius;  // a sub-tube's axis is its piece's (the set's axis is the parent's)
+  if (slice) upsampleMedialAxis(centroid, ringRadius, U, slice->piece->axis, sliceAxisRadius, periodic);
+  else upsampleMedialAxis(centroid, ringRadius, U, out.axis, out.axisRadius, periodic);
   const uint32_t periodicFlag = periodic ? uint32_t(kStrandPeriodic) : 0u;
 
   // Outer strands and centroids as coordinate lanes (x of every point, then y, then z), so the per-point loops
@@ -386,18 +400,22 @@ void buildStrandsImpl(StrandSet& out, const PolyMesh& mesh, const RingSet& ringS
     }
   };
   // The blend (StrandBlend): ring strands upsampled like the strands below, without projection.
+  // A slice writes its per-strand blend only when the caller sized the set's blend arrays.
   StrandBlend& blend = out.blend;
-  const bool describe = !cardArcs;
-  if (describe) {
-    blend.pieces.resize(1);
-    StrandBlend::Piece& piece = blend.pieces[0];
+  const bool describe = !cardArcs && (!slice || blend.source.size() == size_t(out.strands));
+  if (slice) slice->described = !cardArcs;
+  if (!cardArcs) {
+    if (!slice) blend.pieces.resize(1);
+    StrandBlend::Piece& piece = slice ? *slice->piece : blend.pieces[0];
     piece.ringSamples = n;
     piece.ringStrands.resize(size_t(n) * size_t(P) * 3);
-    piece.axis = out.axis;
-    blend.r.resize(size_t(S));
-    blend.theta.resize(size_t(S));
-    blend.source.resize(size_t(S));
-    blend.piece.assign(size_t(S), 0u);
+    if (!slice) {
+      piece.axis = out.axis;
+      blend.r.resize(size_t(S));
+      blend.theta.resize(size_t(S));
+      blend.source.resize(size_t(S));
+      blend.piece.assign(size_t(S), 0u);
+    }
     for (int j = 0; j < n; ++j) {
       const double* o = &outerLanes[size_t(j) * 3 * N];
       const double* lanes = o;  // U = 1: the ring points are the strand's points
@@ -411,24 +429,25 @@ void buildStrandsImpl(StrandSet& out, const PolyMesh& mesh, const RingSet& ringS
     }
   }
   for (int s = 0; s < S; ++s) {
+    const size_t so = o0 + size_t(s);
     const bool isOuter = s < outerCount;
     int j = 0;
     if (isOuter) {
       j = int((int64_t(s) * n) / outerCount);
       const double* o = &outerLanes[size_t(j) * 3 * N];
       std::copy(o, o + 3 * size_t(N), rx);
-      out.r[size_t(s)] = 1.0f;
-      out.theta[size_t(s)] = thetaToFloat(kTwoPi * j / n);
-      out.flags[size_t(s)] = kStrandOuter | periodicFlag;
+      out.r[so] = 1.0f;
+      out.theta[so] = thetaToFloat(kTwoPi * j / n);
+      out.flags[so] = kStrandOuter | periodicFlag;
       if (describe) {
-        blend.r[size_t(s)] = 1.0f;
-        blend.theta[size_t(s)] = out.theta[size_t(s)];
-        blend.source[size_t(s)] = projectInserted ? StrandBlend::kOwnPoints : int32_t(j);
+        blend.r[so] = 1.0f;
+        blend.theta[so] = out.theta[so];
+        blend.source[so] = projectInserted ? StrandBlend::kOwnPoints : int32_t(j);
       }
       const RootAttribute& ra = rootAttr[size_t(j)];
-      out.rootUV[size_t(s) * 2] = float(ra.uv.x());
-      out.rootUV[size_t(s) * 2 + 1] = float(ra.uv.y());
-      for (int c = 0; c < 3; ++c) out.color[size_t(s) * 3 + c] = float(ra.color[c]);
+      out.rootUV[so * 2] = float(ra.uv.x());
+      out.rootUV[so * 2 + 1] = float(ra.uv.y());
+      for (int c = 0; c < 3; ++c) out.color[so * 3 + size_t(c)] = float(ra.color[c]);
     } else {
       const double r = inner[size_t(s - outerCount)].first, theta = inner[size_t(s - outerCount)].second;
       // Parametric angle (§7), linear between samples j0 and j1.
@@ -448,21 +467,21 @@ void buildStrandsImpl(StrandSet& out, const PolyMesh& mesh, const RingSet& ringS
         const double* o1 = &outerLanes[size_t(j1) * 3 * N];
         for (int k = 0; k < 3 * N; ++k) rx[k] = cx[k] + r * ((g * o0[k] + f * o1[k]) - cx[k]);
       }
-      out.r[size_t(s)] = float(r);
-      out.theta[size_t(s)] = thetaToFloat(theta);
-      out.flags[size_t(s)] = periodicFlag;
+      out.r[so] = float(r);
+      out.theta[so] = thetaToFloat(theta);
+      out.flags[so] = periodicFlag;
       if (describe) {
-        blend.r[size_t(s)] = out.r[size_t(s)];
-        blend.theta[size_t(s)] = out.theta[size_t(s)];
-        blend.source[size_t(s)] = StrandBlend::kBlended;
+        blend.r[so] = out.r[so];
+        blend.theta[so] = out.theta[so];
+        blend.source[so] = StrandBlend::kBlended;
       }
       // Attributes as positions: interpolate at θ, then toward the ring-0 mean by r.
       const RootAttribute &a0 = rootAttr[size_t(j0)], &a1 = rootAttr[size_t(j1)];
       const Vec2 uv = meanAttr.uv + r * (((1 - f) * a0.uv + f * a1.uv) - meanAttr.uv);
       const Vec3 col = meanAttr.color + r * (((1 - f) * a0.color + f * a1.color) - meanAttr.color);
-      out.rootUV[size_t(s) * 2] = float(uv.x());
-      out.rootUV[size_t(s) * 2 + 1] = float(uv.y());
-      for (int c = 0; c < 3; ++c) out.color[size_t(s) * 3 + c] = float(col[c]);
+      out.rootUV[so * 2] = float(uv.x());
+      out.rootUV[so * 2 + 1] = float(uv.y());
+      for (int c = 0; c < 3; ++c) out.color[so * 3 + size_t(c)] = float(col[c]);
     }
 
     // Upsample: ring points kept exactly, U−1 uniform Catmull–Rom points between (ends mirrored).
@@ -492,9 +511,9 @@ void buildStrandsImpl(StrandSet& out, const PolyMesh& mesh, const RingSet& ringS
     }
     const double total = cum[size_t(P) - 1] + closing;
     const double invTotal = total > 0 ? 1.0 / total : 0.0;
-    float* pos = &out.positions[size_t(s) * P * 3];
-    float* tt = &out.t[size_t(s) * P];
-    float* wd = &out.width[size_t(s) * P];
+    float* pos = &out.positions[so * size_t(P) * 3];
+    float* tt = &out.t[so * size_t(P)];
+    float* wd = &out.width[so * size_t(P)];
     for (int i = 0; i < P; ++i) {
       pos[3 * i] = float(px[i]);
       pos[3 * i + 1] = float(py[i]);
@@ -517,16 +536,22 @@ void buildStrandsImpl(StrandSet& out, const PolyMesh& mesh, const RingSet& ringS
       taper.evalScaled(tt, size_t(P), params.rootWidth, wd);
     }
   }
+  return true;
 }
 }  // namespace
 
 void buildStrandsInto(StrandSet& out, const PolyMesh& mesh, const RingSet& ringSet, const StrandParams& params,
                       int tubeId) {
   try {
-    buildStrandsImpl(out, mesh, ringSet, params, tubeId);
+    buildStrandsImpl(out, mesh, ringSet, params, tubeId, nullptr);
   } catch (...) {  // only std::bad_alloc can get here (an absurd hairsPerTube): no strands, no throw
     out = StrandSet{};
   }
+}
+
+bool buildStrandSlice(StrandSet& out, const PolyMesh& mesh, const RingSet& ringSet, const StrandParams& params,
+                      int tubeId, StrandSlice& slice) {
+  return buildStrandsImpl(out, mesh, ringSet, params, tubeId, &slice);  // bad_alloc: the caller's
 }
 
 StrandSet buildStrands(const PolyMesh& mesh, const RingSet& ringSet, const StrandParams& params, int tubeId) {

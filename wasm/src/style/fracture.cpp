@@ -527,6 +527,36 @@ Vec2 subStrandPattern(const SubTube& sub, int s, int share, const std::vector<st
   return qc + r * (((1 - f) * rp[size_t(j0)] + f * rp[size_t(j1)]) - qc);
 }
 
+// innerRootAttribute with the outer strands' mean computed once per tube (the same sums, so the same values).
+class ParentAttributes {
+ public:
+  explicit ParentAttributes(const std::vector<RootAttribute>& outer) : outer_(outer) {
+    mean_.uv.setZero();
+    mean_.color.setZero();
+    for (const RootAttribute& o : outer) {
+      mean_.uv += o.uv;
+      mean_.color += o.color;
+    }
+    if (!outer.empty()) {
+      mean_.uv /= double(outer.size());
+      mean_.color /= double(outer.size());
+    }
+  }
+  RootAttribute at(double r, double theta) const {
+    RootAttribute a;
+    const int n = int(outer_.size());
+    if (n == 0) return a;
+    const auto [j0, j1, f] = ringPosition(theta, n);
+    a.uv = mean_.uv + r * (((1 - f) * outer_[size_t(j0)].uv + f * outer_[size_t(j1)].uv) - mean_.uv);
+    a.color = mean_.color + r * (((1 - f) * outer_[size_t(j0)].color + f * outer_[size_t(j1)].color) - mean_.color);
+    return a;
+  }
+
+ private:
+  const std::vector<RootAttribute>& outer_;
+  RootAttribute mean_;
+};
+
 void buildFracturedImpl(StrandSet& out, const PolyMesh& mesh, const RingSet& rings, const StrandParams& sp,
                         const FractureParams& params, int tubeId, std::vector<SubTube>* subTubesOut) {
   const int n = rings.rings.empty() ? 0 : int(rings.rings[0].points.size());
@@ -550,49 +580,45 @@ void buildFracturedImpl(StrandSet& out, const PolyMesh& mesh, const RingSet& rin
 
   resizeStrandSet(out, sp.hairsPerTube, P);
   parentAxis(rings, sp.upsample, out.axis, out.axisRadius);
-  StrandSet sub;
+  // Every cell's strands are written in place (buildStrandSlice), blend arrays included; when a cell's strands
+  // are not blends the tube is described by its points (no blend at all).
+  StrandBlend& blend = out.blend;
+  blend.r.resize(size_t(sp.hairsPerTube));
+  blend.theta.resize(size_t(sp.hairsPerTube));
+  blend.source.resize(size_t(sp.hairsPerTube));
+  blend.piece.resize(size_t(sp.hairsPerTube));
+  const ParentAttributes attr(parentAttr);
   size_t base = 0;  // first strand of the current sub-tube in `out`
-  bool blendable = true;
   for (size_t c = 0; c < subs.size(); ++c) {
     if (share[c] <= 0) continue;
     StrandParams csp = sp;
     csp.hairsPerTube = share[c];
     csp.project = false;  // sub-tube walls are not on the mesh
     csp.seed = mixSeed(sp.seed ^ kCellHairStream, uint64_t(subs[c].cell));
-    buildStrandsInto(sub, mesh, subs[c].rings, csp, tubeId);
-    if (sub.strands != share[c] || sub.pointsPerStrand != P) {  // cannot happen with consistent rings
-      out = StrandSet{};
-      return;
-    }
-    const size_t S = size_t(sub.strands);
-    // The strands are blends in their sub-tube: its blend is a piece of the tube's (expansion.h).
-    StrandBlend& blend = out.blend;
-    if (blendable) {
-      if (sub.blend.pieces.size() == 1 && sub.blend.source.size() == S) {
-        if (blend.pieces.empty()) {
-          blend.r.assign(size_t(sp.hairsPerTube), 0.0f);
-          blend.theta.assign(size_t(sp.hairsPerTube), 0.0f);
-          blend.source.assign(size_t(sp.hairsPerTube), StrandBlend::kOwnPoints);
-          blend.piece.assign(size_t(sp.hairsPerTube), 0u);
-        }
-        const uint32_t piece = uint32_t(blend.pieces.size());
-        blend.pieces.push_back(std::move(sub.blend.pieces[0]));
-        std::copy(sub.blend.r.begin(), sub.blend.r.end(), blend.r.begin() + ptrdiff_t(base));
-        std::copy(sub.blend.theta.begin(), sub.blend.theta.end(), blend.theta.begin() + ptrdiff_t(base));
-        std::copy(sub.blend.source.begin(), sub.blend.source.end(), blend.source.begin() + ptrdiff_t(base));
-        std::fill(blend.piece.begin() + ptrdiff_t(base), blend.piece.begin() + ptrdiff_t(base + S), piece);
-      } else {
-        blend = StrandBlend{};  // a cell whose strands are not blends: the tube is described by its points
-        blendable = false;
-      }
-    }
-    std::copy(sub.positions.begin(), sub.positions.end(), out.positions.begin() + base * P * 3);
-    std::copy(sub.t.begin(), sub.t.end(), out.t.begin() + base * P);
-    std::copy(sub.width.begin(), sub.width.end(), out.width.begin() + base * P);
-
     const int innerCount = share[c] - std::min(share[c], n);
     const std::vector<std::pair<double, double>> inner =
         innerCoordinates(innerCount, csp.density, csp.jitter, csp.seed, tubeId);
+    StrandSlice slice;
+    slice.base = base;
+    slice.inner = &inner;
+    StrandBlend::Piece piece;
+    slice.piece = &piece;
+    if (!buildStrandSlice(out, mesh, subs[c].rings, csp, tubeId, slice)) {  // cannot happen with consistent rings
+      out = StrandSet{};
+      return;
+    }
+    const size_t S = size_t(share[c]);
+    // The strands are blends in their sub-tube: its blend is a piece of the tube's (expansion.h).
+    if (!blend.source.empty()) {
+      if (slice.described) {
+        const uint32_t index = uint32_t(blend.pieces.size());
+        blend.pieces.push_back(std::move(piece));
+        std::fill(blend.piece.begin() + ptrdiff_t(base), blend.piece.begin() + ptrdiff_t(base + S), index);
+      } else {
+        blend = StrandBlend{};
+      }
+    }
+
     Vec2 qc = Vec2::Zero();
     for (const Vec2& q : subs[c].rootPattern) qc += q;
     qc /= double(subs[c].rootPattern.size());
@@ -603,9 +629,9 @@ void buildFracturedImpl(StrandSet& out, const PolyMesh& mesh, const RingSet& rin
       r = std::min(1.0, r);
       out.r[o] = float(r);
       out.theta[o] = thetaToFloat(theta);
-      out.flags[o] = sub.flags[s] | kStrandSubTube;
+      out.flags[o] |= kStrandSubTube;
       out.clump[o] = uint32_t(subs[c].cell);
-      const RootAttribute a = innerRootAttribute(parentAttr, r, theta);
+      const RootAttribute a = attr.at(r, theta);
       out.rootUV[o * 2] = float(a.uv.x());
       out.rootUV[o * 2 + 1] = float(a.uv.y());
       for (int d = 0; d < 3; ++d) out.color[o * 3 + size_t(d)] = float(a.color[d]);
