@@ -128,6 +128,15 @@ void RampEvaluator::evalScaled(const float* t, size_t n, double scale, float* ou
   }
   // eval's three cases as selects (NaN fails x > x0, as in eval), so the loop vectorises.
   const double x0 = x_[0], x1 = x_[1], y0 = y_[0], y1 = y_[1], h = x1 - x0, dy = y1 - y0;
+  if (h == 1) {  // keys at 0 and 1 (the default taper): dividing by 1 is exact, so it is left out
+    for (size_t i = 0; i < n; ++i) {
+      const double x = t[i];
+      const double inside = y0 + dy * (x - x0);
+      const double y = !(x > x0) ? y0 : (x >= x1 ? y1 : inside);
+      out[i] = float(scale * y);
+    }
+    return;
+  }
   for (size_t i = 0; i < n; ++i) {
     const double x = t[i];
     const double inside = y0 + dy * ((x - x0) / h);

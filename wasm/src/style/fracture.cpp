@@ -38,11 +38,16 @@ struct WedgePoint {
 // The regular n-gon of pattern space with its vertex table (built once per use, not per point).
 class NGon {
  public:
-  explicit NGon(int n) : n_(std::max(n, 0)), e_(size_t(n_)) {
+  explicit NGon(int n) : n_(std::max(n, 0)), e_(size_t(n_)), d_(size_t(n_)) {
     for (int j = 0; j < n_; ++j) {
       double s, c;
       det::sincos(det::kTwoPi * double(j) / double(n_), s, c);
       e_[size_t(j)] = Vec2(c, s);
+    }
+    positiveWedges_ = n_ >= 3;
+    for (int j = 0; j < n_; ++j) {
+      d_[size_t(j)] = cross2(e_[size_t(j)], vertex(j + 1));
+      positiveWedges_ = positiveWedges_ && d_[size_t(j)] > 0 && d_[size_t(j)] <= 1;
     }
   }
   int n() const { return n_; }
@@ -63,6 +68,22 @@ class NGon {
   // The wedge holding q: the first j whose coordinates are both ≥ 0; when rounding leaves none (q on a ray),
   // the least negative one, clamped. The origin is wedge 0 with α = β = 0.
   WedgePoint wedgeOf(const Vec2& q) const {
+    // First the wedges whose coordinates can both be ≥ 0: with 0 < d ≤ 1 a cross product below −1e-300 divides
+    // to a negative coordinate for sure, so a wedge is skipped before its divisions (one strand tries ~n/2).
+    // The coordinates of a wedge tried are computed as below, so the wedge found is the same.
+    if (positiveWedges_) {
+      for (int j = 0; j < n_; ++j) {
+        const Vec2& a = e_[size_t(j)];
+        const Vec2& b = e_[size_t(j + 1 == n_ ? 0 : j + 1)];
+        const double cb = cross2(q, b);
+        if (cb < -1e-300) continue;
+        const double ca = cross2(a, q);
+        if (ca < -1e-300) continue;
+        const double d = d_[size_t(j)];
+        const double alpha = cb / d, beta = ca / d;
+        if (std::min(alpha, beta) >= 0) return WedgePoint{j, alpha, beta};
+      }
+    }
     WedgePoint best;
     double bestMin = -HUGE_VAL;
     for (int j = 0; j < n_; ++j) {
@@ -106,6 +127,8 @@ class NGon {
  private:
   int n_;
   std::vector<Vec2> e_;
+  std::vector<double> d_;  // cross2(e_j, e_{j+1}), the wedge's determinant
+  bool positiveWedges_ = false;
 };
 
 double polygonArea(const std::vector<Vec2>& poly) {
