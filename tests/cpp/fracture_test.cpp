@@ -736,6 +736,101 @@ TEST(FractureStrands, Deterministic) {
   EXPECT_TRUE(sameStrands(a, c));
 }
 
+// The building block the fractured path writes every cell with: a sub-tube's strands in place, at an offset of a
+// bigger set, are byte for byte buildStrands of those rings alone, and the strands around them are not touched.
+TEST(FractureStrands, SliceIsTheSubTubeBuiltAlone) {
+  const TestTube t = realTube(0.5, 1.0, 0.5);
+  const CellPattern cp = makeCellPattern(t.rings, fracture(4, 3), 0);
+  FractureParams fp = fracture(4, 3);
+  fp.separation = 0.4;
+  fp.taper = 0.5;
+  const std::vector<SubTube> subs = buildSubTubes(t.rings, cp, fp);
+  ASSERT_EQ(subs.size(), 4u);
+  for (int upsample : {1, 3}) {
+    StrandParams sp;
+    sp.hairsPerTube = 300;
+    sp.upsample = upsample;
+    sp.project = false;
+    sp.seed = 11;
+    const StrandSet alone = buildStrands(t.mesh, subs[2].rings, sp, 5);
+    ASSERT_EQ(alone.strands, 300);
+    const int P = alone.pointsPerStrand;
+
+    StrandSet big;
+    resizeStrandSet(big, 1000, P);
+    std::fill(big.positions.begin(), big.positions.end(), -7.0f);
+    std::fill(big.flags.begin(), big.flags.end(), 99u);
+    big.blend.source.assign(1000, -9);
+    big.blend.r.assign(1000, 0.0f);
+    big.blend.theta.assign(1000, 0.0f);
+    const std::vector<std::pair<double, double>> inner =
+        innerCoordinates(300 - 24, sp.density, sp.jitter, sp.seed, 5);
+    StrandBlend::Piece piece;
+    StrandSlice slice;
+    slice.base = 400;
+    slice.inner = &inner;
+    slice.piece = &piece;
+    ASSERT_TRUE(buildStrandSlice(big, t.mesh, subs[2].rings, sp, 5, slice));
+    EXPECT_TRUE(slice.described);
+    auto part = [](const std::vector<float>& v, size_t from, size_t count) {
+      return std::vector<float>(v.begin() + ptrdiff_t(from), v.begin() + ptrdiff_t(from + count));
+    };
+    const size_t pts = size_t(P);
+    EXPECT_TRUE(sameBytes(part(big.positions, 400 * pts * 3, 300 * pts * 3), alone.positions));
+    EXPECT_TRUE(sameBytes(part(big.t, 400 * pts, 300 * pts), alone.t));
+    EXPECT_TRUE(sameBytes(part(big.width, 400 * pts, 300 * pts), alone.width));
+    EXPECT_TRUE(sameBytes(part(big.r, 400, 300), alone.r));
+    EXPECT_TRUE(sameBytes(part(big.theta, 400, 300), alone.theta));
+    EXPECT_TRUE(sameBytes(part(big.rootUV, 800, 600), alone.rootUV));
+    EXPECT_TRUE(sameBytes(std::vector<uint32_t>(big.flags.begin() + 400, big.flags.begin() + 700), alone.flags));
+    // Its blend: the piece is the set's only piece, the per-strand entries at the offset.
+    ASSERT_EQ(alone.blend.pieces.size(), 1u);
+    EXPECT_TRUE(sameBytes(piece.ringStrands, alone.blend.pieces[0].ringStrands));
+    EXPECT_TRUE(sameBytes(piece.axis, alone.blend.pieces[0].axis));
+    EXPECT_EQ(piece.ringSamples, 24);
+    EXPECT_TRUE(sameBytes(std::vector<int32_t>(big.blend.source.begin() + 400, big.blend.source.begin() + 700),
+                          alone.blend.source));
+    EXPECT_TRUE(sameBytes(part(big.blend.r, 400, 300), alone.blend.r));
+    // Nothing outside [400, 700) written; the set's own axis left alone (a fractured tube's is its parent's).
+    EXPECT_EQ(big.positions[400 * pts * 3 - 1], -7.0f);
+    EXPECT_EQ(big.positions[700 * pts * 3], -7.0f);
+    EXPECT_EQ(big.flags[399], 99u);
+    EXPECT_EQ(big.flags[700], 99u);
+    EXPECT_EQ(big.blend.source[399], -9);
+    EXPECT_EQ(big.blend.source[700], -9);
+    EXPECT_TRUE(big.axis.empty());
+
+    // It does not fit, or the points differ: false.
+    slice.base = 800;
+    EXPECT_FALSE(buildStrandSlice(big, t.mesh, subs[2].rings, sp, 5, slice));
+    StrandSet other;
+    resizeStrandSet(other, 1000, P + 1);
+    slice.base = 0;
+    EXPECT_FALSE(buildStrandSlice(other, t.mesh, subs[2].rings, sp, 5, slice));
+  }
+}
+
+// patternCoordinates skips the wedges a cross product rules out before dividing: points on the wedge rays, at
+// the corners, at the origin and just off a ray still come back to their (r, θ).
+TEST(FracturePattern, CoordinatesOnRaysAndCorners) {
+  for (int n : {3, 4, 7, 24}) {
+    for (int j = 0; j < n; ++j) {
+      for (double r : {1.0, 0.5, 1e-9}) {
+        const double theta = 2 * 3.14159265358979323846 * j / n;
+        double rr, tt;
+        patternCoordinates(patternPoint(r, theta, n), n, rr, tt);
+        EXPECT_NEAR(rr, r, 1e-12 * std::max(1.0, r)) << n << " " << j;
+        const double d = std::fabs(tt - theta);
+        EXPECT_LT(std::min(d, 2 * 3.14159265358979323846 - d), 1e-9) << n << " " << j << " " << r;
+      }
+    }
+    double rr = 1, tt = 1;
+    patternCoordinates(Vec2::Zero(), n, rr, tt);
+    EXPECT_EQ(rr, 0);
+    EXPECT_EQ(tt, 0);
+  }
+}
+
 TEST(FractureSource, NoLibmTrigonometry) {
   std::ifstream in(std::string(HT_FIXTURES_DIR) + "/../../wasm/src/style/fracture.cpp");
   ASSERT_TRUE(in.good());

@@ -177,6 +177,77 @@ TEST(PipelineStyle, FractureBuildsSubTubesWithoutAnEigenSolve) {
   EXPECT_TRUE(p.debug().subTubeInfo.empty());
 }
 
+// Every buffer array and every tube's expansion words, byte for byte.
+static bool sameGroom(const Pipeline& a, const Pipeline& b) {
+  const StrandBuffers &x = a.buffers(), &y = b.buffers();
+  auto same = [](const auto& u, const auto& v) {
+    return u.size() == v.size() && (u.empty() || std::memcmp(u.data(), v.data(), u.size() * sizeof(u[0])) == 0);
+  };
+  bool ok = same(x.positions, y.positions) && same(x.t, y.t) && same(x.width, y.width) && same(x.r, y.r) &&
+            same(x.theta, y.theta) && same(x.rootUV, y.rootUV) && same(x.color, y.color) && same(x.flags, y.flags) &&
+            same(x.clump, y.clump) && same(x.tube, y.tube) && same(x.offsets, y.offsets);
+  for (int id = 0; id < 2; ++id) {
+    std::vector<uint32_t> wa, wb;
+    a.expansionWords(id, wa);
+    b.expansionWords(id, wb);
+    ok = ok && !wa.empty() && same(wa, wb);
+  }
+  return ok;
+}
+
+// A restyle through fracture changes ends where a fresh groom of its params starts, byte for byte, at every step;
+// only the tubes whose sub-tubes a change moves are rebuilt, and none re-solves or re-rings.
+TEST(PipelineStyle, FractureRestylesEqualAFreshGroomAndRebuildOnlyWhatTheyMove) {
+  const std::string obj = twoTubes();
+  Pipeline p;
+  ASSERT_TRUE(p.loadMesh(obj, "obj").ok());
+  GroomParams params = smallParams();
+  params.field.mode = FieldMode::Fiedler;
+  params.style.clump.count = 3;  // a style on top: the style stage reads the fractured strands
+  ASSERT_TRUE(p.setParams(params).ok());
+  ASSERT_TRUE(p.run().ok());
+  const StageCounters c0 = p.counters();
+
+  struct Step {
+    const char* change;
+    uint64_t rebuilt;  // tubes whose strands the change rebuilds
+  };
+  const Step steps[] = {
+      {R"({"fracture":{"enabled":true,"cells":5}})", 2},
+      {R"({"fracture":{"separation":0.6}})", 2},
+      {R"({"fracture":{"taper":0.4}})", 2},
+      {R"({"fracture":{"tubeCells":[[1,3]]}})", 1},     // tube 1 only: tube 0 keeps its cached strands
+      {R"({"fracture":{"tubeCells":[[1,7]]}})", 1},
+      {R"({"fracture":{"cells":4}})", 1},                // tube 0 only: tube 1 has its own count
+      {R"({"fracture":{"tubeCells":[[0,4],[1,7]]}})", 0},  // tube 0's override equals `cells`: no change
+      {R"({"fracture":{"section":0.5}})", 2},
+      {R"({"fracture":{"seed":9}})", 2},
+      {R"({"upsample":2})", 2},
+      {R"({"fracture":{"sites":[[0.5,0],[-0.3,0.4],[0,-0.6]]}})", 2},
+      {R"({"clump":{"count":0}})", 0},
+      {R"({"fracture":{"enabled":false}})", 2},
+  };
+  for (const Step& step : steps) {
+    Result<GroomParams> next = parseParams(step.change, params);
+    ASSERT_TRUE(next.ok()) << next.status.message;
+    params = next.value;
+    const StageCounters before = p.counters();
+    ASSERT_TRUE(p.setParams(params).ok());
+    ASSERT_TRUE(p.run().ok());
+    const StageCounters after = p.counters();
+    EXPECT_EQ(after.strands - before.strands, step.rebuilt) << step.change;
+    EXPECT_EQ(after.rings, c0.rings) << step.change;
+    EXPECT_EQ(after.eigenSolves, c0.eigenSolves) << step.change;
+
+    Pipeline fresh;
+    ASSERT_TRUE(fresh.loadMesh(obj, "obj").ok());
+    ASSERT_TRUE(fresh.setParams(params).ok());
+    ASSERT_TRUE(fresh.run().ok());
+    EXPECT_TRUE(sameGroom(p, fresh)) << step.change;
+    EXPECT_EQ(stats(p)["checksum"], stats(fresh)["checksum"]) << step.change;
+  }
+}
+
 TEST(PipelineStyle, ParamsRoundTripAndRangeErrorsNameTheKey) {
   GroomParams p = styled();
   p.fracture.enabled = true;
