@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cmath>
+#include <cstring>
 #include <functional>
 
 #include "hairtubes/expansion.h"
@@ -506,6 +507,53 @@ TEST(Pipeline, DebugLayersReadLateAreTheLastRuns) {
   EXPECT_GT(p.debug().meshPositions.size(), 0u);
   ASSERT_TRUE(p.run().ok());
   EXPECT_EQ(p.debug().ringPoints.size() * 2, bothRings.size()) << "one tube of the two";
+}
+
+// Read after every run, tube by tube as a worker does, the per-vertex layers are each time a fresh pipeline's for
+// that tube alone: the rebuild resets only the vertices the last one wrote, so none of the other tube's survive.
+TEST(Pipeline, PerVertexDebugLayersReadTubeByTubeAreAFreshPipelines) {
+  tubegen::TubeSpec second = simpleSpec();
+  second.origin = Vec3(2, 0, 0);
+  const std::string two =
+      tubegen::toObj(tubegen::merge({tubegen::makeTube(simpleSpec()), tubegen::makeTube(second)}));
+  GroomParams params = smallParams();
+  params.geodesic = true;
+  Pipeline p;
+  ASSERT_TRUE(p.loadMesh(two, "obj").ok());
+  p.setParams(params);
+  const auto bits = [](const std::vector<float>& v) {  // NaN-exact comparison
+    std::vector<uint32_t> out(v.size());
+    std::memcpy(out.data(), v.data(), v.size() * sizeof(float));
+    return out;
+  };
+  for (std::vector<int> tubes : std::vector<std::vector<int>>{{0}, {1}, {0, 1}, {1}, {0}, {}}) {
+    p.setActiveTubes(tubes);
+    ASSERT_TRUE(p.run().ok());
+    Pipeline fresh;
+    ASSERT_TRUE(fresh.loadMesh(two, "obj").ok());
+    fresh.setParams(params);
+    fresh.setActiveTubes(tubes);
+    ASSERT_TRUE(fresh.run().ok());
+    const DebugLayers& d = p.debug();
+    const DebugLayers& f = fresh.debug();
+    EXPECT_EQ(bits(d.field), bits(f.field)) << tubes.size();
+    EXPECT_EQ(bits(d.geodesic), bits(f.geodesic));
+    EXPECT_EQ(bits(d.segment), bits(f.segment));
+    size_t finite = 0;
+    for (float x : d.field) finite += std::isfinite(x) ? 1 : 0;
+    EXPECT_GT(finite, 0u);
+    EXPECT_LT(finite, tubes.size() == 1 ? d.field.size() : d.field.size() + 1);
+  }
+  // Geodesic off, then on again: the layer goes and comes back whole.
+  params.geodesic = false;
+  p.setParams(params);
+  p.setActiveTubes({0});
+  ASSERT_TRUE(p.run().ok());
+  EXPECT_TRUE(p.debug().geodesic.empty());
+  params.geodesic = true;
+  p.setParams(params);
+  ASSERT_TRUE(p.run().ok());
+  EXPECT_EQ(p.debug().geodesic.size(), p.debug().field.size());
 }
 
 TEST(Pipeline, AGroomWithNoHairStillHasOneOffset) {

@@ -42,11 +42,12 @@ void appendRingLayers(const RingSet& rs, DebugLayers& d) {
 
 // A branching tube's layers: the distance from its root as the field (normalised), each segment's traced
 // isolines, rings and medial axis, and which segment each vertex lies in (the education mode's segmentation).
-void Pipeline::Impl::appendBranching(const TubeState& t, DebugLayers& d) const {
+void Pipeline::Impl::appendBranching(const TubeState& t, DebugLayers& d, std::vector<uint32_t>& written) const {
   const SegmentTree& tree = t.tree.value;
   const double dmax = tree.distance.size() ? tree.distance.maxCoeff() : 0.0;
   for (size_t v = 0; v < t.tube.cleanVertex.size() && v < size_t(tree.distance.size()); ++v) {
     if (cleanVertexTube[t.tube.cleanVertex[v]] != t.tube.id) continue;  // a vertex shared by split pieces
+    written.push_back(t.tube.cleanVertex[v]);
     d.field[t.tube.cleanVertex[v]] = float(dmax > 0 ? tree.distance[Eigen::Index(v)] / dmax : 0.0);
     if (tree.vertexSegment[v] >= 0) d.segment[t.tube.cleanVertex[v]] = float(tree.vertexSegment[v]);
   }
@@ -104,14 +105,27 @@ void Pipeline::Impl::rebuildStaticDebug() {
 void Pipeline::Impl::rebuildDynamicDebug() {
   DebugLayers& d = debug;
   debugStale = false;
-  d.field.assign(clean.mesh.vertexCount(), std::numeric_limits<float>::quiet_NaN());
+  const size_t vertices = clean.mesh.vertexCount();
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  // The per-vertex layers are NaN but where the last rebuild wrote: only those go back to NaN when the size holds.
+  const auto reset = [&](std::vector<float>& layer, size_t size) {
+    if (layer.size() != size) {
+      layer.assign(size, nan);
+      return;
+    }
+    for (uint32_t v : debugVertexWritten)
+      if (v < size) layer[v] = nan;
+  };
+  reset(d.field, vertices);
+  reset(d.geodesic, debugHasGeodesic ? vertices : 0);
+  reset(d.segment, vertices);
+  debugVertexWritten.clear();
   d.isolinePoints.clear();
   d.isolineOffsets.assign(1, 0);
   d.isolineFlags.clear();
   d.ringPoints.clear();
   d.ringOffsets.assign(1, 0);
   d.ringFlags.clear();
-  d.geodesic.assign(debugHasGeodesic ? clean.mesh.vertexCount() : 0, std::numeric_limits<float>::quiet_NaN());
   d.medialPoints.clear();
   d.medialOffsets.assign(1, 0);
   d.cellPoints.clear();
@@ -120,16 +134,16 @@ void Pipeline::Impl::rebuildDynamicDebug() {
   d.subTubeRingPoints.clear();
   d.subTubeRingOffsets.assign(1, 0);
   d.subTubeInfo.clear();
-  d.segment.assign(clean.mesh.vertexCount(), std::numeric_limits<float>::quiet_NaN());
   for (const TubeState& t : tubes) {
     if (!t.groomed) continue;
     if (t.branching) {
-      appendBranching(t, d);
+      appendBranching(t, d, debugVertexWritten);
       continue;
     }
     // Per clean vertex: the owner's value (cleanVertexTube), where split pieces share a vertex.
     for (size_t v = 0; v < t.tube.cleanVertex.size(); ++v) {
       if (cleanVertexTube[t.tube.cleanVertex[v]] != t.tube.id) continue;
+      debugVertexWritten.push_back(t.tube.cleanVertex[v]);
       d.field[t.tube.cleanVertex[v]] = float(t.oriented.values[Eigen::Index(v)]);
     }
     appendRingLayers(t.rings.value, d);

@@ -151,6 +151,9 @@ struct Pipeline::Impl {
   // buffer assembly is not built into `debug` yet; debugHasGeodesic: params.geodesic at that assembly.
   bool debugStale = false;
   bool debugHasGeodesic = false;
+  // The clean vertices the last rebuild gave a field, segment or geodesic value: the next one resets only these to
+  // NaN (a worker rebuilds the layers once per tube, and filling the whole mesh's three was O(tubes × mesh)).
+  std::vector<uint32_t> debugVertexWritten;
   StageCounters counters;
 
   std::map<std::string, FieldCacheEntry> fieldCache;
@@ -183,7 +186,7 @@ struct Pipeline::Impl {
   void rebuildStaticDebug();                         // debug_layers.cpp: the mesh layers (on load)
   void rebuildDynamicDebug();                        // debug_layers.cpp: the per-groom layers (debugStale)
   void buildStaleDebug();                            // pipeline.cpp: rebuildDynamicDebug when debugStale
-  void appendBranching(const TubeState& t, DebugLayers& d) const;  // debug_layers.cpp
+  void appendBranching(const TubeState& t, DebugLayers& d, std::vector<uint32_t>& written) const;  // debug_layers.cpp
 };
 
 }  // namespace hairtubes
