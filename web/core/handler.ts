@@ -185,7 +185,7 @@ export class Handler {
         if (debug && result.buffers && held[tube] !== version) {
           // Everything is cached now: this second run only copies the layers out.
           // Only this tube's layers, its vertex layers over its own window (a 300-tube groom copied the whole
-          // mesh's layers for every tube: 22 s).
+          // mesh's layers for every tube: 10–23 s of a 0.7 s groom).
           const run = s.run({ debug: TUBE_DEBUG_NAMES, debugWindow: true, checksum: false, leaveOut: () => STRAND_BUFFER_NAMES });
           result.debug = run.debugVertexStart !== undefined
             ? { ...pick(run.debug, TUBE_DEBUG_NAMES), vertexStart: run.debugVertexStart }

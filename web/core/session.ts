@@ -307,7 +307,7 @@ export interface RunOptions {
   /**
    * Copy the per-vertex layers (VERTEX_LAYER_NAMES) only over their vertexLayerWindow, which starts at
    * RunResult.debugVertexStart: a one-tube run then copies its tube's vertices, not the whole mesh's (a worker of
-   * a 300-tube, 690 k-vertex groom copied 50 MB of layers per tube, 22 s a groom, before lists and windows).
+   * a 300-tube, 690 k-vertex groom copied 50 MB of layers per tube, 10–23 s a groom, before lists and windows).
    */
   debugWindow?: boolean;
   /**
