@@ -88,6 +88,26 @@ std::vector<char> explicitStrandMask(const StrandSet& in, const std::vector<int>
   return mask;
 }
 
+namespace {
+
+// The blend sections of a description (TubeExpansion::pieces, ringStrands, axis), appended: per piece its n and
+// where its ring strands and axis start, then the ring strands and axis themselves.
+void appendBlendSections(const StrandBlend& b, std::vector<float>& pieces, std::vector<float>& ringStrands,
+                         std::vector<float>& axis) {
+  size_t ringFloats = 0;
+  for (const StrandBlend::Piece& piece : b.pieces) ringFloats += piece.ringStrands.size();
+  ringStrands.reserve(ringStrands.size() + ringFloats);
+  for (const StrandBlend::Piece& piece : b.pieces) {
+    pieces.push_back(float(piece.ringSamples));
+    pieces.push_back(float(ringStrands.size()));
+    pieces.push_back(float(axis.size()));
+    ringStrands.insert(ringStrands.end(), piece.ringStrands.begin(), piece.ringStrands.end());
+    axis.insert(axis.end(), piece.axis.begin(), piece.axis.end());
+  }
+}
+
+}  // namespace
+
 bool describeExpansion(const StrandSet& in, const StyleParams& style, uint64_t seed, int tubeId, double rootWidth,
                        const Ramp& taper, const float* styledPositions, const float* styledT,
                        const float* styledWidth, TubeExpansion& out, const StyleMemo* memo) {
@@ -101,17 +121,8 @@ bool describeExpansion(const StrandSet& in, const StyleParams& style, uint64_t s
   out.records.resize(size_t(S));
   std::vector<char> isExplicit;
   if (blends) {
-    size_t ringFloats = 0;
-    for (const StrandBlend::Piece& piece : b.pieces) ringFloats += piece.ringStrands.size();
-    out.ringStrands.reserve(ringFloats);
     out.axis.reserve(b.pieces.size() * size_t(P) * 3);
-    for (const StrandBlend::Piece& piece : b.pieces) {
-      out.pieces.push_back(float(piece.ringSamples));
-      out.pieces.push_back(float(out.ringStrands.size()));
-      out.pieces.push_back(float(out.axis.size()));
-      out.ringStrands.insert(out.ringStrands.end(), piece.ringStrands.begin(), piece.ringStrands.end());
-      out.axis.insert(out.axis.end(), piece.axis.begin(), piece.axis.end());
-    }
+    appendBlendSections(b, out.pieces, out.ringStrands, out.axis);
     out.width.resize(kExpansionTableSteps + 1);
     const float constantWidth = float(rootWidth * taper.eval(0.0));
     for (int j = 0; j <= kExpansionTableSteps; ++j)
@@ -171,16 +182,7 @@ void keepBase(const StrandSet& in, ExpansionMemo& kept) {
     const int S = std::max(0, in.strands);
     for (int s = 0; s < S; ++s)
       if (b.source[size_t(s)] == StrandBlend::kOwnPoints) kept.own.push_back(uint32_t(s));
-    size_t ringFloats = 0;
-    for (const StrandBlend::Piece& piece : b.pieces) ringFloats += piece.ringStrands.size();
-    kept.ringStrands.reserve(ringFloats);
-    for (const StrandBlend::Piece& piece : b.pieces) {
-      kept.pieces.push_back(float(piece.ringSamples));
-      kept.pieces.push_back(float(kept.ringStrands.size()));
-      kept.pieces.push_back(float(kept.axis.size()));
-      kept.ringStrands.insert(kept.ringStrands.end(), piece.ringStrands.begin(), piece.ringStrands.end());
-      kept.axis.insert(kept.axis.end(), piece.axis.begin(), piece.axis.end());
-    }
+    appendBlendSections(b, kept.pieces, kept.ringStrands, kept.axis);
   }
   kept.baseValid = true;
 }
