@@ -36,6 +36,14 @@ tubegen::TubeSpec simpleSpec() {
 
 json stats(const Pipeline& p) { return json::parse(p.statsJson()); }
 
+// Two simple tubes side by side as one OBJ; the second of the given length (simpleSpec's is 4).
+std::string twoTubesObj(double secondLength = 4) {
+  tubegen::TubeSpec second = simpleSpec();
+  second.length = secondLength;
+  second.origin = Vec3(2, 0, 0);
+  return tubegen::toObj(tubegen::merge({tubegen::makeTube(simpleSpec()), tubegen::makeTube(second)}));
+}
+
 }  // namespace
 
 TEST(Pipeline, GroomsOneOpenTube) {
@@ -333,11 +341,7 @@ TEST(Pipeline, RestyleReusingBuffersMatchesAFreshGroom) {
 TEST(Pipeline, BuffersRewriteOnlyWhatChangedAndStillMatchAFreshGroom) {
   // rebuildBuffers skips the arrays whose inputs did not change (BufferGroup): after any sequence of restyles
   // every array must equal a fresh groom's, and the versions must say which arrays were rewritten.
-  tubegen::TubeSpec second = simpleSpec();
-  second.length = 3;
-  second.origin = Vec3(2, 0, 0);
-  const std::string two =
-      tubegen::toObj(tubegen::merge({tubegen::makeTube(simpleSpec()), tubegen::makeTube(second)}));
+  const std::string two = twoTubesObj(3);
   Pipeline reused;
   ASSERT_TRUE(reused.loadMesh(two, "obj").ok());
   GroomParams params = smallParams();
@@ -390,11 +394,7 @@ TEST(Pipeline, BuffersRewriteOnlyWhatChangedAndStillMatchAFreshGroom) {
 // exactly when its arrays were written, and the next full run writes exactly what the deferral left stale, so it
 // equals a fresh groom (and a deferred run's words and labels equal a fresh full run's).
 TEST(Pipeline, DeferredRunsKeepTheGroupVersionsTruthfulAndTheFullRunAfterThemExact) {
-  tubegen::TubeSpec second = simpleSpec();
-  second.length = 3;
-  second.origin = Vec3(2, 0, 0);
-  const std::string two =
-      tubegen::toObj(tubegen::merge({tubegen::makeTube(simpleSpec()), tubegen::makeTube(second)}));
+  const std::string two = twoTubesObj(3);
   Pipeline p;
   ASSERT_TRUE(p.loadMesh(two, "obj").ok());
   GroomParams params = smallParams();
@@ -474,10 +474,7 @@ TEST(Pipeline, DeferredRunsKeepTheGroupVersionsTruthfulAndTheFullRunAfterThemExa
 // The debug layers are built when read, from the last run (Pipeline::debug): read late, after runs nobody read
 // them after, they are the last run's; after a load, before a run, only the mesh's own (as before).
 TEST(Pipeline, DebugLayersReadLateAreTheLastRuns) {
-  tubegen::TubeSpec second = simpleSpec();
-  second.origin = Vec3(2, 0, 0);
-  const std::string two =
-      tubegen::toObj(tubegen::merge({tubegen::makeTube(simpleSpec()), tubegen::makeTube(second)}));
+  const std::string two = twoTubesObj();
   Pipeline p, fresh;
   ASSERT_TRUE(p.loadMesh(two, "obj").ok() && fresh.loadMesh(two, "obj").ok());
   p.setParams(smallParams());
@@ -512,10 +509,7 @@ TEST(Pipeline, DebugLayersReadLateAreTheLastRuns) {
 // Read after every run, tube by tube as a worker does, the per-vertex layers are each time a fresh pipeline's for
 // that tube alone: the rebuild resets only the vertices the last one wrote, so none of the other tube's survive.
 TEST(Pipeline, PerVertexDebugLayersReadTubeByTubeAreAFreshPipelines) {
-  tubegen::TubeSpec second = simpleSpec();
-  second.origin = Vec3(2, 0, 0);
-  const std::string two =
-      tubegen::toObj(tubegen::merge({tubegen::makeTube(simpleSpec()), tubegen::makeTube(second)}));
+  const std::string two = twoTubesObj();
   GroomParams params = smallParams();
   params.geodesic = true;
   Pipeline p;
