@@ -32,6 +32,8 @@ const TUBE_DEBUG_NAMES = [
   'isolineFlags', 'ringFlags', 'geodesic', 'segment',
 ] as const;
 const MESH_NAMES = ['meshPositions', 'meshTriangles', 'meshEdges', 'vertexTube'] as const;
+/** RunOptions.leaveOut for a run whose strand buffers nobody reads (a preview's, the debug layers' second run). */
+const leaveEverything = () => STRAND_BUFFER_NAMES;
 
 export class Handler {
   /** The job being groomed; a newer groom, a cancel or a load replaces it, and its loop stops at the next tube. */
@@ -186,7 +188,7 @@ export class Handler {
           // Everything is cached now: this second run only copies the layers out.
           // Only this tube's layers, its vertex layers over its own window (a 300-tube groom copied the whole
           // mesh's layers for every tube: 10–23 s of a 0.7 s groom).
-          const run = s.run({ debug: TUBE_DEBUG_NAMES, debugWindow: true, checksum: false, leaveOut: () => STRAND_BUFFER_NAMES });
+          const run = s.run({ debug: TUBE_DEBUG_NAMES, debugWindow: true, checksum: false, leaveOut: leaveEverything });
           result.debug = run.debugVertexStart !== undefined
             ? { ...pick(run.debug, TUBE_DEBUG_NAMES), vertexStart: run.debugVertexStart }
             : windowVertexLayers(pick(run.debug, TUBE_DEBUG_NAMES));
@@ -219,7 +221,6 @@ export class Handler {
    */
   private async preview(message: GroomRequest, job: { jobId: number }, countersBefore: Map<number, ReturnType<SessionLike['counters']>>): Promise<boolean> {
     const s = this.session;
-    const leaveEverything = () => STRAND_BUFFER_NAMES;
     for (let index = 0; index < message.tubes.length; index++) {
       if (this.current !== job) return false;
       const tube = message.tubes[index];
