@@ -57,8 +57,10 @@ target_compile_definitions(ht_third_party INTERFACE EIGEN_DONT_VECTORIZE EIGEN_M
 # --- flags shared by everything we compile ---------------------------------------------------------------------
 add_library(ht_flags INTERFACE)
 # -fno-math-errno: sqrt need not set errno, so it compiles to the instruction (and vectorises); IEEE sqrt is
-# correctly rounded either way, so results do not change.
-target_compile_options(ht_flags INTERFACE -ffp-contract=off -fno-math-errno)
+# correctly rounded either way, so results do not change. -fno-trapping-math: nothing here reads the FP exception
+# flags, so GCC may evaluate both arms of a select and vectorise the per-point clamps (the taper, t); the values are
+# the same (clang, hence emcc, assumes it already).
+target_compile_options(ht_flags INTERFACE -ffp-contract=off -fno-math-errno -fno-trapping-math)
 if(EMSCRIPTEN)
   # Spectra throws; emcc disables C++ exceptions unless asked, at compile and at link time.
   target_compile_options(ht_flags INTERFACE -fexceptions -msimd128)
