@@ -180,6 +180,39 @@ TEST(RadialSampler, SampledRadiiMatchTargetCdf) {
   EXPECT_LT(ksDistance(radii, target), 0.01);
 }
 
+// The hinted search walks to the node std::lower_bound finds, from any hint: the same radius to the bit, over
+// ramps with flat zero stretches (runs of equal C), steps and the ends, with u in order (the sunflower's) and not.
+TEST(RadialSampler, HintedSearchEqualsTheBinarySearch) {
+  const Ramp ramps[] = {
+      Ramp{},
+      make({{0, 0}, {0.5, 0}, {0.5001, 1}, {1, 1}}, Ramp::Interp::Linear),
+      make({{0, 1}, {0.3, 0}, {0.6, 0}, {0.61, 2}, {1, 0}}, Ramp::Interp::Linear),
+      make({{0, 0.2}, {0.4, 3}, {0.7, 0.1}, {1, 1}}, Ramp::Interp::Smooth),
+      make({{0, 0}, {1, 0}}, Ramp::Interp::Smooth),
+  };
+  Rng rng(7);
+  size_t compared = 0;
+  for (const Ramp& ramp : ramps) {
+    const RadialSampler s(ramp);
+    size_t inOrder = 0;
+    for (int i = 0; i <= 4000; ++i) {
+      const double u = i / 4000.0;
+      const double want = s.radius(u);
+      size_t any = size_t(rng.next() % 2000);  // past the last node, too
+      EXPECT_EQ(s.radius(u, inOrder), want) << "u " << u;
+      EXPECT_EQ(s.radius(u, any), want) << "u " << u;
+      const double v = rng.uniform();
+      EXPECT_EQ(s.radius(v, inOrder), s.radius(v)) << "u " << v;
+      compared += 3;
+    }
+    for (double u : {0.0, -1.0, 1.0, 2.0, std::nan("")}) {
+      size_t hint = 512;
+      EXPECT_EQ(s.radius(u, hint), s.radius(u));
+    }
+  }
+  EXPECT_EQ(compared, 5u * 4001 * 3);
+}
+
 TEST(RampEvaluator, AgreesWithRampEvalBitForBit) {
   // Random ramps, linear and smooth, 0–12 keys, unsorted with duplicate x (steps); x inside, at the keys, outside
   // and NaN. eval and evalScaled must give exactly what Ramp::eval does (the strands' taper depends on it).

@@ -41,6 +41,9 @@ class RadialSampler {
  public:
   explicit RadialSampler(const Ramp& density, int samples = 1024);
   double radius(double u) const;   // u in [0,1] -> r in [0,1]
+  // The same, its search started from `hint` and the node found left there: a run of nearby u (the sunflower's,
+  // in order) finds each node in a step or two.
+  double radius(double u, size_t& hint) const;
   double cdf(double r) const;      // C(r), for tests
  private:
   std::vector<double> cdf_;        // C at r = i / (samples)

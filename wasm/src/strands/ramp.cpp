@@ -190,11 +190,21 @@ double RadialSampler::cdf(double r) const {
 }
 
 double RadialSampler::radius(double u) const {
+  size_t hint = cdf_.size() / 2;
+  return radius(u, hint);
+}
+
+double RadialSampler::radius(double u, size_t& hint) const {
   const int m = int(cdf_.size()) - 1;
   if (!(u > 0)) return 0;  // also NaN
   if (u >= 1) return 1;
-  // First node with C ≥ u; flat stretches (ρ = 0) left of it have C < u, so the interval is not flat.
-  const size_t b = size_t(std::lower_bound(cdf_.begin(), cdf_.end(), u) - cdf_.begin());
+  // First node with C ≥ u (std::lower_bound's answer), walked to from the hint: C is non-decreasing, so the walk
+  // ends on the same node, and the sunflower's u grow by 1/M, so it is a step or two (a binary search over 1,025
+  // nodes was 4 % of a hairs-per-tube restyle). Flat stretches (ρ = 0) left of it have C < u: the interval is not flat.
+  size_t b = std::min(hint, cdf_.size() - 1);
+  while (b > 0 && cdf_[b - 1] >= u) --b;
+  while (cdf_[b] < u) ++b;  // cdf_.back() = 1 > u stops it
+  hint = b;
   if (b == 0) return 0;
   const size_t a = b - 1;
   const double ca = cdf_[a], cb = cdf_[b];

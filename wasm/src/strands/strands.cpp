@@ -213,6 +213,7 @@ std::vector<std::pair<double, double>> innerCoordinates(int count, const Ramp& d
   Rng rng(mixSeed(seed, uint64_t(int64_t(tubeId))));
   const double offset = rng.uniform();  // per-tube rotation of the sunflower
   const double M = double(count);
+  size_t node = 0;  // the sampler's last node: u grows with i
   for (int i = 0; i < count; ++i) {
     // Always two draws per point, so jitter = 0 and jitter > 0 share the stream.
     const double ju = rng.uniform() - 0.5, jt = rng.uniform() - 0.5;
@@ -226,7 +227,7 @@ std::vector<std::pair<double, double>> innerCoordinates(int count, const Ramp& d
     f -= std::floor(f);
     double theta = kTwoPi * f;
     if (!(theta < kTwoPi) || theta < 0) theta = 0;
-    out.emplace_back(sampler.radius(u), theta);
+    out.emplace_back(sampler.radius(u, node), theta);
   }
   return out;
 }
