@@ -360,6 +360,7 @@ json runBench(const Options& o) {
   // Cold: a fresh pipeline each run, from OBJ bytes to strand buffers.
   std::vector<double> coldRuns;
   std::vector<json> coldStats;
+  std::vector<double> checksumRuns;
   std::unique_ptr<hairtubes::Pipeline> warm;
   for (int k = 0; k < o.repeat; ++k) {
     auto pipeline = std::make_unique<hairtubes::Pipeline>();
@@ -371,7 +372,10 @@ json runBench(const Options& o) {
     volatile size_t touched = pipeline->buffers().positions.size();
     (void)touched;
     coldRuns.push_back(msSince(start));
-    coldStats.push_back(json::parse(pipeline->statsJson()));
+    const auto hashStart = Clock::now();
+    const std::string stats = pipeline->statsJson();  // with the checksum: FNV-1a of the positions, timed apart
+    checksumRuns.push_back(msSince(hashStart));
+    coldStats.push_back(json::parse(stats));
     warm = std::move(pipeline);  // the last one is restyled below
   }
   const json& last = coldStats.back();
@@ -420,6 +424,7 @@ json runBench(const Options& o) {
                    {"strands", last["totals"]["strands"]},
                    {"points", last["totals"]["points"]}};
   out["checksum"] = last["checksum"];
+  out["checksumMs"] = median(checksumRuns);
   out["singleTube"] = benchSingleTube(o.repeat);
   out["firstTube"] = benchFirstTube(obj, base, o.repeat);
   out["peakRssMB"] = peakRssMB();  // before the memory pass, whose array is not the pipeline's
@@ -457,6 +462,7 @@ void printTable(const json& r) {
   std::printf("  memory pass (write %.0f MB of float32 once) %s\n", r["memoryPass"]["bytes"].get<double>() / 1e6,
               ms(r["memoryPassMs"]).c_str());
   std::cout << "  cold (bytes -> buffers) " << ms(r["cold"]["ms"]) << rel(r["cold"]) << "   (wasm target <= 1500 ms)\n";
+  std::cout << "  checksum (the stats with FNV-1a of the positions, after the cold run) " << ms(r["checksumMs"]) << "\n";
   for (const char* name : kStageNames) {
     std::printf("    %-10s %s%s\n", name, ms(r["cold"]["stages"][name]).c_str(), rel(r["cold"], name).c_str());
   }

@@ -214,6 +214,7 @@ async function benchWasm(o: Options) {
 
   const coldRuns: number[] = [];
   const coldStats: GroomStats[] = [];
+  const checksumRuns: number[] = [];  // the stats record with the checksum (FNV-1a of the positions), after a cold run
   let warm: CoreSession | undefined;
   const held: Held = {};
   for (let k = 0; k < o.repeat; k++) {
@@ -223,8 +224,13 @@ async function benchWasm(o: Options) {
     session.loadMesh(bytes, 'obj');
     session.setParams(BASE);
     activate(session, o.tubes);
-    const { stats, buffers } = session.run({ debug: false });
+    // As the worker runs it (handler.ts) and as the native bench times it: the checksum is not part of bytes →
+    // buffers (the app's merge hashes the merged positions), so it is timed on its own below.
+    const { buffers } = session.run({ debug: false, checksum: false });
     coldRuns.push(performance.now() - start);
+    const hashStart = performance.now();
+    const stats = session.stats();
+    checksumRuns.push(performance.now() - hashStart);
     coldStats.push(stats);
     held.buffers = buffers;
     warm = session;
@@ -275,6 +281,7 @@ async function benchWasm(o: Options) {
       strands: last.totals.strands, points: last.totals.points,
     },
     checksum: last.checksum,
+    checksumMs: median(checksumRuns),
     firstTube: { cold: first[0], median: median(first) },
     // maxRSS is the process's peak (kB); rss is now. The heap only grows, so its size now is its peak.
     peakRssMB,
@@ -340,6 +347,7 @@ function table(native: NativeResult | undefined, wasm: WasmResult, nativeNote?: 
       [`style ${name} ${JSON.stringify(STYLE_RESTYLES[name].changed)}`, native?.styleRestyles?.[name]?.ms, wasm.styleRestyles[name].ms, `≤ ${TARGETS.restyleMs} ms`, true, rel(native?.styleRestyles?.[name], wasm.styleRestyles[name])],
       [`  style ${name}: style stage`, native?.styleRestyles?.[name]?.stages?.style, wasm.styleRestyles[name].stages.style, '', true, rel(native?.styleRestyles?.[name], wasm.styleRestyles[name], 'style')],
     ]),
+    ['checksum: the stats with FNV-1a of the positions', native?.checksumMs, wasm.checksumMs, '', true],
     ['tube 0 alone: operators + field (cold)', native?.firstTube?.cold, wasm.firstTube.cold, `≤ ${TARGETS.perTubeParameterizationMs} ms`, true],
     ['tube 0 alone: operators + field (median)', native?.firstTube?.median, wasm.firstTube.median, `≤ ${TARGETS.perTubeParameterizationMs} ms`, true],
     ['single 24×96 tube: operators + field (cold)', native?.singleTube?.cold.total, undefined, `≤ ${TARGETS.perTubeParameterizationMs} ms`],
