@@ -208,6 +208,13 @@ describe('Handler on the wasm core', () => {
       expect(b.offsets.length).toBe(51);
       expect(b.positions.length / 3).toBe(b.offsets[50]);
       expect([...new Set(b.tube)]).toEqual([result.tube]);
+      // The worker boxed the tube's positions (the viewer's bounds need no pass over them): the least and greatest.
+      const box = result.positionsBox!;
+      for (let k = 0; k < 3; k++) {
+        const axis = b.positions.filter((_, i) => i % 3 === k);
+        expect(box[k]).toBe(axis.reduce((m, v) => Math.min(m, v), Infinity));
+        expect(box[k + 3]).toBe(axis.reduce((m, v) => Math.max(m, v), -Infinity));
+      }
       // The per-vertex layers are cut to the tube's window of clean vertices: its first to its last.
       const own = [...loaded.mesh.vertexTube.keys()].filter((v) => loaded.mesh.vertexTube[v] === result.tube);
       expect(result.debug!.vertexStart).toBe(own[0]);

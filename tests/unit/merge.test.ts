@@ -8,6 +8,7 @@ import { FNV1A32_START, fnv1a32, fnv1a32Update, positionsChecksum } from '../../
 import type { TubeResult } from '../../web/core/groomService';
 import { failedTubeStats, mergeTubeResults, mergeTubeResultsInSlices, sumCounters } from '../../web/core/merge';
 import { concatBuffers } from '../../web/core/strandBuffers';
+import { boxOf, emptyBox, isPositionsBox, joinBoxes, knownBox } from '../../web/core/positionsBox';
 import { CoreSession, type GroomParamsPatch, type HairtubesCore, STRAND_BUFFER_NAMES, type StrandBuffers } from '../../web/core/session';
 
 const here = (p: string) => fileURLToPath(new URL(p, import.meta.url));
@@ -181,5 +182,40 @@ describe('merged per-tube runs equal one run over all tubes', () => {
     const merged = mergeTubeResults(perTube(bytes, { hairsPerTube: 20 }, (n) => [...Array(n).keys()]), { warnings });
     expect(reference.stats.warnings).toEqual(["ignored 1 line with unknown statements (first: line 1 'frobnicate')"]);
     expect(merged.stats.warnings).toEqual(reference.stats.warnings);
+  });
+});
+
+describe('positions boxes (web/core/positionsBox.ts): made by the workers, joined by the merge', () => {
+  it('boxOf is the least and greatest of each axis, NaN left out of its axis; an empty box is +∞ … −∞', () => {
+    const p = new Float32Array([1, -2, 3, -4, NaN, 6, 0.5, 8, -9, 7]);  // the trailing 7 is no point
+    expect(boxOf(p)).toEqual([-4, -2, -9, 1, 8, 6]);
+    expect(boxOf(new Float32Array(0))).toEqual(emptyBox());
+    expect(boxOf(new Float32Array([NaN, 1, 2]))).toEqual([Infinity, 1, 2, -Infinity, 1, 2]);
+  });
+
+  it('the join of the parts\' boxes is the box of their concatenation, empty parts included', () => {
+    const parts = [0, 1, 2, 3].map((k) => new Float32Array(30 * k).map((_, i) => Math.sin(i * 7.3 + k) * (k + 1) * 10));
+    const all = new Float32Array(parts.reduce((n, p) => n + p.length, 0));
+    let at = 0;
+    for (const p of parts) { all.set(p, at); at += p.length; }
+    expect(joinBoxes(parts.map(boxOf))).toEqual(boxOf(all));
+    expect(joinBoxes([])).toEqual(emptyBox());
+  });
+
+  it('isPositionsBox takes six numbers (±∞ too) and nothing else', () => {
+    expect(isPositionsBox(emptyBox())).toBe(true);
+    expect(isPositionsBox([0, 0, 0, 1, 1, 1])).toBe(true);
+    for (const bad of [undefined, null, [0, 0, 0, 1, 1], [0, 0, 0, 1, 1, NaN], [0, 0, 0, 1, 1, '1'], 'box', new Float32Array(6)]) {
+      expect(isPositionsBox(bad)).toBe(false);
+    }
+  });
+
+  it('a merge remembers the box of its positions when every groomed tube brought one, and only then', () => {
+    const boxed = (r: TubeResult): TubeResult => ({ ...r, positionsBox: boxOf(r.buffers!.positions) });
+    const results = [boxed(okResult(2, 3, 4)), { tube: 1, stats: failedTubeStats(1, 'no-valid-field', 'tube 1: no field') }, boxed(okResult(0, 2, 4))];
+    const merged = mergeTubeResults(results);
+    expect(knownBox(merged.buffers.positions)).toEqual(boxOf(merged.buffers.positions));
+    const partly = mergeTubeResults([boxed(okResult(0, 2, 4)), okResult(1, 1, 3)]);
+    expect(knownBox(partly.buffers.positions)).toBeUndefined();
   });
 });

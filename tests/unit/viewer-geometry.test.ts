@@ -358,6 +358,37 @@ describe('bounds (web/viewer/bounds.ts)', () => {
   });
 });
 
+describe('bounds from the workers\' boxes (web/viewer/bounds.ts, web/core/positionsBox.ts)', () => {
+  it('a remembered box stands in for the pass: boxSteps takes no step, and boxSphere and setBoxSphere are the box\'s sphere', async () => {
+    const THREE = await import('three');
+    const { boxSphere, boxSteps, setBoxSphere } = await import('../../web/viewer/bounds');
+    const { boxOf, rememberBox } = await import('../../web/core/positionsBox');
+    const p = new Float32Array(3000).map((_, i) => Math.sin(i * 3.1) * 9 + (i % 3) * 2);
+    const expected = boxSphere(new Float32Array(p))!;  // a copy: its own pass
+    rememberBox(p, boxOf(p));
+    p.fill(0);  // the answers below come from the remembered box, not from the values
+    const steps = boxSteps(p, 64);
+    let yields = 0;
+    while (!steps.next().done) yields++;
+    expect(yields).toBe(0);
+    expect(boxSphere(p)!.center.toArray()).toEqual(expected.center.toArray());
+    expect(boxSphere(p)!.radius).toBe(expected.radius);
+    const g = new THREE.BufferGeometry();
+    setBoxSphere(g, p);
+    expect(g.boundingSphere!.radius).toBe(expected.radius);
+    // Every point lies in it (the hair's culling sphere is a bound, if looser than three's).
+    const q = new Float32Array(3000).map((_, i) => Math.cos(i * 1.7) * 5 - (i % 3));
+    const sphere = boxSphere(q)!;
+    for (let i = 0; i < q.length; i += 3) {
+      expect(Math.hypot(q[i] - sphere.center.x, q[i + 1] - sphere.center.y, q[i + 2] - sphere.center.z)).toBeLessThanOrEqual(sphere.radius * (1 + 1e-12));
+    }
+    // No points: no sphere (an empty box remembered, too).
+    const none = new Float32Array(0);
+    rememberBox(none, boxOf(none));
+    expect(boxSphere(none)).toBeNull();
+  });
+});
+
 describe('vertexNormals (web/core/normals.ts, made in the worker)', () => {
   it('are byte for byte three.js computeVertexNormals, a repeated corner and an unused vertex included', async () => {
     const { vertexNormals } = await import('../../web/core/normals');

@@ -10,6 +10,7 @@ import type {
   TubeStats,
   ValidationReport,
 } from './session';
+import type { PositionsBox } from './positionsBox';
 
 /** A mesh as the app hands it over: file bytes the core parses (OBJ, PLY) or indexed triangles (glTF via three.js). */
 export type MeshSource =
@@ -42,6 +43,8 @@ export interface TubeResult {
   stats: TubeStats;
   /** Absent when the tube failed (stats.status !== 'ok'). */
   buffers?: StrandBuffers;
+  /** The box of buffers.positions, made by the worker as it copied them (positionsBox.ts); with buffers. */
+  positionsBox?: PositionsBox;
   /**
    * The tube's strands as data (docs/method.md §12c; expansion.ts reads it), when the groom asked for it
    * (GroomOptions.expansion) and the tube was groomed.

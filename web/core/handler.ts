@@ -13,6 +13,7 @@ import { failedTubeStats } from './merge';
 import type { GroomRequest, LoadRequest, MainToWorker, Post, WireError } from './protocol';
 import { macrotask } from './macrotask';
 import { vertexNormals } from './normals';
+import { boxOf } from './positionsBox';
 import { HELD_BUFFER_GROUPS, HELD_GROUP_NAMES, STRAND_BUFFER_NAMES, type HeldBufferGroup, type StrandVersions } from './strandBuffers';
 
 /** What the handler needs of a CoreSession (a fake in tests may implement just this). */
@@ -171,6 +172,7 @@ export class Handler {
           return omitted.flatMap((g) => HELD_BUFFER_GROUPS[g]);
         };
         result = tubeResult(tube, s.run({ debug: false, checksum: false, leaveOut }));
+        if (result.buffers) result.positionsBox = boxOf(result.buffers.positions);  // here, not on the main thread
         if (!result.buffers) {
           strandVersions = undefined;
           omitted = [];

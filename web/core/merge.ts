@@ -9,6 +9,7 @@ import { FNV1A32_START, fnv1a32Update, formatChecksum } from './checksum';
 import type { GroomStats, StageCounters, StrandBuffers, TubeReport, TubeStats } from './session';
 import { frameOf, type GroomFrame } from './frame';
 import { allocateBuffer, expectedLength, STRAND_BUFFER_NAMES } from './strandBuffers';
+import { isPositionsBox, joinBoxes, rememberBox } from './positionsBox';
 
 export interface MergeInfo {
   /** Stage counters to report (the pool sums its workers'); zeros when absent. */
@@ -156,6 +157,8 @@ function* mergeSteps(results: readonly TubeResult[], info: MergeInfo): Generator
     yield;
   }
   const buffers = out as unknown as StrandBuffers;
+  // The tubes' boxes joined are the merged positions' box: the viewer frames and culls by it without a pass.
+  if (groomed.every((r) => isPositionsBox(r.positionsBox))) rememberBox(buffers.positions, joinBoxes(groomed.map((r) => r.positionsBox!)));
   let hash = FNV1A32_START;
   if (reused.has('positions') && info.positionsHash !== undefined) {
     hash = info.positionsHash;

@@ -1,8 +1,10 @@
 // Bounding spheres of big position buffers from typed-array loops, once per buffer (cached). three.js's
 // computeBoundingSphere goes through a Vector3 per point, and the hair, its roots and its tips each asked for one:
-// over a second of main thread for 6.4 M points (issue 12). Same spheres as before: geometrySphere is three's
-// (the box's centre, the farthest point's distance), boxSphere the box's own (what the hair was framed with).
+// over a second of main thread for 6.4 M points (issue 12). geometrySphere is three's (the box's centre, the farthest
+// point's distance: the mesh's); boxSphere the box's own, what the hair is framed and culled by, which needs no pass
+// at all for a merged groom (the workers box their tubes, core/positionsBox.ts).
 import * as THREE from 'three';
+import { knownBox } from '../core/positionsBox';
 
 interface Bounds {
   box: THREE.Box3 | null;
@@ -22,10 +24,20 @@ function bounds(positions: Float32Array): Bounds {
   }
 }
 
-/** The box pass as steps (a yield every `step` points); the result is cached per buffer. */
+/**
+ * The box pass as steps (a yield every `step` points); the result is cached per buffer. A box the workers made for
+ * these positions (core/positionsBox.ts: a merged groom's) stands in for the pass: the same box, no pass.
+ */
 function* boundsSteps(positions: Float32Array, step = BOUNDS_STEP): Generator<void, Bounds, void> {
   let b = cache.get(positions);
   if (b) return b;
+  const given = knownBox(positions);
+  if (given) {
+    const [minX, minY, minZ, maxX, maxY, maxZ] = given;
+    b = { box: minX > maxX ? null : new THREE.Box3(new THREE.Vector3(minX, minY, minZ), new THREE.Vector3(maxX, maxY, maxZ)) };
+    cache.set(positions, b);
+    return b;
+  }
   let minX = Infinity, minY = Infinity, minZ = Infinity, maxX = -Infinity, maxY = -Infinity, maxZ = -Infinity;
   const n = Math.floor(positions.length / 3);
   for (let from = 0; from < n; from += step) {
@@ -72,6 +84,20 @@ export function* sphereSteps(positions: Float32Array, step = BOUNDS_STEP): Gener
   if (!b.box) { b.geometry = null; return; }
   const c = b.box.getCenter(new THREE.Vector3());
   b.geometry = new THREE.Sphere(c, Math.sqrt(yield* farthestSteps(positions, c, step)));
+}
+
+/** The box pass alone as steps (boxSphere then answers from the cache); no steps for a box the workers made. */
+export function* boxSteps(positions: Float32Array, step = BOUNDS_STEP): Generator<void, void, void> {
+  yield* boundsSteps(positions, step);
+}
+
+/**
+ * Give a geometry over (a part of) these positions the sphere around their box: a bound of every point, a little
+ * looser than three's (the box centre's farthest point), and it needs no pass over the points when the workers made
+ * the box. The hair's geometries use it; three's own sphere (setBoundingSphere) stays for the mesh.
+ */
+export function setBoxSphere(geometry: THREE.BufferGeometry, positions: Float32Array): void {
+  geometry.boundingSphere = boxSphere(positions) ?? new THREE.Sphere(new THREE.Vector3(), 0);
 }
 
 /** The sphere around the points' box (null for none). */

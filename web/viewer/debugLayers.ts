@@ -3,7 +3,7 @@
 // Each layer is built when it is first shown, not per groom: merging a 1,000-tube groom's isolines, rings and axes
 // took 280 ms of main thread after every groom, for layers that are off by default.
 import * as THREE from 'three';
-import { setBoundingSphere } from './bounds';
+import { setBoxSphere } from './bounds';
 import type { StrandBuffers, DebugLayers as CoreDebugLayers } from '../core/session';
 import type { TubeResult } from '../core/groomService';
 
@@ -142,7 +142,7 @@ export class DebugLayerSet {
       const g = new THREE.BufferGeometry();
       g.setAttribute('position', position);
       g.setIndex(new THREE.BufferAttribute(index, 1));
-      setBoundingSphere(g, buffers.positions);
+      setBoxSphere(g, buffers.positions);
       const p = new THREE.Points(g, material);
       p.renderOrder = 10;
       return p;

@@ -6,7 +6,7 @@
 import * as THREE from 'three';
 import type { StrandBuffers } from '../core/session';
 import type { ColorSource, DisplaySettings } from './displayTypes';
-import { boxSphere, sphereSteps } from './bounds';
+import { boxSphere, boxSteps } from './bounds';
 import { prefixCount, rankByHash, strandHashes } from './displaySubset';
 import { applyShading, colorShading, pointColorBytes, resolveStrandColors, type StrandTexture } from './strandColors';
 import { macrotask } from '../core/macrotask';
@@ -380,9 +380,10 @@ export class HairView {
     const hashes = this.hashesOf(buffers);
     const rankOrder = this.ranked?.tube === buffers.tube ? this.ranked.order : undefined;
     const percent = this.shownPercent(buffers);
-    // The bounding sphere (cached per buffer) and the rank order and index, all in slices.
+    // The box (cached per buffer; none to pass over for a merged groom's, the workers boxed it) and the rank order
+    // and index, all in slices.
     const steps = (function* () {
-      yield* sphereSteps(buffers.positions);
+      yield* boxSteps(buffers.positions);
       return yield* fastStrandsIndexSteps(buffers, hashes, percent, rankOrder);
     })();
     let sliceStart = performance.now();

@@ -9,7 +9,7 @@
 import * as THREE from 'three';
 import type { StrandBuffers } from '../core/session';
 import { isPeriodicStrand } from '../io/strandData';
-import { setBoundingSphere } from './bounds';
+import { setBoxSphere } from './bounds';
 import { prefixCount, rankByHash, strandHashes } from './displaySubset';
 import {
   applyShading, colorShading, STRAND_COLOR_FRAGMENT, STRAND_COLOR_VERTEX, strandColorUniforms, type ColorShading,
@@ -258,7 +258,7 @@ export function createFastStrands(buffers: StrandBuffers, hashes = strandHashes(
       capacity = strands;
     }
     // Culling and framing see the whole groom, whatever part of it is uploaded.
-    setBoundingSphere(next, buffers.positions);
+    setBoxSphere(next, buffers.positions);
     geometry.dispose();
     geometry = next;
     object.geometry = next;

@@ -1,0 +1,58 @@
+// The box of a positions buffer (the least and greatest x, y and z), made where the points are made. Each worker boxes
+// its tube's positions as it copies them out (handler.ts), the merge joins the tubes' boxes and remembers the joined
+// box for the merged positions (merge.ts), and the viewer's bounds (viewer/bounds.ts) take it from here instead of
+// passing over every point on the main thread: that pass was 120 ms of main thread a restyle for the sample at 4000
+// hairs per tube (issue 13: bounding volumes come from the tubes, not from the points).
+// NaN coordinates are skipped, as the viewer's own pass skips them, so the box is the one that pass would find.
+
+/** [minX, minY, minZ, maxX, maxY, maxZ]; a box of no points is +∞ … −∞. */
+export type PositionsBox = [number, number, number, number, number, number];
+
+export function emptyBox(): PositionsBox {
+  return [Infinity, Infinity, Infinity, -Infinity, -Infinity, -Infinity];
+}
+
+/** The box of the points x, y, z of `positions` (a NaN coordinate is left out of its axis). */
+export function boxOf(positions: Float32Array): PositionsBox {
+  let minX = Infinity, minY = Infinity, minZ = Infinity, maxX = -Infinity, maxY = -Infinity, maxZ = -Infinity;
+  const end = positions.length - (positions.length % 3);
+  for (let i = 0; i < end; i += 3) {
+    const x = positions[i], y = positions[i + 1], z = positions[i + 2];
+    if (x < minX) minX = x;
+    if (x > maxX) maxX = x;
+    if (y < minY) minY = y;
+    if (y > maxY) maxY = y;
+    if (z < minZ) minZ = z;
+    if (z > maxZ) maxZ = z;
+  }
+  return [minX, minY, minZ, maxX, maxY, maxZ];
+}
+
+/** The box of the union of the boxes' points: exactly the box of the concatenated positions. */
+export function joinBoxes(boxes: Iterable<Readonly<PositionsBox>>): PositionsBox {
+  const out = emptyBox();
+  for (const b of boxes) {
+    for (let k = 0; k < 3; k++) {
+      if (b[k] < out[k]) out[k] = b[k];
+      if (b[k + 3] > out[k + 3]) out[k + 3] = b[k + 3];
+    }
+  }
+  return out;
+}
+
+/** A well-formed box off the wire: six numbers, none NaN (±∞ only for an empty axis). */
+export function isPositionsBox(value: unknown): value is PositionsBox {
+  return Array.isArray(value) && value.length === 6 && value.every((v) => typeof v === 'number' && !Number.isNaN(v));
+}
+
+const known = new WeakMap<Float32Array, PositionsBox>();
+
+/** Remember the box of these positions (the caller vouches for it: the join of its parts' boxes). */
+export function rememberBox(positions: Float32Array, box: PositionsBox): void {
+  known.set(positions, box);
+}
+
+/** The remembered box of these positions, if any. */
+export function knownBox(positions: Float32Array): Readonly<PositionsBox> | undefined {
+  return known.get(positions);
+}
