@@ -94,4 +94,26 @@ describe('GPU strand expansion', () => {
     expect(errors).toEqual([]);
   }, 240_000);
 
+  it('in the shaded mode a restyle is first drawn as ribbons over the shown strands, and their points are the exact restyle\'s', async () => {
+    // Fewer strands first (ribbons on this software rasterizer draw every segment of the groom each frame).
+    await page.evaluate(() => window.hairtubes?.setParams({ hairsPerTube: 30, fracture: { enabled: false } } as never));
+    await page.evaluate(() => { window.hairtubes?.setDisplay({ mode: 'shaded', percent: 40 }); window.hairtubes?.debug.keepPreviews(true); });
+    for (const patch of [{ frizz: { amplitude: 0.18, frequency: 6 } }, { clump: { count: 11, strength: 0.7 } }, { strays: { percent: 4, amount: 1.2, length: 0.3 } }]) {
+      const before = await page.evaluate(() => window.hairtubes!.debug.previews().length);
+      const stats = await page.evaluate((p) => window.hairtubes?.setParams(p as never), patch);
+      const preview = stats?.display.preview;
+      expect(preview?.on).toBe('cpu');  // ribbons read their points as instanced attributes: expanded on the CPU
+      expect(preview!.strands).toBeGreaterThan(0);
+      expect(preview!.strands).toBeLessThan(stats!.strands);  // the shown 40 % only
+      expect(await page.evaluate(() => window.hairtubes!.debug.previews().length)).toBe(before + 1);
+      const c = await page.evaluate(() => window.hairtubes!.debug.previewCheck());
+      console.log(`shaded preview of ${JSON.stringify(patch)}: ${preview!.points} points of ${preview!.strands} strands, ${preview!.ms.toFixed(0)} ms after the groom started; max error ${c!.maxError.toExponential(2)}`);
+      expect(c!.points).toBe(preview!.points);
+      expect(c!.maxError).toBeLessThanOrEqual(1e-5 * c!.diagonal);
+      expect(c!.maxTError).toBeLessThanOrEqual(1e-5);
+    }
+    await page.evaluate(() => { window.hairtubes?.debug.keepPreviews(false); window.hairtubes?.setDisplay({ mode: 'fast', percent: 5 }); });
+    expect(errors).toEqual([]);
+  }, 240_000);
+
 });

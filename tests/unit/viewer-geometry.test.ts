@@ -358,6 +358,41 @@ describe('bounds (web/viewer/bounds.ts)', () => {
   });
 });
 
+describe('shownStrandBuffers (web/viewer/previewRibbons.ts: the shaded preview\'s strands)', () => {
+  it('gathers the ranked strands in rank order around the expanded points: offsets, per-strand arrays, widths, hashes', async () => {
+    const { shownStrandBuffers } = await import('../../web/viewer/previewRibbons');
+    // Three strands of 2, 3 and 4 points; per-strand values tag the strand, widths tag the point.
+    const counts = [2, 3, 4];
+    const offsets = Uint32Array.from([0, 2, 5, 9]);
+    const b = {
+      positions: new Float32Array(27), offsets, t: new Float32Array(9), width: Float32Array.from({ length: 9 }, (_, i) => 100 + i),
+      tube: Uint32Array.from([7, 8, 9]), r: Float32Array.from([0.1, 0.2, 0.3]), theta: Float32Array.from([1, 2, 3]),
+      flags: Uint32Array.from([0, 8, 1]), rootUV: Float32Array.from([0, 1, 2, 3, 4, 5]), color: Float32Array.from([0, 1, 2, 3, 4, 5, 6, 7, 8]),
+      clump: Uint32Array.from([4, 5, 6]),
+    };
+    const hashes = Float32Array.from([0.5, 0.25, 0.75]);
+    const order = Uint32Array.from([2, 0, 1]);  // rank → strand
+    const positions = Float32Array.from({ length: (4 + 2) * 3 }, (_, i) => i);
+    const t = Float32Array.from({ length: 6 }, (_, i) => i / 10);
+    const shown = shownStrandBuffers(b, hashes, order, 2, positions, t);
+    expect([...shown.buffers.offsets]).toEqual([0, counts[2], counts[2] + counts[0]]);
+    expect(shown.buffers.positions).toBe(positions);
+    expect(shown.buffers.t).toBe(t);
+    expect([...shown.buffers.width]).toEqual([105, 106, 107, 108, 100, 101]);
+    expect([...shown.buffers.tube]).toEqual([9, 7]);
+    expect([...shown.buffers.flags]).toEqual([1, 0]);
+    expect([...shown.buffers.clump]).toEqual([6, 4]);
+    expect([...shown.buffers.rootUV]).toEqual([4, 5, 0, 1]);
+    expect([...shown.buffers.color]).toEqual([6, 7, 8, 0, 1, 2]);
+    expect([...shown.buffers.r]).toEqual([Math.fround(0.3), Math.fround(0.1)]);
+    expect([...shown.hashes]).toEqual([0.75, 0.5]);
+    // The points must be the shown strands': 6 here.
+    expect(() => shownStrandBuffers(b, hashes, order, 2, new Float32Array(15), new Float32Array(5))).toThrow(/6 points/);
+    expect(() => shownStrandBuffers(b, hashes, order, 4, positions, t)).toThrow(RangeError);
+    expect(shownStrandBuffers(b, hashes, order, 0, new Float32Array(0), new Float32Array(0)).buffers.offsets.length).toBe(1);
+  });
+});
+
 describe('bounds from the workers\' boxes (web/viewer/bounds.ts, web/core/positionsBox.ts)', () => {
   it('a remembered box stands in for the pass: boxSteps takes no step, and boxSphere and setBoxSphere are the box\'s sphere', async () => {
     const THREE = await import('three');

@@ -18,6 +18,7 @@ import {
   gatherDisplayVerticesSteps, GpuDisplayExpander, packDisplaySetsSteps, retimeDisplayVertices, setStrandStarts, type DisplayPack, type DisplayTargets, type DisplayVertices,
 } from './gpuStrands';
 import { expandVerticesOnCpuSteps } from './cpuExpand';
+import { shownStrandBuffers } from './previewRibbons';
 
 /** Points from which setBuffersInSlices builds between frames (the sample groom at 1000 hairs is 1.9 M). */
 export const SLICED_POINTS = 4_000_000;
@@ -77,6 +78,15 @@ interface ExpandedLines {
   colors: Uint8Array | null;
 }
 
+/** The shaded mode's preview: ribbons over the shown strands, expanded on the CPU (showExpanded, previewRibbons.ts). */
+interface ExpandedRibbons {
+  buffers: StrandBuffers;
+  vertices: DisplayVertices;
+  ribbons: ShadedStrands;
+  /** The per-point colour bytes gathered into the ribbons (null: none). */
+  colors: Uint8Array | null;
+}
+
 export class HairView {
   readonly group = new THREE.Group();
   private buffers: StrandBuffers | null = null;
@@ -109,6 +119,8 @@ export class HairView {
   private expander: GpuDisplayExpander | null = null;
   /** The restyle on screen when it came as descriptions (showExpanded), until the next buffers replace it. */
   private expanded: ExpandedLines | null = null;
+  /** The same in the shaded mode: ribbons over the shown strands. */
+  private ribbons: ExpandedRibbons | null = null;
   /** The last gathered vertices and what they were gathered for: a restyle of the same layout only retimes them. */
   private gathered: { offsets: Uint32Array; order: Uint32Array; room: number; sets: number; vertices: DisplayVertices } | null = null;
   /**
@@ -157,7 +169,7 @@ export class HairView {
 
   /** Whether the hair on screen was expanded on the GPU (showExpanded) rather than drawn from the core's points. */
   get showingExpanded(): boolean {
-    return this.expanded !== null;
+    return this.expanded !== null || this.ribbons !== null;
   }
 
   /**
@@ -172,7 +184,8 @@ export class HairView {
   async showExpanded(sets: readonly TubeExpansion[], strayTimes: boolean, sliceMs = 40): Promise<ExpandedInfo | null> {
     const b = this.buffers;
     const hashes = this.hashes;
-    if (!b || !hashes || this.display.mode !== 'fast') return null;
+    const shaded = this.display.mode === 'shaded';
+    if (!b || !hashes || (this.display.mode !== 'fast' && !shaded)) return null;
     let at = 0;
     for (const e of sets) {
       if (at + e.strands > b.offsets.length - 1) return null;
@@ -182,7 +195,8 @@ export class HairView {
     if (at !== b.offsets.length - 1) return null;
     // Newer than any sliced build or restyle still running: those are dropped.
     const mine = ++this.building;
-    const onCpu = this.expandOnCpu || !this.gpu;
+    // The ribbons read their points as instanced attributes: the shaded mode's preview expands on the CPU.
+    const onCpu = shaded || this.expandOnCpu || !this.gpu;
     const order = this.rankOrder(b, hashes);
     const total = order.length;
     const percent = this.shownPercent(b);
@@ -229,6 +243,19 @@ export class HairView {
     const installStart = performance.now();
     busy += installStart - sliceStart;
     this.gathered = { offsets: b.offsets, order, room, sets: sets.length, vertices: done.vertices };
+    if (shaded) {
+      let ribbons: ExpandedRibbons;
+      try {
+        ribbons = this.installRibbons(b, hashes, order, done.vertices, done.points!);
+      } catch (error) {
+        console.warn('hairtubes: the shaded preview could not be drawn; the exact hair follows', error);
+        this.dropRibbons();
+        return null;
+      }
+      this.apply();
+      busy += performance.now() - installStart;
+      return { strands: ribbons.vertices.strands, points: ribbons.vertices.t.length, bytes: 0, ms: busy, on: 'cpu' };
+    }
     try {
       this.install(done.source, done.vertices, done.points, strayTimes, keep);
     } catch (error) {
@@ -312,10 +339,39 @@ export class HairView {
     }
   }
 
+  /** Put a shaded preview on screen: ribbons over the shown strands, in place of the exact ribbons until setBuffers. */
+  private installRibbons(b: StrandBuffers, hashes: Float32Array, order: Uint32Array, vertices: DisplayVertices,
+    points: { positions: Float32Array; t: Float32Array }): ExpandedRibbons {
+    const shown = shownStrandBuffers(b, hashes, order, vertices.strands, points.positions, points.t);
+    const ribbons = createShadedStrands(shown.buffers, shown.hashes);
+    ribbons.setViewport(this.viewportHeight);
+    ribbons.object.name = 'strands-shaded-preview';
+    this.dropRibbons();
+    this.ribbons = { buffers: b, vertices, ribbons, colors: null };
+    this.group.add(ribbons.object);
+    if (this.keepExpanded) this.kept = { positions: points.positions.slice(), t: points.t.slice(), point: vertices.point, strands: vertices.strands };
+    return this.ribbons;
+  }
+
+  private dropRibbons(): void {
+    const r = this.ribbons;
+    if (!r) return;
+    this.group.remove(r.ribbons.object);
+    r.ribbons.dispose();
+    this.ribbons = null;
+  }
+
   /** The expanded lines at the display % now: a draw range, or gone when other strands are wanted (the exact hair shows). */
   private fitExpanded(): void {
     const e = this.expanded;
     const b = this.buffers;
+    if (this.ribbons && b && this.hashes) {
+      // Ribbons hold the shown strands only: another count of them is another set (the exact hair shows meanwhile).
+      const percent = this.shownPercent(b);
+      const order = this.rankOrder(b, this.hashes);
+      const count = percent >= 100 ? order.length : prefixCount(this.hashes, order, percent);
+      if (count !== this.ribbons.vertices.strands) this.dropRibbons();
+    }
     if (!e || !b || !this.hashes) return;
     const order = this.rankOrder(b, this.hashes);
     const total = order.length;
@@ -337,6 +393,7 @@ export class HairView {
   }
 
   private dropExpanded(): void {
+    this.dropRibbons();
     const e = this.expanded;
     if (!e) return;
     this.group.remove(e.object);
@@ -422,6 +479,7 @@ export class HairView {
   setViewportHeight(px: number): void {
     this.viewportHeight = px;
     this.shaded?.setViewport(px);
+    this.ribbons?.ribbons.setViewport(px);
   }
 
   /** Display % as drawn: the setting, held to strandCap strands. */
@@ -464,6 +522,7 @@ export class HairView {
       this.group.add(this.shaded.object);
     }
     if (this.expanded && d.mode !== 'fast') this.dropExpanded();  // the exact buffers are on their way
+    if (this.ribbons && d.mode !== 'shaded') this.dropRibbons();
     this.fitExpanded();
     const renderer = this.fast ?? this.shaded;
     const fresh = this.updateColors();
@@ -492,10 +551,24 @@ export class HairView {
       }
     }
     if (this.shaded) {
-      this.shaded.object.visible = d.mode === 'shaded';
+      this.shaded.object.visible = d.mode === 'shaded' && !this.ribbons;
       this.shaded.setPercent(percent);
       this.shaded.setColors(d.rootColor, d.tipColor, shading);
       this.shaded.setWidth(d.width, d.minPixels);
+    }
+    const r = this.ribbons;
+    if (r) {
+      const bytes = this.shown.source !== 'gradient' ? this.pointColors : null;
+      if (bytes && r.colors !== bytes) {
+        const gathered = new Uint8Array(r.vertices.point.length * 4);
+        r.vertices.point.forEach((p, v) => gathered.set(bytes.subarray(4 * p, 4 * p + 4), 4 * v));
+        r.ribbons.setStrandColors(gathered);
+        r.colors = bytes;
+      }
+      r.ribbons.object.visible = d.mode === 'shaded';
+      r.ribbons.setPercent(100);  // it holds the shown strands only
+      r.ribbons.setColors(d.rootColor, d.tipColor, shading);
+      r.ribbons.setWidth(d.width, d.minPixels);
     }
   }
 
