@@ -187,6 +187,14 @@ describe('Handler on the wasm core', () => {
     expect(loaded.mesh.meshNormals!.length).toBe(loaded.mesh.meshPositions.length);
     const [nx, ny, nz] = loaded.mesh.meshNormals!.subarray(0, 3);
     expect(Math.hypot(nx, ny, nz)).toBeCloseTo(1, 6);
+    // And its bounding sphere, three's: every vertex within it, one on it.
+    const [cx, cy, cz, radius] = loaded.mesh.meshSphere!;
+    let farthest = 0;
+    for (let i = 0; i < loaded.mesh.meshPositions.length; i += 3) {
+      const p = loaded.mesh.meshPositions;
+      farthest = Math.max(farthest, Math.hypot(p[i] - cx, p[i + 1] - cy, p[i + 2] - cz));
+    }
+    expect(farthest).toBeCloseTo(radius, 9);
 
     // Every run of a tube copies only that tube's layers: never the whole mesh's (O(tubes × mesh) a groom).
     const asked: Array<RunOptions['debug']> = [];

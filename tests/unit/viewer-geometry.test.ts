@@ -417,6 +417,22 @@ describe('bounds from the workers\' boxes (web/viewer/bounds.ts, web/core/positi
     for (let i = 0; i < q.length; i += 3) {
       expect(Math.hypot(q[i] - sphere.center.x, q[i + 1] - sphere.center.y, q[i + 2] - sphere.center.z)).toBeLessThanOrEqual(sphere.radius * (1 + 1e-12));
     }
+    // The worker's sphere of the mesh (sphereOf) is three's and the viewer's own, to the bit, NaN points included.
+    const { sphereOf, isSphere } = await import('../../web/core/positionsBox');
+    const { geometrySphere } = await import('../../web/viewer/bounds');
+    const m = new Float32Array(3003).map((_, i) => (i === 50 ? NaN : Math.sin(i * 0.77) * 31 + (i % 3) * 7));
+    const worker = sphereOf(m)!;
+    const viewer = geometrySphere(new Float32Array(m))!;
+    expect(worker.slice(0, 3)).toEqual(viewer.center.toArray());
+    expect(worker[3]).toBe(viewer.radius);
+    const clean = m.filter((_, i) => i < 48 || i > 50);  // three's own pass, without the point with a NaN
+    const tg = new THREE.BufferGeometry();
+    tg.setAttribute('position', new THREE.BufferAttribute(new Float32Array(clean), 3));
+    tg.computeBoundingSphere();
+    expect(worker[3]).toBeCloseTo(tg.boundingSphere!.radius, 9);
+    expect(isSphere(worker)).toBe(true);
+    expect(sphereOf(new Float32Array(0))).toBeNull();
+    for (const bad of [undefined, [0, 0, 0], [0, 0, 0, -1], [0, 0, NaN, 1], [0, 0, 0, Infinity]]) expect(isSphere(bad)).toBe(false);
     // No points: no sphere (an empty box remembered, too).
     const none = new Float32Array(0);
     rememberBox(none, boxOf(none));

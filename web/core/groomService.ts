@@ -34,7 +34,11 @@ export interface LoadResult {
    * The cleaned mesh for display (positions, fan triangles, polygon edges, vertex → tube), and its vertex normals
    * when the worker made them (normals.ts; three.js's computeVertexNormals, byte for byte).
    */
-  mesh: Pick<DebugLayers, 'meshPositions' | 'meshTriangles' | 'meshEdges' | 'vertexTube'> & { meshNormals?: Float32Array };
+  mesh: Pick<DebugLayers, 'meshPositions' | 'meshTriangles' | 'meshEdges' | 'vertexTube'> & {
+    meshNormals?: Float32Array;
+    /** three.js's bounding sphere of meshPositions, [cx, cy, cz, radius], made by the worker (positionsBox.ts sphereOf). */
+    meshSphere?: [number, number, number, number];
+  };
 }
 
 /** One tube's hair, streamed as soon as its worker has it. */

@@ -13,7 +13,7 @@ import { failedTubeStats } from './merge';
 import type { GroomRequest, LoadRequest, MainToWorker, Post, WireError } from './protocol';
 import { macrotask } from './macrotask';
 import { vertexNormals } from './normals';
-import { boxOf } from './positionsBox';
+import { boxOf, sphereOf } from './positionsBox';
 import { HELD_BUFFER_GROUPS, HELD_GROUP_NAMES, STRAND_BUFFER_NAMES, type HeldBufferGroup, type StrandVersions } from './strandBuffers';
 
 /** What the handler needs of a CoreSession (a fake in tests may implement just this). */
@@ -114,6 +114,8 @@ export class Handler {
         mesh = pick(s.run({ debug: MESH_NAMES }).debug, MESH_NAMES);
         // Here, not on the main thread: half a second for a 1 M-face mesh.
         mesh.meshNormals = vertexNormals(mesh.meshPositions, mesh.meshTriangles);
+        const sphere = sphereOf(mesh.meshPositions);  // and its bounding sphere (40 ms for 690 k vertices)
+        if (sphere) mesh.meshSphere = sphere;
       }
       const result: LoadResult = { name: source.name, tubeCount, report, mesh };
       this.post({ type: 'loaded', id: message.id, result }, transferList(mesh));

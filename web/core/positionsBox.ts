@@ -56,3 +56,29 @@ export function rememberBox(positions: Float32Array, box: PositionsBox): void {
 export function knownBox(positions: Float32Array): Readonly<PositionsBox> | undefined {
   return known.get(positions);
 }
+
+/**
+ * three.js's bounding sphere of these points (BufferGeometry.computeBoundingSphere: the box's centre, the farthest
+ * point's distance from it), as [cx, cy, cz, radius]; null for no box. The same arithmetic as the viewer's own
+ * passes (viewer/bounds.ts geometrySphere), so the worker can make the mesh's sphere (a 690 k-vertex mesh: 40 ms
+ * of main thread) and the page take it as it is.
+ */
+export function sphereOf(positions: Float32Array): [number, number, number, number] | null {
+  const [minX, minY, minZ, maxX, maxY, maxZ] = boxOf(positions);
+  if (minX > maxX) return null;
+  // THREE.Box3.getCenter: (min + max) · 0.5.
+  const cx = (minX + maxX) * 0.5, cy = (minY + maxY) * 0.5, cz = (minZ + maxZ) * 0.5;
+  let max = 0;
+  const end = positions.length - (positions.length % 3);
+  for (let i = 0; i < end; i += 3) {
+    const dx = positions[i] - cx, dy = positions[i + 1] - cy, dz = positions[i + 2] - cz;
+    const d = dx * dx + dy * dy + dz * dz;
+    if (d > max) max = d;
+  }
+  return [cx, cy, cz, Math.sqrt(max)];
+}
+
+/** A well-formed sphere off the wire: four finite numbers, the radius ≥ 0. */
+export function isSphere(value: unknown): value is [number, number, number, number] {
+  return Array.isArray(value) && value.length === 4 && value.every((v) => typeof v === 'number' && Number.isFinite(v)) && value[3] >= 0;
+}

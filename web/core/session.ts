@@ -286,11 +286,11 @@ export const DEBUG_LAYER_NAMES = Object.keys(debugLayerKinds) as Array<keyof Deb
  * The ArrayBuffers to transfer with postMessage. Pass only copies made by run(): a heap view's buffer is the whole
  * wasm memory (Chromium refuses it, Node would silently detach the heap).
  */
-export function transferList(...groups: Array<StrandBuffers | DebugLayers | Record<string, ArrayBufferView | number>>): ArrayBuffer[] {
+export function transferList(...groups: Array<StrandBuffers | DebugLayers | Record<string, unknown>>): ArrayBuffer[] {
   const seen = new Set<ArrayBuffer>();
   for (const group of groups) {
-    for (const view of Object.values(group) as Array<ArrayBufferView | number>) {
-      if (!ArrayBuffer.isView(view)) continue; // a plain number (TubeResult.debug.vertexStart)
+    for (const view of Object.values(group) as unknown[]) {
+      if (!ArrayBuffer.isView(view)) continue; // a plain number or numbers (TubeResult.debug.vertexStart, meshSphere)
       const buffer = view.buffer;
       if (buffer instanceof ArrayBuffer && !seen.has(buffer)) seen.add(buffer);
     }

@@ -3,6 +3,7 @@
 // tube highlighted. The triangle mesh also serves picking (picking.ts), visible or not.
 import * as THREE from 'three';
 import { setBoundingSphere } from './bounds';
+import { isSphere } from '../core/positionsBox';
 import type { LoadResult } from '../core/groomService';
 import type { MeshDisplay } from './displayTypes';
 
@@ -58,7 +59,13 @@ export class MeshLayer {
     } else {
       geometry.computeVertexNormals();
     }
-    setBoundingSphere(geometry, data.meshPositions);
+    // The worker's sphere (three's, computed alike: positionsBox.ts) when it came with the mesh; else the passes here.
+    if (isSphere(data.meshSphere)) {
+      const [x, y, z, r] = data.meshSphere;
+      geometry.boundingSphere = new THREE.Sphere(new THREE.Vector3(x, y, z), r);
+    } else {
+      setBoundingSphere(geometry, data.meshPositions);
+    }
     this.mesh = new THREE.Mesh(geometry, this.surface);
     this.mesh.name = 'tube-mesh';
     this.mesh.renderOrder = 2;
