@@ -14,9 +14,13 @@ export function emptyBox(): PositionsBox {
 
 /** The box of the points x, y, z of `positions` (a NaN coordinate is left out of its axis). */
 export function boxOf(positions: Float32Array): PositionsBox {
-  let minX = Infinity, minY = Infinity, minZ = Infinity, maxX = -Infinity, maxY = -Infinity, maxZ = -Infinity;
-  const end = positions.length - (positions.length % 3);
-  for (let i = 0; i < end; i += 3) {
+  return growBox(emptyBox(), positions, 0, Math.floor(positions.length / 3));
+}
+
+/** Grow `box` by points from … to − 1 of `positions` (in place; returned): the one box loop, sliced or not. */
+export function growBox(box: PositionsBox, positions: Float32Array, from: number, to: number): PositionsBox {
+  let [minX, minY, minZ, maxX, maxY, maxZ] = box;
+  for (let i = 3 * from; i < 3 * to; i += 3) {
     const x = positions[i], y = positions[i + 1], z = positions[i + 2];
     if (x < minX) minX = x;
     if (x > maxX) maxX = x;
@@ -25,7 +29,18 @@ export function boxOf(positions: Float32Array): PositionsBox {
     if (z < minZ) minZ = z;
     if (z > maxZ) maxZ = z;
   }
-  return [minX, minY, minZ, maxX, maxY, maxZ];
+  box[0] = minX; box[1] = minY; box[2] = minZ; box[3] = maxX; box[4] = maxY; box[5] = maxZ;
+  return box;
+}
+
+/** The greatest squared distance from (cx, cy, cz) of points from … to − 1, at least `max` (NaN distances left out). */
+export function farthestSquared(positions: Float32Array, cx: number, cy: number, cz: number, from: number, to: number, max: number): number {
+  for (let i = 3 * from; i < 3 * to; i += 3) {
+    const dx = positions[i] - cx, dy = positions[i + 1] - cy, dz = positions[i + 2] - cz;
+    const d = dx * dx + dy * dy + dz * dz;
+    if (d > max) max = d;
+  }
+  return max;
 }
 
 /** The box of the union of the boxes' points: exactly the box of the concatenated positions. */
@@ -60,7 +75,7 @@ export function knownBox(positions: Float32Array): Readonly<PositionsBox> | unde
 /**
  * three.js's bounding sphere of these points (BufferGeometry.computeBoundingSphere: the box's centre, the farthest
  * point's distance from it), as [cx, cy, cz, radius]; null for no box. The same arithmetic as the viewer's own
- * passes (viewer/bounds.ts geometrySphere), so the worker can make the mesh's sphere (a 690 k-vertex mesh: 40 ms
+ * passes (viewer/bounds.ts geometrySphere, which run these loops in slices), so the worker can make the mesh's sphere (a 690 k-vertex mesh: 40 ms
  * of main thread) and the page take it as it is.
  */
 export function sphereOf(positions: Float32Array): [number, number, number, number] | null {
@@ -68,14 +83,7 @@ export function sphereOf(positions: Float32Array): [number, number, number, numb
   if (minX > maxX) return null;
   // THREE.Box3.getCenter: (min + max) · 0.5.
   const cx = (minX + maxX) * 0.5, cy = (minY + maxY) * 0.5, cz = (minZ + maxZ) * 0.5;
-  let max = 0;
-  const end = positions.length - (positions.length % 3);
-  for (let i = 0; i < end; i += 3) {
-    const dx = positions[i] - cx, dy = positions[i + 1] - cy, dz = positions[i + 2] - cz;
-    const d = dx * dx + dy * dy + dz * dz;
-    if (d > max) max = d;
-  }
-  return [cx, cy, cz, Math.sqrt(max)];
+  return [cx, cy, cz, Math.sqrt(farthestSquared(positions, cx, cy, cz, 0, Math.floor(positions.length / 3), 0))];
 }
 
 /** A well-formed sphere off the wire: four finite numbers, the radius ≥ 0. */

@@ -4,7 +4,7 @@
 // point's distance: the mesh's); boxSphere the box's own, what the hair is framed and culled by, which needs no pass
 // at all for a merged groom (the workers box their tubes, core/positionsBox.ts).
 import * as THREE from 'three';
-import { knownBox } from '../core/positionsBox';
+import { emptyBox, farthestSquared, growBox, knownBox } from '../core/positionsBox';
 
 interface Bounds {
   box: THREE.Box3 | null;
@@ -31,28 +31,18 @@ function bounds(positions: Float32Array): Bounds {
 function* boundsSteps(positions: Float32Array, step = BOUNDS_STEP): Generator<void, Bounds, void> {
   let b = cache.get(positions);
   if (b) return b;
-  const given = knownBox(positions);
-  if (given) {
-    const [minX, minY, minZ, maxX, maxY, maxZ] = given;
-    b = { box: minX > maxX ? null : new THREE.Box3(new THREE.Vector3(minX, minY, minZ), new THREE.Vector3(maxX, maxY, maxZ)) };
-    cache.set(positions, b);
-    return b;
-  }
-  let minX = Infinity, minY = Infinity, minZ = Infinity, maxX = -Infinity, maxY = -Infinity, maxZ = -Infinity;
-  const n = Math.floor(positions.length / 3);
-  for (let from = 0; from < n; from += step) {
-    const to = Math.min(n, from + step);
-    for (let i = 3 * from; i < 3 * to; i += 3) {
-      const x = positions[i], y = positions[i + 1], z = positions[i + 2];
-      if (x < minX) minX = x;
-      if (x > maxX) maxX = x;
-      if (y < minY) minY = y;
-      if (y > maxY) maxY = y;
-      if (z < minZ) minZ = z;
-      if (z > maxZ) maxZ = z;
+  let box = knownBox(positions);
+  if (!box) {
+    const grown = emptyBox();
+    const n = Math.floor(positions.length / 3);
+    for (let from = 0; from < n; from += step) {
+      const to = Math.min(n, from + step);
+      growBox(grown, positions, from, to);
+      if (to < n) yield;
     }
-    if (to < n) yield;
+    box = grown;
   }
+  const [minX, minY, minZ, maxX, maxY, maxZ] = box;
   b = { box: minX > maxX ? null : new THREE.Box3(new THREE.Vector3(minX, minY, minZ), new THREE.Vector3(maxX, maxY, maxZ)) };
   cache.set(positions, b);
   return b;
@@ -64,11 +54,7 @@ function* farthestSteps(positions: Float32Array, c: THREE.Vector3, step: number)
   const n = Math.floor(positions.length / 3);
   for (let from = 0; from < n; from += step) {
     const to = Math.min(n, from + step);
-    for (let i = 3 * from; i < 3 * to; i += 3) {
-      const dx = positions[i] - c.x, dy = positions[i + 1] - c.y, dz = positions[i + 2] - c.z;
-      const d = dx * dx + dy * dy + dz * dz;
-      if (d > max) max = d;
-    }
+    max = farthestSquared(positions, c.x, c.y, c.z, from, to, max);
     if (to < n) yield;
   }
   return max;
