@@ -80,7 +80,6 @@ interface ExpandedLines {
 
 /** The shaded mode's preview: ribbons over the shown strands, expanded on the CPU (showExpanded, previewRibbons.ts). */
 interface ExpandedRibbons {
-  buffers: StrandBuffers;
   vertices: DisplayVertices;
   ribbons: ShadedStrands;
   /** The per-point colour bytes gathered into the ribbons (null: none). */
@@ -347,7 +346,7 @@ export class HairView {
     ribbons.setViewport(this.viewportHeight);
     ribbons.object.name = 'strands-shaded-preview';
     this.dropRibbons();
-    this.ribbons = { buffers: b, vertices, ribbons, colors: null };
+    this.ribbons = { vertices, ribbons, colors: null };
     this.group.add(ribbons.object);
     if (this.keepExpanded) this.kept = { positions: points.positions.slice(), t: points.t.slice(), point: vertices.point, strands: vertices.strands };
     return this.ribbons;
