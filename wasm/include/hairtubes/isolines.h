@@ -42,8 +42,14 @@ std::vector<Isoline> traceIsolines(const PolyMesh& mesh, const Eigen::VectorXd& 
 // faces a value misses without reading their corners: same result as the overload above, faster.
 struct FaceRanges {
   std::vector<double> min, max;
+  // Optional (indexFaceRanges): bucket k lists, in increasing order, the faces whose [min, max] meets value
+  // bucket k, so a trace tests one bucket's faces instead of all. Empty: every face is tested.
+  double bucketLo = 0, bucketScale = 0;
+  std::vector<uint32_t> bucketStart, bucketFaces;
 };
 FaceRanges faceRanges(const PolyMesh& mesh, const Eigen::VectorXd& field);
+// Builds the bucket index of `ranges` (call it after any change to min/max): same curves, fewer tests.
+void indexFaceRanges(FaceRanges& ranges);
 std::vector<Isoline> traceIsolines(const PolyMesh& mesh, const Eigen::VectorXd& field, double value,
                                    const FaceRanges& ranges);
 

@@ -8,7 +8,7 @@
 // Chaining: a crossing on a polygon edge is identified by its undirected vertex pair, so the segments of the
 // two faces sharing the edge meet there; a crossing on a spoke is private to its face. Only faces whose
 // corners straddle the value are visited beyond a sign test, so one call costs O(F) comparisons plus
-// O(k log k) for the k crossings.
+// O(k log k) for the k crossings; with indexFaceRanges the comparisons are those of one bucket of faces.
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -80,7 +80,70 @@ SurfacePoint locate(const PolyMesh& mesh, const Node& nd, uint32_t face, uint32_
   return sp;
 }
 
+// Working storage of one trace, kept between calls: a rings stage traces ~100 values per tube, and a fresh
+// set of vectors each time cost more than the crossings themselves. Only capacity survives a call.
+struct Scratch {
+  std::vector<Node> nodes;
+  std::vector<Seg> segs;
+  std::vector<int> spokeNode, edgeNodes;
+  std::vector<Vec3> points;
+  std::vector<SurfacePoint> where;
+};
+
+Scratch& scratch() {
+  thread_local Scratch s;
+  return s;
+}
+
+// The bucket of value x: monotone in x (a rounded subtraction, a positive scale and a truncation), so a face
+// with min < x ≤ max is in every bucket from that of its min to that of its max, the one of x among them.
+size_t bucketOf(const FaceRanges& r, double x, size_t buckets) {
+  const double u = (x - r.bucketLo) * r.bucketScale;
+  if (!(u > 0)) return 0;
+  return u >= double(buckets) ? buckets - 1 : size_t(u);
+}
+
 }  // namespace
+
+void indexFaceRanges(FaceRanges& r) {
+  r.bucketStart.clear();
+  r.bucketFaces.clear();
+  const size_t F = r.min.size();
+  if (F == 0 || r.max.size() != F || F > std::numeric_limits<uint32_t>::max()) return;
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (size_t f = 0; f < F; ++f) {
+    if (std::isfinite(r.min[f])) lo = std::min(lo, r.min[f]);
+    if (std::isfinite(r.max[f])) hi = std::max(hi, r.max[f]);
+  }
+  // About 8 faces a bucket, fewer buckets while the faces' spans would list more than 8 entries a face.
+  size_t K = std::min<size_t>(4096, std::max<size_t>(1, F / 8));
+  const double span = hi - lo;
+  if (!(span > 0) || !std::isfinite(span)) K = 1;
+  for (;; K /= 2) {
+    r.bucketLo = lo;
+    r.bucketScale = K > 1 ? double(K) / span : 0;
+    if (K == 1) break;
+    size_t entries = 0;
+    for (size_t f = 0; f < F; ++f) {
+      const size_t a = bucketOf(r, r.min[f], K), b = bucketOf(r, r.max[f], K);
+      entries += b >= a ? b - a + 1 : 0;
+    }
+    if (entries <= 8 * F) break;
+  }
+  // Counting sort into buckets, faces in increasing order within each (the order a full scan visits them).
+  r.bucketStart.assign(K + 1, 0);
+  for (size_t f = 0; f < F; ++f) {
+    const size_t a = bucketOf(r, r.min[f], K), b = bucketOf(r, r.max[f], K);
+    for (size_t k = a; k <= b; ++k) ++r.bucketStart[k + 1];
+  }
+  for (size_t k = 0; k < K; ++k) r.bucketStart[k + 1] += r.bucketStart[k];
+  r.bucketFaces.resize(r.bucketStart[K]);
+  std::vector<uint32_t> fill(r.bucketStart.begin(), r.bucketStart.end() - 1);
+  for (size_t f = 0; f < F; ++f) {
+    const size_t a = bucketOf(r, r.min[f], K), b = bucketOf(r, r.max[f], K);
+    for (size_t k = a; k <= b; ++k) r.bucketFaces[fill[k]++] = uint32_t(f);
+  }
+}
 
 FaceRanges faceRanges(const PolyMesh& mesh, const Eigen::VectorXd& field) {
   FaceRanges r;
@@ -112,10 +175,23 @@ std::vector<Isoline> traceIsolines(const PolyMesh& mesh, const Eigen::VectorXd& 
   if (size_t(field.size()) != mesh.vertexCount() || !std::isfinite(value)) return out;
   if (ranges.min.size() != F || ranges.max.size() != F) return traceIsolines(mesh, field, value);
 
-  std::vector<Node> nodes;
-  std::vector<Seg> segs;
-  std::vector<int> spokeNode;  // per corner of the current face
-  for (size_t f = 0; f < F; ++f) {
+  Scratch& sc = scratch();
+  std::vector<Node>& nodes = sc.nodes;
+  std::vector<Seg>& segs = sc.segs;
+  std::vector<int>& spokeNode = sc.spokeNode;  // per corner of the current face
+  nodes.clear();
+  segs.clear();
+  // The faces to test, in increasing order: all of them, or the bucket of `value` (a superset of the straddled).
+  const uint32_t* candidates = nullptr;
+  size_t count = F;
+  const size_t K = ranges.bucketStart.size() >= 2 ? ranges.bucketStart.size() - 1 : 0;
+  if (K > 0 && ranges.bucketStart.back() == ranges.bucketFaces.size()) {
+    const size_t b = bucketOf(ranges, value, K);
+    candidates = ranges.bucketFaces.data() + ranges.bucketStart[b];
+    count = ranges.bucketStart[b + 1] - ranges.bucketStart[b];
+  }
+  for (size_t q = 0; q < count; ++q) {
+    const size_t f = candidates ? candidates[q] : q;
     // Straddled iff some corner is below (min < value) and some is above (max ≥ value).
     if (!(ranges.min[f] < value && ranges.max[f] >= value)) continue;
     const uint32_t* v = mesh.face(f);
@@ -165,7 +241,8 @@ std::vector<Isoline> traceIsolines(const PolyMesh& mesh, const Eigen::VectorXd& 
   if (segs.empty()) return out;
 
   // Merge the crossings of a shared edge (one per incident face) into one node.
-  std::vector<int> edgeNodes;
+  std::vector<int>& edgeNodes = sc.edgeNodes;
+  edgeNodes.clear();
   for (size_t i = 0; i < nodes.size(); ++i) {
     nodes[i].rep = int(i);
     if (!nodes[i].spoke) edgeNodes.push_back(int(i));
@@ -216,18 +293,22 @@ std::vector<Isoline> traceIsolines(const PolyMesh& mesh, const Eigen::VectorXd& 
     Isoline iso;
     iso.value = value;
     iso.closed = closed;
+    std::vector<Vec3>& walk = sc.points;  // the walk's points, before repeats are removed
+    std::vector<SurfacePoint>& walkWhere = sc.where;
+    walk.clear();
+    walkWhere.clear();
     int node = startNode, s = startSeg;
     for (size_t guard = 0; guard <= segs.size(); ++guard) {
       segs[s].used = true;
-      iso.points.push_back(nodes[node].p);
-      iso.where.push_back(locate(mesh, nodes[node], segs[s].face, segs[s].corner));
+      walk.push_back(nodes[node].p);
+      walkWhere.push_back(locate(mesh, nodes[node], segs[s].face, segs[s].corner));
       const int next = otherNode(s, node);
       const int t = otherSeg(next, s);
       if (closed && t == startSeg) break;
       if (t < 0 || segs[t].used) {
         // End of an open curve: its last point lives in the triangle of the segment arriving there.
-        iso.points.push_back(nodes[next].p);
-        iso.where.push_back(locate(mesh, nodes[next], segs[s].face, segs[s].corner));
+        walk.push_back(nodes[next].p);
+        walkWhere.push_back(locate(mesh, nodes[next], segs[s].face, segs[s].corner));
         if (closed) iso.closed = false;  // only on broken (non-manifold) input
         break;
       }
@@ -238,22 +319,22 @@ std::vector<Isoline> traceIsolines(const PolyMesh& mesh, const Eigen::VectorXd& 
     // Remove repeated points (a level set through a vertex meets it on several edges and spokes). Keep the
     // last of a run: its triangle is the one of the segment leaving the run, so where[i] stays the triangle
     // of segment i → i+1.
-    std::vector<Vec3> pts;
-    std::vector<SurfacePoint> wh;
-    const size_t m = iso.points.size();
+    std::vector<Vec3>& pts = iso.points;
+    std::vector<SurfacePoint>& wh = iso.where;
+    const size_t m = walk.size();
+    pts.reserve(m);
+    wh.reserve(m);
     for (size_t i = 0; i < m; ++i) {
       const bool last = i + 1 == m;
-      if (!last && iso.points[i] == iso.points[i + 1]) continue;
-      if (last && iso.closed && m > 1 && !pts.empty() && iso.points[i] == pts.front()) continue;
-      pts.push_back(iso.points[i]);
-      wh.push_back(iso.where[i]);
+      if (!last && walk[i] == walk[i + 1]) continue;
+      if (last && iso.closed && m > 1 && !pts.empty() && walk[i] == pts.front()) continue;
+      pts.push_back(walk[i]);
+      wh.push_back(walkWhere[i]);
     }
     if (pts.empty()) {  // everything coincided: a single point
-      pts.push_back(iso.points.back());
-      wh.push_back(iso.where.back());
+      pts.push_back(walk.back());
+      wh.push_back(walkWhere.back());
     }
-    iso.points = std::move(pts);
-    iso.where = std::move(wh);
     out.push_back(std::move(iso));
   }
   return out;

@@ -436,7 +436,8 @@ Result<RingSet> buildRings(const PolyMesh& mesh, const TubeField& field, const R
   const bool card = field.tubeClass == TubeClass::Card;
 
   RingSet out;
-  const FaceRanges ranges = faceRanges(mesh, values);  // one pass; every level set below reuses it
+  FaceRanges ranges = faceRanges(mesh, values);  // one pass; every level set below reuses it
+  indexFaceRanges(ranges);
   // --- End rings (§5) ---
   SurfLoop endLoop[2];
   bool open[2] = {false, false};
