@@ -58,12 +58,17 @@ Vec3 loopVectorArea(const std::vector<Vec3>& loop) {
 double bestCyclicShift(const std::vector<Vec3>& prev, const std::vector<Vec3>& next) {
   const size_t n = prev.size();
   if (n == 0 || next.size() != n) return 0;
-  // Integer search over all n shifts.
+  // Integer search over all n shifts. A shift stops once its partial sum reaches the best cost: the terms are
+  // ≥ 0 and a rounded sum of them never decreases, so it could not have won (c < bestCost) anyway.
   size_t best = 0;
   double bestCost = 0;
   for (size_t s = 0; s < n; ++s) {
     double c = 0;
-    for (size_t i = 0; i < n; ++i) c += (next[(i + s) % n] - prev[i]).squaredNorm();
+    size_t j = s;  // (i + s) mod n
+    for (size_t i = 0; i < n && !(s > 0 && c >= bestCost); ++i) {
+      c += (next[j] - prev[i]).squaredNorm();
+      if (++j == n) j = 0;
+    }
     if (s == 0 || c < bestCost) { best = s; bestCost = c; }
   }
   // Fractional refinement: with linear interpolation between samples the cost is exactly quadratic in the
@@ -72,8 +77,9 @@ double bestCyclicShift(const std::vector<Vec3>& prev, const std::vector<Vec3>& n
   double shiftCost = bestCost;
   for (size_t b : {(best + n - 1) % n, best}) {
     double dd = 0, de = 0, ee = 0;
-    for (size_t i = 0; i < n; ++i) {
-      const Vec3 a = next[(i + b) % n], e = next[(i + b + 1) % n] - a, d = a - prev[i];
+    size_t j = b, j1 = b + 1 == n ? 0 : b + 1;  // (i + b) mod n, (i + b + 1) mod n
+    for (size_t i = 0; i < n; ++i, j = j1, j1 = j1 + 1 == n ? 0 : j1 + 1) {
+      const Vec3 a = next[j], e = next[j1] - a, d = a - prev[i];
       dd += d.squaredNorm();
       de += d.dot(e);
       ee += e.squaredNorm();

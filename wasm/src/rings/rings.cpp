@@ -65,8 +65,20 @@ SurfacePoint locateIn(const PolyMesh& mesh, SurfacePoint t, const Vec3& p) {
   return t;
 }
 
-// Point at arc fraction u (wrapped to [0,1)) of the loop; its SurfacePoint when `where` is non-null.
-Vec3 sampleLoop(const PolyMesh& mesh, const SurfLoop& L, double u, SurfacePoint* where) {
+// upper_bound(cum, s): the first index i with s < cum[i] (cum.size() if none), found by a walk from `hint`, the
+// answer for the previous sample (samples come in arc order, a few segments apart). s < cum[i] is false then
+// true along cum (non-decreasing: no NaN, as the caller checked the total length), so the walk stops where
+// the binary search does, whatever s is.
+size_t upperBoundFrom(const std::vector<double>& cum, double s, size_t hint) {
+  size_t i = std::min(hint, cum.size());
+  while (i > 0 && s < cum[i - 1]) --i;
+  while (i < cum.size() && !(s < cum[i])) ++i;
+  return i;
+}
+
+// Point at arc fraction u (wrapped to [0,1)) of the loop; its SurfacePoint when `where` is non-null. `hint`:
+// see upperBoundFrom, updated.
+Vec3 sampleLoop(const PolyMesh& mesh, const SurfLoop& L, double u, SurfacePoint* where, size_t& hint) {
   const size_t m = L.pts.size();
   if (L.pole || m == 1 || !(L.length > 0)) {
     if (where) *where = locateIn(mesh, L.tri[0], L.pts[0]);
@@ -74,7 +86,7 @@ Vec3 sampleLoop(const PolyMesh& mesh, const SurfLoop& L, double u, SurfacePoint*
   }
   u -= std::floor(u);
   const double s = u * L.length;
-  size_t seg = size_t(std::upper_bound(L.cum.begin(), L.cum.end(), s) - L.cum.begin());
+  size_t seg = hint = upperBoundFrom(L.cum, s, hint);
   seg = seg == 0 ? 0 : std::min(seg - 1, m - 1);
   const double len = L.cum[seg + 1] - L.cum[seg];
   const double frac = len > 0 ? std::min(1.0, std::max(0.0, (s - L.cum[seg]) / len)) : 0.0;
@@ -88,8 +100,9 @@ std::vector<Vec3> samplePoints(const PolyMesh& mesh, const SurfLoop& L, int n, d
                                std::vector<SurfacePoint>* where) {
   std::vector<Vec3> pts(static_cast<size_t>(n));
   if (where) where->resize(size_t(n));
+  size_t hint = 0;
   for (int j = 0; j < n; ++j)
-    pts[size_t(j)] = sampleLoop(mesh, L, start + dir * double(j) / double(n), where ? &(*where)[size_t(j)] : nullptr);
+    pts[size_t(j)] = sampleLoop(mesh, L, start + dir * double(j) / double(n), where ? &(*where)[size_t(j)] : nullptr, hint);
   return pts;
 }
 
@@ -154,16 +167,21 @@ bool boundaryLoop(const PolyMesh& mesh, const std::vector<uint32_t>& loop, SurfL
   std::sort(edges.begin(), edges.end(), less);
   L.pts.resize(m);
   L.tri.assign(m, SurfacePoint{});
-  std::vector<char> found(m, 0);
-  for (size_t f = 0; f < mesh.faceCount(); ++f) {
+  std::vector<char> found(m, 0), onLoop(mesh.vertexCount(), 0);
+  for (uint32_t a : loop) onLoop[a] = 1;  // only an edge between two loop vertices can be a loop edge
+  size_t left = m;
+  for (size_t f = 0; f < mesh.faceCount() && left > 0; ++f) {  // each edge takes its first face: stop when all have one
     const uint32_t* v = mesh.face(f);
     const uint32_t n = uint32_t(mesh.faceSize(f));
     for (uint32_t c = 0; c < n; ++c) {
-      const E key{std::min(v[c], v[(c + 1) % n]), std::max(v[c], v[(c + 1) % n]), 0};
+      const uint32_t a = v[c], b = v[c + 1 == n ? 0 : c + 1];
+      if (!onLoop[a] || !onLoop[b]) continue;
+      const E key{std::min(a, b), std::max(a, b), 0};
       auto it = std::lower_bound(edges.begin(), edges.end(), key, less);
       for (; it != edges.end() && it->a == key.a && it->b == key.b; ++it) {
         if (found[it->i]) continue;
         found[it->i] = 1;
+        --left;
         L.tri[it->i] = SurfacePoint{uint32_t(f), c, 0, 0};
       }
     }
@@ -364,17 +382,22 @@ Result<RingSet> buildPeriodicRings(const PolyMesh& mesh, const Eigen::VectorXd& 
     loops[size_t(k)] = std::move(lv.loop);
   }
 
-  // Winding along the closed medial tangent, alignment ring to ring (§6).
+  // Winding along the closed medial tangent, alignment ring to ring (§6). fwd[k]: ring k's samples from 0
+  // forward, for its centroid, its vector area and (winding forward) its unshifted points.
   std::vector<Vec3> c0(static_cast<size_t>(N));
-  for (int k = 0; k < N; ++k) c0[size_t(k)] = centroidOf(loops[size_t(k)]);
+  std::vector<std::vector<Vec3>> fwd(static_cast<size_t>(N));
+  for (int k = 0; k < N; ++k) {
+    fwd[size_t(k)] = samplePoints(mesh, loops[size_t(k)], n, 0, 1, nullptr);
+    c0[size_t(k)] = mean(fwd[size_t(k)]);
+  }
   out.rings.assign(size_t(N), Ring{});
   std::vector<int> dir(size_t(N), 1);
   std::vector<double> shift(size_t(N), 0.0);
   for (int k = 0; k < N; ++k) {
     const SurfLoop& L = loops[size_t(k)];
     Vec3 t = c0[size_t((k + 1) % N)] - c0[size_t((k + N - 1) % N)];
-    const int d = loopVectorArea(samplePoints(mesh, L, n, 0, 1, nullptr)).dot(t) >= 0 ? 1 : -1;
-    const std::vector<Vec3> pts0 = samplePoints(mesh, L, n, 0, d, nullptr);
+    const int d = loopVectorArea(fwd[size_t(k)]).dot(t) >= 0 ? 1 : -1;
+    const std::vector<Vec3> pts0 = d == 1 ? std::move(fwd[size_t(k)]) : samplePoints(mesh, L, n, 0, d, nullptr);
     dir[size_t(k)] = d;
     shift[size_t(k)] = k > 0 ? bestCyclicShift(out.rings[size_t(k - 1)].points, pts0)
                              : argmaxAlong(pts0, mean(pts0), canonicalAxis(t));
@@ -562,10 +585,19 @@ Result<RingSet> buildRings(const PolyMesh& mesh, const TubeField& field, const R
   for (int k = hi; k <= N - 2; ++k) real[size_t(k)] = 0;
 
   // --- Winding (§6): vector area along the medial tangent ---
+  // fwd[k]: ring k's samples from 0 forward, for its centroid, its vector area and (winding forward) its
+  // unshifted points; empty for a pole.
   std::vector<Vec3> c0(size_t(N), Vec3::Zero());
+  std::vector<std::vector<Vec3>> fwd(static_cast<size_t>(N));
   std::vector<int> realIdx;
-  for (int k = 0; k < N; ++k)
-    if (real[size_t(k)]) { realIdx.push_back(k); c0[size_t(k)] = centroidOf(loops[size_t(k)]); }
+  for (int k = 0; k < N; ++k) {
+    if (!real[size_t(k)]) continue;
+    realIdx.push_back(k);
+    const SurfLoop& L = loops[size_t(k)];
+    if (L.pole) { c0[size_t(k)] = L.pts[0]; continue; }
+    fwd[size_t(k)] = samplePoints(mesh, L, n, 0, 1, nullptr);
+    c0[size_t(k)] = mean(fwd[size_t(k)]);
+  }
   auto tangentAt = [&](size_t r) {
     const size_t a = r == 0 ? 0 : r - 1, b = std::min(r + 1, realIdx.size() - 1);
     Vec3 t = c0[size_t(realIdx[b])] - c0[size_t(realIdx[a])];
@@ -586,7 +618,8 @@ Result<RingSet> buildRings(const PolyMesh& mesh, const TubeField& field, const R
     if (L.pole) {
       ring.pole = true;
       SurfacePoint sp;
-      const Vec3 p = sampleLoop(mesh, L, 0, &sp);
+      size_t hint = 0;
+      const Vec3 p = sampleLoop(mesh, L, 0, &sp, hint);
       ring.points.assign(size_t(n), p);
       ring.where.assign(size_t(n), sp);
       prevPts = nullptr;  // a pole has no start: the next ring starts canonically
@@ -618,8 +651,8 @@ Result<RingSet> buildRings(const PolyMesh& mesh, const TubeField& field, const R
       havePrevArc = true;
       continue;
     }
-    const int dir = loopVectorArea(samplePoints(mesh, L, n, 0, 1, nullptr)).dot(t) >= 0 ? 1 : -1;
-    const std::vector<Vec3> pts0 = samplePoints(mesh, L, n, 0, dir, nullptr);
+    const int dir = loopVectorArea(fwd[size_t(k)]).dot(t) >= 0 ? 1 : -1;
+    const std::vector<Vec3> pts0 = dir == 1 ? std::move(fwd[size_t(k)]) : samplePoints(mesh, L, n, 0, -1, nullptr);
     double shift;
     if (prevPts) shift = bestCyclicShift(*prevPts, pts0);
     else shift = argmaxAlong(pts0, mean(pts0), canonicalAxis(t));
