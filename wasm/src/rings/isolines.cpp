@@ -131,18 +131,18 @@ void indexFaceRanges(FaceRanges& r) {
     if (entries <= 8 * F) break;
   }
   // Counting sort into buckets, faces in increasing order within each (the order a full scan visits them).
+  std::vector<uint32_t> first(F), last(F);  // each face's bucket span (last < first: none)
   r.bucketStart.assign(K + 1, 0);
   for (size_t f = 0; f < F; ++f) {
-    const size_t a = bucketOf(r, r.min[f], K), b = bucketOf(r, r.max[f], K);
-    for (size_t k = a; k <= b; ++k) ++r.bucketStart[k + 1];
+    first[f] = uint32_t(bucketOf(r, r.min[f], K));
+    last[f] = uint32_t(bucketOf(r, r.max[f], K));
+    for (size_t k = first[f]; k <= last[f]; ++k) ++r.bucketStart[k + 1];
   }
   for (size_t k = 0; k < K; ++k) r.bucketStart[k + 1] += r.bucketStart[k];
   r.bucketFaces.resize(r.bucketStart[K]);
   std::vector<uint32_t> fill(r.bucketStart.begin(), r.bucketStart.end() - 1);
-  for (size_t f = 0; f < F; ++f) {
-    const size_t a = bucketOf(r, r.min[f], K), b = bucketOf(r, r.max[f], K);
-    for (size_t k = a; k <= b; ++k) r.bucketFaces[fill[k]++] = uint32_t(f);
-  }
+  for (size_t f = 0; f < F; ++f)
+    for (size_t k = first[f]; k <= last[f]; ++k) r.bucketFaces[fill[k]++] = uint32_t(f);
 }
 
 FaceRanges faceRanges(const PolyMesh& mesh, const Eigen::VectorXd& field) {
@@ -217,7 +217,7 @@ std::vector<Isoline> traceIsolines(const PolyMesh& mesh, const Eigen::VectorXd& 
       nodes.push_back(nd);
     }
     for (uint32_t i = 0; i < n; ++i) {
-      const uint32_t j = (i + 1) % n;
+      const uint32_t j = i + 1 == n ? 0 : i + 1;
       const bool ai = field[v[i]] >= value, aj = field[v[j]] >= value;
       if (ai == aj && ai == aboveC) continue;
       int ends[2], k = 0;

@@ -36,7 +36,7 @@ struct SurfLoop {
 void finishLoop(SurfLoop& L) {
   const size_t m = L.pts.size();
   L.cum.assign(m + 1, 0.0);
-  for (size_t i = 0; i < m; ++i) L.cum[i + 1] = L.cum[i] + (L.pts[(i + 1) % m] - L.pts[i]).norm();
+  for (size_t i = 0; i < m; ++i) L.cum[i + 1] = L.cum[i] + (L.pts[i + 1 == m ? 0 : i + 1] - L.pts[i]).norm();
   L.length = L.cum[m];
 }
 
@@ -90,7 +90,7 @@ Vec3 sampleLoop(const PolyMesh& mesh, const SurfLoop& L, double u, SurfacePoint*
   seg = seg == 0 ? 0 : std::min(seg - 1, m - 1);
   const double len = L.cum[seg + 1] - L.cum[seg];
   const double frac = len > 0 ? std::min(1.0, std::max(0.0, (s - L.cum[seg]) / len)) : 0.0;
-  const Vec3 p = (1 - frac) * L.pts[seg] + frac * L.pts[(seg + 1) % m];
+  const Vec3 p = (1 - frac) * L.pts[seg] + frac * L.pts[seg + 1 == m ? 0 : seg + 1];
   if (where) *where = locateIn(mesh, L.tri[seg], p);
   return p;
 }
@@ -116,6 +116,14 @@ SurfLoop loopFromIsoline(const Isoline& iso) {
   SurfLoop L;
   L.pts = iso.points;
   L.tri = iso.where;
+  finishLoop(L);
+  return L;
+}
+
+SurfLoop loopFromIsoline(Isoline&& iso) {
+  SurfLoop L;
+  L.pts = std::move(iso.points);
+  L.tri = std::move(iso.where);
   finishLoop(L);
   return L;
 }
@@ -213,8 +221,9 @@ struct Level {
   std::vector<Isoline> isolines;
 };
 
+// keepIsolines false: the level's curve moves into its loop (lv.isolines keeps the counts' worth, not the points).
 Level traceLevel(const PolyMesh& mesh, const Eigen::VectorXd& values, const FaceRanges& ranges, double v,
-                 bool card, double smallLoops = 0) {
+                 bool card, double smallLoops = 0, bool keepIsolines = true) {
   Level lv;
   lv.value = v;
   lv.isolines = traceIsolines(mesh, values, v, ranges);
@@ -228,7 +237,7 @@ Level traceLevel(const PolyMesh& mesh, const Eigen::VectorXd& values, const Face
     if (lv.good) lv.loop = flatFromArc(iso);
   } else {
     lv.good = iso.closed && iso.points.size() >= 3;
-    if (lv.good) lv.loop = loopFromIsoline(iso);
+    if (lv.good) lv.loop = keepIsolines ? loopFromIsoline(iso) : loopFromIsoline(std::move(lv.isolines[0]));
   }
   if (lv.good && !(lv.loop.length > 0)) lv.good = false;
   return lv;
@@ -514,7 +523,7 @@ Result<RingSet> buildRings(const PolyMesh& mesh, const TubeField& field, const R
     size_t good = 0;
     for (int j = 0; j < D; ++j) {
       const double v = endValue[0] + (double(j) + 0.5) / double(D) * (endValue[1] - endValue[0]);
-      Level lv = traceLevel(mesh, values, ranges, v, card, field.smallLoops);
+      Level lv = traceLevel(mesh, values, ranges, v, card, field.smallLoops, false);  // only its loop is used
       if (!lv.good) {
         if (!droppable(v) && denseOk) { denseOk = false; denseWhy = describe(lv); }
         continue;
