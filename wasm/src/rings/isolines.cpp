@@ -8,7 +8,7 @@
 // Chaining: a crossing on a polygon edge is identified by its undirected vertex pair, so the segments of the
 // two faces sharing the edge meet there; a crossing on a spoke is private to its face. Only faces whose
 // corners straddle the value are visited beyond a sign test, so one call costs O(F) comparisons plus
-// O(k log k) for the k crossings; with indexFaceRanges the comparisons are those of one bucket of faces.
+// O(k) for the k crossings; with indexFaceRanges the comparisons are those of one bucket of faces.
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -53,7 +53,6 @@ struct Node {
   uint32_t a = 0, b = 0;  // edge: vertex pair a < b; spoke: face, corner
   double t = 0;           // edge: fraction from a to b; spoke: fraction from the centre to the corner
   int seg[2] = {-1, -1};  // incident segments (a manifold crossing has at most two)
-  int rep = -1;           // representative node after merging edge crossings
 };
 
 // A piece of the level set inside fan triangle (centre of `face`, corner, corner+1).
@@ -82,10 +81,58 @@ SurfacePoint locate(const PolyMesh& mesh, const Node& nd, uint32_t face, uint32_
 
 // Working storage of one trace, kept between calls: a rings stage traces ~100 values per tube, and a fresh
 // set of vectors each time cost more than the crossings themselves. Only capacity survives a call.
+// Edge (vertex pair a < b) → its crossing's node: the first face to cross an edge makes the node, the other
+// face(s) find it. Open addressing; emptied slot by slot after each trace.
+class EdgeNodes {
+ public:
+  int find(uint32_t a, uint32_t b) const {
+    if (val_.empty()) return -1;
+    const uint64_t key = (uint64_t(a) << 32) | b;
+    for (size_t i = slot(key);; i = (i + 1) & (val_.size() - 1)) {
+      if (val_[i] < 0) return -1;
+      if (key_[i] == key) return val_[i];
+    }
+  }
+  void add(uint32_t a, uint32_t b, int node) {
+    if (2 * (used_.size() + 1) > val_.size()) grow();
+    put((uint64_t(a) << 32) | b, node);
+  }
+  void clear() {
+    for (uint32_t i : used_) val_[i] = -1;
+    used_.clear();
+  }
+
+ private:
+  size_t slot(uint64_t key) const { return size_t((key * 0x9E3779B97F4A7C15ull) >> shift_); }
+  void put(uint64_t key, int node) {
+    size_t i = slot(key);
+    while (val_[i] >= 0) i = (i + 1) & (val_.size() - 1);
+    key_[i] = key;
+    val_[i] = node;
+    used_.push_back(uint32_t(i));
+  }
+  void grow() {
+    std::vector<std::pair<uint64_t, int>> old;
+    for (uint32_t i : used_) old.emplace_back(key_[i], val_[i]);
+    const size_t size = std::max<size_t>(256, 2 * val_.size());
+    key_.assign(size, 0);
+    val_.assign(size, -1);
+    shift_ = 64;
+    for (size_t s = size; s > 1; s >>= 1) --shift_;
+    used_.clear();
+    for (const auto& kv : old) put(kv.first, kv.second);
+  }
+  std::vector<uint64_t> key_;
+  std::vector<int> val_;
+  std::vector<uint32_t> used_;
+  int shift_ = 64;
+};
+
 struct Scratch {
   std::vector<Node> nodes;
   std::vector<Seg> segs;
-  std::vector<int> spokeNode, edgeNodes;
+  std::vector<int> spokeNode;
+  EdgeNodes edgeNodes;
   std::vector<Vec3> points;
   std::vector<SurfacePoint> where;
 };
@@ -179,6 +226,7 @@ std::vector<Isoline> traceIsolines(const PolyMesh& mesh, const Eigen::VectorXd& 
   std::vector<Node>& nodes = sc.nodes;
   std::vector<Seg>& segs = sc.segs;
   std::vector<int>& spokeNode = sc.spokeNode;  // per corner of the current face
+  EdgeNodes& edgeNodes = sc.edgeNodes;
   nodes.clear();
   segs.clear();
   // The faces to test, in increasing order: all of them, or the bucket of `value` (a superset of the straddled).
@@ -224,42 +272,32 @@ std::vector<Isoline> traceIsolines(const PolyMesh& mesh, const Eigen::VectorXd& 
       if (spokeNode[i] >= 0) ends[k++] = spokeNode[i];
       if (spokeNode[j] >= 0) ends[k++] = spokeNode[j];
       if (ai != aj) {
-        // Canonical direction (lower vertex index first) so both faces compute bit-identical points.
-        Node nd;
-        nd.a = std::min(v[i], v[j]);
-        nd.b = std::max(v[i], v[j]);
-        const double fa = field[nd.a], fb = field[nd.b];
-        nd.t = (value - fa) / (fb - fa);
-        nd.p = (1 - nd.t) * mesh.positions[nd.a] + nd.t * mesh.positions[nd.b];
-        ends[k++] = int(nodes.size());
-        nodes.push_back(nd);
+        // One node per crossed edge, made by the first face to cross it (in the canonical direction, lower
+        // vertex index first: the point does not depend on the face).
+        const uint32_t a = std::min(v[i], v[j]), b = std::max(v[i], v[j]);
+        int id = edgeNodes.find(a, b);
+        if (id < 0) {
+          Node nd;
+          nd.a = a;
+          nd.b = b;
+          const double fa = field[nd.a], fb = field[nd.b];
+          nd.t = (value - fa) / (fb - fa);
+          nd.p = (1 - nd.t) * mesh.positions[nd.a] + nd.t * mesh.positions[nd.b];
+          id = int(nodes.size());
+          nodes.push_back(nd);
+          edgeNodes.add(a, b, id);
+        }
+        ends[k++] = id;
       }
       if (k != 2) continue;  // cannot happen: a straddled triangle crosses exactly two of its edges
       segs.push_back(Seg{{ends[0], ends[1]}, uint32_t(f), i});
     }
   }
+  edgeNodes.clear();  // before any return: the next trace starts with an empty table
   if (segs.empty()) return out;
 
-  // Merge the crossings of a shared edge (one per incident face) into one node.
-  std::vector<int>& edgeNodes = sc.edgeNodes;
-  edgeNodes.clear();
-  for (size_t i = 0; i < nodes.size(); ++i) {
-    nodes[i].rep = int(i);
-    if (!nodes[i].spoke) edgeNodes.push_back(int(i));
-  }
-  std::sort(edgeNodes.begin(), edgeNodes.end(), [&](int x, int y) {
-    if (nodes[x].a != nodes[y].a) return nodes[x].a < nodes[y].a;
-    if (nodes[x].b != nodes[y].b) return nodes[x].b < nodes[y].b;
-    return x < y;
-  });
-  for (size_t i = 1; i < edgeNodes.size(); ++i) {
-    const Node& p = nodes[edgeNodes[i - 1]];
-    Node& q = nodes[edgeNodes[i]];
-    if (p.a == q.a && p.b == q.b) q.rep = p.rep;
-  }
   for (size_t s = 0; s < segs.size(); ++s) {
     for (int e = 0; e < 2; ++e) {
-      segs[s].node[e] = nodes[segs[s].node[e]].rep;
       Node& nd = nodes[segs[s].node[e]];
       // A third face on a non-manifold edge is left dangling: its piece becomes an open curve.
       if (nd.seg[0] < 0) nd.seg[0] = int(s);
