@@ -157,14 +157,17 @@ void indexFaceRanges(FaceRanges& r) {
   r.bucketFaces.clear();
   const size_t F = r.min.size();
   if (F == 0 || r.max.size() != F || F > std::numeric_limits<uint32_t>::max()) return;
-  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo, spans = 0;
   for (size_t f = 0; f < F; ++f) {
     if (std::isfinite(r.min[f])) lo = std::min(lo, r.min[f]);
     if (std::isfinite(r.max[f])) hi = std::max(hi, r.max[f]);
+    if (r.max[f] - r.min[f] > 0) spans += r.max[f] - r.min[f];
   }
-  // About 8 faces a bucket, fewer buckets while the faces' spans would list more than 8 entries a face.
-  size_t K = std::min<size_t>(4096, std::max<size_t>(1, F / 8));
+  // Buckets as wide as a face's mean span: a bucket then lists about twice the faces a value straddles, and
+  // a face sits in about two buckets. Fewer while the spans would list more than 8 entries a face.
   const double span = hi - lo;
+  const double perSpan = span * double(F) / spans;
+  size_t K = perSpan >= 1 ? size_t(std::min(perSpan, double(std::min<size_t>(4096, F)))) : 1;
   if (!(span > 0) || !std::isfinite(span)) K = 1;
   for (;; K /= 2) {
     r.bucketLo = lo;
