@@ -177,3 +177,21 @@ TEST(IsolinesIndex, IndexedTracesEqualTheReferenceBitForBit) {
   EXPECT_GT(traced, 3000u);
   EXPECT_GT(curves, 3000u);  // the comparisons are not of empty results
 }
+
+TEST(IsolinesIndex, AHugeLevelSetAndTheTracesAfterItAreExact) {
+  // White noise on a 300 × 300 grid: over 2^16 crossings at ½, so the tracer gives its storage back after it.
+  const PolyMesh grid = tubegen::makeGrid(300, 300, 0.01);
+  Rng rng(3);
+  Eigen::VectorXd noise(Eigen::Index(grid.vertexCount()));
+  for (Eigen::Index v = 0; v < noise.size(); ++v) noise[v] = rng.uniform();
+  const std::vector<Isoline> huge = isoref::traceIsolines(grid, noise, 0.5);
+  size_t points = 0;
+  for (const Isoline& l : huge) points += l.points.size();
+  EXPECT_GT(points, size_t(1) << 16);
+  expectSameCurves(huge, traceIsolines(grid, noise, 0.5), "grid noise");
+  tubegen::TubeSpec s;
+  const PolyMesh tube = tubegen::makeTube(s);
+  Eigen::VectorXd z(Eigen::Index(tube.vertexCount()));
+  for (size_t v = 0; v < tube.vertexCount(); ++v) z[Eigen::Index(v)] = tube.positions[v].z();
+  for (double v : {1.3, 2.0, 3.7}) expectSameCurves(isoref::traceIsolines(tube, z, v), traceIsolines(tube, z, v), "tube after");
+}

@@ -137,10 +137,23 @@ struct Scratch {
   std::vector<SurfacePoint> where;
 };
 
-Scratch& scratch() {
-  thread_local Scratch s;
-  return s;
-}
+// The scratch of this thread, given back whole after a trace of a huge level set (more than 2^16 crossings,
+// a few MB) so one such mesh does not hold its memory for the rest of the run.
+class ScratchLease {
+ public:
+  ScratchLease() : s_(held()) {}
+  ~ScratchLease() {
+    if (s_.nodes.capacity() > (size_t(1) << 16)) s_ = Scratch{};
+  }
+  Scratch& get() { return s_; }
+
+ private:
+  static Scratch& held() {
+    thread_local Scratch s;
+    return s;
+  }
+  Scratch& s_;
+};
 
 // The bucket of value x: monotone in x (a rounded subtraction, a positive scale and a truncation), so a face
 // with min < x ≤ max is in every bucket from that of its min to that of its max, the one of x among them.
@@ -225,7 +238,8 @@ std::vector<Isoline> traceIsolines(const PolyMesh& mesh, const Eigen::VectorXd& 
   if (size_t(field.size()) != mesh.vertexCount() || !std::isfinite(value)) return out;
   if (ranges.min.size() != F || ranges.max.size() != F) return traceIsolines(mesh, field, value);
 
-  Scratch& sc = scratch();
+  ScratchLease lease;
+  Scratch& sc = lease.get();
   std::vector<Node>& nodes = sc.nodes;
   std::vector<Seg>& segs = sc.segs;
   std::vector<int>& spokeNode = sc.spokeNode;  // per corner of the current face
