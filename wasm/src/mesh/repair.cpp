@@ -38,7 +38,7 @@ Eigen::VectorXd graphDistance(const PolyMesh& m, const std::vector<uint32_t>& so
   for (size_t f = 0; f < m.faceCount(); ++f) {
     const uint32_t* v = m.face(f);
     const size_t n = m.faceSize(f);
-    for (size_t i = 0; i < n; ++i) ++start[v[i] + 1], ++start[v[(i + 1) % n] + 1];
+    for (size_t i = 0; i < n; ++i) ++start[v[i] + 1], ++start[v[i + 1 == n ? 0 : i + 1] + 1];  // no `%`: a divide
   }
   for (size_t i = 0; i < nv; ++i) start[i + 1] += start[i];
   std::vector<uint32_t> at(start.begin(), start.end() - 1);
@@ -46,8 +46,9 @@ Eigen::VectorXd graphDistance(const PolyMesh& m, const std::vector<uint32_t>& so
     const uint32_t* v = m.face(f);
     const size_t n = m.faceSize(f);
     for (size_t i = 0; i < n; ++i) {
-      adj[at[v[i]]++] = v[(i + 1) % n];
-      adj[at[v[(i + 1) % n]]++] = v[i];
+      const uint32_t a = v[i], b = v[i + 1 == n ? 0 : i + 1];
+      adj[at[a]++] = b;
+      adj[at[b]++] = a;
     }
   }
   Eigen::VectorXd d = Eigen::VectorXd::Constant(Eigen::Index(nv), std::numeric_limits<double>::infinity());
