@@ -534,3 +534,49 @@ TEST(Clean, NoisySoupWeldsLikeItsIndexedTwin) {
   withLoose.positions.push_back(soup.positions[1]);
   EXPECT_EQ(mustClean(withLoose).mesh.vertexCount(), twin.mesh.vertexCount());
 }
+
+// The weld against brute force on a cloud laid out as files are (a walk with jumps, so the grid is coarser than
+// the tolerance), with near-duplicates at every distance around tol, exact copies and ±0 copies, in mixed order.
+TEST(Clean, WalkCloudWeldMatchesBruteForce) {
+  PolyMesh m;
+  m.positions = {Vec3(-1, -1, -1), Vec3(1, 1, 1)};  // anchors; the diagonal fixes tol
+  const double tol = 1e-6 * std::sqrt(12.0);
+  uint64_t state = 2024;
+  auto uniform = [&] {  // deterministic, in [0, 1)
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return double(state >> 11) / 9007199254740992.0;
+  };
+  Vec3 walk(0, 0, 0);
+  std::vector<Vec3> earlier;
+  for (int k = 0; k < 3000; ++k) {
+    walk += 40 * tol * Vec3(uniform() - 0.5, uniform() - 0.5, uniform() - 0.5);
+    if (uniform() < 0.01) walk = Vec3(uniform() - 0.5, uniform() - 0.5, uniform() - 0.5);
+    Vec3 p = walk;
+    const double pick = uniform();
+    if (pick < 0.05) p = Vec3(0.0, -0.0, walk.z());                 // ±0 in x, y: weld to each other
+    else if (pick < 0.1 && !earlier.empty()) p = earlier[size_t(uniform() * double(earlier.size()))];  // a copy
+    else if (pick < 0.4 && !earlier.empty())  // near an earlier one, 0.5–1.5 tol away (some weld, some not)
+      p = earlier[size_t(uniform() * double(earlier.size()))] +
+          tol * (0.5 + uniform()) * Vec3(uniform() - 0.5, uniform() - 0.5, uniform() - 0.5).normalized();
+    earlier.push_back(p);
+    m.positions.push_back(p);
+  }
+  for (uint32_t v = 2; v < m.positions.size(); ++v) m.addFace({v, 0, 1});
+  ASSERT_NEAR(boundingBoxDiagonal(m), std::sqrt(12.0), 1e-12);
+  std::vector<uint32_t> ref(m.positions.size());
+  size_t welded = 0;
+  for (size_t i = 0; i < m.positions.size(); ++i) {
+    ref[i] = uint32_t(i);
+    for (size_t r = 0; r < i; ++r)
+      if (ref[r] == r && (m.positions[r] - m.positions[i]).norm() <= tol) { ref[i] = uint32_t(r); break; }
+    welded += ref[i] != i;
+  }
+  ASSERT_GT(welded, 300u);
+  ASSERT_LT(welded, 1500u);
+  const CleanMesh c = mustClean(m);
+  EXPECT_EQ(c.report.weldedVertices, welded);
+  for (size_t i = 0; i < m.positions.size(); ++i) {
+    EXPECT_EQ(c.fileToClean[i], c.fileToClean[ref[i]]) << i;
+    EXPECT_EQ(c.cleanToFile[size_t(c.fileToClean[i])], ref[i]) << i;
+  }
+}

@@ -23,9 +23,10 @@ namespace {
 using Cell = std::array<int64_t, 3>;
 
 // Open-addressing map from a grid cell to the first representative in it (the rest chained through
-// `next`). Only looked up, never iterated, so results cannot depend on its layout. A slot holds the cell's 64-bit
-// hash, not the cell: two cells with one hash share a chain, which only adds candidates (each is tested by
-// distance), and a lookup touches one 16-byte slot (the weld's cost was these cache misses).
+// `next`). Only looked up, never iterated, so results cannot depend on its layout. A slot holds the top half of
+// the cell's 64-bit hash, not the cell: two cells alike in it and in the slot share a chain, which only adds
+// candidates (each is tested by distance), and a lookup touches one 8-byte slot (the weld's cost is these cache
+// misses: 8-byte slots halve the table).
 class CellTable {
  public:
   explicit CellTable(size_t expected) {
@@ -47,23 +48,25 @@ class CellTable {
   uint32_t find(uint64_t h) const {
     for (size_t i = size_t(h) & (slots_.size() - 1);; i = (i + 1) & (slots_.size() - 1)) {
       if (slots_[i].head == kNone) return kNone;
-      if (slots_[i].hash == h) return slots_[i].head;
+      if (slots_[i].tag == tagOf(h)) return slots_[i].head;
     }
   }
   // Makes v the head of its cell's chain; returns the previous head (kNone if the cell was empty).
   uint32_t push(uint64_t h, uint32_t v) {
     for (size_t i = size_t(h) & (slots_.size() - 1);; i = (i + 1) & (slots_.size() - 1)) {
       if (slots_[i].head == kNone) {
-        slots_[i] = Slot{h, v};
+        slots_[i] = Slot{tagOf(h), v};
         return kNone;
       }
-      if (slots_[i].hash == h) return std::exchange(slots_[i].head, v);
+      if (slots_[i].tag == tagOf(h)) return std::exchange(slots_[i].head, v);
     }
   }
 
  private:
+  // The hash's top half: with the slot's place (its low bits) about 51 bits of it tell cells apart.
+  static uint32_t tagOf(uint64_t h) { return uint32_t(h >> 32); }
   struct Slot {
-    uint64_t hash;
+    uint32_t tag;
     uint32_t head;
   };
   std::vector<Slot> slots_;
