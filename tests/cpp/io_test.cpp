@@ -470,3 +470,66 @@ TEST(Obj, APlyFileReadAsObjSaysItIsPly) {
   EXPECT_TRUE(readMesh(ply, "auto").ok());
   EXPECT_TRUE(readMesh("\xEF\xBB\xBF" + tubegen::toPly(tubegen::makeCylinder(0.5, 2, 8, 4), false), "auto").ok());
 }
+
+// The OBJ reader's numbers (its one-pass fast path for plain decimals, and parseDecimal behind it for the rest)
+// agree bit for bit with glibc's correctly rounded strtod, on 120,000 tokens of every form a `v` line may hold:
+// signs, leading zeros, up to 25 digits, a bare point at either end, exponents, subnormals, overflow, inf and nan.
+TEST(Obj, VertexNumbersMatchStrtodBitForBit) {
+  hairtubes::Rng rng(11);
+  auto digitsOf = [&](int n) {
+    std::string s;
+    for (int d = 0; d < n; ++d) s += char('0' + int(rng.uniform() * 10));
+    return s;
+  };
+  static const char* kFixed[] = {"0", "-0", "+0", "0.0", "-0.0", "00000", "0.", ".0", "-.5", "+5.", "1e-320",
+                                 "4.9e-324", "2.4703282292062327e-324", "2.4703282292062328e-324", "1e-400",
+                                 "-1e-400", "2.2250738585072011e-308", "2.2250738585072014e-308", "1.7976931348623157e308",
+                                 "1.7976931348623159e308", "1e400", "-1e400", "9007199254740993", "999999999999999",
+                                 "9999999999999999", "0.000000000000000000000001", "1234567890.1234567890123",
+                                 "inf", "-inf", "+INF", "Infinity", "-infinity", "1E22", "1e23", "1e-22", "1e-23",
+                                 "123456789012345e-22", "0.1", "0.3", "0.7", "-0.068514", "nan", "-nan", "NaN"};
+  std::vector<std::string> tokens(std::begin(kFixed), std::end(kFixed));
+  while (tokens.size() < 120000) {
+    const double kind = rng.uniform();
+    std::string s = rng.uniform() < 0.4 ? "-" : rng.uniform() < 0.05 ? "+" : "";
+    if (kind < 0.5) {  // what DCC tools write: a few integer digits, 4–9 fraction digits
+      s += digitsOf(1 + int(rng.uniform() * 3)) + "." + digitsOf(4 + int(rng.uniform() * 6));
+    } else if (kind < 0.7) {  // many digits, maybe leading zeros, the point anywhere
+      std::string d = std::string(size_t(rng.uniform() * 4), '0') + digitsOf(1 + int(rng.uniform() * 25));
+      const size_t point = size_t(rng.uniform() * double(d.size() + 1));
+      s += d.substr(0, point) + "." + d.substr(point);
+      if (s.back() == '.' && s.size() == 1) s += "0";
+    } else if (kind < 0.9) {  // an exponent, from subnormal to overflow
+      s += digitsOf(1 + int(rng.uniform() * 17));
+      if (rng.uniform() < 0.5) s.insert(s.size() - size_t(rng.uniform() * double(s.size() - (s[0] == '-' || s[0] == '+'))), ".");
+      const int e = int(rng.uniform() * 700) - 350;
+      s += (rng.uniform() < 0.5 ? "e" : "E") + std::string(e >= 0 && rng.uniform() < 0.3 ? "+" : "") + std::to_string(e);
+    } else {  // integers, up to 20 digits
+      s += digitsOf(1 + int(rng.uniform() * 20));
+    }
+    if (s == "-." || s == "+." || s == ".") continue;
+    tokens.push_back(s);
+  }
+  while (tokens.size() % 3) tokens.push_back("1");
+  std::string obj;
+  for (size_t i = 0; i < tokens.size(); i += 3) {
+    const char* seps[] = {" ", "  ", "\t"};
+    obj += "v " + tokens[i] + seps[i % 3] + tokens[i + 1] + " " + tokens[i + 2] + (i % 7 == 0 ? " \r\n" : "\n");
+  }
+  obj += "f 1 2 3\n";
+  const Result<PolyMesh> r = readMesh(obj, "obj");
+  ASSERT_TRUE(r.ok()) << r.status.message;
+  ASSERT_EQ(r.value.vertexCount(), tokens.size() / 3);
+  size_t checked = 0;
+  for (size_t i = 0; i < tokens.size(); ++i) {
+    const double ours = r.value.positions[i / 3][int(i % 3)];
+    const double theirs = std::strtod(tokens[i].c_str(), nullptr);
+    if (std::isnan(theirs)) {
+      EXPECT_TRUE(std::isnan(ours)) << tokens[i];
+      continue;
+    }
+    ASSERT_EQ(std::memcmp(&ours, &theirs, sizeof theirs), 0) << tokens[i] << ": " << ours << " vs " << theirs;
+    ++checked;
+  }
+  EXPECT_GT(checked, 100000u);
+}

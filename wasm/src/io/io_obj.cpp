@@ -177,33 +177,22 @@ class ObjReader {
     const char* start = q;
     const bool negative = *q == '-';
     if (*q == '-' || *q == '+') ++q;
+    // parseNumber's fast case, fused with finding the token's end: [sign] digits [. digits], then a separator.
+    // Digit runs in tight loops; up to 19 digits cannot overflow, and leading zeros add nothing to `digits`, so
+    // `digits` < 10^15 is parseNumber's "at most 15 significant digits". Anything else goes to parseNumber.
     uint64_t digits = 0;
-    int count = 0, fraction = 0, mantissaDigits = 0;
-    bool inFraction = false, plain = true;
-    for (; q < end && !isSeparator(*q); ++q) {  // parseNumber's fast case, fused with finding the token's end
-      const char c = *q;
-      if (c == '.' && !inFraction) {
-        inFraction = true;
-        continue;
-      }
-      if (c < '0' || c > '9') {
-        plain = false;
-        break;
-      }
-      ++mantissaDigits;
-      if (digits == 0 && c == '0') {
-        fraction += inFraction;
-        continue;
-      }
-      if (++count > 15) {
-        plain = false;
-        break;
-      }
-      digits = digits * 10 + uint64_t(c - '0');
-      fraction += inFraction;
+    const char* intStart = q;
+    for (; q < end && unsigned(*q - '0') < 10; ++q) digits = digits * 10 + uint64_t(*q - '0');
+    size_t mantissaDigits = size_t(q - intStart), fraction = 0;
+    if (q < end && *q == '.') {
+      const char* fractionStart = ++q;
+      for (; q < end && unsigned(*q - '0') < 10; ++q) digits = digits * 10 + uint64_t(*q - '0');
+      fraction = size_t(q - fractionStart);
+      mantissaDigits += fraction;
     }
-    if (plain && mantissaDigits > 0 && fraction <= 22) {
-      out = plainValue(negative, digits, fraction);
+    if ((q == end || isSeparator(*q)) && mantissaDigits > 0 && mantissaDigits <= 19 && digits < 1000000000000000ull &&
+        fraction <= 22) {
+      out = plainValue(negative, digits, int(fraction));
       return true;
     }
     for (; q < end && !isSeparator(*q); ++q)
