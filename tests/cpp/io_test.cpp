@@ -516,9 +516,14 @@ TEST(Obj, VertexNumbersMatchStrtodBitForBit) {
     const char* seps[] = {" ", "  ", "\t"};
     obj += "v " + tokens[i] + seps[i % 3] + tokens[i + 1] + " " + tokens[i + 2] + (i % 7 == 0 ? " \r\n" : "\n");
   }
+  // Again with the face first and no newline at the end: the last tokens run to the input's end.
+  const Result<PolyMesh> atEnd = readMesh("f 1 2 3\n" + obj.substr(0, obj.size() - 1), "obj");
   obj += "f 1 2 3\n";
   const Result<PolyMesh> r = readMesh(obj, "obj");
   ASSERT_TRUE(r.ok()) << r.status.message;
+  ASSERT_TRUE(atEnd.ok()) << atEnd.status.message;
+  ASSERT_EQ(atEnd.value.positions.size(), r.value.positions.size());
+  EXPECT_EQ(std::memcmp(atEnd.value.positions.data(), r.value.positions.data(), r.value.positions.size() * sizeof(Vec3)), 0);
   ASSERT_EQ(r.value.vertexCount(), tokens.size() / 3);
   size_t checked = 0;
   for (size_t i = 0; i < tokens.size(); ++i) {

@@ -2,6 +2,7 @@
 // Works on the bytes in place: tokens are string_views, numbers parsed without per-token allocation.
 #include <algorithm>
 #include <charconv>
+#include <cstring>
 #include <limits>
 #include <new>
 #include <optional>
@@ -32,6 +33,19 @@ struct Tokens {
     return t;
   }
 };
+
+// The eight bytes at p as a word, the first byte lowest.
+uint64_t load8(const char* p) {
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+  uint64_t w;
+  std::memcpy(&w, p, 8);
+  return w;
+#else
+  uint64_t w = 0;
+  for (int i = 7; i >= 0; --i) w = w << 8 | uint8_t(p[i]);
+  return w;
+#endif
+}
 
 bool parseInt(std::string_view s, int64_t& out) {
   // Common case by hand, [-] and at most 18 digits (no overflow); the rest as from_chars reads it.
@@ -160,6 +174,30 @@ class ObjReader {
   // statement(): the same values either way, as the numbers go through parseNumber's own rule.
   static bool isSeparator(char c) { return isSpace(c) || c == '\n'; }
 
+  // The run of decimal digits at q, appended to `value` (value·10^k + the k digits; wraps past 19 digits, which
+  // callers reject by the count); q moves past it. Eight bytes at a time while eight remain (a digit's value per
+  // byte, combined by three multiplies), so a number costs a few operations, not a multiply-add chain per digit.
+  static void digitRun(const char*& q, const char* end, uint64_t& value) {
+    static constexpr uint64_t kPow10[] = {1, 10, 100, 1000, 10000, 100000, 1000000, 10000000, 100000000};
+    while (end - q >= 8) {
+      const uint64_t w = load8(q);
+      // Per byte b (no borrow or carry reaches a byte below the first non-digit): x = b − '0' is a digit's value
+      // iff x < 10, i.e. neither x nor x + 0x76 has its top bit set.
+      const uint64_t x = w - 0x3030303030303030ull;
+      const uint64_t nonDigit = (x | (x + 0x7676767676767676ull)) & 0x8080808080808080ull;
+      const int k = nonDigit ? __builtin_ctzll(nonDigit) / 8 : 8;
+      if (k == 0) return;
+      uint64_t v = x << (64 - 8 * k);  // the k digits in the top bytes, zeros (leading zeros) below
+      v = ((v & 0x0F0F0F0F0F0F0F0Full) * 2561) >> 8;
+      v = ((v & 0x00FF00FF00FF00FFull) * 6553601) >> 16;
+      v = ((v & 0x0000FFFF0000FFFFull) * 42949672960001ull) >> 32;
+      value = value * kPow10[k] + v;
+      q += k;
+      if (k < 8) return;
+    }
+    for (; q < end && unsigned(*q - '0') < 10; ++q) value = value * 10 + uint64_t(*q - '0');
+  }
+
   bool plainLine(size_t& pos, size_t& physicalLine) {
     const char* q = bytes_.data() + pos;
     const char* end = bytes_.data() + bytes_.size();
@@ -178,15 +216,15 @@ class ObjReader {
     const bool negative = *q == '-';
     if (*q == '-' || *q == '+') ++q;
     // parseNumber's fast case, fused with finding the token's end: [sign] digits [. digits], then a separator.
-    // Digit runs in tight loops; up to 19 digits cannot overflow, and leading zeros add nothing to `digits`, so
+    // Up to 19 digits cannot overflow, and leading zeros add nothing to `digits`, so
     // `digits` < 10^15 is parseNumber's "at most 15 significant digits". Anything else goes to parseNumber.
     uint64_t digits = 0;
     const char* intStart = q;
-    for (; q < end && unsigned(*q - '0') < 10; ++q) digits = digits * 10 + uint64_t(*q - '0');
+    digitRun(q, end, digits);
     size_t mantissaDigits = size_t(q - intStart), fraction = 0;
     if (q < end && *q == '.') {
       const char* fractionStart = ++q;
-      for (; q < end && unsigned(*q - '0') < 10; ++q) digits = digits * 10 + uint64_t(*q - '0');
+      digitRun(q, end, digits);
       fraction = size_t(q - fractionStart);
       mantissaDigits += fraction;
     }
@@ -222,13 +260,11 @@ class ObjReader {
     const bool negative = q < end && *q == '-';
     if (negative) ++q;
     const char* digitsStart = q;
-    int64_t i = 0;
-    for (; q < end && *q >= '0' && *q <= '9'; ++q) {
-      if (q - digitsStart == 9) return false;  // a tenth digit: resolve() reads it (and i cannot overflow)
-      i = i * 10 + (*q - '0');
-    }
-    if (q == digitsStart || i == 0) return false;
-    const int64_t zeroBased = negative ? int64_t(count) - i : i - 1;
+    uint64_t i = 0;
+    digitRun(q, end, i);
+    // None, 0, or a tenth digit (resolve() reads it; i is exact up to 19)
+    if (q == digitsStart || q - digitsStart > 9 || i == 0) return false;
+    const int64_t zeroBased = negative ? int64_t(count) - int64_t(i) : int64_t(i) - 1;
     if (zeroBased < 0) return false;
     out = uint32_t(zeroBased);
     return true;
