@@ -51,6 +51,8 @@ class CellTable {
       if (slots_[i].tag == tagOf(h)) return slots_[i].head;
     }
   }
+  // Asks for h's first slot in cache ahead of its find (the lookups' cost is waiting for their slots).
+  void prefetch(uint64_t h) const { __builtin_prefetch(&slots_[size_t(h) & (slots_.size() - 1)]); }
   // Makes v the head of its cell's chain; returns the previous head (kNone if the cell was empty).
   uint32_t push(uint64_t h, uint32_t v) {
     for (size_t i = size_t(h) & (slots_.size() - 1);; i = (i + 1) & (slots_.size() - 1)) {
@@ -139,7 +141,19 @@ std::vector<uint32_t> weld(const std::vector<Vec3>& p, double tol, const std::ve
   std::vector<int> levels;  // those holding a representative, in order of first use
   CellTable table(n);
   std::vector<uint32_t> next(n, CellTable::kNone);
+#ifdef __EMSCRIPTEN__
+  constexpr size_t kAhead = 0;  // wasm has no prefetch: the key would be computed for nothing
+#else
+  constexpr size_t kAhead = 16;
+#endif
   forChunks(n, [&](size_t i) {
+    // The global cell's slot of a vertex kAhead on, so its first find does not wait (the same cell as lookup()'s;
+    // a prefetch changes no result either way).
+    if (kAhead > 0 && !exactOnly && i + kAhead < n && p[i + kAhead].allFinite()) {
+      Cell cell;
+      for (int a = 0; a < 3; ++a) cell[a] = int64_t(std::floor((p[i + kAhead][a] - lo[a]) / h));
+      table.prefetch(CellTable::hash(cell, uint64_t(kGlobal)));
+    }
     if (!p[i].allFinite()) return;  // never welded (§1: their tube is reported)
     if (!firstCopy.empty() && firstCopy[i] != i) {
       rep[i] = rep[firstCopy[i]];
