@@ -5,9 +5,11 @@
 #include <cmath>
 #include <cstring>
 #include <functional>
+#include <limits>
 
 #include "hairtubes/expansion.h"
 #include "hairtubes/pipeline.h"
+#include "hairtubes/rng.h"
 #include "tubegen.h"
 
 using namespace hairtubes;
@@ -598,4 +600,38 @@ TEST(Pipeline, ReaderWarningsReachTheReportAndTheStats) {
   ASSERT_TRUE(p.run().ok());
   EXPECT_EQ(stats(p)["warnings"], json::array());
   EXPECT_EQ(json::parse(Pipeline().reportJson())["warnings"], json::array());
+}
+
+// The box the app's workers send with each tube: the least and greatest of each axis, a NaN coordinate left out of
+// its axis (as web/core/positionsBox.ts boxOf leaves it out), a trailing partial point ignored, no points +inf … -inf.
+TEST(Pipeline, PositionsBoxIsEachAxisLeastAndGreatestNaNLeftOut) {
+  hairtubes::Rng rng(5);
+  std::vector<float> xyz(3 * 5000 + 2);
+  for (float& v : xyz) v = float(rng.uniform(-40, 40));
+  xyz[3 * 17 + 1] = std::nanf("");
+  xyz[3 * 400] = std::numeric_limits<float>::quiet_NaN();
+  xyz[3 * 4999 + 2] = 1e30f;  // the greatest z
+  xyz[3 * 5000] = -1e30f;     // part of no point
+  float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+  for (size_t i = 0; i < 5000; ++i)
+    for (int c = 0; c < 3; ++c) {
+      const float v = xyz[3 * i + size_t(c)];
+      if (std::isnan(v)) continue;
+      lo[c] = std::min(lo[c], v);
+      hi[c] = std::max(hi[c], v);
+    }
+  const std::array<float, 6> box = hairtubes::positionsBox(xyz);
+  for (int c = 0; c < 3; ++c) {
+    EXPECT_EQ(box[size_t(c)], lo[c]) << c;
+    EXPECT_EQ(box[size_t(c) + 3], hi[c]) << c;
+  }
+  EXPECT_EQ(box[5], 1e30f);
+  const std::array<float, 6> none = hairtubes::positionsBox({});
+  EXPECT_EQ(none[0], INFINITY);
+  EXPECT_EQ(none[3], -INFINITY);
+  const std::array<float, 6> nan = hairtubes::positionsBox({std::nanf(""), 1, 2});
+  EXPECT_EQ(nan[0], INFINITY);
+  EXPECT_EQ(nan[3], -INFINITY);
+  EXPECT_EQ(nan[1], 1);
+  EXPECT_EQ(nan[5], 2);
 }

@@ -6,6 +6,7 @@ import { readFileSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
 import { beforeAll, describe, expect, it } from 'vitest';
 import { Handler, type SessionLike, windowVertexLayers } from '../../web/core/handler';
+import { boxOf } from '../../web/core/positionsBox';
 import { mergeTubeFields } from '../../web/viewer/debugLayers';
 import type { MainToWorker, WorkerToMain } from '../../web/core/protocol';
 import { CoreSession, type GroomParamsPatch, type HairtubesCore, type RunOptions } from '../../web/core/session';
@@ -216,7 +217,9 @@ describe('Handler on the wasm core', () => {
       expect(b.offsets.length).toBe(51);
       expect(b.positions.length / 3).toBe(b.offsets[50]);
       expect([...new Set(b.tube)]).toEqual([result.tube]);
-      // The worker boxed the tube's positions (the viewer's bounds need no pass over them): the least and greatest.
+      // The worker boxed the tube's positions (the viewer's bounds need no pass over them): the least and greatest,
+      // by the core, the box boxOf finds in JS.
+      expect(result.positionsBox).toEqual(boxOf(b.positions));
       const box = result.positionsBox!;
       for (let k = 0; k < 3; k++) {
         const axis = b.positions.filter((_, i) => i % 3 === k);

@@ -156,6 +156,15 @@ class PipelineBinding {
 
   uint32_t bufferVersion(const std::string& name) const { return pipeline_.bufferVersion(name); }
 
+  // The box of the last run's positions (positionsBox): six numbers, made here in a few ms where a JS pass over a
+  // worker's copy took ~20 ns a point.
+  val positionsBox() const {
+    const std::array<float, 6> box = hairtubes::positionsBox(pipeline_.buffers().positions);
+    val out = val::array();
+    for (float v : box) out.call<void>("push", double(v));
+    return out;
+  }
+
   // The tube's expansion descriptions after the last run (docs/method.md §12c) as 32-bit words: the number of
   // strand sets, then per set its length in words and its packed words (expansion.h). A view into the heap,
   // valid until the next call: the caller copies it. Empty when the tube was not groomed.
@@ -245,6 +254,7 @@ EMSCRIPTEN_BINDINGS(hairtubes) {
       .function("fileVertexMap", &PipelineBinding::fileVertexMap)
       .function("buffer", &PipelineBinding::buffer)
       .function("bufferVersion", &PipelineBinding::bufferVersion)
+      .function("positionsBox", &PipelineBinding::positionsBox)
       .function("expansion", &PipelineBinding::expansion)
       .function("statsWithoutChecksum", &PipelineBinding::statsWithoutChecksum)
       .function("debugAbortOnTube", &PipelineBinding::debugAbortOnTube);

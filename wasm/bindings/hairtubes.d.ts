@@ -80,6 +80,11 @@ export interface Pipeline {
    */
   bufferVersion(name: BufferName): number;
   /**
+   * The box of the last run's positions: [minX, minY, minZ, maxX, maxY, maxZ] (a NaN coordinate left out of its
+   * axis; no points: +∞ … −∞). web/core/positionsBox.ts boxOf computes the same box in JS.
+   */
+  positionsBox(): number[];
+  /**
    * The tube's expansion descriptions after the last run (docs/method.md §12c, README "Expansion format"): the
    * number of strand sets, then per set its length in words and its words. A view into the heap, valid until the
    * next call (copy it); empty when the tube was not groomed.

@@ -20,7 +20,7 @@ import { HELD_BUFFER_GROUPS, HELD_GROUP_NAMES, STRAND_BUFFER_NAMES, type HeldBuf
 export type SessionLike = Pick<
   CoreSession,
   'loadMesh' | 'loadIndexed' | 'setParams' | 'params' | 'setActiveTubes' | 'run' | 'tubeCount' | 'report' | 'counters'
-> & Partial<Pick<CoreSession, 'debugAbortOnTube' | 'expansionWords'>>;
+> & Partial<Pick<CoreSession, 'debugAbortOnTube' | 'expansionWords' | 'positionsBox'>>;
 
 export interface HandlerOptions {
   /** Resolves after the event loop had a chance to deliver pending messages (default: a macrotask tick). */
@@ -174,7 +174,8 @@ export class Handler {
           return omitted.flatMap((g) => HELD_BUFFER_GROUPS[g]);
         };
         result = tubeResult(tube, s.run({ debug: false, checksum: false, leaveOut }));
-        if (result.buffers) result.positionsBox = boxOf(result.buffers.positions);  // here, not on the main thread
+        // Here, not on the main thread; by the core (a JS pass over the copy cost the worker ~20 ns a point).
+        if (result.buffers) result.positionsBox = s.positionsBox ? s.positionsBox() : boxOf(result.buffers.positions);
         if (!result.buffers) {
           strandVersions = undefined;
           omitted = [];

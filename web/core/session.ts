@@ -2,6 +2,7 @@
 // plain records cross the boundary). Every JSON reply is parsed here; a failed status becomes a HairtubesError.
 // run() copies each strand buffer and debug layer out of the wasm heap exactly once (docs/method.md §11): heap views die
 // at the next call into the module and Chromium refuses to transfer them, the copies can be transferred as-is.
+import { isPositionsBox, type PositionsBox } from './positionsBox';
 import type { GroomFrame } from './frame';
 import type {
   BufferName,
@@ -501,6 +502,16 @@ export class CoreSession {
   expansionWords(tube: number): Uint32Array {
     if (!Number.isInteger(tube) || tube < 0) throw new HairtubesError('invalid-argument', `expansion: bad tube id ${String(tube)}`);
     return this.live().expansion(tube).slice();
+  }
+
+  /**
+   * The box of the last run's positions (web/core/positionsBox.ts), made by the core: the same box boxOf finds
+   * over a copy of them, in a few ms where that JS pass takes ~20 ns a point.
+   */
+  positionsBox(): PositionsBox {
+    const box = this.live().positionsBox();
+    if (!isPositionsBox(box)) throw new HairtubesError('internal', `positionsBox: the core answered ${JSON.stringify(box)}`);
+    return box;
   }
 
   /** The stats record of the last run. */

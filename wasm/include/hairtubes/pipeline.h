@@ -27,6 +27,11 @@ namespace hairtubes {
 // 32-bit FNV-1a over bytes (the positions checksum shared by the CLI's --stats and window.hairtubes).
 uint32_t fnv1a32(const void* data, size_t bytes);
 
+// The box of points x, y, z: {min x, min y, min z, max x, max y, max z}; a NaN coordinate is left out of its axis,
+// and no points give +inf … -inf. The app's worker sends it with each tube (web/core/positionsBox.ts, which computes
+// the same box in JS): the viewer frames and culls the hair by it without a pass over the points.
+std::array<float, 6> positionsBox(const std::vector<float>& xyz);
+
 // The flat buffers that cross the worker boundary (docs/method.md §11). Strands of all groomed tubes, in tube order.
 struct StrandBuffers {
   std::vector<float> positions;      // P × 3

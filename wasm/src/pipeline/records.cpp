@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cstdio>
+#include <limits>
 
 #include "pipeline_state.h"
 
@@ -24,6 +25,20 @@ uint32_t fnv1a32(const void* data, size_t bytes) {
     h *= 0x01000193u;
   }
   return h;
+}
+
+std::array<float, 6> positionsBox(const std::vector<float>& xyz) {
+  // Selects, not std::min: a NaN x fails x < lo and keeps lo, as the JS pass does; the loops vectorise.
+  const float inf = std::numeric_limits<float>::infinity();
+  float lo[3] = {inf, inf, inf}, hi[3] = {-inf, -inf, -inf};
+  const size_t n = xyz.size() / 3;
+  for (size_t i = 0; i < n; ++i)
+    for (int c = 0; c < 3; ++c) {
+      const float v = xyz[3 * i + size_t(c)];
+      lo[c] = v < lo[c] ? v : lo[c];
+      hi[c] = v > hi[c] ? v : hi[c];
+    }
+  return {lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]};
 }
 
 namespace {
