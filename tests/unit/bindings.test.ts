@@ -84,7 +84,10 @@ function checkReturn(returns: string, value: unknown): void {
   else if (returns === 'boolean') expect(typeof value).toBe('boolean');
   else if (returns === 'Float32Array') expect(value).toBeInstanceOf(Float32Array);
   else if (returns === 'Uint32Array') expect(value).toBeInstanceOf(Uint32Array);
-  else throw new Error(`no runtime check for return type ${returns}`);
+  else if (returns === 'number[]') {
+    expect(Array.isArray(value)).toBe(true);
+    for (const v of value as unknown[]) expect(typeof v).toBe('number');
+  } else throw new Error(`no runtime check for return type ${returns}`);
 }
 
 describe('hairtubes.d.ts parsing (the test itself)', () => {
@@ -134,7 +137,7 @@ describe('Pipeline binding matches hairtubes.d.ts', () => {
   it('every method returns the declared type (calls in a valid order)', () => {
     // loadMesh first so the later calls have a mesh; run before the records and buffers.
     const order = ['loadMesh', 'loadIndexed', 'loadMesh', 'setParams', 'params', 'schema', 'setActiveTubes', 'setStyleDeferred', 'run', 'tubeCount',
-      'report', 'stats', 'statsWithoutChecksum', 'field', 'counters', 'matrixMarket', 'fileVertexMap', 'buffer', 'bufferVersion', 'expansion', 'debugAbortOnTube'];
+      'report', 'stats', 'statsWithoutChecksum', 'field', 'counters', 'matrixMarket', 'fileVertexMap', 'buffer', 'bufferVersion', 'positionsBox', 'expansion', 'debugAbortOnTube'];
     const declaredNames = new Set(methods.map((m) => m.name));
     for (const name of declaredNames) if (name !== 'delete') expect(order, `add ${name} to this test`).toContain(name);
     for (const name of order) {
@@ -143,6 +146,11 @@ describe('Pipeline binding matches hairtubes.d.ts', () => {
       if (name === 'buffer') expect(value).toBeInstanceOf(Float32Array);
       else checkReturn(m.returns, value);
       if (name === 'bufferVersion') expect(value, 'positions were written by run').toBeGreaterThan(0);
+      if (name === 'positionsBox') {
+        const box = value as number[];
+        expect(box).toHaveLength(6);
+        for (let k = 0; k < 3; k++) expect(box[k], 'the groomed tube has points').toBeLessThan(box[k + 3]);
+      }
       if (name === 'expansion') expect((value as Uint32Array)[0], 'one strand set: the groomed tube').toBe(1);
       // Every string reply except Matrix Market text is JSON; the status replies say ok.
       if (typeof value === 'string' && name !== 'matrixMarket') {
