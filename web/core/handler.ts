@@ -13,14 +13,14 @@ import { failedTubeStats } from './merge';
 import type { GroomRequest, LoadRequest, MainToWorker, Post, WireError } from './protocol';
 import { macrotask } from './macrotask';
 import { vertexNormals } from './normals';
-import { boxOf, sphereOf } from './positionsBox';
+import { sphereOf } from './positionsBox';
 import { HELD_BUFFER_GROUPS, HELD_GROUP_NAMES, STRAND_BUFFER_NAMES, type HeldBufferGroup, type StrandVersions } from './strandBuffers';
 
 /** What the handler needs of a CoreSession (a fake in tests may implement just this). */
 export type SessionLike = Pick<
   CoreSession,
-  'loadMesh' | 'loadIndexed' | 'setParams' | 'params' | 'setActiveTubes' | 'run' | 'tubeCount' | 'report' | 'counters'
-> & Partial<Pick<CoreSession, 'debugAbortOnTube' | 'expansionWords' | 'positionsBox'>>;
+  'loadMesh' | 'loadIndexed' | 'setParams' | 'params' | 'setActiveTubes' | 'run' | 'tubeCount' | 'report' | 'counters' | 'positionsBox'
+> & Partial<Pick<CoreSession, 'debugAbortOnTube' | 'expansionWords'>>;
 
 export interface HandlerOptions {
   /** Resolves after the event loop had a chance to deliver pending messages (default: a macrotask tick). */
@@ -175,7 +175,7 @@ export class Handler {
         };
         result = tubeResult(tube, s.run({ debug: false, checksum: false, leaveOut }));
         // Here, not on the main thread; by the core (a JS pass over the copy cost the worker ~20 ns a point).
-        if (result.buffers) result.positionsBox = s.positionsBox ? s.positionsBox() : boxOf(result.buffers.positions);
+        if (result.buffers) result.positionsBox = s.positionsBox();
         if (!result.buffers) {
           strandVersions = undefined;
           omitted = [];

@@ -4,6 +4,7 @@
 import { HairtubesError } from '../../../web/core/errors';
 import type { SessionLike } from '../../../web/core/handler';
 import type { GroomParamsPatch, RunResult } from '../../../web/core/session';
+import { boxOf, type PositionsBox } from '../../../web/core/positionsBox';
 
 /** A scripted mesh of N tubes; `vertices` (one per tube) go into its report, for the pool's cost split. */
 export const scriptedMeshBytes = (tubes: number, vertices?: readonly number[]) =>
@@ -14,6 +15,8 @@ export class ScriptedSession implements SessionLike {
   active: number[] = [];
   tubes = 0;
   runs = 0;
+  /** The last run's positions, for positionsBox (the core's box of them). */
+  private positions = new Float32Array(0);
   /** Throw a non-HairtubesError (as a wasm abort does) when this tube runs. */
   abortOn = -1;
 
@@ -53,6 +56,9 @@ export class ScriptedSession implements SessionLike {
   counters() {
     return { loads: 1, operators: 0, eigenSolves: 0, fields: 0, rings: 0, strands: this.runs, styles: 0, buffers: 0 };
   }
+  positionsBox(): PositionsBox {
+    return boxOf(this.positions);
+  }
   run(): RunResult {
     if (this.tubes === 0) throw new HairtubesError('empty-mesh', 'no mesh loaded');
     const ids = this.active.length ? this.active.filter((t) => t < this.tubes) : [...Array(this.tubes).keys()];
@@ -62,6 +68,7 @@ export class ScriptedSession implements SessionLike {
     const hairs = this.params_.hairsPerTube as number;
     const S = ids.length * hairs;
     const positions = new Float32Array(S * 12).map((_, i) => ids[Math.floor(i / (hairs * 12))] * 10 + i * 0.001 + hairs);
+    this.positions = positions;
     const f = (n: number) => new Float32Array(n);
     const u = (n: number) => new Uint32Array(n);
     return {
