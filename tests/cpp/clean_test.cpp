@@ -50,6 +50,29 @@ TEST(Clean, DuplicatedCoordinatesWeld) {
   EXPECT_EQ(splitTubes(c).size(), 1u);
 }
 
+namespace {
+// The weld's rule by brute force: a vertex joins the lowest earlier representative within tol. The clean mesh must
+// weld exactly those (between `fewest` and `most` of them: the cloud tests what it means to).
+void expectWeldsLikeBruteForce(const PolyMesh& m, double tol, size_t fewest, size_t most) {
+  std::vector<uint32_t> ref(m.positions.size());
+  size_t welded = 0;
+  for (size_t i = 0; i < m.positions.size(); ++i) {
+    ref[i] = uint32_t(i);
+    for (size_t r = 0; r < i; ++r)
+      if (ref[r] == r && (m.positions[r] - m.positions[i]).norm() <= tol) { ref[i] = uint32_t(r); break; }
+    welded += ref[i] != i;
+  }
+  ASSERT_GT(welded, fewest);
+  ASSERT_LT(welded, most);
+  const CleanMesh c = mustClean(m);
+  EXPECT_EQ(c.report.weldedVertices, welded);
+  for (size_t i = 0; i < m.positions.size(); ++i) {
+    EXPECT_EQ(c.fileToClean[i], c.fileToClean[ref[i]]) << i;
+    EXPECT_EQ(c.cleanToFile[size_t(c.fileToClean[i])], ref[i]) << i;
+  }
+}
+}  // namespace
+
 TEST(Clean, WeldMatchesBruteForce) {
   // Clusters of 3 points jittered by up to ±0.6 tol per axis, at every phase relative to any grid: some pairs
   // weld, some do not, some chain. The rule: a vertex joins the lowest earlier representative within tol.
@@ -66,22 +89,7 @@ TEST(Clean, WeldMatchesBruteForce) {
     for (int j = 0; j < 3; ++j) m.positions.push_back(centre + tol * Vec3(jitter(), jitter(), jitter()));
   }
   for (uint32_t v = 2; v < m.positions.size(); ++v) m.addFace({v, 0, 1});
-  std::vector<uint32_t> ref(m.positions.size());
-  size_t welded = 0;
-  for (size_t i = 0; i < m.positions.size(); ++i) {
-    ref[i] = uint32_t(i);
-    for (size_t r = 0; r < i; ++r)
-      if (ref[r] == r && (m.positions[r] - m.positions[i]).norm() <= tol) { ref[i] = uint32_t(r); break; }
-    welded += ref[i] != i;
-  }
-  ASSERT_GT(welded, 200u);
-  ASSERT_LT(welded, 800u);
-  const CleanMesh c = mustClean(m);
-  EXPECT_EQ(c.report.weldedVertices, welded);
-  for (size_t i = 0; i < m.positions.size(); ++i) {
-    EXPECT_EQ(c.fileToClean[i], c.fileToClean[ref[i]]) << i;
-    EXPECT_EQ(c.cleanToFile[size_t(c.fileToClean[i])], ref[i]) << i;
-  }
+  expectWeldsLikeBruteForce(m, tol, 200, 800);
 }
 
 TEST(Clean, TaperedTipBecomesTriangles) {
@@ -563,20 +571,5 @@ TEST(Clean, WalkCloudWeldMatchesBruteForce) {
   }
   for (uint32_t v = 2; v < m.positions.size(); ++v) m.addFace({v, 0, 1});
   ASSERT_NEAR(boundingBoxDiagonal(m), std::sqrt(12.0), 1e-12);
-  std::vector<uint32_t> ref(m.positions.size());
-  size_t welded = 0;
-  for (size_t i = 0; i < m.positions.size(); ++i) {
-    ref[i] = uint32_t(i);
-    for (size_t r = 0; r < i; ++r)
-      if (ref[r] == r && (m.positions[r] - m.positions[i]).norm() <= tol) { ref[i] = uint32_t(r); break; }
-    welded += ref[i] != i;
-  }
-  ASSERT_GT(welded, 300u);
-  ASSERT_LT(welded, 1500u);
-  const CleanMesh c = mustClean(m);
-  EXPECT_EQ(c.report.weldedVertices, welded);
-  for (size_t i = 0; i < m.positions.size(); ++i) {
-    EXPECT_EQ(c.fileToClean[i], c.fileToClean[ref[i]]) << i;
-    EXPECT_EQ(c.cleanToFile[size_t(c.fileToClean[i])], ref[i]) << i;
-  }
+  expectWeldsLikeBruteForce(m, tol, 300, 1500);
 }
