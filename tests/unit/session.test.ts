@@ -204,6 +204,56 @@ describe('CoreSession', () => {
     expect(unhashed.stats.totals.points).toBe(expected.stats.totals.points);
   });
 
+  it('run({ recycle }) copies the rewritten arrays into the given ones, and the result equals a fresh groom', () => {
+    const bytes = fixture('tube_quads.obj');
+    const s = open();
+    s.loadMesh(bytes, 'obj');
+    s.setParams({ hairsPerTube: 400 });
+    const first = s.run({ debug: false });
+    const firstPositions = first.buffers.positions.buffer;
+    // Frizz rewrites positions, flags and clump: they land in the recycled arrays; t and the rest are reused as is.
+    s.setParams({ frizz: { amplitude: 0.2 } });
+    const frizzed = s.run({ debug: false, reuse: first.buffers, recycle: first.buffers });
+    expect(frizzed.buffers.positions.buffer).toBe(firstPositions);
+    expect(frizzed.buffers.flags.buffer).toBe(first.buffers.flags.buffer);
+    for (const name of ['t', 'width', 'r', 'offsets'] as const) expect(frizzed.buffers[name], name).toBe(first.buffers[name]);
+
+    // Fewer hairs: every array is rewritten and fits in the recycled one (a view of its first elements).
+    s.setParams({ hairsPerTube: 300 });
+    const held = { ...frizzed.buffers };
+    const fewer = s.run({ debug: false, reuse: frizzed.buffers, recycle: frizzed.buffers });
+    expect(fewer.buffers.r.length).toBe(300);
+    expect(fewer.buffers.r.buffer).toBe(held.r.buffer);
+    expect(fewer.buffers.positions.buffer).toBe(firstPositions);
+    expect(fewer.buffers.positions.length).toBeLessThan(held.positions.length);
+
+    // Not written into: an array returned as reused (offsets, which a frizz change leaves, offered for flags), one
+    // of another type (a Float32Array for clump) and a detached one (positions, transferred): fresh copies instead.
+    s.setParams({ frizz: { amplitude: 0.3 } });
+    const offsets = fewer.buffers.offsets.slice();
+    structuredClone(fewer.buffers.positions, { transfer: [fewer.buffers.positions.buffer] });
+    const odd = { positions: fewer.buffers.positions, flags: fewer.buffers.offsets, clump: new Float32Array(4096) as unknown as Uint32Array };
+    const restyled = s.run({ debug: false, reuse: fewer.buffers, recycle: odd });
+    expect(restyled.buffers.offsets).toBe(fewer.buffers.offsets);
+    expect(restyled.buffers.offsets).toEqual(offsets);
+    expect(restyled.buffers.flags.buffer).not.toBe(fewer.buffers.offsets.buffer);
+    expect(restyled.buffers.clump).toBeInstanceOf(Uint32Array);
+    expect(restyled.buffers.clump.buffer).not.toBe(odd.clump.buffer);
+    expect(restyled.buffers.positions.length).toBe(fewer.buffers.t.length * 3);
+
+    // More hairs than the recycled arrays hold: fresh copies.
+    s.setParams({ hairsPerTube: 500 });
+    const more = s.run({ debug: false, reuse: restyled.buffers, recycle: restyled.buffers });
+    expect(more.buffers.positions.buffer).not.toBe(restyled.buffers.positions.buffer);
+    expect(more.buffers.r.length).toBe(500);
+
+    const fresh = open();
+    fresh.loadMesh(bytes, 'obj');
+    fresh.setParams(s.params());
+    const expected = fresh.run({ debug: false });
+    for (const name of STRAND_BUFFER_NAMES) expect(more.buffers[name], name).toEqual(expected.buffers[name]);
+  });
+
   it('transferList gives each copied ArrayBuffer once', () => {
     const s = open();
     s.loadMesh(fixture('tube_quads.obj'), 'obj');

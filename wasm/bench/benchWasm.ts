@@ -123,7 +123,10 @@ function activate(session: CoreSession, tubes: number): void {
   if (tubes < session.tubeCount()) session.setActiveTubes([...Array(tubes).keys()]);
 }
 
-/** The strand buffers the bench holds from its last run: a restyle copies out only the arrays that changed. */
+/**
+ * The strand buffers the bench holds from its last run: a restyle copies out only the arrays that changed, into
+ * these (RunOptions.recycle: memory already touched, where a fresh array's page faults cost 8–14× the copy).
+ */
 interface Held {
   buffers?: StrandBuffers;
 }
@@ -136,13 +139,13 @@ function restyle(session: CoreSession, r: RestyleSpec, repeat: number, held: Hel
   for (let k = 0; k < repeat; k++) {
     const start = performance.now();
     session.setParams(r.changed as GroomParamsPatch);
-    const result = session.run({ debug: false, reuse: held.buffers, checksum: false });
+    const result = session.run({ debug: false, reuse: held.buffers, recycle: held.buffers, checksum: false });
     runs.push(performance.now() - start);
     held.buffers = result.buffers;
     stats.push(result.stats);
     if (k === 0) delta = counterDelta(before, session.counters());
     session.setParams(r.restored as GroomParamsPatch);
-    held.buffers = session.run({ debug: false, reuse: held.buffers, checksum: false }).buffers;
+    held.buffers = session.run({ debug: false, reuse: held.buffers, recycle: held.buffers, checksum: false }).buffers;
   }
   const loopDelta = counterDelta(before, session.counters());
   return {

@@ -318,6 +318,15 @@ export interface RunOptions {
    */
   reuse?: StrandBuffers;
   /**
+   * Arrays of an earlier result the caller gives back (usually the same object as `reuse`): an array this run
+   * copies out of the heap goes into the recycled one of its name when that one's buffer is big enough (returned
+   * as a view of its first elements), instead of into a fresh allocation. A fresh array is memory the process has
+   * never touched, and faulting it in cost 8–14× the copy itself (a 115 MB slice 120–270 ms, a copy into touched
+   * memory 17 ms; issue 11). The caller must not read a recycled array afterwards except through the new result.
+   * Transferred (detached) arrays are skipped, and an array returned as reused is never overwritten.
+   */
+  recycle?: Partial<StrandBuffers>;
+  /**
    * Hash the positions into stats.checksum (default true). false leaves it "": the hash is serial, ~4 cycles a
    * byte, so callers that hash the merged buffers themselves (the app's workers) or not at all skip it.
    */
@@ -426,7 +435,7 @@ export class CoreSession {
       options.checksum === false ? pipeline.statsWithoutChecksum() : pipeline.stats(), 'stats');
     const leaveOut = new Set(options.leaveOut?.() ?? []);
     if (deferStyle) for (const name of DEFERRED_STALE) leaveOut.add(name);  // partly stale: neither copied nor held
-    const buffers = this.copyStrandBuffers(pipeline, options.reuse, leaveOut);
+    const buffers = this.copyStrandBuffers(pipeline, options.reuse, options.recycle, leaveOut);
     if (options.debug === false) return { stats, buffers, debug: emptyDebugLayers() };
     const names = options.debug === undefined || options.debug === true ? DEBUG_LAYER_NAMES : options.debug;
     return { stats, buffers, ...copyDebugLayers(pipeline, names, options.debugWindow === true ? this.ownedScan(pipeline) : null) };
@@ -463,10 +472,17 @@ export class CoreSession {
     return from < to ? [from, to] : [0, 0];
   }
 
-  private copyStrandBuffers(pipeline: Pipeline, reuse: StrandBuffers | undefined, leaveOut: ReadonlySet<string>): StrandBuffers {
+  private copyStrandBuffers(
+    pipeline: Pipeline,
+    reuse: StrandBuffers | undefined,
+    recycle: Partial<StrandBuffers> | undefined,
+    leaveOut: ReadonlySet<string>,
+  ): StrandBuffers {
     const last = reuse !== undefined && this.lastCopy?.buffers === reuse ? this.lastCopy : null;
     const out: Record<string, Float32Array | Uint32Array> = {};
     const versions = new Map<string, { version: number; length: number }>();
+    const copyNames: Array<[string, BufferKind]> = [];
+    const kept = new Set<ArrayBufferLike>();  // the buffers of arrays returned as they are: never recycled
     for (const [name, kind] of Object.entries(strandBufferKinds) as Array<[string, BufferKind]>) {
       if (leaveOut.has(name)) {
         out[name] = kind === 'f32' ? new Float32Array(0) : new Uint32Array(0);
@@ -476,14 +492,20 @@ export class CoreSession {
       const held = last?.buffers[name as keyof StrandBuffers];
       const copied = last?.versions.get(name);
       // A transferred array is detached (length 0 since): it cannot stand in for its old contents.
-      const array = held !== undefined && copied !== undefined && version !== 0 && copied.version === version &&
-        held.length === copied.length
-        ? held
-        : kind === 'f32'
-          ? pipeline.buffer(name as Float32BufferName).slice()
-          : pipeline.buffer(name as Uint32BufferName).slice();
+      if (held !== undefined && copied !== undefined && version !== 0 && copied.version === version && held.length === copied.length) {
+        out[name] = held;
+        kept.add(held.buffer);
+        versions.set(name, { version, length: held.length });
+      } else {
+        copyNames.push([name, kind]);
+        versions.set(name, { version, length: 0 });
+      }
+    }
+    for (const [name, kind] of copyNames) {
+      const view = kind === 'f32' ? pipeline.buffer(name as Float32BufferName) : pipeline.buffer(name as Uint32BufferName);
+      const array = copyOut(view, recycle?.[name as keyof StrandBuffers], kept);
       out[name] = array;
-      versions.set(name, { version, length: array.length });
+      versions.get(name)!.length = array.length;
     }
     const buffers = out as unknown as StrandBuffers;
     this.lastCopy = { buffers, versions };
@@ -566,6 +588,24 @@ export class CoreSession {
     if (!this.pipeline) throw new HairtubesError('invalid-argument', 'CoreSession: used after dispose()');
     return this.pipeline;
   }
+}
+
+/**
+ * A copy of a heap view (taken right before, no call into the module since): into `into` when that is an array of
+ * the same type whose buffer holds it (a view of its first elements is returned), else a fresh slice. `kept`:
+ * buffers that must not be overwritten; the recycled one joins them.
+ */
+function copyOut(view: Float32Array | Uint32Array, into: Float32Array | Uint32Array | undefined, kept: Set<ArrayBufferLike>): Float32Array | Uint32Array {
+  if (into !== undefined && into.constructor === view.constructor && into.byteOffset === 0 && !kept.has(into.buffer) &&
+      into.buffer.byteLength >= view.byteLength && view.length > 0) {
+    kept.add(into.buffer);
+    const target = view instanceof Float32Array
+      ? new Float32Array(into.buffer, 0, view.length)
+      : new Uint32Array(into.buffer, 0, view.length);
+    target.set(view);
+    return target;
+  }
+  return view.slice();
 }
 
 /** Copy every named buffer out of the heap: slice() right after buffer(), before any other call into the module. */
