@@ -112,6 +112,24 @@ describe('GroomController', () => {
     expect(shown.tube[1]).toBe(101);
   });
 
+  it('hands the groom before the one on screen back to the service (recycle), after a crash splice read it', async () => {
+    const service = new FakeService(2);
+    const c = new GroomController(service, new AppState());
+    await c.load(objSource());
+    await c.requestGroom();
+    const first = c.last!.result.tubes;
+    expect(service.recycled).toEqual([]);
+    service.crash.add(1);
+    await c.requestGroom();
+    expect(service.recycled).toHaveLength(1);
+    expect(service.recycled[0]).toBe(first);
+    expect(first[1].buffers!.tube.length).toBe(0);  // gone to the workers...
+    expect(c.last!.buffers.tube[1]).toBe(101);  // ...after the splice copied tube 1's previous hair
+    const second = c.last!.result.tubes;
+    await c.requestGroom();
+    expect(service.recycled[1]).toBe(second);
+  });
+
   it('cancel leaves the last hair and settles ready()', async () => {
     const service = new FakeService();
     const c = new GroomController(service, new AppState());

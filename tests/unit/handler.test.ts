@@ -299,6 +299,52 @@ describe('Handler on the wasm core', () => {
     session.dispose();
   });
 
+  it('arrays handed back (recycle) carry the next groom of their tube: the same buffers, the same strands', async () => {
+    const session = new CoreSession(core);
+    const { handler, sent, of } = harness(session);
+    const load: MainToWorker = { type: 'load', id: 1, source: { kind: 'file', name: 'many_tubes.obj', format: 'obj', bytes: fixture('many_tubes.obj') } };
+    await handler.handle(load);
+    await handler.handle(groom(1, [0, 1, 2], { hairsPerTube: 60, frizz: { amplitude: 0.1 } }));
+    const first = of('tube').map((m) => m.result);
+    // Tube 0 back whole; tube 1 with a positions array of the wrong type (left out) and its flags; tube 2 not at all.
+    const wrong = new Uint32Array(first[1].buffers!.positions.length);
+    await handler.handle({ type: 'recycle', tubes: [
+      { tube: 0, buffers: first[0].buffers! },
+      { tube: 1, buffers: { positions: wrong as unknown as Float32Array, flags: first[1].buffers!.flags } },
+    ] });
+    const given = { positions: first[0].buffers!.positions.buffer, flags1: first[1].buffers!.flags.buffer };
+    const mark = sent.length;
+    await handler.handle(groom(2, [0, 1, 2], { frizz: { amplitude: 0.2 } }));
+    const second = sent.slice(mark).filter((s) => s.message.type === 'tube');
+    expect(second.map((s) => (s.message as Extract<WorkerToMain, { type: 'tube' }>).result.tube)).toEqual([0, 1, 2]);
+    expect(second[0].transfer).toContain(given.positions);  // the frizz rewrote positions: into the handed-back array
+    expect(second[1].transfer).toContain(given.flags1);
+    expect(second[1].transfer).not.toContain(wrong.buffer);
+    expect(second[2].transfer).not.toContain(given.positions);
+
+    // The same strands as a worker that was handed nothing.
+    const fresh = new CoreSession(core);
+    const plain = harness(fresh);
+    await plain.handler.handle(load);
+    await plain.handler.handle(groom(1, [0, 1, 2], { hairsPerTube: 60, frizz: { amplitude: 0.1 } }));
+    await plain.handler.handle(groom(2, [0, 1, 2], { frizz: { amplitude: 0.2 } }));
+    const expected = plain.of('tube').filter((m) => m.jobId === 2).map((m) => m.result);
+    const got = second.map((s) => (s.message as Extract<WorkerToMain, { type: 'tube' }>).result);
+    for (let k = 0; k < 3; k++) {
+      for (const name of ['positions', 'flags', 'clump'] as const) expect(got[k].buffers![name], `${k} ${name}`).toEqual(expected[k].buffers![name]);
+    }
+
+    // A load forgets what was handed back: the next groom copies into fresh arrays.
+    const again = got[0].buffers!;
+    await handler.handle({ type: 'recycle', tubes: [{ tube: 0, buffers: again }] });
+    await handler.handle(load);
+    const afterLoad = sent.length;
+    await handler.handle(groom(3, [0], { frizz: { amplitude: 0.3 } }));
+    expect(sent.slice(afterLoad).flatMap((s) => s.transfer)).not.toContain(again.positions.buffer);
+    session.dispose();
+    fresh.dispose();
+  });
+
   it('latest wins and cancel mid-job on the real core', async () => {
     const session = new CoreSession(core);
     const { handler, of } = harness(session);

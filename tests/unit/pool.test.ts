@@ -586,6 +586,45 @@ describe('GroomService over the wasm core', () => {
     whole.dispose();
   }, 60000);
 
+  it('recycle hands each tube\'s posted arrays back to the worker that posted them; the next grooms copy into them and stay exact', async () => {
+    const { service, workers, cores } = await realPool(2);
+    const bytes = fixture('many_tubes.obj');
+    await service.load(fileSource('many_tubes.obj', bytes));
+    const first = await service.groom({ hairsPerTube: 60, seed: 5 }).done;
+    const frizzed = await service.groom({ frizz: { amplitude: 0.2 } as never }).done;
+    service.recycle!(first.tubes);
+    for (const r of first.tubes) expect(r.buffers!.positions.length, `tube ${r.tube}`).toBe(0);  // transferred away
+    // The frizzed tubes' t and per-strand arrays are the pool's views of the first merge: they stay.
+    service.recycle!(frizzed.tubes);
+    for (const r of frizzed.tubes) {
+      expect(r.buffers!.positions.length).toBe(0);
+      expect(r.buffers!.t.length).toBeGreaterThan(0);
+    }
+    expect(frizzed.buffers.t.length).toBe(frizzed.stats.totals.points);
+    await new Promise((resolve) => setImmediate(resolve));
+    const given = new Set<ArrayBufferLike>();
+    for (const w of workers) {
+      const groomed = new Set(w.grooms().flatMap((g) => g.tubes));
+      for (const m of w.received) {
+        if (m.type !== 'recycle') continue;
+        for (const entry of m.tubes) {
+          expect(groomed.has(entry.tube), `tube ${entry.tube} went back to the worker that groomed it`).toBe(true);
+          for (const a of Object.values(entry.buffers)) given.add(a.buffer);
+        }
+      }
+    }
+    expect(given.size).toBeGreaterThan(0);
+    const mark = workers.map((w) => w.transfers.length);
+    const again = await service.groom({ frizz: { amplitude: 0.3 } as never }).done;
+    const posted = workers.flatMap((w, k) => w.transfers.slice(mark[k]).flat());
+    expect(posted.some((b) => given.has(b as ArrayBuffer))).toBe(true);
+    const whole = new CoreSession(cores[2]);
+    whole.loadMesh(bytes, 'obj');
+    whole.setParams({ hairsPerTube: 60, seed: 5, frizz: { ...whole.params().frizz, amplitude: 0.3 } });
+    expect(again.stats.checksum).toBe(whole.run({ debug: false }).stats.checksum);
+    whole.dispose();
+  }, 60000);
+
   it('a preview sends every tube\'s descriptions first (the words of a full groom), then the exact groom, held groups intact', async () => {
     const { service, cores } = await realPool(2);
     const bytes = fixture('many_tubes.obj');

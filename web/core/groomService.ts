@@ -146,6 +146,12 @@ export interface GroomService {
    * core for real; null disarms. Throws invalid-argument for a tube the loaded mesh does not have.
    */
   debugAbortOnTube?(tube: number | null): void;
+  /**
+   * Hand a groom's tube results back when the page holds them no more (the controller: the groom before the one
+   * on screen). Their strand arrays go back to the workers that posted them, whose next runs of those tubes copy
+   * into them instead of into fresh memory (protocol.ts RecycleRequest); the arrays are empty here afterwards.
+   */
+  recycle?(tubes: readonly TubeResult[]): void;
   /** The workers as they are now (window.hairtubes.debug.workers()). */
   workers?(): WorkerInfo[];
 }

@@ -7,14 +7,14 @@
 // out again only when its rings were rebuilt or the app does not hold their current version.
 import type { LoadResult, TubeResult } from './groomService';
 import { HairtubesError, isHairtubesError } from './errors';
-import type { CoreSession, DebugLayers, RunResult } from './session';
+import type { CoreSession, DebugLayers, RunResult, StrandBuffers } from './session';
 import { transferList, vertexLayerWindow } from './session';
 import { failedTubeStats } from './merge';
-import type { GroomRequest, LoadRequest, MainToWorker, Post, WireError } from './protocol';
+import type { GroomRequest, LoadRequest, MainToWorker, Post, RecycleRequest, WireError } from './protocol';
 import { macrotask } from './macrotask';
 import { vertexNormals } from './normals';
 import { sphereOf } from './positionsBox';
-import { HELD_BUFFER_GROUPS, HELD_GROUP_NAMES, STRAND_BUFFER_NAMES, type HeldBufferGroup, type StrandVersions } from './strandBuffers';
+import { HELD_BUFFER_GROUPS, HELD_GROUP_NAMES, STRAND_BUFFER_NAMES, STRAND_BUFFERS, type HeldBufferGroup, type StrandVersions } from './strandBuffers';
 
 /** What the handler needs of a CoreSession (a fake in tests may implement just this). */
 export type SessionLike = Pick<
@@ -26,6 +26,10 @@ export interface HandlerOptions {
   /** Resolves after the event loop had a chance to deliver pending messages (default: a macrotask tick). */
   yieldToEventLoop?: () => Promise<void>;
 }
+
+/** At most this many bytes of handed-back arrays are kept (RecycleRequest), and for this long after the last. */
+const RECYCLE_LIMIT_BYTES = 512 * 1024 * 1024;
+const RECYCLE_KEEP_MS = 20_000;
 
 const TUBE_DEBUG_NAMES = [
   'field', 'isolinePoints', 'isolineOffsets', 'ringPoints', 'ringOffsets', 'medialPoints', 'medialOffsets',
@@ -51,6 +55,10 @@ export class Handler {
   private readonly strandVersions = new Map<number, { versions: StrandVersions; restyledTimes: boolean }>();
   private readonly nonce = Math.random().toString(36).slice(2, 10);
   private versionSeq = 0;
+  /** Tube → arrays the page handed back (RecycleRequest): its next run copies into them. */
+  private readonly recycled = new Map<number, { buffers: Partial<StrandBuffers>; bytes: number }>();
+  private recycledBytes = 0;
+  private recycleExpiry: ReturnType<typeof setTimeout> | null = null;
 
   constructor(
     private readonly session: SessionLike,
@@ -76,6 +84,9 @@ export class Handler {
       case 'cancel':
         if (this.current?.jobId === message.jobId) this.current = null;
         return;
+      case 'recycle':
+        this.takeBack(message);
+        return;
       default:
         this.post({
           type: 'error',
@@ -85,8 +96,57 @@ export class Handler {
     }
   }
 
+  /**
+   * Keep the arrays of a RecycleRequest for their tubes' next runs: only typed arrays of each name's type, at most
+   * RECYCLE_LIMIT_BYTES in all, and for RECYCLE_KEEP_MS after the last request (an idle tab does not hold them).
+   */
+  private takeBack(message: RecycleRequest): void {
+    if (!Array.isArray(message.tubes)) return;
+    for (const entry of message.tubes) {
+      if (!entry || !Number.isInteger(entry.tube) || entry.tube < 0 || typeof entry.buffers !== 'object' || entry.buffers === null) continue;
+      const buffers: Partial<Record<keyof StrandBuffers, Float32Array | Uint32Array>> = {};
+      let bytes = 0;
+      for (const name of STRAND_BUFFER_NAMES) {
+        const array: unknown = entry.buffers[name];
+        const kind = STRAND_BUFFERS[name].kind;
+        if (kind === 'f32' ? !(array instanceof Float32Array) : !(array instanceof Uint32Array)) continue;
+        buffers[name] = array as Float32Array | Uint32Array;
+        bytes += (array as Float32Array | Uint32Array).buffer.byteLength;
+      }
+      this.dropRecycled(entry.tube);
+      if (bytes === 0 || this.recycledBytes + bytes > RECYCLE_LIMIT_BYTES) continue;
+      this.recycled.set(entry.tube, { buffers: buffers as Partial<StrandBuffers>, bytes });
+      this.recycledBytes += bytes;
+    }
+    if (this.recycleExpiry !== null) clearTimeout(this.recycleExpiry);
+    this.recycleExpiry = setTimeout(() => this.dropRecycled(), RECYCLE_KEEP_MS);
+    (this.recycleExpiry as { unref?: () => void }).unref?.();  // Node (tests): never keeps the process up
+  }
+
+  /** The arrays handed back for this tube, taken (they leave with its result), or undefined. */
+  private takeRecycled(tube: number): Partial<StrandBuffers> | undefined {
+    const entry = this.recycled.get(tube);
+    if (!entry) return undefined;
+    this.dropRecycled(tube);
+    return entry.buffers;
+  }
+
+  /** Forget the arrays handed back for one tube, or for all. */
+  private dropRecycled(tube?: number): void {
+    if (tube === undefined) {
+      this.recycled.clear();
+      this.recycledBytes = 0;
+      return;
+    }
+    const entry = this.recycled.get(tube);
+    if (!entry) return;
+    this.recycled.delete(tube);
+    this.recycledBytes -= entry.bytes;
+  }
+
   private load(message: LoadRequest): void {
     this.current = null; // the mesh changes under any running job
+    this.dropRecycled();  // sized for the old mesh's tubes
     const s = this.session;
     try {
       const source = message.source;
@@ -173,7 +233,7 @@ export class Handler {
           omitted = heldGroups(strandVersions, message.strandVersions?.[tube]);
           return omitted.flatMap((g) => HELD_BUFFER_GROUPS[g]);
         };
-        result = tubeResult(tube, s.run({ debug: false, checksum: false, leaveOut }));
+        result = tubeResult(tube, s.run({ debug: false, checksum: false, leaveOut, recycle: this.takeRecycled(tube) }));
         // Here, not on the main thread; by the core (a JS pass over the copy cost the worker ~20 ns a point).
         if (result.buffers) result.positionsBox = s.positionsBox();
         if (!result.buffers) {

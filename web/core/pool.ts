@@ -33,9 +33,9 @@ import { macrotask } from './macrotask';
 import { failedTubeStats, mergeTubeResultsInSlices, sumCounters, zeroCounters } from './merge';
 import { frameOf } from './frame';
 import { FNV1A32_START, fnv1a32Update } from './checksum';
-import { HELD_BUFFER_GROUPS, HELD_GROUP_NAMES, type StrandBufferName, type StrandVersions } from './strandBuffers';
+import { HELD_BUFFER_GROUPS, HELD_GROUP_NAMES, STRAND_BUFFER_NAMES, type StrandBufferName, type StrandVersions } from './strandBuffers';
 import type { StrandBuffers } from './session';
-import type { MainToWorker, WireError, WorkerLike, WorkerToMain } from './protocol';
+import type { MainToWorker, RecycleRequest, WireError, WorkerLike, WorkerToMain } from './protocol';
 
 export type { WorkerLike };
 
@@ -233,6 +233,10 @@ class Pool implements GroomService {
   private strandHeld = new Map<number, Partial<Record<string, Array<{ version: string; arrays: Partial<Record<StrandBufferName, Float32Array | Uint32Array>> }>>>>();
   /** The last merge's buffers and layout (groomed tubes and their sizes): unchanged held arrays are reused whole. */
   private lastMerge: { parts: LayoutPart[]; buffers: StrandBuffers; versions: Map<number, StrandVersions> } | null = null;
+  /** The ArrayBuffers workers posted in tube results and not handed back yet (recycle() sends only these). */
+  private readonly posted = new WeakSet<ArrayBufferLike>();
+  /** Tube → the slot whose worker posted its last result. */
+  private readonly postedBy = new Map<number, Slot>();
 
   constructor(options: PoolOptions) {
     const n = options.workers ?? defaultWorkerCount();
@@ -431,11 +435,11 @@ class Pool implements GroomService {
     });
   }
 
-  private send(slot: Slot, message: MainToWorker): void {
+  private send(slot: Slot, message: MainToWorker, transfer?: Transferable[]): void {
     if (message.type === 'load') slot.loadBytes += sourceBytes(message.source);
     try {
-      slot.worker.postMessage(message);
-      if (message.type !== 'cancel') this.rearm(slot);
+      slot.worker.postMessage(message, transfer);
+      if (message.type !== 'cancel' && message.type !== 'recycle') this.rearm(slot);  // neither is answered
     } catch (error) {
       // A DataCloneError would be our bug; a terminated worker cannot throw here. Report it as a crash.
       queueMicrotask(() => this.crash(slot, `postMessage failed: ${String(error)}`));
@@ -484,6 +488,9 @@ class Pool implements GroomService {
           if (message.result.debug && message.debugVersion) this.debugHeld.set(message.result.tube, message.debugVersion);
           const tube = message.result.tube;
           job.transferBytes += postedBytes(message.result);
+          // Before fillHeld adds the held views: only what the worker posted can go back to it (recycle).
+          for (const array of Object.values(message.result.buffers ?? {})) if (ArrayBuffer.isView(array)) this.posted.add(array.buffer);
+          this.postedBy.set(tube, slot);
           if (!this.fillHeld(message.result, message.omitted ?? [], message.strandVersions)) {
             this.deliver(job, { tube, stats: failedTubeStats(tube, 'internal', `tube ${tube}: its worker left out strand arrays the app does not hold; groom again`, this.loaded?.report.tubes[tube]) });
             return;
@@ -685,6 +692,34 @@ class Pool implements GroomService {
     job.requests.set(slot.index, id);
     const abort = this.abortArmed !== null && tubes.includes(this.abortArmed) ? { abortOnTube: this.abortArmed } : {};
     this.send(slot, { type: 'groom', id, jobId: job.jobId, params: job.params, tubes, debug: this.debug, debugVersions: this.held(tubes), strandVersions: this.heldStrands(tubes), ...(job.expansion ? { expansion: true } : {}), ...(job.preview && !job.preview.sent ? { preview: true } : {}), ...abort });
+  }
+
+  /**
+   * GroomService.recycle: each tube's strand arrays that its worker posted go back to that worker (transferred:
+   * empty here afterwards). Views the pool made (held groups, merges) and arrays of a dead slot stay.
+   */
+  recycle(tubes: readonly TubeResult[]): void {
+    const bySlot = new Map<Slot, { entries: RecycleRequest['tubes']; transfer: ArrayBuffer[] }>();
+    for (const result of tubes) {
+      const slot = this.postedBy.get(result.tube);
+      if (!result.buffers || !slot || slot.dead || this.disposed) continue;
+      const buffers: Partial<Record<StrandBufferName, Float32Array | Uint32Array>> = {};
+      const transfer: ArrayBuffer[] = [];
+      for (const name of STRAND_BUFFER_NAMES) {
+        const array = result.buffers[name];
+        // A posted array is the only view of its buffer (a recycled one may be shorter than it).
+        if (array.byteOffset !== 0 || array.buffer.byteLength === 0 || !this.posted.has(array.buffer) || !(array.buffer instanceof ArrayBuffer)) continue;
+        this.posted.delete(array.buffer);
+        buffers[name] = array;
+        transfer.push(array.buffer);
+      }
+      if (transfer.length === 0) continue;
+      const batch = bySlot.get(slot) ?? { entries: [], transfer: [] };
+      batch.entries.push({ tube: result.tube, buffers: buffers as Partial<StrandBuffers> });
+      batch.transfer.push(...transfer);
+      bySlot.set(slot, batch);
+    }
+    for (const [slot, batch] of bySlot) this.send(slot, { type: 'recycle', tubes: batch.entries }, batch.transfer);
   }
 
   private heldStrands(tubes: number[]): Record<number, StrandVersions> {

@@ -5,7 +5,7 @@
 // and the stale job stops. Typed arrays in replies are copies out of the wasm heap and travel in transfer lists.
 import type { HeldBufferGroup, StrandVersions } from './strandBuffers';
 import type { GroomProgress, LoadResult, MeshSource, Stage, TubeResult } from './groomService';
-import type { GroomParams, GroomParamsPatch, StageCounters } from './session';
+import type { GroomParams, GroomParamsPatch, StageCounters, StrandBuffers } from './session';
 import type { StatusCode } from './errors';
 
 // --- main → worker -----------------------------------------------------------------------------------------------
@@ -62,7 +62,18 @@ export interface CancelRequest {
   jobId: number;
 }
 
-export type MainToWorker = LoadRequest | GroomRequest | CancelRequest;
+/**
+ * Strand arrays of an earlier groom that the page no longer holds, handed back (transferred) to the worker that
+ * posted them. Its next run of that tube copies out of the heap into them (RunOptions.recycle), not into fresh
+ * memory: faulting a fresh array in cost several times the copy itself (a restyle of the sample at 4000 hairs per
+ * tube spent 100–380 ms of its worker's time in those copies, 15–30 ms into touched memory). No reply.
+ */
+export interface RecycleRequest {
+  type: 'recycle';
+  tubes: Array<{ tube: number; buffers: Partial<StrandBuffers> }>;
+}
+
+export type MainToWorker = LoadRequest | GroomRequest | CancelRequest | RecycleRequest;
 
 // --- worker → main -----------------------------------------------------------------------------------------------
 

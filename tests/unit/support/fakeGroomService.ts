@@ -52,6 +52,16 @@ export class FakeService implements GroomService {
     };
   }
 
+  /** Each recycle() call's tubes; their arrays are detached, as a transfer to a worker leaves them. */
+  recycled: Array<readonly TubeResult[]> = [];
+  recycle(tubes: readonly TubeResult[]): void {
+    this.recycled.push(tubes);
+    for (const t of tubes) {
+      const buffers = Object.values(t.buffers ?? {}).map((a) => (a as Float32Array).buffer as ArrayBuffer);
+      structuredClone(buffers, { transfer: [...new Set(buffers)] });
+    }
+  }
+
   /** How long a groom's exact result takes. */
   exactMs = 50;
   /** Per groom, whether it asked for a preview (GroomOptions.preview). */

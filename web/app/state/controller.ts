@@ -220,9 +220,13 @@ export class GroomController {
     const preview = this.shownPreview?.jobId === result.jobId ? this.shownPreview.preview : null;
     this.shownPreview = null;
     const done: GroomDone = { result, tubes, buffers, stats: automationStats(result, wallMs, preview), wallMs, params };
+    const previous = this.last;
     this.last = done;
     this.hairOnScreen = true;
     this.groomDone.dispatch(done);
+    // Everything shows this groom now, and a crash splice reads `last` only: the groom before's tube arrays go
+    // back to the workers (merged buffers are the page's own and stay).
+    if (previous && previous.result !== result) this.service.recycle?.(previous.result.tubes);
     if (result.crashes.length > 0) {
       const names = result.crashes.map((c) => `tube ${c.tube}: ${c.message}`).join('; ');
       this.error.dispatch({
