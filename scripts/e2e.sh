@@ -2,6 +2,7 @@
 # End-to-end: build the app (vite build -> build/e2e/dist, apart from the developer's dist/), serve it with `vite preview` on a free loopback port, run the
 # headless-Chromium suite (tests/e2e, vitest.e2e.config.ts) against it, and always stop the server.
 # Usage: scripts/e2e.sh [--no-build] [vitest args]
+#        scripts/e2e.sh [--no-build] --bench [bench args]   the page bench (tests/e2e/bench-page.ts) instead of the suite
 # Needs build/wasm/hairtubes.{mjs,wasm} and public/samples (scripts/setup.sh) and /usr/bin/chromium.
 set -euo pipefail
 
@@ -10,6 +11,8 @@ cd "$ROOT"
 
 BUILD=1
 if [ "${1:-}" = "--no-build" ]; then BUILD=0; shift; fi
+BENCH=0
+if [ "${1:-}" = "--bench" ]; then BENCH=1; shift; fi
 
 LOG_DIR="$ROOT/build/logs"
 DIST="$ROOT/build/e2e/dist"
@@ -69,5 +72,9 @@ fi
 
 echo "e2e: serving $URL"
 rc=0
+if [ "$BENCH" = 1 ]; then
+  HAIRTUBES_E2E_URL="$URL" npx --no-install tsx tests/e2e/bench-page.ts "$@" || rc=$?
+  exit "$rc"
+fi
 HAIRTUBES_E2E_URL="$URL" bash scripts/suites.sh e2e "$@" || rc=$?
 exit "$rc"
