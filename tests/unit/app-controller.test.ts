@@ -125,9 +125,17 @@ describe('GroomController', () => {
     expect(service.recycled[0]).toBe(first);
     expect(first[1].buffers!.tube.length).toBe(0);  // gone to the workers...
     expect(c.last!.buffers.tube[1]).toBe(101);  // ...after the splice copied tube 1's previous hair
-    const second = c.last!.result.tubes;
+    const second = c.last!;
+    expect(service.recycledMerged[0]).toBeDefined();
+    // An export reading the hair on screen pins it: when the next groom is done it is not handed back.
+    const release = c.pin(second.buffers);
     await c.requestGroom();
-    expect(service.recycled[1]).toBe(second);
+    expect(service.recycled[1]).toBe(second.result.tubes);
+    expect(service.recycledMerged[1]).toBeUndefined();
+    release();
+    const third = c.last!;
+    await c.requestGroom();
+    expect(service.recycledMerged[2]).toBe(third.buffers);
   });
 
   it('cancel leaves the last hair and settles ready()', async () => {

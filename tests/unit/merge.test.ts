@@ -99,6 +99,27 @@ describe('concatBuffers / mergeTubeResults', () => {
     expect(short.stats.checksum).toBe(whole.stats.checksum);
   });
 
+  it('spare arrays take the concatenation (their old values never show); too small or of another type, fresh ones', () => {
+    const results = Array.from({ length: 5 }, (_, t) => okResult(t, 20, 9));
+    const whole = mergeTubeResults(results);
+    // Bigger than needed and full of another groom's values (offsets[0] too).
+    const spare = {
+      positions: new Float32Array(whole.buffers.positions.length + 300).fill(7),
+      offsets: new Uint32Array(whole.buffers.offsets.length + 5).fill(9),
+      t: new Float32Array(whole.buffers.t.length).fill(-1),
+      width: new Uint32Array(whole.buffers.width.length) as unknown as Float32Array,  // another type
+      r: new Float32Array(3),  // too small
+    };
+    const into = mergeTubeResults(results, { spare });
+    expect(into.buffers.positions.buffer).toBe(spare.positions.buffer);
+    expect(into.buffers.offsets.buffer).toBe(spare.offsets.buffer);
+    expect(into.buffers.t.buffer).toBe(spare.t.buffer);
+    expect(into.buffers.width.buffer).not.toBe(spare.width.buffer);
+    expect(into.buffers.r.buffer).not.toBe(spare.r.buffer);
+    expect(into.stats.checksum).toBe(whole.stats.checksum);
+    for (const key of STRAND_BUFFER_NAMES) expect(sameBytes(into.buffers[key], whole.buffers[key]), key).toBe(true);
+  });
+
   it('an FNV-1a over slices is the FNV-1a of the whole', () => {
     const data = new Float32Array(1000).map((_, i) => Math.sin(i) * 100);
     const bytes = new Uint8Array(data.buffer);

@@ -667,8 +667,25 @@ describe('GroomService over the wasm core', () => {
     whole.dispose();
   }, 60000);
 
-  it('held groups and the early merge under a random drag, previews or not: every finished groom equals a one-session groom of its params', async () => {
+  it('held groups, the early merge and recycling under a random drag, previews or not: every finished groom equals a one-session groom of its params, and stays so while the next ones reuse the arrays of the groom before it', async () => {
     const { service, cores } = await realPool(2);
+    // As the controller does: when a groom is done, the one before it (was on screen) is handed back. The one on
+    // screen must keep its exact bytes while later grooms write into what was handed back.
+    type Done = Awaited<ReturnType<typeof service.groom>['done']>;
+    let onScreen: { result: Done; bytes: Map<string, Buffer> } | null = null;
+    const handedBack = new Set<ArrayBufferLike>();
+    let reused = 0;  // merged arrays written into handed-back ones
+    const NAMES = ['positions', 'offsets', 'tube', 'r', 'theta', 'rootUV', 'color', 't', 'width', 'flags', 'clump'] as const;
+    const bytesOf = (a: Float32Array | Uint32Array) => Buffer.from(a.buffer, a.byteOffset, a.byteLength);
+    function shown(result: Done) {
+      if (onScreen) {
+        for (const name of NAMES) expect(bytesOf(onScreen.result.buffers[name]).equals(onScreen.bytes.get(name)!), `the groom on screen kept its ${name}`).toBe(true);
+        service.recycle!(onScreen.result.tubes, onScreen.result.buffers);
+        for (const name of NAMES) handedBack.add(onScreen.result.buffers[name].buffer);
+      }
+      for (const name of NAMES) if (handedBack.has(result.buffers[name].buffer)) reused++;
+      onScreen = { result, bytes: new Map(NAMES.map((n) => [n, Buffer.from(bytesOf(result.buffers[n]))])) };
+    }
     const bytes = fixture('many_tubes.obj');
     await service.load(fileSource('many_tubes.obj', bytes));
     const reference = new CoreSession(cores[2]);
@@ -677,6 +694,7 @@ describe('GroomService over the wasm core', () => {
     let compared = 0;
     for (const start of [12345, 777, 4242]) await drag(start);
     reference.dispose();
+    expect(reused).toBeGreaterThan(20);
 
     async function drag(start: number) {
       let seed = start;
@@ -691,6 +709,7 @@ describe('GroomService over the wasm core', () => {
       params = { ...params, hairsPerTube: 50, seed: 3 };
       const first = await service.groom(params).done;
       expect(first.cancelled).toBe(false);
+      shown(first);
       for (let step = 0; step < 14; step++) {
         const patch = patches[Math.floor(random() * patches.length)]();
         params = { ...params, ...patch };
@@ -724,6 +743,7 @@ describe('GroomService over the wasm core', () => {
         expect(Buffer.from(a.buffer, a.byteOffset, a.byteLength).equals(Buffer.from(b.buffer, b.byteOffset, b.byteLength)), name).toBe(true);
       }
       compared++;
+      shown(result);
     }
   }, 120000);
 

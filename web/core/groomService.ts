@@ -147,11 +147,12 @@ export interface GroomService {
    */
   debugAbortOnTube?(tube: number | null): void;
   /**
-   * Hand a groom's tube results back when the page holds them no more (the controller: the groom before the one
-   * on screen). Their strand arrays go back to the workers that posted them, whose next runs of those tubes copy
-   * into them instead of into fresh memory (protocol.ts RecycleRequest); the arrays are empty here afterwards.
+   * Hand a groom back when the page holds it no more (the controller: the groom before the one on screen). Its
+   * tubes' strand arrays go back to the workers that posted them, whose next runs of those tubes copy into them
+   * instead of into fresh memory (protocol.ts RecycleRequest; the arrays are empty here afterwards), and the next
+   * merge writes into its merged arrays (`merged`) where no later merge or held group still uses them.
    */
-  recycle?(tubes: readonly TubeResult[]): void;
+  recycle?(tubes: readonly TubeResult[], merged?: StrandBuffers): void;
   /** The workers as they are now (window.hairtubes.debug.workers()). */
   workers?(): WorkerInfo[];
 }

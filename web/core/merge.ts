@@ -8,7 +8,7 @@ import type { TubeResult } from './groomService';
 import { FNV1A32_START, fnv1a32Update, formatChecksum } from './checksum';
 import type { GroomStats, StageCounters, StrandBuffers, TubeReport, TubeStats } from './session';
 import { frameOf, type GroomFrame } from './frame';
-import { allocateBuffer, expectedLength, STRAND_BUFFER_NAMES } from './strandBuffers';
+import { allocateBuffer, bufferFromSpare, expectedLength, STRAND_BUFFER_NAMES } from './strandBuffers';
 import { isPositionsBox, joinBoxes, rememberBox } from './positionsBox';
 
 export interface MergeInfo {
@@ -27,6 +27,11 @@ export interface MergeInfo {
    * changed since); each must have the merged length, else it is concatenated as usual.
    */
   reuse?: Partial<StrandBuffers>;
+  /**
+   * Arrays nothing reads any more (the pool's: a merge of the groom before the one on screen) to write the
+   * concatenation into instead of fresh ones (bufferFromSpare); ignored where too small or of another type.
+   */
+  spare?: Partial<StrandBuffers>;
   /**
    * The FNV-1a state after hashing reuse.positions (the pool hashed them as the tubes arrived); only with
    * reuse.positions, which it must describe.
@@ -135,9 +140,11 @@ function* mergeSteps(results: readonly TubeResult[], info: MergeInfo): Generator
       out[name] = given;
       reused.add(name);
     } else {
-      out[name] = allocateBuffer(name, expectedLength(name, S, P));
+      const length = expectedLength(name, S, P);
+      out[name] = bufferFromSpare(name, length, info.spare?.[name]) ?? allocateBuffer(name, length);
     }
   }
+  if (!reused.has('offsets') && out.offsets.length > 0) out.offsets[0] = 0;  // a spare array is not zeroed
   const at = Object.fromEntries(STRAND_BUFFER_NAMES.map((n) => [n, 0])) as Record<keyof StrandBuffers, number>;
   let strandAt = 0;
   let pointBase = 0;
@@ -155,6 +162,10 @@ function* mergeSteps(results: readonly TubeResult[], info: MergeInfo): Generator
     else for (let k = 1; k < p.offsets.length; k++) offsets[++strandAt] = pointBase + p.offsets[k] - first;
     pointBase += counts[i].points;
     yield;
+  }
+  // What a short part left unwritten is zeros, as in a fresh array (a spare one holds an older groom's values).
+  for (const name of STRAND_BUFFER_NAMES) {
+    if (name !== 'offsets' && !reused.has(name) && at[name] < out[name].length) out[name].fill(0, at[name]);
   }
   const buffers = out as unknown as StrandBuffers;
   // The tubes' boxes joined are the merged positions' box: the viewer frames and culls by it without a pass.

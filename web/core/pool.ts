@@ -33,7 +33,7 @@ import { macrotask } from './macrotask';
 import { failedTubeStats, mergeTubeResultsInSlices, sumCounters, zeroCounters } from './merge';
 import { frameOf } from './frame';
 import { FNV1A32_START, fnv1a32Update } from './checksum';
-import { HELD_BUFFER_GROUPS, HELD_GROUP_NAMES, STRAND_BUFFER_NAMES, type StrandBufferName, type StrandVersions } from './strandBuffers';
+import { bufferFromSpare, HELD_BUFFER_GROUPS, HELD_GROUP_NAMES, STRAND_BUFFER_NAMES, type StrandBufferName, type StrandVersions } from './strandBuffers';
 import type { StrandBuffers } from './session';
 import type { MainToWorker, RecycleRequest, WireError, WorkerLike, WorkerToMain } from './protocol';
 
@@ -179,6 +179,8 @@ interface Job {
   transferBytes: number;
   /** The positions merged and hashed as the tubes arrive, while the layout is the last merge's (null: not). */
   early: EarlyMerge | null;
+  /** Merged arrays handed back that this job's merges write into (takeSpare; the early merge takes positions). */
+  spare: Partial<StrandBuffers>;
   /** Tube → the versions of its result's held groups (TubeMessage.strandVersions). */
   strandVersions: Map<number, StrandVersions>;
   /** Slot → index into its share before which every tube has a result (nextPending's cursor). */
@@ -237,6 +239,8 @@ class Pool implements GroomService {
   private readonly posted = new WeakSet<ArrayBufferLike>();
   /** Tube → the slot whose worker posted its last result. */
   private readonly postedBy = new Map<number, Slot>();
+  /** Merged arrays handed back (recycle): the next merge writes into them (MergeInfo.spare), each once. */
+  private spare: Partial<StrandBuffers> = {};
 
   constructor(options: PoolOptions) {
     const n = options.workers ?? defaultWorkerCount();
@@ -326,7 +330,7 @@ class Pool implements GroomService {
       reject = rej;
     });
     const job: Job = {
-      jobId, params, expansion: options.expansion === true, preview: options.preview === true ? { tubes: new Map(), transferBytes: 0, sent: null } : null, handlers, total: 0, shares: new Map(), requests: new Map(), results: new Map(), transferBytes: 0, early: null, strandVersions: new Map(), cursors: new Map(), crashes: [],
+      jobId, params, expansion: options.expansion === true, preview: options.preview === true ? { tubes: new Map(), transferBytes: 0, sent: null } : null, handlers, total: 0, shares: new Map(), requests: new Map(), results: new Map(), transferBytes: 0, early: null, spare: {}, strandVersions: new Map(), cursors: new Map(), crashes: [],
       started: now(), validated: false, settled: false, resolve, reject,
     };
     this.job = job;
@@ -496,7 +500,7 @@ class Pool implements GroomService {
             return;
           }
           if (message.strandVersions) job.strandVersions.set(tube, message.strandVersions);
-          if (job.early && !addEarly(job.early, message.result)) job.early = null;
+          if (job.early && !addEarly(job.early, message.result, job.spare)) job.early = null;
           this.deliver(job, message.result);
         }
         return;
@@ -663,6 +667,7 @@ class Pool implements GroomService {
     const tubeCount = this.source && this.loaded ? this.loaded.tubeCount : 0;
     job.total = tubeCount;
     job.started = now();
+    job.spare = this.takeSpare();
     job.early = this.lastMerge ? startEarlyMerge(this.lastMerge.parts) : null;
     if (!this.assignment) {
       // Fixed for this mesh from here on (warm caches), by the params of its first groom.
@@ -698,7 +703,8 @@ class Pool implements GroomService {
    * GroomService.recycle: each tube's strand arrays that its worker posted go back to that worker (transferred:
    * empty here afterwards). Views the pool made (held groups, merges) and arrays of a dead slot stay.
    */
-  recycle(tubes: readonly TubeResult[]): void {
+  recycle(tubes: readonly TubeResult[], merged?: StrandBuffers): void {
+    if (merged) this.spare = { ...merged };
     const bySlot = new Map<Slot, { entries: RecycleRequest['tubes']; transfer: ArrayBuffer[] }>();
     for (const result of tubes) {
       const slot = this.postedBy.get(result.tube);
@@ -720,6 +726,25 @@ class Pool implements GroomService {
       bySlot.set(slot, batch);
     }
     for (const [slot, batch] of bySlot) this.send(slot, { type: 'recycle', tubes: batch.entries }, batch.transfer);
+  }
+
+  /**
+   * The spare merged arrays a merge may write into now, taken: none that the last merge still uses (a reused group
+   * is the same array in both) or that a held group views (they stand in for a tube's arrays later).
+   */
+  private takeSpare(): Partial<StrandBuffers> {
+    const inUse = new Set<ArrayBufferLike>();
+    for (const a of Object.values(this.lastMerge?.buffers ?? {})) inUse.add((a as Float32Array).buffer);
+    for (const held of this.strandHeld.values()) {
+      for (const list of Object.values(held)) for (const entry of list ?? []) for (const a of Object.values(entry.arrays)) if (a) inUse.add(a.buffer);
+    }
+    const out: Partial<Record<StrandBufferName, Float32Array | Uint32Array>> = {};
+    for (const name of STRAND_BUFFER_NAMES) {
+      const a = this.spare[name];
+      if (a && a.buffer.byteLength > 0 && !inUse.has(a.buffer)) out[name] = a;
+    }
+    this.spare = {};
+    return out as Partial<StrandBuffers>;
   }
 
   private heldStrands(tubes: number[]): Record<number, StrandVersions> {
@@ -869,7 +894,10 @@ class Pool implements GroomService {
     const reuse = this.reusable(job, parts);
     const early = job.early?.positions && earlyComplete(job.early, parts) ? job.early : null;
     if (early?.positions) reuse.positions = early.positions;
-    mergeTubeResultsInSlices(results, { counters, loadMs: this.loadMs, runMs: now() - job.started, frame: frameOf(this.loaded?.report), warnings: this.loaded?.report.warnings, reuse, ...(early ? { positionsHash: early.hash } : {}) }, { yieldToEventLoop: macrotask })
+    // The spare arrays the early merge did not take (handed back meanwhile when the job started with none).
+    const spare = Object.keys(job.spare).length > 0 ? job.spare : this.takeSpare();
+    for (const name of Object.keys(reuse) as StrandBufferName[]) delete spare[name];
+    mergeTubeResultsInSlices(results, { counters, loadMs: this.loadMs, runMs: now() - job.started, frame: frameOf(this.loaded?.report), warnings: this.loaded?.report.warnings, reuse, spare, ...(early ? { positionsHash: early.hash } : {}) }, { yieldToEventLoop: macrotask })
       .then((merged) => {
         this.holdMerged(job, merged);
         this.lastMerge = { parts, buffers: merged.buffers, versions: job.strandVersions };
@@ -932,12 +960,16 @@ function startEarlyMerge(parts: LayoutPart[]): EarlyMerge {
 }
 
 /** Copy an arrived tube in and hash what can be; false when it does not fit the layout (the merge then does it all). */
-function addEarly(e: EarlyMerge, result: TubeResult): boolean {
+function addEarly(e: EarlyMerge, result: TubeResult, spare: Partial<StrandBuffers>): boolean {
   const k = e.index.get(result.tube);
   const b = result.buffers;
   if (result.stats.status !== 'ok' || !b) return k === undefined;
   if (k === undefined || e.arrived[k] || b.positions.length !== e.parts[k].points * 3 || b.offsets.length - 1 !== e.parts[k].strands) return false;
-  e.positions ??= new Float32Array(e.points * 3);
+  if (!e.positions) {
+    // Every part is copied in before the merge takes it (earlyComplete), so a spare array needs no zeroing.
+    e.positions = (bufferFromSpare('positions', e.points * 3, spare.positions) as Float32Array | null) ?? new Float32Array(e.points * 3);
+    delete spare.positions;
+  }
   const positions = e.positions;
   positions.set(b.positions, e.pointAt[k] * 3);
   e.arrived[k] = true;

@@ -59,6 +59,18 @@ export function allocateBuffer(name: StrandBufferName, length: number): Float32A
   return STRAND_BUFFERS[name].kind === 'f32' ? new Float32Array(length) : new Uint32Array(length);
 }
 
+/**
+ * A `length`-element array for `name` in the buffer of `spare` when that is an array of the name's type whose
+ * buffer holds it (a new view of its first elements, not zeroed: the caller writes every element), else null.
+ * Memory the page has touched before: a fresh array's page faults cost several times the writes into it.
+ */
+export function bufferFromSpare(name: StrandBufferName, length: number, spare: Float32Array | Uint32Array | undefined): Float32Array | Uint32Array | null {
+  const f32 = STRAND_BUFFERS[name].kind === 'f32';
+  if (!spare || spare.byteOffset !== 0 || !(f32 ? spare instanceof Float32Array : spare instanceof Uint32Array)) return null;
+  if (spare.buffer.byteLength < length * 4 || length === 0) return null;
+  return f32 ? new Float32Array(spare.buffer, 0, length) : new Uint32Array(spare.buffer, 0, length);
+}
+
 /** The length a buffer must have for S strands and P points. */
 export function expectedLength(name: StrandBufferName, strands: number, points: number): number {
   const spec = STRAND_BUFFERS[name];

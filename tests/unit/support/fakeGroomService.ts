@@ -54,8 +54,11 @@ export class FakeService implements GroomService {
 
   /** Each recycle() call's tubes; their arrays are detached, as a transfer to a worker leaves them. */
   recycled: Array<readonly TubeResult[]> = [];
-  recycle(tubes: readonly TubeResult[]): void {
+  /** Each recycle() call's merged buffers (undefined: not handed back). */
+  recycledMerged: Array<StrandBuffers | undefined> = [];
+  recycle(tubes: readonly TubeResult[], merged?: StrandBuffers): void {
     this.recycled.push(tubes);
+    this.recycledMerged.push(merged);
     for (const t of tubes) {
       const buffers = Object.values(t.buffers ?? {}).map((a) => (a as Float32Array).buffer as ArrayBuffer);
       structuredClone(buffers, { transfer: [...new Set(buffers)] });

@@ -26,7 +26,7 @@ export interface ActionsUi {
 export interface ActionsDeps {
   state: AppState;
   document: MeshDocument;
-  controller: Pick<GroomController, 'cancel' | 'last'>;
+  controller: Pick<GroomController, 'cancel' | 'last' | 'pin'>;
   link: Pick<AppLink, 'shareLink' | 'autosave'>;
   notices: Notices;
   education: { setStep(step: EducationStep): Promise<void> };
@@ -149,8 +149,15 @@ export function createActions({ state, document, controller, link, notices, educ
       const onProgress = (fraction: number): void => {
         if (performance.now() - started > 300) ui.exportNote(`exporting ${Math.round(fraction * 100)} %`);
       };
-      const parts = exportParts(kind, { buffers: last?.buffers, tubes: last?.tubes, params: state.params, app: appVersion, frame: last?.stats.frame }, { onProgress });
-      const blobParts: BlobPart[] = 'bytes' in parts ? [parts.bytes as Uint8Array<ArrayBuffer>] : await collectChunksAsync(parts.text);
+      // Its chunks yield to the page, and a groom finishing meanwhile must not hand these buffers back for reuse.
+      const release = last ? controller.pin(last.buffers) : () => {};
+      let blobParts: BlobPart[];
+      try {
+        const parts = exportParts(kind, { buffers: last?.buffers, tubes: last?.tubes, params: state.params, app: appVersion, frame: last?.stats.frame }, { onProgress });
+        blobParts = 'bytes' in parts ? [parts.bytes as Uint8Array<ArrayBuffer>] : await collectChunksAsync(parts.text);
+      } finally {
+        release();
+      }
       ui.exportNote('');
       const name = exportFileName(document.name, kind);
       ui.download(name, blobParts, EXPORT_KINDS[kind].mime);

@@ -76,6 +76,24 @@ export class GroomController {
   /** The last 100 previews shown (window.hairtubes.debug.previews: what a drag showed, and when). */
   readonly previewLog: Array<DisplayPreview & { jobId: number; at: number }> = [];
 
+  /** Merged buffers something still reads over several tasks (an export): never handed back. Count per pin. */
+  private readonly pinned = new Map<StrandBuffers, number>();
+
+  /**
+   * Keep these buffers from being handed back for reuse (recycle) until the returned release is called: for work
+   * that reads a groom's hair across tasks while newer grooms may finish (an export in chunks).
+   */
+  pin(buffers: StrandBuffers): () => void {
+    this.pinned.set(buffers, (this.pinned.get(buffers) ?? 0) + 1);
+    let released = false;
+    return () => {
+      if (released) return;
+      released = true;
+      const n = (this.pinned.get(buffers) ?? 1) - 1;
+      if (n > 0) this.pinned.set(buffers, n); else this.pinned.delete(buffers);
+    };
+  }
+
   constructor(private service: GroomService, private state: AppState) {
     // A params change whose strands would not fit is refused before it regrooms: the hair on screen stays.
     state.budgetCheck = (params) => {
@@ -224,9 +242,12 @@ export class GroomController {
     this.last = done;
     this.hairOnScreen = true;
     this.groomDone.dispatch(done);
-    // Everything shows this groom now, and a crash splice reads `last` only: the groom before's tube arrays go
-    // back to the workers (merged buffers are the page's own and stay).
-    if (previous && previous.result !== result) this.service.recycle?.(previous.result.tubes);
+    // Everything shows this groom now, and a crash splice reads `last` only: the groom before goes back to the
+    // service, its tube arrays to the workers and its merged buffers to the next merge, unless an export still
+    // reads them (pin).
+    if (previous && previous.result !== result) {
+      this.service.recycle?.(previous.result.tubes, this.pinned.has(previous.buffers) ? undefined : previous.buffers);
+    }
     if (result.crashes.length > 0) {
       const names = result.crashes.map((c) => `tube ${c.tube}: ${c.message}`).join('; ');
       this.error.dispatch({
