@@ -386,8 +386,8 @@ TEST(Expansion, DeferredStyleDescribesTheSameWordsAndAFullRunAfterItIsExact) {
         << "the per-strand arrays are not written (a fresh pipeline's are empty)";
     ASSERT_EQ(d.positions.size(), f.positions.size());
     ASSERT_EQ(d.t.size(), f.t.size());
-    // The positions, t and width of the explicit strands are the full run's; the others were not even copied (a
-    // fresh pipeline's buffers hold the zeros they were sized with).
+    // The positions, t and width of the explicit strands are the full run's; the others' positions were not even
+    // copied (a fresh pipeline's styled copy holds the zeros it was sized with).
     size_t strandAt = 0, explicitStrands = 0, skipped = 0;
     for (size_t id = 0; id < p.tubeCount(); ++id)
       for (const TubeExpansion& e : p.describeExpansion(int(id)))
@@ -404,7 +404,14 @@ TEST(Expansion, DeferredStyleDescribesTheSameWordsAndAFullRunAfterItIsExact) {
             EXPECT_EQ(std::memcmp(&d.t[at], &f.t[at], n * sizeof(float)), 0) << "strand " << strandAt;
             EXPECT_EQ(std::memcmp(&d.width[at], &f.width[at], n * sizeof(float)), 0) << "strand " << strandAt;
           } else {
-            skipped += zeros(d.positions, 3 * at, 3 * n) && zeros(d.t, at, n) && zeros(d.width, at, n) ? 1 : 0;
+            // Its positions were never styled (zeros; with the style off they are the strands' own, read in place:
+            // nothing is written); its t and width were not written either (zeros), or are the strands' own, read
+            // in place (no strays change length).
+            const bool ownPositions = std::memcmp(&d.positions[3 * at], &f.positions[3 * at], 3 * n * sizeof(float)) == 0;
+            const bool ownTimes = std::memcmp(&d.t[at], &f.t[at], n * sizeof(float)) == 0 &&
+                                  std::memcmp(&d.width[at], &f.width[at], n * sizeof(float)) == 0;
+            const bool positionsSkipped = c.params.style.active() ? zeros(d.positions, 3 * at, 3 * n) : ownPositions;
+            skipped += positionsSkipped && ((zeros(d.t, at, n) && zeros(d.width, at, n)) || ownTimes) ? 1 : 0;
           }
         }
     EXPECT_EQ(strandAt, f.offsets.size() - 1);

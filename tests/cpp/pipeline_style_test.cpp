@@ -3,7 +3,10 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <array>
+#include <cstdio>
 #include <cstring>
+#include <memory>
 
 #include "hairtubes/pipeline.h"
 #include "tubegen.h"
@@ -282,4 +285,73 @@ TEST(PipelineStyle, ParamsRoundTripAndRangeErrorsNameTheKey) {
     ASSERT_FALSE(r.ok()) << text;
     EXPECT_NE(r.status.message.find(key), std::string::npos) << r.status.message;
   }
+}
+
+// The points are written once (by the strands stage, or the style stage with the style on) and handed out as spans
+// into the core's own arrays: concatenated they are buffers()' positions, t and width, the stats' checksum hashes
+// them in place, and the box spans them. Through style on, off, lengths that change t, fewer hairs and a reload,
+// every state equals a fresh groom of its params, whether or not buffers() was read in between.
+TEST(PipelineStyle, PointSpansAreTheBuffersPointsWithoutACopy) {
+  const std::string obj = twoTubes();
+  auto expectSpansAreTheBuffers = [](const Pipeline& p, const char* what) {
+    SCOPED_TRACE(what);
+    const std::vector<PointSpan>& spans = p.pointSpans();
+    std::vector<float> positions, t, width;
+    for (const PointSpan& s : spans) {
+      positions.insert(positions.end(), s.positions, s.positions + s.points * 3);
+      t.insert(t.end(), s.t, s.t + s.points);
+      width.insert(width.end(), s.width, s.width + s.points);
+    }
+    const std::string checksum = stats(p)["checksum"];  // hashed from the spans, before buffers() concatenates
+    const std::array<float, 6> box = spanPositionsBox(spans);
+    const StrandBuffers& b = p.buffers();
+    EXPECT_EQ(spans.size(), 2u) << "one set per tube";
+    EXPECT_EQ(positions, b.positions);
+    EXPECT_EQ(t, b.t);
+    EXPECT_EQ(width, b.width);
+    EXPECT_EQ(positions.size(), size_t(b.offsets.back()) * 3);
+    char want[32];
+    std::snprintf(want, sizeof want, "fnv1a32:%08x", fnv1a32(b.positions.data(), b.positions.size() * sizeof(float)));
+    EXPECT_EQ(checksum, want);
+    EXPECT_EQ(box, positionsBox(b.positions));
+  };
+  auto fresh = [&](const GroomParams& params) {
+    auto p = std::make_unique<Pipeline>();
+    EXPECT_TRUE(p->loadMesh(obj, "obj").ok() && p->setParams(params).ok() && p->run().ok());
+    return p;
+  };
+
+  Pipeline p;
+  ASSERT_TRUE(p.loadMesh(obj, "obj").ok() && p.setParams(smallParams()).ok() && p.run().ok());
+  expectSpansAreTheBuffers(p, "style off");
+  // Style off: the spans are the strands' own arrays, so the points exist once (no styled copy).
+  const PointSpan off = p.pointSpans()[0];
+
+  GroomParams stylish = styled();
+  ASSERT_TRUE(p.setParams(stylish).ok() && p.run().ok());
+  EXPECT_NE(p.pointSpans()[0].positions, off.positions) << "styled points are a copy of their own";
+  EXPECT_NE(p.pointSpans()[0].t, off.t) << "strays that change length: t of their own too";
+  EXPECT_TRUE(sameGroom(p, *fresh(stylish)));
+  expectSpansAreTheBuffers(p, "style on, strays change length");
+
+  stylish.style.strays.length = 0;  // t and width are the strands' again, read in place
+  ASSERT_TRUE(p.setParams(stylish).ok() && p.run().ok());
+  EXPECT_EQ(p.pointSpans()[0].t, off.t);
+  expectSpansAreTheBuffers(p, "style on, no length change");
+  EXPECT_TRUE(sameGroom(p, *fresh(stylish)));
+
+  // Fewer hairs without reading buffers() in between, then the style off again: the spans follow.
+  GroomParams fewer = stylish;
+  fewer.strands.hairsPerTube = 250;
+  ASSERT_TRUE(p.setParams(fewer).ok() && p.run().ok());
+  ASSERT_TRUE(p.setParams(smallParams()).ok() && p.run().ok());
+  EXPECT_TRUE(sameGroom(p, *fresh(smallParams())));
+  expectSpansAreTheBuffers(p, "style off again");
+
+  // A load drops the spans (they pointed into the old tubes' strands) until the next run.
+  ASSERT_TRUE(p.loadMesh(obj, "obj").ok());
+  EXPECT_TRUE(p.pointSpans().empty());
+  EXPECT_TRUE(p.buffers().positions.empty());
+  ASSERT_TRUE(p.run().ok());
+  expectSpansAreTheBuffers(p, "after a reload");
 }

@@ -71,6 +71,7 @@ function sampleArgs(method: string): unknown[] {
     case 'buffer': return ['positions'];
     case 'bufferVersion': return ['positions'];
     case 'expansion': return [0];
+    case 'pointSpan': return ['positions', 0];
     case 'setStyleDeferred': return [false]; // off: the calls after it read the full buffers
     case 'debugAbortOnTube': return [-1]; // off: arming it would abort this module (pool.test.ts does, on its own)
     default: return [];
@@ -84,6 +85,7 @@ function checkReturn(returns: string, value: unknown): void {
   else if (returns === 'boolean') expect(typeof value).toBe('boolean');
   else if (returns === 'Float32Array') expect(value).toBeInstanceOf(Float32Array);
   else if (returns === 'Uint32Array') expect(value).toBeInstanceOf(Uint32Array);
+  else if (returns === 'Float32Array | null') expect(value === null || value instanceof Float32Array).toBe(true);
   else if (returns === 'number[]') {
     expect(Array.isArray(value)).toBe(true);
     for (const v of value as unknown[]) expect(typeof v).toBe('number');
@@ -137,7 +139,7 @@ describe('Pipeline binding matches hairtubes.d.ts', () => {
   it('every method returns the declared type (calls in a valid order)', () => {
     // loadMesh first so the later calls have a mesh; run before the records and buffers.
     const order = ['loadMesh', 'loadIndexed', 'loadMesh', 'setParams', 'params', 'schema', 'setActiveTubes', 'setStyleDeferred', 'run', 'tubeCount',
-      'report', 'stats', 'statsWithoutChecksum', 'field', 'counters', 'matrixMarket', 'fileVertexMap', 'buffer', 'bufferVersion', 'positionsBox', 'expansion', 'debugAbortOnTube'];
+      'report', 'stats', 'statsWithoutChecksum', 'field', 'counters', 'matrixMarket', 'fileVertexMap', 'buffer', 'bufferVersion', 'positionsBox', 'pointSpanCount', 'pointSpan', 'expansion', 'debugAbortOnTube'];
     const declaredNames = new Set(methods.map((m) => m.name));
     for (const name of declaredNames) if (name !== 'delete') expect(order, `add ${name} to this test`).toContain(name);
     for (const name of order) {
@@ -152,6 +154,16 @@ describe('Pipeline binding matches hairtubes.d.ts', () => {
         for (let k = 0; k < 3; k++) expect(box[k], 'the groomed tube has points').toBeLessThan(box[k + 3]);
       }
       if (name === 'expansion') expect((value as Uint32Array)[0], 'one strand set: the groomed tube').toBe(1);
+      if (name === 'pointSpanCount') expect(value, 'one strand set: the groomed tube').toBe(1);
+      if (name === 'pointSpan') {
+        // The one set's points are the buffer's; past the spans, or another name, null.
+        const span = (value as Float32Array).slice();
+        expect(span.length).toBe(3 * 200 * (pipeline.buffer('offsets')[1] ?? 0));
+        expect(span).toEqual(pipeline.buffer('positions').slice());
+        expect(pipeline.pointSpan('positions', 1)).toBeNull();
+        expect(pipeline.pointSpan('offsets' as 't', 0)).toBeNull();
+        expect(pipeline.pointSpan('t', 0)!.slice()).toEqual(pipeline.buffer('t').slice());
+      }
       // Every string reply except Matrix Market text is JSON; the status replies say ok.
       if (typeof value === 'string' && name !== 'matrixMarket') {
         const parsed = JSON.parse(value);

@@ -257,7 +257,7 @@ json benchRestyle(hairtubes::Pipeline& pipeline, const Restyle& r, int repeat) {
     const auto start = Clock::now();
     checkOrDie(pipeline.setParams(paramsOrDie(r.changed, pipeline.params())), "setParams");
     checkOrDie(pipeline.run(), "run");
-    volatile size_t touched = pipeline.buffers().positions.size();
+    volatile size_t touched = pipeline.pointSpans().size();  // what the binding hands JS (no concatenation)
     (void)touched;
     runs.push_back(msSince(start));
     stats.push_back(json::parse(pipeline.statsJsonWithoutChecksum()));
@@ -369,7 +369,7 @@ json runBench(const Options& o) {
     checkOrDie(pipeline->setParams(base), "setParams");
     activate(*pipeline);
     checkOrDie(pipeline->run(), "run");
-    volatile size_t touched = pipeline->buffers().positions.size();
+    volatile size_t touched = pipeline->pointSpans().size();  // what the binding hands JS (no concatenation)
     (void)touched;
     coldRuns.push_back(msSince(start));
     const auto hashStart = Clock::now();
@@ -428,7 +428,8 @@ json runBench(const Options& o) {
   out["singleTube"] = benchSingleTube(o.repeat);
   out["firstTube"] = benchFirstTube(obj, base, o.repeat);
   out["peakRssMB"] = peakRssMB();  // before the memory pass, whose array is not the pipeline's
-  const size_t positionFloats = warm->buffers().positions.size();
+  size_t positionFloats = 0;
+  for (const hairtubes::PointSpan& span : warm->pointSpans()) positionFloats += span.points * 3;
   warm.reset();
   out["memoryPass"] = memoryPass(positionFloats, 3);
   const double passMs = out["memoryPass"]["ms"].get<double>();

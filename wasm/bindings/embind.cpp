@@ -159,7 +159,7 @@ class PipelineBinding {
   // The box of the last run's positions (positionsBox): six numbers, made here in a few ms where a JS pass over a
   // worker's copy took ~20 ns a point.
   val positionsBox() const {
-    const std::array<float, 6> box = hairtubes::positionsBox(pipeline_.buffers().positions);
+    const std::array<float, 6> box = hairtubes::spanPositionsBox(pipeline_.pointSpans());
     val out = val::array();
     for (float v : box) out.call<void>("push", double(v));
     return out;
@@ -178,9 +178,26 @@ class PipelineBinding {
     return view(expansionWords_);
   }
 
+  // The last run's strand sets in buffer order (Pipeline::pointSpans): their count, and one set's positions, t or
+  // width as a view into the heap (valid until the next call: copy it). JS concatenates them into its one copy, so
+  // the core never holds the concatenation (buffer('positions') makes it: a second copy of the points).
+  uint32_t pointSpanCount() const { return uint32_t(pipeline_.pointSpans().size()); }
+  val pointSpan(const std::string& name, uint32_t index) const {
+    const std::vector<hairtubes::PointSpan>& spans = pipeline_.pointSpans();
+    if (index >= spans.size()) return val::null();
+    const hairtubes::PointSpan& s = spans[index];
+    if (name == "positions") return val(emscripten::typed_memory_view(s.points * 3, s.positions));
+    if (name == "t") return val(emscripten::typed_memory_view(s.points, s.t));
+    if (name == "width") return val(emscripten::typed_memory_view(s.points, s.width));
+    return val::null();
+  }
+
   val buffer(const std::string& name) const {
-    const hairtubes::StrandBuffers& b = pipeline_.buffers();
-    if (name == "positions") return view(b.positions);
+    // The points only concatenated when asked for (a copy of them all); the per-strand arrays as they are.
+    if (name == "positions") return view(pipeline_.buffers().positions);
+    if (name == "t") return view(pipeline_.buffers().t);
+    if (name == "width") return view(pipeline_.buffers().width);
+    const hairtubes::StrandBuffers& b = pipeline_.strandArrays();
     if (name == "offsets") return view(b.offsets);
     if (name == "tube") return view(b.tube);
     if (name == "r") return view(b.r);
@@ -189,8 +206,6 @@ class PipelineBinding {
     if (name == "rootUV") return view(b.rootUV);
     if (name == "color") return view(b.color);
     if (name == "clump") return view(b.clump);
-    if (name == "t") return view(b.t);
-    if (name == "width") return view(b.width);
     // Only a debug layer's name reads the layers (built on first read after a run: Pipeline::debug).
     const hairtubes::DebugLayers& d = pipeline_.debug();
     if (name == "meshPositions") return view(d.meshPositions);
@@ -255,6 +270,8 @@ EMSCRIPTEN_BINDINGS(hairtubes) {
       .function("buffer", &PipelineBinding::buffer)
       .function("bufferVersion", &PipelineBinding::bufferVersion)
       .function("positionsBox", &PipelineBinding::positionsBox)
+      .function("pointSpanCount", &PipelineBinding::pointSpanCount)
+      .function("pointSpan", &PipelineBinding::pointSpan)
       .function("expansion", &PipelineBinding::expansion)
       .function("statsWithoutChecksum", &PipelineBinding::statsWithoutChecksum)
       .function("debugAbortOnTube", &PipelineBinding::debugAbortOnTube);

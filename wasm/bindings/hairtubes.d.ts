@@ -84,6 +84,14 @@ export interface Pipeline {
    * axis; no points: +∞ … −∞). web/core/positionsBox.ts boxOf computes the same box in JS.
    */
   positionsBox(): number[];
+  /** The last run's strand sets, in buffer order: one span of positions, t and width each (pointSpan). */
+  pointSpanCount(): number;
+  /**
+   * Span `index`'s positions (points × 3), t or width (points): a VIEW into the heap, valid until the next call
+   * into the module (copy it). Concatenated in index order they are buffer(name), which the core would have to
+   * copy them all to make; null for another name or an index past pointSpanCount().
+   */
+  pointSpan(name: 'positions' | 't' | 'width', index: number): Float32Array | null;
   /**
    * The tube's expansion descriptions after the last run (docs/method.md §12c, README "Expansion format"): the
    * number of strand sets, then per set its length in words and its words. A view into the heap, valid until the

@@ -502,8 +502,10 @@ export class CoreSession {
       }
     }
     for (const [name, kind] of copyNames) {
-      const view = kind === 'f32' ? pipeline.buffer(name as Float32BufferName) : pipeline.buffer(name as Uint32BufferName);
-      const array = copyOut(view, recycle?.[name as keyof StrandBuffers], kept);
+      const array = POINT_NAMES.has(name)
+        ? copySpans(pipeline, name as PointName, recycle?.[name as keyof StrandBuffers] as Float32Array | undefined, kept)
+        : copyOut(kind === 'f32' ? pipeline.buffer(name as Float32BufferName) : pipeline.buffer(name as Uint32BufferName),
+          recycle?.[name as keyof StrandBuffers], kept);
       out[name] = array;
       versions.get(name)!.length = array.length;
     }
@@ -608,15 +610,35 @@ function copyOut(view: Float32Array | Uint32Array, into: Float32Array | Uint32Ar
   return view.slice();
 }
 
-/** Copy every named buffer out of the heap: slice() right after buffer(), before any other call into the module. */
-function copyBuffers<T extends object>(pipeline: Pipeline, kinds: Record<keyof T, BufferKind>): T {
-  const out: Record<string, Float32Array | Uint32Array> = {};
-  for (const [name, kind] of Object.entries(kinds) as Array<[string, BufferKind]>) {
-    out[name] = kind === 'f32'
-      ? pipeline.buffer(name as Float32BufferName).slice()
-      : pipeline.buffer(name as Uint32BufferName).slice();
+/** The per-point strand buffers: the core keeps them per strand set (pointSpan), never concatenated. */
+type PointName = 'positions' | 't' | 'width';
+const POINT_NAMES: ReadonlySet<string> = new Set<PointName>(['positions', 't', 'width']);
+
+/**
+ * The concatenation of the spans' `name` arrays, copied straight out of the heap into one array (into `into` as
+ * copyOut does): each span's view is copied before the next call into the module, which may move the heap.
+ */
+function copySpans(pipeline: Pipeline, name: PointName, into: Float32Array | undefined, kept: Set<ArrayBufferLike>): Float32Array {
+  const count = pipeline.pointSpanCount();
+  const lengths: number[] = [];
+  let total = 0;
+  for (let i = 0; i < count; i++) {
+    const n = pipeline.pointSpan(name, i)?.length ?? 0;
+    lengths.push(n);
+    total += n;
   }
-  return out as T;
+  const recyclable = into instanceof Float32Array && into.byteOffset === 0 && !kept.has(into.buffer) && into.buffer.byteLength >= total * 4 && total > 0;
+  const out = recyclable ? new Float32Array(into.buffer, 0, total) : new Float32Array(total);
+  if (recyclable) kept.add(into.buffer);
+  let at = 0;
+  for (let i = 0; i < count; i++) {
+    if (lengths[i] === 0) continue;
+    const view = pipeline.pointSpan(name, i);
+    if (!view || view.length !== lengths[i]) throw new HairtubesError('internal', `pointSpan(${name}, ${i}) changed length while copied`);
+    out.set(view, at);
+    at += view.length;
+  }
+  return out;
 }
 
 /** The named debug layers copied out of the heap (the rest empty), the per-vertex ones over their window if asked. */

@@ -32,7 +32,21 @@ uint32_t fnv1a32(const void* data, size_t bytes);
 // the same box in JS): the viewer frames and culls the hair by it without a pass over the points.
 std::array<float, 6> positionsBox(const std::vector<float>& xyz);
 
+// One strand set's points in the last run's buffers, in the core's own arrays (no copy): the set's own (style off)
+// or its styled copy (style on). Valid until the next call that changes the groom (setParams, run, a load).
+struct PointSpan {
+  const float* positions = nullptr;  // points × 3
+  const float* t = nullptr;          // points
+  const float* width = nullptr;      // points
+  size_t points = 0;
+};
+
+// The box of every span's positions (as positionsBox of their concatenation).
+std::array<float, 6> spanPositionsBox(const std::vector<PointSpan>& spans);
+
 // The flat buffers that cross the worker boundary (docs/method.md §11). Strands of all groomed tubes, in tube order.
+// positions, t and width are the concatenation of Pipeline::pointSpans(), made when buffers() is first read after
+// a run; the rest is kept as it is.
 struct StrandBuffers {
   std::vector<float> positions;      // P × 3
   std::vector<uint32_t> offsets;     // S + 1 point offsets
@@ -127,7 +141,15 @@ class Pipeline {
 
   size_t tubeCount() const;
   std::vector<Status> tubeStatuses() const;   // one per tube (Ok for groomed tubes)
+  // The last run's strand buffers. Their positions, t and width are a copy of pointSpans() made on the first read
+  // after a run (a second copy of the groom's points in memory): the app and the bench read the spans instead.
   const StrandBuffers& buffers() const;
+  // The last run's positions, t and width in buffer order: one span per strand set of each groomed tube (buffers()
+  // order), pointing into the core's own arrays. Written once by the strands (or the style) stage, never copied.
+  const std::vector<PointSpan>& pointSpans() const;
+  // buffers() without the points: its per-strand arrays, flags and clump, with no concatenation made (its positions,
+  // t and width are whatever the last buffers() read left).
+  const StrandBuffers& strandArrays() const;
   // A counter per strand buffer that grows whenever run() rewrites that array (its content may have changed);
   // an array whose version is unchanged holds what it held, so a caller that copied it can keep its copy.
   // Names as in StrandBuffers; 0 for an unknown name. Positions, flags and clump change with the style; t and

@@ -242,6 +242,7 @@ Status Pipeline::Impl::load(PolyMesh mesh, double parseMs) {
   groomCenter = (lo + hi).allFinite() ? Vec3(0.5 * (lo + hi)) : Vec3::Zero();
   hasMesh = true;
   active.clear();
+  dropPoints();  // the spans pointed into the old tubes' strand sets
   buffersStale = true;
   counters.loads++;
   loadMs = parseMs + msSince(t0);
@@ -497,9 +498,7 @@ Status Pipeline::Impl::releaseAfterOutOfMemory(size_t groomed, size_t total) {
                                t.tube.id);
     }
   }
-  buffers = StrandBuffers{};
-  positionsDeferred = false;
-  for (auto* g : {&positionsGroup, &timesGroup, &perStrandGroup}) g->invalidate();
+  dropPoints();
   buffersStale = true;
   return Status::error(StatusCode::ResourceLimit,
                        "out of memory after " + countText(groomed) + " of " + countText(total) +
@@ -670,20 +669,23 @@ Status Pipeline::run() {
 }
 
 void Pipeline::Impl::rebuildBuffers() {
-  // Every array is resized, never cleared, and written by index: the vectors keep their capacity, so a restyle
-  // of the same size neither zero-fills nor page-faults ~200 MB anew. A group of arrays is rewritten only when
-  // what it is made of changed (BufferGroup): a frizz restyle writes the positions and the labels, not t, width
-  // or the per-strand arrays.
+  // The points are written once: by the strands stage into each set (style off: the spans point there) or by the
+  // style stage into `styled` (style on); never concatenated here (buffers() does that when a caller wants it). The
+  // per-strand arrays, flags and clump are concatenated: resized, never cleared, written by index, so a restyle of
+  // the same size neither zero-fills nor page-faults them anew. A group of arrays is rewritten only when what it is
+  // made of changed (BufferGroup): a frizz restyle writes the positions and the labels, not t, width or the
+  // per-strand arrays.
   StrandBuffers& b = buffers;
-  size_t strands = 0, points = 0;
+  size_t strands = 0, sets = 0;
   std::string layout;  // the groomed tubes and the strands each one has
   for (const TubeState& t : tubes) {
     if (!t.groomed) continue;
     strands += t.strandCount();
-    points += t.pointCount();
+    sets += t.strandSets().size();
     layout += std::to_string(t.tube.id) + ":" + std::to_string(t.strandsGeneration) + ",";
   }
   const std::string stk = styleBufferKey();
+  const bool styleOn = params.style.active();
   // t and width differ from the strands' own only on strays that change length (style.h).
   const bool lengthChange = params.style.strays.percent > 0 && params.style.strays.length != 0;
   const std::string timesKey = layout + "|" + (lengthChange ? keys.style : "plain");
@@ -698,13 +700,8 @@ void Pipeline::Impl::rebuildBuffers() {
   const bool writePerStrand = !styleDeferred && perStrandGroup.refresh(layout);
   if (writePositions) {  // flags and clump (stray and clump labels) come with the styled positions
     positionsDeferred = styleDeferred;
-    b.positions.resize(points * 3);
     b.flags.resize(strands);
     b.clump.resize(strands);
-  }
-  if (writeTimes) {
-    b.t.resize(points);
-    b.width.resize(points);
   }
   if (writePerStrand) {
     b.r.resize(strands);
@@ -715,33 +712,58 @@ void Pipeline::Impl::rebuildBuffers() {
     b.offsets.resize(strands + 1);
     b.offsets[0] = 0;
   }
-  size_t strandAt = 0, pointAt = 0;
+  if (styleOn) styled.resize(sets);  // same layout, same order: each set keeps its styled copy across restyles
+  spans.assign(sets, PointSpan{});
+  pointsAssembled = false;
+  size_t strandAt = 0, pointAt = 0, setAt = 0;
   for (TubeState& t : tubes) {
     if (!t.groomed) continue;  // its memos stay: they name the strands they were made from
     const auto t0 = std::chrono::steady_clock::now();
     t.styleKey = stk;
+    t.spanAt = setAt;
     const std::vector<const StrandSet*> sets = t.strandSets();
     if (writePositions) {
       t.strays = 0;
       t.styleMemos.resize(sets.size());
     }
-    for (size_t k = 0; k < sets.size(); ++k) {
+    for (size_t k = 0; k < sets.size(); ++k, ++setAt) {
       const StrandSet& s = *sets[k];
       const size_t S = size_t(s.strands), P = size_t(s.pointsPerStrand);
-      if (writePositions) {
-        StrandOutput out;
-        out.positions = b.positions.data() + pointAt * 3;
-        out.t = b.t.data() + pointAt;
-        out.width = b.width.data() + pointAt;
-        out.flags = b.flags.data() + strandAt;
-        out.clump = b.clump.data() + strandAt;
-        out.copyTimes = writeTimes;
-        out.explicitOnly = styleDeferred;  // positions, t and width of the explicit strands only
-        out.keep = &t.styleMemos[k];  // kept across restyles; describeExpansion reads its strays and clump groups
-        out.set = t.strandsGeneration;
-        styleStrandsInto(s, params.style, params.strands.seed, styleStream(t.tube.id, k), frameRootWidth(),
-                         params.strands.taper, out);
-        for (size_t i = 0; i < S; ++i) t.strays += (out.flags[i] & kStrandStray) ? 1 : 0;
+      PointSpan& span = spans[setAt];
+      span = {s.positions.data(), s.t.data(), s.width.data(), S * P};
+      if (styleOn) {
+        StyledPoints& st = styled[setAt];
+        span.positions = st.positions.data();
+        if (lengthChange) span.t = st.t.data(), span.width = st.width.data();
+        if (writePositions) {
+          st.positions.resize(S * P * 3);
+          if (lengthChange) {
+            st.t.resize(S * P);
+            st.width.resize(S * P);
+          }
+          span.positions = st.positions.data();
+          if (lengthChange) span.t = st.t.data(), span.width = st.width.data();
+          StrandOutput out;
+          out.positions = st.positions.data();
+          // Without strays that change length the style writes no t or width (style.h): the set's own stand.
+          out.t = lengthChange ? st.t.data() : const_cast<float*>(s.t.data());
+          out.width = lengthChange ? st.width.data() : const_cast<float*>(s.width.data());
+          out.flags = b.flags.data() + strandAt;
+          out.clump = b.clump.data() + strandAt;
+          out.copyTimes = lengthChange && writeTimes;
+          out.explicitOnly = styleDeferred;  // positions, t and width of the explicit strands only
+          out.keep = &t.styleMemos[k];  // kept across restyles; describeExpansion reads its strays and clump groups
+          out.set = t.strandsGeneration;
+          styleStrandsInto(s, params.style, params.strands.seed, styleStream(t.tube.id, k), frameRootWidth(),
+                           params.strands.taper, out);
+          for (size_t i = 0; i < S; ++i) t.strays += (out.flags[i] & kStrandStray) ? 1 : 0;
+        }
+      } else if (writePositions) {
+        // Style off: the points are the set's own; the labels are its own too (no strays, one clump per cell).
+        copyInto(b.flags, strandAt, s.flags, S);
+        copyInto(b.clump, strandAt, s.clump, S);
+        StyleMemo& memo = t.styleMemos[k];
+        if (memo.set != t.strandsGeneration) memo.clear(), memo.set = t.strandsGeneration;
       }
       if (writePerStrand) {
         copyInto(b.r, strandAt, s.r, S);
@@ -766,6 +788,33 @@ void Pipeline::Impl::rebuildBuffers() {
   debugHasGeodesic = params.geodesic;
 }
 
+void Pipeline::Impl::assemblePoints() {
+  size_t points = 0;
+  for (const PointSpan& s : spans) points += s.points;
+  buffers.positions.resize(points * 3);
+  buffers.t.resize(points);
+  buffers.width.resize(points);
+  size_t at = 0;
+  for (const PointSpan& s : spans) {
+    if (s.points > 0) {
+      std::memcpy(buffers.positions.data() + at * 3, s.positions, s.points * 3 * sizeof(float));
+      std::memcpy(buffers.t.data() + at, s.t, s.points * sizeof(float));
+      std::memcpy(buffers.width.data() + at, s.width, s.points * sizeof(float));
+    }
+    at += s.points;
+  }
+  pointsAssembled = true;
+}
+
+void Pipeline::Impl::dropPoints() {
+  spans.clear();
+  styled.clear();
+  buffers = StrandBuffers{};
+  pointsAssembled = false;
+  positionsDeferred = false;
+  for (auto* g : {&positionsGroup, &timesGroup, &perStrandGroup}) g->invalidate();
+}
+
 void Pipeline::Impl::buildStaleDebug() {
   if (!debugStale) return;
   try {
@@ -786,25 +835,21 @@ void Pipeline::Impl::buildStaleDebug() {
 std::vector<TubeExpansion> Pipeline::describeExpansion(int tubeId) const {
   const Impl& m = *impl_;
   std::vector<TubeExpansion> out;
-  size_t pointAt = 0;  // the tube's first point in the buffers: the groomed tubes before it
   for (const Impl::TubeState& t : m.tubes) {
-    if (!t.groomed) continue;
-    if (t.tube.id != tubeId) {
-      pointAt += t.pointCount();
-      continue;
-    }
+    if (!t.groomed || t.tube.id != tubeId) continue;
     const std::vector<const StrandSet*> sets = t.strandSets();
+    if (t.spanAt + sets.size() > m.spans.size()) break;  // not assembled (a run failed since)
     // The style pass's strays and clump groups, when made from these strands (describeStyle checks the rest of
     // their keys against the params described).
     const bool memos = t.styleMemos.size() == sets.size();
     for (size_t k = 0; k < sets.size(); ++k) {
       const StrandSet& s = *sets[k];
       out.emplace_back();
+      const PointSpan& span = m.spans[t.spanAt + k];
       hairtubes::describeExpansion(s, m.params.style, m.params.strands.seed, styleStream(t.tube.id, k),
-                                   m.frameRootWidth(), m.params.strands.taper, m.buffers.positions.data() + pointAt * 3,
-                                   m.buffers.t.data() + pointAt, m.buffers.width.data() + pointAt, out.back(),
+                                   m.frameRootWidth(), m.params.strands.taper, span.positions, span.t, span.width,
+                                   out.back(),
                                    memos && t.styleMemos[k].set == t.strandsGeneration ? &t.styleMemos[k] : nullptr);
-      pointAt += size_t(s.strands) * size_t(s.pointsPerStrand);
     }
     break;
   }
@@ -814,15 +859,11 @@ std::vector<TubeExpansion> Pipeline::describeExpansion(int tubeId) const {
 void Pipeline::expansionWords(int tubeId, std::vector<uint32_t>& out) const {
   Impl& m = *impl_;  // the sets' memos are kept here (they change no result)
   out.clear();
-  size_t pointAt = 0;  // the tube's first point in the buffers: the groomed tubes before it
   for (Impl::TubeState& t : m.tubes) {
-    if (!t.groomed) continue;
-    if (t.tube.id != tubeId) {
-      pointAt += t.pointCount();
-      continue;
-    }
+    if (!t.groomed || t.tube.id != tubeId) continue;
     const std::vector<const StrandSet*> sets = t.strandSets();
     if (sets.empty()) break;  // no description, as describeExpansion gives none
+    if (t.spanAt + sets.size() > m.spans.size()) break;  // not assembled (a run failed since)
     const bool memos = t.styleMemos.size() == sets.size();
     t.expansionMemos.resize(sets.size());
     out.push_back(uint32_t(sets.size()));
@@ -830,13 +871,12 @@ void Pipeline::expansionWords(int tubeId, std::vector<uint32_t>& out) const {
       const StrandSet& s = *sets[k];
       const size_t at = out.size();
       out.push_back(0u);
+      const PointSpan& span = m.spans[t.spanAt + k];
       describeExpansionWords(s, m.params.style, m.params.strands.seed, styleStream(t.tube.id, k), m.frameRootWidth(),
-                             m.params.strands.taper, m.buffers.positions.data() + pointAt * 3,
-                             m.buffers.t.data() + pointAt, m.buffers.width.data() + pointAt, out,
+                             m.params.strands.taper, span.positions, span.t, span.width, out,
                              memos && t.styleMemos[k].set == t.strandsGeneration ? &t.styleMemos[k] : nullptr,
                              &t.expansionMemos[k], t.strandsGeneration);
       out[at] = uint32_t(out.size() - at - 1);
-      pointAt += size_t(s.strands) * size_t(s.pointsPerStrand);
     }
     break;
   }
@@ -850,7 +890,12 @@ std::vector<Status> Pipeline::tubeStatuses() const {
   return out;
 }
 
-const StrandBuffers& Pipeline::buffers() const { return impl_->buffers; }
+const StrandBuffers& Pipeline::buffers() const {
+  if (!impl_->pointsAssembled) impl_->assemblePoints();  // the concatenation, for callers that want one array
+  return impl_->buffers;
+}
+const std::vector<PointSpan>& Pipeline::pointSpans() const { return impl_->spans; }
+const StrandBuffers& Pipeline::strandArrays() const { return impl_->buffers; }
 
 uint32_t Pipeline::bufferVersion(std::string_view name) const {
   const Impl& m = *impl_;

@@ -38,6 +38,7 @@ struct Pipeline::Impl {
     std::vector<std::vector<Vec3>> cellOutlines;  // cells drawn on the pattern's cross-section
     std::string styleKey;
     std::vector<StyleMemo> styleMemos;       // per strand set, kept across restyles (tagged strandsGeneration)
+    size_t spanAt = 0;                       // its first strand set's PointSpan (the last assembly; groomed)
     std::vector<ExpansionMemo> expansionMemos;  // per strand set, kept across descriptions (the same tag)
     int strays = 0;                          // strays in the last styled buffers
     std::string geodesicKey;                 // field key + orientation of `geodesic`
@@ -123,7 +124,18 @@ struct Pipeline::Impl {
   std::string styleBufferKey() const { return styleDeferred ? keys.style + "|deferred" : keys.style; }
   double loadMs = 0, buffersMs = 0, runMs = 0;
 
+  // buffers: the per-strand arrays, flags and clump as assembled; positions, t and width only when buffers() was read
+  // since (assemblePoints: pointsAssembled).
   StrandBuffers buffers;
+  // The last assembly's points, in buffer order: into each set's own arrays, or, with the style on, into `styled`.
+  std::vector<PointSpan> spans;
+  // The styled points of every strand set of the groom, in buffer order, while the style is on (t and width only when
+  // strays change length: else the spans read the sets' own). Capacity kept: a restyle neither allocates nor faults.
+  struct StyledPoints { std::vector<float> positions, t, width; };
+  std::vector<StyledPoints> styled;
+  bool pointsAssembled = false;
+  void assemblePoints();  // pipeline.cpp: buffers.positions, t and width from the spans
+  void dropPoints();      // pipeline.cpp: no spans (the sets they point into are gone), every group rewritten next
   // What each group of strand buffer arrays was last written from (rebuildBuffers rewrites a group only when its
   // key changes), and its version (Pipeline::bufferVersion).
   struct BufferGroup {

@@ -17,35 +17,54 @@ std::string countersToJson(const StageCounters& c) {
       .dump();
 }
 
-uint32_t fnv1a32(const void* data, size_t bytes) {
+namespace {
+// FNV-1a continued from `h`: the hash of a concatenation is its parts' hashes chained.
+uint32_t fnv1a32From(uint32_t h, const void* data, size_t bytes) {
   const auto* p = static_cast<const unsigned char*>(data);
-  uint32_t h = 0x811c9dc5u;
   for (size_t i = 0; i < bytes; ++i) {
     h ^= p[i];
     h *= 0x01000193u;
   }
   return h;
 }
+}  // namespace
 
-std::array<float, 6> positionsBox(const std::vector<float>& xyz) {
-  // Selects, not std::min: a NaN x fails x < lo and keeps lo, as the JS pass does; the loops vectorise.
-  const float inf = std::numeric_limits<float>::infinity();
-  float lo[3] = {inf, inf, inf}, hi[3] = {-inf, -inf, -inf};
-  const size_t n = xyz.size() / 3;
+uint32_t fnv1a32(const void* data, size_t bytes) { return fnv1a32From(0x811c9dc5u, data, bytes); }
+
+namespace {
+// Grows lo/hi by n points x, y, z. Selects, not std::min: a NaN x fails x < lo and keeps lo, as the JS pass does; the
+// loops vectorise.
+void growBox(const float* xyz, size_t n, float (&lo)[3], float (&hi)[3]) {
   for (size_t i = 0; i < n; ++i)
     for (int c = 0; c < 3; ++c) {
       const float v = xyz[3 * i + size_t(c)];
       lo[c] = v < lo[c] ? v : lo[c];
       hi[c] = v > hi[c] ? v : hi[c];
     }
+}
+constexpr float kInf = std::numeric_limits<float>::infinity();
+}  // namespace
+
+std::array<float, 6> positionsBox(const std::vector<float>& xyz) {
+  float lo[3] = {kInf, kInf, kInf}, hi[3] = {-kInf, -kInf, -kInf};
+  growBox(xyz.data(), xyz.size() / 3, lo, hi);
+  return {lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]};
+}
+
+std::array<float, 6> spanPositionsBox(const std::vector<PointSpan>& spans) {
+  float lo[3] = {kInf, kInf, kInf}, hi[3] = {-kInf, -kInf, -kInf};
+  for (const PointSpan& s : spans) growBox(s.positions, s.points, lo, hi);
   return {lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]};
 }
 
 namespace {
 
-std::string checksumString(const std::vector<float>& positions) {
+// The checksum of the spans' positions concatenated, without concatenating them.
+std::string checksumString(const std::vector<PointSpan>& spans) {
+  uint32_t h = 0x811c9dc5u;
+  for (const PointSpan& s : spans) h = fnv1a32From(h, s.positions, s.points * 3 * sizeof(float));
   char buf[32];
-  std::snprintf(buf, sizeof buf, "fnv1a32:%08x", fnv1a32(positions.data(), positions.size() * sizeof(float)));
+  std::snprintf(buf, sizeof buf, "fnv1a32:%08x", h);
   return buf;
 }
 
@@ -223,7 +242,7 @@ std::string Pipeline::statsRecord(bool withChecksum) const {
                      {"run", m.runMs}}}};
   out["warnings"] = m.hasMesh ? m.clean.mesh.warnings : std::vector<std::string>();  // as in the report
   // Deferred positions (setStyleDeferred) are partly unspecified: no hash of them.
-  out["checksum"] = withChecksum && !m.positionsDeferred ? checksumString(m.buffers.positions) : std::string();
+  out["checksum"] = withChecksum && !m.positionsDeferred ? checksumString(m.spans) : std::string();
   out["frame"] = frameJson(m.frame);
   out["counters"] = json::parse(countersToJson(m.counters));
   return out.dump();
