@@ -144,7 +144,8 @@ try {
       `${pad(c.transferMB.toFixed(1), 11)}${pad(c.longestTask.toFixed(0), 14)}  ${[...new Set(c.samples.map((s) => s.path))].join('/')}`);
   }
   console.log(`drag (${dragged.steps} frizz changes 40 ms apart): ${dragged.ms.toFixed(0)} ms to the last one's stats, ${dragged.previews} previews, ` +
-    `longest task ${dragged.longestTask.toFixed(0)} ms, longest gap between frames ${dragged.maxFrameGap.toFixed(0)} ms`);
+    `longest task ${dragged.longestTask.toFixed(0)} ms, ` +
+    (dragged.frames > 1 ? `longest gap between frames ${dragged.maxFrameGap.toFixed(0)} ms over ${dragged.frames} frames` : 'no animation frames seen (headless)'));
   console.log(JSON.stringify(result));
 } finally {
   await browser.close();

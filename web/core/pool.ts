@@ -241,6 +241,8 @@ class Pool implements GroomService {
   private readonly postedBy = new Map<number, Slot>();
   /** Merged arrays handed back (recycle): the next merge writes into them (MergeInfo.spare), each once. */
   private spare: Partial<StrandBuffers> = {};
+  /** Merges running in slices: each ends by holding its groups, so the older held versions are still wanted. */
+  private merging = 0;
 
   constructor(options: PoolOptions) {
     const n = options.workers ?? defaultWorkerCount();
@@ -729,19 +731,38 @@ class Pool implements GroomService {
   }
 
   /**
-   * The spare merged arrays a merge may write into now, taken: none that the last merge still uses (a reused group
-   * is the same array in both) or that a held group views (they stand in for a tube's arrays later).
+   * The spare merged arrays a job's merges may write into, taken at its start: none that the last merge still uses
+   * (a reused group is the same array in both) or that a held group's latest version views (this job's requests
+   * name those). An older version's views (kept for a job asked while a merge ran, which the merge then shifts
+   * down) stand in nothing once no merge is running: such an entry goes, and its arrays are taken.
    */
   private takeSpare(): Partial<StrandBuffers> {
     const inUse = new Set<ArrayBufferLike>();
+    const older = new Set<ArrayBufferLike>();
     for (const a of Object.values(this.lastMerge?.buffers ?? {})) inUse.add((a as Float32Array).buffer);
     for (const held of this.strandHeld.values()) {
-      for (const list of Object.values(held)) for (const entry of list ?? []) for (const a of Object.values(entry.arrays)) if (a) inUse.add(a.buffer);
+      for (const list of Object.values(held)) {
+        (list ?? []).forEach((entry, k) => {
+          for (const a of Object.values(entry.arrays)) if (a) (k === 0 || this.merging > 0 ? inUse : older).add(a.buffer);
+        });
+      }
     }
     const out: Partial<Record<StrandBufferName, Float32Array | Uint32Array>> = {};
+    const taken = new Set<ArrayBufferLike>();
     for (const name of STRAND_BUFFER_NAMES) {
       const a = this.spare[name];
-      if (a && a.buffer.byteLength > 0 && !inUse.has(a.buffer)) out[name] = a;
+      if (a && a.buffer.byteLength > 0 && !inUse.has(a.buffer)) {
+        out[name] = a;
+        if (older.has(a.buffer)) taken.add(a.buffer);
+      }
+    }
+    // The older held versions viewing a taken array go (the merge will write over it).
+    if (taken.size > 0) {
+      for (const held of this.strandHeld.values()) {
+        for (const [group, list] of Object.entries(held)) {
+          held[group] = (list ?? []).filter((entry, k) => k === 0 || !Object.values(entry.arrays).some((a) => a && taken.has(a.buffer)));
+        }
+      }
     }
     this.spare = {};
     return out as Partial<StrandBuffers>;
@@ -897,7 +918,9 @@ class Pool implements GroomService {
     // The spare arrays the early merge did not take (handed back meanwhile when the job started with none).
     const spare = Object.keys(job.spare).length > 0 ? job.spare : this.takeSpare();
     for (const name of Object.keys(reuse) as StrandBufferName[]) delete spare[name];
+    this.merging++;
     mergeTubeResultsInSlices(results, { counters, loadMs: this.loadMs, runMs: now() - job.started, frame: frameOf(this.loaded?.report), warnings: this.loaded?.report.warnings, reuse, spare, ...(early ? { positionsHash: early.hash } : {}) }, { yieldToEventLoop: macrotask })
+      .finally(() => { this.merging--; })
       .then((merged) => {
         this.holdMerged(job, merged);
         this.lastMerge = { parts, buffers: merged.buffers, versions: job.strandVersions };
