@@ -4,7 +4,7 @@
 // scripted session (the protocol logic does not need the core).
 import { readFileSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
-import { beforeAll, describe, expect, it } from 'vitest';
+import { beforeAll, describe, expect, it, vi } from 'vitest';
 import { Handler, type SessionLike, windowVertexLayers } from '../../web/core/handler';
 import { boxOf } from '../../web/core/positionsBox';
 import { mergeTubeFields } from '../../web/viewer/debugLayers';
@@ -332,6 +332,19 @@ describe('Handler on the wasm core', () => {
     const got = second.map((s) => (s.message as Extract<WorkerToMain, { type: 'tube' }>).result);
     for (let k = 0; k < 3; k++) {
       for (const name of ['positions', 'flags', 'clump'] as const) expect(got[k].buffers![name], `${k} ${name}`).toEqual(expected[k].buffers![name]);
+    }
+
+    // Kept 20 s after the last hand-back, then dropped (an idle tab does not hold them).
+    vi.useFakeTimers({ toFake: ['setTimeout', 'clearTimeout'] });
+    try {
+      const kept = got[1].buffers!;
+      await handler.handle({ type: 'recycle', tubes: [{ tube: 1, buffers: kept }] });
+      vi.advanceTimersByTime(20_001);
+      const afterIdle = sent.length;
+      await handler.handle(groom(4, [1], { frizz: { amplitude: 0.25 } }));
+      expect(sent.slice(afterIdle).flatMap((s) => s.transfer)).not.toContain(kept.positions.buffer);
+    } finally {
+      vi.useRealTimers();
     }
 
     // A load forgets what was handed back: the next groom copies into fresh arrays.

@@ -625,6 +625,32 @@ describe('GroomService over the wasm core', () => {
     whole.dispose();
   }, 60000);
 
+  it('merged arrays handed back are written into by the next merge, unless 20 s went by first', async () => {
+    const { service } = await realPool(1);
+    await service.load(fileSource('many_tubes.obj', fixture('many_tubes.obj')));
+    let shown = await service.groom({ hairsPerTube: 60 }).done;
+    const restyle = async (amplitude: number) => {
+      const before = shown;
+      shown = await service.groom({ frizz: { amplitude } } as never).done;
+      return before;
+    };
+    const first = await restyle(0.1);
+    service.recycle!(first.tubes, first.buffers);
+    const handed = first.buffers.positions.buffer;
+    await restyle(0.2);
+    expect(shown.buffers.positions.buffer, 'the early merge wrote into it').toBe(handed);
+    const second = await restyle(0.3);
+    vi.useFakeTimers({ toFake: ['setTimeout', 'clearTimeout'] });
+    try {
+      service.recycle!(second.tubes, second.buffers);
+      vi.advanceTimersByTime(20_001);
+    } finally {
+      vi.useRealTimers();
+    }
+    await restyle(0.4);
+    expect(shown.buffers.positions.buffer).not.toBe(second.buffers.positions.buffer);
+  }, 60000);
+
   it('a preview sends every tube\'s descriptions first (the words of a full groom), then the exact groom, held groups intact', async () => {
     const { service, cores } = await realPool(2);
     const bytes = fixture('many_tubes.obj');

@@ -109,6 +109,9 @@ export function splitByCost(costs: readonly number[], workers: number): number[]
   return shares;
 }
 
+/** How long merged arrays handed back (recycle) are kept for the next merge: as long as the workers keep theirs. */
+const SPARE_KEEP_MS = 20_000;
+
 export function defaultWorkerCount(): number {
   const cores = typeof navigator !== 'undefined' && navigator.hardwareConcurrency ? navigator.hardwareConcurrency : 2;
   return Math.max(1, Math.min(cores - 1, 4));
@@ -243,6 +246,7 @@ class Pool implements GroomService {
   private spare: Partial<StrandBuffers> = {};
   /** Merges running in slices: each ends by holding its groups, so the older held versions are still wanted. */
   private merging = 0;
+  private spareExpiry: ReturnType<typeof setTimeout> | null = null;
 
   constructor(options: PoolOptions) {
     const n = options.workers ?? defaultWorkerCount();
@@ -305,6 +309,7 @@ class Pool implements GroomService {
       this.debugHeld.clear();
       this.strandHeld.clear();
       this.lastMerge = null;
+      this.spare = {};  // the old mesh's sizes
       this.loadMs = now() - started;
       return result;
     })();
@@ -389,6 +394,8 @@ class Pool implements GroomService {
     if (this.disposed) return;
     if (this.job) this.finish(this.job, true);
     this.disposed = true;
+    if (this.spareExpiry !== null) clearTimeout(this.spareExpiry);
+    this.spare = {};
     for (const slot of this.slots) {
       slot.generation++;
       this.disarm(slot);
@@ -706,7 +713,13 @@ class Pool implements GroomService {
    * empty here afterwards). Views the pool made (held groups, merges) and arrays of a dead slot stay.
    */
   recycle(tubes: readonly TubeResult[], merged?: StrandBuffers): void {
-    if (merged) this.spare = { ...merged };
+    if (merged && !this.disposed) {
+      this.spare = { ...merged };
+      // An idle page does not keep a second groom's worth of arrays (the workers drop theirs after as long).
+      if (this.spareExpiry !== null) clearTimeout(this.spareExpiry);
+      this.spareExpiry = setTimeout(() => { this.spare = {}; this.spareExpiry = null; }, SPARE_KEEP_MS);
+      (this.spareExpiry as { unref?: () => void }).unref?.();  // Node (tests): never keeps the process up
+    }
     const bySlot = new Map<Slot, { entries: RecycleRequest['tubes']; transfer: ArrayBuffer[] }>();
     for (const result of tubes) {
       const slot = this.postedBy.get(result.tube);
