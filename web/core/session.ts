@@ -593,21 +593,25 @@ export class CoreSession {
 }
 
 /**
- * A copy of a heap view (taken right before, no call into the module since): into `into` when that is an array of
- * the same type whose buffer holds it (a view of its first elements is returned), else a fresh slice. `kept`:
- * buffers that must not be overwritten; the recycled one joins them.
+ * An array of `view`'s type and `length` elements for a copy out of the heap: a view of the first elements of `into`
+ * when that is an array of the same type whose buffer holds them (memory already touched), else a fresh one.
+ * `kept`: buffers that must not be overwritten; the recycled one joins them.
  */
-function copyOut(view: Float32Array | Uint32Array, into: Float32Array | Uint32Array | undefined, kept: Set<ArrayBufferLike>): Float32Array | Uint32Array {
-  if (into !== undefined && into.constructor === view.constructor && into.byteOffset === 0 && !kept.has(into.buffer) &&
-      into.buffer.byteLength >= view.byteLength && view.length > 0) {
+function destination(view: Float32Array | Uint32Array, length: number, into: Float32Array | Uint32Array | undefined, kept: Set<ArrayBufferLike>): Float32Array | Uint32Array {
+  const f32 = view instanceof Float32Array;
+  if (into !== undefined && into instanceof (f32 ? Float32Array : Uint32Array) && into.byteOffset === 0 &&
+      !kept.has(into.buffer) && into.buffer.byteLength >= length * 4 && length > 0) {
     kept.add(into.buffer);
-    const target = view instanceof Float32Array
-      ? new Float32Array(into.buffer, 0, view.length)
-      : new Uint32Array(into.buffer, 0, view.length);
-    target.set(view);
-    return target;
+    return f32 ? new Float32Array(into.buffer, 0, length) : new Uint32Array(into.buffer, 0, length);
   }
-  return view.slice();
+  return f32 ? new Float32Array(length) : new Uint32Array(length);
+}
+
+/** A copy of a heap view (taken right before, no call into the module since), into `into` where it can (destination). */
+function copyOut(view: Float32Array | Uint32Array, into: Float32Array | Uint32Array | undefined, kept: Set<ArrayBufferLike>): Float32Array | Uint32Array {
+  const out = destination(view, view.length, into, kept);
+  out.set(view);
+  return out;
 }
 
 /** The per-point strand buffers: the core keeps them per strand set (pointSpan), never concatenated. */
@@ -615,8 +619,8 @@ type PointName = 'positions' | 't' | 'width';
 const POINT_NAMES: ReadonlySet<string> = new Set<PointName>(['positions', 't', 'width']);
 
 /**
- * The concatenation of the spans' `name` arrays, copied straight out of the heap into one array (into `into` as
- * copyOut does): each span's view is copied before the next call into the module, which may move the heap.
+ * The concatenation of the spans' `name` arrays, copied straight out of the heap into one array (into `into` where
+ * it can, destination): each span's view is copied before the next call into the module, which may move the heap.
  */
 function copySpans(pipeline: Pipeline, name: PointName, into: Float32Array | undefined, kept: Set<ArrayBufferLike>): Float32Array {
   const count = pipeline.pointSpanCount();
@@ -627,9 +631,7 @@ function copySpans(pipeline: Pipeline, name: PointName, into: Float32Array | und
     lengths.push(n);
     total += n;
   }
-  const recyclable = into instanceof Float32Array && into.byteOffset === 0 && !kept.has(into.buffer) && into.buffer.byteLength >= total * 4 && total > 0;
-  const out = recyclable ? new Float32Array(into.buffer, 0, total) : new Float32Array(total);
-  if (recyclable) kept.add(into.buffer);
+  const out = destination(new Float32Array(0), total, into, kept) as Float32Array;
   let at = 0;
   for (let i = 0; i < count; i++) {
     if (lengths[i] === 0) continue;
