@@ -112,30 +112,38 @@ describe('GroomController', () => {
     expect(shown.tube[1]).toBe(101);
   });
 
-  it('hands the groom before the one on screen back to the service (recycle), after a crash splice read it', async () => {
+  it('hands the groom before the one on screen back to the service (recycle), after a crash splice read it; pinned buffers when unpinned', async () => {
     const service = new FakeService(2);
     const c = new GroomController(service, new AppState());
     await c.load(objSource());
     await c.requestGroom();
-    const first = c.last!.result.tubes;
+    const first = c.last!;
     expect(service.recycled).toEqual([]);
     service.crash.add(1);
     await c.requestGroom();
-    expect(service.recycled).toHaveLength(1);
-    expect(service.recycled[0]).toBe(first);
-    expect(first[1].buffers!.tube.length).toBe(0);  // gone to the workers...
+    // Its tube results, then (nothing pins them) its merged buffers.
+    expect(service.recycled).toHaveLength(2);
+    expect(service.recycled[0]).toBe(first.result.tubes);
+    expect(service.recycledMerged).toEqual([undefined, first.buffers]);
+    expect(first.result.tubes[1].buffers!.tube.length).toBe(0);  // gone to the workers...
     expect(c.last!.buffers.tube[1]).toBe(101);  // ...after the splice copied tube 1's previous hair
+
+    // The hair on screen (or an export) pins its buffers: a newer groom hands back its tubes at once, its merged
+    // buffers only when the last pin goes, and never the current groom's.
     const second = c.last!;
-    expect(service.recycledMerged[0]).toBeDefined();
-    // An export reading the hair on screen pins it: when the next groom is done it is not handed back.
-    const release = c.pin(second.buffers);
+    const screen = c.pin(second.buffers);
+    const exporting = c.pin(second.buffers);
     await c.requestGroom();
-    expect(service.recycled[1]).toBe(second.result.tubes);
-    expect(service.recycledMerged[1]).toBeUndefined();
-    release();
-    const third = c.last!;
-    await c.requestGroom();
-    expect(service.recycledMerged[2]).toBe(third.buffers);
+    expect(service.recycled[2]).toBe(second.result.tubes);
+    expect(service.recycledMerged.slice(2)).toEqual([undefined]);
+    screen();
+    expect(service.recycledMerged).toHaveLength(3);
+    exporting();
+    exporting();  // a second release does nothing
+    expect(service.recycledMerged.slice(3)).toEqual([second.buffers]);
+    const current = c.last!;
+    c.pin(current.buffers)();
+    expect(service.recycledMerged).toHaveLength(4);  // `last` is never handed back
   });
 
   it('cancel leaves the last hair and settles ready()', async () => {

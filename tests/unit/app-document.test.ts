@@ -22,7 +22,7 @@ const sleep = (ms: number) => new Promise((r) => setTimeout(r, ms));
 const SAMPLES: SampleEntry[] = [{ id: 'sample_groom', name: 'Sample groom', file: 'sample_groom.obj' }];
 
 /** The rooms as main.ts wires them; the sample list arrives `manifestMs` after the start (a fetch). */
-function app(options: { tubes?: number; manifestMs?: number } = {}) {
+function app(options: { tubes?: number; manifestMs?: number; setHair?: GroomScreen['viewer']['setHair'] } = {}) {
   const state = new AppState();
   const service = new FakeService(options.tubes ?? 2);
   const controller = new GroomController(service, state);
@@ -49,7 +49,7 @@ function app(options: { tubes?: number; manifestMs?: number } = {}) {
   });
   const nothing = (): void => {};
   const screen: GroomScreen = {
-    viewer: { setMesh: nothing, setHair: nothing, setTubeDebug: nothing, setTexture: nothing, setSelected: nothing, applyDisplay: nothing },
+    viewer: { setMesh: nothing, setHair: options.setHair ?? nothing, setTubeDebug: nothing, setTexture: nothing, setSelected: nothing, applyDisplay: nothing },
     report: { show: nothing, setOpen: nothing },
     perf: { update: nothing },
     progress: { start: nothing, update: nothing, stop: nothing },
@@ -78,6 +78,31 @@ describe('startup', () => {
     expect(stats).toBe(controller.last?.stats);
     expect(stats).toMatchObject({ tubes: 2, groomedTubes: 2 });
     expect(await started).toBe(stats);
+  });
+
+  it('the hair on screen is handed back for reuse only once newer hair is up', async () => {
+    // A viewer that puts hair up when told to (its sliced build finishing).
+    const pending = new Map<object, (up: boolean) => void>();
+    const { document, state, service, controller } = app({ setHair: (b) => new Promise<boolean>((r) => { pending.set(b, r); }) });
+    const up = async (buffers: object, shown = true) => {
+      pending.get(buffers)!(shown);
+      await sleep(0);
+    };
+    await document.openDefault();
+    const first = controller.last!;
+    await up(first.buffers);
+    state.params.hairsPerTube += 1;
+    await controller.requestGroom();
+    expect(service.recycled.at(-1)).toBe(first.result.tubes);  // its tube results at once...
+    expect(service.recycledMerged).not.toContain(first.buffers);  // ...its hair only when the new hair is up
+    const second = controller.last!;
+    await up(second.buffers);
+    expect(service.recycledMerged).toContain(first.buffers);
+    // A hair superseded before it was up (false) leaves the one on screen pinned.
+    state.params.hairsPerTube += 1;
+    await controller.requestGroom();
+    await up(controller.last!.buffers, false);
+    expect(service.recycledMerged).not.toContain(second.buffers);
   });
 
   it('opens a link\'s sample with its settings and names it in the autosave', async () => {

@@ -147,10 +147,11 @@ export interface GroomService {
    */
   debugAbortOnTube?(tube: number | null): void;
   /**
-   * Hand a groom back when the page holds it no more (the controller: the groom before the one on screen). Its
-   * tubes' strand arrays go back to the workers that posted them, whose next runs of those tubes copy into them
-   * instead of into fresh memory (protocol.ts RecycleRequest; the arrays are empty here afterwards), and the next
-   * merge writes into its merged arrays (`merged`) where no later merge or held group still uses them.
+   * Hand a groom back when the page holds it no more (the controller: its tube results when a newer groom is done,
+   * its merged buffers once nothing pins them, e.g. the viewer has newer hair up). The tubes' strand arrays go back
+   * to the workers that posted them, whose next runs of those tubes copy into them instead of into fresh memory
+   * (protocol.ts RecycleRequest; the arrays are empty here afterwards), and the next merge writes into the merged
+   * arrays (`merged`) where no later merge or held group still uses them.
    */
   recycle?(tubes: readonly TubeResult[], merged?: StrandBuffers): void;
   /** The workers as they are now (window.hairtubes.debug.workers()). */

@@ -109,8 +109,12 @@ export function splitByCost(costs: readonly number[], workers: number): number[]
   return shares;
 }
 
-/** How long merged arrays handed back (recycle) are kept for the next merge: as long as the workers keep theirs. */
+/**
+ * How long merged arrays handed back (recycle) are kept for the next merge, as long as the workers keep theirs, and
+ * up to how many bytes (a bigger groom's go to the garbage collector: the page holds the groom on screen already).
+ */
 const SPARE_KEEP_MS = 20_000;
+const SPARE_LIMIT_BYTES = 512 * 1024 * 1024;
 
 export function defaultWorkerCount(): number {
   const cores = typeof navigator !== 'undefined' && navigator.hardwareConcurrency ? navigator.hardwareConcurrency : 2;
@@ -713,7 +717,8 @@ class Pool implements GroomService {
    * empty here afterwards). Views the pool made (held groups, merges) and arrays of a dead slot stay.
    */
   recycle(tubes: readonly TubeResult[], merged?: StrandBuffers): void {
-    if (merged && !this.disposed) {
+    const bytes = merged ? Object.values(merged).reduce((n, a) => n + (a as Float32Array).buffer.byteLength, 0) : 0;
+    if (merged && !this.disposed && bytes <= SPARE_LIMIT_BYTES) {
       this.spare = { ...merged };
       // An idle page does not keep a second groom's worth of arrays (the workers drop theirs after as long).
       if (this.spareExpiry !== null) clearTimeout(this.spareExpiry);

@@ -65,11 +65,12 @@ export class Viewer {
    * Hair (complete or partial). The first hair of a mesh frames the view. A big groom's lines are built between
    * frames (HairView.setBuffersInSlices): the previous hair stays until they are up.
    */
-  setHair(buffers: StrandBuffers): void {
+  /** Resolves true when this hair is up, false when newer hair or a new mesh came first. */
+  setHair(buffers: StrandBuffers): Promise<boolean> {
     const token = ++this.hairToken;
     this.viewport.refinementPaused = false;  // a preview still in its slices is dropped
-    void this.hair.setBuffersInSlices(buffers).then(() => {
-      if (token !== this.hairToken) return; // newer hair or a new mesh came meanwhile
+    return this.hair.setBuffersInSlices(buffers).then(() => {
+      if (token !== this.hairToken) return false; // newer hair or a new mesh came meanwhile
       this.debug.setStrands(buffers);
       if (!this.framed) {
         const sphere = this.hair.boundingSphere();
@@ -78,6 +79,7 @@ export class Viewer {
         if (sphere) { this.viewport.frame(sphere); this.framed = true; }
       }
       this.applyDisplay();
+      return true;
     });
   }
 

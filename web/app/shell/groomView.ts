@@ -18,7 +18,8 @@ import { MESH_SCOPE, type Notices } from './messages';
 export interface GroomScreen {
   viewer: {
     setMesh(mesh: LoadResult['mesh']): void;
-    setHair(buffers: StrandBuffers): void;
+    /** Resolves true when this hair is up, false when newer hair or a mesh superseded it (void: up at once). */
+    setHair(buffers: StrandBuffers): Promise<boolean> | void;
     /**
      * Show a restyle of the hair on screen from its descriptions (per tube, in tube order), expanded on the GPU;
      * null when it cannot (then the exact strands show when they come). Absent: no GPU display path.
@@ -62,6 +63,17 @@ export function installGroomView({ state, controller, document, notices, screen,
   let announced = '';
   /** Bumped by each groom shown and each mesh opened: a deferred part of an older one is dropped. */
   let shown = 0;
+  // The exact hair on screen stays pinned (controller.pin) until newer hair is up, so the groom loop never hands
+  // its arrays back for reuse while the viewer draws or picks from them.
+  let screenPin: (() => void) | null = null;
+  const showExact = (buffers: StrandBuffers): void => {
+    const pin = controller.pin(buffers);
+    void Promise.resolve(viewer.setHair(buffers)).then((up) => {
+      if (up === false) { pin(); return; }
+      screenPin?.();
+      screenPin = pin;
+    });
+  };
 
   const showTubeCard = (): void => {
     const tube = state.selectedTube;
@@ -77,6 +89,8 @@ export function installGroomView({ state, controller, document, notices, screen,
     const mine = ++shown;
     screen.sampleMenu.setCurrent(sample);
     viewer.setMesh(loaded.mesh);
+    screenPin?.();  // the old mesh's hair is off screen
+    screenPin = null;
     screen.setTitle(`${name} — hairtubes`);
     // The report (a row per tube) in a task of its own, after the mesh.
     void macrotask().then(() => { if (mine === shown) report.show(name, loaded.report); });
@@ -108,14 +122,14 @@ export function installGroomView({ state, controller, document, notices, screen,
     });
     // A preview whose groom never finished (cancelled, failed): the last exact hair goes back on screen.
     controller.idle.add(() => {
-      if (previewShown && viewer.showingPreview && controller.last) viewer.setHair(controller.last.buffers);
+      if (previewShown && viewer.showingPreview && controller.last) showExact(controller.last.buffers);
       previewShown = false;
     });
   }
   controller.groomDone.add((done) => {
     previewShown = false;
     const mine = ++shown;
-    viewer.setHair(done.buffers);
+    showExact(done.buffers);
     // The overlays and the report in later tasks: on a 1,000-tube groom each is a few hundred ms of main thread,
     // and the hair first. A newer groom or mesh drops what is left of this one.
     void (async () => {

@@ -76,12 +76,14 @@ export class GroomController {
   /** The last 100 previews shown (window.hairtubes.debug.previews: what a drag showed, and when). */
   readonly previewLog: Array<DisplayPreview & { jobId: number; at: number }> = [];
 
-  /** Merged buffers something still reads over several tasks (an export): never handed back. Count per pin. */
+  /** Merged buffers something still reads (the hair on screen, an export in chunks), with their pin counts. */
   private readonly pinned = new Map<StrandBuffers, number>();
+  /** Merged buffers of grooms no longer `last` that were pinned then: handed back when their last pin goes. */
+  private readonly retired = new Set<StrandBuffers>();
 
   /**
-   * Keep these buffers from being handed back for reuse (recycle) until the returned release is called: for work
-   * that reads a groom's hair across tasks while newer grooms may finish (an export in chunks).
+   * Keep these buffers from being handed back for reuse (recycle) until the returned release is called: for what
+   * reads a groom's hair across tasks while newer grooms may finish (the viewer until newer hair is up, an export).
    */
   pin(buffers: StrandBuffers): () => void {
     this.pinned.set(buffers, (this.pinned.get(buffers) ?? 0) + 1);
@@ -90,8 +92,19 @@ export class GroomController {
       if (released) return;
       released = true;
       const n = (this.pinned.get(buffers) ?? 1) - 1;
-      if (n > 0) this.pinned.set(buffers, n); else this.pinned.delete(buffers);
+      if (n > 0) {
+        this.pinned.set(buffers, n);
+        return;
+      }
+      this.pinned.delete(buffers);
+      if (this.retired.delete(buffers) && buffers !== this.last?.buffers) this.service.recycle?.([], buffers);
     };
+  }
+
+  /** A groom's merged buffers are no longer `last`: handed back now, or when nothing pins them any more. */
+  private retire(buffers: StrandBuffers): void {
+    if (this.pinned.has(buffers)) this.retired.add(buffers);
+    else this.service.recycle?.([], buffers);
   }
 
   constructor(private service: GroomService, private state: AppState) {
@@ -246,7 +259,8 @@ export class GroomController {
     // service, its tube arrays to the workers and its merged buffers to the next merge, unless an export still
     // reads them (pin).
     if (previous && previous.result !== result) {
-      this.service.recycle?.(previous.result.tubes, this.pinned.has(previous.buffers) ? undefined : previous.buffers);
+      this.service.recycle?.(previous.result.tubes);
+      this.retire(previous.buffers);
     }
     if (result.crashes.length > 0) {
       const names = result.crashes.map((c) => `tube ${c.tube}: ${c.message}`).join('; ');
