@@ -513,6 +513,8 @@ class Pool implements GroomService {
             return;
           }
           if (message.strandVersions) job.strandVersions.set(tube, message.strandVersions);
+          // The hair on screen is handed back once the viewer has newer hair up: maybe only after this job began.
+          if (job.early && !job.early.positions && !job.spare.positions) Object.assign(job.spare, this.takeSpare());
           if (job.early && !addEarly(job.early, message.result, job.spare)) job.early = null;
           this.deliver(job, message.result);
         }
@@ -933,8 +935,8 @@ class Pool implements GroomService {
     const reuse = this.reusable(job, parts);
     const early = job.early?.positions && earlyComplete(job.early, parts) ? job.early : null;
     if (early?.positions) reuse.positions = early.positions;
-    // The spare arrays the early merge did not take (handed back meanwhile when the job started with none).
-    const spare = Object.keys(job.spare).length > 0 ? job.spare : this.takeSpare();
+    // The spare arrays the early merge did not take, and any handed back since.
+    const spare = Object.assign(job.spare, this.takeSpare());
     for (const name of Object.keys(reuse) as StrandBufferName[]) delete spare[name];
     this.merging++;
     mergeTubeResultsInSlices(results, { counters, loadMs: this.loadMs, runMs: now() - job.started, frame: frameOf(this.loaded?.report), warnings: this.loaded?.report.warnings, reuse, spare, ...(early ? { positionsHash: early.hash } : {}) }, { yieldToEventLoop: macrotask })
