@@ -847,7 +847,9 @@ using DirectFn = void (*)(const TubeWork&, int, int, const float*, const float*,
 // order), so a pair's floats are bit for bit those of its strands styled one at a time. Plain scalars: the
 // compilers pair them well enough (wasm: frizz restyle of the sample at 4000 hairs 213–247 → 173–179 ms), and
 // hand-written f64x2 intrinsics gave other floats than the scalar code in wasm with three frizz harmonics (not
-// understood; the scalar pair gives the same speed and the same floats).
+// understood; the scalar pair gives the same speed and the same floats). GCC/Clang vector types
+// (vector_size(16)) did the same: natively the same floats and up to 19 % faster (the app's opening style), in wasm
+// other floats for frizz frequencies 2 and 5 and no faster (2026-12-18).
 struct D2 {
   double a, b;
 };
