@@ -90,8 +90,10 @@ std::string fractureKey(const GroomParams& p, const std::string& fractureParams,
   return fractureParams + "#" + std::to_string(cells);
 }
 
-// Bytes of strand memory per point and per strand: a tube's strand set (strands.h) plus its share of the
-// assembled buffers (pipeline.h), the two copies a groom holds.
+// Bytes of strand memory per point and per strand: a tube's strand set (strands.h) and a second copy of it, the
+// most a groom's points take (its styled copy with strays that change length, or the concatenation buffers() makes
+// when read; the app's workers and the bench hold the set and the styled positions only). Kept at two copies, an
+// upper bound, so the limit refuses the same grooms in the core and in the page (web/core/budget.ts).
 constexpr double kStrandBytesPerPoint = (3 + 1 + 1) * sizeof(float) * 2;
 constexpr double kStrandBytesPerStrand = (2 + 2 + 3) * sizeof(float) * 2 + (1 + 1) * sizeof(uint32_t) * 2 +
                                          (1 + 1) * sizeof(uint32_t);  // r θ uv rgb, flags clump, offsets tube
