@@ -6,8 +6,8 @@
 //   field       operators key + field params        (kept across mesh reloads: a lookaside cache)
 //   rings       rings params + this tube's root orientation
 //   strands     strands params + this tube's fracture (its own cell count, so another tube's override is no change)
-//   style       style params — applied while the buffers are assembled (written straight into them: no second
-//               copy of the strands is kept); a strands change clears it too
+//   style       style params — applied while the buffers are assembled, into each set's styled copy (style off:
+//               none, the buffers' points are the sets' own); a strands change clears it too
 //
 // This file runs the stages and keeps their caches; the state is declared in pipeline_state.h, which the
 // records (records.cpp), debug layers (debug_layers.cpp) and Matrix Market output (matrix_market.cpp) read.

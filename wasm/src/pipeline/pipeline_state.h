@@ -32,7 +32,7 @@ struct Pipeline::Impl {
     std::string ringsKey;
     Result<RingSet> rings;
     std::string strandsKey;
-    StrandSet strands;                       // unstyled: the style stage writes into the buffers
+    StrandSet strands;                       // unstyled: the style stage writes into Impl::styled
     uint64_t strandsGeneration = 0;          // bumped whenever `strands` (or a branching tube's paths) change
     std::vector<SubTube> subTubes;           // fracture (empty when off)
     std::vector<std::vector<Vec3>> cellOutlines;  // cells drawn on the pattern's cross-section
