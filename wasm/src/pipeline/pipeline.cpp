@@ -735,16 +735,12 @@ void Pipeline::Impl::rebuildBuffers() {
       span = {s.positions.data(), s.t.data(), s.width.data(), S * P};
       if (styleOn) {
         StyledPoints& st = styled[setAt];
-        span.positions = st.positions.data();
-        if (lengthChange) span.t = st.t.data(), span.width = st.width.data();
         if (writePositions) {
           st.positions.resize(S * P * 3);
           if (lengthChange) {
             st.t.resize(S * P);
             st.width.resize(S * P);
           }
-          span.positions = st.positions.data();
-          if (lengthChange) span.t = st.t.data(), span.width = st.width.data();
           StrandOutput out;
           out.positions = st.positions.data();
           // Without strays that change length the style writes no t or width (style.h): the set's own stand.
@@ -760,6 +756,8 @@ void Pipeline::Impl::rebuildBuffers() {
                            params.strands.taper, out);
           for (size_t i = 0; i < S; ++i) t.strays += (out.flags[i] & kStrandStray) ? 1 : 0;
         }
+        span.positions = st.positions.data();  // written now, or by the last assembly of this layout and style
+        if (lengthChange) span.t = st.t.data(), span.width = st.width.data();
       } else if (writePositions) {
         // Style off: the points are the set's own; the labels are its own too (no strays, one clump per cell).
         copyInto(b.flags, strandAt, s.flags, S);
