@@ -14,7 +14,9 @@ import type { GroomRequest, LoadRequest, MainToWorker, Post, RecycleRequest, Wir
 import { macrotask } from './macrotask';
 import { vertexNormals } from './normals';
 import { sphereOf } from './positionsBox';
-import { HELD_BUFFER_GROUPS, HELD_GROUP_NAMES, STRAND_BUFFER_NAMES, STRAND_BUFFERS, type HeldBufferGroup, type StrandVersions } from './strandBuffers';
+import {
+  HELD_BUFFER_GROUPS, HELD_GROUP_NAMES, RECYCLE_KEEP_MS, RECYCLE_LIMIT_BYTES, STRAND_BUFFER_NAMES, STRAND_BUFFERS, type HeldBufferGroup, type StrandVersions,
+} from './strandBuffers';
 
 /** What the handler needs of a CoreSession (a fake in tests may implement just this). */
 export type SessionLike = Pick<
@@ -26,10 +28,6 @@ export interface HandlerOptions {
   /** Resolves after the event loop had a chance to deliver pending messages (default: a macrotask tick). */
   yieldToEventLoop?: () => Promise<void>;
 }
-
-/** At most this many bytes of handed-back arrays are kept (RecycleRequest), and for this long after the last. */
-const RECYCLE_LIMIT_BYTES = 512 * 1024 * 1024;
-const RECYCLE_KEEP_MS = 20_000;
 
 const TUBE_DEBUG_NAMES = [
   'field', 'isolinePoints', 'isolineOffsets', 'ringPoints', 'ringOffsets', 'medialPoints', 'medialOffsets',

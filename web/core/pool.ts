@@ -33,7 +33,9 @@ import { macrotask } from './macrotask';
 import { failedTubeStats, mergeTubeResultsInSlices, sumCounters, zeroCounters } from './merge';
 import { frameOf } from './frame';
 import { FNV1A32_START, fnv1a32Update } from './checksum';
-import { bufferFromSpare, HELD_BUFFER_GROUPS, HELD_GROUP_NAMES, STRAND_BUFFER_NAMES, type StrandBufferName, type StrandVersions } from './strandBuffers';
+import {
+  bufferFromSpare, HELD_BUFFER_GROUPS, HELD_GROUP_NAMES, RECYCLE_KEEP_MS, RECYCLE_LIMIT_BYTES, STRAND_BUFFER_NAMES, type StrandBufferName, type StrandVersions,
+} from './strandBuffers';
 import type { StrandBuffers } from './session';
 import type { MainToWorker, RecycleRequest, WireError, WorkerLike, WorkerToMain } from './protocol';
 
@@ -108,13 +110,6 @@ export function splitByCost(costs: readonly number[], workers: number): number[]
   for (const share of shares) share.sort((a, b) => a - b);
   return shares;
 }
-
-/**
- * How long merged arrays handed back (recycle) are kept for the next merge, as long as the workers keep theirs, and
- * up to how many bytes (a bigger groom's go to the garbage collector: the page holds the groom on screen already).
- */
-const SPARE_KEEP_MS = 20_000;
-const SPARE_LIMIT_BYTES = 512 * 1024 * 1024;
 
 export function defaultWorkerCount(): number {
   const cores = typeof navigator !== 'undefined' && navigator.hardwareConcurrency ? navigator.hardwareConcurrency : 2;
@@ -720,11 +715,11 @@ class Pool implements GroomService {
    */
   recycle(tubes: readonly TubeResult[], merged?: StrandBuffers): void {
     const bytes = merged ? Object.values(merged).reduce((n, a) => n + (a as Float32Array).buffer.byteLength, 0) : 0;
-    if (merged && !this.disposed && bytes <= SPARE_LIMIT_BYTES) {
+    if (merged && !this.disposed && bytes <= RECYCLE_LIMIT_BYTES) {
       this.spare = { ...merged };
       // An idle page does not keep a second groom's worth of arrays (the workers drop theirs after as long).
       if (this.spareExpiry !== null) clearTimeout(this.spareExpiry);
-      this.spareExpiry = setTimeout(() => { this.spare = {}; this.spareExpiry = null; }, SPARE_KEEP_MS);
+      this.spareExpiry = setTimeout(() => { this.spare = {}; this.spareExpiry = null; }, RECYCLE_KEEP_MS);
       (this.spareExpiry as { unref?: () => void }).unref?.();  // Node (tests): never keeps the process up
     }
     const bySlot = new Map<Slot, { entries: RecycleRequest['tubes']; transfer: ArrayBuffer[] }>();

@@ -14,7 +14,7 @@ import type {
 } from '../../wasm/bindings/hairtubes';
 import { checkStatus, HairtubesError, parseReply } from './errors';
 import { nestsDeeperThan, PARAMS_TOO_DEEP, parseSchema, type GroomParams, type GroomParamsPatch, type ParamSchema } from './params';
-import { type BufferKind, STRAND_BUFFER_NAMES, STRAND_BUFFERS } from './strandBuffers';
+import { type BufferKind, STRAND_BUFFER_NAMES, STRAND_BUFFERS, viewIntoSpare } from './strandBuffers';
 
 export type { HairtubesCore, MeshFormat };
 
@@ -599,10 +599,10 @@ export class CoreSession {
  */
 function destination(view: Float32Array | Uint32Array, length: number, into: Float32Array | Uint32Array | undefined, kept: Set<ArrayBufferLike>): Float32Array | Uint32Array {
   const f32 = view instanceof Float32Array;
-  if (into !== undefined && into instanceof (f32 ? Float32Array : Uint32Array) && into.byteOffset === 0 &&
-      !kept.has(into.buffer) && into.buffer.byteLength >= length * 4 && length > 0) {
-    kept.add(into.buffer);
-    return f32 ? new Float32Array(into.buffer, 0, length) : new Uint32Array(into.buffer, 0, length);
+  const recycled = into && !kept.has(into.buffer) ? viewIntoSpare(f32 ? 'f32' : 'u32', length, into) : null;
+  if (recycled) {
+    kept.add(recycled.buffer);
+    return recycled;
   }
   return f32 ? new Float32Array(length) : new Uint32Array(length);
 }

@@ -60,16 +60,28 @@ export function allocateBuffer(name: StrandBufferName, length: number): Float32A
 }
 
 /**
- * A `length`-element array for `name` in the buffer of `spare` when that is an array of the name's type whose
- * buffer holds it (a new view of its first elements, not zeroed: the caller writes every element), else null.
- * Memory the page has touched before: a fresh array's page faults cost several times the writes into it.
+ * A `length`-element array of `kind` in the buffer of `spare` when that is an array of that type whose buffer holds
+ * it (a new view of its first elements, not zeroed: the caller writes every element), else null. Memory the page
+ * has touched before: a fresh array's page faults cost several times the writes into it.
  */
-export function bufferFromSpare(name: StrandBufferName, length: number, spare: Float32Array | Uint32Array | undefined): Float32Array | Uint32Array | null {
-  const f32 = STRAND_BUFFERS[name].kind === 'f32';
+export function viewIntoSpare(kind: BufferKind, length: number, spare: Float32Array | Uint32Array | undefined): Float32Array | Uint32Array | null {
+  const f32 = kind === 'f32';
   if (!spare || spare.byteOffset !== 0 || !(f32 ? spare instanceof Float32Array : spare instanceof Uint32Array)) return null;
   if (spare.buffer.byteLength < length * 4 || length === 0) return null;
   return f32 ? new Float32Array(spare.buffer, 0, length) : new Uint32Array(spare.buffer, 0, length);
 }
+
+/** viewIntoSpare for the strand buffer `name`. */
+export function bufferFromSpare(name: StrandBufferName, length: number, spare: Float32Array | Uint32Array | undefined): Float32Array | Uint32Array | null {
+  return viewIntoSpare(STRAND_BUFFERS[name].kind, length, spare);
+}
+
+/**
+ * Strand arrays handed back for reuse (GroomService.recycle) are kept at most this many bytes, by each worker and by
+ * the pool for its next merge, and for this long after the last hand-back: an idle page does not hold them.
+ */
+export const RECYCLE_LIMIT_BYTES = 512 * 1024 * 1024;
+export const RECYCLE_KEEP_MS = 20_000;
 
 /** The length a buffer must have for S strands and P points. */
 export function expectedLength(name: StrandBufferName, strands: number, points: number): number {
