@@ -96,12 +96,14 @@ export function* expandVerticesOnCpuSteps(
       cum[0] = 0;
       for (let i = 1; i < P; i++) {
         const a = 3 * (v + i), b = a - 3;
-        len += Math.hypot(positions[a] - positions[b], positions[a + 1] - positions[b + 1], positions[a + 2] - positions[b + 2]);
+        const dx = positions[a] - positions[b], dy = positions[a + 1] - positions[b + 1], dz = positions[a + 2] - positions[b + 2];
+        len += Math.sqrt(dx * dx + dy * dy + dz * dz);  // Math.hypot costs ~7× more in V8, on every point of a density preview
         cum[i] = len;
       }
       if (e.periodic && P > 1) {
         const a = 3 * v, b = 3 * (v + P - 1);
-        len += Math.hypot(positions[a] - positions[b], positions[a + 1] - positions[b + 1], positions[a + 2] - positions[b + 2]);
+        const dx = positions[a] - positions[b], dy = positions[a + 1] - positions[b + 1], dz = positions[a + 2] - positions[b + 2];
+        len += Math.sqrt(dx * dx + dy * dy + dz * dz);
       }
       for (let i = 0; i < P; i++) {
         let t = P === 1 ? 0 : len > 0 ? Math.min(1, cum[i] / len) : i / (P - 1);
