@@ -1,7 +1,8 @@
 // The GPU expansion (docs/method.md §12c) in headless Chromium (SwiftShader): window.hairtubes.gpuCheck() expands
 // over a million points of the sample groom in a WebGL2 vertex shader, captures them with transform feedback, and
 // they match the core's strands within 1e-5 of the groom's size, with clumping, frizz, strays and fracture on; a
-// restyle is first drawn from its descriptions (docs/method.md §12d), and those lines are the exact restyle's.
+// restyle, or new strands of the same layout, is first drawn from its descriptions (docs/method.md §12d), and
+// those lines are the exact groom's.
 // Run by scripts/e2e.sh, which serves the built app and sets HAIRTUBES_E2E_URL.
 import type { Browser, Page } from 'playwright-core';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
@@ -69,6 +70,9 @@ describe('GPU strand expansion', () => {
       { on: 'gpu', patch: { strays: { percent: 2, amount: 1.4, length: -0.3 } } },  // fewer strays: old strays that changed length are plain again
       { on: 'cpu', patch: { frizz: { amplitude: 0.1, frequency: 4 }, strays: { percent: 5, amount: 1, length: 0.4 } } },
       { on: 'cpu', patch: { clump: { count: 5, strength: 0.5 }, strays: { percent: 1, amount: 1, length: 0 } } },
+      // New strands of the same layout (a density drag): every shown strand's t summed again from its points.
+      { on: 'gpu', patch: { density: { keys: [[0, 0.3], [0.7, 1], [1, 1]], interp: 'smooth' } } },
+      { on: 'cpu', patch: { jitter: 0.2, fracture: { separation: 0.45 }, frizz: { amplitude: 0.12, frequency: 5 } } },
     ] as const;
     for (const { on, patch } of patches) {
       await page.evaluate((where) => window.hairtubes?.debug.expandOn(where), on);

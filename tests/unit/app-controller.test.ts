@@ -81,6 +81,39 @@ describe('GroomController', () => {
     expect(c.last!.stats.display.preview).toBeNull();
   });
 
+  it('previews new strands of the same layout with every t summed again, but not as ribbons', async () => {
+    const service = new FakeService();
+    const state = new AppState();
+    const c = new GroomController(service, state);
+    const asked: string[] = [];
+    c.previewReady.add(({ preview, times }) => {
+      asked.push(times);
+      c.previewSettled(preview.jobId, null);
+    });
+    state.setDisplay({ mode: 'fast' });  // the lines (the default is the shaded ribbons)
+    state.params.strays = { ...state.params.strays, percent: 0 };  // the app's default strays change length
+    await c.load(objSource());
+    await c.requestGroom();
+    state.params.density = { keys: [[0, 0.4], [1, 1]], interp: 'linear' };
+    await c.requestGroom();
+    state.params.frizz = { ...state.params.frizz, amplitude: 0.2 };
+    await c.requestGroom();
+    state.params.strays = { ...state.params.strays, percent: 4, length: 0.5 };
+    await c.requestGroom();
+    state.params.clump = { ...state.params.clump, count: 3 };  // the hair on screen has strays that change length
+    await c.requestGroom();
+    expect(service.previews).toEqual([false, true, true, true, true]);
+    expect(asked).toEqual(['all', 'kept', 'kept', 'strays']);
+    state.setDisplay({ mode: 'shaded' });
+    state.params.jitter = 0.1;
+    await c.requestGroom();
+    expect(service.previews.at(-1)).toBe(false);  // ribbons of new strands would carry the old widths
+    state.params.frizz = { ...state.params.frizz, amplitude: 0.3 };
+    await c.requestGroom();
+    expect(service.previews.at(-1)).toBe(true);
+    expect(asked.at(-1)).toBe('strays');  // a restyle: the ribbons' widths are the strands' own
+  });
+
   it('a failed load keeps the previous mesh and hair', async () => {
     const service = new FakeService();
     const c = new GroomController(service, new AppState());

@@ -184,6 +184,47 @@ describe('the GPU display path: packed descriptions and gathered vertices', () =
     expect(compare(pack, naive, exact).maxTError).toBeGreaterThan(1e-3);
   });
 
+  it('new strands of the same layout (density, jitter, seed, fracture) shown over the hair on screen, every t summed, are the new strands', () => {
+    // The hair on screen: fractured, clumped, frizzed, with strays that change length.
+    session.setParams({
+      hairsPerTube: 160, fracture: { enabled: true, cells: 3 } as never, clump: { count: 5, strength: 0.5 } as never,
+      frizz: { amplitude: 0.08 } as never, strays: { percent: 3, amount: 1, length: 0.4 } as never,
+    });
+    const onScreen = session.run({ debug: false, checksum: false }).buffers;
+    const order = rankByHash(strandHashes(onScreen.tube));
+    const shown = Math.floor(order.length / 8);  // `shade` sums a strand's P points for each of its P vertices
+    for (const patch of [
+      { density: { keys: [[0, 0.2], [0.6, 1], [1, 1]], interp: 'smooth' } },
+      { jitter: 0.1, seed: 7 },
+      { fracture: { separation: 0.5, taper: 0.4 } },
+    ]) {
+      session.setParams(patch as never);
+      // As the worker previews (handler.ts): the strands rebuilt and described with the style deferred, then exact.
+      session.run({ debug: false, checksum: false, deferStyle: true });
+      const sets = describeAll();
+      const exact = session.run({ debug: false, checksum: false }).buffers;
+      expect(exact.offsets).toEqual(onScreen.offsets);  // the same layout
+      const pack = packDisplaySets(sets);
+      const vertices = gatherDisplayVertices(onScreen.offsets, order, shown, pack.strandStart, onScreen.t, (s) => isPeriodicStrand(onScreen.flags, s), () => true);
+      const c = compare(pack, vertices, exact);
+      expect(c.maxError, JSON.stringify(patch)).toBeLessThan(1e-5 * c.diagonal);
+      expect(c.maxTError, JSON.stringify(patch)).toBeLessThan(1e-5);
+      const positions = new Float32Array(vertices.t.length * 3), t = new Float32Array(vertices.t.length);
+      expandVerticesOnCpu(sets, vertices, positions, t);
+      let cpuError = 0, cpuTError = 0;
+      vertices.point.forEach((p, v) => {
+        for (let d = 0; d < 3; d++) cpuError = Math.max(cpuError, Math.abs(positions[3 * v + d] - exact.positions[3 * p + d]));
+        cpuTError = Math.max(cpuTError, Math.abs(t[v] - exact.t[p]));
+      });
+      expect(cpuError, JSON.stringify(patch)).toBeLessThan(1e-5 * c.diagonal);
+      expect(cpuTError, JSON.stringify(patch)).toBeLessThan(1e-5);
+      // The t on screen is not the new strands' (which is why every strand's is summed again).
+      const kept = gatherDisplayVertices(onScreen.offsets, order, shown, pack.strandStart, onScreen.t, (s) => isPeriodicStrand(onScreen.flags, s), (s) => (onScreen.flags[s] & STRAND_STRAY) !== 0);
+      expect(compare(pack, kept, exact).maxTError, JSON.stringify(patch)).toBeGreaterThan(1e-4);
+    }
+    session.setParams({ fracture: { enabled: false } as never, clump: { count: 0 } as never, frizz: { amplitude: 0 } as never, strays: { percent: 0 } as never });
+  });
+
   it('gathers the shown strands in rank order with their segments, and packs every set within the texture rows', () => {
     session.setParams({ hairsPerTube: 50, strays: { percent: 0 } as never });
     const b = session.run({ debug: false, checksum: false }).buffers;

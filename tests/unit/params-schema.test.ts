@@ -7,7 +7,7 @@ import * as v from 'valibot';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { CORE_SCHEMA, coreDefaults } from '../../web/core/coreSchema';
 import { loadCoreNode } from '../../web/core/loadCoreNode';
-import { applyParamsPatch, getPath, type GroomParams, validateParams } from '../../web/core/params';
+import { applyParamsPatch, getPath, type GroomParams, LAYOUT_KEEPING_KEYS, previewableChange, styleOnlyChange, validateParams } from '../../web/core/params';
 import { paramsMarkdownTable } from '../../web/core/paramsDoc';
 import { HairtubesError } from '../../web/core/errors';
 import { CoreSession } from '../../web/core/session';
@@ -123,6 +123,36 @@ describe('applyParamsPatch', () => {
     } else {
       expect(coreMessage).not.toBeNull();
       expect(coreMessage).toContain(ours.message);
+    }
+  });
+});
+
+describe('previewableChange', () => {
+  const base = coreDefaults();
+  const changed = (patch: object) => {
+    const r = applyParamsPatch(CORE_SCHEMA, base, patch);
+    if (!r.ok) throw new Error(JSON.stringify(r));
+    return r.params;
+  };
+
+  it('names a style-only change a restyle, new strands of the same layout "strands", anything else null', () => {
+    expect(previewableChange(CORE_SCHEMA, base, base)).toBe('restyle');
+    expect(previewableChange(CORE_SCHEMA, base, changed({ frizz: { amplitude: 0.3 }, clump: { count: 4 } }))).toBe('restyle');
+    expect(previewableChange(CORE_SCHEMA, base, changed({ density: { keys: [[0, 0.2], [1, 1]] } }))).toBe('strands');
+    expect(previewableChange(CORE_SCHEMA, base, changed({ seed: 9, frizz: { amplitude: 0.3 } }))).toBe('strands');
+    expect(previewableChange(CORE_SCHEMA, base, changed({ fracture: { separation: 0.45 } }))).toBe('strands');
+    for (const patch of [{ hairsPerTube: 123 }, { upsample: 2 }, { isolines: 12 }, { fracture: { cells: 7 } }, { density: { keys: [[0, 0.2], [1, 1]] }, hairsPerTube: 99 }]) {
+      expect(previewableChange(CORE_SCHEMA, base, changed(patch)), JSON.stringify(patch)).toBeNull();
+    }
+    expect(styleOnlyChange(CORE_SCHEMA, base, changed({ frizz: { amplitude: 0.3 } }))).toBe(true);
+    expect(styleOnlyChange(CORE_SCHEMA, base, changed({ jitter: 0.2 }))).toBe(false);
+  });
+
+  it('its layout-keeping keys are the core\'s strand and fracture keys', () => {
+    for (const key of LAYOUT_KEEPING_KEYS) {
+      const spec = CORE_SCHEMA.byKey.get(key);
+      expect(spec, key).toBeDefined();
+      expect(['strands', 'fracture'], key).toContain(spec!.stage);
     }
   });
 });

@@ -123,17 +123,36 @@ export function schemaDefaults(schema: ParamSchema): GroomParams {
 }
 
 /**
- * Whether `to` differs from `from` only in style-stage keys (clump, frizz, strays): the same strands, restyled.
- * Such a groom can be shown from descriptions first (docs/method.md §12d).
+ * Strand and fracture keys whose change makes new strands but keeps every set's strand and point counts, the
+ * layout of the hair on screen: such a groom can be previewed too, each shown strand's t summed again from its
+ * description (docs/method.md §12d). Not hairsPerTube or upsample (other counts), not the toggles and counts of
+ * fracture (other pieces), not the stages before (slow, regroomed on release).
  */
-export function styleOnlyChange(schema: ParamSchema, from: GroomParams, to: GroomParams): boolean {
+export const LAYOUT_KEEPING_KEYS: ReadonlySet<string> = new Set([
+  'density', 'jitter', 'seed', 'smoothing.iterations', 'smoothing.strength', 'fracture.separation', 'fracture.taper',
+]);
+
+/**
+ * What a groom of `to` changes in the hair groomed with `from`, when it can be shown from descriptions first
+ * (docs/method.md §12d): 'restyle', style-stage keys only (clump, frizz, strays: the same strands, restyled);
+ * 'strands', some LAYOUT_KEEPING_KEYS too (new strands, the same layout); null, anything else.
+ */
+export function previewableChange(schema: ParamSchema, from: GroomParams, to: GroomParams): 'restyle' | 'strands' | null {
+  let kind: 'restyle' | 'strands' = 'restyle';
   for (const spec of schema.params) {
     if (spec.stage === 'style') continue;
     const a = getPath(from as unknown as Record<string, unknown>, spec.key);
     const b = getPath(to as unknown as Record<string, unknown>, spec.key);
-    if (a !== b && JSON.stringify(a) !== JSON.stringify(b)) return false;
+    if (a === b || JSON.stringify(a) === JSON.stringify(b)) continue;
+    if (!LAYOUT_KEEPING_KEYS.has(spec.key)) return null;
+    kind = 'strands';
   }
-  return true;
+  return kind;
+}
+
+/** Whether `to` differs from `from` only in style-stage keys (clump, frizz, strays): the same strands, restyled. */
+export function styleOnlyChange(schema: ParamSchema, from: GroomParams, to: GroomParams): boolean {
+  return previewableChange(schema, from, to) === 'restyle';
 }
 
 /** Stages whose change re-runs the parameterization (an eigen solve or ring tracing): regroom on release. */

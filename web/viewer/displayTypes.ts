@@ -37,6 +37,13 @@ export interface DisplaySettings {
 
 /** The education mode's steps: Figure 2 (a)–(f), Figure 3, Figure 5 of the paper, then the segmentation of branching
  * tubes (beyond the paper, docs/method.md §3b). */
+/**
+ * Where a preview's t comes from (docs/method.md §12d): 'kept', the hair on screen's (a restyle keeps the strands);
+ * 'strays', the same but summed again from the description for the strands that were strays changing length on
+ * screen; 'all', summed for every strand (new strands of the same layout: a density or seed change).
+ */
+export type PreviewTimes = 'kept' | 'strays' | 'all';
+
 export const EDUCATION_STEPS = ['off', 'a', 'b', 'c', 'd', 'e', 'f', 'fig3', 'fig5', 'seg'] as const;
 export type EducationStep = (typeof EDUCATION_STEPS)[number];
 

@@ -5,7 +5,7 @@
 // texture change — never for a root/tip colour drag (uniforms).
 import * as THREE from 'three';
 import type { StrandBuffers } from '../core/session';
-import type { ColorSource, DisplaySettings } from './displayTypes';
+import type { ColorSource, DisplaySettings, PreviewTimes } from './displayTypes';
 import { boxSphere, boxSteps } from './bounds';
 import { prefixCount, rankByHash, strandHashes } from './displaySubset';
 import { applyShading, colorShading, pointColorBytes, resolveStrandColors, type StrandTexture } from './strandColors';
@@ -66,7 +66,7 @@ interface ExpansionSource {
 interface ExpandedLines {
   /** The buffers the vertices were gathered from (their layout, t and flags). */
   buffers: StrandBuffers;
-  strayTimes: boolean;
+  times: PreviewTimes;
   vertices: DisplayVertices;
   /** GPU: the output buffers; CPU: null (the points are `cpuPoints`). */
   targets: DisplayTargets | null;
@@ -172,19 +172,20 @@ export class HairView {
   }
 
   /**
-   * Show a restyle of the hair on screen from its descriptions (one per strand set, in the buffers' strand order):
-   * the shown strands (display %) are gathered and expanded — on the GPU into the buffers the
-   * lines draw from, or on the CPU (expandOnCpu) — in slices between frames, the hair on screen staying until the
-   * new lines are up. `strayTimes`: the buffers on screen were styled with strays that change length (their t is
-   * a stray's, and the expansion sums it again). Resolves with what was shown, or null, with nothing changed,
-   * when it cannot be: the shaded mode, other strands than the ones on screen (a hairs change), a groom too big
-   * for the context's textures, or newer hair or a newer restyle came meanwhile. The next setBuffers replaces it.
+   * Show a restyle of the hair on screen, or new strands of its layout, from their descriptions (one per strand
+   * set, in the buffers' strand order): the shown strands (display %) are gathered and expanded — on the GPU into
+   * the buffers the lines draw from, or on the CPU (expandOnCpu) — in slices between frames, the hair on screen
+   * staying until the new lines are up. `times`: which strands' t the expansion sums again from their points
+   * instead of taking the buffers' (PreviewTimes). Resolves with what was shown, or null, with nothing changed,
+   * when it cannot be: new strands as ribbons (their widths would be the old strands'), another layout than the
+   * one on screen (a hairs change), a groom too big for the context's textures, or newer hair or a newer restyle
+   * came meanwhile. The next setBuffers replaces it.
    */
-  async showExpanded(sets: readonly TubeExpansion[], strayTimes: boolean, sliceMs = 40): Promise<ExpandedInfo | null> {
+  async showExpanded(sets: readonly TubeExpansion[], times: PreviewTimes, sliceMs = 40): Promise<ExpandedInfo | null> {
     const b = this.buffers;
     const hashes = this.hashes;
     const shaded = this.display.mode === 'shaded';
-    if (!b || !hashes || (this.display.mode !== 'fast' && !shaded)) return null;
+    if (!b || !hashes || (this.display.mode !== 'fast' && !shaded) || (shaded && times === 'all')) return null;
     let at = 0;
     for (const e of sets) {
       if (at + e.strands > b.offsets.length - 1) return null;
@@ -201,11 +202,11 @@ export class HairView {
     const percent = this.shownPercent(b);
     const count = percent >= 100 ? total : prefixCount(hashes, order, percent);
     const old = this.expanded;
-    const keep = old !== null && old.buffers === b && old.strayTimes === strayTimes && (old.targets === null) === onCpu &&
+    const keep = old !== null && old.buffers === b && old.times === times && (old.targets === null) === onCpu &&
       count <= old.vertices.strands && (old.vertices.strands >= total || count * 4 >= old.vertices.strands);
     // The shown strands only (no room to grow: a preview lasts until its exact hair; a display % beyond it drops it).
     const room = keep && old ? old.vertices.strands : count;
-    const sumT = (s: number) => strayTimes && (b.flags[s] & STRAND_STRAY) !== 0;
+    const sumT = times === 'all' ? () => true : (s: number) => times === 'strays' && (b.flags[s] & STRAND_STRAY) !== 0;
     const g = this.gathered;
     const reuse = g !== null && g.offsets === b.offsets && g.order === order && g.room === room && g.sets === sets.length ? g.vertices : null;
     const work = (function* () {
@@ -256,7 +257,7 @@ export class HairView {
       return { strands: ribbons.vertices.strands, points: ribbons.vertices.t.length, bytes: 0, ms: busy, on: 'cpu' };
     }
     try {
-      this.install(done.source, done.vertices, done.points, strayTimes, keep);
+      this.install(done.source, done.vertices, done.points, times, keep);
     } catch (error) {
       // A context that cannot run the shader: the exact buffers are on their way, and later restyles expand on the CPU.
       console.warn('hairtubes: GPU display path unavailable; expanding on the CPU', error);
@@ -278,7 +279,7 @@ export class HairView {
 
   /** Put expanded strands on screen: new lines for new vertices, else the same lines with new points. */
   private install(source: ExpansionSource, vertices: DisplayVertices, points: { positions: Float32Array; t: Float32Array } | null,
-    strayTimes: boolean, keep: boolean): void {
+    times: PreviewTimes, keep: boolean): void {
     const b = this.buffers;
     if (!b) return;
     const gpu = source.pack ? this.gpu : null;
@@ -317,7 +318,7 @@ export class HairView {
         if (previous.targets) this.expander?.deleteTargets(previous.targets);
         if (previous.material !== material) previous.material.dispose();
       }
-      e = { buffers: b, strayTimes, vertices, targets, cpuPoints, object, material, source, colors: null };
+      e = { buffers: b, times, vertices, targets, cpuPoints, object, material, source, colors: null };
       this.expanded = e;
       this.group.add(object);
     } else if (e.targets && expander) {

@@ -2,7 +2,7 @@
 import * as THREE from 'three';
 import type { LoadResult, TubeResult } from '../core/groomService';
 import type { StrandBuffers } from '../core/session';
-import type { DisplaySettings } from './displayTypes';
+import type { DisplaySettings, PreviewTimes } from './displayTypes';
 import { DebugLayerSet, mergeFields, mergeTubeFields } from './debugLayers';
 import { EducationLayers } from './educationLayers';
 import { FractureLayer } from './fractureLayer';
@@ -84,10 +84,11 @@ export class Viewer {
   }
 
   /**
-   * A restyle of the hair on screen from its descriptions (per tube, in tube order; docs/method.md §12d),
-   * expanded on the GPU. Null when it cannot be (HairView.showExpanded); the exact hair follows either way.
+   * A restyle of the hair on screen, or new strands of its layout, from their descriptions (per tube, in tube
+   * order; docs/method.md §12d), expanded on the GPU. Null when it cannot be (HairView.showExpanded); the exact
+   * hair follows either way.
    */
-  async previewHair(tubes: readonly Uint32Array[], strayTimes: boolean): Promise<ExpandedInfo | null> {
+  async previewHair(tubes: readonly Uint32Array[], times: PreviewTimes): Promise<ExpandedInfo | null> {
     let sets: TubeExpansion[];
     try {
       sets = tubes.flatMap((words) => readTubeExpansions(words));
@@ -98,7 +99,7 @@ export class Viewer {
     this.viewport.refinementPaused = true;  // the old hair's progressive frames would take the slices' time
     let info: ExpandedInfo | null;
     try {
-      info = await this.hair.showExpanded(sets, strayTimes);
+      info = await this.hair.showExpanded(sets, times);
     } finally {
       if (token === this.hairToken) this.viewport.refinementPaused = false;
     }

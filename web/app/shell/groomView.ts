@@ -5,6 +5,7 @@ import type { GroomProgress, LoadResult, TubeResult } from '../../core/groomServ
 import type { StrandBuffers, TubeReport, TubeStats, ValidationReport } from '../../core/session';
 import type { StrandTexture } from '../../viewer/strandColors';
 import type { ExpandedInfo } from '../../viewer/hairView';
+import type { PreviewTimes } from '../../viewer/displayTypes';
 import type { OpenedMesh } from '../document/meshDocument';
 import { tubeCellsFor } from '../panel/styleBindings';
 import type { AutomationStats } from '../state/buffers';
@@ -24,7 +25,7 @@ export interface GroomScreen {
      * Show a restyle of the hair on screen from its descriptions (per tube, in tube order), expanded on the GPU;
      * null when it cannot (then the exact strands show when they come). Absent: no GPU display path.
      */
-    previewHair?(tubes: readonly Uint32Array[], strayTimes: boolean): Promise<ExpandedInfo | null>;
+    previewHair?(tubes: readonly Uint32Array[], times: PreviewTimes): Promise<ExpandedInfo | null>;
     /** Whether the hair on screen is such a preview. */
     readonly showingPreview?: boolean;
     setTubeDebug(tubes: TubeResult[], vertexCount: number): void;
@@ -109,8 +110,8 @@ export function installGroomView({ state, controller, document, notices, screen,
   // Restyles drawn from their descriptions first, where the viewer can expand them on the GPU.
   let previewShown = false;
   if (viewer.previewHair) {
-    controller.previewReady.add(({ preview, strayTimes }) => {
-      void viewer.previewHair?.(preview.tubes, strayTimes).then((info) => {
+    controller.previewReady.add(({ preview, times }) => {
+      void viewer.previewHair?.(preview.tubes, times).then((info) => {
         const running = controller.running;
         if (running?.jobId !== preview.jobId) return;
         if (info) previewShown = true;

@@ -8,12 +8,13 @@
 import type { GroomPreview, GroomProgress, GroomResult, GroomService, LoadResult, MeshSource, TubeResult } from '../../core/groomService';
 import { strandBudgetRefusal } from '../../core/budget';
 import { CORE_SCHEMA } from '../../core/coreSchema';
-import { styleOnlyChange, type GroomParams } from '../../core/params';
+import { previewableChange, type GroomParams } from '../../core/params';
 import type { StrandBuffers } from '../../core/session';
 import { concatBuffers } from '../../core/strandBuffers';
 import { automationStats, StreamedHair, type AutomationStats, type DisplayPreview } from './buffers';
 import { Signal } from './signals';
 import type { AppState } from './state';
+import type { PreviewTimes } from '../../viewer/displayTypes';
 
 export interface GroomDone {
   result: GroomResult;
@@ -47,9 +48,9 @@ export class GroomController {
   /**
    * A restyle's descriptions, ahead of its exact strands (docs/method.md §12d): listened to by a screen that can
    * draw them, which then says what it showed (previewSettled). No listener, no preview asked.
-   * strayTimes: the hair on screen was styled with strays that change length.
+   * times: which shown strands' t the screen sums again from the descriptions (PreviewTimes).
    */
-  readonly previewReady = new Signal<{ preview: GroomPreview; strayTimes: boolean }>();
+  readonly previewReady = new Signal<{ preview: GroomPreview; times: PreviewTimes }>();
 
   private scheduled = false;
   private waiters: Array<(stats: AutomationStats | null) => void> = [];
@@ -175,12 +176,17 @@ export class GroomController {
       groomedWith = params;
       // A restyle of the hair on screen can be shown from descriptions while its exact strands are made.
       const shownWith = this.hairOnScreen ? this.last?.params : undefined;
-      const preview = this.previewsOn && this.previewReady.listened && shownWith !== undefined && styleOnlyChange(CORE_SCHEMA, shownWith, params);
-      const strayTimes = shownWith !== undefined && shownWith.strays.percent > 0 && shownWith.strays.length !== 0;
+      // New strands of the same layout too (a density drag), except as ribbons: their widths are the hair on
+      // screen's, which a restyle keeps and new strands do not.
+      const change = shownWith !== undefined ? previewableChange(CORE_SCHEMA, shownWith, params) : null;
+      const preview = this.previewsOn && this.previewReady.listened && change !== null &&
+        (change === 'restyle' || this.state.display.mode !== 'shaded');
+      const times: PreviewTimes = change === 'strands' ? 'all'
+        : shownWith !== undefined && shownWith.strays.percent > 0 && shownWith.strays.length !== 0 ? 'strays' : 'kept';
       job = this.service.groom(params, {
         onTube: (tube, jobId) => this.onTube(tube, jobId),
         onProgress: (p) => { if (this.running?.jobId === p.jobId) this.progress.dispatch(p); },
-        onPreview: (p) => { if (this.running?.jobId === p.jobId) this.previewReady.dispatch({ preview: p, strayTimes }); },
+        onPreview: (p) => { if (this.running?.jobId === p.jobId) this.previewReady.dispatch({ preview: p, times }); },
       }, { preview });
       if (preview) this.previewPending = job.jobId;
     } catch (error) {
