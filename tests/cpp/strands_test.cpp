@@ -485,3 +485,23 @@ TEST(Strands, BitwiseDeterministic) {
   EXPECT_EQ(0, std::memcmp(a.positions.data(), d.positions.data(), outerFloats * sizeof(float)));
   EXPECT_FALSE(same(a.positions, d.positions));
 }
+
+// ringPosition's split of θ, against its definition: j0 = ⌊θ·n/2π⌋ mod n (non-negative), j1 = j0 + 1 mod n,
+// f = θ·n/2π − ⌊θ·n/2π⌋, for angles inside [0, 2π), on its ends and outside it.
+TEST(RingPosition, IsTheModularSplitOfTheAngleEverywhere) {
+  const double twoPi = 2 * kPi;
+  std::vector<double> thetas = {0.0, std::nextafter(twoPi, 0.0), twoPi, -1e-12, -0.5, -twoPi, 3 * twoPi + 0.25, 1e-300};
+  Rng rng(7);
+  for (int k = 0; k < 2000; ++k) thetas.push_back(rng.uniform() * twoPi);
+  for (int n : {1, 2, 3, 24, 37}) {
+    for (int j = 0; j <= n; ++j) thetas.push_back(twoPi * j / n);  // on the samples themselves
+    for (double theta : thetas) {
+      const double a = theta / twoPi * n, fl = std::floor(a);
+      const int j0 = ((int(fl) % n) + n) % n;
+      const RingPosition p = ringPosition(theta, n);
+      EXPECT_EQ(p.j0, j0) << "n " << n << " theta " << theta;
+      EXPECT_EQ(p.j1, (j0 + 1) % n) << "n " << n << " theta " << theta;
+      EXPECT_EQ(p.f, a - fl) << "n " << n << " theta " << theta;
+    }
+  }
+}

@@ -150,6 +150,13 @@ RingPosition ringPosition(double theta, int n) {
   const double a = theta / kTwoPi * n;
   const double fl = std::floor(a);
   p.f = a - fl;
+  // θ in [0, 2π) puts fl in [0, n): the same j0 and j1 without the integer divisions (slow in wasm; three per
+  // strand of a fractured tube showed as 5 % of its restyle).
+  if (fl >= 0 && fl < n) {
+    p.j0 = int(fl);
+    p.j1 = p.j0 + 1 == n ? 0 : p.j0 + 1;
+    return p;
+  }
   p.j0 = ((int(fl) % n) + n) % n;
   p.j1 = (p.j0 + 1) % n;
   return p;
