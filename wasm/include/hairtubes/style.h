@@ -180,7 +180,7 @@ std::vector<int> chooseStrays(const StrandSet& in, const StrayParams& strays, ui
 std::vector<std::pair<double, double>> clumpCentres(int count, uint64_t seed, int tubeId);
 
 // (cos, sin) of 2π·j/1024, j < 1024, interleaved: the frizz phases (a strand's phase is 10 bits of its draw).
-const double* frizzPhaseTable();
+const double* frizzPhaseTable() noexcept;
 
 // The style half of a tube's expansion description (expansion.h): the frame, frizz tables, profile tables and
 // clump centre curves, and per strand (out.records, sized S) the clump group and the two frizz draws. Returns

@@ -11,6 +11,7 @@
 #include "hairtubes/style.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -295,10 +296,11 @@ void buildHarmonics(int P, double periods, Harmonics& h) {
 
 }  // namespace
 
-// (cos, sin) of 2π·j/2^kPhaseBits: built once, by det::sincos, so both builds share it.
-const double* frizzPhaseTable() {
-  static const std::vector<double> table = [] {
-    std::vector<double> t(size_t(2) << kPhaseBits);
+// (cos, sin) of 2π·j/2^kPhaseBits: built once, by det::sincos, so both builds share it. In place (no allocation),
+// so nothing here throws: the per-strand style functions that draw noise are noexcept (see DirectFn).
+const double* frizzPhaseTable() noexcept {
+  static const std::array<double, (size_t(2) << kPhaseBits)> table = [] {
+    std::array<double, (size_t(2) << kPhaseBits)> t{};
     for (int j = 0; j < (1 << kPhaseBits); ++j)
       det::sincos(det::kTwoPi * j / double(1 << kPhaseBits), t[size_t(j) * 2 + 1], t[size_t(j) * 2]);
     return t;
@@ -325,7 +327,7 @@ struct Noise {
 };
 
 // One draw: per harmonic a phase (10 bits) and a weight (0.5 + u)/k (u on 8 bits), normalised so |n| ≤ scale.
-Noise drawNoise(Rng& rng, const Harmonics& h, double scale) {
+Noise drawNoise(Rng& rng, const Harmonics& h, double scale) noexcept {
   const double* phases = frizzPhaseTable();
   const uint64_t bits = rng.next();
   double w[kHarmonics], sum = 0;
@@ -799,7 +801,7 @@ struct TubeWork {
 inline double pullWeight(const TubeWork& tw, double v) { return std::min(1.0, tw.set.strength * v); }
 
 // The strand's two frizz noises, n1 and n2, scaled so |(n1, n2)| ≤ 1: the amplitude bounds the offset.
-void frizzNoise(const TubeWork& tw, int s, Noise& n1, Noise& n2) {
+void frizzNoise(const TubeWork& tw, int s, Noise& n1, Noise& n2) noexcept {
   constexpr double kInvSqrt2 = 0.70710678118654752440;
   Rng rng(mixSeed(tw.frizzStream, uint64_t(s)));  // two draws, always
   n1 = drawNoise(rng, *tw.frizzWaves, kInvSqrt2);
@@ -811,7 +813,7 @@ void frizzNoise(const TubeWork& tw, int s, Noise& n1, Noise& n2) {
 // styleStray does the same arithmetic in the same order.
 template <bool kPull, int kFrizz>
 void styleDirect(const TubeWork& tw, int s, int P, const float* __restrict p, const float* __restrict t,
-                 const double* __restrict centre, float* __restrict o) {
+                 const double* __restrict centre, float* __restrict o) noexcept {
   Noise n1, n2;
   if (kFrizz > 0) frizzNoise(tw, s, n1, n2);
   const LaneView f = tw.frame;
@@ -841,7 +843,10 @@ void styleDirect(const TubeWork& tw, int s, int P, const float* __restrict p, co
     o[3 * i + 2] = float(z);
   }
 }
-using DirectFn = void (*)(const TubeWork&, int, int, const float*, const float*, const double*, float*);
+// noexcept, here and in PairFn, and so is everything they call: in wasm (Emscripten's exceptions) a call that may
+// throw while the caller holds vectors, or from a noexcept function, goes through a JavaScript trampoline (4–8 %
+// of a frizz restyle).
+using DirectFn = void (*)(const TubeWork&, int, int, const float*, const float*, const double*, float*) noexcept;
 
 // Two doubles, one per strand of a pair, and the IEEE operations of styleDirect lane by lane (no FMA, the same
 // order), so a pair's floats are bit for bit those of its strands styled one at a time. Plain scalars: the
@@ -875,7 +880,7 @@ inline D2 pairNoise(const D2 (&a)[kHarmonics], const D2 (&b)[kHarmonics], const 
 template <bool kPull, int kFrizz>
 void styleDirectPair(const TubeWork& tw, int s, int P, const float* __restrict pa, const float* __restrict pb,
                      const float* __restrict ta, const float* __restrict tb, const double* __restrict ca,
-                     const double* __restrict cb, float* __restrict oa, float* __restrict ob) {
+                     const double* __restrict cb, float* __restrict oa, float* __restrict ob) noexcept {
   D2 a1[kHarmonics], b1[kHarmonics], a2[kHarmonics], b2[kHarmonics];
   if (kFrizz > 0) {
     Noise n1a, n2a, n1b, n2b;
@@ -921,7 +926,7 @@ void styleDirectPair(const TubeWork& tw, int s, int P, const float* __restrict p
   }
 }
 using PairFn = void (*)(const TubeWork&, int, int, const float*, const float*, const float*, const float*,
-                        const double*, const double*, float*, float*);
+                        const double*, const double*, float*, float*) noexcept;
 
 template <bool kPull>
 PairFn pairFor(int frizzHarmonics) {
