@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstring>
+#include <type_traits>
 
 
 namespace hairtubes {
@@ -328,9 +329,10 @@ void appendWords(std::vector<uint32_t>& w, const std::vector<T>& v) {
 }
 template <class T>
 bool readWords(const uint32_t*& p, const uint32_t* end, uint32_t length, std::vector<T>& v) {
+  static_assert(std::is_trivially_copyable_v<T>, "read as raw words");
   if (length % (sizeof(T) / 4) != 0 || uint64_t(end - p) < length) return false;
   v.resize(length / (sizeof(T) / 4));
-  if (length) std::memcpy(v.data(), p, size_t(length) * 4);
+  if (length) std::memcpy(static_cast<void*>(v.data()), p, size_t(length) * 4);
   p += length;
   return true;
 }
