@@ -126,10 +126,12 @@ export function schemaDefaults(schema: ParamSchema): GroomParams {
  * Strand and fracture keys whose change makes new strands but keeps every set's strand and point counts, the
  * layout of the hair on screen: such a groom can be previewed too, each shown strand's t summed again from its
  * description (docs/method.md §12d). Not hairsPerTube or upsample (other counts), not the toggles and counts of
- * fracture (other pieces), not the stages before (slow, regroomed on release).
+ * fracture (other pieces), not the stages before (slow, regroomed on release), and not smoothing: its projection
+ * back onto the mesh makes the strands most of the groom, so its preview came just before the exact hair (a mesh
+ * of irregular fixtures at 4000 hairs: 880 against 1,275 ms) and delayed it.
  */
 export const LAYOUT_KEEPING_KEYS: ReadonlySet<string> = new Set([
-  'density', 'jitter', 'seed', 'smoothing.iterations', 'smoothing.strength', 'fracture.separation', 'fracture.taper',
+  'density', 'jitter', 'seed', 'fracture.separation', 'fracture.taper',
 ]);
 
 /**
