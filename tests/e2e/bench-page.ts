@@ -94,16 +94,17 @@ const o = parseOptions(process.argv.slice(2));
 const browser = await launchChromium();
 try {
   const page = await browser.newPage({ viewport: { width: 1000, height: 700 } });
-  await page.addInitScript(() => {
-    const w = window as unknown as { __longtasks: number[]; __frames: number[] };
-    w.__longtasks = [];
-    w.__frames = [];
+  // As text: tsx (esbuild, keepNames) would wrap a named function of a TypeScript callback in a __name() call the
+  // page does not have, and the frame counter died silently (no frames were ever recorded).
+  await page.addInitScript(`
+    window.__longtasks = [];
+    window.__frames = [];
     new PerformanceObserver((list) => {
-      for (const e of list.getEntries()) w.__longtasks.push(e.duration, e.startTime);
+      for (const e of list.getEntries()) window.__longtasks.push(e.duration, e.startTime);
     }).observe({ type: 'longtask', buffered: true });
-    const tick = (t: number) => { w.__frames.push(t); requestAnimationFrame(tick); };
+    function tick(t) { window.__frames.push(t); requestAnimationFrame(tick); }
     requestAnimationFrame(tick);
-  });
+  `);
   await page.goto(appUrl(), { waitUntil: 'load' });
   await page.waitForFunction(() => window.hairtubes !== undefined, undefined, { timeout: 60_000 });
   await page.evaluate(() => window.hairtubes!.ready());
@@ -145,7 +146,7 @@ try {
   }
   console.log(`drag (${dragged.steps} frizz changes 40 ms apart): ${dragged.ms.toFixed(0)} ms to the last one's stats, ${dragged.previews} previews, ` +
     `longest task ${dragged.longestTask.toFixed(0)} ms, ` +
-    (dragged.frames > 1 ? `longest gap between frames ${dragged.maxFrameGap.toFixed(0)} ms over ${dragged.frames} frames` : 'no animation frames seen (headless)'));
+    (dragged.frames > 1 ? `longest gap between frames ${dragged.maxFrameGap.toFixed(0)} ms over ${dragged.frames} frames` : 'no animation frame during the drag'));
   console.log(JSON.stringify(result));
 } finally {
   await browser.close();
