@@ -220,6 +220,34 @@ TEST(Style, SameInputsGiveIdenticalBytes) {
   EXPECT_FALSE(sameBytes(a.positions, in.positions));
 }
 
+// Runs of non-stray strands are styled four, two or one at a time (styleDirectQuad, styleDirectPair, styleDirect),
+// split wherever a stray falls: a strand's floats must not depend on which. The strays of one percentage break the
+// runs elsewhere than another's, so every strand that is a stray in neither has the same bytes in both, with and
+// without clumping, at three frizz frequencies.
+TEST(Style, AStrandsFloatsDoNotDependOnHowItsRunIsGrouped) {
+  const StrandSet in = builtBentSet(611);  // odd: runs of every length end the set
+  const int P = in.pointsPerStrand;
+  for (int clumps : {0, 7}) {
+    for (double frequency : {1.0, 2.0, 6.0}) {
+      StyleParams a = straysOnly(0.4);
+      a.clump.count = clumps;
+      a.frizz.amplitude = 0.3;
+      a.frizz.frequency = frequency;
+      StyleParams b = a;
+      b.strays.percent = 9;
+      const StrandSet oa = style(in, a), ob = style(in, b);
+      int compared = 0;
+      for (int st = 0; st < in.strands; ++st) {
+        if ((oa.flags[size_t(st)] | ob.flags[size_t(st)]) & kStrandStray) continue;
+        ++compared;
+        EXPECT_EQ(std::memcmp(&oa.positions[size_t(st) * P * 3], &ob.positions[size_t(st) * P * 3], size_t(P) * 3 * sizeof(float)), 0)
+            << "strand " << st << ", clumps " << clumps << ", frequency " << frequency;
+      }
+      EXPECT_GT(compared, in.strands / 2);
+    }
+  }
+}
+
 TEST(Style, DifferentSeedGivesDifferentOutput) {
   const StrandSet in = builtBentSet(600);
   StyleParams p = straysOnly(10);

@@ -854,7 +854,9 @@ using DirectFn = void (*)(const TubeWork&, int, int, const float*, const float*,
 // hand-written f64x2 intrinsics gave other floats than the scalar code in wasm with three frizz harmonics (not
 // understood; the scalar pair gives the same speed and the same floats). GCC/Clang vector types
 // (vector_size(16)) did the same: natively the same floats and up to 19 % faster (the app's opening style), in wasm
-// other floats for frizz frequencies 2 and 5 and no faster (2026-12-18).
+// other floats for frizz frequencies 2 and 5 and no faster (2026-12-18). Four strands at once (two pairs in one
+// point loop) gave the same floats and was slower natively, 144–170 → 194 ms a frizz restyle of the benchmark
+// groom (x86-64 has 16 vector registers; the pair's loop already fills them).
 struct D2 {
   double a, b;
 };
