@@ -773,6 +773,36 @@ describe('GroomService over the wasm core', () => {
     }
   }, 120000);
 
+  it('new strands previewed by a job cancelled before its exact half are still sent by the next groom of the same params', async () => {
+    // A density drag: the job of the last value rebuilds the strands in its preview and is superseded (or its exact
+    // half cancelled) before any exact tube; the release grooms that value again, whose strands are then current in
+    // the workers' cores. Its t, width and per-strand arrays must be the new strands', not the held ones of the hair
+    // before the drag.
+    const { service, cores } = await realPool(2);
+    const bytes = fixture('many_tubes.obj');
+    await service.load(fileSource('many_tubes.obj', bytes));
+    const base = { hairsPerTube: 60, strays: { percent: 4, length: 0.3 }, frizz: { amplitude: 0.1 } };
+    const before = await service.groom(base).done;
+    service.recycle!(before.tubes, before.buffers);
+    const dragged = { density: { keys: [[0, 0.2], [1, 1]], interp: 'linear' } };
+    await new Promise<void>((resolve) => {
+      const job = service.groom(dragged as never, { onPreview: () => { service.cancel(); resolve(); } }, { preview: true });
+      void job.done.then((r) => expect(r.cancelled).toBe(true));
+    });
+    const released = await service.groom(dragged as never, {}, { preview: true }).done;
+    expect(released.cancelled).toBe(false);
+    const reference = new CoreSession(cores[2]);
+    reference.loadMesh(bytes, 'obj');
+    reference.setParams({ ...base, ...dragged } as never);
+    const want = reference.run({ debug: false });
+    expect(released.stats.checksum).toBe(want.stats.checksum);
+    for (const name of ['positions', 'offsets', 'tube', 'r', 'theta', 'rootUV', 'color', 't', 'width', 'flags', 'clump'] as const) {
+      const a = released.buffers[name], b = want.buffers[name];
+      expect(Buffer.from(a.buffer, a.byteOffset, a.byteLength).equals(Buffer.from(b.buffer, b.byteOffset, b.byteLength)), name).toBe(true);
+    }
+    reference.dispose();
+  }, 60000);
+
   it('restyles never re-solve eigenvectors; transfer lists hold only copies', async () => {
     const { service, workers, cores } = await realPool(2);
     await service.load(fileSource('many_tubes.obj', fixture('many_tubes.obj')));

@@ -289,9 +289,13 @@ export class Handler {
       const tube = message.tubes[index];
       let words: Uint32Array = new Uint32Array(0);
       try {
-        countersBefore.set(tube, s.counters());
+        const before = s.counters();
+        countersBefore.set(tube, before);
         s.setActiveTubes([tube]);
         s.run({ debug: false, checksum: false, deferStyle: true, leaveOut: leaveEverything });
+        // New strands (a density preview): the page's held groups of this tube are the old strands' from now on,
+        // even if this job is superseded before its exact half and the next one finds the strands current.
+        if (s.counters().strands !== before.strands) this.strandVersions.delete(tube);
         if (s.expansionWords) words = s.expansionWords(tube);
       } catch {
         words = new Uint32Array(0);  // the exact groom of this tube reports the failure
