@@ -789,6 +789,16 @@ describe('GroomService over the wasm core', () => {
       const job = service.groom(dragged as never, { onPreview: () => { service.cancel(); resolve(); } }, { preview: true });
       void job.done.then((r) => expect(r.cancelled).toBe(true));
     });
+    // And a drag step proper (previewOnly): described, then done, cancelled, with no tube results.
+    const other = { density: { keys: [[0, 0.5], [1, 1]], interp: 'linear' } };
+    let described = 0;
+    const step = await service.groom(other as never, { onPreview: (p) => { described = p.tubes.filter((w) => w.length > 0).length; } }, { preview: true, previewOnly: true }).done;
+    expect(step.cancelled).toBe(true);
+    expect(step.tubes).toEqual([]);
+    expect(described).toBe(8);
+    await new Promise<void>((resolve) => {
+      void service.groom(dragged as never, { onPreview: () => resolve() }, { preview: true, previewOnly: true }).done;
+    });
     const released = await service.groom(dragged as never, {}, { preview: true }).done;
     expect(released.cancelled).toBe(false);
     const reference = new CoreSession(cores[2]);

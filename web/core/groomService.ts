@@ -125,6 +125,11 @@ export interface GroomOptions {
    * GPU while the exact strands are made.
    */
   preview?: boolean;
+  /**
+   * With preview: the descriptions only, no exact strands (a control's drag: its release grooms exactly). The job
+   * resolves cancelled, with no tube results, once every worker has described its share.
+   */
+  previewOnly?: boolean;
 }
 
 export interface GroomService {

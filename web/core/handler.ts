@@ -207,6 +207,10 @@ export class Handler {
     if (message.preview) {
       if (!(await this.preview(message, job, countersBefore))) return this.done(message, true);
     }
+    if (message.previewOnly) {  // a drag's step: its release grooms exactly
+      if (this.current === job) this.current = null;
+      return this.done(message, true);
+    }
     for (let index = 0; index < count; index++) {
       if (this.current !== job) return this.done(message, true);
       const tube = message.tubes[index];

@@ -171,6 +171,8 @@ interface Job {
   expansion: boolean;
   /** GroomOptions.preview: tube → its descriptions as they arrive, until every tube's are handed to onPreview. */
   preview: { tubes: Map<number, Uint32Array>; transferBytes: number; sent: Omit<GroomPreview, 'tubes'> | null } | null;
+  /** GroomOptions.previewOnly (with preview): the workers stop after describing; the job ends cancelled. */
+  previewOnly: boolean;
   handlers: GroomHandlers;
   total: number;
   shares: Map<number, number[]>;
@@ -336,7 +338,7 @@ class Pool implements GroomService {
       reject = rej;
     });
     const job: Job = {
-      jobId, params, expansion: options.expansion === true, preview: options.preview === true ? { tubes: new Map(), transferBytes: 0, sent: null } : null, handlers, total: 0, shares: new Map(), requests: new Map(), results: new Map(), transferBytes: 0, early: null, spare: {}, strandVersions: new Map(), cursors: new Map(), crashes: [],
+      jobId, params, expansion: options.expansion === true, preview: options.preview === true ? { tubes: new Map(), transferBytes: 0, sent: null } : null, previewOnly: options.preview === true && options.previewOnly === true, handlers, total: 0, shares: new Map(), requests: new Map(), results: new Map(), transferBytes: 0, early: null, spare: {}, strandVersions: new Map(), cursors: new Map(), crashes: [],
       started: now(), validated: false, settled: false, resolve, reject,
     };
     this.job = job;
@@ -706,7 +708,7 @@ class Pool implements GroomService {
     const id = this.nextId++;
     job.requests.set(slot.index, id);
     const abort = this.abortArmed !== null && tubes.includes(this.abortArmed) ? { abortOnTube: this.abortArmed } : {};
-    this.send(slot, { type: 'groom', id, jobId: job.jobId, params: job.params, tubes, debug: this.debug, debugVersions: this.held(tubes), strandVersions: this.heldStrands(tubes), ...(job.expansion ? { expansion: true } : {}), ...(job.preview && !job.preview.sent ? { preview: true } : {}), ...abort });
+    this.send(slot, { type: 'groom', id, jobId: job.jobId, params: job.params, tubes, debug: this.debug, debugVersions: this.held(tubes), strandVersions: this.heldStrands(tubes), ...(job.expansion ? { expansion: true } : {}), ...(job.preview && !job.preview.sent ? { preview: true } : {}), ...(job.previewOnly ? { previewOnly: true } : {}), ...abort });
   }
 
   /**
@@ -911,7 +913,7 @@ class Pool implements GroomService {
   }
 
   private maybeFinish(job: Job): void {
-    if (!job.settled && job.requests.size === 0 && this.job === job) this.finish(job, false);
+    if (!job.settled && job.requests.size === 0 && this.job === job) this.finish(job, job.previewOnly);
   }
 
   private supersede(): void {

@@ -43,6 +43,8 @@ export interface GroomRequest {
    * groom the share as usual. The page draws the descriptions on the GPU while the exact strands are made.
    */
   preview?: boolean;
+  /** With preview: stop after the descriptions (a drag's step; its release grooms exactly): done, cancelled. */
+  previewOnly?: boolean;
   /**
    * Tube → versions of the strand buffer groups the app holds (strandBuffers.ts HELD_BUFFER_GROUPS, from an
    * earlier TubeMessage.strandVersions): a group whose version is unchanged is left out of the tube's result (its
