@@ -68,7 +68,8 @@ function main(): void {
   const service = createGroomService();
   const controller = new GroomController(service, state);
   // A restore is applied before its mesh opens, and that open grooms: no groom of the old mesh with it.
-  state.paramsChanged.add(() => { if (!state.restoring) void controller.requestGroom(); });
+  // A drag's changes are live: previewed only, until the release grooms exactly (GroomController.requestGroom).
+  state.paramsChanged.add(({ live }) => { if (!state.restoring) void controller.requestGroom({ live }); });
 
   // --- layout ---
   const top = el('header', 'topbar');

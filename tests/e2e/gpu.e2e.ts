@@ -98,6 +98,35 @@ describe('GPU strand expansion', () => {
     expect(errors).toEqual([]);
   }, 240_000);
 
+  it('a drag of the density ramp in the panel shows previews only, and its release the exact hair', async () => {
+    // The default ramp again (a test above changed it), so its root key is where the drag starts.
+    await page.evaluate(() => window.hairtubes?.setParams({ hairsPerTube: 800, fracture: { enabled: false }, density: { keys: [[0, 1], [1, 1]], interp: 'linear' } } as never));
+    const before = await page.evaluate(() => ({ checksum: window.hairtubes!.stats!.checksum, previews: window.hairtubes!.debug.previews().length }));
+    const canvas = page.locator('.ramp-widget', { has: page.locator('.ramp-title', { hasText: /density/i }) }).first().locator('canvas.ramp-canvas');
+    await canvas.scrollIntoViewIfNeeded();
+    const box = (await canvas.boundingBox())!;
+    // The root key of the default ramp (r = 0, density 1) sits in the canvas's top left corner, 8 px in.
+    await page.mouse.move(box.x + 8, box.y + 8);
+    await page.mouse.down();
+    for (let k = 1; k <= 12; k++) {
+      await page.mouse.move(box.x + 8, box.y + 8 + (k * box.height * 0.5) / 12);
+      await page.waitForTimeout(80);
+    }
+    await page.waitForFunction((n) => window.hairtubes!.debug.previews().length > n, before.previews, { timeout: 30_000 });
+    const during = await page.evaluate(() => ({ checksum: window.hairtubes!.stats!.checksum, previews: window.hairtubes!.debug.previews().length, density: window.hairtubes!.state.params.density }));
+    await page.mouse.up();
+    const stats = await page.evaluate(() => window.hairtubes!.ready());
+    const hair = await page.evaluate(() => window.hairtubes!.debug.hair());
+    console.log(`density drag: ${during.previews - before.previews} previews during it, no exact groom (checksum ${during.checksum}); released: ${stats!.checksum}, density ${JSON.stringify(during.density)}`);
+    expect(during.previews - before.previews).toBeGreaterThanOrEqual(1);
+    expect(during.checksum).toBe(before.checksum);  // only previews while the button is down
+    expect(during.density.keys[0][1]).toBeLessThan(0.9);
+    expect(stats!.checksum).not.toBe(before.checksum);
+    expect(hair?.checksum).toBe(stats!.checksum);  // the exact hair is on screen
+    expect(await page.evaluate(() => window.hairtubes!.state.params.density)).toEqual(during.density);
+    expect(errors).toEqual([]);
+  }, 120_000);
+
   it('in the shaded mode a restyle is first drawn as ribbons over the shown strands, and their points are the exact restyle\'s', async () => {
     // Fewer strands first (ribbons on this software rasterizer draw every segment of the groom each frame).
     await page.evaluate(() => window.hairtubes?.setParams({ hairsPerTube: 30, fracture: { enabled: false } } as never));

@@ -114,6 +114,65 @@ describe('GroomController', () => {
     expect(asked.at(-1)).toBe('strays');  // a restyle: the ribbons' widths are the strands' own
   });
 
+  it('a drag (live changes) shows previews only; its release grooms exactly', async () => {
+    const service = new FakeService();
+    service.exactMs = 300;  // the exact half outlasts the preview (10 ms in)
+    const state = new AppState();
+    state.setDisplay({ mode: 'fast' });
+    const c = new GroomController(service, state);
+    const shown: number[] = [];
+    c.previewReady.add(({ preview }) => { shown.push(preview.jobId); c.previewSettled(preview.jobId, { ms: 12, describedMs: 10, transferBytes: 0, strands: 1, points: 3, uploadBytes: 0, gpuMs: 1, on: 'cpu' }); });
+    const done: number[] = [];
+    c.groomDone.add((d) => done.push(d.result.jobId));
+    await c.load(objSource());
+    await c.requestGroom();
+    const before = c.last!;
+    // Three drag steps: each previewed, its exact half dropped once the preview is up; the hair before stays `last`.
+    for (const amplitude of [0.1, 0.2, 0.3]) {
+      state.params.frizz = { ...state.params.frizz, amplitude };
+      await c.requestGroom({ live: true });
+      expect(c.livePreviewHeld).toBe(true);
+    }
+    expect(shown).toEqual([2, 3, 4]);
+    expect(service.previewOnly).toEqual([false, true, true, true]);  // the steps asked no exact strands
+    expect(done).toEqual([1]);
+    expect(c.last).toBe(before);
+    // The release: the same value, not live: previewed again, then the exact hair.
+    await c.requestGroom();
+    expect(done).toEqual([1, 5]);
+    expect(c.livePreviewHeld).toBe(false);
+    expect(c.last!.params.frizz.amplitude).toBe(0.3);
+    expect(service.previewOnly.at(-1)).toBe(false);
+    // A live change that cannot be previewed (other strands) grooms exactly, as before.
+    state.params.hairsPerTube = 33;
+    await c.requestGroom({ live: true });
+    expect(done).toEqual([1, 5, 6]);
+    expect(c.livePreviewHeld).toBe(false);
+    // Live and not live in one frame: exact.
+    state.params.frizz = { ...state.params.frizz, amplitude: 0.4 };
+    void c.requestGroom({ live: true });
+    await c.requestGroom();
+    expect(done).toEqual([1, 5, 6, 7]);
+  });
+
+  it('a drag step whose preview the screen could not show grooms exactly at once', async () => {
+    const service = new FakeService();
+    const state = new AppState();
+    state.setDisplay({ mode: 'fast' });
+    const c = new GroomController(service, state);
+    c.previewReady.add(({ preview }) => c.previewSettled(preview.jobId, null));  // e.g. a context that lost WebGL
+    const done: number[] = [];
+    c.groomDone.add((d) => done.push(d.result.jobId));
+    await c.load(objSource());
+    await c.requestGroom();
+    state.params.frizz = { ...state.params.frizz, amplitude: 0.25 };
+    await c.requestGroom({ live: true });
+    expect(service.previewOnly).toEqual([false, true, false]);
+    expect(done).toEqual([1, 3]);
+    expect(c.livePreviewHeld).toBe(false);
+    expect(c.last!.params.frizz.amplitude).toBe(0.25);
+  });
+
   it('a failed load keeps the previous mesh and hair', async () => {
     const service = new FakeService();
     const c = new GroomController(service, new AppState());

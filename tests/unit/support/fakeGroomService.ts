@@ -67,12 +67,14 @@ export class FakeService implements GroomService {
 
   /** How long a groom's exact result takes. */
   exactMs = 50;
-  /** Per groom, whether it asked for a preview (GroomOptions.preview). */
+  /** Per groom, whether it asked for a preview (GroomOptions.preview), and for the preview only (previewOnly). */
   previews: boolean[] = [];
+  previewOnly: boolean[] = [];
 
   groom(params: GroomParamsPatch, handlers?: GroomHandlers, options: GroomOptions = {}): { jobId: number; done: Promise<GroomResult> } {
     this.grooms.push(params);
     this.previews.push(options.preview === true);
+    this.previewOnly.push(options.preview === true && options.previewOnly === true);
     const jobId = ++this.job;
     if (this.current) this.current.resolve({ ...this.current.partial, cancelled: true });
     const tubes: TubeResult[] = [];
@@ -92,10 +94,16 @@ export class FakeService implements GroomService {
       counters: { loads: 1, operators: 0, eigenSolves: 0, fields: 0, rings: 0, strands: 0, styles: 0, buffers: 0 },
     };
     const result: GroomResult = { jobId, cancelled: false, tubes, stats, buffers, crashes };
-    // A preview: every tube's (empty) words 10 ms in, before the exact result.
+    // A preview: every tube's (empty) words 10 ms in, before the exact result; previewOnly: then the job ends,
+    // cancelled, with no tubes (as the pool's).
     if (options.preview) {
       setTimeout(() => {
-        if (this.current?.jobId === jobId) handlers?.onPreview?.({ jobId, tubes: tubes.map(() => new Uint32Array(0)), transferBytes: 0, ms: 10 });
+        if (this.current?.jobId !== jobId) return;
+        handlers?.onPreview?.({ jobId, tubes: tubes.map(() => new Uint32Array(0)), transferBytes: 0, ms: 10 });
+        if (options.previewOnly && this.current?.jobId === jobId) {
+          this.current.resolve({ ...result, cancelled: true, tubes: [] });
+          this.current = null;
+        }
       }, 10);
     }
     const done = new Promise<GroomResult>((resolve) => {

@@ -121,8 +121,10 @@ export function installGroomView({ state, controller, document, notices, screen,
         });
       });
     });
-    // A preview whose groom never finished (cancelled, failed): the last exact hair goes back on screen.
+    // A preview whose groom never finished (cancelled, failed): the last exact hair goes back on screen; not a
+    // drag's, which stays until its release grooms exactly.
     controller.idle.add(() => {
+      if (controller.livePreviewHeld) return;
       if (previewShown && viewer.showingPreview && controller.last) showExact(controller.last.buffers);
       previewShown = false;
     });

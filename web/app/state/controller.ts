@@ -32,7 +32,8 @@ export class GroomController {
   loaded: LoadResult | null = null;
   /** The last groom that completed (not cancelled) for the loaded mesh. */
   last: GroomDone | null = null;
-  running: { jobId: number; started: number } | null = null;
+  /** The running job; `live`: a control is being dragged and this job's exact half waits for its release. */
+  running: { jobId: number; started: number; live: boolean } | null = null;
 
   readonly loadedSignal = new Signal<LoadResult>();
   readonly groomStarted = new Signal<number>();
@@ -74,6 +75,15 @@ export class GroomController {
   private startAfterPreview = false;
   /** Whether restyles are previewed at all (window.hairtubes.debug.expandOn('off') turns them off: the exact hair only). */
   previewsOn = true;
+  /** Whether every change asked since the last start was live (a control being dragged); null: none asked. */
+  private pendingLive: boolean | null = null;
+  /**
+   * The screen holds a live groom's preview whose exact half was dropped: a drag shows previews only, and its
+   * release (a change that is not live) grooms exactly. The screen keeps the preview meanwhile, not `last`.
+   */
+  livePreviewHeld = false;
+  /** A drag step's job the workers finished (previewOnly) before the screen settled its preview: ends there. */
+  private liveFinished: number | null = null;
   /** The last 100 previews shown (window.hairtubes.debug.previews: what a drag showed, and when). */
   readonly previewLog: Array<DisplayPreview & { jobId: number; at: number }> = [];
 
@@ -128,8 +138,14 @@ export class GroomController {
     return result;
   }
 
-  /** Ask for a groom with the current params; returns when that groom (or a later one) has finished. */
-  requestGroom(): Promise<AutomationStats | null> {
+  /**
+   * Ask for a groom with the current params; returns when that groom (or a later one) has finished. `live`: the
+   * change comes from a control being dragged (AppState's ParamsChange.live); a preview of it is then all the
+   * drag shows, and the exact hair comes with the release.
+   */
+  requestGroom(options: { live?: boolean } = {}): Promise<AutomationStats | null> {
+    const live = options.live === true;
+    this.pendingLive = this.pendingLive === null ? live : this.pendingLive && live;
     if (!this.loaded) return this.ready();
     if (!this.scheduled) {
       this.scheduled = true;
@@ -166,6 +182,9 @@ export class GroomController {
   private start(): void {
     this.startAfterPreview = false;
     this.previewPending = null;
+    const live = this.pendingLive === true;
+    this.pendingLive = null;
+    if (!live) this.livePreviewHeld = false;
     const started = performance.now();
     let job: { jobId: number; done: Promise<GroomResult> };
     let groomedWith: GroomParams;
@@ -187,13 +206,13 @@ export class GroomController {
         onTube: (tube, jobId) => this.onTube(tube, jobId),
         onProgress: (p) => { if (this.running?.jobId === p.jobId) this.progress.dispatch(p); },
         onPreview: (p) => { if (this.running?.jobId === p.jobId) this.previewReady.dispatch({ preview: p, times }); },
-      }, { preview });
+      }, { preview, ...(live && preview ? { previewOnly: true } : {}) });
       if (preview) this.previewPending = job.jobId;
     } catch (error) {
       this.fail(error);
       return;
     }
-    this.running = { jobId: job.jobId, started };
+    this.running = { jobId: job.jobId, started, live: live && this.previewPending === job.jobId };
     this.groomStarted.dispatch(job.jobId);
     job.done.then(
       (result) => this.finish(result, started, groomedWith),
@@ -213,7 +232,19 @@ export class GroomController {
       if (this.previewLog.length > 100) this.previewLog.shift();
     }
     if (this.previewPending === jobId) this.previewPending = null;
-    if (this.startAfterPreview) this.start();
+    const live = this.running.live;
+    // A drag's step shows its preview and nothing else (its job asked no exact strands: they would only be
+    // superseded, and their merge and checksum take the main thread from the drag); the release grooms exactly.
+    // A step whose preview could not be shown grooms exactly now.
+    if (live && preview) this.livePreviewHeld = true;
+    if (live && !preview) void this.requestGroom();
+    if (this.startAfterPreview) {
+      this.start();
+    } else if (this.liveFinished === jobId) {
+      this.running = null;
+      this.settle();
+    }
+    if (this.liveFinished === jobId) this.liveFinished = null;
   }
 
   private onTube(tube: TubeResult, jobId: number): void {
@@ -235,6 +266,11 @@ export class GroomController {
 
   private finish(result: GroomResult, started: number, params: GroomParams): void {
     if (this.running?.jobId !== result.jobId) return; // superseded: a newer job owns the screen
+    if (result.cancelled && this.running.live && this.previewPending === result.jobId) {
+      // A drag's step, described: it ends when the screen has settled its preview (the next step waits for it).
+      this.liveFinished = result.jobId;
+      return;
+    }
     this.running = null;
     this.previewPending = null;
     if (this.startAfterPreview) {
