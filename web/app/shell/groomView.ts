@@ -22,8 +22,9 @@ export interface GroomScreen {
     /** Resolves true when this hair is up, false when newer hair or a mesh superseded it (void: up at once). */
     setHair(buffers: StrandBuffers): Promise<boolean> | void;
     /**
-     * Show a restyle of the hair on screen from its descriptions (per tube, in tube order), expanded on the GPU;
-     * null when it cannot (then the exact strands show when they come). Absent: no GPU display path.
+     * Show a restyle of the hair on screen, or new strands of its layout, from their descriptions (per tube, in
+     * tube order), expanded on the GPU; null when it cannot (then the exact strands show when they come). Absent:
+     * no GPU display path.
      */
     previewHair?(tubes: readonly Uint32Array[], times: PreviewTimes): Promise<ExpandedInfo | null>;
     /** Whether the hair on screen is such a preview. */

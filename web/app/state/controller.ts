@@ -236,15 +236,19 @@ export class GroomController {
     // A drag's step shows its preview and nothing else (its job asked no exact strands: they would only be
     // superseded, and their merge and checksum take the main thread from the drag); the release grooms exactly.
     // A step whose preview could not be shown grooms exactly now.
+    const finished = this.liveFinished === jobId;  // its job ended already (previewOnly)
+    if (finished) this.liveFinished = null;
     if (live && preview) this.livePreviewHeld = true;
-    if (live && !preview) void this.requestGroom();
+    if (live && !preview) this.pendingLive = false;  // the groom started next is exact
     if (this.startAfterPreview) {
       this.start();
-    } else if (this.liveFinished === jobId) {
+    } else if (live && !preview) {
+      if (finished) this.running = null;
+      void this.requestGroom();
+    } else if (finished) {
       this.running = null;
       this.settle();
     }
-    if (this.liveFinished === jobId) this.liveFinished = null;
   }
 
   private onTube(tube: TubeResult, jobId: number): void {
