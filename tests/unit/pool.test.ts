@@ -731,6 +731,8 @@ describe('GroomService over the wasm core', () => {
         () => ({ clump: { count: 1 + Math.floor(random() * 6), strength: 0.5 } }),
         () => ({ strays: { percent: Math.floor(random() * 8), length: random() < 0.5 ? 0 : 0.4 } }),
         () => ({ hairsPerTube: 40 + 10 * Math.floor(random() * 3) }),
+        // New strands of the same layout (previewed as such), and back.
+        () => ({ density: { keys: [[0, 0.1 + Math.floor(random() * 3) * 0.3], [1, 1]], interp: 'linear' }, seed: 3 + Math.floor(random() * 2) }),
       ];
       params = { ...params, hairsPerTube: 50, seed: 3 };
       const first = await service.groom(params).done;
@@ -741,8 +743,18 @@ describe('GroomService over the wasm core', () => {
         params = { ...params, ...patch };
         // Half the steps are previewed first (the page's restyles): descriptions, then the exact groom.
         const job = service.groom(patch as never, {}, { preview: random() < 0.5 });
-        // Now and then the next value arrives before this one finished (the drag supersedes it).
-        if (random() < 0.3) {
+        // Now and then the next value arrives before this one finished (the drag supersedes it), or the job is a
+        // drag's step (its preview only) and the release grooms the same value.
+        const kind = random();
+        if (kind < 0.15) {
+          await job.done;  // (the job above ran already: this one is a step of the same value, then its release)
+          await service.groom(patch as never, {}, { preview: true, previewOnly: true }).done;
+          await compare(await service.groom(patch as never, {}, { preview: true }).done);
+        } else if (kind < 0.3) {
+          const step = service.groom(patch as never, { onPreview: () => service.cancel() }, { preview: true });
+          expect((await step.done).cancelled).toBe(true);
+          await compare(await service.groom(patch as never, {}, { preview: random() < 0.5 }).done);
+        } else if (kind < 0.55) {
           const next = patches[0]();
           params = { ...params, ...next };
           const later = service.groom(next as never, {}, { preview: random() < 0.5 });

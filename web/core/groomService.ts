@@ -82,7 +82,10 @@ export interface GroomProgress {
 
 export interface GroomResult {
   jobId: number;
-  /** true when a newer groom() or cancel() superseded this job; then results may be partial. */
+  /**
+   * true when a newer groom() or cancel() superseded this job (or it was previewOnly). Such a job is not merged:
+   * `tubes` are the results that arrived, `buffers` are empty and `stats` count those tubes without a checksum.
+   */
   cancelled: boolean;
   /** All tubes in tube order (failed ones included, with their status and message). */
   tubes: TubeResult[];

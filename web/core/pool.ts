@@ -30,11 +30,11 @@ import { HairtubesError } from './errors';
 import type { StatusCode } from './errors';
 import type { GroomParams, GroomParamsPatch, StageCounters, TubeReport } from './session';
 import { macrotask } from './macrotask';
-import { failedTubeStats, mergeTubeResultsInSlices, sumCounters, zeroCounters } from './merge';
+import { failedTubeStats, mergeTubeResults, mergeTubeResultsInSlices, sumCounters, zeroCounters } from './merge';
 import { frameOf } from './frame';
 import { FNV1A32_START, fnv1a32Update } from './checksum';
 import {
-  bufferFromSpare, HELD_BUFFER_GROUPS, HELD_GROUP_NAMES, RECYCLE_KEEP_MS, RECYCLE_LIMIT_BYTES, STRAND_BUFFER_NAMES, type StrandBufferName, type StrandVersions,
+  bufferFromSpare, emptyBuffers, HELD_BUFFER_GROUPS, HELD_GROUP_NAMES, RECYCLE_KEEP_MS, RECYCLE_LIMIT_BYTES, STRAND_BUFFER_NAMES, type StrandBufferName, type StrandVersions,
 } from './strandBuffers';
 import type { StrandBuffers } from './session';
 import type { MainToWorker, RecycleRequest, WireError, WorkerLike, WorkerToMain } from './protocol';
@@ -920,11 +920,37 @@ class Pool implements GroomService {
     if (this.job) this.finish(this.job, true);
   }
 
+  /**
+   * A superseded or cancelled job is not merged: nobody shows it (GroomResult.cancelled), and merging and hashing
+   * each one that had tubes in was most of the main thread's work in a drag. Its tubes are what arrived, its
+   * buffers empty, its stats theirs without a checksum; the merge state (lastMerge, the held groups) stays the last
+   * finished groom's, and the spare arrays the job took go back for the next merge.
+   */
+  private dropCancelled(job: Job): void {
+    const taken: Partial<Record<StrandBufferName, Float32Array | Uint32Array>> = { ...job.spare };
+    if (job.early?.positions && !taken.positions) taken.positions = job.early.positions;
+    const spare = this.spare as Partial<Record<StrandBufferName, Float32Array | Uint32Array>>;
+    for (const name of STRAND_BUFFER_NAMES) if (taken[name] && !spare[name]) spare[name] = taken[name];
+    const tubes = [...job.results.values()].sort((a, b) => a.tube - b.tube);
+    const counters = sumCounters([this.retiredCounters, ...this.slots.map((s) => s.counters)]);
+    const stats = mergeTubeResults(tubes.map((t) => ({ tube: t.tube, stats: t.stats })), {
+      counters, loadMs: this.loadMs, runMs: now() - job.started, frame: frameOf(this.loaded?.report), warnings: this.loaded?.report.warnings,
+    }).stats;
+    job.resolve({
+      jobId: job.jobId, cancelled: true, tubes, stats: { ...stats, checksum: '' }, buffers: emptyBuffers(), crashes: job.crashes,
+      transferBytes: job.transferBytes, ...(job.preview?.sent ? { preview: job.preview.sent } : {}),
+    });
+  }
+
   private finish(job: Job, cancelled: boolean): void {
     if (job.settled) return;
     job.settled = true;
     if (this.job === job) this.job = null;
     for (const slot of this.slots) if (!this.awaited(slot)) this.disarm(slot);
+    if (cancelled) {
+      this.dropCancelled(job);
+      return;
+    }
     const counters = sumCounters([this.retiredCounters, ...this.slots.map((s) => s.counters)]);
     // In slices: a big groom's merge is seconds of work, and the page must keep drawing meanwhile.
     const results = [...job.results.values()];
