@@ -719,10 +719,7 @@ class Pool implements GroomService {
     const bytes = merged ? Object.values(merged).reduce((n, a) => n + (a as Float32Array).buffer.byteLength, 0) : 0;
     if (merged && !this.disposed && bytes <= RECYCLE_LIMIT_BYTES) {
       this.spare = { ...merged };
-      // An idle page does not keep a second groom's worth of arrays (the workers drop theirs after as long).
-      if (this.spareExpiry !== null) clearTimeout(this.spareExpiry);
-      this.spareExpiry = setTimeout(() => { this.spare = {}; this.spareExpiry = null; }, RECYCLE_KEEP_MS);
-      (this.spareExpiry as { unref?: () => void }).unref?.();  // Node (tests): never keeps the process up
+      this.expireSpare();
     }
     const bySlot = new Map<Slot, { entries: RecycleRequest['tubes']; transfer: ArrayBuffer[] }>();
     for (const result of tubes) {
@@ -745,6 +742,13 @@ class Pool implements GroomService {
       bySlot.set(slot, batch);
     }
     for (const [slot, batch] of bySlot) this.send(slot, { type: 'recycle', tubes: batch.entries }, batch.transfer);
+  }
+
+  /** An idle page does not keep a second groom's worth of arrays (the workers drop theirs after as long). */
+  private expireSpare(): void {
+    if (this.spareExpiry !== null) clearTimeout(this.spareExpiry);
+    this.spareExpiry = setTimeout(() => { this.spare = {}; this.spareExpiry = null; }, RECYCLE_KEEP_MS);
+    (this.spareExpiry as { unref?: () => void }).unref?.();  // Node (tests): never keeps the process up
   }
 
   /**
@@ -930,7 +934,14 @@ class Pool implements GroomService {
     const taken: Partial<Record<StrandBufferName, Float32Array | Uint32Array>> = { ...job.spare };
     if (job.early?.positions && !taken.positions) taken.positions = job.early.positions;
     const spare = this.spare as Partial<Record<StrandBufferName, Float32Array | Uint32Array>>;
-    for (const name of STRAND_BUFFER_NAMES) if (taken[name] && !spare[name]) spare[name] = taken[name];
+    let returned = false;
+    for (const name of STRAND_BUFFER_NAMES) {
+      if (taken[name] && !spare[name] && !this.disposed) {
+        spare[name] = taken[name];
+        returned = true;
+      }
+    }
+    if (returned) this.expireSpare();
     const tubes = [...job.results.values()].sort((a, b) => a.tube - b.tube);
     const counters = sumCounters([this.retiredCounters, ...this.slots.map((s) => s.counters)]);
     const stats = mergeTubeResults(tubes.map((t) => ({ tube: t.tube, stats: t.stats })), {
