@@ -131,7 +131,8 @@ describe('GPU strand expansion', () => {
     // Fewer strands first (ribbons on this software rasterizer draw every segment of the groom each frame).
     await page.evaluate(() => window.hairtubes?.setParams({ hairsPerTube: 30, fracture: { enabled: false } } as never));
     await page.evaluate(() => { window.hairtubes?.setDisplay({ mode: 'shaded', percent: 40 }); window.hairtubes?.debug.keepPreviews(true); });
-    for (const patch of [{ frizz: { amplitude: 0.18, frequency: 6 } }, { clump: { count: 11, strength: 0.7 } }, { strays: { percent: 4, amount: 1.2, length: 0.3 } }]) {
+    for (const patch of [{ frizz: { amplitude: 0.18, frequency: 6 } }, { clump: { count: 11, strength: 0.7 } }, { strays: { percent: 4, amount: 1.2, length: 0.3 } },
+      { density: { keys: [[0, 0.4], [0.6, 1], [1, 1]], interp: 'smooth' } }]) {
       const before = await page.evaluate(() => window.hairtubes!.debug.previews().length);
       const stats = await page.evaluate((p) => window.hairtubes?.setParams(p as never), patch);
       const preview = stats?.display.preview;

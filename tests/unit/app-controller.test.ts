@@ -81,7 +81,7 @@ describe('GroomController', () => {
     expect(c.last!.stats.display.preview).toBeNull();
   });
 
-  it('previews new strands of the same layout with every t summed again, but not as ribbons', async () => {
+  it('previews new strands of the same layout with every t summed again, as lines and as ribbons', async () => {
     const service = new FakeService();
     const state = new AppState();
     const c = new GroomController(service, state);
@@ -107,11 +107,12 @@ describe('GroomController', () => {
     state.setDisplay({ mode: 'shaded' });
     state.params.jitter = 0.1;
     await c.requestGroom();
-    expect(service.previews.at(-1)).toBe(false);  // ribbons of new strands would carry the old widths
+    expect(service.previews.at(-1)).toBe(true);  // the ribbons take the new strands' widths from the descriptions
+    expect(asked.at(-1)).toBe('all');
     state.params.frizz = { ...state.params.frizz, amplitude: 0.3 };
     await c.requestGroom();
     expect(service.previews.at(-1)).toBe(true);
-    expect(asked.at(-1)).toBe('strays');  // a restyle: the ribbons' widths are the strands' own
+    expect(asked.at(-1)).toBe('strays');
   });
 
   it('a drag (live changes) shows previews only; its release grooms exactly', async () => {

@@ -210,14 +210,19 @@ describe('the GPU display path: packed descriptions and gathered vertices', () =
       expect(c.maxError, JSON.stringify(patch)).toBeLessThan(1e-5 * c.diagonal);
       expect(c.maxTError, JSON.stringify(patch)).toBeLessThan(1e-5);
       const positions = new Float32Array(vertices.t.length * 3), t = new Float32Array(vertices.t.length);
-      expandVerticesOnCpu(sets, vertices, positions, t);
-      let cpuError = 0, cpuTError = 0;
+      const width = new Float32Array(vertices.t.length);  // for ribbons: the new strands' own widths
+      expandVerticesOnCpu(sets, vertices, positions, t, width);
+      let cpuError = 0, cpuTError = 0, widthError = 0, widest = 0;
       vertices.point.forEach((p, v) => {
         for (let d = 0; d < 3; d++) cpuError = Math.max(cpuError, Math.abs(positions[3 * v + d] - exact.positions[3 * p + d]));
         cpuTError = Math.max(cpuTError, Math.abs(t[v] - exact.t[p]));
+        widthError = Math.max(widthError, Math.abs(width[v] - exact.width[p]));
+        widest = Math.max(widest, exact.width[p]);
       });
       expect(cpuError, JSON.stringify(patch)).toBeLessThan(1e-5 * c.diagonal);
       expect(cpuTError, JSON.stringify(patch)).toBeLessThan(1e-5);
+      expect(widest).toBeGreaterThan(0);
+      expect(widthError, JSON.stringify(patch)).toBeLessThan(1e-4 * widest);
       // The t on screen is not the new strands' (which is why every strand's is summed again).
       const kept = gatherDisplayVertices(onScreen.offsets, order, shown, pack.strandStart, onScreen.t, (s) => isPeriodicStrand(onScreen.flags, s), (s) => (onScreen.flags[s] & STRAND_STRAY) !== 0);
       expect(compare(pack, kept, exact).maxTError, JSON.stringify(patch)).toBeGreaterThan(1e-4);

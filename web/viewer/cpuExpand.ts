@@ -25,12 +25,15 @@ function noise(e: TubeExpansion, lo: number, hi: number, out: Float64Array, at: 
 
 /**
  * The points (xyz) and t of every gathered vertex (gatherDisplayVertices: its refs name the set of `sets`, in the
- * buffers' strand order, and the point), strand by strand, from the descriptions alone.
+ * buffers' strand order, and the point), strand by strand, from the descriptions alone; and their widths into
+ * `widthOut` when given (the description's width table at t, an explicit strand's own widths): new strands'
+ * ribbons cannot take the widths on screen.
  */
 export function expandVerticesOnCpu(
   sets: readonly TubeExpansion[], vertices: DisplayVertices, positions: Float32Array, tOut: Float32Array,
+  widthOut?: Float32Array,
 ): void {
-  runSteps(expandVerticesOnCpuSteps(sets, vertices, positions, tOut));
+  runSteps(expandVerticesOnCpuSteps(sets, vertices, positions, tOut, widthOut));
 }
 
 /** Strands per step of expandVerticesOnCpuSteps (a few ms). */
@@ -39,6 +42,7 @@ const EXPAND_STEP = 1024;
 /** expandVerticesOnCpu as steps (a yield every EXPAND_STEP strands), for expanding between frames. */
 export function* expandVerticesOnCpuSteps(
   sets: readonly TubeExpansion[], vertices: DisplayVertices, positions: Float32Array, tOut: Float32Array,
+  widthOut?: Float32Array,
 ): Generator<void, void, void> {
   let strands = 0;
   const ab = new Float64Array(12);
@@ -60,6 +64,7 @@ export function* expandVerticesOnCpuSteps(
       }
       positions.set(e.explicitPositions.subarray(lo * P * 3, (lo + 1) * P * 3), 3 * v);
       tOut.set(e.explicitT.subarray(lo * P, (lo + 1) * P), v);
+      widthOut?.set(e.explicitWidth.subarray(lo * P, (lo + 1) * P), v);
       v += P;
       if (++strands % EXPAND_STEP === 0) yield;
       continue;
@@ -148,6 +153,17 @@ export function* expandVerticesOnCpuSteps(
         positions[out] = x;
         positions[out + 1] = y;
         positions[out + 2] = z;
+      }
+    }
+    if (widthOut) {
+      // rootWidth·taper(t) tabulated (a closed strand's table holds rootWidth·taper(0) at every node).
+      const W = e.width;
+      for (let i = 0; i < P; i++) {
+        let tx = tOut[v + i] * EXPANSION_TABLE_STEPS;
+        tx = tx > 0 ? tx : 0;
+        tx = tx < EXPANSION_TABLE_STEPS ? tx : EXPANSION_TABLE_STEPS;
+        const j = Math.min(tx | 0, EXPANSION_TABLE_STEPS - 1), u = tx - j;
+        widthOut[v + i] = W[j] + u * (W[j + 1] - W[j]);
       }
     }
     v += P;

@@ -176,8 +176,8 @@ export class HairView {
    * set, in the buffers' strand order): the shown strands (display %) are gathered and expanded — on the GPU into
    * the buffers the lines draw from, or on the CPU (expandOnCpu) — in slices between frames, the hair on screen
    * staying until the new lines are up. `times`: which strands' t the expansion sums again from their points
-   * instead of taking the buffers' (PreviewTimes). Resolves with what was shown, or null, with nothing changed,
-   * when it cannot be: new strands as ribbons (their widths would be the old strands'), another layout than the
+   * instead of taking the buffers' (PreviewTimes; with 'all' the ribbons take their widths from the descriptions
+   * too). Resolves with what was shown, or null, with nothing changed, when it cannot be: another layout than the
    * one on screen (a hairs change), a groom too big for the context's textures, or newer hair or a newer restyle
    * came meanwhile. The next setBuffers replaces it.
    */
@@ -185,7 +185,7 @@ export class HairView {
     const b = this.buffers;
     const hashes = this.hashes;
     const shaded = this.display.mode === 'shaded';
-    if (!b || !hashes || (this.display.mode !== 'fast' && !shaded) || (shaded && times === 'all')) return null;
+    if (!b || !hashes || (this.display.mode !== 'fast' && !shaded)) return null;
     let at = 0;
     for (const e of sets) {
       if (at + e.strands > b.offsets.length - 1) return null;
@@ -219,17 +219,19 @@ export class HairView {
       } else {
         vertices = yield* gatherDisplayVerticesSteps(b.offsets, order, room, strandStart, b.t, (s) => isPeriodicStrand(b.flags, s), sumT);
       }
-      let points: { positions: Float32Array; t: Float32Array } | null = null;
+      let points: { positions: Float32Array; t: Float32Array; width?: Float32Array } | null = null;
       if (onCpu) {
         points = { positions: new Float32Array(vertices.t.length * 3), t: new Float32Array(vertices.t.length) };
-        yield* expandVerticesOnCpuSteps(sets, vertices, points.positions, points.t);
+        // New strands as ribbons: their own widths (the lines draw none).
+        if (shaded && times === 'all') points.width = new Float32Array(vertices.t.length);
+        yield* expandVerticesOnCpuSteps(sets, vertices, points.positions, points.t, points.width);
       }
       return { source: { sets, strandStart, pack } as ExpansionSource, vertices, points };
     })();
     const started = performance.now();
     let busy = 0;
     let sliceStart = started;
-    let done: { source: ExpansionSource; vertices: DisplayVertices; points: { positions: Float32Array; t: Float32Array } | null };
+    let done: { source: ExpansionSource; vertices: DisplayVertices; points: { positions: Float32Array; t: Float32Array; width?: Float32Array } | null };
     for (;;) {
       const step = work.next();
       if (step.done) { done = step.value; break; }
@@ -341,8 +343,8 @@ export class HairView {
 
   /** Put a shaded preview on screen: ribbons over the shown strands, in place of the exact ribbons until setBuffers. */
   private installRibbons(b: StrandBuffers, hashes: Float32Array, order: Uint32Array, vertices: DisplayVertices,
-    points: { positions: Float32Array; t: Float32Array }): ExpandedRibbons {
-    const shown = shownStrandBuffers(b, hashes, order, vertices.strands, points.positions, points.t);
+    points: { positions: Float32Array; t: Float32Array; width?: Float32Array }): ExpandedRibbons {
+    const shown = shownStrandBuffers(b, hashes, order, vertices.strands, points.positions, points.t, points.width);
     const ribbons = createShadedStrands(shown.buffers, shown.hashes);
     ribbons.setViewport(this.viewportHeight);
     ribbons.object.name = 'strands-shaded-preview';

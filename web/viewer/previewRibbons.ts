@@ -6,11 +6,13 @@ import type { StrandBuffers } from '../core/session';
 
 /**
  * The first `strands` ranked strands of `b` (order: rank → strand) as buffers of their own, in rank order, with
- * `positions` and `t` for their points in that order (the expansion's), everything else gathered from `b`; and
- * their strand hashes. A stray whose length changes keeps the width it has in `b` until the exact hair comes.
+ * `positions` and `t` for their points in that order (the expansion's), and `width` when given (new strands: the
+ * expansion's too), everything else gathered from `b`; and their strand hashes. Without `width`, a stray whose
+ * length changes keeps the width it has in `b` until the exact hair comes.
  */
 export function shownStrandBuffers(
   b: StrandBuffers, hashes: Float32Array, order: Uint32Array, strands: number, positions: Float32Array, t: Float32Array,
+  givenWidth?: Float32Array,
 ): { buffers: StrandBuffers; hashes: Float32Array } {
   if (!(strands >= 0 && strands <= order.length)) throw new RangeError(`shown strands: ${strands} of ${order.length}`);
   const offsets = new Uint32Array(strands + 1);
@@ -29,8 +31,9 @@ export function shownStrandBuffers(
   };
   const f32 = (n: number) => new Float32Array(n);
   const u32 = (n: number) => new Uint32Array(n);
-  const width = new Float32Array(points);
-  for (let k = 0; k < strands; k++) {
+  if (givenWidth && givenWidth.length !== points) throw new RangeError(`shown strands: ${points} points, given ${givenWidth.length} widths`);
+  const width = givenWidth ?? new Float32Array(points);
+  for (let k = 0; k < strands && !givenWidth; k++) {
     const from = b.offsets[order[k]];
     width.set(b.width.subarray(from, from + offsets[k + 1] - offsets[k]), offsets[k]);
   }

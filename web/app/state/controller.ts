@@ -195,11 +195,9 @@ export class GroomController {
       groomedWith = params;
       // A restyle of the hair on screen can be shown from descriptions while its exact strands are made.
       const shownWith = this.hairOnScreen ? this.last?.params : undefined;
-      // New strands of the same layout too (a density drag), except as ribbons: their widths are the hair on
-      // screen's, which a restyle keeps and new strands do not.
+      // New strands of the same layout too (a density drag).
       const change = shownWith !== undefined ? previewableChange(CORE_SCHEMA, shownWith, params) : null;
-      const preview = this.previewsOn && this.previewReady.listened && change !== null &&
-        (change === 'restyle' || this.state.display.mode !== 'shaded');
+      const preview = this.previewsOn && this.previewReady.listened && change !== null;
       const times: PreviewTimes = change === 'strands' ? 'all'
         : shownWith !== undefined && shownWith.strays.percent > 0 && shownWith.strays.length !== 0 ? 'strays' : 'kept';
       job = this.service.groom(params, {
