@@ -7,8 +7,8 @@
 // with its result only when they changed since the version the app last received (a restyle sends strands only;
 // the app keeps the layers it has).
 //
-// Latest wins: a new groom() supersedes the running job at once (its promise resolves with cancelled = true and
-// none of its later tube results reach the app); the workers drop it at their next tube boundary.
+// Latest wins: a new groom() supersedes the running job at once (its promise resolves with cancelled = true, not
+// merged, and none of its later tube results reach the app); the workers drop it at their next tube boundary.
 // A worker that crashes is terminated and replaced by a fresh one that reloads the mesh (STYLE.md: manifold's
 // discipline); the job names the tube it was on in `crashes`, and the fresh worker grooms the rest of its share.
 // A crash is any of: an error event, a messageerror, a wasm abort reported as fatal, the worker's thread ending
@@ -982,7 +982,7 @@ class Pool implements GroomService {
       })
       .then((merged) => job.resolve({
         jobId: job.jobId,
-        cancelled,
+        cancelled: false,
         tubes: merged.tubes,
         stats: merged.stats,
         buffers: merged.buffers,
