@@ -7,7 +7,7 @@ import * as v from 'valibot';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { CORE_SCHEMA, coreDefaults } from '../../web/core/coreSchema';
 import { loadCoreNode } from '../../web/core/loadCoreNode';
-import { applyParamsPatch, getPath, type GroomParams, LAYOUT_KEEPING_KEYS, previewableChange, styleOnlyChange, validateParams } from '../../web/core/params';
+import { applyParamsPatch, getPath, type GroomParams, LAYOUT_KEEPING_KEYS, previewableChange, validateParams } from '../../web/core/params';
 import { paramsMarkdownTable } from '../../web/core/paramsDoc';
 import { HairtubesError } from '../../web/core/errors';
 import { CoreSession } from '../../web/core/session';
@@ -144,8 +144,8 @@ describe('previewableChange', () => {
     for (const patch of [{ hairsPerTube: 123 }, { upsample: 2 }, { isolines: 12 }, { fracture: { cells: 7 } }, { density: { keys: [[0, 0.2], [1, 1]] }, hairsPerTube: 99 }]) {
       expect(previewableChange(CORE_SCHEMA, base, changed(patch)), JSON.stringify(patch)).toBeNull();
     }
-    expect(styleOnlyChange(CORE_SCHEMA, base, changed({ frizz: { amplitude: 0.3 } }))).toBe(true);
-    expect(styleOnlyChange(CORE_SCHEMA, base, changed({ jitter: 0.2 }))).toBe(false);
+    expect(previewableChange(CORE_SCHEMA, base, changed({ frizz: { amplitude: 0.3 } }))).toBe('restyle');
+    expect(previewableChange(CORE_SCHEMA, base, changed({ jitter: 0.2 }))).toBe('strands');
   });
 
   it('its layout-keeping keys are the core\'s strand and fracture keys', () => {

@@ -124,7 +124,7 @@ export interface GroomOptions {
   expansion?: boolean;
   /**
    * First describe every tube with the style deferred and hand the descriptions to onPreview, then groom as usual
-   * (docs/method.md §12d); default false. For restyles (styleOnlyChange): the page shows the descriptions on the
+   * (docs/method.md §12d); default false. For restyles and new strands of the same layout (previewableChange): the page shows the descriptions on the
    * GPU while the exact strands are made.
    */
   preview?: boolean;

@@ -152,11 +152,6 @@ export function previewableChange(schema: ParamSchema, from: GroomParams, to: Gr
   return kind;
 }
 
-/** Whether `to` differs from `from` only in style-stage keys (clump, frizz, strays): the same strands, restyled. */
-export function styleOnlyChange(schema: ParamSchema, from: GroomParams, to: GroomParams): boolean {
-  return previewableChange(schema, from, to) === 'restyle';
-}
-
 /** Stages whose change re-runs the parameterization (an eigen solve or ring tracing): regroom on release. */
 export function isSlowStage(stage: ParamStage): boolean {
   return stage === 'operators' || stage === 'field' || stage === 'rings';

@@ -8,6 +8,12 @@ import { REF_SUM_T, runSteps, type DisplayVertices } from './gpuStrands';
 
 let phases: Float32Array | null = null;
 
+/** t as a position on the description's tables (EXPANSION_TABLE_STEPS + 1 nodes), clamped; NaN → 0. */
+function tableX(t: number): number {
+  const x = t * EXPANSION_TABLE_STEPS;
+  return x > 0 ? (x < EXPANSION_TABLE_STEPS ? x : EXPANSION_TABLE_STEPS) : 0;
+}
+
 /** One frizz noise's (a_k, b_k), k < 3, from its draw words, into `out` at `at`. */
 function noise(e: TubeExpansion, lo: number, hi: number, out: Float64Array, at: number): void {
   const table = phases ??= phaseTable();
@@ -128,9 +134,7 @@ export function* expandVerticesOnCpuSteps(
         const out = 3 * (v + i), t = tOut[v + i];
         let x = positions[out], y = positions[out + 1], z = positions[out + 2];
         // The two profile tables at t (interleaved: pull, frizz), linear between nodes.
-        let tx = t * EXPANSION_TABLE_STEPS;
-        tx = tx > 0 ? tx : 0;
-        tx = tx < EXPANSION_TABLE_STEPS ? tx : EXPANSION_TABLE_STEPS;
+        const tx = tableX(t);
         const j = Math.min(tx | 0, EXPANSION_TABLE_STEPS - 1), u = tx - j;
         if (pull) {
           const p0 = profiles[2 * j];
@@ -159,9 +163,7 @@ export function* expandVerticesOnCpuSteps(
       // rootWidth·taper(t) tabulated (a closed strand's table holds rootWidth·taper(0) at every node).
       const W = e.width;
       for (let i = 0; i < P; i++) {
-        let tx = tOut[v + i] * EXPANSION_TABLE_STEPS;
-        tx = tx > 0 ? tx : 0;
-        tx = tx < EXPANSION_TABLE_STEPS ? tx : EXPANSION_TABLE_STEPS;
+        const tx = tableX(tOut[v + i]);
         const j = Math.min(tx | 0, EXPANSION_TABLE_STEPS - 1), u = tx - j;
         widthOut[v + i] = W[j] + u * (W[j + 1] - W[j]);
       }

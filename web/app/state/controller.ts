@@ -204,7 +204,7 @@ export class GroomController {
         onTube: (tube, jobId) => this.onTube(tube, jobId),
         onProgress: (p) => { if (this.running?.jobId === p.jobId) this.progress.dispatch(p); },
         onPreview: (p) => { if (this.running?.jobId === p.jobId) this.previewReady.dispatch({ preview: p, times }); },
-      }, { preview, ...(live && preview ? { previewOnly: true } : {}) });
+      }, { preview, previewOnly: live && preview });
       if (preview) this.previewPending = job.jobId;
     } catch (error) {
       this.fail(error);
