@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <set>
 
 #include "hairtubes/field.h"
 #include "hairtubes/mesh.h"
@@ -332,4 +333,69 @@ TEST(Cards, FingeredCardIsRefusedNamingItsFingers) {
   EXPECT_EQ(st["tubes"][0]["status"], "no-valid-field");
   const std::string msg = st["tubes"][0]["message"];
   EXPECT_NE(msg.find("harmonic card (uv): the card forks into 6 fingers"), std::string::npos) << msg;
+}
+
+TEST(Cards, RingsThatFailTheFirstFieldFallBackToTheNext) {
+  // Game strips laid out sideways in their texture: whenever the first field's rings fail (at a level its
+  // 15-level test does not sample), the tube is still groomed, from the next field, and says so.
+  int failing = 0;
+  for (uint64_t seed = 1; seed <= 300; ++seed) {
+    const PolyMesh m = tubegen::makeSidewaysUvStrip(seed);
+    const Field f = fieldOf(m);
+    ASSERT_TRUE(f.field.ok()) << seed;
+    if (f.field.value.source != "harmonic card (uv)") continue;
+    const Result<RingSet> rings = buildRings(m, orientField(f.field.value, Vec3::Zero(), false), RingParams{});
+    if (rings.ok()) continue;
+    ++failing;
+    EXPECT_EQ(rings.status.code, StatusCode::UnsupportedTopology) << seed;
+    Pipeline p;
+    ASSERT_TRUE(p.loadMesh(tubegen::toObj(m, true), "obj").ok());
+    GroomParams gp;
+    gp.strands.hairsPerTube = 60;
+    ASSERT_TRUE(p.setParams(gp).ok());
+    ASSERT_TRUE(p.run().ok());
+    const json tube = json::parse(p.statsJson())["tubes"][0];
+    ASSERT_EQ(tube["status"], "ok") << seed << " " << tube.dump();
+    EXPECT_EQ(tube["class"], "card") << seed;
+    EXPECT_NE(tube["field"], "harmonic card (uv)") << seed;
+    bool noted = false;
+    for (const auto& w : tube["warnings"])
+      noted = noted || w.get<std::string>().find("as the rings of the tube's first field failed (harmonic card (uv): " +
+                                                 rings.status.message + ")") != std::string::npos;
+    EXPECT_TRUE(noted) << seed << " " << tube["warnings"].dump();
+    EXPECT_EQ(p.buffers().offsets.size(), 61u) << seed;
+    EXPECT_EQ(onSheetFraction(m, p.buffers()), 1.0) << seed;
+  }
+  EXPECT_GE(failing, 5);  // the family does hit the case (11 of these 300 seeds when written)
+}
+
+TEST(Cards, TheFieldFallbackDependsOnTheParamsNotOnTheSession) {
+  // Seed 88: the UV field's rings fail at 32 isolines. A session that groomed other rings first (with whichever
+  // field served them) gives the same hair at 32 as a fresh one, and back: links and native = wasm hold.
+  const PolyMesh m = tubegen::makeSidewaysUvStrip(88);
+  auto groomAt = [&](Pipeline& p, int isolines) {
+    GroomParams gp;
+    gp.strands.hairsPerTube = 60;
+    gp.rings.isolines = isolines;
+    EXPECT_TRUE(p.setParams(gp).ok());
+    EXPECT_TRUE(p.run().ok());
+    return json::parse(p.statsJson());
+  };
+  Pipeline fresh;
+  ASSERT_TRUE(fresh.loadMesh(tubegen::toObj(m, true), "obj").ok());
+  const json at32 = groomAt(fresh, 32);
+  ASSERT_EQ(at32["tubes"][0]["status"], "ok");
+  ASSERT_EQ(at32["tubes"][0]["field"], "fiedler x1");
+  std::set<std::string> fields;
+  for (int other : {6, 8, 12, 16, 20}) {
+    Pipeline freshAtOther, p;
+    ASSERT_TRUE(freshAtOther.loadMesh(tubegen::toObj(m, true), "obj").ok());
+    ASSERT_TRUE(p.loadMesh(tubegen::toObj(m, true), "obj").ok());
+    const json a = groomAt(p, other);
+    fields.insert(a["tubes"][0]["field"].get<std::string>());
+    EXPECT_EQ(a["checksum"], groomAt(freshAtOther, other)["checksum"]) << other;
+    EXPECT_EQ(groomAt(p, 32)["checksum"], at32["checksum"]) << other;
+    EXPECT_EQ(groomAt(p, other)["checksum"], a["checksum"]) << other;
+  }
+  EXPECT_TRUE(fields.count("harmonic card (uv)")) << "no ring count served by the first field: the test shows little";
 }

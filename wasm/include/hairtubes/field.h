@@ -20,6 +20,10 @@ struct FieldParams {
   double lambda = 1.5;
   FieldMode mode = FieldMode::Auto;
   int nev = 5;
+  // Not a parameter: the fields ("harmonic", "fiedler x2", "harmonic card", …, TubeField::source) left out of the
+  // choice because their rings failed at a level the 15-level test does not sample (the pipeline's field
+  // fallback, docs/method.md §5). Empty for every first choice.
+  std::vector<std::string> excluded;
 };
 
 // The chosen field of one tube, normalized to [0,1], before the root is chosen (value 0 is the

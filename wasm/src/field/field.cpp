@@ -419,9 +419,12 @@ Result<TubeField> fieldOf(const Tube& tube, const Topology& topo, const Operator
     return false;
   };
 
+  auto excluded = [&](const std::string& source) {
+    return std::find(params.excluded.begin(), params.excluded.end(), source) != params.excluded.end();
+  };
   TubeClass cls = TubeClass::Unknown;
   bool found = false;
-  if (tryHarmonic) {
+  if (tryHarmonic && !excluded("harmonic")) {
     Result<Eigen::VectorXd> h = harmonicField(ops, topo.boundaryLoops[0], topo.boundaryLoops[1]);
     if (h.ok()) {
       Eigen::VectorXd v = normalized(h.value);
@@ -442,6 +445,7 @@ Result<TubeField> fieldOf(const Tube& tube, const Topology& topo, const Operator
     for (int k = 1; k < std::min(available, 5) && !found; ++k) {
       Eigen::VectorXd v = normalized(pairs.vectors.col(k));
       const std::string source = "fiedler x" + std::to_string(k);
+      if (excluded(source)) continue;
       if (test(v, source, cls)) {
         field.values = std::move(v);
         field.chosen = k;
@@ -455,7 +459,7 @@ Result<TubeField> fieldOf(const Tube& tube, const Topology& topo, const Operator
   // across a card whose x1 failed). The same operator, one sparse solve, no further eigen solve.
   const bool higherModeCard = found && cls == TubeClass::Card && field.chosen >= 2;
   if ((!found || higherModeCard) && loops == 1 && eigenSolved && pairs.vectors.cols() > 1 &&
-      params.mode != FieldMode::Fiedler) {
+      params.mode != FieldMode::Fiedler && !excluded("harmonic card")) {
     std::vector<uint32_t> root, tip;
     if (!cardEdges(topo.boundaryLoops[0], pairs.vectors.col(1), root, tip)) {
       field.tried.push_back("harmonic card: no root and tip edge at the Fiedler vector's extremes");
@@ -484,7 +488,8 @@ Result<TubeField> fieldOf(const Tube& tube, const Topology& topo, const Operator
   // A card with UVs whose field runs across V (a sheet wider than long, x₁ along its width): the harmonic card
   // field from the min-V edge to the max-V edge, V being the hair direction of game cards (docs/method.md §5).
   Eigen::VectorXd V;
-  if (loops == 1 && (!found || cls == TubeClass::Card) && params.mode != FieldMode::Fiedler && vertexV(mesh, V) &&
+  if (loops == 1 && (!found || cls == TubeClass::Card) && params.mode != FieldMode::Fiedler &&
+      !excluded("harmonic card (uv)") && vertexV(mesh, V) &&
       !(found && std::abs(correlation(field.values, V)) >= kAlongV)) {
     std::vector<uint32_t> root, tip;
     if (!cardEdges(topo.boundaryLoops[0], V, root, tip)) {

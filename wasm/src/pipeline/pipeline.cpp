@@ -300,32 +300,7 @@ bool Pipeline::Impl::shapeTube(TubeState& t) {
   // (L, M): only needed when the field must be computed.
   const std::string fk = operatorsKey(t.geometry, keys.operators) + keys.field;
   if (fk != t.fieldKey) {
-    auto cached = fieldCache.find(fk);
-    if (cached != fieldCache.end()) {
-      t.rawField = cached->second.field;
-      cached->second.lastUse = ++useClock;
-    } else {
-      const std::string ok = operatorsKey(t.geometry, keys.operators);
-      if (ok != t.operatorsKey) {
-        const auto t0 = clock::now();
-        t.ops = buildOperators(t.tube.mesh, params.field.lambda);
-        t.operatorsKey = ok;
-        counters.operators++;
-        t.ms.operators = msSince(t0);
-      }
-      const auto t0 = clock::now();
-      t.rawField = computeField(t.tube, t.topo, t.ops, params.field);
-      t.ms.field = msSince(t0);
-      counters.fields++;
-      if (!t.rawField.value.eigenvalues.empty()) counters.eigenSolves++;
-      if (fieldCache.size() >= kFieldCacheCapacity) {
-        auto oldest = std::min_element(fieldCache.begin(), fieldCache.end(), [](const auto& a, const auto& b) {
-          return a.second.lastUse < b.second.lastUse;
-        });
-        fieldCache.erase(oldest);
-      }
-      fieldCache[fk] = FieldCacheEntry{t.rawField, ++useClock};
-    }
+    t.rawField = cachedField(t, fk, params.field);
     t.fieldKey = fk;
     t.ringsKey.clear();
   }
@@ -343,12 +318,17 @@ bool Pipeline::Impl::shapeTube(TubeState& t) {
   if (rk != t.ringsKey) {
     const auto t0 = clock::now();
     t.rings = buildRings(t.tube.mesh, oriented, params.rings);
+    t.fieldFallback = false;
+    t.fallbackNote.clear();
+    if (!t.rings.ok() && t.rings.status.code == StatusCode::UnsupportedTopology &&
+        !looksBranching(t.topo, t.rings.status))
+      ringsFromFallback(t, fk, flip, oriented);
     t.ms.rings = msSince(t0);
     counters.rings++;
     t.ringsKey = rk;
     t.strandsKey.clear();
+    t.oriented = std::move(oriented);  // kept while the rings are: a fallback's is not rawField's
   }
-  t.oriented = std::move(oriented);
   if (!t.rings.ok() && looksBranching(t.topo, t.rings.status)) {
     // The field passed its 15-level test, but a denser level found a second loop: an arm x1 missed.
     return shapeBranching(t);
@@ -507,6 +487,64 @@ Status Pipeline::Impl::releaseAfterOutOfMemory(size_t groomed, size_t total) {
                            " tubes; lower hairs per tube or isolines (or limits.strandMemory)");
 }
 
+Result<TubeField> Pipeline::Impl::cachedField(TubeState& t, const std::string& key, const FieldParams& fieldParams) {
+  auto cached = fieldCache.find(key);
+  if (cached != fieldCache.end()) {
+    cached->second.lastUse = ++useClock;
+    return cached->second.field;
+  }
+  ensureOperators(t);
+  const auto t0 = std::chrono::steady_clock::now();
+  Result<TubeField> field = computeField(t.tube, t.topo, t.ops, fieldParams);
+  t.ms.field += msSince(t0);
+  counters.fields++;
+  if (!field.value.eigenvalues.empty()) counters.eigenSolves++;
+  if (fieldCache.size() >= kFieldCacheCapacity) {
+    auto oldest = std::min_element(fieldCache.begin(), fieldCache.end(), [](const auto& a, const auto& b) {
+      return a.second.lastUse < b.second.lastUse;
+    });
+    fieldCache.erase(oldest);
+  }
+  fieldCache[key] = FieldCacheEntry{field, ++useClock};
+  return field;
+}
+
+// rawField passed its 15-level test, but its rings failed at a level between those (a card's notched tip just
+// below level 1, a UV field across a strip splitting near its root): the next field computeField accepts without
+// the ones whose rings failed, at most three more. Each is cached under the field key and the sources left out: a
+// pure function of the geometry, the field params and the rings params, so a tube's hair never depends on what
+// was groomed before (links, native = wasm). On success `oriented` and t.rings are the fallback's.
+void Pipeline::Impl::ringsFromFallback(TubeState& t, const std::string& fieldKey, bool flip, TubeField& oriented) {
+  constexpr int kFallbacks = 3;
+  FieldParams fieldParams = params.field;
+  std::string key = fieldKey;
+  std::string failures;
+  const Status first = t.rings.status;
+  std::string failedSource = t.rawField.value.source;
+  Status failed = first;
+  for (int k = 0; k < kFallbacks; ++k) {
+    fieldParams.excluded.push_back(failedSource);
+    key += "|not " + failedSource;
+    failures += (failures.empty() ? "" : "; ") + failedSource + ": " + failed.message;
+    Result<TubeField> next = cachedField(t, key, fieldParams);
+    if (!next.ok()) break;
+    TubeField candidate = orientField(next.value, groomCenter, flip);
+    Result<RingSet> rings = buildRings(t.tube.mesh, candidate, params.rings);
+    counters.rings++;
+    if (rings.ok()) {
+      t.rings = std::move(rings);
+      oriented = std::move(candidate);
+      t.fieldFallback = true;
+      t.fallbackNote = "tube " + std::to_string(t.tube.id) + ": field " + oriented.source +
+                       ", as the rings of the tube's first field failed (" + failures + ")";
+      return;
+    }
+    failedSource = candidate.source;
+    failed = rings.status;
+  }
+  t.rings = Result<RingSet>::failure(first);  // the first field's reason: the one the tube is known by
+}
+
 void Pipeline::Impl::ensureOperators(TubeState& t) {
   const std::string ok = operatorsKey(t.geometry, keys.operators);
   if (ok == t.operatorsKey) return;  // a field from the lookaside cache skipped the operators
@@ -575,7 +613,7 @@ void Pipeline::Impl::strandBranching(TubeState& t) {
 }
 
 void Pipeline::Impl::updateGeodesic(TubeState& t) {
-  const std::string key = t.fieldKey + (t.oriented.flipped ? "F" : "-");
+  const std::string key = t.fieldKey + t.oriented.source + (t.oriented.flipped ? "F" : "-");
   if (key == t.geodesicKey) return;
   const auto t0 = std::chrono::steady_clock::now();
   ensureOperators(t);

@@ -56,7 +56,12 @@ struct Pipeline::Impl {
     BranchStrands branch;
 
     Status status;      // outcome of the last run
+    // The oriented field the rings were built from: rawField's, or (fieldFallback) the next field the tube's
+    // tests accept when rawField's rings failed at a level its 15-level test does not sample (ringsFromFallback,
+    // docs/method.md §5); fallbackNote then says which rings failed and why.
     TubeField oriented;
+    bool fieldFallback = false;
+    std::string fallbackNote;
     StageTimes ms;
     bool groomed = false;
 
@@ -194,6 +199,10 @@ struct Pipeline::Impl {
   Status releaseAfterOutOfMemory(size_t groomed, size_t total);  // drops every strand: the groom's error
   void updateGeodesic(TubeState& t);                 // pipeline.cpp
   void ensureOperators(TubeState& t);                // pipeline.cpp
+  // pipeline.cpp: the field of `key` (cached in fieldCache), computed with `fieldParams` when not cached.
+  Result<TubeField> cachedField(TubeState& t, const std::string& key, const FieldParams& fieldParams);
+  // pipeline.cpp: rawField's rings failed; try the fields computeField accepts without the failed ones.
+  void ringsFromFallback(TubeState& t, const std::string& fieldKey, bool flip, TubeField& oriented);
   void rebuildBuffers();                             // pipeline.cpp: strands + style; the debug layers go stale
   void rebuildStaticDebug();                         // debug_layers.cpp: the mesh layers (on load)
   void rebuildDynamicDebug();                        // debug_layers.cpp: the per-groom layers (debugStale)

@@ -162,12 +162,14 @@ std::string Pipeline::statsRecord(bool withChecksum) const {
     j["status"] = t.status.ok() ? "ok" : toString(t.status.code);
     if (!t.status.ok()) j["message"] = t.status.message;
     const bool hasField = t.fieldDecided();
+    // The field the strands came from: a fallback's when the first field's rings failed.
+    const TubeField& field = t.fieldFallback && !t.branching ? t.oriented : t.rawField.value;
     j["class"] = toString(t.reportedClass());
     j["vertices"] = t.tube.mesh.vertexCount();
     j["faces"] = t.tube.mesh.faceCount();
-    j["eigenvalues"] = hasField ? json(t.rawField.value.eigenvalues) : json::array();
-    j["field"] = hasField ? json(t.rawField.value.source) : json(nullptr);
-    j["chosenEigenvector"] = hasField ? t.rawField.value.chosen : 0;
+    j["eigenvalues"] = hasField ? json(field.eigenvalues) : json::array();
+    j["field"] = hasField ? json(field.source) : json(nullptr);
+    j["chosenEigenvector"] = hasField ? field.chosen : 0;
     const bool branched = t.groomed && t.branching;
     const bool flip = m.params.flipAll != (m.params.flipTubes.count(t.tube.id) > 0);
     j["flipped"] = t.groomed && (branched ? flip : t.oriented.flipped);
@@ -187,7 +189,8 @@ std::string Pipeline::statsRecord(bool withChecksum) const {
         for (const std::string& w : rs.warnings) warnings.push_back(w);
       j["segments"] = segmentGraphJson(t.tree.value, t.segmentRings.value, t.branch);
     } else if (t.groomed) {
-      for (const std::string& w : t.rawField.value.warnings) warnings.push_back(w);
+      for (const std::string& w : field.warnings) warnings.push_back(w);
+      if (t.fieldFallback) warnings.push_back(t.fallbackNote);
       for (const std::string& w : t.rings.value.warnings) warnings.push_back(w);
     }
     j["warnings"] = warnings;

@@ -20,6 +20,7 @@ TubeClass topologyClass(const Tube& tube, const Topology& topo) {
 
 TubeClass Pipeline::Impl::TubeState::reportedClass() const {
   if (branching && tree.ok()) return TubeClass::Branching;
+  if (fieldFallback && !branching) return oriented.tubeClass;  // the field the rings came from
   return fieldDecided() ? rawField.value.tubeClass : topologyClass(tube, topo);
 }
 
