@@ -408,7 +408,8 @@ describe('hairtubes CLI on fixtures', () => {
 
   it.each(['tube_quads.obj', 'tube_bent_tapered.obj', 'many_tubes.obj', 'tube_binary.ply', 'torus.obj', 'trefoil.obj',
     'torus_irregular.obj', 'fork_irregular.obj', 'star5.obj', 'tree.obj', 'vessel.obj', 'cards_crossed_irregular.obj',
-    'edge_fan_irregular.obj', 'pinched_tubes_irregular.obj', 'card_forked.obj', 'card_wide_irregular.obj'])(
+    'edge_fan_irregular.obj', 'pinched_tubes_irregular.obj', 'card_forked.obj', 'card_wide_irregular.obj',
+    'cards_sideways_uv.obj'])(
     'native vs wasm: %s grooms to byte-identical positions (checksum)',
     (file) => {
       const native = spawnSync(nativeBench, ['--checksum', fx(file)], { encoding: 'utf8' });
