@@ -91,7 +91,12 @@ function main(): void {
   }
   // A colour source with nothing to show (no texture, no UVs, no vertex colours) falls back to the gradient: say why.
   viewer.hair.onColorNote = (note) => { if (note) messages.show(note, 'warning', { timeoutMs: 10000, scope: MESH_SCOPE }); };
-  viewer.hair.onCapNote = (note) => { if (note) messages.show(note, 'info', { timeoutMs: 10000 }); };
+  // One cap banner at a time: a new share (another groom, another display %) replaces the last one's banner.
+  let dismissCapNote: (() => void) | null = null;
+  viewer.hair.onCapNote = (note) => {
+    dismissCapNote?.();
+    dismissCapNote = note ? messages.show(note, 'info', { timeoutMs: 10000 }) : null;
+  };
 
   const samples: Promise<SampleEntry[]> = fetchManifest().catch((error: unknown) => {
     messages.show(`No samples: ${error instanceof Error ? error.message : String(error)}. Drop a mesh to start.`, 'warning');

@@ -230,6 +230,25 @@ describe('hairtubes in Chromium', () => {
     expect(Array.isArray(flat)).toBe(true);
   });
 
+  it('(h) one software-rendering cap banner at a time: a new share replaces the last, none when under the cap', { timeout: 120000 }, async () => {
+    const capBanners = () => page.evaluate(() => [...document.querySelectorAll('.message')]
+      .map((m) => m.textContent ?? '').filter((t) => t.startsWith('Software rendering: drawing')));
+    const before = await page.evaluate(() => ({ hairs: window.hairtubes!.state.params.hairsPerTube, percent: window.hairtubes!.state.display.percent }));
+    // 40,000 strands whatever the groom on screen: 40 % and more of them are over the 12,000-strand cap.
+    const tubes = (await stats())!.groomedTubes;
+    await page.evaluate((h) => window.hairtubes!.setParams({ hairsPerTube: h }), Math.ceil(40000 / tubes));
+    for (const percent of [40, 60, 80]) {
+      await page.evaluate((p) => window.hairtubes!.setDisplay({ percent: p }), percent);
+      // As soon as this share's banner is up (each lasts 10 s: waiting longer would let a stale one fade).
+      await expect.poll(() => capBanners().then((b) => b.some((t) => t.includes(`instead of ${percent} %`))), { timeout: 8000 }).toBe(true);
+      expect(await capBanners()).toEqual([expect.stringContaining(`instead of ${percent} %`)]);
+    }
+    await page.evaluate(() => window.hairtubes!.setDisplay({ percent: 5 }));
+    await expect.poll(capBanners, { timeout: 8000 }).toEqual([]);
+    await page.evaluate((b) => window.hairtubes!.setDisplay({ percent: b.percent }), before);
+    await page.evaluate((b) => window.hairtubes!.setParams({ hairsPerTube: b.hairs }), before);
+  });
+
   it('(e) no console errors over the whole run', () => {
     expect(consoleErrors).toEqual([]);
   });
