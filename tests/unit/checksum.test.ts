@@ -3,7 +3,7 @@
 import { readFileSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
 import { beforeAll, describe, expect, it } from 'vitest';
-import { fnv1a32, formatChecksum, positionsChecksum } from '../../web/core/checksum';
+import { fnv1a32, fnv1a32Update, formatChecksum, positionsChecksum } from '../../web/core/checksum';
 import { loadCoreNode } from '../../web/core/loadCoreNode';
 import { CoreSession, type HairtubesCore } from '../../web/core/session';
 
@@ -29,6 +29,26 @@ describe('fnv1a32', () => {
     const all = new Float32Array([9, 1, 2, 9]);
     expect(fnv1a32(all.subarray(1, 3))).toBe(fnv1a32(new Float32Array([1, 2])));
     expect(fnv1a32(all.subarray(1, 3))).not.toBe(fnv1a32(all));
+  });
+
+  it('reads words as the bytes they hold: every offset and length, and slices chained, give the byte loop', () => {
+    const byteLoop = (hash: number, b: Uint8Array) => {
+      let h = hash | 0;
+      for (let i = 0; i < b.length; i++) h = Math.imul(h ^ b[i], 0x01000193);
+      return h >>> 0;
+    };
+    const bytes = new Uint8Array(64);
+    for (let i = 0; i < bytes.length; i++) bytes[i] = (i * 151 + 7) & 0xff;  // every byte value class, high bit too
+    for (let start = 0; start < 8; start++) {
+      for (let end = start; end <= bytes.length; end++) {
+        const view = bytes.subarray(start, end);
+        expect(fnv1a32(view)).toBe(byteLoop(0x811c9dc5, view));
+        const mid = start + ((end - start) >> 1);  // a slice boundary off the word grid
+        expect(fnv1a32Update(fnv1a32(bytes.subarray(start, mid)), bytes.subarray(mid, end))).toBe(byteLoop(0x811c9dc5, view));
+      }
+    }
+    const floats = new Float32Array([1, -2.5, 0.1, 3e38, -0]);
+    expect(fnv1a32(floats.subarray(1, 4))).toBe(byteLoop(0x811c9dc5, new Uint8Array(floats.buffer, 4, 12)));
   });
 
   it('formats as fnv1a32: + 8 lowercase hex digits', () => {
