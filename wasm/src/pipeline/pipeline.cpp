@@ -303,6 +303,7 @@ bool Pipeline::Impl::shapeTube(TubeState& t) {
     t.rawField = cachedField(t, fk, params.field);
     t.fieldKey = fk;
     t.ringsKey.clear();
+    t.fieldFallback = false;  // until the rings of this field say otherwise
   }
   if (!t.rawField.ok()) {
     if (looksBranching(t.topo, t.rawField.status)) return shapeBranching(t);
@@ -321,7 +322,7 @@ bool Pipeline::Impl::shapeTube(TubeState& t) {
     t.fieldFallback = false;
     t.fallbackNote.clear();
     if (!t.rings.ok() && t.rings.status.code == StatusCode::UnsupportedTopology &&
-        !looksBranching(t.topo, t.rings.status))
+        t.rawField.value.tubeClass != TubeClass::Ring && !looksBranching(t.topo, t.rings.status))
       ringsFromFallback(t, fk, flip, oriented);
     t.ms.rings = msSince(t0);
     counters.rings++;
@@ -511,7 +512,7 @@ Result<TubeField> Pipeline::Impl::cachedField(TubeState& t, const std::string& k
 
 // rawField passed its 15-level test, but its rings failed at a level between those (a card's notched tip just
 // below level 1, a UV field across a strip splitting near its root): the next field computeField accepts without
-// the ones whose rings failed, at most three more. Each is cached under the field key and the sources left out: a
+// the ones whose rings failed, at most three more (not for a ring tube: its periodic field has no alternatives). Each is cached under the field key and the sources left out: a
 // pure function of the geometry, the field params and the rings params, so a tube's hair never depends on what
 // was groomed before (links, native = wasm). On success `oriented` and t.rings are the fallback's.
 void Pipeline::Impl::ringsFromFallback(TubeState& t, const std::string& fieldKey, bool flip, TubeField& oriented) {
@@ -527,7 +528,8 @@ void Pipeline::Impl::ringsFromFallback(TubeState& t, const std::string& fieldKey
     key += "|not " + failedSource;
     failures += (failures.empty() ? "" : "; ") + failedSource + ": " + failed.message;
     Result<TubeField> next = cachedField(t, key, fieldParams);
-    if (!next.ok()) break;
+    const auto& left = fieldParams.excluded;
+    if (!next.ok() || std::find(left.begin(), left.end(), next.value.source) != left.end()) break;
     TubeField candidate = orientField(next.value, groomCenter, flip);
     Result<RingSet> rings = buildRings(t.tube.mesh, candidate, params.rings);
     counters.rings++;
