@@ -15,6 +15,7 @@ import { installStylePanel } from './app/panel/stylePanel';
 import { createActions } from './app/shell/actions';
 import { createAutomation, installAutomation } from './app/shell/automation';
 import { el } from './app/shell/dom';
+import { download } from './app/shell/download';
 import { installDropZone } from './app/shell/dropZone';
 import { installGroomView } from './app/shell/groomView';
 import { MESH_SCOPE, Messages } from './app/shell/messages';
@@ -39,15 +40,6 @@ function safeStorage(): Storage | null {
   } catch {
     return null;
   }
-}
-
-function download(name: string, parts: BlobPart[], mime: string): void {
-  const url = URL.createObjectURL(new Blob(parts, { type: mime }));
-  const link = el('a');
-  link.href = url;
-  link.download = name;
-  link.click();
-  window.setTimeout(() => URL.revokeObjectURL(url), 10000);
 }
 
 function main(): void {
