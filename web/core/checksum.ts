@@ -26,7 +26,7 @@ export function fnv1a32Update(hash: number, view: ArrayBufferView): number {
   const wordCount = (byteLength - head) >>> 2;
   let h = hash | 0;
   for (let i = 0; i < head; i++) h = Math.imul(h ^ bytes[i], PRIME);
-  // (A view shorter than its head has no words, and its end may be off the grid: no Int32Array then.)
+  // No words: past a short view's head the offset may be unaligned, which an Int32Array refuses even when empty.
   const words = wordCount > 0 ? new Int32Array(buffer, byteOffset + head, wordCount) : new Int32Array(0);
   for (let k = 0; k < wordCount; k++) {
     const w = words[k];
