@@ -148,10 +148,14 @@ describe('worker faults in Chromium', () => {
 
   it('(c) a worker that never answers: the watchdog replaces it, tube named, state and last good hair kept', { timeout: 150000 }, async () => {
     const before = await replacements();
-    await startGroom(B);
+    // An endless loop inside the live worker (the newest listed), then the groom: the worker answers nothing, not
+    // even a cancel, and its thread (and lock) live on. Hung mid-groom instead, by polling for a busy worker first,
+    // this raced the groom: a fast groom's messages can reach the page in one burst, and after (a)'s retry the
+    // poll never once saw the worker busy (the CI of a clean clone, 2026-12-18).
+    void poolWorkers().at(-1)!.evaluate(() => { for (;;) { /* hang */ } }).catch(() => {});
+    await page.waitForTimeout(300);  // the loop has started: the groom's request will wait behind it
     const started = Date.now();
-    // An endless loop inside the worker: it answers nothing, not even a cancel; its thread (and lock) live on.
-    void poolWorkers()[0].evaluate(() => { for (;;) { /* hang */ } }).catch(() => {});
+    await page.evaluate((h) => { void window.hairtubes!.setParams({ hairsPerTube: h }); }, B);
     const s = (await stats())!;
     const detectedMs = Date.now() - started;
     const errors = newErrors(s);
