@@ -3,8 +3,9 @@ import { el } from './dom';
 
 /**
  * How long an export's object URL lives: the browser must have read the blob by then. 10 s was enough for every
- * export up to 250 MB; bigger ones get a second more per 10 MB. (A 1 GB OBJ of 800,000 strands was still cancelled
- * by headless Chromium in three of four tries, once with its URL alive far longer: not this lifetime, cause unknown.)
+ * export up to 250 MB; bigger ones get a second more per 10 MB. (A 1 GB OBJ of 800,000 strands was still
+ * cancelled by headless Chromium in four of five tries, twice with its URL alive far longer: not only the
+ * lifetime, and the rest of the cause is not known.)
  */
 export function downloadUrlLifetimeMs(bytes: number): number {
   return 10000 + Math.max(0, bytes) / 1e4;
