@@ -930,7 +930,7 @@ class Pool implements GroomService {
    * buffers empty, its stats theirs without a checksum; the merge state (lastMerge, the held groups) stays the last
    * finished groom's, and the spare arrays the job took go back for the next merge.
    */
-  private dropCancelled(job: Job): void {
+  private dropCancelled(job: Job, counters: StageCounters): void {
     const taken: Partial<Record<StrandBufferName, Float32Array | Uint32Array>> = { ...job.spare };
     if (job.early?.positions && !taken.positions) taken.positions = job.early.positions;
     const spare = this.spare as Partial<Record<StrandBufferName, Float32Array | Uint32Array>>;
@@ -943,7 +943,6 @@ class Pool implements GroomService {
     }
     if (returned) this.expireSpare();
     const tubes = [...job.results.values()].sort((a, b) => a.tube - b.tube);
-    const counters = sumCounters([this.retiredCounters, ...this.slots.map((s) => s.counters)]);
     const stats = mergeTubeResults(tubes.map((t) => ({ tube: t.tube, stats: t.stats })), {
       counters, loadMs: this.loadMs, runMs: now() - job.started, frame: frameOf(this.loaded?.report), warnings: this.loaded?.report.warnings,
     }).stats;
@@ -958,11 +957,11 @@ class Pool implements GroomService {
     job.settled = true;
     if (this.job === job) this.job = null;
     for (const slot of this.slots) if (!this.awaited(slot)) this.disarm(slot);
+    const counters = sumCounters([this.retiredCounters, ...this.slots.map((s) => s.counters)]);
     if (cancelled) {
-      this.dropCancelled(job);
+      this.dropCancelled(job, counters);
       return;
     }
-    const counters = sumCounters([this.retiredCounters, ...this.slots.map((s) => s.counters)]);
     // In slices: a big groom's merge is seconds of work, and the page must keep drawing meanwhile.
     const results = [...job.results.values()];
     const parts = layoutParts(results);

@@ -35,8 +35,6 @@ export interface DisplaySettings {
   subTubes: boolean;
 }
 
-/** The education mode's steps: Figure 2 (a)–(f), Figure 3, Figure 5 of the paper, then the segmentation of branching
- * tubes (beyond the paper, docs/method.md §3b). */
 /**
  * Where a preview's t comes from (docs/method.md §12d): 'kept', the hair on screen's (a restyle keeps the strands);
  * 'strays', the same but summed again from the description for the strands that were strays changing length on
@@ -44,6 +42,8 @@ export interface DisplaySettings {
  */
 export type PreviewTimes = 'kept' | 'strays' | 'all';
 
+/** The education mode's steps: Figure 2 (a)–(f), Figure 3, Figure 5 of the paper, then the segmentation of branching
+ * tubes (beyond the paper, docs/method.md §3b). */
 export const EDUCATION_STEPS = ['off', 'a', 'b', 'c', 'd', 'e', 'f', 'fig3', 'fig5', 'seg'] as const;
 export type EducationStep = (typeof EDUCATION_STEPS)[number];
 

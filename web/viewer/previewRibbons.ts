@@ -32,10 +32,13 @@ export function shownStrandBuffers(
   const f32 = (n: number) => new Float32Array(n);
   const u32 = (n: number) => new Uint32Array(n);
   if (givenWidth && givenWidth.length !== points) throw new RangeError(`shown strands: ${points} points, given ${givenWidth.length} widths`);
-  const width = givenWidth ?? new Float32Array(points);
-  for (let k = 0; k < strands && !givenWidth; k++) {
-    const from = b.offsets[order[k]];
-    width.set(b.width.subarray(from, from + offsets[k + 1] - offsets[k]), offsets[k]);
+  let width = givenWidth;
+  if (!width) {
+    width = new Float32Array(points);
+    for (let k = 0; k < strands; k++) {
+      const from = b.offsets[order[k]];
+      width.set(b.width.subarray(from, from + offsets[k + 1] - offsets[k]), offsets[k]);
+    }
   }
   const buffers: StrandBuffers = {
     positions, offsets, t, width,
