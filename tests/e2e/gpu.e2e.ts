@@ -74,9 +74,23 @@ describe('GPU strand expansion', () => {
       { on: 'gpu', patch: { density: { keys: [[0, 0.3], [0.7, 1], [1, 1]], interp: 'smooth' } } },
       { on: 'cpu', patch: { jitter: 0.2, fracture: { separation: 0.45 }, frizz: { amplitude: 0.12, frequency: 5 } } },
     ] as const;
+    // The same keys' values in `params` (deep): the patch that undoes `patch`.
+    const undo = (patch: object, params: Record<string, unknown>): Record<string, unknown> => Object.fromEntries(
+      Object.entries(patch).map(([k, v]) => [k, v !== null && typeof v === 'object' && !Array.isArray(v) && !('keys' in v)
+        ? undo(v, params[k] as Record<string, unknown>) : params[k]]));
     for (const { on, patch } of patches) {
       await page.evaluate((where) => window.hairtubes?.debug.expandOn(where), on);
-      const stats = await page.evaluate((p) => window.hairtubes?.setParams(p as never), patch);
+      // The exact hair may come before the preview is up, and then rightly no preview shows (a CPU expansion
+      // on a loaded machine lost that race to the exact hair in the CI of a clean clone): undo and try again,
+      // at most twice more.
+      let stats: Awaited<ReturnType<NonNullable<typeof window.hairtubes>['setParams']>> | undefined;
+      for (let attempt = 0; attempt < 3; attempt++) {
+        const before = await page.evaluate(() => JSON.parse(JSON.stringify(window.hairtubes!.state.params)) as Record<string, unknown>);
+        stats = await page.evaluate((p) => window.hairtubes?.setParams(p as never), patch);
+        if (stats?.display.preview) break;
+        console.log(`no preview of ${JSON.stringify(patch)} (${on}, attempt ${attempt + 1}): the exact hair came first; again`);
+        await page.evaluate((p) => window.hairtubes?.setParams(p as never), undo(patch, before));
+      }
       const preview = stats?.display.preview;
       expect(stats?.display.path).toBe(on);
       expect(preview?.on).toBe(on);
