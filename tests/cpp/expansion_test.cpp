@@ -386,38 +386,18 @@ TEST(Expansion, DeferredStyleDescribesTheSameWordsAndAFullRunAfterItIsExact) {
         << "the per-strand arrays are not written (a fresh pipeline's are empty)";
     ASSERT_EQ(d.positions.size(), f.positions.size());
     ASSERT_EQ(d.t.size(), f.t.size());
-    // The positions, t and width of the explicit strands are the full run's; the others' positions were not even
-    // copied (a fresh pipeline's styled copy holds the zeros it was sized with).
-    size_t strandAt = 0, explicitStrands = 0, skipped = 0;
+    // No run styles points (they are styled when read, Pipeline::pointSpan), so a deferred run costs the labels
+    // only, and what a read of its points gives is exact: the full run's, explicit strands or not.
+    EXPECT_TRUE(sameBits(d.positions, f.positions) && sameBits(d.t, f.t) && sameBits(d.width, f.width))
+        << "read after a deferred run, the points are exact";
+    size_t strandAt = 0, explicitStrands = 0;
     for (size_t id = 0; id < p.tubeCount(); ++id)
       for (const TubeExpansion& e : p.describeExpansion(int(id)))
-        for (int s = 0; s < e.strands; ++s, ++strandAt) {
-          const size_t at = size_t(f.offsets[strandAt]), n = size_t(e.points);
-          const bool isExplicit = e.records[size_t(s)].source == ExpansionRecord::kExplicit;
-          auto zeros = [&](const std::vector<float>& v, size_t from, size_t count) {
-            return std::all_of(v.begin() + ptrdiff_t(from), v.begin() + ptrdiff_t(from + count),
-                               [](float x) { return x == 0.0f; });
-          };
-          if (isExplicit) {
-            ++explicitStrands;
-            EXPECT_EQ(std::memcmp(&d.positions[3 * at], &f.positions[3 * at], 3 * n * sizeof(float)), 0) << strandAt;
-            EXPECT_EQ(std::memcmp(&d.t[at], &f.t[at], n * sizeof(float)), 0) << "strand " << strandAt;
-            EXPECT_EQ(std::memcmp(&d.width[at], &f.width[at], n * sizeof(float)), 0) << "strand " << strandAt;
-          } else {
-            // Its positions were never styled (zeros; with the style off they are the strands' own, read in place:
-            // nothing is written); its t and width were not written either (zeros), or are the strands' own, read
-            // in place (no strays change length).
-            const bool ownPositions = std::memcmp(&d.positions[3 * at], &f.positions[3 * at], 3 * n * sizeof(float)) == 0;
-            const bool ownTimes = std::memcmp(&d.t[at], &f.t[at], n * sizeof(float)) == 0 &&
-                                  std::memcmp(&d.width[at], &f.width[at], n * sizeof(float)) == 0;
-            const bool positionsSkipped = c.params.style.active() ? zeros(d.positions, 3 * at, 3 * n) : ownPositions;
-            skipped += positionsSkipped && ((zeros(d.t, at, n) && zeros(d.width, at, n)) || ownTimes) ? 1 : 0;
-          }
-        }
+        for (int s = 0; s < e.strands; ++s, ++strandAt)
+          explicitStrands += e.records[size_t(s)].source == ExpansionRecord::kExplicit ? 1 : 0;
     EXPECT_EQ(strandAt, f.offsets.size() - 1);
     EXPECT_GT(explicitStrands, 0u) << "the card at least";
     EXPECT_LT(explicitStrands, strandAt / 2);
-    EXPECT_EQ(skipped, strandAt - explicitStrands) << "no position, t or width of an expanded strand is written";
 
     // A full run after it rewrites every array (and moves every version), and equals a fresh groom.
     const uint32_t timesVersion = p.bufferVersion("t"), positionsVersion = p.bufferVersion("positions"),

@@ -287,29 +287,52 @@ TEST(PipelineStyle, ParamsRoundTripAndRangeErrorsNameTheKey) {
   }
 }
 
-// The points are written once (by the strands stage, or the style stage with the style on) and handed out as spans
-// into the core's own arrays: concatenated they are buffers()' positions, t and width, the stats' checksum hashes
-// them in place, and the box spans them. Through style on, off, lengths that change t, fewer hairs and a reload,
-// every state equals a fresh groom of its params, whether or not buffers() was read in between.
+// The points are written once, by the strands stage, and handed out as spans: the sets' own arrays with the style
+// off, each set styled when read into one scratch with the style on (the core never holds a styled copy).
+// Concatenated they are buffers()' positions, t and width, the stats' checksum hashes them as they are read, and
+// the box spans them. Through style on, off, lengths that change t, fewer hairs and a reload, every state equals a
+// fresh groom of its params, whether or not buffers() was read in between.
+namespace {
+struct SpanCopy {
+  std::vector<float> positions, t, width;
+};
+// Every set's points, read in `order` (each set's three arrays right after its read), put back in buffer order.
+SpanCopy readSpans(const Pipeline& p, const std::vector<size_t>& order) {
+  std::vector<SpanCopy> sets(p.pointSpanCount());
+  for (size_t i : order) {
+    const PointSpan s = p.pointSpan(i);
+    EXPECT_EQ(s.points, p.pointSpanPoints(i));
+    sets[i] = {std::vector<float>(s.positions, s.positions + s.points * 3), std::vector<float>(s.t, s.t + s.points),
+               std::vector<float>(s.width, s.width + s.points)};
+  }
+  SpanCopy all;
+  for (const SpanCopy& c : sets) {
+    all.positions.insert(all.positions.end(), c.positions.begin(), c.positions.end());
+    all.t.insert(all.t.end(), c.t.begin(), c.t.end());
+    all.width.insert(all.width.end(), c.width.begin(), c.width.end());
+  }
+  return all;
+}
+std::vector<size_t> inOrder(const Pipeline& p) {
+  std::vector<size_t> order(p.pointSpanCount());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  return order;
+}
+}  // namespace
+
 TEST(PipelineStyle, PointSpansAreTheBuffersPointsWithoutACopy) {
   const std::string obj = twoTubes();
   auto expectSpansAreTheBuffers = [](const Pipeline& p, const char* what) {
     SCOPED_TRACE(what);
-    const std::vector<PointSpan>& spans = p.pointSpans();
-    std::vector<float> positions, t, width;
-    for (const PointSpan& s : spans) {
-      positions.insert(positions.end(), s.positions, s.positions + s.points * 3);
-      t.insert(t.end(), s.t, s.t + s.points);
-      width.insert(width.end(), s.width, s.width + s.points);
-    }
+    const SpanCopy spans = readSpans(p, inOrder(p));
     const std::string checksum = stats(p)["checksum"];  // hashed from the spans, before buffers() concatenates
-    const std::array<float, 6> box = spanPositionsBox(spans);
+    const std::array<float, 6> box = p.positionsBox();
     const StrandBuffers& b = p.buffers();
-    EXPECT_EQ(spans.size(), 2u) << "one set per tube";
-    EXPECT_EQ(positions, b.positions);
-    EXPECT_EQ(t, b.t);
-    EXPECT_EQ(width, b.width);
-    EXPECT_EQ(positions.size(), size_t(b.offsets.back()) * 3);
+    EXPECT_EQ(p.pointSpanCount(), 2u) << "one set per tube";
+    EXPECT_EQ(spans.positions, b.positions);
+    EXPECT_EQ(spans.t, b.t);
+    EXPECT_EQ(spans.width, b.width);
+    EXPECT_EQ(spans.positions.size(), size_t(b.offsets.back()) * 3);
     char want[32];
     std::snprintf(want, sizeof want, "fnv1a32:%08x", fnv1a32(b.positions.data(), b.positions.size() * sizeof(float)));
     EXPECT_EQ(checksum, want);
@@ -325,18 +348,25 @@ TEST(PipelineStyle, PointSpansAreTheBuffersPointsWithoutACopy) {
   ASSERT_TRUE(p.loadMesh(obj, "obj").ok() && p.setParams(smallParams()).ok() && p.run().ok());
   expectSpansAreTheBuffers(p, "style off");
   // Style off: the spans are the strands' own arrays, so the points exist once (no styled copy).
-  const PointSpan off = p.pointSpans()[0];
+  const PointSpan off0 = p.pointSpan(0), off1 = p.pointSpan(1);
+  EXPECT_EQ(p.pointSpan(0).positions, off0.positions) << "the set's own array, the same at every read";
 
   GroomParams stylish = styled();
   ASSERT_TRUE(p.setParams(stylish).ok() && p.run().ok());
-  EXPECT_NE(p.pointSpans()[0].positions, off.positions) << "styled points are a copy of their own";
-  EXPECT_NE(p.pointSpans()[0].t, off.t) << "strays that change length: t of their own too";
+  const PointSpan on0 = p.pointSpan(0);
+  EXPECT_NE(on0.positions, off0.positions) << "styled points are not the set's own";
+  EXPECT_NE(on0.t, off0.t) << "strays that change length: t styled too";
+  const PointSpan on1 = p.pointSpan(1);
+  if (on1.points <= on0.points)  // the scratch grows only for a larger set
+    EXPECT_EQ(on1.positions, on0.positions) << "one scratch for every styled set: no styled copy of the groom";
+  EXPECT_NE(on1.positions, off1.positions);
   EXPECT_TRUE(sameGroom(p, *fresh(stylish)));
   expectSpansAreTheBuffers(p, "style on, strays change length");
 
   stylish.style.strays.length = 0;  // t and width are the strands' again, read in place
   ASSERT_TRUE(p.setParams(stylish).ok() && p.run().ok());
-  EXPECT_EQ(p.pointSpans()[0].t, off.t);
+  EXPECT_EQ(p.pointSpan(0).t, off0.t);
+  EXPECT_EQ(p.pointSpan(1).width, off1.width);
   expectSpansAreTheBuffers(p, "style on, no length change");
   EXPECT_TRUE(sameGroom(p, *fresh(stylish)));
 
@@ -350,8 +380,48 @@ TEST(PipelineStyle, PointSpansAreTheBuffersPointsWithoutACopy) {
 
   // A load drops the spans (they pointed into the old tubes' strands) until the next run.
   ASSERT_TRUE(p.loadMesh(obj, "obj").ok());
-  EXPECT_TRUE(p.pointSpans().empty());
+  EXPECT_EQ(p.pointSpanCount(), 0u);
+  EXPECT_EQ(p.pointSpan(0).points, 0u) << "past the end: empty";
   EXPECT_TRUE(p.buffers().positions.empty());
   ASSERT_TRUE(p.run().ok());
   expectSpansAreTheBuffers(p, "after a reload");
+}
+
+// Styled when read, a set's points are a function of the last run alone: read in any order, again, interleaved
+// with the descriptions (which style only their explicit strands), or after a setParams that has not run yet, they
+// are the points a fresh groom of the run's params holds.
+TEST(PipelineStyle, StyledSpansDependOnTheRunNotOnHowTheyAreRead) {
+  const std::string obj = twoTubes();
+  GroomParams stylish = styled();  // clump, frizz and strays that change length
+  Pipeline reference;
+  ASSERT_TRUE(reference.loadMesh(obj, "obj").ok() && reference.setParams(stylish).ok() && reference.run().ok());
+  const StrandBuffers& want = reference.buffers();
+
+  Pipeline p;
+  ASSERT_TRUE(p.loadMesh(obj, "obj").ok() && p.setParams(stylish).ok() && p.run().ok());
+  ASSERT_EQ(p.pointSpanCount(), 2u);
+  const std::vector<std::vector<size_t>> orders = {{1, 0}, {0, 0, 1, 1}, {1, 1, 0}, {0, 1}};
+  for (const std::vector<size_t>& order : orders) {
+    const SpanCopy got = readSpans(p, order);
+    EXPECT_EQ(got.positions, want.positions) << "order of " << order.size();
+    EXPECT_EQ(got.t, want.t);
+    EXPECT_EQ(got.width, want.width);
+  }
+  // A description styles its explicit strands only; a full read of the same set after it is whole again.
+  for (int tube = 0; tube < 2; ++tube) {
+    std::vector<uint32_t> words, wantWords;
+    p.expansionWords(tube, words);
+    reference.expansionWords(tube, wantWords);
+    EXPECT_EQ(words, wantWords) << "tube " << tube;
+    const SpanCopy got = readSpans(p, {size_t(tube), size_t(1 - tube)});
+    EXPECT_EQ(got.positions, want.positions) << "after describing tube " << tube;
+  }
+  // The run's style, not the params set since: nothing read changes until the next run.
+  GroomParams other = stylish;
+  other.style.frizz.amplitude *= 2;
+  ASSERT_TRUE(p.setParams(other).ok());
+  EXPECT_EQ(readSpans(p, {1, 0}).positions, want.positions);
+  EXPECT_EQ(stats(p)["checksum"], stats(reference)["checksum"]);
+  ASSERT_TRUE(p.run().ok());
+  EXPECT_NE(readSpans(p, inOrder(p)).positions, want.positions);
 }

@@ -635,3 +635,39 @@ TEST(Pipeline, PositionsBoxIsEachAxisLeastAndGreatestNaNLeftOut) {
   EXPECT_EQ(nan[1], 1);
   EXPECT_EQ(nan[5], 2);
 }
+
+// The box is taken four points at a time on lanes (records.cpp): bit for bit the box of the points in order, the
+// sign of a zero bound included (the first zero of its axis), for every point count around the lanes' block, with
+// NaNs, infinities and zeros of both signs mixed in.
+TEST(Pipeline, PositionsBoxOnLanesIsTheBoxOfThePointsInOrder) {
+  auto inOrder = [](const std::vector<float>& xyz) {
+    float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    for (size_t i = 0; i + 3 <= xyz.size(); i += 3)
+      for (int c = 0; c < 3; ++c) {
+        const float v = xyz[i + size_t(c)];
+        lo[c] = v < lo[c] ? v : lo[c];
+        hi[c] = v > hi[c] ? v : hi[c];
+      }
+    return std::array<float, 6>{lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]};
+  };
+  hairtubes::Rng rng(11);
+  const float specials[] = {0.0f, -0.0f, std::nanf(""), INFINITY, -INFINITY, 1e-40f, -1e-40f};
+  int zeroBounds = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    const size_t points = size_t(trial % 40) + (trial % 7 == 0 ? 1000 : 0);
+    std::vector<float> xyz(points * 3 + size_t(trial % 3));
+    // Some trials keep every coordinate of an axis ≥ 0 or ≤ 0 with zeros of both signs: zero bounds.
+    const int signedAxis = trial % 4;  // 3: none
+    for (size_t i = 0; i < xyz.size(); ++i) {
+      const double u = rng.uniform();
+      float v = u < 0.15 ? specials[size_t(rng.uniform() * 7) % 7] : float(rng.uniform(-3, 3));
+      if (int(i % 3) == signedAxis) v = (trial & 4) ? std::fabs(v) : -std::fabs(v);
+      if (int(i % 3) == signedAxis && u < 0.3) v = rng.uniform() < 0.5 ? 0.0f : -0.0f;
+      xyz[i] = v;
+    }
+    const std::array<float, 6> want = inOrder(xyz), got = hairtubes::positionsBox(xyz);
+    EXPECT_EQ(std::memcmp(want.data(), got.data(), sizeof want), 0) << "trial " << trial << ", " << points << " points";
+    for (float b : want) zeroBounds += b == 0 ? 1 : 0;
+  }
+  EXPECT_GT(zeroBounds, 50) << "zero bounds were exercised";
+}

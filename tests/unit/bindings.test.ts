@@ -72,6 +72,7 @@ function sampleArgs(method: string): unknown[] {
     case 'bufferVersion': return ['positions'];
     case 'expansion': return [0];
     case 'pointSpan': return ['positions', 0];
+    case 'pointSpanPoints': return [0];
     case 'setStyleDeferred': return [false]; // off: the calls after it read the full buffers
     case 'debugAbortOnTube': return [-1]; // off: arming it would abort this module (pool.test.ts does, on its own)
     default: return [];
@@ -139,7 +140,7 @@ describe('Pipeline binding matches hairtubes.d.ts', () => {
   it('every method returns the declared type (calls in a valid order)', () => {
     // loadMesh first so the later calls have a mesh; run before the records and buffers.
     const order = ['loadMesh', 'loadIndexed', 'loadMesh', 'setParams', 'params', 'schema', 'setActiveTubes', 'setStyleDeferred', 'run', 'tubeCount',
-      'report', 'stats', 'statsWithoutChecksum', 'field', 'counters', 'matrixMarket', 'fileVertexMap', 'buffer', 'bufferVersion', 'positionsBox', 'pointSpanCount', 'pointSpan', 'expansion', 'debugAbortOnTube'];
+      'report', 'stats', 'statsWithoutChecksum', 'field', 'counters', 'matrixMarket', 'fileVertexMap', 'buffer', 'bufferVersion', 'positionsBox', 'pointSpanCount', 'pointSpanPoints', 'pointSpan', 'expansion', 'debugAbortOnTube'];
     const declaredNames = new Set(methods.map((m) => m.name));
     for (const name of declaredNames) if (name !== 'delete') expect(order, `add ${name} to this test`).toContain(name);
     for (const name of order) {
@@ -155,6 +156,10 @@ describe('Pipeline binding matches hairtubes.d.ts', () => {
       }
       if (name === 'expansion') expect((value as Uint32Array)[0], 'one strand set: the groomed tube').toBe(1);
       if (name === 'pointSpanCount') expect(value, 'one strand set: the groomed tube').toBe(1);
+      if (name === 'pointSpanPoints') {
+        expect(value, 'the set\'s points').toBe(pipeline.buffer('offsets').at(-1));
+        expect(pipeline.pointSpanPoints(1), 'past the spans').toBe(0);
+      }
       if (name === 'pointSpan') {
         // The one set's points are the buffer's; past the spans, or another name, null.
         const span = (value as Float32Array).slice();

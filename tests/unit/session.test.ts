@@ -138,6 +138,32 @@ describe('CoreSession', () => {
     expect(first.buffers.offsets.length).toBe(401);
   });
 
+  it('styled points are copied set by set as the core styles them when read: they equal the core\'s concatenation', () => {
+    // Many strand sets (a branching tube's tip paths, several tubes), clumps, frizz and strays that change length
+    // (so t and width are styled too); the raw binding's buffer(name) concatenates in the core, apart from the copy.
+    const bytes = fixture('fork_irregular.obj');
+    const style = { hairsPerTube: 300, clump: { count: 6, strength: 0.6 }, frizz: { amplitude: 0.2 }, strays: { percent: 10, length: 0.4 } };
+    const s = open();
+    s.loadMesh(bytes, 'obj');
+    s.setParams(style);
+    const { buffers, stats } = s.run();
+    const raw = new core.Pipeline();
+    try {
+      expect(JSON.parse(raw.loadMesh(bytes, 'obj')).ok).toBe(true);
+      expect(JSON.parse(raw.setParams(JSON.stringify(style))).ok).toBe(true);
+      expect(JSON.parse(raw.run()).ok).toBe(true);
+      expect(raw.pointSpanCount(), 'more than one set').toBeGreaterThan(1);
+      expect(stats.tubes.reduce((n, t) => n + t.strays, 0), 'strays styled').toBeGreaterThan(0);
+      for (const name of ['positions', 't', 'width'] as const) {
+        expect(buffers[name].length, name).toBeGreaterThan(0);
+        expect(buffers[name], name).toEqual(raw.buffer(name).slice());
+      }
+      expect(stats.checksum).toBe(JSON.parse(raw.stats()).checksum);
+    } finally {
+      raw.delete();
+    }
+  });
+
   it('run({ leaveOut }) asks after the core ran and leaves those arrays empty; a later reuse copies them again', () => {
     const s = open();
     s.loadMesh(fixture('tube_quads.obj'), 'obj');

@@ -248,6 +248,17 @@ const Restyle kStyleRestyles[] = {
     {"fracture", R"({"fracture":{"enabled":true,"cells":5}})", R"({"fracture":{"enabled":false}})"},
 };
 
+// What the binding hands JS after a run: every strand set's points (no concatenation), styled as they are read
+// when the style is on (Pipeline::pointSpan), so the figures hold the style's cost as they did when run() styled.
+void readPoints(const hairtubes::Pipeline& pipeline) {
+  volatile float sink = 0;
+  for (size_t i = 0; i < pipeline.pointSpanCount(); ++i) {
+    const hairtubes::PointSpan s = pipeline.pointSpan(i);
+    if (s.points > 0) sink = s.positions[s.points * 3 - 1];
+  }
+  (void)sink;
+}
+
 json benchRestyle(hairtubes::Pipeline& pipeline, const Restyle& r, int repeat) {
   const hairtubes::StageCounters before = pipeline.counters();
   std::vector<double> runs;
@@ -257,8 +268,7 @@ json benchRestyle(hairtubes::Pipeline& pipeline, const Restyle& r, int repeat) {
     const auto start = Clock::now();
     checkOrDie(pipeline.setParams(paramsOrDie(r.changed, pipeline.params())), "setParams");
     checkOrDie(pipeline.run(), "run");
-    volatile size_t touched = pipeline.pointSpans().size();  // what the binding hands JS (no concatenation)
-    (void)touched;
+    readPoints(pipeline);
     runs.push_back(msSince(start));
     stats.push_back(json::parse(pipeline.statsJsonWithoutChecksum()));
     if (k == 0) delta = counterDelta(before, pipeline.counters());
@@ -369,8 +379,7 @@ json runBench(const Options& o) {
     checkOrDie(pipeline->setParams(base), "setParams");
     activate(*pipeline);
     checkOrDie(pipeline->run(), "run");
-    volatile size_t touched = pipeline->pointSpans().size();  // what the binding hands JS (no concatenation)
-    (void)touched;
+    readPoints(*pipeline);
     coldRuns.push_back(msSince(start));
     const auto hashStart = Clock::now();
     const std::string stats = pipeline->statsJson();  // with the checksum: FNV-1a of the positions, timed apart
@@ -429,7 +438,7 @@ json runBench(const Options& o) {
   out["firstTube"] = benchFirstTube(obj, base, o.repeat);
   out["peakRssMB"] = peakRssMB();  // before the memory pass, whose array is not the pipeline's
   size_t positionFloats = 0;
-  for (const hairtubes::PointSpan& span : warm->pointSpans()) positionFloats += span.points * 3;
+  for (size_t i = 0; i < warm->pointSpanCount(); ++i) positionFloats += warm->pointSpanPoints(i) * 3;
   warm.reset();
   out["memoryPass"] = memoryPass(positionFloats, 3);
   const double passMs = out["memoryPass"]["ms"].get<double>();

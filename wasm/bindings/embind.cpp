@@ -159,7 +159,7 @@ class PipelineBinding {
   // The box of the last run's positions (positionsBox): six numbers, made here in a few ms where a JS pass over a
   // worker's copy took ~20 ns a point.
   val positionsBox() const {
-    const std::array<float, 6> box = hairtubes::spanPositionsBox(pipeline_.pointSpans());
+    const std::array<float, 6> box = pipeline_.positionsBox();
     val out = val::array();
     for (float v : box) out.call<void>("push", double(v));
     return out;
@@ -178,18 +178,21 @@ class PipelineBinding {
     return view(expansionWords_);
   }
 
-  // The last run's strand sets in buffer order (Pipeline::pointSpans): their count, and one set's positions, t or
-  // width as a view into the heap (valid until the next call: copy it). JS concatenates them into its one copy, so
-  // the core never holds the concatenation (buffer('positions') makes it: a second copy of the points).
-  uint32_t pointSpanCount() const { return uint32_t(pipeline_.pointSpans().size()); }
+  // The last run's strand sets in buffer order (Pipeline::pointSpan): their count, one set's point count, and one
+  // set's positions, t or width as a view into the heap. With the style on the set is styled when read, into one
+  // scratch: the view is valid until the next call (copy it), and reading the set's other arrays right after styles
+  // nothing again. JS concatenates them into its one copy, so the core never holds the concatenation
+  // (buffer('positions') makes it: a second copy of the points) nor a styled copy of the groom.
+  uint32_t pointSpanCount() const { return uint32_t(pipeline_.pointSpanCount()); }
+  uint32_t pointSpanPoints(uint32_t index) const { return uint32_t(pipeline_.pointSpanPoints(index)); }
   val pointSpan(const std::string& name, uint32_t index) const {
-    const std::vector<hairtubes::PointSpan>& spans = pipeline_.pointSpans();
-    if (index >= spans.size()) return val::null();
-    const hairtubes::PointSpan& s = spans[index];
+    if (index >= pipeline_.pointSpanCount()) return val::null();
+    if (name != "positions" && name != "t" && name != "width") return val::null();
+    const hairtubes::PointSpan s = pipeline_.pointSpan(index);
+    if (s.points != pipeline_.pointSpanPoints(index)) return val::null();  // its styling found no memory
     if (name == "positions") return val(emscripten::typed_memory_view(s.points * 3, s.positions));
     if (name == "t") return val(emscripten::typed_memory_view(s.points, s.t));
-    if (name == "width") return val(emscripten::typed_memory_view(s.points, s.width));
-    return val::null();
+    return val(emscripten::typed_memory_view(s.points, s.width));
   }
 
   val buffer(const std::string& name) const {
@@ -271,6 +274,7 @@ EMSCRIPTEN_BINDINGS(hairtubes) {
       .function("bufferVersion", &PipelineBinding::bufferVersion)
       .function("positionsBox", &PipelineBinding::positionsBox)
       .function("pointSpanCount", &PipelineBinding::pointSpanCount)
+      .function("pointSpanPoints", &PipelineBinding::pointSpanPoints)
       .function("pointSpan", &PipelineBinding::pointSpan)
       .function("expansion", &PipelineBinding::expansion)
       .function("statsWithoutChecksum", &PipelineBinding::statsWithoutChecksum)

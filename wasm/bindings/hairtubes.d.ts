@@ -86,10 +86,14 @@ export interface Pipeline {
   positionsBox(): number[];
   /** The last run's strand sets, in buffer order: one span of positions, t and width each (pointSpan). */
   pointSpanCount(): number;
+  /** Span `index`'s point count, without reading its points (0 past pointSpanCount()). */
+  pointSpanPoints(index: number): number;
   /**
    * Span `index`'s positions (points × 3), t or width (points): a VIEW into the heap, valid until the next call
    * into the module (copy it). Concatenated in index order they are buffer(name), which the core would have to
-   * copy them all to make; null for another name or an index past pointSpanCount().
+   * copy them all to make; null for another name or an index past pointSpanCount(). With the style on, the set is
+   * styled when read, into one scratch: read each set's arrays one after another (its second and third arrays
+   * cost nothing then), not every set's positions and then every set's t.
    */
   pointSpan(name: 'positions' | 't' | 'width', index: number): Float32Array | null;
   /**

@@ -431,11 +431,13 @@ export class CoreSession {
       this.styleDeferred = deferStyle;
     }
     checkStatus(pipeline.run(), 'run');
-    const stats = parseReply<GroomStats>(
-      options.checksum === false ? pipeline.statsWithoutChecksum() : pipeline.stats(), 'stats');
     const leaveOut = new Set(options.leaveOut?.() ?? []);
     if (deferStyle) for (const name of DEFERRED_STALE) leaveOut.add(name);  // partly stale: neither copied nor held
     const buffers = this.copyStrandBuffers(pipeline, options.reuse, options.recycle, leaveOut);
+    // After the copy: with the style on the core styles the points as they are read, and the stats' style times
+    // include that.
+    const stats = parseReply<GroomStats>(
+      options.checksum === false ? pipeline.statsWithoutChecksum() : pipeline.stats(), 'stats');
     if (options.debug === false) return { stats, buffers, debug: emptyDebugLayers() };
     const names = options.debug === undefined || options.debug === true ? DEBUG_LAYER_NAMES : options.debug;
     return { stats, buffers, ...copyDebugLayers(pipeline, names, options.debugWindow === true ? this.ownedScan(pipeline) : null) };
@@ -501,9 +503,11 @@ export class CoreSession {
         versions.set(name, { version, length: 0 });
       }
     }
+    const pointNames = copyNames.map(([name]) => name).filter((name): name is PointName => POINT_NAMES.has(name));
+    const points = copySpans(pipeline, pointNames, recycle, kept);
     for (const [name, kind] of copyNames) {
       const array = POINT_NAMES.has(name)
-        ? copySpans(pipeline, name as PointName, recycle?.[name as keyof StrandBuffers] as Float32Array | undefined, kept)
+        ? points.get(name as PointName)!
         : copyOut(kind === 'f32' ? pipeline.buffer(name as Float32BufferName) : pipeline.buffer(name as Uint32BufferName),
           recycle?.[name as keyof StrandBuffers], kept);
       out[name] = array;
@@ -619,26 +623,35 @@ type PointName = 'positions' | 't' | 'width';
 const POINT_NAMES: ReadonlySet<string> = new Set<PointName>(['positions', 't', 'width']);
 
 /**
- * The concatenation of the spans' `name` arrays, copied straight out of the heap into one array (into `into` where
- * it can, destination): each span's view is copied before the next call into the module, which may move the heap.
+ * The concatenation of the spans' arrays of each of `names`, copied straight out of the heap into one array per name
+ * (into `recycle`'s where it can, destination). Set by set, its arrays one after another: with the style on the core
+ * styles a set when it is read (pointSpan), so its second and third arrays come free. Each view is copied before the
+ * next call into the module, which may move the heap.
  */
-function copySpans(pipeline: Pipeline, name: PointName, into: Float32Array | undefined, kept: Set<ArrayBufferLike>): Float32Array {
+function copySpans(pipeline: Pipeline, names: readonly PointName[], recycle: Partial<StrandBuffers> | undefined, kept: Set<ArrayBufferLike>): Map<PointName, Float32Array> {
+  const out = new Map<PointName, Float32Array>();
+  if (names.length === 0) return out;
   const count = pipeline.pointSpanCount();
-  const lengths: number[] = [];
+  const points: number[] = [];
   let total = 0;
   for (let i = 0; i < count; i++) {
-    const n = pipeline.pointSpan(name, i)?.length ?? 0;
-    lengths.push(n);
-    total += n;
+    points.push(pipeline.pointSpanPoints(i));
+    total += points[i];
   }
-  const out = destination(new Float32Array(0), total, into, kept) as Float32Array;
+  const width = (name: PointName) => (name === 'positions' ? 3 : 1);
+  for (const name of names) {
+    out.set(name, destination(new Float32Array(0), total * width(name), recycle?.[name] as Float32Array | undefined, kept) as Float32Array);
+  }
   let at = 0;
   for (let i = 0; i < count; i++) {
-    if (lengths[i] === 0) continue;
-    const view = pipeline.pointSpan(name, i);
-    if (!view || view.length !== lengths[i]) throw new HairtubesError('internal', `pointSpan(${name}, ${i}) changed length while copied`);
-    out.set(view, at);
-    at += view.length;
+    if (points[i] === 0) continue;
+    for (const name of names) {
+      const view = pipeline.pointSpan(name, i);
+      if (!view) throw new HairtubesError('resource-limit', `strand set ${i}: out of memory styling its points; lower hairs per tube`);
+      if (view.length !== points[i] * width(name)) throw new HairtubesError('internal', `pointSpan(${name}, ${i}) changed length while copied`);
+      out.get(name)!.set(view, at * width(name));
+    }
+    at += points[i];
   }
   return out;
 }

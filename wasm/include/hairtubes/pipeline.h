@@ -32,8 +32,11 @@ uint32_t fnv1a32(const void* data, size_t bytes);
 // the same box in JS): the viewer frames and culls the hair by it without a pass over the points.
 std::array<float, 6> positionsBox(const std::vector<float>& xyz);
 
+// The box of `points` points x, y, z (as positionsBox above).
+std::array<float, 6> positionsBox(const float* xyz, size_t points);
+
 // One strand set's points in the last run's buffers, in the core's own arrays (no copy): the set's own (style off)
-// or its styled copy (style on). Valid until the next call that changes the groom (setParams, run, a load).
+// or, style on, the set styled when read into the pipeline's one scratch (Pipeline::pointSpan).
 struct PointSpan {
   const float* positions = nullptr;  // points × 3
   const float* t = nullptr;          // points
@@ -41,12 +44,9 @@ struct PointSpan {
   size_t points = 0;
 };
 
-// The box of every span's positions (as positionsBox of their concatenation).
-std::array<float, 6> spanPositionsBox(const std::vector<PointSpan>& spans);
-
 // The flat buffers that cross the worker boundary (docs/method.md §11). Strands of all groomed tubes, in tube order.
-// positions, t and width are the concatenation of Pipeline::pointSpans(), made when buffers() is first read after
-// a run; the rest is kept as it is.
+// positions, t and width are the concatenation of the strand sets' points (Pipeline::pointSpan), made when buffers()
+// is first read after a run; the rest is kept as it is.
 struct StrandBuffers {
   std::vector<float> positions;      // P × 3
   std::vector<uint32_t> offsets;     // S + 1 point offsets
@@ -123,16 +123,13 @@ class Pipeline {
   void setActiveTubes(std::vector<int> ids);
 
   // Deferred style (default off; stateful, like setActiveTubes): for a restyle that the page draws from the
-  // expansion descriptions on the GPU, where running the whole CPU style pass would be the cost (~250 ms at
-  // 240,000 strands). With it on, run() writes only what describeExpansion reads of the buffers: styled positions,
-  // t and width of the strands it carries as explicit points (explicitStrandMask, expansion.h: strays, own-point
-  // strands, every strand of a set not made of blends); flags and clump as always. Every other position, t and
-  // width in buffers() is unspecified, and the per-strand arrays (offsets, tube, r, theta, rootUV, color) are left
-  // as they were (they may be another groom's). describeExpansion gives the same words as after a full run. While
-  // the positions are deferred, statsJson() does not hash them: its "checksum" is "" (as
-  // statsJsonWithoutChecksum). The next run with it off rewrites every array the deferral left stale (the
-  // groups' buffer keys hold the deferral), and bufferVersion moves for every array a run rewrites, deferred or
-  // not.
+  // expansion descriptions on the GPU. No run styles points (a set is styled when read, pointSpan); with it on, a
+  // run also leaves the per-strand arrays (offsets, tube, r, theta, rootUV, color) as they were (they may be another
+  // groom's), and statsJson() does not hash the positions: its "checksum" is "" (as statsJsonWithoutChecksum), so a
+  // preview pays for neither. flags and clump are written as always, the points read are exact, and
+  // describeExpansion gives the same words as after a full run. The next run with it off rewrites every array the
+  // deferral left stale (the groups' buffer keys hold the deferral), and bufferVersion moves for every array a run
+  // rewrites, deferred or not.
   void setStyleDeferred(bool deferred);
 
   // Bring every active tube up to date. Returns Ok when the groom ran, even if some tubes failed (their
@@ -141,12 +138,21 @@ class Pipeline {
 
   size_t tubeCount() const;
   std::vector<Status> tubeStatuses() const;   // one per tube (Ok for groomed tubes)
-  // The last run's strand buffers. Their positions, t and width are a copy of pointSpans() made on the first read
+  // The last run's strand buffers. Their positions, t and width are a copy of every pointSpan made on the first read
   // after a run (a second copy of the groom's points in memory): the app and the bench read the spans instead.
   const StrandBuffers& buffers() const;
-  // The last run's positions, t and width in buffer order: one span per strand set of each groomed tube (buffers()
-  // order), pointing into the core's own arrays. Written once by the strands (or the style) stage, never copied.
-  const std::vector<PointSpan>& pointSpans() const;
+  // The last run's strand sets in buffer order (one per strand set of each groomed tube), and set i's point count.
+  size_t pointSpanCount() const;
+  size_t pointSpanPoints(size_t i) const;
+  // Set i's positions, t and width. Style off: the set's own arrays, written once by the strands stage, valid until
+  // the next run or load. Style on: the set styled now, with the last run's style, into one scratch that holds one
+  // set at a time (reading set i again right after costs nothing): valid until the next pointSpan, positionsBox,
+  // describeExpansion, expansionWords, buffers() or stats read of another set, or the next run or load. So the
+  // core holds the groom's points once, never a styled copy (docs/method.md §11). An empty span past the end.
+  PointSpan pointSpan(size_t i) const;
+  // The box of every set's positions (positionsBox of their concatenation): from the sets read since the run, the
+  // rest read (styled) now.
+  std::array<float, 6> positionsBox() const;
   // buffers() without the points: its per-strand arrays, flags and clump, with no concatenation made (its positions,
   // t and width are whatever the last buffers() read left).
   const StrandBuffers& strandArrays() const;

@@ -146,6 +146,10 @@ struct StrandOutput {
   // other strand's are left as they were, neither styled nor copied. flags and clump are written as always. For a
   // preview that expands the rest from the description on the GPU (the pipeline's setStyleDeferred).
   bool explicitOnly = false;
+  // true: flags and clump only (the stray choice and clump groups, kept in `keep`); positions, t and width are not
+  // touched (they may be null). The pipeline labels the strands when it runs and styles their points when they are
+  // read (Pipeline::pointSpan), so the core never holds a styled copy of the groom.
+  bool labelsOnly = false;
   // Non-null: the set's memo (StyleMemo). Its parts whose keys match are used instead of computed; it is filled
   // with what this pass computed. Cleared first when its `set` is not `set` below (or `set` is 0).
   StyleMemo* keep = nullptr;

@@ -6,8 +6,9 @@
 //   field       operators key + field params        (kept across mesh reloads: a lookaside cache)
 //   rings       rings params + this tube's root orientation
 //   strands     strands params + this tube's fracture (its own cell count, so another tube's override is no change)
-//   style       style params — applied while the buffers are assembled, into each set's styled copy (style off:
-//               none, the buffers' points are the sets' own); a strands change clears it too
+//   style       style params — the strands labelled (strays, clumps) while the buffers are assembled, a set's
+//               points styled when it is read (Impl::resolveSpan; style off: the sets' own); a strands change
+//               clears the labels' memo too
 //
 // This file runs the stages and keeps their caches; the state is declared in pipeline_state.h, which the
 // records (records.cpp), debug layers (debug_layers.cpp) and Matrix Market output (matrix_market.cpp) read.
@@ -91,9 +92,9 @@ std::string fractureKey(const GroomParams& p, const std::string& fractureParams,
 }
 
 // Bytes of strand memory per point and per strand: a tube's strand set (strands.h) and a second copy of it, the
-// most a groom's points take (its styled copy with strays that change length, or the concatenation buffers() makes
-// when read; the app's workers and the bench hold the set and the styled positions only). Kept at two copies, an
-// upper bound, so the limit refuses the same grooms in the core and in the page (web/core/budget.ts).
+// most a groom's points take (the concatenation buffers() makes when read; the app's workers and the bench hold the
+// sets and one set's styled scratch only). Kept at two copies, an upper bound, so the limit refuses the same grooms in
+// the core and in the page (web/core/budget.ts).
 constexpr double kStrandBytesPerPoint = (3 + 1 + 1) * sizeof(float) * 2;
 constexpr double kStrandBytesPerStrand = (2 + 2 + 3) * sizeof(float) * 2 + (1 + 1) * sizeof(uint32_t) * 2 +
                                          (1 + 1) * sizeof(uint32_t);  // r θ uv rgb, flags clump, offsets tube
@@ -711,12 +712,12 @@ Status Pipeline::run() {
 }
 
 void Pipeline::Impl::rebuildBuffers() {
-  // The points are written once: by the strands stage into each set (style off: the spans point there) or by the
-  // style stage into `styled` (style on); never concatenated here (buffers() does that when a caller wants it). The
-  // per-strand arrays, flags and clump are concatenated: resized, never cleared, written by index, so a restyle of
-  // the same size neither zero-fills nor page-faults them anew. A group of arrays is rewritten only when what it is
-  // made of changed (BufferGroup): a frizz restyle writes the positions and the labels, not t, width or the
-  // per-strand arrays.
+  // The points are written once, by the strands stage into each set; with the style on they are styled when read
+  // (resolveSpan), a set at a time, and never held styled here; never concatenated either (buffers() does that when
+  // a caller wants it). This assembly labels the strands (strays, clumps: flags and clump) and concatenates the
+  // per-strand arrays: resized, never cleared, written by index, so a restyle of the same size neither zero-fills
+  // nor page-faults them anew. A group of arrays is rewritten only when what it is made of changed (BufferGroup): a
+  // frizz restyle writes the labels and moves the positions' version, not t, width or the per-strand arrays.
   StrandBuffers& b = buffers;
   size_t strands = 0, sets = 0;
   std::string layout;  // the groomed tubes and the strands each one has
@@ -736,11 +737,13 @@ void Pipeline::Impl::rebuildBuffers() {
   // already: its key then names the style and the deferral (it holds what it holds for those strands only), so
   // a full run, or a deferred one of another style, writes them again. It leaves the per-strand arrays as they
   // are (their key still names what they hold).
-  const bool writeTimes = !styleDeferred             ? timesGroup.refresh(timesKey)
-                          : timesGroup.holds(timesKey) ? false
-                                                       : timesGroup.refresh(layout + "|" + stk + "|explicit");
+  // (t and width are the sets' own, or styled when read: the group's key and version say what a read gives.)
+  if (!styleDeferred)
+    timesGroup.refresh(timesKey);
+  else if (!timesGroup.holds(timesKey))
+    timesGroup.refresh(layout + "|" + stk + "|explicit");
   const bool writePerStrand = !styleDeferred && perStrandGroup.refresh(layout);
-  if (writePositions) {  // flags and clump (stray and clump labels) come with the styled positions
+  if (writePositions) {  // flags and clump (stray and clump labels) with the positions' version
     positionsDeferred = styleDeferred;
     b.flags.resize(strands);
     b.clump.resize(strands);
@@ -754,8 +757,16 @@ void Pipeline::Impl::rebuildBuffers() {
     b.offsets.resize(strands + 1);
     b.offsets[0] = 0;
   }
-  if (styleOn) styled.resize(sets);  // same layout, same order: each set keeps its styled copy across restyles
-  spans.assign(sets, PointSpan{});
+  assembled.on = styleOn;
+  assembled.lengthChange = styleOn && lengthChange;
+  assembled.style = params.style;
+  assembled.seed = params.strands.seed;
+  assembled.rootWidth = frameRootWidth();
+  assembled.taper = params.strands.taper;
+  spanSources.assign(sets, SpanSource{});
+  spanBoxKnown.assign(sets, 0);
+  spanBoxes.resize(sets);
+  scratch.span = SIZE_MAX;
   pointsAssembled = false;
   size_t strandAt = 0, pointAt = 0, setAt = 0;
   for (TubeState& t : tubes) {
@@ -771,33 +782,18 @@ void Pipeline::Impl::rebuildBuffers() {
     for (size_t k = 0; k < sets.size(); ++k, ++setAt) {
       const StrandSet& s = *sets[k];
       const size_t S = size_t(s.strands), P = size_t(s.pointsPerStrand);
-      PointSpan& span = spans[setAt];
-      span = {s.positions.data(), s.t.data(), s.width.data(), S * P};
-      if (styleOn) {
-        StyledPoints& st = styled[setAt];
-        if (writePositions) {
-          st.positions.resize(S * P * 3);
-          if (lengthChange) {
-            st.t.resize(S * P);
-            st.width.resize(S * P);
-          }
-          StrandOutput out;
-          out.positions = st.positions.data();
-          // Without strays that change length the style writes no t or width (style.h): the set's own stand.
-          out.t = lengthChange ? st.t.data() : const_cast<float*>(s.t.data());
-          out.width = lengthChange ? st.width.data() : const_cast<float*>(s.width.data());
-          out.flags = b.flags.data() + strandAt;
-          out.clump = b.clump.data() + strandAt;
-          out.copyTimes = lengthChange && writeTimes;
-          out.explicitOnly = styleDeferred;  // positions, t and width of the explicit strands only
-          out.keep = &t.styleMemos[k];  // kept across restyles; describeExpansion reads its strays and clump groups
-          out.set = t.strandsGeneration;
-          styleStrandsInto(s, params.style, params.strands.seed, styleStream(t.tube.id, k), frameRootWidth(),
-                           params.strands.taper, out);
-          for (size_t i = 0; i < S; ++i) t.strays += (out.flags[i] & kStrandStray) ? 1 : 0;
-        }
-        span.positions = st.positions.data();  // written now, or by the last assembly of this layout and style
-        if (lengthChange) span.t = st.t.data(), span.width = st.width.data();
+      spanSources[setAt] = SpanSource{&s, &t, k};
+      if (styleOn && writePositions) {
+        // The labels now (the stats count the strays, the buffers carry them); the points when read.
+        StrandOutput out;
+        out.labelsOnly = true;
+        out.flags = b.flags.data() + strandAt;
+        out.clump = b.clump.data() + strandAt;
+        out.keep = &t.styleMemos[k];  // kept across restyles: the read's styling and describeExpansion reuse it
+        out.set = t.strandsGeneration;
+        styleStrandsInto(s, params.style, params.strands.seed, styleStream(t.tube.id, k), frameRootWidth(),
+                         params.strands.taper, out);
+        for (size_t i = 0; i < S; ++i) t.strays += (out.flags[i] & kStrandStray) ? 1 : 0;
       } else if (writePositions) {
         // Style off: the points are the set's own; the labels are its own too (no strays, one clump per cell).
         copyInto(b.flags, strandAt, s.flags, S);
@@ -828,14 +824,72 @@ void Pipeline::Impl::rebuildBuffers() {
   debugHasGeodesic = params.geodesic;
 }
 
+PointSpan Pipeline::Impl::resolveSpan(size_t i, bool explicitOnly) {
+  const SpanSource& src = spanSources[i];
+  const StrandSet& s = *src.set;
+  const size_t S = size_t(std::max(0, s.strands)), SP = S * size_t(std::max(0, s.pointsPerStrand));
+  if (!assembled.on) return PointSpan{s.positions.data(), s.t.data(), s.width.data(), SP};
+  const bool times = assembled.lengthChange;
+  auto span = [&] {
+    return PointSpan{scratch.positions.data(), times ? scratch.t.data() : s.t.data(),
+                     times ? scratch.width.data() : s.width.data(), SP};
+  };
+  if (scratch.span == i && (explicitOnly || !scratch.explicitOnly)) return span();
+  const auto t0 = std::chrono::steady_clock::now();
+  // Grown, never shrunk: a restyle reads into memory the last one touched.
+  auto atLeast = [](auto& v, size_t n) {
+    if (v.size() < n) v.resize(n);
+  };
+  scratch.span = SIZE_MAX;  // until it holds set i
+  try {
+    atLeast(scratch.positions, SP * 3);
+    if (times) atLeast(scratch.t, SP), atLeast(scratch.width, SP);
+    atLeast(scratch.flags, S);
+    atLeast(scratch.clump, S);
+  } catch (const std::bad_alloc&) {  // no room for one set's points: nothing to read (the caller says so)
+    return PointSpan{};
+  }
+  TubeState& t = *src.tube;
+  StrandOutput out;
+  out.positions = scratch.positions.data();
+  // Without strays that change length the style writes no t or width (style.h): the set's own stand.
+  out.t = times ? scratch.t.data() : const_cast<float*>(s.t.data());
+  out.width = times ? scratch.width.data() : const_cast<float*>(s.width.data());
+  out.flags = scratch.flags.data();
+  out.clump = scratch.clump.data();
+  out.copyTimes = times;  // the scratch held another set's
+  out.explicitOnly = explicitOnly;
+  out.keep = src.k < t.styleMemos.size() ? &t.styleMemos[src.k] : nullptr;
+  out.set = t.strandsGeneration;
+  styleStrandsInto(s, assembled.style, assembled.seed, styleStream(t.tube.id, src.k), assembled.rootWidth,
+                   assembled.taper, out);
+  scratch.span = i;
+  scratch.explicitOnly = explicitOnly;
+  const PointSpan styled = span();
+  if (!explicitOnly && !spanBoxKnown[i]) {  // while the points are in cache
+    spanBoxes[i] = hairtubes::positionsBox(styled.positions, styled.points);
+    spanBoxKnown[i] = 1;
+  }
+  t.ms.style += msSince(t0);
+  return styled;
+}
+
 void Pipeline::Impl::assemblePoints() {
   size_t points = 0;
-  for (const PointSpan& s : spans) points += s.points;
+  for (const SpanSource& src : spanSources) points += size_t(std::max(0, src.set->strands)) * size_t(std::max(0, src.set->pointsPerStrand));
   buffers.positions.resize(points * 3);
   buffers.t.resize(points);
   buffers.width.resize(points);
   size_t at = 0;
-  for (const PointSpan& s : spans) {
+  for (size_t i = 0; i < spanSources.size(); ++i) {
+    const PointSpan s = resolveSpan(i, false);
+    const StrandSet& set = *spanSources[i].set;
+    if (s.points != size_t(std::max(0, set.strands)) * size_t(std::max(0, set.pointsPerStrand))) {
+      // A styled set found no memory for its scratch: no points rather than some points wrong.
+      buffers.positions.clear(), buffers.t.clear(), buffers.width.clear();
+      pointsAssembled = true;
+      return;
+    }
     if (s.points > 0) {
       std::memcpy(buffers.positions.data() + at * 3, s.positions, s.points * 3 * sizeof(float));
       std::memcpy(buffers.t.data() + at, s.t, s.points * sizeof(float));
@@ -847,8 +901,11 @@ void Pipeline::Impl::assemblePoints() {
 }
 
 void Pipeline::Impl::dropPoints() {
-  spans.clear();
-  styled.clear();
+  spanSources.clear();
+  spanBoxes.clear();
+  spanBoxKnown.clear();
+  scratch = StyledScratch{};
+  assembled = AssembledStyle{};
   buffers = StrandBuffers{};
   pointsAssembled = false;
   positionsDeferred = false;
@@ -873,19 +930,19 @@ void Pipeline::Impl::buildStaleDebug() {
 }
 
 std::vector<TubeExpansion> Pipeline::describeExpansion(int tubeId) const {
-  const Impl& m = *impl_;
+  Impl& m = *impl_;  // a styled set's points are styled into the scratch when read
   std::vector<TubeExpansion> out;
   for (const Impl::TubeState& t : m.tubes) {
     if (!t.groomed || t.tube.id != tubeId) continue;
     const std::vector<const StrandSet*> sets = t.strandSets();
-    if (t.spanAt + sets.size() > m.spans.size()) break;  // not assembled (a run failed since)
+    if (t.spanAt + sets.size() > m.spanSources.size()) break;  // not assembled (a run failed since)
     // The style pass's strays and clump groups, when made from these strands (describeStyle checks the rest of
     // their keys against the params described).
     const bool memos = t.styleMemos.size() == sets.size();
     for (size_t k = 0; k < sets.size(); ++k) {
       const StrandSet& s = *sets[k];
       out.emplace_back();
-      const PointSpan& span = m.spans[t.spanAt + k];
+      const PointSpan span = m.resolveSpan(t.spanAt + k, true);  // the explicit strands' points
       hairtubes::describeExpansion(s, m.params.style, m.params.strands.seed, styleStream(t.tube.id, k),
                                    m.frameRootWidth(), m.params.strands.taper, span.positions, span.t, span.width,
                                    out.back(),
@@ -903,7 +960,7 @@ void Pipeline::expansionWords(int tubeId, std::vector<uint32_t>& out) const {
     if (!t.groomed || t.tube.id != tubeId) continue;
     const std::vector<const StrandSet*> sets = t.strandSets();
     if (sets.empty()) break;  // no description, as describeExpansion gives none
-    if (t.spanAt + sets.size() > m.spans.size()) break;  // not assembled (a run failed since)
+    if (t.spanAt + sets.size() > m.spanSources.size()) break;  // not assembled (a run failed since)
     const bool memos = t.styleMemos.size() == sets.size();
     t.expansionMemos.resize(sets.size());
     out.push_back(uint32_t(sets.size()));
@@ -911,7 +968,7 @@ void Pipeline::expansionWords(int tubeId, std::vector<uint32_t>& out) const {
       const StrandSet& s = *sets[k];
       const size_t at = out.size();
       out.push_back(0u);
-      const PointSpan& span = m.spans[t.spanAt + k];
+      const PointSpan span = m.resolveSpan(t.spanAt + k, true);  // the explicit strands' points
       describeExpansionWords(s, m.params.style, m.params.strands.seed, styleStream(t.tube.id, k), m.frameRootWidth(),
                              m.params.strands.taper, span.positions, span.t, span.width, out,
                              memos && t.styleMemos[k].set == t.strandsGeneration ? &t.styleMemos[k] : nullptr,
@@ -934,7 +991,36 @@ const StrandBuffers& Pipeline::buffers() const {
   if (!impl_->pointsAssembled) impl_->assemblePoints();  // the concatenation, for callers that want one array
   return impl_->buffers;
 }
-const std::vector<PointSpan>& Pipeline::pointSpans() const { return impl_->spans; }
+size_t Pipeline::pointSpanCount() const { return impl_->spanSources.size(); }
+
+size_t Pipeline::pointSpanPoints(size_t i) const {
+  if (i >= impl_->spanSources.size()) return 0;
+  const StrandSet& s = *impl_->spanSources[i].set;
+  return size_t(std::max(0, s.strands)) * size_t(std::max(0, s.pointsPerStrand));
+}
+
+PointSpan Pipeline::pointSpan(size_t i) const {
+  if (i >= impl_->spanSources.size()) return PointSpan{};
+  return impl_->resolveSpan(i, false);
+}
+
+std::array<float, 6> Pipeline::positionsBox() const {
+  Impl& m = *impl_;
+  constexpr float kInf = std::numeric_limits<float>::infinity();
+  std::array<float, 6> box = {kInf, kInf, kInf, -kInf, -kInf, -kInf};
+  for (size_t i = 0; i < m.spanSources.size(); ++i) {
+    if (!m.spanBoxKnown[i]) {
+      const PointSpan s = m.resolveSpan(i, false);  // styled: knows its box now
+      if (!m.spanBoxKnown[i]) m.spanBoxes[i] = hairtubes::positionsBox(s.positions, s.points), m.spanBoxKnown[i] = 1;
+    }
+    const std::array<float, 6>& b = m.spanBoxes[i];
+    for (int c = 0; c < 3; ++c) {  // as one box of the concatenation: its min and max are these'
+      box[size_t(c)] = b[size_t(c)] < box[size_t(c)] ? b[size_t(c)] : box[size_t(c)];
+      box[size_t(c) + 3] = b[size_t(c) + 3] > box[size_t(c) + 3] ? b[size_t(c) + 3] : box[size_t(c) + 3];
+    }
+  }
+  return box;
+}
 const StrandBuffers& Pipeline::strandArrays() const { return impl_->buffers; }
 
 uint32_t Pipeline::bufferVersion(std::string_view name) const {

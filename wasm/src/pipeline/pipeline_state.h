@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 
 #include <algorithm>
+#include <array>
 #include <cstdint>
 #include <map>
 #include <optional>
@@ -32,7 +33,7 @@ struct Pipeline::Impl {
     std::string ringsKey;
     Result<RingSet> rings;
     std::string strandsKey;
-    StrandSet strands;                       // unstyled: the style stage writes into Impl::styled
+    StrandSet strands;                       // unstyled: styled when read (Impl::resolveSpan)
     uint64_t strandsGeneration = 0;          // bumped whenever `strands` (or a branching tube's paths) change
     std::vector<SubTube> subTubes;           // fracture (empty when off)
     std::vector<std::vector<Vec3>> cellOutlines;  // cells drawn on the pattern's cross-section
@@ -122,8 +123,8 @@ struct Pipeline::Impl {
     return s;
   }
   std::vector<int> active;  // empty = all
-  // Pipeline::setStyleDeferred; positionsDeferred: the buffers' positions were last written deferred (only the
-  // explicit strands' are exact, so the stats do not hash them).
+  // Pipeline::setStyleDeferred; positionsDeferred: the last assembly was deferred, so the stats do not hash the
+  // positions (a preview's run pays for no pass over them).
   bool styleDeferred = false, positionsDeferred = false;
   // The style's part of the styled group's key (t.styleKey): the style params, and the deferral.
   std::string styleBufferKey() const { return styleDeferred ? keys.style + "|deferred" : keys.style; }
@@ -132,13 +133,39 @@ struct Pipeline::Impl {
   // buffers: the per-strand arrays, flags and clump as assembled; positions, t and width only when buffers() was read
   // since (assemblePoints: pointsAssembled).
   StrandBuffers buffers;
-  // The last assembly's points, in buffer order: into each set's own arrays, or, with the style on, into `styled`.
-  std::vector<PointSpan> spans;
-  // The styled points of every strand set of the groom, in buffer order, while the style is on (t and width only when
-  // strays change length: else the spans read the sets' own). Capacity kept: a restyle neither allocates nor faults.
-  struct StyledPoints { std::vector<float> positions, t, width; };
-  std::vector<StyledPoints> styled;
+  // The last assembly's strand sets in buffer order (Pipeline::pointSpan reads them): each set, its tube and its
+  // index among the tube's sets (its style stream).
+  struct SpanSource {
+    const StrandSet* set = nullptr;
+    TubeState* tube = nullptr;
+    size_t k = 0;
+  };
+  std::vector<SpanSource> spanSources;
+  // With the style on at the last assembly, a set's points are styled when they are read, one set at a time, into
+  // `scratch` (its capacity kept: reading a groom allocates once, for its largest set): the core holds each set's
+  // own points and never a styled copy of the groom (docs/method.md §11). The style is the assembly's, so a
+  // setParams after it changes nothing read until the next run. Off: the spans are the sets' own arrays.
+  struct AssembledStyle {
+    bool on = false;
+    bool lengthChange = false;  // strays that change length: t and width are styled too
+    StyleParams style;
+    uint64_t seed = 0;
+    double rootWidth = 0;
+    Ramp taper;
+  } assembled;
+  struct StyledScratch {
+    std::vector<float> positions, t, width;
+    std::vector<uint32_t> flags, clump;  // what the style writes of the labels again (the buffers hold them)
+    size_t span = SIZE_MAX;              // the set it holds (SIZE_MAX: none)
+    bool explicitOnly = false;           // only the explicit strands' points are styled (a description's read)
+  } scratch;
+  // Each set's box of positions (positionsBox), known once its points were read after the assembly.
+  std::vector<std::array<float, 6>> spanBoxes;
+  std::vector<char> spanBoxKnown;
   bool pointsAssembled = false;
+  // pipeline.cpp: set i's points, styled into `scratch` when the style is on (explicitOnly: only the strands a
+  // description carries as points are exact; a full read of the same set styles it again).
+  PointSpan resolveSpan(size_t i, bool explicitOnly);
   void assemblePoints();  // pipeline.cpp: buffers.positions, t and width from the spans
   void dropPoints();      // pipeline.cpp: no spans (the sets they point into are gone), every group rewritten next
   // What each group of strand buffer arrays was last written from (rebuildBuffers rewrites a group only when its

@@ -32,15 +32,53 @@ uint32_t fnv1a32From(uint32_t h, const void* data, size_t bytes) {
 uint32_t fnv1a32(const void* data, size_t bytes) { return fnv1a32From(0x811c9dc5u, data, bytes); }
 
 namespace {
-// Grows lo/hi by n points x, y, z. Selects, not std::min: a NaN x fails x < lo and keeps lo, as the JS pass does; the
-// loops vectorise.
-void growBox(const float* xyz, size_t n, float (&lo)[3], float (&hi)[3]) {
+// Grows lo/hi by n points x, y, z, one after another. Selects, not std::min: a NaN x fails x < lo and keeps lo, as
+// the JS pass does.
+void growBoxInOrder(const float* xyz, size_t n, float (&lo)[3], float (&hi)[3]) {
   for (size_t i = 0; i < n; ++i)
     for (int c = 0; c < 3; ++c) {
       const float v = xyz[3 * i + size_t(c)];
       lo[c] = v < lo[c] ? v : lo[c];
       hi[c] = v > hi[c] ? v : hi[c];
     }
+}
+
+// The same box, four points at a time on 12 lanes (lane j holds axis j mod 3), so the selects vectorise (a pass
+// over the sample's points took 46 ms natively one coordinate at a time). Two floats that compare equal are the
+// same float unless they are zeros of two signs, and a NaN is never chosen; so the lanes give the box the points in
+// order give, except maybe the sign of a zero bound, found apart below.
+void growBox(const float* xyz, size_t n, float (&lo)[3], float (&hi)[3]) {
+  constexpr size_t kLanes = 12;
+  const size_t blocks = n / 4;
+  if (blocks < 2) return growBoxInOrder(xyz, n, lo, hi);
+  float l[kLanes], h[kLanes];
+  for (size_t j = 0; j < kLanes; ++j) l[j] = lo[j % 3], h[j] = hi[j % 3];
+  for (size_t b = 0; b < blocks; ++b) {
+    const float* v = xyz + b * kLanes;
+    for (size_t j = 0; j < kLanes; ++j) {
+      l[j] = v[j] < l[j] ? v[j] : l[j];
+      h[j] = v[j] > h[j] ? v[j] : h[j];
+    }
+  }
+  float blo[3] = {l[0], l[1], l[2]}, bhi[3] = {h[0], h[1], h[2]};
+  for (size_t j = 3; j < kLanes; ++j) {
+    const size_t c = j % 3;
+    blo[c] = l[j] < blo[c] ? l[j] : blo[c];
+    bhi[c] = h[j] > bhi[c] ? h[j] : bhi[c];
+  }
+  growBoxInOrder(xyz + blocks * kLanes, n - blocks * 4, blo, bhi);
+  // A zero bound takes its sign as the points in order give it: the bound it started from if that was a zero
+  // already, else the first zero coordinate of its axis (no later zero compares less, or greater).
+  auto firstZero = [&](int c, float start) {
+    if (start == 0) return start;
+    for (size_t i = 0; i < n; ++i)
+      if (xyz[3 * i + size_t(c)] == 0) return xyz[3 * i + size_t(c)];
+    return start;  // unreachable: the bound is one of the coordinates
+  };
+  for (int c = 0; c < 3; ++c) {
+    lo[c] = blo[c] == 0 ? firstZero(c, lo[c]) : blo[c];
+    hi[c] = bhi[c] == 0 ? firstZero(c, hi[c]) : bhi[c];
+  }
 }
 constexpr float kInf = std::numeric_limits<float>::infinity();
 }  // namespace
@@ -51,18 +89,23 @@ std::array<float, 6> positionsBox(const std::vector<float>& xyz) {
   return {lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]};
 }
 
-std::array<float, 6> spanPositionsBox(const std::vector<PointSpan>& spans) {
+std::array<float, 6> positionsBox(const float* xyz, size_t points) {
   float lo[3] = {kInf, kInf, kInf}, hi[3] = {-kInf, -kInf, -kInf};
-  for (const PointSpan& s : spans) growBox(s.positions, s.points, lo, hi);
+  if (xyz) growBox(xyz, points, lo, hi);
   return {lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]};
 }
 
 namespace {
 
-// The checksum of the spans' positions concatenated, without concatenating them.
-std::string checksumString(const std::vector<PointSpan>& spans) {
+// The checksum of the spans' positions concatenated, without concatenating them (a styled set is styled as it is
+// read, one at a time).
+std::string checksumString(const Pipeline& p) {
   uint32_t h = 0x811c9dc5u;
-  for (const PointSpan& s : spans) h = fnv1a32From(h, s.positions, s.points * 3 * sizeof(float));
+  for (size_t i = 0; i < p.pointSpanCount(); ++i) {
+    const PointSpan s = p.pointSpan(i);
+    if (s.points != p.pointSpanPoints(i)) return std::string();  // a styled set found no memory: not hashed
+    h = fnv1a32From(h, s.positions, s.points * 3 * sizeof(float));
+  }
   char buf[32];
   std::snprintf(buf, sizeof buf, "fnv1a32:%08x", h);
   return buf;
@@ -245,7 +288,7 @@ std::string Pipeline::statsRecord(bool withChecksum) const {
                      {"run", m.runMs}}}};
   out["warnings"] = m.hasMesh ? m.clean.mesh.warnings : std::vector<std::string>();  // as in the report
   // Deferred positions (setStyleDeferred) are partly unspecified: no hash of them.
-  out["checksum"] = withChecksum && !m.positionsDeferred ? checksumString(m.spans) : std::string();
+  out["checksum"] = withChecksum && !m.positionsDeferred ? checksumString(*this) : std::string();
   out["frame"] = frameJson(m.frame);
   out["counters"] = json::parse(countersToJson(m.counters));
   return out.dump();

@@ -57,7 +57,7 @@ bool consistent(const StrandSet& in) {
 }
 
 bool complete(const StrandOutput& out) {
-  return out.positions && out.t && out.width && out.flags && out.clump;
+  return (out.labelsOnly || (out.positions && out.t && out.width)) && out.flags && out.clump;
 }
 
 // n elements of src into dst (memcpy), zero-filling what src lacks; nothing when dst is null.
@@ -88,6 +88,11 @@ void copyMaskedTimes(const StrandSet& in, const std::vector<char>& mask, float* 
 
 void plainCopy(const StrandSet& in, const StrandOutput& out) {
   const size_t S = in.strands > 0 ? size_t(in.strands) : 0;
+  if (out.labelsOnly) {
+    copyArray(out.flags, S, in.flags);
+    copyArray(out.clump, S, in.clump);
+    return;
+  }
   const size_t SP = S * size_t(std::max(0, in.pointsPerStrand));
   // Style off: no strays and no groups, so only the set's own rule makes strands explicit.
   const bool masked = out.explicitOnly && consistent(in);
@@ -1222,7 +1227,7 @@ void styleImpl(const StrandSet& in, const StyleParams& style, uint64_t seed, int
   const bool moves = tw.pull || tw.frizz;  // every strand's points change
 
   // explicitOnly: the strands the description carries as points, by its own rule (strays among them), ascending.
-  const bool restricted = out.explicitOnly;
+  const bool restricted = out.explicitOnly && !out.labelsOnly;
   const std::vector<int> only =
       restricted ? explicitStrandList(in, strays, tw.pull ? tw.clumps : nullptr, out.keep) : std::vector<int>();
   const size_t count = restricted ? only.size() : size_t(S);  // the strands written, in order: only, or all
@@ -1230,7 +1235,9 @@ void styleImpl(const StrandSet& in, const StyleParams& style, uint64_t seed, int
 
   // Whatever the effects leave alone is a copy; t and width change only on strays that change length (those
   // are written again below).
-  if ((out.copyTimes || tw.lengthChange) && !restricted) {
+  if (out.labelsOnly) {
+    // Labels only: no point is read or written here.
+  } else if ((out.copyTimes || tw.lengthChange) && !restricted) {
     std::memcpy(out.t, in.t.data(), SP * sizeof(float));
     std::memcpy(out.width, in.width.data(), SP * sizeof(float));
   } else if (out.copyTimes || tw.lengthChange) {
@@ -1239,8 +1246,8 @@ void styleImpl(const StrandSet& in, const StyleParams& style, uint64_t seed, int
       std::memcpy(out.width + size_t(s) * P, &in.width[size_t(s) * P], size_t(P) * sizeof(float));
     }
   }
-  if (!moves && !restricted) std::memcpy(out.positions, in.positions.data(), SP * 3 * sizeof(float));
-  if (!moves && restricted)  // strays are restyled below
+  if (!moves && !restricted && !out.labelsOnly) std::memcpy(out.positions, in.positions.data(), SP * 3 * sizeof(float));
+  if (!moves && restricted && !out.labelsOnly)  // strays are restyled below
     for (int s : only)
       std::memcpy(out.positions + size_t(s) * P * 3, &in.positions[size_t(s) * P * 3], size_t(P) * 3 * sizeof(float));
   for (int s = 0, c = 0; s < S; ++s) {  // strays ascending: c is the next one
@@ -1250,7 +1257,7 @@ void styleImpl(const StrandSet& in, const StyleParams& style, uint64_t seed, int
     out.clump[s] = tw.set.clumps > 0 ? in.clump[size_t(s)] * uint32_t(tw.set.clumps) + tw.clumps->index[size_t(s)]
                                      : in.clump[size_t(s)];
   }
-  if (!moves && !anyStray) return;
+  if (out.labelsOnly || (!moves && !anyStray)) return;
 
   prepareTube(in, style, taper, anyStray, tw, out.keep, out.keep);
   const int harmonics = tw.frizz ? tw.frizzWaves->active : 0;
