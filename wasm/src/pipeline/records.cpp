@@ -7,6 +7,10 @@
 
 #include "pipeline_state.h"
 
+#ifdef __wasm_simd128__
+#include <wasm_simd128.h>
+#endif
+
 namespace hairtubes {
 
 using nlohmann::json;
@@ -53,6 +57,19 @@ void growBox(const float* xyz, size_t n, float (&lo)[3], float (&hi)[3]) {
   if (blocks < 2) return growBoxInOrder(xyz, n, lo, hi);
   float l[kLanes], h[kLanes];
   for (size_t j = 0; j < kLanes; ++j) l[j] = lo[j % 3], h[j] = hi[j % 3];
+#ifdef __wasm_simd128__
+  // LLVM keeps the selects scalar here (29 ms for the benchmark groom's points); pmin(l, v) is v < l ? v : l and
+  // pmax(h, v) is h < v ? v : h, lane by lane, NaN included.
+  v128_t vl[3], vh[3];
+  for (int q = 0; q < 3; ++q) vl[q] = wasm_v128_load(l + 4 * q), vh[q] = wasm_v128_load(h + 4 * q);
+  for (size_t b = 0; b < blocks; ++b)
+    for (int q = 0; q < 3; ++q) {
+      const v128_t v = wasm_v128_load(xyz + b * kLanes + size_t(4 * q));
+      vl[q] = wasm_f32x4_pmin(vl[q], v);
+      vh[q] = wasm_f32x4_pmax(vh[q], v);
+    }
+  for (int q = 0; q < 3; ++q) wasm_v128_store(l + 4 * q, vl[q]), wasm_v128_store(h + 4 * q, vh[q]);
+#else
   for (size_t b = 0; b < blocks; ++b) {
     const float* v = xyz + b * kLanes;
     for (size_t j = 0; j < kLanes; ++j) {
@@ -60,6 +77,7 @@ void growBox(const float* xyz, size_t n, float (&lo)[3], float (&hi)[3]) {
       h[j] = v[j] > h[j] ? v[j] : h[j];
     }
   }
+#endif
   float blo[3] = {l[0], l[1], l[2]}, bhi[3] = {h[0], h[1], h[2]};
   for (size_t j = 3; j < kLanes; ++j) {
     const size_t c = j % 3;
