@@ -98,7 +98,12 @@ struct StyleMemo {
     int count = 0;                // the clump count (> 0) the groups were assigned with
     std::vector<uint32_t> index;  // per strand: its clump within its cell (0..count−1)
     std::vector<int> group;       // per strand: its clump group (cell, clump) in order of first appearance
-    std::vector<double> centre;   // per group: the x, y and z lanes (P each) of its members' mean input points
+    int groups = 0;
+    // per group: the x, y and z lanes (P each) of its members' mean input points, when `centred`. The pipeline's
+    // labelling pass needs the groups only; the pull, styling a set when it is read, sums the centres then, while
+    // the set's points are in cache (one pass over the groom's points fewer).
+    bool centred = false;
+    std::vector<double> centre;
   } clumps;
   // The strays' push away from the axis (§9), kept for a few strays (at most one strand in 20): a stray's depends
   // on its shape draws (seed, stream), strays.amount and .noise and its clumped curve (the pull's clump groups,

@@ -511,23 +511,10 @@ void groupKeys(const std::vector<uint64_t>& key, uint64_t keyRange, std::vector<
   groups = int(sorted.size());
 }
 
-void assignClumps(const StrandSet& in, int C, uint64_t seed, int tubeId, Clumps& out) {
+// Centre curves: the mean of each group's input points, per point index (summed in strand order).
+void sumClumpCentres(const StrandSet& in, Clumps& out) {
   const int S = in.strands, P = in.pointsPerStrand;
-  const CentreFinder finder(sunflowerCentres(C, seed, tubeId));
-  out.index.resize(size_t(S));
-  std::vector<uint64_t> key(static_cast<size_t>(S));
-  uint64_t maxCell = 0;
-  for (int s = 0; s < S; ++s) {
-    double sn, cs;
-    det::sincos(in.theta[size_t(s)], sn, cs);
-    const double r = in.r[size_t(s)];
-    out.index[size_t(s)] = uint32_t(finder.nearest(r * cs, r * sn));
-    key[size_t(s)] = uint64_t(in.clump[size_t(s)]) * uint64_t(C) + out.index[size_t(s)];
-    maxCell = std::max<uint64_t>(maxCell, in.clump[size_t(s)]);
-  }
-  int groups = 0;
-  groupKeys(key, (maxCell + 1) * uint64_t(C), out.group, groups);
-  // Centre curves: the mean of each group's input points, per point index (summed in strand order).
+  const int groups = out.groups;
   std::vector<double> sum(size_t(groups) * P * 3, 0.0);
   std::vector<int> members(size_t(groups), 0);
   for (int s = 0; s < S; ++s) {
@@ -544,6 +531,28 @@ void assignClumps(const StrandSet& in, int C, uint64_t seed, int tubeId, Clumps&
     for (int i = 0; i < P; ++i)
       for (int d = 0; d < 3; ++d) lanes[size_t(d) * P + i] = c[3 * i + d] * inv;
   }
+  out.centred = true;
+}
+
+// Each strand's clump and group; their centre curves too when `centres`.
+void assignClumps(const StrandSet& in, int C, uint64_t seed, int tubeId, Clumps& out, bool centres = true) {
+  const int S = in.strands;
+  const CentreFinder finder(sunflowerCentres(C, seed, tubeId));
+  out.index.resize(size_t(S));
+  std::vector<uint64_t> key(static_cast<size_t>(S));
+  uint64_t maxCell = 0;
+  for (int s = 0; s < S; ++s) {
+    double sn, cs;
+    det::sincos(in.theta[size_t(s)], sn, cs);
+    const double r = in.r[size_t(s)];
+    out.index[size_t(s)] = uint32_t(finder.nearest(r * cs, r * sn));
+    key[size_t(s)] = uint64_t(in.clump[size_t(s)]) * uint64_t(C) + out.index[size_t(s)];
+    maxCell = std::max<uint64_t>(maxCell, in.clump[size_t(s)]);
+  }
+  groupKeys(key, (maxCell + 1) * uint64_t(C), out.group, out.groups);
+  out.centred = false;
+  out.centre.clear();
+  if (centres) sumClumpCentres(in, out);
 }
 
 // ---------------------------------------------------------------------------------------------------------------
@@ -637,13 +646,15 @@ const std::vector<int>& memoStrays(const StrandSet& in, const StrayParams& stray
 }
 
 // The memo's clump groups for these inputs when it holds them, else assigned and kept there.
-const Clumps& memoClumps(const StrandSet& in, int C, uint64_t seed, int tubeId, Clumps& memo) {
+const Clumps& memoClumps(const StrandSet& in, int C, uint64_t seed, int tubeId, Clumps& memo, bool centres) {
   const size_t S = size_t(std::max(0, in.strands));
   if (memo.valid && memo.seed == seed && memo.stream == tubeId && memo.count == C && memo.index.size() == S &&
-      memo.group.size() == S)
+      memo.group.size() == S) {
+    if (centres && !memo.centred) sumClumpCentres(in, memo);
     return memo;
+  }
   memo.valid = false;
-  assignClumps(in, C, seed, tubeId, memo);
+  assignClumps(in, C, seed, tubeId, memo, centres);
   memo.seed = seed;
   memo.stream = tubeId;
   memo.count = C;
@@ -1164,7 +1175,7 @@ void prepareTube(const StrandSet& in, const StyleParams& style, const Ramp& tape
 std::vector<int> explicitStrandList(const StrandSet& in, const std::vector<int>& strays, const Clumps* clumps,
                                     StyleMemo* memo) {
   const int S = std::max(0, in.strands), P = in.pointsPerStrand;
-  const size_t groups = clumps && P > 0 ? clumps->centre.size() / (size_t(P) * 3) : 0;
+  const size_t groups = clumps && P > 0 ? size_t(std::max(0, clumps->groups)) : 0;
   std::vector<int> list;
   if (groups > (size_t(1) << 24)) {
     const std::vector<char> mask = explicitStrandMask(in, strays, clumps->group.data());
@@ -1213,7 +1224,8 @@ void styleImpl(const StrandSet& in, const StyleParams& style, uint64_t seed, int
                                             : (ownStrays = chooseStrays(in, style.strays, seed, tubeId));
   if (tw.set.clumps > 0) {
     if (out.keep) {
-      tw.clumps = &memoClumps(in, tw.set.clumps, seed, tubeId, out.keep->clumps);
+      // The labels need the groups only; the pull needs their centres (summed while this set is in cache).
+      tw.clumps = &memoClumps(in, tw.set.clumps, seed, tubeId, out.keep->clumps, tw.pull && !out.labelsOnly);
     } else {
       assignClumps(in, tw.set.clumps, seed, tubeId, ownClumps);
       tw.clumps = &ownClumps;
@@ -1339,7 +1351,7 @@ std::vector<int> describeStyleTables(const StrandSet& in, const StyleParams& sty
   const StyleMemo::Clumps* mc = memo ? &memo->clumps : nullptr;
   const bool keptClumps = mc && mc->valid && mc->seed == seed && mc->stream == tubeId &&
                           mc->count == tw.set.clumps && mc->group.size() == size_t(S) && P > 0 &&
-                          mc->centre.size() % (size_t(P) * 3) == 0;
+                          (mc->centred || !tw.pull) && mc->centre.size() % (size_t(P) * 3) == 0;
   Clumps own;
   if (tw.pull && !keptClumps) assignClumps(in, tw.set.clumps, seed, tubeId, own);
   const std::vector<double>& centre = keptClumps ? mc->centre : own.centre;
