@@ -422,6 +422,12 @@ TEST(PipelineStyle, StyledSpansDependOnTheRunNotOnHowTheyAreRead) {
   ASSERT_TRUE(p.setParams(other).ok());
   EXPECT_EQ(readSpans(p, {1, 0}).positions, want.positions);
   EXPECT_EQ(stats(p)["checksum"], stats(reference)["checksum"]);
+  for (int tube = 0; tube < 2; ++tube) {  // the descriptions too: the run's style, not the params since
+    std::vector<uint32_t> words, wantWords;
+    p.expansionWords(tube, words);
+    reference.expansionWords(tube, wantWords);
+    EXPECT_EQ(words, wantWords) << "tube " << tube << " after a setParams that has not run";
+  }
   ASSERT_TRUE(p.run().ok());
   EXPECT_NE(readSpans(p, inOrder(p)).positions, want.positions);
 }

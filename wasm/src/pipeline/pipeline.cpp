@@ -943,8 +943,8 @@ std::vector<TubeExpansion> Pipeline::describeExpansion(int tubeId) const {
       const StrandSet& s = *sets[k];
       out.emplace_back();
       const PointSpan span = m.resolveSpan(t.spanAt + k, true);  // the explicit strands' points
-      hairtubes::describeExpansion(s, m.params.style, m.params.strands.seed, styleStream(t.tube.id, k),
-                                   m.frameRootWidth(), m.params.strands.taper, span.positions, span.t, span.width,
+      hairtubes::describeExpansion(s, m.assembled.style, m.assembled.seed, styleStream(t.tube.id, k),
+                                   m.assembled.rootWidth, m.assembled.taper, span.positions, span.t, span.width,
                                    out.back(),
                                    memos && t.styleMemos[k].set == t.strandsGeneration ? &t.styleMemos[k] : nullptr);
     }
@@ -969,8 +969,8 @@ void Pipeline::expansionWords(int tubeId, std::vector<uint32_t>& out) const {
       const size_t at = out.size();
       out.push_back(0u);
       const PointSpan span = m.resolveSpan(t.spanAt + k, true);  // the explicit strands' points
-      describeExpansionWords(s, m.params.style, m.params.strands.seed, styleStream(t.tube.id, k), m.frameRootWidth(),
-                             m.params.strands.taper, span.positions, span.t, span.width, out,
+      describeExpansionWords(s, m.assembled.style, m.assembled.seed, styleStream(t.tube.id, k), m.assembled.rootWidth,
+                             m.assembled.taper, span.positions, span.t, span.width, out,
                              memos && t.styleMemos[k].set == t.strandsGeneration ? &t.styleMemos[k] : nullptr,
                              &t.expansionMemos[k], t.strandsGeneration);
       out[at] = uint32_t(out.size() - at - 1);

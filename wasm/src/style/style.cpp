@@ -1259,7 +1259,7 @@ void styleImpl(const StrandSet& in, const StyleParams& style, uint64_t seed, int
     }
   }
   if (!moves && !restricted && !out.labelsOnly) std::memcpy(out.positions, in.positions.data(), SP * 3 * sizeof(float));
-  if (!moves && restricted && !out.labelsOnly)  // strays are restyled below
+  if (!moves && restricted)  // strays are restyled below
     for (int s : only)
       std::memcpy(out.positions + size_t(s) * P * 3, &in.positions[size_t(s) * P * 3], size_t(P) * 3 * sizeof(float));
   for (int s = 0, c = 0; s < S; ++s) {  // strays ascending: c is the next one
