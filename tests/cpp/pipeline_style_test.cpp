@@ -431,3 +431,53 @@ TEST(PipelineStyle, StyledSpansDependOnTheRunNotOnHowTheyAreRead) {
   ASSERT_TRUE(p.run().ok());
   EXPECT_NE(readSpans(p, inOrder(p)).positions, want.positions);
 }
+
+// The pipeline's strand sets keep no widths (a width is a function of t, StrandParams::perPointWidth): what a read
+// makes is the strands stage's definition, rootWidth·taper(t) in the groom's frame, rootWidth·taper(0) along a loop
+// — for tubes, a ring tube, a card, a branching piece and a fractured tube, with the style off and on (clumps,
+// frizz, strays of the same length: every width is its strand's own); strays that change length have their own.
+TEST(PipelineStyle, WidthsMadeWhenReadAreTheStrandsStagesDefinition) {
+  using tubegen::merge;
+  const PolyMesh mesh = merge({tubegen::makeCylinder(0.3, 3, 16, 30), tubegen::makeRingTube(tubegen::RingTubeSpec{}),
+                               tubegen::makeCard(1, 3, 6, 20, 0.3), tubegen::makeBranching(12, 16)});
+  for (int variant = 0; variant < 4; ++variant) {
+    SCOPED_TRACE("variant " + std::to_string(variant));
+    GroomParams params = smallParams();
+    params.strands.hairsPerTube = 300;
+    params.strands.taper = Ramp{{{0.0, 1.0}, {0.4, 0.7}, {1.0, 0.15}}, Ramp::Interp::Smooth};
+    if (variant == 1) params.strands.taper = Ramp{{{0.0, 1.0}, {1.0, 0.2}}, Ramp::Interp::Linear};  // vectorised
+    if (variant >= 2) {
+      params.style.clump.count = 6;
+      params.style.frizz.amplitude = 0.2;
+      params.style.strays.percent = 8;
+    }
+    if (variant == 2) params.fracture.enabled = true, params.fracture.cells = 4;
+    if (variant == 3) params.style.strays.length = 0.4;  // their own t and width
+    Pipeline p;
+    ASSERT_TRUE(p.loadPolyMesh(mesh).ok() && p.setParams(params).ok() && p.run().ok());
+    const json st = stats(p);
+    for (const Status& s : p.tubeStatuses()) ASSERT_TRUE(s.ok()) << s.message;
+    const double rootWidth = params.strands.rootWidth / st["frame"]["scale"].get<double>();
+    const StrandBuffers& b = p.buffers();
+    ASSERT_EQ(b.width.size(), b.t.size());
+    size_t checked = 0, periodic = 0;
+    for (size_t s = 0; s + 1 < b.offsets.size(); ++s) {
+      if (variant == 3 && (b.flags[s] & kStrandStray)) continue;
+      const bool loop = (b.flags[s] & kStrandPeriodic) != 0;
+      periodic += loop ? 1 : 0;
+      for (uint32_t i = b.offsets[s]; i < b.offsets[s + 1]; ++i, ++checked) {
+        const float want = float(rootWidth * params.strands.taper.eval(loop ? 0.0 : double(b.t[i])));
+        ASSERT_EQ(b.width[i], want) << "strand " << s << " point " << i - b.offsets[s];
+      }
+    }
+    EXPECT_GT(periodic, 0u) << "the ring tube's strands are loops";
+    EXPECT_GT(checked, b.t.size() / 2);
+    // Read through the spans one array at a time, the widths are the same.
+    std::vector<float> widths;
+    for (size_t i = 0; i < p.pointSpanCount(); ++i) {
+      const PointSpan span = p.pointSpan(i);
+      widths.insert(widths.end(), span.width, span.width + span.points);
+    }
+    EXPECT_EQ(widths, b.width);
+  }
+}

@@ -384,6 +384,35 @@ TEST(Strands, ArcLengthParameterAndWidth) {
   EXPECT_FLOAT_EQ(s.width[P - 1], 0.002f);
 }
 
+// Without per-point widths (the pipeline's sets: StrandParams::perPointWidth) the set keeps none and everything else
+// is the same; strandWidths of its t gives what the stage writes, for a smooth, a linear and a constant taper, open
+// and closed (periodic) strands.
+TEST(Strands, WidthsAreAFunctionOfT) {
+  const Ramp tapers[] = {Ramp{{{0.0, 1.0}, {0.5, 0.8}, {1.0, 0.1}}, Ramp::Interp::Smooth},
+                         Ramp{{{0.0, 1.0}, {1.0, 0.2}}, Ramp::Interp::Linear}, Ramp{{{0.0, 0.7}}, Ramp::Interp::Linear}};
+  for (bool periodic : {false, true}) {
+    RingSet rs = circleRings(9, 12, periodic ? unitRadius : taperedRadius, 0.3);
+    rs.periodic = periodic;
+    for (const Ramp& taper : tapers) {
+      StrandParams p;
+      p.hairsPerTube = 300;
+      p.upsample = 3;
+      p.rootWidth = 0.02;
+      p.taper = taper;
+      const StrandSet with = buildStrands(PolyMesh{}, rs, p, 1);
+      p.perPointWidth = false;
+      const StrandSet without = buildStrands(PolyMesh{}, rs, p, 1);
+      ASSERT_EQ(with.width.size(), with.t.size());
+      EXPECT_TRUE(without.width.empty());
+      EXPECT_EQ(without.positions, with.positions);
+      EXPECT_EQ(without.t, with.t);
+      std::vector<float> made(with.t.size());
+      strandWidths(without.t.data(), made.size(), periodic, 0.02, taper, made.data());
+      EXPECT_EQ(made, with.width) << (periodic ? "closed" : "open");
+    }
+  }
+}
+
 TEST(Strands, UpsampleKeepsRingPointsAndIsCatmullRom) {
   const Cyl c = cylinderRings(0.5, 2.0, 16, 8, 9, 1);
   StrandParams p;

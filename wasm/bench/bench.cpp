@@ -249,12 +249,16 @@ const Restyle kStyleRestyles[] = {
 };
 
 // What the binding hands JS after a run: every strand set's points (no concatenation), styled as they are read
-// when the style is on (Pipeline::pointSpan), so the figures hold the style's cost as they did when run() styled.
+// when the style is on (Pipeline::pointSpan), so the figures hold the style's cost as they did when run() styled;
+// their widths (made from t when read) only when the run moved the widths' version, as JS copies only what changed.
 void readPoints(const hairtubes::Pipeline& pipeline) {
+  static uint32_t widthVersion = 0;
+  const bool widths = pipeline.bufferVersion("width") != widthVersion;
+  widthVersion = pipeline.bufferVersion("width");
   volatile float sink = 0;
   for (size_t i = 0; i < pipeline.pointSpanCount(); ++i) {
-    const hairtubes::PointSpan s = pipeline.pointSpan(i);
-    if (s.points > 0) sink = s.positions[s.points * 3 - 1];
+    const hairtubes::PointSpan s = pipeline.pointSpan(i, widths);
+    if (s.points > 0) sink = s.positions[s.points * 3 - 1] + (widths ? s.width[s.points - 1] : 0.0f);
   }
   (void)sink;
 }

@@ -188,7 +188,7 @@ class PipelineBinding {
   val pointSpan(const std::string& name, uint32_t index) const {
     if (index >= pipeline_.pointSpanCount()) return val::null();
     if (name != "positions" && name != "t" && name != "width") return val::null();
-    const hairtubes::PointSpan s = pipeline_.pointSpan(index);
+    const hairtubes::PointSpan s = pipeline_.pointSpan(index, name == "width");
     if (s.points != pipeline_.pointSpanPoints(index)) return val::null();  // its styling found no memory
     if (name == "positions") return val(emscripten::typed_memory_view(s.points * 3, s.positions));
     if (name == "t") return val(emscripten::typed_memory_view(s.points, s.t));

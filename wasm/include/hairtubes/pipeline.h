@@ -148,8 +148,10 @@ class Pipeline {
   // the next run or load. Style on: the set styled now, with the last run's style, into one scratch that holds one
   // set at a time (reading set i again right after costs nothing): valid until the next pointSpan, positionsBox,
   // describeExpansion, expansionWords, buffers() or stats read of another set, or the next run or load. So the
-  // core holds the groom's points once, never a styled copy (docs/method.md §11). An empty span past the end.
-  PointSpan pointSpan(size_t i) const;
+  // core holds the groom's points once, never a styled copy (docs/method.md §11). The sets keep no widths (a
+  // width is a function of t, StrandParams::perPointWidth): the span's are made from its t into a scratch of one set
+  // too, unless `width` is false (then the span's width may be null). An empty span past the end.
+  PointSpan pointSpan(size_t i, bool width = true) const;
   // The box of every set's positions (positionsBox of their concatenation): from the sets read since the run, the
   // rest read (styled) now.
   std::array<float, 6> positionsBox() const;

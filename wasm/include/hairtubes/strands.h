@@ -20,6 +20,9 @@ struct StrandParams {
   int upsample = 1;             // points per ring interval (1 = one point per ring)
   double rootWidth = 0.01;      // width at the root, in mesh units
   Ramp taper{{{0.0, 1.0}, {1.0, 0.2}}, Ramp::Interp::Linear};  // width multiplier over t
+  // Not a parameter of the schema: false leaves StrandSet::width empty, as the pipeline's sets keep it (their width
+  // is a function of t, made when read: strandWidths), so a groom holds 16 bytes a point, not 20.
+  bool perPointWidth = true;
 };
 
 enum StrandFlag : uint32_t {
@@ -80,8 +83,13 @@ struct RingPosition {
 RingPosition ringPosition(double theta, int n);
 
 // Size every per-strand and per-point array of `out` for S strands of P points (capacity kept; clump ids 0;
-// no blend).
-void resizeStrandSet(StrandSet& out, int S, int P);
+// no blend); width left empty unless `width`.
+void resizeStrandSet(StrandSet& out, int S, int P, bool width = true);
+
+// The width of points with arc-length fractions t[0..n) as the strands stage writes it (§8): rootWidth·taper(t), or
+// rootWidth·taper(0) all along a loop (`periodic`) and for a constant taper. Point by point, so a whole set's t
+// gives its widths at once; bit for bit what buildStrands writes into StrandSet::width.
+void strandWidths(const float* t, size_t n, bool periodic, double rootWidth, const Ramp& taper, float* out);
 
 // Root UV and colour (docs/method.md §8).
 struct RootAttribute {

@@ -170,7 +170,9 @@ struct StrandOutput {
 // uint32 arithmetic. flags out = in.flags with kStrandStray set on exactly the chosen strays (the stage owns that
 // bit). in and out must not overlap. Never throws: an inconsistent set (array sizes that disagree with
 // strands × pointsPerStrand), a null output array or an allocation failure give a plain copy (missing input
-// zero-filled; null arrays skipped). A set without axis data uses the per-index mean of its strands.
+// zero-filled; null arrays skipped). A set without axis data uses the per-index mean of its strands. A set without
+// widths (StrandSet::width empty, as the pipeline keeps its sets: StrandParams::perPointWidth) copies none: out.width
+// is the caller's (its strandWidths), and only strays that change length write theirs.
 void styleStrandsInto(const StrandSet& in, const StyleParams& style, uint64_t seed, int tubeId, double rootWidth,
                       const Ramp& taper, const StrandOutput& out);
 

@@ -767,6 +767,7 @@ void Pipeline::Impl::rebuildBuffers() {
   spanBoxKnown.assign(sets, 0);
   spanBoxes.resize(sets);
   scratch.span = SIZE_MAX;
+  scratch.widthSpan = SIZE_MAX;
   pointsAssembled = false;
   size_t strandAt = 0, pointAt = 0, setAt = 0;
   for (TubeState& t : tubes) {
@@ -824,54 +825,73 @@ void Pipeline::Impl::rebuildBuffers() {
   debugHasGeodesic = params.geodesic;
 }
 
-PointSpan Pipeline::Impl::resolveSpan(size_t i, bool explicitOnly) {
+PointSpan Pipeline::Impl::resolveSpan(size_t i, bool explicitOnly, bool width) {
   const SpanSource& src = spanSources[i];
   const StrandSet& s = *src.set;
   const size_t S = size_t(std::max(0, s.strands)), SP = S * size_t(std::max(0, s.pointsPerStrand));
-  if (!assembled.on) return PointSpan{s.positions.data(), s.t.data(), s.width.data(), SP};
-  const bool times = assembled.lengthChange;
-  auto span = [&] {
-    return PointSpan{scratch.positions.data(), times ? scratch.t.data() : s.t.data(),
-                     times ? scratch.width.data() : s.width.data(), SP};
-  };
-  if (scratch.span == i && (explicitOnly || !scratch.explicitOnly)) return span();
-  const auto t0 = std::chrono::steady_clock::now();
   // Grown, never shrunk: a restyle reads into memory the last one touched.
   auto atLeast = [](auto& v, size_t n) {
     if (v.size() < n) v.resize(n);
   };
-  scratch.span = SIZE_MAX;  // until it holds set i
+  // The set's own widths, made from its own t (strandWidths: what the strands stage would have written) into `out`.
+  const bool periodic = S > 0 && (s.flags[0] & kStrandPeriodic) != 0;
+  auto ownWidths = [&](float* out) { strandWidths(s.t.data(), SP, periodic, assembled.rootWidth, assembled.taper, out); };
+  auto own = [&]() -> const float* {
+    if (s.width.size() == SP) return s.width.data();  // a set that kept them
+    if (scratch.widthSpan != i) {
+      atLeast(scratch.ownWidth, SP);
+      ownWidths(scratch.ownWidth.data());
+      scratch.widthSpan = i;
+    }
+    return scratch.ownWidth.data();
+  };
   try {
+    if (!assembled.on) return PointSpan{s.positions.data(), s.t.data(), width ? own() : nullptr, SP};
+    const bool times = assembled.lengthChange;
+    auto span = [&] {
+      return PointSpan{scratch.positions.data(), times ? scratch.t.data() : s.t.data(),
+                       times ? scratch.width.data() : width ? own() : nullptr, SP};
+    };
+    if (scratch.span == i && (explicitOnly || !scratch.explicitOnly)) return span();
+    const auto t0 = std::chrono::steady_clock::now();
+    scratch.span = SIZE_MAX;  // until it holds set i
     atLeast(scratch.positions, SP * 3);
     if (times) atLeast(scratch.t, SP), atLeast(scratch.width, SP);
     atLeast(scratch.flags, S);
     atLeast(scratch.clump, S);
+    TubeState& t = *src.tube;
+    StrandOutput out;
+    out.positions = scratch.positions.data();
+    // Without strays that change length the style writes no t or width (style.h): the set's own stand. With them,
+    // the strays' are written over the set's own (a set without widths copies none: they are made here first).
+    out.t = times ? scratch.t.data() : const_cast<float*>(s.t.data());
+    if (times && s.width.size() != SP) ownWidths(scratch.width.data());
+    // Without a length change the style neither reads nor writes a width; it is handed the own-width scratch, sized
+    // but not made (the widths are made only for a read that wants them).
+    if (!times) atLeast(scratch.ownWidth, SP), scratch.widthSpan = SIZE_MAX;
+    out.width = times ? scratch.width.data() : scratch.ownWidth.data();
+    out.flags = scratch.flags.data();
+    out.clump = scratch.clump.data();
+    out.copyTimes = times;  // the scratch held another set's
+    out.explicitOnly = explicitOnly;
+    out.keep = src.k < t.styleMemos.size() ? &t.styleMemos[src.k] : nullptr;
+    out.set = t.strandsGeneration;
+    styleStrandsInto(s, assembled.style, assembled.seed, styleStream(t.tube.id, src.k), assembled.rootWidth,
+                     assembled.taper, out);
+    scratch.span = i;
+    scratch.explicitOnly = explicitOnly;
+    const PointSpan styled = span();
+    if (!explicitOnly && !spanBoxKnown[i]) {  // while the points are in cache
+      spanBoxes[i] = hairtubes::positionsBox(styled.positions, styled.points);
+      spanBoxKnown[i] = 1;
+    }
+    t.ms.style += msSince(t0);
+    return styled;
   } catch (const std::bad_alloc&) {  // no room for one set's points: nothing to read (the caller says so)
+    scratch.span = SIZE_MAX;
+    scratch.widthSpan = SIZE_MAX;
     return PointSpan{};
   }
-  TubeState& t = *src.tube;
-  StrandOutput out;
-  out.positions = scratch.positions.data();
-  // Without strays that change length the style writes no t or width (style.h): the set's own stand.
-  out.t = times ? scratch.t.data() : const_cast<float*>(s.t.data());
-  out.width = times ? scratch.width.data() : const_cast<float*>(s.width.data());
-  out.flags = scratch.flags.data();
-  out.clump = scratch.clump.data();
-  out.copyTimes = times;  // the scratch held another set's
-  out.explicitOnly = explicitOnly;
-  out.keep = src.k < t.styleMemos.size() ? &t.styleMemos[src.k] : nullptr;
-  out.set = t.strandsGeneration;
-  styleStrandsInto(s, assembled.style, assembled.seed, styleStream(t.tube.id, src.k), assembled.rootWidth,
-                   assembled.taper, out);
-  scratch.span = i;
-  scratch.explicitOnly = explicitOnly;
-  const PointSpan styled = span();
-  if (!explicitOnly && !spanBoxKnown[i]) {  // while the points are in cache
-    spanBoxes[i] = hairtubes::positionsBox(styled.positions, styled.points);
-    spanBoxKnown[i] = 1;
-  }
-  t.ms.style += msSince(t0);
-  return styled;
 }
 
 void Pipeline::Impl::assemblePoints() {
@@ -882,7 +902,7 @@ void Pipeline::Impl::assemblePoints() {
   buffers.width.resize(points);
   size_t at = 0;
   for (size_t i = 0; i < spanSources.size(); ++i) {
-    const PointSpan s = resolveSpan(i, false);
+    const PointSpan s = resolveSpan(i, false, true);
     const StrandSet& set = *spanSources[i].set;
     if (s.points != size_t(std::max(0, set.strands)) * size_t(std::max(0, set.pointsPerStrand))) {
       // A styled set found no memory for its scratch: no points rather than some points wrong.
@@ -942,7 +962,7 @@ std::vector<TubeExpansion> Pipeline::describeExpansion(int tubeId) const {
     for (size_t k = 0; k < sets.size(); ++k) {
       const StrandSet& s = *sets[k];
       out.emplace_back();
-      const PointSpan span = m.resolveSpan(t.spanAt + k, true);  // the explicit strands' points
+      const PointSpan span = m.resolveSpan(t.spanAt + k, true, true);  // the explicit strands' points
       hairtubes::describeExpansion(s, m.assembled.style, m.assembled.seed, styleStream(t.tube.id, k),
                                    m.assembled.rootWidth, m.assembled.taper, span.positions, span.t, span.width,
                                    out.back(),
@@ -968,7 +988,7 @@ void Pipeline::expansionWords(int tubeId, std::vector<uint32_t>& out) const {
       const StrandSet& s = *sets[k];
       const size_t at = out.size();
       out.push_back(0u);
-      const PointSpan span = m.resolveSpan(t.spanAt + k, true);  // the explicit strands' points
+      const PointSpan span = m.resolveSpan(t.spanAt + k, true, true);  // the explicit strands' points
       describeExpansionWords(s, m.assembled.style, m.assembled.seed, styleStream(t.tube.id, k), m.assembled.rootWidth,
                              m.assembled.taper, span.positions, span.t, span.width, out,
                              memos && t.styleMemos[k].set == t.strandsGeneration ? &t.styleMemos[k] : nullptr,
@@ -999,9 +1019,9 @@ size_t Pipeline::pointSpanPoints(size_t i) const {
   return size_t(std::max(0, s.strands)) * size_t(std::max(0, s.pointsPerStrand));
 }
 
-PointSpan Pipeline::pointSpan(size_t i) const {
+PointSpan Pipeline::pointSpan(size_t i, bool width) const {
   if (i >= impl_->spanSources.size()) return PointSpan{};
-  return impl_->resolveSpan(i, false);
+  return impl_->resolveSpan(i, false, width);
 }
 
 std::array<float, 6> Pipeline::positionsBox() const {
@@ -1010,7 +1030,7 @@ std::array<float, 6> Pipeline::positionsBox() const {
   std::array<float, 6> box = {kInf, kInf, kInf, -kInf, -kInf, -kInf};
   for (size_t i = 0; i < m.spanSources.size(); ++i) {
     if (!m.spanBoxKnown[i]) {
-      const PointSpan s = m.resolveSpan(i, false);  // styled: knows its box now
+      const PointSpan s = m.resolveSpan(i, false, false);  // styled: knows its box now
       if (!m.spanBoxKnown[i]) m.spanBoxes[i] = hairtubes::positionsBox(s.positions, s.points), m.spanBoxKnown[i] = 1;
     }
     const std::array<float, 6>& b = m.spanBoxes[i];

@@ -120,6 +120,7 @@ struct Pipeline::Impl {
   StrandParams strandParams() const {
     StrandParams s = params.strands;
     s.rootWidth = frameRootWidth();
+    s.perPointWidth = false;  // a set's widths are made when read (resolveSpan): 4 bytes a point fewer held
     return s;
   }
   std::vector<int> active;  // empty = all
@@ -154,18 +155,22 @@ struct Pipeline::Impl {
     Ramp taper;
   } assembled;
   struct StyledScratch {
-    std::vector<float> positions, t, width;
+    std::vector<float> positions, t, width;  // width: styled (strays that change length), made from t before
     std::vector<uint32_t> flags, clump;  // what the style writes of the labels again (the buffers hold them)
     size_t span = SIZE_MAX;              // the set it holds (SIZE_MAX: none)
     bool explicitOnly = false;           // only the explicit strands' points are styled (a description's read)
+    // The sets keep no widths (StrandParams::perPointWidth): set `widthSpan`'s, made from its t (strandWidths).
+    std::vector<float> ownWidth;
+    size_t widthSpan = SIZE_MAX;
   } scratch;
   // Each set's box of positions (positionsBox), known once its points were read after the assembly.
   std::vector<std::array<float, 6>> spanBoxes;
   std::vector<char> spanBoxKnown;
   bool pointsAssembled = false;
   // pipeline.cpp: set i's points, styled into `scratch` when the style is on (explicitOnly: only the strands a
-  // description carries as points are exact; a full read of the same set styles it again).
-  PointSpan resolveSpan(size_t i, bool explicitOnly);
+  // description carries as points are exact; a full read of the same set styles it again); its width made from t
+  // when `width` (else the span's width may be null), or kept from the style.
+  PointSpan resolveSpan(size_t i, bool explicitOnly, bool width);
   void assemblePoints();  // pipeline.cpp: buffers.positions, t and width from the spans
   void dropPoints();      // pipeline.cpp: no spans (the sets they point into are gone), every group rewritten next
   // What each group of strand buffer arrays was last written from (rebuildBuffers rewrites a group only when its

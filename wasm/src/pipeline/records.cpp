@@ -120,7 +120,7 @@ namespace {
 std::string checksumString(const Pipeline& p) {
   uint32_t h = 0x811c9dc5u;
   for (size_t i = 0; i < p.pointSpanCount(); ++i) {
-    const PointSpan s = p.pointSpan(i);
+    const PointSpan s = p.pointSpan(i, false);
     if (s.points != p.pointSpanPoints(i)) return std::string();  // a styled set found no memory: not hashed
     h = fnv1a32From(h, s.positions, s.points * 3 * sizeof(float));
   }

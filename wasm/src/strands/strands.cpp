@@ -162,12 +162,15 @@ RingPosition ringPosition(double theta, int n) {
   return p;
 }
 
-void resizeStrandSet(StrandSet& out, int S, int P) {
+void resizeStrandSet(StrandSet& out, int S, int P, bool width) {
   out.strands = S;
   out.pointsPerStrand = P;
   out.positions.resize(size_t(S) * P * 3);
   out.t.resize(size_t(S) * P);
-  out.width.resize(size_t(S) * P);
+  if (width)
+    out.width.resize(size_t(S) * P);
+  else
+    std::vector<float>().swap(out.width);
   out.r.resize(size_t(S));
   out.theta.resize(size_t(S));
   out.flags.resize(size_t(S));
@@ -253,6 +256,15 @@ void clearKeepingCapacity(StrandSet& out) {
 
 // slice null: the whole set, sized here. Else one sub-tube's strands into [slice->base, +S) of `out`
 // (buildStrandSlice); false when they do not fit.
+// strandWidths with the taper's evaluator made: a loop has no tip (its width is the root's all along), and a
+// constant taper is its root value everywhere.
+void widthsOf(const RampEvaluator& taper, double rootWidth, bool periodic, const float* t, size_t n, float* out) {
+  if (periodic || taper.constant())
+    std::fill(out, out + n, float(rootWidth * taper.eval(0.0)));
+  else
+    taper.evalScaled(t, n, rootWidth, out);
+}
+
 bool buildStrandsImpl(StrandSet& out, const PolyMesh& mesh, const RingSet& ringSet, const StrandParams& params,
                       int tubeId, StrandSlice* slice) {
   // The arrays are resized, not cleared, below: a restyle of the same size then neither zero-fills nor
@@ -358,7 +370,7 @@ bool buildStrandsImpl(StrandSet& out, const PolyMesh& mesh, const RingSet& ringS
         int(inner.size()) != innerCount)
       return false;
   } else {
-    resizeStrandSet(out, S, P);
+    resizeStrandSet(out, S, P, params.perPointWidth);
   }
 
   std::vector<double> cw(size_t(std::max(0, U - 1)) * 4);
@@ -387,8 +399,6 @@ bool buildStrandsImpl(StrandSet& out, const PolyMesh& mesh, const RingSet& ringS
   for (int k = 0; k < N; ++k)
     for (int c = 0; c < 3; ++c) centroidLanes[size_t(c) * N + k] = centroid[size_t(k)][c];
   const RampEvaluator taper(params.taper);
-  // A loop has no tip (its width is the root's all along), and a constant taper is its root value everywhere.
-  const float rootWidth = float(params.rootWidth * taper.eval(0.0));
 
   std::vector<Vec3> ringPts(static_cast<size_t>(N));
   std::vector<double> ringLanes(size_t(N) * 3), pointLanes(size_t(P) * 3), cum(static_cast<size_t>(P));
@@ -521,7 +531,6 @@ bool buildStrandsImpl(StrandSet& out, const PolyMesh& mesh, const RingSet& ringS
     const double invTotal = total > 0 ? 1.0 / total : 0.0;
     float* pos = &out.positions[so * size_t(P) * 3];
     float* tt = &out.t[so * size_t(P)];
-    float* wd = &out.width[so * size_t(P)];
     for (int i = 0; i < P; ++i) {
       pos[3 * i] = float(px[i]);
       pos[3 * i + 1] = float(py[i]);
@@ -535,14 +544,9 @@ bool buildStrandsImpl(StrandSet& out, const PolyMesh& mesh, const RingSet& ringS
       for (int i = 0; i < P; ++i) tt[i] = float(double(i) / (P - 1));
     }
     if (P > 1 && !periodic) tt[P - 1] = 1.0f;
-    if (periodic) {
+    if (periodic)
       for (int i = 0; i < P; ++i) tt[i] = tt[i] < 1.0f ? tt[i] : std::nextafter(1.0f, 0.0f);
-      std::fill(wd, wd + P, rootWidth);
-    } else if (taper.constant()) {
-      std::fill(wd, wd + P, rootWidth);
-    } else {
-      taper.evalScaled(tt, size_t(P), params.rootWidth, wd);
-    }
+    if (params.perPointWidth) widthsOf(taper, params.rootWidth, periodic, tt, size_t(P), &out.width[so * size_t(P)]);
   }
   return true;
 }
@@ -560,6 +564,10 @@ void buildStrandsInto(StrandSet& out, const PolyMesh& mesh, const RingSet& ringS
 bool buildStrandSlice(StrandSet& out, const PolyMesh& mesh, const RingSet& ringSet, const StrandParams& params,
                       int tubeId, StrandSlice& slice) {
   return buildStrandsImpl(out, mesh, ringSet, params, tubeId, &slice);  // bad_alloc: the caller's
+}
+
+void strandWidths(const float* t, size_t n, bool periodic, double rootWidth, const Ramp& taper, float* out) {
+  widthsOf(RampEvaluator(taper), rootWidth, periodic, t, n, out);
 }
 
 StrandSet buildStrands(const PolyMesh& mesh, const RingSet& ringSet, const StrandParams& params, int tubeId) {

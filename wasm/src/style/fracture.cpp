@@ -601,7 +601,7 @@ void buildFracturedImpl(StrandSet& out, const PolyMesh& mesh, const RingSet& rin
   const int P = (N - 1) * std::max(1, sp.upsample) + 1;
   const std::vector<RootAttribute> parentAttr = outerRootAttributes(mesh, rings.rings[0]);
 
-  resizeStrandSet(out, sp.hairsPerTube, P);
+  resizeStrandSet(out, sp.hairsPerTube, P, sp.perPointWidth);
   parentAxis(rings, sp.upsample, out.axis, out.axisRadius);
   // Every cell's strands are written in place (buildStrandSlice), blend arrays included; when a cell's strands
   // are not blends the tube is described by its points (no blend at all).

@@ -52,7 +52,9 @@ bool consistent(const StrandSet& in) {
   if (in.strands < 0 || in.pointsPerStrand < 0) return false;
   if (in.strands > 0 && in.pointsPerStrand == 0) return false;
   const size_t S = size_t(in.strands), SP = S * size_t(in.pointsPerStrand);
-  return in.positions.size() == SP * 3 && in.t.size() == SP && in.width.size() == SP && in.flags.size() == S &&
+  // No widths at all is consistent too: the pipeline's sets keep none (StrandParams::perPointWidth).
+  return in.positions.size() == SP * 3 && in.t.size() == SP && (in.width.size() == SP || in.width.empty()) &&
+         in.flags.size() == S &&
          in.clump.size() == S && in.r.size() == S && in.theta.size() == S;
 }
 
@@ -82,7 +84,7 @@ void copyMaskedTimes(const StrandSet& in, const std::vector<char>& mask, float* 
   for (size_t s = 0; s < mask.size(); ++s)
     if (mask[s]) {
       std::memcpy(t + s * P, &in.t[s * P], P * sizeof(float));
-      std::memcpy(width + s * P, &in.width[s * P], P * sizeof(float));
+      if (!in.width.empty()) std::memcpy(width + s * P, &in.width[s * P], P * sizeof(float));
     }
 }
 
@@ -105,7 +107,7 @@ void plainCopy(const StrandSet& in, const StrandOutput& out) {
     copyMaskedTimes(in, only, out.t, out.width);
   } else if (out.copyTimes) {
     copyArray(out.t, SP, in.t);
-    copyArray(out.width, SP, in.width);
+    if (!in.width.empty()) copyArray(out.width, SP, in.width);  // none: the caller's stand
   }
   copyArray(out.flags, S, in.flags);
   copyArray(out.clump, S, in.clump);
@@ -1251,11 +1253,11 @@ void styleImpl(const StrandSet& in, const StyleParams& style, uint64_t seed, int
     // Labels only: no point is read or written here.
   } else if ((out.copyTimes || tw.lengthChange) && !restricted) {
     std::memcpy(out.t, in.t.data(), SP * sizeof(float));
-    std::memcpy(out.width, in.width.data(), SP * sizeof(float));
+    if (!in.width.empty()) std::memcpy(out.width, in.width.data(), SP * sizeof(float));
   } else if (out.copyTimes || tw.lengthChange) {
     for (int s : only) {
       std::memcpy(out.t + size_t(s) * P, &in.t[size_t(s) * P], size_t(P) * sizeof(float));
-      std::memcpy(out.width + size_t(s) * P, &in.width[size_t(s) * P], size_t(P) * sizeof(float));
+      if (!in.width.empty()) std::memcpy(out.width + size_t(s) * P, &in.width[size_t(s) * P], size_t(P) * sizeof(float));
     }
   }
   if (!moves && !restricted && !out.labelsOnly) std::memcpy(out.positions, in.positions.data(), SP * 3 * sizeof(float));
