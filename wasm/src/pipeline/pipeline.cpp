@@ -234,6 +234,10 @@ Status Pipeline::Impl::load(PolyMesh mesh, double parseMs) {
     for (uint32_t c : t.tube.cleanVertex)
       if (cleanVertexTube[c] < 0) cleanVertexTube[c] = t.tube.id;
   }
+  // The tubes carry their own UVs and colours; nothing reads the clean mesh's after the split (its corner UVs are
+  // 14.6 MB of the benchmark groom's load).
+  std::vector<Vec2>().swap(clean.mesh.cornerUV);
+  std::vector<Vec3>().swap(clean.mesh.vertexColor);
   // Root ties are broken toward the groom's bounding-box centre (field.h): independent of tube order and of
   // how tubes are shared among workers, so every worker of a pool and the CLI choose the same roots.
   Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
