@@ -40,7 +40,7 @@ std::array<float, 6> positionsBox(const float* xyz, size_t points);
 struct PointSpan {
   const float* positions = nullptr;  // points × 3
   const float* t = nullptr;          // points
-  const float* width = nullptr;      // points
+  const float* width = nullptr;      // points, made from t when read (null when the read did not ask for them)
   size_t points = 0;
 };
 

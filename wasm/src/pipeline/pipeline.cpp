@@ -91,10 +91,10 @@ std::string fractureKey(const GroomParams& p, const std::string& fractureParams,
   return fractureParams + "#" + std::to_string(cells);
 }
 
-// Bytes of strand memory per point and per strand: a tube's strand set (strands.h) and a second copy of it, the
-// most a groom's points take (the concatenation buffers() makes when read; the app's workers and the bench hold the
-// sets and one set's styled scratch only). Kept at two copies, an upper bound, so the limit refuses the same grooms in
-// the core and in the page (web/core/budget.ts).
+// Bytes of strand memory per point and per strand: a tube's strand buffers (positions, t and width) twice, the most a
+// groom's points take (the core's sets keep positions and t, 16 bytes a point, and the concatenation buffers() makes
+// when read is 20 more; the app's workers and the bench hold the sets, one set's scratch and the JS copy). Kept at two
+// copies, an upper bound, so the limit refuses the same grooms in the core and in the page (web/core/budget.ts).
 constexpr double kStrandBytesPerPoint = (3 + 1 + 1) * sizeof(float) * 2;
 constexpr double kStrandBytesPerStrand = (2 + 2 + 3) * sizeof(float) * 2 + (1 + 1) * sizeof(uint32_t) * 2 +
                                          (1 + 1) * sizeof(uint32_t);  // r θ uv rgb, flags clump, offsets tube
