@@ -19,6 +19,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <sstream>
 #include <string>
@@ -251,10 +252,12 @@ const Restyle kStyleRestyles[] = {
 // What the binding hands JS after a run: every strand set's points (no concatenation), styled as they are read
 // when the style is on (Pipeline::pointSpan), so the figures hold the style's cost as they did when run() styled;
 // their widths (made from t when read) only when the run moved the widths' version, as JS copies only what changed.
-void readPoints(const hairtubes::Pipeline& pipeline) {
-  static uint32_t widthVersion = 0;
-  const bool widths = pipeline.bufferVersion("width") != widthVersion;
-  widthVersion = pipeline.bufferVersion("width");
+// `fresh`: the pipeline's first run (a cold groom), which reads everything.
+void readPoints(const hairtubes::Pipeline& pipeline, bool fresh = false) {
+  static std::map<const hairtubes::Pipeline*, uint32_t> widthVersions;  // as of each pipeline's last read
+  uint32_t& last = widthVersions[&pipeline];
+  const bool widths = fresh || pipeline.bufferVersion("width") != last;
+  last = pipeline.bufferVersion("width");
   volatile float sink = 0;
   for (size_t i = 0; i < pipeline.pointSpanCount(); ++i) {
     const hairtubes::PointSpan s = pipeline.pointSpan(i, widths);
@@ -383,7 +386,7 @@ json runBench(const Options& o) {
     checkOrDie(pipeline->setParams(base), "setParams");
     activate(*pipeline);
     checkOrDie(pipeline->run(), "run");
-    readPoints(*pipeline);
+    readPoints(*pipeline, true);
     coldRuns.push_back(msSince(start));
     const auto hashStart = Clock::now();
     const std::string stats = pipeline->statsJson();  // with the checksum: FNV-1a of the positions, timed apart
