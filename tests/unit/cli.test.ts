@@ -387,8 +387,8 @@ describe('hairtubes CLI on fixtures', () => {
     expect(Math.max(...map.fileToRow)).toBe(2303);
   });
 
-  it.each(['tube_bent_tapered.obj', 'many_tubes.obj', 'fork_open.obj'])(
-    'native vs wasm: %s styled and fractured grooms to byte-identical positions (checksum)',
+  it.each(['tube_bent_tapered.obj', 'many_tubes.obj', 'fork_open.obj', 'torus_irregular.obj', 'card_wide_irregular.obj'])(
+    'native vs wasm: %s styled and fractured grooms to byte-identical positions, t and width (checksums)',
     (file) => {
       // Every style control and the fracture on: their geometry uses det::sin/cos/log, never libm (glibc ≠ musl).
       const style = out(`styled-${file}.json`);
@@ -398,11 +398,18 @@ describe('hairtubes CLI on fixtures', () => {
         strays: { percent: 4, length: 0.5, noise: 0.6 },
         fracture: { enabled: true, cells: 6, section: 0.5, separation: 0.3, taper: 0.4 },
       }));
-      const native = spawnSync(nativeBench, ['--checksum', fx(file), '--style', style], { encoding: 'utf8' });
+      const native = spawnSync(nativeBench, ['--checksum', fx(file), '--style', style, '--attributes'], { encoding: 'utf8' });
       expect(native.status, native.stderr).toBe(0);
-      const r = cli('groom', fx(file), '--style', style, '--stats');
+      const [positions, t, width] = native.stdout.trim().split('\n');
+      const doc = out(`styled-${file}.strands.json`);
+      const r = cli('groom', fx(file), '--style', style, '--stats', '-o', doc);
       expect(r.code, r.stderr).toBe(0);
-      expect((JSON.parse(r.stdout) as GroomStats).checksum).toBe(native.stdout.trim());
+      expect((JSON.parse(r.stdout) as GroomStats).checksum).toBe(positions);
+      // t and width too (the core makes a set's widths from its t when read, in either runtime).
+      const strands = JSON.parse(readFileSync(doc, 'utf8')) as { t: number[]; width: number[] };
+      expect(strands.t.length).toBeGreaterThan(0);
+      expect(`t ${positionsChecksum(Float32Array.from(strands.t))}`).toBe(t);
+      expect(`width ${positionsChecksum(Float32Array.from(strands.width))}`).toBe(width);
     },
   );
 

@@ -7,7 +7,10 @@
 //   hairtubes_bench --groom FILE [--tubes N] ...         the same on a groom file (tubes 0…N−1 active when N is less
 //                                                         than its count): what the wasm bench loads, so the two
 //                                                         builds groom identical input and their checksums compare
-//   hairtubes_bench --checksum FILE                      groom FILE with default params, print the stats checksum
+//   hairtubes_bench --checksum FILE [--style P.json]     groom FILE (default params, or P's), print the stats checksum
+//   hairtubes_bench --checksum FILE ... --attributes     the same, then FNV-1a of the t and width arrays on one line
+//                                                         each ("t fnv1a32:…", "width fnv1a32:…"), for native = wasm
+//                                                         of every per-point array, not the positions alone
 #include <sys/resource.h>
 
 #include <nlohmann/json.hpp>
@@ -166,12 +169,13 @@ struct Options {
   int repeat = 1;
   std::string checksumFile;
   std::string styleFile;  // --checksum with params (a style file), the CLI's --style
+  bool attributes = false;  // --checksum: the t and width checksums too
   std::string groomFile;
 };
 
 [[noreturn]] void usage(const std::string& problem) {
   std::cerr << "hairtubes_bench: " << problem << "\n"
-            << "usage: hairtubes_bench [--json] [--tubes N] [--repeat K] [--groom FILE] | --checksum FILE [--style PARAMS.json]\n";
+            << "usage: hairtubes_bench [--json] [--tubes N] [--repeat K] [--groom FILE] | --checksum FILE [--style PARAMS.json] [--attributes]\n";
   std::exit(2);
 }
 
@@ -193,6 +197,7 @@ Options parseOptions(int argc, char** argv) {
     else if (a == "--tubes") o.tubes = positive(value());
     else if (a == "--repeat") o.repeat = positive(value());
     else if (a == "--checksum") o.checksumFile = value();
+    else if (a == "--attributes") o.attributes = true;
     else if (a == "--style") o.styleFile = value();
     else if (a == "--groom") o.groomFile = value();
     else if (a == "-h" || a == "--help") {
@@ -215,7 +220,7 @@ std::string readFileOrDie(const std::string& path) {
   return bytes.str();
 }
 
-int checksumMode(const std::string& path, const std::string& stylePath) {
+int checksumMode(const std::string& path, const std::string& stylePath, bool attributes) {
   const std::string text = readFileOrDie(path);
   std::string format = "auto";
   const auto dot = path.find_last_of('.');
@@ -233,6 +238,15 @@ int checksumMode(const std::string& path, const std::string& stylePath) {
   if (!stylePath.empty()) checkOrDie(pipeline.setParams(paramsOrDie(readFileOrDie(stylePath), pipeline.params())), "setParams");
   checkOrDie(pipeline.run(), "run");
   std::cout << json::parse(pipeline.statsJson())["checksum"].get<std::string>() << "\n";
+  if (attributes) {
+    const hairtubes::StrandBuffers& b = pipeline.buffers();
+    char line[64];
+    std::snprintf(line, sizeof line, "t fnv1a32:%08x", hairtubes::fnv1a32(b.t.data(), b.t.size() * sizeof(float)));
+    std::cout << line << "\n";
+    std::snprintf(line, sizeof line, "width fnv1a32:%08x",
+                  hairtubes::fnv1a32(b.width.data(), b.width.size() * sizeof(float)));
+    std::cout << line << "\n";
+  }
   return 0;
 }
 
@@ -513,7 +527,7 @@ void printTable(const json& r) {
 
 int main(int argc, char** argv) {
   const Options o = parseOptions(argc, argv);
-  if (!o.checksumFile.empty()) return checksumMode(o.checksumFile, o.styleFile);
+  if (!o.checksumFile.empty()) return checksumMode(o.checksumFile, o.styleFile, o.attributes);
   const json result = runBench(o);
   if (o.json) std::cout << result.dump() << "\n";
   else printTable(result);
