@@ -638,9 +638,9 @@ function copySpans(pipeline: Pipeline, names: readonly PointName[], recycle: Par
     points.push(pipeline.pointSpanPoints(i));
     total += points[i];
   }
-  const width = (name: PointName) => (name === 'positions' ? 3 : 1);
+  const floatsPerPoint = (name: PointName) => (name === 'positions' ? 3 : 1);
   for (const name of names) {
-    out.set(name, destination(new Float32Array(0), total * width(name), recycle?.[name] as Float32Array | undefined, kept) as Float32Array);
+    out.set(name, destination(new Float32Array(0), total * floatsPerPoint(name), recycle?.[name] as Float32Array | undefined, kept) as Float32Array);
   }
   let at = 0;
   for (let i = 0; i < count; i++) {
@@ -648,8 +648,8 @@ function copySpans(pipeline: Pipeline, names: readonly PointName[], recycle: Par
     for (const name of names) {
       const view = pipeline.pointSpan(name, i);
       if (!view) throw new HairtubesError('resource-limit', `strand set ${i}: out of memory styling its points; lower hairs per tube`);
-      if (view.length !== points[i] * width(name)) throw new HairtubesError('internal', `pointSpan(${name}, ${i}) changed length while copied`);
-      out.get(name)!.set(view, at * width(name));
+      if (view.length !== points[i] * floatsPerPoint(name)) throw new HairtubesError('internal', `pointSpan(${name}, ${i}) changed length while copied`);
+      out.get(name)!.set(view, at * floatsPerPoint(name));
     }
     at += points[i];
   }

@@ -136,15 +136,16 @@ struct StyleMemo {
 };
 
 // Where the styled strand goes: arrays sized like the input set (positions S·P·3, t and width S·P, flags and
-// clump S). The pipeline points these into the concatenated strand buffers, so styling costs no extra copy.
+// clump S). The pipeline points the labels into its strand buffers and the points into the one set's scratch a read
+// styles into (Pipeline::pointSpan).
 struct StrandOutput {
   float* positions = nullptr;
   float* t = nullptr;
   float* width = nullptr;
   uint32_t* flags = nullptr;
   uint32_t* clump = nullptr;
-  // false: t and width already hold the input's (the pipeline's buffers from an earlier restyle), so they are
-  // not copied again; only strays that change length write there, and then the caller passes true.
+  // false: t and width already hold the input's (or are the input's own arrays, as the pipeline passes them), so
+  // they are not copied again; only strays that change length write there, and then the caller passes true.
   bool copyTimes = true;
   // true: positions, t and width are written only for the strands a description carries as explicit points
   // (explicitStrandMask, expansion.h: strays, own-point strands, every strand of a set not made of blends); every

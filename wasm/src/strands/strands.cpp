@@ -254,8 +254,6 @@ void clearKeepingCapacity(StrandSet& out) {
   out.blend = StrandBlend{};
 }
 
-// slice null: the whole set, sized here. Else one sub-tube's strands into [slice->base, +S) of `out`
-// (buildStrandSlice); false when they do not fit.
 // strandWidths with the taper's evaluator made: a loop has no tip (its width is the root's all along), and a
 // constant taper is its root value everywhere.
 void widthsOf(const RampEvaluator& taper, double rootWidth, bool periodic, const float* t, size_t n, float* out) {
@@ -265,6 +263,8 @@ void widthsOf(const RampEvaluator& taper, double rootWidth, bool periodic, const
     taper.evalScaled(t, n, rootWidth, out);
 }
 
+// slice null: the whole set, sized here. Else one sub-tube's strands into [slice->base, +S) of `out`
+// (buildStrandSlice); false when they do not fit.
 bool buildStrandsImpl(StrandSet& out, const PolyMesh& mesh, const RingSet& ringSet, const StrandParams& params,
                       int tubeId, StrandSlice* slice) {
   // The arrays are resized, not cleared, below: a restyle of the same size then neither zero-fills nor
