@@ -5,7 +5,7 @@
 import { readFileSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
 import { beforeAll, describe, expect, it, vi } from 'vitest';
-import { Handler, type SessionLike, windowVertexLayers } from '../../web/core/handler';
+import { Handler, type SessionLike, strandsFlagged, unionAscending, windowVertexLayers } from '../../web/core/handler';
 import { boxOf } from '../../web/core/positionsBox';
 import { mergeTubeFields } from '../../web/viewer/debugLayers';
 import type { MainToWorker, WorkerToMain } from '../../web/core/protocol';
@@ -40,6 +40,17 @@ const scriptedMesh = (tubes: number): MainToWorker => ({
 });
 const groom = (jobId: number, tubes: number[], params: GroomParamsPatch = {}): MainToWorker => ({
   type: 'groom', id: 100 + jobId, jobId, params, tubes,
+});
+
+describe('the strands of a times patch', () => {
+  it('strandsFlagged lists the strands with the bit, ascending; unionAscending merges two such lists', () => {
+    expect([...strandsFlagged(Uint32Array.of(0, 2, 3, 1, 2, 6), 2)]).toEqual([1, 2, 4, 5]);
+    expect([...strandsFlagged(new Uint32Array(0), 2)]).toEqual([]);
+    expect([...unionAscending(Uint32Array.of(1, 4, 9), Uint32Array.of(0, 4, 5, 12))]).toEqual([0, 1, 4, 5, 9, 12]);
+    expect([...unionAscending(Uint32Array.of(3), new Uint32Array(0))]).toEqual([3]);
+    expect([...unionAscending(new Uint32Array(0), Uint32Array.of(0, 7))]).toEqual([0, 7]);
+    expect([...unionAscending(Uint32Array.of(2, 3), Uint32Array.of(2, 3))]).toEqual([2, 3]);
+  });
 });
 
 describe('windowVertexLayers', () => {

@@ -7,7 +7,7 @@ import { beforeAll, describe, expect, it } from 'vitest';
 import { FNV1A32_START, fnv1a32, fnv1a32Update, positionsChecksum } from '../../web/core/checksum';
 import type { TubeResult } from '../../web/core/groomService';
 import { failedTubeStats, mergeTubeResults, mergeTubeResultsInSlices, sumCounters } from '../../web/core/merge';
-import { concatBuffers } from '../../web/core/strandBuffers';
+import { concatBuffers, timesPatchProblem } from '../../web/core/strandBuffers';
 import { boxOf, emptyBox, isPositionsBox, joinBoxes, knownBox } from '../../web/core/positionsBox';
 import { CoreSession, type GroomParamsPatch, type HairtubesCore, STRAND_BUFFER_NAMES, type StrandBuffers } from '../../web/core/session';
 
@@ -53,6 +53,33 @@ describe('concatBuffers / mergeTubeResults', () => {
     const empty = concatBuffers([]);
     expect([...empty.offsets]).toEqual([0]);
     expect(empty.positions.length).toBe(0);
+  });
+
+  it('writes a tube\'s times patch over its held t and width at its strands\' points, whatever is offered for reuse', () => {
+    // Tube 1: 4 strands of 3, 2, 5, 1 points (offsets not from 0: a slice of a larger groom); strands 0 and 2 patched.
+    const held = okResult(1, 4, 3);
+    const b = held.buffers!;
+    b.offsets = Uint32Array.of(7, 10, 12, 17, 18);
+    b.positions = new Float32Array(11 * 3);
+    b.t = Float32Array.from({ length: 11 }, (_, i) => i / 10);
+    b.width = Float32Array.from({ length: 11 }, (_, i) => 1 + i);
+    const patch = { strands: Uint32Array.of(0, 2), t: Float32Array.of(-1, -2, -3, -4, -5, -6, -7, -8), width: Float32Array.of(1e3, 1e3, 1e3, 2e3, 2e3, 2e3, 2e3, 2e3) };
+    expect(timesPatchProblem(patch, b.offsets)).toBeNull();
+    expect(timesPatchProblem({ ...patch, strands: Uint32Array.of(2, 0) }, b.offsets)).toMatch(/strand 0 of 4 out of order/);
+    expect(timesPatchProblem({ ...patch, strands: Uint32Array.of(0, 4) }, b.offsets)).toMatch(/strand 4 of 4 out of order or range/);
+    expect(timesPatchProblem({ ...patch, strands: Uint32Array.of(0, 1) }, b.offsets)).toMatch(/8 t and 8 widths for 5 points/);
+    const first = okResult(0, 2, 4);
+    const patched: TubeResult = { ...held, timesPatch: patch };
+    const reuse = { t: new Float32Array(8 + 11).fill(9), width: new Float32Array(8 + 11).fill(9) };
+    const { buffers } = mergeTubeResults([patched, first], { reuse });
+    expect(buffers.t).not.toBe(reuse.t);
+    expect([...buffers.t.subarray(8)].map((v) => Math.round(v * 10) / 10)).toEqual([-1, -2, -3, 0.3, 0.4, -4, -5, -6, -7, -8, 1]);
+    expect([...buffers.width.subarray(8)]).toEqual([1e3, 1e3, 1e3, 4, 5, 2e3, 2e3, 2e3, 2e3, 2e3, 11]);
+    expect([...buffers.t.subarray(0, 8)]).toEqual(new Array(8).fill(0));
+    // Nothing patched: the reuse stands.
+    expect(mergeTubeResults([held, first], { reuse }).buffers.t).toBe(reuse.t);
+    // The held arrays themselves are left as they were.
+    expect(b.t[0]).toBe(0);
   });
 
   it('orders by tube, skips failed tubes in the buffers, sums the totals, checksums the positions', () => {

@@ -13,6 +13,7 @@ import { Handler, type SessionLike } from '../../web/core/handler';
 import { createGroomService, defaultWorkerCount, splitByCost, tubeCost, type PoolOptions } from '../../web/core/pool';
 import type { GroomRequest, MainToWorker, WorkerLike } from '../../web/core/protocol';
 import { CoreSession, type HairtubesCore } from '../../web/core/session';
+import { STRAND_STRAY } from '../../web/io/strandData';
 import { ScriptedSession, scriptedMeshBytes } from './support/scriptedSession';
 import { cylindersObj } from './support/tubeObj';
 
@@ -565,24 +566,83 @@ describe('GroomService over the wasm core', () => {
       expect(Buffer.from(frizzed.buffers[name].buffer, frizzed.buffers[name].byteOffset, frizzed.buffers[name].byteLength)
         .equals(Buffer.from(reference.buffers[name].buffer, reference.buffers[name].byteOffset, reference.buffers[name].byteLength)), name).toBe(true);
     }
-    // Strays that change length resend t and width (and only those of the held groups).
+    // Strays that change length rewrite t and width on the strays only: the workers send those strands' (a patch
+    // over the held version), which the merge writes over the held arrays.
+    const strayBits = (flags: Uint32Array) => [...flags.keys()].filter((s) => flags[s] & STRAND_STRAY);
+    const patchBytes = (b: typeof first.buffers, strands: number[]) => strands.reduce((n, s) => n + 4 + 8 * (b.offsets[s + 1] - b.offsets[s]), 0);
+    const styledBytes = (b: typeof first.buffers) => b.positions.byteLength + b.flags.byteLength + b.clump.byteLength;
     const strays = await service.groom({ strays: { percent: 10, length: 0.5 } as never }).done;
     expect(strays.buffers.t).not.toBe(first.buffers.t);
     expect(strays.buffers.offsets).toBe(first.buffers.offsets);
     whole.setParams({ strays: { ...whole.params().strays, percent: 10, length: 0.5 } });
     const withStrays = whole.run({ debug: false });
-    expect([...strays.buffers.t]).toEqual([...withStrays.buffers.t]);
+    expect(Buffer.from(strays.buffers.t.buffer, strays.buffers.t.byteOffset, strays.buffers.t.byteLength)
+      .equals(Buffer.from(withStrays.buffers.t.buffer, withStrays.buffers.t.byteOffset, withStrays.buffers.t.byteLength))).toBe(true);
+    expect([...strays.buffers.width]).toEqual([...withStrays.buffers.width]);
     expect(strays.stats.checksum).toBe(withStrays.stats.checksum);
-    // Strays off again: t goes back to the strands' own (a random drag found it held the strays' t).
+    const chosen = strayBits(strays.buffers.flags);
+    expect(chosen.length).toBe(Math.round(0.1 * 60) * 8);
+    expect(strays.transferBytes).toBe(styledBytes(strays.buffers) + patchBytes(strays.buffers, chosen));
+    // Each tube's t and width are views of the merge, the patch written in (not the held arrays they started as).
+    for (const r of strays.tubes) {
+      expect(r.timesPatch).toBeUndefined();
+      expect(r.buffers?.t.buffer).toBe(strays.buffers.t.buffer);
+    }
+    // Another frizz with the same strays: the same strands again (their t follows the frizz).
+    const refrizzed = await service.groom({ frizz: { amplitude: 0.3 } as never }).done;
+    whole.setParams({ frizz: { ...whole.params().frizz, amplitude: 0.3 } });
+    const refrizzedWhole = whole.run({ debug: false });
+    expect([...refrizzed.buffers.t]).toEqual([...refrizzedWhole.buffers.t]);
+    expect([...refrizzed.buffers.width]).toEqual([...refrizzedWhole.buffers.width]);
+    expect(refrizzed.transferBytes).toBe(styledBytes(refrizzed.buffers) + patchBytes(refrizzed.buffers, chosen));
+    // Strays off again: t goes back to the strands' own on the strands that were strays (a random drag found it
+    // held the strays' t).
     const plainAgain = await service.groom({ strays: { percent: 0, length: 0.5 } as never }).done;
     whole.setParams({ strays: { ...whole.params().strays, percent: 0 } });
-    expect([...plainAgain.buffers.t]).toEqual([...whole.run({ debug: false }).buffers.t]);
+    const plainWhole = whole.run({ debug: false });
+    expect([...plainAgain.buffers.t]).toEqual([...plainWhole.buffers.t]);
+    expect([...plainAgain.buffers.width]).toEqual([...plainWhole.buffers.width]);
+    expect(strayBits(plainAgain.buffers.flags)).toEqual([]);
+    expect(plainAgain.transferBytes).toBe(styledBytes(plainAgain.buffers) + patchBytes(plainAgain.buffers, chosen));
     // New strands (hairs per tube) resend everything.
     const more = await service.groom({ hairsPerTube: 70 }).done;
     expect(more.buffers.offsets).not.toBe(first.buffers.offsets);
     expect(more.stats.totals.strands).toBe(8 * 70);
     whole.setParams({ hairsPerTube: 70 });
     expect(more.stats.checksum).toBe(whole.run({ debug: false }).stats.checksum);
+    whole.dispose();
+  }, 60000);
+
+  it('a times patch that does not fit its tube fails that tube by name; the others groom, and the next groom is exact', async () => {
+    const { service, workers, cores } = await realPool(1);
+    const bytes = fixture('many_tubes.obj');
+    await service.load(fileSource('many_tubes.obj', bytes));
+    const params = { hairsPerTube: 60, seed: 5, strays: { percent: 10, length: 0.5 } };
+    await service.groom(params as never).done;
+    // The worker's patch for tube 2 loses a point on its way.
+    const emit = workers[0].emit.bind(workers[0]);
+    let broken = 0;
+    workers[0].emit = (type: string, event: unknown) => {
+      const data = (event as { data?: { type?: string; result?: { tube: number }; timesPatch?: { t: Float32Array } } }).data;
+      if (data?.type === 'tube' && data.result?.tube === 2 && data.timesPatch) {
+        data.timesPatch.t = data.timesPatch.t.subarray(1);
+        broken++;
+      }
+      emit(type, event);
+    };
+    const frizzed = await service.groom({ frizz: { amplitude: 0.2 } } as never).done;
+    expect(broken).toBe(1);
+    expect(frizzed.tubes.map((t) => t.stats.status)).toEqual(['ok', 'ok', 'internal', 'ok', 'ok', 'ok', 'ok', 'ok']);
+    expect(frizzed.tubes[2].stats.message).toMatch(/^tube 2: its t and width patch does not fit its strands \(\d+ t and \d+ widths for \d+ points\); groom again$/);
+    workers[0].emit = emit;
+    const again = await service.groom({ frizz: { amplitude: 0.25 } } as never).done;
+    const whole = new CoreSession(cores[1]);
+    whole.loadMesh(bytes, 'obj');
+    whole.setParams({ ...params, frizz: { ...whole.params().frizz, amplitude: 0.25 } } as never);
+    const want = whole.run({ debug: false });
+    expect(again.stats.checksum).toBe(want.stats.checksum);
+    expect([...again.buffers.t]).toEqual([...want.buffers.t]);
+    expect([...again.buffers.width]).toEqual([...want.buffers.width]);
     whole.dispose();
   }, 60000);
 

@@ -2,6 +2,7 @@
 // reusing the cached parameterization, and failures arriving as HairtubesError with the core's code.
 import { readFileSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
+import { STRAND_STRAY } from '../../web/io/strandData';
 import { afterEach, beforeAll, describe, expect, it } from 'vitest';
 import { HairtubesError } from '../../web/core/errors';
 import { loadCoreNode } from '../../web/core/loadCoreNode';
@@ -161,6 +162,50 @@ describe('CoreSession', () => {
       expect(stats.checksum).toBe(JSON.parse(raw.stats()).checksum);
     } finally {
       raw.delete();
+    }
+  });
+
+  it('run({ patchTimes }) copies the named strands\' t and width with their sets: the full copy\'s, in any set, styled or not', () => {
+    // Several strand sets (a fork's tip paths and other tubes), strays that change length, frizz and clumps; then
+    // the style off. The patch is asked with the core's flags, after leaveOut.
+    const s = open();
+    s.loadMesh(fixture('fork_irregular.obj'), 'obj');
+    const cases = [
+      { hairsPerTube: 300, clump: { count: 6, strength: 0.6 }, frizz: { amplitude: 0.2 }, strays: { percent: 10, length: 0.4 } },
+      { frizz: { amplitude: 0 }, clump: { count: 0 }, strays: { percent: 0 } },
+    ];
+    for (const patch of cases) {
+      s.setParams(patch);
+      const full = s.run({ debug: false });
+      const order: string[] = [];
+      let flagsSeen: number[] = [];
+      const S = full.buffers.offsets.length - 1;
+      // Strays, and every 37th strand besides: strands of every set.
+      const wanted = (flags: Uint32Array) => {
+        order.push('patchTimes');
+        flagsSeen = [...flags];
+        return Uint32Array.from([...flags.keys()].filter((k) => (flags[k] & STRAND_STRAY) !== 0 || k % 37 === 5));
+      };
+      const left = s.run({ debug: false, leaveOut: () => { order.push('leaveOut'); return ['t', 'width']; }, patchTimes: wanted });
+      expect(order).toEqual(['leaveOut', 'patchTimes']);
+      expect(flagsSeen).toEqual([...full.buffers.flags]);
+      expect(left.buffers.t).toHaveLength(0);
+      const p = left.timesPatch!;
+      expect(p.strands.length).toBeGreaterThanOrEqual(Math.floor(S / 37));
+      expect(p.strands[p.strands.length - 1]).toBeGreaterThan(S - 38);
+      const o = full.buffers.offsets;
+      let at = 0;
+      for (const k of p.strands) {
+        const n = o[k + 1] - o[k];
+        expect(p.t.subarray(at, at + n), `t of strand ${k}`).toEqual(full.buffers.t.subarray(o[k], o[k + 1]));
+        expect(p.width.subarray(at, at + n), `width of strand ${k}`).toEqual(full.buffers.width.subarray(o[k], o[k + 1]));
+        at += n;
+      }
+      expect(at).toBe(p.t.length);
+      expect(left.stats.checksum).toBe(full.stats.checksum);
+      // Out of order: refused, naming the strand.
+      expect(() => s.run({ debug: false, patchTimes: () => Uint32Array.of(3, 2) })).toThrow(/strand 2 out of order/);
+      expect(s.run({ debug: false, patchTimes: () => null }).timesPatch).toBeUndefined();
     }
   });
 

@@ -11,6 +11,7 @@ import type {
   ValidationReport,
 } from './session';
 import type { PositionsBox } from './positionsBox';
+import type { TimesPatch } from './strandBuffers';
 
 /** A mesh as the app hands it over: file bytes the core parses (OBJ, PLY) or indexed triangles (glTF via three.js). */
 export type MeshSource =
@@ -47,6 +48,12 @@ export interface TubeResult {
   stats: TubeStats;
   /** Absent when the tube failed (stats.status !== 'ok'). */
   buffers?: StrandBuffers;
+  /**
+   * Only between the pool and its merge (never in a settled GroomResult): buffers.t and width are a held version
+   * of the tube's, and these strands' t and width (the strays') are to be written over them (protocol.ts
+   * TubeMessage.timesPatch). A listener of GroomHandlers.onTube sees such a tube before the merge.
+   */
+  timesPatch?: TimesPatch;
   /** The box of buffers.positions, made by the worker as it copied them (positionsBox.ts); with buffers. */
   positionsBox?: PositionsBox;
   /**

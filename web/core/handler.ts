@@ -10,7 +10,8 @@ import { HairtubesError, isHairtubesError } from './errors';
 import type { CoreSession, DebugLayers, RunResult, StrandBuffers } from './session';
 import { transferList, vertexLayerWindow } from './session';
 import { failedTubeStats } from './merge';
-import type { GroomRequest, LoadRequest, MainToWorker, Post, RecycleRequest, WireError } from './protocol';
+import type { GroomRequest, LoadRequest, MainToWorker, Post, RecycleRequest, TimesPatchMessage, WireError } from './protocol';
+import { STRAND_STRAY } from '../io/strandData';
 import { macrotask } from './macrotask';
 import { vertexNormals } from './normals';
 import { sphereOf } from './positionsBox';
@@ -47,10 +48,11 @@ export class Handler {
   /** The fracture params the current debug versions were made with (sub-tubes and cells are debug layers too). */
   private debugFracture = '';
   /**
-   * Tube → versions of its held strand buffer groups as this worker's core has them (strandBuffers.ts), and
-   * whether its t and width are a stray restyle's (then the next restyle changes them, whatever it is).
+   * Tube → versions of its held strand buffer groups as this worker's core has them (strandBuffers.ts), whether
+   * its t and width are a stray restyle's (then the next restyle changes them, whatever it is), and the strands
+   * whose t and width differ from the strands' own in that version (the strays that changed length).
    */
-  private readonly strandVersions = new Map<number, { versions: StrandVersions; restyledTimes: boolean }>();
+  private readonly strandVersions = new Map<number, { versions: StrandVersions; restyledTimes: boolean; modified: Uint32Array }>();
   private readonly nonce = Math.random().toString(36).slice(2, 10);
   private versionSeq = 0;
   /** Tube → arrays the page handed back (RecycleRequest): its next run copies into them. */
@@ -219,6 +221,11 @@ export class Handler {
       let debugVersion: string | undefined;
       let strandVersions: StrandVersions | undefined;
       let omitted: HeldBufferGroup[] = [];
+      let timesBase: string | undefined;  // the held times version this tube's t and width go out as a patch over
+      let lengthChange = false;
+      let timesRefreshed = false;
+      let timesPatch: TimesPatchMessage | undefined;
+      let previouslyModified: Uint32Array = new Uint32Array(0);
       try {
         const before = countersBefore.get(tube) ?? s.counters();
         const ringsBefore = before.rings;
@@ -231,17 +238,36 @@ export class Handler {
         // After the core ran, before the copy: the held groups the page has in this tube's current version stay in
         // the heap (merge.ts hashes the merged positions, so no checksum here either).
         const leaveOut = () => {
-          strandVersions = this.nextStrandVersions(tube, s.counters().strands !== before.strands, current);
+          const rebuilt = s.counters().strands !== before.strands;
+          const had = this.strandVersions.get(tube);
+          previouslyModified = had?.modified ?? previouslyModified;
+          ({ versions: strandVersions, lengthChange, timesRefreshed } = this.nextStrandVersions(tube, rebuilt, current));
           omitted = heldGroups(strandVersions, message.strandVersions?.[tube]);
-          return omitted.flatMap((g) => HELD_BUFFER_GROUPS[g]);
+          // New t and width of the same strands differ from the held ones on strays only: a patch over those.
+          const heldTimes = message.strandVersions?.[tube]?.times;
+          timesBase = !rebuilt && timesRefreshed && heldTimes !== undefined && heldTimes === had?.versions.times ? heldTimes : undefined;
+          const out: string[] = omitted.flatMap((g) => HELD_BUFFER_GROUPS[g]);
+          return timesBase ? [...out, ...HELD_BUFFER_GROUPS.times] : out;
         };
-        result = tubeResult(tube, s.run({ debug: false, checksum: false, leaveOut, recycle: this.takeRecycled(tube) }));
+        // The strands whose t and width a new times version changed (this run's strays, when they change length) are
+        // recorded; against the held version the patch also carries those it had changed (back to the strands' own).
+        const patchTimes = (flags: Uint32Array) => {
+          const entry = this.strandVersions.get(tube);
+          if (!entry || !timesRefreshed) return null;
+          entry.modified = lengthChange ? strandsFlagged(flags, STRAND_STRAY) : new Uint32Array(0);
+          return timesBase ? unionAscending(previouslyModified, entry.modified) : null;
+        };
+        const run = s.run({ debug: false, checksum: false, leaveOut, patchTimes, recycle: this.takeRecycled(tube) });
+        result = tubeResult(tube, run);
+        if (result.buffers && timesBase !== undefined && run.timesPatch) timesPatch = { base: timesBase, ...run.timesPatch };
         // Here, not on the main thread; by the core (a JS pass over the copy cost the worker ~20 ns a point).
         if (result.buffers) result.positionsBox = s.positionsBox();
         if (!result.buffers) {
           strandVersions = undefined;
           omitted = [];
           this.strandVersions.delete(tube);
+        } else if (timesBase !== undefined && !timesPatch) {
+          throw new HairtubesError('internal', `tube ${tube}: its t and width were left out without a patch`);
         }
         if (message.expansion && result.buffers) {
           if (!s.expansionWords) throw new HairtubesError('invalid-argument', 'this core cannot describe its strands (no expansionWords)');
@@ -268,9 +294,11 @@ export class Handler {
       }
       const transfer = transferList(...[result.buffers, result.debug].filter((g) => g !== undefined));
       if (result.expansion) transfer.push(result.expansion.buffer as ArrayBuffer);  // a slice() of the heap: never shared
+      if (timesPatch) transfer.push(...[timesPatch.strands, timesPatch.t, timesPatch.width].map((a) => a.buffer as ArrayBuffer));
       this.post({
         type: 'tube', jobId: message.jobId, result, ...(debugVersion ? { debugVersion } : {}),
         ...(strandVersions ? { strandVersions } : {}), ...(omitted.length > 0 ? { omitted } : {}),
+        ...(timesPatch ? { timesPatch } : {}),
       }, transfer);
       // Let a newer groom / cancel / load in before the next tube.
       if (index + 1 < count) await this.yieldToEventLoop();
@@ -314,16 +342,20 @@ export class Handler {
    * The tube's held-group versions after a run: new ones when its strands were rebuilt (or it has none yet);
    * t and width also whenever strays change length or changed them in the run before (back to the plain t).
    */
-  private nextStrandVersions(tube: number, rebuilt: boolean, params: ReturnType<SessionLike['params']>): StrandVersions {
+  private nextStrandVersions(tube: number, rebuilt: boolean, params: ReturnType<SessionLike['params']>): { versions: StrandVersions; lengthChange: boolean; timesRefreshed: boolean } {
     const fresh = () => `${this.nonce}:${++this.versionSeq}`;
     const had = this.strandVersions.get(tube);
     const strays = params.strays;
     const lengthChange = (strays?.percent ?? 0) > 0 && (strays?.length ?? 0) !== 0;
-    const next: StrandVersions = !had || rebuilt
-      ? { times: fresh(), perStrand: fresh() }
-      : { times: lengthChange || had.restyledTimes ? fresh() : had.versions.times, perStrand: had.versions.perStrand };
-    this.strandVersions.set(tube, { versions: next, restyledTimes: lengthChange });
-    return next;
+    const timesRefreshed = !had || rebuilt || lengthChange || had.restyledTimes;
+    const versions: StrandVersions = {
+      times: timesRefreshed ? fresh() : had.versions.times,
+      perStrand: !had || rebuilt ? fresh() : had.versions.perStrand,
+    };
+    // modified: what patchTimes records for a new times version (none until it does).
+    const modified = timesRefreshed ? new Uint32Array(0) : had.modified;
+    this.strandVersions.set(tube, { versions, restyledTimes: lengthChange, modified });
+    return { versions, lengthChange, timesRefreshed };
   }
 
   private done(message: GroomRequest, cancelled: boolean): void {
@@ -353,6 +385,28 @@ export function toWireError(error: unknown, tube = -1): WireError {
   if (isHairtubesError(error)) return { code: error.code, message: error.message, tube: error.tube >= 0 ? error.tube : tube };
   const message = error instanceof Error ? `${error.name}: ${error.message}` : String(error);
   return { code: 'internal', message, tube };
+}
+
+/** The strands whose flags have `bit`, ascending. */
+export function strandsFlagged(flags: Uint32Array, bit: number): Uint32Array {
+  let n = 0;
+  for (let s = 0; s < flags.length; s++) if (flags[s] & bit) n++;
+  const out = new Uint32Array(n);
+  for (let s = 0, k = 0; s < flags.length; s++) if (flags[s] & bit) out[k++] = s;
+  return out;
+}
+
+/** The union of two ascending lists, ascending, each value once. */
+export function unionAscending(a: Uint32Array, b: Uint32Array): Uint32Array {
+  const out = new Uint32Array(a.length + b.length);
+  let i = 0, j = 0, k = 0;
+  while (i < a.length || j < b.length) {
+    const v = j >= b.length || (i < a.length && a[i] <= b[j]) ? a[i] : b[j];
+    if (i < a.length && a[i] === v) i++;
+    if (j < b.length && b[j] === v) j++;
+    out[k++] = v;
+  }
+  return out.slice(0, k);
 }
 
 /**

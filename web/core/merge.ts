@@ -8,7 +8,7 @@ import type { TubeResult } from './groomService';
 import { FNV1A32_START, fnv1a32Update, formatChecksum } from './checksum';
 import type { GroomStats, StageCounters, StrandBuffers, TubeReport, TubeStats } from './session';
 import { frameOf, type GroomFrame } from './frame';
-import { allocateBuffer, bufferFromSpare, expectedLength, STRAND_BUFFER_NAMES } from './strandBuffers';
+import { allocateBuffer, applyTimesPatch, bufferFromSpare, expectedLength, STRAND_BUFFER_NAMES } from './strandBuffers';
 import { isPositionsBox, joinBoxes, rememberBox } from './positionsBox';
 
 export interface MergeInfo {
@@ -134,9 +134,10 @@ function* mergeSteps(results: readonly TubeResult[], info: MergeInfo): Generator
   // Concatenated in tube order, offsets rebased: strandBuffers.concatBuffers, one tube per step.
   const out = {} as Record<keyof StrandBuffers, Float32Array | Uint32Array>;
   const reused = new Set<keyof StrandBuffers>();
+  const patched = groomed.some((r) => r.timesPatch !== undefined);
   for (const name of STRAND_BUFFER_NAMES) {
     const given = info.reuse?.[name];
-    if (given && given.length === expectedLength(name, S, P)) {
+    if (given && given.length === expectedLength(name, S, P) && !(patched && (name === 't' || name === 'width'))) {
       out[name] = given;
       reused.add(name);
     } else {
@@ -156,6 +157,9 @@ function* mergeSteps(results: readonly TubeResult[], info: MergeInfo): Generator
       out[name].set(p[name].subarray(0, n), at[name]);
       at[name] += n;
     }
+    // A tube whose worker sent only its strays' t and width: they go over its held ones, copied in above.
+    const patch = groomed[i].timesPatch;
+    if (patch) applyTimesPatch(patch, p.offsets, out.t as Float32Array, out.width as Float32Array, pointBase);
     const first = p.offsets.length > 0 ? p.offsets[0] : 0;
     const offsets = out.offsets;
     if (reused.has('offsets')) strandAt += Math.max(0, p.offsets.length - 1);

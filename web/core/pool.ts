@@ -35,9 +35,10 @@ import { frameOf } from './frame';
 import { FNV1A32_START, fnv1a32Update } from './checksum';
 import {
   bufferFromSpare, emptyBuffers, HELD_BUFFER_GROUPS, HELD_GROUP_NAMES, RECYCLE_KEEP_MS, RECYCLE_LIMIT_BYTES, STRAND_BUFFER_NAMES, type StrandBufferName, type StrandVersions,
+  applyTimesPatch, timesPatchProblem,
 } from './strandBuffers';
 import type { StrandBuffers } from './session';
-import type { MainToWorker, RecycleRequest, WireError, WorkerLike, WorkerToMain } from './protocol';
+import type { MainToWorker, RecycleRequest, TimesPatchMessage, WireError, WorkerLike, WorkerToMain } from './protocol';
 
 export type { WorkerLike };
 
@@ -501,12 +502,13 @@ class Pool implements GroomService {
           this.validated(job);
           if (message.result.debug && message.debugVersion) this.debugHeld.set(message.result.tube, message.debugVersion);
           const tube = message.result.tube;
-          job.transferBytes += postedBytes(message.result);
+          job.transferBytes += postedBytes(message.result) + patchBytes(message.timesPatch);
           // Before fillHeld adds the held views: only what the worker posted can go back to it (recycle).
           for (const array of Object.values(message.result.buffers ?? {})) if (ArrayBuffer.isView(array)) this.posted.add(array.buffer);
           this.postedBy.set(tube, slot);
-          if (!this.fillHeld(message.result, message.omitted ?? [], message.strandVersions)) {
-            this.deliver(job, { tube, stats: failedTubeStats(tube, 'internal', `tube ${tube}: its worker left out strand arrays the app does not hold; groom again`, this.loaded?.report.tubes[tube]) });
+          const problem = this.fillHeld(message.result, message.omitted ?? [], message.strandVersions, message.timesPatch);
+          if (problem !== null) {
+            this.deliver(job, { tube, stats: failedTubeStats(tube, 'internal', `tube ${tube}: ${problem}; groom again`, this.loaded?.report.tubes[tube]) });
             return;
           }
           if (message.strandVersions) job.strandVersions.set(tube, message.strandVersions);
@@ -800,23 +802,36 @@ class Pool implements GroomService {
     return out;
   }
 
-  /** Put the held arrays back into a result whose worker left groups out; false when the pool does not hold them. */
-  private fillHeld(result: TubeResult, omitted: readonly string[], versions: StrandVersions | undefined): boolean {
+  /**
+   * Put the held arrays back into a result whose worker left groups out, and with a times patch the held t and
+   * width it applies to (result.timesPatch: the merge writes it over them). What is wrong, or null.
+   */
+  private fillHeld(result: TubeResult, omitted: readonly string[], versions: StrandVersions | undefined, patch?: TimesPatchMessage): string | null {
+    const missing = 'its worker left out strand arrays the app does not hold';
     const buffers = result.buffers as unknown as Record<string, Float32Array | Uint32Array> | undefined;
-    if (!buffers || !versions) return omitted.length === 0;
+    if (!buffers || !versions) return omitted.length === 0 && !patch ? null : missing;
     const held = this.strandHeld.get(result.tube);
-    for (const group of omitted) {
-      if (!(HELD_GROUP_NAMES as string[]).includes(group) || !held) return false;
-      const g = group as keyof typeof HELD_BUFFER_GROUPS;
-      const entry = held[g]?.find((e) => e.version === versions[g]);
+    const fill = (g: keyof typeof HELD_BUFFER_GROUPS, version: string) => {
+      const entry = held?.[g]?.find((e) => e.version === version);
       if (!entry) return false;
       for (const name of HELD_BUFFER_GROUPS[g]) {
         const array = entry.arrays[name];
         if (!array) return false;
         buffers[name] = array;
       }
+      return true;
+    };
+    for (const group of omitted) {
+      if (!(HELD_GROUP_NAMES as string[]).includes(group) || !fill(group as keyof typeof HELD_BUFFER_GROUPS, versions[group as keyof typeof HELD_BUFFER_GROUPS])) return missing;
     }
-    return true;
+    if (patch) {
+      if (!fill('times', patch.base)) return missing;
+      const { strands, t, width } = patch;
+      const problem = timesPatchProblem({ strands, t, width }, result.buffers!.offsets);
+      if (problem !== null) return `its t and width patch does not fit its strands (${problem})`;
+      result.timesPatch = { strands, t, width };
+    }
+    return null;
   }
 
   /** After a merge: hold each groomed tube's groups as views into the merged buffers. */
@@ -844,6 +859,12 @@ class Pool implements GroomService {
           color: b.color.subarray(3 * strandAt, 3 * (strandAt + S)),
         });
         this.strandHeld.set(r.tube, held);
+      }
+      if (r.timesPatch) {
+        // Its t and width were the held version's until here: from now on the merge's, with the patch written in.
+        r.buffers.t = b.t.subarray(pointAt, pointAt + P);
+        r.buffers.width = b.width.subarray(pointAt, pointAt + P);
+        delete r.timesPatch;
       }
       strandAt += S;
       pointAt += P;
@@ -943,6 +964,16 @@ class Pool implements GroomService {
     }
     if (returned) this.expireSpare();
     const tubes = [...job.results.values()].sort((a, b) => a.tube - b.tube);
+    // Not merged: a patched tube gets its own t and width, the held ones with the patch written over a copy.
+    for (const r of tubes) {
+      if (!r.timesPatch || !r.buffers) continue;
+      const t = r.buffers.t.slice();
+      const width = r.buffers.width.slice();
+      applyTimesPatch(r.timesPatch, r.buffers.offsets, t, width);
+      r.buffers.t = t;
+      r.buffers.width = width;
+      delete r.timesPatch;
+    }
     const stats = mergeTubeResults(tubes.map((t) => ({ tube: t.tube, stats: t.stats })), {
       counters, loadMs: this.loadMs, runMs: now() - job.started, frame: frameOf(this.loaded?.report), warnings: this.loaded?.report.warnings,
     }).stats;
@@ -1066,6 +1097,11 @@ function earlyComplete(e: EarlyMerge, parts: readonly LayoutPart[]): boolean {
 /** The same groomed tubes with the same sizes, in order: equal layouts concatenate alike. */
 function sameLayout(a: readonly LayoutPart[], b: readonly LayoutPart[]): boolean {
   return a.length === b.length && a.every((p, k) => p.tube === b[k].tube && p.strands === b[k].strands && p.points === b[k].points);
+}
+
+/** The bytes of a times patch's arrays (none without one). */
+function patchBytes(patch: TimesPatchMessage | undefined): number {
+  return patch ? patch.strands.byteLength + patch.t.byteLength + patch.width.byteLength : 0;
 }
 
 /** The bytes of the typed arrays a worker posted in a tube result. */

@@ -3,7 +3,7 @@
 // a jobId, shared by every worker of the pool, so a reply of a superseded job is recognised and dropped.
 // Latest wins: a worker grooms one tube at a time and yields between tubes, so a newer groom/cancel/load is seen
 // and the stale job stops. Typed arrays in replies are copies out of the wasm heap and travel in transfer lists.
-import type { HeldBufferGroup, StrandVersions } from './strandBuffers';
+import type { HeldBufferGroup, StrandVersions, TimesPatch } from './strandBuffers';
 import type { GroomProgress, LoadResult, MeshSource, Stage, TubeResult } from './groomService';
 import type { GroomParams, GroomParamsPatch, StageCounters, StrandBuffers } from './session';
 import type { StatusCode } from './errors';
@@ -113,6 +113,17 @@ export interface TubeMessage {
   strandVersions?: StrandVersions;
   /** Groups left out of result.buffers (empty arrays) because the app holds these versions. */
   omitted?: HeldBufferGroup[];
+  /**
+   * t and width left out of result.buffers (empty) too, though their version (strandVersions.times) is new: they are
+   * the held version `base` with the patch's strands written over (a restyle with strays that change length
+   * rewrites only the strays'). The pool puts the held arrays in and the merge writes the patch over them.
+   */
+  timesPatch?: TimesPatchMessage;
+}
+
+/** A TimesPatch (strandBuffers.ts) and the held times version it applies to; its arrays are transferred. */
+export interface TimesPatchMessage extends TimesPatch {
+  base: string;
 }
 
 /** A tube's strands as descriptions, from a GroomRequest with `preview` (before its exact strands). */

@@ -14,7 +14,7 @@ import type {
 } from '../../wasm/bindings/hairtubes';
 import { checkStatus, HairtubesError, parseReply } from './errors';
 import { nestsDeeperThan, PARAMS_TOO_DEEP, parseSchema, type GroomParams, type GroomParamsPatch, type ParamSchema } from './params';
-import { type BufferKind, STRAND_BUFFER_NAMES, STRAND_BUFFERS, viewIntoSpare } from './strandBuffers';
+import { type BufferKind, STRAND_BUFFER_NAMES, STRAND_BUFFERS, type TimesPatch, viewIntoSpare } from './strandBuffers';
 
 export type { HairtubesCore, MeshFormat };
 
@@ -235,6 +235,8 @@ export interface RunResult {
   debug: DebugLayers;
   /** With RunOptions.debugWindow: the first vertex of the windowed per-vertex layers (field, segment, geodesic). */
   debugVertexStart?: number;
+  /** With RunOptions.patchTimes (when it named strands): their t and width. */
+  timesPatch?: TimesPatch;
 }
 
 /** The debug layers with one value per clean vertex of the whole mesh (NaN off the groomed tubes). */
@@ -337,6 +339,13 @@ export interface RunOptions {
    */
   leaveOut?: () => readonly string[];
   /**
+   * Asked after leaveOut, with the core's flags of this run's strands (a view into the heap: read it in the call,
+   * keep nothing of it): the strands, ascending, whose t and width to copy out as RunResult.timesPatch, or null.
+   * The app's worker asks for the strays' when it leaves the times group out (handler.ts): they are copied with
+   * their set's positions, so the patch costs no second styling of the set.
+   */
+  patchTimes?: (flags: Uint32Array) => Uint32Array | null;
+  /**
    * Deferred style (default false), for a restyle the page draws from the expansion descriptions on the GPU
    * (expansionWords): the core writes only what the descriptions read, the positions, t and width of the strands
    * they carry as explicit points, not the whole CPU style pass nor the copies of t, width and the per-strand
@@ -433,14 +442,17 @@ export class CoreSession {
     checkStatus(pipeline.run(), 'run');
     const leaveOut = new Set(options.leaveOut?.() ?? []);
     if (deferStyle) for (const name of DEFERRED_STALE) leaveOut.add(name);  // partly stale: neither copied nor held
-    const buffers = this.copyStrandBuffers(pipeline, options.reuse, options.recycle, leaveOut);
+    const patchStrands = options.patchTimes?.(pipeline.buffer('flags')) ?? null;
+    const patch = patchStrands ? { strands: patchStrands, offsets: pipeline.buffer('offsets').slice() } : null;
+    const { buffers, timesPatch } = this.copyStrandBuffers(pipeline, options.reuse, options.recycle, leaveOut, patch);
     // After the copy: with the style on the core styles the points as they are read, and the stats' style times
     // include that.
     const stats = parseReply<GroomStats>(
       options.checksum === false ? pipeline.statsWithoutChecksum() : pipeline.stats(), 'stats');
-    if (options.debug === false) return { stats, buffers, debug: emptyDebugLayers() };
+    const patched = timesPatch ? { timesPatch } : {};
+    if (options.debug === false) return { stats, buffers, debug: emptyDebugLayers(), ...patched };
     const names = options.debug === undefined || options.debug === true ? DEBUG_LAYER_NAMES : options.debug;
-    return { stats, buffers, ...copyDebugLayers(pipeline, names, options.debugWindow === true ? this.ownedScan(pipeline) : null) };
+    return { stats, buffers, ...patched, ...copyDebugLayers(pipeline, names, options.debugWindow === true ? this.ownedScan(pipeline) : null) };
   }
 
   /**
@@ -479,7 +491,8 @@ export class CoreSession {
     reuse: StrandBuffers | undefined,
     recycle: Partial<StrandBuffers> | undefined,
     leaveOut: ReadonlySet<string>,
-  ): StrandBuffers {
+    patch: SpanPatch | null,
+  ): { buffers: StrandBuffers; timesPatch?: TimesPatch } {
     const last = reuse !== undefined && this.lastCopy?.buffers === reuse ? this.lastCopy : null;
     const out: Record<string, Float32Array | Uint32Array> = {};
     const versions = new Map<string, { version: number; length: number }>();
@@ -504,7 +517,7 @@ export class CoreSession {
       }
     }
     const pointNames = copyNames.map(([name]) => name).filter((name): name is PointName => POINT_NAMES.has(name));
-    const points = copySpans(pipeline, pointNames, recycle, kept);
+    const { arrays: points, timesPatch } = copySpans(pipeline, pointNames, recycle, kept, patch);
     for (const [name, kind] of copyNames) {
       const array = POINT_NAMES.has(name)
         ? points.get(name as PointName)!
@@ -515,7 +528,7 @@ export class CoreSession {
     }
     const buffers = out as unknown as StrandBuffers;
     this.lastCopy = { buffers, versions };
-    return buffers;
+    return timesPatch ? { buffers, timesPatch } : { buffers };
   }
 
   tubeCount(): number {
@@ -622,15 +635,27 @@ function copyOut(view: Float32Array | Uint32Array, into: Float32Array | Uint32Ar
 type PointName = 'positions' | 't' | 'width';
 const POINT_NAMES: ReadonlySet<string> = new Set<PointName>(['positions', 't', 'width']);
 
+/** The strands of a times patch (RunOptions.patchTimes) and the run's point offsets (S + 1, from 0). */
+interface SpanPatch {
+  strands: Uint32Array;
+  offsets: Uint32Array;
+}
+
 /**
  * The concatenation of the spans' arrays of each of `names`, copied straight out of the heap into one array per name
  * (into `recycle`'s where it can, destination). Set by set, its arrays one after another: with the style on the core
- * styles a set when it is read (pointSpan), so its second and third arrays come free. Each view is copied before the
- * next call into the module, which may move the heap.
+ * styles a set when it is read (pointSpan), so its second and third arrays come free; so do the t and width of the
+ * patch's strands in it. Each view is copied before the next call into the module, which may move the heap.
  */
-function copySpans(pipeline: Pipeline, names: readonly PointName[], recycle: Partial<StrandBuffers> | undefined, kept: Set<ArrayBufferLike>): Map<PointName, Float32Array> {
+function copySpans(
+  pipeline: Pipeline,
+  names: readonly PointName[],
+  recycle: Partial<StrandBuffers> | undefined,
+  kept: Set<ArrayBufferLike>,
+  patch: SpanPatch | null,
+): { arrays: Map<PointName, Float32Array>; timesPatch?: TimesPatch } {
   const out = new Map<PointName, Float32Array>();
-  if (names.length === 0) return out;
+  if (names.length === 0 && !patch) return { arrays: out };
   const count = pipeline.pointSpanCount();
   const points: number[] = [];
   let total = 0;
@@ -642,18 +667,46 @@ function copySpans(pipeline: Pipeline, names: readonly PointName[], recycle: Par
   for (const name of names) {
     out.set(name, destination(new Float32Array(0), total * floatsPerPoint(name), recycle?.[name] as Float32Array | undefined, kept) as Float32Array);
   }
+  const span = (name: PointName, i: number) => {
+    const view = pipeline.pointSpan(name, i);
+    if (!view) throw new HairtubesError('resource-limit', `strand set ${i}: out of memory styling its points; lower hairs per tube`);
+    if (view.length !== points[i] * floatsPerPoint(name)) throw new HairtubesError('internal', `pointSpan(${name}, ${i}) changed length while copied`);
+    return view;
+  };
+  let patched: TimesPatch | undefined;
+  let next = 0;  // the patch's next strand
+  let patchAt = 0;  // and where its points go
+  if (patch) {
+    const { strands, offsets } = patch;
+    let n = 0;
+    for (let k = 0; k < strands.length; k++) {
+      const s = strands[k];
+      if (s + 1 >= offsets.length || (k > 0 && s <= strands[k - 1])) throw new HairtubesError('internal', `patchTimes: strand ${s} out of order or range`);
+      n += offsets[s + 1] - offsets[s];
+    }
+    if ((offsets.length > 0 ? offsets[offsets.length - 1] : 0) !== total) throw new HairtubesError('internal', 'patchTimes: the offsets are not the spans\' points');
+    patched = { strands, t: new Float32Array(n), width: new Float32Array(n) };
+  }
   let at = 0;
   for (let i = 0; i < count; i++) {
     if (points[i] === 0) continue;
-    for (const name of names) {
-      const view = pipeline.pointSpan(name, i);
-      if (!view) throw new HairtubesError('resource-limit', `strand set ${i}: out of memory styling its points; lower hairs per tube`);
-      if (view.length !== points[i] * floatsPerPoint(name)) throw new HairtubesError('internal', `pointSpan(${name}, ${i}) changed length while copied`);
-      out.get(name)!.set(view, at * floatsPerPoint(name));
+    for (const name of names) out.get(name)!.set(span(name, i), at * floatsPerPoint(name));
+    if (patch && patched && next < patch.strands.length && patch.offsets[patch.strands[next]] < at + points[i]) {
+      // Widths first: making them may grow the heap; t of the set in the scratch then comes without a call that can.
+      const width = span('width', i);
+      const t = span('t', i);
+      for (; next < patch.strands.length && patch.offsets[patch.strands[next]] < at + points[i]; next++) {
+        const s = patch.strands[next];
+        const from = patch.offsets[s] - at;
+        const n = patch.offsets[s + 1] - patch.offsets[s];
+        patched.t.set(t.subarray(from, from + n), patchAt);
+        patched.width.set(width.subarray(from, from + n), patchAt);
+        patchAt += n;
+      }
     }
     at += points[i];
   }
-  return out;
+  return patched ? { arrays: out, timesPatch: patched } : { arrays: out };
 }
 
 /** The named debug layers copied out of the heap (the rest empty), the per-vertex ones over their window if asked. */

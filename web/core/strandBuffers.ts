@@ -124,3 +124,49 @@ export function concatBuffers(parts: readonly StrandBuffers[]): StrandBuffers {
   out.offsets = offsets;
   return out as unknown as StrandBuffers;
 }
+
+/**
+ * The t and width of a few strands, to write over a held version of a tube's times group: a restyle with strays
+ * that change length rewrites t and width only on strays (docs/method.md §9), so the worker sends those strands'
+ * (the strays of this run and of the version the page holds) instead of the whole group. `strands`: ascending
+ * indices into the tube's strands; `t` and `width`: their points, strand after strand.
+ */
+export interface TimesPatch {
+  strands: Uint32Array;
+  t: Float32Array;
+  width: Float32Array;
+}
+
+/**
+ * Why `patch` cannot be applied to a tube of these offsets (S + 1 point offsets, starting at any point), or null:
+ * its strands ascending and in range, and exactly their points.
+ */
+export function timesPatchProblem(patch: TimesPatch, offsets: Uint32Array): string | null {
+  const S = Math.max(0, offsets.length - 1);
+  let points = 0;
+  for (let k = 0; k < patch.strands.length; k++) {
+    const s = patch.strands[k];
+    if (s >= S || (k > 0 && s <= patch.strands[k - 1])) return `strand ${s} of ${S} out of order or range`;
+    points += offsets[s + 1] - offsets[s];
+  }
+  if (patch.t.length !== points || patch.width.length !== points) {
+    return `${patch.t.length} t and ${patch.width.length} widths for ${points} points`;
+  }
+  return null;
+}
+
+/**
+ * Write `patch` over t and width (a tube's, or its range of a concatenation: point `first` is the tube's point 0,
+ * whose offsets start at `offsets[0]`). The caller checked it (timesPatchProblem).
+ */
+export function applyTimesPatch(patch: TimesPatch, offsets: Uint32Array, t: Float32Array, width: Float32Array, first = 0): void {
+  const base = offsets.length > 0 ? offsets[0] : 0;
+  let at = 0;
+  for (const s of patch.strands) {
+    const from = offsets[s] - base;
+    const n = offsets[s + 1] - offsets[s];
+    t.set(patch.t.subarray(at, at + n), first + from);
+    width.set(patch.width.subarray(at, at + n), first + from);
+    at += n;
+  }
+}
