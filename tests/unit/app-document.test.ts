@@ -22,7 +22,7 @@ const sleep = (ms: number) => new Promise((r) => setTimeout(r, ms));
 const SAMPLES: SampleEntry[] = [{ id: 'sample_groom', name: 'Sample groom', file: 'sample_groom.obj' }];
 
 /** The rooms as main.ts wires them; the sample list arrives `manifestMs` after the start (a fetch). */
-function app(options: { tubes?: number; manifestMs?: number; setHair?: GroomScreen['viewer']['setHair'] } = {}) {
+function app(options: { tubes?: number; manifestMs?: number; setHair?: GroomScreen['viewer']['setHair']; setGroomRunning?: (running: boolean) => void } = {}) {
   const state = new AppState();
   const service = new FakeService(options.tubes ?? 2);
   const controller = new GroomController(service, state);
@@ -49,7 +49,10 @@ function app(options: { tubes?: number; manifestMs?: number; setHair?: GroomScre
   });
   const nothing = (): void => {};
   const screen: GroomScreen = {
-    viewer: { setMesh: nothing, setHair: options.setHair ?? nothing, setTubeDebug: nothing, setTexture: nothing, setSelected: nothing, applyDisplay: nothing },
+    viewer: {
+      setMesh: nothing, setHair: options.setHair ?? nothing, setTubeDebug: nothing, setTexture: nothing, setSelected: nothing, applyDisplay: nothing,
+      ...(options.setGroomRunning ? { setGroomRunning: options.setGroomRunning } : {}),
+    },
     report: { show: nothing, setOpen: nothing },
     perf: { update: nothing },
     progress: { start: nothing, update: nothing, stop: nothing },
@@ -103,6 +106,26 @@ describe('startup', () => {
     await controller.requestGroom();
     await up(controller.last!.buffers, false);
     expect(service.recycledMerged).not.toContain(second.buffers);
+  });
+
+  it('the viewer hears that grooms run from the first one\'s start to idle, a groom asked meanwhile included', async () => {
+    // (A software rasterizer's progressive frames wait meanwhile: they took the workers' CPU.)
+    const heard: boolean[] = [];
+    const { document, state, controller } = app({ setGroomRunning: (running) => heard.push(running) });
+    await document.openDefault();
+    expect(heard).toEqual([true, false]);
+    heard.length = 0;
+    state.params.hairsPerTube += 1;
+    const first = controller.requestGroom();
+    for (let i = 0; i < 100 && heard.length === 0; i++) await sleep(5);  // started (a groom runs 50 ms in the fake)
+    expect(heard).toEqual([true]);
+    state.params.hairsPerTube += 1;  // asked while the first runs: it supersedes it
+    await Promise.all([first, controller.requestGroom()]);
+    await sleep(0);
+    expect(heard[0]).toBe(true);
+    expect(heard.at(-1)).toBe(false);
+    expect(heard.filter((r) => !r)).toHaveLength(1);
+    expect(controller.running).toBeNull();
   });
 
   it('opens a link\'s sample with its settings and names it in the autosave', async () => {

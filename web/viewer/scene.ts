@@ -18,6 +18,11 @@ import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
 export const SOFTWARE_SEGMENTS_PER_FRAME = 20_000;
 /** What one progressive frame should cost on the main thread (the compositor waits for the rasterizer). */
 export const PROGRESSIVE_FRAME_MS = 50;
+/**
+ * While a groom runs, a progressive frame at most this often (a fifth of the rasterizer's time at
+ * PROGRESSIVE_FRAME_MS a frame): the hair on screen still fills in, the workers keep most of the CPU.
+ */
+export const GROOMING_FRAME_GAP_MS = 250;
 const MIN_SEGMENTS_PER_FRAME = 1_000;
 const MAX_SEGMENTS_PER_FRAME = 200_000;
 
@@ -72,6 +77,15 @@ export class Viewport {
    * lines in slices (a restyle's preview), and each software frame between them cost it 50–200 ms.
    */
   refinementPaused = false;
+  /**
+   * While set, progressive frames come at most every GROOMING_FRAME_GAP_MS: a groom is running in the workers,
+   * and the rasterizer shares the CPU with them (on two cores a frizz restyle of the sample at 4000 hairs per tube
+   * drew ~15 progressive frames, 300 ms of the rasterizer's time, and each held the main thread in the canvas
+   * readback). Asked frames still draw at once (a camera move, new hair).
+   */
+  groomRunning = false;
+  /** A progressive frame waited: the gap to the next one is not its cost (fitBudget skips it). */
+  private refinementWaited = false;
   /** When the last progressive frame was issued (its cost shows as the gap to the next animation frame). */
   private progressiveAt = 0;
 
@@ -217,10 +231,13 @@ export class Viewport {
       this.needsRender = false;
       for (const listener of this.beforeRender) listener();
       this.renderFirst();
-    } else if (this.refinement && !this.refinementPaused) {
-      this.fitBudget(performance.now() - this.progressiveAt);
+    } else if (this.refinement && !this.refinementPaused &&
+               !(this.groomRunning && performance.now() - this.progressiveAt < GROOMING_FRAME_GAP_MS)) {
+      if (!this.refinementWaited) this.fitBudget(performance.now() - this.progressiveAt);
+      this.refinementWaited = false;
       this.renderNext(this.refinement);
     } else {
+      if (this.refinement) this.refinementWaited = true;
       return;
     }
     this.frameTimes.push(performance.now());

@@ -108,6 +108,11 @@ export class Viewer {
     return info;
   }
 
+  /** While a groom runs, a software rasterizer's progressive frames of the hair on screen wait (Viewport.groomRunning). */
+  setGroomRunning(running: boolean): void {
+    this.viewport.groomRunning = running;
+  }
+
   get showingPreview(): boolean {
     return this.hair.showingExpanded;
   }

@@ -29,6 +29,11 @@ export interface GroomScreen {
     previewHair?(tubes: readonly Uint32Array[], times: PreviewTimes): Promise<ExpandedInfo | null>;
     /** Whether the hair on screen is such a preview. */
     readonly showingPreview?: boolean;
+    /**
+     * Whether grooms are running (from a groom's start to the controller's idle, a drag's steps included): a
+     * software rasterizer's progressive frames wait meanwhile. Absent: nothing to hold back.
+     */
+    setGroomRunning?(running: boolean): void;
     setTubeDebug(tubes: TubeResult[], vertexCount: number): void;
     setTexture(texture: StrandTexture | null): void;
     setSelected(tube: number): void;
@@ -101,9 +106,15 @@ export function installGroomView({ state, controller, document, notices, screen,
   state.displayChanged.add(() => viewer.applyDisplay());
   state.selectionChanged.add((tube) => { viewer.setSelected(tube); showTubeCard(); });
 
-  controller.groomStarted.add(() => screen.progress.start());
+  controller.groomStarted.add(() => {
+    screen.progress.start();
+    viewer.setGroomRunning?.(true);
+  });
   controller.progress.add((p) => screen.progress.update(p));
-  controller.idle.add(() => screen.progress.stop());
+  controller.idle.add(() => {
+    screen.progress.stop();
+    viewer.setGroomRunning?.(false);
+  });
   // Not even listened to on a software rasterizer, so the controller does not build it.
   if (!softwareRendering) controller.partial.add((buffers) => viewer.setHair(buffers));
   controller.groomCancelled.add(() => notices.show('Groom cancelled; showing the last finished hair.', 'info', { scope: MESH_SCOPE }));
