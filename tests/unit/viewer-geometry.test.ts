@@ -238,6 +238,19 @@ describe('display subset', () => {
     expect([...rankByHash(h.subarray(1000, 1010))]).toEqual(Array.from({ length: 10 }, (_, i) => i).sort((a, b) => h[1000 + a] - h[1000 + b] || a - b));
   });
 
+  it('ranks as a comparator sort does for a groom\'s worth of strands, and for hashes whose bits cannot be radix-sorted', () => {
+    // 300,000 strands of 75 tubes (the radix passes cover every digit), with ties; then a negative and a NaN.
+    const tubes = new Uint32Array(300_000);
+    for (let s = 0; s < tubes.length; s++) tubes[s] = Math.floor(s / 4000);
+    const h = strandHashes(tubes);
+    for (let s = 0; s < h.length; s += 97) h[s] = h[s + 1];
+    const byComparator = (x: Float32Array) => Uint32Array.from(Array.from(x.keys()).sort((a, b) => x[a] - x[b] || a - b));
+    expect(rankByHash(h)).toEqual(byComparator(h));
+    const odd = Float32Array.of(0.5, -0.25, 0.125, 0.5, 0, 1, 0.125);
+    expect([...rankByHash(odd)]).toEqual([1, 4, 2, 6, 0, 3, 5]);
+    expect(rankByHash(new Float32Array(0))).toHaveLength(0);
+  });
+
   it('depends on (tube, index in tube), not on other tubes', () => {
     const alone = strandHashes(new Uint32Array(4000).fill(3));
     expect([...alone.subarray(0, 50)]).toEqual([...hashes.subarray(3 * 4000, 3 * 4000 + 50)]);

@@ -55,27 +55,51 @@ export function subsetAt(hashes: Float32Array, percent: number): Uint32Array {
   return out;
 }
 
-/** Strands up to which rankByHash sorts packed keys: 2²² strand indices beside the 30 bits of a hash below 1. */
-const PACKED_STRANDS = 1 << 22;
+/** Digits of the radix sort in rankByHash: 15 bits, two passes for a hash below 1 (its float bits are < 2³⁰). */
+const RADIX_BITS = 15;
+const RADIX = 1 << RADIX_BITS;
 
 /**
  * Strand order by ascending hash, ties by strand: the subset at any percentage is a prefix of it. A non-negative
- * float32's bits order as its value, so (bits · 2²² + strand) is an exact double key that a native numeric sort
- * orders; a comparator sort took 210 ms of main thread for 200,000 strands.
+ * float32's bits order as its value, so a least-significant-digit radix sort of the bits, which is stable and starts
+ * from strand order, gives exactly that order in a few passes (a numeric sort of packed double keys took 43 ms of
+ * main thread a restyle for the 240,000 strands of the sample at 4000 hairs per tube; a comparator sort 210 ms for
+ * 200,000). Hashes that are negative or NaN (never strandHashes') go to the comparator sort.
  */
 export function rankByHash(hashes: Float32Array): Uint32Array {
   const n = hashes.length;
-  const order = new Uint32Array(n);
-  if (n < PACKED_STRANDS) {
-    const bits = new Uint32Array(hashes.buffer, hashes.byteOffset, n);
-    const keys = new Float64Array(n);
-    for (let s = 0; s < n; s++) keys[s] = bits[s] * PACKED_STRANDS + s;
-    keys.sort();
-    for (let k = 0; k < n; k++) order[k] = keys[k] % PACKED_STRANDS;
+  const bits = new Uint32Array(hashes.buffer, hashes.byteOffset, n);
+  let max = 0;
+  for (let s = 0; s < n; s++) max = Math.max(max, bits[s]);
+  if (max > 0x7f800000) {  // a negative float or a NaN: its bits do not order as its value
+    const order = new Uint32Array(n);
+    for (let s = 0; s < n; s++) order[s] = s;
+    order.sort((a, b) => hashes[a] - hashes[b] || a - b);
     return order;
   }
+  let keys = Uint32Array.from(bits);
+  let order = new Uint32Array(n);
   for (let s = 0; s < n; s++) order[s] = s;
-  order.sort((a, b) => hashes[a] - hashes[b] || a - b);
+  let nextKeys = new Uint32Array(n);
+  let nextOrder = new Uint32Array(n);
+  const start = new Uint32Array(RADIX);
+  for (let shift = 0; shift < 32 && max >>> shift !== 0; shift += RADIX_BITS) {
+    start.fill(0);
+    for (let s = 0; s < n; s++) start[(keys[s] >>> shift) & (RADIX - 1)]++;
+    for (let d = 0, at = 0; d < RADIX; d++) {
+      const c = start[d];
+      start[d] = at;
+      at += c;
+    }
+    for (let s = 0; s < n; s++) {
+      const key = keys[s];
+      const at = start[(key >>> shift) & (RADIX - 1)]++;
+      nextKeys[at] = key;
+      nextOrder[at] = order[s];
+    }
+    [keys, nextKeys] = [nextKeys, keys];
+    [order, nextOrder] = [nextOrder, order];
+  }
   return order;
 }
 
