@@ -869,12 +869,16 @@ using DirectFn = void (*)(const TubeWork&, int, int, const float*, const float*,
 // Two doubles, one per strand of a pair, and the IEEE operations of styleDirect lane by lane (no FMA, the same
 // order), so a pair's floats are bit for bit those of its strands styled one at a time. Plain scalars: the
 // compilers pair them well enough (wasm: frizz restyle of the sample at 4000 hairs 213–247 → 173–179 ms), and
-// hand-written f64x2 intrinsics gave other floats than the scalar code in wasm with three frizz harmonics (not
-// understood; the scalar pair gives the same speed and the same floats). GCC/Clang vector types
+// hand-written f64x2 intrinsics gave other floats than the scalar code in wasm with two or three frizz harmonics:
+// not rounding, lane 0 is wrong (every first strand of a pair, up to 10³ apart; the same arithmetic alone in a test
+// program is exact, so clang 14's wasm SIMD lowering in this function), and it was slower anyway (the opening
+// style's frizz restyle of the benchmark groom 221 → 240 ms, 2026-12-18). GCC/Clang vector types
 // (vector_size(16)) did the same: natively the same floats and up to 19 % faster (the app's opening style), in wasm
 // other floats for frizz frequencies 2 and 5 and no faster (2026-12-18). Four strands at once (two pairs in one
 // point loop) gave the same floats and was slower natively, 144–170 → 194 ms a frizz restyle of the benchmark
-// groom (x86-64 has 16 vector registers; the pair's loop already fills them).
+// groom (x86-64 has 16 vector registers; the pair's loop already fills them). One strand effect by effect over its
+// lanes (profiles, pull, noise, frame: short loops the compilers vectorise across points; the same floats on 60
+// styled grooms): natively 39 % fewer cycles with the opening style, in wasm 5–20 % slower (2026-12-18).
 struct D2 {
   double a, b;
 };
