@@ -188,6 +188,9 @@ std::vector<std::string> dropNonFiniteAttributes(PolyMesh& mesh) {
 // Entries of the field lookaside cache (Impl::fieldCache), oldest use evicted first.
 constexpr size_t kFieldCacheCapacity = 512;
 
+// A set's points, S × P (none for a malformed one).
+size_t setPoints(const StrandSet& s) { return size_t(std::max(0, s.strands)) * size_t(std::max(0, s.pointsPerStrand)); }
+
 }  // namespace
 
 Pipeline::Pipeline() : impl_(std::make_unique<Impl>()) { impl_->updateKeys(); }
@@ -832,7 +835,7 @@ void Pipeline::Impl::rebuildBuffers() {
 PointSpan Pipeline::Impl::resolveSpan(size_t i, bool explicitOnly, bool width) {
   const SpanSource& src = spanSources[i];
   const StrandSet& s = *src.set;
-  const size_t S = size_t(std::max(0, s.strands)), SP = S * size_t(std::max(0, s.pointsPerStrand));
+  const size_t S = size_t(std::max(0, s.strands)), SP = setPoints(s);
   // Grown, never shrunk: a restyle reads into memory the last one touched.
   auto atLeast = [](auto& v, size_t n) {
     if (v.size() < n) v.resize(n);
@@ -900,15 +903,14 @@ PointSpan Pipeline::Impl::resolveSpan(size_t i, bool explicitOnly, bool width) {
 
 void Pipeline::Impl::assemblePoints() {
   size_t points = 0;
-  for (const SpanSource& src : spanSources) points += size_t(std::max(0, src.set->strands)) * size_t(std::max(0, src.set->pointsPerStrand));
+  for (const SpanSource& src : spanSources) points += setPoints(*src.set);
   buffers.positions.resize(points * 3);
   buffers.t.resize(points);
   buffers.width.resize(points);
   size_t at = 0;
   for (size_t i = 0; i < spanSources.size(); ++i) {
     const PointSpan s = resolveSpan(i, false, true);
-    const StrandSet& set = *spanSources[i].set;
-    if (s.points != size_t(std::max(0, set.strands)) * size_t(std::max(0, set.pointsPerStrand))) {
+    if (s.points != setPoints(*spanSources[i].set)) {
       // A styled set found no memory for its scratch: no points rather than some points wrong.
       buffers.positions.clear(), buffers.t.clear(), buffers.width.clear();
       pointsAssembled = true;
@@ -1019,8 +1021,7 @@ size_t Pipeline::pointSpanCount() const { return impl_->spanSources.size(); }
 
 size_t Pipeline::pointSpanPoints(size_t i) const {
   if (i >= impl_->spanSources.size()) return 0;
-  const StrandSet& s = *impl_->spanSources[i].set;
-  return size_t(std::max(0, s.strands)) * size_t(std::max(0, s.pointsPerStrand));
+  return setPoints(*impl_->spanSources[i].set);
 }
 
 PointSpan Pipeline::pointSpan(size_t i, bool width) const {
