@@ -122,50 +122,51 @@ export function* expandVerticesOnCpuSteps(
         tOut[v + i] = t;
       }
     }
-    if (e.pull || e.frizz) {
+    // Clumping, frizz and the width in one pass over the points: they read the same tables at the same t.
+    const pull = e.pull, frizz = e.frizz;
+    if (pull || frizz || widthOut) {
       const centre = (e.records[rec + 3] & 0xffffff) * P * 3;
-      if (e.frizz) {
+      if (frizz) {
         noise(e, e.records[rec + 4], e.records[rec + 5], ab, 0);
         noise(e, e.records[rec + 6], e.records[rec + 7], ab, 6);
       }
-      const pull = e.pull, frizz = e.frizz, strength = e.strength, profiles = e.profiles, centres = e.centres;
-      const W = e.waves, F = e.frame, scale = e.frizzScale;
+      // The noises' coefficients as locals: V8 reloads a typed array's elements after every store to another one.
+      const a0 = ab[0], a1 = ab[1], a2 = ab[2], a3 = ab[3], a4 = ab[4], a5 = ab[5];
+      const b0 = ab[6], b1 = ab[7], b2 = ab[8], b3 = ab[9], b4 = ab[10], b5 = ab[11];
+      const strength = e.strength, profiles = e.profiles, centres = e.centres;
+      const W = e.waves, F = e.frame, scale = e.frizzScale, widths = e.width;
       for (let i = 0; i < P; i++) {
-        const out = 3 * (v + i), t = tOut[v + i];
-        let x = positions[out], y = positions[out + 1], z = positions[out + 2];
-        // The two profile tables at t (interleaved: pull, frizz), linear between nodes.
-        const tx = tableX(t);
-        const j = Math.min(tx | 0, EXPANSION_TABLE_STEPS - 1), u = tx - j;
-        if (pull) {
-          const p0 = profiles[2 * j];
-          const w = Math.min(1, strength * (p0 + u * (profiles[2 * j + 2] - p0)));
-          const c = centre + 3 * i;
-          x += w * (centres[c] - x);
-          y += w * (centres[c + 1] - y);
-          z += w * (centres[c + 2] - z);
-        }
-        if (frizz) {
-          const q0 = profiles[2 * j + 1];
-          const g = scale[i] * (q0 + u * (profiles[2 * j + 3] - q0));
-          const row = 6 * i;
-          const a = ab[0] * W[row] + ab[1] * W[row + 1] + ab[2] * W[row + 2] + ab[3] * W[row + 3] + ab[4] * W[row + 4] + ab[5] * W[row + 5];
-          const b = ab[6] * W[row] + ab[7] * W[row + 1] + ab[8] * W[row + 2] + ab[9] * W[row + 3] + ab[10] * W[row + 4] + ab[11] * W[row + 5];
-          x += g * a * F[row] + g * b * F[row + 3];
-          y += g * a * F[row + 1] + g * b * F[row + 4];
-          z += g * a * F[row + 2] + g * b * F[row + 5];
-        }
-        positions[out] = x;
-        positions[out + 1] = y;
-        positions[out + 2] = z;
-      }
-    }
-    if (widthOut) {
-      // rootWidth·taper(t) tabulated (a closed strand's table holds rootWidth·taper(0) at every node).
-      const W = e.width;
-      for (let i = 0; i < P; i++) {
+        const out = 3 * (v + i);
+        // The tables at t (the profiles interleaved: pull, frizz; the width), linear between nodes.
         const tx = tableX(tOut[v + i]);
         const j = Math.min(tx | 0, EXPANSION_TABLE_STEPS - 1), u = tx - j;
-        widthOut[v + i] = W[j] + u * (W[j + 1] - W[j]);
+        if (pull || frizz) {
+          let x = positions[out], y = positions[out + 1], z = positions[out + 2];
+          if (pull) {
+            const p0 = profiles[2 * j];
+            const w = Math.min(1, strength * (p0 + u * (profiles[2 * j + 2] - p0)));
+            const c = centre + 3 * i;
+            x += w * (centres[c] - x);
+            y += w * (centres[c + 1] - y);
+            z += w * (centres[c + 2] - z);
+          }
+          if (frizz) {
+            const q0 = profiles[2 * j + 1];
+            const g = scale[i] * (q0 + u * (profiles[2 * j + 3] - q0));
+            const row = 6 * i;
+            const w0 = W[row], w1 = W[row + 1], w2 = W[row + 2], w3 = W[row + 3], w4 = W[row + 4], w5 = W[row + 5];
+            const a = a0 * w0 + a1 * w1 + a2 * w2 + a3 * w3 + a4 * w4 + a5 * w5;
+            const b = b0 * w0 + b1 * w1 + b2 * w2 + b3 * w3 + b4 * w4 + b5 * w5;
+            x += g * a * F[row] + g * b * F[row + 3];
+            y += g * a * F[row + 1] + g * b * F[row + 4];
+            z += g * a * F[row + 2] + g * b * F[row + 5];
+          }
+          positions[out] = x;
+          positions[out + 1] = y;
+          positions[out + 2] = z;
+        }
+        // rootWidth·taper(t) tabulated (a closed strand's table holds rootWidth·taper(0) at every node).
+        if (widthOut) widthOut[v + i] = widths[j] + u * (widths[j + 1] - widths[j]);
       }
     }
     v += P;
