@@ -7,7 +7,7 @@ import { beforeAll, describe, expect, it } from 'vitest';
 import { FNV1A32_START, fnv1a32, fnv1a32Update, positionsChecksum } from '../../web/core/checksum';
 import type { TubeResult } from '../../web/core/groomService';
 import { failedTubeStats, mergeTubeResults, mergeTubeResultsInSlices, sumCounters } from '../../web/core/merge';
-import { concatBuffers, timesPatchProblem } from '../../web/core/strandBuffers';
+import { concatBuffers, RECYCLE_LIMIT_BYTES, spareWithinLimit, timesPatchProblem } from '../../web/core/strandBuffers';
 import { boxOf, emptyBox, isPositionsBox, joinBoxes, knownBox } from '../../web/core/positionsBox';
 import { CoreSession, type GroomParamsPatch, type HairtubesCore, STRAND_BUFFER_NAMES, type StrandBuffers } from '../../web/core/session';
 
@@ -145,6 +145,27 @@ describe('concatBuffers / mergeTubeResults', () => {
     expect(into.buffers.r.buffer).not.toBe(spare.r.buffer);
     expect(into.stats.checksum).toBe(whole.stats.checksum);
     for (const key of STRAND_BUFFER_NAMES) expect(sameBytes(into.buffers[key], whole.buffers[key]), key).toBe(true);
+  });
+
+  it('the spare a merge keeps: every array within the limit; over it, the positions, t and width first, then what fits', () => {
+    const merged = mergeTubeResults(Array.from({ length: 3 }, (_, t) => okResult(t, 10, 8))).buffers;
+    const bytes = (name: keyof StrandBuffers) => merged[name].buffer.byteLength;
+    const all = STRAND_BUFFER_NAMES.reduce((n, name) => n + bytes(name), 0);
+    expect(Object.keys(spareWithinLimit(merged)).sort()).toEqual([...STRAND_BUFFER_NAMES].sort());
+    expect(all).toBeLessThan(RECYCLE_LIMIT_BYTES);
+    // Room for exactly the positions, t and width: those three.
+    const most = spareWithinLimit(merged, bytes('positions') + bytes('t') + bytes('width'));
+    expect(Object.keys(most).sort()).toEqual(['positions', 't', 'width']);
+    for (const name of ['positions', 't', 'width'] as const) expect(most[name]).toBe(merged[name]);
+    // 30 strands of 8 points: t is 960 bytes. Room for the positions and 959 more: not t nor width, then the
+    // per-strand arrays in buffer order while they fit (offsets 124, tube, r, theta, flags 120 each, rootUV 240:
+    // 844; color 360 and clump 120 would pass 959).
+    expect(bytes('t')).toBe(960);
+    const some = spareWithinLimit(merged, bytes('positions') + 959);
+    expect(Object.keys(some).sort()).toEqual(['flags', 'offsets', 'positions', 'r', 'rootUV', 'theta', 'tube']);
+    expect(Object.keys(spareWithinLimit(merged, bytes('positions') - 1)).includes('positions')).toBe(false);
+    // An array already handed on (its buffer transferred: length 0) is not kept.
+    expect(spareWithinLimit({ ...merged, positions: new Float32Array(0) }).positions).toBeUndefined();
   });
 
   it('an FNV-1a over slices is the FNV-1a of the whole', () => {

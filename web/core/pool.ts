@@ -34,7 +34,7 @@ import { failedTubeStats, mergeTubeResults, mergeTubeResultsInSlices, sumCounter
 import { frameOf } from './frame';
 import { FNV1A32_START, fnv1a32Update } from './checksum';
 import {
-  bufferFromSpare, emptyBuffers, HELD_BUFFER_GROUPS, HELD_GROUP_NAMES, RECYCLE_KEEP_MS, RECYCLE_LIMIT_BYTES, STRAND_BUFFER_NAMES, type StrandBufferName, type StrandVersions,
+  bufferFromSpare, emptyBuffers, HELD_BUFFER_GROUPS, HELD_GROUP_NAMES, RECYCLE_KEEP_MS, spareWithinLimit, STRAND_BUFFER_NAMES, type StrandBufferName, type StrandVersions,
   applyTimesPatch, timesPatchProblem,
 } from './strandBuffers';
 import type { StrandBuffers } from './session';
@@ -718,9 +718,8 @@ class Pool implements GroomService {
    * empty here afterwards). Views the pool made (held groups, merges) and arrays of a dead slot stay.
    */
   recycle(tubes: readonly TubeResult[], merged?: StrandBuffers): void {
-    const bytes = merged ? Object.values(merged).reduce((n, a) => n + (a as Float32Array).buffer.byteLength, 0) : 0;
-    if (merged && !this.disposed && bytes <= RECYCLE_LIMIT_BYTES) {
-      this.spare = { ...merged };
+    if (merged && !this.disposed) {
+      this.spare = spareWithinLimit(merged);
       this.expireSpare();
     }
     const bySlot = new Map<Slot, { entries: RecycleRequest['tubes']; transfer: ArrayBuffer[] }>();

@@ -83,6 +83,28 @@ export function bufferFromSpare(name: StrandBufferName, length: number, spare: F
 export const RECYCLE_LIMIT_BYTES = 512 * 1024 * 1024;
 export const RECYCLE_KEEP_MS = 20_000;
 
+/** The merged arrays a restyle rewrites most, first: the positions every time, t and width with strays or new strands. */
+const SPARE_FIRST: readonly StrandBufferName[] = ['positions', 't', 'width'];
+
+/**
+ * The merged arrays kept for the next merge to write into (the pool's spare), within `limit` bytes: the ones a
+ * restyle rewrites most first, then the rest in buffer order, each one that still fits. A groom over the limit
+ * keeps its positions at least (at 1 M strands the merged arrays are 652 MB, and a fresh 384 MB positions array
+ * took a restyle 545 ms of main thread to fault in as it was copied into, against ~100 ms for the copy).
+ */
+export function spareWithinLimit(merged: StrandBuffers, limit = RECYCLE_LIMIT_BYTES): Partial<StrandBuffers> {
+  const out: Partial<Record<StrandBufferName, Float32Array | Uint32Array>> = {};
+  let bytes = 0;
+  for (const name of [...SPARE_FIRST, ...STRAND_BUFFER_NAMES.filter((n) => !SPARE_FIRST.includes(n))]) {
+    const array = merged[name];
+    const size = array.buffer.byteLength;
+    if (size === 0 || bytes + size > limit) continue;
+    out[name] = array;
+    bytes += size;
+  }
+  return out as Partial<StrandBuffers>;
+}
+
 /** The length a buffer must have for S strands and P points. */
 export function expectedLength(name: StrandBufferName, strands: number, points: number): number {
   const spec = STRAND_BUFFERS[name];
