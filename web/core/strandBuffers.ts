@@ -88,9 +88,10 @@ const SPARE_FIRST: readonly StrandBufferName[] = ['positions', 't', 'width'];
 
 /**
  * The merged arrays kept for the next merge to write into (the pool's spare), within `limit` bytes: the ones a
- * restyle rewrites most first, then the rest in buffer order, each one that still fits. A groom over the limit
- * keeps its positions at least (at 1 M strands the merged arrays are 652 MB, and a fresh 384 MB positions array
- * took a restyle 545 ms of main thread to fault in as it was copied into, against ~100 ms for the copy).
+ * restyle rewrites most first, then the rest in buffer order, each one that still fits. So a groom over the limit
+ * still keeps its positions when they fit: at 1 M strands the merged arrays are 652 MB, and a fresh 384 MB
+ * positions array took a restyle 545 ms of main thread to fault in as the tubes were copied into it, against
+ * ~60 ms for the copy into a touched one.
  */
 export function spareWithinLimit(merged: StrandBuffers, limit = RECYCLE_LIMIT_BYTES): Partial<StrandBuffers> {
   const out: Partial<Record<StrandBufferName, Float32Array | Uint32Array>> = {};
