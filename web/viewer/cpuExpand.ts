@@ -130,7 +130,8 @@ export function* expandVerticesOnCpuSteps(
         noise(e, e.records[rec + 4], e.records[rec + 5], ab, 0);
         noise(e, e.records[rec + 6], e.records[rec + 7], ab, 6);
       }
-      // The noises' coefficients as locals: V8 reloads a typed array's elements after every store to another one.
+      // The noises' coefficients as locals: typed arrays may view the same memory, so V8 reads `ab` again after
+      // every store into `positions`.
       const a0 = ab[0], a1 = ab[1], a2 = ab[2], a3 = ab[3], a4 = ab[4], a5 = ab[5];
       const b0 = ab[6], b1 = ab[7], b2 = ab[8], b3 = ab[9], b4 = ab[10], b5 = ab[11];
       const strength = e.strength, profiles = e.profiles, centres = e.centres;
