@@ -95,11 +95,17 @@ describe('GPU strand expansion', () => {
       expect(stats?.display.path).toBe(on);
       expect(preview?.on).toBe(on);
       const c = await page.evaluate(() => window.hairtubes!.debug.previewCheck());
-      console.log(`preview (${on}) of ${JSON.stringify(patch)}: ${preview!.points} points of ${preview!.strands} strands on screen ` +
+      console.log(`preview (${on}) of ${JSON.stringify(patch)}: ${preview!.points} points of ${preview!.strands} strands (${preview!.firstStrands} first) on screen ` +
         `${preview!.ms.toFixed(0)} ms after the groom started (main thread ${preview!.gpuMs.toFixed(0)} ms, ${(preview!.uploadBytes / 1e6).toFixed(1)} MB uploaded, ` +
         `${(preview!.transferBytes / 1e6).toFixed(1)} MB posted); max error ${c!.maxError.toExponential(2)} of diagonal ${c!.diagonal.toFixed(2)}, t ${c!.maxTError.toExponential(2)}`);
       expect(c!.points).toBe(preview!.points);
       expect(c!.points).toBeGreaterThan(0);
+      // On this software rasterizer the CPU expansion puts a first frame's strands up first (at most
+      // MAX_SEGMENTS_PER_FRAME segments), the rest between frames; the readback above is of every shown strand.
+      expect(preview!.firstStrands).toBeGreaterThan(0);
+      expect(preview!.firstStrands).toBeLessThanOrEqual(preview!.strands);
+      if (on === 'cpu' && preview!.points - preview!.strands > 200_000) expect(preview!.firstStrands).toBeLessThan(preview!.strands);
+      if (on === 'gpu') expect(preview!.firstStrands).toBe(preview!.strands);
       expect(c!.maxError).toBeLessThanOrEqual(1e-5 * c!.diagonal);
       expect(c!.maxTError).toBeLessThanOrEqual(1e-5);
       expect(preview!.transferBytes).toBeLessThan(stats!.display.transferBytes);

@@ -51,7 +51,7 @@ describe('GroomController', () => {
     c.previewReady.add(({ preview }) => {
       setTimeout(() => {
         settled.push(preview.jobId);
-        c.previewSettled(preview.jobId, { ms: 30, describedMs: 10, transferBytes: 0, strands: 1, points: 3, uploadBytes: 0, gpuMs: 5, on: 'cpu' });
+        c.previewSettled(preview.jobId, { ms: 30, describedMs: 10, transferBytes: 0, strands: 1, points: 3, uploadBytes: 0, gpuMs: 5, on: 'cpu', firstStrands: 1 });
       }, 200);
     });
     await c.load(objSource());
@@ -122,7 +122,7 @@ describe('GroomController', () => {
     state.setDisplay({ mode: 'fast' });
     const c = new GroomController(service, state);
     const shown: number[] = [];
-    c.previewReady.add(({ preview }) => { shown.push(preview.jobId); c.previewSettled(preview.jobId, { ms: 12, describedMs: 10, transferBytes: 0, strands: 1, points: 3, uploadBytes: 0, gpuMs: 1, on: 'cpu' }); });
+    c.previewReady.add(({ preview }) => { shown.push(preview.jobId); c.previewSettled(preview.jobId, { ms: 12, describedMs: 10, transferBytes: 0, strands: 1, points: 3, uploadBytes: 0, gpuMs: 1, on: 'cpu', firstStrands: 1 }); });
     const done: number[] = [];
     c.groomDone.add((d) => done.push(d.result.jobId));
     await c.load(objSource());

@@ -10,10 +10,10 @@ import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { loadCoreNode } from '../../web/core/loadCoreNode';
 import { CoreSession, type HairtubesCore, type StrandBuffers } from '../../web/core/session';
 import { EXPANSION_TABLE_STEPS, SOURCE_EXPLICIT, readTubeExpansions, type TubeExpansion } from '../../web/core/expansion';
-import { gatherDisplayVertices, GPU_TEXTURE_WIDTH, packDisplaySets, REF_SUM_T, retimeDisplayVertices, type DisplayPack, type DisplayVertices } from '../../web/viewer/gpuStrands';
+import { gatherDisplayVertices, GPU_TEXTURE_WIDTH, packDisplaySets, REF_SUM_T, retimeDisplayVertices, runSteps, strandsWithin, type DisplayPack, type DisplayVertices } from '../../web/viewer/gpuStrands';
 import { rankByHash, strandHashes } from '../../web/viewer/displaySubset';
 import { isPeriodicStrand, STRAND_STRAY } from '../../web/io/strandData';
-import { expandVerticesOnCpu } from '../../web/viewer/cpuExpand';
+import { expandVerticesOnCpu, expandVerticesOnCpuSteps } from '../../web/viewer/cpuExpand';
 
 const fixture = (name: string) => new Uint8Array(readFileSync(fileURLToPath(new URL(`../../build/fixtures/${name}`, import.meta.url))));
 
@@ -170,6 +170,18 @@ describe('the GPU display path: packed descriptions and gathered vertices', () =
     });
     expect(cpuError).toBeLessThan(1e-5 * c.diagonal);
     expect(cpuTError).toBeLessThan(1e-5);
+    // Put up a first frame's strands first, then the rest (HairView.showExpanded on a software rasterizer): the
+    // first part stops at a strand's first vertex, the two parts give the bytes of one expansion.
+    const first = strandsWithin(vertices.ends, 2 * 300);
+    expect(first).toBeGreaterThan(5);
+    expect(first).toBeLessThan(shown);
+    const split = { positions: new Float32Array(positions.length), t: new Float32Array(t.length) };
+    const mid = runSteps(expandVerticesOnCpuSteps(sets, vertices, split.positions, split.t, undefined, 0, first));
+    expect(mid).toBe(vertices.index[vertices.ends[first]]);  // the next strand's first vertex (its first segment's)
+    expect(split.t.subarray(mid).every((x) => x === 0)).toBe(true);  // nothing past it yet
+    expect(runSteps(expandVerticesOnCpuSteps(sets, vertices, split.positions, split.t, undefined, mid))).toBe(vertices.t.length);
+    expect(Buffer.from(split.positions.buffer).equals(Buffer.from(positions.buffer))).toBe(true);
+    expect(Buffer.from(split.t.buffer).equals(Buffer.from(t.buffer))).toBe(true);
     // Retimed for other buffers of the same layout (the exact restyle's t and stray flags), the vertices are what a
     // fresh gather gives: a later restyle keeps its index and refs.
     const exactSumT = (s: number) => (exact.flags[s] & STRAND_STRAY) !== 0;
@@ -228,6 +240,14 @@ describe('the GPU display path: packed descriptions and gathered vertices', () =
       expect(compare(pack, kept, exact).maxTError, JSON.stringify(patch)).toBeGreaterThan(1e-4);
     }
     session.setParams({ fracture: { enabled: false } as never, clump: { count: 0 } as never, frizz: { amplitude: 0 } as never, strays: { percent: 0 } as never });
+  });
+
+  it('strandsWithin: the most ranked strands whose segments fit in an index count', () => {
+    const ends = Uint32Array.from([0, 62, 124, 126, 188]);  // strands of 31, 31, 1 and 31 segments
+    expect([0, 61, 62, 125, 126, 187, 188, 10_000].map((n) => strandsWithin(ends, n))).toEqual([0, 0, 1, 2, 3, 3, 4, 4]);
+    expect(strandsWithin(ends, -1)).toBe(0);
+    expect(strandsWithin(ends, NaN)).toBe(0);
+    expect(strandsWithin(Uint32Array.from([0]), 100)).toBe(0);
   });
 
   it('gathers the shown strands in rank order with their segments, and packs every set within the texture rows', () => {

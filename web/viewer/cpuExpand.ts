@@ -45,16 +45,20 @@ export function expandVerticesOnCpu(
 /** Strands per step of expandVerticesOnCpuSteps (a few ms). */
 const EXPAND_STEP = 1024;
 
-/** expandVerticesOnCpu as steps (a yield every EXPAND_STEP strands), for expanding between frames. */
+/**
+ * expandVerticesOnCpu as steps (a yield every EXPAND_STEP strands), for expanding between frames; from vertex
+ * `from` (a strand's first), at most `strandLimit` strands. Returns the vertex it stopped at (the next strand's first).
+ */
 export function* expandVerticesOnCpuSteps(
   sets: readonly TubeExpansion[], vertices: DisplayVertices, positions: Float32Array, tOut: Float32Array,
-  widthOut?: Float32Array,
-): Generator<void, void, void> {
+  widthOut?: Float32Array, from = 0, strandLimit = Infinity,
+): Generator<void, number, void> {
   let strands = 0;
   const ab = new Float64Array(12);
   let cum = new Float64Array(64);
   const count = vertices.t.length;
-  for (let v = 0; v < count;) {
+  let v = from;
+  while (v < count && strands < strandLimit) {
     const setWord = vertices.refs[2 * v];
     const e = sets[setWord & 0x7fffffff];
     const P = e.points;
@@ -173,4 +177,5 @@ export function* expandVerticesOnCpuSteps(
     v += P;
     if (++strands % EXPAND_STEP === 0) yield;
   }
+  return v;
 }

@@ -188,6 +188,18 @@ export interface DisplayVertices {
   strands: number;
 }
 
+/** The most ranked strands whose segments fit in `indexCount` index entries (`ends`: DisplayVertices.ends). */
+export function strandsWithin(ends: Uint32Array, indexCount: number): number {
+  let lo = 0, hi = ends.length - 1;  // ends[lo] ≤ indexCount (ends[0] = 0), the answer in [lo, hi]
+  if (!(indexCount >= 0)) return 0;
+  while (lo < hi) {
+    const mid = (lo + hi + 1) >> 1;
+    if (ends[mid] <= indexCount) lo = mid;
+    else hi = mid - 1;
+  }
+  return lo;
+}
+
 /**
  * The first `strands` ranked strands (order: rank → strand) as shader vertices, in rank order, with their segment
  * index (closing segments of closed strands included). `sumT(s)`: whether strand s's t must be summed again.

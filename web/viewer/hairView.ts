@@ -15,7 +15,8 @@ import { createShadedStrands, type ShadedStrands } from './strandsShaded';
 import { isPeriodicStrand, STRAND_STRAY } from '../io/strandData';
 import type { TubeExpansion } from '../core/expansion';
 import {
-  gatherDisplayVerticesSteps, GpuDisplayExpander, packDisplaySetsSteps, retimeDisplayVertices, setStrandStarts, type DisplayPack, type DisplayTargets, type DisplayVertices,
+  gatherDisplayVerticesSteps, GpuDisplayExpander, packDisplaySetsSteps, retimeDisplayVertices, runSteps, setStrandStarts, strandsWithin,
+  type DisplayPack, type DisplayTargets, type DisplayVertices,
 } from './gpuStrands';
 import { expandVerticesOnCpuSteps } from './cpuExpand';
 import { shownStrandBuffers } from './previewRibbons';
@@ -48,6 +49,8 @@ export interface ExpandedInfo {
   ms: number;
   /** Where the points were computed: the GPU (a vertex shader and transform feedback) or the CPU (expandOnCpu). */
   on: 'gpu' | 'cpu';
+  /** The strands put up first (firstFrameSegments): all of them but for a CPU expansion of more than a frame's lines. */
+  firstStrands: number;
 }
 
 /** A restyle's descriptions as showExpanded keeps them (to expand again when display % shows other strands). */
@@ -76,6 +79,19 @@ interface ExpandedLines {
   source: ExpansionSource;
   /** The per-point colour bytes gathered into the geometry (null: none). */
   colors: Uint8Array | null;
+  /** The ranked strands whose points are expanded (the rest are still being expanded: HairView.pending). */
+  ready: number;
+}
+
+/** How long the rest of a first-frame-first CPU expansion waits, and its slices (HairView.expandPending). */
+const PENDING_WAIT_MS = 120;
+const PENDING_SLICE_MS = 10;
+
+/** The rest of a CPU expansion put up first strands first (HairView.showExpanded): expanded between frames. */
+interface PendingExpansion {
+  lines: ExpandedLines;
+  steps: Generator<void, number, void>;
+  points: { positions: Float32Array; t: Float32Array };
 }
 
 /** The shaded mode's preview: ribbons over the shown strands, expanded on the CPU (showExpanded, previewRibbons.ts). */
@@ -127,6 +143,16 @@ export class HairView {
    * 2 µs a vertex, a second for the shown strands of the sample at 4000 hairs; cpuExpand.ts takes tens of ns a point).
    */
   expandOnCpu = false;
+  /**
+   * The line segments a frame draws on a software rasterizer (Viewport.segmentsPerFrame), or null. A CPU
+   * expansion of more strands than that puts up the ones of the first frame first and expands the rest between
+   * frames: while a slider is dragged only the first frame of each preview is drawn (the workers' next preview
+   * comes before the next frame), and expanding all the shown strands first held each preview back 50–100 ms.
+   */
+  firstFrameSegments: (() => number) | null = null;
+  /** Told when the expanded lines grew past `drawnUpTo` index entries (the rest of a CPU expansion is in). */
+  onLinesGrew: ((drawnUpTo: number) => void) | null = null;
+  private pending: PendingExpansion | null = null;
 
   constructor(private display: DisplaySettings) {
     this.group.name = 'hair';
@@ -195,6 +221,7 @@ export class HairView {
     if (at !== b.offsets.length - 1) return null;
     // Newer than any sliced build or restyle still running: those are dropped.
     const mine = ++this.building;
+    this.settlePending();
     // The ribbons read their points as instanced attributes: the shaded mode's preview expands on the CPU.
     const onCpu = shaded || this.expandOnCpu || !this.gpu;
     const order = this.rankOrder(b, hashes);
@@ -207,6 +234,7 @@ export class HairView {
     // The shown strands only (no room to grow: a preview lasts until its exact hair; a display % beyond it drops it).
     const room = keep && old ? old.vertices.strands : count;
     const sumT = times === 'all' ? () => true : (s: number) => times === 'strays' && (b.flags[s] & STRAND_STRAY) !== 0;
+    const firstFrame = this.firstFrameSegments?.() ?? null;
     const g = this.gathered;
     const reuse = g !== null && g.offsets === b.offsets && g.order === order && g.room === room && g.sets === sets.length ? g.vertices : null;
     const work = (function* () {
@@ -220,18 +248,26 @@ export class HairView {
         vertices = yield* gatherDisplayVerticesSteps(b.offsets, order, room, strandStart, b.t, (s) => isPeriodicStrand(b.flags, s), sumT);
       }
       let points: { positions: Float32Array; t: Float32Array; width?: Float32Array } | null = null;
+      let first = vertices.strands;
+      let rest: Generator<void, number, void> | null = null;
       if (onCpu) {
         points = { positions: new Float32Array(vertices.t.length * 3), t: new Float32Array(vertices.t.length) };
         // New strands as ribbons: their own widths (the lines draw none).
         if (shaded && times === 'all') points.width = new Float32Array(vertices.t.length);
-        yield* expandVerticesOnCpuSteps(sets, vertices, points.positions, points.t, points.width);
+        // Lines: the first frame's strands first, when the shown ones are more (the ribbons draw every segment).
+        if (!shaded && firstFrame !== null) first = Math.max(1, Math.min(vertices.strands, strandsWithin(vertices.ends, 2 * firstFrame)));
+        const from = yield* expandVerticesOnCpuSteps(sets, vertices, points.positions, points.t, points.width, 0, first);
+        if (first < vertices.strands) rest = expandVerticesOnCpuSteps(sets, vertices, points.positions, points.t, points.width, from);
       }
-      return { source: { sets, strandStart, pack } as ExpansionSource, vertices, points };
+      return { source: { sets, strandStart, pack } as ExpansionSource, vertices, points, first, rest };
     })();
     const started = performance.now();
     let busy = 0;
     let sliceStart = started;
-    let done: { source: ExpansionSource; vertices: DisplayVertices; points: { positions: Float32Array; t: Float32Array; width?: Float32Array } | null };
+    let done: {
+      source: ExpansionSource; vertices: DisplayVertices; points: { positions: Float32Array; t: Float32Array; width?: Float32Array } | null;
+      first: number; rest: Generator<void, number, void> | null;
+    };
     for (;;) {
       const step = work.next();
       if (step.done) { done = step.value; break; }
@@ -256,10 +292,10 @@ export class HairView {
       }
       this.apply();
       busy += performance.now() - installStart;
-      return { strands: ribbons.vertices.strands, points: ribbons.vertices.t.length, bytes: 0, ms: busy, on: 'cpu' };
+      return { strands: ribbons.vertices.strands, points: ribbons.vertices.t.length, bytes: 0, ms: busy, on: 'cpu', firstStrands: ribbons.vertices.strands };
     }
     try {
-      this.install(done.source, done.vertices, done.points, times, keep);
+      this.install(done.source, done.vertices, done.points, times, keep, done.rest === null);
     } catch (error) {
       // A context that cannot run the shader: the exact buffers are on their way, and later restyles expand on the CPU.
       console.warn('hairtubes: GPU display path unavailable; expanding on the CPU', error);
@@ -270,18 +306,76 @@ export class HairView {
     }
     const e = this.expanded as ExpandedLines | null;
     if (!e) return null;
-    e.object.geometry.setDrawRange(0, e.vertices.ends[Math.min(count, e.vertices.strands)]);
+    e.ready = done.first;
+    e.object.geometry.setDrawRange(0, e.vertices.ends[Math.min(count, e.ready)]);
     this.apply();
     busy += performance.now() - installStart;
+    if (done.rest && done.points) {
+      const pending: PendingExpansion = { lines: e, steps: done.rest, points: done.points };
+      this.pending = pending;
+      void this.expandPending(pending);
+    }
     return {
       strands: e.vertices.strands, points: e.vertices.t.length, bytes: done.source.pack?.bytes ?? 0,
-      ms: busy, on: onCpu ? 'cpu' : 'gpu',
+      ms: busy, on: onCpu ? 'cpu' : 'gpu', firstStrands: done.first,
     };
+  }
+
+  /**
+   * The rest of a CPU expansion, in short slices between frames, after PENDING_WAIT_MS: during a drag the next
+   * preview comes first (and drops it: anything that replaces its lines does), so the drag's CPU goes to previews.
+   */
+  private async expandPending(p: PendingExpansion, sliceMs = PENDING_SLICE_MS): Promise<void> {
+    await new Promise((resolve) => setTimeout(resolve, PENDING_WAIT_MS));
+    if (this.pending !== p) return;
+    for (;;) {
+      const start = performance.now();
+      let step = p.steps.next();
+      while (!step.done && performance.now() - start < sliceMs) step = p.steps.next();
+      if (step.done) break;
+      await macrotask();
+      if (this.pending !== p) return;
+    }
+    if (this.pending !== p) return;
+    this.pending = null;
+    this.completePending(p);
+    const e = p.lines;
+    if (this.expanded === e) {
+      const drawnUpTo = e.object.geometry.drawRange.count;
+      this.fitExpanded();
+      if (this.expanded === e && e.object.geometry.drawRange.count > drawnUpTo) this.onLinesGrew?.(drawnUpTo);
+    }
+  }
+
+  /** Every strand of a pending expansion is in: its lines take the points (and the test facility keeps them). */
+  private completePending(p: PendingExpansion): void {
+    const e = p.lines;
+    if (this.expanded !== e || !e.cpuPoints) return;
+    const positions = e.cpuPoints.positions.array as Float32Array, t = e.cpuPoints.t.array as Float32Array;
+    if (positions !== p.points.positions) positions.set(p.points.positions);
+    if (t !== p.points.t) t.set(p.points.t);
+    e.cpuPoints.positions.needsUpdate = true;
+    e.cpuPoints.t.needsUpdate = true;
+    e.ready = e.vertices.strands;
+    if (this.keepExpanded) this.kept = { positions: positions.slice(), t: t.slice(), point: e.vertices.point, strands: e.vertices.strands };
+  }
+
+  /**
+   * Before anything replaces the expanded lines: a pending expansion goes, finished at once for the test facility
+   * (keepExpanded: its readback is of every shown strand, however soon the exact hair came).
+   */
+  private settlePending(): void {
+    const p = this.pending;
+    if (!p) return;
+    this.pending = null;
+    if (!this.keepExpanded) return;
+    runSteps(p.steps);
+    this.completePending(p);
   }
 
   /** Put expanded strands on screen: new lines for new vertices, else the same lines with new points. */
   private install(source: ExpansionSource, vertices: DisplayVertices, points: { positions: Float32Array; t: Float32Array } | null,
-    times: PreviewTimes, keep: boolean): void {
+    times: PreviewTimes, keep: boolean, complete: boolean): void {
     const b = this.buffers;
     if (!b) return;
     const gpu = source.pack ? this.gpu : null;
@@ -320,7 +414,7 @@ export class HairView {
         if (previous.targets) this.expander?.deleteTargets(previous.targets);
         if (previous.material !== material) previous.material.dispose();
       }
-      e = { buffers: b, times, vertices, targets, cpuPoints, object, material, source, colors: null };
+      e = { buffers: b, times, vertices, targets, cpuPoints, object, material, source, colors: null, ready: vertices.strands };
       this.expanded = e;
       this.group.add(object);
     } else if (e.targets && expander) {
@@ -336,7 +430,7 @@ export class HairView {
       expander.expand(source.pack, e.targets);
       if (this.keepExpanded) this.kept = { ...expander.readBack(e.targets), point: e.vertices.point, strands: e.vertices.strands };
       gpu.resetState();
-    } else if (e.cpuPoints && this.keepExpanded) {
+    } else if (e.cpuPoints && this.keepExpanded && complete) {
       this.kept = { positions: (e.cpuPoints.positions.array as Float32Array).slice(), t: (e.cpuPoints.t.array as Float32Array).slice(), point: e.vertices.point, strands: e.vertices.strands };
     }
   }
@@ -383,7 +477,7 @@ export class HairView {
       this.dropExpanded();  // the restyle's exact hair follows; until then the hair it restyles shows at this %
       return;
     }
-    e.object.geometry.setDrawRange(0, e.vertices.ends[count]);
+    e.object.geometry.setDrawRange(0, e.vertices.ends[Math.min(count, e.ready)]);
   }
 
   /** The rank order of the buffers' strands (kept with their hashes: a restyle shares it). */
@@ -395,6 +489,7 @@ export class HairView {
   }
 
   private dropExpanded(): void {
+    this.settlePending();
     this.dropRibbons();
     const e = this.expanded;
     if (!e) return;

@@ -88,6 +88,8 @@ export class Viewport {
   private refinementWaited = false;
   /** When the last progressive frame was issued (its cost shows as the gap to the next animation frame). */
   private progressiveAt = 0;
+  /** The progressive lines the last whole frame drew (from the start of their draw range), or null. */
+  private drawnLines: THREE.LineSegments | null = null;
 
   constructor(readonly container: HTMLElement) {
     this.software = isSoftwareRendererName(probeRendererName());
@@ -212,6 +214,25 @@ export class Viewport {
     return this.software;
   }
 
+  /**
+   * The progressive lines' draw range now goes past `drawnUpTo` index entries, which the picture has (the rest of
+   * a preview's CPU expansion came in): the rest is added by progressive frames over the kept picture, no whole
+   * frame drawn again. Lines no frame has drawn yet, or another picture asked for, are left to that frame.
+   */
+  linesGrew(drawnUpTo: number): void {
+    const lines = this.software && !this.needsRender ? this.progressiveLines?.() ?? null : null;
+    const range = lines && lines.visible ? drawnRange(lines) : null;
+    if (!lines || !range || drawnUpTo >= range.count) return;
+    const r = this.refinement;
+    if (r && r.lines === lines && r.start === range.start) {
+      r.count = range.owner;
+      r.end = range.start + range.count;
+      return;
+    }
+    if (r || this.drawnLines !== lines) return;  // another picture is being drawn, or these were never drawn
+    this.refinement = { lines, start: range.start, count: range.owner, next: range.start + drawnUpTo - (drawnUpTo % 2), end: range.start + range.count };
+  }
+
   /** Whether progressive frames are still adding lines (the picture is not complete yet). */
   get refining(): boolean {
     return this.refinement !== null;
@@ -256,6 +277,7 @@ export class Viewport {
     this.refinement = null;
     const lines = this.software ? this.progressiveLines?.() ?? null : null;
     const range = lines && lines.visible ? drawnRange(lines) : null;
+    this.drawnLines = range ? lines : null;
     const budget = 2 * Math.max(1, Math.floor(this.segmentsPerFrame));
     if (!lines || !range || range.count <= budget) {
       this.renderer.render(this.scene, this.camera);

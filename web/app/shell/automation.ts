@@ -12,7 +12,9 @@
 //       checksum: string,         // 'fnv1a32:xxxxxxxx', the merged GroomResult.stats.checksum (= CLI --stats)
 //       display: { path: 'gpu'|'cpu', transferBytes, preview },  // 'gpu': this restyle was first drawn from its
 //                                 // descriptions on the GPU (docs/method.md §12d), preview = { ms (groom start →
-//                                 // on screen), transferBytes, strands, points, uploadBytes, gpuMs }, else null;
+//                                 // on screen), transferBytes, strands, points, uploadBytes, gpuMs, on,
+//                                 // firstStrands (on screen at ms; the rest of a software frame's CPU
+//                                 // expansion follows between frames) }, else null;
 //                                 // transferBytes: what the workers posted for the groom, descriptions included
 //     } | null,
 //     ready(): Promise<stats>,    // resolves when the current groom completes (including one a param change or a

@@ -130,6 +130,7 @@ export function installGroomView({ state, controller, document, notices, screen,
         controller.previewSettled(preview.jobId, info && {
           ms: performance.now() - running.started, describedMs: preview.ms, transferBytes: preview.transferBytes,
           strands: info.strands, points: info.points, uploadBytes: info.bytes, gpuMs: info.ms, on: info.on,
+          firstStrands: info.firstStrands,
         });
       });
     });

@@ -104,6 +104,11 @@ export interface DisplayPreview {
   gpuMs: number;
   /** Where the points were computed: a vertex shader, or the CPU (a software rasterizer: HairView.expandOnCpu). */
   on: 'gpu' | 'cpu';
+  /**
+   * The strands on screen at `ms`: all of `strands` but for a CPU expansion of more lines than a software frame
+   * draws, which puts up that frame's strands first and the rest between frames (HairView.firstFrameSegments).
+   */
+  firstStrands: number;
 }
 
 export function automationStats(result: GroomResult, wallMs: number, preview: DisplayPreview | null = null): AutomationStats {
