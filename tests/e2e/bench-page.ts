@@ -2,16 +2,21 @@
 // 7.7 M points) in this machine's headless Chromium, lines at 20 % display. For each fast control, a change and
 // its way back, `repeat` times: the time from window.hairtubes.setParams to its stats (the exact hair), when the
 // preview was on screen, what the workers posted, and the longest main-thread task meanwhile; then a slider drag
-// (a change every 40 ms, not awaited) and its longest task and longest gap between frames.
+// (a change every 40 ms, not awaited) and its longest task and longest gap between frames. With --tubes N, the
+// groom is the benchmark groom of N tubes instead (make_fixtures --benchmark-groom, written to build/bench/ once):
+// --tubes 250 at 4000 hairs is issue 13's 1 M strands.
 // Benchmarks measure, tests judge: nothing here fails on a figure. Prints a table and the JSON as its last line.
-//   bash scripts/e2e.sh --bench [--repeat K] [--hairs N] [--percent P]   (npm run bench:page)
+//   bash scripts/e2e.sh --bench [--repeat K] [--hairs N] [--percent P] [--tubes N]   (npm run bench:page)
+import { execFileSync } from 'node:child_process';
+import { existsSync, mkdirSync } from 'node:fs';
+import { fileURLToPath } from 'node:url';
 import type { Page } from 'playwright-core';
 import { appUrl, launchChromium } from './browser';
 
-interface Options { repeat: number; hairs: number; percent: number }
+interface Options { repeat: number; hairs: number; percent: number; tubes: number | null }
 
 function parseOptions(argv: readonly string[]): Options {
-  const o: Options = { repeat: 3, hairs: 4000, percent: 20 };
+  const o: Options = { repeat: 3, hairs: 4000, percent: 20, tubes: null };
   for (let i = 0; i < argv.length; i++) {
     const key = argv[i];
     const value = Number(argv[++i]);
@@ -19,7 +24,8 @@ function parseOptions(argv: readonly string[]): Options {
     if (key === '--repeat') o.repeat = value;
     else if (key === '--hairs') o.hairs = value;
     else if (key === '--percent') o.percent = Math.min(100, value);
-    else throw new Error(`bench-page: unknown option '${key}' (--repeat K, --hairs N, --percent P)`);
+    else if (key === '--tubes') o.tubes = value;
+    else throw new Error(`bench-page: unknown option '${key}' (--repeat K, --hairs N, --percent P, --tubes N)`);
   }
   return o;
 }
@@ -39,6 +45,7 @@ interface Sample {
   path: string;
   transferBytes: number;
   previewBytes: number | null;
+  previewFirstStrands: number | null;  // of the preview's strands, the ones on screen at previewMs
   longestTask: number; // ms, the longest main-thread task meanwhile
 }
 
@@ -56,7 +63,7 @@ async function timedSetParams(page: Page, patch: object): Promise<Sample> {
     const d = stats.display;
     return {
       ms, previewMs: d.preview?.ms ?? null, path: d.path, transferBytes: d.transferBytes,
-      previewBytes: d.preview?.transferBytes ?? null, longestTask,
+      previewBytes: d.preview?.transferBytes ?? null, previewFirstStrands: d.preview?.firstStrands ?? null, longestTask,
     };
   }, patch);
 }
@@ -90,7 +97,19 @@ const median = (v: number[]) => {
   return s.length === 0 ? 0 : s.length % 2 ? s[(s.length - 1) / 2] : 0.5 * (s[s.length / 2 - 1] + s[s.length / 2]);
 };
 
+/** The benchmark groom of `tubes` tubes, written once by the native make_fixtures (scripts/setup.sh builds it). */
+function benchmarkGroom(tubes: number): string {
+  const root = fileURLToPath(new URL('../../', import.meta.url));
+  const file = `${root}build/bench/benchmark_groom_${tubes}.obj`;
+  if (!existsSync(file)) {
+    mkdirSync(`${root}build/bench`, { recursive: true });
+    execFileSync(`${root}build/native/make_fixtures`, ['--benchmark-groom', String(tubes), file], { stdio: 'inherit' });
+  }
+  return file;
+}
+
 const o = parseOptions(process.argv.slice(2));
+const meshFile = o.tubes === null ? null : benchmarkGroom(o.tubes);
 const browser = await launchChromium();
 try {
   const page = await browser.newPage({ viewport: { width: 1000, height: 700 } });
@@ -108,6 +127,12 @@ try {
   await page.goto(appUrl(), { waitUntil: 'load' });
   await page.waitForFunction(() => window.hairtubes !== undefined, undefined, { timeout: 60_000 });
   await page.evaluate(() => window.hairtubes!.ready());
+  if (meshFile) {
+    // Opened as an artist would: the file input (the groom at the default hairs per tube, then --hairs below).
+    await page.setInputFiles('input[type=file]', meshFile);
+    await page.waitForFunction((n) => window.hairtubes!.report?.tubes.length === n, o.tubes, { timeout: 120_000 });
+    await page.evaluate(() => window.hairtubes!.ready());
+  }
   await page.evaluate((p) => window.hairtubes!.setDisplay({ mode: 'fast', percent: p }), o.percent);
   const cold = await timedSetParams(page, { hairsPerTube: o.hairs });
   const groom = await page.evaluate(() => window.hairtubes!.stats);
@@ -130,18 +155,20 @@ try {
   const dragged = await drag(page, 15);
   const result = {
     date: new Date().toISOString(),
-    groom: { strands: groom?.strands, points: groom?.points, hairsPerTube: o.hairs, displayPercent: o.percent },
+    groom: { mesh: meshFile ? `benchmark groom, ${o.tubes} tubes` : 'sample', tubes: groom?.tubes, strands: groom?.strands, points: groom?.points, hairsPerTube: o.hairs, displayPercent: o.percent },
     repeat: o.repeat,
     cold: { hairsPerTube: o.hairs, ...cold },
     controls,
     drag: dragged,
   };
   const pad = (s: string, n: number) => s.padStart(n);
-  console.log(`hairtubes page bench: the sample at ${o.hairs} hairs per tube (${groom?.strands} strands, ${groom?.points} points), ` +
+  console.log(`hairtubes page bench: ${meshFile ? `the benchmark groom of ${o.tubes} tubes` : 'the sample'} at ${o.hairs} hairs per tube (${groom?.strands} strands, ${groom?.points} points), ` +
     `lines at ${o.percent} %; median of ${2 * o.repeat} changes per control`);
-  console.log(`${'control'.padEnd(14)}${pad('exact ms', 10)}${pad('preview ms', 12)}${pad('posted MB', 11)}${pad('longest task', 14)}  path`);
+  console.log(`${'control'.padEnd(14)}${pad('exact ms', 10)}${pad('preview ms', 12)}${pad('first strands', 15)}${pad('posted MB', 11)}${pad('longest task', 14)}  path`);
   for (const [name, c] of Object.entries(controls)) {
+    const first = c.samples.map((s) => s.previewFirstStrands).filter((v): v is number => v !== null);
     console.log(`${name.padEnd(14)}${pad(c.ms.toFixed(0), 10)}${pad(c.previewMs === null ? '—' : c.previewMs.toFixed(0), 12)}` +
+      `${pad(first.length ? median(first).toFixed(0) : '—', 15)}` +
       `${pad(c.transferMB.toFixed(1), 11)}${pad(c.longestTask.toFixed(0), 14)}  ${[...new Set(c.samples.map((s) => s.path))].join('/')}`);
   }
   console.log(`drag (${dragged.steps} frizz changes 40 ms apart): ${dragged.ms.toFixed(0)} ms to the last one's stats, ${dragged.previews} previews, ` +
