@@ -255,7 +255,7 @@ export class HairView {
         // New strands as ribbons: their own widths (the lines draw none).
         if (shaded && times === 'all') points.width = new Float32Array(vertices.t.length);
         // Lines: the first frame's strands first, when the shown ones are more (the ribbons draw every segment).
-        if (!shaded && firstFrame !== null) first = Math.max(1, Math.min(vertices.strands, strandsWithin(vertices.ends, 2 * firstFrame)));
+        if (!shaded && firstFrame !== null) first = Math.min(vertices.strands, Math.max(1, strandsWithin(vertices.ends, 2 * firstFrame)));
         const from = yield* expandVerticesOnCpuSteps(sets, vertices, points.positions, points.t, points.width, 0, first);
         if (first < vertices.strands) rest = expandVerticesOnCpuSteps(sets, vertices, points.positions, points.t, points.width, from);
       }
