@@ -336,7 +336,6 @@ export class HairView {
       await macrotask();
       if (this.pending !== p) return;
     }
-    if (this.pending !== p) return;
     this.pending = null;
     this.completePending(p);
     const e = p.lines;

@@ -33,13 +33,11 @@ export class Viewer {
     if (this.viewport.isSoftwareRenderer()) {
       this.hair.strandCap = SOFTWARE_STRAND_CAP;
       this.hair.expandOnCpu = true;  // its "GPU" is this CPU, slower at the shader than at the loop (cpuExpand.ts)
-    }
-    this.viewport.progressiveLines = () => this.hair.lines;
-    if (this.viewport.software) {
       // A preview's CPU expansion puts up the strands of a first frame first, and the rest fills in as frames.
       this.hair.firstFrameSegments = () => this.viewport.segmentsPerFrame;
       this.hair.onLinesGrew = (drawnUpTo) => this.viewport.linesGrew(drawnUpTo);
     }
+    this.viewport.progressiveLines = () => this.hair.lines;
     const gl = this.viewport.renderer.getContext();
     if (typeof WebGL2RenderingContext !== 'undefined' && gl instanceof WebGL2RenderingContext) {
       this.hair.setGpu({ gl, resetState: () => this.viewport.renderer.resetState() });
