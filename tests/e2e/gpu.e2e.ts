@@ -104,12 +104,32 @@ describe('GPU strand expansion', () => {
       // MAX_SEGMENTS_PER_FRAME segments), the rest between frames; the readback above is of every shown strand.
       expect(preview!.firstStrands).toBeGreaterThan(0);
       expect(preview!.firstStrands).toBeLessThanOrEqual(preview!.strands);
-      if (on === 'cpu' && preview!.points - preview!.strands > 200_000) expect(preview!.firstStrands).toBeLessThan(preview!.strands);
       if (on === 'gpu') expect(preview!.firstStrands).toBe(preview!.strands);
       expect(c!.maxError).toBeLessThanOrEqual(1e-5 * c!.diagonal);
       expect(c!.maxTError).toBeLessThanOrEqual(1e-5);
       expect(preview!.transferBytes).toBeLessThan(stats!.display.transferBytes);
     }
+    // More shown strands than any software frame's budget (MAX_SEGMENTS_PER_FRAME, 200,000 segments: the 12,000 the
+    // software cap shows have ~370,000): the CPU preview surely puts a first frame up first, and the rest, finished
+    // for the readback, is the exact restyle too.
+    await page.evaluate(() => { window.hairtubes?.setDisplay({ percent: 40 }); window.hairtubes?.debug.expandOn('cpu'); });
+    let checked = false;
+    for (let attempt = 0; attempt < 3 && !checked; attempt++) {
+      const split = await page.evaluate((a) => window.hairtubes?.setParams({ frizz: { amplitude: a } } as never), 0.13 + 0.01 * attempt);
+      const preview = split?.display.preview;
+      if (!preview) continue;  // the exact hair came first (as above): again
+      const c = await page.evaluate(() => window.hairtubes!.debug.previewCheck());
+      console.log(`preview (cpu) of ${preview.strands} strands, ${preview.firstStrands} first: max error ${c!.maxError.toExponential(2)} of diagonal ${c!.diagonal.toFixed(2)}`);
+      expect(preview.points - preview.strands).toBeGreaterThan(200_000);
+      expect(preview.firstStrands).toBeGreaterThan(0);
+      expect(preview.firstStrands).toBeLessThan(preview.strands);
+      expect(c!.points).toBe(preview.points);
+      expect(c!.maxError).toBeLessThanOrEqual(1e-5 * c!.diagonal);
+      expect(c!.maxTError).toBeLessThanOrEqual(1e-5);
+      checked = true;
+    }
+    expect(checked, 'a CPU preview of more lines than a frame draws came before its exact hair').toBe(true);
+    await page.evaluate(() => window.hairtubes?.setDisplay({ percent: 5 }));
     // Not a restyle (other strands): the core's points only.
     const more = await page.evaluate(() => window.hairtubes?.setParams({ hairsPerTube: 500 }));
     expect(more?.display.path).toBe('cpu');
