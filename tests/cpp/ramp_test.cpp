@@ -213,6 +213,37 @@ TEST(RadialSampler, HintedSearchEqualsTheBinarySearch) {
   EXPECT_EQ(compared, 5u * 4001 * 3);
 }
 
+// The shared sampler is a fresh one's table, bit for bit, whatever ramp came before; an equal ramp reuses the
+// table, and ramps that differ only in a zero's sign, a NaN key or the interpolation get their own.
+TEST(RadialSampler, SharedSamplerIsAFreshOne) {
+  const Ramp ramps[] = {
+      Ramp{},
+      make({{0, 0}, {0.5, 0}, {0.5001, 1}, {1, 1}}, Ramp::Interp::Linear),
+      make({{0, 0}, {0.5, 0}, {0.5001, 1}, {1, 1}}, Ramp::Interp::Smooth),
+      make({{0, 0.2}, {0.4, 3}, {0.7, 0.1}, {1, 1}}, Ramp::Interp::Smooth),
+      make({{-0.0, 1}, {1, 1}}, Ramp::Interp::Linear),
+      make({{0, std::nan("")}, {1, 1}}, Ramp::Interp::Linear),
+      Ramp{},
+  };
+  for (int pass = 0; pass < 2; ++pass) {
+    for (const Ramp& ramp : ramps) {
+      const RadialSampler fresh(ramp);
+      const RadialSampler& shared = sharedRadialSampler(ramp);
+      EXPECT_EQ(&sharedRadialSampler(ramp), &shared);  // the same ramp again: the same table
+      for (int i = 0; i <= 1000; ++i) {
+        const double u = i / 1000.0;
+        ASSERT_EQ(shared.radius(u), fresh.radius(u)) << u;
+        ASSERT_EQ(shared.cdf(u), fresh.cdf(u)) << u;
+      }
+    }
+  }
+  // innerCoordinates through it: the same coordinates for a ramp whatever was sampled in between.
+  const Ramp bumpy = make({{0, 0.2}, {0.4, 3}, {0.7, 0.1}, {1, 1}}, Ramp::Interp::Smooth);
+  const auto first = innerCoordinates(3000, bumpy, 0.5, 3, 2);
+  (void)innerCoordinates(100, Ramp{}, 0.5, 3, 2);
+  EXPECT_EQ(innerCoordinates(3000, bumpy, 0.5, 3, 2), first);
+}
+
 TEST(RampEvaluator, AgreesWithRampEvalBitForBit) {
   // Random ramps, linear and smooth, 0–12 keys, unsorted with duplicate x (steps); x inside, at the keys, outside
   // and NaN. eval and evalScaled must give exactly what Ramp::eval does (the strands' taper depends on it).

@@ -49,4 +49,10 @@ class RadialSampler {
   std::vector<double> cdf_;        // C at r = i / (samples)
 };
 
+// RadialSampler(density) as this thread last made it for a ramp with the same keys, bit for bit, and the same
+// interpolation; else made now and kept instead. Every tube of a groom, and every cell of a fractured tube, samples
+// the same ramp, and a table costs 2,049 ramp evaluations (a fracture restyle built 500). Valid until the thread's
+// next call.
+const RadialSampler& sharedRadialSampler(const Ramp& density);
+
 }  // namespace hairtubes

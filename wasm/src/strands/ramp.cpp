@@ -7,6 +7,8 @@
 // per-point width loop of buildStrands).
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <optional>
 
 #include "hairtubes/ramp.h"
 
@@ -212,6 +214,23 @@ double RadialSampler::radius(double u, size_t& hint) const {
   const double w = cb > ca ? (u - ca) / (cb - ca) : 0.0;
   const double r2 = ra * ra + w * (rb * rb - ra * ra);
   return std::min(1.0, std::sqrt(std::max(0.0, r2)));
+}
+
+const RadialSampler& sharedRadialSampler(const Ramp& density) {
+  struct Kept {
+    Ramp ramp;
+    RadialSampler sampler;
+  };
+  thread_local std::optional<Kept> kept;
+  // Bitwise, so a NaN key or a zero of the other sign makes a table of its own rather than matching.
+  const bool same = kept && kept->ramp.interp == density.interp && kept->ramp.keys.size() == density.keys.size() &&
+                    (density.keys.empty() || std::memcmp(kept->ramp.keys.data(), density.keys.data(),
+                                                         density.keys.size() * sizeof(density.keys[0])) == 0);
+  if (!same) {
+    kept.reset();  // a table that cannot be made leaves none behind
+    kept.emplace(Kept{density, RadialSampler(density)});
+  }
+  return kept->sampler;
 }
 
 }  // namespace hairtubes

@@ -219,7 +219,7 @@ std::vector<std::pair<double, double>> innerCoordinates(int count, const Ramp& d
     return out;
   }
   const double jit = jitter > 0 ? std::min(jitter, 1.0) : 0.0;  // NaN -> 0
-  const RadialSampler sampler(density);
+  const RadialSampler& sampler = sharedRadialSampler(density);
   Rng rng(mixSeed(seed, uint64_t(int64_t(tubeId))));
   const double offset = rng.uniform();  // per-tube rotation of the sunflower
   const double M = double(count);
