@@ -195,7 +195,11 @@ static bool sameGroom(const Pipeline& a, const Pipeline& b) {
     b.expansionWords(id, wb);
     ok = ok && !wa.empty() && same(wa, wb);
   }
-  return ok;
+  // The cells as the viewer draws them: the outlines on the pattern's section and every sub-tube's rings.
+  const DebugLayers &da = a.debug(), &db = b.debug();
+  return ok && same(da.cellPoints, db.cellPoints) && same(da.cellOffsets, db.cellOffsets) &&
+         same(da.cellTube, db.cellTube) && same(da.subTubeRingPoints, db.subTubeRingPoints) &&
+         same(da.subTubeRingOffsets, db.subTubeRingOffsets) && same(da.subTubeInfo, db.subTubeInfo);
 }
 
 // A restyle through fracture changes ends where a fresh groom of its params starts, byte for byte, at every step;
@@ -227,8 +231,14 @@ TEST(PipelineStyle, FractureRestylesEqualAFreshGroomAndRebuildOnlyWhatTheyMove) 
       {R"({"fracture":{"seed":9}})", 2},
       {R"({"upsample":2})", 2},
       {R"({"fracture":{"sites":[[0.5,0],[-0.3,0.4],[0,-0.6]]}})", 2},
+      // New strands in the same cells (the sub-tubes are kept, not rebuilt): each tube's strands again.
+      {R"({"hairsPerTube":250})", 2},
+      {R"({"density":{"keys":[[0,0.3],[0.7,1],[1,1]],"interp":"smooth"}})", 2},
+      {R"({"jitter":0.2,"seed":5})", 2},
+      {R"({"fracture":{"separation":0.2}})", 2},  // and after them, cells that do move
       {R"({"clump":{"count":0}})", 0},
       {R"({"fracture":{"enabled":false}})", 2},
+      {R"({"fracture":{"enabled":true}})", 2},
   };
   for (const Step& step : steps) {
     Result<GroomParams> next = parseParams(step.change, params);
@@ -248,6 +258,40 @@ TEST(PipelineStyle, FractureRestylesEqualAFreshGroomAndRebuildOnlyWhatTheyMove) 
     ASSERT_TRUE(fresh.run().ok());
     EXPECT_TRUE(sameGroom(p, fresh)) << step.change;
     EXPECT_EQ(stats(p)["checksum"], stats(fresh)["checksum"]) << step.change;
+  }
+}
+
+// The kept cells are the rings' own: a new field (λ) gives new rings under the same rings key, and the fractured
+// strands and cells after it are a fresh groom's; so are those after the mesh's tube is flipped.
+TEST(PipelineStyle, FracturedCellsFollowNewRings) {
+  const std::string obj = twoTubes();
+  Pipeline p;
+  ASSERT_TRUE(p.loadMesh(obj, "obj").ok());
+  GroomParams params = smallParams();
+  params.field.mode = FieldMode::Fiedler;
+  params.fracture.enabled = true;
+  params.fracture.cells = 4;
+  ASSERT_TRUE(p.setParams(params).ok());
+  ASSERT_TRUE(p.run().ok());
+  const std::pair<const char*, uint64_t> changes[] = {
+      {R"({"lambda":0.5})", 2},
+      {R"({"hairsPerTube":300})", 2},
+      {R"({"flip":[0]})", 1},  // tube 0's rings only
+      {R"({"density":{"keys":[[0,1],[1,0.2]],"interp":"linear"}})", 2},
+  };
+  for (const auto& [change, rebuilt] : changes) {
+    Result<GroomParams> next = parseParams(change, params);
+    ASSERT_TRUE(next.ok()) << next.status.message;
+    params = next.value;
+    const StageCounters before = p.counters();
+    ASSERT_TRUE(p.setParams(params).ok());
+    ASSERT_TRUE(p.run().ok());
+    EXPECT_EQ(p.counters().strands - before.strands, rebuilt) << change;
+    Pipeline fresh;
+    ASSERT_TRUE(fresh.loadMesh(obj, "obj").ok());
+    ASSERT_TRUE(fresh.setParams(params).ok());
+    ASSERT_TRUE(fresh.run().ok());
+    EXPECT_TRUE(sameGroom(p, fresh)) << change;
   }
 }
 

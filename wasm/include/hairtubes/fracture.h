@@ -111,4 +111,11 @@ void buildFracturedStrandsInto(StrandSet& out, const PolyMesh& mesh, const RingS
                                const StrandParams& strandParams, const FractureParams& params, int tubeId,
                                std::vector<SubTube>* subTubes = nullptr);
 
+// The same strands from sub-tubes already built for these rings and fracture params (buildSubTubes of
+// makeCellPattern, as the call above makes them): only the strands are grown, so a change of the hairs, the
+// density ramp or jitter keeps the cells. `subTubes` as the call above would have left it.
+void buildFracturedStrandsFrom(StrandSet& out, const PolyMesh& mesh, const RingSet& rings,
+                               const StrandParams& strandParams, const FractureParams& params, int tubeId,
+                               const std::vector<SubTube>& subTubes);
+
 }  // namespace hairtubes

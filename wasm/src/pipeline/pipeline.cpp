@@ -334,7 +334,8 @@ bool Pipeline::Impl::shapeTube(TubeState& t) {
       ringsFromFallback(t, fk, flip, oriented);
     t.ms.rings = msSince(t0);
     counters.rings++;
-    t.ringsKey = rk;
+    t.ringsKey = rk;  // the same key again after a new field: `ringsGeneration` tells those rings apart
+    t.ringsGeneration++;
     t.strandsKey.clear();
     t.oriented = std::move(oriented);  // kept while the rings are: a fallback's is not rawField's
   }
@@ -361,14 +362,25 @@ void Pipeline::Impl::strandTube(TubeState& t) {
   const std::string sk = keys.strands + fracture;
   if (sk != t.strandsKey) {
     const auto t0 = clock::now();
-    t.subTubes.clear();
-    t.cellOutlines.clear();
+    // The cells depend on the rings and the fracture params only: a change of the hairs, the density ramp or
+    // jitter grows new strands in the sub-tubes it has.
+    const std::string cellsKey =
+        fracture == "off" ? std::string() : std::to_string(t.ringsGeneration) + "|" + fracture;
     if (fracture == "off") {
+      t.subTubes.clear();
+      t.cellOutlines.clear();
+      t.subTubesKey.clear();
       buildStrandsInto(t.strands, t.tube.mesh, t.rings.value, strandParams(), id);
+    } else if (cellsKey == t.subTubesKey) {
+      buildFracturedStrandsFrom(t.strands, t.tube.mesh, t.rings.value, strandParams(), params.fracture, id,
+                                t.subTubes);
     } else {
+      t.subTubesKey.clear();  // until both are made
       buildFracturedStrandsInto(t.strands, t.tube.mesh, t.rings.value, strandParams(), params.fracture, id,
                                 &t.subTubes);
       t.cellOutlines = cellOutlinesOnSection(t.rings.value, params.fracture, id);
+      // No sub-tubes (no hairs, or every site in one cell): nothing kept, the next build decides again.
+      if (!t.subTubes.empty()) t.subTubesKey = cellsKey;
     }
     t.ms.strands = msSince(t0);
     counters.strands++;
@@ -477,6 +489,7 @@ Status Pipeline::Impl::releaseAfterOutOfMemory(size_t groomed, size_t total) {
     t.branch = BranchStrands{};
     t.subTubes = {};
     t.cellOutlines = {};
+    t.subTubesKey.clear();
     t.strandsKey.clear();
     t.branchKey.clear();
     t.styleKey.clear();

@@ -32,11 +32,13 @@ struct Pipeline::Impl {
     bool flippedKey = false;
     std::string ringsKey;
     Result<RingSet> rings;
+    uint64_t ringsGeneration = 0;            // bumped whenever `rings` are built
     std::string strandsKey;
     StrandSet strands;                       // unstyled: styled when read (Impl::resolveSpan)
     uint64_t strandsGeneration = 0;          // bumped whenever `strands` (or a branching tube's paths) change
     std::vector<SubTube> subTubes;           // fracture (empty when off)
     std::vector<std::vector<Vec3>> cellOutlines;  // cells drawn on the pattern's cross-section
+    std::string subTubesKey;                 // rings generation + fracture key both are made for ("" none)
     std::string styleKey;
     std::vector<StyleMemo> styleMemos;       // per strand set, kept across restyles (tagged strandsGeneration)
     size_t spanAt = 0;                       // its first strand set's PointSpan (the last assembly; groomed)

@@ -580,21 +580,22 @@ class ParentAttributes {
   RootAttribute mean_;
 };
 
-void buildFracturedImpl(StrandSet& out, const PolyMesh& mesh, const RingSet& rings, const StrandParams& sp,
-                        const FractureParams& params, int tubeId, std::vector<SubTube>* subTubesOut) {
+// Whether the tube is fractured at all (else it is grown whole by buildStrandsInto).
+bool fractures(const RingSet& rings, const StrandParams& sp, const FractureParams& params, int tubeId) {
   const int n = rings.rings.empty() ? 0 : int(rings.rings[0].points.size());
   // A ring tube (periodic) is not fractured yet: its sub-tubes would need closed rings too.
-  if (!params.enabled || cellCountFor(params, tubeId) <= 1 || !consistentRings(rings, n) || sp.hairsPerTube <= 0 ||
-      rings.periodic) {
-    buildStrandsInto(out, mesh, rings, sp, tubeId);
-    return;
-  }
-  const CellPattern pattern = makeCellPattern(rings, params, tubeId);
-  std::vector<SubTube> subs = buildSubTubes(rings, pattern, params);
+  return params.enabled && cellCountFor(params, tubeId) > 1 && consistentRings(rings, n) && sp.hairsPerTube > 0 &&
+         !rings.periodic;
+}
+
+// The strands of a tube that fractures (`fractures`), grown in its sub-tubes `subs`.
+void buildFracturedImpl(StrandSet& out, const PolyMesh& mesh, const RingSet& rings, const StrandParams& sp,
+                        const FractureParams& params, int tubeId, const std::vector<SubTube>& subs) {
   if (subs.size() < 2) {  // every site coincident: one cell, the tube itself
     buildStrandsInto(out, mesh, rings, sp, tubeId);
     return;
   }
+  const int n = int(rings.rings[0].points.size());
   const std::vector<int> share = hairShares(subs, sp.hairsPerTube);
   const NGon g(n);
   const int N = int(rings.rings.size());
@@ -661,7 +662,6 @@ void buildFracturedImpl(StrandSet& out, const PolyMesh& mesh, const RingSet& rin
     }
     base += S;
   }
-  if (subTubesOut) *subTubesOut = std::move(subs);
 }
 
 }  // namespace
@@ -795,10 +795,27 @@ void buildFracturedStrandsInto(StrandSet& out, const PolyMesh& mesh, const RingS
                                std::vector<SubTube>* subTubes) {
   if (subTubes) subTubes->clear();
   try {
-    buildFracturedImpl(out, mesh, rings, strandParams, params, tubeId, subTubes);
+    if (!fractures(rings, strandParams, params, tubeId)) {
+      buildStrandsInto(out, mesh, rings, strandParams, tubeId);
+      return;
+    }
+    std::vector<SubTube> subs = buildSubTubes(rings, makeCellPattern(rings, params, tubeId), params);
+    buildFracturedImpl(out, mesh, rings, strandParams, params, tubeId, subs);
+    if (subTubes && subs.size() >= 2 && out.strands > 0) *subTubes = std::move(subs);
   } catch (...) {  // only std::bad_alloc can get here: no strands, no throw
     out = StrandSet{};
     if (subTubes) subTubes->clear();
+  }
+}
+
+void buildFracturedStrandsFrom(StrandSet& out, const PolyMesh& mesh, const RingSet& rings,
+                               const StrandParams& strandParams, const FractureParams& params, int tubeId,
+                               const std::vector<SubTube>& subTubes) {
+  try {
+    if (!fractures(rings, strandParams, params, tubeId)) buildStrandsInto(out, mesh, rings, strandParams, tubeId);
+    else buildFracturedImpl(out, mesh, rings, strandParams, params, tubeId, subTubes);
+  } catch (...) {  // only std::bad_alloc can get here: no strands, no throw
+    out = StrandSet{};
   }
 }
 
