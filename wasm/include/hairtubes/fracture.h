@@ -111,9 +111,9 @@ void buildFracturedStrandsInto(StrandSet& out, const PolyMesh& mesh, const RingS
                                const StrandParams& strandParams, const FractureParams& params, int tubeId,
                                std::vector<SubTube>* subTubes = nullptr);
 
-// The same strands from sub-tubes already built for these rings and fracture params (buildSubTubes of
-// makeCellPattern, as the call above makes them): only the strands are grown, so a change of the hairs, the
-// density ramp or jitter keeps the cells. `subTubes` as the call above would have left it.
+// The same strands grown in sub-tubes made before: `subTubes` is what buildFracturedStrandsInto left in its
+// `subTubes` for these rings and fracture params (strand params may differ). Only the strands are grown, so a
+// change of the hairs, the density ramp, jitter or seed keeps the cells.
 void buildFracturedStrandsFrom(StrandSet& out, const PolyMesh& mesh, const RingSet& rings,
                                const StrandParams& strandParams, const FractureParams& params, int tubeId,
                                const std::vector<SubTube>& subTubes);
