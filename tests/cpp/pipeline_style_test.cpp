@@ -401,8 +401,9 @@ TEST(PipelineStyle, PointSpansAreTheBuffersPointsWithoutACopy) {
   EXPECT_NE(on0.positions, off0.positions) << "styled points are not the set's own";
   EXPECT_NE(on0.t, off0.t) << "strays that change length: t styled too";
   const PointSpan on1 = p.pointSpan(1);
-  if (on1.points <= on0.points)  // the scratch grows only for a larger set
+  if (on1.points <= on0.points) {  // the scratch grows only for a larger set
     EXPECT_EQ(on1.positions, on0.positions) << "one scratch for every styled set: no styled copy of the groom";
+  }
   EXPECT_NE(on1.positions, off1.positions);
   EXPECT_TRUE(sameGroom(p, *fresh(stylish)));
   expectSpansAreTheBuffers(p, "style on, strays change length");

@@ -590,7 +590,7 @@ bool fractures(const RingSet& rings, const StrandParams& sp, const FractureParam
 
 // The strands of a tube that fractures (`fractures`), grown in its sub-tubes `subs`.
 void buildFracturedImpl(StrandSet& out, const PolyMesh& mesh, const RingSet& rings, const StrandParams& sp,
-                        const FractureParams& params, int tubeId, const std::vector<SubTube>& subs) {
+                        int tubeId, const std::vector<SubTube>& subs) {
   if (subs.size() < 2) {  // every site coincident: one cell, the tube itself
     buildStrandsInto(out, mesh, rings, sp, tubeId);
     return;
@@ -800,7 +800,7 @@ void buildFracturedStrandsInto(StrandSet& out, const PolyMesh& mesh, const RingS
       return;
     }
     std::vector<SubTube> subs = buildSubTubes(rings, makeCellPattern(rings, params, tubeId), params);
-    buildFracturedImpl(out, mesh, rings, strandParams, params, tubeId, subs);
+    buildFracturedImpl(out, mesh, rings, strandParams, tubeId, subs);
     if (subTubes && subs.size() >= 2 && out.strands > 0) *subTubes = std::move(subs);
   } catch (...) {  // only std::bad_alloc can get here: no strands, no throw
     out = StrandSet{};
@@ -813,7 +813,7 @@ void buildFracturedStrandsFrom(StrandSet& out, const PolyMesh& mesh, const RingS
                                const std::vector<SubTube>& subTubes) {
   try {
     if (!fractures(rings, strandParams, params, tubeId)) buildStrandsInto(out, mesh, rings, strandParams, tubeId);
-    else buildFracturedImpl(out, mesh, rings, strandParams, params, tubeId, subTubes);
+    else buildFracturedImpl(out, mesh, rings, strandParams, tubeId, subTubes);
   } catch (...) {  // only std::bad_alloc can get here: no strands, no throw
     out = StrandSet{};
   }
