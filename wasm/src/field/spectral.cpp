@@ -320,11 +320,11 @@ Result<Eigen::VectorXd> harmonicField(const Operators& ops, const std::vector<ui
   // role: 0 free, 1 on the zero loop, 2 on the one loop.
   std::vector<uint8_t> role(size_t(n), 0);
   for (uint32_t v : zeroLoop) {
-    if (v >= n) return R::failure(Status::error(StatusCode::InvalidArgument, "loop vertex out of range"));
+    if (size_t(v) >= size_t(n)) return R::failure(Status::error(StatusCode::InvalidArgument, "loop vertex out of range"));
     role[v] = 1;
   }
   for (uint32_t v : oneLoop) {
-    if (v >= n) return R::failure(Status::error(StatusCode::InvalidArgument, "loop vertex out of range"));
+    if (size_t(v) >= size_t(n)) return R::failure(Status::error(StatusCode::InvalidArgument, "loop vertex out of range"));
     if (role[v] == 1)
       return R::failure(Status::error(StatusCode::InvalidArgument,
                                       "loops overlap at vertex " + std::to_string(v)));
