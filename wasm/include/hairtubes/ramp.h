@@ -8,11 +8,20 @@ namespace hairtubes {
 
 struct Ramp {
   enum class Interp { Linear, Smooth };  // Smooth: monotone cubic (Fritsch–Carlson), no overshoot
-  std::vector<std::pair<double, double>> keys{{0.0, 1.0}, {1.0, 1.0}};  // (x, y), sorted by x, y ≥ 0
+  // (x, y), sorted by x, y ≥ 0; by default 1 everywhere. Made by a function, not an initializer list: GCC 12 warns
+  // of the list's array as maybe uninitialized wherever a Ramp's construction is inlined (-Wmaybe-uninitialized).
+  std::vector<std::pair<double, double>> keys = constantKeys(1.0);
   Interp interp = Interp::Linear;
 
   // Value at x (clamped to the end keys outside their range).
   double eval(double x) const;
+
+  static std::vector<std::pair<double, double>> constantKeys(double y) {
+    std::vector<std::pair<double, double>> k(2);
+    k[0] = {0.0, y};
+    k[1] = {1.0, y};
+    return k;
+  }
 };
 
 // A ramp prepared for many evaluations (a per-point loop): keys sorted and every key's tangent computed once.
