@@ -202,6 +202,24 @@ static bool sameGroom(const Pipeline& a, const Pipeline& b) {
          same(da.subTubeRingOffsets, db.subTubeRingOffsets) && same(da.subTubeInfo, db.subTubeInfo);
 }
 
+// `obj` groomed with `params` by a pipeline of its own, from scratch.
+static std::unique_ptr<Pipeline> freshGroom(const std::string& obj, const GroomParams& params) {
+  auto p = std::make_unique<Pipeline>();
+  EXPECT_TRUE(p->loadMesh(obj, "obj").ok() && p->setParams(params).ok() && p->run().ok());
+  return p;
+}
+
+// The JSON patch `change` applied to `params` and run on `p`; the strand sets it rebuilt (0 if it failed).
+static uint64_t restyle(Pipeline& p, GroomParams& params, const char* change) {
+  Result<GroomParams> next = parseParams(change, params);
+  EXPECT_TRUE(next.ok()) << change << ": " << next.status.message;
+  if (!next.ok()) return 0;
+  params = next.value;
+  const uint64_t before = p.counters().strands;
+  EXPECT_TRUE(p.setParams(params).ok() && p.run().ok()) << change;
+  return p.counters().strands - before;
+}
+
 // A restyle through fracture changes ends where a fresh groom of its params starts, byte for byte, at every step;
 // only the tubes whose sub-tubes a change moves are rebuilt, and none re-solves or re-rings.
 TEST(PipelineStyle, FractureRestylesEqualAFreshGroomAndRebuildOnlyWhatTheyMove) {
@@ -241,23 +259,12 @@ TEST(PipelineStyle, FractureRestylesEqualAFreshGroomAndRebuildOnlyWhatTheyMove) 
       {R"({"fracture":{"enabled":true}})", 2},
   };
   for (const Step& step : steps) {
-    Result<GroomParams> next = parseParams(step.change, params);
-    ASSERT_TRUE(next.ok()) << next.status.message;
-    params = next.value;
-    const StageCounters before = p.counters();
-    ASSERT_TRUE(p.setParams(params).ok());
-    ASSERT_TRUE(p.run().ok());
-    const StageCounters after = p.counters();
-    EXPECT_EQ(after.strands - before.strands, step.rebuilt) << step.change;
-    EXPECT_EQ(after.rings, c0.rings) << step.change;
-    EXPECT_EQ(after.eigenSolves, c0.eigenSolves) << step.change;
-
-    Pipeline fresh;
-    ASSERT_TRUE(fresh.loadMesh(obj, "obj").ok());
-    ASSERT_TRUE(fresh.setParams(params).ok());
-    ASSERT_TRUE(fresh.run().ok());
-    EXPECT_TRUE(sameGroom(p, fresh)) << step.change;
-    EXPECT_EQ(stats(p)["checksum"], stats(fresh)["checksum"]) << step.change;
+    EXPECT_EQ(restyle(p, params, step.change), step.rebuilt) << step.change;
+    EXPECT_EQ(p.counters().rings, c0.rings) << step.change;
+    EXPECT_EQ(p.counters().eigenSolves, c0.eigenSolves) << step.change;
+    const std::unique_ptr<Pipeline> fresh = freshGroom(obj, params);
+    EXPECT_TRUE(sameGroom(p, *fresh)) << step.change;
+    EXPECT_EQ(stats(p)["checksum"], stats(*fresh)["checksum"]) << step.change;
   }
 }
 
@@ -280,18 +287,8 @@ TEST(PipelineStyle, FracturedCellsFollowNewRings) {
       {R"({"density":{"keys":[[0,1],[1,0.2]],"interp":"linear"}})", 2},
   };
   for (const auto& [change, rebuilt] : changes) {
-    Result<GroomParams> next = parseParams(change, params);
-    ASSERT_TRUE(next.ok()) << next.status.message;
-    params = next.value;
-    const StageCounters before = p.counters();
-    ASSERT_TRUE(p.setParams(params).ok());
-    ASSERT_TRUE(p.run().ok());
-    EXPECT_EQ(p.counters().strands - before.strands, rebuilt) << change;
-    Pipeline fresh;
-    ASSERT_TRUE(fresh.loadMesh(obj, "obj").ok());
-    ASSERT_TRUE(fresh.setParams(params).ok());
-    ASSERT_TRUE(fresh.run().ok());
-    EXPECT_TRUE(sameGroom(p, fresh)) << change;
+    EXPECT_EQ(restyle(p, params, change), rebuilt) << change;
+    EXPECT_TRUE(sameGroom(p, *freshGroom(obj, params))) << change;
   }
 }
 
@@ -382,11 +379,7 @@ TEST(PipelineStyle, PointSpansAreTheBuffersPointsWithoutACopy) {
     EXPECT_EQ(checksum, want);
     EXPECT_EQ(box, positionsBox(b.positions));
   };
-  auto fresh = [&](const GroomParams& params) {
-    auto p = std::make_unique<Pipeline>();
-    EXPECT_TRUE(p->loadMesh(obj, "obj").ok() && p->setParams(params).ok() && p->run().ok());
-    return p;
-  };
+  auto fresh = [&](const GroomParams& params) { return freshGroom(obj, params); };
 
   Pipeline p;
   ASSERT_TRUE(p.loadMesh(obj, "obj").ok() && p.setParams(smallParams()).ok() && p.run().ok());
