@@ -508,6 +508,36 @@ TEST(Pipeline, DebugLayersReadLateAreTheLastRuns) {
   EXPECT_EQ(p.debug().ringPoints.size() * 2, bothRings.size()) << "one tube of the two";
 }
 
+// The mesh's display layers are built on the first debug() after a load, never by groomDebug(): a pool worker that
+// does not show the mesh reads its tubes' layers and the vertex owners without holding them. Built late, they are
+// the layers of the mesh loaded (not of one before), whatever was run in between.
+TEST(Pipeline, MeshLayersAreBuiltOnlyWhenRead) {
+  const std::string two = twoTubesObj();
+  Pipeline p, fresh;
+  ASSERT_TRUE(p.loadMesh(tubegen::toObj(tubegen::makeTube(simpleSpec())), "obj").ok());
+  EXPECT_GT(p.debug().meshPositions.size(), 0u);  // the first mesh's, built
+  ASSERT_TRUE(p.loadMesh(two, "obj").ok() && fresh.loadMesh(two, "obj").ok());
+  p.setParams(smallParams());
+  fresh.setParams(smallParams());
+  EXPECT_TRUE(p.groomDebug().meshPositions.empty()) << "a load drops the last mesh's layers";
+  EXPECT_FALSE(p.groomDebug().vertexTube.empty()) << "the owners come with the load";
+  ASSERT_TRUE(p.run().ok());
+  const DebugLayers& g = p.groomDebug();
+  EXPECT_FALSE(g.field.empty());
+  EXPECT_FALSE(g.ringPoints.empty());
+  EXPECT_TRUE(g.meshPositions.empty() && g.meshTriangles.empty() && g.meshEdges.empty());
+  const DebugLayers& fd = fresh.debug();  // built before the run here
+  ASSERT_TRUE(fresh.run().ok());
+  const DebugLayers& d = p.debug();  // built after it there
+  ASSERT_GT(fd.meshPositions.size(), 0u);
+  EXPECT_EQ(d.meshPositions, fd.meshPositions);
+  EXPECT_EQ(d.meshTriangles, fd.meshTriangles);
+  EXPECT_EQ(d.meshEdges, fd.meshEdges);
+  EXPECT_EQ(d.vertexTube, fd.vertexTube);
+  EXPECT_EQ(d.meshPositions.size(), 3 * d.vertexTube.size());
+  EXPECT_EQ(d.ringPoints, fresh.debug().ringPoints);
+  EXPECT_EQ(d.field.size(), fresh.debug().field.size());
+}
 // Read after every run, tube by tube as a worker does, the per-vertex layers are each time a fresh pipeline's for
 // that tube alone: the rebuild resets only the vertices the last one wrote, so none of the other tube's survive.
 TEST(Pipeline, PerVertexDebugLayersReadTubeByTubeAreAFreshPipelines) {

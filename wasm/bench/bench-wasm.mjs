@@ -1,7 +1,11 @@
 #!/usr/bin/env node
-// `node wasm/bench/bench-wasm.mjs [--json] [--tubes N] [--repeat K]` (npm run bench): run the TypeScript wasm bench on
-// Node 20 through tsx's loader, as cli/bin.mjs does for the CLI.
-import { register } from 'tsx/esm/api';
+// `node wasm/bench/bench-wasm.mjs [--json] [--tubes N] [--repeat K]` (npm run bench): bundle the TypeScript wasm
+// bench (benchWasm.ts) into build/bench/benchWasm.mjs, then run that in a child Node, so the process whose time and
+// peak memory it measures holds neither the bundler nor tsx's loader (whose hooks thread alone is ~38 MB of RSS).
+import { spawnSync } from 'node:child_process';
+import { bundleForNode, root } from '../../scripts/bundle-node.mjs';
 
-register();
-await import('./benchWasm.ts');
+await bundleForNode({ entry: 'wasm/bench/benchWasm.ts', outDir: 'build/bench', fileName: 'benchWasm.mjs', emptyOutDir: false });
+const run = spawnSync(process.execPath, [`${root}build/bench/benchWasm.mjs`, ...process.argv.slice(2)], { stdio: 'inherit' });
+if (run.error) throw run.error;
+process.exitCode = run.status ?? 1;

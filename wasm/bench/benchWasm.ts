@@ -1,10 +1,12 @@
 // The wasm benchmark (docs/method.md §13): the native bench's scenarios through CoreSession on the wasm core in Node, side by
 // side with build/native/hairtubes_bench --json when it is built. Prints a table (stage × native/wasm, the §13
-// target next to each figure), writes the combined JSON to build/bench/bench.json and prints it as the last line.
+// target next to each figure), writes the combined JSON to build/bench/bench.json (or $HAIRTUBES_BENCH_OUT) and prints it
+// as the last line.
 //   node wasm/bench/bench-wasm.mjs [--json] [--tubes N] [--repeat K]
 // Benchmarks measure, tests judge: a missed target is printed, not an error.
 import { spawnSync } from 'node:child_process';
-import { existsSync, mkdirSync, readFileSync, writeFileSync } from 'node:fs';
+import { existsSync, mkdirSync, readFileSync, statSync, writeFileSync } from 'node:fs';
+import { dirname, relative } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { loadCoreNode } from '../../web/core/loadCoreNode';
 import { CoreSession, type GroomParamsPatch, type GroomStats, type HairtubesCore, type StageCounters, type StrandBuffers } from '../../web/core/session';
@@ -12,7 +14,9 @@ import { CoreSession, type GroomParamsPatch, type GroomStats, type HairtubesCore
 const root = fileURLToPath(new URL('../../', import.meta.url));
 const groomPath = `${root}build/fixtures/benchmark_groom.obj`;
 const nativeBench = `${root}build/native/hairtubes_bench`;
-const outDir = `${root}build/bench`;
+// Where the combined JSON goes: HAIRTUBES_BENCH_OUT (a file; the suite's harness test writes a temporary one),
+// else build/bench/bench.json.
+const outFile = process.env.HAIRTUBES_BENCH_OUT || `${root}build/bench/bench.json`;
 
 /** docs/method.md §13, for WebAssembly on a 2-core machine. */
 const TARGETS = {
@@ -212,7 +216,8 @@ function wasmHeapBytes(core: HairtubesCore): number | null {
 
 async function benchWasm(o: Options) {
   if (!existsSync(groomPath)) fail(`${groomPath} is missing: run "npm run setup" (make_fixtures writes it)`);
-  const bytes = readFileSync(groomPath);
+  // The file is read for each load and not held after it (17.5 MB the app's workers do not keep either).
+  const fileBytes = statSync(groomPath).size;
   const core = await loadCoreNode();
 
   const coldRuns: number[] = [];
@@ -223,6 +228,7 @@ async function benchWasm(o: Options) {
   for (let k = 0; k < o.repeat; k++) {
     warm?.dispose();
     const session = new CoreSession(core);
+    const bytes = readFileSync(groomPath);
     const start = performance.now();
     session.loadMesh(bytes, 'obj');
     session.setParams(BASE);
@@ -253,7 +259,7 @@ async function benchWasm(o: Options) {
   const first: number[] = [];
   for (let k = 0; k < o.repeat; k++) {
     const s = new CoreSession(core);
-    s.loadMesh(bytes, 'obj');
+    s.loadMesh(readFileSync(groomPath), 'obj');
     s.setParams(BASE);
     s.setActiveTubes([0]);
     const { stats } = s.run({ debug: false });
@@ -270,7 +276,7 @@ async function benchWasm(o: Options) {
   return {
     build: 'wasm',
     repeat: o.repeat,
-    groom: { tubes: last.totals.tubes, file: 'build/fixtures/benchmark_groom.obj', bytes: bytes.length, ...BASE },
+    groom: { tubes: last.totals.tubes, file: 'build/fixtures/benchmark_groom.obj', bytes: fileBytes, ...BASE },
     cold: annotate(cold, pass.ms, last.totals.points),
     restyleA: annotate(restyleA, pass.ms, restyleA.points),
     restyleB: annotate(restyleB, pass.ms, restyleB.points),
@@ -412,7 +418,7 @@ const combined = {
   },
   checksumsMatch: native?.checksum === undefined ? null : native.checksum === wasm.checksum,
 };
-mkdirSync(outDir, { recursive: true });
-writeFileSync(`${outDir}/bench.json`, `${JSON.stringify(combined, null, 2)}\n`);
-if (!options.json) process.stdout.write(`${table(native, wasm, note)}\nwrote build/bench/bench.json\n`);
+mkdirSync(dirname(outFile), { recursive: true });
+writeFileSync(outFile, `${JSON.stringify(combined, null, 2)}\n`);
+if (!options.json) process.stdout.write(`${table(native, wasm, note)}\nwrote ${relative(root, outFile) || outFile}\n`);
 process.stdout.write(`${JSON.stringify(combined)}\n`);

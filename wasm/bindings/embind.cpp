@@ -209,11 +209,12 @@ class PipelineBinding {
     if (name == "rootUV") return view(b.rootUV);
     if (name == "color") return view(b.color);
     if (name == "clump") return view(b.clump);
-    // Only a debug layer's name reads the layers (built on first read after a run: Pipeline::debug).
-    const hairtubes::DebugLayers& d = pipeline_.debug();
-    if (name == "meshPositions") return view(d.meshPositions);
-    if (name == "meshTriangles") return view(d.meshTriangles);
-    if (name == "meshEdges") return view(d.meshEdges);
+    // Only a debug layer's name reads the layers (built on first read after a run: Pipeline::debug), and only a
+    // mesh display layer's builds those (a worker that does not show the mesh never holds them).
+    if (name == "meshPositions") return view(pipeline_.debug().meshPositions);
+    if (name == "meshTriangles") return view(pipeline_.debug().meshTriangles);
+    if (name == "meshEdges") return view(pipeline_.debug().meshEdges);
+    const hairtubes::DebugLayers& d = pipeline_.groomDebug();
     if (name == "vertexTube") return view(d.vertexTube);
     if (name == "field") return view(d.field);
     if (name == "isolinePoints") return view(d.isolinePoints);

@@ -166,8 +166,13 @@ class Pipeline {
   // strands are rebuilt or the set of groomed tubes changes (never in a deferred run).
   uint32_t bufferVersion(std::string_view name) const;
   // The last run's debug layers, built on the first read after it (a run that nobody reads them after does not
-  // pay for them); the layers a reference shows change when it is read again after the next run.
+  // pay for them); the layers a reference shows change when it is read again after the next run. The mesh's
+  // display layers (meshPositions, meshTriangles, meshEdges) are built on the first debug() after a load.
   const DebugLayers& debug() const;
+  // The same without building the mesh's display layers: they are as the last debug() left them (empty after a
+  // load until one). A pool worker that never shows the mesh reads its tubes' layers here and never holds them
+  // (12 MB for the benchmark groom, about 35 MB for a 690 k-vertex mesh).
+  const DebugLayers& groomDebug() const;
   StageCounters counters() const;
 
   // The compact description of one groomed tube's strands after the last run (expansion.h): per strand set

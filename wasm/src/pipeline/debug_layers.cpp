@@ -1,5 +1,5 @@
 // One job: the viewer's and the education mode's debug layers (pipeline.h, DebugLayers) — the mesh layers built
-// once per load, and the per-groom layers (field values, traced isolines, rings, geodesic distance, medial axes,
+// once per load when first read, and the per-groom layers (field values, traced isolines, rings, geodesic distance, medial axes,
 // fracture cell outlines, sub-tube rings) rebuilt with the strand buffers. They never change strands.
 #include <algorithm>
 #include <limits>
@@ -54,9 +54,8 @@ void Pipeline::Impl::appendBranching(const TubeState& t, DebugLayers& d, std::ve
   for (const RingSet& rs : t.segmentRings.value) appendRingLayers(rs, d);
 }
 
-void Pipeline::Impl::rebuildStaticDebug() {
+void Pipeline::Impl::buildMeshLayers() {
   DebugLayers& d = debug;
-  d = DebugLayers{};
   const PolyMesh& mesh = clean.mesh;
   d.meshPositions.reserve(mesh.vertexCount() * 3);
   appendPoints(d.meshPositions, mesh.positions);
@@ -99,7 +98,6 @@ void Pipeline::Impl::rebuildStaticDebug() {
       d.meshEdges.push_back(*w);
     }
   });
-  d.vertexTube.assign(cleanVertexTube.begin(), cleanVertexTube.end());
 }
 
 void Pipeline::Impl::rebuildDynamicDebug() {

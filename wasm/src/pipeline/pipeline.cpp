@@ -256,7 +256,10 @@ Status Pipeline::Impl::load(PolyMesh mesh, double parseMs) {
   buffersStale = true;
   counters.loads++;
   loadMs = parseMs + msSince(t0);
-  rebuildStaticDebug();  // every layer anew: the per-groom ones are empty until the next run
+  // Every layer anew: the per-groom ones are empty until the next run, the mesh's display layers until read.
+  debug = DebugLayers{};
+  debug.vertexTube.assign(cleanVertexTube.begin(), cleanVertexTube.end());
+  meshLayersBuilt = false;
   debugStale = false;
   return Status::success();
 }
@@ -1070,6 +1073,19 @@ uint32_t Pipeline::bufferVersion(std::string_view name) const {
   return 0;
 }
 const DebugLayers& Pipeline::debug() const {
+  Impl& m = *impl_;
+  if (!m.meshLayersBuilt) {
+    try {
+      m.buildMeshLayers();
+    } catch (const std::bad_alloc&) {  // read from a const accessor: empty layers rather than a throw
+      for (std::vector<uint32_t>* v : {&m.debug.meshTriangles, &m.debug.meshEdges}) std::vector<uint32_t>().swap(*v);
+      std::vector<float>().swap(m.debug.meshPositions);
+    }
+    m.meshLayersBuilt = true;
+  }
+  return groomDebug();
+}
+const DebugLayers& Pipeline::groomDebug() const {
   impl_->buildStaleDebug();  // the last run's layers, built on first read
   return impl_->debug;
 }

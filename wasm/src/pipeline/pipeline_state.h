@@ -202,6 +202,9 @@ struct Pipeline::Impl {
   // buffer assembly is not built into `debug` yet; debugHasGeodesic: params.geodesic at that assembly.
   bool debugStale = false;
   bool debugHasGeodesic = false;
+  // The mesh's display layers are in `debug` (built on the first Pipeline::debug() after a load; vertexTube is
+  // made at load, the page's debug window needs it without the rest).
+  bool meshLayersBuilt = false;
   // The clean vertices the last rebuild gave a field, segment or geodesic value: the next one resets only these to
   // NaN (a worker rebuilds the layers once per tube, and filling the whole mesh's three was O(tubes × mesh)).
   std::vector<uint32_t> debugVertexWritten;
@@ -238,7 +241,7 @@ struct Pipeline::Impl {
   // pipeline.cpp: rawField's rings failed; try the fields computeField accepts without the failed ones.
   void ringsFromFallback(TubeState& t, const std::string& fieldKey, bool flip, TubeField& oriented);
   void rebuildBuffers();                             // pipeline.cpp: strands + style; the debug layers go stale
-  void rebuildStaticDebug();                         // debug_layers.cpp: the mesh layers (on load)
+  void buildMeshLayers();                            // debug_layers.cpp: the mesh's display layers (meshLayersBuilt)
   void rebuildDynamicDebug();                        // debug_layers.cpp: the per-groom layers (debugStale)
   void buildStaleDebug();                            // pipeline.cpp: rebuildDynamicDebug when debugStale
   void appendBranching(const TubeState& t, DebugLayers& d, std::vector<uint32_t>& written) const;  // debug_layers.cpp
