@@ -943,17 +943,48 @@ TEST(StyleMemo, StrayPercentChangesPickWhatChooseStraysPicks) {
   }
 }
 
-TEST(StyleMemo, StyleOffAndBackKeepsItAndAnInconsistentSetClearsIt) {
+TEST(StyleMemo, StyleOffAndBackKeepsTheClumpsAndAnInconsistentSetClearsIt) {
   const StrandSet in = builtBentSet(400);
   StyleMemo memo;
   styleWithMemo(in, memoStyle(), memo);
   EXPECT_TRUE(sameOutput(styleWithMemo(in, StyleParams{}, memo), in)) << "style off: a plain copy";
+  EXPECT_TRUE(memo.clumps.valid) << "kept for the style's return";
+  EXPECT_TRUE(memo.strays.candidates.empty() && memo.strayPush.push.empty()) << "strays off: not held";
   EXPECT_TRUE(sameOutput(styleWithMemo(in, memoStyle(), memo), style(in, memoStyle())));
   StrandSet broken = in;
   broken.r.pop_back();
   styleWithMemo(broken, memoStyle(), memo);
   EXPECT_EQ(memo.set, 0u);
   EXPECT_FALSE(memo.strays.chosenValid || memo.strays.candidatesValid || memo.clumps.valid);
+}
+
+// Strays off, with the style on or off, drops their candidates and pushes (StyleMemo::releaseStrays: 21 MB at 5 %
+// of the benchmark groom); back on, they are made again and give a fresh pass's bytes, frizz restyles included.
+TEST(StyleMemo, StraysOffReleaseTheirPartAndComeBackExact) {
+  const StrandSet in = builtBentSet(400);
+  StyleParams on = memoStyle();
+  on.strays.amount = 0.8;  // a push to keep
+  StyleMemo memo;
+  styleWithMemo(in, on, memo);
+  ASSERT_FALSE(memo.strays.candidates.empty());
+  ASSERT_FALSE(memo.strayPush.push.empty()) << "the push is kept while strays are on";
+  StyleParams off = on;
+  off.strays.percent = 0;
+  EXPECT_TRUE(sameOutput(styleWithMemo(in, off, memo), style(in, off)));
+  EXPECT_TRUE(memo.strays.candidates.empty());
+  EXPECT_EQ(memo.strays.candidates.capacity(), 0u) << "released, not only cleared";
+  EXPECT_TRUE(memo.strayPush.push.empty() && memo.strayPush.strays.empty());
+  EXPECT_EQ(memo.strayPush.push.capacity(), 0u);
+  EXPECT_TRUE(memo.clumps.valid) << "the clump groups stay";
+  EXPECT_TRUE(sameOutput(styleWithMemo(in, on, memo), style(in, on))) << "back on";
+  StyleParams frizzed = on;
+  frizzed.frizz.amplitude = 0.3;
+  EXPECT_TRUE(sameOutput(styleWithMemo(in, frizzed, memo), style(in, frizzed))) << "a frizz restyle after";
+  // A count that rounds to none is off too (0.1 % of 400 strands).
+  StyleParams few = on;
+  few.strays.percent = 0.1;
+  EXPECT_TRUE(sameOutput(styleWithMemo(in, few, memo), style(in, few)));
+  EXPECT_TRUE(memo.strays.candidates.empty() && memo.strayPush.push.empty());
 }
 
 // The strays' push is kept for a frizz restyle (StyleMemo::StrayPush): each stray's read while its shape draws,

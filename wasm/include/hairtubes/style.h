@@ -133,6 +133,12 @@ struct StyleMemo {
     StyleMemo fresh;
     std::swap(*this, fresh);
   }
+  // Strays off: their candidates and pushes are not held (at 5 % of 400,000 strands of 32 points, 21 MB); made
+  // again when strays come back on.
+  void releaseStrays() {
+    strays = Strays{};
+    strayPush = StrayPush{};
+  }
 };
 
 // Where the styled strand goes: arrays sized like the input set (positions S·P·3, t and width S·P, flags and

@@ -824,6 +824,7 @@ void Pipeline::Impl::rebuildBuffers() {
         copyInto(b.clump, strandAt, s.clump, S);
         StyleMemo& memo = t.styleMemos[k];
         if (memo.set != t.strandsGeneration) memo.clear(), memo.set = t.strandsGeneration;
+        memo.releaseStrays();
       }
       if (writePerStrand) {
         copyInto(b.r, strandAt, s.r, S);

@@ -1444,6 +1444,7 @@ void styleStrandsInto(const StrandSet& in, const StyleParams& style, uint64_t se
     out.keep->clear();  // made from another set (or an unnamed one): nothing in it holds
     out.keep->set = consistent(in) ? out.set : 0;
   }
+  if (out.keep && strayCount(in, style.strays) == 0) out.keep->releaseStrays();
   if (!style.active() || !consistent(in) || !complete(out) || in.strands == 0) {
     plainCopy(in, out);
     return;
