@@ -1,5 +1,5 @@
 // One job: bundle a TypeScript entry (and the web/ modules it imports) into one ES module for Node 20 with Vite's
-// SSR build, so it runs without tsx's loader (its transpiling, and the hooks thread it keeps: ~38 MB of RSS).
+// SSR build, so it runs without tsx's loader (its transpiling, and the hooks thread it keeps: about 30 MB of RSS).
 // Packages stay imports from node_modules. Used by scripts/build-cli.mjs (the CLI) and wasm/bench/bench-wasm.mjs.
 // outDir must be two levels below the root, like web/core/, so relative URLs (loadCoreNode's '../../build/wasm/',
 // the bench's '../../') resolve to the same files from the bundle as from the source.

@@ -1,7 +1,7 @@
 #!/usr/bin/env node
 // `node wasm/bench/bench-wasm.mjs [--json] [--tubes N] [--repeat K]` (npm run bench): bundle the TypeScript wasm
 // bench (benchWasm.ts) into build/bench/benchWasm.mjs, then run that in a child Node, so the process whose time and
-// peak memory it measures holds neither the bundler nor tsx's loader (whose hooks thread alone is ~38 MB of RSS).
+// peak memory it measures holds neither the bundler nor tsx's loader (whose hooks thread alone is about 30 MB of RSS).
 import { spawnSync } from 'node:child_process';
 import { bundleForNode, root } from '../../scripts/bundle-node.mjs';
 

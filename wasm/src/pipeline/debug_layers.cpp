@@ -1,6 +1,7 @@
 // One job: the viewer's and the education mode's debug layers (pipeline.h, DebugLayers) — the mesh layers built
-// once per load when first read, and the per-groom layers (field values, traced isolines, rings, geodesic distance, medial axes,
-// fracture cell outlines, sub-tube rings) rebuilt with the strand buffers. They never change strands.
+// once per load, when first read, and the per-groom layers (field values, traced isolines, rings, geodesic
+// distance, medial axes, fracture cell outlines, sub-tube rings) rebuilt with the strand buffers. They never change
+// strands.
 #include <algorithm>
 #include <limits>
 #include <utility>
