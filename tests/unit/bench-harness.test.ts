@@ -40,7 +40,10 @@ describe('npm run bench (the wasm half)', () => {
     // One memory pass writes the groom's positions once.
     expect(wasm.memoryPass.bytes).toBe(256_000 * 3 * 4);
     expect(wasm.memoryPass.ms).toBeGreaterThan(0);
-    expect(wasm.peakRssMB).toBeGreaterThan(wasm.wasmHeapMB);  // the process holds the heap and more
+    expect(wasm.peakRssMB).toBeGreaterThan(wasm.wasmHeapResidentMB);  // the process holds the heap and more
+    // The heap's resident part, from the process's mappings: some of it, never more than its size.
+    expect(wasm.wasmHeapResidentMB).toBeGreaterThan(1);
+    expect(wasm.wasmHeapResidentMB).toBeLessThanOrEqual(wasm.wasmHeapMB);
     const scenarios: Array<[string, Scenario, number]> = [
       ['restyleA', wasm.restyleA, 6000],
       ['restyleB', wasm.restyleB, 8000],

@@ -214,6 +214,32 @@ function wasmHeapBytes(core: HairtubesCore): number | null {
   return heap ? heap.buffer.byteLength : null;
 }
 
+/**
+ * The resident size of the wasm memory (MB), from the process's mappings (Linux): the one mapping exactly the
+ * memory's size, as V8 maps it. The heap's size is its high-water mark, grown in steps; the pages it never touched
+ * (growth slack, the core's untouched out-of-memory reserve) take no RSS. Null where /proc is not there or no
+ * mapping matches.
+ */
+function wasmHeapResidentMB(heapBytes: number | null): number | null {
+  if (heapBytes === null) return null;
+  let smaps: string;
+  try {
+    smaps = readFileSync('/proc/self/smaps', 'utf8');
+  } catch {
+    return null;
+  }
+  const want = heapBytes / 1024;  // kB
+  let size = -1;
+  for (const line of smaps.split('\n')) {
+    if (/^[0-9a-f]+-[0-9a-f]+ /.test(line)) size = -1;
+    const m = /^(Size|Rss):\s+(\d+) kB/.exec(line);
+    if (!m) continue;
+    if (m[1] === 'Size') size = Number(m[2]);
+    else if (size === want) return Number(m[2]) / 1024;
+  }
+  return null;
+}
+
 async function benchWasm(o: Options) {
   if (!existsSync(groomPath)) fail(`${groomPath} is missing: run "npm run setup" (make_fixtures writes it)`);
   // The file is read for each load and not held after it (17.5 MB the app's workers do not keep either).
@@ -253,6 +279,7 @@ async function benchWasm(o: Options) {
     Object.entries(STYLE_RESTYLES).map(([name, r]) => [name, restyle(session, r, o.repeat, held)]),
   ) as Record<keyof typeof STYLE_RESTYLES, ReturnType<typeof restyle>>;
   const heapAfterGroom = wasmHeapBytes(core);
+  const heapResidentMB = wasmHeapResidentMB(heapAfterGroom);
   session.dispose();
 
   // Tube 0 alone, fresh pipeline each run (the native bench's firstTube).
@@ -298,6 +325,7 @@ async function benchWasm(o: Options) {
     memoryPass: pass,
     memoryPassMs: pass.ms,
     wasmHeapMB: heapAfterGroom === null ? null : heapAfterGroom / (1024 * 1024),
+    wasmHeapResidentMB: heapResidentMB,
   };
 }
 
@@ -379,6 +407,7 @@ function table(native: NativeResult | undefined, wasm: WasmResult, nativeNote?: 
   body.unshift(['memory pass (write the positions once)', fmt(native?.memoryPassMs), fmt(wasm.memoryPassMs), '', '1.00', '1.00', '', '', '']);
   body.push(['peak RSS', fmt(native?.peakRssMB, 'MB'), fmt(wasm.peakRssMB, 'MB'), '', '', '', '', '', '']);
   body.push(['wasm heap (after the groom)', '', fmt(wasm.wasmHeapMB, 'MB'), '', '', '', '', '', '']);
+  body.push(['  of it resident', '', fmt(wasm.wasmHeapResidentMB, 'MB'), '', '', '', '', '', '']);
   const widths = header.map((h, i) => Math.max(h.length, ...body.map((r) => r[i].length)));
   const line = (r: string[]) => r.map((c, i) => (i === 0 ? c.padEnd(widths[i]) : c.padStart(widths[i]))).join('  ');
   const lines = [
