@@ -508,6 +508,45 @@ TEST(Pipeline, DebugLayersReadLateAreTheLastRuns) {
   EXPECT_EQ(p.debug().ringPoints.size() * 2, bothRings.size()) << "one tube of the two";
 }
 
+// The sets' per-strand attributes are handed out set by set (strandSpan) and concatenated only when strandArrays()
+// is read: the same arrays, in buffer order, span after span, for every groomed tube (here two, one fractured).
+TEST(Pipeline, StrandSpansAreTheConcatenatedAttributes) {
+  Pipeline p;
+  ASSERT_TRUE(p.loadMesh(twoTubesObj(), "obj").ok());
+  GroomParams params = smallParams();
+  params.fracture.enabled = true;
+  params.fracture.cells = 3;
+  params.fracture.tubeCells = {{1, 1}};  // tube 1 whole
+  ASSERT_TRUE(p.setParams(params).ok() && p.run().ok());
+  ASSERT_GE(p.pointSpanCount(), 2u);
+  std::vector<float> r, theta, uv, colour;
+  size_t points = 0;
+  for (size_t i = 0; i < p.pointSpanCount(); ++i) {
+    const StrandSpan s = p.strandSpan(i);
+    ASSERT_GT(s.strands, 0u);
+    r.insert(r.end(), s.r, s.r + s.strands);
+    theta.insert(theta.end(), s.theta, s.theta + s.strands);
+    uv.insert(uv.end(), s.rootUV, s.rootUV + 2 * s.strands);
+    colour.insert(colour.end(), s.color, s.color + 3 * s.strands);
+    points += p.pointSpanPoints(i);
+  }
+  EXPECT_EQ(p.strandSpan(p.pointSpanCount()).strands, 0u) << "past the end";
+  const StrandBuffers& b = p.strandArrays();
+  EXPECT_EQ(b.r, r);
+  EXPECT_EQ(b.theta, theta);
+  EXPECT_EQ(b.rootUV, uv);
+  EXPECT_EQ(b.color, colour);
+  ASSERT_EQ(b.offsets.size(), r.size() + 1);
+  EXPECT_EQ(b.offsets.back(), points);
+  // A restyle of new strands: the concatenation follows the new sets.
+  params.strands.hairsPerTube = 150;
+  ASSERT_TRUE(p.setParams(params).ok() && p.run().ok());
+  size_t strands = 0;
+  for (size_t i = 0; i < p.pointSpanCount(); ++i) strands += p.strandSpan(i).strands;
+  EXPECT_EQ(p.strandArrays().r.size(), strands);
+  EXPECT_EQ(p.buffers().color.size(), 3 * strands);
+}
+
 // The mesh's display layers are built on the first debug() after a load, never by groomDebug(): a pool worker that
 // does not show the mesh reads its tubes' layers and the vertex owners without holding them. Built late, they are
 // the layers of the mesh loaded (not of one before), whatever was run in between.

@@ -73,6 +73,8 @@ function sampleArgs(method: string): unknown[] {
     case 'expansion': return [0];
     case 'pointSpan': return ['positions', 0];
     case 'pointSpanPoints': return [0];
+    case 'strandSpanStrands': return [0];
+    case 'strandSpan': return ['rootUV', 0];
     case 'setStyleDeferred': return [false]; // off: the calls after it read the full buffers
     case 'debugAbortOnTube': return [-1]; // off: arming it would abort this module (pool.test.ts does, on its own)
     default: return [];
@@ -140,7 +142,7 @@ describe('Pipeline binding matches hairtubes.d.ts', () => {
   it('every method returns the declared type (calls in a valid order)', () => {
     // loadMesh first so the later calls have a mesh; run before the records and buffers.
     const order = ['loadMesh', 'loadIndexed', 'loadMesh', 'setParams', 'params', 'schema', 'setActiveTubes', 'setStyleDeferred', 'run', 'tubeCount',
-      'report', 'stats', 'statsWithoutChecksum', 'field', 'counters', 'matrixMarket', 'fileVertexMap', 'buffer', 'bufferVersion', 'positionsBox', 'pointSpanCount', 'pointSpanPoints', 'pointSpan', 'expansion', 'debugAbortOnTube'];
+      'report', 'stats', 'statsWithoutChecksum', 'field', 'counters', 'matrixMarket', 'fileVertexMap', 'buffer', 'bufferVersion', 'positionsBox', 'pointSpanCount', 'pointSpanPoints', 'pointSpan', 'strandSpanStrands', 'strandSpan', 'expansion', 'debugAbortOnTube'];
     const declaredNames = new Set(methods.map((m) => m.name));
     for (const name of declaredNames) if (name !== 'delete') expect(order, `add ${name} to this test`).toContain(name);
     for (const name of order) {
@@ -168,6 +170,19 @@ describe('Pipeline binding matches hairtubes.d.ts', () => {
         expect(pipeline.pointSpan('positions', 1)).toBeNull();
         expect(pipeline.pointSpan('offsets' as 't', 0)).toBeNull();
         expect(pipeline.pointSpan('t', 0)!.slice()).toEqual(pipeline.buffer('t').slice());
+      }
+      if (name === 'strandSpanStrands') {
+        expect(value, 'the set\'s strands').toBe(pipeline.buffer('offsets').length - 1);
+        expect(pipeline.strandSpanStrands(1), 'past the spans').toBe(0);
+      }
+      if (name === 'strandSpan') {
+        // The one set's attributes are the buffers' (which the core concatenates when asked); else null.
+        expect((value as Float32Array).slice()).toEqual(pipeline.buffer('rootUV').slice());
+        for (const attribute of ['r', 'theta', 'color'] as const) {
+          expect(pipeline.strandSpan(attribute, 0)!.slice(), attribute).toEqual(pipeline.buffer(attribute).slice());
+        }
+        expect(pipeline.strandSpan('r', 1)).toBeNull();
+        expect(pipeline.strandSpan('flags' as 'r', 0)).toBeNull();
       }
       // Every string reply except Matrix Market text is JSON; the status replies say ok.
       if (typeof value === 'string' && name !== 'matrixMarket') {

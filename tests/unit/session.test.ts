@@ -9,6 +9,7 @@ import { loadCoreNode } from '../../web/core/loadCoreNode';
 import {
   CoreSession,
   DEBUG_LAYER_NAMES,
+  type GroomParamsPatch,
   type HairtubesCore,
   STRAND_BUFFER_NAMES,
   type StrandBuffers,
@@ -160,6 +161,42 @@ describe('CoreSession', () => {
         expect(buffers[name], name).toEqual(raw.buffer(name).slice());
       }
       expect(stats.checksum).toBe(JSON.parse(raw.stats()).checksum);
+    } finally {
+      raw.delete();
+    }
+  });
+
+  it('per-strand attributes are copied set by set from the sets (strandSpan): the core\'s concatenation, across restyles', () => {
+    // Several sets (a fork's tip paths, a fractured tube's cells, cards); a restyle of new strands recycles the
+    // arrays, one that keeps them reuses the held copy; each result equals the raw binding's buffer(name).
+    const bytes = fixture('fork_irregular.obj');
+    const steps: GroomParamsPatch[] = [
+      { hairsPerTube: 300, fracture: { enabled: true, cells: 4 } },
+      { density: { keys: [[0, 0.2], [1, 1]], interp: 'smooth' } },
+      { frizz: { amplitude: 0.2 } },  // the same strands: r, θ, root UV and colour unchanged
+      { hairsPerTube: 250, fracture: { enabled: false } },
+    ];
+    const s = open();
+    s.loadMesh(bytes, 'obj');
+    const raw = new core.Pipeline();
+    try {
+      expect(JSON.parse(raw.loadMesh(bytes, 'obj')).ok).toBe(true);
+      let held: StrandBuffers | undefined;
+      let last: StrandBuffers | undefined;
+      for (const step of steps) {
+        s.setParams(step);
+        const { buffers } = s.run({ debug: false, checksum: false, reuse: held, recycle: held });
+        expect(JSON.parse(raw.setParams(JSON.stringify(step))).ok).toBe(true);
+        expect(JSON.parse(raw.run()).ok).toBe(true);
+        expect(raw.pointSpanCount(), 'more than one set').toBeGreaterThan(1);
+        for (const name of ['r', 'theta', 'rootUV', 'color'] as const) {
+          expect(buffers[name].length, name).toBe((buffers.offsets.length - 1) * { r: 1, theta: 1, rootUV: 2, color: 3 }[name]);
+          expect(buffers[name], `${name} after ${JSON.stringify(step)}`).toEqual(raw.buffer(name).slice());
+        }
+        if ('frizz' in step) expect(buffers.r, 'the held copy, not a new one').toBe(last!.r);
+        last = buffers;
+        held = buffers;
+      }
     } finally {
       raw.delete();
     }

@@ -195,8 +195,22 @@ class PipelineBinding {
     return val(emscripten::typed_memory_view(s.points, s.width));
   }
 
+  // Set `index`'s r, theta (strands), rootUV (× 2) or color (× 3), views into the set's own arrays: concatenated in
+  // index order they are buffer(name), which the core would have to copy them all to make.
+  uint32_t strandSpanStrands(uint32_t index) const { return uint32_t(pipeline_.strandSpan(index).strands); }
+  val strandSpan(const std::string& name, uint32_t index) const {
+    const hairtubes::StrandSpan s = pipeline_.strandSpan(index);
+    if (index >= pipeline_.pointSpanCount()) return val::null();
+    if (name == "r") return val(emscripten::typed_memory_view(s.strands, s.r));
+    if (name == "theta") return val(emscripten::typed_memory_view(s.strands, s.theta));
+    if (name == "rootUV") return val(emscripten::typed_memory_view(s.strands * 2, s.rootUV));
+    if (name == "color") return val(emscripten::typed_memory_view(s.strands * 3, s.color));
+    return val::null();
+  }
+
   val buffer(const std::string& name) const {
-    // The points only concatenated when asked for (a copy of them all); the per-strand arrays as they are.
+    // The points only concatenated when asked for (a copy of them all); so are the sets' r, θ, root UV and colour
+    // (strandSpan), the rest of the per-strand arrays as they are.
     if (name == "positions") return view(pipeline_.buffers().positions);
     if (name == "t") return view(pipeline_.buffers().t);
     if (name == "width") return view(pipeline_.buffers().width);
@@ -277,6 +291,8 @@ EMSCRIPTEN_BINDINGS(hairtubes) {
       .function("pointSpanCount", &PipelineBinding::pointSpanCount)
       .function("pointSpanPoints", &PipelineBinding::pointSpanPoints)
       .function("pointSpan", &PipelineBinding::pointSpan)
+      .function("strandSpanStrands", &PipelineBinding::strandSpanStrands)
+      .function("strandSpan", &PipelineBinding::strandSpan)
       .function("expansion", &PipelineBinding::expansion)
       .function("statsWithoutChecksum", &PipelineBinding::statsWithoutChecksum)
       .function("debugAbortOnTube", &PipelineBinding::debugAbortOnTube);

@@ -96,6 +96,15 @@ export interface Pipeline {
    * cost nothing then), not every set's positions and then every set's t.
    */
   pointSpan(name: 'positions' | 't' | 'width', index: number): Float32Array | null;
+  /** Span `index`'s strand count (0 past pointSpanCount()); its points are these strands' (pointSpanPoints). */
+  strandSpanStrands(index: number): number;
+  /**
+   * Span `index`'s r and theta (strands), rootUV (strands × 2) or color (strands × 3): a VIEW into the set's own
+   * arrays in the heap, valid until the next call into the module (copy it). Concatenated in index order they are
+   * buffer(name), which the core concatenates only when asked; null for another name or an index past
+   * pointSpanCount().
+   */
+  strandSpan(name: 'r' | 'theta' | 'rootUV' | 'color', index: number): Float32Array | null;
   /**
    * The tube's expansion descriptions after the last run (docs/method.md §12c, README "Expansion format"): the
    * number of strand sets, then per set its length in words and its words. A view into the heap, valid until the

@@ -518,11 +518,14 @@ export class CoreSession {
     }
     const pointNames = copyNames.map(([name]) => name).filter((name): name is PointName => POINT_NAMES.has(name));
     const { arrays: points, timesPatch } = copySpans(pipeline, pointNames, recycle, kept, patch);
+    const attributeNames = copyNames.map(([name]) => name).filter((name): name is AttributeName => ATTRIBUTE_NAMES.has(name));
+    const attributes = copyAttributeSpans(pipeline, attributeNames, recycle, kept);
     for (const [name, kind] of copyNames) {
       const array = POINT_NAMES.has(name)
         ? points.get(name as PointName)!
-        : copyOut(kind === 'f32' ? pipeline.buffer(name as Float32BufferName) : pipeline.buffer(name as Uint32BufferName),
-          recycle?.[name as keyof StrandBuffers], kept);
+        : attributes.get(name as AttributeName) ??
+          copyOut(kind === 'f32' ? pipeline.buffer(name as Float32BufferName) : pipeline.buffer(name as Uint32BufferName),
+            recycle?.[name as keyof StrandBuffers], kept);
       out[name] = array;
       versions.get(name)!.length = array.length;
     }
@@ -707,6 +710,45 @@ function copySpans(
     at += points[i];
   }
   return patched ? { arrays: out, timesPatch: patched } : { arrays: out };
+}
+
+/** The per-strand attributes the core keeps in its strand sets only (Pipeline.strandSpan), and floats per strand. */
+type AttributeName = 'r' | 'theta' | 'rootUV' | 'color';
+const ATTRIBUTE_WIDTH: Readonly<Record<AttributeName, number>> = { r: 1, theta: 1, rootUV: 2, color: 3 };
+const ATTRIBUTE_NAMES: ReadonlySet<string> = new Set(Object.keys(ATTRIBUTE_WIDTH));
+
+/**
+ * The concatenation of the sets' arrays of each of `names`, copied straight out of the heap (into `recycle`'s where
+ * it can, destination): the core holds them once, in its strand sets, and concatenates them only when buffer(name)
+ * asks (12 MB for 400,000 strands). Each view is copied before the next call into the module.
+ */
+function copyAttributeSpans(
+  pipeline: Pipeline,
+  names: readonly AttributeName[],
+  recycle: Partial<StrandBuffers> | undefined,
+  kept: Set<ArrayBufferLike>,
+): Map<AttributeName, Float32Array> {
+  const out = new Map<AttributeName, Float32Array>();
+  if (names.length === 0) return out;
+  const count = pipeline.pointSpanCount();
+  const strands: number[] = [];
+  let total = 0;
+  for (let i = 0; i < count; i++) {
+    strands.push(pipeline.strandSpanStrands(i));
+    total += strands[i];
+  }
+  for (const name of names) {
+    const into = destination(new Float32Array(0), total * ATTRIBUTE_WIDTH[name], recycle?.[name] as Float32Array | undefined, kept) as Float32Array;
+    let at = 0;
+    for (let i = 0; i < count; i++) {
+      const view = pipeline.strandSpan(name, i);
+      if (!view || view.length !== strands[i] * ATTRIBUTE_WIDTH[name]) throw new HairtubesError('internal', `strandSpan(${name}, ${i}) is not the set's ${strands[i]} strands`);
+      into.set(view, at);
+      at += view.length;
+    }
+    out.set(name, into);
+  }
+  return out;
 }
 
 /** The named debug layers copied out of the heap (the rest empty), the per-vertex ones over their window if asked. */

@@ -44,9 +44,20 @@ struct PointSpan {
   size_t points = 0;
 };
 
+// One strand set's per-strand attributes in the last run's buffers, in the set's own arrays (no copy): what
+// StrandBuffers' r, theta, rootUV and color concatenate (Pipeline::strandSpan).
+struct StrandSpan {
+  const float* r = nullptr;       // strands
+  const float* theta = nullptr;   // strands
+  const float* rootUV = nullptr;  // strands × 2
+  const float* color = nullptr;   // strands × 3
+  size_t strands = 0;
+};
+
 // The flat buffers that cross the worker boundary (docs/method.md §11). Strands of all groomed tubes, in tube order.
 // positions, t and width are the concatenation of the strand sets' points (Pipeline::pointSpan), made when buffers()
-// is first read after a run; the rest is kept as it is.
+// is first read after a run; r, theta, rootUV and color of their per-strand attributes (Pipeline::strandSpan), made
+// when buffers() or strandArrays() is; the rest is kept as it is.
 struct StrandBuffers {
   std::vector<float> positions;      // P × 3
   std::vector<uint32_t> offsets;     // S + 1 point offsets
@@ -155,9 +166,15 @@ class Pipeline {
   // The box of every set's positions (positionsBox of their concatenation): from the sets read since the run, the
   // rest read (styled) now.
   std::array<float, 6> positionsBox() const;
-  // buffers() without the points: its per-strand arrays, flags and clump, with no concatenation made (its positions,
-  // t and width are whatever the last buffers() read left).
+  // buffers() without the points: its per-strand arrays, flags and clump, with no point concatenation made (its
+  // positions, t and width are whatever the last buffers() read left); r, theta, rootUV and color are concatenated
+  // from the sets on the first read after a run that rewrote them (12 MB for 400,000 strands the core otherwise
+  // never holds twice). After a deferred run that made new strands they are as they were (empty if nobody read
+  // them since the last full run), like offsets and tube: strandSpan has the new strands'.
   const StrandBuffers& strandArrays() const;
+  // Set i's r, theta, rootUV and color (the span pointSpan(i)'s strands), the set's own arrays: valid until the next
+  // run or load. An empty span past the end.
+  StrandSpan strandSpan(size_t i) const;
   // A counter per strand buffer that grows whenever run() rewrites that array (its content may have changed);
   // an array whose version is unchanged holds what it held, so a caller that copied it can keep its copy.
   // Names as in StrandBuffers; 0 for an unknown name. Positions, flags and clump change with the style; t and

@@ -766,16 +766,14 @@ void Pipeline::Impl::rebuildBuffers() {
   else if (!timesGroup.holds(timesKey))
     timesGroup.refresh(layout + "|" + stk + "|explicit");
   const bool writePerStrand = !styleDeferred && perStrandGroup.refresh(layout);
+  spanLayout = layout;
   if (writePositions) {  // flags and clump (stray and clump labels) with the positions' version
     positionsDeferred = styleDeferred;
     b.flags.resize(strands);
     b.clump.resize(strands);
   }
   if (writePerStrand) {
-    b.r.resize(strands);
-    b.theta.resize(strands);
-    b.rootUV.resize(strands * 2);
-    b.color.resize(strands * 3);
+    attributesAssembled = false;  // the sets' r, θ, root UV and colour: read span by span, concatenated when asked
     b.tube.resize(strands);
     b.offsets.resize(strands + 1);
     b.offsets[0] = 0;
@@ -827,10 +825,6 @@ void Pipeline::Impl::rebuildBuffers() {
         memo.releaseStrays();
       }
       if (writePerStrand) {
-        copyInto(b.r, strandAt, s.r, S);
-        copyInto(b.theta, strandAt, s.theta, S);
-        copyInto(b.rootUV, 2 * strandAt, s.rootUV, 2 * S);
-        copyInto(b.color, 3 * strandAt, s.color, 3 * S);
         std::fill(b.tube.begin() + ptrdiff_t(strandAt), b.tube.begin() + ptrdiff_t(strandAt + S),
                   uint32_t(t.tube.id));
         for (size_t i = 0; i < S; ++i) b.offsets[strandAt + i + 1] = uint32_t(pointAt + (i + 1) * P);
@@ -943,6 +937,27 @@ void Pipeline::Impl::assemblePoints() {
   pointsAssembled = true;
 }
 
+void Pipeline::Impl::assembleAttributes() {
+  size_t strands = 0;
+  for (const SpanSource& src : spanSources) strands += size_t(std::max(0, src.set->strands));
+  StrandBuffers& b = buffers;
+  b.r.resize(strands);
+  b.theta.resize(strands);
+  b.rootUV.resize(strands * 2);
+  b.color.resize(strands * 3);
+  size_t at = 0;
+  for (const SpanSource& src : spanSources) {
+    const StrandSet& s = *src.set;
+    const size_t S = size_t(std::max(0, s.strands));
+    copyInto(b.r, at, s.r, S);
+    copyInto(b.theta, at, s.theta, S);
+    copyInto(b.rootUV, 2 * at, s.rootUV, 2 * S);
+    copyInto(b.color, 3 * at, s.color, 3 * S);
+    at += S;
+  }
+  attributesAssembled = true;
+}
+
 void Pipeline::Impl::dropPoints() {
   spanSources.clear();
   spanBoxes.clear();
@@ -951,6 +966,8 @@ void Pipeline::Impl::dropPoints() {
   assembled = AssembledStyle{};
   buffers = StrandBuffers{};
   pointsAssembled = false;
+  attributesAssembled = false;
+  spanLayout.clear();
   positionsDeferred = false;
   for (auto* g : {&positionsGroup, &timesGroup, &perStrandGroup}) g->invalidate();
 }
@@ -1032,7 +1049,7 @@ std::vector<Status> Pipeline::tubeStatuses() const {
 
 const StrandBuffers& Pipeline::buffers() const {
   if (!impl_->pointsAssembled) impl_->assemblePoints();  // the concatenation, for callers that want one array
-  return impl_->buffers;
+  return strandArrays();
 }
 size_t Pipeline::pointSpanCount() const { return impl_->spanSources.size(); }
 
@@ -1063,7 +1080,19 @@ std::array<float, 6> Pipeline::positionsBox() const {
   }
   return box;
 }
-const StrandBuffers& Pipeline::strandArrays() const { return impl_->buffers; }
+const StrandBuffers& Pipeline::strandArrays() const {
+  Impl& m = *impl_;
+  // The sets' r, θ, root UV and colour, concatenated, when the per-strand group describes these sets.
+  if (!m.attributesAssembled && m.perStrandGroup.holds(m.spanLayout)) m.assembleAttributes();
+  return m.buffers;
+}
+StrandSpan Pipeline::strandSpan(size_t i) const {
+  if (i >= impl_->spanSources.size()) return StrandSpan{};
+  const StrandSet& s = *impl_->spanSources[i].set;
+  const size_t S = size_t(std::max(0, s.strands));
+  if (s.r.size() < S || s.theta.size() < S || s.rootUV.size() < 2 * S || s.color.size() < 3 * S) return StrandSpan{};
+  return StrandSpan{s.r.data(), s.theta.data(), s.rootUV.data(), s.color.data(), S};
+}
 
 uint32_t Pipeline::bufferVersion(std::string_view name) const {
   const Impl& m = *impl_;

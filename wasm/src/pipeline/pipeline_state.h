@@ -133,8 +133,9 @@ struct Pipeline::Impl {
   std::string styleBufferKey() const { return styleDeferred ? keys.style + "|deferred" : keys.style; }
   double loadMs = 0, buffersMs = 0, runMs = 0;
 
-  // buffers: the per-strand arrays, flags and clump as assembled; positions, t and width only when buffers() was read
-  // since (assemblePoints: pointsAssembled).
+  // buffers: the offsets, tube, flags and clump as assembled; r, theta, rootUV and colour only when strandArrays()
+  // or buffers() was read since (assembleAttributes: attributesAssembled; the sets hold them, and JS copies them
+  // span by span), positions, t and width only when buffers() was (assemblePoints: pointsAssembled).
   StrandBuffers buffers;
   // The last assembly's strand sets in buffer order (Pipeline::pointSpan reads them): each set, its tube and its
   // index among the tube's sets (its style stream).
@@ -169,6 +170,12 @@ struct Pipeline::Impl {
   std::vector<std::array<float, 6>> spanBoxes;
   std::vector<char> spanBoxKnown;
   bool pointsAssembled = false;
+  bool attributesAssembled = false;
+  // The layout (groomed tubes and their strands generations) of the sets the spans point into: the attributes are
+  // assembled from them only while the per-strand group holds that layout (after a deferred run that made new
+  // strands they are as they were, like offsets and tube).
+  std::string spanLayout;
+  void assembleAttributes();  // pipeline.cpp: buffers.r, theta, rootUV and color from the sets
   // pipeline.cpp: set i's points, styled into `scratch` when the style is on (explicitOnly: only the strands a
   // description carries as points are exact; a full read of the same set styles it again); its width made from t
   // when `width` (else the span's width may be null), or kept from the style.
