@@ -638,6 +638,18 @@ function copyOut(view: Float32Array | Uint32Array, into: Float32Array | Uint32Ar
 type PointName = 'positions' | 't' | 'width';
 const POINT_NAMES: ReadonlySet<string> = new Set<PointName>(['positions', 't', 'width']);
 
+/** Each span's size (its points or strands, by `sizeOf`) and their sum, asked before any span is read. */
+function spanSizes(pipeline: Pipeline, sizeOf: (span: number) => number): { count: number; sizes: number[]; total: number } {
+  const count = pipeline.pointSpanCount();
+  const sizes: number[] = [];
+  let total = 0;
+  for (let i = 0; i < count; i++) {
+    sizes.push(sizeOf(i));
+    total += sizes[i];
+  }
+  return { count, sizes, total };
+}
+
 /** The strands of a times patch (RunOptions.patchTimes) and the run's point offsets (S + 1, from 0). */
 interface SpanPatch {
   strands: Uint32Array;
@@ -659,13 +671,7 @@ function copySpans(
 ): { arrays: Map<PointName, Float32Array>; timesPatch?: TimesPatch } {
   const out = new Map<PointName, Float32Array>();
   if (names.length === 0 && !patch) return { arrays: out };
-  const count = pipeline.pointSpanCount();
-  const points: number[] = [];
-  let total = 0;
-  for (let i = 0; i < count; i++) {
-    points.push(pipeline.pointSpanPoints(i));
-    total += points[i];
-  }
+  const { count, sizes: points, total } = spanSizes(pipeline, (i) => pipeline.pointSpanPoints(i));
   const floatsPerPoint = (name: PointName) => (name === 'positions' ? 3 : 1);
   for (const name of names) {
     out.set(name, destination(new Float32Array(0), total * floatsPerPoint(name), recycle?.[name] as Float32Array | undefined, kept) as Float32Array);
@@ -730,13 +736,7 @@ function copyAttributeSpans(
 ): Map<AttributeName, Float32Array> {
   const out = new Map<AttributeName, Float32Array>();
   if (names.length === 0) return out;
-  const count = pipeline.pointSpanCount();
-  const strands: number[] = [];
-  let total = 0;
-  for (let i = 0; i < count; i++) {
-    strands.push(pipeline.strandSpanStrands(i));
-    total += strands[i];
-  }
+  const { count, sizes: strands, total } = spanSizes(pipeline, (i) => pipeline.strandSpanStrands(i));
   for (const name of names) {
     const into = destination(new Float32Array(0), total * ATTRIBUTE_WIDTH[name], recycle?.[name] as Float32Array | undefined, kept) as Float32Array;
     let at = 0;

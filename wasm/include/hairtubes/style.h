@@ -135,7 +135,11 @@ struct StyleMemo {
   }
   // Strays off: their candidates and pushes are not held (at 5 % of 400,000 strands of 32 points, 21 MB); made
   // again when strays come back on.
+  // Called on every read of a set with strays off: nothing is reset (nor a Ramp made) once nothing is held.
   void releaseStrays() {
+    if (strays.candidates.capacity() == 0 && strays.chosen.capacity() == 0 && strayPush.push.capacity() == 0 &&
+        strayPush.strays.capacity() == 0 && strayPush.pushed.capacity() == 0)
+      return;
     strays = Strays{};
     strayPush = StrayPush{};
   }
