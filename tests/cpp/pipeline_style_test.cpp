@@ -519,3 +519,62 @@ TEST(PipelineStyle, WidthsMadeWhenReadAreTheStrandsStagesDefinition) {
     EXPECT_EQ(widths, b.width);
   }
 }
+
+// A window of a set's strands (Pipeline::pointSpan(i, first, count): one part of a huge tube, which a pool worker
+// styles and sends alone) holds exactly those strands' points, t and widths of the whole read — for tubes, a ring
+// tube, a card, a branching piece (several sets) and a fractured tube, style off and on with clumps, frizz and
+// strays that change length — read in parts of uneven sizes, whole reads interleaved, past the end clipped.
+TEST(PipelineStyle, WindowedSpansAreTheWholeSpansStrands) {
+  using tubegen::merge;
+  const PolyMesh mesh = merge({tubegen::makeCylinder(0.3, 3, 16, 30), tubegen::makeRingTube(tubegen::RingTubeSpec{}),
+                               tubegen::makeCard(1, 3, 6, 20, 0.3), tubegen::makeBranching(12, 16)});
+  for (int variant = 0; variant < 4; ++variant) {
+    SCOPED_TRACE("variant " + std::to_string(variant));
+    GroomParams params = smallParams();
+    params.strands.hairsPerTube = 301;
+    params.strands.taper = Ramp{{{0.0, 1.0}, {0.4, 0.7}, {1.0, 0.15}}, Ramp::Interp::Smooth};
+    if (variant >= 1) {
+      params.style.clump.count = 6;
+      params.style.frizz.amplitude = 0.2;
+      params.style.strays.percent = 8;
+    }
+    if (variant == 2) params.fracture.enabled = true, params.fracture.cells = 4;
+    if (variant == 3) params.style.strays.length = 0.4;  // the strays' own t and width
+    Pipeline p;
+    ASSERT_TRUE(p.loadPolyMesh(mesh).ok() && p.setParams(params).ok() && p.run().ok());
+    Pipeline reference;
+    ASSERT_TRUE(reference.loadPolyMesh(mesh).ok() && reference.setParams(params).ok() && reference.run().ok());
+    const StrandBuffers& want = reference.buffers();
+    ASSERT_GT(p.pointSpanCount(), 4u) << "the branching piece has a set per tip path";
+    size_t point = 0, strand = 0, strays = 0;
+    for (size_t i = 0; i < p.pointSpanCount(); ++i) {
+      const size_t S = p.strandSpan(i).strands, P = S > 0 ? p.pointSpanPoints(i) / S : 0;
+      // Uneven parts: a third, one strand, the rest and one past the end (clipped).
+      const size_t cuts[] = {0, S / 3, S / 3 + 1, S + 5};
+      for (int k = 0; k < 3; ++k) {
+        const size_t first = std::min(cuts[k], S), count = std::min(cuts[k + 1], S) - first;
+        const PointSpan w = p.pointSpan(i, first, cuts[k + 1] - cuts[k], true);
+        ASSERT_EQ(w.points, count * P) << "set " << i << " part " << k;
+        const size_t at = point + first * P;
+        for (size_t q = 0; q < w.points; ++q) {
+          ASSERT_EQ(w.t[q], want.t[at + q]) << "set " << i << " part " << k << " point " << q;
+          ASSERT_EQ(w.width[q], want.width[at + q]) << "set " << i << " part " << k << " point " << q;
+        }
+        ASSERT_EQ(std::memcmp(w.positions, want.positions.data() + 3 * at, 3 * w.points * sizeof(float)), 0)
+            << "set " << i << " part " << k;
+        if (k == 1) {  // a whole read between parts, and the part again after it
+          const PointSpan whole = p.pointSpan(i);
+          ASSERT_EQ(std::memcmp(whole.positions, want.positions.data() + 3 * point, 3 * whole.points * sizeof(float)), 0);
+          const PointSpan again = p.pointSpan(i, first, count, false);
+          ASSERT_EQ(std::memcmp(again.positions, want.positions.data() + 3 * at, 3 * again.points * sizeof(float)), 0);
+        }
+      }
+      EXPECT_EQ(p.pointSpan(i, S, 3).points, 0u) << "a window past the set is empty";
+      for (size_t s = 0; s < S; ++s) strays += (want.flags[strand + s] & kStrandStray) ? 1 : 0;
+      point += S * P;
+      strand += S;
+    }
+    EXPECT_EQ(point * 3, want.positions.size());
+    EXPECT_EQ(strays > 0, variant >= 1);
+  }
+}

@@ -195,6 +195,34 @@ class PipelineBinding {
     return val(emscripten::typed_memory_view(s.points, s.width));
   }
 
+  // Strands [first, first + count) of set `index` only (count clipped to the set), as pointSpan: with the style on
+  // only those strands are styled. A pool worker that sends one part of a huge tube reads its part so.
+  val pointSpanWindow(const std::string& name, uint32_t index, uint32_t first, uint32_t count) const {
+    if (index >= pipeline_.pointSpanCount()) return val::null();
+    if (name != "positions" && name != "t" && name != "width") return val::null();
+    const size_t strands = pipeline_.strandSpan(index).strands;
+    const size_t points = pipeline_.pointSpanPoints(index);
+    const size_t from = std::min<size_t>(first, strands), n = std::min<size_t>(count, strands - from);
+    static const float kNone = 0;
+    if (n == 0) return val(emscripten::typed_memory_view(size_t(0), &kNone));
+    const hairtubes::PointSpan s = pipeline_.pointSpan(index, from, n, name == "width");
+    if (s.points != n * (points / strands)) return val::null();  // its styling found no memory
+    if (name == "positions") return val(emscripten::typed_memory_view(s.points * 3, s.positions));
+    if (name == "t") return val(emscripten::typed_memory_view(s.points, s.t));
+    return val(emscripten::typed_memory_view(s.points, s.width));
+  }
+
+  // The box (positionsBox) of pointSpanWindow's positions: read right after them, nothing is styled again.
+  val pointSpanWindowBox(uint32_t index, uint32_t first, uint32_t count) const {
+    const size_t strands = index < pipeline_.pointSpanCount() ? pipeline_.strandSpan(index).strands : 0;
+    const size_t from = std::min<size_t>(first, strands), n = std::min<size_t>(count, strands - from);
+    const hairtubes::PointSpan s = n > 0 ? pipeline_.pointSpan(index, from, n, false) : hairtubes::PointSpan{};
+    const std::array<float, 6> box = hairtubes::positionsBox(s.positions, s.points);
+    val out = val::array();
+    for (float v : box) out.call<void>("push", double(v));
+    return out;
+  }
+
   // Set `index`'s r, theta (strands), rootUV (× 2) or color (× 3), views into the set's own arrays: concatenated in
   // index order they are buffer(name), which the core would have to copy them all to make.
   uint32_t strandSpanStrands(uint32_t index) const { return uint32_t(pipeline_.strandSpan(index).strands); }
@@ -290,6 +318,8 @@ EMSCRIPTEN_BINDINGS(hairtubes) {
       .function("positionsBox", &PipelineBinding::positionsBox)
       .function("pointSpanCount", &PipelineBinding::pointSpanCount)
       .function("pointSpanPoints", &PipelineBinding::pointSpanPoints)
+      .function("pointSpanWindow", &PipelineBinding::pointSpanWindow)
+      .function("pointSpanWindowBox", &PipelineBinding::pointSpanWindowBox)
       .function("pointSpan", &PipelineBinding::pointSpan)
       .function("strandSpanStrands", &PipelineBinding::strandSpanStrands)
       .function("strandSpan", &PipelineBinding::strandSpan)

@@ -96,6 +96,14 @@ export interface Pipeline {
    * cost nothing then), not every set's positions and then every set's t.
    */
   pointSpan(name: 'positions' | 't' | 'width', index: number): Float32Array | null;
+  /**
+   * pointSpan of strands [first, first + count) of span `index` only (count clipped to the span's strands): with
+   * the style on, only those strands are styled, and their floats are those pointSpan gives them. A VIEW into the
+   * heap, valid until the next call into the module (copy it); null as pointSpan.
+   */
+  pointSpanWindow(name: 'positions' | 't' | 'width', index: number, first: number, count: number): Float32Array | null;
+  /** The box (as positionsBox) of pointSpanWindow('positions', index, first, count); none styles again. */
+  pointSpanWindowBox(index: number, first: number, count: number): number[];
   /** Span `index`'s strand count (0 past pointSpanCount()); its points are these strands' (pointSpanPoints). */
   strandSpanStrands(index: number): number;
   /**

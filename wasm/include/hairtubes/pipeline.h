@@ -163,6 +163,10 @@ class Pipeline {
   // width is a function of t, StrandParams::perPointWidth): the span's are made from its t into a scratch of one set
   // too, unless `width` is false (then the span's width may be null). An empty span past the end.
   PointSpan pointSpan(size_t i, bool width = true) const;
+  // The points of strands [first, first + count) of set i only (count clipped to the set; empty past it): with the
+  // style on, only those strands are styled (one part of a huge tube that a pool worker sends: its cost is the
+  // part's). The same floats as those strands' in pointSpan(i). Valid as pointSpan's.
+  PointSpan pointSpan(size_t i, size_t first, size_t count, bool width = true) const;
   // The box of every set's positions (positionsBox of their concatenation): from the sets read since the run, the
   // rest read (styled) now.
   std::array<float, 6> positionsBox() const;

@@ -166,6 +166,12 @@ struct StrandOutput {
   // touched (they may be null). The pipeline labels the strands when it runs and styles their points when they are
   // read (Pipeline::pointSpan), so the core never holds a styled copy of the groom.
   bool labelsOnly = false;
+  // The strands whose positions, t and width are written: [first, first + count) of the set (count clipped to the
+  // set); the others' are left as they were, neither styled nor copied. flags and clump are written for every strand
+  // as always. A pool worker copies one part of a huge tube's strands and styles only those (Pipeline::pointSpan
+  // with a window); a strand's styled points do not depend on which others are styled. Ignored with explicitOnly.
+  size_t first = 0;
+  size_t count = SIZE_MAX;
   // Non-null: the set's memo (StyleMemo). Its parts whose keys match are used instead of computed; it is filled
   // with what this pass computed. Cleared first when its `set` is not `set` below (or `set` is 0).
   StyleMemo* keep = nullptr;

@@ -843,34 +843,48 @@ void Pipeline::Impl::rebuildBuffers() {
   debugHasGeodesic = params.geodesic;
 }
 
-PointSpan Pipeline::Impl::resolveSpan(size_t i, bool explicitOnly, bool width) {
+PointSpan Pipeline::Impl::resolveSpan(size_t i, bool explicitOnly, bool width, size_t first, size_t count) {
   const SpanSource& src = spanSources[i];
   const StrandSet& s = *src.set;
   const size_t S = size_t(std::max(0, s.strands)), SP = setPoints(s);
+  const size_t P = S > 0 ? SP / S : 0;
+  // The window (a description's read is always of the whole set): its strands and points within the set's.
+  if (explicitOnly) first = 0, count = S;
+  first = std::min(first, S);
+  count = std::min(count, S - first);
+  const size_t at = first * P, points = count * P;
+  const bool whole = first == 0 && count == S;
   // Grown, never shrunk: a restyle reads into memory the last one touched.
   auto atLeast = [](auto& v, size_t n) {
     if (v.size() < n) v.resize(n);
   };
-  // The set's own widths, made from its own t (strandWidths: what the strands stage would have written) into `out`.
+  // The set's own widths of the window, made from its own t (strandWidths: what the strands stage would have
+  // written) into `out` (the set's layout: the window's at its own place).
   const bool periodic = S > 0 && (s.flags[0] & kStrandPeriodic) != 0;
-  auto ownWidths = [&](float* out) { strandWidths(s.t.data(), SP, periodic, assembled.rootWidth, assembled.taper, out); };
+  auto ownWidths = [&](float* out) {
+    strandWidths(s.t.data() + at, points, periodic, assembled.rootWidth, assembled.taper, out + at);
+  };
   auto own = [&]() -> const float* {
-    if (s.width.size() == SP) return s.width.data();  // a set that kept them
-    if (scratch.widthSpan != i) {
+    if (s.width.size() == SP) return s.width.data() + at;  // a set that kept them
+    const bool held = scratch.widthSpan == i && scratch.widthFirst <= first &&
+                      first + count <= scratch.widthFirst + scratch.widthCount;
+    if (!held) {
       atLeast(scratch.ownWidth, SP);
       ownWidths(scratch.ownWidth.data());
-      scratch.widthSpan = i;
+      scratch.widthSpan = i, scratch.widthFirst = first, scratch.widthCount = count;
     }
-    return scratch.ownWidth.data();
+    return scratch.ownWidth.data() + at;
   };
   try {
-    if (!assembled.on) return PointSpan{s.positions.data(), s.t.data(), width ? own() : nullptr, SP};
+    if (!assembled.on) return PointSpan{s.positions.data() + at * 3, s.t.data() + at, width ? own() : nullptr, points};
     const bool times = assembled.lengthChange;
     auto span = [&] {
-      return PointSpan{scratch.positions.data(), times ? scratch.t.data() : s.t.data(),
-                       times ? scratch.width.data() : width ? own() : nullptr, SP};
+      return PointSpan{scratch.positions.data() + at * 3, times ? scratch.t.data() + at : s.t.data() + at,
+                       times ? scratch.width.data() + at : width ? own() : nullptr, points};
     };
-    if (scratch.span == i && (explicitOnly || !scratch.explicitOnly)) return span();
+    // What the scratch holds serves a read within its window; a description's read needs the whole set.
+    const bool holds = scratch.span == i && scratch.first <= first && first + count <= scratch.first + scratch.count;
+    if (holds && (explicitOnly ? scratch.first == 0 && scratch.count == S : !scratch.explicitOnly)) return span();
     const auto t0 = std::chrono::steady_clock::now();
     scratch.span = SIZE_MAX;  // until it holds set i
     atLeast(scratch.positions, SP * 3);
@@ -892,14 +906,17 @@ PointSpan Pipeline::Impl::resolveSpan(size_t i, bool explicitOnly, bool width) {
     out.clump = scratch.clump.data();
     out.copyTimes = times;  // the scratch held another set's
     out.explicitOnly = explicitOnly;
+    out.first = first;
+    out.count = count;
     out.keep = src.k < t.styleMemos.size() ? &t.styleMemos[src.k] : nullptr;
     out.set = t.strandsGeneration;
     styleStrandsInto(s, assembled.style, assembled.seed, styleStream(t.tube.id, src.k), assembled.rootWidth,
                      assembled.taper, out);
     scratch.span = i;
     scratch.explicitOnly = explicitOnly;
+    scratch.first = first, scratch.count = count;
     const PointSpan styled = span();
-    if (!explicitOnly && !spanBoxKnown[i]) {  // while the points are in cache
+    if (!explicitOnly && whole && !spanBoxKnown[i]) {  // while the points are in cache
       spanBoxes[i] = hairtubes::positionsBox(styled.positions, styled.points);
       spanBoxKnown[i] = 1;
     }
@@ -1061,6 +1078,11 @@ size_t Pipeline::pointSpanPoints(size_t i) const {
 PointSpan Pipeline::pointSpan(size_t i, bool width) const {
   if (i >= impl_->spanSources.size()) return PointSpan{};
   return impl_->resolveSpan(i, false, width);
+}
+
+PointSpan Pipeline::pointSpan(size_t i, size_t first, size_t count, bool width) const {
+  if (i >= impl_->spanSources.size()) return PointSpan{};
+  return impl_->resolveSpan(i, false, width, first, count);
 }
 
 std::array<float, 6> Pipeline::positionsBox() const {

@@ -162,9 +162,12 @@ struct Pipeline::Impl {
     std::vector<uint32_t> flags, clump;  // what the style writes of the labels again (the buffers hold them)
     size_t span = SIZE_MAX;              // the set it holds (SIZE_MAX: none)
     bool explicitOnly = false;           // only the explicit strands' points are styled (a description's read)
-    // The sets keep no widths (StrandParams::perPointWidth): set `widthSpan`'s, made from its t (strandWidths).
+    size_t first = 0, count = 0;         // the strands of the set it holds styled (a window: Pipeline::pointSpan)
+    // The sets keep no widths (StrandParams::perPointWidth): set `widthSpan`'s, made from its t (strandWidths),
+    // for its strands [widthFirst, widthFirst + widthCount).
     std::vector<float> ownWidth;
     size_t widthSpan = SIZE_MAX;
+    size_t widthFirst = 0, widthCount = 0;
   } scratch;
   // Each set's box of positions (positionsBox), known once its points were read after the assembly.
   std::vector<std::array<float, 6>> spanBoxes;
@@ -179,7 +182,9 @@ struct Pipeline::Impl {
   // pipeline.cpp: set i's points, styled into `scratch` when the style is on (explicitOnly: only the strands a
   // description carries as points are exact; a full read of the same set styles it again); its width made from t
   // when `width` (else the span's width may be null), or kept from the style.
-  PointSpan resolveSpan(size_t i, bool explicitOnly, bool width);
+  // Strands [first, first + count) of the set only (count clipped; the span then starts at strand `first`): a
+  // window styles and makes widths for those strands alone.
+  PointSpan resolveSpan(size_t i, bool explicitOnly, bool width, size_t first = 0, size_t count = SIZE_MAX);
   void assemblePoints();  // pipeline.cpp: buffers.positions, t and width from the spans
   void dropPoints();      // pipeline.cpp: no spans (the sets they point into are gone), every group rewritten next
   // What each group of strand buffer arrays was last written from (rebuildBuffers rewrites a group only when its

@@ -1218,7 +1218,6 @@ std::vector<int> explicitStrandList(const StrandSet& in, const std::vector<int>&
 void styleImpl(const StrandSet& in, const StyleParams& style, uint64_t seed, int tubeId, double rootWidth,
                const Ramp& taper, const StrandOutput& out) {
   const int S = in.strands, P = in.pointsPerStrand;
-  const size_t SP = size_t(S) * size_t(P);
   TubeWork tw;
   tw.set = sanitize(style);
   tw.pull = tw.set.clumps > 0 && tw.set.strength > 0;
@@ -1248,23 +1247,30 @@ void styleImpl(const StrandSet& in, const StyleParams& style, uint64_t seed, int
   const bool restricted = out.explicitOnly && !out.labelsOnly;
   const std::vector<int> only =
       restricted ? explicitStrandList(in, strays, tw.pull ? tw.clumps : nullptr, out.keep) : std::vector<int>();
-  const size_t count = restricted ? only.size() : size_t(S);  // the strands written, in order: only, or all
-  auto strandAt = [&](size_t k) { return restricted ? only[k] : int(k); };
+  // The window of strands written (StrandOutput::first, count): all of them unless a caller asks for a part.
+  const size_t first = restricted ? 0 : std::min(out.first, size_t(S));
+  const size_t last = restricted ? size_t(S) : first + std::min(out.count, size_t(S) - first);
+  const bool windowed = first != 0 || last != size_t(S);
+  // The strands written, in order: only, or the window's.
+  const size_t count = restricted ? only.size() : last - first;
+  auto strandAt = [&](size_t k) { return restricted ? only[k] : int(first + k); };
+  const size_t firstPoint = first * size_t(P), windowPoints = (last - first) * size_t(P);
 
   // Whatever the effects leave alone is a copy; t and width change only on strays that change length (those
   // are written again below).
   if (out.labelsOnly) {
     // Labels only: no point is read or written here.
   } else if ((out.copyTimes || tw.lengthChange) && !restricted) {
-    std::memcpy(out.t, in.t.data(), SP * sizeof(float));
-    if (!in.width.empty()) std::memcpy(out.width, in.width.data(), SP * sizeof(float));
+    std::memcpy(out.t + firstPoint, in.t.data() + firstPoint, windowPoints * sizeof(float));
+    if (!in.width.empty()) std::memcpy(out.width + firstPoint, in.width.data() + firstPoint, windowPoints * sizeof(float));
   } else if (out.copyTimes || tw.lengthChange) {
     for (int s : only) {
       std::memcpy(out.t + size_t(s) * P, &in.t[size_t(s) * P], size_t(P) * sizeof(float));
       if (!in.width.empty()) std::memcpy(out.width + size_t(s) * P, &in.width[size_t(s) * P], size_t(P) * sizeof(float));
     }
   }
-  if (!moves && !restricted && !out.labelsOnly) std::memcpy(out.positions, in.positions.data(), SP * 3 * sizeof(float));
+  if (!moves && !restricted && !out.labelsOnly)
+    std::memcpy(out.positions + firstPoint * 3, in.positions.data() + firstPoint * 3, windowPoints * 3 * sizeof(float));
   if (!moves && restricted)  // strays are restyled below
     for (int s : only)
       std::memcpy(out.positions + size_t(s) * P * 3, &in.positions[size_t(s) * P * 3], size_t(P) * 3 * sizeof(float));
@@ -1291,7 +1297,8 @@ void styleImpl(const StrandSet& in, const StyleParams& style, uint64_t seed, int
   StyleMemo::StrayPush* push = out.keep ? &out.keep->strayPush : nullptr;
   const bool pushKept = push && keptPushHolds(*push, style, tw, seed, tubeId, P);
   const bool same = pushKept && push->strays == strays;  // all kept, in place (a frizz restyle)
-  const bool pushKeep = push && !same && keepPush(strays, S);
+  // A window styles some strays only: it reads a kept push but records none (a full read does).
+  const bool pushKeep = push && !same && !windowed && keepPush(strays, S);
   StyleMemo::StrayPush next;
   if (pushKeep) startPush(next, strays, style, tw, seed, tubeId, P);
   size_t old = 0;  // the first kept stray ≥ the strand at hand
