@@ -72,6 +72,8 @@ function sampleArgs(method: string): unknown[] {
     case 'bufferVersion': return ['positions'];
     case 'expansion': return [0];
     case 'pointSpan': return ['positions', 0];
+    case 'pointSpanWindow': return ['positions', 0, 50, 60];
+    case 'pointSpanWindowBox': return [0, 50, 60];
     case 'pointSpanPoints': return [0];
     case 'strandSpanStrands': return [0];
     case 'strandSpan': return ['rootUV', 0];
@@ -142,7 +144,7 @@ describe('Pipeline binding matches hairtubes.d.ts', () => {
   it('every method returns the declared type (calls in a valid order)', () => {
     // loadMesh first so the later calls have a mesh; run before the records and buffers.
     const order = ['loadMesh', 'loadIndexed', 'loadMesh', 'setParams', 'params', 'schema', 'setActiveTubes', 'setStyleDeferred', 'run', 'tubeCount',
-      'report', 'stats', 'statsWithoutChecksum', 'field', 'counters', 'matrixMarket', 'fileVertexMap', 'buffer', 'bufferVersion', 'positionsBox', 'pointSpanCount', 'pointSpanPoints', 'pointSpan', 'strandSpanStrands', 'strandSpan', 'expansion', 'debugAbortOnTube'];
+      'report', 'stats', 'statsWithoutChecksum', 'field', 'counters', 'matrixMarket', 'fileVertexMap', 'buffer', 'bufferVersion', 'positionsBox', 'pointSpanCount', 'pointSpanPoints', 'pointSpan', 'pointSpanWindow', 'pointSpanWindowBox', 'strandSpanStrands', 'strandSpan', 'expansion', 'debugAbortOnTube'];
     const declaredNames = new Set(methods.map((m) => m.name));
     for (const name of declaredNames) if (name !== 'delete') expect(order, `add ${name} to this test`).toContain(name);
     for (const name of order) {
@@ -170,6 +172,23 @@ describe('Pipeline binding matches hairtubes.d.ts', () => {
         expect(pipeline.pointSpan('positions', 1)).toBeNull();
         expect(pipeline.pointSpan('offsets' as 't', 0)).toBeNull();
         expect(pipeline.pointSpan('t', 0)!.slice()).toEqual(pipeline.buffer('t').slice());
+      }
+      if (name === 'pointSpanWindow') {
+        // Strands 50 … 109 of the one set: their points of the whole span; clipped past the set; null past the spans.
+        const P = pipeline.buffer('offsets')[1];
+        expect((value as Float32Array).slice()).toEqual(pipeline.buffer('positions').slice(50 * P * 3, 110 * P * 3));
+        expect(pipeline.pointSpanWindow('width', 0, 190, 99)!.slice()).toEqual(pipeline.buffer('width').slice(190 * P));
+        expect(pipeline.pointSpanWindow('t', 0, 500, 3)!.length, 'a window past the set is empty').toBe(0);
+        expect(pipeline.pointSpanWindow('positions', 1, 0, 3)).toBeNull();
+        expect(pipeline.pointSpanWindow('flags' as 't', 0, 0, 3)).toBeNull();
+      }
+      if (name === 'pointSpanWindowBox') {
+        const P = pipeline.buffer('offsets')[1];
+        const points = pipeline.buffer('positions').slice(50 * P * 3, 110 * P * 3);
+        const want = [0, 1, 2].map((c) => Math.min(...points.filter((_, i) => i % 3 === c)))
+          .concat([0, 1, 2].map((c) => Math.max(...points.filter((_, i) => i % 3 === c))));
+        expect(value).toEqual(want);
+        expect(pipeline.pointSpanWindowBox(0, 500, 3), 'no points').toEqual([Infinity, Infinity, Infinity, -Infinity, -Infinity, -Infinity]);
       }
       if (name === 'strandSpanStrands') {
         expect(value, 'the set\'s strands').toBe(pipeline.buffer('offsets').length - 1);

@@ -27,6 +27,12 @@ export interface GroomRequest {
   params: GroomParamsPatch;
   /** This worker's share, groomed in this order, one at a time. */
   tubes: number[];
+  /**
+   * Tube → the part of its strands this worker grooms, when the pool split a huge tube over workers (pool.ts
+   * splitTubes): RunOptions.part. Such a tube's result holds that part only (TubeMessage.part), is always sent
+   * whole (no held groups, no times patch) and only part 0 sends the tube's debug layers and descriptions.
+   */
+  parts?: Record<number, TubePart>;
   /** Copy the per-tube debug layers (field, isolines, rings, medial axis); default true. */
   debug?: boolean;
   /**
@@ -102,9 +108,17 @@ export interface LoadedMessage {
   result: LoadResult;
 }
 
+/** Part `index` of `of` of a tube's strands (session.ts partStrands). */
+export interface TubePart {
+  index: number;
+  of: number;
+}
+
 export interface TubeMessage {
   type: 'tube';
   jobId: number;
+  /** The part of the tube's strands the result holds (GroomRequest.parts); absent: all of them. */
+  part?: TubePart;
   /** Its typed arrays are transferred. */
   result: TubeResult;
   /** Present with result.debug: the version of those layers (unique across workers and restarts). */

@@ -15,6 +15,7 @@ import type {
 import { checkStatus, HairtubesError, parseReply } from './errors';
 import { nestsDeeperThan, PARAMS_TOO_DEEP, parseSchema, type GroomParams, type GroomParamsPatch, type ParamSchema } from './params';
 import { type BufferKind, STRAND_BUFFER_NAMES, STRAND_BUFFERS, type TimesPatch, viewIntoSpare } from './strandBuffers';
+import { STRAND_STRAY } from '../io/strandData';
 
 export type { HairtubesCore, MeshFormat };
 
@@ -237,6 +238,8 @@ export interface RunResult {
   debugVertexStart?: number;
   /** With RunOptions.patchTimes (when it named strands): their t and width. */
   timesPatch?: TimesPatch;
+  /** With RunOptions.part: the box of the part's positions (positionsBox gives the whole run's). */
+  positionsBox?: PositionsBox;
 }
 
 /** The debug layers with one value per clean vertex of the whole mesh (NaN off the groomed tubes). */
@@ -356,6 +359,21 @@ export interface RunOptions {
    * stale.
    */
   deferStyle?: boolean;
+  /**
+   * Copy out one part of the run's strands only (pool.ts: a huge tube split over workers): part `index` of `of`,
+   * strands [⌊index·S/of⌋, ⌊(index + 1)·S/of⌋) of the S the run made, in buffer order. With the style on only those
+   * strands are styled (the binding's pointSpanWindow), so each worker pays for its part; the parts concatenated
+   * are byte for byte the whole run's buffers (offsets from 0 in each part). stats count the part's strands,
+   * points and strays (the totals, and the one active tube's). leaveOut as for a whole run. Needs exactly one active
+   * tube, and goes without reuse, recycle, patchTimes, deferStyle and debug layers.
+   */
+  part?: { index: number; of: number };
+}
+
+/** Strands [first, first + count) of a run (RunOptions.part), and its points. */
+export function partStrands(strands: number, index: number, of: number): { first: number; count: number } {
+  const first = Math.floor((index * strands) / of);
+  return { first, count: Math.floor(((index + 1) * strands) / of) - first };
 }
 
 export class CoreSession {
@@ -439,7 +457,14 @@ export class CoreSession {
       pipeline.setStyleDeferred(deferStyle);
       this.styleDeferred = deferStyle;
     }
+    if (options.part) this.checkPart(options);
     checkStatus(pipeline.run(), 'run');
+    if (options.part) {
+      const { buffers, strays, box, strands, points } = copyPart(pipeline, options.part.index, options.part.of, new Set(options.leaveOut?.() ?? []));
+      const stats = partStats(parseReply<GroomStats>(
+        options.checksum === false ? pipeline.statsWithoutChecksum() : pipeline.stats(), 'stats'), this.activeIds[0], { strands, points }, strays);
+      return { stats, buffers, debug: emptyDebugLayers(), positionsBox: box };
+    }
     const leaveOut = new Set(options.leaveOut?.() ?? []);
     if (deferStyle) for (const name of DEFERRED_STALE) leaveOut.add(name);  // partly stale: neither copied nor held
     const patchStrands = options.patchTimes?.(pipeline.buffer('flags')) ?? null;
@@ -453,6 +478,18 @@ export class CoreSession {
     if (options.debug === false) return { stats, buffers, debug: emptyDebugLayers(), ...patched };
     const names = options.debug === undefined || options.debug === true ? DEBUG_LAYER_NAMES : options.debug;
     return { stats, buffers, ...patched, ...copyDebugLayers(pipeline, names, options.debugWindow === true ? this.ownedScan(pipeline) : null) };
+  }
+
+  /** RunOptions.part asks for one active tube, a part that exists and none of the held-copy options. */
+  private checkPart(options: RunOptions): void {
+    const { index, of } = options.part!;
+    if (!Number.isInteger(of) || of < 1 || !Number.isInteger(index) || index < 0 || index >= of) {
+      throw new HairtubesError('invalid-argument', `run: part ${String(index)} of ${String(of)} does not exist`);
+    }
+    if (this.activeIds.length !== 1) throw new HairtubesError('invalid-argument', `run: a part needs exactly one active tube (${this.activeIds.length} are)`);
+    if (options.reuse || options.recycle || options.patchTimes || options.deferStyle || options.debug !== false) {
+      throw new HairtubesError('invalid-argument', 'run: a part is copied without reuse, recycle, patchTimes, deferStyle or debug layers');
+    }
   }
 
   /**
@@ -749,6 +786,90 @@ function copyAttributeSpans(
     out.set(name, into);
   }
   return out;
+}
+
+/**
+ * Part `index` of `of` of the last run's strands (RunOptions.part), copied out of the heap span by span: the points
+ * through pointSpanWindow (only the part's strands styled), the per-strand attributes and labels as slices, the
+ * offsets from 0. And how many of its strands are strays.
+ */
+function copyPart(pipeline: Pipeline, index: number, of: number, leaveOut: ReadonlySet<string>): { buffers: StrandBuffers; strays: number; box: PositionsBox; strands: number; points: number } {
+  const spans = spanSizes(pipeline, (i) => pipeline.strandSpanStrands(i));
+  const { first, count } = partStrands(spans.total, index, of);
+  // The part within each span: [from, from + n) of span i's strands.
+  const windows: Array<{ from: number; n: number; perStrand: number }> = [];
+  let points = 0;
+  let at = 0;
+  for (let i = 0; i < spans.count; i++) {
+    const S = spans.sizes[i];
+    const from = Math.min(S, Math.max(0, first - at));
+    const n = Math.max(0, Math.min(S, first + count - at) - from);
+    const perStrand = S > 0 ? pipeline.pointSpanPoints(i) / S : 0;
+    windows.push({ from, n, perStrand });
+    points += n * perStrand;
+    at += S;
+  }
+  // What is left out comes back empty (RunOptions.leaveOut); the box is made from the positions either way.
+  const sized = (name: string, n: number) => new Float32Array(leaveOut.has(name) ? 0 : n);
+  const positions = sized('positions', points * 3);
+  const t = sized('t', points);
+  const width = sized('width', points);
+  const attributes: Record<AttributeName, Float32Array> = {
+    r: sized('r', count), theta: sized('theta', count), rootUV: sized('rootUV', count * 2), color: sized('color', count * 3),
+  };
+  let pointAt = 0;
+  let strandAt = 0;
+  const box = [Infinity, Infinity, Infinity, -Infinity, -Infinity, -Infinity];
+  for (let i = 0; i < spans.count; i++) {
+    const { from, n, perStrand } = windows[i];
+    if (n === 0) continue;
+    // Its arrays one after another: the first read styles the part, the next two come free.
+    for (const [name, into, floats] of [['positions', positions, 3], ['t', t, 1], ['width', width, 1]] as const) {
+      if (into.length === 0 && name !== 'positions') continue;
+      const view = pipeline.pointSpanWindow(name, i, from, n);
+      if (!view) throw new HairtubesError('resource-limit', `strand set ${i}: out of memory styling its points; lower hairs per tube`);
+      if (view.length !== n * perStrand * floats) throw new HairtubesError('internal', `pointSpanWindow(${name}, ${i}) is not ${n} strands`);
+      if (into.length > 0) into.set(view, pointAt * floats);
+    }
+    const spanBox = pipeline.pointSpanWindowBox(i, from, n);  // the part's points are still in the scratch
+    for (let c = 0; c < 3; c++) {
+      box[c] = Math.min(box[c], spanBox[c]);
+      box[c + 3] = Math.max(box[c + 3], spanBox[c + 3]);
+    }
+    for (const name of Object.keys(ATTRIBUTE_WIDTH) as AttributeName[]) {
+      if (attributes[name].length === 0) continue;
+      const view = pipeline.strandSpan(name, i);
+      const w = ATTRIBUTE_WIDTH[name];
+      if (!view || view.length !== spans.sizes[i] * w) throw new HairtubesError('internal', `strandSpan(${name}, ${i}) is not the set's ${spans.sizes[i]} strands`);
+      attributes[name].set(view.subarray(from * w, (from + n) * w), strandAt * w);
+    }
+    pointAt += n * perStrand;
+    strandAt += n;
+  }
+  // The labels and the tube of every strand of the run (a strand set's, in the core's arrays), cut to the part.
+  const slice = (name: 'flags' | 'clump' | 'tube') => (leaveOut.has(name) ? new Uint32Array(0) : pipeline.buffer(name).slice(first, first + count));
+  const clump = slice('clump');
+  const tube = slice('tube');
+  let offsets = new Uint32Array(0);
+  if (!leaveOut.has('offsets')) {
+    const allOffsets = pipeline.buffer('offsets');
+    offsets = new Uint32Array(count + 1);
+    const base = allOffsets[first] ?? 0;
+    for (let k = 0; k <= count; k++) offsets[k] = allOffsets[first + k] - base;
+  }
+  let strays = 0;
+  const allFlags = pipeline.buffer('flags');  // a heap view: read here, before another call into the module
+  for (let k = first; k < first + count; k++) if (allFlags[k] & STRAND_STRAY) strays++;
+  const flags = slice('flags');
+  if (!isPositionsBox(box)) throw new HairtubesError('internal', `pointSpanWindowBox: the core answered ${JSON.stringify(box)}`);
+  return { buffers: { positions, offsets, tube, r: attributes.r, theta: attributes.theta, flags, rootUV: attributes.rootUV, color: attributes.color, clump, t, width }, strays, box, strands: count, points };
+}
+
+/** The stats of a run of one active tube, `tube`, as those of the part copied (RunOptions.part). */
+function partStats(stats: GroomStats, tube: number, part: { strands: number; points: number }, strays: number): GroomStats {
+  const { strands, points } = part;
+  const tubes = stats.tubes.map((t) => (t.id === tube && t.status === 'ok' ? { ...t, strands, points, strays } : t));
+  return { ...stats, tubes, totals: { ...stats.totals, strands, points } };
 }
 
 /** The named debug layers copied out of the heap (the rest empty), the per-vertex ones over their window if asked. */
