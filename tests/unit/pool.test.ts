@@ -471,11 +471,11 @@ describe('worker faults', () => {
 // --- the real core -------------------------------------------------------------------------------------------------
 
 describe('GroomService over the wasm core', () => {
-  async function realPool(n: number) {
+  async function realPool(n: number, options: PoolOptions = {}) {
     const { loadCoreNode } = await import('../../web/core/loadCoreNode');
     const cores: HairtubesCore[] = [];
     for (let i = 0; i < n + 1; i++) cores.push(await loadCoreNode());
-    const made = pool(n, (i) => new FakeWorker(new CoreSession(cores[i]), cores[i].version()));
+    const made = pool(n, (i) => new FakeWorker(new CoreSession(cores[i]), cores[i].version()), options);
     return { ...made, cores };
   }
 
@@ -754,7 +754,22 @@ describe('GroomService over the wasm core', () => {
   }, 60000);
 
   it('held groups, the early merge and recycling under a random drag, previews or not: every finished groom equals a one-session groom of its params, and stays so while the next ones reuse the arrays of the groom before it', async () => {
-    const { service, cores } = await realPool(2);
+    await randomDrag(2, 'many_tubes.obj', {});
+  }, 120000);
+
+  it('the same drag over one tube split in parts over three workers (its part counts changing with the hairs)', async () => {
+    // 40 hairs are two parts of ≥ 15, 50 and 60 three: the shares are made again as the drag changes the hairs.
+    await randomDrag(3, 'tube_bent_tapered.obj', { minPartStrands: 15 }, (service) => {
+      const parts = service.workers!().flatMap((w) => w.parts ?? []);
+      expect(parts.length).toBeGreaterThanOrEqual(2);
+      splitSeen++;
+    });
+    expect(splitSeen).toBeGreaterThan(20);
+  }, 120000);
+  let splitSeen = 0;
+
+  async function randomDrag(workers: number, file: string, options: PoolOptions, check: (service: GroomService) => void = () => {}) {
+    const { service, cores } = await realPool(workers, options);
     // As the controller does: when a groom is done, the one before it (was on screen) is handed back. The one on
     // screen must keep its exact bytes while later grooms write into what was handed back.
     type Done = Awaited<ReturnType<typeof service.groom>['done']>;
@@ -772,9 +787,9 @@ describe('GroomService over the wasm core', () => {
       for (const name of NAMES) if (handedBack.has(result.buffers[name].buffer)) reused++;
       onScreen = { result, bytes: new Map(NAMES.map((n) => [n, Buffer.from(bytesOf(result.buffers[n]))])) };
     }
-    const bytes = fixture('many_tubes.obj');
-    await service.load(fileSource('many_tubes.obj', bytes));
-    const reference = new CoreSession(cores[2]);
+    const bytes = fixture(file);
+    await service.load(fileSource(file, bytes));
+    const reference = new CoreSession(cores[workers]);
     reference.loadMesh(bytes, 'obj');
     let params: Record<string, unknown> = {};
     let compared = 0;
@@ -841,9 +856,10 @@ describe('GroomService over the wasm core', () => {
         expect(Buffer.from(a.buffer, a.byteOffset, a.byteLength).equals(Buffer.from(b.buffer, b.byteOffset, b.byteLength)), name).toBe(true);
       }
       compared++;
+      check(service);
       shown(result);
     }
-  }, 120000);
+  }
 
   it('new strands previewed by a job cancelled before its exact half are still sent by the next groom of the same params', async () => {
     // A density drag: the job of the last value rebuilds the strands in its preview and is superseded (or its exact
@@ -920,3 +936,113 @@ describe('GroomService over the wasm core', () => {
   });
 });
 
+
+describe('huge tubes split over workers (tubeParts.ts)', () => {
+  async function realPool(n: number, options: PoolOptions = {}) {
+    const { loadCoreNode } = await import('../../web/core/loadCoreNode');
+    const cores: HairtubesCore[] = [];
+    for (let i = 0; i < n + 1; i++) cores.push(await loadCoreNode());  // one more for a worker replaced
+    return { ...pool(n, (i) => new FakeWorker(new CoreSession(cores[i]), cores[i].version()), options), cores };
+  }
+  const bytesOf = (a: Float32Array | Uint32Array) => Buffer.from(a.buffer, a.byteOffset, a.byteLength);
+  function expectSame(got: Awaited<ReturnType<GroomService['groom']>['done']>, want: typeof got, label: string) {
+    expect(got.cancelled, label).toBe(false);
+    expect(got.stats.checksum, label).toBe(want.stats.checksum);
+    expect(got.stats.totals, label).toMatchObject({ strands: want.stats.totals.strands, points: want.stats.totals.points, failed: want.stats.totals.failed });
+    for (const name of ['positions', 'offsets', 'tube', 'r', 'theta', 'flags', 'rootUV', 'color', 'clump', 't', 'width'] as const) {
+      expect(bytesOf(got.buffers[name]).equals(bytesOf(want.buffers[name])), `${label}: ${name}`).toBe(true);
+    }
+    expect(got.tubes.map((t) => [t.stats.status, t.stats.strands, t.stats.points, t.stats.strays]), label)
+      .toEqual(want.tubes.map((t) => [t.stats.status, t.stats.strands, t.stats.points, t.stats.strays]));
+    expect(got.tubes.map((t) => t.positionsBox), label).toEqual(want.tubes.map((t) => t.positionsBox));
+  }
+
+  it('a one-tube groom on 3 workers is a part on each, byte for byte the one-worker groom, through restyles, fracture and a preview', async () => {
+    const source = fileSource('tube_bent_tapered.obj', fixture('tube_bent_tapered.obj'));
+    const three = await realPool(3, { minPartStrands: 100 });
+    const one = await realPool(1, { minPartStrands: 100 });
+    await three.service.load(source);
+    await one.service.load(source);
+    const d = three.service.params();
+    const steps: Array<[string, Record<string, unknown>]> = [
+      ['cold', { hairsPerTube: 700, seed: 4 }],
+      ['clump, frizz, strays that change length', { clump: { ...d.clump, count: 7, strength: 0.6 }, frizz: { ...d.frizz, amplitude: 0.25 }, strays: { ...d.strays, percent: 8, length: 0.5 } }],
+      ['frizz', { frizz: { ...d.frizz, amplitude: 0.4 } }],
+      ['density', { density: { keys: [[0, 1], [1, 0.3]], interp: 'linear' } }],
+      ['hairs', { hairsPerTube: 650 }],
+      ['fracture', { fracture: { ...d.fracture, enabled: true, cells: 5 } }],
+      ['strays off', { strays: { ...d.strays, percent: 0 } }],
+      ['frizz again', { frizz: { ...d.frizz, amplitude: 0.35 } }],
+    ];
+    let solves = -1;
+    let before: Awaited<ReturnType<GroomService['groom']>['done']> | null = null;
+    for (const [label, patch] of steps) {
+      const got = await three.service.groom(patch as never).done;
+      const want = await one.service.groom(patch as never).done;
+      expectSame(got, want, label);
+      if (label === 'frizz again') {
+        // Each part's held t, width and per-strand arrays stay with the pool: the workers posted the styled arrays
+        // alone, and the merge kept the last one's arrays (no copy).
+        const b = got.buffers;
+        expect(got.transferBytes).toBe(b.positions.byteLength + b.flags.byteLength + b.clump.byteLength);
+        expect(b.t).toBe(before!.buffers.t);
+        expect(b.r).toBe(before!.buffers.r);
+        expect(got.tubes[0].buffers!.t.buffer).toBe(before!.buffers.t.buffer);  // the part's held slices, joined as a view
+      }
+      before = got;
+      if (label === 'cold') {
+        expect(three.service.workers!().map((w) => w.parts)).toEqual([0, 1, 2].map((index) => [{ tube: 0, index, of: 3 }]));
+        expect(got.tubes[0].debug?.ringPoints.length).toBeGreaterThan(0);  // the first part's layers
+        solves = got.stats.counters.eigenSolves;
+      } else {
+        expect(got.stats.counters.eigenSolves, label).toBe(solves);  // no restyle re-solves, in any worker
+      }
+    }
+    // A preview: the tube's descriptions (from its first part's worker) are a whole groom's; then the exact hair.
+    let previewed: Uint32Array[] = [];
+    const got = await three.service.groom({ frizz: { ...d.frizz, amplitude: 0.1 } } as never, { onPreview: (p) => { previewed = p.tubes; } }, { preview: true }).done;
+    const want = await one.service.groom({ frizz: { ...d.frizz, amplitude: 0.1 } } as never, {}, { expansion: true }).done;
+    expectSame(got, want, 'previewed');
+    expect(previewed).toHaveLength(1);
+    expect([...previewed[0]]).toEqual([...want.tubes[0].expansion!]);
+    // Asked with the exact hair (GroomOptions.expansion), the description is the first part's, of the whole tube.
+    const described = await three.service.groom({ seed: 5 }, {}, { expansion: true }).done;
+    const describedOne = await one.service.groom({ seed: 5 }, {}, { expansion: true }).done;
+    expectSame(described, describedOne, 'described');
+    expect([...described.tubes[0].expansion!]).toEqual([...describedOne.tubes[0].expansion!]);
+  }, 120000);
+
+  it('two tubes on five workers are two parts each, the fifth idle; a crash in a part names its tube once; the next groom is exact', async () => {
+    const obj = cylindersObj([
+      { around: 16, along: 30, radius: 0.3, length: 3 },
+      { around: 10, along: 12, origin: [1.5, 0, 0] },
+    ]);
+    const source = fileSource('two.obj', new TextEncoder().encode(obj));
+    const five = await realPool(5, { minPartStrands: 50 });
+    const one = await realPool(1, { minPartStrands: 50 });
+    await five.service.load(source);
+    await one.service.load(source);
+    const d = five.service.params();
+    // Too few hairs for two parts of 50: whole tubes.
+    const few = { hairsPerTube: 99, isolines: 12, seed: 2 };
+    expectSame(await five.service.groom(few).done, await one.service.groom(few).done, 'no split');
+    expect(five.service.workers!().flatMap((w) => w.parts ?? [])).toEqual([]);
+    // Enough hairs: the part counts change, so the shares are made again (the whole tubes where they were).
+    const patch = { hairsPerTube: 400, clump: { ...d.clump, count: 4, strength: 0.5 }, strays: { ...d.strays, percent: 6, length: 0.3 } };
+    expectSame(await five.service.groom(patch as never).done, await one.service.groom(patch as never).done, 'split');
+    expect(five.service.workers!().map((w) => [w.tubes, w.parts])).toEqual([
+      [[0], [{ tube: 0, index: 0, of: 2 }]], [[1], [{ tube: 1, index: 0, of: 2 }]],
+      [[0], [{ tube: 0, index: 1, of: 2 }]], [[1], [{ tube: 1, index: 1, of: 2 }]], [[], []],
+    ]);
+    // The core aborts for real in the worker of tube 0's first part: the tube is named once, the other grooms.
+    five.service.debugAbortOnTube!(0);
+    const aborted = await five.service.groom({ seed: 9 }).done;
+    expect(aborted.crashes.map((c) => c.tube)).toEqual([0]);
+    expect(aborted.tubes.map((t) => t.stats.status)).toEqual(['internal', 'ok']);
+    const want = await one.service.groom({ seed: 9 }).done;
+    expect(aborted.tubes[1].stats.strands).toBe(want.tubes[1].stats.strands);
+    const again = await five.service.groom({ seed: 9 }).done;
+    expect(again.crashes).toEqual([]);
+    expectSame(again, want, 'after the crash');
+  }, 120000);
+});

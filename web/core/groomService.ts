@@ -182,6 +182,8 @@ export interface WorkerInfo {
   dead: boolean;
   /** The tube it is grooming, or -1. */
   busyTube: number;
-  /** Its tubes (the cost split of the loaded mesh; empty before the first groom). */
+  /** Its tubes (the cost split of the loaded mesh; empty before the first groom), whole or a part. */
   tubes: number[];
+  /** The huge tubes among them it grooms a part of (tubeParts.ts): part `index` of `of` of their strands. */
+  parts?: Array<{ tube: number; index: number; of: number }>;
 }

@@ -216,6 +216,7 @@ export class Handler {
     for (let index = 0; index < count; index++) {
       if (this.current !== job) return this.done(message, true);
       const tube = message.tubes[index];
+      const part = message.parts?.[tube];  // one part of a huge tube's strands (its held groups are the part's)
       this.post({ type: 'progress', jobId: message.jobId, tube, stage: 'operators', index, count });
       let result: TubeResult;
       let debugVersion: string | undefined;
@@ -245,7 +246,8 @@ export class Handler {
           omitted = heldGroups(strandVersions, message.strandVersions?.[tube]);
           // New t and width of the same strands differ from the held ones on strays only: a patch over those.
           const heldTimes = message.strandVersions?.[tube]?.times;
-          timesBase = !rebuilt && timesRefreshed && heldTimes !== undefined && heldTimes === had?.versions.times ? heldTimes : undefined;
+          // (A part's are sent whole: its times group has no patch.)
+          timesBase = !part && !rebuilt && timesRefreshed && heldTimes !== undefined && heldTimes === had?.versions.times ? heldTimes : undefined;
           const out: string[] = omitted.flatMap((g) => HELD_BUFFER_GROUPS[g]);
           return timesBase ? [...out, ...HELD_BUFFER_GROUPS.times] : out;
         };
@@ -257,11 +259,13 @@ export class Handler {
           entry.modified = lengthChange ? strandsFlagged(flags, STRAND_STRAY) : new Uint32Array(0);
           return timesBase ? unionAscending(previouslyModified, entry.modified) : null;
         };
-        const run = s.run({ debug: false, checksum: false, leaveOut, patchTimes, recycle: this.takeRecycled(tube) });
+        const run = part
+          ? s.run({ debug: false, checksum: false, part, leaveOut })
+          : s.run({ debug: false, checksum: false, leaveOut, patchTimes, recycle: this.takeRecycled(tube) });
         result = tubeResult(tube, run);
         if (result.buffers && timesBase !== undefined && run.timesPatch) timesPatch = { base: timesBase, ...run.timesPatch };
         // Here, not on the main thread; by the core (a JS pass over the copy cost the worker ~20 ns a point).
-        if (result.buffers) result.positionsBox = s.positionsBox();
+        if (result.buffers) result.positionsBox = part ? run.positionsBox : s.positionsBox();
         if (!result.buffers) {
           strandVersions = undefined;
           omitted = [];
@@ -269,7 +273,8 @@ export class Handler {
         } else if (timesBase !== undefined && !timesPatch) {
           throw new HairtubesError('internal', `tube ${tube}: its t and width were left out without a patch`);
         }
-        if (message.expansion && result.buffers) {
+        const first = !part || part.index === 0;  // the tube's layers and descriptions come with its first part
+        if (message.expansion && result.buffers && first) {
           if (!s.expansionWords) throw new HairtubesError('invalid-argument', 'this core cannot describe its strands (no expansionWords)');
           result.expansion = s.expansionWords(tube);  // before the debug run below, which leaves the same buffers
         }
@@ -277,7 +282,7 @@ export class Handler {
           this.debugVersions.set(tube, `${this.nonce}:${++this.versionSeq}`);
         }
         const version = this.debugVersions.get(tube);
-        if (debug && result.buffers && held[tube] !== version) {
+        if (debug && result.buffers && held[tube] !== version && first) {
           // Everything is cached now: this second run only copies the layers out.
           // Only this tube's layers, its vertex layers over its own window (a 300-tube groom copied the whole
           // mesh's layers for every tube: 10–23 s of a 0.7 s groom).
@@ -296,7 +301,7 @@ export class Handler {
       if (result.expansion) transfer.push(result.expansion.buffer as ArrayBuffer);  // a slice() of the heap: never shared
       if (timesPatch) transfer.push(...[timesPatch.strands, timesPatch.t, timesPatch.width].map((a) => a.buffer as ArrayBuffer));
       this.post({
-        type: 'tube', jobId: message.jobId, result, ...(debugVersion ? { debugVersion } : {}),
+        type: 'tube', jobId: message.jobId, result, ...(part ? { part } : {}), ...(debugVersion ? { debugVersion } : {}),
         ...(strandVersions ? { strandVersions } : {}), ...(omitted.length > 0 ? { omitted } : {}),
         ...(timesPatch ? { timesPatch } : {}),
       }, transfer);
@@ -319,6 +324,7 @@ export class Handler {
     for (let index = 0; index < message.tubes.length; index++) {
       if (this.current !== job) return false;
       const tube = message.tubes[index];
+      if ((message.parts?.[tube]?.index ?? 0) > 0) continue;  // the worker of its first part describes the tube
       let words: Uint32Array = new Uint32Array(0);
       try {
         const before = s.counters();

@@ -38,7 +38,8 @@ import {
   applyTimesPatch, timesPatchProblem,
 } from './strandBuffers';
 import type { StrandBuffers } from './session';
-import type { MainToWorker, RecycleRequest, TimesPatchMessage, WireError, WorkerLike, WorkerToMain } from './protocol';
+import type { MainToWorker, RecycleRequest, TimesPatchMessage, TubeMessage, TubePart, WireError, WorkerLike, WorkerToMain } from './protocol';
+import { joinParts, MIN_PART_STRANDS, partCounts, splitTubes } from './tubeParts';
 
 export type { WorkerLike };
 
@@ -63,6 +64,11 @@ export interface PoolOptions {
   watchLock?: ((name: string, onGone: () => void) => void) | null;
   /** A user's cancel() replaces a worker that has been grooming one tube for this long; default 2000 ms. */
   cancelReplaceMs?: number;
+  /**
+   * A huge tube is split over workers (tubeParts.ts) into parts of at least this many strands; default
+   * MIN_PART_STRANDS (4096). Infinity: never split.
+   */
+  minPartStrands?: number;
 }
 
 /**
@@ -190,6 +196,12 @@ interface Job {
   strandVersions: Map<number, StrandVersions>;
   /** Slot → index into its share before which every tube has a result (nextPending's cursor). */
   cursors: Map<number, number>;
+  /** Slot → the parts of split tubes in its share (tubeParts.ts), as sent. */
+  parts: Map<number, Record<number, TubePart>>;
+  /** A split tube → its parts' results as they arrive, until the last one joins them (joinParts). */
+  partResults: Map<number, Array<TubeResult | undefined>>;
+  /** A split tube → per part, the versions of its held groups and its size (holdMerged holds each part's slice). */
+  partVersions: Map<number, Array<{ versions: StrandVersions; strands: number; points: number }>>;
   crashes: Array<{ tube: number; message: string }>;
   started: number;
   validated: boolean;
@@ -208,8 +220,11 @@ class Pool implements GroomService {
   private readonly cancelReplaceMs: number;
   private readonly nonce = Math.random().toString(36).slice(2, 10);
   private readonly slots: Slot[] = [];
-  /** Slot → its tubes, fixed at the first groom after a load (splitByCost), null until then. */
+  /** Slot → its whole tubes, fixed at the first groom after a load (splitByCost), null until then. */
   private assignment: number[][] | null = null;
+  /** The assignment with the parts of huge tubes added (splitTubes), for the current part counts. */
+  private split: { counts: number[]; shares: number[][]; parts: Array<Record<number, TubePart>> } | null = null;
+  private readonly minPartStrands: number;
   /** Tube → tubeCost with the params of that first groom. */
   private costs: number[] = [];
   /** Test facility: the tube whose next groom aborts the core (debugAbortOnTube), or null. */
@@ -237,7 +252,9 @@ class Pool implements GroomService {
    * arrays (views into a merged buffer, offsets from 0), newest first, put back into a result whose worker left
    * them out. Two: a groom may be asked while the previous one's merge is still running.
    */
-  private strandHeld = new Map<number, Partial<Record<string, Array<{ version: string; arrays: Partial<Record<StrandBufferName, Float32Array | Uint32Array>> }>>>>();
+  private strandHeld = new Map<number, HeldGroups>();
+  /** The same for each part of a split tube (tubeParts.ts), by partKey: the part's slice of the merged buffers. */
+  private partHeld = new Map<string, HeldGroups>();
   /** The last merge's buffers and layout (groomed tubes and their sizes): unchanged held arrays are reused whole. */
   private lastMerge: { parts: LayoutPart[]; buffers: StrandBuffers; versions: Map<number, StrandVersions> } | null = null;
   /** The ArrayBuffers workers posted in tube results and not handed back yet (recycle() sends only these). */
@@ -263,6 +280,8 @@ class Pool implements GroomService {
     }
     this.watchLock = options.watchLock === undefined ? webLocks() : options.watchLock;
     this.cancelReplaceMs = options.cancelReplaceMs ?? 2000;
+    this.minPartStrands = options.minPartStrands ?? MIN_PART_STRANDS;
+    if (!(this.minPartStrands >= 1)) throw new HairtubesError('invalid-argument', `createGroomService: minPartStrands must be ≥ 1, got ${String(options.minPartStrands)}`);
     for (let i = 0; i < n; i++) {
       const slot: Slot = {
         index: i, worker: null as unknown as WorkerLike, generation: 0, name: '', ready: false, crashes: 0,
@@ -307,9 +326,11 @@ class Pool implements GroomService {
       this.source = copy;
       this.loaded = result;
       this.assignment = null;
+      this.split = null;
       this.abortArmed = null;
       this.debugHeld.clear();
       this.strandHeld.clear();
+      this.partHeld.clear();
       this.lastMerge = null;
       this.spare = {};  // the old mesh's sizes
       this.loadMs = now() - started;
@@ -339,7 +360,7 @@ class Pool implements GroomService {
       reject = rej;
     });
     const job: Job = {
-      jobId, params, expansion: options.expansion === true, preview: options.preview === true ? { tubes: new Map(), transferBytes: 0, sent: null } : null, previewOnly: options.preview === true && options.previewOnly === true, handlers, total: 0, shares: new Map(), requests: new Map(), results: new Map(), transferBytes: 0, early: null, spare: {}, strandVersions: new Map(), cursors: new Map(), crashes: [],
+      jobId, params, expansion: options.expansion === true, preview: options.preview === true ? { tubes: new Map(), transferBytes: 0, sent: null } : null, previewOnly: options.preview === true && options.previewOnly === true, handlers, total: 0, shares: new Map(), requests: new Map(), results: new Map(), transferBytes: 0, early: null, spare: {}, strandVersions: new Map(), cursors: new Map(), parts: new Map(), partResults: new Map(), partVersions: new Map(), crashes: [],
       started: now(), validated: false, settled: false, resolve, reject,
     };
     this.job = job;
@@ -384,7 +405,9 @@ class Pool implements GroomService {
   /** The workers as they are now (window.hairtubes.debug.workers()). */
   workers(): WorkerInfo[] {
     return this.slots.map((s) => ({
-      slot: s.index, replacements: s.replaced, dead: s.dead, busyTube: s.busy?.tube ?? -1, tubes: [...(this.assignment?.[s.index] ?? [])],
+      slot: s.index, replacements: s.replaced, dead: s.dead, busyTube: s.busy?.tube ?? -1,
+      tubes: [...(this.split?.shares[s.index] ?? this.assignment?.[s.index] ?? [])],
+      parts: Object.entries(this.split?.parts[s.index] ?? {}).map(([tube, p]) => ({ tube: Number(tube), index: p.index, of: p.of })),
     }));
   }
 
@@ -498,6 +521,10 @@ class Pool implements GroomService {
       case 'tube':
         slot.crashes = 0;
         slot.busy = null;
+        if (message.part) {
+          if (job && job.jobId === message.jobId && job.requests.has(slot.index)) this.onPart(slot, job, message);
+          return;
+        }
         if (job && job.jobId === message.jobId && job.requests.has(slot.index) && !job.results.has(message.result.tube)) {
           this.validated(job);
           if (message.result.debug && message.debugVersion) this.debugHeld.set(message.result.tube, message.debugVersion);
@@ -549,6 +576,48 @@ class Pool implements GroomService {
         this.onError(slot, message.id, message.jobId, message.error, message.fatal === true);
         return;
     }
+  }
+
+  /** One part of a split tube (TubeMessage.part): kept until the last part joins them into the tube's result. */
+  private onPart(slot: Slot, job: Job, message: TubeMessage): void {
+    const { tube } = message.result;
+    const part = message.part!;
+    const expected = job.parts.get(slot.index)?.[tube];
+    if (!expected || expected.index !== part.index || expected.of !== part.of || job.results.has(tube)) return;
+    const arrived = job.partResults.get(tube) ?? new Array<TubeResult | undefined>(part.of).fill(undefined);
+    if (arrived[part.index]) return;
+    this.validated(job);
+    if (message.result.debug && message.debugVersion) this.debugHeld.set(tube, message.debugVersion);
+    job.transferBytes += postedBytes(message.result);
+    // The groups the worker left out are the part's held slices (a part has no times patch).
+    const problem = message.timesPatch
+      ? 'its worker sent a times patch for a part'
+      : this.fillHeld(message.result, message.omitted ?? [], message.strandVersions, undefined, this.partHeld.get(partKey(tube, part)));
+    if (problem !== null) {
+      this.deliver(job, { tube, stats: failedTubeStats(tube, 'internal', `tube ${tube}: ${problem}; groom again`, this.loaded?.report.tubes[tube]) });
+      return;
+    }
+    arrived[part.index] = message.result;
+    job.partResults.set(tube, arrived);
+    if (message.strandVersions && message.result.buffers) {
+      const versions = job.partVersions.get(tube) ?? [];
+      versions[part.index] = { versions: message.strandVersions, strands: message.result.stats.strands, points: message.result.stats.points };
+      job.partVersions.set(tube, versions);
+    }
+    if (arrived.some((r) => r === undefined)) return;
+    job.partResults.delete(tube);
+    const result = joinParts(tube, arrived as TubeResult[]);
+    const versions = job.partVersions.get(tube);
+    if (result.stats.status !== 'ok' || !versions || versions.length !== part.of || versions.some((v) => v === undefined)) {
+      job.partVersions.delete(tube);
+    } else {
+      // The tube's versions are its parts' (the merge keeps the last merge's arrays of a group no part changed).
+      const joined = (g: keyof StrandVersions) => versions.map((v) => v.versions[g]).join('|');
+      job.strandVersions.set(tube, { times: joined('times'), perStrand: joined('perStrand') });
+    }
+    if (job.early && !job.early.positions && !job.spare.positions) Object.assign(job.spare, this.takeSpare());
+    if (job.early && !addEarly(job.early, result, job.spare)) job.early = null;
+    this.deliver(job, result);
   }
 
   private onError(slot: Slot, id: number, jobId: number | undefined, error: WireError, fatal: boolean): void {
@@ -694,9 +763,11 @@ class Pool implements GroomService {
       live.forEach((slot, i) => { this.assignment![slot.index] = split[i]; });
       if (live.length === 0) this.assignment[0] = split[0];
     }
+    const { shares, parts } = this.splitFor(job.params);
     for (const slot of this.slots) {
-      const share = [...this.assignment[slot.index]];
+      const share = [...shares[slot.index]];
       job.shares.set(slot.index, share);
+      job.parts.set(slot.index, parts[slot.index]);
       if (slot.dead) continue;
       this.sendGroom(job, slot, share);
     }
@@ -706,11 +777,45 @@ class Pool implements GroomService {
     this.maybeFinish(job);
   }
 
+  /**
+   * The shares for a groom of these params: the whole tubes' assignment with the parts of huge tubes added
+   * (tubeParts.ts). Recomputed only when a tube's part count changes (hairs per tube, isolines): the whole tubes
+   * never move, so a split costs the field of that tube once in each worker that takes a part of it.
+   */
+  private splitFor(patch: GroomParamsPatch): { shares: number[][]; parts: Array<Record<number, TubePart>> } {
+    const assignment = this.assignment ?? [];
+    const live = this.slots.filter((s) => !s.dead).map((s) => s.index);
+    const params = { ...(this.defaults ?? {}), ...patch };
+    const report = this.loaded?.report.tubes ?? [];
+    const costs = Array.from({ length: this.loaded?.tubeCount ?? 0 }, (_, t) => tubeCost(report[t], params));
+    const hairs = typeof params.hairsPerTube === 'number' ? params.hairsPerTube : 0;
+    const counts = partCounts(costs.map(() => tubePoints(params)), hairs, live.length, this.minPartStrands);
+    const same = this.split !== null && this.split.counts.length === counts.length && this.split.counts.every((c, t) => c === counts[t]);
+    if (!same) {
+      // Over the live workers only; a dead slot keeps its whole tubes (they fail as its share does).
+      const joined = splitTubes(live.map((w) => assignment[w] ?? []), costs, counts);
+      const shares = this.slots.map((s) => [...(assignment[s.index] ?? [])]);
+      const parts: Array<Record<number, TubePart>> = this.slots.map(() => ({}));
+      live.forEach((w, i) => {
+        shares[w] = joined.shares[i];
+        parts[w] = joined.parts[i];
+      });
+      this.split = { counts, shares, parts };
+      this.partHeld.clear();  // the parts' ranges are those of the old counts
+    }
+    return this.split!;
+  }
+
   private sendGroom(job: Job, slot: Slot, tubes: number[]): void {
     const id = this.nextId++;
     job.requests.set(slot.index, id);
-    const abort = this.abortArmed !== null && tubes.includes(this.abortArmed) ? { abortOnTube: this.abortArmed } : {};
-    this.send(slot, { type: 'groom', id, jobId: job.jobId, params: job.params, tubes, debug: this.debug, debugVersions: this.held(tubes), strandVersions: this.heldStrands(tubes), ...(job.expansion ? { expansion: true } : {}), ...(job.preview && !job.preview.sent ? { preview: true } : {}), ...(job.previewOnly ? { previewOnly: true } : {}), ...abort });
+    const all = job.parts.get(slot.index) ?? {};
+    const parts: Record<number, TubePart> = {};
+    for (const t of tubes) if (all[t]) parts[t] = all[t];
+    // A split tube aborts in the worker of its first part only: one abort per arming.
+    const armed = this.abortArmed;
+    const abort = armed !== null && tubes.includes(armed) && (parts[armed]?.index ?? 0) === 0 ? { abortOnTube: armed } : {};
+    this.send(slot, { type: 'groom', id, jobId: job.jobId, params: job.params, tubes, ...(Object.keys(parts).length > 0 ? { parts } : {}), debug: this.debug, debugVersions: this.held(tubes), strandVersions: this.heldStrands(tubes, parts), ...(job.expansion ? { expansion: true } : {}), ...(job.preview && !job.preview.sent ? { preview: true } : {}), ...(job.previewOnly ? { previewOnly: true } : {}), ...abort });
   }
 
   /**
@@ -762,7 +867,7 @@ class Pool implements GroomService {
     const inUse = new Set<ArrayBufferLike>();
     const older = new Set<ArrayBufferLike>();
     for (const a of Object.values(this.lastMerge?.buffers ?? {})) inUse.add((a as Float32Array).buffer);
-    for (const held of this.strandHeld.values()) {
+    for (const held of this.allHeld()) {
       for (const list of Object.values(held)) {
         (list ?? []).forEach((entry, k) => {
           for (const a of Object.values(entry.arrays)) if (a) (k === 0 || this.merging > 0 ? inUse : older).add(a.buffer);
@@ -780,7 +885,7 @@ class Pool implements GroomService {
     }
     // The older held versions viewing a taken array go (the merge will write over it).
     if (taken.size > 0) {
-      for (const held of this.strandHeld.values()) {
+      for (const held of this.allHeld()) {
         for (const [group, list] of Object.entries(held)) {
           held[group] = (list ?? []).filter((entry, k) => k === 0 || !Object.values(entry.arrays).some((a) => a && taken.has(a.buffer)));
         }
@@ -790,10 +895,17 @@ class Pool implements GroomService {
     return out as Partial<StrandBuffers>;
   }
 
-  private heldStrands(tubes: number[]): Record<number, StrandVersions> {
+  /** Every held group's entries: the whole tubes' and the split tubes' parts'. */
+  private *allHeld(): Iterable<HeldGroups> {
+    yield* this.strandHeld.values();
+    yield* this.partHeld.values();
+  }
+
+  /** The versions held of each tube (of `parts`: of the part this worker grooms), for GroomRequest.strandVersions. */
+  private heldStrands(tubes: number[], parts: Record<number, TubePart> = {}): Record<number, StrandVersions> {
     const out: Record<number, StrandVersions> = {};
     for (const t of tubes) {
-      const h = this.strandHeld.get(t);
+      const h = parts[t] ? this.partHeld.get(partKey(t, parts[t])) : this.strandHeld.get(t);
       const times = h?.times?.[0];
       const perStrand = h?.perStrand?.[0];
       if (times && perStrand) out[t] = { times: times.version, perStrand: perStrand.version };
@@ -805,11 +917,10 @@ class Pool implements GroomService {
    * Put the held arrays back into a result whose worker left groups out, and with a times patch the held t and
    * width it applies to (result.timesPatch: the merge writes it over them). What is wrong, or null.
    */
-  private fillHeld(result: TubeResult, omitted: readonly string[], versions: StrandVersions | undefined, patch?: TimesPatchMessage): string | null {
+  private fillHeld(result: TubeResult, omitted: readonly string[], versions: StrandVersions | undefined, patch?: TimesPatchMessage, held = this.strandHeld.get(result.tube)): string | null {
     const missing = 'its worker left out strand arrays the app does not hold';
     const buffers = result.buffers as unknown as Record<string, Float32Array | Uint32Array> | undefined;
     if (!buffers || !versions) return omitted.length === 0 && !patch ? null : missing;
-    const held = this.strandHeld.get(result.tube);
     const fill = (g: keyof typeof HELD_BUFFER_GROUPS, version: string) => {
       const entry = held?.[g]?.find((e) => e.version === version);
       if (!entry) return false;
@@ -833,7 +944,7 @@ class Pool implements GroomService {
     return null;
   }
 
-  /** After a merge: hold each groomed tube's groups as views into the merged buffers. */
+  /** After a merge: hold each groomed tube's groups (a split tube's: each part's too) as views into the merged buffers. */
   private holdMerged(job: Job, merged: { tubes: TubeResult[]; buffers: StrandBuffers }): void {
     let strandAt = 0;
     let pointAt = 0;
@@ -843,21 +954,18 @@ class Pool implements GroomService {
       const S = Math.max(0, r.buffers.offsets.length - 1);
       const P = r.buffers.positions.length / 3;
       const versions = job.strandVersions.get(r.tube);
-      if (versions) {
-        const held = this.strandHeld.get(r.tube) ?? {};
-        const remember = (group: keyof typeof HELD_BUFFER_GROUPS, arrays: Partial<Record<StrandBufferName, Float32Array | Uint32Array>>) => {
-          const list = (held[group] ?? []).filter((e) => e.version !== versions[group]);
-          held[group] = [{ version: versions[group], arrays }, ...list].slice(0, 2);
-        };
-        remember('times', { t: b.t.subarray(pointAt, pointAt + P), width: b.width.subarray(pointAt, pointAt + P) });
-        const offsets = new Uint32Array(S + 1);
-        for (let k = 0; k <= S; k++) offsets[k] = b.offsets[strandAt + k] - pointAt;
-        remember('perStrand', {
-          offsets, tube: b.tube.subarray(strandAt, strandAt + S), r: b.r.subarray(strandAt, strandAt + S),
-          theta: b.theta.subarray(strandAt, strandAt + S), rootUV: b.rootUV.subarray(2 * strandAt, 2 * (strandAt + S)),
-          color: b.color.subarray(3 * strandAt, 3 * (strandAt + S)),
-        });
-        this.strandHeld.set(r.tube, held);
+      const parts = job.partVersions.get(r.tube);
+      // (A split tube's versions are its parts', held per part below.)
+      if (versions && !parts) this.strandHeld.set(r.tube, holdRange(this.strandHeld.get(r.tube) ?? {}, versions, b, strandAt, pointAt, S, P));
+      if (parts) {
+        let s = strandAt;
+        let p = pointAt;
+        for (const [index, part] of parts.entries()) {
+          const key = partKey(r.tube, { index, of: parts.length });
+          this.partHeld.set(key, holdRange(this.partHeld.get(key) ?? {}, part.versions, b, s, p, part.strands, part.points));
+          s += part.strands;
+          p += part.points;
+        }
       }
       if (r.timesPatch) {
         // Its t and width were the held version's until here: from now on the merge's, with the patch written in.
@@ -899,20 +1007,27 @@ class Pool implements GroomService {
     return out;
   }
 
+  /** Whether the slot's work on this tube is in: the tube's result, or the slot's part of a split tube. */
+  private answered(job: Job, slotIndex: number, tube: number): boolean {
+    if (job.results.has(tube)) return true;
+    const part = job.parts.get(slotIndex)?.[tube];
+    return part !== undefined && job.partResults.get(tube)?.[part.index] !== undefined;
+  }
+
   /** The first tube of the slot's share without a result (other than `skip`); amortised O(1) per call. */
   private nextPending(job: Job, slotIndex: number, skip?: number): number | undefined {
     const share = job.shares.get(slotIndex) ?? [];
     let c = job.cursors.get(slotIndex) ?? 0;
-    while (c < share.length && job.results.has(share[c])) c++;
+    while (c < share.length && this.answered(job, slotIndex, share[c])) c++;
     job.cursors.set(slotIndex, c);
     for (let i = c; i < share.length; i++) {
-      if (share[i] !== skip && !job.results.has(share[i])) return share[i];
+      if (share[i] !== skip && !this.answered(job, slotIndex, share[i])) return share[i];
     }
     return undefined;
   }
 
   private remaining(job: Job, slotIndex: number): number[] {
-    return (job.shares.get(slotIndex) ?? []).filter((t) => !job.results.has(t));
+    return (job.shares.get(slotIndex) ?? []).filter((t) => !this.answered(job, slotIndex, t));
   }
 
   private failRest(job: Job, slotIndex: number, code: StatusCode | string, message: string): void {
@@ -1020,6 +1135,34 @@ class Pool implements GroomService {
         ...(job.preview?.sent ? { preview: job.preview.sent } : {}),
       }), (error: unknown) => job.reject(error instanceof Error ? error : new Error(String(error))));
   }
+}
+
+/** Per held group (strandBuffers.ts HELD_BUFFER_GROUPS) its last two versions with their arrays, newest first. */
+type HeldGroups = Partial<Record<string, Array<{ version: string; arrays: Partial<Record<StrandBufferName, Float32Array | Uint32Array>> }>>>;
+
+/** The key of a split tube's part in Pool.partHeld. */
+function partKey(tube: number, part: TubePart): string {
+  return `${tube}:${part.index}/${part.of}`;
+}
+
+/**
+ * Hold the groups of strands [strandAt, +S) and points [pointAt, +P) of the merged buffers `b` (a tube's, or a
+ * split tube's part's) under these versions, offsets from 0; the two newest versions of each group are kept.
+ */
+function holdRange(held: HeldGroups, versions: StrandVersions, b: StrandBuffers, strandAt: number, pointAt: number, S: number, P: number): HeldGroups {
+  const remember = (group: keyof typeof HELD_BUFFER_GROUPS, arrays: Partial<Record<StrandBufferName, Float32Array | Uint32Array>>) => {
+    const list = (held[group] ?? []).filter((e) => e.version !== versions[group]);
+    held[group] = [{ version: versions[group], arrays }, ...list].slice(0, 2);
+  };
+  remember('times', { t: b.t.subarray(pointAt, pointAt + P), width: b.width.subarray(pointAt, pointAt + P) });
+  const offsets = new Uint32Array(S + 1);
+  for (let k = 0; k <= S; k++) offsets[k] = b.offsets[strandAt + k] - pointAt;
+  remember('perStrand', {
+    offsets, tube: b.tube.subarray(strandAt, strandAt + S), r: b.r.subarray(strandAt, strandAt + S),
+    theta: b.theta.subarray(strandAt, strandAt + S), rootUV: b.rootUV.subarray(2 * strandAt, 2 * (strandAt + S)),
+    color: b.color.subarray(3 * strandAt, 3 * (strandAt + S)),
+  });
+  return held;
 }
 
 /** One groomed tube of a merge's layout: its strands and points, in tube order. */

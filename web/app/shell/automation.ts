@@ -51,7 +51,7 @@
 //       abortOnTube(tube | null): void,            // the next groom of this tube aborts its worker's core for real
 //                                                  // (a wasm abort); one abort per call; null disarms; throws for a
 //                                                  // tube the loaded mesh does not have
-//       workers(): Array<{ slot, replacements, dead, busyTube, tubes }>,  // the pool's workers now (tubes: its share)
+//       workers(): Array<{ slot, replacements, dead, busyTube, tubes, parts }>,  // the pool's workers now (tubes: its share; parts: of split tubes)
 //       hair(): { strands, points, checksum } | null,  // the hair on screen (after a crash: with the crashed tube's
 //                                                  // previous hair), checksum as in stats
 //       expandOn('gpu'|'cpu'|'auto'|'off'): void,  // where previews are expanded (auto: the CPU on a software
