@@ -4,19 +4,21 @@
 // preview was on screen, what the workers posted, and the longest main-thread task meanwhile; then a slider drag
 // (a change every 40 ms, not awaited) and its longest task and longest gap between frames. With --tubes N, the
 // groom is the benchmark groom of N tubes instead (make_fixtures --benchmark-groom, written to build/bench/ once):
-// --tubes 250 at 4000 hairs is issue 13's 1 M strands.
+// --tubes 250 at 4000 hairs is issue 13's 1 M strands. With --workers N the page runs N workers (Chromium is told
+// the machine has N + 1 cores: the pool's default); --tubes 1 --hairs 100000 --workers 2 then grooms one tube in
+// two parts (web/core/tubeParts.ts).
 // Benchmarks measure, tests judge: nothing here fails on a figure. Prints a table and the JSON as its last line.
-//   bash scripts/e2e.sh --bench [--repeat K] [--hairs N] [--percent P] [--tubes N]   (npm run bench:page)
+//   bash scripts/e2e.sh --bench [--repeat K] [--hairs N] [--percent P] [--tubes N] [--workers N]   (npm run bench:page)
 import { execFileSync } from 'node:child_process';
 import { existsSync, mkdirSync } from 'node:fs';
 import { fileURLToPath } from 'node:url';
 import type { Page } from 'playwright-core';
 import { appUrl, launchChromium } from './browser';
 
-interface Options { repeat: number; hairs: number; percent: number; tubes: number | null }
+interface Options { repeat: number; hairs: number; percent: number; tubes: number | null; workers: number | null }
 
 function parseOptions(argv: readonly string[]): Options {
-  const o: Options = { repeat: 3, hairs: 4000, percent: 20, tubes: null };
+  const o: Options = { repeat: 3, hairs: 4000, percent: 20, tubes: null, workers: null };
   for (let i = 0; i < argv.length; i++) {
     const key = argv[i];
     const value = Number(argv[++i]);
@@ -25,7 +27,8 @@ function parseOptions(argv: readonly string[]): Options {
     else if (key === '--hairs') o.hairs = value;
     else if (key === '--percent') o.percent = Math.min(100, value);
     else if (key === '--tubes') o.tubes = value;
-    else throw new Error(`bench-page: unknown option '${key}' (--repeat K, --hairs N, --percent P, --tubes N)`);
+    else if (key === '--workers') o.workers = value;
+    else throw new Error(`bench-page: unknown option '${key}' (--repeat K, --hairs N, --percent P, --tubes N, --workers N)`);
   }
   return o;
 }
@@ -124,6 +127,11 @@ try {
     function tick(t) { window.__frames.push(t); requestAnimationFrame(tick); }
     requestAnimationFrame(tick);
   `);
+  if (o.workers !== null) {
+    // The pool's default is min(cores − 1, 4) workers (pool.ts defaultWorkerCount).
+    const cdp = await page.context().newCDPSession(page);
+    await cdp.send('Emulation.setHardwareConcurrencyOverride', { hardwareConcurrency: o.workers + 1 });
+  }
   await page.goto(appUrl(), { waitUntil: 'load' });
   await page.waitForFunction(() => window.hairtubes !== undefined, undefined, { timeout: 60_000 });
   await page.evaluate(() => window.hairtubes!.ready());
@@ -156,6 +164,7 @@ try {
   const result = {
     date: new Date().toISOString(),
     groom: { mesh: meshFile ? `benchmark groom, ${o.tubes} tubes` : 'sample', tubes: groom?.tubes, strands: groom?.strands, points: groom?.points, hairsPerTube: o.hairs, displayPercent: o.percent },
+    workers: await page.evaluate(() => window.hairtubes!.debug.workers().map((w) => ({ tubes: w.tubes.length, parts: w.parts ?? [] }))),
     repeat: o.repeat,
     cold: { hairsPerTube: o.hairs, ...cold },
     controls,

@@ -184,7 +184,7 @@ describe('Pipeline binding matches hairtubes.d.ts', () => {
       }
       if (name === 'pointSpanWindowBox') {
         const P = pipeline.buffer('offsets')[1];
-        const points = pipeline.buffer('positions').slice(50 * P * 3, 110 * P * 3);
+        const points = (pipeline.buffer('positions') as Float32Array).slice(50 * P * 3, 110 * P * 3);
         const want = [0, 1, 2].map((c) => Math.min(...points.filter((_, i) => i % 3 === c)))
           .concat([0, 1, 2].map((c) => Math.max(...points.filter((_, i) => i % 3 === c))));
         expect(value).toEqual(want);

@@ -980,6 +980,14 @@ describe('huge tubes split over workers (tubeParts.ts)', () => {
       const got = await three.service.groom(patch as never).done;
       const want = await one.service.groom(patch as never).done;
       expectSame(got, want, label);
+      if (label === 'frizz') {
+        // Strays that change length: each part's t and width go out as a patch over its held ones (the strays').
+        const b = got.buffers;
+        const strays = [...b.flags.keys()].filter((s) => b.flags[s] & STRAND_STRAY);
+        expect(strays.length).toBeGreaterThan(0);
+        const patch = strays.reduce((n, s) => n + 4 + 8 * (b.offsets[s + 1] - b.offsets[s]), 0);
+        expect(got.transferBytes).toBe(b.positions.byteLength + b.flags.byteLength + b.clump.byteLength + patch);
+      }
       if (label === 'frizz again') {
         // Each part's held t, width and per-strand arrays stay with the pool: the workers posted the styled arrays
         // alone, and the merge kept the last one's arrays (no copy).

@@ -131,6 +131,43 @@ describe('a tube\'s parts joined are the whole tube', () => {
     }, 60000);
   }
 
+  it('a part leaves out what it is asked to, and its times patch is its strays\' t and width, counted from its first strand', () => {
+    const s = new CoreSession(core);
+    s.loadMesh(fixture('tube_bent_tapered.obj'), 'obj');
+    const d = s.params();
+    s.setParams({ hairsPerTube: 400, frizz: { ...d.frizz, amplitude: 0.2 }, strays: { ...d.strays, percent: 10, length: 0.6 } });
+    s.setActiveTubes([0]);
+    const whole = s.run({ debug: false, checksum: false });
+    const { first, count } = partStrands(400, 1, 3);
+    let handed: Uint32Array | null = null;
+    const run = s.run({
+      debug: false, checksum: false, part: { index: 1, of: 3 },
+      leaveOut: () => ['offsets', 'tube', 'r', 'theta', 'rootUV', 'color', 't', 'width'],
+      patchTimes: (flags) => {
+        handed = flags.slice();
+        const strays = [...flags.keys()].filter((k) => flags[k] & STRAND_STRAY);
+        return new Uint32Array(strays);
+      },
+    });
+    expect([...handed!]).toEqual([...whole.buffers.flags.slice(first, first + count)]);
+    for (const name of ['offsets', 'tube', 'r', 'theta', 'rootUV', 'color', 't', 'width'] as const) expect(run.buffers[name].length, name).toBe(0);
+    const P = whole.buffers.offsets[1];
+    expect(bytesOf(run.buffers.positions).equals(bytesOf(whole.buffers.positions.subarray(first * P * 3, (first + count) * P * 3)))).toBe(true);
+    expect([...run.buffers.flags]).toEqual([...whole.buffers.flags.slice(first, first + count)]);
+    const patch = run.timesPatch!;
+    expect(patch.strands.length).toBeGreaterThan(0);
+    let at = 0;
+    for (const local of patch.strands) {
+      const from = whole.buffers.offsets[first + local];
+      const n = whole.buffers.offsets[first + local + 1] - from;
+      expect(bytesOf(patch.t.subarray(at, at + n)).equals(bytesOf(whole.buffers.t.subarray(from, from + n)))).toBe(true);
+      expect(bytesOf(patch.width.subarray(at, at + n)).equals(bytesOf(whole.buffers.width.subarray(from, from + n)))).toBe(true);
+      at += n;
+    }
+    expect(at).toBe(patch.t.length);
+    s.dispose();
+  });
+
   it('a part that does not exist, or a part of more than one tube, is refused by name and the session still grooms', () => {
     const s = new CoreSession(core);
     s.loadMesh(fixture('many_tubes.obj'), 'obj');

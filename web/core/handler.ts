@@ -246,8 +246,7 @@ export class Handler {
           omitted = heldGroups(strandVersions, message.strandVersions?.[tube]);
           // New t and width of the same strands differ from the held ones on strays only: a patch over those.
           const heldTimes = message.strandVersions?.[tube]?.times;
-          // (A part's are sent whole: its times group has no patch.)
-          timesBase = !part && !rebuilt && timesRefreshed && heldTimes !== undefined && heldTimes === had?.versions.times ? heldTimes : undefined;
+          timesBase = !rebuilt && timesRefreshed && heldTimes !== undefined && heldTimes === had?.versions.times ? heldTimes : undefined;
           const out: string[] = omitted.flatMap((g) => HELD_BUFFER_GROUPS[g]);
           return timesBase ? [...out, ...HELD_BUFFER_GROUPS.times] : out;
         };
@@ -260,7 +259,7 @@ export class Handler {
           return timesBase ? unionAscending(previouslyModified, entry.modified) : null;
         };
         const run = part
-          ? s.run({ debug: false, checksum: false, part, leaveOut })
+          ? s.run({ debug: false, checksum: false, part, leaveOut, patchTimes })
           : s.run({ debug: false, checksum: false, leaveOut, patchTimes, recycle: this.takeRecycled(tube) });
         result = tubeResult(tube, run);
         if (result.buffers && timesBase !== undefined && run.timesPatch) timesPatch = { base: timesBase, ...run.timesPatch };

@@ -588,11 +588,9 @@ class Pool implements GroomService {
     if (arrived[part.index]) return;
     this.validated(job);
     if (message.result.debug && message.debugVersion) this.debugHeld.set(tube, message.debugVersion);
-    job.transferBytes += postedBytes(message.result);
-    // The groups the worker left out are the part's held slices (a part has no times patch).
-    const problem = message.timesPatch
-      ? 'its worker sent a times patch for a part'
-      : this.fillHeld(message.result, message.omitted ?? [], message.strandVersions, undefined, this.partHeld.get(partKey(tube, part)));
+    job.transferBytes += postedBytes(message.result) + patchBytes(message.timesPatch);
+    // The groups the worker left out, and the t and width a times patch goes over, are the part's held slices.
+    const problem = this.fillHeld(message.result, message.omitted ?? [], message.strandVersions, message.timesPatch, this.partHeld.get(partKey(tube, part)));
     if (problem !== null) {
       this.deliver(job, { tube, stats: failedTubeStats(tube, 'internal', `tube ${tube}: ${problem}; groom again`, this.loaded?.report.tubes[tube]) });
       return;

@@ -364,8 +364,9 @@ export interface RunOptions {
    * strands [⌊index·S/of⌋, ⌊(index + 1)·S/of⌋) of the S the run made, in buffer order. With the style on only those
    * strands are styled (the binding's pointSpanWindow), so each worker pays for its part; the parts concatenated
    * are byte for byte the whole run's buffers (offsets from 0 in each part). stats count the part's strands,
-   * points and strays (the totals, and the one active tube's). leaveOut as for a whole run. Needs exactly one active
-   * tube, and goes without reuse, recycle, patchTimes, deferStyle and debug layers.
+   * points and strays (the totals, and the one active tube's). leaveOut and patchTimes as for a whole run, of the
+   * part's strands (patchTimes is handed the part's flags; its strands count from the part's first). Needs exactly
+   * one active tube, and goes without reuse, recycle, deferStyle and debug layers.
    */
   part?: { index: number; of: number };
 }
@@ -460,10 +461,10 @@ export class CoreSession {
     if (options.part) this.checkPart(options);
     checkStatus(pipeline.run(), 'run');
     if (options.part) {
-      const { buffers, strays, box, strands, points } = copyPart(pipeline, options.part.index, options.part.of, new Set(options.leaveOut?.() ?? []));
+      const { buffers, strays, box, strands, points, timesPatch } = copyPart(pipeline, options.part.index, options.part.of, new Set(options.leaveOut?.() ?? []), options.patchTimes);
       const stats = partStats(parseReply<GroomStats>(
         options.checksum === false ? pipeline.statsWithoutChecksum() : pipeline.stats(), 'stats'), this.activeIds[0], { strands, points }, strays);
-      return { stats, buffers, debug: emptyDebugLayers(), positionsBox: box };
+      return { stats, buffers, debug: emptyDebugLayers(), positionsBox: box, ...(timesPatch ? { timesPatch } : {}) };
     }
     const leaveOut = new Set(options.leaveOut?.() ?? []);
     if (deferStyle) for (const name of DEFERRED_STALE) leaveOut.add(name);  // partly stale: neither copied nor held
@@ -487,8 +488,8 @@ export class CoreSession {
       throw new HairtubesError('invalid-argument', `run: part ${String(index)} of ${String(of)} does not exist`);
     }
     if (this.activeIds.length !== 1) throw new HairtubesError('invalid-argument', `run: a part needs exactly one active tube (${this.activeIds.length} are)`);
-    if (options.reuse || options.recycle || options.patchTimes || options.deferStyle || options.debug !== false) {
-      throw new HairtubesError('invalid-argument', 'run: a part is copied without reuse, recycle, patchTimes, deferStyle or debug layers');
+    if (options.reuse || options.recycle || options.deferStyle || options.debug !== false) {
+      throw new HairtubesError('invalid-argument', 'run: a part is copied without reuse, recycle, deferStyle or debug layers');
     }
   }
 
@@ -793,9 +794,30 @@ function copyAttributeSpans(
  * through pointSpanWindow (only the part's strands styled), the per-strand attributes and labels as slices, the
  * offsets from 0. And how many of its strands are strays.
  */
-function copyPart(pipeline: Pipeline, index: number, of: number, leaveOut: ReadonlySet<string>): { buffers: StrandBuffers; strays: number; box: PositionsBox; strands: number; points: number } {
+function copyPart(
+  pipeline: Pipeline, index: number, of: number, leaveOut: ReadonlySet<string>, patchTimes?: (flags: Uint32Array) => Uint32Array | null,
+): { buffers: StrandBuffers; strays: number; box: PositionsBox; strands: number; points: number; timesPatch?: TimesPatch } {
   const spans = spanSizes(pipeline, (i) => pipeline.strandSpanStrands(i));
   const { first, count } = partStrands(spans.total, index, of);
+  // The part's point offsets (from 0), its strays, and the strands whose t and width go out as a patch (part-local).
+  const allOffsets = pipeline.buffer('offsets');
+  const offsets = new Uint32Array(count + 1);
+  const base = allOffsets[first] ?? 0;
+  for (let k = 0; k <= count; k++) offsets[k] = allOffsets[first + k] - base;
+  const partFlags = pipeline.buffer('flags').subarray(first, first + count);  // a heap view: read before any call
+  let strays = 0;
+  for (let k = 0; k < count; k++) if (partFlags[k] & STRAND_STRAY) strays++;
+  const patchStrands = patchTimes?.(partFlags) ?? null;
+  let patch: TimesPatch | undefined;
+  if (patchStrands) {
+    let n = 0;
+    for (let k = 0; k < patchStrands.length; k++) {
+      const s = patchStrands[k];
+      if (s >= count || (k > 0 && s <= patchStrands[k - 1])) throw new HairtubesError('internal', `patchTimes: strand ${s} out of order or range`);
+      n += offsets[s + 1] - offsets[s];
+    }
+    patch = { strands: patchStrands, t: new Float32Array(n), width: new Float32Array(n) };
+  }
   // The part within each span: [from, from + n) of span i's strands.
   const windows: Array<{ from: number; n: number; perStrand: number }> = [];
   let points = 0;
@@ -819,22 +841,41 @@ function copyPart(pipeline: Pipeline, index: number, of: number, leaveOut: Reado
   };
   let pointAt = 0;
   let strandAt = 0;
+  let nextPatch = 0;  // the patch's next strand
+  let patchAt = 0;    // and where its points go
   const box = [Infinity, Infinity, Infinity, -Infinity, -Infinity, -Infinity];
+  const windowOf = (name: 'positions' | 't' | 'width', i: number, from: number, n: number, floats: number) => {
+    const view = pipeline.pointSpanWindow(name, i, from, n);
+    if (!view) throw new HairtubesError('resource-limit', `strand set ${i}: out of memory styling its points; lower hairs per tube`);
+    if (view.length !== n * windows[i].perStrand * floats) throw new HairtubesError('internal', `pointSpanWindow(${name}, ${i}) is not ${n} strands`);
+    return view;
+  };
   for (let i = 0; i < spans.count; i++) {
     const { from, n, perStrand } = windows[i];
     if (n === 0) continue;
     // Its arrays one after another: the first read styles the part, the next two come free.
     for (const [name, into, floats] of [['positions', positions, 3], ['t', t, 1], ['width', width, 1]] as const) {
       if (into.length === 0 && name !== 'positions') continue;
-      const view = pipeline.pointSpanWindow(name, i, from, n);
-      if (!view) throw new HairtubesError('resource-limit', `strand set ${i}: out of memory styling its points; lower hairs per tube`);
-      if (view.length !== n * perStrand * floats) throw new HairtubesError('internal', `pointSpanWindow(${name}, ${i}) is not ${n} strands`);
+      const view = windowOf(name, i, from, n, floats);
       if (into.length > 0) into.set(view, pointAt * floats);
     }
     const spanBox = pipeline.pointSpanWindowBox(i, from, n);  // the part's points are still in the scratch
     for (let c = 0; c < 3; c++) {
       box[c] = Math.min(box[c], spanBox[c]);
       box[c + 3] = Math.max(box[c + 3], spanBox[c + 3]);
+    }
+    if (patch && patchStrands && nextPatch < patchStrands.length && patchStrands[nextPatch] < strandAt + n) {
+      // Widths first: making them may grow the heap; t of the set in the scratch then comes without a call that can.
+      const w = windowOf('width', i, from, n, 1);
+      const tv = windowOf('t', i, from, n, 1);
+      for (; nextPatch < patchStrands.length && patchStrands[nextPatch] < strandAt + n; nextPatch++) {
+        const s = patchStrands[nextPatch];
+        const start = offsets[s] - pointAt;
+        const len = offsets[s + 1] - offsets[s];
+        patch.t.set(tv.subarray(start, start + len), patchAt);
+        patch.width.set(w.subarray(start, start + len), patchAt);
+        patchAt += len;
+      }
     }
     for (const name of Object.keys(ATTRIBUTE_WIDTH) as AttributeName[]) {
       if (attributes[name].length === 0) continue;
@@ -848,21 +889,12 @@ function copyPart(pipeline: Pipeline, index: number, of: number, leaveOut: Reado
   }
   // The labels and the tube of every strand of the run (a strand set's, in the core's arrays), cut to the part.
   const slice = (name: 'flags' | 'clump' | 'tube') => (leaveOut.has(name) ? new Uint32Array(0) : pipeline.buffer(name).slice(first, first + count));
-  const clump = slice('clump');
-  const tube = slice('tube');
-  let offsets = new Uint32Array(0);
-  if (!leaveOut.has('offsets')) {
-    const allOffsets = pipeline.buffer('offsets');
-    offsets = new Uint32Array(count + 1);
-    const base = allOffsets[first] ?? 0;
-    for (let k = 0; k <= count; k++) offsets[k] = allOffsets[first + k] - base;
-  }
-  let strays = 0;
-  const allFlags = pipeline.buffer('flags');  // a heap view: read here, before another call into the module
-  for (let k = first; k < first + count; k++) if (allFlags[k] & STRAND_STRAY) strays++;
-  const flags = slice('flags');
+  const buffers: StrandBuffers = {
+    positions, offsets: leaveOut.has('offsets') ? new Uint32Array(0) : offsets, tube: slice('tube'), r: attributes.r,
+    theta: attributes.theta, flags: slice('flags'), rootUV: attributes.rootUV, color: attributes.color, clump: slice('clump'), t, width,
+  };
   if (!isPositionsBox(box)) throw new HairtubesError('internal', `pointSpanWindowBox: the core answered ${JSON.stringify(box)}`);
-  return { buffers: { positions, offsets, tube, r: attributes.r, theta: attributes.theta, flags, rootUV: attributes.rootUV, color: attributes.color, clump, t, width }, strays, box, strands: count, points };
+  return { buffers, strays, box, strands: count, points, ...(patch ? { timesPatch: patch } : {}) };
 }
 
 /** The stats of a run of one active tube, `tube`, as those of the part copied (RunOptions.part). */

@@ -79,7 +79,7 @@ export function splitTubes(base: readonly (readonly number[])[], costs: readonly
 
 /**
  * The parts of one tube joined in part order into its result (TubeResult): the strand arrays concatenated (offsets
- * carried on), the stats the first part's with the strands, points and strays summed and the style's time too
+ * carried on; the parts' t and width patches as one, pool.ts fillHeld), the stats the first part's with the strands, points and strays summed and the style's time too
  * (each part styled its own strands; the other stages ran whole in every part's worker: their longest), the box
  * the join of theirs, the debug layers and descriptions the first part's (only it sends them). A failed part fails
  * the tube with its status.
@@ -116,6 +116,24 @@ export function joinParts(tube: number, parts: readonly TubeResult[]): TubeResul
     ms,
   };
   const out: TubeResult = { tube, stats, buffers: joined as unknown as StrandBuffers };
+  const patched = parts.filter((p) => p.timesPatch);
+  if (patched.length > 0) {
+    // The parts' patches as one over the tube's strands (each part's count from its first strand).
+    const strandsOf = (k: number) => buffers.slice(0, k).reduce((n, b) => n + b.offsets.length - 1, 0);
+    const list = parts.flatMap((p, k) => (p.timesPatch ? [{ patch: p.timesPatch, from: strandsOf(k) }] : []));
+    const n = list.reduce((a, { patch }) => a + patch.strands.length, 0);
+    const strandsOut = new Uint32Array(n);
+    let at = 0;
+    for (const { patch, from } of list) {
+      for (let k = 0; k < patch.strands.length; k++) strandsOut[at + k] = patch.strands[k] + from;
+      at += patch.strands.length;
+    }
+    out.timesPatch = {
+      strands: strandsOut,
+      t: concatenated(list.map((e) => e.patch.t)) as Float32Array,
+      width: concatenated(list.map((e) => e.patch.width)) as Float32Array,
+    };
+  }
   const boxes = parts.map((p) => p.positionsBox);
   if (boxes.every((b): b is PositionsBox => b !== undefined)) {
     const box = [...boxes[0]] as PositionsBox;
