@@ -606,7 +606,8 @@ class Pool implements GroomService {
     job.partResults.delete(tube);
     const result = joinParts(tube, arrived as TubeResult[]);
     const versions = job.partVersions.get(tube);
-    if (result.stats.status !== 'ok' || !versions || versions.length !== part.of || versions.some((v) => v === undefined)) {
+    // (Every part's, holes included: a part without versions holds nothing.)
+    if (result.stats.status !== 'ok' || !versions || Array.from({ length: part.of }, (_, k) => versions[k]).some((v) => v === undefined)) {
       job.partVersions.delete(tube);
     } else {
       // The tube's versions are its parts' (the merge keeps the last merge's arrays of a group no part changed).
