@@ -223,7 +223,7 @@ class Pool implements GroomService {
   /** Slot → its whole tubes, fixed at the first groom after a load (splitByCost), null until then. */
   private assignment: number[][] | null = null;
   /** The assignment with the parts of huge tubes added (splitTubes), for the current part counts. */
-  private split: { counts: number[]; shares: number[][]; parts: Array<Record<number, TubePart>> } | null = null;
+  private split: { counts: number[]; live: string; shares: number[][]; parts: Array<Record<number, TubePart>> } | null = null;
   private readonly minPartStrands: number;
   /** Tube → tubeCost with the params of that first groom. */
   private costs: number[] = [];
@@ -789,7 +789,8 @@ class Pool implements GroomService {
     const costs = Array.from({ length: this.loaded?.tubeCount ?? 0 }, (_, t) => tubeCost(report[t], params));
     const hairs = typeof params.hairsPerTube === 'number' ? params.hairsPerTube : 0;
     const counts = partCounts(costs.map(() => tubePoints(params)), hairs, live.length, this.minPartStrands);
-    const same = this.split !== null && this.split.counts.length === counts.length && this.split.counts.every((c, t) => c === counts[t]);
+    // The same counts over the same live workers: the same shares (a slot given up moves its tubes' parts).
+    const same = this.split !== null && this.split.live === live.join(',') && this.split.counts.length === counts.length && this.split.counts.every((c, t) => c === counts[t]);
     if (!same) {
       // Over the live workers only; a dead slot keeps its whole tubes (they fail as its share does).
       const joined = splitTubes(live.map((w) => assignment[w] ?? []), costs, counts);
@@ -799,7 +800,7 @@ class Pool implements GroomService {
         shares[w] = joined.shares[i];
         parts[w] = joined.parts[i];
       });
-      this.split = { counts, shares, parts };
+      this.split = { counts, live: live.join(','), shares, parts };
       this.partHeld.clear();  // the parts' ranges are those of the old counts
     }
     return this.split!;
