@@ -519,6 +519,15 @@ TEST(Pipeline, StrandSpansAreTheConcatenatedAttributes) {
   params.fracture.tubeCells = {{1, 1}};  // tube 1 whole
   ASSERT_TRUE(p.setParams(params).ok() && p.run().ok());
   ASSERT_GE(p.pointSpanCount(), 2u);
+  // The labels are read without the attributes being concatenated (strandLabels: what the binding's offsets, tube,
+  // flags and clump read).
+  const StrandBuffers& labels = p.strandLabels();
+  EXPECT_TRUE(labels.r.empty() && labels.color.empty()) << "nothing concatenated yet";
+  const std::vector<uint32_t> offsets = labels.offsets, tubes = labels.tube, flags = labels.flags, clumps = labels.clump;
+  ASSERT_GT(offsets.size(), 1u);
+  EXPECT_EQ(tubes.size() + 1, offsets.size());
+  EXPECT_EQ(flags.size() + 1, offsets.size());
+  EXPECT_EQ(clumps.size() + 1, offsets.size());
   std::vector<float> r, theta, uv, colour;
   size_t points = 0;
   for (size_t i = 0; i < p.pointSpanCount(); ++i) {
@@ -532,6 +541,10 @@ TEST(Pipeline, StrandSpansAreTheConcatenatedAttributes) {
   }
   EXPECT_EQ(p.strandSpan(p.pointSpanCount()).strands, 0u) << "past the end";
   const StrandBuffers& b = p.strandArrays();
+  EXPECT_EQ(b.offsets, offsets);
+  EXPECT_EQ(b.tube, tubes);
+  EXPECT_EQ(b.flags, flags);
+  EXPECT_EQ(b.clump, clumps);
   EXPECT_EQ(b.r, r);
   EXPECT_EQ(b.theta, theta);
   EXPECT_EQ(b.rootUV, uv);

@@ -242,15 +242,18 @@ class PipelineBinding {
     if (name == "positions") return view(pipeline_.buffers().positions);
     if (name == "t") return view(pipeline_.buffers().t);
     if (name == "width") return view(pipeline_.buffers().width);
+    // offsets, tube, flags and clump as the run wrote them: reading them never concatenates the attributes (the
+    // session copies those span by span, strandSpan).
+    const hairtubes::StrandBuffers& labels = pipeline_.strandLabels();
+    if (name == "offsets") return view(labels.offsets);
+    if (name == "tube") return view(labels.tube);
+    if (name == "flags") return view(labels.flags);
+    if (name == "clump") return view(labels.clump);
     const hairtubes::StrandBuffers& b = pipeline_.strandArrays();
-    if (name == "offsets") return view(b.offsets);
-    if (name == "tube") return view(b.tube);
     if (name == "r") return view(b.r);
     if (name == "theta") return view(b.theta);
-    if (name == "flags") return view(b.flags);
     if (name == "rootUV") return view(b.rootUV);
     if (name == "color") return view(b.color);
-    if (name == "clump") return view(b.clump);
     // Only a debug layer's name reads the layers (built on first read after a run: Pipeline::debug), and only a
     // mesh display layer's builds those (a worker that does not show the mesh never holds them).
     if (name == "meshPositions") return view(pipeline_.debug().meshPositions);

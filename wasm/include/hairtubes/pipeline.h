@@ -176,6 +176,10 @@ class Pipeline {
   // never holds twice). After a deferred run that made new strands they are as they were (empty if nobody read
   // them since the last full run), like offsets and tube: strandSpan has the new strands'.
   const StrandBuffers& strandArrays() const;
+  // buffers() as the last run left it, with nothing made: its offsets, tube, flags and clump are the run's; its
+  // points and r, theta, rootUV and color whatever the last buffers() or strandArrays() read left. A caller that
+  // copies the attributes span by span (strandSpan) reads the rest here, and the core never concatenates them.
+  const StrandBuffers& strandLabels() const;
   // Set i's r, theta, rootUV and color (the span pointSpan(i)'s strands), the set's own arrays: valid until the next
   // run or load. An empty span past the end.
   StrandSpan strandSpan(size_t i) const;

@@ -1108,6 +1108,7 @@ const StrandBuffers& Pipeline::strandArrays() const {
   if (!m.attributesAssembled && m.perStrandGroup.holds(m.spanLayout)) m.assembleAttributes();
   return m.buffers;
 }
+const StrandBuffers& Pipeline::strandLabels() const { return impl_->buffers; }
 StrandSpan Pipeline::strandSpan(size_t i) const {
   if (i >= impl_->spanSources.size()) return StrandSpan{};
   const StrandSet& s = *impl_->spanSources[i].set;
