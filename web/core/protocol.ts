@@ -28,9 +28,10 @@ export interface GroomRequest {
   /** This worker's share, groomed in this order, one at a time. */
   tubes: number[];
   /**
-   * Tube → the part of its strands this worker grooms, when the pool split a huge tube over workers (pool.ts
-   * splitTubes): RunOptions.part. Such a tube's result holds that part only (TubeMessage.part), is always sent
-   * whole (no held groups, no times patch) and only part 0 sends the tube's debug layers and descriptions.
+   * Tube → the part of its strands this worker grooms, when the pool split the tube over workers (tubeParts.ts):
+   * RunOptions.part. Such a tube's result holds that part only (TubeMessage.part; its held groups and times patch
+   * are the part's, strandVersions below names the part's), and only part 0 sends the tube's debug layers,
+   * descriptions and preview.
    */
   parts?: Record<number, TubePart>;
   /** Copy the per-tube debug layers (field, isolines, rings, medial axis); default true. */
@@ -55,7 +56,7 @@ export interface GroomRequest {
    * Tube → versions of the strand buffer groups the app holds (strandBuffers.ts HELD_BUFFER_GROUPS, from an
    * earlier TubeMessage.strandVersions): a group whose version is unchanged is left out of the tube's result (its
    * arrays empty, listed in TubeMessage.omitted), so a frizz restyle sends positions and labels, not t, width or
-   * the per-strand arrays.
+   * the per-strand arrays. For a tube of `parts`: the versions the app holds of this worker's part.
    */
   strandVersions?: Record<number, StrandVersions>;
   /**

@@ -360,7 +360,7 @@ export interface RunOptions {
    */
   deferStyle?: boolean;
   /**
-   * Copy out one part of the run's strands only (pool.ts: a huge tube split over workers): part `index` of `of`,
+   * Copy out one part of the run's strands only (tubeParts.ts: a tube split over workers): part `index` of `of`,
    * strands [⌊index·S/of⌋, ⌊(index + 1)·S/of⌋) of the S the run made, in buffer order. With the style on only those
    * strands are styled (the binding's pointSpanWindow), so each worker pays for its part; the parts concatenated
    * are byte for byte the whole run's buffers (offsets from 0 in each part). stats count the part's strands,
@@ -371,7 +371,7 @@ export interface RunOptions {
   part?: { index: number; of: number };
 }
 
-/** Strands [first, first + count) of a run (RunOptions.part), and its points. */
+/** Part `index` of `of` of a run's `strands` (RunOptions.part): strands [first, first + count). */
 export function partStrands(strands: number, index: number, of: number): { first: number; count: number } {
   const first = Math.floor((index * strands) / of);
   return { first, count: Math.floor(((index + 1) * strands) / of) - first };
@@ -453,12 +453,12 @@ export class CoreSession {
   /** Bring the groom up to date and copy its results out. Per-tube failures are in stats, not thrown. */
   run(options: RunOptions = {}): RunResult {
     const pipeline = this.live();
+    if (options.part) this.checkPart(options);  // before anything changes
     const deferStyle = options.deferStyle === true;
     if (deferStyle !== this.styleDeferred) {
       pipeline.setStyleDeferred(deferStyle);
       this.styleDeferred = deferStyle;
     }
-    if (options.part) this.checkPart(options);
     checkStatus(pipeline.run(), 'run');
     if (options.part) {
       const { buffers, strays, box, strands, points, timesPatch } = copyPart(pipeline, options.part.index, options.part.of, new Set(options.leaveOut?.() ?? []), options.patchTimes);
