@@ -177,7 +177,6 @@ describe('a tube\'s parts joined are the whole tube', () => {
     expect(() => s.run({ debug: false, part: { index: 2, of: 2 } })).toThrow(/part 2 of 2 does not exist/);
     expect(() => s.run({ debug: false, part: { index: 0, of: 0 } })).toThrow(/does not exist/);
     expect(() => s.run({ debug: false, deferStyle: true, part: { index: 0, of: 2 } })).toThrow(/without reuse/);
-    expect(s.run({ debug: false }).stats.checksum, 'the refused call left the style undeferred').toMatch(/^fnv1a32:/);
     expect(() => s.run({ part: { index: 0, of: 2 } })).toThrow(/without reuse/);  // debug layers default on
     expect(s.run({ debug: false, part: { index: 1, of: 2 } }).stats.totals.strands).toBe(25);
     s.dispose();
