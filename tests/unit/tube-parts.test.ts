@@ -49,6 +49,10 @@ describe('part counts and shares', () => {
     expect(parts).toEqual([{ 0: { index: 0, of: 2 } }, {}, { 0: { index: 1, of: 2 } }, {}]);
     // No split: the base shares as they are.
     expect(splitTubes(base, costs, [1, 1, 1, 1, 1])).toEqual({ shares: base, parts: [{}, {}, {}, {}] });
+    // More parts asked than there are workers: one a worker (every part has a worker to groom it).
+    expect(splitTubes([[0], []], [10], [5])).toEqual({
+      shares: [[0], [0]], parts: [{ 0: { index: 0, of: 2 } }, { 0: { index: 1, of: 2 } }],
+    });
     // One tube over three workers: a part on each.
     expect(splitTubes([[0], [], []], [10], [3])).toEqual({
       shares: [[0], [0], [0]], parts: [{ 0: { index: 0, of: 3 } }, { 0: { index: 1, of: 3 } }, { 0: { index: 2, of: 3 } }],

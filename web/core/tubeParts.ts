@@ -1,8 +1,8 @@
 // Huge tubes split over workers (pool.ts). The pool's shares give each worker whole tubes, balanced by cost; a mesh
 // of fewer tubes than workers would keep some workers idle while one styles a whole tube (a one-tube mesh at
-// 200,000 hairs: 6.4 M points on one worker of four). Such a tube is split into parts of its strands (session.ts RunOptions.part): every worker
-// of the tube loads it, solves its field and builds its strands (a part's strands are cut from the whole set, so
-// its floats are the whole run's), then styles and copies only its part. The style and the copy-out — what a
+// 200,000 hairs: 6.4 M points on one worker of four). Such a tube is split into parts of its strands (session.ts
+// RunOptions.part): every worker of the tube loads it, solves its field and builds its strands (a part's strands
+// are cut from the whole set, so its floats are the whole run's), then styles and copies only its part. The style and the copy-out — what a
 // style slider costs — are shared; the field and the strands are not. The parts of a tube come back as separate
 // results and are joined here, in part order, into the one TubeResult a single worker would have sent: byte for
 // byte, so the merge and its checksum cannot tell.
@@ -57,7 +57,7 @@ export function splitTubes(base: readonly (readonly number[])[], costs: readonly
   const split = costs.map((c, t) => [c, t] as const).filter(([, t]) => (counts[t] ?? 1) > 1 && owner.has(t))
     .sort((a, b) => b[0] - a[0] || a[1] - b[1]);
   for (const [cost, tube] of split) {
-    const of = counts[tube];
+    const of = Math.min(counts[tube], workers);  // a part per worker at most, so every part has one
     const holders = [owner.get(tube)!];
     parts[holders[0]][tube] = { index: 0, of };
     for (let index = 1; index < of; index++) {
@@ -66,7 +66,6 @@ export function splitTubes(base: readonly (readonly number[])[], costs: readonly
         if (holders.includes(w)) continue;
         if (best < 0 || load[w] < load[best]) best = w;
       }
-      if (best < 0) break;  // fewer workers than parts: cannot happen (counts ≤ workers)
       holders.push(best);
       load[best] += cost / of;
       shares[best].push(tube);
