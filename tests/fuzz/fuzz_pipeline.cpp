@@ -3,8 +3,10 @@
 // buffers and records that parse, or clean statuses.
 #include <fuzzer/FuzzedDataProvider.h>
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 
 #include "fuzz_check.h"
 #include "hairtubes/params.h"
@@ -60,6 +62,24 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
                         b.rootUV.size() == 2 * strands && b.color.size() == 3 * strands,
                     "per-strand buffers of the wrong size");
   for (uint32_t id : b.tube) fuzzcheck::expect(id < p.tubeCount(), "a strand of no tube");
+  // A window of a set's strands (a pool worker's part of a split tube) holds those strands' points of the whole.
+  size_t at = 0;
+  for (size_t i = 0; i < p.pointSpanCount(); ++i) {
+    const size_t S = p.strandSpan(i).strands, points = p.pointSpanPoints(i), P = S > 0 ? points / S : 0;
+    const size_t cuts[][2] = {{0, S / 2}, {S / 2, S - S / 2}, {S / 3, 1}};
+    for (const auto& cut : cuts) {
+      const PointSpan w = p.pointSpan(i, cut[0], cut[1]);
+      const size_t n = cut[0] < S ? std::min(cut[1], S - cut[0]) * P : 0;
+      fuzzcheck::expect(w.points == n, "a window of the wrong size");
+      if (n == 0 || w.points != n) continue;
+      const size_t from = at + cut[0] * P;
+      fuzzcheck::expect(std::memcmp(w.positions, b.positions.data() + 3 * from, 3 * n * sizeof(float)) == 0 &&
+                            std::memcmp(w.t, b.t.data() + from, n * sizeof(float)) == 0 &&
+                            std::memcmp(w.width, b.width.data() + from, n * sizeof(float)) == 0,
+                        "a window's points are not the whole read's");
+    }
+    at += points;
+  }
   // The records the CLI and the page read: written without throwing (their JSON is nlohmann's own dump; parsing
   // it here would double this target's build).
   for (const std::string& record : {p.statsJson(), p.reportJson(), p.fieldJson()})
