@@ -37,6 +37,10 @@ describe('part counts and shares', () => {
     expect(partCounts([600, 100, 100, 100, 100], 20000, 4, 4096)).toEqual([2, 1, 1, 1, 1]);  // strands of unequal tubes
     expect(partCounts(new Array(100).fill(10), 20000, 4, 4096)).toEqual(new Array(100).fill(1));
     expect(partCounts([0, 0], 20000, 4, 4096)).toEqual([1, 1]);
+    // Each worker of a split tube holds its points whole: no more copies than MAX_SPLIT_POINTS (32 Mi) hold.
+    expect(partCounts([200000 * 32], 200000, 4, 4096)).toEqual([4]);   // 4 × 6.4 M points
+    expect(partCounts([200000 * 63], 200000, 4, 4096)).toEqual([2]);   // upsample 2: 12.6 M points a copy
+    expect(partCounts([200000 * 125], 200000, 4, 4096)).toEqual([1]);  // upsample 4: 25 M points, not split
   });
 
   it('keeps every whole tube where the base split put it and gives the other parts to the least loaded workers', () => {

@@ -15,6 +15,13 @@ import type { PositionsBox } from './positionsBox';
 /** A part has at least this many strands by default (PoolOptions.minPartStrands): a smaller one is not worth a worker. */
 export const MIN_PART_STRANDS = 4096;
 
+/**
+ * Every worker of a split tube holds its strands whole (16 bytes a point: positions and t), so a tube is split into
+ * no more parts than keep those copies together under this many points (512 MB): 200,000 hairs of 32 points split
+ * four ways are 410 MB; at 125 points a strand (upsample 4) such a tube is not split at all.
+ */
+export const MAX_SPLIT_POINTS = 32 * 1024 * 1024;
+
 /** Each worker's tubes in tube order, and the parts among them: slot share index → tube → its part. */
 export interface TubeShares {
   shares: number[][];
@@ -24,15 +31,17 @@ export interface TubeShares {
 /**
  * How many parts each tube's strands are split into, by the strands' costs (hairs × points per strand: what a
  * restyle costs, and what a part divides; the field is solved whole in every worker of the tube): ⌊workers × its
- * share of the strands⌋, at most hairs / minPartStrands, at least 1. With every tube's hairs alike that is
- * ⌊workers / tubes⌋: only a mesh of fewer tubes than workers is split, so every worker has strands to style.
+ * share of the strands⌋, at most hairs / minPartStrands and MAX_SPLIT_POINTS / its points, at least 1. With every
+ * tube's hairs alike that is ⌊workers / tubes⌋: only a mesh of fewer tubes than workers is split, so every worker
+ * has strands to style.
  */
 export function partCounts(strandCosts: readonly number[], hairs: number, workers: number, minPartStrands = MIN_PART_STRANDS): number[] {
   const total = strandCosts.reduce((a, c) => a + c, 0);
   const byHairs = Math.floor(hairs / Math.max(1, minPartStrands));
   return strandCosts.map((cost) => {
     if (workers <= 1 || total <= 0) return 1;
-    return Math.max(1, Math.min(workers, byHairs, Math.floor((workers * cost) / total)));
+    const byMemory = Math.floor(MAX_SPLIT_POINTS / Math.max(1, cost));
+    return Math.max(1, Math.min(workers, byHairs, byMemory, Math.floor((workers * cost) / total)));
   });
 }
 
