@@ -54,6 +54,19 @@ GroomParams styled() {
   return p;
 }
 
+// A tube, a ring tube (loops), a card and a branching piece (a strand set per tip path) in one mesh.
+PolyMesh fourKindsOfTube() {
+  return tubegen::merge({tubegen::makeCylinder(0.3, 3, 16, 30), tubegen::makeRingTube(tubegen::RingTubeSpec{}),
+                         tubegen::makeCard(1, 3, 6, 20, 0.3), tubegen::makeBranching(12, 16)});
+}
+
+// Every style effect on: clumps, frizz and strays (of the strands' own length).
+void clumpFrizzAndStrays(GroomParams& p) {
+  p.style.clump.count = 6;
+  p.style.frizz.amplitude = 0.2;
+  p.style.strays.percent = 8;
+}
+
 }  // namespace
 
 TEST(PipelineStyle, StyleChangesRestyleWithoutRebuildingStrandsOrTheField) {
@@ -475,20 +488,14 @@ TEST(PipelineStyle, StyledSpansDependOnTheRunNotOnHowTheyAreRead) {
 // — for tubes, a ring tube, a card, a branching piece and a fractured tube, with the style off and on (clumps,
 // frizz, strays of the same length: every width is its strand's own); strays that change length have their own.
 TEST(PipelineStyle, WidthsMadeWhenReadAreTheStrandsStagesDefinition) {
-  using tubegen::merge;
-  const PolyMesh mesh = merge({tubegen::makeCylinder(0.3, 3, 16, 30), tubegen::makeRingTube(tubegen::RingTubeSpec{}),
-                               tubegen::makeCard(1, 3, 6, 20, 0.3), tubegen::makeBranching(12, 16)});
+  const PolyMesh mesh = fourKindsOfTube();
   for (int variant = 0; variant < 4; ++variant) {
     SCOPED_TRACE("variant " + std::to_string(variant));
     GroomParams params = smallParams();
     params.strands.hairsPerTube = 300;
     params.strands.taper = Ramp{{{0.0, 1.0}, {0.4, 0.7}, {1.0, 0.15}}, Ramp::Interp::Smooth};
     if (variant == 1) params.strands.taper = Ramp{{{0.0, 1.0}, {1.0, 0.2}}, Ramp::Interp::Linear};  // vectorised
-    if (variant >= 2) {
-      params.style.clump.count = 6;
-      params.style.frizz.amplitude = 0.2;
-      params.style.strays.percent = 8;
-    }
+    if (variant >= 2) clumpFrizzAndStrays(params);
     if (variant == 2) params.fracture.enabled = true, params.fracture.cells = 4;
     if (variant == 3) params.style.strays.length = 0.4;  // their own t and width
     Pipeline p;
@@ -525,19 +532,13 @@ TEST(PipelineStyle, WidthsMadeWhenReadAreTheStrandsStagesDefinition) {
 // tube, a card, a branching piece (several sets) and a fractured tube, style off and on with clumps, frizz and
 // strays that change length — read in parts of uneven sizes, whole reads interleaved, past the end clipped.
 TEST(PipelineStyle, WindowedSpansAreTheWholeSpansStrands) {
-  using tubegen::merge;
-  const PolyMesh mesh = merge({tubegen::makeCylinder(0.3, 3, 16, 30), tubegen::makeRingTube(tubegen::RingTubeSpec{}),
-                               tubegen::makeCard(1, 3, 6, 20, 0.3), tubegen::makeBranching(12, 16)});
+  const PolyMesh mesh = fourKindsOfTube();
   for (int variant = 0; variant < 4; ++variant) {
     SCOPED_TRACE("variant " + std::to_string(variant));
     GroomParams params = smallParams();
     params.strands.hairsPerTube = 301;
     params.strands.taper = Ramp{{{0.0, 1.0}, {0.4, 0.7}, {1.0, 0.15}}, Ramp::Interp::Smooth};
-    if (variant >= 1) {
-      params.style.clump.count = 6;
-      params.style.frizz.amplitude = 0.2;
-      params.style.strays.percent = 8;
-    }
+    if (variant >= 1) clumpFrizzAndStrays(params);
     if (variant == 2) params.fracture.enabled = true, params.fracture.cells = 4;
     if (variant == 3) params.style.strays.length = 0.4;  // the strays' own t and width
     Pipeline p;
