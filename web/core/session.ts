@@ -694,11 +694,21 @@ interface SpanPatch {
   offsets: Uint32Array;
 }
 
+/** Strands [from, from + n) of a span, and its points per strand (RunOptions.part's window of each span). */
+interface SpanWindow {
+  from: number;
+  n: number;
+  perStrand: number;
+}
+
 /**
  * The concatenation of the spans' arrays of each of `names`, copied straight out of the heap into one array per name
  * (into `recycle`'s where it can, destination). Set by set, its arrays one after another: with the style on the core
  * styles a set when it is read (pointSpan), so its second and third arrays come free; so do the t and width of the
  * patch's strands in it. Each view is copied before the next call into the module, which may move the heap.
+ * `windows` (RunOptions.part): of each span only its window's strands (pointSpanWindow: only those styled), the
+ * patch's offsets then the windows' strands'. `afterSpan` is called right after a span's arrays are copied, while
+ * the core's scratch still holds it.
  */
 function copySpans(
   pipeline: Pipeline,
@@ -706,16 +716,20 @@ function copySpans(
   recycle: Partial<StrandBuffers> | undefined,
   kept: Set<ArrayBufferLike>,
   patch: SpanPatch | null,
+  windows: readonly SpanWindow[] | null = null,
+  afterSpan?: (span: number) => void,
 ): { arrays: Map<PointName, Float32Array>; timesPatch?: TimesPatch } {
   const out = new Map<PointName, Float32Array>();
-  if (names.length === 0 && !patch) return { arrays: out };
-  const { count, sizes: points, total } = spanSizes(pipeline, (i) => pipeline.pointSpanPoints(i));
+  if (names.length === 0 && !patch && !afterSpan) return { arrays: out };
+  const { count, sizes: points, total } = windows
+    ? spanSizes(pipeline, (i) => windows[i].n * windows[i].perStrand)
+    : spanSizes(pipeline, (i) => pipeline.pointSpanPoints(i));
   const floatsPerPoint = (name: PointName) => (name === 'positions' ? 3 : 1);
   for (const name of names) {
     out.set(name, destination(new Float32Array(0), total * floatsPerPoint(name), recycle?.[name] as Float32Array | undefined, kept) as Float32Array);
   }
   const span = (name: PointName, i: number) => {
-    const view = pipeline.pointSpan(name, i);
+    const view = windows ? pipeline.pointSpanWindow(name, i, windows[i].from, windows[i].n) : pipeline.pointSpan(name, i);
     if (!view) throw new HairtubesError('resource-limit', `strand set ${i}: out of memory styling its points; lower hairs per tube`);
     if (view.length !== points[i] * floatsPerPoint(name)) throw new HairtubesError('internal', `pointSpan(${name}, ${i}) changed length while copied`);
     return view;
@@ -738,6 +752,7 @@ function copySpans(
   for (let i = 0; i < count; i++) {
     if (points[i] === 0) continue;
     for (const name of names) out.get(name)!.set(span(name, i), at * floatsPerPoint(name));
+    afterSpan?.(i);
     if (patch && patched && next < patch.strands.length && patch.offsets[patch.strands[next]] < at + points[i]) {
       // Widths first: making them may grow the heap; t of the set in the scratch then comes without a call that can.
       const width = span('width', i);
@@ -808,75 +823,37 @@ function copyPart(
   let strays = 0;
   for (let k = 0; k < count; k++) if (partFlags[k] & STRAND_STRAY) strays++;
   const patchStrands = patchTimes?.(partFlags) ?? null;
-  let patch: TimesPatch | undefined;
-  if (patchStrands) {
-    let n = 0;
-    for (let k = 0; k < patchStrands.length; k++) {
-      const s = patchStrands[k];
-      if (s >= count || (k > 0 && s <= patchStrands[k - 1])) throw new HairtubesError('internal', `patchTimes: strand ${s} out of order or range`);
-      n += offsets[s + 1] - offsets[s];
-    }
-    patch = { strands: patchStrands, t: new Float32Array(n), width: new Float32Array(n) };
-  }
   // The part within each span: [from, from + n) of span i's strands.
-  const windows: Array<{ from: number; n: number; perStrand: number }> = [];
-  let points = 0;
+  const windows: SpanWindow[] = [];
   let at = 0;
   for (let i = 0; i < spans.count; i++) {
     const S = spans.sizes[i];
     const from = Math.min(S, Math.max(0, first - at));
     const n = Math.max(0, Math.min(S, first + count - at) - from);
-    const perStrand = S > 0 ? pipeline.pointSpanPoints(i) / S : 0;
-    windows.push({ from, n, perStrand });
-    points += n * perStrand;
+    windows.push({ from, n, perStrand: S > 0 ? pipeline.pointSpanPoints(i) / S : 0 });
     at += S;
   }
-  // What is left out comes back empty (RunOptions.leaveOut); the box is made from the positions either way.
-  const sized = (name: string, n: number) => new Float32Array(leaveOut.has(name) ? 0 : n);
-  const positions = sized('positions', points * 3);
-  const t = sized('t', points);
-  const width = sized('width', points);
-  const attributes: Record<AttributeName, Float32Array> = {
-    r: sized('r', count), theta: sized('theta', count), rootUV: sized('rootUV', count * 2), color: sized('color', count * 3),
-  };
-  let pointAt = 0;
-  let strandAt = 0;
-  let nextPatch = 0;  // the patch's next strand
-  let patchAt = 0;    // and where its points go
+  // The points as a whole run's are copied, over the windows; the box of each while its points are in the scratch.
   const box = [Infinity, Infinity, Infinity, -Infinity, -Infinity, -Infinity];
-  const windowOf = (name: 'positions' | 't' | 'width', i: number, from: number, n: number, floats: number) => {
-    const view = pipeline.pointSpanWindow(name, i, from, n);
-    if (!view) throw new HairtubesError('resource-limit', `strand set ${i}: out of memory styling its points; lower hairs per tube`);
-    if (view.length !== n * windows[i].perStrand * floats) throw new HairtubesError('internal', `pointSpanWindow(${name}, ${i}) is not ${n} strands`);
-    return view;
-  };
-  for (let i = 0; i < spans.count; i++) {
-    const { from, n, perStrand } = windows[i];
-    if (n === 0) continue;
-    // Its arrays one after another: the first read styles the part, the next two come free.
-    for (const [name, into, floats] of [['positions', positions, 3], ['t', t, 1], ['width', width, 1]] as const) {
-      if (into.length === 0 && name !== 'positions') continue;
-      const view = windowOf(name, i, from, n, floats);
-      if (into.length > 0) into.set(view, pointAt * floats);
-    }
-    const spanBox = pipeline.pointSpanWindowBox(i, from, n);  // the part's points are still in the scratch
+  const joinBox = (i: number) => {
+    const spanBox = pipeline.pointSpanWindowBox(i, windows[i].from, windows[i].n);
     for (let c = 0; c < 3; c++) {
       box[c] = Math.min(box[c], spanBox[c]);
       box[c + 3] = Math.max(box[c + 3], spanBox[c + 3]);
     }
-    if (patch && patchStrands && nextPatch < patchStrands.length && patchStrands[nextPatch] < strandAt + n) {
-      // Widths first: making them may grow the heap; t of the set in the scratch then comes without a call that can.
-      const w = windowOf('width', i, from, n, 1);
-      const tv = windowOf('t', i, from, n, 1);
-      for (; nextPatch < patchStrands.length && patchStrands[nextPatch] < strandAt + n; nextPatch++) {
-        const s = patchStrands[nextPatch];
-        const start = offsets[s] - pointAt;
-        const len = offsets[s + 1] - offsets[s];
-        patch.t.set(tv.subarray(start, start + len), patchAt);
-        patch.width.set(w.subarray(start, start + len), patchAt);
-        patchAt += len;
-      }
-    }
+  };
+  const pointNames = (['positions', 't', 'width'] as const).filter((name) => !leaveOut.has(name));
+  const { arrays, timesPatch } = copySpans(pipeline, pointNames, undefined, new Set(), patchStrands ? { strands: patchStrands, offsets } : null, windows, joinBox);
+  const points = offsets[count];
+  // The attributes of the part's strands, span by span (views into the sets' own arrays).
+  const sized = (name: string, n: number) => new Float32Array(leaveOut.has(name) ? 0 : n);
+  const attributes: Record<AttributeName, Float32Array> = {
+    r: sized('r', count), theta: sized('theta', count), rootUV: sized('rootUV', count * 2), color: sized('color', count * 3),
+  };
+  let strandAt = 0;
+  for (let i = 0; i < spans.count; i++) {
+    const { from, n } = windows[i];
+    if (n === 0) continue;
     for (const name of Object.keys(ATTRIBUTE_WIDTH) as AttributeName[]) {
       if (attributes[name].length === 0) continue;
       const view = pipeline.strandSpan(name, i);
@@ -884,17 +861,18 @@ function copyPart(
       if (!view || view.length !== spans.sizes[i] * w) throw new HairtubesError('internal', `strandSpan(${name}, ${i}) is not the set's ${spans.sizes[i]} strands`);
       attributes[name].set(view.subarray(from * w, (from + n) * w), strandAt * w);
     }
-    pointAt += n * perStrand;
     strandAt += n;
   }
   // The labels and the tube of every strand of the run (a strand set's, in the core's arrays), cut to the part.
   const slice = (name: 'flags' | 'clump' | 'tube') => (leaveOut.has(name) ? new Uint32Array(0) : pipeline.buffer(name).slice(first, first + count));
+  const empty = new Float32Array(0);
   const buffers: StrandBuffers = {
-    positions, offsets: leaveOut.has('offsets') ? new Uint32Array(0) : offsets, tube: slice('tube'), r: attributes.r,
-    theta: attributes.theta, flags: slice('flags'), rootUV: attributes.rootUV, color: attributes.color, clump: slice('clump'), t, width,
+    positions: arrays.get('positions') ?? empty, offsets: leaveOut.has('offsets') ? new Uint32Array(0) : offsets, tube: slice('tube'),
+    r: attributes.r, theta: attributes.theta, flags: slice('flags'), rootUV: attributes.rootUV, color: attributes.color,
+    clump: slice('clump'), t: arrays.get('t') ?? empty, width: arrays.get('width') ?? empty,
   };
   if (!isPositionsBox(box)) throw new HairtubesError('internal', `pointSpanWindowBox: the core answered ${JSON.stringify(box)}`);
-  return { buffers, strays, box, strands: count, points, ...(patch ? { timesPatch: patch } : {}) };
+  return { buffers, strays, box, strands: count, points, ...(timesPatch ? { timesPatch } : {}) };
 }
 
 /** The stats of a run of one active tube, `tube`, as those of the part copied (RunOptions.part). */
