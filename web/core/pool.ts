@@ -538,11 +538,7 @@ class Pool implements GroomService {
             this.deliver(job, { tube, stats: failedTubeStats(tube, 'internal', `tube ${tube}: ${problem}; groom again`, this.loaded?.report.tubes[tube]) });
             return;
           }
-          if (message.strandVersions) job.strandVersions.set(tube, message.strandVersions);
-          // The hair on screen is handed back once the viewer has newer hair up: maybe only after this job began.
-          if (job.early && !job.early.positions && !job.spare.positions) Object.assign(job.spare, this.takeSpare());
-          if (job.early && !addEarly(job.early, message.result, job.spare)) job.early = null;
-          this.deliver(job, message.result);
+          this.arrived(job, message.result, message.strandVersions);
         }
         return;
       case 'expansion': {
@@ -609,11 +605,18 @@ class Pool implements GroomService {
     // (Every part's, holes included: a part without versions holds nothing.)
     if (result.stats.status !== 'ok' || !versions || Array.from({ length: part.of }, (_, k) => versions[k]).some((v) => v === undefined)) {
       job.partVersions.delete(tube);
+      this.arrived(job, result, undefined);
     } else {
       // The tube's versions are its parts' (the merge keeps the last merge's arrays of a group no part changed).
       const joined = (g: keyof StrandVersions) => versions.map((v) => v.versions[g]).join('|');
-      job.strandVersions.set(tube, { times: joined('times'), perStrand: joined('perStrand') });
+      this.arrived(job, result, { times: joined('times'), perStrand: joined('perStrand') });
     }
+  }
+
+  /** A tube's result is in (a worker's, or its parts' joined): its versions noted, merged early, delivered. */
+  private arrived(job: Job, result: TubeResult, versions: StrandVersions | undefined): void {
+    if (versions) job.strandVersions.set(result.tube, versions);
+    // The hair on screen is handed back once the viewer has newer hair up: maybe only after this job began.
     if (job.early && !job.early.positions && !job.spare.positions) Object.assign(job.spare, this.takeSpare());
     if (job.early && !addEarly(job.early, result, job.spare)) job.early = null;
     this.deliver(job, result);
