@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "hairtubes/loop_hints.h"
 #include "hairtubes/rng.h"
 #include "hairtubes/strands.h"
 
@@ -442,6 +443,7 @@ bool buildStrandsImpl(StrandSet& out, const PolyMesh& mesh, const RingSet& ringS
         lanes = pointLanes.data();
       }
       float* dst = &piece.ringStrands[size_t(j) * size_t(P) * 3];
+      HT_SCALAR_LOOP
       for (int i = 0; i < P; ++i)
         for (int c = 0; c < 3; ++c) dst[size_t(i) * 3 + size_t(c)] = float(lanes[size_t(c) * P + size_t(i)]);
     }
@@ -531,6 +533,7 @@ bool buildStrandsImpl(StrandSet& out, const PolyMesh& mesh, const RingSet& ringS
     const double invTotal = total > 0 ? 1.0 / total : 0.0;
     float* pos = &out.positions[so * size_t(P) * 3];
     float* tt = &out.t[so * size_t(P)];
+    HT_SCALAR_LOOP
     for (int i = 0; i < P; ++i) {
       pos[3 * i] = float(px[i]);
       pos[3 * i + 1] = float(py[i]);

@@ -19,6 +19,7 @@
 
 #include "hairtubes/detmath.h"
 #include "hairtubes/expansion.h"
+#include "hairtubes/loop_hints.h"
 #include "hairtubes/rng.h"
 
 namespace hairtubes {
@@ -1140,6 +1141,7 @@ void styleStray(const TubeWork& tw, const StrandSet& in, int s, const double* ce
   const bool resampled = shapeStray(tw, s, t, l, out.t + size_t(s) * P, out.width + size_t(s) * P, kept, keep);
   const double *rx = resampled ? l[kMx] : x, *ry = resampled ? l[kMy] : y, *rz = resampled ? l[kMz] : z;
   float* o = out.positions + size_t(s) * P * 3;
+  HT_SCALAR_LOOP
   for (int i = 0; i < P; ++i) {
     o[3 * i] = float(rx[i]);
     o[3 * i + 1] = float(ry[i]);
