@@ -117,6 +117,27 @@ void plainCopy(const StrandSet& in, const StrandOutput& out) {
 // ---------------------------------------------------------------------------------------------------------------
 // Ramps over t, tabulated: Ramp::eval per point would cost more than the rest of the stage together.
 
+// The node below x ∈ [0, 2⁵¹) and x's fraction past it, as int(x) and x − int(x) give them. In wasm, int(x) is a
+// trapping truncation that V8 guards with a round trip and two branches (a fifth of a frizz restyle's style loop),
+// so there the node is floor(x), read as an integer from the low mantissa bits of floor(x) + 2⁵² (exact): the same
+// numbers. GCC's inline floor on x86-64 without SSE4.1 is slower than the truncation (frizz natively +20 %).
+struct NodeAndFraction {
+  size_t node;
+  double fraction;
+};
+inline NodeAndFraction nodeAndFraction(double x) noexcept {
+#if defined(__wasm__)
+  const double whole = std::floor(x);
+  const double shifted = whole + 4503599627370496.0;  // 2⁵²
+  uint64_t bits;
+  std::memcpy(&bits, &shifted, sizeof bits);
+  return {size_t(bits & 0xFFFFFFFFu), x - whole};
+#else
+  const int whole = int(x);
+  return {size_t(whole), x - whole};
+#endif
+}
+
 // N ramps on one table (node j holds value and step of each), so the profiles a point needs share one index.
 template <int N>
 class RampTable {
@@ -135,9 +156,8 @@ class RampTable {
     double x = t * kRampSteps;
     x = x > 0 ? x : 0.0;  // NaN -> 0
     x = x < kRampSteps ? x : double(kRampSteps);
-    const int j = int(x);
-    const double f = x - j;
-    const double* e = &e_[size_t(j) * 2 * N];
+    const auto [j, f] = nodeAndFraction(x);
+    const double* e = &e_[j * 2 * N];
     for (int r = 0; r < N; ++r) out[r] = e[2 * r] + f * e[2 * r + 1];
   }
   // Ramp r's value at node j (j ≤ kRampSteps).
