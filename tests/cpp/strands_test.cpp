@@ -250,6 +250,66 @@ TEST(InnerCoordinates, DeterministicInRangeAndSeeded) {
   EXPECT_TRUE(innerCoordinates(0, uniform, 0.5, 1, 1).empty());
 }
 
+// A kept pattern gives the coordinates a fresh call gives, byte for byte: reused when only the density changes,
+// made again (and kept) when the count, jitter, seed or tube does.
+TEST(InnerCoordinates, AKeptPatternGivesTheSameCoordinates) {
+  const Ramp uniform;
+  Ramp ramp;
+  ramp.keys = {{0, 0.3}, {0.7, 1}, {1, 1}};
+  ramp.interp = Ramp::Interp::Smooth;
+  auto same = [](const std::vector<std::pair<double, double>>& x, const std::vector<std::pair<double, double>>& y) {
+    return x.size() == y.size() && std::memcmp(x.data(), y.data(), x.size() * sizeof(x[0])) == 0;
+  };
+  struct Call {
+    int count;
+    const Ramp* density;
+    double jitter;
+    uint64_t seed;
+    int tube;
+  };
+  const Call calls[] = {{3000, &uniform, 0.5, 42, 3},  {3000, &ramp, 0.5, 42, 3}, {3000, &uniform, 0.5, 42, 3},
+                        {2999, &uniform, 0.5, 42, 3},  {2999, &uniform, 0.2, 42, 3}, {2999, &uniform, 2.0, 42, 3},
+                        {2999, &uniform, 1.0, 42, 3},  {2999, &ramp, 1.0, 43, 3},   {2999, &ramp, 1.0, 43, 4},
+                        {2999, &ramp, std::nan(""), 43, 4}, {2999, &uniform, 0.0, 43, 4}};
+  SunflowerPattern kept;
+  for (const Call& c : calls) {
+    const auto fresh = innerCoordinates(c.count, *c.density, c.jitter, c.seed, c.tube);
+    EXPECT_TRUE(same(innerCoordinates(c.count, *c.density, c.jitter, c.seed, c.tube, &kept), fresh))
+        << c.count << " " << c.jitter << " " << c.seed << " " << c.tube;
+    EXPECT_EQ(kept.count, c.count);
+    EXPECT_EQ(kept.u.size(), size_t(c.count));
+  }
+  // Nothing to make: the kept pattern is left alone.
+  EXPECT_TRUE(innerCoordinates(0, uniform, 0.5, 1, 1, &kept).empty());
+  EXPECT_EQ(kept.count, 2999);
+}
+
+// A set built again in place after a density change (its pattern kept) is the set a fresh build gives.
+TEST(Strands, ADensityRestyleInPlaceIsAFreshBuild) {
+  const Cyl c = cylinderRings(0.5, 2.0, 16, 8, 9, 1);
+  StrandParams p;
+  p.hairsPerTube = 1000;
+  p.jitter = 0.7;
+  p.seed = 1234;
+  StrandSet inPlace;
+  buildStrandsInto(inPlace, c.mesh, c.rings, p, 6);
+  ASSERT_EQ(inPlace.pattern.count, 1000 - 16);
+  p.density.keys = {{0, 0.3}, {0.7, 1}, {1, 1}};
+  p.density.interp = Ramp::Interp::Smooth;
+  buildStrandsInto(inPlace, c.mesh, c.rings, p, 6);
+  const StrandSet fresh = buildStrands(c.mesh, c.rings, p, 6);
+  auto same = [](const std::vector<float>& x, const std::vector<float>& y) {
+    return x.size() == y.size() && std::memcmp(x.data(), y.data(), x.size() * sizeof(float)) == 0;
+  };
+  EXPECT_TRUE(same(inPlace.positions, fresh.positions));
+  EXPECT_TRUE(same(inPlace.t, fresh.t));
+  EXPECT_TRUE(same(inPlace.width, fresh.width));
+  EXPECT_TRUE(same(inPlace.r, fresh.r));
+  EXPECT_TRUE(same(inPlace.theta, fresh.theta));
+  EXPECT_TRUE(same(inPlace.rootUV, fresh.rootUV));
+  EXPECT_TRUE(same(inPlace.color, fresh.color));
+}
+
 TEST(InnerCoordinates, NoJitterIsTheSunflower) {
   // jitter 0: u_i = (i+½)/M exactly, so r_i = √u_i, and consecutive θ differ by the golden fraction.
   const int M = 1000;

@@ -56,6 +56,17 @@ struct StrandBlend {
 };
 
 // Strands of one tube; every strand of a tube has the same number of points.
+// The sunflower pattern of a set's inner strands (§7) before the density ramp maps its area coordinates u to radii:
+// what a density restyle keeps, mapping the same u again (the pattern is ~2/3 of the coordinates' cost). It holds
+// for the count, jitter (as used: clamped to [0, 1], NaN → 0), seed and tube it was made for.
+struct SunflowerPattern {
+  int count = -1;
+  double jitter = 0;
+  uint64_t seed = 0;
+  int tubeId = 0;
+  std::vector<double> u, theta;  // per inner strand
+};
+
 struct StrandSet {
   int strands = 0;
   int pointsPerStrand = 0;
@@ -72,6 +83,7 @@ struct StrandSet {
   std::vector<float> axis;
   std::vector<float> axisRadius;
   StrandBlend blend;               // how the strands were made (cleared by resizeStrandSet)
+  SunflowerPattern pattern;        // the inner strands' pattern, kept for the next build (innerCoordinates)
 };
 
 // A parametric angle θ on a ring of n samples (§7): position θ·n/2π along the ring, between samples j0 and
@@ -137,9 +149,11 @@ struct StrandSlice {
 bool buildStrandSlice(StrandSet& out, const PolyMesh& mesh, const RingSet& rings, const StrandParams& params,
                       int tubeId, StrandSlice& slice);
 
-// The inner-strand cross-section coordinates alone (deterministic for seed and tube), for tests.
+// The inner-strand cross-section coordinates (r, θ) alone (deterministic for seed and tube). With `kept`: its
+// pattern when it holds for these inputs (only the density's radius map is run again), else made and kept there;
+// the same coordinates either way.
 std::vector<std::pair<double, double>> innerCoordinates(int count, const Ramp& density, double jitter,
-                                                        uint64_t seed, int tubeId);
+                                                        uint64_t seed, int tubeId, SunflowerPattern* kept = nullptr);
 
 // --- building blocks, exposed for tests ---
 

@@ -211,7 +211,7 @@ RootAttribute innerRootAttribute(const std::vector<RootAttribute>& outer, double
 }
 
 std::vector<std::pair<double, double>> innerCoordinates(int count, const Ramp& density, double jitter,
-                                                        uint64_t seed, int tubeId) {
+                                                        uint64_t seed, int tubeId, SunflowerPattern* kept) {
   std::vector<std::pair<double, double>> out;
   if (count <= 0) return out;
   try {
@@ -221,10 +221,27 @@ std::vector<std::pair<double, double>> innerCoordinates(int count, const Ramp& d
   }
   const double jit = jitter > 0 ? std::min(jitter, 1.0) : 0.0;  // NaN -> 0
   const RadialSampler& sampler = sharedRadialSampler(density);
+  size_t node = 0;  // the sampler's last node: u grows with i
+  if (kept && kept->count == count && kept->jitter == jit && kept->seed == seed && kept->tubeId == tubeId &&
+      kept->u.size() == size_t(count) && kept->theta.size() == size_t(count)) {
+    const double *u = kept->u.data(), *theta = kept->theta.data();
+    for (int i = 0; i < count; ++i) out.emplace_back(sampler.radius(u[i], node), theta[i]);
+    return out;
+  }
+  if (kept) {
+    kept->count = -1;  // holds nothing until it is filled below
+    try {
+      kept->u.resize(size_t(count));
+      kept->theta.resize(size_t(count));
+    } catch (...) {  // std::bad_alloc: nothing kept
+      kept->u = {};
+      kept->theta = {};
+      kept = nullptr;
+    }
+  }
   Rng rng(mixSeed(seed, uint64_t(int64_t(tubeId))));
   const double offset = rng.uniform();  // per-tube rotation of the sunflower
   const double M = double(count);
-  size_t node = 0;  // the sampler's last node: u grows with i
   for (int i = 0; i < count; ++i) {
     // Always two draws per point, so jitter = 0 and jitter > 0 share the stream.
     const double ju = rng.uniform() - 0.5, jt = rng.uniform() - 0.5;
@@ -239,6 +256,16 @@ std::vector<std::pair<double, double>> innerCoordinates(int count, const Ramp& d
     double theta = kTwoPi * f;
     if (!(theta < kTwoPi) || theta < 0) theta = 0;
     out.emplace_back(sampler.radius(u, node), theta);
+    if (kept) {
+      kept->u[size_t(i)] = u;
+      kept->theta[size_t(i)] = theta;
+    }
+  }
+  if (kept) {
+    kept->count = count;
+    kept->jitter = jit;
+    kept->seed = seed;
+    kept->tubeId = tubeId;
   }
   return out;
 }
@@ -361,7 +388,7 @@ bool buildStrandsImpl(StrandSet& out, const PolyMesh& mesh, const RingSet& ringS
   meanAttr.color /= double(n);
 
   std::vector<std::pair<double, double>> ownInner;
-  if (!slice) ownInner = innerCoordinates(innerCount, params.density, params.jitter, params.seed, tubeId);
+  if (!slice) ownInner = innerCoordinates(innerCount, params.density, params.jitter, params.seed, tubeId, &out.pattern);
   const std::vector<std::pair<double, double>>& inner = slice ? *slice->inner : ownInner;
 
   // Strand s of this build is strand o0 + s of `out`.
