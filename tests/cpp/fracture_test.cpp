@@ -636,8 +636,12 @@ TEST(FractureStrands, DisabledOrOneCellIsThePlainTube) {
   p.tubeCells = {{3, 1}};
   buildFracturedStrandsInto(s, t.mesh, t.rings, sp, p, 3);
   EXPECT_TRUE(sameStrands(s, plain));
+  EXPECT_EQ(s.pattern.count, 400 - int(t.rings.rings[0].points.size()));  // the whole tube's, kept
   buildFracturedStrandsInto(s, t.mesh, t.rings, sp, p, 4);  // another tube is fractured
   EXPECT_FALSE(sameStrands(s, buildStrands(t.mesh, t.rings, sp, 4)));
+  EXPECT_TRUE(s.pattern.u.empty());  // a fractured set holds no whole-tube pattern
+  buildFracturedStrandsInto(s, t.mesh, t.rings, sp, p, 3);  // and unfractured again, it is the plain tube
+  EXPECT_TRUE(sameStrands(s, plain));
   // Degenerate inputs: empty, never a throw.
   buildFracturedStrandsInto(s, t.mesh, RingSet{}, sp, fracture(5), 0);
   EXPECT_EQ(s.strands, 0);

@@ -603,6 +603,9 @@ void buildFracturedImpl(StrandSet& out, const PolyMesh& mesh, const RingSet& rin
   const std::vector<RootAttribute> parentAttr = outerRootAttributes(mesh, rings.rings[0]);
 
   resizeStrandSet(out, sp.hairsPerTube, P, sp.perPointWidth);
+  // The cells' strands come from patterns of their own: the whole tube's is made again if fracture goes off, and
+  // not held meanwhile (16 bytes an inner strand, at the fractured groom's peak memory).
+  out.pattern = SunflowerPattern{};
   parentAxis(rings, sp.upsample, out.axis, out.axisRadius);
   // Every cell's strands are written in place (buildStrandSlice), blend arrays included; when a cell's strands
   // are not blends the tube is described by its points (no blend at all).
