@@ -55,7 +55,6 @@ struct StrandBlend {
   static constexpr int32_t kOwnPoints = -2;  // an outer strand whose inserted points were projected
 };
 
-// Strands of one tube; every strand of a tube has the same number of points.
 // The sunflower pattern of a set's inner strands (§7) before the density ramp maps its area coordinates u to radii:
 // what a density restyle keeps, mapping the same u again (the pattern is ~2/3 of the coordinates' cost). It holds
 // for the count, jitter (as used: clamped to [0, 1], NaN → 0), seed and tube it was made for.
@@ -67,6 +66,7 @@ struct SunflowerPattern {
   std::vector<double> u, theta;  // per inner strand
 };
 
+// Strands of one tube; every strand of a tube has the same number of points.
 struct StrandSet {
   int strands = 0;
   int pointsPerStrand = 0;
