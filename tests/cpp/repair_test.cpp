@@ -9,7 +9,9 @@
 #include <string>
 
 #include "hairtubes/pipeline.h"
+#include "hairtubes/laplacian.h"
 #include "hairtubes/repair.h"
+#include "hairtubes/segments.h"
 #include "tubegen.h"
 
 using namespace hairtubes;
@@ -273,4 +275,40 @@ TEST(HoleFill, TheIrregularTornCapIsFilledUpToHalfTheRing) {
     EXPECT_EQ(topo.boundaryLoops[1].size(), missing == 3 ? 8u : 10u);
     EXPECT_EQ(fillSmallHoles(t, topo).size(), missing == 3 ? 1u : 0u);
   }
+}
+
+// A fork with a hole in its trunk: the hole is filled before the field, and its centre vertex and fan lie past the
+// tube's map to the clean mesh. The segments' pieces map each of their vertices and faces to a clean one, or to
+// kNoClean for the filled hole's (the pipeline fuzzer found a read past the tube's map there).
+TEST(HoleFill, AFilledHoleInABranchingPieceHasNoCleanVertexOrFace) {
+  const PolyMesh fork = tubegen::makeBranching(16, 30);
+  const PolyMesh holed = tubegen::withoutFaces(fork, tubegen::facesNearest(fork, Vec3(0.3, 0.0, -1.0), 1));
+  Result<CleanMesh> clean = cleanMesh(holed);
+  ASSERT_TRUE(clean.ok());
+  std::vector<Tube> tubes = splitTubes(clean.value);
+  ASSERT_EQ(tubes.size(), 1u);
+  Tube t = tubes.front();
+  Topology topo = analyzeTopology(t.mesh);
+  ASSERT_EQ(topo.boundaryLoops.size(), 4u);  // the trunk's root, the two arms' tips and the hole
+  ASSERT_EQ(fillSmallHoles(t, topo).size(), 1u);
+  ASSERT_LT(t.cleanVertex.size(), t.mesh.vertexCount());
+  ASSERT_LT(t.cleanFace.size(), t.mesh.faceCount());
+  const Result<SegmentTree> tree = segmentTube(t, topo, buildOperators(t.mesh), FieldParams{}, Vec3::Zero(), false);
+  ASSERT_TRUE(tree.ok()) << tree.status.message;
+  ASSERT_EQ(tree.value.segments.size(), 3u);
+  size_t noVertex = 0, noFace = 0;
+  for (const TubeSegment& seg : tree.value.segments) {
+    ASSERT_EQ(seg.piece.cleanVertex.size(), seg.piece.mesh.vertexCount());
+    ASSERT_EQ(seg.piece.cleanFace.size(), seg.piece.mesh.faceCount());
+    for (uint32_t c : seg.piece.cleanVertex) {
+      EXPECT_TRUE(c == kNoClean || c < clean.value.mesh.vertexCount()) << c;
+      noVertex += c == kNoClean;
+    }
+    for (uint32_t c : seg.piece.cleanFace) {
+      EXPECT_TRUE(c == kNoClean || c < clean.value.mesh.faceCount()) << c;
+      noFace += c == kNoClean;
+    }
+  }
+  EXPECT_EQ(noVertex, 1u);  // the hole's centre, in the trunk's piece
+  EXPECT_GE(noFace, 4u);    // its fan (a quad's hole: four triangles, more where a junction level cuts them)
 }

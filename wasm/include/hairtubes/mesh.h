@@ -64,12 +64,17 @@ struct CleanMesh {
 // later, not the whole file). Fails only on an empty result.
 Result<CleanMesh> cleanMesh(const PolyMesh& input, double weldTolerance = 1e-6);
 
+// The clean vertex or face of one a repair added (a filled hole's centre and fan, repair.h): there is none.
+constexpr uint32_t kNoClean = 0xFFFFFFFFu;
+
 // One connected component of the clean mesh (by shared vertices).
 struct Tube {
   int id = 0;                          // order of the component's first face in the file
   PolyMesh mesh;                       // local numbering
-  std::vector<uint32_t> cleanVertex;   // local vertex -> clean vertex
-  std::vector<uint32_t> cleanFace;     // local face -> clean face
+  // Local vertex and face -> clean ones. A tube's cover its own vertices and faces only, not those fillSmallHoles
+  // appends; a segment's piece (segments.h) has one per vertex and face, kNoClean for a filled hole's.
+  std::vector<uint32_t> cleanVertex;
+  std::vector<uint32_t> cleanFace;
   bool hasNonFinite = false;
   std::vector<std::string> warnings;   // what the mesh stage did to it (a non-manifold split); into its report
 };

@@ -571,14 +571,15 @@ void assemblePiece(Cutter& cut, const std::vector<std::pair<uint32_t, std::vecto
       if (fresh) {
         piece.mesh.positions.push_back(cut.position[c.v]);
         distance.push_back(cut.value[c.v]);
-        piece.cleanVertex.push_back(cut.tube.cleanVertex[cut.rep[c.v]]);
+        const uint32_t r = cut.rep[c.v];  // a filled hole's vertex (past the tube's map) has no clean vertex
+        piece.cleanVertex.push_back(r < cut.tube.cleanVertex.size() ? cut.tube.cleanVertex[r] : kNoClean);
         if (colour) piece.mesh.vertexColor.push_back(cut.colourOf(c.v));
       }
       corners.push_back(it->second);
       if (uv) piece.mesh.cornerUV.push_back(c.uv);
     }
     piece.mesh.addFace(corners);
-    piece.cleanFace.push_back(cut.tube.cleanFace[f]);
+    piece.cleanFace.push_back(f < cut.tube.cleanFace.size() ? cut.tube.cleanFace[f] : kNoClean);
   }
 }
 
