@@ -91,6 +91,22 @@ Vec3 point(const StrandSet& s, int strand, int i) {
   return Vec3(p[0], p[1], p[2]);
 }
 
+bool sameFloats(const std::vector<float>& x, const std::vector<float>& y) {
+  return x.size() == y.size() && std::memcmp(x.data(), y.data(), x.size() * sizeof(float)) == 0;
+}
+
+// Byte for byte, the float arrays of two sets (positions, t, width, r, θ, root UV, colour), naming the first that
+// differs.
+testing::AssertionResult sameStrandArrays(const StrandSet& a, const StrandSet& b) {
+  const std::pair<const char*, std::vector<float> StrandSet::*> arrays[] = {
+      {"positions", &StrandSet::positions}, {"t", &StrandSet::t},         {"width", &StrandSet::width},
+      {"r", &StrandSet::r},                 {"theta", &StrandSet::theta}, {"rootUV", &StrandSet::rootUV},
+      {"color", &StrandSet::color}};
+  for (const auto& [name, array] : arrays)
+    if (!sameFloats(a.*array, b.*array)) return testing::AssertionFailure() << name << " differ";
+  return testing::AssertionSuccess();
+}
+
 }  // namespace
 
 TEST(Strands, CountsAndShapes) {
@@ -297,17 +313,7 @@ TEST(Strands, ADensityRestyleInPlaceIsAFreshBuild) {
   p.density.keys = {{0, 0.3}, {0.7, 1}, {1, 1}};
   p.density.interp = Ramp::Interp::Smooth;
   buildStrandsInto(inPlace, c.mesh, c.rings, p, 6);
-  const StrandSet fresh = buildStrands(c.mesh, c.rings, p, 6);
-  auto same = [](const std::vector<float>& x, const std::vector<float>& y) {
-    return x.size() == y.size() && std::memcmp(x.data(), y.data(), x.size() * sizeof(float)) == 0;
-  };
-  EXPECT_TRUE(same(inPlace.positions, fresh.positions));
-  EXPECT_TRUE(same(inPlace.t, fresh.t));
-  EXPECT_TRUE(same(inPlace.width, fresh.width));
-  EXPECT_TRUE(same(inPlace.r, fresh.r));
-  EXPECT_TRUE(same(inPlace.theta, fresh.theta));
-  EXPECT_TRUE(same(inPlace.rootUV, fresh.rootUV));
-  EXPECT_TRUE(same(inPlace.color, fresh.color));
+  EXPECT_TRUE(sameStrandArrays(inPlace, buildStrands(c.mesh, c.rings, p, 6)));
 }
 
 TEST(InnerCoordinates, NoJitterIsTheSunflower) {
@@ -556,23 +562,14 @@ TEST(Strands, BitwiseDeterministic) {
   p.seed = 1234;
   const StrandSet a = buildStrands(c.mesh, c.rings, p, 6);
   const StrandSet b = buildStrands(c.mesh, c.rings, p, 6);
-  auto same = [](const std::vector<float>& x, const std::vector<float>& y) {
-    return x.size() == y.size() && std::memcmp(x.data(), y.data(), x.size() * sizeof(float)) == 0;
-  };
-  EXPECT_TRUE(same(a.positions, b.positions));
-  EXPECT_TRUE(same(a.t, b.t));
-  EXPECT_TRUE(same(a.width, b.width));
-  EXPECT_TRUE(same(a.r, b.r));
-  EXPECT_TRUE(same(a.theta, b.theta));
-  EXPECT_TRUE(same(a.rootUV, b.rootUV));
-  EXPECT_TRUE(same(a.color, b.color));
+  EXPECT_TRUE(sameStrandArrays(a, b));
   EXPECT_EQ(a.flags, b.flags);
   // Another seed moves the inner strands only.
   p.seed = 1235;
   const StrandSet d = buildStrands(c.mesh, c.rings, p, 6);
   const size_t outerFloats = size_t(16) * a.pointsPerStrand * 3;
   EXPECT_EQ(0, std::memcmp(a.positions.data(), d.positions.data(), outerFloats * sizeof(float)));
-  EXPECT_FALSE(same(a.positions, d.positions));
+  EXPECT_FALSE(sameFloats(a.positions, d.positions));
 }
 
 // ringPosition's split of θ, against its definition: j0 = ⌊θ·n/2π⌋ mod n (non-negative), j1 = j0 + 1 mod n,
